@@ -1,0 +1,44 @@
+# mbs-jitter: set-up, demo, tests, benchmarks.
+# Every target installs what it needs into .venv first.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+DEMO_OUT ?= demo-output
+
+.PHONY: demo test test-all bench install clean system-deps
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+
+$(STAMP): $(PY) pyproject.toml
+	$(PY) -m pip install --quiet -e ".[mu,test]"
+	touch $(STAMP)
+
+install: $(STAMP)
+
+# Debian packages for the browser tests (headless chromium and its driver).
+system-deps:
+	@if ! command -v chromium >/dev/null 2>&1 || ! command -v chromedriver >/dev/null 2>&1; then \
+		if [ "$$(id -u)" = "0" ]; then \
+			apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver >/dev/null; \
+		else \
+			echo "chromium/chromium-driver missing: browser tests will be skipped (run 'make system-deps' as root)"; \
+		fi; \
+	fi
+
+demo: $(STAMP)
+	$(VENV)/bin/mbs-jitter demo --out $(DEMO_OUT)
+
+test: $(STAMP) system-deps
+	$(PY) -m pytest -m "not slow" -q
+
+test-all: $(STAMP) system-deps
+	$(PY) -m pytest -q
+
+bench: $(STAMP)
+	$(PY) benchmarks/run.py --out benchmarks/results.json
+
+clean:
+	rm -rf $(VENV) $(DEMO_OUT) .pytest_cache build *.egg-info
