@@ -1,0 +1,728 @@
+"""Pointing error metrics: APE, MPE and RPE, in the time and frequency domains.
+
+Definitions after the ESA pointing error engineering handbook (ESSB-HB-E-003) and
+ECSS-E-ST-60-10C. ``e(t)`` is the pointing error per axis in rad and ``Delta t``
+the window of the requirement (0.1 s by default):
+
+- APE(t) = e(t);
+- MPE(t) = (1 / Delta t) * integral of e over the window that contains t;
+- RPE(t) = e(t) - MPE(t), over the same window.
+
+Window conventions (the standard leaves the placement open)
+-----------------------------------------------------------
+``"centred"`` (the default)
+    A sliding window centred on every sample: MPE(t) is the mean over
+    ``[t - Delta t / 2, t + Delta t / 2]``. Samples whose window leaves the record
+    are dropped; the window of a sample just after the settling time may reach
+    into the settling phase (the data are there).
+``"disjoint"``
+    Non-overlapping consecutive windows ``[t0 + k Delta t, t0 + (k + 1) Delta t)``
+    starting at the end of the settling phase ``t0``; each sample belongs to one
+    window; a trailing partial window is dropped. This is the handbook's
+    "t uniformly distributed in the window" reading.
+
+The window integral treats the sampled error as piecewise linear between
+samples (trapezoidal rule) and is evaluated exactly at fractional window edges,
+from one cumulative sum per axis: O(n) work, no per-sample Python loop.
+Statistics (maximum of the absolute value, RMS, percentiles of the absolute
+value) are taken over the samples at or after ``t[0] + settle_s``.
+
+Frequency domain (stationary errors)
+------------------------------------
+With ``x = omega Delta t`` and ``sinc(u) = sin(u) / u`` the metric variances are
+integrals of a weight ``|F(omega)|^2`` times the error PSD. The exact weights
+depend on the convention:
+
+=========  ==================  ===================
+metric     ``"disjoint"``      ``"centred"``
+=========  ==================  ===================
+APE        1                   1
+MPE        sinc^2(x/2)         sinc^2(x/2)
+RPE        1 - sinc^2(x/2)     (1 - sinc(x/2))^2
+=========  ==================  ===================
+
+(the centred RPE of a sinusoid is ``(1 - sinc(x/2))`` times the sinusoid). The
+rational filters of the spec (``x = s Delta t``),
+``W_MPE = 2 (x + 6) / (x^2 + 6 x + 12)`` and
+``W_RPE = x (x + sqrt(12)) / (x^2 + 6 x + 12)``, approximate the disjoint
+("t uniform in the window") weights; :func:`rational_weight_filter` returns them
+as python-control transfer functions for state-space budgets.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import control
+import numpy as np
+
+__all__ = [
+    "PointingInputError",
+    "METRICS",
+    "CONVENTIONS",
+    "DEFAULT_WINDOW_S",
+    "DEFAULT_SETTLE_S",
+    "DEFAULT_CONVENTION",
+    "DEFAULT_PERCENTILES",
+    "MetricAssumptions",
+    "AxisStatistics",
+    "MetricStatistics",
+    "MetricHistories",
+    "PointingMetrics",
+    "FrequencyMetric",
+    "FrequencyDomainMetrics",
+    "metric_histories",
+    "pointing_metrics",
+    "exact_weight",
+    "rational_weight_filter",
+    "rational_weight",
+    "metric_variances_from_psd",
+    "metric_variances_from_lines",
+]
+
+Metric = Literal["APE", "MPE", "RPE"]
+Convention = Literal["centred", "disjoint"]
+
+METRICS: tuple[str, ...] = ("APE", "MPE", "RPE")
+CONVENTIONS: tuple[str, ...] = ("centred", "disjoint")
+DEFAULT_WINDOW_S = 0.1
+DEFAULT_SETTLE_S = 100.0
+DEFAULT_CONVENTION: Convention = "centred"
+DEFAULT_PERCENTILES: tuple[float, ...] = (50.0, 95.0, 99.0, 99.73)
+
+#: relative tolerance on the uniformity of the time step
+_DT_RTOL = 1e-6
+
+
+class PointingInputError(ValueError):
+    """Invalid input to a pointing metric (names the argument, its value and the allowed range)."""
+
+
+# ----------------------------------------------------------------------------- checks
+
+
+def _check_positive(name: str, value: float) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise PointingInputError(f"{name} must be a real number, got {value!r}") from None
+    if not np.isfinite(v) or v <= 0.0:
+        raise PointingInputError(f"{name} must be finite and > 0, got {value!r}")
+    return v
+
+
+def _check_convention(convention: str) -> Convention:
+    if convention not in CONVENTIONS:
+        raise PointingInputError(f"convention must be one of {CONVENTIONS}, got {convention!r}")
+    return convention  # type: ignore[return-value]
+
+
+def _check_metric(metric: str) -> Metric:
+    if metric not in METRICS:
+        raise PointingInputError(f"metric must be one of {METRICS}, got {metric!r}")
+    return metric  # type: ignore[return-value]
+
+
+def _check_history(t_s, error_rad, axes: Sequence[str] | None) -> tuple[np.ndarray, np.ndarray, tuple[str, ...], float]:
+    t = np.asarray(t_s, dtype=float)
+    e = np.asarray(error_rad, dtype=float)
+    if t.ndim != 1:
+        raise PointingInputError(f"t_s must be 1-D, got shape {t.shape}")
+    if e.ndim == 1:
+        e = e[:, None]
+    if e.ndim != 2 or e.shape[0] != t.shape[0]:
+        raise PointingInputError(
+            f"error_rad must have shape (n,) or (n, k) with n = len(t_s) = {t.shape[0]}, got {np.shape(error_rad)}"
+        )
+    if t.shape[0] < 3:
+        raise PointingInputError(f"need at least 3 samples, got {t.shape[0]}")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(e))):
+        raise PointingInputError("t_s and error_rad must be finite (NaN or inf found)")
+    steps = np.diff(t)
+    dt = float(steps.mean())
+    if dt <= 0.0 or np.max(np.abs(steps - dt)) > _DT_RTOL * dt:
+        raise PointingInputError(
+            f"t_s must be uniformly increasing (step spread {np.ptp(steps):.3g} s around mean {dt:.6g} s, "
+            f"allowed {_DT_RTOL:g} relative)"
+        )
+    k = e.shape[1]
+    if axes is None:
+        names = ("x", "y", "z")[:k] if k <= 3 else tuple(f"axis{i}" for i in range(k))
+    else:
+        names = tuple(str(a) for a in axes)
+        if len(names) != k or len(set(names)) != k:
+            raise PointingInputError(f"axes must be {k} distinct names (one per column of error_rad), got {axes!r}")
+    return t, e, names, dt
+
+
+# ----------------------------------------------------------------------------- results
+
+
+@dataclass(frozen=True)
+class MetricAssumptions:
+    """What a set of pointing metrics rests on.
+
+    Attributes
+    ----------
+    window_s : window length Delta t, s.
+    convention : ``"centred"`` (sliding, centred) or ``"disjoint"`` (non-overlapping).
+    settle_s : settling time after the first sample; statistics use ``t >= t[0] + settle_s``, s.
+    dt_s : sample step of the history, s.
+    t_start_s, t_end_s : first and last sample times entering the statistics, s.
+    n_samples : number of samples entering the statistics (per axis).
+    integration : how the window integral is evaluated.
+    """
+
+    window_s: float
+    convention: str
+    settle_s: float
+    dt_s: float
+    t_start_s: float
+    t_end_s: float
+    n_samples: int
+    integration: str = "trapezoidal (error piecewise linear between samples), exact fractional window edges"
+
+    def as_dict(self) -> dict:
+        """Plain-dict view (JSON-ready)."""
+        return {
+            "window_s": self.window_s,
+            "convention": self.convention,
+            "settle_s": self.settle_s,
+            "dt_s": self.dt_s,
+            "t_start_s": self.t_start_s,
+            "t_end_s": self.t_end_s,
+            "n_samples": self.n_samples,
+            "integration": self.integration,
+        }
+
+
+@dataclass(frozen=True)
+class AxisStatistics:
+    """Statistics of one metric on one axis (all in rad).
+
+    Attributes
+    ----------
+    max_abs_rad : maximum of the absolute value.
+    rms_rad : root mean square.
+    percentiles_rad : ``((percent, value), ...)`` percentiles of the absolute value.
+    """
+
+    max_abs_rad: float
+    rms_rad: float
+    percentiles_rad: tuple[tuple[float, float], ...]
+
+    def percentile(self, percent: float) -> float:
+        """Percentile of the absolute value at ``percent`` (one of those computed), rad."""
+        for p, v in self.percentiles_rad:
+            if np.isclose(p, percent, rtol=0.0, atol=1e-12):
+                return v
+        raise PointingInputError(
+            f"percentile {percent!r} not computed; available: {[p for p, _ in self.percentiles_rad]}"
+        )
+
+
+@dataclass(frozen=True)
+class MetricStatistics:
+    """One metric (APE, MPE or RPE) on every axis; ``stats['y']`` gives an axis."""
+
+    metric: str
+    axes: tuple[str, ...]
+    per_axis: tuple[AxisStatistics, ...]
+    units: str = "rad"
+
+    def __getitem__(self, axis: str) -> AxisStatistics:
+        try:
+            return self.per_axis[self.axes.index(axis)]
+        except ValueError:
+            raise KeyError(f"axis {axis!r} not in {self.axes}") from None
+
+    def max_rad(self) -> dict[str, float]:
+        """Maximum absolute value per axis, rad."""
+        return {a: s.max_abs_rad for a, s in zip(self.axes, self.per_axis)}
+
+    def rms(self) -> dict[str, float]:
+        """RMS per axis, rad."""
+        return {a: s.rms_rad for a, s in zip(self.axes, self.per_axis)}
+
+    def as_dict(self) -> dict:
+        """Plain-dict view (JSON-ready)."""
+        return {
+            "metric": self.metric,
+            "units": self.units,
+            "max_rad": self.max_rad(),
+            "rms_rad": self.rms(),
+            "percentiles_rad": {
+                a: {f"{p:g}": v for p, v in s.percentiles_rad} for a, s in zip(self.axes, self.per_axis)
+            },
+        }
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a = np.ascontiguousarray(a)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
+class MetricHistories:
+    """APE, MPE and RPE time histories after settling.
+
+    Attributes
+    ----------
+    t_s : (m,) sample times, s.
+    axes : axis names, one per column.
+    ape_rad, mpe_rad, rpe_rad : (m, k) metric histories, rad (read-only arrays).
+    assumptions : window, convention, settling.
+    """
+
+    t_s: np.ndarray
+    axes: tuple[str, ...]
+    ape_rad: np.ndarray
+    mpe_rad: np.ndarray
+    rpe_rad: np.ndarray
+    assumptions: MetricAssumptions
+    units: str = "rad"
+
+    def __post_init__(self) -> None:
+        for name in ("t_s", "ape_rad", "mpe_rad", "rpe_rad"):
+            object.__setattr__(self, name, _readonly(np.asarray(getattr(self, name), dtype=float)))
+
+    def history(self, metric: str) -> np.ndarray:
+        """The (m, k) history of ``metric`` (``"APE"``, ``"MPE"`` or ``"RPE"``), rad."""
+        return {"APE": self.ape_rad, "MPE": self.mpe_rad, "RPE": self.rpe_rad}[_check_metric(metric)]
+
+
+@dataclass(frozen=True)
+class PointingMetrics:
+    """Time-domain APE, MPE and RPE statistics, with the assumptions they rest on."""
+
+    ape: MetricStatistics
+    mpe: MetricStatistics
+    rpe: MetricStatistics
+    assumptions: MetricAssumptions
+    units: str = "rad"
+
+    def __getitem__(self, metric: str) -> MetricStatistics:
+        return {"APE": self.ape, "MPE": self.mpe, "RPE": self.rpe}[_check_metric(metric)]
+
+    def as_dict(self) -> dict:
+        """Plain-dict view (JSON-ready)."""
+        return {
+            "units": self.units,
+            "ape": self.ape.as_dict(),
+            "mpe": self.mpe.as_dict(),
+            "rpe": self.rpe.as_dict(),
+            "assumptions": self.assumptions.as_dict(),
+        }
+
+
+# ----------------------------------------------------------------------------- time domain
+
+
+def _cumulative(e: np.ndarray, dt: float) -> np.ndarray:
+    """Trapezoidal cumulative integral at the samples, (n, k)."""
+    c = np.zeros_like(e)
+    np.cumsum(0.5 * dt * (e[1:] + e[:-1]), axis=0, out=c[1:])
+    return c
+
+
+def _cum_at(c: np.ndarray, e: np.ndarray, dt: float, pos: np.ndarray) -> np.ndarray:
+    """Exact integral of the piecewise-linear error from t[0] to t[0] + pos * dt.
+
+    ``pos`` (m,) are fractional sample positions in [0, n - 1].
+    """
+    n = e.shape[0]
+    j = np.floor(pos).astype(np.int64)
+    j = np.clip(j, 0, n - 1)
+    f = (pos - j)[:, None]
+    j1 = np.minimum(j + 1, n - 1)
+    return c[j] + dt * (f * e[j] + 0.5 * f * f * (e[j1] - e[j]))
+
+
+def _cum_slice(c: np.ndarray, e: np.ndarray, dt: float, j0: int, m: int, frac: float) -> np.ndarray:
+    """As :func:`_cum_at` at positions ``j0 + i + frac`` for i in range(m) (contiguous, 0 <= frac < 1)."""
+    base = c[j0 : j0 + m]
+    if frac == 0.0:
+        return base
+    ej = e[j0 : j0 + m]
+    return base + dt * (frac * ej + 0.5 * frac * frac * (e[j0 + 1 : j0 + m + 1] - ej))
+
+
+def _snap(x: float) -> float:
+    """Round to the nearest integer when within floating-point noise of it."""
+    r = round(x)
+    return float(r) if abs(x - r) < 1e-9 * max(1.0, abs(x)) else x
+
+
+def metric_histories(
+    t_s,
+    error_rad,
+    *,
+    window_s: float = DEFAULT_WINDOW_S,
+    settle_s: float = DEFAULT_SETTLE_S,
+    convention: Convention = DEFAULT_CONVENTION,
+    axes: Sequence[str] | None = None,
+) -> MetricHistories:
+    """APE, MPE and RPE time histories of a uniformly sampled pointing error.
+
+    Parameters
+    ----------
+    t_s : (n,) uniformly increasing sample times, s.
+    error_rad : (n,) or (n, k) pointing error (commanded minus actual) per axis, rad.
+    window_s : window length Delta t, s (default 0.1 s).
+    settle_s : settling time counted from ``t_s[0]``; later samples only, s (default 100 s).
+    convention : ``"centred"`` (default) or ``"disjoint"``; see the module docstring.
+    axes : axis names (default ``x, y, z`` for up to three columns).
+
+    Returns
+    -------
+    MetricHistories
+        Histories on the samples at or after the settling time for which the
+        window lies within the record.
+
+    Raises
+    ------
+    PointingInputError
+        For non-uniform or non-finite input, a non-positive window, a negative
+        settling time, or a record too short for one window after settling.
+    """
+    t, e, names, dt = _check_history(t_s, error_rad, axes)
+    window = _check_positive("window_s", window_s)
+    conv = _check_convention(convention)
+    try:
+        settle = float(settle_s)
+    except (TypeError, ValueError):
+        raise PointingInputError(f"settle_s must be a real number >= 0, got {settle_s!r}") from None
+    if not np.isfinite(settle) or settle < 0.0:
+        raise PointingInputError(f"settle_s must be finite and >= 0, got {settle_s!r}")
+    n = t.shape[0]
+    duration = t[-1] - t[0]
+    if window > duration:
+        raise PointingInputError(f"window_s = {window!r} s exceeds the record length {duration:.6g} s")
+    c = _cumulative(e, dt)
+    i0 = int(np.ceil(_snap(settle / dt)))
+    if conv == "centred":
+        h = _snap(0.5 * window / dt)
+        lo_off, hi_off = int(np.ceil(h)), int(np.floor(h))
+        first = max(i0, lo_off)
+        last = n - 1 - hi_off - (1 if h != hi_off else 0)
+        if last < first:
+            raise PointingInputError(
+                f"no sample after settle_s = {settle!r} s has a centred window of {window!r} s within the record"
+            )
+        idx = np.arange(first, last + 1)
+        upper = _cum_slice(c, e, dt, first + hi_off, idx.size, h - hi_off)
+        lower = _cum_slice(c, e, dt, first - lo_off, idx.size, lo_off - h)
+        mpe = (upper - lower) / window
+    else:
+        start = settle  # first window starts at the end of settling (relative to t[0])
+        w_pos = window / dt
+        n_win = int(np.floor(_snap((duration - start) / window)))
+        if n_win < 1:
+            raise PointingInputError(
+                f"no full disjoint window of {window!r} s fits after settle_s = {settle!r} s "
+                f"(record length {duration:.6g} s)"
+            )
+        edges = start / dt + w_pos * np.arange(n_win + 1)
+        edges[-1] = min(edges[-1], n - 1.0)
+        cum = _cum_at(c, e, dt, edges)
+        means = np.diff(cum, axis=0) / window
+        first = int(np.ceil(_snap(start / dt)))
+        last_pos = edges[-1]
+        last = int(np.ceil(_snap(last_pos))) - 1
+        idx = np.arange(first, last + 1)
+        win = np.floor((idx - start / dt) / w_pos + 1e-9).astype(np.int64)
+        win = np.clip(win, 0, n_win - 1)
+        mpe = means[win]
+    ape = e[idx]
+    assumptions = MetricAssumptions(
+        window_s=window,
+        convention=conv,
+        settle_s=settle,
+        dt_s=dt,
+        t_start_s=float(t[idx[0]]),
+        t_end_s=float(t[idx[-1]]),
+        n_samples=int(idx.size),
+    )
+    return MetricHistories(
+        t_s=t[idx], axes=names, ape_rad=ape, mpe_rad=mpe, rpe_rad=ape - mpe, assumptions=assumptions
+    )
+
+
+def _statistics(metric: str, axes: tuple[str, ...], x: np.ndarray, percentiles: tuple[float, ...]) -> MetricStatistics:
+    a = np.abs(x)
+    mx = a.max(axis=0)
+    rms = np.sqrt(np.mean(x * x, axis=0))
+    pct = np.percentile(a, percentiles, axis=0) if percentiles else np.zeros((0, a.shape[1]))
+    per_axis = tuple(
+        AxisStatistics(
+            max_abs_rad=float(mx[j]),
+            rms_rad=float(rms[j]),
+            percentiles_rad=tuple((float(p), float(pct[i, j])) for i, p in enumerate(percentiles)),
+        )
+        for j in range(a.shape[1])
+    )
+    return MetricStatistics(metric=metric, axes=axes, per_axis=per_axis)
+
+
+def pointing_metrics(
+    t_s,
+    error_rad,
+    *,
+    window_s: float = DEFAULT_WINDOW_S,
+    settle_s: float = DEFAULT_SETTLE_S,
+    convention: Convention = DEFAULT_CONVENTION,
+    percentiles: Sequence[float] = DEFAULT_PERCENTILES,
+    axes: Sequence[str] | None = None,
+) -> PointingMetrics:
+    """APE, MPE and RPE statistics (max, RMS, percentiles of the absolute value) per axis.
+
+    Parameters are those of :func:`metric_histories`, plus ``percentiles``
+    (values in [0, 100], default 50, 95, 99, 99.73).
+
+    Returns
+    -------
+    PointingMetrics
+        Frozen result with the statistics of each metric and the assumptions.
+    """
+    pct = tuple(float(p) for p in percentiles)
+    for p in pct:
+        if not (0.0 <= p <= 100.0):
+            raise PointingInputError(f"percentiles must lie in [0, 100], got {p!r}")
+    hist = metric_histories(t_s, error_rad, window_s=window_s, settle_s=settle_s, convention=convention, axes=axes)
+    return PointingMetrics(
+        ape=_statistics("APE", hist.axes, hist.ape_rad, pct),
+        mpe=_statistics("MPE", hist.axes, hist.mpe_rad, pct),
+        rpe=_statistics("RPE", hist.axes, hist.rpe_rad, pct),
+        assumptions=hist.assumptions,
+    )
+
+
+# ----------------------------------------------------------------------------- frequency domain
+
+
+def exact_weight(metric: Metric, omega_rad_s, window_s: float, convention: Convention = "disjoint") -> np.ndarray:
+    """Exact spectral weight ``|F(omega)|^2`` of a metric (see the table in the module docstring).
+
+    Parameters
+    ----------
+    metric : ``"APE"``, ``"MPE"`` or ``"RPE"``.
+    omega_rad_s : angular frequencies, rad/s (any shape).
+    window_s : window Delta t, s.
+    convention : ``"disjoint"`` (t uniform in the window, the spec's weights; default here)
+        or ``"centred"``.
+
+    Returns
+    -------
+    ndarray
+        The weight, dimensionless, same shape as ``omega_rad_s``.
+    """
+    m = _check_metric(metric)
+    conv = _check_convention(convention)
+    window = _check_positive("window_s", window_s)
+    w = np.asarray(omega_rad_s, dtype=float)
+    s = np.sinc(w * window / (2.0 * np.pi))  # numpy sinc(u) = sin(pi u)/(pi u): this is sinc(x/2)
+    if m == "APE":
+        return np.ones_like(w)
+    if m == "MPE":
+        return s * s
+    if conv == "disjoint":
+        return 1.0 - s * s
+    return (1.0 - s) ** 2
+
+
+def rational_weight_filter(metric: Metric, window_s: float) -> control.TransferFunction:
+    """Rational weighting filter of the spec as a python-control transfer function.
+
+    ``W_MPE(s) = 2 (x + 6) / (x^2 + 6 x + 12)``, ``W_RPE(s) = x (x + sqrt 12) / (x^2 + 6 x + 12)``
+    with ``x = s Delta t``; ``W_APE = 1``. They approximate the disjoint-window
+    (t uniform) weights.
+
+    Returns
+    -------
+    control.TransferFunction
+        Input ``"e"`` (pointing error, rad), output ``"<metric>"`` (rad).
+    """
+    m = _check_metric(metric)
+    dt = _check_positive("window_s", window_s)
+    den = [dt * dt, 6.0 * dt, 12.0]
+    if m == "APE":
+        num, den = [1.0], [1.0]
+    elif m == "MPE":
+        num = [2.0 * dt, 12.0]
+    else:
+        num = [dt * dt, np.sqrt(12.0) * dt, 0.0]
+    return control.tf(num, den, inputs="e", outputs=m.lower(), name=f"W_{m}")
+
+
+def rational_weight(metric: Metric, omega_rad_s, window_s: float) -> np.ndarray:
+    """``|W(j omega)|^2`` of the rational filter of ``metric`` (dimensionless)."""
+    w = np.asarray(omega_rad_s, dtype=float)
+    resp = rational_weight_filter(metric, window_s)(1j * w.ravel())
+    return (np.abs(np.asarray(resp).reshape(w.shape)) ** 2).astype(float)
+
+
+@dataclass(frozen=True)
+class FrequencyMetric:
+    """Variance of one metric per axis from a spectrum, with exact and rational weights (rad^2)."""
+
+    metric: str
+    axes: tuple[str, ...]
+    variance_exact_rad2: tuple[float, ...]
+    variance_rational_rad2: tuple[float, ...]
+
+    def rms_exact(self) -> dict[str, float]:
+        """RMS with the exact weight per axis, rad."""
+        return {a: float(np.sqrt(v)) for a, v in zip(self.axes, self.variance_exact_rad2)}
+
+    def rms_rational(self) -> dict[str, float]:
+        """RMS with the rational filter per axis, rad."""
+        return {a: float(np.sqrt(v)) for a, v in zip(self.axes, self.variance_rational_rad2)}
+
+    def rational_to_exact(self) -> dict[str, float]:
+        """RMS ratio rational / exact per axis (nan where the exact variance is 0)."""
+        out = {}
+        for a, ve, vr in zip(self.axes, self.variance_exact_rad2, self.variance_rational_rad2):
+            out[a] = float(np.sqrt(vr / ve)) if ve > 0 else float("nan")
+        return out
+
+
+@dataclass(frozen=True)
+class FrequencyDomainMetrics:
+    """APE, MPE and RPE variances of a stationary error from its spectrum.
+
+    Attributes
+    ----------
+    ape, mpe, rpe : per-metric variances (exact and rational weights).
+    window_s : window Delta t, s.
+    convention : convention of the exact weights (the rational filters are always
+        those of the spec, which approximate the disjoint weights).
+    spectrum : ``"one-sided PSD, rad^2/Hz, trapezoidal integral"`` or ``"lines"``.
+    """
+
+    ape: FrequencyMetric
+    mpe: FrequencyMetric
+    rpe: FrequencyMetric
+    window_s: float
+    convention: str
+    spectrum: str
+    units: str = "rad^2"
+
+    def __getitem__(self, metric: str) -> FrequencyMetric:
+        return {"APE": self.ape, "MPE": self.mpe, "RPE": self.rpe}[_check_metric(metric)]
+
+    def as_dict(self) -> dict:
+        """Plain-dict view (JSON-ready)."""
+        return {
+            "window_s": self.window_s,
+            "convention": self.convention,
+            "spectrum": self.spectrum,
+            "rms_exact_rad": {m: self[m].rms_exact() for m in METRICS},
+            "rms_rational_rad": {m: self[m].rms_rational() for m in METRICS},
+        }
+
+
+def _spectral_input(freq_hz, values, axes: Sequence[str] | None, what: str):
+    f = np.asarray(freq_hz, dtype=float)
+    v = np.asarray(values, dtype=float)
+    if f.ndim != 1 or f.size < 1:
+        raise PointingInputError(f"freq_hz must be a non-empty 1-D array, got shape {f.shape}")
+    if v.ndim == 1:
+        v = v[:, None]
+    if v.ndim != 2 or v.shape[0] != f.size:
+        raise PointingInputError(f"{what} must have shape (nf,) or (nf, k) with nf = {f.size}, got {np.shape(values)}")
+    if not (np.all(np.isfinite(f)) and np.all(np.isfinite(v))):
+        raise PointingInputError(f"freq_hz and {what} must be finite")
+    if np.any(f < 0.0):
+        raise PointingInputError(f"freq_hz must be >= 0, got minimum {f.min()!r}")
+    k = v.shape[1]
+    names = ("x", "y", "z")[:k] if axes is None and k <= 3 else tuple(axes or (f"axis{i}" for i in range(k)))
+    if len(names) != k:
+        raise PointingInputError(f"axes must be {k} names, got {axes!r}")
+    return f, v, tuple(names)
+
+
+def _frequency_metrics(f, weigh, window, conv, axes, spectrum) -> FrequencyDomainMetrics:
+    omega = 2.0 * np.pi * f
+    out = {}
+    for m in METRICS:
+        ve = weigh(exact_weight(m, omega, window, conv))
+        vr = weigh(rational_weight(m, omega, window))
+        out[m] = FrequencyMetric(
+            metric=m,
+            axes=axes,
+            variance_exact_rad2=tuple(float(x) for x in ve),
+            variance_rational_rad2=tuple(float(x) for x in vr),
+        )
+    return FrequencyDomainMetrics(
+        ape=out["APE"], mpe=out["MPE"], rpe=out["RPE"], window_s=window, convention=conv, spectrum=spectrum
+    )
+
+
+def metric_variances_from_psd(
+    freq_hz,
+    psd_rad2_per_hz,
+    *,
+    window_s: float = DEFAULT_WINDOW_S,
+    convention: Convention = "disjoint",
+    axes: Sequence[str] | None = None,
+) -> FrequencyDomainMetrics:
+    """Metric variances ``integral |F|^2 S_e df`` from a one-sided PSD.
+
+    Parameters
+    ----------
+    freq_hz : (nf,) increasing frequencies >= 0, Hz.
+    psd_rad2_per_hz : (nf,) or (nf, k) one-sided PSD of the error (variance = integral over f >= 0), rad^2/Hz.
+    window_s : window Delta t, s.
+    convention : convention of the exact weights (default ``"disjoint"``, the spec's).
+    axes : axis names.
+
+    Returns
+    -------
+    FrequencyDomainMetrics
+        Exact-weight and rational-filter variances (trapezoidal integral on the grid).
+    """
+    f, s, names = _spectral_input(freq_hz, psd_rad2_per_hz, axes, "psd_rad2_per_hz")
+    if f.size < 2 or np.any(np.diff(f) <= 0.0):
+        raise PointingInputError("freq_hz must have at least 2 strictly increasing values for a PSD")
+    if np.any(s < 0.0):
+        raise PointingInputError("psd_rad2_per_hz must be >= 0")
+    window = _check_positive("window_s", window_s)
+    conv = _check_convention(convention)
+    return _frequency_metrics(
+        f,
+        lambda wgt: np.trapezoid(wgt[:, None] * s, f, axis=0),
+        window,
+        conv,
+        names,
+        "one-sided PSD, rad^2/Hz, trapezoidal integral",
+    )
+
+
+def metric_variances_from_lines(
+    freq_hz,
+    amplitude_rad,
+    *,
+    window_s: float = DEFAULT_WINDOW_S,
+    convention: Convention = "disjoint",
+    axes: Sequence[str] | None = None,
+) -> FrequencyDomainMetrics:
+    """Metric variances of a sum of sinusoids ``sum_k A_k sin(2 pi f_k t + phi_k)``.
+
+    The line spectrum gives ``var = sum_k A_k^2 / 2 |F(2 pi f_k)|^2`` (a line at
+    0 Hz is a constant of value ``A_0``, variance contribution ``A_0^2 |F(0)|^2``).
+
+    Parameters
+    ----------
+    freq_hz : (nf,) line frequencies, Hz (distinct).
+    amplitude_rad : (nf,) or (nf, k) amplitudes per axis, rad.
+    """
+    f, a, names = _spectral_input(freq_hz, amplitude_rad, axes, "amplitude_rad")
+    if np.unique(f).size != f.size:
+        raise PointingInputError("freq_hz of a line spectrum must be distinct")
+    window = _check_positive("window_s", window_s)
+    conv = _check_convention(convention)
+    power = np.where(f[:, None] == 0.0, a * a, 0.5 * a * a)
+    return _frequency_metrics(f, lambda wgt: np.sum(wgt[:, None] * power, axis=0), window, conv, names, "lines")

@@ -1,0 +1,283 @@
+"""Tests of mbs_jitter.pointing: closed forms of the spec, time vs frequency domain, invariants."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from mbs_jitter.pointing import (
+    DEFAULT_CONVENTION,
+    DEFAULT_SETTLE_S,
+    DEFAULT_WINDOW_S,
+    PointingInputError,
+    exact_weight,
+    metric_histories,
+    metric_variances_from_lines,
+    metric_variances_from_psd,
+    pointing_metrics,
+    rational_weight,
+    rational_weight_filter,
+)
+
+W = 0.1  # window of the requirement, s (reference-case.md)
+
+
+def _sinc_half(f_hz: float, window_s: float = W) -> float:
+    """sinc(x/2) with x = omega Delta t (pointing-metrics.md)."""
+    x = 2 * np.pi * f_hz * window_s
+    return float(np.sin(x / 2) / (x / 2))
+
+
+def _sine(f_hz: float, amp: float, dt: float, duration: float, phase: float = 0.3):
+    t = np.arange(0.0, duration, dt)
+    return t, amp * np.sin(2 * np.pi * f_hz * t + phase)
+
+
+def test_defaults_are_the_stated_ones():
+    # pointing-metrics.md / reference-case.md: 100 ms window, 100 s settling; the module documents centred.
+    assert DEFAULT_WINDOW_S == pytest.approx(0.1, rel=0, abs=0)
+    assert DEFAULT_SETTLE_S == pytest.approx(100.0, rel=0, abs=0)
+    assert DEFAULT_CONVENTION == "centred"
+
+
+@pytest.mark.parametrize("f_hz", [0.7, 3.3, 7.3, 13.1])
+def test_sinusoid_centred_mpe_and_rpe_closed_forms(f_hz):
+    # pointing-metrics.md: the MPE of A sin(w t) has amplitude A |sinc(x/2)|; with a centred window
+    # the RPE is (1 - sinc(x/2)) times the sinusoid, amplitude A |1 - sinc(x/2)|.
+    # Trapezoid error ~ (w dt)^2 / 12 < 1e-7 at dt = 1e-5 s.
+    amp = 2.0e-6
+    t, e = _sine(f_hz, amp, 1e-5, 4.0)
+    m = pointing_metrics(t, e, window_s=W, settle_s=1.0, convention="centred")
+    s = _sinc_half(f_hz)
+    assert m.mpe["x"].max_abs_rad == pytest.approx(amp * abs(s), rel=1e-6)
+    assert m.rpe["x"].max_abs_rad == pytest.approx(amp * abs(1 - s), rel=1e-6)
+    assert m.ape["x"].max_abs_rad == pytest.approx(amp, rel=1e-6)
+
+
+@pytest.mark.parametrize("f_hz", [0.7, 7.3, 13.1])
+def test_sinusoid_disjoint_window_means_closed_form(f_hz):
+    # Mean of A sin(w t + p) over [a, a + Dt] = A sinc(x/2) sin(w (a + Dt/2) + p) (direct integration).
+    amp, phase = 1.0e-6, 0.3
+    t, e = _sine(f_hz, amp, 1e-5, 3.0, phase)
+    h = metric_histories(t, e, window_s=W, settle_s=0.5, convention="disjoint")
+    k = np.floor((h.t_s - 0.5) / W + 1e-9)
+    centre = 0.5 + (k + 0.5) * W
+    expected = amp * _sinc_half(f_hz) * np.sin(2 * np.pi * f_hz * centre + phase)
+    np.testing.assert_allclose(h.mpe_rad[:, 0], expected, rtol=0, atol=1e-6 * amp)
+    np.testing.assert_allclose(h.rpe_rad[:, 0], e[np.isin(t, h.t_s)] - expected, rtol=0, atol=1e-6 * amp)
+
+
+def test_sinusoid_peak_rpe_over_window_placements():
+    # With t anywhere in a window placed anywhere, the RPE peak is
+    # A * sqrt(1 + s^2 - 2 s cos(min(x/2, pi))), s = sinc(x/2) >= 0 (window algebra on e^{jwt}).
+    # Disjoint windows of a frequency incommensurate with the window sample every placement over a long
+    # run; the finite run reaches the peak within 1e-3.
+    f_hz, amp = 2.9, 1.0e-6
+    t, e = _sine(f_hz, amp, 2e-4, 400.0)
+    m = pointing_metrics(t, e, window_s=W, settle_s=0.0, convention="disjoint")
+    s = _sinc_half(f_hz)
+    x = 2 * np.pi * f_hz * W
+    peak = amp * np.sqrt(1 + s * s - 2 * s * np.cos(min(x / 2, np.pi)))
+    assert m.rpe["x"].max_abs_rad == pytest.approx(peak, rel=1e-3)
+    assert m.rpe["x"].max_abs_rad <= peak * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("f_hz", [0.7, 7.3, 13.1, 31.0])
+def test_line_spectrum_closed_forms_exact_weights(f_hz):
+    # pointing-metrics.md: var = A^2/2 |F|^2 with |F|^2 = sinc^2, 1 - sinc^2 (disjoint), (1 - sinc)^2 (centred).
+    amp = 3.0e-7
+    s = _sinc_half(f_hz)
+    d = metric_variances_from_lines([f_hz], [amp], window_s=W, convention="disjoint")
+    c = metric_variances_from_lines([f_hz], [amp], window_s=W, convention="centred")
+    assert d.mpe.variance_exact_rad2[0] == pytest.approx(amp**2 / 2 * s * s, rel=1e-12)
+    assert d.rpe.variance_exact_rad2[0] == pytest.approx(amp**2 / 2 * (1 - s * s), rel=1e-12)
+    assert c.rpe.variance_exact_rad2[0] == pytest.approx(amp**2 / 2 * (1 - s) ** 2, rel=1e-12)
+    assert d.ape.variance_exact_rad2[0] == pytest.approx(amp**2 / 2, rel=1e-12)
+
+
+def test_time_domain_variance_of_sinusoid_matches_exact_weight_within_1e6():
+    # A long record of whole periods: the time-domain MPE/RPE variance equals A^2/2 |F|^2 of the
+    # centred weights (pointing-metrics.md) to the trapezoid error.
+    f_hz, amp, dt = 5.0, 1.0e-6, 1e-5
+    t, e = _sine(f_hz, amp, dt, 10.0 + 0.1 + dt / 2, phase=0.0)
+    h = metric_histories(t, e, window_s=W, settle_s=0.05, convention="centred")
+    # 10 s = 50 periods of samples with centred windows inside the record
+    sel = h.t_s < h.t_s[0] + 10.0 - dt / 2
+    var_mpe = np.mean(h.mpe_rad[sel, 0] ** 2)
+    var_rpe = np.mean(h.rpe_rad[sel, 0] ** 2)
+    omega = 2 * np.pi * f_hz
+    assert var_mpe == pytest.approx(amp**2 / 2 * exact_weight("MPE", omega, W, "centred"), rel=1e-6)
+    assert var_rpe == pytest.approx(amp**2 / 2 * exact_weight("RPE", omega, W, "centred"), rel=1e-6)
+
+
+def _multi_harmonic(dt: float, duration: float):
+    rng = np.random.default_rng(7)
+    freqs = np.array([0.37, 1.9, 3.024, 6.1, 11.7, 24.2, 48.384])  # incommensurate lines, Hz
+    amps = np.array([5.0, 2.0, 3.0, 1.0, 0.6, 0.3, 0.2]) * 1e-8
+    phases = rng.uniform(0, 2 * np.pi, freqs.size)
+    t = np.arange(0.0, duration, dt)
+    e = (amps[None, :] * np.sin(2 * np.pi * freqs[None, :] * t[:, None] + phases[None, :])).sum(axis=1)
+    return t, e, freqs, amps
+
+
+@pytest.mark.parametrize("convention", ["disjoint", "centred"])
+def test_stationary_multi_harmonic_time_vs_frequency_rpe(convention):
+    # Issue 7: time-domain RMS RPE and frequency-domain RPE agree within 5 %.
+    t, e, freqs, amps = _multi_harmonic(1e-3, 400.0)
+    m = pointing_metrics(t, e, window_s=W, settle_s=10.0, convention=convention)
+    fd = metric_variances_from_lines(freqs, amps, window_s=W, convention=convention)
+    assert m.rpe["x"].rms_rad == pytest.approx(fd.rpe.rms_exact()["x"], rel=0.05)
+    assert m.mpe["x"].rms_rad == pytest.approx(fd.mpe.rms_exact()["x"], rel=0.05)
+    assert m.ape["x"].rms_rad == pytest.approx(fd.ape.rms_exact()["x"], rel=0.05)
+
+
+def test_psd_integration_matches_white_noise_band_closed_form():
+    # Band-limited white PSD S0 on [0, fmax]: APE variance = S0 fmax; MPE variance =
+    # S0 * integral sinc^2(pi f Dt) df, evaluated here on a 20x finer grid as reference.
+    s0, fmax = 1e-12, 200.0
+    f = np.linspace(0.0, fmax, 20001)
+    res = metric_variances_from_psd(f, np.full_like(f, s0), window_s=W)
+    assert res.ape.variance_exact_rad2[0] == pytest.approx(s0 * fmax, rel=1e-12)
+    ff = np.linspace(0.0, fmax, 400001)
+    ref = s0 * np.trapezoid(np.sinc(ff * W) ** 2, ff)
+    assert res.mpe.variance_exact_rad2[0] == pytest.approx(ref, rel=1e-6)
+    # MPE + RPE (disjoint) = APE exactly (1 - sinc^2 + sinc^2 = 1)
+    assert res.mpe.variance_exact_rad2[0] + res.rpe.variance_exact_rad2[0] == pytest.approx(s0 * fmax, rel=1e-12)
+
+
+def test_rational_filters_against_exact_weights():
+    # pointing-metrics.md: RPE filter ~ x^2/12 at low frequency (as the exact 1 - sinc^2(x/2));
+    # MPE filter |W|^2 ~ 1 - x^2/18 against the exact 1 - x^2/12; |W_MPE|^2 + |W_RPE|^2 != 1.
+    x = np.array([1e-2, 3e-2])
+    omega = x / W
+    np.testing.assert_allclose(rational_weight("RPE", omega, W), x**2 / 12, rtol=1e-3)
+    np.testing.assert_allclose(exact_weight("RPE", omega, W), x**2 / 12, rtol=1e-3)
+    np.testing.assert_allclose(1 - rational_weight("MPE", omega, W), x**2 / 18, rtol=1e-3)
+    np.testing.assert_allclose(1 - exact_weight("MPE", omega, W), x**2 / 12, rtol=1e-3)
+    xs = np.array([1.0, 3.0, 10.0])
+    total = rational_weight("MPE", xs / W, W) + rational_weight("RPE", xs / W, W)
+    assert np.all(np.abs(total - 1.0) > 1e-3)
+    # high frequency: |W_RPE| -> 1 as the exact RPE weight does (sinc -> 0)
+    assert rational_weight("RPE", 1e4 / W, W) == pytest.approx(1.0, rel=1e-3)
+    tf = rational_weight_filter("RPE", W)
+    assert tf.input_labels == ["e"] and tf.output_labels == ["rpe"]
+
+
+def test_rational_vs_exact_variance_reported_side_by_side():
+    # The two weightings differ where the line sits near x ~ 2 pi (here 10 Hz at 0.1 s): the exact
+    # MPE weight is 0 there (sinc(pi) = 0) while the rational filter is not.
+    fd = metric_variances_from_lines([10.0], [1e-6], window_s=W)
+    assert fd.mpe.variance_exact_rad2[0] == pytest.approx(0.0, abs=1e-30)
+    assert fd.mpe.variance_rational_rad2[0] > 1e-15
+    assert fd.as_dict()["convention"] == "disjoint"
+
+
+def test_results_frozen_and_carry_assumptions():
+    t, e = _sine(3.0, 1e-6, 1e-3, 5.0)
+    m = pointing_metrics(t, np.column_stack([e, 2 * e]), window_s=W, settle_s=1.0, axes=("x", "y"))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        m.rpe = None  # type: ignore[misc]
+    assert m.assumptions.window_s == pytest.approx(W, rel=0, abs=0)
+    assert m.assumptions.settle_s == pytest.approx(1.0, rel=0, abs=0)
+    assert m.assumptions.t_start_s >= 1.0 - 1e-12
+    assert m.units == "rad"
+    assert m.rpe["y"].max_abs_rad == pytest.approx(2 * m.rpe["x"].max_abs_rad, rel=1e-12)
+    h = metric_histories(t, e, window_s=W, settle_s=1.0)
+    with pytest.raises(ValueError):
+        h.rpe_rad[0, 0] = 1.0
+    d = m.as_dict()
+    assert set(d) == {"units", "ape", "mpe", "rpe", "assumptions"}
+    assert d["rpe"]["percentiles_rad"]["x"]["99.73"] == pytest.approx(m.rpe["x"].percentile(99.73), rel=0, abs=0)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"window_s": 0.0}, "window_s"),
+        ({"window_s": 100.0}, "window_s"),
+        ({"settle_s": -1.0}, "settle_s"),
+        ({"settle_s": 9.99}, "settle_s"),
+        ({"convention": "trailing"}, "convention"),
+        ({"percentiles": (101.0,)}, "percentiles"),
+        ({"axes": ("x", "x")}, "axes"),
+    ],
+)
+def test_bad_input_is_refused_with_the_field_named(kwargs, match):
+    t, e = _sine(3.0, 1e-6, 1e-3, 10.0)
+    if "axes" in kwargs:
+        e = np.column_stack([e, e])
+    with pytest.raises(PointingInputError, match=match):
+        pointing_metrics(t, e, **{"settle_s": 1.0, **kwargs})
+
+
+def test_non_uniform_time_is_refused():
+    t = np.array([0.0, 0.1, 0.2, 0.35, 0.4])
+    with pytest.raises(PointingInputError, match="uniformly"):
+        pointing_metrics(t, np.zeros(5), window_s=0.1, settle_s=0.0)
+    with pytest.raises(PointingInputError, match="finite"):
+        pointing_metrics(np.arange(5.0), [0, 1, np.nan, 2, 3], window_s=1.0, settle_s=0.0)
+
+
+# ----------------------------------------------------------------------------- invariants
+
+_conv = st.sampled_from(["centred", "disjoint"])
+_signal = st.lists(st.floats(-1e-5, 1e-5, allow_nan=False), min_size=60, max_size=200)
+
+
+@settings(max_examples=40, deadline=None)
+@given(c=st.floats(-1e-3, 1e-3, allow_nan=False), slope=st.floats(-1e-4, 1e-4, allow_nan=False), conv=_conv)
+def test_rpe_of_constant_is_zero_and_of_ramp_centred_is_zero(c, slope, conv):
+    # A constant equals its window mean; with a centred window a ramp equals its mean too (trapezoid is
+    # exact on linear functions).
+    t = np.arange(0.0, 2.0, 0.01)
+    m = pointing_metrics(t, np.full_like(t, c), window_s=0.1, settle_s=0.2, convention=conv)
+    assert m.rpe["x"].max_abs_rad == pytest.approx(0.0, abs=1e-12 * max(abs(c), 1e-30))
+    assert m.mpe["x"].max_abs_rad == pytest.approx(abs(c), rel=1e-12, abs=1e-300)
+    r = pointing_metrics(t, c + slope * t, window_s=0.1, settle_s=0.2, convention="centred")
+    assert r.rpe["x"].max_abs_rad == pytest.approx(0.0, abs=1e-9 * (abs(c) + abs(slope)) + 1e-300)
+
+
+@settings(max_examples=40, deadline=None)
+@given(values=_signal, scale=st.floats(-50.0, 50.0, allow_nan=False), conv=_conv)
+def test_linearity_in_scale_and_bounds(values, scale, conv):
+    # Metrics are linear maps of e: |metric(a e)| = |a| |metric(e)|; |MPE| <= max|e| (mean of e),
+    # |RPE| <= |e| + |MPE| <= 2 max|e| (triangle inequality).
+    e = np.asarray(values)
+    t = np.arange(e.size) * 0.01
+    kw = {"window_s": 0.1, "settle_s": 0.1, "convention": conv}
+    m = pointing_metrics(t, e, **kw)
+    ms = pointing_metrics(t, scale * e, **kw)
+    for metric in ("APE", "MPE", "RPE"):
+        assert ms[metric]["x"].max_abs_rad == pytest.approx(abs(scale) * m[metric]["x"].max_abs_rad, rel=1e-9, abs=1e-300)
+        assert ms[metric]["x"].rms_rad == pytest.approx(abs(scale) * m[metric]["x"].rms_rad, rel=1e-9, abs=1e-300)
+    emax = np.max(np.abs(e))
+    assert m.mpe["x"].max_abs_rad <= emax * (1 + 1e-12) + 1e-300
+    assert m.rpe["x"].max_abs_rad <= 2 * emax * (1 + 1e-12) + 1e-300
+    assert m.ape["x"].max_abs_rad >= 0.5 * m.rpe["x"].max_abs_rad * (1 - 1e-12)
+
+
+@settings(max_examples=30, deadline=None)
+@given(values=_signal, offset=st.floats(-1e-4, 1e-4, allow_nan=False), conv=_conv)
+def test_rpe_invariant_to_constant_offset(values, offset, conv):
+    # RPE(e + c) = RPE(e): the constant cancels in e - mean(e).
+    e = np.asarray(values)
+    t = np.arange(e.size) * 0.01
+    kw = {"window_s": 0.1, "settle_s": 0.1, "convention": conv}
+    a = metric_histories(t, e, **kw).rpe_rad
+    b = metric_histories(t, e + offset, **kw).rpe_rad
+    np.testing.assert_allclose(b, a, rtol=0, atol=1e-12 * (abs(offset) + 1e-5))
+
+
+@settings(max_examples=20, deadline=None)
+@given(values=_signal, conv=_conv)
+def test_percentiles_ordered_and_bounded_by_max(values, conv):
+    e = np.asarray(values)
+    t = np.arange(e.size) * 0.01
+    m = pointing_metrics(t, e, window_s=0.1, settle_s=0.1, convention=conv)
+    p = [v for _, v in m.rpe["x"].percentiles_rad]
+    assert all(b >= a - 1e-18 for a, b in zip(p, p[1:]))
+    assert p[-1] <= m.rpe["x"].max_abs_rad + 1e-18
