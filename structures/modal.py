@@ -1,0 +1,219 @@
+"""Modal analysis of finite-element models and the cantilever hybrid model at an interface.
+
+Eigenproblems ``K phi = omega^2 M phi`` are solved with ARPACK shift-invert
+(:func:`scipy.sparse.linalg.eigsh`, ``sigma`` below the lowest eigenvalue so
+free-free models with rigid-body modes factorise). Modes are mass-normalised
+(``phi^T M phi = 1``) and signed so that their largest-magnitude component is
+positive (the first one in DOF order on ties).
+
+The cantilever hybrid model at P (Sanfedino et al. 2017, Eq. 3; the project's
+:class:`structures.hybrid.CantileverHybridModel`): with R_P the six rigid-body
+motions about P and Phi the modes clamped at P (all physical DOFs, zero at P)::
+
+    D_P = R_P^T M R_P,    L_P = (Phi^T M R_P)^T.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from structures.fem import FEModel
+from structures.hybrid import CantileverHybridModel, ModeShapes
+
+__all__ = [
+    "ModalError",
+    "EffectiveMassWarning",
+    "ModalResult",
+    "normalise_modes",
+    "solve_modes",
+    "cantilever_modes",
+    "cantilever_hybrid",
+    "effective_mass_fraction",
+    "mode_shapes",
+]
+
+#: fraction of the rigid mass per direction below which a warning is issued
+EFFECTIVE_MASS_THRESHOLD = 0.90
+
+
+class ModalError(ValueError):
+    """Invalid modal-analysis request (names the model, field and value)."""
+
+
+class EffectiveMassWarning(UserWarning):
+    """The kept modes capture less than 90 % of the rigid mass in some direction."""
+
+
+@dataclass(frozen=True)
+class ModalResult:
+    """Modes of a finite-element model.
+
+    Attributes
+    ----------
+    omega_rad_s : (N,) pulsations, rad/s (rigid-body modes clipped at 0).
+    phi : (ndof, N) mass-normalised mode shapes on all physical DOFs of the model.
+    clamped_dofs : physical DOFs held at zero.
+    """
+
+    omega_rad_s: np.ndarray
+    phi: np.ndarray
+    clamped_dofs: tuple[int, ...] = ()
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        return self.omega_rad_s / (2.0 * np.pi)
+
+
+def normalise_modes(phi: np.ndarray, M) -> np.ndarray:
+    """Mass-normalise columns of ``phi`` and make each one's largest-magnitude entry positive."""
+    phi = np.array(phi, dtype=float, copy=True)
+    gm = np.einsum("ij,ij->j", phi, M @ phi)
+    phi /= np.sqrt(gm)
+    idx = np.argmax(np.abs(phi), axis=0)
+    sign = np.sign(phi[idx, np.arange(phi.shape[1])])
+    sign[sign == 0] = 1.0
+    return phi * sign
+
+
+def _reduced(model: FEModel, clamped_dofs: np.ndarray):
+    T, independent = model.constraint_map()
+    keep = np.flatnonzero(~np.isin(independent, clamped_dofs))
+    T = T[:, keep].tocsc()
+    Kr = (T.T @ model.K @ T).tocsc()
+    Mr = (T.T @ model.M @ T).tocsc()
+    return T, 0.5 * (Kr + Kr.T), 0.5 * (Mr + Mr.T)
+
+
+def solve_modes(
+    model: FEModel,
+    n_modes: int | None = None,
+    clamped_nodes=(),
+    max_frequency_hz: float | None = None,
+    shift_hz: float = 0.01,
+) -> ModalResult:
+    """Lowest modes of a model, free or with some nodes clamped.
+
+    Parameters
+    ----------
+    model : the finite-element model (rigid links are eliminated first).
+    n_modes : number of modes at least (>= 1); with ``max_frequency_hz`` the minimum kept.
+    clamped_nodes : node indices whose DOFs are held at zero.
+    max_frequency_hz : if given, return every mode up to this frequency (and at least ``n_modes``).
+    shift_hz : the shift is ``sigma = -(2 pi shift_hz)^2`` (below the rigid-body modes).
+
+    Returns
+    -------
+    ModalResult with modes on all physical DOFs.
+    """
+    if n_modes is None and max_frequency_hz is None:
+        raise ModalError("solve_modes: give n_modes or max_frequency_hz")
+    n_min = 1 if n_modes is None else int(n_modes)
+    if n_min < 1:
+        raise ModalError(f"solve_modes: n_modes = {n_modes!r} must be >= 1")
+    clamped = np.concatenate([model.node_dofs(int(n)) for n in clamped_nodes]) if len(clamped_nodes) else np.zeros(0, int)
+    T, Kr, Mr = _reduced(model, clamped)
+    nr = Kr.shape[0]
+    if n_min >= nr - 1:
+        raise ModalError(f"solve_modes: n_modes = {n_min} must be < {nr - 1} (DOFs after constraints)")
+    sigma = -((2.0 * np.pi * shift_hz) ** 2)
+    op = spla.splu((Kr - sigma * Mr).tocsc())
+    OPinv = spla.LinearOperator(Kr.shape, matvec=op.solve, dtype=float)
+    k = n_min if max_frequency_hz is None else max(n_min, 12)
+    while True:
+        k = min(k, nr - 2)
+        lam, vec = spla.eigsh(Kr, k=k, M=Mr, sigma=sigma, which="LM", OPinv=OPinv)
+        order = np.argsort(lam)
+        lam, vec = lam[order], vec[:, order]
+        if max_frequency_hz is None or lam[-1] > (2.0 * np.pi * max_frequency_hz) ** 2 or k >= nr - 2:
+            break
+        k *= 2
+    if max_frequency_hz is not None:
+        keep = max(n_min, int(np.count_nonzero(lam <= (2.0 * np.pi * max_frequency_hz) ** 2)))
+        lam, vec = lam[:keep], vec[:, :keep]
+    vec = normalise_modes(vec, Mr)
+    phi = np.asarray(T @ vec)
+    omega = np.sqrt(np.clip(lam, 0.0, None))
+    return ModalResult(omega, phi, tuple(int(d) for d in clamped))
+
+
+def cantilever_modes(model: FEModel, interface_node: int, n_modes: int | None = None,
+                     max_frequency_hz: float | None = None) -> ModalResult:
+    """Modes with the 6-DOF ``interface_node`` clamped (see :func:`solve_modes`)."""
+    if model.node_ndof[interface_node] != 6:
+        raise ModalError(f"cantilever_modes: interface node {interface_node} must have 6 DOFs")
+    return solve_modes(model, n_modes, (interface_node,), max_frequency_hz)
+
+
+def effective_mass_fraction(D_P: np.ndarray, L_P: np.ndarray) -> np.ndarray:
+    """Per rigid direction (6,), ``diag(L_P L_P^T) / diag(D_P)``."""
+    return np.einsum("ij,ij->i", L_P, L_P) / np.diag(D_P)
+
+
+def cantilever_hybrid(
+    model: FEModel,
+    interface_node: int,
+    name: str,
+    zeta: float | np.ndarray,
+    n_modes: int | None = 10,
+    max_frequency_hz: float | None = None,
+    source: str = "",
+    assumptions: tuple[str, ...] = (),
+    with_shapes: bool = True,
+) -> CantileverHybridModel:
+    """Cantilever hybrid model of ``model`` at its interface node P.
+
+    Parameters
+    ----------
+    model : finite-element model, coordinates in the appendage frame Ra.
+    interface_node : 6-DOF node at the interface point P (clamped for the modes).
+    name : appendage name.
+    zeta : modal damping ratio, one for all modes or (N,).
+    n_modes : number of modes (minimum if ``max_frequency_hz`` is given).
+    max_frequency_hz : keep every cantilever mode up to this frequency.
+    source, assumptions : carried into the model.
+    with_shapes : attach translational mode shapes on the nodes.
+
+    Returns
+    -------
+    CantileverHybridModel; warns with :class:`EffectiveMassWarning` when a direction has
+    less than 90 % of its rigid mass in the kept modes.
+    """
+    modes = cantilever_modes(model, interface_node, n_modes, max_frequency_hz)
+    P = model.nodes_m[interface_node]
+    R = model.rigid_body_modes(P)
+    MR = model.M @ R
+    D = R.T @ MR
+    D = 0.5 * (D + D.T)
+    L = (modes.phi.T @ MR).T
+    n = L.shape[1]
+    z = np.broadcast_to(np.asarray(zeta, float), (n,)).copy()
+    frac = effective_mass_fraction(D, L)
+    low = [f"{lab} {f:.1%}" for lab, f in zip(("x", "y", "z", "rx", "ry", "rz"), frac) if f < EFFECTIVE_MASS_THRESHOLD]
+    if low:
+        warnings.warn(
+            f"appendage {name!r}: the {n} kept modes capture less than "
+            f"{EFFECTIVE_MASS_THRESHOLD:.0%} of the rigid mass in: {', '.join(low)}",
+            EffectiveMassWarning,
+            stacklevel=2,
+        )
+    shapes = mode_shapes(model, modes.phi, P) if with_shapes else None
+    return CantileverHybridModel(name, D, L, modes.omega_rad_s, z, source, tuple(assumptions), shapes)
+
+
+def mode_shapes(model: FEModel, phi: np.ndarray, origin_m) -> ModeShapes:
+    """Translational mode shapes on the nodes, coordinates relative to ``origin_m``."""
+    off = model.offsets[:-1]
+    trans = off[:, None] + np.arange(3)[None, :]
+    shp = phi[trans.reshape(-1), :].reshape(model.n_nodes, 3, -1)
+    return ModeShapes(
+        model.nodes_m - np.asarray(origin_m, float).reshape(1, 3),
+        np.transpose(shp, (2, 0, 1)),
+        model.triangles,
+        model.edges,
+    )
+

@@ -1,0 +1,224 @@
+"""Solid finite elements through netgen/NGSolve: the one adapter of this engine.
+
+Geometry is built with ``netgen.occ`` (boxes glued into one conforming solid,
+one material region per box), meshed into tetrahedra by netgen, and
+discretised by NGSolve with a quadratic (order 2) ``VectorH1`` space: the
+quadratic tetrahedron (10 nodes), linear isotropic elasticity per region.
+The stiffness and mass matrices are exported to scipy and converted from
+NGSolve's hierarchical order-2 basis to the nodal (Lagrange) basis, so that
+every DOF is a displacement of a node (vertices and edge midpoints): 3 DOF a
+node, node-major, which is what rigid links, mode shapes and floating-frame
+multibody bodies need.
+
+Nothing outside this module imports netgen or NGSolve.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+
+__all__ = ["SolidError", "SolidMaterial", "BoxRegion", "SolidMesh", "mesh_boxes"]
+
+#: value at the edge midpoint of NGSolve's order-2 H1 edge shape function (measured: -1/8
+#: for every edge; the shape function is -lambda_a lambda_b / 2)
+_EDGE_MIDPOINT_VALUE = -0.125
+
+
+class SolidError(ValueError):
+    """Invalid solid-model data (names the field and value)."""
+
+
+@dataclass(frozen=True)
+class SolidMaterial:
+    """Linear isotropic elastic material, SI units.
+
+    Attributes
+    ----------
+    e_pa : Young's modulus, Pa (> 0).
+    nu : Poisson's ratio, in [0, 0.5).
+    rho_kg_m3 : density, kg/m^3 (> 0).
+    """
+
+    e_pa: float
+    nu: float
+    rho_kg_m3: float
+
+    def __post_init__(self) -> None:
+        for name, lo, hi in (("e_pa", 0.0, np.inf), ("nu", -1.0, 0.5), ("rho_kg_m3", 0.0, np.inf)):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not np.isfinite(v) or not (lo < v < hi or (name == "nu" and v == 0.0)):
+                raise SolidError(f"solid material: field {name!r} = {v!r} outside ({lo}, {hi})")
+
+
+@dataclass(frozen=True)
+class BoxRegion:
+    """An axis-aligned box with a material (one region of the solid).
+
+    Attributes
+    ----------
+    name : region name (letters, digits, underscores).
+    min_m, max_m : (3,) opposite corners, m.
+    material : the region's material.
+    """
+
+    name: str
+    min_m: tuple[float, float, float]
+    max_m: tuple[float, float, float]
+    material: SolidMaterial
+
+    def __post_init__(self) -> None:
+        lo = np.asarray(self.min_m, float).reshape(3)
+        hi = np.asarray(self.max_m, float).reshape(3)
+        if not np.all(hi > lo):
+            raise SolidError(f"box region {self.name!r}: max_m {hi.tolist()} must exceed min_m {lo.tolist()}")
+        if not self.name.replace("_", "").isalnum():
+            raise SolidError(f"box region name {self.name!r} must be letters, digits and underscores")
+        object.__setattr__(self, "min_m", tuple(float(v) for v in lo))
+        object.__setattr__(self, "max_m", tuple(float(v) for v in hi))
+
+    @property
+    def volume_m3(self) -> float:
+        return float(np.prod(np.subtract(self.max_m, self.min_m)))
+
+
+@dataclass(frozen=True)
+class SolidMesh:
+    """Quadratic-tetrahedron solid on nodal DOFs (3 a node, node-major).
+
+    Attributes
+    ----------
+    nodes_m : (n, 3) node coordinates (vertices, then edge midpoints), m.
+    K : (3n, 3n) csr stiffness, N/m.
+    M : (3n, 3n) csr consistent mass, kg.
+    triangles : (t, 3) boundary triangles (vertex node indices).
+    n_elements : number of tetrahedra.
+    n_vertices : number of mesh vertices (the first nodes).
+    maxh_m : the mesh size requested from netgen, m.
+    regions : region names.
+    description : one line saying what mesh this is.
+    """
+
+    nodes_m: np.ndarray
+    K: sp.csr_matrix
+    M: sp.csr_matrix
+    triangles: np.ndarray
+    n_elements: int
+    n_vertices: int
+    maxh_m: float
+    regions: tuple[str, ...]
+    description: str = field(default="")
+
+    @property
+    def n_nodes(self) -> int:
+        return int(self.nodes_m.shape[0])
+
+    def nodes_on_plane(self, axis: int, value_m: float, tol_m: float = 1e-9) -> np.ndarray:
+        """Indices of the nodes with coordinate ``axis`` equal to ``value_m`` (within ``tol_m``)."""
+        return np.flatnonzero(np.abs(self.nodes_m[:, axis] - value_m) <= tol_m)
+
+
+def _build_geometry(boxes):
+    from netgen.occ import Box, Glue, OCCGeometry, Pnt
+
+    solids = []
+    for b in boxes:
+        s = Box(Pnt(*b.min_m), Pnt(*b.max_m))
+        s.mat(b.name)
+        solids.append(s)
+    shape = solids[0] if len(solids) == 1 else Glue(solids)
+    return OCCGeometry(shape)
+
+
+def mesh_boxes(boxes, maxh_m: float) -> SolidMesh:
+    """Mesh glued boxes into quadratic tetrahedra and assemble K and M.
+
+    Parameters
+    ----------
+    boxes : sequence of :class:`BoxRegion` (touching boxes share a conforming interface).
+    maxh_m : largest element size passed to netgen, m.
+
+    Returns
+    -------
+    SolidMesh
+    """
+    import ngsolve as ngs
+
+    boxes = list(boxes)
+    if not boxes:
+        raise SolidError("mesh_boxes: no box given")
+    names = [b.name for b in boxes]
+    if len(set(names)) != len(names):
+        raise SolidError(f"mesh_boxes: region names must be unique, got {names}")
+    maxh = float(maxh_m)
+    if not np.isfinite(maxh) or maxh <= 0.0:
+        raise SolidError(f"mesh_boxes: maxh_m = {maxh_m!r} must be > 0")
+    geo = _build_geometry(boxes)
+    ngmesh = geo.GenerateMesh(maxh=maxh)
+    mesh = ngs.Mesh(ngmesh)
+    mats = {b.name: b.material for b in boxes}
+    regions = tuple(mesh.GetMaterials())
+    unknown = set(regions) - set(mats)
+    if unknown:
+        raise SolidError(f"mesh_boxes: mesh regions {sorted(unknown)} have no material")
+    E = mesh.MaterialCF({r: mats[r].e_pa for r in regions}, default=0.0)
+    nu = mesh.MaterialCF({r: mats[r].nu for r in regions}, default=0.0)
+    rho = mesh.MaterialCF({r: mats[r].rho_kg_m3 for r in regions}, default=0.0)
+    mu = E / (2.0 * (1.0 + nu))
+    lam = E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu))
+
+    fes = ngs.VectorH1(mesh, order=2)
+    u, v = fes.TnT()
+    eu, ev = ngs.Sym(ngs.Grad(u)), ngs.Sym(ngs.Grad(v))
+    a = ngs.BilinearForm(fes)
+    a += (2.0 * mu * ngs.InnerProduct(eu, ev) + lam * ngs.Trace(eu) * ngs.Trace(ev)) * ngs.dx
+    m = ngs.BilinearForm(fes)
+    m += rho * ngs.InnerProduct(u, v) * ngs.dx
+    a.Assemble()
+    m.Assemble()
+    Kh = _to_scipy(a.mat, fes.ndof)
+    Mh = _to_scipy(m.mat, fes.ndof)
+
+    # nodal numbering: vertices, then edge midpoints; transformation hierarchical <- nodal
+    nv, ne = mesh.nv, mesh.nedge
+    scalar = fes.components[0]
+    ns = scalar.ndof
+    verts = np.array([p.point for p in mesh.vertices], dtype=float)
+    edge_v = np.array([[vv.nr for vv in e.vertices] for e in mesh.edges], dtype=int).reshape(-1, 2)
+    edge_dof = np.array([scalar.GetDofNrs(e)[0] for e in mesh.edges], dtype=int)
+    vert_dof = np.array([scalar.GetDofNrs(vv)[0] for vv in mesh.vertices], dtype=int)
+    if ns != nv + ne:
+        raise SolidError(f"mesh_boxes: unexpected order-2 space ({ns} DOFs for {nv} vertices and {ne} edges)")
+    nodes = np.vstack([verts, 0.5 * (verts[edge_v[:, 0]] + verts[edge_v[:, 1]])])
+    n = nodes.shape[0]
+    # scalar map h = A n: h_vertex = n_vertex, h_edge = (n_mid - (n_a + n_b) / 2) / c
+    c = _EDGE_MIDPOINT_VALUE
+    rows = np.r_[vert_dof, edge_dof, edge_dof, edge_dof]
+    cols = np.r_[np.arange(nv), nv + np.arange(ne), edge_v[:, 0], edge_v[:, 1]]
+    vals = np.r_[np.ones(nv), np.full(ne, 1.0 / c), np.full(2 * ne, -0.5 / c)]
+    A1 = sp.csr_matrix((vals, (rows, cols)), shape=(ns, n))
+    # vector map: hierarchical index comp*ns + h, nodal index 3*node + comp
+    blocks = []
+    for comp in range(3):
+        P = sp.csr_matrix((np.ones(n), (np.arange(n), 3 * np.arange(n) + comp)), shape=(n, 3 * n))
+        blocks.append(A1 @ P)
+    A = sp.vstack(blocks).tocsr()
+    K = (A.T @ Kh @ A).tocsr()
+    M = (A.T @ Mh @ A).tocsr()
+    K = 0.5 * (K + K.T)
+    M = 0.5 * (M + M.T)
+    tri = np.array([[vv.nr for vv in el.vertices] for el in mesh.Elements(ngs.BND)], dtype=int).reshape(-1, 3)
+    desc = (
+        f"netgen/NGSolve quadratic tetrahedra (10-node, order-2 H1), maxh {maxh:g} m, "
+        f"{mesh.ne} elements, {n} nodes, regions {', '.join(regions)}"
+    )
+    return SolidMesh(nodes, K.tocsr(), M.tocsr(), tri, int(mesh.ne), int(nv), maxh, regions, desc)
+
+
+def _to_scipy(mat, ndof: int) -> sp.csr_matrix:
+    rows, cols, vals = mat.COO()
+    return sp.csr_matrix(
+        (np.asarray(vals, float), (np.asarray(rows, int), np.asarray(cols, int))), shape=(ndof, ndof)
+    )
