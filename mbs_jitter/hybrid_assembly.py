@@ -1,0 +1,138 @@
+"""The second, independent assembly: second-order equations in hybrid coordinates.
+
+Coordinates ``q = [x_O (6: hub translation and rotation at the point O, Rb) ; theta (one per
+revolute joint) ; eta (all modal coordinates)]``. The linearised kinetic energy of each
+appendage is ``1/2 [u ; eta_dot]^T [[D_P, L_P], [L_P^T, I]] [u ; eta_dot]`` with the motion of its
+interface ``u = G x_O_dot + r theta_dot`` (G the motion map to P in Ra, r = [0 ; axis]), so::
+
+    M q_ddot + C q_dot + K q = Q,    Q = [wrench on the hub at O ; C_m per joint ; 0]
+    C = diag(0, 0, 2 zeta omega),   K = diag(0, 0, omega^2)
+
+(the motor torque is an internal couple: hub and appendage receive opposite torques, whose
+virtual work is C_m * delta theta). The inverse model follows from ``q_ddot = M^-1 (Q - C q_dot - K q)``
+with the modal coordinates as states. This method shares no code with :mod:`mbs_jitter.sdt`
+but the spacecraft objects, so that agreement of the two checks both.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mbs_jitter import signals as sg
+from mbs_jitter.spacecraft import Spacecraft
+
+__all__ = ["HybridMatrices", "hybrid_matrices", "inverse_model", "flexible_frequencies_hz"]
+
+
+@dataclass(frozen=True)
+class HybridMatrices:
+    """Mass, damping and stiffness in hybrid coordinates, with their labels.
+
+    ``n_rigid`` = 6 hub DOF + number of revolute joints; the rest are modal coordinates.
+    """
+
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    coordinates: tuple[str, ...]
+    n_rigid: int
+    point_m: np.ndarray
+
+
+def hybrid_matrices(sc: Spacecraft, point_m=None) -> HybridMatrices:
+    """Assemble M, C, K at ``point_m`` (Rb; default: the system centre of mass)."""
+    if point_m is None:
+        point_m = sc.mass_properties().com_m
+    point_m = np.asarray(point_m, float)
+    joints = sc.joints
+    k = len(joints)
+    nm = sc.n_modes
+    nr = 6 + k
+    n = nr + nm
+    M = np.zeros((n, n))
+    Cd = np.zeros((n, n))
+    K = np.zeros((n, n))
+    M[:6, :6] = sc.hub.mass_matrix(point_m)
+    coords = [f"x_{c}" for c in ("tx", "ty", "tz", "rx", "ry", "rz")]
+    coords += [sg.joint_angle(a.name) for a in joints]
+    j = nr
+    for app in sc.appendages:
+        m = app.modal
+        N = m.n_modes
+        # E maps q_dot to [u (6) ; eta_dot (N)] of this appendage
+        E = np.zeros((6 + N, n))
+        E[:6, :6] = app.motion_map(point_m)
+        if app.is_revolute:
+            E[:6, 6 + joints.index(app)] = app.joint_direction()
+        E[6:, j : j + N] = np.eye(N)
+        Ma = np.block([[m.D_P, m.L_P], [m.L_P.T, np.eye(N)]])
+        M += E.T @ Ma @ E
+        K[j : j + N, j : j + N] = np.diag(m.omega_rad_s**2)
+        Cd[j : j + N, j : j + N] = np.diag(2.0 * m.zeta * m.omega_rad_s)
+        coords += [f"{m.name}_eta{i + 1}" for i in range(N)]
+        j += N
+    M = 0.5 * (M + M.T)
+    return HybridMatrices(M, Cd, K, tuple(coords), nr, point_m)
+
+
+def inverse_model(sc: Spacecraft, *, positions: bool = True):
+    """The inverse model at the system centre of mass, from the hybrid-coordinate equations.
+
+    Same signals as :func:`mbs_jitter.sdt.inverse_model` (``at_com=True``).
+    """
+    H = hybrid_matrices(sc)
+    nr = H.n_rigid
+    n = H.M.shape[0]
+    nm = n - nr
+    Minv = np.linalg.solve(H.M, np.eye(n))
+    Kee = H.K[nr:, nr:]
+    Cee = H.C[nr:, nr:]
+    # q_ddot = Minv[:, :nr] u - Minv[:, nr:] (Cee eta_dot + Kee eta),  u = [wrench ; C_m]
+    Fx = -Minv[:, nr:] @ np.hstack([Kee, Cee])
+    Fu = Minv[:, :nr]
+    A = np.block([[np.zeros((nm, nm)), np.eye(nm)], [Fx[nr:]]])
+    B = np.vstack([np.zeros((nm, nr)), Fu[nr:]])
+    C = Fx[:nr]
+    D = Fu[:nr]
+    joints = [a.name for a in sc.joints]
+    states = []
+    for app in sc.appendages:
+        states += sg.modal_states(app.name, app.modal.n_modes)
+    # the state order of the sdt model is [eta_a ; etad_a] per appendage: permute to match
+    order = []
+    off = 0
+    for app in sc.appendages:
+        N = app.modal.n_modes
+        order += list(range(off, off + N)) + list(range(nm + off, nm + off + N))
+        off += N
+    P = np.eye(2 * nm)[order]
+    A, B, C = P @ A @ P.T, P @ B, C @ P.T
+    inputs = list(sg.WRENCH) + [sg.joint_torque(j) for j in joints]
+    outputs = list(sg.MOTION) + [sg.joint_accel(j) for j in joints]
+    sys = sg.named_ss(A, B, C, D, inputs, outputs, states, name=f"inverse_hybrid[{sc.name}]")
+    if positions:
+        from mbs_jitter.sdt import position_pairs
+
+        sys = sg.add_position_outputs(sys, position_pairs(sc), name=sys.name)
+    return sys
+
+
+def flexible_frequencies_hz(sc: Spacecraft, *, locked: bool) -> np.ndarray:
+    """Undamped natural frequencies (Hz, ascending) of the flexible modes of the free-floating spacecraft.
+
+    ``locked=True`` clamps every revolute joint (drives locked); ``locked=False`` leaves the
+    joints free (zero motor torque). The rigid-body and free-joint motions (zero frequency)
+    are not listed.
+    """
+    s = sc.locked() if locked else sc
+    H = hybrid_matrices(s)
+    nr = H.n_rigid
+    if H.M.shape[0] == nr:
+        return np.zeros(0)
+    # condense the rigid coordinates (no stiffness on them): modal block of M^-1 times K
+    Minv = np.linalg.inv(H.M)
+    lam = np.linalg.eigvals(Minv[nr:, nr:] @ H.K[nr:, nr:])
+    lam = np.sort(np.real(lam))
+    return np.sqrt(np.clip(lam, 0.0, None)) / (2.0 * np.pi)

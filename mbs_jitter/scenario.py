@@ -1,0 +1,266 @@
+"""Scenario files: TOML, validated with pydantic, turned into the project's objects.
+
+A scenario describes the spacecraft (hub, appendages and their connections) and, in the
+sections that later capabilities add, the drive mechanism, attitude control, pointing and
+mirror. Every value is checked when the file is read: an unknown key, a missing value or a
+value out of range raises :class:`mbs_jitter.errors.ScenarioError` naming the file, the key
+and its line. Angles are in degrees in the file and radians inside the code.
+
+The appendage modal data come from exactly one source per appendage:
+
+- ``modal``: typed in (as the Satellite Dynamics Toolbox allows): mass properties at the
+  interface point, cantilever frequencies, damping and participation factors;
+- ``model_of``: the same modal model as another appendage of the file (e.g. the south wing
+  is the north wing mounted the other way round).
+"""
+
+from __future__ import annotations
+
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from mbs_jitter.errors import ModelError, ScenarioError
+from mbs_jitter.kinematics import axis_angle_matrix
+from mbs_jitter.spacecraft import Appendage, RevoluteJoint, RigidConnection, RigidHub, Spacecraft
+from structures.hybrid import CantileverHybridModel, HybridModelError, rigid_mass_matrix
+
+__all__ = ["Scenario", "load_scenario", "reference_scenario_path", "build_spacecraft", "REFERENCE_NAME"]
+
+REFERENCE_NAME = "reference"
+
+Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+Mat3 = Annotated[list[Vec3], Field(min_length=3, max_length=3)]
+Row6 = Annotated[list[float], Field(min_length=6, max_length=6)]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+
+
+class HubConfig(_Strict):
+    """The rigid hub: mass (kg), inertia about its centre of mass in Rb (kg m^2), centre of mass (m)."""
+
+    mass_kg: float = Field(gt=0.0)
+    inertia_kg_m2: Mat3
+    com_m: Vec3 = Field(default_factory=lambda: [0.0, 0.0, 0.0],
+                        description="centre of mass in Rb; default: at the origin B")
+
+
+class RotationConfig(_Strict):
+    """A rotation by ``angle_deg`` about ``axis`` (Ra coordinates to Rb coordinates)."""
+
+    axis: Vec3
+    angle_deg: float
+
+    @field_validator("axis")
+    @classmethod
+    def _nonzero(cls, v):
+        if float(np.linalg.norm(v)) == 0.0:
+            raise ValueError("axis must be non-zero")
+        return v
+
+    def matrix(self) -> np.ndarray:
+        a = np.asarray(self.axis, float)
+        return axis_angle_matrix(a / np.linalg.norm(a), np.deg2rad(self.angle_deg))
+
+
+class RigidJointConfig(_Strict):
+    type: Literal["rigid"]
+
+
+class RevoluteJointConfig(_Strict):
+    """Revolute joint about ``axis`` (in Ra, normalised), at the tilt ``tilt_deg``."""
+
+    type: Literal["revolute"]
+    axis: Vec3
+    tilt_deg: float = Field(ge=-360.0, le=360.0)
+
+    @field_validator("axis")
+    @classmethod
+    def _nonzero(cls, v):
+        if float(np.linalg.norm(v)) == 0.0:
+            raise ValueError("axis must be non-zero")
+        return v
+
+
+class ModalConfig(_Strict):
+    """Directly entered cantilever modal data at the interface point P, in Ra.
+
+    ``participation`` has one row per mode: the 6 participation factors l_i of Eq. (3)
+    (kg^1/2 for the forces, kg^1/2 m for the torques about P).
+    """
+
+    mass_kg: float = Field(gt=0.0)
+    com_m: Vec3
+    inertia_com_kg_m2: Mat3
+    frequencies_hz: list[Annotated[float, Field(gt=0.0)]]
+    zeta: Annotated[float, Field(ge=0.0, lt=1.0)] | list[Annotated[float, Field(ge=0.0, lt=1.0)]]
+    participation: list[Row6]
+
+    @model_validator(mode="after")
+    def _sizes(self):
+        n = len(self.frequencies_hz)
+        if len(self.participation) != n:
+            raise ValueError(f"participation has {len(self.participation)} rows for {n} frequencies")
+        if isinstance(self.zeta, list) and len(self.zeta) != n:
+            raise ValueError(f"zeta has {len(self.zeta)} values for {n} frequencies")
+        return self
+
+
+class AppendageConfig(_Strict):
+    """An appendage: where it is, how it is connected, and where its modal data come from."""
+
+    attachment_m: Vec3
+    rotation: RotationConfig | None = Field(
+        default=None, description="mounting rotation at zero tilt; none means Ra parallel to Rb")
+    joint: Annotated[RigidJointConfig | RevoluteJointConfig, Field(discriminator="type")]
+    modal: ModalConfig | None = None
+    model_of: str | None = None
+
+    @model_validator(mode="after")
+    def _one_source(self):
+        given = [k for k in ("modal", "model_of") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(f"give exactly one modal data source of 'modal', 'model_of' (got {given or 'none'})")
+        return self
+
+
+class Scenario(_Strict):
+    """A whole scenario file."""
+
+    name: str
+    description: str = ""
+    hub: HubConfig
+    appendages: dict[str, AppendageConfig] = Field(default_factory=dict)
+    assumptions: list[str] = Field(default_factory=list)
+    #: where the file was read from (set by :func:`load_scenario`)
+    source: str = Field(default="<memory>", exclude=True)
+
+    @model_validator(mode="after")
+    def _refs(self):
+        for name, app in self.appendages.items():
+            if app.model_of is not None:
+                target = self.appendages.get(app.model_of)
+                if target is None:
+                    raise ValueError(f"appendages.{name}.model_of: no appendage named {app.model_of!r}")
+                if target.model_of is not None:
+                    raise ValueError(f"appendages.{name}.model_of: {app.model_of!r} itself uses model_of")
+        return self
+
+
+def reference_scenario_path() -> Path:
+    """The built-in reference case's scenario file."""
+    return Path(str(resources.files("mbs_jitter") / "data" / "reference.toml"))
+
+
+def _key_line(text: str, loc: tuple) -> int | None:
+    """Best-effort line number (1-based) of the key at ``loc`` in a TOML text."""
+    keys = [str(k) for k in loc if not isinstance(k, int)]
+    if not keys:
+        return None
+    table: list[str] = []
+    best = None
+    for i, raw in enumerate(text.splitlines(), start=1):
+        line = raw.split("#", 1)[0].strip()
+        if line.startswith("[") and line.endswith("]"):
+            table = [p.strip().strip('"') for p in line.strip("[]").split(".")]
+            if table == keys:
+                best = i
+            continue
+        if "=" in line:
+            key = line.split("=", 1)[0].strip().strip('"')
+            path = table + [p.strip() for p in key.split(".")]
+            if path == keys:
+                return i
+            if best is None and path[: len(keys)] == keys:
+                best = i
+    if best is None and len(loc) > 1:
+        return _key_line(text, loc[:-1])
+    return best
+
+
+def load_scenario(path: str | Path | None = None) -> Scenario:
+    """Read and validate a scenario file (the built-in reference case when ``path`` is None)."""
+    path = reference_scenario_path() if path is None else Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read the scenario file: {exc.strerror or exc}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    try:
+        scenario = Scenario.model_validate(data)
+    except ValidationError as exc:
+        msgs = []
+        for err in exc.errors():
+            loc = tuple(err["loc"])
+            # drop pydantic's union/discriminator tags from the key path
+            key = ".".join(str(p) for p in loc if not (isinstance(p, str) and p in ("rigid", "revolute", "list[constrained-float]", "constrained-float")))
+            line = _key_line(text, tuple(p for p in loc if isinstance(p, (str, int)) and not (isinstance(p, str) and p in ("rigid", "revolute"))))
+            where = f"{path}:{line}" if line else str(path)
+            if err["type"] == "extra_forbidden":
+                msgs.append(f"{where}: unknown key {key!r}")
+            elif err["type"] == "missing":
+                msgs.append(f"{where}: missing value for key {key!r}")
+            else:
+                msgs.append(f"{where}: key {key!r}: {err['msg']} (got {err.get('input')!r})")
+        raise ScenarioError("invalid scenario:\n  " + "\n  ".join(msgs)) from None
+    return scenario.model_copy(update={"source": str(path)})
+
+
+def _modal_model(name: str, cfg: ModalConfig, source: str, assumptions: tuple[str, ...]) -> CantileverHybridModel:
+    D = rigid_mass_matrix(cfg.mass_kg, cfg.com_m, cfg.inertia_com_kg_m2)
+    n = len(cfg.frequencies_hz)
+    L = np.array(cfg.participation, dtype=float).reshape(n, 6).T
+    zeta = np.full(n, cfg.zeta) if not isinstance(cfg.zeta, list) else np.array(cfg.zeta)
+    return CantileverHybridModel(
+        name=name, D_P=D, L_P=L, omega_rad_s=2.0 * np.pi * np.array(cfg.frequencies_hz, dtype=float),
+        zeta=zeta, source=source, assumptions=assumptions,
+    )
+
+
+def build_spacecraft(scenario: Scenario, *, tilt_deg: float | dict[str, float] | None = None) -> Spacecraft:
+    """The :class:`Spacecraft` of a scenario, optionally at other joint tilts (degrees).
+
+    Raises :class:`ScenarioError` naming the file and the appendage when the data are
+    physically inconsistent (e.g. a residual mass that is indefinite).
+    """
+    where = scenario.source
+    modal: dict[str, CantileverHybridModel] = {}
+    try:
+        for name, cfg in scenario.appendages.items():
+            if cfg.modal is not None:
+                modal[name] = _modal_model(name, cfg.modal, f"{where}: appendages.{name}.modal",
+                                           ("modal data entered directly",))
+        apps = []
+        for name, cfg in scenario.appendages.items():
+            m = modal[name] if cfg.model_of is None else _renamed(modal[cfg.model_of], name)
+            T = np.eye(3) if cfg.rotation is None else cfg.rotation.matrix()
+            if isinstance(cfg.joint, RevoluteJointConfig):
+                ax = np.asarray(cfg.joint.axis, float)
+                conn = RevoluteJoint(ax / np.linalg.norm(ax), np.deg2rad(cfg.joint.tilt_deg))
+            else:
+                conn = RigidConnection()
+            apps.append(Appendage(m, cfg.attachment_m, T, conn))
+        hub = RigidHub(scenario.hub.mass_kg, scenario.hub.inertia_kg_m2, scenario.hub.com_m)
+        sc = Spacecraft(hub, tuple(apps), name=scenario.name, assumptions=tuple(scenario.assumptions))
+        if tilt_deg is not None:
+            if isinstance(tilt_deg, dict):
+                sc = sc.with_tilts({k: np.deg2rad(v) for k, v in tilt_deg.items()})
+            else:
+                sc = sc.with_tilts(np.deg2rad(float(tilt_deg)))
+    except (ModelError, HybridModelError) as exc:
+        raise ScenarioError(f"{where}: {exc}") from None
+    return sc
+
+
+def _renamed(m: CantileverHybridModel, name: str) -> CantileverHybridModel:
+    return CantileverHybridModel(name, m.D_P, m.L_P, m.omega_rad_s, m.zeta, m.source,
+                                 m.assumptions + (f"same modal model as the appendage {m.name!r}",), m.shapes)

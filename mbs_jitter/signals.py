@@ -1,0 +1,143 @@
+"""Signal names of the linear models, and the state-space helpers that keep them.
+
+Every model is a :class:`control.StateSpace` with named inputs, outputs and states. The
+names are built here, once, so that models built by different methods can be compared and
+wired by name.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import control as ct
+import numpy as np
+
+__all__ = [
+    "MOTION",
+    "WRENCH",
+    "HUB_FORCE",
+    "HUB_ACCEL",
+    "ATTITUDE",
+    "RATE",
+    "modal_states",
+    "joint_torque",
+    "joint_accel",
+    "joint_angle",
+    "joint_rate",
+    "named_ss",
+    "partial_inverse",
+    "add_position_outputs",
+]
+
+#: motion components of a point: linear acceleration (m/s^2), angular acceleration (rad/s^2)
+MOTION = ("a_x", "a_y", "a_z", "wd_x", "wd_y", "wd_z")
+#: wrench components: force (N), torque (N m)
+WRENCH = ("F_x", "F_y", "F_z", "T_x", "T_y", "T_z")
+HUB_FORCE = WRENCH
+HUB_ACCEL = MOTION
+#: small-angle hub attitude (rad) and rates (rad/s) about the hub axes
+ATTITUDE = ("att_x", "att_y", "att_z")
+RATE = ("rate_x", "rate_y", "rate_z")
+
+
+def modal_states(name: str, n: int) -> list[str]:
+    return [f"{name}_eta{i + 1}" for i in range(n)] + [f"{name}_etad{i + 1}" for i in range(n)]
+
+
+def joint_torque(name: str) -> str:
+    return f"Cm_{name}"
+
+
+def joint_accel(name: str) -> str:
+    return f"thetadd_{name}"
+
+
+def joint_angle(name: str) -> str:
+    return f"theta_{name}"
+
+
+def joint_rate(name: str) -> str:
+    return f"thetad_{name}"
+
+
+def named_ss(A, B, C, D, inputs: Sequence[str], outputs: Sequence[str], states: Sequence[str], name: str | None = None):
+    """A continuous-time state-space system with the given signal names (empty state allowed)."""
+    A = np.atleast_2d(np.asarray(A, float)).reshape(len(states), len(states))
+    B = np.asarray(B, float).reshape(len(states), len(inputs))
+    C = np.asarray(C, float).reshape(len(outputs), len(states))
+    D = np.asarray(D, float).reshape(len(outputs), len(inputs))
+    kw = {"name": name} if name else {}
+    return ct.ss(A, B, C, D, inputs=list(inputs), outputs=list(outputs), states=list(states), **kw)
+
+
+def _mats(sys):
+    return (np.asarray(sys.A, float), np.asarray(sys.B, float), np.asarray(sys.C, float), np.asarray(sys.D, float))
+
+
+def partial_inverse(sys, inputs: Sequence[str], outputs: Sequence[str], name: str | None = None):
+    """Exchange the roles of some inputs and outputs of ``sys`` (a partial inversion).
+
+    With ``y1 = C1 x + D11 u1 + D12 u2`` and ``D11`` square invertible (``u1`` the given
+    ``inputs``, ``y1`` the given ``outputs``), returns the system with inputs ``(y1, u2)``
+    and outputs ``(u1, y2)``, same states. Signal order: the new inputs are ``outputs`` then
+    the remaining inputs; the new outputs are ``inputs`` then the remaining outputs.
+    """
+    A, B, C, D = _mats(sys)
+    in_names = list(sys.input_labels)
+    out_names = list(sys.output_labels)
+    i1 = [in_names.index(s) for s in inputs]
+    o1 = [out_names.index(s) for s in outputs]
+    i2 = [i for i in range(len(in_names)) if i not in i1]
+    o2 = [o for o in range(len(out_names)) if o not in o1]
+    if len(i1) != len(o1):
+        raise ValueError(f"partial_inverse needs as many outputs as inputs, got {len(o1)} and {len(i1)}")
+    D11 = D[np.ix_(o1, i1)]
+    cond = np.linalg.cond(D11) if D11.size else 1.0
+    if not np.isfinite(cond) or cond > 1e12:
+        raise ValueError(f"partial_inverse: the feedthrough to invert is singular (condition number {cond:.3g})")
+    Di = np.linalg.inv(D11)
+    C1, C2 = C[o1], C[o2]
+    B1, B2 = B[:, i1], B[:, i2]
+    D12, D21, D22 = D[np.ix_(o1, i2)], D[np.ix_(o2, i1)], D[np.ix_(o2, i2)]
+    # u1 = Di (y1 - C1 x - D12 u2)
+    An = A - B1 @ Di @ C1
+    Bn = np.hstack([B1 @ Di, B2 - B1 @ Di @ D12])
+    Cn = np.vstack([-Di @ C1, C2 - D21 @ Di @ C1])
+    Dn = np.block([[Di, -Di @ D12], [D21 @ Di, D22 - D21 @ Di @ D12]])
+    new_in = [out_names[o] for o in o1] + [in_names[i] for i in i2]
+    new_out = [in_names[i] for i in i1] + [out_names[o] for o in o2]
+    return named_ss(An, Bn, Cn, Dn, new_in, new_out, list(sys.state_labels), name=name)
+
+
+def add_position_outputs(sys, pairs: Sequence[tuple[str, str, str]], name: str | None = None):
+    """Append double integrators to acceleration outputs of ``sys``.
+
+    ``pairs`` lists ``(acceleration_output, position_name, rate_name)``: two states per
+    pair are added (position then rate), and the position and rate are appended as outputs.
+    """
+    A, B, C, D = _mats(sys)
+    n, m = A.shape[0], B.shape[1]
+    k = len(pairs)
+    out_names = list(sys.output_labels)
+    rows = [out_names.index(acc) for acc, _, _ in pairs]
+    An = np.zeros((n + 2 * k, n + 2 * k))
+    Bn = np.zeros((n + 2 * k, m))
+    An[:n, :n] = A
+    Bn[:n] = B
+    for j, r in enumerate(rows):
+        p, v = n + 2 * j, n + 2 * j + 1
+        An[p, v] = 1.0
+        An[v, :n] = C[r]
+        Bn[v] = D[r]
+    Cn = np.zeros((C.shape[0] + 2 * k, n + 2 * k))
+    Dn = np.zeros((C.shape[0] + 2 * k, m))
+    Cn[: C.shape[0], :n] = C
+    Dn[: C.shape[0]] = D
+    for j in range(2 * k):
+        Cn[C.shape[0] + j, n + j] = 1.0
+    states = list(sys.state_labels)
+    extra_out = []
+    for _, pos, rate in pairs:
+        states += [pos, rate]
+        extra_out += [pos, rate]
+    return named_ss(An, Bn, Cn, Dn, list(sys.input_labels), out_names + extra_out, states, name=name)
