@@ -1,0 +1,684 @@
+"""Reader for the subset of Nastran bulk data that appendage models use.
+
+Read: GRID (and GRDSET defaults), CORD2R (nested), CQUAD4, CTRIA3, CBAR, CBEAM, CROD,
+CHEXA/CPENTA/CTETRA (connectivity only), CONM2, MAT1, PSHELL, PBAR, PBARL (ROD, TUBE,
+BAR), PBEAM and PBEAML (end A only; ROD, TUBE, BAR), PROD, SPC, SPC1, RBE2, SUPORT,
+SPOINT, PARAM (every name, values kept as text; WTMASS and GRDPNT have accessors),
+INCLUDE (relative to the including file). Every other card is counted in
+``BdfModel.unsupported`` and otherwise skipped. Values are in the deck's own units.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .cards import Card, split_cards
+from .errors import NastranDataError, NastranParseError
+from .fields import nastran_float, nastran_int
+
+__all__ = [
+    "Grid", "CoordSystem", "Element", "ConcentratedMass", "Material", "Property",
+    "Constraint", "Rbe2", "BdfModel", "read_bdf", "parse_bdf_lines",
+]
+
+ELEMENT_NODES = {"CBAR": 2, "CBEAM": 2, "CROD": 2, "CQUAD4": 4, "CTRIA3": 3,
+                 "CHEXA": 8, "CPENTA": 6, "CTETRA": 4}
+_SUPPORTED = set(ELEMENT_NODES) | {
+    "GRID", "GRDSET", "CORD2R", "CONM2", "MAT1", "PSHELL", "PBAR", "PBARL", "PBEAM",
+    "PBEAML", "PROD", "SPC", "SPC1", "RBE2", "SUPORT", "SPOINT", "PARAM"}
+_MAX_INCLUDE_DEPTH = 16
+
+
+@dataclass(frozen=True)
+class Grid:
+    """GRID: id, definition frame ``cp``, position ``xyz`` in cp, displacement frame ``cd``,
+    permanent single-point constraints ``ps`` (digits string)."""
+
+    id: int
+    cp: int
+    xyz: tuple[float, float, float]
+    cd: int
+    ps: str
+
+
+@dataclass(frozen=True)
+class CoordSystem:
+    """A rectangular frame: ``origin`` in basic, ``axes`` (3x3, columns = unit axes in basic)."""
+
+    id: int
+    origin: np.ndarray
+    axes: np.ndarray
+
+
+@dataclass(frozen=True)
+class Element:
+    """An element: id, type (card name), property id, node ids, and for bars and beams the
+    orientation vector (``orientation``, in the frame of end A's cd) or node ``g0``."""
+
+    id: int
+    type: str
+    pid: int
+    nodes: tuple[int, ...]
+    orientation: tuple[float, float, float] | None = None
+    g0: int | None = None
+
+
+@dataclass(frozen=True)
+class ConcentratedMass:
+    """CONM2: mass at a grid, offset of its centre ``offset`` and inertia about its centre
+    ``inertia`` (3x3, with the CONM2 sign convention applied), in frame ``cid``
+    (``cid = -1``: offset holds the basic coordinates of the centre of mass)."""
+
+    id: int
+    grid: int
+    cid: int
+    mass: float
+    offset: tuple[float, float, float]
+    inertia: np.ndarray
+
+
+@dataclass(frozen=True)
+class Material:
+    """MAT1: Young's modulus, shear modulus, Poisson ratio, density (deck units)."""
+
+    id: int
+    E: float
+    G: float
+    nu: float
+    rho: float
+
+
+@dataclass(frozen=True)
+class Property:
+    """A property: card type, material, and section values.
+
+    ``A, I1, I2, I12, J`` for bars/beams/rods (section area and moments), ``t`` for
+    shells, ``nsm`` non-structural mass (per length or per area); ``section`` the
+    PBARL/PBEAML type (``ROD``, ``TUBE``, ``BAR``) and its ``dims``.
+    """
+
+    id: int
+    type: str
+    mid: int
+    A: float = 0.0
+    I1: float = 0.0
+    I2: float = 0.0
+    I12: float = 0.0
+    J: float = 0.0
+    t: float = 0.0
+    nsm: float = 0.0
+    section: str = ""
+    dims: tuple[float, ...] = ()
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """SPC / SPC1 / SUPORT entry: set id (0 for SUPORT), grid, components (digits)."""
+
+    type: str
+    sid: int
+    grid: int
+    components: str
+
+
+@dataclass(frozen=True)
+class Rbe2:
+    """RBE2: independent grid, dependent components, dependent grids."""
+
+    id: int
+    independent: int
+    components: str
+    dependent: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class BdfModel:
+    """A bulk-data deck, in the deck's units (see ``wtmass`` for the mass scale).
+
+    Attributes
+    ----------
+    path : the deck file (or a label).
+    grids, coords, elements, masses, materials, properties : by id.
+    constraints : SPC, SPC1 and SUPORT entries.
+    rbe2 : RBE2 elements by id.
+    spoints : scalar point ids.
+    params : PARAM name -> value fields (text).
+    unsupported : card name -> count of the cards that were skipped.
+    card_counts : card name -> count of every card read.
+    includes : files read through INCLUDE.
+    case_control : the case-control lines (between CEND and BEGIN BULK).
+    """
+
+    path: str
+    grids: dict[int, Grid]
+    coords: dict[int, CoordSystem]
+    elements: dict[int, Element]
+    masses: dict[int, ConcentratedMass]
+    materials: dict[int, Material]
+    properties: dict[int, Property]
+    constraints: tuple[Constraint, ...]
+    rbe2: dict[int, Rbe2]
+    spoints: tuple[int, ...]
+    params: dict[str, tuple[str, ...]]
+    unsupported: dict[str, int]
+    card_counts: dict[str, int]
+    includes: tuple[str, ...] = ()
+    case_control: tuple[str, ...] = ()
+    _basic: dict = field(default_factory=dict, repr=False, compare=False)
+
+    # ---- parameters
+    @property
+    def wtmass(self) -> float:
+        """PARAM WTMASS (Nastran default 1.0 when absent): deck mass x WTMASS = analysis mass."""
+        values = self.params.get("WTMASS")
+        if not values or not values[0]:
+            return 1.0
+        try:
+            return nastran_float(values[0])
+        except ValueError:
+            raise NastranDataError(f"{self.path}: PARAM WTMASS value {values[0]!r} is not a number") from None
+
+    @property
+    def has_wtmass(self) -> bool:
+        """True when the deck sets PARAM WTMASS."""
+        return bool(self.params.get("WTMASS"))
+
+    @property
+    def grdpnt(self) -> int:
+        """PARAM GRDPNT, the weight generator's reference point (-1 when absent)."""
+        values = self.params.get("GRDPNT")
+        if not values or not values[0]:
+            return -1
+        try:
+            return nastran_int(values[0])
+        except ValueError:
+            raise NastranDataError(f"{self.path}: PARAM GRDPNT value {values[0]!r} is not an integer") from None
+
+    def count(self, card: str) -> int:
+        """Number of cards of the given name read (supported or not)."""
+        return int(self.card_counts.get(card.upper(), 0))
+
+    # ---- geometry
+    def coord(self, cid: int) -> CoordSystem:
+        """The frame ``cid`` (0 is basic)."""
+        if cid == 0:
+            return CoordSystem(0, np.zeros(3), np.eye(3))
+        try:
+            return self.coords[cid]
+        except KeyError:
+            raise NastranDataError(
+                f"{self.path}: coordinate system {cid} is not defined (only CORD2R frames are read)"
+            ) from None
+
+    def grid_basic(self, gid: int) -> np.ndarray:
+        """Position of grid ``gid`` in the basic frame (3,)."""
+        try:
+            g = self.grids[gid]
+        except KeyError:
+            raise NastranDataError(f"{self.path}: grid {gid} is not defined") from None
+        c = self.coord(g.cp)
+        return c.origin + c.axes @ np.asarray(g.xyz, float)
+
+    def grids_basic(self, ids=None) -> tuple[np.ndarray, np.ndarray]:
+        """(ids (n,), positions in basic (n, 3)) of the given grids (default: all, sorted)."""
+        ids = np.array(sorted(self.grids) if ids is None else list(ids), dtype=int)
+        xyz = np.array([self.grid_basic(int(i)) for i in ids]).reshape(-1, 3)
+        return ids, xyz
+
+    def displacement_axes(self, gid: int) -> np.ndarray:
+        """Axes (3x3, columns in basic) of grid ``gid``'s displacement frame cd."""
+        try:
+            g = self.grids[gid]
+        except KeyError:
+            raise NastranDataError(f"{self.path}: grid {gid} is not defined") from None
+        return self.coord(g.cd).axes
+
+
+class _Builder:
+    def __init__(self, path: str) -> None:
+        self.path = path
+        self.grids: dict[int, Grid] = {}
+        self.raw_coords: dict[int, tuple] = {}
+        self.elements: dict[int, Element] = {}
+        self.masses: dict[int, ConcentratedMass] = {}
+        self.materials: dict[int, Material] = {}
+        self.properties: dict[int, Property] = {}
+        self.constraints: list[Constraint] = []
+        self.rbe2: dict[int, Rbe2] = {}
+        self.spoints: list[int] = []
+        self.params: dict[str, tuple[str, ...]] = {}
+        self.unsupported: dict[str, int] = {}
+        self.counts: dict[str, int] = {}
+        self.grdset = ("", "", "")
+        self.includes: list[str] = []
+        self.case_control: list[str] = []
+        self.pending_grids: list[Card] = []
+
+    # field helpers raising parse errors that name the card
+    def _err(self, card: Card, msg: str) -> NastranParseError:
+        return NastranParseError(msg, file=card.file, line=card.line, block=card.name)
+
+    def i(self, card: Card, k: int, default: int | None = None, name: str = "") -> int:
+        s = card.get(k)
+        if s == "":
+            if default is None:
+                raise self._err(card, f"field {k + 2}{' (' + name + ')' if name else ''} is blank, an integer is required")
+            return default
+        try:
+            return nastran_int(s)
+        except ValueError:
+            raise self._err(card, f"field {k + 2}{' (' + name + ')' if name else ''} = {s!r} is not an integer") from None
+
+    def f(self, card: Card, k: int, default: float | None = None, name: str = "") -> float:
+        s = card.get(k)
+        if s == "":
+            if default is None:
+                raise self._err(card, f"field {k + 2}{' (' + name + ')' if name else ''} is blank, a real is required")
+            return default
+        try:
+            return nastran_float(s)
+        except ValueError:
+            raise self._err(card, f"field {k + 2}{' (' + name + ')' if name else ''} = {s!r} is not a real number") from None
+
+    def ids_list(self, card: Card, start: int) -> list[int]:
+        """Integers from field ``start`` on, with ``THRU`` ranges."""
+        out: list[int] = []
+        toks = [t for t in card.fields[start:] if t != ""]
+        k = 0
+        while k < len(toks):
+            t = toks[k].upper()
+            if t == "THRU":
+                if not out or k + 1 >= len(toks):
+                    raise self._err(card, "THRU without both ends")
+                try:
+                    hi = nastran_int(toks[k + 1])
+                except ValueError:
+                    raise self._err(card, f"THRU end {toks[k + 1]!r} is not an integer") from None
+                lo = out[-1]
+                if hi < lo or hi - lo > 10_000_000:
+                    raise self._err(card, f"THRU range {lo} THRU {hi} is invalid")
+                out.extend(range(lo + 1, hi + 1))
+                k += 2
+                continue
+            try:
+                out.append(nastran_int(t))
+            except ValueError:
+                raise self._err(card, f"field {t!r} is not an integer") from None
+            k += 1
+        return out
+
+    def add(self, card: Card) -> None:
+        n = card.name
+        self.counts[n] = self.counts.get(n, 0) + 1
+        if n not in _SUPPORTED:
+            self.unsupported[n] = self.unsupported.get(n, 0) + 1
+            return
+        getattr(self, "c_" + n.lower())(card)
+
+    def c_grdset(self, c: Card) -> None:
+        self.grdset = (c.get(1), c.get(5), c.get(6))
+
+    def c_grid(self, c: Card) -> None:
+        gid = self.i(c, 0, name="ID")
+        cp_s = c.get(1) or self.grdset[0]
+        cd_s = c.get(5) or self.grdset[1]
+        ps = c.get(6) or self.grdset[2]
+        cp = nastran_int(cp_s) if cp_s and cp_s.lstrip("+-").isdigit() else (0 if not cp_s else None)
+        cd = nastran_int(cd_s) if cd_s and cd_s.lstrip("+-").isdigit() else (0 if not cd_s else None)
+        if cp is None or cd is None:
+            raise self._err(c, f"grid {gid}: CP {cp_s!r} or CD {cd_s!r} is not an integer")
+        xyz = (self.f(c, 2, 0.0), self.f(c, 3, 0.0), self.f(c, 4, 0.0))
+        self.grids[gid] = Grid(gid, cp, xyz, cd, ps)
+
+    def c_cord2r(self, c: Card) -> None:
+        cid = self.i(c, 0, name="CID")
+        rid = self.i(c, 1, 0, name="RID")
+        vals = [self.f(c, k, 0.0) for k in range(2, 11)]
+        self.raw_coords[cid] = (rid, np.array(vals[0:3]), np.array(vals[3:6]), np.array(vals[6:9]), c)
+
+    def _element(self, c: Card, nn: int, has_orientation: bool) -> None:
+        eid = self.i(c, 0, name="EID")
+        pid = self.i(c, 1, eid, name="PID")
+        nodes = tuple(self.i(c, 2 + k, name=f"G{k + 1}") for k in range(nn))
+        orient, g0 = None, None
+        if has_orientation:
+            x1 = c.get(4)
+            if x1 and "." not in x1 and "E" not in x1.upper() and c.get(5) == "" and c.get(6) == "":
+                g0 = self.i(c, 4, name="G0")
+            elif x1:
+                orient = (self.f(c, 4), self.f(c, 5, 0.0), self.f(c, 6, 0.0))
+        self.elements[eid] = Element(eid, c.name, pid, nodes, orient, g0)
+
+    def c_cbar(self, c: Card) -> None:
+        self._element(c, 2, True)
+
+    def c_cbeam(self, c: Card) -> None:
+        self._element(c, 2, True)
+
+    def c_crod(self, c: Card) -> None:
+        self._element(c, 2, False)
+
+    def c_cquad4(self, c: Card) -> None:
+        self._element(c, 4, False)
+
+    def c_ctria3(self, c: Card) -> None:
+        self._element(c, 3, False)
+
+    def c_chexa(self, c: Card) -> None:
+        self._element(c, 8, False)
+
+    def c_cpenta(self, c: Card) -> None:
+        self._element(c, 6, False)
+
+    def c_ctetra(self, c: Card) -> None:
+        self._element(c, 4, False)
+
+    def c_conm2(self, c: Card) -> None:
+        eid = self.i(c, 0, name="EID")
+        g = self.i(c, 1, name="G")
+        cid = self.i(c, 2, 0, name="CID")
+        m = self.f(c, 3, 0.0, name="M")
+        off = (self.f(c, 4, 0.0), self.f(c, 5, 0.0), self.f(c, 6, 0.0))
+        i11, i21, i22, i31, i32, i33 = (self.f(c, k, 0.0) for k in range(8, 14))
+        inertia = np.array([[i11, -i21, -i31], [-i21, i22, -i32], [-i31, -i32, i33]])
+        inertia.setflags(write=False)
+        self.masses[eid] = ConcentratedMass(eid, g, cid, m, off, inertia)
+
+    def c_mat1(self, c: Card) -> None:
+        mid = self.i(c, 0, name="MID")
+        E = self.f(c, 1, 0.0, name="E")
+        G = self.f(c, 2, 0.0, name="G")
+        nu = self.f(c, 3, 0.0, name="NU")
+        # MAT1 rules: two of E, G, nu given -> the third from E = 2 (1 + nu) G
+        if c.get(1) and c.get(2) and not c.get(3):
+            nu = E / (2.0 * G) - 1.0
+        elif c.get(1) and not c.get(2) and c.get(3):
+            G = E / (2.0 * (1.0 + nu))
+        elif not c.get(1) and c.get(2) and c.get(3):
+            E = 2.0 * (1.0 + nu) * G
+        rho = self.f(c, 4, 0.0, name="RHO")
+        self.materials[mid] = Material(mid, E, G, nu, rho)
+
+    def c_pshell(self, c: Card) -> None:
+        pid = self.i(c, 0, name="PID")
+        mid = self.i(c, 1, 0, name="MID1")
+        t = self.f(c, 2, 0.0, name="T")
+        nsm = self.f(c, 7, 0.0, name="NSM")
+        self.properties[pid] = Property(pid, "PSHELL", mid, t=t, nsm=nsm)
+
+    def c_pbar(self, c: Card) -> None:
+        pid = self.i(c, 0, name="PID")
+        mid = self.i(c, 1, name="MID")
+        self.properties[pid] = Property(
+            pid, "PBAR", mid, A=self.f(c, 2, 0.0), I1=self.f(c, 3, 0.0), I2=self.f(c, 4, 0.0),
+            J=self.f(c, 5, 0.0), nsm=self.f(c, 6, 0.0), I12=self.f(c, 18, 0.0))
+
+    def c_prod(self, c: Card) -> None:
+        pid = self.i(c, 0, name="PID")
+        mid = self.i(c, 1, name="MID")
+        self.properties[pid] = Property(pid, "PROD", mid, A=self.f(c, 2, 0.0), J=self.f(c, 3, 0.0),
+                                        nsm=self.f(c, 5, 0.0))
+
+    def c_pbeam(self, c: Card) -> None:
+        pid = self.i(c, 0, name="PID")
+        mid = self.i(c, 1, name="MID")
+        self.properties[pid] = Property(
+            pid, "PBEAM", mid, A=self.f(c, 2, 0.0), I1=self.f(c, 3, 0.0), I2=self.f(c, 4, 0.0),
+            I12=self.f(c, 5, 0.0), J=self.f(c, 6, 0.0), nsm=self.f(c, 7, 0.0))
+
+    def _pbarl(self, c: Card) -> None:
+        pid = self.i(c, 0, name="PID")
+        mid = self.i(c, 1, name="MID")
+        sec = c.get(3).upper()
+        ndim = {"ROD": 1, "TUBE": 2, "BAR": 2}.get(sec)
+        if ndim is None:
+            raise self._err(c, f"section type {sec!r} is not read (ROD, TUBE, BAR are)")
+        dims = tuple(self.f(c, 8 + k, name=f"DIM{k + 1}") for k in range(ndim))
+        nsm = self.f(c, 8 + ndim, 0.0, name="NSM")
+        A, I1, I2, J = section_properties(sec, dims)
+        self.properties[pid] = Property(pid, c.name, mid, A=A, I1=I1, I2=I2, J=J, nsm=nsm,
+                                        section=sec, dims=dims)
+
+    def c_pbarl(self, c: Card) -> None:
+        self._pbarl(c)
+
+    def c_pbeaml(self, c: Card) -> None:
+        self._pbarl(c)
+
+    def _components(self, c: Card, s: str) -> str:
+        if s and not s.isdigit():
+            raise self._err(c, f"component field {s!r} is not made of digits 1-6")
+        return s
+
+    def c_spc(self, c: Card) -> None:
+        sid = self.i(c, 0, name="SID")
+        for k in (1, 4):
+            if c.get(k):
+                g = self.i(c, k, name="G")
+                self.constraints.append(Constraint("SPC", sid, g, self._components(c, c.get(k + 1))))
+
+    def c_spc1(self, c: Card) -> None:
+        sid = self.i(c, 0, name="SID")
+        comp = self._components(c, c.get(1))
+        for g in self.ids_list(c, 2):
+            self.constraints.append(Constraint("SPC1", sid, g, comp))
+
+    def c_suport(self, c: Card) -> None:
+        for k in range(0, 8, 2):
+            if c.get(k):
+                g = self.i(c, k, name="ID")
+                self.constraints.append(Constraint("SUPORT", 0, g, self._components(c, c.get(k + 1))))
+
+    def c_rbe2(self, c: Card) -> None:
+        eid = self.i(c, 0, name="EID")
+        gn = self.i(c, 1, name="GN")
+        cm = self._components(c, c.get(2))
+        dep = []
+        for k in range(3, len(c.fields)):
+            s = c.get(k)
+            if s == "":
+                continue
+            try:
+                dep.append(nastran_int(s))
+            except ValueError:
+                break  # ALPHA (thermal expansion) ends the list
+        self.rbe2[eid] = Rbe2(eid, gn, cm, tuple(dep))
+
+    def c_spoint(self, c: Card) -> None:
+        self.spoints.extend(self.ids_list(c, 0))
+
+    def c_param(self, c: Card) -> None:
+        name = c.get(0).upper()
+        if not name:
+            raise self._err(c, "PARAM without a name")
+        self.params[name] = tuple(v for v in c.fields[1:])
+
+    def resolve_coords(self) -> dict[int, CoordSystem]:
+        done: dict[int, CoordSystem] = {}
+
+        def build(cid: int, depth: int) -> CoordSystem:
+            if cid == 0:
+                return CoordSystem(0, np.zeros(3), np.eye(3))
+            if cid in done:
+                return done[cid]
+            if cid not in self.raw_coords or depth > 50:
+                raise NastranDataError(f"{self.path}: coordinate system {cid} is undefined or circular")
+            rid, a, b, cpt, card = self.raw_coords[cid]
+            ref = build(rid, depth + 1)
+            ez = b - a
+            xz = cpt - a
+            ey = np.cross(ez, xz)
+            if np.linalg.norm(ez) == 0.0 or np.linalg.norm(ey) == 0.0:
+                raise NastranParseError(f"CORD2R {cid}: points A, B, C are degenerate",
+                                        file=card.file, line=card.line, block="CORD2R")
+            ez = ez / np.linalg.norm(ez)
+            ey = ey / np.linalg.norm(ey)
+            ex = np.cross(ey, ez)
+            axes = ref.axes @ np.column_stack([ex, ey, ez])
+            origin = ref.origin + ref.axes @ a
+            axes.setflags(write=False)
+            origin.setflags(write=False)
+            cs = CoordSystem(cid, origin, axes)
+            done[cid] = cs
+            return cs
+
+        for cid in self.raw_coords:
+            build(cid, 0)
+        return done
+
+    def model(self) -> BdfModel:
+        return BdfModel(
+            self.path, self.grids, self.resolve_coords(), self.elements, self.masses,
+            self.materials, self.properties, tuple(self.constraints), self.rbe2,
+            tuple(self.spoints), self.params, self.unsupported, self.counts,
+            tuple(self.includes), tuple(self.case_control))
+
+
+def section_properties(section: str, dims: tuple[float, ...]) -> tuple[float, float, float, float]:
+    """Area, I1, I2, J of a PBARL/PBEAML section (MSC QRG PBARL figures), deck units.
+
+    ROD: radius r. TUBE: outer radius, inner radius. BAR: width (along the element y
+    axis), height (along z); I1 = w h^3 / 12 (bending in plane 1), J from the
+    rectangular-section torsion series (Roark, Table 10.7, case 4).
+    """
+    if section == "ROD":
+        (r,) = dims
+        A = math.pi * r * r
+        I = math.pi * r ** 4 / 4.0
+        return A, I, I, 2.0 * I
+    if section == "TUBE":
+        ro, ri = dims
+        A = math.pi * (ro * ro - ri * ri)
+        I = math.pi * (ro ** 4 - ri ** 4) / 4.0
+        return A, I, I, 2.0 * I
+    if section == "BAR":
+        w, h = dims
+        A = w * h
+        I1 = w * h ** 3 / 12.0
+        I2 = h * w ** 3 / 12.0
+        a, b = max(w, h) / 2.0, min(w, h) / 2.0
+        J = a * b ** 3 * (16.0 / 3.0 - 3.36 * (b / a) * (1.0 - b ** 4 / (12.0 * a ** 4))) if a > 0 else 0.0
+        return A, I1, I2, J
+    raise ValueError(f"section {section!r} is not supported")
+
+
+def _read_lines(path: Path):
+    with open(path, "rb") as fh:
+        for k, raw in enumerate(fh, start=1):
+            yield k, raw.decode("latin-1").rstrip("\r\n")
+
+
+def _bulk_lines(builder: _Builder, path: Path, lines, depth: int, whole_file_is_bulk: bool):
+    """Yield (lineno, text, file) of bulk data, following INCLUDE statements."""
+    in_bulk = whole_file_is_bulk
+    in_case = False
+    pending_include: list[str] | None = None
+    include_line = 0
+    for lineno, text in lines:
+        upper = text.strip().upper()
+        if not in_bulk:
+            if upper.startswith("BEGIN") and "BULK" in upper.replace(" ", ""):
+                in_bulk = True
+                in_case = False
+            elif upper.startswith("CEND"):
+                in_case = True
+            elif in_case:
+                builder.case_control.append(text)
+            continue
+        if pending_include is not None:
+            pending_include.append(text)
+            joined = " ".join(pending_include)
+            if joined.count("'") >= 2:
+                yield from _include(builder, path, joined, include_line, depth)
+                pending_include = None
+            continue
+        if upper.startswith("ENDDATA"):
+            return
+        if upper.startswith("INCLUDE"):
+            include_line = lineno
+            if text.count("'") >= 2:
+                yield from _include(builder, path, text, lineno, depth)
+            else:
+                pending_include = [text]
+            continue
+        if upper.startswith("BEGIN") and ("SUPER" in upper or "BULK" in upper):
+            continue  # part superelement bulk sections are read into the same model
+        yield lineno, text, str(path)
+    if pending_include is not None:
+        raise NastranParseError("INCLUDE statement without a closing quote", file=str(path),
+                                line=include_line, block="INCLUDE")
+
+
+def _include(builder: _Builder, path: Path, text: str, lineno: int, depth: int):
+    first = text.find("'")
+    last = text.find("'", first + 1)
+    name = "".join(text[first + 1:last].split())
+    target = Path(name) if os.path.isabs(name) else path.parent / name
+    if depth >= _MAX_INCLUDE_DEPTH:
+        raise NastranParseError(f"INCLUDE nesting deeper than {_MAX_INCLUDE_DEPTH} (recursive include?)",
+                                file=str(path), line=lineno, block="INCLUDE")
+    if not target.is_file():
+        raise NastranParseError(f"included file {name!r} not found (looked for {target})",
+                                file=str(path), line=lineno, block="INCLUDE")
+    builder.includes.append(str(target))
+    yield from _bulk_lines(builder, target, _read_lines(target), depth + 1, True)
+
+
+def _has_sections(path: Path) -> bool:
+    with open(path, "rb") as fh:
+        for raw in fh:
+            u = raw.decode("latin-1").strip().upper()
+            if u.startswith("CEND") or (u.startswith("BEGIN") and "BULK" in u.replace(" ", "")):
+                return True
+    return False
+
+
+def read_bdf(path) -> BdfModel:
+    """Read a Nastran input deck (or an included bulk-data file).
+
+    Executive and case control are skipped up to ``BEGIN BULK`` (the case-control lines
+    are kept); a file with neither ``CEND`` nor ``BEGIN BULK`` is read as bulk data.
+
+    Raises
+    ------
+    NastranParseError
+        Malformed supported card, missing include file (file, line, card named).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise NastranParseError("file not found", file=str(path), line=0, block="deck")
+    builder = _Builder(str(path))
+    lines = _bulk_lines(builder, path, _read_lines(path), 0, not _has_sections(path))
+    _feed(builder, lines)
+    return builder.model()
+
+
+def parse_bdf_lines(lines, label: str = "<text>") -> BdfModel:
+    """Parse bulk-data lines (strings, no executive/case control), e.g. a sorted echo."""
+    builder = _Builder(label)
+    _feed(builder, ((k, t, label) for k, t in enumerate(lines, start=1)))
+    return builder.model()
+
+
+def _feed(builder: _Builder, lines) -> None:
+    # split per file so that card line numbers refer to the right file
+    current_file = None
+    chunk: list[tuple[int, str]] = []
+
+    def flush():
+        if chunk:
+            for card in split_cards(iter(chunk), current_file):
+                builder.add(card)
+
+    for lineno, text, fname in lines:
+        if fname != current_file:
+            flush()
+            chunk = []
+            current_file = fname
+        chunk.append((lineno, text))
+    flush()
