@@ -1,0 +1,508 @@
+"""Compiled fixed-step kernel of the solar array drive mechanism (SADM).
+
+Plain functions on floats and arrays, compiled with numba (``cache=True``, so a
+second process loads the machine code instead of recompiling). This module
+imports nothing but numpy and numba: the validated parameter sets, the result
+objects, the co-simulation stepper and the plots live in the modules around it.
+
+The model (Sanfedino et al. 2017, section 2)
+-------------------------------------------
+Per wing: a two-phase permanent-magnet stepper motor, Eq. (7)-(10), driven by
+its two phase current loops; a gearbox, Eq. (12)-(13), whose output spring
+``K_Gear (theta/N_red - theta_G)`` drives the load and reacts on the rotor with
+``-(K_Gear/N_red)(theta/N_red - theta_G)``; a load that is either the rigid
+inertia ``J_Gear + J_SA`` (monolithic run) or a prescribed joint trajectory
+(co-simulation macro step, the polynomial ``theta_G(tau) = c0 + c1 tau + c2
+tau^2 + c3 tau^3`` given by the external structure). One reference generator
+(one driver) feeds every wing; each wing has its own current loops and state.
+
+Reference currents (micro-step, Eq. 11, any mu >= 1; mu = 1 is the full step,
+each phase current in {0, +Ipeak, -Ipeak})::
+
+    n = floor(theta_cmd / (alpha_full / mu)),  phi = n * (pi/2) / mu
+    iA_ref = Ipeak cos(phi),  iB_ref = Ipeak sin(phi)
+
+With Eq. (9) this gives ``T_em = p Psi_m Ipeak sin(phi - p theta)``: the rotor
+is held at ``p theta = phi`` and a positive speed command turns it positively
+(Eq. 11 with ``theta_e = pi/2 - phi``, the same sequence read the other way).
+
+Current loop per phase (Fig. 5): the measured current passes a first-order
+anti-aliasing filter (exact discretisation); a PI controller (gains in V/A,
+conditional-integration anti-windup, output clipped to +-V_bus) gives the
+voltage command u; then, per fidelity level:
+
+- ``FID_SWITCHED``: the duty d = u / V_bus is compared with a triangular carrier
+  in [-1, 1] by a comparator with hysteresis band +-delta (the hysteresis of the
+  current band referred to the comparator input, delta = band Kp / V_bus). The
+  bipolar H-bridge applies +-V_bus. The half period of the carrier is an integer
+  number of fine steps, so the carrier is monotonic within a step and the
+  switching instant inside the step is located exactly; the step's phase voltage
+  is its exact volt-seconds over the step.
+- ``FID_AVERAGED``: the bridge voltage is d V_bus = clip(u).
+- ``FID_IDEAL``: ideal current sources, i = i_ref (the loop is bypassed; the
+  "electrical input" is then the power the source must deliver).
+
+Integration scheme (chosen for stability with switching and friction)
+-------------------------------------------------------------------
+Per fine step h, in this order:
+
+1. Electrical: the R-L phase is solved exactly over the step for the step's
+   constant voltage and the back-EMF frozen at the start of the step,
+   ``i1 = a i0 + (1 - a)(v + e)/R``, ``a = exp(-h R / L)``: unconditionally
+   stable, exact for the PWM volt-seconds.
+2. Mechanics: semi-implicit (symplectic) Euler, velocities first with the torques
+   of the positions at the start of the step and the new currents, then
+   positions with the new velocities. Friction is linearly implicit: the
+   regularised Coulomb term ``-B_st w / sqrt(w^2 + eps^2)`` (the physical reading
+   of the paper's ``B_st |w|``) and the viscous term are linearised about the
+   velocity at the start of the step, so the stiff slope ``B_st / eps`` near
+   zero speed cannot destabilise the step.
+
+The positions of both bodies are read at the start of the step for the spring,
+so the action and reaction of the gearbox balance exactly (momentum of the pair
+is conserved by the spring). Outputs are means over each output interval
+(boxcar, which also removes the PWM ripple at multiples of the output rate) and
+end-of-interval snapshots, so memory stays bounded for long runs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# --- fidelity levels and load modes (int flags)
+FID_SWITCHED = 0
+FID_AVERAGED = 1
+FID_IDEAL = 2
+LOAD_RIGID = 0
+LOAD_PRESCRIBED = 1
+
+# --- float parameter vector layout
+P_H = 0  # fine step h [s]
+P_P = 1  # pole pairs p [-]
+P_KT = 2  # torque constant p Psi_m [N m / A]
+P_R = 3  # phase resistance [Ohm]
+P_L = 4  # phase inductance [H]
+P_J = 5  # rotor inertia [kg m^2]
+P_BST = 6  # motor Coulomb friction [N m]
+P_BDYN = 7  # motor viscous friction [N m s / rad]
+P_EPS = 8  # motor friction regularisation speed [rad/s]
+P_KD = 9  # detent amplitude [N m]
+P_IPEAK = 10  # phase peak current [A]
+P_VBUS = 11  # bus voltage [V]
+P_KP = 12  # PI proportional gain [V/A]
+P_KI = 13  # PI integral gain [V/(A s)]
+P_HYST = 14  # comparator hysteresis in duty units [-]
+P_AAF = 15  # anti-aliasing filter coefficient 1 - exp(-2 pi f_aa h) [-]
+P_NRED = 16  # gearbox reduction [-]
+P_KG = 17  # gearbox stiffness (output side) [N m / rad]
+P_JOUT = 18  # rigid load inertia J_Gear + J_SA [kg m^2]
+P_BSTG = 19  # gearbox Coulomb friction [N m]
+P_BDYNG = 20  # gearbox viscous friction [N m s / rad]
+P_EPSG = 21  # gearbox friction regularisation speed [rad/s]
+P_DTH = 22  # micro-step angle of the motor, alpha_full / mu [rad]
+P_IBOUND = 23  # divergence bound on the phase currents [A]
+P_WBOUND = 24  # divergence bound on the rotor speed [rad/s]
+N_P = 25
+
+# --- int parameter vector layout
+Q_FID = 0  # fidelity flag
+Q_LOAD = 1  # load mode flag
+Q_MU = 2  # micro-steps per full step
+Q_HALF = 3  # carrier half period in fine steps
+Q_NPER = 4  # fine steps per output interval
+N_Q = 5
+
+# --- per-wing state layout (float)
+S_IA = 0
+S_IB = 1
+S_IFA = 2  # filtered (measured) currents [A]
+S_IFB = 3
+S_ZA = 4  # PI integrator states [V]
+S_ZB = 5
+S_TH = 6  # rotor angle [rad]
+S_W = 7  # rotor speed [rad/s]
+S_THG = 8  # gearbox output angle (joint angle) [rad]
+S_WG = 9  # gearbox output speed [rad/s]
+N_S = 10
+# per-wing bridge state (int): +1 / -1 per phase
+B_A = 0
+B_B = 1
+N_B = 2
+
+# --- mean channels over each output interval
+M_IA = 0
+M_IB = 1
+M_IAREF = 2
+M_IBREF = 3
+M_VA = 4
+M_VB = 5
+M_TEM = 6  # electromagnetic torque [N m]
+M_TDET = 7  # detent torque [N m]
+M_CM = 8  # output torque on the load (gear output) [N m]
+M_W = 9
+M_WG = 10
+M_EA2 = 11  # squared tracking error (i - i_ref)^2 [A^2]
+M_EB2 = 12
+N_M = 13
+
+# --- cumulative energies [J]
+E_IN = 0  # electrical energy delivered by the bridges (or sources)
+E_CU = 1  # copper losses
+E_EM = 2  # work of the electromagnetic torque on the rotor
+E_FM = 3  # motor friction dissipation
+E_FG = 4  # gearbox friction dissipation
+E_OUT = 5  # work of the spring torque on a prescribed load
+E_DET = 6  # work of the detent torque on the rotor
+N_E = 7
+
+# --- status codes
+ST_OK = 0
+ST_CURRENT = 1
+ST_NONFINITE = 2
+
+
+@njit(cache=True)
+def smooth_sign(w: float, eps: float) -> float:
+    """Regularised sign ``w / sqrt(w^2 + eps^2)`` [-] (``eps`` in the unit of ``w``)."""
+    return w / math.sqrt(w * w + eps * eps)
+
+
+@njit(cache=True)
+def command_angle(t: float, sched_t: np.ndarray, sched_w: np.ndarray, sched_th: np.ndarray) -> float:
+    """Commanded rotor angle [rad] at time ``t`` [s] of a piecewise-constant speed schedule.
+
+    ``sched_t`` (K,) segment start times [s] (sched_t[0] = 0), ``sched_w`` (K,)
+    rotor speeds [rad/s], ``sched_th`` (K,) commanded angle at each start [rad].
+    """
+    k = 0
+    while k + 1 < sched_t.shape[0] and t >= sched_t[k + 1]:
+        k += 1
+    return sched_th[k] + sched_w[k] * (t - sched_t[k])
+
+
+@njit(cache=True)
+def advance(
+    fp: np.ndarray,
+    ip: np.ndarray,
+    sched_t: np.ndarray,
+    sched_w: np.ndarray,
+    sched_th: np.ndarray,
+    traj: np.ndarray,
+    state: np.ndarray,
+    bridge: np.ndarray,
+    energy: np.ndarray,
+    step0: int,
+    n_steps: int,
+    out_mean: np.ndarray,
+    out_state: np.ndarray,
+    out_energy: np.ndarray,
+    out_nmicro: np.ndarray,
+    fail: np.ndarray,
+) -> int:
+    """Advance every wing by ``n_steps`` fine steps from global step index ``step0``.
+
+    Parameters
+    ----------
+    fp : (N_P,) float parameters (layout ``P_*``), SI units.
+    ip : (N_Q,) int parameters (layout ``Q_*``).
+    sched_t, sched_w, sched_th : (K,) speed schedule, see :func:`command_angle`.
+    traj : (n_wings, 4) prescribed joint angle polynomial coefficients in the
+        time since ``step0`` [rad, rad/s, rad/s^2, rad/s^3]; read in
+        ``LOAD_PRESCRIBED`` mode only.
+    state : (n_wings, N_S) state, updated in place.
+    bridge : (n_wings, N_B) int bridge states (+1 / -1), updated in place.
+    energy : (n_wings, N_E) cumulative energies [J], updated in place.
+    step0 : global index of the first step (time ``step0 * h``).
+    n_steps : number of fine steps; a multiple of ``ip[Q_NPER]``.
+    out_mean : (n_out, n_wings, N_M) means over each output interval.
+    out_state : (n_out, n_wings, N_S) state at the end of each interval.
+    out_energy : (n_out, n_wings, N_E) cumulative energies at the end of each interval.
+    out_nmicro : (n_out,) int micro-step index at the end of each interval.
+    fail : (2,) int, on divergence: global step index and wing index.
+
+    Returns
+    -------
+    int
+        ``ST_OK``, or ``ST_CURRENT`` / ``ST_NONFINITE`` on divergence (the
+        state is then the state at the failing step).
+    """
+    h = fp[P_H]
+    p = fp[P_P]
+    kt = fp[P_KT]
+    res = fp[P_R]
+    ind = fp[P_L]
+    jr = fp[P_J]
+    bst = fp[P_BST]
+    bdyn = fp[P_BDYN]
+    eps = fp[P_EPS]
+    kd = fp[P_KD]
+    ipk = fp[P_IPEAK]
+    vbus = fp[P_VBUS]
+    kp = fp[P_KP]
+    ki = fp[P_KI]
+    hyst = fp[P_HYST]
+    aaf = fp[P_AAF]
+    nred = fp[P_NRED]
+    kg = fp[P_KG]
+    jout = fp[P_JOUT]
+    bstg = fp[P_BSTG]
+    bdyng = fp[P_BDYNG]
+    epsg = fp[P_EPSG]
+    dth = fp[P_DTH]
+    ibound = fp[P_IBOUND]
+    wbound = fp[P_WBOUND]
+    fid = ip[Q_FID]
+    load = ip[Q_LOAD]
+    mu = ip[Q_MU]
+    half = ip[Q_HALF]
+    nper = ip[Q_NPER]
+    nw = state.shape[0]
+
+    a_el = math.exp(-h * res / ind)
+    b_el = (1.0 - a_el) / res
+    eps2 = eps * eps
+    epsg2 = epsg * epsg
+    dphi = 0.5 * math.pi / mu
+    cslope = 2.0 / half  # carrier change per fine step
+    inv_nper = 1.0 / nper
+    kg_n = kg / nred
+
+    # micro-step index and references, recomputed only when the index changes
+    nmicro = int(math.floor(command_angle(step0 * h, sched_t, sched_w, sched_th) / dth))
+    iaref = ipk * math.cos(nmicro * dphi)
+    ibref = ipk * math.sin(nmicro * dphi)
+    seg = 0
+
+    acc = np.zeros((nw, N_M))
+    iout = 0
+    c1 = 0.0
+    c2 = 0.0
+    c3 = 0.0
+    for k in range(n_steps):
+        gstep = step0 + k
+        t = gstep * h
+        # --- reference generator (one for every wing)
+        while seg + 1 < sched_t.shape[0] and t >= sched_t[seg + 1]:
+            seg += 1
+        thc = sched_th[seg] + sched_w[seg] * (t - sched_t[seg])
+        nnew = int(math.floor(thc / dth))
+        if nnew != nmicro:
+            nmicro = nnew
+            iaref = ipk * math.cos(nmicro * dphi)
+            ibref = ipk * math.sin(nmicro * dphi)
+        # --- carrier over this step: c0 at its start, rising or falling
+        kc = gstep % (2 * half)
+        rising = kc < half
+        if rising:
+            c0 = -1.0 + cslope * kc
+        else:
+            c0 = 1.0 - cslope * (kc - half)
+        tau = k * h
+        for w in range(nw):
+            ia0 = state[w, S_IA]
+            ib0 = state[w, S_IB]
+            th0 = state[w, S_TH]
+            w0 = state[w, S_W]
+            x = p * th0
+            sx = math.sin(x)
+            cx = math.cos(x)
+            # back-EMF, Eq. (7)-(8)
+            ea = kt * w0 * sx
+            eb = -kt * w0 * cx
+            if fid == FID_IDEAL:
+                ia1 = iaref
+                ib1 = ibref
+                # power the ideal sources deliver over the step
+                va = res * 0.5 * (ia0 + ia1) + ind * (ia1 - ia0) / h - ea
+                vb = res * 0.5 * (ib0 + ib1) + ind * (ib1 - ib0) / h - eb
+            else:
+                # anti-aliasing filter on the measured current
+                ifa = state[w, S_IFA] + aaf * (ia0 - state[w, S_IFA])
+                ifb = state[w, S_IFB] + aaf * (ib0 - state[w, S_IFB])
+                state[w, S_IFA] = ifa
+                state[w, S_IFB] = ifb
+                # PI with conditional integration
+                era = iaref - ifa
+                erb = ibref - ifb
+                ua = kp * era + state[w, S_ZA]
+                ub = kp * erb + state[w, S_ZB]
+                if (ua < vbus and ua > -vbus) or ua * era < 0.0:
+                    state[w, S_ZA] += ki * h * era
+                if (ub < vbus and ub > -vbus) or ub * erb < 0.0:
+                    state[w, S_ZB] += ki * h * erb
+                if ua > vbus:
+                    ua = vbus
+                elif ua < -vbus:
+                    ua = -vbus
+                if ub > vbus:
+                    ub = vbus
+                elif ub < -vbus:
+                    ub = -vbus
+                if fid == FID_SWITCHED:
+                    # phase A: comparator with hysteresis on the carrier
+                    d = ua / vbus
+                    s = bridge[w, B_A]
+                    if rising:
+                        if s < 0 and c0 < d - hyst:
+                            s = 1
+                        if s > 0:
+                            ts = (d + hyst - c0) / cslope
+                            if ts < 1.0:
+                                if ts < 0.0:
+                                    ts = 0.0
+                                fh = ts
+                                s = -1
+                            else:
+                                fh = 1.0
+                        else:
+                            fh = 0.0
+                    else:
+                        if s > 0 and c0 > d + hyst:
+                            s = -1
+                        if s < 0:
+                            ts = (c0 - d + hyst) / cslope
+                            if ts < 1.0:
+                                if ts < 0.0:
+                                    ts = 0.0
+                                fh = 1.0 - ts
+                                s = 1
+                            else:
+                                fh = 0.0
+                        else:
+                            fh = 1.0
+                    bridge[w, B_A] = s
+                    va = vbus * (2.0 * fh - 1.0)
+                    # phase B
+                    d = ub / vbus
+                    s = bridge[w, B_B]
+                    if rising:
+                        if s < 0 and c0 < d - hyst:
+                            s = 1
+                        if s > 0:
+                            ts = (d + hyst - c0) / cslope
+                            if ts < 1.0:
+                                if ts < 0.0:
+                                    ts = 0.0
+                                fh = ts
+                                s = -1
+                            else:
+                                fh = 1.0
+                        else:
+                            fh = 0.0
+                    else:
+                        if s > 0 and c0 > d + hyst:
+                            s = -1
+                        if s < 0:
+                            ts = (c0 - d + hyst) / cslope
+                            if ts < 1.0:
+                                if ts < 0.0:
+                                    ts = 0.0
+                                fh = 1.0 - ts
+                                s = 1
+                            else:
+                                fh = 0.0
+                        else:
+                            fh = 1.0
+                    bridge[w, B_B] = s
+                    vb = vbus * (2.0 * fh - 1.0)
+                else:
+                    va = ua
+                    vb = ub
+                # exact R-L step with constant voltage and frozen EMF
+                ia1 = a_el * ia0 + b_el * (va + ea)
+                ib1 = a_el * ib0 + b_el * (vb + eb)
+            state[w, S_IA] = ia1
+            state[w, S_IB] = ib1
+            # --- mechanics, Eq. (9)-(10) and (12)-(13)
+            tem = kt * (-ia1 * sx + ib1 * cx)
+            # sin(4x) from sin(x), cos(x)
+            tdet = -kd * 4.0 * sx * cx * (cx * cx - sx * sx)
+            thg0 = state[w, S_THG]
+            wg0 = state[w, S_WG]
+            if load == LOAD_PRESCRIBED:
+                c1 = traj[w, 1]
+                c2 = traj[w, 2]
+                c3 = traj[w, 3]
+                thg0 = traj[w, 0] + tau * (c1 + tau * (c2 + tau * c3))
+                wg0 = c1 + tau * (2.0 * c2 + 3.0 * tau * c3)
+            delta = th0 / nred - thg0
+            # motor: linearly implicit friction, symplectic Euler
+            r2 = w0 * w0 + eps2
+            rs = math.sqrt(r2)
+            fr = -bst * w0 / rs - bdyn * w0
+            dfr = -bst * eps2 / (r2 * rs) - bdyn
+            w1 = w0 + h * (tem + tdet - kg_n * delta + fr) / (jr - h * dfr)
+            th1 = th0 + h * w1
+            if not (abs(w1) <= wbound):
+                state[w, S_W] = w1
+                state[w, S_TH] = th1
+                fail[0] = gstep
+                fail[1] = w
+                return ST_NONFINITE
+            if not (abs(ia1) <= ibound and abs(ib1) <= ibound):
+                fail[0] = gstep
+                fail[1] = w
+                return ST_CURRENT
+            state[w, S_W] = w1
+            state[w, S_TH] = th1
+            wm = 0.5 * (w0 + w1)
+            frl = fr + dfr * (w1 - w0)
+            # gearbox output
+            r2g = wg0 * wg0 + epsg2
+            rsg = math.sqrt(r2g)
+            frg = -bstg * wg0 / rsg - bdyng * wg0
+            if load == LOAD_RIGID:
+                dfrg = -bstg * epsg2 / (r2g * rsg) - bdyng
+                wg1 = wg0 + h * (kg * delta + frg) / (jout - h * dfrg)
+                thg1 = thg0 + h * wg1
+                frgl = frg + dfrg * (wg1 - wg0)
+                cm = kg * delta + frgl
+                energy[w, E_FG] -= frgl * h * 0.5 * (wg0 + wg1)
+                wgm = 0.5 * (wg0 + wg1)
+            else:
+                tau1 = tau + h
+                thg1 = traj[w, 0] + tau1 * (c1 + tau1 * (c2 + tau1 * c3))
+                wg1 = c1 + tau1 * (2.0 * c2 + 3.0 * tau1 * c3)
+                cm = kg * delta + frg
+                wgm = 0.5 * (wg0 + wg1)
+                energy[w, E_FG] -= frg * h * wgm
+                energy[w, E_OUT] += kg * delta * h * wgm
+            state[w, S_THG] = thg1
+            state[w, S_WG] = wg1
+            # --- energies
+            iam = 0.5 * (ia0 + ia1)
+            ibm = 0.5 * (ib0 + ib1)
+            energy[w, E_IN] += h * (va * iam + vb * ibm)
+            energy[w, E_CU] += h * res * (ia0 * ia0 + ia0 * ia1 + ia1 * ia1 + ib0 * ib0 + ib0 * ib1 + ib1 * ib1) / 3.0
+            energy[w, E_EM] += tem * h * wm
+            energy[w, E_FM] -= frl * h * wm
+            energy[w, E_DET] += tdet * h * wm
+            # --- output accumulation
+            acc[w, M_IA] += ia1
+            acc[w, M_IB] += ib1
+            acc[w, M_IAREF] += iaref
+            acc[w, M_IBREF] += ibref
+            acc[w, M_VA] += va
+            acc[w, M_VB] += vb
+            acc[w, M_TEM] += tem
+            acc[w, M_TDET] += tdet
+            acc[w, M_CM] += cm
+            acc[w, M_W] += wm
+            acc[w, M_WG] += wgm
+            acc[w, M_EA2] += (ia1 - iaref) * (ia1 - iaref)
+            acc[w, M_EB2] += (ib1 - ibref) * (ib1 - ibref)
+        if (k + 1) % nper == 0:
+            for w in range(nw):
+                for c in range(N_M):
+                    out_mean[iout, w, c] = acc[w, c] * inv_nper
+                    acc[w, c] = 0.0
+                for c in range(N_S):
+                    out_state[iout, w, c] = state[w, c]
+                for c in range(N_E):
+                    out_energy[iout, w, c] = energy[w, c]
+            out_nmicro[iout] = nmicro
+            iout += 1
+    return ST_OK

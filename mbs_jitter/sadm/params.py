@@ -1,0 +1,290 @@
+"""Validated parameter set of the SADM: the scenario's ``[sadm]`` table.
+
+One strict pydantic model, :class:`SadmConfig`, frozen (immutable), with every
+field bounded to its physical range and extra keys refused. Its defaults are the
+project's reference case (``reference-case.md``, SADM table); each field says
+whether its value comes from the paper (Sanfedino et al. 2017, Table 1) or is an
+assumption of this project (``json_schema_extra={"source": ...}``), and
+:meth:`SadmConfig.assumptions` lists the assumed values a result depends on.
+Every value can be overridden from the scenario file or with
+:meth:`SadmConfig.model_copy` (``update=...``, then re-validated by
+:meth:`SadmConfig.with_updates`).
+
+Units: SI, with the unit in the field name; degrees only at this edge
+(``alpha_full_deg``, ``omega_sa_deg_s``), converted to radians by the properties.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+__all__ = ["SadmConfig", "SadmConfigError", "load_sadm_table", "FIDELITIES"]
+
+FIDELITIES = ("switched", "averaged", "ideal")
+PAPER = "paper"
+ASSUMPTION = "assumption"
+DERIVED = "derived"
+
+
+class SadmConfigError(ValueError):
+    """Invalid SADM parameters (names the parameter, its value and its allowed range)."""
+
+
+def _f(default: Any, source: str, unit: str, description: str, **bounds: Any) -> Any:
+    return Field(default, description=f"{description} [{unit}]", json_schema_extra={"source": source, "unit": unit}, **bounds)
+
+
+class SadmConfig(BaseModel):
+    """Parameters of one SADM (motor, driver, gearbox, rigid load) and of its simulation.
+
+    All fields are keyword-only, validated, and immutable. Values marked
+    ``paper`` come from Sanfedino et al. (2017) Table 1; ``assumption`` values
+    are this project's (``reference-case.md``). The model is shared by both
+    wings: one driver (one reference generator) feeds the two motors.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+
+    # --- motor, Eq. (7)-(10)
+    alpha_full_deg: float = _f(1.0, PAPER, "deg", "full-step angle; pole pairs p = 360 / (4 alpha_full)", gt=0.0, le=90.0)
+    psi_m_wb: float = _f(2.78e-3, ASSUMPTION, "Wb", "magnet flux linkage Psi_m", gt=0.0, le=1.0)
+    r_ohm: float = _f(20.0, PAPER, "Ohm", "phase resistance R", gt=0.0, le=1e4)
+    l_h: float = _f(5e-2, PAPER, "H", "phase inductance L", gt=0.0, le=10.0)
+    j_rotor_kgm2: float = _f(5.0e-5, ASSUMPTION, "kg m^2", "rotor inertia J", gt=0.0, le=10.0)
+    b_st_nm: float = _f(2.0e-3, ASSUMPTION, "N m", "motor static (Coulomb) friction B_st", ge=0.0, le=100.0)
+    b_dyn_nms_per_rad: float = _f(1.0e-4, ASSUMPTION, "N m s/rad", "motor viscous friction B_dyn", ge=0.0, le=100.0)
+    friction_eps_rad_s: float = _f(
+        1.0e-4, ASSUMPTION, "rad/s", "motor Coulomb regularisation speed: B_st w / sqrt(w^2 + eps^2)", gt=0.0, le=1.0
+    )
+    k_detent_nm: float = _f(2.0e-2, ASSUMPTION, "N m", "detent torque amplitude K_D", ge=0.0, le=100.0)
+    # --- driver, Fig. 5
+    i_peak_a: float = _f(2.5, PAPER, "A", "phase peak current Ipeak", gt=0.0, le=100.0)
+    v_bus_v: float = _f(100.0, ASSUMPTION, "V", "bus voltage of the H-bridges", gt=0.0, le=1e4)
+    kp_v_per_a: float = _f(157.0, ASSUMPTION, "V/A", "current PI proportional gain", ge=0.0, le=1e6)
+    ki_v_per_as: float = _f(6.28e4, ASSUMPTION, "V/(A s)", "current PI integral gain", ge=0.0, le=1e9)
+    hysteresis_a: float = _f(0.02, ASSUMPTION, "A", "half width of the comparator hysteresis band (current)", ge=0.0, le=10.0)
+    f_pwm_hz: float = _f(1.0e4, ASSUMPTION, "Hz", "PWM carrier frequency", gt=0.0, le=1e7)
+    f_aa_hz: float = _f(5.0e3, ASSUMPTION, "Hz", "anti-aliasing filter cut-off (first order)", gt=0.0, le=1e7)
+    # --- gearbox, Eq. (12)-(13)
+    n_red: float = _f(180.0, PAPER, "-", "gearbox reduction N_red (the paper also uses 160)", ge=1.0, le=1e5)
+    k_gear_nm_per_rad: float = _f(1.0e4, ASSUMPTION, "N m/rad", "gearbox stiffness, output side", gt=0.0, le=1e9)
+    j_gear_kgm2: float = _f(0.05, ASSUMPTION, "kg m^2", "gearbox output inertia without the array", ge=0.0, le=1e3)
+    b_st_gear_nm: float = _f(0.2, ASSUMPTION, "N m", "gearbox Coulomb friction", ge=0.0, le=1e3)
+    b_dyn_gear_nms_per_rad: float = _f(2.0, ASSUMPTION, "N m s/rad", "gearbox viscous friction", ge=0.0, le=1e4)
+    gear_friction_eps_rad_s: float = _f(
+        1.0e-6, ASSUMPTION, "rad/s", "gearbox Coulomb regularisation speed (1.4 % of the nominal output speed)", gt=0.0, le=1.0
+    )
+    # --- load and command
+    j_sa_kgm2: float = _f(13.5, PAPER, "kg m^2", "array inertia on the shaft axis J_SA (rigid load)", gt=0.0, le=1e6)
+    omega_sa_deg_s: float = _f(0.0042, PAPER, "deg/s", "commanded output shaft speed w_SA", ge=-360.0, le=360.0)
+    speed_schedule: tuple[tuple[float, float], ...] = _f(
+        (),
+        ASSUMPTION,
+        "s, deg/s",
+        "optional speed changes: ((t_s, omega_sa_deg_s), ...), strictly increasing t_s > 0; "
+        "omega_sa_deg_s holds from t = 0 to the first change",
+    )
+    # --- simulation
+    mu: int = _f(4, PAPER, "-", "micro-steps per full step (1 = full step; the paper retains 4)", ge=1, le=256)
+    fidelity: Literal["switched", "averaged", "ideal"] = _f("switched", ASSUMPTION, "-", "driver fidelity level")
+    dt_s: float = _f(1.0e-5, PAPER, "s", "fixed simulation step h", gt=0.0, le=1e-3)
+    n_wings: int = _f(2, ASSUMPTION, "-", "motors fed by the one driver (wings North and South)", ge=1, le=2)
+    duration_s: float = _f(100.0, ASSUMPTION, "s", "simulated duration", gt=0.0, le=1e6)
+    output_rate_hz: float = _f(1.0e3, ASSUMPTION, "Hz", "output rate (means over each output interval)", gt=0.0, le=1e6)
+    current_bound_a: float = _f(10.0, ASSUMPTION, "A", "divergence bound on the phase currents", gt=0.0, le=1e4)
+    speed_bound_rad_s: float = _f(100.0, ASSUMPTION, "rad/s", "divergence bound on the rotor speed", gt=0.0, le=1e6)
+
+    @model_validator(mode="after")
+    def _consistent(self) -> "SadmConfig":
+        p = 360.0 / (4.0 * self.alpha_full_deg)
+        if abs(p - round(p)) > 1e-9 * p:
+            raise ValueError(
+                f"alpha_full_deg = {self.alpha_full_deg} gives p = 360/(4 alpha_full) = {p:.6g} pole pairs: must be an integer"
+            )
+        half = 1.0 / (2.0 * self.f_pwm_hz * self.dt_s)
+        if half < 1.0 - 1e-9 or abs(half - round(half)) > 1e-6:
+            raise ValueError(
+                f"f_pwm_hz = {self.f_pwm_hz} with dt_s = {self.dt_s}: the carrier half period 1/(2 f_pwm dt) = {half:.6g} "
+                "must be an integer number (>= 1) of fine steps"
+            )
+        if self.f_aa_hz > 0.5 / self.dt_s:
+            raise ValueError(f"f_aa_hz = {self.f_aa_hz} must not exceed the Nyquist frequency 1/(2 dt_s) = {0.5 / self.dt_s:g} Hz")
+        nper = 1.0 / (self.output_rate_hz * self.dt_s)
+        if nper < 1.0 - 1e-9 or abs(nper - round(nper)) > 1e-6:
+            raise ValueError(
+                f"output_rate_hz = {self.output_rate_hz} with dt_s = {self.dt_s}: 1/(output_rate dt) = {nper:.6g} "
+                "must be an integer number (>= 1) of fine steps"
+            )
+        if self.duration_s * self.output_rate_hz < 1.0:
+            raise ValueError(f"duration_s = {self.duration_s} is shorter than one output interval 1/output_rate_hz")
+        # symplectic Euler on the stiffest mechanical mode: keep omega h well inside the stability limit 2
+        wmax = self.stiffest_mode_rad_s
+        if wmax * self.dt_s > 0.5:
+            raise ValueError(
+                f"dt_s = {self.dt_s} too large for the stiffest mechanical mode {wmax:.4g} rad/s: need omega dt <= 0.5"
+            )
+        last = 0.0
+        for k, entry in enumerate(self.speed_schedule):
+            if len(entry) != 2:
+                raise ValueError(f"speed_schedule[{k}] = {entry!r}: expected (t_s, omega_sa_deg_s)")
+            t, w = entry
+            if not (t > last and math.isfinite(t)):
+                raise ValueError(f"speed_schedule[{k}] time {t} s must be finite and > {last} s (strictly increasing, > 0)")
+            if not (-360.0 <= w <= 360.0):
+                raise ValueError(f"speed_schedule[{k}] speed {w} deg/s outside [-360, 360]")
+            last = t
+        return self
+
+    # --- derived quantities
+    @property
+    def pole_pairs(self) -> int:
+        """Pole pairs p = 360 deg / (4 alpha_full) [-] (derived)."""
+        return int(round(360.0 / (4.0 * self.alpha_full_deg)))
+
+    @property
+    def alpha_full_rad(self) -> float:
+        """Full-step angle [rad]."""
+        return math.radians(self.alpha_full_deg)
+
+    @property
+    def torque_constant_nm_per_a(self) -> float:
+        """Torque constant p Psi_m [N m/A]."""
+        return self.pole_pairs * self.psi_m_wb
+
+    @property
+    def j_load_kgm2(self) -> float:
+        """Rigid output inertia J_Gear + J_SA [kg m^2]."""
+        return self.j_gear_kgm2 + self.j_sa_kgm2
+
+    @property
+    def omega_sa_rad_s(self) -> float:
+        """Commanded output speed [rad/s] (until the first schedule change)."""
+        return math.radians(self.omega_sa_deg_s)
+
+    @property
+    def fundamental_hz(self) -> float:
+        """Motor fundamental (micro-step) frequency f_mu = mu |w_SA| N_red / alpha_full [Hz] (paper, section 2)."""
+        return self.mu * abs(self.omega_sa_deg_s) * self.n_red / self.alpha_full_deg
+
+    @property
+    def full_step_hz(self) -> float:
+        """Full-step frequency |w_SA| N_red / alpha_full [Hz]."""
+        return abs(self.omega_sa_deg_s) * self.n_red / self.alpha_full_deg
+
+    @property
+    def drive_train_mode_hz(self) -> float:
+        """Drive-train torsional mode on a rigid array, sqrt(K_Gear / (J_SA + J_Gear)) / 2 pi [Hz] (motor held)."""
+        return math.sqrt(self.k_gear_nm_per_rad / self.j_load_kgm2) / (2.0 * math.pi)
+
+    @property
+    def stiffest_mode_rad_s(self) -> float:
+        """Rotor mode on its magnetic, detent and gear stiffness [rad/s] (bounds the fine step)."""
+        p = self.pole_pairs
+        k = p * self.torque_constant_nm_per_a * self.i_peak_a + 4 * p * self.k_detent_nm + self.k_gear_nm_per_rad / self.n_red**2
+        return math.sqrt(k / self.j_rotor_kgm2)
+
+    @property
+    def n_steps(self) -> int:
+        """Fine steps of ``duration_s``, rounded down to whole output intervals."""
+        nper = self.steps_per_output
+        return (int(math.floor(self.duration_s / self.dt_s + 1e-9)) // nper) * nper
+
+    @property
+    def steps_per_output(self) -> int:
+        """Fine steps per output interval [-]."""
+        return int(round(1.0 / (self.output_rate_hz * self.dt_s)))
+
+    @property
+    def carrier_half_steps(self) -> int:
+        """Fine steps per half period of the PWM carrier [-]."""
+        return int(round(1.0 / (2.0 * self.f_pwm_hz * self.dt_s)))
+
+    # --- provenance
+    def sources(self) -> dict[str, str]:
+        """Field name -> ``paper`` or ``assumption``."""
+        return {name: (f.json_schema_extra or {}).get("source", ASSUMPTION) for name, f in type(self).model_fields.items()}
+
+    def assumptions(self) -> dict[str, Any]:
+        """The assumed (non-paper) physical and driver parameters with their values, units in the names."""
+        skip = {"fidelity", "n_wings", "duration_s", "output_rate_hz", "current_bound_a", "speed_bound_rad_s", "speed_schedule"}
+        return {k: getattr(self, k) for k, s in self.sources().items() if s == ASSUMPTION and k not in skip}
+
+    def with_updates(self, **changes: Any) -> "SadmConfig":
+        """A new validated config with ``changes`` applied (raises :class:`SadmConfigError`)."""
+        return make_config({**self.model_dump(), **changes})
+
+
+def _format_errors(exc: ValidationError, where: str = "", lines: dict[str, int] | None = None) -> str:
+    parts = []
+    for err in exc.errors():
+        loc = ".".join(str(x) for x in err["loc"]) or "(model)"
+        line = ""
+        if lines and err["loc"] and str(err["loc"][0]) in lines:
+            line = f" (line {lines[str(err['loc'][0])]})"
+        value = err.get("input")
+        parts.append(f"{where}[sadm] {loc}{line}: {err['msg']} (got {value!r})")
+    return "; ".join(parts)
+
+
+def make_config(values: dict[str, Any], where: str = "", lines: dict[str, int] | None = None) -> SadmConfig:
+    """Validate ``values`` into a :class:`SadmConfig`, raising :class:`SadmConfigError` naming field, file and line."""
+    try:
+        return SadmConfig(**values)
+    except ValidationError as exc:
+        raise SadmConfigError(_format_errors(exc, where, lines)) from None
+    except TypeError as exc:
+        raise SadmConfigError(f"{where}[sadm]: {exc}") from None
+
+
+def _key_lines(text: str, table: str) -> dict[str, int]:
+    """Line numbers (1-based) of the keys of ``[table]`` in TOML ``text`` (for error messages)."""
+    lines: dict[str, int] = {}
+    inside = False
+    for no, raw in enumerate(text.splitlines(), start=1):
+        s = raw.strip()
+        if s.startswith("["):
+            inside = s.strip("[] \t") == table
+            continue
+        m = re.match(r"([A-Za-z0-9_\-]+)\s*=", s)
+        if inside and m:
+            lines.setdefault(m.group(1), no)
+    return lines
+
+
+def load_sadm_table(path: str | Path, overrides: dict[str, Any] | None = None) -> SadmConfig:
+    """Read the ``[sadm]`` table of a scenario TOML file into a :class:`SadmConfig`.
+
+    Parameters
+    ----------
+    path : TOML file. A missing ``[sadm]`` table means the reference case.
+    overrides : values that replace the file's (e.g. from the command line).
+
+    Raises
+    ------
+    SadmConfigError
+        Unreadable file, TOML syntax error, unknown key or value out of range,
+        naming the file, the line and the key.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise SadmConfigError(f"{path}: cannot read scenario file: {exc}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SadmConfigError(f"{path}: TOML syntax error: {exc}") from None
+    table = data.get("sadm", {})
+    if not isinstance(table, dict):
+        raise SadmConfigError(f"{path}: 'sadm' must be a table, got {type(table).__name__}")
+    values = dict(table)
+    if "speed_schedule" in values and isinstance(values["speed_schedule"], list):
+        values["speed_schedule"] = tuple(tuple(x) if isinstance(x, list) else x for x in values["speed_schedule"])
+    values.update(overrides or {})
+    return make_config(values, where=f"{path}: ", lines=_key_lines(text, "sadm"))
