@@ -11,4 +11,9 @@ app = typer.Typer(
     add_completion=False,
 )
 
+from mbs_jitter.cli_model import demo_command, model_command  # noqa: E402
+
+app.command("model")(model_command)
+app.command("demo")(demo_command)
+
 # --- sub-command groups of the capabilities (one line each) ---

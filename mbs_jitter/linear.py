@@ -1,0 +1,151 @@
+"""The user tier of the linear spacecraft model: build, summarise, frequency responses.
+
+The inverse model is built by the SDT block-diagram method (:mod:`mbs_jitter.sdt`); the
+hybrid-coordinate method (:mod:`mbs_jitter.hybrid_assembly`) gives the frequencies and is
+the independent check of the tests.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from mbs_jitter import hybrid_assembly, sdt
+from mbs_jitter.spacecraft import Spacecraft
+
+__all__ = [
+    "inverse_model",
+    "ModelSummary",
+    "summarise",
+    "SingularValueResponse",
+    "singular_value_response",
+    "frequency_response",
+]
+
+
+def inverse_model(sc: Spacecraft, *, positions: bool = True):
+    """The inverse model at the system centre of mass (see :func:`mbs_jitter.sdt.inverse_model`)."""
+    return sdt.inverse_model(sc, at_com=True, positions=positions)
+
+
+@dataclass(frozen=True)
+class ModelSummary:
+    """What ``mbs-jitter model`` reports about a spacecraft at one set of tilts (SI units)."""
+
+    name: str
+    tilts_deg: dict[str, float]
+    total_mass_kg: float
+    com_m: np.ndarray
+    inertia_com_kg_m2: np.ndarray
+    frequencies_locked_hz: np.ndarray
+    frequencies_free_hz: np.ndarray
+    n_states: int
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+    appendages: tuple[dict, ...]
+    assumptions: tuple[str, ...] = field(default_factory=tuple)
+
+    def to_dict(self) -> dict:
+        return {
+            "name": self.name,
+            "tilts_deg": dict(self.tilts_deg),
+            "total_mass_kg": self.total_mass_kg,
+            "com_m": self.com_m.tolist(),
+            "inertia_com_kg_m2": self.inertia_com_kg_m2.tolist(),
+            "frequencies_locked_hz": self.frequencies_locked_hz.tolist(),
+            "frequencies_free_hz": self.frequencies_free_hz.tolist(),
+            "n_states": self.n_states,
+            "inputs": list(self.inputs),
+            "outputs": list(self.outputs),
+            "appendages": list(self.appendages),
+            "units": {"mass": "kg", "length": "m", "inertia": "kg m^2", "frequency": "Hz", "angle": "deg"},
+            "notes": [
+                "frequencies are undamped natural frequencies of the flexible modes of the free-floating "
+                "spacecraft (rigid-body and free-joint motions omitted)",
+                "inertia is about the system centre of mass, in the hub axes, with the joints at the given tilts",
+            ],
+            "assumptions": list(self.assumptions),
+        }
+
+
+def summarise(sc: Spacecraft) -> ModelSummary:
+    """Mass properties, locked and free frequencies and the inverse model's signals."""
+    mp = sc.mass_properties()
+    inv = inverse_model(sc)
+    apps = tuple(
+        {
+            "name": a.name,
+            "connection": a.connection.kind,
+            "n_modes": a.modal.n_modes,
+            "mass_kg": a.modal.mass_kg,
+            "cantilever_frequencies_hz": (a.modal.omega_rad_s / (2 * np.pi)).tolist(),
+            "effective_mass_fraction": a.modal.effective_mass_fraction().tolist(),
+            "source": a.modal.source,
+        }
+        for a in sc.appendages
+    )
+    return ModelSummary(
+        name=sc.name,
+        tilts_deg={k: float(np.rad2deg(v)) for k, v in sc.tilts_rad().items()},
+        total_mass_kg=mp.mass_kg,
+        com_m=mp.com_m,
+        inertia_com_kg_m2=mp.inertia_com_kg_m2,
+        frequencies_locked_hz=hybrid_assembly.flexible_frequencies_hz(sc, locked=True),
+        frequencies_free_hz=hybrid_assembly.flexible_frequencies_hz(sc, locked=False),
+        n_states=inv.nstates,
+        inputs=tuple(inv.input_labels),
+        outputs=tuple(inv.output_labels),
+        appendages=apps,
+        assumptions=sc.all_assumptions(),
+    )
+
+
+def frequency_response(sys, omega_rad_s, inputs: Sequence[str] | None = None,
+                       outputs: Sequence[str] | None = None) -> np.ndarray:
+    """Frequency response ``G(j omega)`` of the named channels, shape (n_omega, n_out, n_in).
+
+    Evaluated by a dense solve per frequency on the system's own matrices (exact to rounding,
+    independent of any balancing). Pure-integrator states (e.g. attitude angles) make the
+    response ill-conditioned at very low frequency; compare acceleration-level models there.
+    """
+    ins = list(sys.input_labels) if inputs is None else list(inputs)
+    outs = list(sys.output_labels) if outputs is None else list(outputs)
+    ii = [list(sys.input_labels).index(s) for s in ins]
+    oo = [list(sys.output_labels).index(s) for s in outs]
+    A = np.asarray(sys.A, float)
+    B = np.asarray(sys.B, float)[:, ii]
+    C = np.asarray(sys.C, float)[oo]
+    D = np.asarray(sys.D, float)[np.ix_(oo, ii)]
+    n = A.shape[0]
+    w = np.atleast_1d(np.asarray(omega_rad_s, float))
+    out = np.empty((w.size, len(oo), len(ii)), dtype=complex)
+    eye = np.eye(n)
+    for k, wk in enumerate(w):
+        out[k] = C @ np.linalg.solve(1j * wk * eye - A, B) + D if n else D
+    return out
+
+
+@dataclass(frozen=True)
+class SingularValueResponse:
+    """Singular values of a MIMO channel over frequency, one curve set per label."""
+
+    omega_rad_s: np.ndarray
+    singular_values: dict[str, np.ndarray]  # label -> (n_omega, n_sv)
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+    units: str
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        return self.omega_rad_s / (2.0 * np.pi)
+
+
+def singular_value_response(models: dict[str, object], inputs: Sequence[str], outputs: Sequence[str],
+                            omega_rad_s, units: str) -> SingularValueResponse:
+    """Singular values of the ``inputs -> outputs`` channel of each labelled model."""
+    w = np.asarray(omega_rad_s, float)
+    svs = {label: np.linalg.svd(frequency_response(m, w, inputs, outputs), compute_uv=False)
+           for label, m in models.items()}
+    return SingularValueResponse(w, svs, tuple(inputs), tuple(outputs), units)

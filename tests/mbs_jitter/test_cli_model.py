@@ -1,0 +1,66 @@
+"""The ``mbs-jitter model`` and ``demo`` commands."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from mbs_jitter.cli import app
+from mbs_jitter.scenario import build_spacecraft, load_scenario
+
+runner = CliRunner()
+
+
+def test_model_json_fields():
+    r = runner.invoke(app, ["model", "--json"])
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    for key in ("total_mass_kg", "com_m", "inertia_com_kg_m2", "frequencies_locked_hz", "frequencies_free_hz",
+                "n_states", "inputs", "outputs", "assumptions"):
+        assert key in d
+    sc = build_spacecraft(load_scenario())
+    assert d["total_mass_kg"] == pytest.approx(sc.mass_properties().mass_kg, rel=1e-14)
+    assert len(d["com_m"]) == 3 and np.array(d["inertia_com_kg_m2"]).shape == (3, 3)
+    J = np.array(d["inertia_com_kg_m2"])
+    np.testing.assert_allclose(J, J.T, rtol=0, atol=1e-9)
+    assert d["frequencies_locked_hz"] == sorted(d["frequencies_locked_hz"])
+    assert d["inputs"][:6] == ["F_x", "F_y", "F_z", "T_x", "T_y", "T_z"]
+    assert "Cm_north_wing" in d["inputs"] and "att_y" in d["outputs"]
+    # states: 2 per mode plus 2 per attitude axis and 2 per joint angle
+    assert d["n_states"] == 2 * sc.n_modes + 6 + 2 * len(sc.joints)
+
+
+def test_model_tilt_changes_frequencies():
+    a = json.loads(runner.invoke(app, ["model", "--json", "--tilt-deg", "0"]).stdout)
+    b = json.loads(runner.invoke(app, ["model", "--json", "--tilt-deg", "90"]).stdout)
+    assert b["tilts_deg"] == {"north_wing": 90.0, "south_wing": 90.0}
+    assert not np.allclose(a["frequencies_locked_hz"], b["frequencies_locked_hz"], rtol=1e-6)
+
+
+def test_model_plot(tmp_path):
+    out = tmp_path / "fig4.png"
+    r = runner.invoke(app, ["model", "--plot", str(out), "--tilt-deg", "0", "--tilt-deg", "60"])
+    assert r.exit_code == 0, r.output
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not list(tmp_path.glob(".fig4-*"))  # no temporary left behind
+
+
+def test_model_bad_scenario_exit_code(tmp_path):
+    p = tmp_path / "bad.toml"
+    p.write_text('name = "x"\n[hub]\nmass_kg = -3\ninertia_kg_m2 = [[1,0,0],[0,1,0],[0,0,1]]\n', encoding="utf-8")
+    r = runner.invoke(app, ["model", str(p), "--json"])
+    assert r.exit_code == 2
+    assert f"{p}:3" in r.stderr and "hub.mass_kg" in r.stderr
+
+
+def test_demo_writes_outputs(tmp_path):
+    out = tmp_path / "demo"
+    r = runner.invoke(app, ["demo", "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    d = json.loads((out / "model.json").read_text())
+    assert d["total_mass_kg"] > 2500.0
+    assert (out / "singular_values.png").stat().st_size > 1000
+    assert "Assumptions" in (out / "summary.md").read_text()
