@@ -1,0 +1,213 @@
+"""A simulated identification bench (the paper's Fig. 14 as a model) and input/output CSV files.
+
+Bench: a voltage excitation (PRBS held by the DAC, or a linear chirp), the mirror of
+Eq. (15) simulated exactly (zero-order hold of the PRBS, first-order hold of the chirp),
+and a vibrometer reading the tilt with white noise at a given signal-to-noise ratio
+``SNR = 10 log10(var(theta) / var(noise))``.
+
+CSV files hold three columns, time (s), input and output, with an optional header line
+and ``#`` comment lines.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.signal import cont2discrete
+
+from mbs_jitter.fsm._kernel import dlsim_kernel
+from mbs_jitter.fsm.model import FsmParameterError, FsmParameters, _positive, fsm_state_space
+
+__all__ = ["CsvFormatError", "IoData", "simulate_bench", "read_io_csv", "write_io_csv"]
+
+
+class CsvFormatError(ValueError):
+    """A malformed input/output CSV file (names the file and the line)."""
+
+
+@dataclass(frozen=True)
+class IoData:
+    """Sampled input/output data of an identification experiment.
+
+    Attributes
+    ----------
+    t_s : (N,) time, s.
+    u : (N,) input (V on the bench).
+    y : (N,) output (rad on the bench).
+    source : file name or a description of the simulation.
+    noise_std : standard deviation of the added output noise, when known (nan otherwise).
+    intersample : input behaviour between samples (``"zoh"``, ``"foh"`` or ``"unknown"``).
+    """
+
+    t_s: np.ndarray
+    u: np.ndarray
+    y: np.ndarray
+    source: str
+    noise_std: float = float("nan")
+    intersample: str = "unknown"
+
+    def __post_init__(self) -> None:
+        for name in ("t_s", "u", "y"):
+            arr = np.array(getattr(self, name), dtype=float)
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
+        if not (self.t_s.ndim == 1 and self.t_s.shape == self.u.shape == self.y.shape):
+            raise CsvFormatError(f"{self.source}: t_s, u and y must be 1-D of one length")
+
+
+def simulate_bench(
+    params: FsmParameters,
+    *,
+    fs_hz: float = 20e3,
+    duration_s: float = 1.0,
+    excitation: str = "prbs",
+    amplitude_V: float = 1.0,
+    snr_db: float = 40.0,
+    clock_samples: int = 1,
+    chirp_band_hz: tuple[float, float] = (10.0, 5000.0),
+    seed: int = 0,
+) -> IoData:
+    """Simulate the bench: excitation -> mirror -> vibrometer with noise.
+
+    Parameters
+    ----------
+    params : the mirror being measured.
+    fs_hz : sample rate of the acquisition, Hz.
+    duration_s : record length, s.
+    excitation : ``"prbs"`` (random binary +-amplitude, held ``clock_samples`` samples) or ``"chirp"``
+        (linear sweep over ``chirp_band_hz``).
+    amplitude_V : excitation amplitude, V.
+    snr_db : output signal-to-noise ratio, dB (noise: white, Gaussian).
+    seed : random seed of the PRBS and of the noise.
+
+    Returns
+    -------
+    IoData
+        With the noise standard deviation and the input intersample behaviour recorded.
+    """
+    fs = _positive("bench", "fs_hz", fs_hz)
+    dur = _positive("bench", "duration_s", duration_s)
+    amp = _positive("bench", "amplitude_V", amplitude_V)
+    if not np.isfinite(snr_db):
+        raise FsmParameterError(f"bench: snr_db must be finite, got {snr_db!r}")
+    if not isinstance(clock_samples, (int, np.integer)) or clock_samples < 1:
+        raise FsmParameterError(f"bench: clock_samples must be an integer >= 1, got {clock_samples!r}")
+    rng = np.random.default_rng(seed)
+    n = int(round(dur * fs))
+    t = np.arange(n) / fs
+    if excitation == "prbs":
+        bits = rng.integers(0, 2, size=n // clock_samples + 1) * 2.0 - 1.0
+        u = amp * np.repeat(bits, clock_samples)[:n]
+        method = "zoh"
+    elif excitation == "chirp":
+        f0, f1 = chirp_band_hz
+        if not (0 < f0 < f1 < fs / 2):
+            raise FsmParameterError(f"bench: chirp_band_hz must satisfy 0 < f0 < f1 < fs/2, got {chirp_band_hz!r}")
+        u = amp * np.sin(2 * np.pi * (f0 * t + 0.5 * (f1 - f0) / dur * t * t))
+        method = "foh"
+    else:
+        raise FsmParameterError(f"bench: excitation must be 'prbs' or 'chirp', got {excitation!r}")
+    sys = fsm_state_space(params)
+    ad, bd, cd, dd, _ = cont2discrete((sys.A, sys.B, sys.C, sys.D), 1.0 / fs, method=method)
+    y0 = dlsim_kernel(
+        np.ascontiguousarray(ad), np.ascontiguousarray(bd), np.ascontiguousarray(cd), np.ascontiguousarray(dd), u[:, None]
+    )[:, 0]
+    noise_std = float(np.std(y0) / 10 ** (snr_db / 20.0))
+    y = y0 + noise_std * rng.standard_normal(n)
+    return IoData(
+        t_s=t,
+        u=u,
+        y=y,
+        source=f"simulated bench: {excitation}, {amp:g} V, fs {fs:g} Hz, {dur:g} s, SNR {snr_db:g} dB, seed {seed}",
+        noise_std=noise_std,
+        intersample=method,
+    )
+
+
+def read_io_csv(path: str | os.PathLike) -> IoData:
+    """Read a (time, input, output) CSV file.
+
+    The first non-comment line may be a header (three non-numeric names); ``#`` starts a
+    comment line; blank lines are skipped. Time must increase uniformly.
+
+    Raises
+    ------
+    CsvFormatError
+        Naming the file and the line: missing file, wrong number of columns, a value that is
+        not a finite number, non-increasing or non-uniform time, fewer than 10 rows.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise CsvFormatError(f"{p}: file not found") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CsvFormatError(f"{p}: cannot be read: {exc}") from None
+    rows: list[tuple[float, float, float]] = []
+    lines: list[int] = []
+    header_seen = False
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        fields = [f.strip() for f in line.split(",")]
+        if len(fields) != 3:
+            raise CsvFormatError(f"{p}:{lineno}: expected 3 comma-separated columns (time, input, output), got {len(fields)}")
+        try:
+            vals = tuple(float(f) for f in fields)
+        except ValueError:
+            if not rows and not header_seen and all(f and not _is_number(f) for f in fields):
+                header_seen = True
+                continue
+            bad = next(f for f in fields if not _is_number(f))
+            raise CsvFormatError(f"{p}:{lineno}: value {bad!r} is not a number") from None
+        if not all(np.isfinite(vals)):
+            raise CsvFormatError(f"{p}:{lineno}: non-finite value in {fields}")
+        rows.append(vals)  # type: ignore[arg-type]
+        lines.append(lineno)
+    if len(rows) < 10:
+        raise CsvFormatError(f"{p}: {len(rows)} data rows, at least 10 needed")
+    data = np.array(rows)
+    dt = np.diff(data[:, 0])
+    if np.any(dt <= 0):
+        i = int(np.nonzero(dt <= 0)[0][0]) + 1
+        raise CsvFormatError(f"{p}:{lines[i]}: time {data[i, 0]!r} does not increase (previous {data[i - 1, 0]!r})")
+    mean = float(np.median(dt))
+    off = np.abs(dt - mean) > 1e-6 * mean + 1e-12
+    if np.any(off):
+        i = int(np.nonzero(off)[0][0]) + 1
+        raise CsvFormatError(
+            f"{p}:{lines[i]}: non-uniform time step {dt[i - 1]!r} s (the file's step is {mean!r} s)"
+        )
+    # the text holds rounded times: rebuild the uniform grid from the first time and the step
+    t = data[0, 0] + mean * np.arange(data.shape[0])
+    return IoData(t_s=t, u=data[:, 1], y=data[:, 2], source=str(p))
+
+
+def _is_number(s: str) -> bool:
+    try:
+        float(s)
+    except ValueError:
+        return False
+    return True
+
+
+def write_io_csv(path: str | os.PathLike, data: IoData) -> Path:
+    """Write ``data`` as a (time, input, output) CSV with a header; atomic (temporary file, then rename)."""
+    p = Path(path)
+    body = np.column_stack([data.t_s, data.u, data.y])
+    fd, tmp = tempfile.mkstemp(prefix=p.name + ".", suffix=".tmp", dir=p.parent if str(p.parent) else ".")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(f"# {data.source}\n")
+            fh.write("time_s,input,output\n")
+            np.savetxt(fh, body, delimiter=",", fmt="%.17g")
+        os.replace(tmp, p)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return p
