@@ -1,0 +1,97 @@
+"""``mbs-jitter nastran FILE``: what a Nastran f06 holds, and its hybrid model at a grid."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+import typer
+
+from mbs_jitter.cli_common import print_json
+from nastran_io import NastranError, NastranParseError, read_bdf, read_f06
+
+__all__ = ["nastran_app"]
+
+nastran_app = typer.Typer(
+    help="Read a Nastran run (f06, deck) and summarise it.", add_completion=False,
+    # one command with options after FILE: let the group parse them
+    context_settings={"allow_interspersed_args": True},
+)
+
+
+def _table(summary: dict) -> str:
+    lines = [f"file       {summary['file']}",
+             f"flavour    {summary['flavour']}  ({summary['product']})",
+             f"version    {summary['version']}",
+             f"complete   {summary['complete']}"]
+    for sc in summary["subcases"]:
+        f = sc["frequencies_hz"]
+        aug = f" ({sc['augmentation']} augmentation)" if sc["augmentation"] else ""
+        head = ", ".join(f"{x:.6g}" for x in f[:6]) + (" ..." if len(f) > 6 else "")
+        lines.append(f"subcase    {sc['id']} (superelement {sc['superelement']}){aug}: {sc['n_modes']} modes, "
+                     f"{sc['n_eigenvectors']} eigenvectors; Hz: {head}")
+    if "gpwg" in summary:
+        g = summary["gpwg"]
+        cg = g["center_of_gravity"]
+        lines.append(f"gpwg       {g['kind']}: mass {g['mass']:.7g} (WTMASS divided out), reference point "
+                     f"{g['reference_point']}, c.g. from it {cg}")
+    lines.append(f"meffmass   {'present' if summary['meffmass'] else 'absent'}")
+    if summary.get("complex_roots"):
+        lines.append(f"complex    {summary['complex_roots']} roots")
+    lines.append(f"blocks     {', '.join(summary['blocks_seen'])}")
+    if "deck" in summary:
+        d = summary["deck"]
+        lines.append(f"deck       {d['file']}: {d['grids']} grids, {d['elements']} elements, "
+                     f"WTMASS {d['wtmass']}, unsupported cards {d['unsupported']}")
+    if "hybrid" in summary:
+        h = summary["hybrid"]
+        with np.printoptions(precision=5, suppress=False, linewidth=140):
+            lines.append(f"hybrid     interface grid {h['interface_grid']}, {h['n_modes']} modes, SI units")
+            lines.append("D_P =\n" + str(np.array(h["D_P"])))
+            lines.append("L_P =\n" + str(np.array(h["L_P"])))
+        lines += [f"  - {a}" for a in h["assumptions"]]
+    return "\n".join(lines)
+
+
+@nastran_app.callback(invoke_without_command=True)
+def nastran_command(
+    file: Path = typer.Argument(..., help="f06 file of a normal-modes run."),
+    deck: Optional[Path] = typer.Option(None, "--deck", help="The run's bulk-data deck (bdf/dat)."),
+    interface: Optional[int] = typer.Option(None, "--interface", help="Interface grid: print D_P and L_P there."),
+    units: Optional[str] = typer.Option(None, "--units", help="Run units for --interface: SI, mm-t-s, mm-kg-s, in-lbf-s..."),
+    punch: Optional[Path] = typer.Option(None, "--punch", help="Punch file with a DMIG mass matrix (MAAX)."),
+    n_modes: Optional[int] = typer.Option(None, "--n-modes", help="Modes kept in the hybrid model."),
+    as_json: bool = typer.Option(False, "--json", help="Machine-readable output."),
+) -> None:
+    """Summarise FILE: flavour, version, subcases, GPWG, MEFFMASS, blocks; with --interface
+    the cantilever hybrid model's D_P and L_P (SI). A parse error exits with status 2."""
+    try:
+        result = read_f06(file)
+        summary = result.summary()
+        if deck is not None:
+            model = read_bdf(deck)
+            summary["deck"] = {"file": str(deck), "grids": len(model.grids), "elements": len(model.elements),
+                               "wtmass": model.wtmass, "unsupported": model.unsupported}
+        if interface is not None:
+            if units is None:
+                typer.echo("error: --interface needs --units (the run's unit system)", err=True)
+                raise typer.Exit(2)
+            from structures.nastran import hybrid_from_nastran
+
+            h = hybrid_from_nastran(file, interface_grid=interface, units=units, zeta=0.0, bdf=deck,
+                                    punch=punch, n_modes=n_modes, with_shapes=False)
+            summary["hybrid"] = {"interface_grid": interface, "n_modes": h.n_modes, "D_P": h.D_P,
+                                 "L_P": h.L_P, "omega_rad_s": h.omega_rad_s,
+                                 "assumptions": list(h.assumptions),
+                                 "units": "D_P kg, kg m, kg m^2; L_P kg^1/2, kg^1/2 m"}
+    except NastranParseError as exc:
+        typer.echo(f"error: cannot parse {exc.file}, line {exc.line}, block {exc.block}: {exc.message}", err=True)
+        raise typer.Exit(2)
+    except (NastranError, ValueError) as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2)
+    if as_json:
+        print_json(summary)
+    else:
+        typer.echo(_table(summary))
