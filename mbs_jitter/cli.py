@@ -17,7 +17,6 @@ app.command("model")(model_command)
 app.command("demo")(demo_command)
 
 # --- sub-command groups of the capabilities (one line each) ---
-from mbs_jitter.cli_sadm import app as sadm_app  # noqa: E402
-
-app.add_typer(sadm_app, name="sadm")
+from mbs_jitter.cli_sadm import app as sadm_app; app.add_typer(sadm_app, name="sadm")  # noqa: E402,E702
 from mbs_jitter.cli_nastran import nastran_app; app.add_typer(nastran_app, name="nastran")  # noqa: E402,E702
+from mbs_jitter.cli_fsm import app as fsm_app; app.add_typer(fsm_app, name="fsm")  # noqa: E402,E702

@@ -420,9 +420,9 @@ class OpenLoopFrequencyResponse:
 
 
 def open_loop_frequency_response(design: PiDesign, omega_rad_s: np.ndarray | None = None) -> OpenLoopFrequencyResponse:
-    """Frequency response of a design's open loop (default 0.1 rad/s to 20 w_pz, 2000 points)."""
+    """Frequency response of a design's open loop (default 0.1 rad/s to 2 w_pz, 2000 points)."""
     loop = design.loop
-    w = np.logspace(-1, np.log10(20.0 * loop.mirror.omega_pz_rad_s), 2000) if omega_rad_s is None else np.asarray(omega_rad_s, float)
+    w = np.logspace(-1, np.log10(2.0 * loop.mirror.omega_pz_rad_s), 2000) if omega_rad_s is None else np.asarray(omega_rad_s, float)
     dense = np.union1d(w, frequency_grid(loop))
     ph = np.interp(w, dense, _phase_unwrapped(loop, dense))
     mag = 20.0 * np.log10(np.abs(_rational_part(loop, 1j * w)))
