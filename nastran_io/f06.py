@@ -321,6 +321,11 @@ class _Parser:
         svals = array("d")
         src = self.src
         complete = False
+        frag = {"key": (self.se, self.subcase, mode), "cycles": cycles, "eigenvalue": self.last_eigenvalue,
+                "gids": gids, "gvals": gvals, "sids": sids, "svals": svals, "line": lineno, "eof": True}
+        # stored first, so that what was read is kept when a row below is malformed
+        self.vec_frags.append(frag)
+        self.last_eigenvalue = float("nan")
         while True:
             item = src.next()
             if item is None:
@@ -338,10 +343,12 @@ class _Parser:
                 break
             if len(toks) == 8 and toks[1] == "G":
                 try:
-                    gids.append(int(toks[0]))
-                    gvals.extend((_float(toks[2]), _float(toks[3]), _float(toks[4]),
-                                  _float(toks[5]), _float(toks[6]), _float(toks[7])))
-                except ValueError:
+                    row = (_float(toks[2]), _float(toks[3]), _float(toks[4]),
+                           _float(toks[5]), _float(toks[6]), _float(toks[7]))
+                    gid = int(toks[0])
+                    gids.append(gid)
+                    gvals.extend(row)
+                except (ValueError, OverflowError):
                     raise self.error(f"malformed eigenvector row: {t.strip()[:80]!r}", ln) from None
                 continue
             if not toks[0].isdigit():
@@ -359,12 +366,7 @@ class _Parser:
                     svals.append(v)
                 continue
             raise self.error(f"malformed eigenvector row: {t.strip()[:80]!r}", ln)
-        self.vec_frags.append({
-            "key": (self.se, self.subcase, mode), "cycles": cycles, "eigenvalue": self.last_eigenvalue,
-            "gids": gids, "gvals": gvals, "sids": sids, "svals": svals, "line": lineno,
-            "eof": not complete,
-        })
-        self.last_eigenvalue = float("nan")
+        frag["eof"] = not complete
 
     def _matrix_rows(self, n_rows: int, n_cols: int, what: str) -> np.ndarray:
         out = np.zeros((n_rows, n_cols))

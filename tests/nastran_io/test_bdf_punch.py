@@ -1,0 +1,175 @@
+"""bdf subset reader, DMIG punch reader and the lumped mass against the real runs."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from nastran_io import NastranParseError, parse_bdf_lines, read_bdf, read_dmig_punch, read_f06
+from nastran_io.modal import lumped_mass_matrix, participation_factors, rigid_body_modes, vectors_in_basic
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "nastran"
+
+
+@pytest.mark.parametrize("deck, counts", [
+    # grid and element counts: data README (read from the decks and the f06 sorted echoes)
+    ("pynastran_beam_modes/beam_modes.dat", {"GRID": 12, "CBAR": 9, "CBEAM": 1, "CONM2": 1, "MAT1": 1}),
+    ("pynastran_ha145e/ha145e_deck_from_f06_echo.bdf", {"GRID": 40, "CQUAD4": 28, "MAT1": 1}),
+    ("pynastran_mode_solid_shell_bar/mode_solid_shell_bar.bdf",
+     {"GRID": 25, "CHEXA": 1, "CPENTA": 2, "CTETRA": 2, "CQUAD4": 4, "CTRIA3": 8, "CBAR": 1,
+      "CBEAM": 1, "CROD": 2}),
+    ("pynastran_actuator_tf/actuator_tf_modeling.bdf", {"GRID": 3, "CONM2": 3, "CELAS2": 2, "TF": 2}),
+    ("pyyeti_rdop2gpwg/rdop2gpwg_1.dat", {"GRID": 10, "CBEAM": 9, "CONM2": 5, "MAT1": 1}),
+    ("pyyeti_with_se/with_se.dat", {"GRID": 60, "CBAR": 117, "MAT1": 5, "PBAR": 5}),
+    ("zhaowei_test_case/test_case.bdf", {"GRID": 5, "CBAR": 4, "CONM2": 1, "MAT1": 1}),
+])
+def test_card_counts(deck, counts):
+    m = read_bdf(DATA / deck)
+    for card, n in counts.items():
+        assert m.count(card) == n, card
+    assert len(m.grids) == counts["GRID"]
+
+
+def test_mode_solid_shell_bar_counts_match_readme():
+    # geom.inc: CQUAD4 6, 7 are PSHELL 4, CQUAD4 16, 17 are PCOMP (property not read, element kept)
+    m = read_bdf(DATA / "pynastran_mode_solid_shell_bar/mode_solid_shell_bar.bdf")
+    pshell = [e for e in m.elements.values() if e.type in ("CQUAD4", "CTRIA3") and e.pid == 4]
+    assert sum(e.type == "CQUAD4" for e in pshell) == 2 and len(m.includes) == 1
+    assert m.unsupported["PCOMP"] == 2 and "PSOLID" in m.unsupported
+    assert m.elements[1].nodes == (2, 3, 4, 1, 8, 5, 6, 7)  # CHEXA continuation line joined
+
+
+def test_small_large_free_field_and_params():
+    ha = read_bdf(DATA / "pynastran_ha145e/ha145e_deck_from_f06_echo.bdf")
+    np.testing.assert_allclose(ha.wtmass, 0.0025901, rtol=0, atol=0)  # PARAM WTMASS .0025901
+    assert ha.grdpnt == 17
+    np.testing.assert_allclose(ha.grids[18].xyz, (1.24677, 0.7893, 0.0), rtol=0, atol=0)
+    tc = read_bdf(DATA / "zhaowei_test_case/test_case.bdf")
+    # MAT1* large field: E = 7.+10, G = 2.69231+10, nu .3, rho 2700.
+    mat = tc.materials[1]
+    np.testing.assert_allclose([mat.E, mat.G, mat.nu, mat.rho], [7e10, 2.69231e10, 0.3, 2700.0], rtol=1e-12, atol=0)
+    assert tc.params["EXTOUT"] == ("matrixpch",)  # free field, value kept as text
+    assert tc.grids[1].ps == "1256"  # GRDSET default
+    sup = [c for c in tc.constraints if c.type == "SUPORT"]
+    assert [(c.grid, c.components) for c in sup] == [(3, "34")]
+    # PBARL BAR .1 x .1: A = 0.01, I1 = w h^3 / 12 (MSC QRG PBARL BAR figure)
+    p = tc.properties[1]
+    np.testing.assert_allclose([p.A, p.I1, p.I2], [0.01, 0.1 ** 4 / 12, 0.1 ** 4 / 12], rtol=1e-12, atol=0)
+    bm = read_bdf(DATA / "pynastran_beam_modes/beam_modes.dat")
+    # PBARL ROD r = 1: A = pi, J = pi / 2; CONM2 inertia 2.59E-3 on the diagonal
+    np.testing.assert_allclose([bm.properties[1].A, bm.properties[1].J], [np.pi, np.pi / 2], rtol=1e-12, atol=0)
+    np.testing.assert_allclose(np.diag(bm.masses[21].inertia), 2.59e-3, rtol=1e-12, atol=0)
+    assert bm.unsupported == {"EIGRL": 1, "USET": 1}
+    assert bm.includes and bm.includes[0].endswith("cbar_cbeam.blk")
+
+
+def test_free_field_replication_with_se():
+    # with_se.dat: GRID,1,,0.,0.,300. then =,*1,,*300.,== and =6 -> grids 2..8 at x = 300 .. 2100
+    m = read_bdf(DATA / "pyyeti_with_se/with_se.dat")
+    xs = [m.grids[g].xyz[0] for g in range(1, 9)]
+    np.testing.assert_allclose(xs, 300.0 * np.arange(8), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(m.grids[8].xyz[1:], (0.0, 300.0), rtol=0, atol=0)
+    # GRID,35,,150.,-30.,150. / =,36,,=,330.,== / =,*1,,=,*300.,== / =3 -> grid 40 at y = 1530
+    np.testing.assert_allclose(m.grids[40].xyz, (150.0, 1530.0, 150.0), rtol=0, atol=1e-9)
+    # PBAR,102,302,== copies the fields of PBAR 101
+    np.testing.assert_allclose(m.properties[102].A, 201.06, rtol=0, atol=0)
+    assert m.elements[107].g0 == 48
+
+
+def test_cord2r_grids_and_continuations():
+    lines = [
+        "CORD2R,1,0,1.,0.,0.,1.,0.,1.",
+        "+,2.,0.,0.",
+        "CORD2R         2       1     0.0     0.0     0.0     1.0     0.0     0.0+",
+        "+            0.0     1.0     0.0",
+        "GRID,10,1,1.,2.,3.",
+        "GRID*                 11               2             1.0             0.0",
+        "*                    0.0               0",
+    ]
+    m = parse_bdf_lines(lines)
+    # frame 1: origin (1,0,0), z along basic z, x along basic x -> grid 10 at (2, 2, 3)
+    np.testing.assert_allclose(m.grid_basic(10), [2.0, 2.0, 3.0], rtol=0, atol=1e-12)
+    # frame 2 in frame 1: z along frame-1 x, xz-plane through frame-1 y -> x2 = y1; 1.0 along x2 -> y1
+    np.testing.assert_allclose(m.grid_basic(11), [1.0, 1.0, 0.0], rtol=0, atol=1e-12)
+
+
+def test_bad_supported_card_names_file_line_card(tmp_path):
+    p = tmp_path / "bad.bdf"
+    p.write_text("BEGIN BULK\nGRID           1       0     0.0     abc     0.0\nENDDATA\n")
+    with pytest.raises(NastranParseError) as info:
+        read_bdf(p)
+    assert (info.value.line, info.value.block) == (2, "GRID") and "abc" in str(info.value)
+
+
+def test_missing_include_is_reported(tmp_path):
+    p = tmp_path / "main.bdf"
+    p.write_text("BEGIN BULK\nINCLUDE 'nothere.blk'\nENDDATA\n")
+    with pytest.raises(NastranParseError) as info:
+        read_bdf(p)
+    assert info.value.block == "INCLUDE" and info.value.line == 2
+
+
+def test_recursive_include_stops(tmp_path):
+    p = tmp_path / "self.blk"
+    p.write_text("INCLUDE 'self.blk'\n")
+    with pytest.raises(NastranParseError, match="nesting"):
+        read_bdf(p)
+
+
+def test_incomplete_original_deck_reads_with_tabs():
+    # ha145.bdf stops after MAT1 (no RHO): 40 grids, 28 CQUAD4, no PSHELL
+    m = read_bdf(DATA / "broken/ha145_INCOMPLETE_original.bdf")
+    assert len(m.grids) == 40 and m.count("CQUAD4") == 28 and not m.properties
+    np.testing.assert_allclose(m.materials[1].rho, 0.0, rtol=0, atol=0)
+
+
+def test_lumped_mass_reproduces_gpwg():
+    # beam_modes and rdop2gpwg use lumped mass (no COUPMASS): R^T M R must equal the printed M0
+    for deck, run in [("pynastran_beam_modes/beam_modes.dat", "pynastran_beam_modes/beam_modes.f06"),
+                      ("pyyeti_rdop2gpwg/rdop2gpwg_1.dat", "pyyeti_rdop2gpwg/rdop2gpwg_1.f06")]:
+        m = read_bdf(DATA / deck)
+        w = read_f06(DATA / run).weight()
+        ids, M = lumped_mass_matrix(m)
+        _, xyz = m.grids_basic(ids)
+        M0 = rigid_body_modes(xyz, np.zeros(3)).T @ M @ rigid_body_modes(xyz, np.zeros(3))
+        np.testing.assert_allclose(M0, w.M0, rtol=0, atol=1e-6 * np.abs(w.M0).max())
+
+
+def test_lumped_mass_reproduces_generalized_mass_beam_modes():
+    # phi^T M phi of the printed (MAX-normalised) vectors = GENERALIZED MASS column of beam_modes.f06
+    m = read_bdf(DATA / "pynastran_beam_modes/beam_modes.dat")
+    r = read_f06(DATA / "pynastran_beam_modes/beam_modes.f06")
+    v = r.vectors()
+    _, M = lumped_mass_matrix(m, v.grid_ids)
+    phi = vectors_in_basic(v, m).reshape(v.n_modes, -1)
+    gm = np.einsum("ij,jk,ik->i", phi, M, phi)
+    np.testing.assert_allclose(gm, r.modes().generalized_mass, rtol=1e-5, atol=0)
+
+
+def test_dmig_punch_and_participation_factors_zhaowei():
+    mats = read_dmig_punch(DATA / "zhaowei_test_case/test_case.pch")
+    assert set(mats) == {"KAAX", "MAAX", "VAX"}
+    M = mats["MAAX"]
+    assert M.values.shape == (10, 10) and M.form == 6
+    np.testing.assert_allclose(M.values, M.values.T, rtol=0, atol=0)
+    # D exponents: MAAX(1T3, 1T3) = 1.002857214D+01; CONM2 1080 at grid 3 T3 -> 1.100057144D+03
+    np.testing.assert_allclose(M.values[0, 0], 10.02857214, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(M.values[M.index_of(3, 3), M.index_of(3, 3)], 1100.057144, rtol=1e-12, atol=0)
+    r = read_f06(DATA / "zhaowei_test_case/test_case.f06")
+    deck = read_bdf(DATA / "zhaowei_test_case/test_case.bdf")
+    v = r.vectors()
+    dofs = M.row_dofs
+    phi = np.array([[v.values[k, v.grid_index(g), c - 1] for g, c in dofs] for k in range(v.n_modes)])
+    gm = r.modes().generalized_mass
+    # the a-set mass matrix reproduces the printed generalized masses (MASS normalisation: 1.0)
+    np.testing.assert_allclose(np.einsum("ij,jk,ik->i", phi, M.values, phi), gm, rtol=1e-5, atol=0)
+    xyz = np.array([deck.grid_basic(int(g)) for g in dofs[:, 0]])
+    R = rigid_body_modes(xyz, np.zeros(3)).reshape(-1, 6, 6)[np.arange(len(dofs)), dofs[:, 1] - 1]
+    L = participation_factors(phi / np.sqrt(gm)[:, None], M.values, R)
+    eff = L ** 2  # (6, N) effective masses of each mode
+    rigid = np.diag(R.T @ M.values @ R)
+    assert np.all(eff >= 0.0)
+    # complete a-set basis: the effective masses sum to the rigid mass (T3: 1080 + beam), never more
+    assert np.all(eff.sum(axis=1) <= rigid * (1 + 1e-5) + 1e-9)
+    np.testing.assert_allclose(eff.sum(axis=1)[[2, 3]], rigid[[2, 3]], rtol=1e-4, atol=0)
+    np.testing.assert_allclose(rigid[2], 1080.0 + 2700.0 * 0.01 * 4.0, rtol=1e-6, atol=0)

@@ -1,0 +1,158 @@
+"""f06 reader against the real runs in tests/data/nastran (facts from its README, read
+from the files themselves: eigenvalue tables, eigenvector blocks, GPWG output)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from nastran_io import NastranParseError, read_f06
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "nastran"
+
+
+def f06(rel: str):
+    return read_f06(DATA / rel)
+
+
+def test_beam_modes_simcenter():
+    # beam_modes.f06: Simcenter Nastran 2019.2, 10 modes (EIGRL MAX norm), 10 vectors x 12 grids,
+    # GPWG ref 0, mass 2.610514E-02, X-CG 5.496071; first Hz 4.566603E+02 x2, 2.674588E+03
+    r = f06("pynastran_beam_modes/beam_modes.f06")
+    assert (r.flavour, r.product, r.version) == ("NX", "Simcenter Nastran", "2019.2")
+    t = r.modes()
+    assert t.n_modes == 10
+    np.testing.assert_allclose(t.cycles[:3], [4.566603e2, 4.566603e2, 2.674588e3], rtol=1e-12, atol=0)
+    np.testing.assert_allclose(t.generalized_mass[0], 8.801022e-03, rtol=1e-12, atol=0)  # MAX norm: not 1
+    v = r.vectors()
+    assert v.values.shape == (10, 12, 6)
+    np.testing.assert_array_equal(v.grid_ids, np.arange(1, 13))
+    # eigenvector 1, grid 11 T3 is the MAX-normalised 1.0; grid 12 (unconnected) prints 0.0
+    np.testing.assert_allclose(v.values[0, 10, 2], 1.0, rtol=0, atol=0)
+    np.testing.assert_allclose(v.values[:, 11, :], 0.0, rtol=0, atol=0)
+    np.testing.assert_allclose(v.eigenvalue[0], 8.232777e6, rtol=1e-12, atol=0)
+    w = r.weight()
+    assert w.reference_point == 0
+    np.testing.assert_allclose(w.mass, 2.610514e-02, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(w.direction_cg[1, 0], 5.496071, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(w.cg_from_reference, [5.496071, 0.0, 0.0], rtol=1e-6, atol=1e-12)
+    np.testing.assert_allclose(w.M0, w.M0.T, rtol=0, atol=1e-12)
+    assert {"REAL EIGENVALUES", "REAL EIGENVECTOR", "GRID POINT WEIGHT GENERATOR"} <= set(r.blocks_read)
+    assert "SORTED BULK DATA ECHO" in r.blocks_seen and "MODEL SUMMARY" in r.blocks_seen
+    assert r.complete and not r.meffmass
+
+
+def test_ha145e_headerless_msc():
+    # ha145e.f06: MSC/NASTRAN stamp 4/28/98, no banner, no END OF JOB; 37 eigenvalues, modes 5-37 with
+    # generalized mass 0.0; vectors for modes 1-4 x 40 grids; GPWG reference point 17, mass 4.000018E-02
+    r = f06("pynastran_ha145e/ha145e.f06")
+    assert r.flavour == "MSC" and r.version == "stamp 4/28/98"
+    t = r.modes()
+    assert t.n_modes == 37
+    np.testing.assert_allclose(t.cycles[:3], [3.434399e1, 2.100004e2, 2.604287e2], rtol=1e-12, atol=0)
+    np.testing.assert_allclose(t.generalized_mass[4:], 0.0, rtol=0, atol=0)
+    assert np.all(t.generalized_mass[:4] > 0)
+    v = r.vectors()
+    assert v.values.shape == (4, 40, 6)
+    w = r.weight()
+    assert w.reference_point == 17
+    np.testing.assert_allclose(w.mass, 4.000018e-02, rtol=1e-12, atol=0)
+    # the sorted bulk echo is kept: it holds PARAM WTMASS .0025901 (README)
+    assert any(line.startswith("PARAM   WTMASS") for line in r.bulk_echo)
+
+
+def test_mode_solid_shell_bar_interleaved_tables():
+    # MSC.Nastran 2005 (Version 2005.1.0): 3 modes x 25 grids, vectors interleaved with stress tables
+    r = f06("pynastran_mode_solid_shell_bar/mode_solid_shell_bar.f06")
+    assert (r.flavour, r.version) == ("MSC", "2005.1.0")
+    np.testing.assert_allclose(r.modes().cycles, [7.126832e1, 7.595746e1, 1.257872e2], rtol=1e-12, atol=0)
+    v = r.vectors()
+    assert v.values.shape == (3, 25, 6) and np.all(np.isfinite(v.values))
+    assert not r.gpwg and not r.meffmass
+    assert "STRESSES IN HEXAHEDRON SOLID ELEMENTS (HEXA)" in r.blocks_seen
+
+
+def test_actuator_complex_summary_and_augmentation():
+    # SOL 110: 3 real roots (BEFORE AUGMENTATION), 7 complex roots; CYCLES as printed in the README
+    r = f06("pynastran_actuator_tf/actuator_tf_modeling.f06")
+    t = r.modes()
+    assert t.augmentation == "before"
+    np.testing.assert_allclose(t.cycles, [0.0, 7.957747e-02, 2.756644e-01], rtol=1e-12, atol=0)
+    (c,) = r.complex_eigenvalues
+    np.testing.assert_allclose(
+        c.cycles, [7.375123e-02, 7.375123e-02, 2.714688e-01, 2.714688e-01, 0.0, 2.757223, 2.757223],
+        rtol=1e-12, atol=0)
+    np.testing.assert_array_equal(c.extraction_order, [3, 4, 5, 6, 7, 1, 2])
+    np.testing.assert_allclose(c.real[4], -10.0, rtol=1e-12, atol=0)
+    assert "COMPLEX EIGENVECTOR" in r.blocks_seen and "COMPLEX EIGENVECTOR" not in r.blocks_read
+    assert not r.eigenvectors  # only complex vectors are printed
+
+
+@pytest.mark.parametrize("name, kind", [("rdop2gpwg_1.f06", "GRID POINT WEIGHT GENERATOR"),
+                                        ("rdop2gpwg_2.f06", "WEIGHT CHECK")])
+def test_rdop2gpwg_weight_blocks(name, kind):
+    # 18 modes, 6 rigid (unsorted), first elastic 2.227347E+01 ..., GPWG/WEIGHT CHECK mass 5.005019E+01
+    r = f06(f"pyyeti_rdop2gpwg/{name}")
+    t = r.modes()
+    assert t.n_modes == 18
+    np.testing.assert_allclose(t.cycles[:3], [2.286826e-06, 1.487154e-06, 1.757003e-06], rtol=1e-12, atol=0)
+    np.testing.assert_allclose(t.cycles[6:9], [2.227347e1, 2.467419e1, 2.788453e1], rtol=1e-12, atol=0)
+    w = r.weight()
+    assert w.kind == kind and w.reference_point == 0
+    np.testing.assert_allclose(w.mass, 5.005019e1, rtol=1e-12, atol=0)
+    assert not r.eigenvectors
+
+
+def test_with_se_superelements_and_residual_vectors():
+    # NX Nastran 9.1, superelements 100-400 + residual; system modes SUBCASE 5, SE 0: 16 modes, 6 rigid
+    r = f06("pyyeti_with_se/with_se.out")
+    assert (r.flavour, r.version) == ("NX", "9.1")
+    sys_t = r.modes()
+    assert (sys_t.superelement, sys_t.subcase, sys_t.n_modes) == (0, 5, 16)
+    np.testing.assert_allclose(sys_t.cycles[:3], [1.557361e-05, 1.374138e-05, 3.564857e-06], rtol=1e-12, atol=0)
+    np.testing.assert_allclose(sys_t.cycles[6:9], [1.698802, 1.767596, 1.861064], rtol=1e-12, atol=0)
+    se200 = [t for t in r.eigenvalues if t.superelement == 200]
+    # before augmentation (126 modes over 3 pages), the residual-vector table, after augmentation (44)
+    assert [(t.augmentation, t.n_modes) for t in se200] == [("before", 126), ("", 6), ("after", 44)]
+    before = se200[0]
+    np.testing.assert_array_equal(before.mode, np.arange(1, 127))
+    np.testing.assert_array_equal(before.extraction_order[:3], [8, 7, 9])  # order is not the mode number
+    assert r.modes(subcase=2).augmentation == "after"
+    assert {t.superelement for t in r.eigenvalues} == {0, 100, 200, 300, 400}
+
+
+def test_zhaowei_cp1252_and_extraction_order():
+    # MSC Nastran 2013 (Version 2013.0.0), bytes 0x95/0x96 not UTF-8; 10 modes, 2 rigid, order 7,10,9,...
+    raw = (DATA / "zhaowei_test_case/test_case.f06").read_bytes()
+    assert b"\x95" in raw or b"\x96" in raw
+    r = f06("zhaowei_test_case/test_case.f06")
+    assert r.flavour == "MSC" and r.version.startswith("2013.0.0")
+    t = r.modes()
+    np.testing.assert_array_equal(t.extraction_order[:4], [7, 10, 9, 8])
+    np.testing.assert_allclose(t.cycles[:3], [0.0, 0.0, 2.114057e1], rtol=1e-12, atol=0)
+    v = r.vectors()
+    assert v.values.shape == (10, 5, 6)
+    np.testing.assert_allclose(v.values[0, :, 2], 2.901294e-02, rtol=1e-12, atol=0)
+
+
+def test_truncated_file_names_file_line_block_and_keeps_partial():
+    path = DATA / "broken/beam_modes_TRUNCATED_mid_eigenvector4.f06"
+    with pytest.raises(NastranParseError) as info:
+        read_f06(path)
+    err = info.value
+    # the file stops inside line 540 (README: lines 1-539 plus 48 characters of line 540)
+    assert (err.line, err.block) == (540, "REAL EIGENVECTOR")
+    assert err.file == str(path) and str(path) in str(err)
+    assert err.partial is not None and err.partial.modes().n_modes == 10
+    part = read_f06(path, partial=True)
+    assert not part.complete and isinstance(part.error, NastranParseError)
+    # vectors 1-3 complete, vector 4 up to grid 6
+    v = part.vectors()
+    np.testing.assert_array_equal(v.mode, [1, 2, 3, 4])
+    assert np.all(np.isfinite(v.values[:3])) and np.isnan(v.values[3, 6:]).all()
+
+
+def test_missing_file_is_parse_error(tmp_path):
+    with pytest.raises(NastranParseError) as info:
+        read_f06(tmp_path / "none.f06")
+    assert info.value.block == "file"
