@@ -227,8 +227,8 @@ def _format_errors(exc: ValidationError, where: str = "", lines: dict[str, int] 
         line = ""
         if lines and err["loc"] and str(err["loc"][0]) in lines:
             line = f" (line {lines[str(err['loc'][0])]})"
-        value = err.get("input")
-        parts.append(f"{where}[sadm] {loc}{line}: {err['msg']} (got {value!r})")
+        got = f" (got {err.get('input')!r})" if err["loc"] else ""
+        parts.append(f"{where}[sadm] {loc}{line}: {err['msg']}{got}")
     return "; ".join(parts)
 
 

@@ -163,7 +163,7 @@ def state_dict(state_row: np.ndarray) -> dict[str, float]:
 
 def raise_divergence(status: int, fail: np.ndarray, cfg: SadmConfig, state: np.ndarray) -> None:
     """Raise :class:`SadmDivergenceError` for a kernel status other than ``ST_OK``."""
-    t = float(fail[0] * cfg.dt_s)
+    t = float((fail[0] + 1) * cfg.dt_s)  # end of the failing step: the state shown
     wing = int(fail[1])
     st = state_dict(state[wing])
     why = (
