@@ -39,6 +39,8 @@ __all__ = [
 
 #: fraction of the rigid mass per direction below which a warning is issued
 EFFECTIVE_MASS_THRESHOLD = 0.90
+#: modes computed beyond the requested ones when completing the effective mass
+_EXTRA_MODES = 10
 
 
 class ModalError(ValueError):
@@ -95,6 +97,7 @@ def solve_modes(
     clamped_nodes=(),
     max_frequency_hz: float | None = None,
     shift_hz: float = 0.01,
+    extra_modes: int = 0,
 ) -> ModalResult:
     """Lowest modes of a model, free or with some nodes clamped.
 
@@ -105,6 +108,7 @@ def solve_modes(
     clamped_nodes : node indices whose DOFs are held at zero.
     max_frequency_hz : if given, return every mode up to this frequency (and at least ``n_modes``).
     shift_hz : the shift is ``sigma = -(2 pi shift_hz)^2`` (below the rigid-body modes).
+    extra_modes : this many modes more than asked (same factorisation).
 
     Returns
     -------
@@ -121,32 +125,51 @@ def solve_modes(
     if n_min >= nr - 1:
         raise ModalError(f"solve_modes: n_modes = {n_min} must be < {nr - 1} (DOFs after constraints)")
     sigma = -((2.0 * np.pi * shift_hz) ** 2)
-    op = spla.splu((Kr - sigma * Mr).tocsc())
-    OPinv = spla.LinearOperator(Kr.shape, matvec=op.solve, dtype=float)
-    k = n_min if max_frequency_hz is None else max(n_min, 12)
+    OPinv = spla.LinearOperator(Kr.shape, matvec=_factorise((Kr - sigma * Mr).tocsc()), dtype=float)
+    extra = int(extra_modes)
+    if max_frequency_hz is None:
+        k = n_min + extra
+    else:
+        w2max = (2.0 * np.pi * float(max_frequency_hz)) ** 2
+        k = 2 * max(n_min, 12) + extra
     while True:
         k = min(k, nr - 2)
         lam, vec = spla.eigsh(Kr, k=k, M=Mr, sigma=sigma, which="LM", OPinv=OPinv)
         order = np.argsort(lam)
         lam, vec = lam[order], vec[:, order]
-        if max_frequency_hz is None or lam[-1] > (2.0 * np.pi * max_frequency_hz) ** 2 or k >= nr - 2:
+        if max_frequency_hz is None:
             break
-        k *= 2
-    if max_frequency_hz is not None:
-        keep = max(n_min, int(np.count_nonzero(lam <= (2.0 * np.pi * max_frequency_hz) ** 2)))
-        lam, vec = lam[:keep], vec[:, :keep]
+        below = int(np.count_nonzero(lam <= w2max))
+        if (lam[-1] > w2max and below + extra <= k) or k >= nr - 2:
+            keep = min(k, max(n_min, below) + extra)
+            lam, vec = lam[:keep], vec[:, :keep]
+            break
+        k = max(2 * k, below + extra + 8)
     vec = normalise_modes(vec, Mr)
     phi = np.asarray(T @ vec)
     omega = np.sqrt(np.clip(lam, 0.0, None))
     return ModalResult(omega, phi, tuple(int(d) for d in clamped))
 
 
+#: above this many DOFs the shifted matrix is factorised by NGSolve's sparse Cholesky
+_CHOLESKY_MIN_DOF = 3000
+
+
+def _factorise(A: sp.csc_matrix):
+    """Solver of A x = b for the symmetric positive definite shifted matrix."""
+    if A.shape[0] >= _CHOLESKY_MIN_DOF:
+        from structures.solid import cholesky_solver
+
+        return cholesky_solver(A)
+    return spla.splu(A).solve
+
+
 def cantilever_modes(model: FEModel, interface_node: int, n_modes: int | None = None,
-                     max_frequency_hz: float | None = None) -> ModalResult:
+                     max_frequency_hz: float | None = None, extra_modes: int = 0) -> ModalResult:
     """Modes with the 6-DOF ``interface_node`` clamped (see :func:`solve_modes`)."""
     if model.node_ndof[interface_node] != 6:
         raise ModalError(f"cantilever_modes: interface node {interface_node} must have 6 DOFs")
-    return solve_modes(model, n_modes, (interface_node,), max_frequency_hz)
+    return solve_modes(model, n_modes, (interface_node,), max_frequency_hz, extra_modes=extra_modes)
 
 
 def effective_mass_fraction(D_P: np.ndarray, L_P: np.ndarray) -> np.ndarray:
@@ -164,6 +187,8 @@ def cantilever_hybrid(
     source: str = "",
     assumptions: tuple[str, ...] = (),
     with_shapes: bool = True,
+    min_effective_mass_fraction: float | None = None,
+    max_modes: int = 120,
 ) -> CantileverHybridModel:
     """Cantilever hybrid model of ``model`` at its interface node P.
 
@@ -177,19 +202,36 @@ def cantilever_hybrid(
     max_frequency_hz : keep every cantilever mode up to this frequency.
     source, assumptions : carried into the model.
     with_shapes : attach translational mode shapes on the nodes.
+    min_effective_mass_fraction : if given, add modes above ``max_frequency_hz`` (up to
+        ``max_modes`` in all) until every direction reaches this effective-mass fraction.
+    max_modes : cap on the number of modes when completing the effective mass.
 
     Returns
     -------
     CantileverHybridModel; warns with :class:`EffectiveMassWarning` when a direction has
     less than 90 % of its rigid mass in the kept modes.
     """
-    modes = cantilever_modes(model, interface_node, n_modes, max_frequency_hz)
+    target = min_effective_mass_fraction
+    extra = 0 if target is None else _EXTRA_MODES
     P = model.nodes_m[interface_node]
     R = model.rigid_body_modes(P)
     MR = model.M @ R
     D = R.T @ MR
     D = 0.5 * (D + D.T)
-    L = (modes.phi.T @ MR).T
+    while True:
+        modes = cantilever_modes(model, interface_node, n_modes, max_frequency_hz, extra_modes=extra)
+        L = (modes.phi.T @ MR).T
+        base = L.shape[1] - extra
+        if target is None:
+            break
+        cum = np.cumsum(L**2, axis=1) / np.diag(D)[:, None]
+        ok = np.flatnonzero(np.all(cum >= target, axis=0))
+        if ok.size or L.shape[1] >= max_modes or L.shape[1] >= model.n_dof - 12:
+            keep = L.shape[1] if ok.size == 0 else max(base, int(ok[0]) + 1)
+            modes = ModalResult(modes.omega_rad_s[:keep], modes.phi[:, :keep], modes.clamped_dofs)
+            L = L[:, :keep]
+            break
+        extra = min(max_modes - base, 3 * extra)
     n = L.shape[1]
     z = np.broadcast_to(np.asarray(zeta, float), (n,)).copy()
     frac = effective_mass_fraction(D, L)

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-__all__ = ["SolidError", "SolidMaterial", "BoxRegion", "SolidMesh", "mesh_boxes"]
+__all__ = ["SolidError", "SolidMaterial", "BoxRegion", "SolidMesh", "mesh_boxes", "cholesky_solver"]
 
 #: value at the edge midpoint of NGSolve's order-2 H1 edge shape function (measured: -1/8
 #: for every edge; the shape function is -lambda_a lambda_b / 2)
@@ -222,3 +222,34 @@ def _to_scipy(mat, ndof: int) -> sp.csr_matrix:
     return sp.csr_matrix(
         (np.asarray(vals, float), (np.asarray(rows, int), np.asarray(cols, int))), shape=(ndof, ndof)
     )
+
+
+def cholesky_solver(A: sp.spmatrix):
+    """Sparse Cholesky factorisation of a symmetric positive definite matrix by NGSolve.
+
+    NGSolve's ``sparsecholesky`` (nested-dissection ordering) factorises the
+    stiffness-like matrices of these models several times faster than SuperLU.
+
+    Parameters
+    ----------
+    A : (n, n) symmetric positive definite sparse matrix.
+
+    Returns
+    -------
+    solve : callable mapping a (n,) array b to the (n,) solution of A x = b.
+    """
+    import ngsolve as ngs
+
+    C = sp.coo_matrix(A)
+    n = C.shape[0]
+    S = ngs.la.SparseMatrixd.CreateFromCOO(C.row, C.col, C.data, n, n)
+    inv = S.Inverse(inverse="sparsecholesky")
+    xv = S.CreateColVector()
+    bv = S.CreateColVector()
+
+    def solve(b: np.ndarray) -> np.ndarray:
+        bv.FV().NumPy()[:] = np.asarray(b, float).reshape(-1)
+        xv.data = inv * bv
+        return xv.FV().NumPy().copy()
+
+    return solve
