@@ -1,0 +1,59 @@
+"""Tests of the ``mbs-jitter fsm`` command group."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from mbs_jitter.cli import app
+from mbs_jitter.fsm.bench import simulate_bench, write_io_csv
+from mbs_jitter.fsm.model import identified_parameters
+
+runner = CliRunner()
+
+
+def test_fsm_design_json_and_plot(tmp_path):
+    res = runner.invoke(app, ["fsm", "--delays-ms", "10", "--json", "--plot", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.output)
+    (d,) = out["designs"]
+    assert {"delay_ms", "kp", "ki", "pm_deg", "gm_db", "crossover_hz"} <= set(d)
+    assert d["delay_ms"] == pytest.approx(10.0, rel=1e-12)
+    assert d["pm_deg"] >= 45.0 - 1e-6 and d["gm_db"] >= 6.0 - 1e-6  # paper section 4.3
+    assert "budget" in out["pending"]
+    assert (tmp_path / "fsm_open_loop_bode_nichols.png").stat().st_size > 10_000
+    assert [p.name for p in tmp_path.iterdir()] == ["fsm_open_loop_bode_nichols.png"]
+
+
+def test_fsm_design_table_and_bad_delays():
+    res = runner.invoke(app, ["fsm", "--delays-ms", "20"])
+    assert res.exit_code == 0, res.output
+    assert "crossover_hz" in res.output and "note:" in res.output
+    bad = runner.invoke(app, ["fsm", "--delays-ms", "1,x"])
+    assert bad.exit_code != 0
+    assert "--delays-ms" in bad.output
+
+
+def test_fsm_identify_recovers_eq17(tmp_path):
+    p = identified_parameters()
+    path = write_io_csv(tmp_path / "bench.csv", simulate_bench(p, duration_s=0.3, seed=21))
+    res = runner.invoke(app, ["fsm", "identify", str(path), "--poles", "3", "--zeros", "0", "--json"])
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.output)
+    est = out["fsm_parameters"]["parameters"]
+    for name in ("g_pz_rad_per_V", "tau_amp_s", "zeta_pz", "omega_pz_rad_s"):
+        assert est[name] == pytest.approx(getattr(p, name), rel=0.02)  # Eq. (17), issue 8: within 2 %
+        assert out["fsm_parameters"]["std"][name] > 0
+    assert out["estimate"]["fit_percent"] > 98.0
+    text = runner.invoke(app, ["fsm", "identify", str(path), "--poles", "3", "--zeros", "0"])
+    assert text.exit_code == 0 and "+-" in text.output and "fit:" in text.output
+
+
+def test_fsm_identify_bad_file_names_file_and_line(tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t,u,y\n0,1,2\n0.1,1\n", encoding="utf-8")
+    res = runner.invoke(app, ["fsm", "identify", str(bad), "--poles", "3", "--zeros", "0"])
+    assert res.exit_code == 2
+    assert f"{bad}:3:" in res.output
