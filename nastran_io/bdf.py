@@ -300,7 +300,7 @@ class _Builder:
                 except ValueError:
                     raise self._err(card, f"THRU end {toks[k + 1]!r} is not an integer") from None
                 lo = out[-1]
-                if hi < lo or hi - lo > 10_000_000:
+                if hi < lo or hi - lo > 1_000_000:
                     raise self._err(card, f"THRU range {lo} THRU {hi} is invalid")
                 out.extend(range(lo + 1, hi + 1))
                 k += 2

@@ -260,7 +260,7 @@ class _Parser:
                 if rows:
                     return rows
                 continue
-            if self.page_header(text):
+            if text[:1] == "1":  # page eject: a page header or the end-of-job line, never a row
                 self.src.push(item)
                 return rows
             if not toks[0].lstrip("-").isdigit():
@@ -337,7 +337,7 @@ class _Parser:
                     complete = True
                     break
                 continue
-            if t[:1] == "1" and self.page_header(t):
+            if t[:1] == "1":  # page eject: a page header or the end-of-job line, never a row
                 src.push(item)
                 complete = True
                 break
@@ -361,9 +361,12 @@ class _Parser:
                     vals = [_float(x) for x in toks[2:]]
                 except ValueError:
                     raise self.error(f"malformed eigenvector row: {t.strip()[:80]!r}", ln) from None
-                for k, v in enumerate(vals):
-                    sids.append(first + k)
-                    svals.append(v)
+                try:
+                    for k, v in enumerate(vals):
+                        sids.append(first + k)
+                        svals.append(v)
+                except OverflowError:
+                    raise self.error(f"point id out of range: {t.strip()[:80]!r}", ln) from None
                 continue
             raise self.error(f"malformed eigenvector row: {t.strip()[:80]!r}", ln)
         frag["eof"] = not complete
@@ -453,6 +456,9 @@ class _Parser:
 
     def modal_table(self, title_line: int, name: str) -> None:
         self._skip_to(("MODE", "T1", "R3"))
+        item = self.next_content()
+        if item is not None and item[1].split()[:1] != ["NO."]:
+            self.src.push(item)
 
         def row(t):
             if len(t) != 8:
@@ -663,4 +669,5 @@ def read_f06(path, *, partial: bool = False) -> F06Result:
 
 def parse_f06_text(text: str, name: str = "<text>", *, partial: bool = False) -> F06Result:
     """Parse f06 content held in a string (same rules as :func:`read_f06`)."""
-    return _parse(iter(text.splitlines()), name, partial)
+    # split on LF only, as a file is read (CR is stripped with the line ending)
+    return _parse(iter(text.split("\n")), name, partial)
