@@ -3,9 +3,9 @@
 :func:`summarize` reduces one rigid-load run to the figures of merit (fundamental,
 mean output speed over whole steps, torque peaks 0-60 Hz, current tracking error,
 energy balance); :func:`spectra_by_mu` runs the micro-step sweep of Fig. 8. The
-analysis window is the last whole number of full-step periods after the start-up
-time ``t_skip_s`` (the steady state of the stepping is periodic with one full step,
-the period of the detent torque), stated in every result.
+analysis window is the last whole number of electrical periods (four full steps,
+one turn of the phase currents, the period of the steady state of the stepping) after
+the start-up time ``t_skip_s``, stated in every result.
 """
 
 from __future__ import annotations
@@ -21,10 +21,15 @@ from mbs_jitter.sadm.params import SadmConfig
 from mbs_jitter.sadm.simulate import SadmRun, simulate_rigid
 from mbs_jitter.sadm.spectra import Peak, Spectrum, amplitude_spectrum, find_peaks, periodic_window
 
-__all__ = ["RigidLoadSummary", "summarize", "energy_balance", "spectra_by_mu", "default_skip_s", "PAPER_MUS"]
+__all__ = ["RigidLoadSummary", "summarize", "energy_balance", "spectra_by_mu", "default_skip_s", "electrical_hz", "harmonic_table", "PAPER_MUS"]
 
 #: micro-step ratios of the paper's study (Fig. 8)
 PAPER_MUS = (1, 2, 4, 8, 16, 32, 64)
+
+
+def electrical_hz(cfg: SadmConfig) -> float:
+    """Electrical frequency of the phase currents, a quarter of the full-step frequency [Hz]."""
+    return 0.25 * cfg.full_step_hz
 
 
 def default_skip_s(cfg: SadmConfig) -> float:
@@ -106,7 +111,7 @@ def energy_balance(run: SadmRun, i0: int, i1: int, wing: int = 0) -> dict[str, f
 
 
 def summarize(run: SadmRun, t_skip_s: float | None = None, n_peaks: int = 10, f_max_hz: float = 60.0) -> RigidLoadSummary:
-    """Figures of merit of a rigid-load run over the last whole number of full-step periods after ``t_skip_s``.
+    """Figures of merit of a rigid-load run over the last whole number of electrical periods after ``t_skip_s``.
 
     Raises
     ------
@@ -121,7 +126,7 @@ def summarize(run: SadmRun, t_skip_s: float | None = None, n_peaks: int = 10, f_
     n = run.time_s.size
     if cfg.full_step_hz <= 0.0:
         raise ValueError("omega_sa_deg_s = 0: no stepping to analyse")
-    sl = periodic_window(n, fs, cfg.full_step_hz, skip)
+    sl = periodic_window(n, fs, electrical_hz(cfg), skip)
     i0 = sl.start - 1 if sl.start > 0 else 0
     i1 = sl.stop - 1
     t0 = run.time_s[i0] if sl.start > 0 else 0.0
@@ -133,7 +138,7 @@ def summarize(run: SadmRun, t_skip_s: float | None = None, n_peaks: int = 10, f_
     micro_rate = (nm[i1] - (nm[i0] if sl.start > 0 else 0)) / (t1 - t0)
     tq = run.signal("torque_output_Nm")[sl]
     spec = amplitude_spectrum(tq, fs, f_max_hz, unit="N m", label=f"output torque, mu = {cfg.mu}")
-    peaks = find_peaks(spec, n_peaks, f_min_hz=0.5 * cfg.full_step_hz, f_max_hz=f_max_hz)
+    peaks = find_peaks(spec, n_peaks, f_min_hz=0.5 * electrical_hz(cfg), f_max_hz=f_max_hz)
     err2 = 0.5 * (run.signal("tracking_error_sq_a_A2")[sl] + run.signal("tracking_error_sq_b_A2")[sl])
     return RigidLoadSummary(
         fundamental_hz=cfg.fundamental_hz,
@@ -166,5 +171,5 @@ def harmonic_table(run: SadmRun, n_harmonics: int, t_skip_s: float | None = None
 
     cfg = run.config
     skip = default_skip_s(cfg) if t_skip_s is None else t_skip_s
-    sl = periodic_window(run.time_s.size, cfg.output_rate_hz, cfg.full_step_hz, skip)
+    sl = periodic_window(run.time_s.size, cfg.output_rate_hz, electrical_hz(cfg), skip)
     return harmonic_amplitudes(run.signal(signal)[sl], cfg.output_rate_hz, cfg.fundamental_hz, n_harmonics)
