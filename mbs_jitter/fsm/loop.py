@@ -17,8 +17,9 @@ zero-order hold of the voltage (and of the jitter between samples).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 from scipy.linalg import expm
@@ -196,7 +197,7 @@ class FsmLoopResult:
     switch_on_s : time the loop is switched on, s.
     loop_dt_s : loop step (and simulation step), s.
     delay_steps : camera delay in loop steps.
-    assumptions : the loop's values and the simulation choices (JSON-ready dict).
+    assumptions : the loop's values and the simulation choices (read-only mapping).
     """
 
     t_s: np.ndarray
@@ -208,13 +209,14 @@ class FsmLoopResult:
     switch_on_s: float
     loop_dt_s: float
     delay_steps: int
-    assumptions: dict
+    assumptions: Mapping[str, object]
 
     def __post_init__(self) -> None:
         for name in ("t_s", "los_open_rad", "los_rad", "mirror_angle_rad", "voltage_V"):
             arr = np.ascontiguousarray(np.asarray(getattr(self, name), dtype=float))
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
+        object.__setattr__(self, "assumptions", MappingProxyType(dict(self.assumptions)))
 
 
 def simulate_fsm_loop(
