@@ -28,10 +28,10 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
-from typing import Literal
+from typing import Annotated, Literal, Union
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, model_validator
 
 from structures import cache
 from structures.beam import BeamSection
@@ -44,9 +44,14 @@ __all__ = [
     "AntennaStructure",
     "AppendageStructure",
     "APPENDAGE_NAMES",
+    "StructureParams",
+    "parse_structure",
     "wing_fe_model",
+    "wing_solid_mesh",
+    "wing_panel_meshes",
     "antenna_fe_model",
     "build_appendage",
+    "default_structure",
     "north_wing",
     "south_wing",
     "antenna",
@@ -63,6 +68,7 @@ class _Strict(BaseModel):
 class WingStructure(_Strict):
     """Geometry, materials and discretisation of a solar array wing (reference-case values)."""
 
+    kind: Literal["wing"] = "wing"
     yoke_length_m: float = Field(1.0, gt=0.0, le=10.0)
     yoke_outer_diameter_m: float = Field(0.08, gt=0.0, le=1.0)
     yoke_wall_m: float = Field(0.002, gt=0.0, le=0.1)
@@ -98,6 +104,7 @@ class WingStructure(_Strict):
 class AntennaStructure(_Strict):
     """Geometry, materials and discretisation of the antenna (reference-case values)."""
 
+    kind: Literal["antenna"] = "antenna"
     boom_length_m: float = Field(1.5, gt=0.0, le=20.0)
     boom_outer_diameter_m: float = Field(0.05, gt=0.0, le=1.0)
     boom_wall_m: float = Field(0.002, gt=0.0, le=0.1)
@@ -127,6 +134,26 @@ class AntennaStructure(_Strict):
                 "(principal moments of a physical body)"
             )
         return self
+
+
+StructureParams = Annotated[Union[WingStructure, AntennaStructure], Field(discriminator="kind")]
+_STRUCTURE_ADAPTER = TypeAdapter(StructureParams)
+
+
+def parse_structure(table: dict) -> WingStructure | AntennaStructure:
+    """Validate a structure table (e.g. ``[appendages.NAME.structure]`` of a scenario).
+
+    ``kind = "wing"`` or ``"antenna"`` selects the parameter set; unknown keys and values
+    out of range raise :class:`pydantic.ValidationError` (a ValueError) naming the key.
+    """
+    return _STRUCTURE_ADAPTER.validate_python(table)
+
+
+def default_structure(name: str) -> WingStructure | AntennaStructure:
+    """The reference-case parameter set of a reference appendage name."""
+    if name not in APPENDAGE_NAMES:
+        raise ValueError(f"appendage name {name!r} is not a reference-case appendage {APPENDAGE_NAMES}")
+    return AntennaStructure() if name == "antenna" else WingStructure()
 
 
 @dataclass(frozen=True)
@@ -178,7 +205,7 @@ def _tube(od: float, wall: float, e: float, g: float, rho: float) -> BeamSection
     return BeamSection.tube(od, wall, e, g, rho)
 
 
-def wing_fe_model(p: WingStructure) -> tuple[FEModel, int]:
+def wing_fe_model(p: WingStructure, use_cache: bool = True) -> tuple[FEModel, int]:
     """Finite-element model of a wing in Ra and the index of its interface node P (origin).
 
     Returns
@@ -196,9 +223,11 @@ def wing_fe_model(p: WingStructure) -> tuple[FEModel, int]:
     ends = [y0 + k * p.panel_span_m for k in range(p.n_panels + 1)]
     if p.model == "beam":
         _wing_panels_beam(b, p, tip, ends)
+        desc = _wing_description(p)
     else:
-        _wing_panels_solid(b, p, tip, ends)
-    return b.build(_wing_description(p)), int(yoke_nodes[0])
+        solid = _wing_panels_solid(b, p, tip, ends, use_cache)
+        desc = f"{_wing_description(p)} ({solid})"
+    return b.build(desc), int(yoke_nodes[0])
 
 
 def _wing_description(p: WingStructure) -> str:
@@ -222,7 +251,7 @@ def _panel_boxes(p: WingStructure, ends: list[float]):
     return [BoxRegion(f"panel{k + 1}", (-hc, ends[k], -ht), (hc, ends[k + 1], ht), mat) for k in range(p.n_panels)]
 
 
-def _solid(boxes, maxh: float):
+def _solid(boxes, maxh: float, use_cache: bool = True):
     """Solid mesh through the cache (meshing is the slow step)."""
     from structures.solid import SolidMesh, mesh_boxes
     import scipy.sparse as sp
@@ -232,7 +261,7 @@ def _solid(boxes, maxh: float):
         "maxh": maxh,
     }
     key = cache.cache_key("solid", inputs)
-    hit = cache.load(key)
+    hit = cache.load(key) if use_cache else None
     if hit is not None:
         n3 = 3 * hit["nodes_m"].shape[0]
         K = sp.csr_matrix((hit["K_data"], hit["K_indices"], hit["K_indptr"]), shape=(n3, n3))
@@ -241,6 +270,8 @@ def _solid(boxes, maxh: float):
         return SolidMesh(hit["nodes_m"], K, M, hit["triangles"], meta[0], meta[1], maxh,
                          tuple(str(r) for r in hit["regions"]), str(hit["description"]))
     sm = mesh_boxes(boxes, maxh)
+    if not use_cache:
+        return sm
     cache.store(key, {
         "nodes_m": sm.nodes_m, "triangles": sm.triangles,
         "K_data": sm.K.data, "K_indices": sm.K.indices, "K_indptr": sm.K.indptr,
@@ -251,19 +282,19 @@ def _solid(boxes, maxh: float):
     return sm
 
 
-def wing_solid_mesh(p: WingStructure):
+def wing_solid_mesh(p: WingStructure, use_cache: bool = True):
     """The wing's panel solid (3 DOF a node, sparse K and M), e.g. for floating-frame bodies.
 
     With rigid hinges one glued solid of all panels; otherwise use :func:`wing_panel_meshes`.
     """
     ends = [p.yoke_length_m + k * p.panel_span_m for k in range(p.n_panels + 1)]
-    return _solid(_panel_boxes(p, ends), p.mesh_size_m)
+    return _solid(_panel_boxes(p, ends), p.mesh_size_m, use_cache)
 
 
-def wing_panel_meshes(p: WingStructure) -> list:
+def wing_panel_meshes(p: WingStructure, use_cache: bool = True) -> list:
     """One solid mesh a panel (for hinged wings and two-port super-elements)."""
     ends = [p.yoke_length_m + k * p.panel_span_m for k in range(p.n_panels + 1)]
-    return [_solid([bx], p.mesh_size_m) for bx in _panel_boxes(p, ends)]
+    return [_solid([bx], p.mesh_size_m, use_cache) for bx in _panel_boxes(p, ends)]
 
 
 def _add_solid(b: FEModelBuilder, sm) -> np.ndarray:
@@ -273,14 +304,15 @@ def _add_solid(b: FEModelBuilder, sm) -> np.ndarray:
     return nodes
 
 
-def _wing_panels_solid(b: FEModelBuilder, p: WingStructure, tip: int, ends: list[float]) -> None:
+def _wing_panels_solid(b: FEModelBuilder, p: WingStructure, tip: int, ends: list[float],
+                       use_cache: bool) -> str:
     tol = 1e-9 * max(1.0, ends[-1])
     if p.hinge_stiffness_Nm_rad is None:
-        sm = wing_solid_mesh(p)
+        sm = wing_solid_mesh(p, use_cache)
         nodes = _add_solid(b, sm)
         b.add_rigid_link(tip, nodes[sm.nodes_on_plane(1, ends[0], tol)])
-        return
-    meshes = wing_panel_meshes(p)
+        return f"{sm.n_elements} tetrahedra, {sm.n_nodes} nodes"
+    meshes = wing_panel_meshes(p, use_cache)
     master = tip
     k6 = [_HINGE_LATCH_TRANSLATION_N_M] * 3 + [p.hinge_stiffness_Nm_rad] + [_HINGE_LATCH_ROTATION_NM_RAD] * 2
     for k, sm in enumerate(meshes):
@@ -293,6 +325,8 @@ def _wing_panels_solid(b: FEModelBuilder, p: WingStructure, tip: int, ends: list
         if k + 1 < len(meshes):
             master = int(b.add_nodes([[0.0, ends[k + 1], 0.0]], 6)[0])
             b.add_rigid_link(master, nodes[sm.nodes_on_plane(1, ends[k + 1], tol)])
+    return (f"{sum(m.n_elements for m in meshes)} tetrahedra, {sum(m.n_nodes for m in meshes)} nodes "
+            f"in {len(meshes)} panel meshes")
 
 
 def _wing_panels_beam(b: FEModelBuilder, p: WingStructure, tip: int, ends: list[float]) -> None:
@@ -337,7 +371,7 @@ def _assumptions(name: str, p) -> tuple[str, ...]:
         + ("" if p.min_effective_mass_fraction is None else
            f", plus the next modes until every direction has {p.min_effective_mass_fraction:.0%} of its effective mass"),
     )
-    if name == "antenna":
+    if isinstance(p, AntennaStructure):
         return common + (
             "boom: Euler-Bernoulli thin-walled tube (no shear deformation, no rotary inertia of bending)",
             "reflector rigid, lumped at the boom tip with its inertia (reference-case assumption)",
@@ -357,22 +391,20 @@ def build_appendage(name: str, params: WingStructure | AntennaStructure | None =
 
     Parameters
     ----------
-    name : ``"north_wing"``, ``"south_wing"`` or ``"antenna"``.
-    params : the parameter set (``None``: the reference case's values).
+    name : appendage name (any; ``"north_wing"``, ``"south_wing"``, ``"antenna"`` have defaults).
+    params : the parameter set (``None``: the reference case's values for ``name``).
     use_cache : read and write the on-disk cache.
 
     Returns
     -------
     AppendageStructure with the cantilever hybrid model at P, in Ra.
     """
-    if name not in APPENDAGE_NAMES:
-        raise ValueError(f"appendage name {name!r} is not one of {APPENDAGE_NAMES}")
-    is_wing = name != "antenna"
     if params is None:
-        params = WingStructure() if is_wing else AntennaStructure()
-    want = WingStructure if is_wing else AntennaStructure
-    if not isinstance(params, want):
-        raise ValueError(f"appendage {name!r}: params must be a {want.__name__}, got {type(params).__name__}")
+        params = default_structure(name)
+    if not isinstance(params, (WingStructure, AntennaStructure)):
+        raise ValueError(f"appendage {name!r}: params must be a WingStructure or AntennaStructure, "
+                         f"got {type(params).__name__}")
+    is_wing = isinstance(params, WingStructure)
     kind = "wing" if is_wing else "antenna"
     key = cache.cache_key(f"hybrid-{kind}", params.model_dump(mode="json"))
     hit = cache.load(key) if use_cache else None
@@ -380,7 +412,7 @@ def build_appendage(name: str, params: WingStructure | AntennaStructure | None =
         result = _from_arrays(name, hit)
         _warn_effective_mass(result.hybrid)
         return result
-    model, p_node = wing_fe_model(params) if is_wing else antenna_fe_model(params)
+    model, p_node = wing_fe_model(params, use_cache) if is_wing else antenna_fe_model(params)
     source = f"finite elements from geometry (structures.reference, {kind}): {model.description}"
     hyb = cantilever_hybrid(model, p_node, name, params.zeta, n_modes=params.min_modes,
                             max_frequency_hz=params.max_frequency_hz, source=source,
