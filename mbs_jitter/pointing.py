@@ -80,6 +80,7 @@ __all__ = [
     "rational_weight",
     "metric_variances_from_psd",
     "metric_variances_from_lines",
+    "metric_variances_from_system",
 ]
 
 Metric = Literal["APE", "MPE", "RPE"]
@@ -454,7 +455,9 @@ def metric_histories(
 def _statistics(metric: str, axes: tuple[str, ...], x: np.ndarray, percentiles: tuple[float, ...]) -> MetricStatistics:
     a = np.abs(x)
     mx = a.max(axis=0)
-    rms = np.sqrt(np.mean(x * x, axis=0))
+    # scaled by the maximum so that tiny errors do not underflow when squared
+    safe = np.where(mx > 0, mx, 1.0)
+    rms = mx * np.sqrt(np.mean((x / safe) ** 2, axis=0))
     pct = np.percentile(a, percentiles, axis=0) if percentiles else np.zeros((0, a.shape[1]))
     per_axis = tuple(
         AxisStatistics(
@@ -726,3 +729,88 @@ def metric_variances_from_lines(
     conv = _check_convention(convention)
     power = np.where(f[:, None] == 0.0, a * a, 0.5 * a * a)
     return _frequency_metrics(f, lambda wgt: np.sum(wgt[:, None] * power, axis=0), window, conv, names, "lines")
+
+
+def _h2_variances(sys: control.StateSpace) -> np.ndarray:
+    """Output variances of a stable, strictly proper system driven by unit-intensity white noise."""
+    from scipy.linalg import solve_continuous_lyapunov
+
+    a, b, c = np.asarray(sys.A), np.asarray(sys.B), np.asarray(sys.C)
+    if a.size == 0:
+        return np.zeros(c.shape[0])
+    p = solve_continuous_lyapunov(a, -b @ b.T)
+    return np.einsum("ij,jk,ik->i", c, p, c)
+
+
+def metric_variances_from_system(
+    sys,
+    *,
+    window_s: float = DEFAULT_WINDOW_S,
+    convention: Convention = "disjoint",
+    axes: Sequence[str] | None = None,
+    n_grid: int = 20000,
+) -> FrequencyDomainMetrics:
+    """Metric variances of the outputs of a linear system driven by white noise.
+
+    The inputs of ``sys`` are independent white noises of unit intensity
+    (``E[w(t) w(t')] = delta(t - t')``, two-sided PSD 1); its outputs are the pointing
+    errors, rad. The rational-filter variances are H2 norms of ``W * sys`` (Lyapunov
+    equation, exact); the exact-weight variances are
+    ``(1/pi) integral_0^inf |G(j w)|^2 |F(w)|^2 dw`` on a logarithmic grid spanning
+    six decades either side of the system's poles and of ``1 / window_s``.
+
+    Parameters
+    ----------
+    sys : stable, strictly proper python-control system (continuous time).
+    window_s : window Delta t, s.
+    convention : convention of the exact weights (default ``"disjoint"``).
+    axes : names of the outputs (default the system's output labels).
+    n_grid : points of the frequency grid.
+
+    Raises
+    ------
+    PointingInputError
+        If the system is not continuous-time, not stable or not strictly proper.
+    """
+    window = _check_positive("window_s", window_s)
+    conv = _check_convention(convention)
+    try:
+        ss = control.ss(sys)
+    except (TypeError, ValueError) as exc:
+        raise PointingInputError(f"sys must be a python-control LTI system: {exc}") from None
+    if not ss.isctime(strict=True):
+        raise PointingInputError("sys must be a continuous-time system (dt = 0)")
+    if np.any(np.asarray(ss.D) != 0.0):
+        raise PointingInputError("sys must be strictly proper (D = 0): white noise through D has infinite variance")
+    poles = ss.poles()
+    if poles.size and np.max(poles.real) >= 0.0:
+        raise PointingInputError(f"sys must be stable; its rightmost pole is {poles[np.argmax(poles.real)]!r}")
+    names = tuple(axes) if axes is not None else tuple(ss.output_labels)
+    if len(names) != ss.noutputs:
+        raise PointingInputError(f"axes must be {ss.noutputs} names (one per output), got {axes!r}")
+    mags = np.abs(poles[np.abs(poles) > 0]) if poles.size else np.array([1.0 / window])
+    lo = min(mags.min(), 1.0 / window) * 1e-6
+    hi = max(mags.max(), 1.0 / window) * 1e6
+    w = np.logspace(np.log10(lo), np.log10(hi), int(n_grid))
+    resp = np.asarray(ss(1j * w, squeeze=False))  # (nout, nin, nf)
+    gain2 = np.sum(np.abs(resp) ** 2, axis=1)  # (nout, nf)
+    out = {}
+    for m in METRICS:
+        wgt = exact_weight(m, w, window, conv)
+        integrand = gain2 * wgt[None, :] * w[None, :]
+        exact = (np.trapezoid(integrand, np.log(w), axis=1) + gain2[:, 0] * wgt[0] * w[0]) / np.pi
+        filt = rational_weight_filter(m, window)
+        weighted = control.ss(filt) * ss if m != "APE" else ss
+        if m != "APE" and ss.noutputs > 1:
+            weighted = control.append(*[control.ss(filt) for _ in range(ss.noutputs)]) * ss
+        rational = _h2_variances(control.ss(weighted))
+        out[m] = FrequencyMetric(
+            metric=m,
+            axes=names,
+            variance_exact_rad2=tuple(float(x) for x in exact),
+            variance_rational_rad2=tuple(float(x) for x in rational),
+        )
+    return FrequencyDomainMetrics(
+        ape=out["APE"], mpe=out["MPE"], rpe=out["RPE"], window_s=window, convention=conv,
+        spectrum="linear system driven by unit-intensity white noise",
+    )

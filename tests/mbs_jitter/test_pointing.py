@@ -18,6 +18,7 @@ from mbs_jitter.pointing import (
     metric_histories,
     metric_variances_from_lines,
     metric_variances_from_psd,
+    metric_variances_from_system,
     pointing_metrics,
     rational_weight,
     rational_weight_filter,
@@ -245,7 +246,7 @@ def test_rpe_of_constant_is_zero_and_of_ramp_centred_is_zero(c, slope, conv):
 @given(values=_signal, scale=st.floats(-50.0, 50.0, allow_nan=False), conv=_conv)
 def test_linearity_in_scale_and_bounds(values, scale, conv):
     # Metrics are linear maps of e: |metric(a e)| = |a| |metric(e)|; |MPE| <= max|e| (mean of e),
-    # |RPE| <= |e| + |MPE| <= 2 max|e| (triangle inequality).
+    # |RPE| <= |e| + |MPE| <= 2 max|e| over the record (triangle inequality).
     e = np.asarray(values)
     t = np.arange(e.size) * 0.01
     kw = {"window_s": 0.1, "settle_s": 0.1, "convention": conv}
@@ -254,10 +255,11 @@ def test_linearity_in_scale_and_bounds(values, scale, conv):
     for metric in ("APE", "MPE", "RPE"):
         assert ms[metric]["x"].max_abs_rad == pytest.approx(abs(scale) * m[metric]["x"].max_abs_rad, rel=1e-9, abs=1e-300)
         assert ms[metric]["x"].rms_rad == pytest.approx(abs(scale) * m[metric]["x"].rms_rad, rel=1e-9, abs=1e-300)
+    # windows may reach samples outside the statistics (settling phase, window edges): bound by the record
     emax = np.max(np.abs(e))
     assert m.mpe["x"].max_abs_rad <= emax * (1 + 1e-12) + 1e-300
     assert m.rpe["x"].max_abs_rad <= 2 * emax * (1 + 1e-12) + 1e-300
-    assert m.ape["x"].max_abs_rad >= 0.5 * m.rpe["x"].max_abs_rad * (1 - 1e-12)
+    assert m.ape["x"].max_abs_rad <= emax
 
 
 @settings(max_examples=30, deadline=None)
@@ -281,3 +283,48 @@ def test_percentiles_ordered_and_bounded_by_max(values, conv):
     p = [v for _, v in m.rpe["x"].percentiles_rad]
     assert all(b >= a - 1e-18 for a, b in zip(p, p[1:]))
     assert p[-1] <= m.rpe["x"].max_abs_rad + 1e-18
+
+
+def test_system_driven_by_white_noise_ou_closed_forms():
+    # G = 1/(s + a) with unit white noise is an Ornstein-Uhlenbeck error: var = 1/(2a); the variance of
+    # its mean over T is 2 var (aT - 1 + e^{-aT}) / (aT)^2 (Papoulis, windowed mean of R(tau) = var e^{-a|tau|});
+    # with t uniform in the window, var(RPE) = var(APE) - var(MPE).
+    import control
+
+    a, T = 5.0, 0.1
+    res = metric_variances_from_system(control.tf([1.0], [1.0, a]), window_s=T)
+    var = 1 / (2 * a)
+    var_mpe = 2 * var * (a * T - 1 + np.exp(-a * T)) / (a * T) ** 2
+    assert res.ape.variance_exact_rad2[0] == pytest.approx(var, rel=1e-5)
+    assert res.ape.variance_rational_rad2[0] == pytest.approx(var, rel=1e-12)
+    assert res.mpe.variance_exact_rad2[0] == pytest.approx(var_mpe, rel=1e-5)
+    assert res.rpe.variance_exact_rad2[0] == pytest.approx(var - var_mpe, rel=1e-4)
+
+
+def test_system_rational_h2_matches_frequency_integral_of_the_filters():
+    # The Lyapunov (H2) variance of W * G equals (1/pi) integral |G|^2 |W|^2 dw (Parseval), computed here
+    # by adaptive quadrature; second-order error G = 2/(s^2 + 3 s + 100), var(APE) = K^2/(4 zeta wn^3).
+    import control
+    from scipy.integrate import quad
+
+    g = control.tf([2.0], [1.0, 3.0, 100.0])
+    res = metric_variances_from_system(g, window_s=W)
+    assert res.ape.variance_exact_rad2[0] == pytest.approx(4.0 / (4 * 0.15 * 1000.0), rel=1e-5)
+    for metric in ("MPE", "RPE"):
+
+        def integrand(w, metric=metric):
+            return abs(complex(g(1j * w))) ** 2 * float(rational_weight(metric, w, W)) / np.pi
+
+        ref = quad(integrand, 0.0, np.inf, limit=500, epsabs=0, epsrel=1e-10)[0]
+        assert res[metric].variance_rational_rad2[0] == pytest.approx(ref, rel=1e-7)
+
+
+def test_system_input_checked():
+    import control
+
+    with pytest.raises(PointingInputError, match="stable"):
+        metric_variances_from_system(control.tf([1.0], [1.0, -1.0]), window_s=W)
+    with pytest.raises(PointingInputError, match="strictly proper"):
+        metric_variances_from_system(control.tf([1.0, 0.0], [1.0, 1.0]), window_s=W)
+    with pytest.raises(PointingInputError, match="continuous-time"):
+        metric_variances_from_system(control.tf([1.0], [1.0, 0.5], 0.1), window_s=W)
