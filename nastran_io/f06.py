@@ -315,16 +315,20 @@ class _Parser:
         except (ValueError, IndexError):
             raise self.error(f"eigenvector title not understood: {text.strip()[:80]!r}", lineno) from None
         self._skip_to(("POINT", "TYPE"))
-        gids = array("q")
-        gvals = array("d")
-        sids = array("q")
-        svals = array("d")
+        key = (self.se, self.subcase, mode)
         src = self.src
         complete = False
-        frag = {"key": (self.se, self.subcase, mode), "cycles": cycles, "eigenvalue": self.last_eigenvalue,
-                "gids": gids, "gvals": gvals, "sids": sids, "svals": svals, "line": lineno, "eof": True}
-        # stored first, so that what was read is kept when a row below is malformed
-        self.vec_frags.append(frag)
+        if self.vec_frags and self.vec_frags[-1]["key"] == key:
+            # the next page of the same vector: extend its buffers
+            frag = self.vec_frags[-1]
+            frag["eof"] = True
+        else:
+            frag = {"key": key, "cycles": cycles, "eigenvalue": self.last_eigenvalue,
+                    "gids": array("q"), "gvals": array("d"), "sids": array("q"), "svals": array("d"),
+                    "line": lineno, "eof": True}
+            # stored first, so that what was read is kept when a row below is malformed
+            self.vec_frags.append(frag)
+        gids, gvals, sids, svals = frag["gids"], frag["gvals"], frag["sids"], frag["svals"]
         self.last_eigenvalue = float("nan")
         while True:
             item = src.next()
@@ -549,16 +553,7 @@ class _Parser:
 
     def _vectors(self):
         # join the pages of one vector, then group vectors by (superelement, subcase)
-        per_vec: list[dict] = []
-        for f in self.vec_frags:
-            if per_vec and per_vec[-1]["key"] == f["key"]:
-                p = per_vec[-1]
-                p["gids"].extend(f["gids"])
-                p["gvals"].extend(f["gvals"])
-                p["sids"].extend(f["sids"])
-                p["svals"].extend(f["svals"])
-            else:
-                per_vec.append({k: (array(v.typecode, v) if isinstance(v, array) else v) for k, v in f.items()})
+        per_vec = self.vec_frags  # pages of one vector were joined while reading
         groups: dict[tuple[int, int], list[dict]] = {}
         for v in per_vec:
             se, sc, _mode = v["key"]
@@ -591,6 +586,9 @@ class _Parser:
                     j = spos.get(int(sg[k]))
                     if j is not None:
                         svalues[i, j] = sv[k]
+                del g, vals, sg, sv
+                if i > 0:  # the first vector's buffers give the grid order; free the others once copied
+                    v["gids"], v["gvals"], v["sids"], v["svals"] = array("q"), array("d"), array("q"), array("d")
             yield Eigenvectors(
                 se, sc, np.array([v["key"][2] for v in vecs], dtype=int),
                 np.array([v["eigenvalue"] for v in vecs], dtype=float),

@@ -153,3 +153,57 @@ def write_modes_f06(out: TextIO, omega2, generalized_mass, grid_ids, vectors, M0
     if effective_mass is not None:
         wr.modal_table("MODAL EFFECTIVE MASS", freq, effective_mass)
     wr.end()
+
+
+def write_large_f06(path, target_mb: float = 100.0, n_grids: int = 2000, seed: int = 0) -> dict:
+    """Write a synthetic normal-modes f06 of about ``target_mb`` megabytes (many modes of
+    ``n_grids`` grids, vectors split over pages) and return its sizes.
+
+    The file is written to a temporary name and renamed when complete.
+    """
+    import os
+    from pathlib import Path
+
+    path = Path(path)
+    rng = np.random.default_rng(seed)
+    ids = np.arange(1, n_grids + 1)
+    row_bytes = 105
+    n_modes = max(1, int(target_mb * 1e6 / (row_bytes * n_grids * 1.06)))
+    omega2 = np.sort(rng.uniform(1e2, 1e8, n_modes))
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w", encoding="latin-1", newline="\n") as fh:
+        wr = F06Writer(fh)
+        wr.banner()
+        wr.eigenvalues(omega2, np.ones(n_modes))
+        base = rng.normal(size=(n_grids, 6))
+        for i in range(n_modes):
+            wr.eigenvector(i + 1, float(omega2[i]), ids, base * (1.0 + 1e-3 * i))
+        wr.end()
+    os.replace(tmp, path)
+    return {"n_modes": n_modes, "n_grids": n_grids, "size_MB": path.stat().st_size / 1e6}
+
+
+def benchmark_large_f06(target_mb: float = 100.0) -> dict:
+    """Parse time and peak memory of a synthetic ``target_mb`` MB f06 (figures with units)."""
+    import resource
+    import tempfile
+    import time
+    from pathlib import Path
+
+    from .f06 import read_f06
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "large.f06"
+        sizes = write_large_f06(path, target_mb)
+        rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        t0 = time.perf_counter()
+        result = read_f06(path)
+        dt = time.perf_counter() - t0
+        rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        v = result.vectors()
+        return {
+            "f06_size_MB": sizes["size_MB"], "n_modes": v.n_modes, "n_grids": int(v.grid_ids.size),
+            "parse_time_s": dt, "parse_rate_MB_per_s": sizes["size_MB"] / dt,
+            "result_array_MB": v.values.nbytes / 1e6,
+            "peak_rss_growth_MB": max(0, rss1 - rss0) / 1024.0,
+        }
