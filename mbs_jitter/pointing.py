@@ -26,6 +26,8 @@ samples (trapezoidal rule) and is evaluated exactly at fractional window edges,
 from one cumulative sum per axis: O(n) work, no per-sample Python loop.
 Statistics (maximum of the absolute value, RMS, percentiles of the absolute
 value) are taken over the samples at or after ``t[0] + settle_s``.
+:func:`window_statistics` gives the handbook's windowed statistics on disjoint
+windows (per window max |e - mean| and standard deviation, then across windows).
 
 Frequency domain (stationary errors)
 ------------------------------------
@@ -46,7 +48,11 @@ rational filters of the spec (``x = s Delta t``),
 ``W_MPE = 2 (x + 6) / (x^2 + 6 x + 12)`` and
 ``W_RPE = x (x + sqrt(12)) / (x^2 + 6 x + 12)``, approximate the disjoint
 ("t uniform in the window") weights; :func:`rational_weight_filter` returns them
-as python-control transfer functions for state-space budgets.
+as python-control transfer functions for state-space budgets. Variances come from
+a one-sided PSD (:func:`metric_variances_from_psd`), a line spectrum
+(:func:`metric_variances_from_lines`) or a linear system driven by white noise
+(:func:`metric_variances_from_system`: H2 norm of the filtered system, and the
+exact weights by frequency integration), each with both weightings side by side.
 """
 
 from __future__ import annotations
@@ -75,6 +81,8 @@ __all__ = [
     "FrequencyDomainMetrics",
     "metric_histories",
     "pointing_metrics",
+    "WindowStatistics",
+    "window_statistics",
     "exact_weight",
     "rational_weight_filter",
     "rational_weight",
@@ -266,6 +274,12 @@ def _readonly(a: np.ndarray) -> np.ndarray:
     return a
 
 
+def _readonly_int(a) -> np.ndarray:
+    a = np.ascontiguousarray(np.asarray(a, dtype=np.int64))
+    a.setflags(write=False)
+    return a
+
+
 @dataclass(frozen=True)
 class MetricHistories:
     """APE, MPE and RPE time histories after settling.
@@ -276,6 +290,7 @@ class MetricHistories:
     axes : axis names, one per column.
     ape_rad, mpe_rad, rpe_rad : (m, k) metric histories, rad (read-only arrays).
     assumptions : window, convention, settling.
+    window_index : (m,) index of the disjoint window of each sample (-1 for centred windows).
     """
 
     t_s: np.ndarray
@@ -284,11 +299,14 @@ class MetricHistories:
     mpe_rad: np.ndarray
     rpe_rad: np.ndarray
     assumptions: MetricAssumptions
+    window_index: np.ndarray | None = None
     units: str = "rad"
 
     def __post_init__(self) -> None:
         for name in ("t_s", "ape_rad", "mpe_rad", "rpe_rad"):
             object.__setattr__(self, name, _readonly(np.asarray(getattr(self, name), dtype=float)))
+        win = np.full(self.t_s.size, -1, dtype=np.int64) if self.window_index is None else self.window_index
+        object.__setattr__(self, "window_index", _readonly_int(win))
 
     def history(self, metric: str) -> np.ndarray:
         """The (m, k) history of ``metric`` (``"APE"``, ``"MPE"`` or ``"RPE"``), rad."""
@@ -437,6 +455,8 @@ def metric_histories(
         win = np.floor((idx - start / dt) / w_pos + 1e-9).astype(np.int64)
         win = np.clip(win, 0, n_win - 1)
         mpe = means[win]
+    if conv == "centred":
+        win = np.full(idx.size, -1, dtype=np.int64)
     ape = e[idx]
     assumptions = MetricAssumptions(
         window_s=window,
@@ -448,7 +468,8 @@ def metric_histories(
         n_samples=int(idx.size),
     )
     return MetricHistories(
-        t_s=t[idx], axes=names, ape_rad=ape, mpe_rad=mpe, rpe_rad=ape - mpe, assumptions=assumptions
+        t_s=t[idx], axes=names, ape_rad=ape, mpe_rad=mpe, rpe_rad=ape - mpe, assumptions=assumptions,
+        window_index=win,
     )
 
 
@@ -500,6 +521,73 @@ def pointing_metrics(
         mpe=_statistics("MPE", hist.axes, hist.mpe_rad, pct),
         rpe=_statistics("RPE", hist.axes, hist.rpe_rad, pct),
         assumptions=hist.assumptions,
+    )
+
+
+@dataclass(frozen=True)
+class WindowStatistics:
+    """Per-window statistics over disjoint windows (ESSB-HB-E-003 windowed statistics).
+
+    Attributes
+    ----------
+    window_start_s : (K,) start time of each window, s.
+    axes : axis names.
+    max_deviation_rad : (K, k) per window, max |e - window mean|, rad.
+    std_rad : (K, k) per window, RMS of e - window mean (windowed standard deviation), rad.
+    across : ``{"max_deviation": MetricStatistics, "std": MetricStatistics}`` statistics across
+        windows (maximum, RMS and percentiles of the per-window values).
+    assumptions : window, settling, convention (``"disjoint"``).
+    """
+
+    window_start_s: np.ndarray
+    axes: tuple[str, ...]
+    max_deviation_rad: np.ndarray
+    std_rad: np.ndarray
+    max_deviation: MetricStatistics
+    std: MetricStatistics
+    assumptions: MetricAssumptions
+    units: str = "rad"
+
+    def __post_init__(self) -> None:
+        for name in ("window_start_s", "max_deviation_rad", "std_rad"):
+            object.__setattr__(self, name, _readonly(np.asarray(getattr(self, name), dtype=float)))
+
+
+def window_statistics(
+    t_s,
+    error_rad,
+    *,
+    window_s: float = DEFAULT_WINDOW_S,
+    settle_s: float = DEFAULT_SETTLE_S,
+    percentiles: Sequence[float] = DEFAULT_PERCENTILES,
+    axes: Sequence[str] | None = None,
+) -> WindowStatistics:
+    """Windowed statistics on disjoint windows: per window max |e - mean| and the windowed
+    standard deviation, then their maximum and percentiles across windows.
+
+    Parameters are those of :func:`pointing_metrics` (the convention is ``"disjoint"``).
+    """
+    pct = tuple(float(p) for p in percentiles)
+    for p in pct:
+        if not (0.0 <= p <= 100.0):
+            raise PointingInputError(f"percentiles must lie in [0, 100], got {p!r}")
+    h = metric_histories(t_s, error_rad, window_s=window_s, settle_s=settle_s, convention="disjoint", axes=axes)
+    win = h.window_index
+    starts = np.concatenate([[0], np.nonzero(np.diff(win))[0] + 1])
+    dev = np.maximum.reduceat(np.abs(h.rpe_rad), starts, axis=0)
+    counts = np.diff(np.concatenate([starts, [win.size]]))[:, None]
+    scale = np.where(dev > 0, dev, 1.0)
+    std = dev * np.sqrt(np.add.reduceat((h.rpe_rad / scale[np.repeat(np.arange(starts.size), counts[:, 0])]) ** 2,
+                                        starts, axis=0) / counts)
+    t0 = float(np.asarray(t_s, dtype=float)[0])
+    return WindowStatistics(
+        window_start_s=t0 + h.assumptions.settle_s + window_s * win[starts],
+        axes=h.axes,
+        max_deviation_rad=dev,
+        std_rad=std,
+        max_deviation=_statistics("RPE window max |e - mean|", h.axes, dev, pct),
+        std=_statistics("RPE window standard deviation", h.axes, std, pct),
+        assumptions=h.assumptions,
     )
 
 

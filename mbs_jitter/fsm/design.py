@@ -105,17 +105,13 @@ def loop_margins(loop: FsmLoop, omega: np.ndarray | None = None) -> LoopMargins:
     w = frequency_grid(loop) if omega is None else np.asarray(omega, dtype=float)
     mag = np.abs(_rational_part(loop, 1j * w))
     ph = _phase_unwrapped(loop, w)
-    rat0 = np.angle(_rational_part(loop, 1j * w))
-    unwrap_offset = ph + w * loop.ccd.delay_s - rat0  # multiples of 2 pi
+    ph_rat = ph + w * loop.ccd.delay_s  # unwrapped phase of the rational part
 
     def phase_at(x: float) -> float:
-        i = min(max(int(np.searchsorted(w, x)), 1), w.size - 1)
-        off = unwrap_offset[i] if abs(w[i] - x) < abs(w[i - 1] - x) else unwrap_offset[i - 1]
+        # exact phase of the rational part, on the branch of the unwrapped grid phase, minus the delay
         base = float(np.angle(_rational_part(loop, np.array([1j * x]))[0]))
-        approx = np.interp(x, w, ph) + x * loop.ccd.delay_s
-        val = base + off
-        val += 2 * np.pi * np.round((approx - val) / (2 * np.pi))
-        return val - x * loop.ccd.delay_s
+        approx = float(np.interp(x, w, ph_rat))
+        return base + 2 * np.pi * np.round((approx - base) / (2 * np.pi)) - x * loop.ccd.delay_s
 
     def logmag(x: float) -> float:
         return float(np.log(np.abs(_rational_part(loop, np.array([1j * x]))[0])))

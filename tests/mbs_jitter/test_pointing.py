@@ -20,6 +20,7 @@ from mbs_jitter.pointing import (
     metric_variances_from_psd,
     metric_variances_from_system,
     pointing_metrics,
+    window_statistics,
     rational_weight,
     rational_weight_filter,
 )
@@ -328,3 +329,20 @@ def test_system_input_checked():
         metric_variances_from_system(control.tf([1.0, 0.0], [1.0, 1.0]), window_s=W)
     with pytest.raises(PointingInputError, match="continuous-time"):
         metric_variances_from_system(control.tf([1.0], [1.0, 0.5], 0.1), window_s=W)
+
+
+def test_window_statistics_of_a_ramp():
+    # e = c t: in every window [a, a + T) the mean is c (a + T/2), max |e - mean| = c T / 2 (first sample),
+    # and the windowed standard deviation tends to c T / sqrt(12) (uniform deviation on [-T/2, T/2]).
+    c, dt = 3e-6, 1e-4
+    t = np.arange(0.0, 5.0 + dt / 2, dt)
+    ws = window_statistics(t, c * t, window_s=W, settle_s=1.0)
+    assert ws.window_start_s.size == 40
+    np.testing.assert_allclose(ws.window_start_s[:3], [1.0, 1.1, 1.2], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(ws.max_deviation_rad[:, 0], c * W / 2, rtol=1e-9)
+    np.testing.assert_allclose(ws.std_rad[:, 0], c * W / np.sqrt(12), rtol=2e-3)
+    assert ws.max_deviation.max_rad()["x"] == pytest.approx(c * W / 2, rel=1e-9)
+    assert ws.assumptions.convention == "disjoint"
+    # consistent with the sample-wise RPE maximum of the disjoint convention
+    m = pointing_metrics(t, c * t, window_s=W, settle_s=1.0, convention="disjoint")
+    assert m.rpe["x"].max_abs_rad == pytest.approx(ws.max_deviation.max_rad()["x"], rel=1e-12)
