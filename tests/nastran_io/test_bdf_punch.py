@@ -173,3 +173,21 @@ def test_dmig_punch_and_participation_factors_zhaowei():
     assert np.all(eff.sum(axis=1) <= rigid * (1 + 1e-5) + 1e-9)
     np.testing.assert_allclose(eff.sum(axis=1)[[2, 3]], rigid[[2, 3]], rtol=1e-4, atol=0)
     np.testing.assert_allclose(rigid[2], 1080.0 + 2700.0 * 0.01 * 4.0, rtol=1e-6, atol=0)
+
+
+@pytest.mark.parametrize("run, deck, counts", [
+    # README: with_se echo 60 GRID, 117 CBAR, 5 MAT1/PBAR; actuator 3 GRID, 3 CONM2, 2 CELAS2, SPOINT,
+    # EPOINT, 2 TF, MPC; beam_modes and ha145e as their decks
+    ("pyyeti_with_se/with_se.out", "pyyeti_with_se/with_se.dat", {"GRID": 60, "CBAR": 117, "MAT1": 5, "PBAR": 5}),
+    ("pynastran_actuator_tf/actuator_tf_modeling.f06", "pynastran_actuator_tf/actuator_tf_modeling.bdf",
+     {"GRID": 3, "CONM2": 3, "CELAS2": 2, "SPOINT": 1, "EPOINT": 1, "TF": 2, "MPC": 1}),
+    ("pynastran_beam_modes/beam_modes.f06", "pynastran_beam_modes/beam_modes.dat", {"GRID": 12, "CBAR": 9, "CBEAM": 1}),
+    ("pynastran_ha145e/ha145e.f06", "pynastran_ha145e/ha145e_deck_from_f06_echo.bdf", {"GRID": 40, "CQUAD4": 28}),
+])
+def test_sorted_bulk_echo_is_a_deck(run, deck, counts):
+    echo = parse_bdf_lines(read_f06(DATA / run).bulk_echo, "echo")
+    original = read_bdf(DATA / deck)
+    for card, n in counts.items():
+        assert echo.count(card) == n == original.count(card), card
+    ids, xyz = original.grids_basic()
+    np.testing.assert_allclose(echo.grids_basic(ids)[1], xyz, rtol=1e-6, atol=1e-9)
