@@ -115,3 +115,24 @@ def test_loop_is_linear_in_the_jitter(scale, f_hz):
     a = simulate_fsm_loop(_loop(), t, jit, switch_on_s=0.1)
     b = simulate_fsm_loop(_loop(), t, scale * jit, switch_on_s=0.1)
     np.testing.assert_allclose(b.los_rad, scale * a.los_rad, rtol=1e-9, atol=1e-22 * abs(scale))
+
+
+def test_corrected_rpe_matches_sensitivity_weighted_line_spectrum():
+    # Loop + metrics together: a stationary multi-harmonic jitter (SADM-like lines: N_red = 160 fundamentals
+    # 0.672 Hz and 43.008 Hz, reference-case.md, plus 3 Hz) corrected by the loop is again a line spectrum with
+    # amplitudes A_k |S(j w_k)|; its time-domain RMS RPE (disjoint windows) equals the frequency-domain value
+    # within 5 % (issue 7 criterion).
+    from mbs_jitter.pointing import metric_variances_from_lines, pointing_metrics
+
+    loop = _loop()
+    freqs = np.array([0.672, 3.0, 43.008])
+    amps = np.array([2e-7, 5e-8, 3e-8])
+    dt = 1e-4
+    t = np.arange(0.0, 40.0, dt)
+    jit = (amps[None, :] * np.sin(2 * np.pi * freqs[None, :] * t[:, None] + [0.1, 0.7, 1.3])).sum(axis=1)
+    res = simulate_fsm_loop(loop, t, jit, switch_on_s=0.0)
+    m = pointing_metrics(res.t_s, res.los_rad, window_s=0.1, settle_s=10.0, convention="disjoint")
+    sens = np.abs(1.0 / (1.0 + open_loop_response(loop, 2j * np.pi * freqs)))
+    fd = metric_variances_from_lines(freqs, amps * sens, window_s=0.1, convention="disjoint")
+    assert m.rpe["x"].rms_rad == pytest.approx(fd.rpe.rms_exact()["x"], rel=0.05)
+    assert m.ape["x"].rms_rad == pytest.approx(fd.ape.rms_exact()["x"], rel=0.05)
