@@ -127,7 +127,6 @@ def _factors_from_meff(run, table, n_modes, meff, wtmass, notes) -> np.ndarray:
     rows = [pos[int(m)] for m in table.mode[:n_modes]]
     gamma = pf.values[rows]                      # (N, 6)
     gm = table.generalized_mass[:n_modes]
-    scale = 1.0
     if meff.effective_mass is not None:
         epos = {int(m): k for k, m in enumerate(meff.effective_mass.mode)}
         eff = meff.effective_mass.values[[epos[int(m)] for m in table.mode[:n_modes] if int(m) in epos]]
@@ -135,16 +134,15 @@ def _factors_from_meff(run, table, n_modes, meff, wtmass, notes) -> np.ndarray:
         mask = pred > 1e-12 * max(float(pred.max()), 1e-300)
         if np.any(mask):
             ratio = float(np.median(eff[mask] / pred[mask]))
-            if abs(ratio - 1.0) < 0.02:
-                scale = 1.0
-            elif abs(ratio * wtmass - 1.0) < 0.02:
+            # Gamma is a ratio of masses: WTMASS cancels in it, whichever way the effective mass is printed
+            if abs(ratio * wtmass - 1.0) < 0.02 and abs(ratio - 1.0) >= 0.02:
                 notes.append("MEFFMASS effective masses printed with WTMASS divided out")
-            else:
+            elif abs(ratio - 1.0) >= 0.02:
                 raise NastranDataError(
                     f"{run.f06.path}: MEFFMASS effective mass / (Gamma^2 m_gen) = {ratio:.4g}, neither 1 "
                     f"nor 1/WTMASS: normalisation of the participation factors unknown")
             notes.append(f"participation factors checked against the effective-mass table (ratio {ratio:.6g})")
-    return scale * (gamma * np.sqrt(gm)[:, None]).T   # (6, N), about the reference point
+    return (gamma * np.sqrt(gm)[:, None]).T   # (6, N), about the reference point
 
 
 def _factors_from_vectors(run, table, n_modes, ref_point_xyz, wtmass, punch, matrix_name, notes):

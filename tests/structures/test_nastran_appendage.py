@@ -7,6 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import scipy.linalg as sla
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from pydantic import ValidationError
 
 from nastran_io import NastranDataError, read_bdf, read_f06
@@ -211,3 +213,53 @@ def test_rebuild_beam_modes_first_six_within_1_percent():
     f = _rebuild_frequencies_hz()
     f06 = read_f06(BEAM_F06).modes().cycles[:6]
     np.testing.assert_allclose(f, f06, rtol=0.01, atol=0)
+
+
+def _write_dmig_punch(path, name, dofs, M):
+    """A punch file of one symmetric DMIG matrix in the large-field layout of test_case.pch."""
+    lines = [f"DMIG    {name:<8s}       0       6       2       0                      {len(dofs):>2d}"]
+    for j, (gj, cj) in enumerate(dofs):
+        entries = [(i, M[i, j]) for i in range(j + 1) if M[i, j] != 0.0]
+        if not entries:
+            continue
+        lines.append(f"DMIG*   {name:<8s}        {gj:16d}{cj:16d}")
+        for i, val in entries:
+            lines.append(f"*       {dofs[i][0]:16d}{dofs[i][1]:16d}{val:16.9E}".replace("E", "D"))
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
+def test_dmig_punch_path_equals_deck_path(beam_model, tmp_path):
+    """L_P from eigenvectors and a DMIG mass matrix equals L_P from the deck's lumped mass, when the
+    punch holds that same matrix (the a-set of a Nastran run written with PARAM,EXTOUT,DMIGPCH)."""
+    deck = read_bdf(BEAM_DAT)
+    from nastran_io.modal import lumped_mass_matrix
+
+    ids, M = lumped_mass_matrix(deck)
+    dofs = [(int(g), c) for g in ids if g != 1 for c in range(1, 7)]
+    sel = [6 * list(ids).index(g) + c - 1 for g, c in dofs]
+    p = tmp_path / "beam.pch"
+    _write_dmig_punch(p, "MAAX", dofs, M[np.ix_(sel, sel)])
+    h = hybrid_from_nastran(BEAM_F06, bdf=BEAM_DAT, punch=p, interface_grid=1, units="in-lbf-s", zeta=0.0)
+    assert any("DMIG MAAX" in a for a in h.assumptions)
+    np.testing.assert_allclose(h.L_P, beam_model.L_P, rtol=0, atol=1e-8 * np.abs(beam_model.L_P).max())
+
+
+@settings(max_examples=8, deadline=None)
+@given(st.integers(1, 11))
+def test_moving_the_interface_is_a_rigid_congruence(grid):
+    """For any interface point P the model is the same body: mass unchanged, centre of mass
+    c_P = c_1 - (P - grid 1), and the residual mass stays positive semi-definite."""
+    h1 = hybrid_from_nastran(BEAM_F06, bdf=BEAM_DAT, interface_grid=1, units="in-lbf-s", zeta=0.0,
+                             with_shapes=False)
+    hp = hybrid_from_nastran(BEAM_F06, bdf=BEAM_DAT, interface_grid=grid, units="in-lbf-s", zeta=0.0,
+                             with_shapes=False)
+    deck = read_bdf(BEAM_DAT)
+    d = (deck.grid_basic(grid) - deck.grid_basic(1)) * 0.0254
+
+    def com(h):
+        return np.array([h.D_P[1, 5], -h.D_P[0, 5], h.D_P[0, 4]]) / h.mass_kg
+
+    np.testing.assert_allclose(hp.mass_kg, h1.mass_kg, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(com(hp), com(h1) - d, rtol=0, atol=1e-12)
+    assert np.linalg.eigvalsh(hp.residual_mass)[0] >= -1e-9 * np.abs(hp.D_P).max()
+    np.testing.assert_allclose(hp.L_P[:3], h1.L_P[:3], rtol=0, atol=1e-12)  # translations unchanged
