@@ -83,13 +83,15 @@ def structure_command(
 
     try:
         params = default_structure(appendage) if scenario is None else structure_params_from_scenario(scenario, appendage)
-        if modes is not None:
-            params = type(params).model_validate({**params.model_dump(), "min_modes": modes})
     except (ValueError, ValidationError) as exc:
         fail(str(exc))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", EffectiveMassWarning)
         result = build_appendage(appendage, params)
+        if modes is not None and modes > result.hybrid.n_modes:
+            # more modes than the parameter set keeps: rebuild with a larger minimum
+            params = type(params).model_validate({**params.model_dump(), "min_modes": modes})
+            result = build_appendage(appendage, params)
     if modes is not None:
         result = type(result)(result.hybrid.truncated(min(modes, result.hybrid.n_modes)), result.n_nodes,
                               result.n_dof, result.mesh)

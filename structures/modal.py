@@ -124,6 +124,14 @@ def solve_modes(
     nr = Kr.shape[0]
     if n_min >= nr - 1:
         raise ModalError(f"solve_modes: n_modes = {n_min} must be < {nr - 1} (DOFs after constraints)")
+    rigid = None
+    if not clamped.size:
+        # free model: deflate the rigid-body motions if they are exact zero-energy modes
+        T_full, independent = model.constraint_map()
+        B = model.rigid_body_modes(model.nodes_m.mean(axis=0))[independent]
+        scale = abs(Kr).max() * np.abs(B).max()
+        if np.abs(Kr @ B).max() <= 1e-8 * scale:
+            rigid = B
     sigma = -((2.0 * np.pi * shift_hz) ** 2)
     OPinv = spla.LinearOperator(Kr.shape, matvec=_factorise((Kr - sigma * Mr).tocsc()), dtype=float)
     extra = int(extra_modes)
@@ -134,7 +142,7 @@ def solve_modes(
         k = 2 * max(n_min, 12) + extra
     while True:
         k = min(k, nr - 2)
-        lam, vec = spla.eigsh(Kr, k=k, M=Mr, sigma=sigma, which="LM", OPinv=OPinv)
+        lam, vec = _eigsh(Kr, Mr, k, sigma, OPinv, rigid)
         order = np.argsort(lam)
         lam, vec = lam[order], vec[:, order]
         if max_frequency_hz is None:
@@ -149,6 +157,54 @@ def solve_modes(
     phi = np.asarray(T @ vec)
     omega = np.sqrt(np.clip(lam, 0.0, None))
     return ModalResult(omega, phi, tuple(int(d) for d in clamped))
+
+
+def _eigsh(Kr, Mr, k: int, sigma: float, OPinv, rigid=None):
+    """ARPACK shift-invert with a fixed start vector (reproducible) and a Rayleigh-Ritz clean-up.
+
+    ``rigid`` (n, r): known zero-frequency modes (the rigid-body motions of a free model).
+    They are projected out of the Krylov space (their shift-inverted eigenvalue would dwarf
+    the elastic ones by many orders of magnitude and drown them in round-off) and returned
+    first, with eigenvalue 0. The Rayleigh-Ritz step in the returned subspace separates
+    near-copies of clustered modes; a rank-deficient subspace is recomputed with a larger
+    Krylov space.
+    """
+    import scipy.linalg as la
+
+    n = Kr.shape[0]
+    v0 = np.random.default_rng(12345).standard_normal(n)
+    op = OPinv
+    r = 0
+    if rigid is not None and rigid.shape[1]:
+        B = rigid
+        MB = Mr @ B
+        G = np.linalg.inv(B.T @ MB)
+        r = B.shape[1]
+
+        def project(x: np.ndarray) -> np.ndarray:
+            return x - B @ (G @ (MB.T @ x))
+
+        op = spla.LinearOperator(Kr.shape, matvec=lambda b: project(OPinv.matvec(b)), dtype=float)
+        v0 = project(v0)
+    k_el = k - r
+    if k_el <= 0:
+        lam_r, c = la.eigh(B.T @ (Kr @ B), B.T @ MB)
+        return np.zeros(k), (B @ c)[:, :k]
+    ncv = min(n - 1, max(2 * k_el + 1, k_el + 20))
+    for _ in range(3):
+        lam, vec = spla.eigsh(Kr, k=k_el, M=Mr, sigma=sigma, which="LM", OPinv=op, v0=v0, ncv=ncv)
+        if r:
+            vec = np.hstack([B, vec])
+        Mp = vec.T @ (Mr @ vec)
+        Kp = vec.T @ (Kr @ vec)
+        mu = np.linalg.eigvalsh(0.5 * (Mp + Mp.T))
+        if mu[0] > 1e-8 * mu[-1]:
+            lam, c = la.eigh(0.5 * (Kp + Kp.T), 0.5 * (Mp + Mp.T))
+            if r:
+                lam[:r] = 0.0
+            return lam, vec @ c
+        ncv = min(n - 1, 2 * ncv)
+    raise ModalError(f"eigen solution did not converge to {k} independent modes ({n} DOFs)")
 
 
 #: above this many DOFs the shifted matrix is factorised by NGSolve's sparse Cholesky

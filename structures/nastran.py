@@ -86,7 +86,13 @@ def _select_modes(run: NastranRun, subcase: int | None, n_modes: int | None):
     table = run.f06.modes(subcase)
     n_avail = table.n_modes
     if n_modes is None:
+        # default: the leading modes that have printed eigenvectors (all of them without vectors)
+        printed = {int(v) for e in run.f06.eigenvectors
+                   if e.subcase == table.subcase and e.superelement == table.superelement for v in e.mode}
         n_modes = n_avail
+        if printed:
+            n_modes = next((k for k, m in enumerate(table.mode) if int(m) not in printed), n_avail)
+        n_modes = max(n_modes, 1)
     if not 1 <= n_modes <= n_avail:
         raise NastranDataError(f"n_modes = {n_modes} outside 1..{n_avail} (modes in subcase {table.subcase})")
     return table, n_modes

@@ -263,3 +263,16 @@ def test_moving_the_interface_is_a_rigid_congruence(grid):
     np.testing.assert_allclose(com(hp), com(h1) - d, rtol=0, atol=1e-12)
     assert np.linalg.eigvalsh(hp.residual_mass)[0] >= -1e-9 * np.abs(hp.D_P).max()
     np.testing.assert_allclose(hp.L_P[:3], h1.L_P[:3], rtol=0, atol=1e-12)  # translations unchanged
+
+
+def test_ha145e_mode_shapes_on_plate_geometry():
+    # 4 printed vectors x 40 grids; 28 CQUAD4 -> 56 triangles; positions from the f06 echo, metres from P
+    from structures.nastran import mode_shapes_from_nastran
+
+    s = mode_shapes_from_nastran(load_run(HA_F06), interface_grid=9, units="in-lbf-s")
+    assert s.phi.shape == (4, 40, 3) and s.triangles.shape == (56, 3) and s.edges.shape == (0, 2)
+    deck = read_bdf(HA_BDF)
+    np.testing.assert_allclose(s.nodes_m[16], (deck.grid_basic(17) - deck.grid_basic(9)) * 0.0254,
+                               rtol=0, atol=1e-12)
+    # the plate moves out of plane (T3) in mode 1 (34.34 Hz, first bending)
+    assert np.abs(s.phi[0, :, 2]).max() > 10 * np.abs(s.phi[0, :, :2]).max()
