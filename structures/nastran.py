@@ -217,7 +217,8 @@ def hybrid_from_nastran(
     zeta : modal damping ratio, scalar or (N,).
     bdf : the deck (geometry, WTMASS, GRDPNT location, lumped mass); default the f06 echo.
     punch : a punch file with a DMIG mass matrix (``mass_matrix``, default MAAX) for L_P.
-    n_modes : number of modes kept (default all of the subcase).
+    n_modes : number of modes kept (default: the leading modes with printed eigenvectors, or all
+        modes of the subcase when no eigenvector is printed).
     subcase : subcase id (default: the last one of the residual structure).
     wtmass : PARAM WTMASS when neither the deck nor the f06 echo gives it.
     name : appendage name (default the f06 file stem).

@@ -156,3 +156,14 @@ def test_missing_file_is_parse_error(tmp_path):
     with pytest.raises(NastranParseError) as info:
         read_f06(tmp_path / "none.f06")
     assert info.value.block == "file"
+
+
+def test_crlf_copy_reads_the_same(tmp_path):
+    # some f06 files in the wild use CR LF endings (data README): same result as the LF original
+    src = (DATA / "pynastran_beam_modes/beam_modes.f06").read_bytes()
+    p = tmp_path / "crlf.f06"
+    p.write_bytes(src.replace(b"\n", b"\r\n"))
+    a, b = read_f06(DATA / "pynastran_beam_modes/beam_modes.f06"), read_f06(p)
+    np.testing.assert_array_equal(b.vectors().values, a.vectors().values)
+    np.testing.assert_array_equal(b.weight().M0, a.weight().M0)
+    assert b.blocks_seen == a.blocks_seen and b.bulk_echo == a.bulk_echo
