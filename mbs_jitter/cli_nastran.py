@@ -72,7 +72,7 @@ def nastran_command(
         if deck is not None:
             model = read_bdf(deck)
             summary["deck"] = {"file": str(deck), "grids": len(model.grids), "elements": len(model.elements),
-                               "wtmass": model.wtmass, "unsupported": model.unsupported}
+                               "wtmass": model.wtmass, "unsupported": dict(model.unsupported)}
         if interface is not None:
             if units is None:
                 typer.echo("error: --interface needs --units (the run's unit system)", err=True)

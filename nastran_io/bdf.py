@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 
@@ -155,21 +157,20 @@ class BdfModel:
     """
 
     path: str
-    grids: dict[int, Grid]
-    coords: dict[int, CoordSystem]
-    elements: dict[int, Element]
-    masses: dict[int, ConcentratedMass]
-    materials: dict[int, Material]
-    properties: dict[int, Property]
+    grids: Mapping[int, Grid]
+    coords: Mapping[int, CoordSystem]
+    elements: Mapping[int, Element]
+    masses: Mapping[int, ConcentratedMass]
+    materials: Mapping[int, Material]
+    properties: Mapping[int, Property]
     constraints: tuple[Constraint, ...]
-    rbe2: dict[int, Rbe2]
+    rbe2: Mapping[int, Rbe2]
     spoints: tuple[int, ...]
-    params: dict[str, tuple[str, ...]]
-    unsupported: dict[str, int]
-    card_counts: dict[str, int]
+    params: Mapping[str, tuple[str, ...]]
+    unsupported: Mapping[str, int]
+    card_counts: Mapping[str, int]
     includes: tuple[str, ...] = ()
     case_control: tuple[str, ...] = ()
-    _basic: dict = field(default_factory=dict, repr=False, compare=False)
 
     # ---- parameters
     @property
@@ -532,10 +533,11 @@ class _Builder:
         return done
 
     def model(self) -> BdfModel:
+        ro = MappingProxyType  # read-only views: the model is immutable
         return BdfModel(
-            self.path, self.grids, self.resolve_coords(), self.elements, self.masses,
-            self.materials, self.properties, tuple(self.constraints), self.rbe2,
-            tuple(self.spoints), self.params, self.unsupported, self.counts,
+            self.path, ro(self.grids), ro(self.resolve_coords()), ro(self.elements), ro(self.masses),
+            ro(self.materials), ro(self.properties), tuple(self.constraints), ro(self.rbe2),
+            tuple(self.spoints), ro(self.params), ro(self.unsupported), ro(self.counts),
             tuple(self.includes), tuple(self.case_control))
 
 
