@@ -58,6 +58,7 @@ class EigenvalueTable:
 
     @property
     def n_modes(self) -> int:
+        """Number of modes in the table."""
         return int(self.mode.size)
 
     @property
@@ -100,9 +101,11 @@ class Eigenvectors:
 
     @property
     def n_modes(self) -> int:
+        """Number of vectors."""
         return int(self.mode.size)
 
     def grid_index(self, grid: int) -> int:
+        """Column of ``grid`` in ``values``; ``NastranDataError`` when it is not printed."""
         hit = np.flatnonzero(self.grid_ids == grid)
         if hit.size == 0:
             raise NastranDataError(f"grid {grid} is not in the eigenvectors of subcase {self.subcase}")
@@ -144,6 +147,7 @@ class GridPointWeight:
 
     @property
     def mass(self) -> float:
+        """Total mass M0[0, 0], deck mass units (WTMASS divided out)."""
         return float(self.M0[0, 0])
 
     @property

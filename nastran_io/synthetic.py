@@ -33,6 +33,7 @@ class F06Writer:
         self.lines_per_page = lines_per_page
 
     def header(self) -> None:
+        """A page header: title, date stamp and page number, subtitle, subcase label."""
         self.page += 1
         w = self.out.write
         w(f"1    {self.title:<64s}  SEPTEMBER  13, 2016  {self.stamp}   PAGE {self.page:5d}\n")
@@ -41,6 +42,7 @@ class F06Writer:
         w(f"0{sc:>122s}\n")
 
     def banner(self, product: str = "M S C   N a s t r a n", version: str = "2013.0.0") -> None:
+        """The two banner lines that carry the product and version."""
         w = self.out.write
         w(f"                                              * *      {product}      * *\n")
         w(f"                                              * *        Version {version}         * *\n")
@@ -130,6 +132,7 @@ class F06Writer:
                 k = i + 1
 
     def end(self) -> None:
+        """The END OF JOB line."""
         self.out.write("1                                        * * * END OF JOB * * *\n")
 
 

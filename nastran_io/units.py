@@ -71,6 +71,7 @@ class NastranUnits:
         return np.asarray(phi_translational, float) / np.sqrt(self.mass_kg)
 
     def describe(self) -> str:
+        """One line stating the unit set (recorded in the models' assumptions)."""
         return (f"source units {self.name}: length unit = {self.length_m:g} m, consistent mass unit "
                 f"= {self.mass_kg:g} kg, time unit = {self.time_s:g} s")
 

@@ -1,0 +1,47 @@
+"""Every public name of nastran_io (and structures.nastran) carries a docstring, and
+nastran_io imports nothing but numpy and the standard library (its design rule)."""
+
+import ast
+import importlib
+import inspect
+import sys
+from pathlib import Path
+
+import pytest
+
+MODULES = ["nastran_io.errors", "nastran_io.fields", "nastran_io.cards", "nastran_io.bdf",
+           "nastran_io.punch", "nastran_io.results", "nastran_io.f06", "nastran_io.modal",
+           "nastran_io.units", "nastran_io.synthetic", "structures.nastran"]
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_public_names_documented(name):
+    mod = importlib.import_module(name)
+    assert mod.__doc__ and mod.__doc__.strip()
+    missing = []
+    for attr in getattr(mod, "__all__", []):
+        obj = getattr(mod, attr)
+        if (inspect.isclass(obj) or inspect.isfunction(obj)) and not (obj.__doc__ or "").strip():
+            missing.append(attr)
+        if inspect.isclass(obj) and obj.__module__ == name:
+            for meth_name, meth in vars(obj).items():
+                if meth_name.startswith("_"):
+                    continue
+                target = meth.fget if isinstance(meth, property) else meth
+                if callable(target) and not (getattr(target, "__doc__", "") or "").strip():
+                    missing.append(f"{attr}.{meth_name}")
+    assert not missing, f"{name}: undocumented {missing}"
+
+
+def test_nastran_io_depends_on_numpy_only():
+    root = Path(importlib.import_module("nastran_io").__file__).parent
+    allowed = set(sys.stdlib_module_names) | {"numpy", "nastran_io"}
+    for path in root.glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                tops = [a.name.split(".")[0] for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level == 0:
+                tops = [node.module.split(".")[0]]
+            else:
+                continue
+            assert set(tops) <= allowed, f"{path.name} imports {tops}"
