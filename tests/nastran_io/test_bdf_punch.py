@@ -191,3 +191,17 @@ def test_sorted_bulk_echo_is_a_deck(run, deck, counts):
         assert echo.count(card) == n == original.count(card), card
     ids, xyz = original.grids_basic()
     np.testing.assert_allclose(echo.grids_basic(ids)[1], xyz, rtol=1e-6, atol=1e-9)
+
+
+def test_eigenvectors_rotated_from_displacement_frames():
+    # CORD2R 1: z along basic x, x along basic y (A origin, B on +x, C on +y); grid 5 with CD = 1
+    deck = parse_bdf_lines(["CORD2R,1,0,0.,0.,0.,1.,0.,0.", "+,0.,1.,0.", "GRID,5,,0.,0.,0.,1"])
+    from nastran_io.results import Eigenvectors
+
+    vals = np.zeros((1, 1, 6))
+    vals[0, 0, 0] = 1.0  # T1 of the cd frame = basic y
+    vals[0, 0, 5] = 2.0  # R3 of the cd frame = about basic x
+    v = Eigenvectors(0, 1, np.array([1]), np.array([1.0]), np.array([0.1]), np.array([5]), vals,
+                     np.zeros(0, int), np.zeros((1, 0)), 1)
+    out = vectors_in_basic(v, deck)
+    np.testing.assert_allclose(out[0, 0], [0, 1, 0, 2, 0, 0], rtol=0, atol=1e-12)

@@ -4,10 +4,11 @@ tables, page breaks inside tables, CRLF endings, normalisations, round trips."""
 import io
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from nastran_io import parse_f06_text
+from nastran_io import NastranParseError, parse_f06_text
 from nastran_io.synthetic import F06Writer, write_modes_f06
 
 
@@ -97,3 +98,27 @@ def test_round_trip_shapes_invariant(n_modes, n_grids, seed):
     assert r.modes().n_modes == n_modes
     assert r.vectors().values.shape == (n_modes, n_grids, 6)
     np.testing.assert_allclose(r.vectors().values, vecs, rtol=5e-7, atol=1e-300)
+
+
+def test_scalar_points_in_real_eigenvectors():
+    # layout of a real eigenvector with scalar points: "id  S  v1 v2 ..." (up to 6 a line)
+    buf = io.StringIO()
+    w = F06Writer(buf)
+    w.eigenvector(1, 4.0, [1, 2], np.ones((2, 6)))
+    text = buf.getvalue() + "          1001      S      1.000000E+00   2.000000E+00   0.0\n"
+    v = parse_f06_text(text).vectors()
+    np.testing.assert_array_equal(v.scalar_ids, [1001, 1002, 1003])
+    np.testing.assert_allclose(v.scalar_values, [[1.0, 2.0, 0.0]], rtol=0, atol=0)
+    assert v.values.shape == (1, 2, 6)
+
+
+def test_cut_row_inside_eigenvalue_table_is_an_error():
+    omega2, gm, ids, vecs = _model()
+    lines = _text(omega2=omega2, generalized_mass=gm, grid_ids=ids, vectors=vecs).split("\n")
+    k = next(i for i, line in enumerate(lines) if line.startswith("        3 "))
+    lines[k] = lines[k][:40]
+    with pytest.raises(NastranParseError) as info:
+        parse_f06_text("\n".join(lines), "cut.f06")
+    assert (info.value.line, info.value.block) == (k + 1, "REAL EIGENVALUES")
+    part = parse_f06_text("\n".join(lines), "cut.f06", partial=True)
+    assert not part.complete and part.eigenvalues == ()
