@@ -19,27 +19,38 @@ output: ``C_m = K_Gear (theta/N_red - theta_j) - F_G(omega_j)``. The structure
 model must therefore carry the gearbox output inertia ``J_Gear`` at the joint
 (the monolithic rigid load is ``J_Gear + J_SA``).
 
-Coupling scheme
----------------
-Explicit, with the structure's trajectory extrapolated over the macro step:
-inside the step the kernel sees ``theta_j(tau) = theta_j0 + omega_j0 tau``
-(start values only) or the cubic Hermite through the start and end values
-(when the end is given, e.g. in an iterated or predictor-corrector coupling).
-The structure then integrates its own step with the mean torque. With the
-start-value extrapolation the joint angle seen by the spring is in error by
-``alpha H^2 / 2`` at the end of the step (``alpha`` the joint acceleration):
-a stiffness-like error of relative order ``(omega_n H)^2 / 12`` on the drive-train
-mode (2e-4 at 4.3 Hz and H = 1e-3 s), and no delay (hence no negative damping) of
-order ``H``. The gearbox friction is evaluated at the extrapolated rate; its
-slope ``dtorque_drate`` (up to ``B_stG / eps_G`` near zero rate) is returned so the
-structure can treat it implicitly: with ``H dtorque_drate / J`` of order 1 an
-explicit use of it would ring. :func:`couple_rigid_inertia` shows the scheme on
-the rigid load.
+Coupling schemes
+----------------
+``scheme="prescribed"`` (default): explicit, with the structure's trajectory
+extrapolated over the macro step. Inside the step the kernel sees
+``theta_j(tau) = theta_j0 + omega_j0 tau`` (start values only) or the cubic
+Hermite through the start and end values (when the end is given, e.g. in an
+iterated coupling). The structure then integrates its own step with the mean
+torque. With the start-value extrapolation the joint angle seen by the spring is
+in error by ``alpha H^2 / 2`` at the end of the step (``alpha`` the joint
+acceleration): a stiffness-like error of relative order ``(omega_n H)^2 / 12`` on
+the drive-train mode (2e-4 at 4.3 Hz and H = 1e-3 s), and no delay (hence no
+negative damping) of order ``H``. The gearbox friction is evaluated at the
+extrapolated rate; its slope ``dtorque_drate`` (up to ``B_stG / eps_G`` near zero
+rate) is returned so the structure can treat it implicitly. The friction's own
+time constant ``J eps_G / B_stG`` (7e-5 s with the reference values) is shorter
+than a 1e-3 s macro step, so when the array comes close to sticking (fine
+micro-steps) this scheme needs H = 1e-4 s.
+
+``scheme="local"``: the stepper is given the structure's local inertia at the
+joint ``J_loc`` (e.g. the array's rigid inertia about the axis plus ``J_Gear``);
+inside the macro step the kernel integrates the joint at the fine step with
+``J_loc theta_j'' = C_m + T_rest``, starting from the structure's start values,
+where ``T_rest`` is the torque of the rest of the structure on the joint degree
+of freedom, held constant over the step (the caller gives it; zero for a rigid
+structure whose whole inertia is ``J_loc``). Friction and stick-slip are then
+resolved at the fine step whatever H; the error is the variation of ``T_rest``
+over the step. The stepper also returns its end joint state.
 
 The stepper owns its kernel arrays; :meth:`SadmStepper.snapshot` and
 :meth:`SadmStepper.restore` give immutable copies for iterated couplings.
-A structure loop compiled with numba can call :func:`mbs_jitter.sadm.kernel.advance`
-directly with ``LOAD_PRESCRIBED`` and skip the Python call per macro step.
+A structure loop compiled with numba can call :func:`mbs_jitter.sadm.kernel.cosim_macro`
+directly and skip the Python call per macro step.
 """
 
 from __future__ import annotations
@@ -77,6 +88,8 @@ class CosimOutput:
     hub_torque_mean_Nm : mean torque on the hub about the joint axis: -C_m - J d(omega)/dt.
     rotor_angle_rad, rotor_rate_rad_s : motor state at the end of the step.
     currents_A : (n_wings, 2) phase currents A, B at the end of the step.
+    joint_angle_end_rad, joint_rate_end_rad_s : the joint state at the end of the step as the
+        kernel moved it (the extrapolated or Hermite motion, or the local-inertia motion).
     """
 
     t_end_s: float
@@ -88,6 +101,8 @@ class CosimOutput:
     rotor_angle_rad: np.ndarray
     rotor_rate_rad_s: np.ndarray
     currents_A: np.ndarray
+    joint_angle_end_rad: np.ndarray
+    joint_rate_end_rad_s: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -107,20 +122,29 @@ class SadmStepper:
     ----------
     cfg : validated SADM parameters (``duration_s`` and ``output_rate_hz`` are not used).
     macro_dt_s : macro step H [s]; an integer multiple of ``cfg.dt_s``.
+    scheme : ``"prescribed"`` or ``"local"`` (see the module docstring).
+    joint_inertia_kgm2 : local inertia at the joint J_loc [kg m^2], scalar or (n_wings,);
+        required by (and only by) the ``"local"`` scheme.
 
     Raises
     ------
     ValueError
-        ``macro_dt_s`` not a positive integer multiple of the fine step.
+        ``macro_dt_s`` not a positive integer multiple of the fine step; unknown
+        scheme; missing, superfluous or non-positive ``joint_inertia_kgm2``.
     """
 
-    def __init__(self, cfg: SadmConfig, macro_dt_s: float):
+    def __init__(self, cfg: SadmConfig, macro_dt_s: float, scheme: str = "prescribed", joint_inertia_kgm2=None):
         ratio = macro_dt_s / cfg.dt_s
         if not (macro_dt_s > 0.0 and ratio >= 1.0 - 1e-9 and abs(ratio - round(ratio)) <= 1e-6):
             raise ValueError(f"macro_dt_s = {macro_dt_s} must be a positive integer multiple of dt_s = {cfg.dt_s}")
+        if scheme not in ("prescribed", "local"):
+            raise ValueError(f"scheme = {scheme!r}: expected 'prescribed' or 'local'")
+        if (scheme == "local") != (joint_inertia_kgm2 is not None):
+            raise ValueError("joint_inertia_kgm2 is required by scheme='local' and only by it")
         self._cfg = cfg
+        self._scheme = scheme
         self._nsub = int(round(ratio))
-        self._fp, self._ip = pack_parameters(cfg, K.LOAD_PRESCRIBED)
+        self._fp, self._ip = pack_parameters(cfg, K.LOAD_LOCAL if scheme == "local" else K.LOAD_PRESCRIBED)
         self._ip[K.Q_NPER] = self._nsub
         self._sched = speed_schedule_arrays(cfg)
         nw = cfg.n_wings
@@ -131,6 +155,15 @@ class SadmStepper:
         self._os = np.zeros((1, nw, K.N_S))
         self._oe = np.zeros((1, nw, K.N_E))
         self._on = np.zeros(1, dtype=np.int64)
+        self._joint = np.zeros((nw, 4))
+        if scheme == "local":
+            jl = np.broadcast_to(np.asarray(joint_inertia_kgm2, dtype=float), (nw,))
+            if not np.all(jl > 0.0):
+                raise ValueError(f"joint_inertia_kgm2 = {joint_inertia_kgm2!r} must be > 0")
+            self._joint[:, 3] = jl
+        self._res = np.zeros((nw, K.N_C))
+        self._dcdth = np.full(nw, -cfg.k_gear_nm_per_rad)
+        self._dcdth.flags.writeable = False
         self._step = 0
         warm_up()
 
@@ -138,6 +171,11 @@ class SadmStepper:
     def config(self) -> SadmConfig:
         """The parameters."""
         return self._cfg
+
+    @property
+    def scheme(self) -> str:
+        """Coupling scheme, ``"prescribed"`` or ``"local"``."""
+        return self._scheme
 
     @property
     def macro_dt_s(self) -> float:
@@ -169,26 +207,24 @@ class SadmStepper:
 
         return {k: self._arrays.energy[:, i].copy() for k, i in ENERGY_CHANNELS.items()}
 
-    def _wings(self, name: str, value) -> np.ndarray:
-        arr = np.broadcast_to(np.asarray(value, dtype=float), (self._cfg.n_wings,))
-        if not np.all(np.isfinite(arr)):
-            raise ValueError(f"{name} = {value!r} must be finite")
-        return arr
-
     def advance(
         self,
         theta_j_rad,
         omega_j_rad_s,
         theta_j_end_rad=None,
         omega_j_end_rad_s=None,
+        rest_torque_Nm=None,
     ) -> CosimOutput:
         """Advance by one macro step.
 
         Parameters
         ----------
         theta_j_rad, omega_j_rad_s : joint angle [rad] and rate [rad/s] at the start, scalar or (n_wings,).
-        theta_j_end_rad, omega_j_end_rad_s : optional values at the end (both or neither): cubic
-            Hermite trajectory inside the step instead of the linear extrapolation.
+        theta_j_end_rad, omega_j_end_rad_s : ``"prescribed"`` scheme only, optional values at the
+            end (both or neither): cubic Hermite trajectory inside the step instead of the
+            linear extrapolation.
+        rest_torque_Nm : ``"local"`` scheme only, torque of the rest of the structure on the
+            joint degree of freedom, constant over the step [N m] (default 0).
 
         Returns
         -------
@@ -196,55 +232,57 @@ class SadmStepper:
 
         Raises
         ------
+        ValueError
+            Non-finite joint values, or only one of the end values.
         SadmDivergenceError
             The kernel diverged; the stepper state is then invalid.
         """
-        H = self.macro_dt_s
-        th0 = self._wings("theta_j_rad", theta_j_rad)
-        w0 = self._wings("omega_j_rad_s", omega_j_rad_s)
-        tr = self._traj
-        tr[:, 0] = th0
-        tr[:, 1] = w0
-        if (theta_j_end_rad is None) != (omega_j_end_rad_s is None):
-            raise ValueError("give both theta_j_end_rad and omega_j_end_rad_s, or neither")
-        if theta_j_end_rad is None:
-            tr[:, 2] = 0.0
-            tr[:, 3] = 0.0
+        j = self._joint
+        j[:, 0] = theta_j_rad
+        j[:, 1] = omega_j_rad_s
+        has_end = theta_j_end_rad is not None
+        if self._scheme == "local":
+            if has_end or omega_j_end_rad_s is not None:
+                raise ValueError("end values are not used by scheme='local' (give rest_torque_Nm instead)")
+            j[:, 2] = 0.0 if rest_torque_Nm is None else rest_torque_Nm
+            if not np.all(np.isfinite(j[:, 2])):
+                raise ValueError(f"rest_torque_Nm = {rest_torque_Nm!r} must be finite")
         else:
-            th1 = self._wings("theta_j_end_rad", theta_j_end_rad)
-            w1 = self._wings("omega_j_end_rad_s", omega_j_end_rad_s)
-            dth = th1 - th0
-            tr[:, 2] = (3.0 * dth - (2.0 * w0 + w1) * H) / H**2
-            tr[:, 3] = (-2.0 * dth + (w0 + w1) * H) / H**3
+            if rest_torque_Nm is not None:
+                raise ValueError("rest_torque_Nm is used by scheme='local' only")
+            if has_end != (omega_j_end_rad_s is not None):
+                raise ValueError("give both theta_j_end_rad and omega_j_end_rad_s, or neither")
+            if has_end:
+                j[:, 2] = theta_j_end_rad
+                j[:, 3] = omega_j_end_rad_s
         a = self._arrays
-        w_rot0 = a.state[:, K.S_W].copy()
         st, sw, sth = self._sched
-        status = K.advance(
-            self._fp, self._ip, st, sw, sth, tr, a.state, a.bridge, a.energy,
-            self._step, self._nsub, self._om, self._os, self._oe, self._on, self._fail,
+        res = self._res
+        status = K.cosim_macro(
+            self._fp, self._ip, st, sw, sth, self._traj, a.state, a.bridge, a.energy,
+            self._step, self._nsub, self._om, self._os, self._oe, self._on, self._fail, j, has_end, res,
         )  # fmt: skip
+        if status == K.ST_BADINPUT:
+            raise ValueError(
+                f"joint input of wing {int(self._fail[1])} is not finite: "
+                f"theta_j_rad={theta_j_rad!r}, omega_j_rad_s={omega_j_rad_s!r}, "
+                f"theta_j_end_rad={theta_j_end_rad!r}, omega_j_end_rad_s={omega_j_end_rad_s!r}"
+            )
         if status != K.ST_OK:
             raise_divergence(status, self._fail, self._cfg, a.state)
         self._step += self._nsub
-        c = self._cfg
-        s = a.state
-        wj = s[:, K.S_WG]
-        r2 = wj * wj + c.gear_friction_eps_rad_s**2
-        fr = -c.b_st_gear_nm * wj / np.sqrt(r2) - c.b_dyn_gear_nms_per_rad * wj
-        dfr = -c.b_st_gear_nm * c.gear_friction_eps_rad_s**2 / (r2 * np.sqrt(r2)) - c.b_dyn_gear_nms_per_rad
-        tq_end = c.k_gear_nm_per_rad * (s[:, K.S_TH] / c.n_red - s[:, K.S_THG]) + fr
-        tq_mean = self._om[0, :, K.M_CM].copy()
-        hub = -tq_mean - c.j_rotor_kgm2 * (s[:, K.S_W] - w_rot0) / H
         return CosimOutput(
             t_end_s=self.t_s,
-            torque_mean_Nm=tq_mean,
-            torque_end_Nm=tq_end,
-            dtorque_dangle_Nm_per_rad=np.full(c.n_wings, -c.k_gear_nm_per_rad),
-            dtorque_drate_Nms_per_rad=dfr,
-            hub_torque_mean_Nm=hub,
-            rotor_angle_rad=s[:, K.S_TH].copy(),
-            rotor_rate_rad_s=s[:, K.S_W].copy(),
-            currents_A=s[:, [K.S_IA, K.S_IB]].copy(),
+            torque_mean_Nm=res[:, K.C_MEAN].copy(),
+            torque_end_Nm=res[:, K.C_END].copy(),
+            dtorque_dangle_Nm_per_rad=self._dcdth,
+            dtorque_drate_Nms_per_rad=res[:, K.C_DCDW].copy(),
+            hub_torque_mean_Nm=res[:, K.C_HUB].copy(),
+            rotor_angle_rad=res[:, K.C_TH].copy(),
+            rotor_rate_rad_s=res[:, K.C_W].copy(),
+            currents_A=res[:, K.C_IA : K.C_IB + 1].copy(),
+            joint_angle_end_rad=a.state[:, K.S_THG].copy(),
+            joint_rate_end_rad_s=a.state[:, K.S_WG].copy(),
         )
 
 
@@ -260,23 +298,43 @@ class CosimRun:
     wall_s: float
 
 
-def couple_rigid_inertia(cfg: SadmConfig, macro_dt_s: float, inertia_kgm2: float | None = None) -> CosimRun:
+def couple_rigid_inertia(
+    cfg: SadmConfig,
+    macro_dt_s: float,
+    inertia_kgm2: float | None = None,
+    scheme: str = "prescribed",
+    local_inertia_kgm2: float | None = None,
+) -> CosimRun:
     """Drive an external rigid inertia through :class:`SadmStepper` for ``cfg.duration_s``.
 
     The external structure is the rigid array plus the gearbox output,
-    ``J = J_SA + J_Gear`` by default, integrated at the macro step with the mean
-    torque and the friction slope treated implicitly::
+    ``J = J_SA + J_Gear`` by default, integrated at the macro step H with the
+    mean torque. With the ``"prescribed"`` scheme the friction slope is treated
+    implicitly::
 
-        omega_1 = omega_0 + H Cbar / (J - H dC/domega)
+        omega_1 = omega_0 + H Cbar / (J - H dC/domega(omega_0))
         theta_1 = theta_0 + H (omega_0 + omega_1) / 2
 
-    This reproduces :func:`mbs_jitter.sadm.simulate.simulate_rigid` (the
-    monolithic rigid-load run): the check of the coupling scheme.
+    With the ``"local"`` scheme and ``J_loc = J`` (``local_inertia_kgm2`` None) the
+    stepper integrates the joint with no rest torque and the structure takes the
+    stepper's end joint state (a rigid structure's whole dynamics is the local one).
+    With another ``J_loc`` the structure integrates itself with the mean torque as
+    above (no friction slope) and gives the rest torque of the previous step,
+    ``T_rest = (J_loc / J - 1) Cbar_prev``, as a flexible structure would give the
+    torque of its modes: a test of the local scheme with a mismatched local inertia.
+
+    Both reproduce :func:`mbs_jitter.sadm.simulate.simulate_rigid` (the monolithic
+    rigid-load run): the check of the coupling schemes.
     """
     j = cfg.j_load_kgm2 if inertia_kgm2 is None else float(inertia_kgm2)
     if not j > 0.0:
         raise ValueError(f"inertia_kgm2 = {inertia_kgm2} must be > 0")
-    stepper = SadmStepper(cfg, macro_dt_s)
+    local = scheme == "local"
+    jl = j if local_inertia_kgm2 is None else float(local_inertia_kgm2)
+    if local_inertia_kgm2 is not None and not local:
+        raise ValueError("local_inertia_kgm2 is used by scheme='local' only")
+    adopt = local and local_inertia_kgm2 is None
+    stepper = SadmStepper(cfg, macro_dt_s, scheme, jl if local else None)
     H = stepper.macro_dt_s
     n = int(math.floor(cfg.duration_s / H + 1e-9))
     nw = cfg.n_wings
@@ -285,17 +343,25 @@ def couple_rigid_inertia(cfg: SadmConfig, macro_dt_s: float, inertia_kgm2: float
     w_hist = np.zeros((n, nw))
     th = np.zeros(nw)
     w = np.zeros(nw)
+    eps2 = cfg.gear_friction_eps_rad_s**2
+    rest = np.zeros(nw)
     t0 = time.perf_counter()
     for k in range(n):
-        out = stepper.advance(th, w)
-        cbar = out.torque_mean_Nm
-        # implicit in the friction slope evaluated at the start rate
-        r2 = w * w + cfg.gear_friction_eps_rad_s**2
-        d = -cfg.b_st_gear_nm * cfg.gear_friction_eps_rad_s**2 / (r2 * np.sqrt(r2)) - cfg.b_dyn_gear_nms_per_rad
-        w1 = w + H * cbar / (j - H * d)
-        th = th + 0.5 * H * (w + w1)
-        w = w1
-        tq[k] = cbar
+        out = stepper.advance(th, w, rest_torque_Nm=rest) if local else stepper.advance(th, w)
+        if adopt:
+            th, w = out.joint_angle_end_rad, out.joint_rate_end_rad_s
+        elif local:
+            w1 = w + H * out.torque_mean_Nm / j
+            th = th + 0.5 * H * (w + w1)
+            w = w1
+            rest = (jl / j - 1.0) * out.torque_mean_Nm
+        else:
+            r2 = w * w + eps2
+            d = -cfg.b_st_gear_nm * eps2 / (r2 * np.sqrt(r2)) - cfg.b_dyn_gear_nms_per_rad
+            w1 = w + H * out.torque_mean_Nm / (j - H * d)
+            th = th + 0.5 * H * (w + w1)
+            w = w1
+        tq[k] = out.torque_mean_Nm
         th_hist[k] = th
         w_hist[k] = w
     wall = time.perf_counter() - t0

@@ -11,9 +11,10 @@ Per wing: a two-phase permanent-magnet stepper motor, Eq. (7)-(10), driven by
 its two phase current loops; a gearbox, Eq. (12)-(13), whose output spring
 ``K_Gear (theta/N_red - theta_G)`` drives the load and reacts on the rotor with
 ``-(K_Gear/N_red)(theta/N_red - theta_G)``; a load that is either the rigid
-inertia ``J_Gear + J_SA`` (monolithic run) or a prescribed joint trajectory
+inertia ``J_Gear + J_SA`` (monolithic run), a prescribed joint trajectory
 (co-simulation macro step, the polynomial ``theta_G(tau) = c0 + c1 tau + c2
-tau^2 + c3 tau^3`` given by the external structure). One reference generator
+tau^2 + c3 tau^3`` given by the external structure), or a local inertia of the
+structure with a constant torque of the rest of the structure (co-simulation). One reference generator
 (one driver) feeds every wing; each wing has its own current loops and state.
 
 Reference currents (micro-step, Eq. 11, any mu >= 1; mu = 1 is the full step,
@@ -78,6 +79,7 @@ FID_AVERAGED = 1
 FID_IDEAL = 2
 LOAD_RIGID = 0
 LOAD_PRESCRIBED = 1
+LOAD_LOCAL = 2
 
 # --- float parameter vector layout
 P_H = 0  # fine step h [s]
@@ -210,8 +212,9 @@ def advance(
     ip : (N_Q,) int parameters (layout ``Q_*``).
     sched_t, sched_w, sched_th : (K,) speed schedule, see :func:`command_angle`.
     traj : (n_wings, 4) prescribed joint angle polynomial coefficients in the
-        time since ``step0`` [rad, rad/s, rad/s^2, rad/s^3]; read in
-        ``LOAD_PRESCRIBED`` mode only.
+        time since ``step0`` [rad, rad/s, rad/s^2, rad/s^3] in ``LOAD_PRESCRIBED``
+        mode; in ``LOAD_LOCAL`` mode columns 2 and 3 are the constant external
+        torque [N m] and the local inertia [kg m^2]; unused with ``LOAD_RIGID``.
     state : (n_wings, N_S) state, updated in place.
     bridge : (n_wings, N_B) int bridge states (+1 / -1), updated in place.
     energy : (n_wings, N_E) cumulative energies [J], updated in place.
@@ -454,15 +457,7 @@ def advance(
             r2g = wg0 * wg0 + epsg2
             rsg = math.sqrt(r2g)
             frg = -bstg * wg0 / rsg - bdyng * wg0
-            if load == LOAD_RIGID:
-                dfrg = -bstg * epsg2 / (r2g * rsg) - bdyng
-                wg1 = wg0 + h * (kg * delta + frg) / (jout - h * dfrg)
-                thg1 = thg0 + h * wg1
-                frgl = frg + dfrg * (wg1 - wg0)
-                cm = kg * delta + frgl
-                energy[w, E_FG] -= frgl * h * 0.5 * (wg0 + wg1)
-                wgm = 0.5 * (wg0 + wg1)
-            else:
+            if load == LOAD_PRESCRIBED:
                 tau1 = tau + h
                 thg1 = traj[w, 0] + tau1 * (c1 + tau1 * (c2 + tau1 * c3))
                 wg1 = c1 + tau1 * (2.0 * c2 + 3.0 * tau1 * c3)
@@ -470,6 +465,23 @@ def advance(
                 wgm = 0.5 * (wg0 + wg1)
                 energy[w, E_FG] -= frg * h * wgm
                 energy[w, E_OUT] += kg * delta * h * wgm
+            else:
+                # rigid load, or the local inertia of a structure plus its constant torque
+                if load == LOAD_RIGID:
+                    jl = jout
+                    text = 0.0
+                else:
+                    jl = traj[w, 3]
+                    text = traj[w, 2]
+                dfrg = -bstg * epsg2 / (r2g * rsg) - bdyng
+                wg1 = wg0 + h * (kg * delta + frg + text) / (jl - h * dfrg)
+                thg1 = thg0 + h * wg1
+                frgl = frg + dfrg * (wg1 - wg0)
+                cm = kg * delta + frgl
+                wgm = 0.5 * (wg0 + wg1)
+                energy[w, E_FG] -= frgl * h * wgm
+                if load == LOAD_LOCAL:
+                    energy[w, E_OUT] += kg * delta * h * wgm
             state[w, S_THG] = thg1
             state[w, S_WG] = wg1
             # --- energies
@@ -505,4 +517,104 @@ def advance(
                     out_energy[iout, w, c] = energy[w, c]
             out_nmicro[iout] = nmicro
             iout += 1
+    return ST_OK
+
+
+# --- co-simulation macro step: columns of the result array
+C_MEAN = 0  # mean output torque over the macro step [N m]
+C_END = 1  # output torque at the end [N m]
+C_DCDW = 2  # d(output torque)/d(joint rate) at the end [N m s/rad]
+C_HUB = 3  # mean torque on the hub: -C_m - J d(omega)/dt [N m]
+C_TH = 4  # rotor angle at the end [rad]
+C_W = 5  # rotor rate at the end [rad/s]
+C_IA = 6  # phase currents at the end [A]
+C_IB = 7
+N_C = 8
+ST_BADINPUT = 3
+
+
+@njit(cache=True)
+def cosim_macro(
+    fp: np.ndarray,
+    ip: np.ndarray,
+    sched_t: np.ndarray,
+    sched_w: np.ndarray,
+    sched_th: np.ndarray,
+    traj: np.ndarray,
+    state: np.ndarray,
+    bridge: np.ndarray,
+    energy: np.ndarray,
+    step0: int,
+    nsub: int,
+    out_mean: np.ndarray,
+    out_state: np.ndarray,
+    out_energy: np.ndarray,
+    out_nmicro: np.ndarray,
+    fail: np.ndarray,
+    joint: np.ndarray,
+    has_end: bool,
+    res: np.ndarray,
+) -> int:
+    """One co-simulation macro step of ``nsub`` fine steps against a prescribed joint motion.
+
+    ``joint`` (n_wings, 4): angle [rad] and rate [rad/s] at the start, and at the end
+    (read when ``has_end``). With ``LOAD_PRESCRIBED`` the joint angle inside the step is
+    the linear extrapolation of the start values, or the cubic Hermite through start
+    and end. With ``LOAD_LOCAL`` the joint starts from the start values and moves with
+    the local inertia ``joint[w, 3]`` [kg m^2] under the SADM torque plus the constant
+    torque ``joint[w, 2]`` [N m] of the rest of the structure.
+    ``ip[Q_NPER]`` must equal ``nsub`` (the outputs are then the means over the step).
+    Results go to ``res`` (n_wings, N_C), columns ``C_*``. Returns a status ``ST_*``
+    (``ST_BADINPUT`` for a non-finite joint value).
+    """
+    nw = state.shape[0]
+    hmac = nsub * fp[P_H]
+    for w in range(nw):
+        th0 = joint[w, 0]
+        w0 = joint[w, 1]
+        if not (math.isfinite(th0) and math.isfinite(w0)):
+            fail[1] = w
+            return ST_BADINPUT
+        traj[w, 0] = th0
+        traj[w, 1] = w0
+        if ip[Q_LOAD] == LOAD_LOCAL:
+            # joint[w, 2]: constant torque of the rest of the structure [N m]; joint[w, 3]: local inertia
+            state[w, S_THG] = th0
+            state[w, S_WG] = w0
+            traj[w, 2] = joint[w, 2]
+            traj[w, 3] = joint[w, 3]
+        elif has_end:
+            th1 = joint[w, 2]
+            w1 = joint[w, 3]
+            if not (math.isfinite(th1) and math.isfinite(w1)):
+                fail[1] = w
+                return ST_BADINPUT
+            d = th1 - th0
+            traj[w, 2] = (3.0 * d - (2.0 * w0 + w1) * hmac) / (hmac * hmac)
+            traj[w, 3] = (-2.0 * d + (w0 + w1) * hmac) / (hmac * hmac * hmac)
+        else:
+            traj[w, 2] = 0.0
+            traj[w, 3] = 0.0
+        res[w, C_W] = state[w, S_W]  # rotor rate at the start, for the hub reaction
+    status = advance(
+        fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy, step0, nsub, out_mean, out_state, out_energy, out_nmicro, fail
+    )
+    if status != ST_OK:
+        return status
+    kg = fp[P_KG]
+    bstg = fp[P_BSTG]
+    bdyng = fp[P_BDYNG]
+    epsg2 = fp[P_EPSG] * fp[P_EPSG]
+    for w in range(nw):
+        wj = state[w, S_WG]
+        r2 = wj * wj + epsg2
+        rs = math.sqrt(r2)
+        res[w, C_MEAN] = out_mean[0, w, M_CM]
+        res[w, C_END] = kg * (state[w, S_TH] / fp[P_NRED] - state[w, S_THG]) - bstg * wj / rs - bdyng * wj
+        res[w, C_DCDW] = -bstg * epsg2 / (r2 * rs) - bdyng
+        res[w, C_HUB] = -out_mean[0, w, M_CM] - fp[P_J] * (state[w, S_W] - res[w, C_W]) / hmac
+        res[w, C_TH] = state[w, S_TH]
+        res[w, C_W] = state[w, S_W]
+        res[w, C_IA] = state[w, S_IA]
+        res[w, C_IB] = state[w, S_IB]
     return ST_OK

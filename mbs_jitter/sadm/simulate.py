@@ -257,14 +257,22 @@ class SadmRun:
 
 
 def warm_up() -> float:
-    """Compile the kernel, or load it from numba's on-disk cache; returns the time taken [s]."""
+    """Compile the kernels (rigid run and co-simulation step), or load them from numba's on-disk cache.
+
+    Returns the time taken [s].
+    """
     t0 = time.perf_counter()
     cfg = SadmConfig(duration_s=1e-3, n_wings=1)
     fp, ip = pack_parameters(cfg, K.LOAD_RIGID)
     st, sw, sth = speed_schedule_arrays(cfg)
     a = KernelArrays.initial(1)
     out = (np.zeros((1, 1, K.N_M)), np.zeros((1, 1, K.N_S)), np.zeros((1, 1, K.N_E)), np.zeros(1, dtype=np.int64))
-    K.advance(fp, ip, st, sw, sth, np.zeros((1, 4)), a.state, a.bridge, a.energy, 0, 0, *out, np.zeros(2, dtype=np.int64))
+    fail = np.zeros(2, dtype=np.int64)
+    K.advance(fp, ip, st, sw, sth, np.zeros((1, 4)), a.state, a.bridge, a.energy, 0, 0, *out, fail)
+    ip[K.Q_LOAD] = K.LOAD_PRESCRIBED
+    res = np.zeros((1, K.N_C))
+    ip[K.Q_NPER] = 1
+    K.cosim_macro(fp, ip, st, sw, sth, np.zeros((1, 4)), a.state, a.bridge, a.energy, 0, 1, *out, fail, np.zeros((1, 4)), False, res)
     return time.perf_counter() - t0
 
 
