@@ -240,6 +240,16 @@ class F06Result:
     complete: bool = True
     error: Exception | None = field(default=None, compare=False)
 
+    @property
+    def wtmass(self) -> float | None:
+        """PARAM WTMASS from the sorted bulk echo: its value, 1.0 (Nastran default) when the echo
+        has no PARAM WTMASS, None when no echo was printed (then the deck must say)."""
+        if not self.bulk_echo:
+            return None
+        from .bdf import parse_bdf_lines  # local: results stay importable without the deck reader
+
+        return parse_bdf_lines(self.bulk_echo, f"{self.path} (echo)").wtmass
+
     def subcase_ids(self) -> list[tuple[int, int]]:
         """(superelement, subcase) pairs with real eigenvalues, in order of appearance."""
         out: list[tuple[int, int]] = []
@@ -306,7 +316,7 @@ class F06Result:
             "version": self.version, "subcases": subcases, "meffmass": bool(self.meffmass),
             "complex_roots": sum(int(c.root.size) for c in self.complex_eigenvalues),
             "blocks_seen": list(self.blocks_seen), "blocks_read": list(self.blocks_read),
-            "complete": self.complete,
+            "complete": self.complete, "wtmass_from_echo": self.wtmass,
         }
         if self.gpwg:
             w = self.gpwg[-1]

@@ -167,3 +167,10 @@ def test_crlf_copy_reads_the_same(tmp_path):
     np.testing.assert_array_equal(b.vectors().values, a.vectors().values)
     np.testing.assert_array_equal(b.weight().M0, a.weight().M0)
     assert b.blocks_seen == a.blocks_seen and b.bulk_echo == a.bulk_echo
+
+
+def test_wtmass_from_sorted_echo():
+    # ha145e echo: PARAM WTMASS .0025901; beam_modes echo: no WTMASS (default 1.0); rdop2gpwg: no echo
+    assert read_f06(DATA / "pynastran_ha145e/ha145e.f06").wtmass == 0.0025901
+    assert read_f06(DATA / "pynastran_beam_modes/beam_modes.f06").wtmass == 1.0
+    assert read_f06(DATA / "pyyeti_rdop2gpwg/rdop2gpwg_1.f06").wtmass is None
