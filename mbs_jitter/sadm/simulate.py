@@ -153,6 +153,7 @@ class KernelArrays:
         return cls(np.zeros((n_wings, K.N_S)), np.ones((n_wings, K.N_B), dtype=np.int64), np.zeros((n_wings, K.N_E)))
 
     def copy(self) -> "KernelArrays":
+        """Independent copy of the arrays."""
         return KernelArrays(self.state.copy(), self.bridge.copy(), self.energy.copy())
 
 

@@ -1,0 +1,64 @@
+"""Design rules of mbs_jitter.sadm: documented public API, a kernel module free of
+configuration and plotting imports, matplotlib imported lazily."""
+
+import ast
+import importlib
+import inspect
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+MODULES = [
+    "mbs_jitter.sadm",
+    "mbs_jitter.sadm.kernel",
+    "mbs_jitter.sadm.params",
+    "mbs_jitter.sadm.simulate",
+    "mbs_jitter.sadm.cosim",
+    "mbs_jitter.sadm.spectra",
+    "mbs_jitter.sadm.study",
+    "mbs_jitter.sadm.plots",
+    "mbs_jitter.cli_sadm",
+]
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_public_names_documented(name):
+    mod = importlib.import_module(name)
+    assert mod.__doc__ and mod.__doc__.strip()
+    missing = []
+    for attr in getattr(mod, "__all__", []):
+        obj = getattr(mod, attr)
+        if (inspect.isclass(obj) or inspect.isfunction(obj)) and not (obj.__doc__ or "").strip():
+            missing.append(attr)
+        if inspect.isclass(obj) and obj.__module__ == name:
+            for meth_name, meth in vars(obj).items():
+                if meth_name.startswith("_"):
+                    continue
+                target = meth.fget if isinstance(meth, property) else meth
+                if callable(target) and not (getattr(target, "__doc__", "") or "").strip():
+                    missing.append(f"{attr}.{meth_name}")
+    assert not missing, f"{name}: undocumented {missing}"
+
+
+def _imports(path: Path) -> set[str]:
+    tops: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            tops |= {a.name.split(".")[0] for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.level == 0:
+            tops.add(node.module.split(".")[0])
+    return tops
+
+
+def test_kernel_imports_numpy_and_numba_only():
+    # the boundary of fast code (ARCHITECTURE.md): no plotting, engine or configuration imports
+    path = Path(importlib.import_module("mbs_jitter.sadm.kernel").__file__)
+    assert _imports(path) <= {"__future__", "math", "numpy", "numba"}
+
+
+def test_matplotlib_is_not_imported_by_the_compute_modules():
+    code = "import sys, mbs_jitter.sadm, mbs_jitter.sadm.plots, mbs_jitter.cli_sadm; print('matplotlib' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
