@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import NastranDataError
+from .errors import NastranDataError, NastranError
 
 __all__ = [
     "EigenvalueTable", "Eigenvectors", "GridPointWeight", "ModalTable", "MeffMass",
@@ -248,7 +248,8 @@ class F06Result:
             return None
         from .bdf import parse_bdf_lines  # local: results stay importable without the deck reader
 
-        return parse_bdf_lines(self.bulk_echo, f"{self.path} (echo)").wtmass
+        params = [line for line in self.bulk_echo if line[:5].upper() == "PARAM"]
+        return parse_bdf_lines(params, f"{self.path} (echo PARAM cards)").wtmass
 
     def subcase_ids(self) -> list[tuple[int, int]]:
         """(superelement, subcase) pairs with real eigenvalues, in order of appearance."""
@@ -316,8 +317,12 @@ class F06Result:
             "version": self.version, "subcases": subcases, "meffmass": bool(self.meffmass),
             "complex_roots": sum(int(c.root.size) for c in self.complex_eigenvalues),
             "blocks_seen": list(self.blocks_seen), "blocks_read": list(self.blocks_read),
-            "complete": self.complete, "wtmass_from_echo": self.wtmass,
+            "complete": self.complete,
         }
+        try:
+            out["wtmass_from_echo"] = self.wtmass
+        except NastranError as exc:  # a damaged echo: say so, the rest of the summary stands
+            out["wtmass_from_echo"] = f"unreadable: {exc}"
         if self.gpwg:
             w = self.gpwg[-1]
             out["gpwg"] = {
