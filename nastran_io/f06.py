@@ -146,6 +146,8 @@ class _Parser:
                 self.product = m.group(1)
             if self.flavour == "unknown":
                 self.flavour = "NX" if ("NX" in prod or "SIMCENTER" in prod) else ("MSC" if "MSC" in prod else "unknown")
+        # a superelement's pages all say "SUPERELEMENT n"; a page without it is the residual (0)
+        self.se = 0
         for _ in range(2):
             item = self.src.next()
             if item is None:

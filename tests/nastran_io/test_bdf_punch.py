@@ -13,8 +13,10 @@ DATA = Path(__file__).resolve().parents[1] / "data" / "nastran"
 
 @pytest.mark.parametrize("deck, counts", [
     # grid and element counts: data README (read from the decks and the f06 sorted echoes)
-    ("pynastran_beam_modes/beam_modes.dat", {"GRID": 12, "CBAR": 9, "CBEAM": 1, "CONM2": 1, "MAT1": 1}),
-    ("pynastran_ha145e/ha145e_deck_from_f06_echo.bdf", {"GRID": 40, "CQUAD4": 28, "MAT1": 1}),
+    ("pynastran_beam_modes/beam_modes.dat", {"GRID": 12, "CBAR": 9, "CBEAM": 1, "CONM2": 1, "MAT1": 1,
+                                             "PBARL": 1, "PBEAML": 1, "PROD": 1}),
+    ("pynastran_ha145e/ha145e_deck_from_f06_echo.bdf", {"GRID": 40, "CQUAD4": 28, "MAT1": 1, "PSHELL": 1,
+                                                        "ASET1": 4}),
     ("pynastran_mode_solid_shell_bar/mode_solid_shell_bar.bdf",
      {"GRID": 25, "CHEXA": 1, "CPENTA": 2, "CTETRA": 2, "CQUAD4": 4, "CTRIA3": 8, "CBAR": 1,
       "CBEAM": 1, "CROD": 2}),
@@ -44,6 +46,12 @@ def test_small_large_free_field_and_params():
     np.testing.assert_allclose(ha.wtmass, 0.0025901, rtol=0, atol=0)  # PARAM WTMASS .0025901
     assert ha.grdpnt == 17
     np.testing.assert_allclose(ha.grids[18].xyz, (1.24677, 0.7893, 0.0), rtol=0, atol=0)
+    np.testing.assert_allclose(ha.properties[1].t, 0.041, rtol=0, atol=0)  # PSHELL t = .041
+    spc1 = [(c.grid, c.components) for c in ha.constraints if c.type == "SPC1" and c.components == "12345"]
+    assert sorted(spc1) == [(9, "12345"), (25, "12345")]  # root: SPC1 12345 at grids 9 and 25
+    assert sum(c.components == "6" for c in ha.constraints) == 40  # SPC1 6 on 1 THRU 40
+    rd = read_bdf(DATA / "pyyeti_rdop2gpwg/rdop2gpwg_1.dat")
+    np.testing.assert_allclose(rd.wtmass, 0.00259, rtol=0, atol=0)  # PARAM,WTMASS,.00259
     tc = read_bdf(DATA / "zhaowei_test_case/test_case.bdf")
     # MAT1* large field: E = 7.+10, G = 2.69231+10, nu .3, rho 2700.
     mat = tc.materials[1]

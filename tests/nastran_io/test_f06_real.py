@@ -119,6 +119,7 @@ def test_with_se_superelements_and_residual_vectors():
     np.testing.assert_array_equal(before.extraction_order[:3], [8, 7, 9])  # order is not the mode number
     assert r.modes(subcase=2).augmentation == "after"
     assert {t.superelement for t in r.eigenvalues} == {0, 100, 200, 300, 400}
+    assert {t.subcase for t in r.eigenvalues} == {1, 2, 3, 4, 5}  # 5 subcases, one per superelement
 
 
 def test_zhaowei_cp1252_and_extraction_order():
