@@ -21,6 +21,9 @@ def _save(fig, path: Path) -> None:
     os.close(fd)
     try:
         fig.savefig(tmp, dpi=120, format="png")
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; give the file the usual mode
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -54,6 +57,19 @@ def _plots(cfg: SadmConfig, out_dir: Path, t_skip_s: float | None) -> list[str]:
     return written
 
 
+def _run_with_progress(cfg: SadmConfig, simulate):
+    """Run with a progress bar on stderr when it is a terminal (Ctrl-C keeps what was computed)."""
+    import sys
+
+    if not sys.stderr.isatty():
+        return simulate(cfg)
+    from rich.progress import Progress
+
+    with Progress(transient=True) as bar:
+        task = bar.add_task("SADM", total=cfg.duration_s)
+        return simulate(cfg, progress=lambda t: bar.update(task, completed=t))
+
+
 @app.callback(invoke_without_command=True)
 def sadm(
     scenario: Path | None = typer.Argument(None, help="scenario TOML file; its [sadm] table overrides the reference case"),
@@ -79,7 +95,9 @@ def sadm(
         raise typer.Exit(2)
     try:
         cfg = load_sadm_table(scenario, overrides) if scenario is not None else make_config(overrides, where="command line: ")
-        run = simulate_rigid(cfg)
+        run = _run_with_progress(cfg, simulate_rigid)
+        if run.interrupted:
+            typer.echo(f"interrupted at t = {run.time_s[-1] if run.time_s.size else 0.0:.3f} s: analysing what was computed", err=True)
         summary = summarize(run, skip_s)
         figures = _plots(cfg, plot, skip_s) if plot is not None else []
     except (SadmConfigError, SadmDivergenceError, ValueError) as exc:
