@@ -2,7 +2,9 @@
 
 Goal of the issue: 1000 s of one SADM at 100 kHz (1e8 steps, switched fidelity)
 in at most 5 s on one core, i.e. at least 2e7 steps/s. The plain-Python figure
-runs the very same step (the kernel's ``py_func``, interpreted) on 0.1 s.
+runs the very same step (the kernel's ``py_func``, interpreted) on 0.1 s. The
+co-simulation figure is the wall time per 1 ms macro step of the stepper driven
+from Python (kernel and Python overhead together).
 """
 
 from __future__ import annotations
@@ -69,6 +71,11 @@ def run() -> dict:
     figures["averaged_steps_per_s"] = float(f"{sps('averaged', 100.0)[0]:.4g}")
     figures["ideal_steps_per_s"] = float(f"{sps('ideal', 100.0)[0]:.4g}")
     figures["switched_two_wings_steps_per_s"] = float(f"{sps('switched', 100.0, 2)[0]:.4g}")
+    from mbs_jitter.sadm.cosim import couple_rigid_inertia
+
+    for scheme in ("prescribed", "local"):
+        co = couple_rigid_inertia(SadmConfig(mu=4, n_wings=2, duration_s=20.0), 1e-3, scheme=scheme)
+        figures[f"cosim_{scheme}_1ms_two_wings_us_per_macro_step"] = round(co.wall_s / co.time_s.size * 1e6, 2)
     py = _plain_python_steps_per_s(0.1)
     figures["plain_python_switched_steps_per_s"] = float(f"{py:.4g}")
     figures["speedup_kernel_over_plain_python"] = float(f"{s / py:.4g}")

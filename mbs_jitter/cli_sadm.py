@@ -12,7 +12,10 @@ import typer
 
 from mbs_jitter.sadm.params import FIDELITIES, SadmConfig, SadmConfigError, load_sadm_table, make_config
 
-app = typer.Typer(help="Solar array drive mechanism on a rigid load: spectra, speed, torques.", add_completion=False)
+app = typer.Typer(
+    help="Solar array drive mechanism on a rigid load: spectra, speed, torques.",
+    add_completion=False,
+)
 
 
 def _save(fig, path: Path) -> None:
@@ -72,13 +75,13 @@ def _run_with_progress(cfg: SadmConfig, simulate):
 
 @app.callback(invoke_without_command=True)
 def sadm(
-    scenario: Path | None = typer.Argument(None, help="scenario TOML file; its [sadm] table overrides the reference case"),
+    scenario: Path | None = typer.Argument(None, help=r"scenario TOML file; its \[sadm] table overrides the reference case"),
     mu: int | None = typer.Option(None, "--mu", help="micro-steps per full step, 1 (full step) to 256"),
     n_red: float | None = typer.Option(None, "--n-red", help="gearbox reduction N_red"),
-    duration_s: float | None = typer.Option(None, "--duration-s", help="simulated duration [s]"),
+    duration_s: float | None = typer.Option(None, "--duration-s", help=r"simulated duration \[s]"),
     fidelity: str | None = typer.Option(None, "--fidelity", help="driver fidelity: switched, averaged or ideal"),
     n_wings: int | None = typer.Option(None, "--n-wings", help="motors fed by the driver (1 or 2)"),
-    skip_s: float | None = typer.Option(None, "--skip-s", help="start-up time excluded from the analysis [s] (default 20 % of the run)"),
+    skip_s: float | None = typer.Option(None, "--skip-s", help=r"start-up time excluded from the analysis \[s] (default 20 % of the run)"),
     as_json: bool = typer.Option(False, "--json", help="machine-readable output"),
     plot: Path | None = typer.Option(None, "--plot", help="directory for the PNG figures (spectra mu = 1..64, torques, position and rate)"),
 ) -> None:

@@ -280,6 +280,13 @@ def advance(
     seg = 0
 
     acc = np.zeros((nw, N_M))
+    # sin and cos of the electrical angle p theta, carried by rotation from step to step
+    # and recomputed exactly at the start of the call and of every output interval
+    sxw = np.empty(nw)
+    cxw = np.empty(nw)
+    for w in range(nw):
+        sxw[w] = math.sin(p * state[w, S_TH])
+        cxw[w] = math.cos(p * state[w, S_TH])
     iout = 0
     c1 = 0.0
     c2 = 0.0
@@ -309,9 +316,8 @@ def advance(
             ib0 = state[w, S_IB]
             th0 = state[w, S_TH]
             w0 = state[w, S_W]
-            x = p * th0
-            sx = math.sin(x)
-            cx = math.cos(x)
+            sx = sxw[w]
+            cx = cxw[w]
             # back-EMF, Eq. (7)-(8)
             ea = kt * w0 * sx
             eb = -kt * w0 * cx
@@ -439,6 +445,17 @@ def advance(
             dfr = -bst * eps2 / (r2 * rs) - bdyn
             w1 = w0 + h * (tem + tdet - kg_n * delta + fr) / (jr - h * dfr)
             th1 = th0 + h * w1
+            # rotate (sin, cos) by dx = p (th1 - th0): Taylor series, exact to rounding for |dx| < 1e-2
+            dx = p * (th1 - th0)
+            if abs(dx) < 1e-2:
+                d2 = dx * dx
+                sd = dx * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)))
+                cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0))
+                sxw[w] = sx * cd + cx * sd
+                cxw[w] = cx * cd - sx * sd
+            else:
+                sxw[w] = math.sin(p * th1)
+                cxw[w] = math.cos(p * th1)
             if not (abs(w1) <= wbound):
                 state[w, S_W] = w1
                 state[w, S_TH] = th1
@@ -508,6 +525,8 @@ def advance(
             acc[w, M_EB2] += (ib1 - ibref) * (ib1 - ibref)
         if (k + 1) % nper == 0:
             for w in range(nw):
+                sxw[w] = math.sin(p * state[w, S_TH])
+                cxw[w] = math.cos(p * state[w, S_TH])
                 for c in range(N_M):
                     out_mean[iout, w, c] = acc[w, c] * inv_nper
                     acc[w, c] = 0.0
