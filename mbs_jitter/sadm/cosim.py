@@ -64,6 +64,7 @@ import numpy as np
 from mbs_jitter.sadm import kernel as K
 from mbs_jitter.sadm.params import SadmConfig
 from mbs_jitter.sadm.simulate import (
+    ENERGY_CHANNELS,
     KernelArrays,
     pack_parameters,
     raise_divergence,
@@ -203,8 +204,6 @@ class SadmStepper:
 
     def energies_J(self) -> dict[str, np.ndarray]:
         """Cumulative energies (n_wings,) [J] since the start (see ``simulate.ENERGY_CHANNELS``)."""
-        from mbs_jitter.sadm.simulate import ENERGY_CHANNELS
-
         return {k: self._arrays.energy[:, i].copy() for k, i in ENERGY_CHANNELS.items()}
 
     def advance(

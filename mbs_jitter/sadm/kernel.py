@@ -59,6 +59,11 @@ Per fine step h, in this order:
    velocity at the start of the step, so the stiff slope ``B_st / eps`` near
    zero speed cannot destabilise the step.
 
+The sine and cosine of the electrical angle ``p theta`` are carried from step to
+step by a rotation through ``p (theta1 - theta0)`` (Taylor series, exact to rounding
+for increments below 1e-2 rad, else recomputed), and recomputed exactly at the start
+of every call and output interval, so no phase error accumulates.
+
 The positions of both bodies are read at the start of the step for the spring,
 so the action and reaction of the gearbox balance exactly (momentum of the pair
 is conserved by the spring). Outputs are means over each output interval

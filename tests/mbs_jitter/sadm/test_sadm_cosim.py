@@ -82,6 +82,9 @@ def test_signs_and_hub_reaction():
     np.testing.assert_allclose(out.dtorque_dangle_Nm_per_rad, -cfg.k_gear_nm_per_rad, rtol=0)
     assert np.all(out.dtorque_drate_Nms_per_rad <= -cfg.b_dyn_gear_nms_per_rad)
     assert out.currents_A.shape == (2, 2)
+    # energy: the spring's work on the joint minus the gearbox friction is the joint's kinetic energy
+    e = st.energies_J()
+    np.testing.assert_allclose(e["output_work_J"] - e["gear_friction_J"], 0.5 * cfg.j_load_kgm2 * w**2, rtol=1e-2)
 
 
 def test_snapshot_restore_repeats_a_macro_step_exactly():
