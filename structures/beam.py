@@ -70,6 +70,11 @@ class BeamSection:
     nsm_kg_m : non-structural mass per unit length, kg/m (translational only).
     ip_m4 : polar second moment for the torsional mass inertia rho*Ip, m^4; ``None`` means
         ``iy_m4 + iz_m4`` (exact for any section).
+    shear_area_y_m2, shear_area_z_m2 : effective shear areas for shear along y_e (bending in the
+        x_e-y_e plane, with ``iz_m4``) and along z_e (with ``iy_m4``), m^2 (Nastran K1 A, K2 A);
+        ``None``: no shear deformation (Euler-Bernoulli). With a shear area the stiffness is
+        Przemieniecki's shear-deformable (Timoshenko) beam, Eq. 5.116 with
+        ``Phi = 12 E I / (G A_s L^2)``; the mass stays the Euler-Bernoulli one.
     """
 
     area_m2: float
@@ -81,6 +86,8 @@ class BeamSection:
     rho_kg_m3: float
     nsm_kg_m: float = 0.0
     ip_m4: float | None = None
+    shear_area_y_m2: float | None = None
+    shear_area_z_m2: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("area_m2", "iy_m4", "iz_m4", "j_m4", "e_pa", "g_pa"):
@@ -89,6 +96,9 @@ class BeamSection:
             object.__setattr__(self, name, _positive(name, getattr(self, name), allow_zero=True))
         if self.ip_m4 is not None:
             object.__setattr__(self, "ip_m4", _positive("ip_m4", self.ip_m4, allow_zero=True))
+        for name in ("shear_area_y_m2", "shear_area_z_m2"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, _positive(name, getattr(self, name)))
 
     @property
     def polar_m4(self) -> float:
@@ -162,7 +172,11 @@ def element_axes(xa, xb, v) -> tuple[float, np.ndarray]:
 
 
 def local_stiffness(length_m: float, s: BeamSection) -> np.ndarray:
-    """12x12 stiffness matrix in local element axes (Przemieniecki 1968, Eq. 5.116)."""
+    """12x12 stiffness matrix in local element axes (Przemieniecki 1968, Eq. 5.116).
+
+    Shear deformation enters through ``Phi = 12 E I / (G A_s L^2)`` when the section has
+    shear areas (``Phi = 0``: Euler-Bernoulli).
+    """
     L = float(length_m)
     k = np.zeros((12, 12))
     ea = s.e_pa * s.area_m2 / L
@@ -173,13 +187,16 @@ def local_stiffness(length_m: float, s: BeamSection) -> np.ndarray:
     k[3, 9] = k[9, 3] = -gj
     # bending in x-y (v, theta_z): dofs 1, 5, 7, 11 with EI_z
     # bending in x-z (w, theta_y): dofs 2, 4, 8, 10 with EI_y (theta_y = -dw/dx)
-    for (i1, i2, i3, i4), ei, sg in (((1, 5, 7, 11), s.e_pa * s.iz_m4, 1.0), ((2, 4, 8, 10), s.e_pa * s.iy_m4, -1.0)):
-        b = ei / L**3 * np.array(
+    planes = (((1, 5, 7, 11), s.e_pa * s.iz_m4, s.shear_area_y_m2, 1.0),
+              ((2, 4, 8, 10), s.e_pa * s.iy_m4, s.shear_area_z_m2, -1.0))
+    for (i1, i2, i3, i4), ei, a_s, sg in planes:
+        phi = 0.0 if a_s is None else 12.0 * ei / (s.g_pa * a_s * L**2)
+        b = ei / (L**3 * (1.0 + phi)) * np.array(
             [
                 [12.0, sg * 6 * L, -12.0, sg * 6 * L],
-                [sg * 6 * L, 4 * L**2, -sg * 6 * L, 2 * L**2],
+                [sg * 6 * L, (4.0 + phi) * L**2, -sg * 6 * L, (2.0 - phi) * L**2],
                 [-12.0, -sg * 6 * L, 12.0, -sg * 6 * L],
-                [sg * 6 * L, 2 * L**2, -sg * 6 * L, 4 * L**2],
+                [sg * 6 * L, (2.0 - phi) * L**2, -sg * 6 * L, (4.0 + phi) * L**2],
             ]
         )
         idx = [i1, i2, i3, i4]

@@ -126,3 +126,22 @@ def test_bad_input_is_named():
         BeamSection.tube(0.05, 0.03, 1e9, 1e9, 1.0)
     with pytest.raises(BeamError, match="outside"):
         assemble_frame(np.zeros((2, 3)), [[0, 2]], SECTION, [0, 1, 0])
+
+
+def test_shear_deformable_tip_deflection():
+    # Timoshenko cantilever under a tip load P: delta = P L^3 / (3 E I) + P L / (G A_s)
+    # (Timoshenko & Gere, Mechanics of Materials, sec. 9.11); one element is exact for it.
+    s = BeamSection(1e-3, 2e-7, 5e-7, 3e-7, 70e9, 26e9, 2700.0, shear_area_y_m2=8e-4, shear_area_z_m2=6e-4)
+    L, P = 0.3, 100.0
+    for dof, inertia, a_s in ((7, s.iz_m4, 8e-4), (8, s.iy_m4, 6e-4)):
+        K = assemble_frame(np.array([[0.0, 0, 0], [L, 0, 0]]), [[0, 1]], s, [0, 1.0, 0]).K.toarray()[6:, 6:]
+        f = np.zeros(6)
+        f[dof - 6] = P
+        u = np.linalg.solve(K, f)
+        ref = P * L**3 / (3 * s.e_pa * inertia) + P * L / (s.g_pa * a_s)
+        np.testing.assert_allclose(u[dof - 6], ref, rtol=1e-10)
+    # without shear areas the Euler-Bernoulli value P L^3 / (3 E I)
+    K = assemble_frame(np.array([[0.0, 0, 0], [L, 0, 0]]), [[0, 1]], SECTION, [0, 1.0, 0]).K.toarray()[6:, 6:]
+    f = np.zeros(6)
+    f[1] = P
+    np.testing.assert_allclose(np.linalg.solve(K, f)[1], P * L**3 / (3 * SECTION.e_pa * SECTION.iz_m4), rtol=1e-10)
