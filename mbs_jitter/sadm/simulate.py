@@ -9,6 +9,7 @@ progress callback, Ctrl-C returns what was computed), turns a divergence into a
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Callable
@@ -242,6 +243,33 @@ class SadmRun:
         if name in ENERGY_CHANNELS:
             return "J"
         raise ValueError(f"unknown signal {name!r}")
+
+    def to_dataset(self):
+        """The run as an ``xarray.Dataset`` (dims ``time``, ``wing``), units and assumptions in the attributes.
+
+        Every mean, state and cumulative-energy channel is a variable named as in
+        :data:`MEAN_CHANNELS`, :data:`STATE_CHANNELS` and :data:`ENERGY_CHANNELS`.
+        """
+        import xarray as xr
+
+        data = {}
+        for table, arr in ((MEAN_CHANNELS, self.means), (STATE_CHANNELS, self.states)):
+            for name, (idx, unit) in table.items():
+                data[name] = (("time", "wing"), np.array(arr[:, :, idx]), {"units": unit})
+        for name, idx in ENERGY_CHANNELS.items():
+            data[name] = (("time", "wing"), np.array(self.energies[:, :, idx]), {"units": "J"})
+        data["micro_step_index"] = (("time",), np.array(self.n_micro), {"units": "1"})
+        attrs = {
+            "title": "SADM rigid-load run",
+            "source": "Sanfedino et al. 2017, section 2; reference-case.md",
+            "config_json": self.config.model_dump_json(),
+            "assumptions_json": json.dumps(self.assumptions),
+            "interrupted": int(self.interrupted),
+            "output_interval_s": self.output_dt_s,
+        }
+        coords = {"time": ("time", np.array(self.time_s), {"units": "s", "long_name": "end of output interval"}),
+                  "wing": ("wing", np.arange(self.means.shape[1]))}  # fmt: skip
+        return xr.Dataset(data, coords=coords, attrs=attrs)
 
     def stored_energy_J(self, wing: int = 0) -> dict[str, np.ndarray]:
         """Stored energies (n_out,) [J] from the end-of-interval states: magnetic, kinetic, spring, detent."""

@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from mbs_jitter.sadm import kernel as K
 from mbs_jitter.sadm.params import SadmConfig
@@ -140,3 +142,27 @@ def test_result_is_read_only_and_labelled():
         r.signal("torque")
     with pytest.raises(ValueError, match="wing"):
         r.signal("torque_output_Nm", wing=1)
+
+
+@settings(max_examples=12, deadline=None)
+@given(mu=st.integers(1, 256), omega_deg_s=st.floats(-0.05, 0.05).filter(lambda w: abs(w) > 1e-4))
+def test_micro_step_count_is_the_commanded_angle_over_the_micro_step(mu, omega_deg_s):
+    # Eq. (11): the index at time t is floor(N_red omega t / (alpha_full / mu)), for any mu and sign
+    cfg = SadmConfig(mu=mu, omega_sa_deg_s=omega_deg_s, fidelity="ideal", n_wings=1, duration_s=0.2, output_rate_hz=100.0)
+    r = simulate_rigid(cfg)
+    # the index is read at the last fine step of each interval (global step k nper - 1), with the
+    # commanded angle (N_red omega) t evaluated in the same floating-point order as the kernel
+    nper = cfg.steps_per_output
+    t_last = (np.arange(1, r.time_s.size + 1) * nper - 1) * cfg.dt_s
+    w_rot = np.radians(np.array([omega_deg_s]))[0] * cfg.n_red
+    expected = np.floor((0.0 + w_rot * (t_last - 0.0)) / (cfg.alpha_full_rad / mu))
+    np.testing.assert_array_equal(r.n_micro, expected.astype(np.int64))
+
+
+def test_dataset_export_carries_units_and_assumptions():
+    r = simulate_rigid(SadmConfig(n_wings=2, duration_s=0.05))
+    ds = r.to_dataset()
+    assert ds["torque_output_Nm"].attrs["units"] == "N m" and ds["time"].attrs["units"] == "s"
+    assert ds.sizes == {"time": 50, "wing": 2}
+    np.testing.assert_array_equal(ds["rotor_angle_rad"].values, r.states[:, :, 6])
+    assert '"k_gear_nm_per_rad": 10000.0' in ds.attrs["assumptions_json"]
