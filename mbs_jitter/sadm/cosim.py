@@ -86,7 +86,8 @@ class CosimOutput:
     torque_end_Nm : C_m at the end of the step (with the end joint state used by the kernel).
     dtorque_dangle_Nm_per_rad : dC_m/dtheta_j = -K_Gear.
     dtorque_drate_Nms_per_rad : dC_m/domega_j at the end of the step (gearbox friction slope, <= 0).
-    hub_torque_mean_Nm : mean torque on the hub about the joint axis: -C_m - J d(omega)/dt.
+    hub_torque_mean_Nm : mean torque on the hub about the joint axis: -C_m - J d(omega)/dt (stator,
+        gearbox housing and bearing reactions together; rotor axis parallel to the joint axis).
     rotor_angle_rad, rotor_rate_rad_s : motor state at the end of the step.
     currents_A : (n_wings, 2) phase currents A, B at the end of the step.
     joint_angle_end_rad, joint_rate_end_rad_s : the joint state at the end of the step as the
