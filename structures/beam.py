@@ -176,6 +176,15 @@ def local_stiffness(length_m: float, s: BeamSection) -> np.ndarray:
 
     Shear deformation enters through ``Phi = 12 E I / (G A_s L^2)`` when the section has
     shear areas (``Phi = 0``: Euler-Bernoulli).
+
+    Parameters
+    ----------
+    length_m : element length, m.
+    s : section and material.
+
+    Returns
+    -------
+    (12, 12) array, local DOF order ``[u, v, w, theta_x, theta_y, theta_z]`` at A then B.
     """
     L = float(length_m)
     k = np.zeros((12, 12))
@@ -211,6 +220,16 @@ def local_mass(length_m: float, s: BeamSection, lumped: bool = False) -> np.ndar
     torsional inertia rho Ip; the rotary inertia of bending is neglected, Euler-Bernoulli).
     Lumped: half the translational mass at each node, half the torsional inertia
     about the element axis at each node, no rotary inertia of bending.
+
+    Parameters
+    ----------
+    length_m : element length, m.
+    s : section and material.
+    lumped : lumped instead of consistent.
+
+    Returns
+    -------
+    (12, 12) array in local axes, kg, kg m, kg m^2 blocks.
     """
     L = float(length_m)
     m = s.mass_per_length_kg_m * L

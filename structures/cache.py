@@ -26,7 +26,13 @@ CACHE_VERSION = "structures-1"
 
 
 def cache_dir() -> Path:
-    """The cache folder for structural models (not created here)."""
+    """The cache folder for structural models (not created here).
+
+    Returns
+    -------
+    Path: ``$MBS_JITTER_CACHE_DIR/structures``, else ``$XDG_CACHE_HOME/mbs-jitter/structures``
+    (``~/.cache/mbs-jitter/structures``).
+    """
     env = os.environ.get(CACHE_ENV)
     if env:
         base = Path(env)
@@ -37,13 +43,32 @@ def cache_dir() -> Path:
 
 
 def cache_key(kind: str, inputs: dict) -> str:
-    """Hex digest of the kind, the cache version and the JSON of ``inputs`` (sorted keys)."""
+    """Key of a cache entry: the kind and a hash of the cache version and the inputs.
+
+    Parameters
+    ----------
+    kind : entry kind (a file-name prefix), e.g. ``"solid"``.
+    inputs : JSON-serialisable inputs (sorted keys; non-JSON values by ``repr``).
+
+    Returns
+    -------
+    str, ``"<kind>-<24 hex digits of SHA-256>"``.
+    """
     text = json.dumps({"kind": kind, "version": CACHE_VERSION, "inputs": inputs}, sort_keys=True, default=repr)
     return f"{kind}-{hashlib.sha256(text.encode()).hexdigest()[:24]}"
 
 
 def load(key: str) -> dict[str, np.ndarray] | None:
-    """The arrays stored under ``key``, or ``None`` if absent or unreadable."""
+    """Read a cache entry.
+
+    Parameters
+    ----------
+    key : from :func:`cache_key`.
+
+    Returns
+    -------
+    dict of the stored arrays, or ``None`` if absent or unreadable.
+    """
     path = cache_dir() / f"{key}.npz"
     if not path.is_file():
         return None
@@ -55,7 +80,17 @@ def load(key: str) -> dict[str, np.ndarray] | None:
 
 
 def store(key: str, arrays: dict[str, np.ndarray]) -> Path:
-    """Write ``arrays`` under ``key`` atomically (temporary file, then rename)."""
+    """Write a cache entry atomically (temporary file in the folder, then rename).
+
+    Parameters
+    ----------
+    key : from :func:`cache_key`.
+    arrays : arrays to store (numpy ``.npz``, no pickles).
+
+    Returns
+    -------
+    Path of the entry.
+    """
     folder = cache_dir()
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"{key}.npz"

@@ -72,7 +72,18 @@ class ModalResult:
 
 
 def normalise_modes(phi: np.ndarray, M) -> np.ndarray:
-    """Mass-normalise columns of ``phi`` and make each one's largest-magnitude entry positive."""
+    """Mass-normalise mode shapes and fix their sign.
+
+    Parameters
+    ----------
+    phi : (n, N) mode shapes (columns).
+    M : (n, n) mass matrix (dense or sparse).
+
+    Returns
+    -------
+    (n, N) copy with ``phi_i^T M phi_i = 1`` and each column's largest-magnitude entry
+    positive (the first one in index order on ties).
+    """
     phi = np.array(phi, dtype=float, copy=True)
     gm = np.einsum("ij,ij->j", phi, M @ phi)
     phi /= np.sqrt(gm)
@@ -127,7 +138,7 @@ def solve_modes(
     rigid = None
     if not clamped.size:
         # free model: deflate the rigid-body motions if they are exact zero-energy modes
-        T_full, independent = model.constraint_map()
+        _, independent = model.constraint_map()
         B = model.rigid_body_modes(model.nodes_m.mean(axis=0))[independent]
         scale = abs(Kr).max() * np.abs(B).max()
         if np.abs(Kr @ B).max() <= 1e-8 * scale:
@@ -222,14 +233,35 @@ def _factorise(A: sp.csc_matrix):
 
 def cantilever_modes(model: FEModel, interface_node: int, n_modes: int | None = None,
                      max_frequency_hz: float | None = None, extra_modes: int = 0) -> ModalResult:
-    """Modes with the 6-DOF ``interface_node`` clamped (see :func:`solve_modes`)."""
+    """Cantilever modes: :func:`solve_modes` with the 6-DOF interface node clamped.
+
+    Parameters
+    ----------
+    model : the finite-element model.
+    interface_node : the 6-DOF node at the interface point P.
+    n_modes, max_frequency_hz, extra_modes : as in :func:`solve_modes`.
+
+    Returns
+    -------
+    ModalResult (zero at the interface DOFs).
+    """
     if model.node_ndof[interface_node] != 6:
         raise ModalError(f"cantilever_modes: interface node {interface_node} must have 6 DOFs")
     return solve_modes(model, n_modes, (interface_node,), max_frequency_hz, extra_modes=extra_modes)
 
 
 def effective_mass_fraction(D_P: np.ndarray, L_P: np.ndarray) -> np.ndarray:
-    """Per rigid direction (6,), ``diag(L_P L_P^T) / diag(D_P)``."""
+    """Fraction of the rigid mass captured by the kept modes, per rigid direction.
+
+    Parameters
+    ----------
+    D_P : (6, 6) rigid mass matrix at P.
+    L_P : (6, N) participation factors at P.
+
+    Returns
+    -------
+    (6,) ``diag(L_P L_P^T) / diag(D_P)`` for x, y, z, rx, ry, rz.
+    """
     return np.einsum("ij,ij->i", L_P, L_P) / np.diag(D_P)
 
 
@@ -304,7 +336,18 @@ def cantilever_hybrid(
 
 
 def mode_shapes(model: FEModel, phi: np.ndarray, origin_m) -> ModeShapes:
-    """Translational mode shapes on the nodes, coordinates relative to ``origin_m``."""
+    """Translational mode shapes on the nodes of a model.
+
+    Parameters
+    ----------
+    model : the finite-element model (its triangles and edges are carried over).
+    phi : (ndof, N) modes on the model's physical DOFs.
+    origin_m : (3,) origin of the returned coordinates (the interface point P), m.
+
+    Returns
+    -------
+    ModeShapes with nodes relative to ``origin_m`` and phi of shape (N, n, 3).
+    """
     off = model.offsets[:-1]
     trans = off[:, None] + np.arange(3)[None, :]
     shp = phi[trans.reshape(-1), :].reshape(model.n_nodes, 3, -1)

@@ -143,14 +143,29 @@ _STRUCTURE_ADAPTER = TypeAdapter(StructureParams)
 def parse_structure(table: dict) -> WingStructure | AntennaStructure:
     """Validate a structure table (e.g. ``[appendages.NAME.structure]`` of a scenario).
 
-    ``kind = "wing"`` or ``"antenna"`` selects the parameter set; unknown keys and values
-    out of range raise :class:`pydantic.ValidationError` (a ValueError) naming the key.
+    Parameters
+    ----------
+    table : mapping with ``kind = "wing"`` or ``"antenna"`` and any fields of the parameter set.
+
+    Returns
+    -------
+    WingStructure or AntennaStructure. Unknown keys and values out of range raise
+    :class:`pydantic.ValidationError` (a ValueError) naming the key.
     """
     return _STRUCTURE_ADAPTER.validate_python(table)
 
 
 def default_structure(name: str) -> WingStructure | AntennaStructure:
-    """The reference-case parameter set of a reference appendage name."""
+    """The reference-case parameter set of a reference appendage.
+
+    Parameters
+    ----------
+    name : ``"north_wing"``, ``"south_wing"`` or ``"antenna"``.
+
+    Returns
+    -------
+    WingStructure or AntennaStructure with the reference-case values.
+    """
     if name not in APPENDAGE_NAMES:
         raise ValueError(f"appendage name {name!r} is not a reference-case appendage {APPENDAGE_NAMES}")
     return AntennaStructure() if name == "antenna" else WingStructure()
@@ -207,6 +222,11 @@ def _tube(od: float, wall: float, e: float, g: float, rho: float) -> BeamSection
 
 def wing_fe_model(p: WingStructure, use_cache: bool = True) -> tuple[FEModel, int]:
     """Finite-element model of a wing in Ra and the index of its interface node P (origin).
+
+    Parameters
+    ----------
+    p : wing parameters.
+    use_cache : read/write meshes in the disk cache.
 
     Returns
     -------
@@ -283,16 +303,33 @@ def _solid(boxes, maxh: float, use_cache: bool = True):
 
 
 def wing_solid_mesh(p: WingStructure, use_cache: bool = True):
-    """The wing's panel solid (3 DOF a node, sparse K and M), e.g. for floating-frame bodies.
+    """The wing's panels as one glued solid (3 DOF a node, sparse K and M), for floating-frame bodies.
 
-    With rigid hinges one glued solid of all panels; otherwise use :func:`wing_panel_meshes`.
+    Parameters
+    ----------
+    p : wing parameters (``mesh_size_m``, panel geometry and material are used).
+    use_cache : read/write the mesh in the disk cache.
+
+    Returns
+    -------
+    structures.solid.SolidMesh in Ra (the hinged variant uses :func:`wing_panel_meshes`).
     """
     ends = [p.yoke_length_m + k * p.panel_span_m for k in range(p.n_panels + 1)]
     return _solid(_panel_boxes(p, ends), p.mesh_size_m, use_cache)
 
 
 def wing_panel_meshes(p: WingStructure, use_cache: bool = True) -> list:
-    """One solid mesh a panel (for hinged wings and two-port super-elements)."""
+    """One solid mesh a panel (for hinged wings and two-port super-elements).
+
+    Parameters
+    ----------
+    p : wing parameters.
+    use_cache : read/write the meshes in the disk cache.
+
+    Returns
+    -------
+    list of structures.solid.SolidMesh, root panel first, in Ra.
+    """
     ends = [p.yoke_length_m + k * p.panel_span_m for k in range(p.n_panels + 1)]
     return [_solid([bx], p.mesh_size_m, use_cache) for bx in _panel_boxes(p, ends)]
 
@@ -351,7 +388,17 @@ def _wing_panels_beam(b: FEModelBuilder, p: WingStructure, tip: int, ends: list[
 
 
 def antenna_fe_model(p: AntennaStructure) -> tuple[FEModel, int]:
-    """Finite-element model of the antenna in Ra (boom along +x_a) and its interface node."""
+    """Finite-element model of the antenna in Ra (boom along +x_a) and its interface node.
+
+    Parameters
+    ----------
+    p : antenna parameters.
+
+    Returns
+    -------
+    model : FEModel (frame beams and the reflector's lumped mass).
+    interface_node : the 6-DOF node at P = (0, 0, 0).
+    """
     b = FEModelBuilder()
     n = p.boom_elements
     nodes = b.add_nodes(np.c_[np.linspace(0.0, p.boom_length_m, n + 1), np.zeros(n + 1), np.zeros(n + 1)], 6)
@@ -459,23 +506,64 @@ def _from_arrays(name: str, a: dict[str, np.ndarray]) -> AppendageStructure:
 
 
 def north_wing(params: WingStructure | None = None, use_cache: bool = True) -> CantileverHybridModel:
-    """Cantilever hybrid model of the north wing at its root P_N, in its frame Ra (span +y_a)."""
+    """Cantilever hybrid model of the north wing at its root P_N, in its frame Ra (span +y_a).
+
+    Parameters
+    ----------
+    params : wing parameters (``None``: the reference case).
+    use_cache : read/write the disk cache.
+
+    Returns
+    -------
+    CantileverHybridModel named ``"north_wing"``.
+    """
     return build_appendage("north_wing", params, use_cache).hybrid
 
 
 def south_wing(params: WingStructure | None = None, use_cache: bool = True) -> CantileverHybridModel:
-    """Cantilever hybrid model of the south wing: the same model as the north wing in its own Ra."""
+    """Cantilever hybrid model of the south wing: the same model as the north wing, in its own Ra.
+
+    Parameters
+    ----------
+    params : wing parameters (``None``: the reference case).
+    use_cache : read/write the disk cache.
+
+    Returns
+    -------
+    CantileverHybridModel named ``"south_wing"``.
+    """
     return build_appendage("south_wing", params, use_cache).hybrid
 
 
 def antenna(params: AntennaStructure | None = None, use_cache: bool = True) -> CantileverHybridModel:
-    """Cantilever hybrid model of the antenna at P_ant, in its frame Ra (boom along +x_a)."""
+    """Cantilever hybrid model of the antenna at P_ant, in its frame Ra (boom along +x_a).
+
+    Parameters
+    ----------
+    params : antenna parameters (``None``: the reference case).
+    use_cache : read/write the disk cache.
+
+    Returns
+    -------
+    CantileverHybridModel named ``"antenna"``.
+    """
     return build_appendage("antenna", params, use_cache).hybrid
 
 
 def reference_appendages(wing: WingStructure | None = None, antenna_params: AntennaStructure | None = None,
                          use_cache: bool = True) -> dict[str, CantileverHybridModel]:
-    """The three appendages of the reference case, keyed by name (the two wings share one reduction)."""
+    """The three appendages of the reference case (the two wings share one reduction).
+
+    Parameters
+    ----------
+    wing : wing parameters for both wings (``None``: the reference case).
+    antenna_params : antenna parameters (``None``: the reference case).
+    use_cache : read/write the disk cache.
+
+    Returns
+    -------
+    dict ``{"north_wing", "south_wing", "antenna"} -> CantileverHybridModel``.
+    """
     w = build_appendage("north_wing", wing, use_cache)
     south = CantileverHybridModel("south_wing", w.hybrid.D_P, w.hybrid.L_P, w.hybrid.omega_rad_s, w.hybrid.zeta,
                                   w.hybrid.source, w.hybrid.assumptions, w.hybrid.shapes)

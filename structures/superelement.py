@@ -182,7 +182,17 @@ def assemble_chain(bodies, joints) -> tuple[np.ndarray, np.ndarray]:
 
 
 def chain_modes(bodies, joints, n_modes: int) -> np.ndarray:
-    """The lowest ``n_modes`` pulsations (rad/s) of the assembled, clamped chain."""
+    """Lowest pulsations of an assembled chain clamped at its first parent port.
+
+    Parameters
+    ----------
+    bodies, joints : as in :func:`assemble_chain`.
+    n_modes : number of pulsations.
+
+    Returns
+    -------
+    (n_modes,) pulsations, rad/s (dense generalised eigen-solution).
+    """
     K, M = assemble_chain(bodies, joints)
     w2 = la.eigh(K, M, eigvals_only=True, subset_by_index=[0, min(n_modes, K.shape[0]) - 1])
     return np.sqrt(np.clip(w2, 0.0, None))
