@@ -68,7 +68,9 @@ The positions of both bodies are read at the start of the step for the spring,
 so the action and reaction of the gearbox balance exactly (momentum of the pair
 is conserved by the spring). Outputs are means over each output interval
 (boxcar, which also removes the PWM ripple at multiples of the output rate) and
-end-of-interval snapshots, so memory stays bounded for long runs.
+end-of-interval snapshots, so memory stays bounded for long runs. Each wing runs a
+whole call on local scalars (the wings share only the references, recomputed
+identically for each), which keeps the state in registers.
 """
 
 from __future__ import annotations
@@ -277,76 +279,101 @@ def advance(
     cslope = 2.0 / half  # carrier change per fine step
     inv_nper = 1.0 / nper
     kg_n = kg / nred
+    nmicro0 = int(math.floor(command_angle(step0 * h, sched_t, sched_w, sched_th) / dth))
 
-    # micro-step index and references, recomputed only when the index changes
-    nmicro = int(math.floor(command_angle(step0 * h, sched_t, sched_w, sched_th) / dth))
-    iaref = ipk * math.cos(nmicro * dphi)
-    ibref = ipk * math.sin(nmicro * dphi)
-    seg = 0
-
-    acc = np.zeros((nw, N_M))
-    # sin and cos of the electrical angle p theta, carried by rotation from step to step
-    # and recomputed exactly at the start of the call and of every output interval
-    sxw = np.empty(nw)
-    cxw = np.empty(nw)
+    # wings are independent but for the shared references: each wing runs the whole call
+    # on local scalars (kept in registers), the references recomputed identically per wing
     for w in range(nw):
-        sxw[w] = math.sin(p * state[w, S_TH])
-        cxw[w] = math.cos(p * state[w, S_TH])
-    iout = 0
-    c1 = 0.0
-    c2 = 0.0
-    c3 = 0.0
-    for k in range(n_steps):
-        gstep = step0 + k
-        t = gstep * h
-        # --- reference generator (one for every wing)
-        while seg + 1 < sched_t.shape[0] and t >= sched_t[seg + 1]:
-            seg += 1
-        thc = sched_th[seg] + sched_w[seg] * (t - sched_t[seg])
-        nnew = int(math.floor(thc / dth))
-        if nnew != nmicro:
-            nmicro = nnew
-            iaref = ipk * math.cos(nmicro * dphi)
-            ibref = ipk * math.sin(nmicro * dphi)
-        # --- carrier over this step: c0 at its start, rising or falling
-        kc = gstep % (2 * half)
-        rising = kc < half
-        if rising:
-            c0 = -1.0 + cslope * kc
+        ia = state[w, S_IA]
+        ib = state[w, S_IB]
+        ifa = state[w, S_IFA]
+        ifb = state[w, S_IFB]
+        za = state[w, S_ZA]
+        zb = state[w, S_ZB]
+        th = state[w, S_TH]
+        om = state[w, S_W]
+        thg = state[w, S_THG]
+        wg = state[w, S_WG]
+        sa = bridge[w, B_A]
+        sb = bridge[w, B_B]
+        e_in = energy[w, E_IN]
+        e_cu = energy[w, E_CU]
+        e_em = energy[w, E_EM]
+        e_fm = energy[w, E_FM]
+        e_fg = energy[w, E_FG]
+        e_out = energy[w, E_OUT]
+        e_det = energy[w, E_DET]
+        c0t = traj[w, 0]
+        c1 = traj[w, 1]
+        c2 = traj[w, 2]
+        c3 = traj[w, 3]
+        if load == LOAD_RIGID:
+            jl = jout
+            text = 0.0
         else:
-            c0 = 1.0 - cslope * (kc - half)
-        tau = k * h
-        for w in range(nw):
-            ia0 = state[w, S_IA]
-            ib0 = state[w, S_IB]
-            th0 = state[w, S_TH]
-            w0 = state[w, S_W]
-            sx = sxw[w]
-            cx = cxw[w]
+            jl = c3
+            text = c2
+        # sin and cos of the electrical angle p theta, carried by rotation from step to step
+        # and recomputed exactly at the start of the call and of every output interval
+        sx = math.sin(p * th)
+        cx = math.cos(p * th)
+        nmicro = nmicro0
+        iaref = ipk * math.cos(nmicro * dphi)
+        ibref = ipk * math.sin(nmicro * dphi)
+        seg = 0
+        m_ia = 0.0
+        m_ib = 0.0
+        m_iaref = 0.0
+        m_ibref = 0.0
+        m_va = 0.0
+        m_vb = 0.0
+        m_tem = 0.0
+        m_tdet = 0.0
+        m_cm = 0.0
+        m_w = 0.0
+        m_wg = 0.0
+        m_ea2 = 0.0
+        m_eb2 = 0.0
+        iout = 0
+        status = ST_OK
+        for k in range(n_steps):
+            gstep = step0 + k
+            t = gstep * h
+            # --- reference generator (the same for every wing)
+            while seg + 1 < sched_t.shape[0] and t >= sched_t[seg + 1]:
+                seg += 1
+            thc = sched_th[seg] + sched_w[seg] * (t - sched_t[seg])
+            nnew = int(math.floor(thc / dth))
+            if nnew != nmicro:
+                nmicro = nnew
+                iaref = ipk * math.cos(nmicro * dphi)
+                ibref = ipk * math.sin(nmicro * dphi)
+            ia0 = ia
+            ib0 = ib
+            th0 = th
+            w0 = om
             # back-EMF, Eq. (7)-(8)
             ea = kt * w0 * sx
             eb = -kt * w0 * cx
             if fid == FID_IDEAL:
-                ia1 = iaref
-                ib1 = ibref
-                # power the ideal sources deliver over the step
-                va = res * 0.5 * (ia0 + ia1) + ind * (ia1 - ia0) / h - ea
-                vb = res * 0.5 * (ib0 + ib1) + ind * (ib1 - ib0) / h - eb
+                ia = iaref
+                ib = ibref
+                # voltage the ideal sources apply over the step
+                va = res * 0.5 * (ia0 + ia) + ind * (ia - ia0) / h - ea
+                vb = res * 0.5 * (ib0 + ib) + ind * (ib - ib0) / h - eb
             else:
                 # anti-aliasing filter on the measured current
-                ifa = state[w, S_IFA] + aaf * (ia0 - state[w, S_IFA])
-                ifb = state[w, S_IFB] + aaf * (ib0 - state[w, S_IFB])
-                state[w, S_IFA] = ifa
-                state[w, S_IFB] = ifb
+                ifa += aaf * (ia0 - ifa)
+                ifb += aaf * (ib0 - ifb)
                 # PI with conditional integration
                 era = iaref - ifa
                 erb = ibref - ifb
-                ua = kp * era + state[w, S_ZA]
-                ub = kp * erb + state[w, S_ZB]
+                ua = kp * era + za
+                ub = kp * erb + zb
                 if (ua < vbus and ua > -vbus) or ua * era < 0.0:
-                    state[w, S_ZA] += ki * h * era
+                    za += ki * h * era
                 if (ub < vbus and ub > -vbus) or ub * erb < 0.0:
-                    state[w, S_ZB] += ki * h * erb
+                    zb += ki * h * erb
                 if ua > vbus:
                     ua = vbus
                 elif ua < -vbus:
@@ -356,191 +383,230 @@ def advance(
                 elif ub < -vbus:
                     ub = -vbus
                 if fid == FID_SWITCHED:
-                    # phase A: comparator with hysteresis on the carrier
-                    d = ua / vbus
-                    s = bridge[w, B_A]
+                    # carrier over this step: c0 at its start, rising or falling
+                    kc = gstep % (2 * half)
+                    rising = kc < half
                     if rising:
-                        if s < 0 and c0 < d - hyst:
-                            s = 1
-                        if s > 0:
+                        c0 = -1.0 + cslope * kc
+                    else:
+                        c0 = 1.0 - cslope * (kc - half)
+                    # phase A: comparator with hysteresis on the carrier, switching instant in the step
+                    d = ua / vbus
+                    if rising:
+                        if sa < 0 and c0 < d - hyst:
+                            sa = 1
+                        if sa > 0:
                             ts = (d + hyst - c0) / cslope
                             if ts < 1.0:
-                                if ts < 0.0:
-                                    ts = 0.0
-                                fh = ts
-                                s = -1
+                                fh = ts if ts > 0.0 else 0.0
+                                sa = -1
                             else:
                                 fh = 1.0
                         else:
                             fh = 0.0
                     else:
-                        if s > 0 and c0 > d + hyst:
-                            s = -1
-                        if s < 0:
+                        if sa > 0 and c0 > d + hyst:
+                            sa = -1
+                        if sa < 0:
                             ts = (c0 - d + hyst) / cslope
                             if ts < 1.0:
-                                if ts < 0.0:
-                                    ts = 0.0
-                                fh = 1.0 - ts
-                                s = 1
+                                fh = 1.0 - (ts if ts > 0.0 else 0.0)
+                                sa = 1
                             else:
                                 fh = 0.0
                         else:
                             fh = 1.0
-                    bridge[w, B_A] = s
                     va = vbus * (2.0 * fh - 1.0)
                     # phase B
                     d = ub / vbus
-                    s = bridge[w, B_B]
                     if rising:
-                        if s < 0 and c0 < d - hyst:
-                            s = 1
-                        if s > 0:
+                        if sb < 0 and c0 < d - hyst:
+                            sb = 1
+                        if sb > 0:
                             ts = (d + hyst - c0) / cslope
                             if ts < 1.0:
-                                if ts < 0.0:
-                                    ts = 0.0
-                                fh = ts
-                                s = -1
+                                fh = ts if ts > 0.0 else 0.0
+                                sb = -1
                             else:
                                 fh = 1.0
                         else:
                             fh = 0.0
                     else:
-                        if s > 0 and c0 > d + hyst:
-                            s = -1
-                        if s < 0:
+                        if sb > 0 and c0 > d + hyst:
+                            sb = -1
+                        if sb < 0:
                             ts = (c0 - d + hyst) / cslope
                             if ts < 1.0:
-                                if ts < 0.0:
-                                    ts = 0.0
-                                fh = 1.0 - ts
-                                s = 1
+                                fh = 1.0 - (ts if ts > 0.0 else 0.0)
+                                sb = 1
                             else:
                                 fh = 0.0
                         else:
                             fh = 1.0
-                    bridge[w, B_B] = s
                     vb = vbus * (2.0 * fh - 1.0)
                 else:
                     va = ua
                     vb = ub
                 # exact R-L step with constant voltage and frozen EMF
-                ia1 = a_el * ia0 + b_el * (va + ea)
-                ib1 = a_el * ib0 + b_el * (vb + eb)
-            state[w, S_IA] = ia1
-            state[w, S_IB] = ib1
+                ia = a_el * ia0 + b_el * (va + ea)
+                ib = a_el * ib0 + b_el * (vb + eb)
             # --- mechanics, Eq. (9)-(10) and (12)-(13)
-            tem = kt * (-ia1 * sx + ib1 * cx)
+            tem = kt * (-ia * sx + ib * cx)
             # sin(4x) from sin(x), cos(x)
             tdet = -kd * 4.0 * sx * cx * (cx * cx - sx * sx)
-            thg0 = state[w, S_THG]
-            wg0 = state[w, S_WG]
             if load == LOAD_PRESCRIBED:
-                c1 = traj[w, 1]
-                c2 = traj[w, 2]
-                c3 = traj[w, 3]
-                thg0 = traj[w, 0] + tau * (c1 + tau * (c2 + tau * c3))
+                tau = k * h
+                thg0 = c0t + tau * (c1 + tau * (c2 + tau * c3))
                 wg0 = c1 + tau * (2.0 * c2 + 3.0 * tau * c3)
+            else:
+                thg0 = thg
+                wg0 = wg
             delta = th0 / nred - thg0
             # motor: linearly implicit friction, symplectic Euler
             r2 = w0 * w0 + eps2
             rs = math.sqrt(r2)
             fr = -bst * w0 / rs - bdyn * w0
             dfr = -bst * eps2 / (r2 * rs) - bdyn
-            w1 = w0 + h * (tem + tdet - kg_n * delta + fr) / (jr - h * dfr)
-            th1 = th0 + h * w1
-            # rotate (sin, cos) by dx = p (th1 - th0): Taylor series, exact to rounding for |dx| < 1e-2
-            dx = p * (th1 - th0)
+            om = w0 + h * (tem + tdet - kg_n * delta + fr) / (jr - h * dfr)
+            th = th0 + h * om
+            if not (abs(om) <= wbound):
+                status = ST_NONFINITE
+            elif not (abs(ia) <= ibound and abs(ib) <= ibound):
+                status = ST_CURRENT
+            if status != ST_OK:
+                fail[0] = gstep
+                fail[1] = w
+                break
+            # rotate (sin, cos) by dx = p (th - th0): Taylor series, exact to rounding for |dx| < 1e-2
+            dx = p * (th - th0)
             if abs(dx) < 1e-2:
                 d2 = dx * dx
                 sd = dx * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)))
                 cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0))
-                sxw[w] = sx * cd + cx * sd
-                cxw[w] = cx * cd - sx * sd
+                sxn = sx * cd + cx * sd
+                cx = cx * cd - sx * sd
+                sx = sxn
             else:
-                sxw[w] = math.sin(p * th1)
-                cxw[w] = math.cos(p * th1)
-            if not (abs(w1) <= wbound):
-                state[w, S_W] = w1
-                state[w, S_TH] = th1
-                fail[0] = gstep
-                fail[1] = w
-                return ST_NONFINITE
-            if not (abs(ia1) <= ibound and abs(ib1) <= ibound):
-                fail[0] = gstep
-                fail[1] = w
-                return ST_CURRENT
-            state[w, S_W] = w1
-            state[w, S_TH] = th1
-            wm = 0.5 * (w0 + w1)
-            frl = fr + dfr * (w1 - w0)
+                sx = math.sin(p * th)
+                cx = math.cos(p * th)
+            wm = 0.5 * (w0 + om)
+            frl = fr + dfr * (om - w0)
             # gearbox output
             r2g = wg0 * wg0 + epsg2
             rsg = math.sqrt(r2g)
             frg = -bstg * wg0 / rsg - bdyng * wg0
             if load == LOAD_PRESCRIBED:
-                tau1 = tau + h
-                thg1 = traj[w, 0] + tau1 * (c1 + tau1 * (c2 + tau1 * c3))
-                wg1 = c1 + tau1 * (2.0 * c2 + 3.0 * tau1 * c3)
+                tau1 = k * h + h
+                thg = c0t + tau1 * (c1 + tau1 * (c2 + tau1 * c3))
+                wg = c1 + tau1 * (2.0 * c2 + 3.0 * tau1 * c3)
                 cm = kg * delta + frg
-                wgm = 0.5 * (wg0 + wg1)
-                energy[w, E_FG] -= frg * h * wgm
-                energy[w, E_OUT] += kg * delta * h * wgm
+                wgm = 0.5 * (wg0 + wg)
+                e_fg -= frg * h * wgm
+                e_out += kg * delta * h * wgm
             else:
                 # rigid load, or the local inertia of a structure plus its constant torque
-                if load == LOAD_RIGID:
-                    jl = jout
-                    text = 0.0
-                else:
-                    jl = traj[w, 3]
-                    text = traj[w, 2]
                 dfrg = -bstg * epsg2 / (r2g * rsg) - bdyng
-                wg1 = wg0 + h * (kg * delta + frg + text) / (jl - h * dfrg)
-                thg1 = thg0 + h * wg1
-                frgl = frg + dfrg * (wg1 - wg0)
+                wg = wg0 + h * (kg * delta + frg + text) / (jl - h * dfrg)
+                thg = thg0 + h * wg
+                frgl = frg + dfrg * (wg - wg0)
                 cm = kg * delta + frgl
-                wgm = 0.5 * (wg0 + wg1)
-                energy[w, E_FG] -= frgl * h * wgm
+                wgm = 0.5 * (wg0 + wg)
+                e_fg -= frgl * h * wgm
                 if load == LOAD_LOCAL:
-                    energy[w, E_OUT] += kg * delta * h * wgm
-            state[w, S_THG] = thg1
-            state[w, S_WG] = wg1
+                    e_out += kg * delta * h * wgm
             # --- energies
-            iam = 0.5 * (ia0 + ia1)
-            ibm = 0.5 * (ib0 + ib1)
-            energy[w, E_IN] += h * (va * iam + vb * ibm)
-            energy[w, E_CU] += h * res * (ia0 * ia0 + ia0 * ia1 + ia1 * ia1 + ib0 * ib0 + ib0 * ib1 + ib1 * ib1) / 3.0
-            energy[w, E_EM] += tem * h * wm
-            energy[w, E_FM] -= frl * h * wm
-            energy[w, E_DET] += tdet * h * wm
+            e_in += h * (va * 0.5 * (ia0 + ia) + vb * 0.5 * (ib0 + ib))
+            e_cu += h * res * (ia0 * ia0 + ia0 * ia + ia * ia + ib0 * ib0 + ib0 * ib + ib * ib) / 3.0
+            e_em += tem * h * wm
+            e_fm -= frl * h * wm
+            e_det += tdet * h * wm
             # --- output accumulation
-            acc[w, M_IA] += ia1
-            acc[w, M_IB] += ib1
-            acc[w, M_IAREF] += iaref
-            acc[w, M_IBREF] += ibref
-            acc[w, M_VA] += va
-            acc[w, M_VB] += vb
-            acc[w, M_TEM] += tem
-            acc[w, M_TDET] += tdet
-            acc[w, M_CM] += cm
-            acc[w, M_W] += wm
-            acc[w, M_WG] += wgm
-            acc[w, M_EA2] += (ia1 - iaref) * (ia1 - iaref)
-            acc[w, M_EB2] += (ib1 - ibref) * (ib1 - ibref)
-        if (k + 1) % nper == 0:
-            for w in range(nw):
-                sxw[w] = math.sin(p * state[w, S_TH])
-                cxw[w] = math.cos(p * state[w, S_TH])
-                for c in range(N_M):
-                    out_mean[iout, w, c] = acc[w, c] * inv_nper
-                    acc[w, c] = 0.0
-                for c in range(N_S):
-                    out_state[iout, w, c] = state[w, c]
-                for c in range(N_E):
-                    out_energy[iout, w, c] = energy[w, c]
-            out_nmicro[iout] = nmicro
-            iout += 1
+            m_ia += ia
+            m_ib += ib
+            m_iaref += iaref
+            m_ibref += ibref
+            m_va += va
+            m_vb += vb
+            m_tem += tem
+            m_tdet += tdet
+            m_cm += cm
+            m_w += wm
+            m_wg += wgm
+            m_ea2 += (ia - iaref) * (ia - iaref)
+            m_eb2 += (ib - ibref) * (ib - ibref)
+            if (k + 1) % nper == 0:
+                o = out_mean[iout, w]
+                o[M_IA] = m_ia * inv_nper
+                o[M_IB] = m_ib * inv_nper
+                o[M_IAREF] = m_iaref * inv_nper
+                o[M_IBREF] = m_ibref * inv_nper
+                o[M_VA] = m_va * inv_nper
+                o[M_VB] = m_vb * inv_nper
+                o[M_TEM] = m_tem * inv_nper
+                o[M_TDET] = m_tdet * inv_nper
+                o[M_CM] = m_cm * inv_nper
+                o[M_W] = m_w * inv_nper
+                o[M_WG] = m_wg * inv_nper
+                o[M_EA2] = m_ea2 * inv_nper
+                o[M_EB2] = m_eb2 * inv_nper
+                m_ia = 0.0
+                m_ib = 0.0
+                m_iaref = 0.0
+                m_ibref = 0.0
+                m_va = 0.0
+                m_vb = 0.0
+                m_tem = 0.0
+                m_tdet = 0.0
+                m_cm = 0.0
+                m_w = 0.0
+                m_wg = 0.0
+                m_ea2 = 0.0
+                m_eb2 = 0.0
+                so = out_state[iout, w]
+                so[S_IA] = ia
+                so[S_IB] = ib
+                so[S_IFA] = ifa
+                so[S_IFB] = ifb
+                so[S_ZA] = za
+                so[S_ZB] = zb
+                so[S_TH] = th
+                so[S_W] = om
+                so[S_THG] = thg
+                so[S_WG] = wg
+                eo = out_energy[iout, w]
+                eo[E_IN] = e_in
+                eo[E_CU] = e_cu
+                eo[E_EM] = e_em
+                eo[E_FM] = e_fm
+                eo[E_FG] = e_fg
+                eo[E_OUT] = e_out
+                eo[E_DET] = e_det
+                if w == 0:
+                    out_nmicro[iout] = nmicro
+                iout += 1
+                sx = math.sin(p * th)
+                cx = math.cos(p * th)
+        state[w, S_IA] = ia
+        state[w, S_IB] = ib
+        state[w, S_IFA] = ifa
+        state[w, S_IFB] = ifb
+        state[w, S_ZA] = za
+        state[w, S_ZB] = zb
+        state[w, S_TH] = th
+        state[w, S_W] = om
+        state[w, S_THG] = thg
+        state[w, S_WG] = wg
+        bridge[w, B_A] = sa
+        bridge[w, B_B] = sb
+        energy[w, E_IN] = e_in
+        energy[w, E_CU] = e_cu
+        energy[w, E_EM] = e_em
+        energy[w, E_FM] = e_fm
+        energy[w, E_FG] = e_fg
+        energy[w, E_OUT] = e_out
+        energy[w, E_DET] = e_det
+        if status != ST_OK:
+            return status
     return ST_OK
 
 
