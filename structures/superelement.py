@@ -13,7 +13,7 @@ the body's fixed-interface modes (both ports clamped)::
 :func:`assemble_chain` joins a chain of super-elements (child port of body k to
 parent port of body k+1) through six-component springs, clamps the first
 parent port, and returns the assembled matrices; :func:`chain_modes` gives its
-frequencies. :func:`wing_chain` builds the reference wing as yoke -> panel ->
+frequencies and :func:`chain_hybrid` its cantilever hybrid model at P. :func:`wing_chain` builds the reference wing as yoke -> panel ->
 panel -> panel with the hinge springs.
 """
 
@@ -26,9 +26,11 @@ import scipy.linalg as la
 
 from structures.beam import spring_matrix
 from structures.fem import FEModel, FEModelBuilder
-from structures.modal import _factorise, solve_modes
+from structures.hybrid import CantileverHybridModel, skew
+from structures.modal import _factorise, normalise_modes, solve_modes
 
-__all__ = ["SuperElementError", "TwoPortSuperElement", "craig_bampton", "assemble_chain", "chain_modes", "wing_chain"]
+__all__ = ["SuperElementError", "TwoPortSuperElement", "craig_bampton", "assemble_chain", "chain_modes",
+           "chain_hybrid", "wing_chain"]
 
 
 class SuperElementError(ValueError):
@@ -127,42 +129,33 @@ def craig_bampton(model: FEModel, parent_node: int, child_node: int | None, n_mo
     )
 
 
-def assemble_chain(bodies, joints) -> tuple[np.ndarray, np.ndarray]:
-    """Assemble a chain of super-elements, clamped at the first body's parent port.
-
-    Parameters
-    ----------
-    bodies : sequence of :class:`TwoPortSuperElement`, child port of body k facing the parent
-        port of body k+1 (coincident points).
-    joints : one per junction (len(bodies) - 1): a (6,) spring stiffness (N/m, N m/rad, global
-        axes) or ``None`` for a rigid junction.
-
-    Returns
-    -------
-    K, M : assembled stiffness and mass on the free DOFs (parent port of body 0 removed).
-    """
+def _assemble(bodies, joints):
+    """Unclamped chain matrices, the DOF map of every body and the port DOFs with their points."""
     bodies = list(bodies)
     joints = list(joints)
     if len(joints) != len(bodies) - 1:
         raise SuperElementError(f"chain: {len(joints)} joints for {len(bodies)} bodies (need {len(bodies) - 1})")
-    for k, (a, c) in enumerate(zip(bodies[:-1], bodies[1:])):
+    for a, c in zip(bodies[:-1], bodies[1:]):
         if a.child_m is None:
             raise SuperElementError(f"chain: body {a.name!r} has no child port but is not the last body")
         if not np.allclose(a.child_m, c.parent_m, atol=1e-9):
             raise SuperElementError(f"chain: child port of {a.name!r} {a.child_m.tolist()} is not at the parent "
                                     f"port of {c.name!r} {c.parent_m.tolist()}")
-    # global DOF map per body: [parent 6, child 6, modes]
-    maps, n = [], 0
-    parent = np.arange(6)
-    n = 6
+    # global DOF map per body: [parent 6, child 6, modes]; a rigid junction shares the port DOFs
+    maps, ports = [], []
+    n = 0
+    prev_child = None
     for k, body in enumerate(bodies):
         if k > 0 and joints[k - 1] is None:
             p = prev_child
         else:
-            p = parent if k == 0 else np.arange(n, n + 6)
-            n += 0 if k == 0 else 6
+            p = np.arange(n, n + 6)
+            n += 6
+            ports.append((p, body.parent_m))
         nc = 6 * (body.n_ports - 1)
         child = np.arange(n, n + nc)
+        if nc:
+            ports.append((child, body.child_m))
         eta = np.arange(n + nc, n + nc + body.n_modes)
         n += nc + body.n_modes
         maps.append(np.r_[p, child, eta])
@@ -177,8 +170,65 @@ def assemble_chain(bodies, joints) -> tuple[np.ndarray, np.ndarray]:
             continue
         dofs = np.r_[maps[k][6:12], maps[k + 1][:6]]
         K[np.ix_(dofs, dofs)] += spring_matrix(kj)
-    free = np.arange(6, n)
+    return K, M, maps, ports
+
+
+def assemble_chain(bodies, joints) -> tuple[np.ndarray, np.ndarray]:
+    """Assemble a chain of super-elements, clamped at the first body's parent port.
+
+    Parameters
+    ----------
+    bodies : sequence of :class:`TwoPortSuperElement`, child port of body k facing the parent
+        port of body k+1 (coincident points).
+    joints : one per junction (len(bodies) - 1): a (6,) spring stiffness (N/m, N m/rad, global
+        axes) or ``None`` for a rigid junction.
+
+    Returns
+    -------
+    K, M : assembled stiffness and mass on the free DOFs (parent port of body 0 removed).
+    """
+    K, M, _, _ = _assemble(bodies, joints)
+    free = np.arange(6, K.shape[0])
     return K[np.ix_(free, free)], M[np.ix_(free, free)]
+
+
+def chain_hybrid(bodies, joints, name: str, zeta: float, n_modes: int,
+                 source: str = "", assumptions: tuple[str, ...] = ()) -> CantileverHybridModel:
+    """Cantilever hybrid model at the first parent port P of an assembled chain.
+
+    In Craig-Bampton coordinates a rigid motion about P is the rigid motion of every port with
+    zero modal coordinates (the constraint modes carry it exactly), so ``D_P = R^T M R`` is
+    the chain's exact rigid mass; ``L_P = (Phi^T M R)^T`` with the chain's clamped modes.
+
+    Parameters
+    ----------
+    bodies, joints : as in :func:`assemble_chain`.
+    name : appendage name.
+    zeta : modal damping ratio of every mode.
+    n_modes : number of cantilever modes kept.
+    source, assumptions : carried into the model.
+
+    Returns
+    -------
+    CantileverHybridModel (no mode shapes), coordinates relative to P.
+    """
+    K, M, maps, ports = _assemble(bodies, joints)
+    P = np.asarray(bodies[0].parent_m, float)
+    n = K.shape[0]
+    R = np.zeros((n, 6))
+    for dofs, x in ports:
+        R[dofs[:3], :3] = np.eye(3)
+        R[dofs[:3], 3:] = -skew(np.asarray(x, float) - P)
+        R[dofs[3:], 3:] = np.eye(3)
+    free = np.arange(6, n)
+    k = min(int(n_modes), free.size)
+    w2, V = la.eigh(K[np.ix_(free, free)], M[np.ix_(free, free)], subset_by_index=[0, k - 1])
+    phi = np.zeros((n, k))
+    phi[free] = normalise_modes(V, M[np.ix_(free, free)])
+    D = R.T @ M @ R
+    L = (phi.T @ M @ R).T
+    return CantileverHybridModel(name, 0.5 * (D + D.T), L, np.sqrt(np.clip(w2, 0.0, None)),
+                                 np.full(k, float(zeta)), source, tuple(assumptions))
 
 
 def chain_modes(bodies, joints, n_modes: int) -> np.ndarray:

@@ -10,7 +10,9 @@ from structures.beam import BeamSection
 from structures.fem import FEModelBuilder
 from structures.modal import EffectiveMassWarning, cantilever_modes
 from structures.reference import WingStructure, wing_fe_model
-from structures.superelement import SuperElementError, assemble_chain, chain_modes, craig_bampton, wing_chain
+from structures.modal import cantilever_hybrid
+from structures.superelement import (SuperElementError, assemble_chain, chain_hybrid, chain_modes, craig_bampton,
+                                     wing_chain)
 
 TUBE = BeamSection.tube(0.05, 0.002, 70e9, 26e9, 2700.0)
 
@@ -62,10 +64,16 @@ def test_hinged_wing_chain_against_one_piece_model(tmp_cache):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", EffectiveMassWarning)
         model, p_node = wing_fe_model(p)
-        full = cantilever_modes(model, p_node, 12).omega_rad_s
+        one_piece = cantilever_hybrid(model, p_node, "wing", 0.005, n_modes=12, with_shapes=False)
+    full = one_piece.omega_rad_s
     bodies, joints = wing_chain(p, 10)
     assert [b.name for b in bodies] == ["yoke", "panel1", "panel2", "panel3"]
     np.testing.assert_allclose(chain_modes(bodies, joints, 12), full, rtol=5e-3)
+    # the chain's hybrid model at P: the same rigid mass (exact in Craig-Bampton coordinates) and
+    # the same effective masses of the kept modes
+    h = chain_hybrid(bodies, joints, "wing", 0.005, 12)
+    np.testing.assert_allclose(h.D_P, one_piece.D_P, rtol=1e-8, atol=1e-8 * np.abs(one_piece.D_P).max())
+    np.testing.assert_allclose(h.effective_mass_fraction(), one_piece.effective_mass_fraction(), rtol=0, atol=5e-3)
     # the hinges soften the wing: first frequency below the latched wing's
     rigid, rp = wing_fe_model(WingStructure(mesh_size_m=0.3))
     assert full[0] < cantilever_modes(rigid, rp, 1).omega_rad_s[0]
