@@ -380,7 +380,7 @@ def _wing_panels_beam(b: FEModelBuilder, p: WingStructure, tip: int, ends: list[
         nodes = b.add_nodes(np.c_[np.zeros(ne + 1), ys, np.zeros(ne + 1)], 6)
         b.add_frame(nodes, np.c_[np.arange(ne), np.arange(1, ne + 1)], sec, [1.0, 0.0, 0.0])
         if k6 is None:
-            # rigid hinge: the panel's first node follows the previous end node
+            # latched hinge: a stiff spring (1e10 N/m, 1e9 N m/rad) between the coincident end nodes
             b.add_spring(prev, int(nodes[0]), [_HINGE_LATCH_TRANSLATION_N_M] * 3 + [_HINGE_LATCH_ROTATION_NM_RAD] * 3)
         else:
             b.add_spring(prev, int(nodes[0]), k6)

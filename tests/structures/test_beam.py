@@ -23,9 +23,12 @@ def rigid_modes(nodes: np.ndarray) -> np.ndarray:
     return R
 
 
+SHEAR = BeamSection(1e-3, 2e-7, 5e-7, 3e-7, 70e9, 26e9, 2700.0, shear_area_y_m2=8e-4, shear_area_z_m2=6e-4)
+
+
 @settings(max_examples=40, deadline=None)
-@given(xa=vec3, d=vec3, v=vec3)
-def test_rigid_motion_is_strain_free_and_mass_exact(xa, d, v):
+@given(xa=vec3, d=vec3, v=vec3, shear=st.booleans())
+def test_rigid_motion_is_strain_free_and_mass_exact(xa, d, v, shear):
     # Invariant: a rigid-body motion produces no elastic force, and the consistent mass
     # reproduces the element's exact rigid-body mass matrix (mass m = rho A L at the midpoint).
     L = np.linalg.norm(d)
@@ -33,7 +36,7 @@ def test_rigid_motion_is_strain_free_and_mass_exact(xa, d, v):
     if L < 0.1 or np.linalg.norm(np.cross(ex, v)) < 0.1:
         return
     xb = xa + d
-    K, M = element_matrices(xa, xb, v, SECTION)
+    K, M = element_matrices(xa, xb, v, SHEAR if shear else SECTION)
     R = rigid_modes(np.vstack([xa, xb]))
     scale = np.abs(K).max()
     np.testing.assert_allclose(K @ R, 0.0, atol=1e-9 * scale)
