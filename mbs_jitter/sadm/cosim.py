@@ -60,6 +60,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from mbs_jitter.sadm import kernel as K
 from mbs_jitter.sadm.params import SadmConfig
@@ -135,7 +136,13 @@ class SadmStepper:
         scheme; missing, superfluous or non-positive ``joint_inertia_kgm2``.
     """
 
-    def __init__(self, cfg: SadmConfig, macro_dt_s: float, scheme: str = "prescribed", joint_inertia_kgm2=None):
+    def __init__(
+        self,
+        cfg: SadmConfig,
+        macro_dt_s: float,
+        scheme: str = "prescribed",
+        joint_inertia_kgm2: ArrayLike | None = None,
+    ):
         ratio = macro_dt_s / cfg.dt_s
         if not (macro_dt_s > 0.0 and ratio >= 1.0 - 1e-9 and abs(ratio - round(ratio)) <= 1e-6):
             raise ValueError(f"macro_dt_s = {macro_dt_s} must be a positive integer multiple of dt_s = {cfg.dt_s}")
@@ -209,11 +216,11 @@ class SadmStepper:
 
     def advance(
         self,
-        theta_j_rad,
-        omega_j_rad_s,
-        theta_j_end_rad=None,
-        omega_j_end_rad_s=None,
-        rest_torque_Nm=None,
+        theta_j_rad: ArrayLike,
+        omega_j_rad_s: ArrayLike,
+        theta_j_end_rad: ArrayLike | None = None,
+        omega_j_end_rad_s: ArrayLike | None = None,
+        rest_torque_Nm: ArrayLike | None = None,
     ) -> CosimOutput:
         """Advance by one macro step.
 

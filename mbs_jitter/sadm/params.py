@@ -1,7 +1,8 @@
 """Validated parameter set of the SADM: the scenario's ``[sadm]`` table.
 
 One strict pydantic model, :class:`SadmConfig`, frozen (immutable), with every
-field bounded to its physical range and extra keys refused. Its defaults are the
+field bounded to its physical range, extra keys refused and no type coercion
+(a string or a float where an integer is expected is an error). Its defaults are the
 project's reference case (``reference-case.md``, SADM table); each field says
 whether its value comes from the paper (Sanfedino et al. 2017, Table 1) or is an
 assumption of this project (``json_schema_extra={"source": ...}``), and
@@ -49,7 +50,7 @@ class SadmConfig(BaseModel):
     wings: one driver (one reference generator) feeds the two motors.
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True, strict=True)
 
     # --- motor, Eq. (7)-(10)
     alpha_full_deg: float = _f(1.0, PAPER, "deg", "full-step angle; pole pairs p = 360 / (4 alpha_full)", gt=0.0, le=90.0)

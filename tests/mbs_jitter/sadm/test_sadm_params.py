@@ -57,6 +57,9 @@ def test_sources_mark_paper_and_assumption():
         ({"fidelity": "exact"}, "fidelity"),
         ({"n_wings": 3}, "n_wings"),
         ({"colour": "red"}, "colour"),
+        ({"mu": "4"}, "mu"),  # strict types: no silent conversion of strings
+        ({"mu": 4.5}, "mu"),
+        ({"n_red": "160"}, "n_red"),
     ],
 )
 def test_bad_values_name_the_parameter(change, field):
