@@ -73,7 +73,7 @@ from mbs_jitter.sadm.simulate import (
     warm_up,
 )
 
-__all__ = ["SadmStepper", "CosimOutput", "StepperSnapshot", "CosimRun", "couple_rigid_inertia"]
+__all__ = ["SadmStepper", "CosimOutput", "StepperSnapshot", "CosimRun", "CosimKernelArgs", "couple_rigid_inertia"]
 
 
 @dataclass(frozen=True)
@@ -116,6 +116,42 @@ class StepperSnapshot:
     state: np.ndarray
     bridge: np.ndarray
     energy: np.ndarray
+
+
+@dataclass(frozen=True)
+class CosimKernelArgs:
+    """The stepper's kernel arrays, for a structure loop compiled with numba.
+
+    Call, inside the compiled loop, once per macro step ``k`` (``step = step0 + k nsub``)::
+
+        status = cosim_macro(a.fp, a.ip, a.sched_t, a.sched_w, a.sched_th, a.traj, a.state, a.bridge,
+                             a.energy, step, a.nsub, a.out_mean, a.out_state, a.out_energy,
+                             a.out_nmicro, a.fail, a.joint, has_end, a.res)
+
+    after writing the joint inputs into ``joint`` (n_wings, 4) (angle, rate; then end angle and
+    rate with ``has_end``, or rest torque in column 2 for the ``"local"`` scheme, column 3 holding
+    the local inertia), and read ``res`` (n_wings, N_C), columns ``kernel.C_*``. The arrays are the
+    stepper's own: the stepper's time is not advanced by such calls (see ``step0``).
+    """
+
+    fp: np.ndarray
+    ip: np.ndarray
+    sched_t: np.ndarray
+    sched_w: np.ndarray
+    sched_th: np.ndarray
+    traj: np.ndarray
+    state: np.ndarray
+    bridge: np.ndarray
+    energy: np.ndarray
+    nsub: int
+    step0: int
+    out_mean: np.ndarray
+    out_state: np.ndarray
+    out_energy: np.ndarray
+    out_nmicro: np.ndarray
+    fail: np.ndarray
+    joint: np.ndarray
+    res: np.ndarray
 
 
 class SadmStepper:
@@ -195,6 +231,15 @@ class SadmStepper:
     def t_s(self) -> float:
         """Current time [s]."""
         return self._step * self._cfg.dt_s
+
+    def kernel_args(self) -> CosimKernelArgs:
+        """The kernel arrays of this stepper, for calling :func:`~mbs_jitter.sadm.kernel.cosim_macro` from numba."""
+        st, sw, sth = self._sched
+        a = self._arrays
+        return CosimKernelArgs(
+            self._fp, self._ip, st, sw, sth, self._traj, a.state, a.bridge, a.energy, self._nsub, self._step,
+            self._om, self._os, self._oe, self._on, self._fail, self._joint, self._res,
+        )  # fmt: skip
 
     def snapshot(self) -> StepperSnapshot:
         """Immutable copy of the current state."""

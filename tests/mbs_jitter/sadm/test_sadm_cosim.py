@@ -130,3 +130,46 @@ def test_bad_stepper_input():
         loc.advance(0.0, 0.0, rest_torque_Nm=float("inf"))
     with pytest.raises(ValueError, match="end values"):
         loc.advance(0.0, 0.0, 1e-6, 0.0)
+
+
+def test_compiled_structure_loop_calls_the_macro_step_directly():
+    # a rigid inertia integrated in a numba loop that calls kernel.cosim_macro itself gives the same
+    # torques as the stepper driven from Python (same scheme, same arithmetic)
+    from numba import njit
+
+    from mbs_jitter.sadm import kernel as K
+
+    @njit
+    def loop(a_fp, a_ip, st, sw, sth, traj, state, bridge, energy, step0, nsub, om, os_, oe, on, fail, joint, res, n, j, h):
+        out = np.zeros(n)
+        th = 0.0
+        w = 0.0
+        for k in range(n):
+            joint[0, 0] = th
+            joint[0, 1] = w
+            status = K.cosim_macro(a_fp, a_ip, st, sw, sth, traj, state, bridge, energy, step0 + k * nsub, nsub, om, os_, oe, on, fail, joint, False, res)
+            if status != 0:
+                return out
+            w1 = w + h * res[0, K.C_MEAN] / j
+            th += 0.5 * h * (w + w1)
+            w = w1
+            out[k] = res[0, K.C_MEAN]
+        return out
+
+    cfg = SadmConfig(mu=4, n_wings=1)
+    n, H = 3000, 1e-3
+    j = cfg.j_load_kgm2
+    a = SadmStepper(cfg, H).kernel_args()
+    compiled = loop(a.fp, a.ip, a.sched_t, a.sched_w, a.sched_th, a.traj, a.state, a.bridge, a.energy, a.step0, a.nsub,
+                    a.out_mean, a.out_state, a.out_energy, a.out_nmicro, a.fail, a.joint, a.res, n, j, H)  # fmt: skip
+    st = SadmStepper(cfg, H)
+    th = w = 0.0
+    ref = np.zeros(n)
+    for k in range(n):
+        out = st.advance(th, w)
+        w1 = w + H * out.torque_mean_Nm[0] / j
+        th += 0.5 * H * (w + w1)
+        w = w1
+        ref[k] = out.torque_mean_Nm[0]
+    np.testing.assert_allclose(compiled, ref, rtol=1e-12, atol=1e-15)
+    assert np.max(np.abs(ref)) > 0.01  # the start-up did move the array
