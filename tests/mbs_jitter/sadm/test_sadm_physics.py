@@ -168,3 +168,12 @@ def test_start_up_and_reversal_of_the_speed_command(rigid_run):
     th = run.signal("output_angle_rad")
     speed = math.degrees((th[i1] - th[i0]) / (t[i1] - t[i0]))
     assert math.isclose(speed, -0.0042, rel_tol=5e-3)
+
+
+@pytest.mark.parametrize("mu, fidelity", [(1, "switched"), (16, "averaged")])
+def test_halving_the_fine_step_leaves_the_spectrum(rigid_run, mu, fidelity):
+    # step convergence of the fixed-step scheme: at h = 5e-6 s the output torque harmonics move by
+    # less than 0.1 % of the largest one from their h = 1e-5 s values
+    a = harmonic_table(rigid_run(mu=mu, fidelity=fidelity, duration_s=DURATION_S), 6, SKIP_S)
+    b = harmonic_table(rigid_run(mu=mu, fidelity=fidelity, duration_s=DURATION_S, dt_s=5e-6), 6, SKIP_S)
+    np.testing.assert_allclose(b, a, rtol=0, atol=1e-3 * a.max())
