@@ -1,4 +1,4 @@
-"""Shared, cached rigid-load runs of the SADM tests (one run per configuration per session)."""
+"""Shared, cached rigid-load runs of the SADM tests (each configuration simulated once per test run)."""
 
 import functools
 
