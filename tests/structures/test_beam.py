@@ -74,7 +74,7 @@ def test_cantilever_euler_bernoulli(axis):
         ref = betas**2 * np.sqrt(SECTION.e_pa * inertia / (mA * L**4))
         got = np.array([w[np.argmin(np.abs(w - r))] for r in ref])
         np.testing.assert_allclose(got, ref, rtol=5e-3)
-    # torsion: omega_1 = pi/2 sqrt(G J / (rho Ip L^2)) (Blevins, table 8-19, fixed-free shaft)
+    # torsion: omega_1 = pi/2 sqrt(G J / (rho Ip L^2)) (Blevins, Formulas for Natural Frequency and Mode Shape: torsion of a fixed-free uniform shaft)
     ref_t = np.pi / 2 * np.sqrt(SECTION.g_pa * SECTION.j_m4 / (SECTION.rho_kg_m3 * SECTION.polar_m4 * L**2))
     np.testing.assert_allclose(w[np.argmin(np.abs(w - ref_t))], ref_t, rtol=5e-3)
     # axial: omega_1 = pi/2 sqrt(E / rho) / L
@@ -101,7 +101,7 @@ def test_orientation_vector_selects_plane():
 
 
 def test_tube_section_formulas():
-    # Circular tube: A = pi/4 (D^2 - d^2), I = pi/64 (D^4 - d^4), J = 2 I (Roark, table A.1)
+    # Circular tube: A = pi/4 (D^2 - d^2), I = pi/64 (D^4 - d^4), J = 2 I (exact formulas for a circular tube)
     s = BeamSection.tube(0.08, 0.002, 120e9, 45e9, 1600.0)
     np.testing.assert_allclose(s.area_m2, np.pi / 4 * (0.08**2 - 0.076**2), rtol=1e-12)
     np.testing.assert_allclose(s.iy_m4, np.pi / 64 * (0.08**4 - 0.076**4), rtol=1e-12)

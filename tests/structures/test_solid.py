@@ -72,7 +72,7 @@ def test_slender_bar_cantilever_against_euler_bernoulli():
 
 
 PANEL = SolidMaterial(e_pa=10.4e9, nu=0.3, rho_kg_m3=222.0)
-LEISSA = np.array([3.492, 8.525, 21.43])  # Leissa, Vibration of Plates (NASA SP-160), table 4.3, nu = 0.3
+LEISSA = np.array([3.492, 8.525, 21.43])  # Leissa, Vibration of Plates (NASA SP-160, 1969), ch. 4, C-F-F-F square plate, nu = 0.3
 
 
 def plate_lambdas(maxh: float, a: float = 1.0, h: float = 0.025) -> np.ndarray:
