@@ -46,6 +46,7 @@ __all__ = [
     "APPENDAGE_NAMES",
     "StructureParams",
     "parse_structure",
+    "hybrid_from_table",
     "wing_fe_model",
     "wing_solid_mesh",
     "wing_panel_meshes",
@@ -503,6 +504,23 @@ def _from_arrays(name: str, a: dict[str, np.ndarray]) -> AppendageStructure:
                               tuple(str(s) for s in a["assumptions"]), shapes)
     n_nodes, n_dof = (int(v) for v in a["meta"])
     return AppendageStructure(h, n_nodes, n_dof, str(a["mesh"]))
+
+
+def hybrid_from_table(name: str, table: dict, use_cache: bool = True) -> CantileverHybridModel:
+    """Validate a scenario's structure table and build the appendage's cantilever hybrid model.
+
+    Parameters
+    ----------
+    name : appendage name (carried into the model).
+    table : the ``[appendages.NAME.structure]`` mapping (``kind = "wing"`` or ``"antenna"``).
+    use_cache : read/write the disk cache.
+
+    Returns
+    -------
+    CantileverHybridModel at P in the appendage frame Ra. Invalid tables raise
+    :class:`pydantic.ValidationError` (a ValueError) naming the key.
+    """
+    return build_appendage(name, parse_structure(table), use_cache).hybrid
 
 
 def north_wing(params: WingStructure | None = None, use_cache: bool = True) -> CantileverHybridModel:

@@ -12,6 +12,7 @@ from structures.reference import (
     AntennaStructure,
     WingStructure,
     build_appendage,
+    hybrid_from_table,
     parse_structure,
     reference_appendages,
 )
@@ -130,3 +131,15 @@ def test_parameters_are_strict():
     with pytest.raises(ValidationError, match="boom_wall_m"):
         AntennaStructure(boom_wall_m=0.03)
     assert isinstance(parse_structure({"kind": "antenna", "boom_length_m": 2.0}), AntennaStructure)
+
+
+def test_hybrid_from_table(tmp_path, monkeypatch):
+    # a scenario table builds the same model as the parameter set, under the given name
+    monkeypatch.setenv(cache.CACHE_ENV, str(tmp_path))
+    h = hybrid_from_table("dish", {"kind": "antenna", "boom_length_m": 1.0})
+    ref = build_appendage("antenna", AntennaStructure(boom_length_m=1.0)).hybrid
+    assert h.name == "dish"
+    np.testing.assert_allclose(h.omega_rad_s, ref.omega_rad_s, rtol=1e-12)
+    # the reflector at 1.0 m: m_total x_c = boom m L / 2 + 15 kg * 1.0 m
+    boom_m = 2700.0 * np.pi / 4 * (0.05**2 - 0.046**2) * 1.0
+    np.testing.assert_allclose(h.D_P[5, 1], boom_m * 0.5 + 15.0, rtol=1e-10)
