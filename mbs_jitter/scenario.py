@@ -10,8 +10,15 @@ The appendage modal data come from exactly one source per appendage:
 
 - ``modal``: typed in (as the Satellite Dynamics Toolbox allows): mass properties at the
   interface point, cantilever frequencies, damping and participation factors;
+- ``structure``: finite elements from geometry and materials (:mod:`structures.reference`,
+  ``kind = "wing"`` or ``"antenna"``; meshes and reductions are cached on disk);
+- ``nastran``: a Nastran run (:func:`structures.nastran.hybrid_from_source`; paths relative
+  to the scenario file);
 - ``model_of``: the same modal model as another appendage of the file (e.g. the south wing
   is the north wing mounted the other way round).
+
+Further tables: ``[sadm]`` (the drive mechanism, :class:`mbs_jitter.sadm.params.SadmConfig`)
+and ``[uncertainty]`` (the parameters of the LFT, :class:`mbs_jitter.lft.config.UncertaintyConfig`).
 """
 
 from __future__ import annotations
@@ -26,8 +33,12 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from mbs_jitter.errors import ModelError, ScenarioError
 from mbs_jitter.kinematics import axis_angle_matrix
+from mbs_jitter.lft.config import UncertaintyConfig
+from mbs_jitter.sadm.params import SadmConfig
 from mbs_jitter.spacecraft import Appendage, RevoluteJoint, RigidConnection, RigidHub, Spacecraft
 from structures.hybrid import CantileverHybridModel, HybridModelError, rigid_mass_matrix
+from structures.nastran import NastranAppendageSource
+from structures.reference import StructureParams
 
 __all__ = ["Scenario", "load_scenario", "reference_scenario_path", "build_spacecraft", "REFERENCE_NAME"]
 
@@ -112,6 +123,9 @@ class ModalConfig(_Strict):
         return self
 
 
+_SOURCES = ("modal", "structure", "nastran", "model_of")
+
+
 class AppendageConfig(_Strict):
     """An appendage: where it is, how it is connected, and where its modal data come from."""
 
@@ -120,13 +134,16 @@ class AppendageConfig(_Strict):
         default=None, description="mounting rotation at zero tilt; none means Ra parallel to Rb")
     joint: Annotated[RigidJointConfig | RevoluteJointConfig, Field(discriminator="type")]
     modal: ModalConfig | None = None
+    structure: StructureParams | None = None
+    nastran: NastranAppendageSource | None = None
     model_of: str | None = None
 
     @model_validator(mode="after")
     def _one_source(self):
-        given = [k for k in ("modal", "model_of") if getattr(self, k) is not None]
+        given = [k for k in _SOURCES if getattr(self, k) is not None]
         if len(given) != 1:
-            raise ValueError(f"give exactly one modal data source of 'modal', 'model_of' (got {given or 'none'})")
+            raise ValueError(f"give exactly one modal data source of {', '.join(repr(k) for k in _SOURCES)} "
+                             f"(got {given or 'none'})")
         return self
 
 
@@ -138,6 +155,8 @@ class Scenario(_Strict):
     hub: HubConfig
     appendages: dict[str, AppendageConfig] = Field(default_factory=dict)
     assumptions: list[str] = Field(default_factory=list)
+    sadm: SadmConfig | None = Field(default=None, description="the drive mechanism of every revolute joint")
+    uncertainty: UncertaintyConfig | None = Field(default=None, description="parameters of the LFT")
     #: where the file was read from (set by :func:`load_scenario`)
     source: str = Field(default="<memory>", exclude=True)
 
@@ -184,6 +203,11 @@ def _key_line(text: str, loc: tuple) -> int | None:
     return best
 
 
+#: pydantic's union/discriminator tags in error locations (not keys of the file)
+_UNION_TAGS = ("rigid", "revolute", "wing", "antenna", "list[constrained-float]", "constrained-float",
+               "function-after[_nonzero(), list[float]]")
+
+
 def load_scenario(path: str | Path | None = None) -> Scenario:
     """Read and validate a scenario file (the built-in reference case when ``path`` is None)."""
     path = reference_scenario_path() if path is None else Path(path)
@@ -202,8 +226,9 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
         for err in exc.errors():
             loc = tuple(err["loc"])
             # drop pydantic's union/discriminator tags from the key path
-            key = ".".join(str(p) for p in loc if not (isinstance(p, str) and p in ("rigid", "revolute", "list[constrained-float]", "constrained-float")))
-            line = _key_line(text, tuple(p for p in loc if isinstance(p, (str, int)) and not (isinstance(p, str) and p in ("rigid", "revolute"))))
+            loc = tuple(p for p in loc if not (isinstance(p, str) and p in _UNION_TAGS))
+            key = ".".join(str(p) for p in loc)
+            line = _key_line(text, loc)
             where = f"{path}:{line}" if line else str(path)
             if err["type"] == "extra_forbidden":
                 msgs.append(f"{where}: unknown key {key!r}")
@@ -226,8 +251,12 @@ def _modal_model(name: str, cfg: ModalConfig, source: str, assumptions: tuple[st
     )
 
 
-def build_spacecraft(scenario: Scenario, *, tilt_deg: float | dict[str, float] | None = None) -> Spacecraft:
+def build_spacecraft(scenario: Scenario, *, tilt_deg: float | dict[str, float] | None = None,
+                     use_cache: bool = True) -> Spacecraft:
     """The :class:`Spacecraft` of a scenario, optionally at other joint tilts (degrees).
+
+    Finite-element appendages are read from the disk cache when their inputs were built
+    before (``use_cache``), else meshed and reduced (seconds).
 
     Raises :class:`ScenarioError` naming the file and the appendage when the data are
     physically inconsistent (e.g. a residual mass that is indefinite).
@@ -239,6 +268,18 @@ def build_spacecraft(scenario: Scenario, *, tilt_deg: float | dict[str, float] |
             if cfg.modal is not None:
                 modal[name] = _modal_model(name, cfg.modal, f"{where}: appendages.{name}.modal",
                                            ("modal data entered directly",))
+            elif cfg.structure is not None:
+                from structures.reference import build_appendage
+
+                modal[name] = build_appendage(name, cfg.structure, use_cache).hybrid
+            elif cfg.nastran is not None:
+                from structures.nastran import hybrid_from_source
+
+                base = Path(where).parent if where != "<memory>" else Path.cwd()
+                try:
+                    modal[name] = hybrid_from_source(name, cfg.nastran, base_dir=base)
+                except (OSError, ValueError) as exc:
+                    raise ScenarioError(f"{where}: appendages.{name}.nastran: {exc}") from None
         apps = []
         for name, cfg in scenario.appendages.items():
             m = modal[name] if cfg.model_of is None else _renamed(modal[cfg.model_of], name)

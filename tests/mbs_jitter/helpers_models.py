@@ -2,10 +2,16 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from mbs_jitter.spacecraft import Appendage, RevoluteJoint, RigidHub, Spacecraft
 from structures.hybrid import CantileverHybridModel, rigid_mass_matrix
+
+
+#: the direct-entry example scenario (typed-in modal data; fast, no finite elements)
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "direct_entry.toml"
 
 
 def random_hybrid(name: str, n_modes: int, mass: float, com, inertia, rng, fill: float = 0.8,

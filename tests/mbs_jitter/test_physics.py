@@ -11,7 +11,7 @@ from mbs_jitter.scenario import build_spacecraft, load_scenario
 from mbs_jitter.spacecraft import Appendage, RevoluteJoint, RigidHub, Spacecraft
 from structures.hybrid import CantileverHybridModel, rigid_mass_matrix, skew
 
-from helpers_models import asymmetric_spacecraft, random_hybrid
+from helpers_models import EXAMPLE, asymmetric_spacecraft, random_hybrid
 
 
 def _no_modes(sc: Spacecraft) -> Spacecraft:
@@ -165,8 +165,8 @@ def test_locked_frequencies_do_not_depend_on_joint_freedom_for_rigid_antenna_onl
 def test_tilt_changes_inertia_as_rotation():
     """Rigid wings: the inertia at tilt theta is the hub's plus each wing's inertia rotated by R_y(theta)
     (rigid-body kinematics); checked against the parallel-axis result at 0 and 90 deg."""
-    sc0 = _no_modes(build_spacecraft(load_scenario(), tilt_deg=0.0))
-    sc90 = _no_modes(build_spacecraft(load_scenario(), tilt_deg=90.0))
+    sc0 = _no_modes(build_spacecraft(load_scenario(EXAMPLE), tilt_deg=0.0))
+    sc90 = _no_modes(build_spacecraft(load_scenario(EXAMPLE), tilt_deg=90.0))
     J0 = sc0.mass_properties().inertia_com_kg_m2
     J90 = sc90.mass_properties().inertia_com_kg_m2
     # a 90 deg turn of the wings about y exchanges their x and z inertias; the yy term is unchanged
@@ -182,8 +182,10 @@ def test_tilt_changes_inertia_as_rotation():
 
 def test_revolute_joint_free_vs_locked_differs():
     """Freeing the drives removes the torsional stiffness of the joint: the wing torsion cantilever
-    mode (locked) is replaced by a higher free-free torsion mode (no longer at the cantilever value)."""
-    sc = build_spacecraft(load_scenario())
+    mode (locked) is replaced by a higher free-free torsion mode (no longer at the cantilever value).
+    The direct-entry example's 4th wing mode is its first torsion mode (pure r_y participation)."""
+    sc = build_spacecraft(load_scenario(EXAMPLE))
+    assert np.flatnonzero(sc.appendage("north_wing").modal.L_P[:, 3]).tolist() == [4]
     f_tor = sc.appendage("north_wing").modal.omega_rad_s[3] / (2 * np.pi)  # the first torsion mode
     fl = hybrid_assembly.flexible_frequencies_hz(sc, locked=True)
     ff = hybrid_assembly.flexible_frequencies_hz(sc, locked=False)

@@ -104,3 +104,35 @@ def test_tilt_override():
     assert sc.appendage("south_wing").connection.angle_rad == 0.0
     with pytest.raises(ScenarioError, match=r"not revolute appendages"):
         build_spacecraft(load_scenario(), tilt_deg={"antenna": 3.0})
+
+
+REFERENCE = Path(__file__).resolve().parents[2] / "mbs_jitter" / "data" / "reference.toml"
+
+
+def test_reference_uses_finite_element_appendages():
+    sc = build_spacecraft(load_scenario())
+    for a in sc.appendages:
+        assert "finite elements" in a.modal.source, a.modal.source
+        assert a.modal.n_modes >= (10 if "wing" in a.name else 4)
+    s = load_scenario()
+    assert s.sadm is not None and s.uncertainty is not None and s.uncertainty.tilt == "synchronised"
+
+
+def test_structure_table_errors_name_key_and_line(tmp_path):
+    p, lines = _edit(tmp_path, 'kind = "wing"', 'kind = "wing"\npanel_chrod_m = 1.0', src=REFERENCE)
+    with pytest.raises(ScenarioError) as e:
+        load_scenario(p)
+    assert f"{p}:{_line_of(lines, 'panel_chrod_m')}: unknown key 'appendages.north_wing.structure.panel_chrod_m'" \
+        in str(e.value)
+    p, lines = _edit(tmp_path, 'kind = "wing"', 'kind = "wing"\npanel_chord_m = -1.0', src=REFERENCE)
+    with pytest.raises(ScenarioError, match=r"appendages.north_wing.structure.panel_chord_m.*greater than 0"):
+        load_scenario(p)
+
+
+def test_sadm_and_uncertainty_tables_are_validated(tmp_path):
+    p, lines = _edit(tmp_path, "[sadm]\n", "[sadm]\nn_reed = 3\n", src=REFERENCE)
+    with pytest.raises(ScenarioError, match=r"unknown key 'sadm.n_reed'"):
+        load_scenario(p)
+    p, lines = _edit(tmp_path, 'tilt = "synchronised"', 'tilt = "sideways"', src=REFERENCE)
+    with pytest.raises(ScenarioError, match=r"uncertainty.tilt"):
+        load_scenario(p)
