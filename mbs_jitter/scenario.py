@@ -17,8 +17,10 @@ The appendage modal data come from exactly one source per appendage:
 - ``model_of``: the same modal model as another appendage of the file (e.g. the south wing
   is the north wing mounted the other way round).
 
-Further tables: ``[sadm]`` (the drive mechanism, :class:`mbs_jitter.sadm.params.SadmConfig`)
-and ``[uncertainty]`` (the parameters of the LFT, :class:`mbs_jitter.lft.config.UncertaintyConfig`).
+Further tables: ``[sadm]`` (the drive mechanism, :class:`mbs_jitter.sadm.params.SadmConfig`),
+``[uncertainty]`` (the parameters of the LFT, :class:`mbs_jitter.lft.config.UncertaintyConfig`),
+``[aocs]`` (attitude control, :class:`mbs_jitter.budget.config.AocsConfig`) and ``[budget]``
+(requirements, metrics and the sweep of the jitter budget, :class:`mbs_jitter.budget.config.BudgetConfig`).
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from mbs_jitter.budget.config import AocsConfig, BudgetConfig
 from mbs_jitter.errors import ModelError, ScenarioError
 from mbs_jitter.kinematics import axis_angle_matrix
 from mbs_jitter.lft.config import UncertaintyConfig
@@ -157,6 +160,8 @@ class Scenario(_Strict):
     assumptions: list[str] = Field(default_factory=list)
     sadm: SadmConfig | None = Field(default=None, description="the drive mechanism of every revolute joint")
     uncertainty: UncertaintyConfig | None = Field(default=None, description="parameters of the LFT")
+    aocs: AocsConfig | None = Field(default=None, description="attitude control (PD of Eq. 14)")
+    budget: BudgetConfig | None = Field(default=None, description="requirements and sweep of the jitter budget")
     #: where the file was read from (set by :func:`load_scenario`)
     source: str = Field(default="<memory>", exclude=True)
 

@@ -1,0 +1,386 @@
+"""One closed-loop case of the jitter budget: the flexible spacecraft, two SADMs, the PD and the metrics.
+
+The structure is the linear inverse model of :func:`mbs_jitter.linear.inverse_model` (inputs
+``T_x, T_y, T_z`` and ``Cm_<joint>``; the forces are zero here), with the gearbox output inertia
+``J_Gear`` added to every driven appendage on its joint axis (the SADM co-simulation expects the
+structure to carry it), discretised exactly with a zero-order hold at the structure step. The
+SADM kernel runs at its fine step inside each structure step (``local`` co-simulation scheme of
+:mod:`mbs_jitter.sadm.cosim`); the PD of Eq. (14) runs at its own rate. The compiled loop is
+:func:`mbs_jitter.budget.core.run_closed_loop`.
+
+Sense of the drives: one driver feeds every wing, and the wings turn the same way about the
+first driven wing's axis in the hub frame (sun tracking, no differential tilt). A wing whose
+joint axis points the other way in the hub frame (the south wing, mounted turned by 180 deg)
+is driven negatively about its own axis: ``s_i = sign(a_i . a_1)``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
+from typing import Mapping
+
+import numpy as np
+from scipy.linalg import expm
+
+from mbs_jitter import linear
+from mbs_jitter import signals as sg
+from mbs_jitter.aocs import PDAttitudeControl
+from mbs_jitter.budget.config import AocsConfig, BudgetConfig, control_every
+from mbs_jitter.budget.core import run_closed_loop
+from mbs_jitter.pointing import PointingMetrics, pointing_metrics
+from mbs_jitter.sadm import kernel as K
+from mbs_jitter.sadm.cosim import SadmStepper
+from mbs_jitter.sadm.params import SadmConfig
+from mbs_jitter.sadm.simulate import raise_divergence
+from mbs_jitter.spacecraft import Spacecraft
+from structures.hybrid import CantileverHybridModel
+
+__all__ = [
+    "BudgetInputError",
+    "DiscreteStructure",
+    "CaseResult",
+    "with_gear_inertia",
+    "discretise_structure",
+    "simulate_case",
+    "CHUNK_S",
+]
+
+#: length of one compiled call between progress reports, s
+CHUNK_S = 10.0
+
+
+class BudgetInputError(ValueError):
+    """Invalid input of the jitter budget (names the field and the value)."""
+
+
+def with_gear_inertia(sc: Spacecraft, j_gear_kgm2: float) -> Spacecraft:
+    """A copy of ``sc`` with the inertia ``j_gear_kgm2`` [kg m^2] about each revolute joint axis at P.
+
+    The gearbox output turns with the appendage: a rigid rotor of inertia ``J_Gear`` about the
+    joint axis, at the interface point, added to the appendage's rigid mass matrix ``D_P``
+    (``D_P - L_P L_P^T`` stays positive semi-definite).
+    """
+    if not (np.isfinite(j_gear_kgm2) and j_gear_kgm2 >= 0.0):
+        raise BudgetInputError(f"j_gear_kgm2 = {j_gear_kgm2!r} must be finite and >= 0")
+    apps = []
+    for a in sc.appendages:
+        if a.is_revolute and j_gear_kgm2 > 0.0:
+            m = a.modal
+            ax = a.connection.axis
+            D = np.array(m.D_P, dtype=float)
+            D[3:, 3:] += j_gear_kgm2 * np.outer(ax, ax)
+            mod = CantileverHybridModel(m.name, D, m.L_P, m.omega_rad_s, m.zeta, m.source,
+                                        m.assumptions + (f"gearbox output inertia {j_gear_kgm2} kg m^2 on the joint axis",),
+                                        m.shapes)
+            a = replace(a, modal=mod)
+        apps.append(a)
+    return replace(sc, appendages=tuple(apps))
+
+
+@dataclass(frozen=True)
+class DiscreteStructure:
+    """The structure's exact zero-order-hold discretisation and what the compiled loop needs.
+
+    Attributes
+    ----------
+    dt_s : structure step, s.
+    ad, bd : (n, n), (n, 3 + n_w) discrete matrices; inputs ``T_x, T_y, T_z, Cm_<joint>...``.
+    c_out : (6 + 2 n_w, n) outputs ``att_x, att_y, att_z, rate_x, rate_y, rate_z, theta_j1, thetad_j1, ...``.
+    c_dd, d_dd : joint-acceleration rows ``thetadd_<joint>`` of the continuous model.
+    jloc_kgm2 : (n_w,) local joint inertia ``1 / d_dd[i, 3 + i]``.
+    sense : (n_w,) +1 / -1, the SADM's positive sense about each joint axis.
+    axis_b : (n_w, 3) joint axes in the hub frame.
+    joints : joint (appendage) names.
+    continuous : the continuous model (python-control), inputs and outputs named as above.
+    """
+
+    dt_s: float
+    ad: np.ndarray
+    bd: np.ndarray
+    c_out: np.ndarray
+    c_dd: np.ndarray
+    d_dd: np.ndarray
+    jloc_kgm2: np.ndarray
+    sense: np.ndarray
+    axis_b: np.ndarray
+    joints: tuple[str, ...]
+    continuous: object = field(repr=False)
+
+    @property
+    def outputs(self) -> tuple[str, ...]:
+        out = list(sg.ATTITUDE + sg.RATE)
+        for j in self.joints:
+            out += [sg.joint_angle(j), sg.joint_rate(j)]
+        return tuple(out)
+
+
+def discretise_structure(sc: Spacecraft, dt_s: float) -> DiscreteStructure:
+    """Exact ZOH discretisation of the inverse model of ``sc`` at the step ``dt_s`` [s].
+
+    Raises
+    ------
+    BudgetInputError
+        If ``dt_s`` is not positive, the spacecraft has no revolute joint, or a row of the
+        model that must have no feedthrough has one.
+    """
+    if not (np.isfinite(dt_s) and dt_s > 0):
+        raise BudgetInputError(f"structure_dt_s = {dt_s!r} must be > 0")
+    joints = tuple(a.name for a in sc.joints)
+    if not joints:
+        raise BudgetInputError(f"spacecraft {sc.name!r} has no revolute joint: nothing for a SADM to drive")
+    G = linear.inverse_model(sc)
+    ins = list(sg.WRENCH[3:]) + [sg.joint_torque(j) for j in joints]
+    outs = list(sg.ATTITUDE + sg.RATE)
+    for j in joints:
+        outs += [sg.joint_angle(j), sg.joint_rate(j)]
+    iu = [G.input_labels.index(n) for n in ins]
+    io = [G.output_labels.index(n) for n in outs]
+    idd = [G.output_labels.index(sg.joint_accel(j)) for j in joints]
+    A = np.asarray(G.A, float)
+    B = np.asarray(G.B, float)[:, iu]
+    C = np.asarray(G.C, float)
+    D = np.asarray(G.D, float)
+    if np.any(D[np.ix_(io, iu)] != 0.0):
+        raise BudgetInputError("the attitude, rate and joint rows of the inverse model must have no feedthrough")
+    n, m = A.shape[0], B.shape[1]
+    M = np.zeros((n + m, n + m))
+    M[:n, :n] = A * dt_s
+    M[:n, n:] = B * dt_s
+    E = expm(M)
+    d_dd = D[np.ix_(idd, iu)]
+    jloc = 1.0 / np.diag(d_dd[:, 3:])
+    axes_b = np.array([a.frame_rotation() @ a.connection.axis for a in sc.joints])
+    sense = np.where(axes_b @ axes_b[0] >= 0.0, 1.0, -1.0)
+    return DiscreteStructure(
+        dt_s=float(dt_s), ad=np.ascontiguousarray(E[:n, :n]), bd=np.ascontiguousarray(E[:n, n:]),
+        c_out=np.ascontiguousarray(C[io]), c_dd=np.ascontiguousarray(C[idd]), d_dd=np.ascontiguousarray(d_dd),
+        jloc_kgm2=jloc, sense=sense, axis_b=np.ascontiguousarray(axes_b), joints=joints,
+        continuous=G[outs + [sg.joint_accel(j) for j in joints], ins],
+    )
+
+
+@dataclass(frozen=True)
+class CaseResult:
+    """One closed-loop case: histories, metrics and the assumptions (SI units).
+
+    Attributes
+    ----------
+    mu, n_red : micro-step ratio and gearbox reduction.
+    t_s : (n + 1,) structure-step instants, s.
+    att_rad : (n + 1, 3) hub attitude (small angles about x_b, y_b, z_b), rad.
+    t_store_s : (n_s + 1,) storage instants, s.
+    outputs : (n_s + 1, 6 + 2 n_w) stored outputs (names ``output_names``).
+    input_means : (n_s, 6 + n_w) means over each storage interval (names ``input_names``).
+    output_names, input_names : column names; units in ``units``.
+    joints : joint names.
+    metrics : APE/MPE/RPE statistics of the line of sight (every structure step).
+    requirements : ``ape_rad`` and ``rpe_rad``.
+    ape_max_rad, rpe_max_rad : per axis x, y, z.
+    wall_s : wall-clock time of the run, s.
+    complete : False when the run was interrupted (then the histories end at ``t_s[-1]``).
+    assumptions : what the result rests on (read-only mapping).
+    """
+
+    mu: int
+    n_red: float
+    t_s: np.ndarray
+    att_rad: np.ndarray
+    t_store_s: np.ndarray
+    outputs: np.ndarray
+    input_means: np.ndarray
+    output_names: tuple[str, ...]
+    input_names: tuple[str, ...]
+    joints: tuple[str, ...]
+    metrics: PointingMetrics
+    requirements: Mapping[str, float]
+    wall_s: float
+    complete: bool
+    assumptions: Mapping[str, object]
+
+    def __post_init__(self) -> None:
+        for f in ("t_s", "att_rad", "t_store_s", "outputs", "input_means"):
+            a = np.asarray(getattr(self, f), float)
+            a.setflags(write=False)
+            object.__setattr__(self, f, a)
+        object.__setattr__(self, "requirements", MappingProxyType(dict(self.requirements)))
+        object.__setattr__(self, "assumptions", MappingProxyType(dict(self.assumptions)))
+
+    @property
+    def ape_max_rad(self) -> dict[str, float]:
+        return self.metrics.ape.max_rad()
+
+    @property
+    def rpe_max_rad(self) -> dict[str, float]:
+        return self.metrics.rpe.max_rad()
+
+    def ok(self, metric: str, los_axes: tuple[str, ...] = ("x", "y")) -> bool:
+        """Whether the maximum of ``metric`` ("ape" or "rpe") meets its requirement on the line-of-sight axes."""
+        req = self.requirements[f"{metric}_rad"]
+        mx = self.ape_max_rad if metric == "ape" else self.rpe_max_rad
+        return all(mx[a] <= req for a in los_axes)
+
+    def summary(self, los_axes: tuple[str, ...] = ("x", "y")) -> dict:
+        """The case's row of the budget (JSON-ready)."""
+        return {
+            "mu": self.mu,
+            "n_red": self.n_red,
+            "ape_max_rad": self.ape_max_rad,
+            "rpe_max_rad": self.rpe_max_rad,
+            "ape_ok": self.ok("ape", los_axes),
+            "rpe_ok": self.ok("rpe", los_axes),
+            "complete": self.complete,
+            "simulated_s": float(self.t_s[-1]),
+            "wall_s": self.wall_s,
+        }
+
+    @staticmethod
+    def units() -> dict[str, str]:
+        return {"att": "rad", "rate": "rad/s", "theta": "rad", "thetad": "rad/s", "T": "N m", "Cm": "N m"}
+
+
+def _input_names(joints: tuple[str, ...]) -> tuple[str, ...]:
+    return ("T_wheel_x", "T_wheel_y", "T_wheel_z", "T_rotor_x", "T_rotor_y", "T_rotor_z") + tuple(
+        sg.joint_torque(j) for j in joints)
+
+
+def simulate_case(
+    sc: Spacecraft,
+    sadm: SadmConfig,
+    aocs: AocsConfig,
+    budget: BudgetConfig,
+    *,
+    mu: int,
+    n_red: float,
+    duration_s: float | None = None,
+    structure_dt_s: float | None = None,
+    structure: DiscreteStructure | None = None,
+    progress: Callable[[float], None] | None = None,
+    stop: Callable[[], bool] | None = None,
+) -> CaseResult:
+    """Simulate one case of the budget and compute its pointing metrics.
+
+    Parameters
+    ----------
+    sc : the spacecraft as built from the scenario (without ``J_Gear``: it is added here).
+    sadm, aocs, budget : the scenario's tables.
+    mu, n_red : micro-step ratio and gearbox reduction of the case.
+    duration_s, structure_dt_s : override the budget table's values, s.
+    structure : a discretisation made before for the same spacecraft, ``J_Gear`` and step (reuse).
+    progress : called with the simulated time [s] after every chunk of ``CHUNK_S``.
+    stop : polled after every chunk; when it returns True the run ends early (``complete`` False).
+
+    Raises
+    ------
+    BudgetInputError
+        Inconsistent steps (e.g. the structure step not a multiple of the SADM fine step).
+    mbs_jitter.sadm.simulate.SadmDivergenceError
+        If the SADM kernel diverges.
+    """
+    T = float(budget.duration_s if duration_s is None else duration_s)
+    H = float(budget.structure_dt_s if structure_dt_s is None else structure_dt_s)
+    if not (np.isfinite(T) and T > budget.settle_s + budget.window_s):
+        raise BudgetInputError(f"duration_s = {T!r} s must exceed settle_s + window_s = "
+                               f"{budget.settle_s + budget.window_s} s")
+    try:
+        cfg = sadm.with_updates(mu=int(mu), n_red=float(n_red), duration_s=T)
+    except ValueError as exc:
+        raise BudgetInputError(f"case mu = {mu!r}, n_red = {n_red!r}: {exc}") from None
+    try:
+        n_ctrl = control_every(aocs, H)
+    except ValueError as exc:
+        raise BudgetInputError(str(exc)) from None
+    n_store = int(round(budget.store_dt_s / H))
+    if abs(n_store * H - budget.store_dt_s) > 1e-9 * budget.store_dt_s or n_store < 1:
+        raise BudgetInputError(f"store_dt_s = {budget.store_dt_s} s must be a multiple of the structure step {H} s")
+    if structure is None:
+        structure = discretise_structure(with_gear_inertia(sc, cfg.j_gear_kgm2), H)
+    elif abs(structure.dt_s - H) > 1e-12:
+        raise BudgetInputError(f"structure discretised at {structure.dt_s} s, the case asks for {H} s")
+    nw = len(structure.joints)
+    if cfg.n_wings != nw:
+        cfg = cfg.with_updates(n_wings=nw)
+    try:
+        stepper = SadmStepper(cfg, H, "local", structure.jloc_kgm2)
+    except ValueError as exc:
+        raise BudgetInputError(f"SADM co-simulation at the structure step {H} s: {exc}") from None
+    a = stepper.kernel_args()
+    pd = PDAttitudeControl.from_config(aocs)
+    kp, kv = pd.gains(np.diag(sc.mass_properties().inertia_com_kg_m2))
+    n_total = int(math.floor(T / H + 1e-9))
+    lcm = n_ctrl * n_store // math.gcd(n_ctrl, n_store)
+    chunk = max(lcm, int(round(CHUNK_S / H)) // lcm * lcm)
+    att = np.zeros((n_total + 1, 3))
+    n_s = n_total // n_store
+    ny = structure.c_out.shape[0]
+    store_y = np.zeros((n_s + 1, ny))
+    store_u = np.zeros((n_s, 6 + nw))
+    x = np.zeros(structure.ad.shape[0])
+    carry = np.zeros(6 + nw)
+    prog = np.zeros(1, dtype=np.int64)
+    att_ref = np.asarray(aocs.attitude_reference_rad, float)
+    t0 = time.perf_counter()
+    done = 0
+    step0 = a.step0
+    complete = True
+    while done < n_total:
+        n = min(chunk, n_total - done)
+        if n % n_store:
+            n -= n % n_store  # a trailing fraction of a storage interval is not simulated
+            if n == 0:
+                break
+        r0 = done // n_store
+        status = run_closed_loop(
+            structure.ad, structure.bd, structure.c_out, structure.c_dd, structure.d_dd,
+            structure.jloc_kgm2, structure.sense, structure.axis_b, kp, kv, aocs.torque_limit_Nm, att_ref, n_ctrl,
+            a.fp, a.ip, a.sched_t, a.sched_w, a.sched_th, a.traj, a.state, a.bridge, a.energy, step0, a.nsub,
+            a.out_mean, a.out_state, a.out_energy, a.out_nmicro, a.fail, a.joint, a.res,
+            x, carry, n, n_store, att[done:done + n + 1], store_y[r0:r0 + n // n_store + 1],
+            store_u[r0:r0 + n // n_store], prog,
+        )  # fmt: skip
+        if status != K.ST_OK:
+            raise_divergence(status, a.fail, cfg, a.state)
+        done += n
+        step0 += n * a.nsub
+        if progress is not None:
+            progress(done * H)
+        if stop is not None and stop() and done < n_total:
+            complete = False
+            break
+    wall = time.perf_counter() - t0
+    att = att[: done + 1]
+    t = H * np.arange(done + 1)
+    ns = done // n_store
+    metrics = pointing_metrics(t, att, window_s=budget.window_s, settle_s=min(budget.settle_s, max(0.0, t[-1] - budget.window_s)),
+                               convention=budget.convention)
+    assumptions = {
+        "structure": "linear inverse model (mbs_jitter.linear.inverse_model) at the scenario's tilts, "
+                     "J_Gear added on each joint axis; joint angles small about the tilt",
+        "structure_dt_s": H,
+        "structure_discretisation": "exact zero-order hold (matrix exponential)",
+        "sadm_dt_s": cfg.dt_s,
+        "sadm_coupling": "SadmStepper 'local' scheme: joint integrated at the fine step with J_loc = 1/D_ii, "
+                         "rest torque held over the structure step",
+        "sadm_fidelity": cfg.fidelity,
+        "drive_sense": "one driver; all wings turn the same way about the hub axis of the first wing",
+        "control": f"PD of Eq. (14) on the total static inertia, w_des = {aocs.w_des_rad_s} rad/s, "
+                   f"zeta = {aocs.zeta}, saturation {aocs.torque_limit_Nm} N m, sampled at "
+                   f"{aocs.control_rate_hz} Hz (zero-order hold), perfect sensors",
+        "kp_per_s": kp.tolist(),
+        "kv_Nms": kv.tolist(),
+        "disturbances": "SADM torques (joint torque and rotor reaction on the hub) only",
+        "line_of_sight": "hub attitude about x_b and y_b (payload rigid on the hub); z_b reported",
+        "metrics": metrics.assumptions.as_dict(),
+        "sadm_assumptions": cfg.assumptions(),
+        "spacecraft_assumptions": list(sc.all_assumptions()),
+    }
+    return CaseResult(
+        mu=int(mu), n_red=float(n_red), t_s=t, att_rad=att, t_store_s=budget.store_dt_s * np.arange(ns + 1),
+        outputs=store_y[: ns + 1], input_means=store_u[:ns], output_names=structure.outputs,
+        input_names=_input_names(structure.joints), joints=structure.joints, metrics=metrics,
+        requirements={"ape_rad": budget.ape_requirement_rad, "rpe_rad": budget.rpe_requirement_rad},
+        wall_s=wall, complete=complete and done == n_total, assumptions=assumptions,
+    )

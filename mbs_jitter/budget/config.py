@@ -1,0 +1,126 @@
+"""The ``[aocs]`` and ``[budget]`` tables of a scenario: attitude control and the jitter budget.
+
+Every field carries its unit and its source (``paper`` or ``assumption``) in the field's
+metadata, as :class:`mbs_jitter.sadm.params.SadmConfig` does. The scenario loader
+(:func:`mbs_jitter.scenario.load_scenario`) validates them and names the file, key and line
+of a bad value.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+__all__ = ["AocsConfig", "BudgetConfig", "PAPER", "ASSUMPTION"]
+
+PAPER = "paper"
+ASSUMPTION = "assumption"
+
+
+def _f(default: Any, source: str, unit: str, description: str, **bounds: Any) -> Any:
+    return Field(default, description=f"{description} [{unit}]", json_schema_extra={"source": source, "unit": unit},
+                 **bounds)
+
+
+class _Table(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+
+    def sources(self) -> dict[str, str]:
+        """Field name -> ``paper`` or ``assumption``."""
+        return {n: (f.json_schema_extra or {}).get("source", ASSUMPTION) for n, f in type(self).model_fields.items()}
+
+    def units(self) -> dict[str, str]:
+        """Field name -> unit."""
+        return {n: (f.json_schema_extra or {}).get("unit", "-") for n, f in type(self).model_fields.items()}
+
+    def assumptions(self) -> dict[str, Any]:
+        """The fields that are assumptions of this project (not the paper's), with their values."""
+        return {k: getattr(self, k) for k, s in self.sources().items() if s == ASSUMPTION}
+
+
+class AocsConfig(_Table):
+    """Attitude control of the paper's section 3 (Eq. 14): PD per axis on the total static inertia.
+
+    The gains follow from ``w_des`` and ``zeta`` and the diagonal of the spacecraft's inertia
+    about its centre of mass (joints at their tilt, flexible modes ignored). Sensors are
+    perfect; the wheels are ideal torque sources but for the saturation.
+    """
+
+    w_des_rad_s: float = _f(0.06, PAPER, "rad/s", "desired closed-loop pulsation w_des", gt=0.0, le=100.0)
+    zeta: float = _f(0.7, PAPER, "-", "desired closed-loop damping ratio zeta_des", gt=0.0, le=10.0)
+    torque_limit_Nm: float = _f(0.01, PAPER, "N m", "wheel torque saturation, per axis", gt=0.0, le=100.0)
+    control_rate_hz: float = _f(
+        100.0, ASSUMPTION, "Hz",
+        "rate of the digital PD (sample and zero-order hold); an integer divisor of the structure rate",
+        gt=0.0, le=1.0e5,
+    )
+    attitude_reference_rad: tuple[float, float, float] = _f((0.0, 0.0, 0.0), PAPER, "rad",
+                                                            "attitude reference theta_SC,ref (x, y, z)")
+
+
+class BudgetConfig(_Table):
+    """The jitter budget: requirements, metrics, the paper's sweep and the simulation steps."""
+
+    ape_requirement_rad: float = _f(180e-6, PAPER, "rad", "APE requirement (each axis of the line of sight)", gt=0.0)
+    rpe_requirement_rad: float = _f(25e-9, PAPER, "rad", "RPE requirement over the window", gt=0.0)
+    window_s: float = _f(0.1, PAPER, "s", "window Delta t of the RPE requirement", gt=0.0)
+    settle_s: float = _f(100.0, PAPER, "s", "settling time discarded before the statistics", ge=0.0)
+    duration_s: float = _f(1000.0, PAPER, "s", "simulated duration of each case", gt=0.0, le=1.0e5)
+    convention: Literal["centred", "disjoint"] = _f(
+        "centred", ASSUMPTION, "-", "window convention of the MPE/RPE (mbs_jitter.pointing)")
+    mu: tuple[int, ...] = _f((1, 2, 4, 8, 16, 32, 64), PAPER, "-", "micro-step ratios of the sweep")
+    n_red: tuple[float, ...] = _f((180.0,), PAPER, "-", "gearbox reductions of the sweep")
+    structure_dt_s: float = _f(
+        1.0e-3, ASSUMPTION, "s",
+        "structure step (exact zero-order-hold discretisation) = SADM co-simulation macro step",
+        gt=0.0, le=0.1)
+    store_dt_s: float = _f(
+        1.0e-2, ASSUMPTION, "s",
+        "step of the histories written to the results file (the metrics use every structure step)",
+        gt=0.0, le=10.0)
+    los_axes: tuple[str, ...] = _f(("x", "y"), PAPER, "-", "hub axes that make the line of sight (z reported)")
+    fsm_n_red: float = _f(160.0, PAPER, "-", "gearbox reduction of the mirror case (paper section 4.3)", ge=1.0)
+    fsm_mu: int = _f(64, PAPER, "-", "micro-step ratio of the mirror case", ge=1)
+    fsm_switch_on_s: float = _f(100.0, PAPER, "s", "time the mirror loop is switched on", ge=0.0)
+    fsm_delays_ms: tuple[float, ...] = _f((1.0, 10.0, 20.0), PAPER, "ms", "CCD delays of the mirror designs")
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        if not self.mu or any(m < 1 or m > 256 for m in self.mu):
+            raise ValueError(f"mu must list micro-step ratios in [1, 256], got {list(self.mu)}")
+        if not self.n_red or any(not (1.0 <= n <= 1e5) for n in self.n_red):
+            raise ValueError(f"n_red must list reductions in [1, 1e5], got {list(self.n_red)}")
+        if self.settle_s + self.window_s >= self.duration_s:
+            raise ValueError(f"settle_s + window_s = {self.settle_s + self.window_s} s must be below "
+                             f"duration_s = {self.duration_s} s")
+        ratio = self.store_dt_s / self.structure_dt_s
+        if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+            raise ValueError(f"store_dt_s = {self.store_dt_s} s must be an integer multiple of "
+                             f"structure_dt_s = {self.structure_dt_s} s")
+        bad = [a for a in self.los_axes if a not in ("x", "y", "z")]
+        if bad or not self.los_axes:
+            raise ValueError(f"los_axes must be hub axes among 'x', 'y', 'z', got {list(self.los_axes)}")
+        if any(not np.isfinite(d) or d < 0 for d in self.fsm_delays_ms):
+            raise ValueError(f"fsm_delays_ms must be finite and >= 0, got {list(self.fsm_delays_ms)}")
+        return self
+
+    def with_updates(self, **changes: Any) -> "BudgetConfig":
+        """A new validated table with ``changes`` applied."""
+        return type(self).model_validate({**self.model_dump(), **changes})
+
+
+def control_every(aocs: AocsConfig, structure_dt_s: float) -> int:
+    """Structure steps per control update (the controller period over the structure step).
+
+    Raises
+    ------
+    ValueError
+        If the control period is not an integer multiple of the structure step.
+    """
+    r = 1.0 / (aocs.control_rate_hz * structure_dt_s)
+    if r < 1.0 - 1e-9 or abs(r - round(r)) > 1e-6:
+        raise ValueError(f"[aocs] control_rate_hz = {aocs.control_rate_hz} Hz: its period must be an integer "
+                         f"multiple of the structure step {structure_dt_s} s")
+    return int(round(r))
