@@ -1,0 +1,201 @@
+"""The Exudyn adapter: the spacecraft as a multibody system (the only module importing exudyn).
+
+Hub: a rigid body on an Euler-parameter node at the hub frame origin (Rb). Each appendage:
+an Exudyn ``ObjectFFRFreducedOrder`` (floating frame at its interface point P, axes Ra at
+the joint's initial tilt) built from :mod:`mbs_jitter.hifi.ffrf`; revolute appendages on an
+``ObjectJointRevoluteZ`` about the drive axis, rigid ones clamped by an ``ObjectJointGeneric``.
+Each revolute joint carries an ``ObjectConnectorTorsionalSpringDamper`` of zero stiffness and
+damping whose ``torque`` parameter is the drive torque of the current step (the SADM's); the
+hub carries a body-fixed torque load (attitude control and the drive's rotor reaction).
+No renderer is started. The markers on the flexible bodies are rigid-node markers on the
+floating frame: with fixed-interface modes the interface point does not move in the frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+
+import exudyn as exu
+import exudyn.itemInterface as eii
+from exudyn.rigidBodyUtilities import EulerParameters2G, RigidBodyInertia, RotationMatrix2EulerParameters
+
+from mbs_jitter.errors import ModelError
+from mbs_jitter.hifi.ffrf import FfrfInvariants, invariants_from_hybrid
+from mbs_jitter.spacecraft import Spacecraft
+
+__all__ = ["HifiModel", "build_model", "joint_frame"]
+
+
+def joint_frame(axis) -> np.ndarray:
+    """(3, 3) a rotation whose third column is the unit ``axis`` (the joint's z axis)."""
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    t = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = t - a * (t @ a)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(a, x), a])
+
+
+def _matrix_container(A: np.ndarray):
+    mc = exu.MatrixContainer()
+    mc.SetWithDenseMatrix(np.asarray(A, float), useDenseMatrix=False)
+    return mc
+
+
+@dataclass(frozen=True)
+class _BodyItems:
+    name: str
+    node_rigid: int
+    node_modal: int
+    obj: int
+    marker: int
+    joint: int
+    torque_connector: int | None
+    torque_load: int | None
+    axis_b: np.ndarray  # joint axis in Rb (revolute) or zeros
+    invariants: FfrfInvariants
+
+
+class HifiModel:
+    """One Exudyn system of a spacecraft, at the tilts of ``sc`` (engine state held inside).
+
+    Use :func:`build_model`. The attributes are read-only views of what was built; the
+    engine objects are private (``_mbs``, ``_sc``) and only the functions of this package
+    touch them.
+
+    Attributes
+    ----------
+    spacecraft : the spacecraft it was built from.
+    bodies : name -> FFRF invariants used for each appendage.
+    joint_names : the revolute appendages, in the order of ``spacecraft.joints``.
+    assumptions : statements the model rests on.
+    """
+
+    def __init__(self, sc: Spacecraft, bodies: Mapping[str, FfrfInvariants]):
+        self.spacecraft = sc
+        self.bodies = dict(bodies)
+        self._sc = exu.SystemContainer()
+        mbs = self._sc.AddSystem()
+        self._mbs = mbs
+        hub = sc.hub
+        inertia = RigidBodyInertia(mass=hub.mass_kg, inertiaTensor=np.asarray(hub.inertia_kg_m2, float),
+                                   com=np.asarray(hub.com_m, float), inertiaTensorAtCOM=True)
+        self._hub_node = mbs.AddNode(eii.NodeRigidBodyEP(referenceCoordinates=[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]))
+        self._hub = mbs.AddObject(eii.ObjectRigidBody(physicsMass=inertia.mass, physicsInertia=inertia.GetInertia6D(),
+                                                      physicsCenterOfMass=inertia.com, nodeNumber=self._hub_node))
+        self._hub_marker_node = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=self._hub_node))
+        self._hub_torque = mbs.AddLoad(eii.LoadTorqueVector(markerNumber=self._hub_marker_node,
+                                                            loadVector=[0.0, 0.0, 0.0], bodyFixed=True))
+        items = []
+        for app in sc.appendages:
+            inv = self.bodies[app.name]
+            T = app.frame_rotation()
+            ep = RotationMatrix2EulerParameters(T)
+            nr = mbs.AddNode(eii.NodeRigidBodyEP(referenceCoordinates=list(app.attachment_m) + list(ep)))
+            N = inv.n_modes
+            ng = mbs.AddNode(eii.NodeGenericODE2(numberOfODE2Coordinates=N, referenceCoordinates=[0.0] * N,
+                                                 initialCoordinates=[0.0] * N, initialCoordinates_t=[0.0] * N))
+            obj = mbs.AddObject(eii.ObjectFFRFreducedOrder(
+                nodeNumbers=[nr, ng],
+                massMatrixReduced=_matrix_container(inv.mode_mass),
+                stiffnessMatrixReduced=_matrix_container(inv.mode_stiffness),
+                dampingMatrixReduced=_matrix_container(inv.mode_damping),
+                modeBasis=np.asarray(inv.mode_basis), referencePositions=np.asarray(inv.nodes_m).reshape(-1),
+                physicsMass=inv.mass_kg, physicsInertia=np.asarray(inv.inertia_P_kg_m2),
+                physicsCenterOfMass=np.asarray(inv.com_m),
+                mPsiTildePsi=np.asarray(inv.m_psi_tilde_psi), mPsiTildePsiTilde=np.asarray(inv.m_psi_tilde_psi_tilde),
+                mPhitTPsi=np.asarray(inv.m_phit_psi), mPhitTPsiTilde=np.asarray(inv.m_phit_psi_tilde),
+                mXRefTildePsi=np.asarray(inv.m_xref_tilde_psi),
+                mXRefTildePsiTilde=np.asarray(inv.m_xref_tilde_psi_tilde),
+                computeFFRFterms=True,
+                visualization=eii.VObjectFFRFreducedOrder(show=False)))
+            mk = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=nr))
+            mh = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=self._hub, localPosition=list(app.attachment_m)))
+            if app.is_revolute:
+                Rj = joint_frame(app.connection.axis)  # joint frame in Ra
+                R0 = T @ Rj  # joint frame in Rb (hub at identity)
+                jt = mbs.AddObject(eii.ObjectJointRevoluteZ(markerNumbers=[mh, mk], rotationMarker0=R0,
+                                                            rotationMarker1=Rj,
+                                                            visualization=eii.VObjectJointRevoluteZ(show=False)))
+                tc = mbs.AddObject(eii.ObjectConnectorTorsionalSpringDamper(
+                    markerNumbers=[mh, mk], stiffness=0.0, damping=0.0, rotationMarker0=R0, rotationMarker1=Rj,
+                    offset=0.0, torque=0.0, visualization=eii.VObjectConnectorTorsionalSpringDamper(show=False)))
+                axis_b = T @ np.asarray(app.connection.axis, float)
+                # the drive torque on the array, about the axis in Ra (body-fixed; the hub's reaction is
+                # part of the hub torque load): a load is set at a third of a connector parameter's cost
+                tl = mbs.AddLoad(eii.LoadTorqueVector(markerNumber=mk, loadVector=[0.0, 0.0, 0.0], bodyFixed=True))
+            else:
+                jt = mbs.AddObject(eii.ObjectJointGeneric(markerNumbers=[mh, mk], constrainedAxes=[1] * 6,
+                                                          rotationMarker0=T, rotationMarker1=np.eye(3),
+                                                          visualization=eii.VObjectJointGeneric(show=False)))
+                tc = tl = None
+                axis_b = np.zeros(3)
+            items.append(_BodyItems(app.name, nr, ng, obj, mk, jt, tc, tl, axis_b, inv))
+        self._items = tuple(items)
+        self.joint_names = tuple(a.name for a in sc.joints)
+        mbs.Assemble()
+        asm = [f"hub rigid; appendages as Exudyn FFRF reduced-order bodies ({', '.join(f'{i.name}: {i.invariants.n_modes} modes' for i in items)})",
+               "Euler-parameter nodes; revolute joints ObjectJointRevoluteZ; rigid appendages clamped"]
+        extra = [s for i in items for s in (f"{i.name}: {a}" for a in i.invariants.assumptions)]
+        self.assumptions = tuple(dict.fromkeys(asm + list(sc.assumptions) + extra))
+
+    # --- read-only views used by the linearisation and the simulation
+    def item(self, name: str) -> _BodyItems:
+        """The engine items of appendage ``name``."""
+        for it in self._items:
+            if it.name == name:
+                return it
+        raise ModelError(f"high-fidelity model: no appendage named {name!r} (have {[i.name for i in self._items]})")
+
+    @property
+    def joint_items(self) -> tuple[_BodyItems, ...]:
+        """The revolute appendages' items, in the order of ``joint_names``."""
+        return tuple(self.item(n) for n in self.joint_names)
+
+    def n_ode2(self) -> int:
+        """Number of second-order coordinates of the system."""
+        return int(self._mbs.systemData.GetODE2Coordinates().size)
+
+    def rotation_jacobian(self, node: int) -> tuple[int, np.ndarray]:
+        """(first EP coordinate index, (3, 4) G) so that a small global rotation is ``G dp``."""
+        mbs = self._mbs
+        i0 = int(mbs.GetNodeODE2Index(node)) + 3
+        ep = np.asarray(mbs.GetNodeOutput(node, exu.OutputVariableType.Coordinates, exu.ConfigurationType.Reference))[3:7]
+        return i0, np.asarray(EulerParameters2G(ep))
+
+
+def build_model(sc: Spacecraft, *, bodies: Mapping[str, FfrfInvariants] | None = None,
+                gear_inertia_kgm2: float = 0.0) -> HifiModel:
+    """Build the Exudyn system of a spacecraft at its current joint tilts.
+
+    Parameters
+    ----------
+    sc : the spacecraft (appendage modal models, joints and tilts).
+    bodies : optional FFRF invariants per appendage name (e.g. :func:`~mbs_jitter.hifi.ffrf.invariants_from_mesh`
+        of a solid mesh); the others are built from the appendage's hybrid model.
+    gear_inertia_kgm2 : gearbox output inertia ``J_Gear`` added about each revolute joint's axis
+        (kg m^2, >= 0; the SADM co-simulation needs it, the comparison with the linear model not).
+
+    Returns
+    -------
+    HifiModel
+    """
+    if not (np.isfinite(gear_inertia_kgm2) and gear_inertia_kgm2 >= 0.0):
+        raise ModelError(f"high-fidelity model: gear_inertia_kgm2 = {gear_inertia_kgm2!r} must be >= 0")
+    given = dict(bodies or {})
+    unknown = set(given) - {a.name for a in sc.appendages}
+    if unknown:
+        raise ModelError(f"high-fidelity model: bodies given for unknown appendages {sorted(unknown)}")
+    out = {}
+    for app in sc.appendages:
+        if app.name in given:
+            inv = given[app.name]
+            if not isinstance(inv, FfrfInvariants):
+                raise ModelError(f"high-fidelity model: bodies[{app.name!r}] must be FfrfInvariants")
+        else:
+            extra = (app.connection.axis, gear_inertia_kgm2) if (app.is_revolute and gear_inertia_kgm2 > 0) else None
+            inv = invariants_from_hybrid(app.modal, extra_axis_inertia=extra)
+        out[app.name] = inv
+    return HifiModel(sc, out)

@@ -1,0 +1,245 @@
+"""Nonlinear run of the Exudyn model: SADM co-simulation on the joints, PD attitude control on the hub.
+
+Coupling (one macro step H = the multibody step, default 1 ms), in a pre-step function:
+
+1. read the hub attitude (Tait-Bryan xyz of its Euler parameters) and body rate, the
+   joints' relative angles and rates (from the torque connectors) and the modal coordinates;
+2. attitude control: ``T = sat(-K_v (K_p att + rate), +-T_max)`` per hub axis (paper Eq. 14);
+3. SADM (:class:`mbs_jitter.sadm.cosim.SadmStepper`, scheme ``"local"``, the recommended
+   one at a 1 ms step): the fine kernel advances over ``[t, t + H]`` from the joint angle
+   (measured from the initial tilt) and rate, integrating the joint with the local inertia
+   ``J_loc`` (the wing's rigid inertia about the axis plus ``J_Gear``) and the rest torque of
+   the structure on the joint from the previous step,
+   ``T_rest = J_loc (omega_k - omega_{k-1}) / H - Cbar_{k-1}``;
+4. its mean torque ``Cbar`` over the step is the connector torque (on the array, reaction
+   on the hub); the rotor's reaction (``hub_torque_mean + Cbar``, about the joint axis) is
+   added to the hub torque; the multibody step (generalised-alpha) follows.
+
+The wings carry ``J_Gear`` about their axes (the stepper's structure model must). The
+results are an ``xarray.Dataset`` (dims ``time``, ``joint``, ``mode``) with units and
+assumptions, so :mod:`mbs_jitter.pointing` and the FSM loop take its line of sight unchanged.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+import exudyn as exu
+
+from mbs_jitter.aocs import PDAttitudeControl, REFERENCE_PD
+from mbs_jitter.errors import ModelError
+from mbs_jitter.hifi.model import HifiModel, build_model
+from mbs_jitter.sadm.cosim import SadmStepper
+from mbs_jitter.sadm.params import SadmConfig
+from mbs_jitter.spacecraft import Spacecraft
+
+__all__ = ["HifiRunConfig", "HifiRun", "simulate"]
+
+_OVT = exu.OutputVariableType
+
+
+@dataclass(frozen=True)
+class HifiRunConfig:
+    """Options of a nonlinear run.
+
+    Attributes
+    ----------
+    duration_s : simulated time, s (> 0).
+    dt_s : multibody step = SADM macro step, s (an integer multiple of the SADM fine step).
+    spectral_radius : generalised-alpha spectral radius at infinity (numerical damping), in [0, 1].
+    record_modes : record the modal coordinates of every appendage at every step.
+    """
+
+    duration_s: float = 10.0
+    dt_s: float = 1e-3
+    spectral_radius: float = 0.9
+    record_modes: bool = True
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.duration_s) and self.duration_s > 0):
+            raise ModelError(f"hifi run: field 'duration_s' = {self.duration_s!r} must be > 0")
+        if not (np.isfinite(self.dt_s) and 0 < self.dt_s <= 0.01):
+            raise ModelError(f"hifi run: field 'dt_s' = {self.dt_s!r} must be in (0, 0.01] s")
+        if not (0.0 <= self.spectral_radius <= 1.0):
+            raise ModelError(f"hifi run: field 'spectral_radius' = {self.spectral_radius!r} must be in [0, 1]")
+
+
+@dataclass(frozen=True)
+class HifiRun:
+    """A nonlinear run: the labelled data and the timing.
+
+    Attributes
+    ----------
+    dataset : xarray.Dataset (see :func:`simulate`).
+    wall_s : wall-clock time of the integration loop, s.
+    wall_sadm_s : of which in the SADM stepper, s.
+    wall_io_s : of which reading states and setting loads in the pre-step function, s.
+    """
+
+    dataset: object
+    wall_s: float
+    wall_sadm_s: float
+    wall_io_s: float
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated time over wall time (> 1: faster than real time)."""
+        return float(self.dataset.attrs["duration_s"]) / self.wall_s
+
+    def line_of_sight(self) -> tuple[np.ndarray, np.ndarray]:
+        """(time (n,), s; line of sight (n, 2), rad): hub attitude about x_b and y_b."""
+        ds = self.dataset
+        return np.asarray(ds["time"].values), np.column_stack([ds["att_x"].values, ds["att_y"].values])
+
+
+def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitudeControl = REFERENCE_PD,
+             model: HifiModel | None = None, progress=None) -> HifiRun:
+    """Run the nonlinear model.
+
+    Parameters
+    ----------
+    sc : the spacecraft (joints at their initial tilts).
+    cfg : run options.
+    sadm : the drive mechanism (``n_wings`` must equal the number of revolute joints).
+    pd : attitude control law (gains from the total static inertia, torque saturation).
+    model : an already built model of ``sc`` with ``J_Gear`` (else built here).
+    progress : optional callable ``progress(fraction)`` called about 100 times.
+
+    Returns
+    -------
+    HifiRun with ``dataset`` variables ``att_x/y/z`` [rad], ``rate_x/y/z`` [rad/s],
+    ``torque_pd`` (time, axis) [N m], ``theta``/``thetad``/``torque_sadm`` (time, joint)
+    [rad, rad/s, N m] and, when recorded, ``eta`` (time, mode) [kg^1/2 m].
+    """
+    import xarray as xr
+
+    if len(sc.joints) != sadm.n_wings:
+        raise ModelError(f"hifi run: the SADM drives n_wings = {sadm.n_wings} wings but the spacecraft has "
+                         f"{len(sc.joints)} revolute joints ({[a.name for a in sc.joints]})")
+    if model is None:
+        model = build_model(sc, gear_inertia_kgm2=sadm.j_gear_kgm2)
+    mbs = model._mbs
+    joints = model.joint_items
+    nj = len(joints)
+    H = cfg.dt_s
+    n = int(round(cfg.duration_s / H))
+    J_loc = np.array([float(j.axis_b @ (model.spacecraft.appendage(j.name).frame_rotation()
+                                        @ j.invariants.inertia_P_kg_m2
+                                        @ model.spacecraft.appendage(j.name).frame_rotation().T) @ j.axis_b)
+                      for j in joints])
+    stepper = SadmStepper(sadm, H, scheme="local", joint_inertia_kgm2=J_loc)
+    kp, kv = pd.gains(np.diag(sc.mass_properties().inertia_com_kg_m2))
+    tmax = pd.torque_limit_Nm
+    modal_nodes = [it.node_modal for it in model._items]
+    n_modes = sum(it.invariants.n_modes for it in model._items)
+    mode_names = [f"{it.name}_eta{i + 1}" for it in model._items for i in range(it.invariants.n_modes)]
+    rec = {k: np.zeros((n + 1, 3)) for k in ("att", "rate", "tpd")}
+    rec.update({k: np.zeros((n + 1, nj)) for k in ("theta", "thetad", "cm")})
+    eta = np.zeros((n + 1, n_modes)) if cfg.record_modes else None
+    hub_node, hub_load = model._hub_node, model._hub_torque
+    tcs = [j.torque_connector for j in joints]
+    axes_b = np.array([j.axis_b for j in joints]).reshape(nj, 3)
+    tls = [j.torque_load for j in joints]
+    axes_a = np.array([model.spacecraft.appendage(j.name).connection.axis for j in joints]).reshape(nj, 3)
+    state = {"k": 0, "w_prev": np.zeros(nj), "c_prev": np.zeros(nj), "sadm": 0.0, "io": 0.0}
+    every = max(1, n // 100)
+
+    def sample(k: int) -> None:
+        att = np.asarray(mbs.GetNodeOutput(hub_node, _OVT.Rotation))
+        rate = np.asarray(mbs.GetNodeOutput(hub_node, _OVT.AngularVelocityLocal))
+        rec["att"][k] = att
+        rec["rate"][k] = rate
+        for i, tc in enumerate(tcs):
+            rec["theta"][k, i] = mbs.GetObjectOutput(tc, _OVT.Rotation)
+            rec["thetad"][k, i] = mbs.GetObjectOutput(tc, _OVT.AngularVelocityLocal)
+        if eta is not None:
+            off = 0
+            for nd in modal_nodes:
+                q = mbs.GetNodeOutput(nd, _OVT.Coordinates)
+                eta[k, off:off + len(q)] = q
+                off += len(q)
+
+    def pre_step(mbs_, t):
+        k = state["k"]
+        if k >= n:
+            return True
+        t0 = time.perf_counter()
+        sample(k)
+        att, rate = rec["att"][k], rec["rate"][k]
+        tpd = np.clip(-kv * (kp * att + rate), -tmax, tmax)
+        th, om = rec["theta"][k], rec["thetad"][k]
+        t1 = time.perf_counter()
+        rest = (J_loc * (om - state["w_prev"]) / H - state["c_prev"]) if k > 0 else np.zeros(nj)
+        out = stepper.advance(th, om, rest_torque_Nm=rest)
+        t2 = time.perf_counter()
+        cbar = out.torque_mean_Nm
+        # on the hub: the reaction -Cbar and the rotor's reaction, together hub_torque_mean, about the axis
+        hub_t = tpd + out.hub_torque_mean_Nm @ axes_b
+        for i, tl in enumerate(tls):
+            mbs_.SetLoadParameter(tl, "loadVector", (float(cbar[i]) * axes_a[i]).tolist())
+        mbs_.SetLoadParameter(hub_load, "loadVector", hub_t.tolist())
+        rec["tpd"][k] = tpd
+        rec["cm"][k] = cbar
+        state["w_prev"], state["c_prev"] = om.copy(), cbar
+        state["k"] = k + 1
+        state["sadm"] += t2 - t1
+        state["io"] += (t1 - t0) + (time.perf_counter() - t2)
+        if progress is not None and k % every == 0:
+            progress(k / n)
+        return True
+
+    mbs.SetPreStepUserFunction(pre_step)
+    mbs.Assemble()
+    ss = exu.SimulationSettings()
+    ss.timeIntegration.numberOfSteps = n
+    ss.timeIntegration.endTime = n * H
+    ss.timeIntegration.verboseMode = 0
+    ss.timeIntegration.generalizedAlpha.spectralRadius = cfg.spectral_radius
+    ss.timeIntegration.newton.useModifiedNewton = True  # Jacobian kept over steps: 10x cheaper, same results (test)
+    ss.solution.file.write = False
+    ss.solution.sensors.writePeriod = 1e9
+    ss.displayStatistics = False
+    ss.displayComputationTime = False
+    t_start = time.perf_counter()
+    exu.SolveDynamic(mbs, ss)
+    wall = time.perf_counter() - t_start
+    sample(n)
+    rec["tpd"][n] = rec["tpd"][n - 1]
+    rec["cm"][n] = rec["cm"][n - 1]
+    t = np.arange(n + 1) * H
+    jn = list(model.joint_names)
+    data = {
+        "att_x": ("time", rec["att"][:, 0], {"units": "rad", "long_name": "hub attitude about x_b (line of sight)"}),
+        "att_y": ("time", rec["att"][:, 1], {"units": "rad", "long_name": "hub attitude about y_b (line of sight)"}),
+        "att_z": ("time", rec["att"][:, 2], {"units": "rad", "long_name": "hub attitude about z_b"}),
+        "rate_x": ("time", rec["rate"][:, 0], {"units": "rad/s"}),
+        "rate_y": ("time", rec["rate"][:, 1], {"units": "rad/s"}),
+        "rate_z": ("time", rec["rate"][:, 2], {"units": "rad/s"}),
+        "torque_pd": (("time", "axis"), rec["tpd"], {"units": "N m", "long_name": "attitude control torque on the hub (Rb), held over the step"}),
+        "theta": (("time", "joint"), rec["theta"], {"units": "rad", "long_name": "joint angle from the initial tilt"}),
+        "thetad": (("time", "joint"), rec["thetad"], {"units": "rad/s", "long_name": "joint rate"}),
+        "torque_sadm": (("time", "joint"), rec["cm"], {"units": "N m", "long_name": "SADM torque on the array, mean over the step"}),
+    }
+    if eta is not None:
+        data["eta"] = (("time", "mode"), eta, {"units": "kg^1/2 m", "long_name": "modal coordinates (mass-normalised)"})
+    coords = {"time": ("time", t, {"units": "s"}), "joint": jn, "axis": ["x", "y", "z"]}
+    if eta is not None:
+        coords["mode"] = mode_names
+    assumptions = list(model.assumptions) + [
+        f"SADM co-simulation, scheme 'local', macro step {H:g} s, fine step {sadm.dt_s:g} s; the rest torque on "
+        "the joint lags one macro step; the mean SADM torque of a step is held over the multibody step",
+        f"SADM local inertia J_loc = {', '.join(f'{v:.4g}' for v in J_loc)} kg m^2 (rigid wing about its axis + J_Gear)",
+        f"attitude control PD (Eq. 14), w_des = {pd.w_des_rad_s:g} rad/s, zeta = {pd.zeta:g}, "
+        f"saturation {pd.torque_limit_Nm:g} N m, evaluated at the start of each step",
+        f"generalised-alpha, step {H:g} s, spectral radius {cfg.spectral_radius:g}",
+        "line of sight = hub attitude about x_b, y_b (Tait-Bryan xyz angles of the hub)",
+    ]
+    attrs = {"duration_s": n * H, "dt_s": H, "mu": sadm.mu, "scenario": sc.name,
+             "tilts_deg": str({k: float(np.degrees(v)) for k, v in sc.tilts_rad().items()}),
+             "assumptions": list(dict.fromkeys(assumptions)), "model": "mbs_jitter.hifi (Exudyn FFRF)",
+             "exudyn_version": exu.__version__}
+    ds = xr.Dataset(data, coords=coords, attrs=attrs)
+    return HifiRun(ds, wall, state["sadm"], state["io"])
