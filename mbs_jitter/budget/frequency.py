@@ -1,0 +1,120 @@
+"""Frequency-domain budget of stationary cases, and the torque-to-line-of-sight response.
+
+Linear closed loop: the structure (with ``J_Gear``), the continuous PD of Eq. (14), and each
+SADM as a linear drive train: the gearbox spring ``K_Gear`` and a viscous slope (``B_dynGear`` plus
+the regularised Coulomb friction's slope at the nominal output speed) between the motor-side
+angle ``u = theta_rotor / N_red`` and the joint. The motor barely feels the load (it sees
+``K_Gear / N_red^2``, 0.3 N m/rad with the reference values, against its magnetic stiffness of
+about 56 N m/rad), so ``u`` from a rigid-load SADM run is a displacement source: the line of
+sight is ``H(j w) U(j w)``, and the metrics follow from the line spectrum with the exact weights
+(:func:`mbs_jitter.pointing.metric_variances_from_lines`). Valid when the array slides (fine
+micro-steps); at full step the array sticks between steps and the linear drive train is an
+approximation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mbs_jitter.budget.closed_loop import DiscreteStructure
+from mbs_jitter.pointing import FrequencyDomainMetrics, metric_variances_from_lines
+from mbs_jitter.sadm.params import SadmConfig
+
+__all__ = ["drive_slope_Nms_per_rad", "closed_loop_matrices", "los_response", "torque_to_los_response",
+           "FrequencyBudget", "frequency_budget"]
+
+
+def drive_slope_Nms_per_rad(cfg: SadmConfig) -> float:
+    """Viscous slope of the gearbox friction at the nominal output speed [N m s/rad]."""
+    w = np.deg2rad(cfg.omega_sa_deg_s)
+    e2 = cfg.gear_friction_eps_rad_s ** 2
+    return float(cfg.b_dyn_gear_nms_per_rad + cfg.b_st_gear_nm * e2 / (w * w + e2) ** 1.5)
+
+
+def _continuous(structure: DiscreteStructure):
+    G = structure.continuous
+    return (np.asarray(G.A, float), np.asarray(G.B, float), np.asarray(G.C, float)[: structure.c_out.shape[0]])
+
+
+def closed_loop_matrices(structure: DiscreteStructure, kp, kv, k_gear: float | None, c_drive: float):
+    """(A_cl, B) of the structure with the PD (and the drive-train spring when ``k_gear`` is given).
+
+    Inputs of B: the structure's (T_x, T_y, T_z, Cm_j...). The PD is continuous here.
+    """
+    A, B, C = _continuous(structure)
+    nw = len(structure.joints)
+    F = np.zeros((B.shape[1], C.shape[0]))
+    for i in range(3):
+        F[i, i] = -kv[i] * kp[i]
+        F[i, 3 + i] = -kv[i]
+    if k_gear is not None:
+        for w in range(nw):
+            F[3 + w, 6 + 2 * w] = -k_gear
+            F[3 + w, 7 + 2 * w] = -c_drive
+    return A + B @ F @ C, B, C
+
+
+def _solve(A, B, C, s):
+    n = A.shape[0]
+    out = np.empty((s.size, C.shape[0], B.shape[1]), complex)
+    eye = np.eye(n)
+    for k, sk in enumerate(s):
+        out[k] = C @ np.linalg.solve(sk * eye - A, B)
+    return out
+
+
+def torque_to_los_response(structure: DiscreteStructure, kp, kv, freq_hz) -> dict[str, np.ndarray]:
+    """|att_a / C| [rad/(N m)] per axis for the synchronised SADM torque ``Cm_i = s_i C``, PD closed."""
+    A, B, C = closed_loop_matrices(structure, kp, kv, None, 0.0)
+    b = B[:, 3:] @ structure.sense
+    H = _solve(A, b[:, None], C[:3], 2j * np.pi * np.asarray(freq_hz, float))[:, :, 0]
+    return {a: np.abs(H[:, i]) for i, a in enumerate("xyz")}
+
+
+def los_response(structure: DiscreteStructure, kp, kv, cfg: SadmConfig, freq_hz) -> np.ndarray:
+    """(nf, 3) complex response att_{x,y,z} / u of the motor-side angle ``u`` (all wings), rad/rad."""
+    kg = cfg.k_gear_nm_per_rad
+    A, B, C = closed_loop_matrices(structure, kp, kv, kg, drive_slope_Nms_per_rad(cfg))
+    b = kg * (B[:, 3:] @ structure.sense)
+    return _solve(A, b[:, None], C[:3], 2j * np.pi * np.asarray(freq_hz, float))[:, :, 0]
+
+
+@dataclass(frozen=True)
+class FrequencyBudget:
+    """Frequency-domain metrics of the line of sight (RMS, rad) from a line spectrum of ``u``."""
+
+    metrics: FrequencyDomainMetrics
+    freq_hz: np.ndarray
+    los_amplitude_rad: np.ndarray
+    assumptions: dict
+
+
+def frequency_budget(structure: DiscreteStructure, kp, kv, cfg: SadmConfig, t_s, rotor_angle_rad, *,
+                     window_s: float = 0.1, convention: str = "centred", f_max_hz: float = 200.0) -> FrequencyBudget:
+    """RMS APE/MPE/RPE of the stationary line of sight from a rotor-angle history of a SADM run.
+
+    Parameters
+    ----------
+    t_s, rotor_angle_rad : (n,) uniform history of the rotor angle (motor side), s and rad; the
+        linear trend (the commanded motion) is removed.
+    f_max_hz : highest line kept, Hz.
+    """
+    t = np.asarray(t_s, float)
+    u = np.asarray(rotor_angle_rad, float) / cfg.n_red
+    p = np.polyfit(t - t[0], u, 1)
+    u = u - np.polyval(p, t - t[0])
+    n = u.size
+    dt = float(np.mean(np.diff(t)))
+    U = np.fft.rfft(u)
+    f = np.fft.rfftfreq(n, dt)
+    keep = (f > 0) & (f <= f_max_hz)
+    amp_u = 2.0 * np.abs(U[keep]) / n
+    H = los_response(structure, kp, kv, cfg, f[keep])
+    amp = np.abs(H) * amp_u[:, None]
+    m = metric_variances_from_lines(f[keep], amp, window_s=window_s, convention=convention, axes=("x", "y", "z"))
+    return FrequencyBudget(m, f[keep], amp, {
+        "drive_train": "linear: K_Gear and the friction slope at the nominal speed",
+        "source": "motor-side angle of a rigid-load SADM run as a displacement source",
+        "record_s": float(t[-1] - t[0]), "f_max_hz": f_max_hz, "convention": convention})
