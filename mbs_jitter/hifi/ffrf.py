@@ -108,15 +108,12 @@ def _frozen(a) -> np.ndarray:
     return a
 
 
-def invariants_from_hybrid(model: CantileverHybridModel, *, extra_axis_inertia: tuple | None = None) -> FfrfInvariants:
+def invariants_from_hybrid(model: CantileverHybridModel) -> FfrfInvariants:
     """FFRF invariants of a cantilever hybrid model (second-order invariants zero).
 
     Parameters
     ----------
     model : the cantilever hybrid model at P in Ra.
-    extra_axis_inertia : optional ``(axis (3,), J_kg_m2)``: a rotor of inertia J about the unit
-        axis through P, rigidly attached (e.g. the gearbox output inertia ``J_Gear`` of a drive),
-        added to the inertia about P as ``J a a^T``.
 
     Returns
     -------
@@ -128,13 +125,6 @@ def invariants_from_hybrid(model: CantileverHybridModel, *, extra_axis_inertia: 
     com = np.array([S[2, 1], S[0, 2], S[1, 0]])
     theta = np.array(D[3:, 3:])
     assumptions = list(model.assumptions) + [ZERO_SECOND_ORDER]
-    if extra_axis_inertia is not None:
-        axis, J = extra_axis_inertia
-        a = np.asarray(axis, float).reshape(3)
-        if not (J >= 0.0 and np.isfinite(J)):
-            raise ValueError(f"appendage {model.name!r}: extra_axis_inertia J = {J!r} kg m^2 must be >= 0")
-        theta = theta + float(J) * np.outer(a, a) / float(a @ a)
-        assumptions.append(f"rotor inertia {float(J):g} kg m^2 about the joint axis added at P (gearbox output)")
     N = model.n_modes
     w = np.asarray(model.omega_rad_s, float)
     z = np.asarray(model.zeta, float)

@@ -166,8 +166,7 @@ class HifiModel:
         return i0, np.asarray(EulerParameters2G(ep))
 
 
-def build_model(sc: Spacecraft, *, bodies: Mapping[str, FfrfInvariants] | None = None,
-                gear_inertia_kgm2: float = 0.0) -> HifiModel:
+def build_model(sc: Spacecraft, *, bodies: Mapping[str, FfrfInvariants] | None = None) -> HifiModel:
     """Build the Exudyn system of a spacecraft at its current joint tilts.
 
     Parameters
@@ -175,15 +174,11 @@ def build_model(sc: Spacecraft, *, bodies: Mapping[str, FfrfInvariants] | None =
     sc : the spacecraft (appendage modal models, joints and tilts).
     bodies : optional FFRF invariants per appendage name (e.g. :func:`~mbs_jitter.hifi.ffrf.invariants_from_mesh`
         of a solid mesh); the others are built from the appendage's hybrid model.
-    gear_inertia_kgm2 : gearbox output inertia ``J_Gear`` added about each revolute joint's axis
-        (kg m^2, >= 0; the SADM co-simulation needs it, the comparison with the linear model not).
 
     Returns
     -------
     HifiModel
     """
-    if not (np.isfinite(gear_inertia_kgm2) and gear_inertia_kgm2 >= 0.0):
-        raise ModelError(f"high-fidelity model: gear_inertia_kgm2 = {gear_inertia_kgm2!r} must be >= 0")
     given = dict(bodies or {})
     unknown = set(given) - {a.name for a in sc.appendages}
     if unknown:
@@ -195,7 +190,6 @@ def build_model(sc: Spacecraft, *, bodies: Mapping[str, FfrfInvariants] | None =
             if not isinstance(inv, FfrfInvariants):
                 raise ModelError(f"high-fidelity model: bodies[{app.name!r}] must be FfrfInvariants")
         else:
-            extra = (app.connection.axis, gear_inertia_kgm2) if (app.is_revolute and gear_inertia_kgm2 > 0) else None
-            inv = invariants_from_hybrid(app.modal, extra_axis_inertia=extra)
+            inv = invariants_from_hybrid(app.modal)
         out[app.name] = inv
     return HifiModel(sc, out)

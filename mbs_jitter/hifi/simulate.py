@@ -31,6 +31,7 @@ import exudyn as exu
 
 from mbs_jitter.aocs import PDAttitudeControl, REFERENCE_PD
 from mbs_jitter.errors import ModelError
+from mbs_jitter.hifi.analysis import with_gear_inertia
 from mbs_jitter.hifi.model import HifiModel, build_model
 from mbs_jitter.sadm.cosim import SadmStepper
 from mbs_jitter.sadm.params import SadmConfig
@@ -105,7 +106,7 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
     cfg : run options.
     sadm : the drive mechanism (``n_wings`` must equal the number of revolute joints).
     pd : attitude control law (gains from the total static inertia, torque saturation).
-    model : an already built model of ``sc`` with ``J_Gear`` (else built here).
+    model : an already built model of ``with_gear_inertia(sc, sadm.j_gear_kgm2)`` (else built here).
     progress : optional callable ``progress(fraction)`` called about 100 times.
 
     Returns
@@ -120,7 +121,7 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
         raise ModelError(f"hifi run: the SADM drives n_wings = {sadm.n_wings} wings but the spacecraft has "
                          f"{len(sc.joints)} revolute joints ({[a.name for a in sc.joints]})")
     if model is None:
-        model = build_model(sc, gear_inertia_kgm2=sadm.j_gear_kgm2)
+        model = build_model(with_gear_inertia(sc, sadm.j_gear_kgm2))
     mbs = model._mbs
     joints = model.joint_items
     nj = len(joints)
@@ -137,7 +138,7 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
     n_modes = sum(it.invariants.n_modes for it in model._items)
     mode_names = [f"{it.name}_eta{i + 1}" for it in model._items for i in range(it.invariants.n_modes)]
     rec = {k: np.zeros((n + 1, 3)) for k in ("att", "rate", "tpd")}
-    rec.update({k: np.zeros((n + 1, nj)) for k in ("theta", "thetad", "cm")})
+    rec.update({k: np.zeros((n + 1, nj)) for k in ("theta", "thetad", "cm", "cmhub")})
     eta = np.zeros((n + 1, n_modes)) if cfg.record_modes else None
     hub_node, hub_load = model._hub_node, model._hub_torque
     tcs = [j.torque_connector for j in joints]
@@ -183,6 +184,7 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
         mbs_.SetLoadParameter(hub_load, "loadVector", hub_t.tolist())
         rec["tpd"][k] = tpd
         rec["cm"][k] = cbar
+        rec["cmhub"][k] = out.hub_torque_mean_Nm
         state["w_prev"], state["c_prev"] = om.copy(), cbar
         state["k"] = k + 1
         state["sadm"] += t2 - t1
@@ -209,6 +211,7 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
     sample(n)
     rec["tpd"][n] = rec["tpd"][n - 1]
     rec["cm"][n] = rec["cm"][n - 1]
+    rec["cmhub"][n] = rec["cmhub"][n - 1]
     t = np.arange(n + 1) * H
     jn = list(model.joint_names)
     data = {
@@ -222,6 +225,7 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
         "theta": (("time", "joint"), rec["theta"], {"units": "rad", "long_name": "joint angle from the initial tilt"}),
         "thetad": (("time", "joint"), rec["thetad"], {"units": "rad/s", "long_name": "joint rate"}),
         "torque_sadm": (("time", "joint"), rec["cm"], {"units": "N m", "long_name": "SADM torque on the array, mean over the step"}),
+        "torque_sadm_hub": (("time", "joint"), rec["cmhub"], {"units": "N m", "long_name": "SADM torque on the hub about the joint axis (reaction and rotor), mean over the step"}),
     }
     if eta is not None:
         data["eta"] = (("time", "mode"), eta, {"units": "kg^1/2 m", "long_name": "modal coordinates (mass-normalised)"})

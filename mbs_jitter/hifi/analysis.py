@@ -1,0 +1,150 @@
+"""Pointing of a nonlinear run: APE/RPE, the mirror loop, and the linear closed-loop reference.
+
+The linear reference (used while no linear jitter budget of the same case is available to
+compare with): the linear inverse model of the same spacecraft (same modes, ``J_Gear`` on
+the joints), closed by the same PD law (without saturation), driven by the SADM torques the
+nonlinear run recorded (the mean torque on each array and the drive's torque on the hub,
+per step, held over the step: zero-order hold). Labelled ``linear closed loop, replayed SADM
+torques`` in every result.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy.linalg import expm
+
+from mbs_jitter import linear
+from mbs_jitter import signals as sg
+from mbs_jitter.aocs import PDAttitudeControl, REFERENCE_PD
+from mbs_jitter.pointing import DEFAULT_WINDOW_S, pointing_metrics
+from mbs_jitter.spacecraft import Spacecraft
+from structures.hybrid import CantileverHybridModel
+
+__all__ = ["with_gear_inertia", "PointingSummary", "pointing_summary", "linear_reference", "apply_fsm",
+           "LINEAR_REFERENCE_LABEL"]
+
+LINEAR_REFERENCE_LABEL = "linear closed loop (inverse model + PD), replayed SADM torques of the nonlinear run"
+
+
+def with_gear_inertia(sc: Spacecraft, j_gear_kgm2: float) -> Spacecraft:
+    """The spacecraft with a rotor inertia ``J_Gear`` about each revolute joint axis (added to ``D_P``).
+
+    The gearbox output turns with the array about the joint axis through P: its inertia adds
+    ``J a a^T`` to the rotational block of ``D_P`` (no mass, no participation).
+    """
+    if not (np.isfinite(j_gear_kgm2) and j_gear_kgm2 >= 0.0):
+        raise ValueError(f"j_gear_kgm2 = {j_gear_kgm2!r} kg m^2 must be >= 0")
+    if j_gear_kgm2 == 0.0:
+        return sc
+    apps = []
+    for a in sc.appendages:
+        if a.is_revolute:
+            m: CantileverHybridModel = a.modal
+            D = np.array(m.D_P, float)
+            ax = np.asarray(a.connection.axis, float)
+            D[3:, 3:] += j_gear_kgm2 * np.outer(ax, ax)
+            m2 = replace(m, D_P=D, assumptions=tuple(m.assumptions) + (
+                f"gearbox output inertia {j_gear_kgm2:g} kg m^2 about the joint axis added at P",))
+            a = replace(a, modal=m2)
+        apps.append(a)
+    return replace(sc, appendages=tuple(apps))
+
+
+@dataclass(frozen=True)
+class PointingSummary:
+    """APE and RPE of a line of sight (axes x_b, y_b), rad, after ``settle_s``.
+
+    Attributes
+    ----------
+    ape_max_rad, rpe_max_rad : per axis, the largest absolute value, rad.
+    ape_rms_rad, rpe_rms_rad : per axis, RMS, rad.
+    settle_s, window_s : the metric parameters, s.
+    label : what line of sight this is.
+    """
+
+    ape_max_rad: dict
+    rpe_max_rad: dict
+    ape_rms_rad: dict
+    rpe_rms_rad: dict
+    settle_s: float
+    window_s: float
+    label: str
+
+    def to_dict(self) -> dict:
+        """JSON-ready figures."""
+        return {"label": self.label, "ape_max_rad": self.ape_max_rad, "rpe_max_rad": self.rpe_max_rad,
+                "ape_rms_rad": self.ape_rms_rad, "rpe_rms_rad": self.rpe_rms_rad,
+                "settle_s": self.settle_s, "window_s": self.window_s}
+
+
+def pointing_summary(t_s, los_rad, *, settle_s: float, window_s: float = DEFAULT_WINDOW_S,
+                     label: str = "") -> PointingSummary:
+    """APE/RPE (:func:`mbs_jitter.pointing.pointing_metrics`) of a (n, 2) line of sight about x_b, y_b."""
+    pm = pointing_metrics(t_s, los_rad, settle_s=settle_s, window_s=window_s, axes=("x", "y"))
+    return PointingSummary(pm["APE"].max_rad(), pm["RPE"].max_rad(), pm["APE"].rms(), pm["RPE"].rms(),
+                           float(settle_s), float(window_s), label)
+
+
+def linear_reference(sc: Spacecraft, dataset, pd: PDAttitudeControl = REFERENCE_PD) -> np.ndarray:
+    """The line of sight (n, 2) [rad] of the linear closed loop driven by a run's SADM torques.
+
+    Parameters
+    ----------
+    sc : the spacecraft of the run, with ``J_Gear`` (see :func:`with_gear_inertia`).
+    dataset : the run's dataset (``time``, ``torque_sadm``, ``torque_sadm_hub``).
+    pd : the attitude law of the run.
+
+    Returns
+    -------
+    (n, 2) attitude about x_b and y_b of the linear model, rad, on the run's time grid.
+    """
+    G = linear.inverse_model(sc)
+    joints = [a.name for a in sc.joints]
+    ins = list(sg.WRENCH[3:]) + [sg.joint_torque(j) for j in joints]
+    outs = list(sg.ATTITUDE) + list(sg.RATE)
+    ii = [list(G.input_labels).index(s) for s in ins]
+    oo = [list(G.output_labels).index(s) for s in outs]
+    A = np.asarray(G.A, float)
+    B = np.asarray(G.B, float)[:, ii]
+    C = np.asarray(G.C, float)[oo]
+    if np.abs(np.asarray(G.D, float)[np.ix_(oo, ii)]).max() > 0:
+        raise ValueError("linear reference: attitude and rate outputs must have no feedthrough")
+    kp, kv = pd.gains(np.diag(sc.mass_properties().inertia_com_kg_m2))
+    K = np.zeros((3, 6))
+    K[:, :3] = np.diag(-kv * kp)
+    K[:, 3:] = np.diag(-kv)
+    Acl = A + B[:, :3] @ K @ C
+    t = np.asarray(dataset["time"].values, float)
+    dt = float(t[1] - t[0])
+    n, nx, nu = t.size, A.shape[0], B.shape[1]
+    E = expm(np.block([[Acl, B], [np.zeros((nu, nx + nu))]]) * dt)
+    Ad, Bd = E[:nx, :nx], E[:nx, nx:]
+    cm = np.asarray(dataset["torque_sadm"].values, float)
+    hub = np.asarray(dataset["torque_sadm_hub"].values, float)
+    axes_b = np.array([a.frame_rotation() @ a.connection.axis for a in sc.joints]).reshape(len(joints), 3)
+    # the Cm inputs of the linear model act on the array and (reaction) on the hub: the extra hub
+    # torque is the rotor's reaction only, hub_torque_mean + Cbar
+    u = np.hstack([(hub + cm) @ axes_b, cm])
+    x = np.zeros(nx)
+    out = np.empty((n, 2))
+    Cl = C[:2]
+    for k in range(n):
+        out[k] = Cl @ x
+        x = Ad @ x + Bd @ u[k]
+    return out
+
+
+def apply_fsm(t_s, los_rad, *, delay_s: float = 1e-3, switch_on_s: float = 100.0):
+    """The mirror loop (:func:`mbs_jitter.fsm.loop.simulate_fsm_loop`) on a line of sight.
+
+    The loop is the PI design of :func:`mbs_jitter.fsm.design.synthesize_pi` for the
+    identified mirror and a camera of the given delay (default 1 ms, the shortest of the paper).
+    """
+    from mbs_jitter.fsm.design import synthesize_pi
+    from mbs_jitter.fsm.loop import CcdParameters, simulate_fsm_loop
+    from mbs_jitter.fsm.model import identified_parameters
+
+    design = synthesize_pi(identified_parameters(), CcdParameters(delay_s))
+    return simulate_fsm_loop(design.loop, t_s, los_rad, switch_on_s=switch_on_s, axes=("x", "y"))
