@@ -1,0 +1,116 @@
+"""The high-fidelity job of a scenario: comparison at tilts, nonlinear run, pointing, mirror.
+
+:func:`hifi_study` is what ``mbs-jitter hifi`` runs; it returns data (:class:`HifiStudy`),
+the CLI writes the files.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mbs_jitter.aocs import PDAttitudeControl, REFERENCE_PD
+from mbs_jitter.hifi.analysis import (LINEAR_REFERENCE_LABEL, PointingSummary, apply_fsm, linear_reference,
+                                      pointing_summary, with_gear_inertia)
+from mbs_jitter.hifi.compare import ComparisonRow, compare_at_tilt, truncate_modes
+from mbs_jitter.hifi.simulate import HifiRun, HifiRunConfig, simulate
+from mbs_jitter.sadm.params import SadmConfig
+from mbs_jitter.spacecraft import Spacecraft
+
+__all__ = ["HifiStudy", "hifi_study", "settle_time_s", "N_WING_MODES", "N_FIXED_MODES"]
+
+#: modes kept per wing and for the clamped appendages (the issue's reference case)
+N_WING_MODES = 10
+N_FIXED_MODES = 4
+
+
+def settle_time_s(duration_s: float) -> float:
+    """The metrics' settling time: 100 s (pointing default) or half the run if it is shorter than 200 s."""
+    return min(100.0, 0.5 * float(duration_s))
+
+
+@dataclass(frozen=True)
+class HifiStudy:
+    """Results of :func:`hifi_study`.
+
+    Attributes
+    ----------
+    comparison : one row per tilt.
+    run : the nonlinear run (None when ``duration_s`` is 0).
+    hifi, linear, fsm : pointing of the nonlinear line of sight, of the linear closed-loop
+        reference, and of the nonlinear line of sight corrected by the mirror.
+    linear_label : what the linear reference is.
+    fsm_los : (time (m,), corrected line of sight (m, 2)) or None.
+    assumptions : everything the figures rest on.
+    """
+
+    comparison: tuple[ComparisonRow, ...]
+    run: HifiRun | None
+    hifi: PointingSummary | None
+    linear: PointingSummary | None
+    fsm: PointingSummary | None
+    linear_label: str
+    fsm_los: tuple | None
+    assumptions: tuple[str, ...]
+
+    def figures(self) -> dict:
+        """The CLI figures (JSON-ready)."""
+        out = {"comparison": [r.to_dict() for r in self.comparison]}
+        if self.run is not None:
+            ape = max(self.hifi.ape_max_rad.values())
+            rpe = max(self.hifi.rpe_max_rad.values())
+            ape_l = max(self.linear.ape_max_rad.values())
+            rpe_l = max(self.linear.rpe_max_rad.values())
+            out.update({
+                "ape_max_rad": ape, "rpe_max_rad": rpe,
+                "ape_max_rad_linear": ape_l, "rpe_max_rad_linear": rpe_l,
+                "ape_rel_diff": abs(ape - ape_l) / ape_l, "rpe_rel_diff": abs(rpe - rpe_l) / rpe_l,
+                "linear_reference": self.linear_label,
+                "ape_max_rad_fsm": max(self.fsm.ape_max_rad.values()) if self.fsm else None,
+                "rpe_max_rad_fsm": max(self.fsm.rpe_max_rad.values()) if self.fsm else None,
+                "real_time_factor": self.run.real_time_factor,
+                "wall_s": self.run.wall_s, "wall_sadm_s": self.run.wall_sadm_s, "wall_io_s": self.run.wall_io_s,
+                "duration_s": float(self.run.dataset.attrs["duration_s"]),
+                "settle_s": self.hifi.settle_s,
+            })
+        else:
+            out.update({"ape_max_rad": None, "rpe_max_rad": None, "real_time_factor": None})
+        return out
+
+
+def hifi_study(sc: Spacecraft, sadm: SadmConfig, *, duration_s: float, tilts_deg=(0.0, 30.0, 60.0, 90.0),
+               pd: PDAttitudeControl = REFERENCE_PD, n_wing_modes: int | None = N_WING_MODES,
+               n_fixed_modes: int | None = N_FIXED_MODES, fsm_delay_s: float = 1e-3, progress=None) -> HifiStudy:
+    """Compare the linearised Exudyn model with the linear model at ``tilts_deg``, then run it.
+
+    Parameters
+    ----------
+    sc : the scenario's spacecraft (joints at the run's initial tilt).
+    sadm : the drive mechanism.
+    duration_s : nonlinear run length, s (0: comparison only).
+    tilts_deg : tilts of the comparison, deg.
+    pd : attitude control law.
+    n_wing_modes, n_fixed_modes : modes kept on revolute and on clamped appendages (None: all).
+    fsm_delay_s : camera delay of the mirror loop, s.
+    progress : optional callable(fraction) for the run.
+    """
+    s = truncate_modes(sc, n_wing_modes, n_fixed_modes)
+    rows = tuple(compare_at_tilt(s, float(t)) for t in tilts_deg)
+    assumptions = [f"modes kept: {n_wing_modes} per revolute appendage, {n_fixed_modes} per clamped one "
+                   "(the same on both sides of the comparison)"]
+    if duration_s <= 0:
+        return HifiStudy(rows, None, None, None, None, LINEAR_REFERENCE_LABEL, None, tuple(assumptions))
+    run = simulate(s, HifiRunConfig(duration_s=duration_s), sadm, pd, progress=progress)
+    t, los = run.line_of_sight()
+    settle = settle_time_s(duration_s)
+    hifi = pointing_summary(t, los, settle_s=settle, label="Exudyn nonlinear run")
+    lin_los = linear_reference(with_gear_inertia(s, sadm.j_gear_kgm2), run.dataset, pd)
+    lin = pointing_summary(t, lin_los, settle_s=settle, label=LINEAR_REFERENCE_LABEL)
+    fsm_res = apply_fsm(t, los, delay_s=fsm_delay_s, switch_on_s=settle)
+    fsm = pointing_summary(fsm_res.t_s, fsm_res.los_rad, settle_s=settle,
+                           label=f"Exudyn run with the mirror loop (CCD delay {fsm_delay_s:g} s, on at {settle:g} s)")
+    assumptions += list(run.dataset.attrs["assumptions"])
+    assumptions.append(f"pointing metrics after {settle:g} s; mirror loop switched on at {settle:g} s")
+    return HifiStudy(rows, run, hifi, lin, fsm, LINEAR_REFERENCE_LABEL, (fsm_res.t_s, fsm_res.los_rad, lin_los),
+                     tuple(dict.fromkeys(assumptions)))
