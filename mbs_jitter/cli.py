@@ -21,3 +21,4 @@ from mbs_jitter.cli_sadm import app as sadm_app; app.add_typer(sadm_app, name="s
 from mbs_jitter.cli_nastran import nastran_app; app.add_typer(nastran_app, name="nastran")  # noqa: E402,E702
 from mbs_jitter.cli_fsm import app as fsm_app; app.add_typer(fsm_app, name="fsm")  # noqa: E402,E702
 from mbs_jitter.cli_structure import app as structure_app; app.add_typer(structure_app, name="structure")  # noqa: E402,E702
+from mbs_jitter.cli_hifi import app as hifi_app; app.add_typer(hifi_app, name="hifi")  # noqa: E402,E702
