@@ -85,6 +85,7 @@ def correct_line_of_sight(
     switch_on_s: float = 100.0,
     loop_settle_s: float = LOOP_SETTLE_S,
     mirror: FsmParameters | None = None,
+    designs: Sequence[PiDesign] | None = None,
 ) -> tuple[CorrectedCase, ...]:
     """Design the PI per delay and apply the loop to the line of sight ``att_rad[:, :2]`` (x, y).
 
@@ -97,13 +98,16 @@ def correct_line_of_sight(
     window_s, convention : metric window and convention.
     switch_on_s : mirror switched on, s; loop_settle_s : statistics start this long after, s.
     mirror : mirror parameters (default: identified, Eq. 17).
+    designs : PI designs made before (then ``delays_s`` and ``mirror`` are not used).
     """
     params = mirror or identified_parameters()
     t = np.asarray(t_s, float)
     los = np.asarray(att_rad, float)[:, :2]
     settle = switch_on_s + loop_settle_s - t[0]
     out = []
-    for design in synthesize_pi_per_delay(params, list(delays_s)):
+    if designs is None:
+        designs = synthesize_pi_per_delay(params, list(delays_s))
+    for design in designs:
         res = simulate_fsm_loop(design.loop, t, los, switch_on_s=switch_on_s, axes=("x", "y"))
         m = pointing_metrics(res.t_s, res.los_rad, window_s=window_s, settle_s=settle, convention=convention,
                              axes=("x", "y"))
