@@ -1,0 +1,215 @@
+"""Playback of a saved simulation result on the spacecraft scene.
+
+A result is an :class:`xarray.Dataset` (saved to netCDF/HDF5 by the budget and the Exudyn
+runs) with a coordinate ``time`` and any of these variables, each a function of ``time``
+only; an appendage or joint absent from the result stays at rest:
+
+=========================  =======  ==================================================
+variable                   units    meaning
+=========================  =======  ==================================================
+``time``                   s        time (strictly increasing)
+``att_x``, ``att_y``,      rad      small-angle hub attitude about the hub axes x_b, y_b,
+``att_z``                           z_b (rotation vector of Rb from its initial pose)
+``pos_x``, ``pos_y``,      m        hub (point B) translation, optional
+``pos_z``
+``theta_<joint>``          rad      joint angle of appendage ``<joint>`` from its tilt in
+                                    the scene (the linear model's ``theta_<joint>``; an
+                                    absolute angle must be given minus the tilt)
+``<appendage>_eta<i>``     kg^1/2 m modal coordinate i (from 1) of the appendage's
+                                    cantilever modes (mass-normalised, as the linear
+                                    model's states ``<appendage>_eta<i>``)
+=========================  =======  ==================================================
+
+A ``units`` attribute, when present, must be the one above (``rad``, ``s``, ``m``; any for
+the modal coordinates). The history is resampled (linear interpolation) onto at most
+``max_frames`` instants evenly spaced in time; ``time_scale`` is display seconds per
+simulated second (2 = twice slower than real time); ``magnification`` multiplies the
+deformations and ``attitude_magnification`` the hub attitude and translation (joint angles
+are shown as they are).
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from mbs_jitter.kinematics import axis_angle_matrix
+from mbs_jitter.spacecraft import Spacecraft
+from mbs_jitter.viewer.geometry import DEFAULT_MAX_TRIANGLES, ViewerError, displacement_colours
+from mbs_jitter.viewer.scene import (MAX_MORPH_TARGETS, Scene, Track, _camera, _meshes, _spacecraft_nodes,
+                                     quaternion_xyzw, small_rotation)
+
+__all__ = ["ATTITUDE_VARS", "POSITION_VARS", "DEFAULT_MAX_FRAMES", "playback_scene", "read_result"]
+
+ATTITUDE_VARS = ("att_x", "att_y", "att_z")
+POSITION_VARS = ("pos_x", "pos_y", "pos_z")
+DEFAULT_MAX_FRAMES = 600
+_ETA = re.compile(r"^(?P<app>.+)_eta(?P<i>[1-9][0-9]*)$")
+
+
+def read_result(path):
+    """Open a saved result (netCDF / HDF5) as an xarray Dataset, loaded in memory."""
+    import xarray as xr
+
+    try:
+        with xr.open_dataset(path) as ds:
+            return ds.load()
+    except (OSError, ValueError) as exc:
+        raise ViewerError(f"{path}: cannot read the result: {exc}") from None
+
+
+def _units_ok(ds, name: str, want: str) -> None:
+    u = ds[name].attrs.get("units")
+    if u is not None and str(u) != want:
+        raise ViewerError(f"result variable {name!r} has units {u!r}, expected {want!r}")
+
+
+def _series(ds, name: str) -> np.ndarray:
+    da = ds[name]
+    if da.dims != ("time",):
+        raise ViewerError(f"result variable {name!r} has dimensions {da.dims}, expected ('time',)")
+    v = np.asarray(da.values, float)
+    if not np.all(np.isfinite(v)):
+        raise ViewerError(f"result variable {name!r} has non-finite values")
+    return v
+
+
+def _history(sc: Spacecraft, ds):
+    if "time" not in ds.coords and "time" not in ds:
+        raise ViewerError("the result has no 'time' coordinate")
+    _units_ok(ds, "time", "s")
+    t = np.asarray(ds["time"].values, float).reshape(-1)
+    if t.size < 2 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0.0):
+        raise ViewerError("result 'time' must hold at least 2 finite, strictly increasing values (s)")
+    names = {a.name: a for a in sc.appendages}
+    joints = {a.name for a in sc.joints}
+    att = np.zeros((t.size, 3))
+    pos = np.zeros((t.size, 3))
+    theta: dict[str, np.ndarray] = {}
+    eta: dict[str, np.ndarray] = {}
+    used = []
+    for k, n in enumerate(ATTITUDE_VARS):
+        if n in ds:
+            _units_ok(ds, n, "rad")
+            att[:, k] = _series(ds, n)
+            used.append(n)
+    for k, n in enumerate(POSITION_VARS):
+        if n in ds:
+            _units_ok(ds, n, "m")
+            pos[:, k] = _series(ds, n)
+            used.append(n)
+    for n in ds.data_vars:
+        n = str(n)
+        if n.startswith("theta_") and not n.startswith("thetad"):
+            j = n[len("theta_"):]
+            if j not in joints:
+                raise ViewerError(f"result variable {n!r}: {j!r} is not a revolute joint of the spacecraft "
+                                  f"(joints: {sorted(joints)})")
+            _units_ok(ds, n, "rad")
+            theta[j] = _series(ds, n)
+            used.append(n)
+        m = _ETA.match(n)
+        if m:
+            app, i = m.group("app"), int(m.group("i"))
+            if app not in names:
+                raise ViewerError(f"result variable {n!r}: no appendage {app!r} (have {sorted(names)})")
+            N = names[app].modal.n_modes
+            if i > N:
+                raise ViewerError(f"result variable {n!r}: appendage {app!r} has {N} modes")
+            eta.setdefault(app, np.zeros((t.size, N)))[:, i - 1] = _series(ds, n)
+            used.append(n)
+    if not used:
+        raise ViewerError("the result has none of the variables the viewer plays back "
+                          "(att_x/y/z, pos_x/y/z, theta_<joint>, <appendage>_eta<i>)")
+    return t, att, pos, theta, eta, used
+
+
+def _compress(D: np.ndarray, k_max: int):
+    """Leading singular components of a deformation history D (T, n, 3): targets (k, n, 3),
+    influences (k, T) in [-1, 1], share of the squared norm kept."""
+    T, n, _ = D.shape
+    A = D.reshape(T, 3 * n)
+    total = float(np.sum(A * A))
+    if total == 0.0:
+        return np.zeros((0, n, 3)), np.zeros((0, T)), 1.0
+    U, s, Vt = np.linalg.svd(A, full_matrices=False)
+    k = min(k_max, int(np.count_nonzero(s > s[0] * 1e-9)))
+    scale = np.max(np.abs(U[:, :k]), axis=0)
+    targets = (s[:k, None] * scale[:, None] * Vt[:k]).reshape(k, n, 3)
+    influences = (U[:, :k] / scale).T
+    return targets, influences, float(np.sum(s[:k] ** 2) / total)
+
+
+def playback_scene(sc: Spacecraft, ds, *, time_scale: float = 1.0, magnification: float = 1.0,
+                   attitude_magnification: float = 1.0, max_frames: int = DEFAULT_MAX_FRAMES,
+                   frames: bool = False, drive_axes: bool = False,
+                   max_triangles: int = DEFAULT_MAX_TRIANGLES) -> Scene:
+    """The spacecraft moving as a saved result says (see the module docstring).
+
+    Parameters
+    ----------
+    sc : the spacecraft the result belongs to (its tilts are the joints' zero).
+    ds : xarray Dataset of the result.
+    time_scale : display seconds per simulated second, > 0.
+    magnification : factor on the deformations, > 0.
+    attitude_magnification : factor on the hub attitude and translation, > 0.
+    max_frames : largest number of animation frames (>= 2).
+    frames, drive_axes, max_triangles : as :func:`mbs_jitter.viewer.scene.spacecraft_scene`.
+    """
+    for label, val in (("time_scale", time_scale), ("magnification", magnification),
+                       ("attitude_magnification", attitude_magnification)):
+        if not np.isfinite(val) or val <= 0.0:
+            raise ViewerError(f"{label} = {val!r} must be a finite number > 0")
+    if not isinstance(max_frames, (int, np.integer)) or max_frames < 2:
+        raise ViewerError(f"max_frames = {max_frames!r} must be an integer >= 2")
+    t, att, pos, theta, eta, used = _history(sc, ds)
+    notes = [f"result variables played back: {', '.join(used)}"]
+    nf = min(max_frames, t.size)
+    tf = np.linspace(t[0], t[-1], nf)
+    if nf < t.size:
+        notes.append(f"history of {t.size} samples resampled to {nf} frames (linear interpolation)")
+
+    def rs(x):
+        return np.stack([np.interp(tf, t, x[:, j]) for j in range(x.shape[1])], axis=1)
+
+    att, pos = rs(att), rs(pos)
+    theta = {k: np.interp(tf, t, v) for k, v in theta.items()}
+    eta = {k: rs(v) for k, v in eta.items()}
+    meshes, n1 = _meshes(sc, max_triangles)
+    notes += n1
+    morphs, colours, influences = {}, {}, {}
+    for name, e in eta.items():
+        m = meshes.get(name)
+        if m is None:
+            continue
+        D = magnification * np.einsum("ti,inc->tnc", e, m.shapes)
+        targets, w, share = _compress(D, MAX_MORPH_TARGETS)
+        morphs[name], influences[name] = targets, w
+        colours[name] = displacement_colours(np.max(np.linalg.norm(D, axis=2), axis=0))
+        if targets.shape[0] < e.shape[1]:
+            notes.append(f"{name}: deformation history drawn with {targets.shape[0]} shapes (leading singular "
+                         f"vectors) carrying {100.0 * share:.4g} % of its squared norm")
+    for name, m in meshes.items():
+        if m is not None and name not in colours:
+            colours[name] = displacement_colours(np.zeros(m.vertices_m.shape[0]))
+    items, transforms, n2, (lo, hi) = _spacecraft_nodes(sc, meshes, frames=frames, drive_axes=drive_axes,
+                                                        morphs=morphs, colours=colours)
+    notes += n2
+    times = (tf - tf[0]) * time_scale
+    quat = np.array([quaternion_xyzw(small_rotation(attitude_magnification * a)) for a in att])
+    tracks = [Track(("spacecraft",), times, positions_m=attitude_magnification * pos, quaternions=quat)]
+    for a in sc.joints:
+        if a.name in theta:
+            q = np.array([quaternion_xyzw(axis_angle_matrix(a.connection.axis, a.connection.angle_rad + th))
+                          for th in theta[a.name]])
+            tracks.append(Track(("spacecraft", a.name, "joint"), times, positions_m=np.zeros((nf, 3)), quaternions=q))
+    for name, w in influences.items():
+        if w.shape[0]:
+            tracks.append(Track(("spacecraft", name, "joint", "body"), times, influences=w))
+    notes.append(f"time scale {time_scale:g} display s per simulated s; deformation x{magnification:g}; "
+                 f"hub attitude and translation x{attitude_magnification:g}; joint angles true; colour: largest "
+                 "deformation over the history")
+    dur = float(times[-1])
+    return Scene(f"{sc.name}: playback of {t[-1] - t[0]:.6g} s", tuple(items), tuple(transforms), tuple(tracks),
+                 _camera(lo, hi), (), tuple(notes), dur)
