@@ -25,7 +25,7 @@ from .fields import nastran_float, nastran_int
 
 __all__ = [
     "Grid", "CoordSystem", "Element", "ConcentratedMass", "Material", "Property",
-    "Constraint", "Rbe2", "BdfModel", "read_bdf", "parse_bdf_lines",
+    "Constraint", "Rbe2", "BdfModel", "read_bdf", "parse_bdf_lines", "PBARL_SHEAR_FACTORS",
 ]
 
 ELEMENT_NODES = {"CBAR": 2, "CBEAM": 2, "CROD": 2, "CQUAD4": 4, "CTRIA3": 3,
@@ -34,6 +34,15 @@ _SUPPORTED = set(ELEMENT_NODES) | {
     "GRID", "GRDSET", "CORD2R", "CONM2", "MAT1", "PSHELL", "PBAR", "PBARL", "PBEAM",
     "PBEAML", "PROD", "SPC", "SPC1", "RBE2", "SUPORT", "SPOINT", "PARAM"}
 _MAX_INCLUDE_DEPTH = 16
+
+#: shear stiffness factors K1 = K2 that MSC / NX Nastran give PBARL and PBEAML sections.
+#: ROD 0.9 is printed by the run itself: USER INFORMATION MESSAGE 4379 of beam_modes.f06
+#: (tests/data/nastran) lists the equivalent PBAR / PBEAM of its PBARL / PBEAML ROD with
+#: K1 = K2 = 9.0000E-01. The QRG (PBARL remark: "the cross-sectional properties, shear
+#: flexibility factors and stress data recovery points are computed using the TYPE and
+#: DIMi") gives no table; TUBE 0.5 and BAR 5/6 are the thin-tube and rectangle factors
+#: of the same beam library, not checked against a run in the test data.
+PBARL_SHEAR_FACTORS = {"ROD": 0.9, "TUBE": 0.5, "BAR": 5.0 / 6.0}
 
 
 @dataclass(frozen=True)
@@ -60,7 +69,9 @@ class CoordSystem:
 @dataclass(frozen=True)
 class Element:
     """An element: id, type (card name), property id, node ids, and for bars and beams the
-    orientation vector (``orientation``, in the frame of end A's cd) or node ``g0``."""
+    orientation vector (``orientation``, in the frame of end A's cd) or node ``g0``; for
+    CQUAD4 / CTRIA3 the corner thicknesses ``thickness`` as given (``None`` where blank:
+    the PSHELL T) and ``tflag`` (1: the corner values are multiples of the PSHELL T)."""
 
     id: int
     type: str
@@ -68,6 +79,8 @@ class Element:
     nodes: tuple[int, ...]
     orientation: tuple[float, float, float] | None = None
     g0: int | None = None
+    thickness: tuple[float | None, ...] | None = None
+    tflag: int = 0
 
 
 @dataclass(frozen=True)
@@ -102,6 +115,13 @@ class Property:
     ``A, I1, I2, I12, J`` for bars/beams/rods (section area and moments), ``t`` for
     shells, ``nsm`` non-structural mass (per length or per area); ``section`` the
     PBARL/PBEAML type (``ROD``, ``TUBE``, ``BAR``) and its ``dims``.
+
+    ``k1, k2``: the shear stiffness factors of bars and beams (transverse shear stiffness
+    ``K1 A G`` in plane 1, ``K2 A G`` in plane 2; MSC Nastran Quick Reference Guide, PBAR
+    remark 4 and PBEAM); ``None`` means no transverse shear flexibility (PBAR K1/K2 blank
+    or 0.0: "infinite"). PBEAM blank fields take the PBEAM default 1.0; PBARL/PBEAML take
+    :data:`PBARL_SHEAR_FACTORS` of their section type. ``mid2`` and ``bending_ratio``
+    (12 I / T^3) are the PSHELL bending material and ratio (``mid2 = 0``: no bending).
     """
 
     id: int
@@ -116,6 +136,10 @@ class Property:
     nsm: float = 0.0
     section: str = ""
     dims: tuple[float, ...] = ()
+    k1: float | None = None
+    k2: float | None = None
+    mid2: int = 0
+    bending_ratio: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -364,11 +388,22 @@ class _Builder:
     def c_crod(self, c: Card) -> None:
         self._element(c, 2, False)
 
+    def _shell(self, c: Card, nn: int) -> None:
+        self._element(c, nn, False)
+        # continuation: field 8 blank, 9 TFLAG, 10.. T1..Tn (CQUAD4 and CTRIA3 alike)
+        ts = tuple(self.f(c, 10 + k, name=f"T{k + 1}") if c.get(10 + k) else None for k in range(nn))
+        tflag = self.i(c, 9, 0, name="TFLAG")
+        if tflag not in (0, 1):
+            raise self._err(c, f"TFLAG = {tflag} must be 0 or 1")
+        e = self.elements[self.i(c, 0, name="EID")]
+        if any(t is not None for t in ts) or tflag:
+            self.elements[e.id] = Element(e.id, e.type, e.pid, e.nodes, thickness=ts, tflag=tflag)
+
     def c_cquad4(self, c: Card) -> None:
-        self._element(c, 4, False)
+        self._shell(c, 4)
 
     def c_ctria3(self, c: Card) -> None:
-        self._element(c, 3, False)
+        self._shell(c, 3)
 
     def c_chexa(self, c: Card) -> None:
         self._element(c, 8, False)
@@ -410,14 +445,18 @@ class _Builder:
         mid = self.i(c, 1, 0, name="MID1")
         t = self.f(c, 2, 0.0, name="T")
         nsm = self.f(c, 7, 0.0, name="NSM")
-        self.properties[pid] = Property(pid, "PSHELL", mid, t=t, nsm=nsm)
+        mid2 = self.i(c, 3, 0, name="MID2")
+        ratio = self.f(c, 4, 1.0, name="12I/T**3")
+        self.properties[pid] = Property(pid, "PSHELL", mid, t=t, nsm=nsm, mid2=mid2, bending_ratio=ratio)
 
     def c_pbar(self, c: Card) -> None:
         pid = self.i(c, 0, name="PID")
         mid = self.i(c, 1, name="MID")
         self.properties[pid] = Property(
             pid, "PBAR", mid, A=self.f(c, 2, 0.0), I1=self.f(c, 3, 0.0), I2=self.f(c, 4, 0.0),
-            J=self.f(c, 5, 0.0), nsm=self.f(c, 6, 0.0), I12=self.f(c, 18, 0.0))
+            J=self.f(c, 5, 0.0), nsm=self.f(c, 6, 0.0), I12=self.f(c, 18, 0.0),
+            # PBAR remark 4: blank or 0.0 K1/K2 mean infinite shear stiffness
+            k1=self.f(c, 16, 0.0, name="K1") or None, k2=self.f(c, 17, 0.0, name="K2") or None)
 
     def c_prod(self, c: Card) -> None:
         pid = self.i(c, 0, name="PID")
@@ -430,7 +469,37 @@ class _Builder:
         mid = self.i(c, 1, name="MID")
         self.properties[pid] = Property(
             pid, "PBEAM", mid, A=self.f(c, 2, 0.0), I1=self.f(c, 3, 0.0), I2=self.f(c, 4, 0.0),
-            I12=self.f(c, 5, 0.0), J=self.f(c, 6, 0.0), nsm=self.f(c, 7, 0.0))
+            I12=self.f(c, 5, 0.0), J=self.f(c, 6, 0.0), nsm=self.f(c, 7, 0.0),
+            **self._pbeam_shear(c))
+
+    def _pbeam_shear(self, c: Card) -> dict:
+        """K1, K2 of a PBEAM: the 8-field group after end A's stress line and the stations.
+
+        Layout (MSC QRG PBEAM): fields 0-7 end A; then an optional C1..F2 line of end A;
+        then for each station (intermediate or end B) a line starting with SO (YES, YESA,
+        NO), followed by its own C1..F2 line when SO is YES; then K1, K2, S1, S2, ...
+        Blank K1/K2 take the PBEAM default 1.0; 0.0 means infinite shear stiffness.
+        """
+        groups = [c.fields[k:k + 8] for k in range(8, len(c.fields), 8)]
+
+        def so(g):
+            return bool(g) and g[0].upper() in ("YES", "YESA", "NO")
+
+        # a first group that is not a station is end A's stress-recovery line
+        k = 1 if groups and not so(groups[0]) else 0
+        while k < len(groups) and so(groups[k]):
+            k += 2 if groups[k][0].upper() == "YES" else 1
+        out = {"k1": 1.0, "k2": 1.0}
+        if k < len(groups):
+            for j, key in enumerate(("k1", "k2")):
+                text = groups[k][j] if j < len(groups[k]) else ""
+                if text:
+                    try:
+                        v = nastran_float(text)
+                    except ValueError:
+                        raise self._err(c, f"{key.upper()} = {text!r} is not a real number") from None
+                    out[key] = v if v != 0.0 else None
+        return out
 
     def _pbarl(self, c: Card) -> None:
         pid = self.i(c, 0, name="PID")
@@ -442,8 +511,9 @@ class _Builder:
         dims = tuple(self.f(c, 8 + k, name=f"DIM{k + 1}") for k in range(ndim))
         nsm = self.f(c, 8 + ndim, 0.0, name="NSM")
         A, I1, I2, J = section_properties(sec, dims)
+        k = PBARL_SHEAR_FACTORS[sec]
         self.properties[pid] = Property(pid, c.name, mid, A=A, I1=I1, I2=I2, J=J, nsm=nsm,
-                                        section=sec, dims=dims)
+                                        section=sec, dims=dims, k1=k, k2=k)
 
     def c_pbarl(self, c: Card) -> None:
         self._pbarl(c)

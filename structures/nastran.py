@@ -18,21 +18,29 @@ the appendage frame Ra is the Nastran basic frame translated to P, SI units insi
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
 import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 from pydantic import BaseModel, ConfigDict, Field
 
 from nastran_io import BdfModel, F06Result, NastranDataError, parse_bdf_lines, read_bdf, read_f06
+from nastran_io.fields import nastran_float
 from nastran_io.modal import (lumped_mass_matrix, participation_factors, rigid_body_modes,
-                              rigid_transform, vectors_in_basic)
+                              rigid_transform, skew3, vectors_in_basic)
 from nastran_io.punch import read_dmig_punch
 from nastran_io.units import UNIT_PRESETS, NastranUnits
+from structures.beam import BeamSection, assemble_frame, point_mass_matrix
 from structures.hybrid import CantileverHybridModel, ModeShapes
+from structures.solid import SolidMaterial, SolidMesh, cholesky_solver, mesh_flat_plate
 
 __all__ = ["NastranAppendageSource", "hybrid_from_nastran", "hybrid_from_source",
-           "mode_shapes_from_nastran", "NastranRun", "load_run"]
+           "mode_shapes_from_nastran", "NastranRun", "load_run", "DeckRebuild", "spc_components",
+           "frame_from_deck", "plate_solid_from_deck"]
 
 #: relative tolerance of the generalised-mass check of L_P from eigenvectors
 GEN_MASS_RTOL = 0.02
@@ -371,3 +379,410 @@ def hybrid_from_source(name: str, source: NastranAppendageSource | dict, base_di
         path(src.f06), interface_grid=src.interface_grid, units=units, zeta=src.zeta, bdf=path(src.bdf),
         punch=path(src.punch), mass_matrix=src.mass_matrix, n_modes=src.n_modes, subcase=src.subcase,
         wtmass=src.wtmass, name=name)
+
+
+# --------------------------------------------------------------------------------------------
+# Rebuilding a deck with the structures elements (frames of bars and beams; flat plates as
+# thin solids), to check the elements against a Nastran run.
+# --------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class DeckRebuild:
+    """Stiffness and mass of a deck rebuilt with the structures elements, SI, constraints applied.
+
+    Attributes
+    ----------
+    K, M : (d, d) csr stiffness (N/m, N, N m blocks) and mass on the kept DOFs.
+    dofs : (d, 2) int, what each kept DOF is: (grid id, component 1..6) for grid DOFs, and
+        (-1 - node index, 1..3) for translations of solid nodes (:attr:`mesh`).
+    mesh : the solid mesh of a plate rebuild (``None`` for a frame).
+    expand : (3 n_nodes, d) csr, the kept DOFs to the solid's nodal DOFs (``None`` for a frame).
+    assumptions : how the deck was mapped (elements, mass model, constraints, units).
+    """
+
+    K: sp.csr_matrix
+    M: sp.csr_matrix
+    dofs: np.ndarray
+    mesh: SolidMesh | None
+    expand: sp.csr_matrix | None
+    assumptions: tuple[str, ...]
+
+    @property
+    def n_dof(self) -> int:
+        """Number of kept DOFs."""
+        return int(self.K.shape[0])
+
+    def frequencies_hz(self, n_modes: int) -> np.ndarray:
+        """The ``n_modes`` lowest natural frequencies, Hz (ascending).
+
+        A singular mass (lumped bar masses carry no bending rotary inertia, as Nastran's)
+        is handled: up to 3000 DOFs the dense problem ``M x = (1 / omega^2) K x`` is solved;
+        above, NGSolve's sparse Cholesky of K drives shift-invert Lanczos about 0.
+        """
+        if not 1 <= int(n_modes) <= self.n_dof:
+            raise ValueError(f"n_modes = {n_modes!r} outside 1..{self.n_dof}")
+        if self.n_dof <= 3000:
+            mu = sla.eigh(self.M.toarray(), self.K.toarray(), eigvals_only=True)
+            mu = mu[mu > 1e-12 * mu.max()]
+            omega = np.sort(1.0 / np.sqrt(mu))
+            if omega.size < n_modes:
+                raise ValueError(f"only {omega.size} modes have mass; n_modes = {n_modes}")
+            return omega[:n_modes] / (2.0 * np.pi)
+        solve = cholesky_solver(self.K)
+        op = spla.LinearOperator(self.K.shape, matvec=solve, dtype=float)
+        lam = spla.eigsh(self.K, k=int(n_modes), M=self.M, sigma=0.0, which="LM", OPinv=op,
+                         return_eigenvectors=False)
+        return np.sqrt(np.sort(lam)) / (2.0 * np.pi)
+
+
+def _stress_scale(u: NastranUnits) -> float:
+    """Pa per stress unit of the run: mass / (length time^2)."""
+    return u.mass_kg / (u.length_m * u.time_s ** 2)
+
+
+def _case_spc_set(deck: BdfModel) -> int | None:
+    """The SPC set selected in the deck's case control (the first ``SPC = n``), else None."""
+    for line in deck.case_control:
+        text = line.split("$", 1)[0].replace(" ", "").upper()
+        if text.startswith("SPC="):
+            try:
+                return int(text[4:])
+            except ValueError:
+                raise NastranDataError(f"{deck.path}: case-control line {line.strip()!r}: SPC set is not an integer") from None
+    return None
+
+
+def spc_components(deck: BdfModel, spc_set: int | None = None) -> dict[int, str]:
+    """The constrained components of every grid: the SPC / SPC1 entries of one set plus
+    the GRID permanent constraints (PS field).
+
+    Parameters
+    ----------
+    deck : the deck.
+    spc_set : the SPC set id (default: the case control's ``SPC = n``; with no such line,
+        the only set of the deck; several sets and no choice is an error).
+
+    Returns
+    -------
+    {grid id: sorted digits, e.g. "12345"}; grids without constraint are absent.
+    """
+    sets = sorted({c.sid for c in deck.constraints if c.type in ("SPC", "SPC1")})
+    sid = spc_set if spc_set is not None else _case_spc_set(deck)
+    if sid is None:
+        if len(sets) > 1:
+            raise NastranDataError(f"{deck.path}: SPC sets {sets} and no SPC = n in case control: give spc_set")
+        sid = sets[0] if sets else None
+    elif sid not in sets:
+        raise NastranDataError(f"{deck.path}: SPC set {sid} is not in the deck (sets {sets})")
+    out: dict[int, set[str]] = {}
+    for c in deck.constraints:
+        if c.type in ("SPC", "SPC1") and c.sid == sid:
+            out.setdefault(c.grid, set()).update(c.components)
+    for g in deck.grids.values():
+        if g.ps:
+            out.setdefault(g.id, set()).update(g.ps)
+    return {g: "".join(sorted(v)) for g, v in sorted(out.items()) if v}
+
+
+def _beam_section(deck: BdfModel, e, u: NastranUnits, lumped: bool) -> BeamSection:
+    try:
+        p = deck.properties[e.pid]
+    except KeyError:
+        raise NastranDataError(f"{deck.path}: element {e.id} refers to undefined property {e.pid}") from None
+    if p.type not in ("PBAR", "PBARL", "PBEAM", "PBEAML"):
+        raise NastranDataError(f"{deck.path}: {e.type} {e.id}: property {p.type} {p.id} is not a bar/beam property")
+    if p.I12 != 0.0:
+        raise NastranDataError(f"{deck.path}: property {p.id}: I12 = {p.I12:g} (unsymmetric section) is not rebuilt")
+    try:
+        mat = deck.materials[p.mid]
+    except KeyError:
+        raise NastranDataError(f"{deck.path}: property {p.id} refers to undefined material {p.mid}") from None
+    L2, L4 = u.length_m ** 2, u.length_m ** 4
+    pa = _stress_scale(u)
+    A = p.A * L2
+    # Nastran's lumped mass (no COUPMASS): a CBAR carries no torsional inertia, a CBEAM
+    # rho (I1 + I2) L / 2 about its axis at each end (nastran_io.modal.lumped_mass_matrix)
+    ip = 0.0 if (lumped and e.type == "CBAR") else None
+    w = deck.wtmass
+    return BeamSection(
+        A, p.I2 * L4, p.I1 * L4, p.J * L4, mat.E * pa, mat.G * pa,
+        mat.rho * w * u.mass_kg / u.length_m ** 3, nsm_kg_m=p.nsm * w * u.mass_kg / u.length_m, ip_m4=ip,
+        # transverse shear stiffness K1 A G in plane 1 (shear along y_e, with I1) and K2 A G in
+        # plane 2 (QRG PBAR remark 4); None: no shear flexibility
+        shear_area_y_m2=None if p.k1 is None else p.k1 * A,
+        shear_area_z_m2=None if p.k2 is None else p.k2 * A)
+
+
+def frame_from_deck(deck: BdfModel, units: NastranUnits | str, *, spc_set: int | None = None) -> DeckRebuild:
+    """Rebuild a deck of CBAR / CBEAM elements and CONM2 masses with :mod:`structures.beam`.
+
+    Bars and beams: the shear-deformable frame element with the property's K1 / K2 shear
+    areas (:attr:`nastran_io.bdf.Property.k1`), orientation vector or G0 of the card (no
+    offsets, no pin flags); mass: Nastran's default lumped mass, or with PARAM COUPMASS > 0
+    the consistent Euler-Bernoulli mass (an approximation of Nastran's coupled bar mass).
+    CONM2: rigid 6x6 mass with offset and inertia. Constraints: :func:`spc_components`;
+    grids with neither element nor mass are dropped (as AUTOSPC does).
+
+    Parameters
+    ----------
+    deck : the deck (``read_bdf``).
+    units : the deck's units (:class:`NastranUnits` or preset name).
+    spc_set : SPC set id (default: the case control's).
+
+    Returns
+    -------
+    DeckRebuild with 6 DOF a grid.
+
+    Raises
+    ------
+    NastranDataError
+        On elements other than CBAR / CBEAM (CROD, shells, solids), RBE2, unsymmetric
+        sections, or undefined grids, properties and materials.
+    """
+    u = NastranUnits.preset(units) if isinstance(units, str) else units
+    others = sorted({e.type for e in deck.elements.values()} - {"CBAR", "CBEAM"})
+    if others or deck.rbe2:
+        raise NastranDataError(f"{deck.path}: frame_from_deck rebuilds CBAR / CBEAM and CONM2 only; "
+                               f"the deck also has {others + (['RBE2'] if deck.rbe2 else [])}")
+    coup = deck.params.get("COUPMASS")
+    lumped = not (coup and coup[0] and nastran_float(coup[0]) > 0)
+    used = sorted({g for e in deck.elements.values() for g in e.nodes} | {m.grid for m in deck.masses.values()})
+    ids, xyz = deck.grids_basic(used)
+    index = {int(g): k for k, g in enumerate(ids)}
+    elems, secs, oris = [], [], []
+    for e in sorted(deck.elements.values(), key=lambda e: e.id):
+        a, b = e.nodes
+        if e.g0 is not None:
+            v = deck.grid_basic(e.g0) - deck.grid_basic(a)
+        elif e.orientation is not None:
+            v = deck.displacement_axes(a) @ np.asarray(e.orientation, float)
+        else:
+            raise NastranDataError(f"{deck.path}: {e.type} {e.id} has no orientation vector")
+        elems.append((index[a], index[b]))
+        secs.append(_beam_section(deck, e, u, lumped))
+        oris.append(v)
+    fm = assemble_frame(xyz * u.length_m, elems, secs, oris, lumped=lumped)
+    K, M = fm.K.tolil(), fm.M.tolil()
+    w = deck.wtmass
+    for cm in deck.masses.values():
+        k = index[cm.grid]
+        if cm.cid == -1:
+            off, A = np.asarray(cm.offset, float) - xyz[k], np.eye(3)
+        else:
+            A = deck.coord(cm.cid).axes
+            off = A @ np.asarray(cm.offset, float)
+        M[6 * k:6 * k + 6, 6 * k:6 * k + 6] = M[6 * k:6 * k + 6, 6 * k:6 * k + 6].toarray() + point_mass_matrix(
+            cm.mass * w * u.mass_kg, off * u.length_m, A @ cm.inertia @ A.T * w * u.mass_kg * u.length_m ** 2)
+    spc = spc_components(deck, spc_set)
+    dofs = np.array([(int(g), c) for g in ids for c in range(1, 7)], dtype=int)
+    fixed = np.zeros(dofs.shape[0], bool)
+    for g, comps in spc.items():
+        if g in index:
+            if deck.grids[g].cd != 0:
+                raise NastranDataError(f"{deck.path}: grid {g} is constrained in its displacement frame "
+                                       f"{deck.grids[g].cd}: not rebuilt")
+            for ch in comps:
+                fixed[6 * index[g] + int(ch) - 1] = True
+    keep = np.flatnonzero(~fixed)
+    K, M = K.tocsr()[keep][:, keep], M.tocsr()[keep][:, keep]
+    notes = (u.describe(), f"WTMASS = {w:g}",
+             "CBAR/CBEAM: structures.beam shear-deformable frame element (Przemieniecki), K1/K2 shear areas",
+             "mass: Nastran lumped (CBAR translational, CBEAM + torsional inertia), CONM2 rigid" if lumped
+             else "mass: consistent Euler-Bernoulli (PARAM COUPMASS), CONM2 rigid",
+             f"constraints {spc}; grids without element or mass dropped ({len(deck.grids) - len(ids)})")
+    return DeckRebuild(K, M, dofs[keep], None, None, notes)
+
+
+_GAUSS3 = (np.array([-np.sqrt(0.6), 0.0, np.sqrt(0.6)]), np.array([5.0, 8.0, 5.0]) / 9.0)
+#: degree-3 rule on the triangle (barycentric points, weights summing to 1; Strang and Fix)
+_TRI3 = (np.array([[1 / 3, 1 / 3, 1 / 3], [0.6, 0.2, 0.2], [0.2, 0.6, 0.2], [0.2, 0.2, 0.6]]),
+         np.array([-27.0, 25.0, 25.0, 25.0]) / 48.0)
+
+
+def _shell_thickness_means(P: np.ndarray, tc: np.ndarray) -> tuple[float, float]:
+    """Area means of t and t^3 over a shell with corner thicknesses ``tc`` interpolated like
+    the element's displacements (bilinear CQUAD4, linear CTRIA3)."""
+    if P.shape[0] == 3:
+        pts, wts = _TRI3
+        t = pts @ tc
+        return float(wts @ t), float(wts @ t ** 3)
+    (g, wg), num1, num3, den = _GAUSS3, 0.0, 0.0, 0.0
+    for a, wa in zip(g, wg):
+        for b, wb in zip(g, wg):
+            N = 0.25 * np.array([(1 - a) * (1 - b), (1 + a) * (1 - b), (1 + a) * (1 + b), (1 - a) * (1 + b)])
+            dNa = 0.25 * np.array([-(1 - b), 1 - b, 1 + b, -(1 + b)])
+            dNb = 0.25 * np.array([-(1 - a), -(1 + a), 1 + a, 1 - a])
+            J = wa * wb * float(np.linalg.norm(np.cross(dNa @ P, dNb @ P)))
+            t = float(N @ tc)
+            num1, num3, den = num1 + J * t, num3 + J * t ** 3, den + J
+    return num1 / den, num3 / den
+
+
+def _free_edges(elements) -> dict[tuple[int, int], int]:
+    """Shell edges that belong to one element only: {(grid a, grid b) sorted: element id}."""
+    count: dict[tuple[int, int], list[int]] = {}
+    for e in elements:
+        k = len(e.nodes)
+        for i in range(k):
+            key = tuple(sorted((e.nodes[i], e.nodes[(i + 1) % k])))
+            count.setdefault(key, []).append(e.id)
+    return {k: v[0] for k, v in count.items() if len(v) == 1}
+
+
+def plate_solid_from_deck(deck: BdfModel, units: NastranUnits | str, *, maxh_m: float,
+                          spc_set: int | None = None) -> DeckRebuild:
+    """Rebuild a flat plate of CQUAD4 / CTRIA3 shells as a thin solid (:func:`structures.solid.mesh_flat_plate`).
+
+    The mapping from the shell deck to the solid:
+
+    * geometry: one prism per shell element, of the PSHELL thickness T, on the elements'
+      plane (mid-surface), glued into one conforming solid of quadratic tetrahedra;
+    * corner thicknesses (CQUAD4 / CTRIA3 T1..T4, TFLAG): each element keeps the prism of
+      thickness T with an equivalent material: ``E (t_b / T)^3`` so that its bending
+      stiffness is that of the mean ``t_b^3`` of the interpolated thickness, and density
+      ``rho t_m / T`` with ``t_m`` the mean thickness, so that its mass is exact (membrane
+      and transverse-shear stiffness of tapered elements are then not exact; they hardly
+      enter the bending modes of a thin plate);
+    * material: MAT1 E, nu, rho x WTMASS (PSHELL NSM added to the density); PSHELL must
+      have MID2 = MID1 and 12I/T^3 = 1;
+    * constraints (:func:`spc_components`): a shell grid has six DOFs, a solid node three.
+      Every free edge of the shell mesh (an edge of one element only) with an end grid
+      constrained in a component 1-5 is kept as the shell edge it is: the solid nodes on
+      that edge's side face follow the edge's kinematics, displacement linear along the
+      edge between its two end grids and each through-thickness fibre rigid
+      (``u = sum_a N_a (u_a + theta_a x (x - x_a))``), the end grids keeping six DOFs;
+      the deck's constrained components are then removed from those grid DOFs. So a root
+      clamped at some grids is clamped exactly as the shell edge is, grids left free by
+      the deck stay free. A constraint on component 6 only (the drilling rotation, which a
+      solid does not have) is not mapped; a translational constraint on a grid that is not
+      on a free edge is refused.
+
+    Parameters
+    ----------
+    deck : the deck (flat plate of CQUAD4 / CTRIA3 with PSHELL, MAT1).
+    units : the deck's units.
+    maxh_m : largest element size passed to netgen, m.
+    spc_set : SPC set id (default: the case control's).
+
+    Returns
+    -------
+    DeckRebuild with the solid nodes' translations and the edge grids' DOFs; its mass is
+    the consistent mass of the solid.
+
+    Raises
+    ------
+    NastranDataError, SolidError (both ValueError).
+    """
+    u = NastranUnits.preset(units) if isinstance(units, str) else units
+    shells = sorted((e for e in deck.elements.values() if e.type in ("CQUAD4", "CTRIA3")), key=lambda e: e.id)
+    others = sorted({e.type for e in deck.elements.values()} - {"CQUAD4", "CTRIA3"})
+    if not shells or others or deck.masses or deck.rbe2:
+        raise NastranDataError(f"{deck.path}: plate_solid_from_deck rebuilds decks of CQUAD4 / CTRIA3 only "
+                               f"(found {len(shells)} shells and {others + (['CONM2'] if deck.masses else [])}"
+                               f"{' RBE2' if deck.rbe2 else ''})")
+    w, L, pa = deck.wtmass, u.length_m, _stress_scale(u)
+    facets, t_geo, mats = [], [], []
+    base_mat = None
+    for e in shells:
+        p = deck.properties.get(e.pid)
+        if p is None or p.type != "PSHELL":
+            raise NastranDataError(f"{deck.path}: shell {e.id}: property {e.pid} is not a PSHELL")
+        if p.mid2 != p.mid or p.bending_ratio != 1.0:
+            raise NastranDataError(f"{deck.path}: PSHELL {p.id}: MID2 = {p.mid2} and 12I/T^3 = {p.bending_ratio:g}; "
+                                   f"only a homogeneous plate (MID2 = MID1, 12I/T^3 = 1) is rebuilt")
+        mat = deck.materials.get(p.mid)
+        if mat is None:
+            raise NastranDataError(f"{deck.path}: PSHELL {p.id} refers to undefined material {p.mid}")
+        P = np.array([deck.grid_basic(g) for g in e.nodes])
+        T = p.t
+        tc = np.full(len(e.nodes), T)
+        if e.thickness is not None:
+            tc = np.array([T if t is None else (t * T if e.tflag == 1 else t) for t in e.thickness])
+        t_m, t3 = _shell_thickness_means(P, tc)
+        t_b = t3 ** (1.0 / 3.0)
+        rho_si = (mat.rho * t_m + p.nsm) / T * w * u.mass_kg / L ** 3
+        facets.append(P * L)
+        t_geo.append(T * L)
+        mats.append(SolidMaterial(float(mat.E * pa * (t_b / T) ** 3), float(mat.nu), float(rho_si)))
+        base_mat = mat
+    spc = spc_components(deck, spc_set)
+    clamped = {g for g, c in spc.items() if set(c) & set("12345")}
+    shell_grids = {g for e in shells for g in e.nodes}
+    edges = [k for k in _free_edges(shells) if k[0] in clamped or k[1] in clamped]
+    on_edge = {g for k in edges for g in k}
+    for g in sorted(clamped):
+        if g in shell_grids and g not in on_edge:
+            raise NastranDataError(f"{deck.path}: grid {g} is constrained ({spc[g]}) but is not on a free edge "
+                                   "of the plate: only edge constraints are mapped to the solid")
+    sm = mesh_flat_plate(facets, np.array(t_geo), mats, maxh_m)
+    X = sm.nodes_m
+    n_nodes = X.shape[0]
+    _, normal = _plate_normal(facets)
+    size = float(np.ptp(X, axis=0).max())
+    edge_grids = sorted(on_edge)
+    gpos = {g: k for k, g in enumerate(edge_grids)}
+    gxyz = {g: deck.grid_basic(g) * L for g in edge_grids}
+    # solid nodes on the side faces of the constrained free edges
+    tied: dict[int, tuple[int, int, float]] = {}
+    tol = 1e-6 * size
+    for a, b in edges:
+        xa, xb = gxyz[a], gxyz[b]
+        d = xb - xa
+        s = (X - xa) @ d / float(d @ d)
+        r = X - xa - s[:, None] * d
+        r_in = r - (r @ normal)[:, None] * normal
+        hit = np.flatnonzero((np.linalg.norm(r_in, axis=1) <= tol) & (s >= -1e-9) & (s <= 1 + 1e-9))
+        for i in hit:
+            tied.setdefault(int(i), (a, b, float(np.clip(s[i], 0.0, 1.0))))
+    free_nodes = np.array(sorted(set(range(n_nodes)) - set(tied)), dtype=int)
+    n_solid = 3 * free_nodes.size
+    n_red = n_solid + 6 * len(edge_grids)
+    rows, cols, vals = [], [], []
+    for k, i in enumerate(free_nodes):
+        for c in range(3):
+            rows.append(3 * i + c)
+            cols.append(3 * k + c)
+            vals.append(1.0)
+    for i, (a, b, s) in tied.items():
+        for g, N in ((a, 1.0 - s), (b, s)):
+            if N == 0.0:
+                continue
+            base = n_solid + 6 * gpos[g]
+            A = deck.displacement_axes(g)     # grid DOFs in its displacement frame
+            S = skew3(X[i] - gxyz[g])         # theta x r = -S theta
+            Tt, Tr = N * A, -N * S @ A
+            for c in range(3):
+                for d in range(3):
+                    if Tt[c, d] != 0.0:
+                        rows.append(3 * i + c); cols.append(base + d); vals.append(Tt[c, d])  # noqa: E702
+                    if Tr[c, d] != 0.0:
+                        rows.append(3 * i + c); cols.append(base + 3 + d); vals.append(Tr[c, d])  # noqa: E702
+    Tm = sp.csr_matrix((vals, (rows, cols)), shape=(3 * n_nodes, n_red))
+    fixed = np.zeros(n_red, bool)
+    for g in edge_grids:
+        for ch in spc.get(g, ""):
+            fixed[n_solid + 6 * gpos[g] + int(ch) - 1] = True
+    keep = np.flatnonzero(~fixed)
+    Tm = Tm[:, keep].tocsr()
+    K = (Tm.T @ sm.K @ Tm).tocsr()
+    M = (Tm.T @ sm.M @ Tm).tocsr()
+    labels = np.array([(-1 - int(i), c + 1) for i in free_nodes for c in range(3)]
+                      + [(g, c) for g in edge_grids for c in range(1, 7)], dtype=int).reshape(-1, 2)[keep]
+    dropped = sorted(g for g in spc if g not in on_edge)
+    notes = (u.describe(), f"WTMASS = {w:g}",
+             f"thin solid of quadratic tetrahedra from {len(shells)} shells: {sm.description}",
+             f"MAT1 {base_mat.id}: E, nu = {base_mat.nu:.6g}, rho x WTMASS; corner thicknesses by an "
+             "equivalent material per element (bending t^3 mean, mass t mean)",
+             f"constrained free edges {edges}: side-face nodes follow the shell edge (linear along the edge, "
+             f"rigid fibres), grid DOFs kept at {edge_grids}, deck constraints applied on them",
+             f"constraints not mapped (drilling rotation only or not on a constrained edge): grids {dropped}",
+             "consistent solid mass (a Nastran run with PARAM COUPMASS has a coupled mass; without, lumped)",
+             "ASET / Guyan reduction of the run, if any, is not reproduced")
+    return DeckRebuild(K, M, labels, sm, Tm, notes)
+
+
+def _plate_normal(facets) -> tuple[np.ndarray, np.ndarray]:
+    pts = np.vstack(facets)
+    c = pts.mean(axis=0)
+    n = np.linalg.svd(pts - c, full_matrices=False)[2][2]
+    return c, n

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-__all__ = ["SolidError", "SolidMaterial", "BoxRegion", "SolidMesh", "mesh_boxes", "cholesky_solver"]
+__all__ = ["SolidError", "SolidMaterial", "BoxRegion", "SolidMesh", "mesh_boxes", "mesh_flat_plate", "cholesky_solver"]
 
 #: value at the edge midpoint of NGSolve's order-2 H1 edge shape function (measured: -1/8
 #: for every edge; the shape function is -lambda_a lambda_b / 2)
@@ -144,8 +144,6 @@ def mesh_boxes(boxes, maxh_m: float) -> SolidMesh:
     -------
     SolidMesh
     """
-    import ngsolve as ngs
-
     boxes = list(boxes)
     if not boxes:
         raise SolidError("mesh_boxes: no box given")
@@ -156,13 +154,19 @@ def mesh_boxes(boxes, maxh_m: float) -> SolidMesh:
     if not np.isfinite(maxh) or maxh <= 0.0:
         raise SolidError(f"mesh_boxes: maxh_m = {maxh_m!r} must be > 0")
     geo = _build_geometry(boxes)
-    ngmesh = geo.GenerateMesh(maxh=maxh)
-    mesh = ngs.Mesh(ngmesh)
     mats = {b.name: b.material for b in boxes}
-    regions = tuple(mesh.GetMaterials())
+    return _assemble(geo.GenerateMesh(maxh=maxh), mats, maxh, "mesh_boxes")
+
+
+def _assemble(ngmesh, mats: dict, maxh: float, who: str, extra: str = "") -> SolidMesh:
+    """K and M of a netgen mesh on the order-2 space, converted to the nodal basis."""
+    import ngsolve as ngs
+
+    mesh = ngs.Mesh(ngmesh)
+    regions = tuple(dict.fromkeys(mesh.GetMaterials()))
     unknown = set(regions) - set(mats)
     if unknown:
-        raise SolidError(f"mesh_boxes: mesh regions {sorted(unknown)} have no material")
+        raise SolidError(f"{who}: mesh regions {sorted(unknown)} have no material")
     E = mesh.MaterialCF({r: mats[r].e_pa for r in regions}, default=0.0)
     nu = mesh.MaterialCF({r: mats[r].nu for r in regions}, default=0.0)
     rho = mesh.MaterialCF({r: mats[r].rho_kg_m3 for r in regions}, default=0.0)
@@ -190,7 +194,7 @@ def mesh_boxes(boxes, maxh_m: float) -> SolidMesh:
     edge_dof = np.array([scalar.GetDofNrs(e)[0] for e in mesh.edges], dtype=int)
     vert_dof = np.array([scalar.GetDofNrs(vv)[0] for vv in mesh.vertices], dtype=int)
     if ns != nv + ne:
-        raise SolidError(f"mesh_boxes: unexpected order-2 space ({ns} DOFs for {nv} vertices and {ne} edges)")
+        raise SolidError(f"{who}: unexpected order-2 space ({ns} DOFs for {nv} vertices and {ne} edges)")
     nodes = np.vstack([verts, 0.5 * (verts[edge_v[:, 0]] + verts[edge_v[:, 1]])])
     n = nodes.shape[0]
     # scalar map h = A n: h_vertex = n_vertex, h_edge = (n_mid - (n_a + n_b) / 2) / c
@@ -212,7 +216,8 @@ def mesh_boxes(boxes, maxh_m: float) -> SolidMesh:
     tri = np.array([[vv.nr for vv in el.vertices] for el in mesh.Elements(ngs.BND)], dtype=int).reshape(-1, 3)
     desc = (
         f"netgen/NGSolve quadratic tetrahedra (10-node, order-2 H1), maxh {maxh:g} m, "
-        f"{mesh.ne} elements, {n} nodes, regions {', '.join(regions)}"
+        f"{mesh.ne} elements, {n} nodes, "
+        + (f"regions {', '.join(regions)}" if len(regions) <= 6 else f"{len(regions)} regions") + extra
     )
     return SolidMesh(nodes, K.tocsr(), M.tocsr(), tri, int(mesh.ne), int(nv), maxh, regions, desc)
 
@@ -253,3 +258,103 @@ def cholesky_solver(A: sp.spmatrix):
         return xv.FV().NumPy().copy()
 
     return solve
+
+
+def _plate_frame(facets: list[np.ndarray], who: str) -> tuple[np.ndarray, np.ndarray]:
+    """Centroid and unit normal of the plane holding every facet corner (SolidError if not flat)."""
+    pts = np.vstack(facets)
+    c = pts.mean(axis=0)
+    size = float(np.ptp(pts, axis=0).max())
+    if not size > 0.0:
+        raise SolidError(f"{who}: the facets have no extent")
+    _, sv, vt = np.linalg.svd(pts - c, full_matrices=False)
+    n = vt[2]
+    dev = float(np.abs((pts - c) @ n).max())
+    if dev > 1e-6 * size:
+        raise SolidError(f"{who}: the facets are not in one plane (a corner is {dev:.3g} m off the mean plane, "
+                         f"plate size {size:.3g} m); only flat plates are meshed")
+    return c, n
+
+
+def mesh_flat_plate(facets_m, thickness_m, material, maxh_m: float, name: str = "plate") -> SolidMesh:
+    """Mesh a flat plate given by its shell facets as a thin solid of quadratic tetrahedra.
+
+    Each facet (a triangle or a quadrilateral, e.g. a Nastran CTRIA3 / CQUAD4) becomes a
+    prism: the facet moved by ``-t / 2`` along the plate normal and extruded by its
+    thickness ``t``, so the mid-surface is the facets' plane. The prisms are glued into one
+    conforming solid (shared side faces, imprinted where neighbouring thicknesses differ).
+    Every facet corner is a geometry vertex, so the mesh has nodes on the through-thickness
+    edge ("fibre") of every corner.
+
+    Parameters
+    ----------
+    facets_m : sequence of F (k, 3) arrays, k = 3 or 4, the corners of each facet in order, m.
+        All corners must lie in one plane (relative tolerance 1e-6 of the plate size).
+    thickness_m : plate thickness, m (> 0): a scalar, or (F,) one per facet.
+    material : one :class:`SolidMaterial`, or a sequence of F (one per facet; facets with equal
+        materials and thicknesses share a region).
+    maxh_m : largest element size passed to netgen, m.
+    name : region name; with several (thickness, material) pairs, regions ``{name}_{k}``.
+
+    Returns
+    -------
+    SolidMesh; its ``description`` states the thickness range and the normal.
+
+    Raises
+    ------
+    SolidError
+        On a facet with fewer than 3 or more than 4 corners, a degenerate facet, facets
+        that are not coplanar, a count of thicknesses or materials that is not F, or a
+        thickness or mesh size that is not > 0.
+    """
+    from netgen.occ import Face, Glue, MakePolygon, OCCGeometry, Pnt, Vec, Vertex
+
+    who = "mesh_flat_plate"
+    facets = [np.asarray(f, float) for f in facets_m]
+    if not facets:
+        raise SolidError(f"{who}: no facet given")
+    for k, f in enumerate(facets):
+        if f.ndim != 2 or f.shape[1] != 3 or f.shape[0] not in (3, 4) or not np.all(np.isfinite(f)):
+            raise SolidError(f"{who}: facet {k} has shape {f.shape}; expected (3, 3) or (4, 3) finite corners")
+    nf = len(facets)
+    t_all = np.asarray(thickness_m, float)
+    t_all = np.broadcast_to(t_all, (nf,)) if t_all.ndim == 0 else t_all.reshape(-1)
+    if t_all.shape != (nf,):
+        raise SolidError(f"{who}: thickness_m has {t_all.size} values for {nf} facets")
+    bad = np.flatnonzero(~(np.isfinite(t_all) & (t_all > 0.0)))
+    if bad.size:
+        raise SolidError(f"{who}: thickness_m of facet {int(bad[0])} = {t_all[bad[0]]!r} must be > 0")
+    mats_in = [material] * nf if isinstance(material, SolidMaterial) else list(material)
+    if len(mats_in) != nf or not all(isinstance(m, SolidMaterial) for m in mats_in):
+        raise SolidError(f"{who}: material must be one SolidMaterial or {nf} of them (one per facet)")
+    maxh = float(maxh_m)
+    if not np.isfinite(maxh) or maxh <= 0.0:
+        raise SolidError(f"{who}: maxh_m = {maxh_m!r} must be > 0")
+    if not name.replace("_", "").isalnum():
+        raise SolidError(f"{who}: region name {name!r} must be letters, digits and underscores")
+    _, n = _plate_frame(facets, who)
+    # a consistent orientation: normal along the first facet's corner order
+    f0 = facets[0]
+    if np.dot(np.cross(f0[1] - f0[0], f0[2] - f0[0]), n) < 0.0:
+        n = -n
+    keys = list(dict.fromkeys((float(t), m) for t, m in zip(t_all, mats_in)))
+    region_of = {key: (name if len(keys) == 1 else f"{name}_{k}") for k, key in enumerate(keys)}
+    solids, mats = [], {}
+    for k, f in enumerate(facets):
+        area = 0.5 * abs(float(sum(np.dot(np.cross(f[i] - f[0], f[i + 1] - f[0]), n)
+                                   for i in range(1, f.shape[0] - 1))))
+        if not area > 1e-12 * float(np.ptp(f, axis=0).max()) ** 2:
+            raise SolidError(f"{who}: facet {k} is degenerate (area {area:.3g} m^2)")
+        t = float(t_all[k])
+        low = f - 0.5 * t * n
+        wire = MakePolygon([Vertex(Pnt(*p)) for p in np.vstack([low, low[:1]])])
+        prism = Face(wire).Extrude(Vec(*(t * n)))
+        region = region_of[(t, mats_in[k])]
+        prism.mat(region)
+        mats[region] = mats_in[k]
+        solids.append(prism)
+    shape = solids[0] if nf == 1 else Glue(solids)
+    geo = OCCGeometry(shape)
+    extra = (f"; flat plate of {nf} facets, thickness {t_all.min():g} to {t_all.max():g} m, "
+             f"normal {np.round(n, 9).tolist()}")
+    return _assemble(geo.GenerateMesh(maxh=maxh), mats, maxh, who, extra)

@@ -1,12 +1,12 @@
 """Nastran runs -> cantilever hybrid model and mode shapes (structures.nastran), and the
-rebuild of the beam_modes run with the structures beam element."""
+rebuild of the beam_modes run with the structures beam element (frame_from_deck)."""
 
 import io
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
-import scipy.linalg as sla
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
@@ -14,10 +14,9 @@ from pydantic import ValidationError
 from nastran_io import NastranDataError, read_bdf, read_f06
 from nastran_io.synthetic import write_modes_f06
 from nastran_io.units import NastranUnits
-from structures.beam import BeamSection, assemble_frame, point_mass_matrix
 from structures.hybrid import rigid_mass_matrix
-from structures.nastran import (NastranAppendageSource, hybrid_from_nastran, hybrid_from_source,
-                                load_run)
+from structures.nastran import (NastranAppendageSource, frame_from_deck, hybrid_from_nastran,
+                                hybrid_from_source, load_run)
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "nastran"
 BEAM_F06 = DATA / "pynastran_beam_modes/beam_modes.f06"
@@ -159,60 +158,34 @@ def test_scenario_source_table():
     np.testing.assert_allclose(hybrid_from_source("w", custom, base_dir=DATA).D_P, h.D_P, rtol=1e-12, atol=0)
 
 
-def _beam_modes_rebuild():
-    """K, M of beam_modes.dat with the structures beam element, SI, clamped at grid 1."""
-    deck = read_bdf(BEAM_DAT)
-    u = IN_LBF_S
-    ids, xyz = deck.grids_basic()
-    index = {int(g): k for k, g in enumerate(ids)}
-    pa = u.mass_kg / u.length_m / 1.0  # stress unit: (mass / length / time^2) in Pa
-    rho = u.mass_kg / u.length_m ** 3
-    elems, secs, oris = [], [], []
-    for e in sorted(deck.elements.values(), key=lambda e: e.id):
-        p = deck.properties[e.pid]
-        mat = deck.materials[p.mid]
-        L4 = u.length_m ** 4
-        # Nastran lumped mass: CBAR translational only, CBEAM also rho (I1 + I2) L / 2 about its axis
-        # (both seen in the GPWG M0 of beam_modes.f06: I_xx = CONM2 + CBEAM only)
-        secs.append(BeamSection(p.A * u.length_m ** 2, p.I2 * L4, p.I1 * L4, p.J * L4, mat.E * pa, mat.G * pa,
-                                mat.rho * rho, ip_m4=None if e.type == "CBEAM" else 0.0))
-        elems.append((index[e.nodes[0]], index[e.nodes[1]]))
-        oris.append(e.orientation)
-    fm = assemble_frame(xyz * u.length_m, elems, secs, oris, lumped=True)
-    K, M = fm.K.toarray(), fm.M.toarray()
-    for cm in deck.masses.values():
-        k = index[cm.grid]
-        M[6 * k:6 * k + 6, 6 * k:6 * k + 6] += point_mass_matrix(
-            cm.mass * u.mass_kg, np.asarray(cm.offset) * u.length_m, cm.inertia * u.mass_kg * u.length_m ** 2)
-    free = np.setdiff1d(np.arange(K.shape[0]), np.r_[0:6, 6 * index[12]:6 * index[12] + 6])  # grid 1 clamped
-    return K[np.ix_(free, free)], M[np.ix_(free, free)]
+def _rebuild_frequencies_hz(n=6):
+    """beam_modes.dat rebuilt with structures.beam (frame_from_deck: the shear-deformable frame
+    element with the K1 = K2 = 0.9 shear areas of PBARL / PBEAML ROD, Nastran's lumped mass,
+    CONM2, grid 1 clamped by SPC 1)."""
+    return frame_from_deck(read_bdf(BEAM_DAT), IN_LBF_S).frequencies_hz(n)
 
 
-def _rebuild_frequencies_hz():
-    K, M = _beam_modes_rebuild()
-    # the lumped mass is singular on the bending rotations (as Nastran's): solve M x = (1 / w^2) K x
-    mu = sla.eigh(M, K, eigvals_only=True)
-    return np.sort(1.0 / np.sqrt(mu[mu > 1e-12 * mu.max()]))[:6] / (2 * np.pi)
-
-
-def test_rebuild_beam_modes_torsion_and_axial():
-    """beam_modes rebuilt with structures.beam: the torsion (3.554923E+03 Hz) and axial
-    (4.507487E+03 Hz) modes of the f06, which shear flexibility does not touch, within 1 %."""
-    f = _rebuild_frequencies_hz()
-    f06 = read_f06(BEAM_F06).modes().cycles[:6]
-    np.testing.assert_allclose(f[4:6], f06[4:6], rtol=0.01, atol=0)
-
-
-@pytest.mark.xfail(strict=True, reason=(
-    "structures.beam is an Euler-Bernoulli element; the run's CBAR with PBARL ROD includes shear "
-    "flexibility (Nastran's ROD shear factor 0.9, r = 1 on 1-long elements): the bending pairs come "
-    "out 1.4 % and 9 % high until the element takes shear areas"))
 def test_rebuild_beam_modes_first_six_within_1_percent():
     """The issue's check: first six frequencies within 1 % of the f06 (CYCLES 4.566603E+02 x2,
     2.674588E+03 x2, 3.554923E+03, 4.507487E+03)."""
     f = _rebuild_frequencies_hz()
     f06 = read_f06(BEAM_F06).modes().cycles[:6]
     np.testing.assert_allclose(f, f06, rtol=0.01, atol=0)
+
+
+def test_rebuild_beam_modes_is_nastrans_bar():
+    """The shear-deformable element with Nastran's shear areas reproduces all ten printed
+    frequencies of beam_modes.f06 to the 7 printed digits (measured 4.4e-7); without the shear
+    areas (Euler-Bernoulli) the bending pairs are 1.4 % and 9 % high, the torsion (mode 5) and
+    axial (mode 6) modes unchanged."""
+    f = _rebuild_frequencies_hz(10)
+    f06 = read_f06(BEAM_F06).modes().cycles[:10]
+    np.testing.assert_allclose(f, f06, rtol=2e-6, atol=0)
+    deck = read_bdf(BEAM_DAT)
+    rigid = replace(deck, properties={k: replace(p, k1=None, k2=None) for k, p in deck.properties.items()})
+    f_eb = frame_from_deck(rigid, IN_LBF_S).frequencies_hz(6)
+    assert f_eb[0] > 1.01 * f06[0] and f_eb[2] > 1.05 * f06[2]
+    np.testing.assert_allclose(f_eb[4:6], f06[4:6], rtol=1e-5, atol=0)
 
 
 def _write_dmig_punch(path, name, dofs, M):
