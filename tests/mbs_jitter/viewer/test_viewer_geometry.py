@@ -101,11 +101,12 @@ def test_nastran_units_inches_to_metres():
     f06, bdf = BEAM / "beam_modes.f06", BEAM / "beam_modes.dat"
     si, _ = nastran_appendage_modes(f06, bdf, interface_grid=1, units="SI")
     inch, _ = nastran_appendage_modes(f06, bdf, interface_grid=1, units="in-lbf-s")
-    # 1 in = 0.0254 m exactly; the in-lbf-s mass unit is lbf s^2 / in = 0.45359237 * 9.80665 / 0.0254 kg,
-    # and a mass-normalised shape scales as 1 / sqrt(mass unit) (length cancels for translations per length)
+    # 1 in = 0.0254 m exactly; the in-lbf-s mass unit is lbf s^2 / in = 0.45359237 * 9.80665 / 0.0254 kg;
+    # a mass-normalised shape is displacement per modal coordinate (mass^1/2 length): kg^-1/2, so its
+    # numbers scale as 1 / sqrt(mass unit), the length cancelling
     np.testing.assert_allclose(inch.shapes.nodes_m, 0.0254 * si.shapes.nodes_m, rtol=1e-12, atol=1e-15)
     m_unit = 0.45359237 * 9.80665 / 0.0254
-    np.testing.assert_allclose(inch.shapes.phi, si.shapes.phi * 0.0254 / np.sqrt(m_unit), rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(inch.shapes.phi, si.shapes.phi / np.sqrt(m_unit), rtol=1e-9, atol=1e-15)
     np.testing.assert_allclose(inch.frequencies_hz, si.frequencies_hz, rtol=1e-12, atol=0)
 
 
