@@ -25,6 +25,7 @@ import html as html_lib
 import json
 import os
 import uuid
+import warnings
 from pathlib import Path
 from typing import Callable
 
@@ -36,20 +37,30 @@ __all__ = ["scene_commands", "html_page", "write_html", "make_server", "serve", 
 
 LOCALHOST = "127.0.0.1"
 _ROOT = "/meshcat"
+#: frame rate of the animation clips (key times are sent in frames)
+_FPS = 30
 
 
 def _meshcat():
-    import meshcat.geometry as g
+    # importing meshcat imports its zmq server, which uses a pyzmq module deprecated since pyzmq 17
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="zmq.eventloop.ioloop is deprecated", category=DeprecationWarning)
+        import meshcat
+        import meshcat.geometry as g
     import umsgpack
 
-    return g, umsgpack
+    return meshcat, g, umsgpack
+
+
+def _viewer_root() -> Path:
+    """The installed meshcat package's browser files (``viewer/dist``: index.html, main.min.js)."""
+    meshcat = _meshcat()[0]
+    return Path(meshcat.__file__).resolve().parent / "viewer" / "dist"
 
 
 def viewer_script() -> str:
     """meshcat's browser viewer (``main.min.js``) from the installed package."""
-    from meshcat.servers.zmqserver import VIEWER_ROOT
-
-    return Path(VIEWER_ROOT, "main.min.js").read_text(encoding="utf-8")
+    return (_viewer_root() / "main.min.js").read_text(encoding="utf-8")
 
 
 def _path(parts) -> str:
@@ -122,10 +133,11 @@ def _animation(scene: Scene, mesh_paths: dict[tuple, list[str]]) -> dict:
     clips = []
 
     def clip(path: str, tracks: list) -> None:
-        clips.append({"path": path, "clip": {"fps": 30, "name": "default", "tracks": tracks}})
+        clips.append({"path": path, "clip": {"fps": _FPS, "name": "default", "tracks": tracks}})
 
     for tr in scene.tracks:
-        times = [float(x) for x in tr.times_s]
+        # three.js AnimationClip.parse reads key times in frames of 1 / fps
+        times = [float(x) * _FPS for x in tr.times_s]
         if tr.positions_m is not None or tr.quaternions is not None:
             tracks = []
             if tr.positions_m is not None:
@@ -155,7 +167,7 @@ def _camera_property(scene: Scene) -> dict:
 
 def scene_commands(scene: Scene) -> list[bytes]:
     """meshcat drawing commands of a scene, msgpack-encoded, in the order they must be replayed."""
-    g, umsgpack = _meshcat()
+    _, g, umsgpack = _meshcat()
     cmds: list[dict] = [
         {"type": "set_property", "path": "/Background", "property": "visible", "value": False},
         {"type": "set_property", "path": "/Grid", "property": "visible", "value": False},
@@ -251,7 +263,6 @@ def make_server(scene: Scene, port: int = 7000):
     import tornado.netutil
     import tornado.web
     import tornado.websocket
-    from meshcat.servers.zmqserver import VIEWER_HTML, VIEWER_ROOT
 
     if not isinstance(port, int) or not 0 <= port <= 65535:
         raise ValueError(f"port = {port!r} must be an integer in 0..65535")
@@ -266,7 +277,7 @@ def make_server(scene: Scene, port: int = 7000):
             return None
 
     app = tornado.web.Application([
-        (r"/static/(.*)", tornado.web.StaticFileHandler, {"path": VIEWER_ROOT, "default_filename": VIEWER_HTML}),
+        (r"/static/(.*)", tornado.web.StaticFileHandler, {"path": str(_viewer_root()), "default_filename": "index.html"}),
         (r"/", _Socket),
     ])
     sockets = tornado.netutil.bind_sockets(port, address=LOCALHOST)
