@@ -42,6 +42,8 @@ class LinearizedHifi:
     frequencies_hz : ascending undamped eigenfrequencies above :data:`ZERO_FREQUENCY_HZ`, Hz.
     n_zero : number of rigid-body / free-joint eigenvalues (below the threshold).
     tilts_deg : joint name -> tilt of the linearisation point, deg.
+    joint_inertia_kgm2 : (n_joints,) instantaneous inertia each joint sees, ``1 / (c M^-1 b)``
+        with ``b`` its torque's generalised force and ``c`` its angle's row (modes and hub free), kg m^2.
     assumptions : statements the model rests on.
     """
 
@@ -52,6 +54,7 @@ class LinearizedHifi:
     frequencies_hz: np.ndarray
     n_zero: int
     tilts_deg: dict
+    joint_inertia_kgm2: np.ndarray
     assumptions: tuple[str, ...]
 
 
@@ -115,6 +118,7 @@ def linearize(model: HifiModel) -> LinearizedHifi:
     f = np.sort(f)
     n_zero = int(np.sum(f < ZERO_FREQUENCY_HZ))
     tilts = {n: float(np.degrees(a)) for n, a in model.spacecraft.tilts_rad().items()}
-    return LinearizedHifi(sys, _ro(Mz), _ro(Dz), _ro(Kz), _ro(f[n_zero:]), n_zero, tilts,
+    j_inst = np.array([1.0 / float(Cz[3 + k] @ Minv @ Bz[:, 3 + k]) for k in range(nj)])
+    return LinearizedHifi(sys, _ro(Mz), _ro(Dz), _ro(Kz), _ro(f[n_zero:]), n_zero, tilts, _ro(j_inst),
                           model.assumptions + ("linearised at rest about the initial state (zero rates, zero modal "
                                                "coordinates)",))

@@ -83,8 +83,9 @@ class HifiModel:
         inertia = RigidBodyInertia(mass=hub.mass_kg, inertiaTensor=np.asarray(hub.inertia_kg_m2, float),
                                    com=np.asarray(hub.com_m, float), inertiaTensorAtCOM=True)
         self._hub_node = mbs.AddNode(eii.NodeRigidBodyEP(referenceCoordinates=[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]))
-        self._hub = mbs.AddObject(eii.ObjectRigidBody(physicsMass=inertia.mass, physicsInertia=inertia.GetInertia6D(),
-                                                      physicsCenterOfMass=inertia.com, nodeNumber=self._hub_node))
+        self._hub = mbs.AddObject(eii.ObjectRigidBody(
+            mass=float(inertia.mass), inertia=[float(v) for v in inertia.GetInertia6D()],
+            centerOfMass=[float(v) for v in inertia.com], nodeNumber=self._hub_node))
         self._hub_marker_node = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=self._hub_node))
         self._hub_torque = mbs.AddLoad(eii.LoadTorqueVector(markerNumber=self._hub_marker_node,
                                                             loadVector=[0.0, 0.0, 0.0], bodyFixed=True))
@@ -103,32 +104,35 @@ class HifiModel:
                 stiffnessMatrixReduced=_matrix_container(inv.mode_stiffness),
                 dampingMatrixReduced=_matrix_container(inv.mode_damping),
                 modeBasis=np.asarray(inv.mode_basis), referencePositions=np.asarray(inv.nodes_m).reshape(-1),
-                physicsMass=inv.mass_kg, physicsInertia=np.asarray(inv.inertia_P_kg_m2),
-                physicsCenterOfMass=np.asarray(inv.com_m),
+                mass=inv.mass_kg, inertia=np.asarray(inv.inertia_P_kg_m2),
+                centerOfMass=np.asarray(inv.com_m),
                 mPsiTildePsi=np.asarray(inv.m_psi_tilde_psi), mPsiTildePsiTilde=np.asarray(inv.m_psi_tilde_psi_tilde),
                 mPhitTPsi=np.asarray(inv.m_phit_psi), mPhitTPsiTilde=np.asarray(inv.m_phit_psi_tilde),
                 mXRefTildePsi=np.asarray(inv.m_xref_tilde_psi),
                 mXRefTildePsiTilde=np.asarray(inv.m_xref_tilde_psi_tilde),
                 computeFFRFterms=True,
                 visualization=eii.VObjectFFRFreducedOrder(show=False)))
-            mk = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=nr))
-            mh = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=self._hub, localPosition=list(app.attachment_m)))
+            mk = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=nr))  # the frame Ra at P (loads)
             if app.is_revolute:
-                Rj = joint_frame(app.connection.axis)  # joint frame in Ra
+                Rj = joint_frame(app.connection.axis)  # joint frame in Ra (z = the axis)
                 R0 = T @ Rj  # joint frame in Rb (hub at identity)
-                jt = mbs.AddObject(eii.ObjectJointRevoluteZ(markerNumbers=[mh, mk], rotationMarker0=R0,
-                                                            rotationMarker1=Rj,
+                mh = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=self._hub, localHT=exu.HT(
+                    rotation=R0, translation=list(app.attachment_m))))
+                mj = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=nr, localHT=exu.HT(rotation=Rj, translation=[0.0] * 3)))
+                jt = mbs.AddObject(eii.ObjectJointRevoluteZ(markerNumbers=[mh, mj],
                                                             visualization=eii.VObjectJointRevoluteZ(show=False)))
+                # zero stiffness and damping: the joint's relative angle and rate as outputs
                 tc = mbs.AddObject(eii.ObjectConnectorTorsionalSpringDamper(
-                    markerNumbers=[mh, mk], stiffness=0.0, damping=0.0, rotationMarker0=R0, rotationMarker1=Rj,
-                    offset=0.0, torque=0.0, visualization=eii.VObjectConnectorTorsionalSpringDamper(show=False)))
+                    markerNumbers=[mh, mj], stiffness=0.0, damping=0.0, offset=0.0, torque=0.0,
+                    visualization=eii.VObjectConnectorTorsionalSpringDamper(show=False)))
                 axis_b = T @ np.asarray(app.connection.axis, float)
                 # the drive torque on the array, about the axis in Ra (body-fixed; the hub's reaction is
                 # part of the hub torque load): a load is set at a third of a connector parameter's cost
                 tl = mbs.AddLoad(eii.LoadTorqueVector(markerNumber=mk, loadVector=[0.0, 0.0, 0.0], bodyFixed=True))
             else:
+                mh = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=self._hub, localHT=exu.HT(
+                    rotation=T, translation=list(app.attachment_m))))
                 jt = mbs.AddObject(eii.ObjectJointGeneric(markerNumbers=[mh, mk], constrainedAxes=[1] * 6,
-                                                          rotationMarker0=T, rotationMarker1=np.eye(3),
                                                           visualization=eii.VObjectJointGeneric(show=False)))
                 tc = tl = None
                 axis_b = np.zeros(3)

@@ -15,6 +15,13 @@ Coupling (one macro step H = the multibody step, default 1 ms), in a pre-step fu
    on the hub); the rotor's reaction (``hub_torque_mean + Cbar``, about the joint axis) is
    added to the hub torque; the multibody step (generalised-alpha) follows.
 
+``J_loc`` is the inertia the joint sees instantaneously, ``1 / (c M^-1 b)`` of the
+linearised model (``b`` the generalised force of a unit drive torque, ``c`` the joint-angle
+row; the modes and the hub are free and respond inertially within the step): the rest
+torque is then the torque of the modal stiffness and damping and of the hub's motion, which
+varies at the structure's frequencies, so holding it over a step is accurate. (The rigid
+inertia of the wing about its axis, 5 to 10 times larger, made the kernel's joint far too
+heavy within a step and the result depend on the step.)
 The wings carry ``J_Gear`` about their axes (the stepper's structure model must). The
 results are an ``xarray.Dataset`` (dims ``time``, ``joint``, ``mode``) with units and
 assumptions, so :mod:`mbs_jitter.pointing` and the FSM loop take its line of sight unchanged.
@@ -32,12 +39,13 @@ import exudyn as exu
 from mbs_jitter.aocs import PDAttitudeControl, REFERENCE_PD
 from mbs_jitter.errors import ModelError
 from mbs_jitter.hifi.analysis import with_gear_inertia
+from mbs_jitter.hifi.linearize import linearize
 from mbs_jitter.hifi.model import HifiModel, build_model
 from mbs_jitter.sadm.cosim import SadmStepper
 from mbs_jitter.sadm.params import SadmConfig
 from mbs_jitter.spacecraft import Spacecraft
 
-__all__ = ["HifiRunConfig", "HifiRun", "simulate"]
+__all__ = ["HifiRunConfig", "HifiRun", "simulate", "torque_response"]
 
 _OVT = exu.OutputVariableType
 
@@ -127,10 +135,8 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
     nj = len(joints)
     H = cfg.dt_s
     n = int(round(cfg.duration_s / H))
-    J_loc = np.array([float(j.axis_b @ (model.spacecraft.appendage(j.name).frame_rotation()
-                                        @ j.invariants.inertia_P_kg_m2
-                                        @ model.spacecraft.appendage(j.name).frame_rotation().T) @ j.axis_b)
-                      for j in joints])
+    # the inertia the joint sees over a short step: modes and hub free (1 / (c M^-1 b)), J_Gear included
+    J_loc = np.array(linearize(model).joint_inertia_kgm2)
     stepper = SadmStepper(sadm, H, scheme="local", joint_inertia_kgm2=J_loc)
     kp, kv = pd.gains(np.diag(sc.mass_properties().inertia_com_kg_m2))
     tmax = pd.torque_limit_Nm
@@ -144,6 +150,9 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
     tcs = [j.torque_connector for j in joints]
     axes_b = np.array([j.axis_b for j in joints]).reshape(nj, 3)
     tls = [j.torque_load for j in joints]
+    # one driver: every wing turns the same way about the first wing's axis in the hub frame (sun
+    # tracking); a wing whose axis points the other way is driven negatively about its own axis
+    sense = np.array([1.0 if float(a @ axes_b[0]) >= 0.0 else -1.0 for a in axes_b])
     axes_a = np.array([model.spacecraft.appendage(j.name).connection.axis for j in joints]).reshape(nj, 3)
     state = {"k": 0, "w_prev": np.zeros(nj), "c_prev": np.zeros(nj), "sadm": 0.0, "io": 0.0}
     every = max(1, n // 100)
@@ -174,17 +183,17 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
         th, om = rec["theta"][k], rec["thetad"][k]
         t1 = time.perf_counter()
         rest = (J_loc * (om - state["w_prev"]) / H - state["c_prev"]) if k > 0 else np.zeros(nj)
-        out = stepper.advance(th, om, rest_torque_Nm=rest)
+        out = stepper.advance(sense * th, sense * om, rest_torque_Nm=sense * rest)
         t2 = time.perf_counter()
-        cbar = out.torque_mean_Nm
+        cbar = sense * out.torque_mean_Nm  # about each joint axis
         # on the hub: the reaction -Cbar and the rotor's reaction, together hub_torque_mean, about the axis
-        hub_t = tpd + out.hub_torque_mean_Nm @ axes_b
+        hub_t = tpd + (sense * out.hub_torque_mean_Nm) @ axes_b
         for i, tl in enumerate(tls):
             mbs_.SetLoadParameter(tl, "loadVector", (float(cbar[i]) * axes_a[i]).tolist())
         mbs_.SetLoadParameter(hub_load, "loadVector", hub_t.tolist())
         rec["tpd"][k] = tpd
         rec["cm"][k] = cbar
-        rec["cmhub"][k] = out.hub_torque_mean_Nm
+        rec["cmhub"][k] = sense * out.hub_torque_mean_Nm
         state["w_prev"], state["c_prev"] = om.copy(), cbar
         state["k"] = k + 1
         state["sadm"] += t2 - t1
@@ -224,7 +233,7 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
         "torque_pd": (("time", "axis"), rec["tpd"], {"units": "N m", "long_name": "attitude control torque on the hub (Rb), held over the step"}),
         "theta": (("time", "joint"), rec["theta"], {"units": "rad", "long_name": "joint angle from the initial tilt"}),
         "thetad": (("time", "joint"), rec["thetad"], {"units": "rad/s", "long_name": "joint rate"}),
-        "torque_sadm": (("time", "joint"), rec["cm"], {"units": "N m", "long_name": "SADM torque on the array, mean over the step"}),
+        "torque_sadm": (("time", "joint"), rec["cm"], {"units": "N m", "long_name": "SADM torque on the array about its joint axis, mean over the step"}),
         "torque_sadm_hub": (("time", "joint"), rec["cmhub"], {"units": "N m", "long_name": "SADM torque on the hub about the joint axis (reaction and rotor), mean over the step"}),
     }
     if eta is not None:
@@ -235,11 +244,14 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
     assumptions = list(model.assumptions) + [
         f"SADM co-simulation, scheme 'local', macro step {H:g} s, fine step {sadm.dt_s:g} s; the rest torque on "
         "the joint lags one macro step; the mean SADM torque of a step is held over the multibody step",
-        f"SADM local inertia J_loc = {', '.join(f'{v:.4g}' for v in J_loc)} kg m^2 (rigid wing about its axis + J_Gear)",
+        f"SADM local inertia J_loc = {', '.join(f'{v:.4g}' for v in J_loc)} kg m^2 (instantaneous joint inertia, "
+        "modes and hub free, J_Gear included)",
         f"attitude control PD (Eq. 14), w_des = {pd.w_des_rad_s:g} rad/s, zeta = {pd.zeta:g}, "
         f"saturation {pd.torque_limit_Nm:g} N m, evaluated at the start of each step",
         f"generalised-alpha, step {H:g} s, spectral radius {cfg.spectral_radius:g}",
         "line of sight = hub attitude about x_b, y_b (Tait-Bryan xyz angles of the hub)",
+        "one driver: the wings turn the same way about the first wing's axis in the hub frame (a wing mounted "
+        "the other way is driven negatively about its own axis)",
     ]
     attrs = {"duration_s": n * H, "dt_s": H, "mu": sadm.mu, "scenario": sc.name,
              "tilts_deg": str({k: float(np.degrees(v)) for k, v in sc.tilts_rad().items()}),
@@ -247,3 +259,50 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
              "exudyn_version": exu.__version__}
     ds = xr.Dataset(data, coords=coords, attrs=attrs)
     return HifiRun(ds, wall, state["sadm"], state["io"])
+
+
+def torque_response(model: HifiModel, cm_Nm, duration_s: float, dt_s: float = 1e-3):
+    """Response of the free model to constant drive torques (no SADM, no attitude control).
+
+    Parameters
+    ----------
+    model : the model (at rest at t = 0).
+    cm_Nm : (n_joints,) drive torque on each array, positive about its joint axis (reaction on the hub), N m.
+    duration_s : simulated time, s.
+    dt_s : step, s.
+
+    Returns
+    -------
+    (t (n,), s; theta (n, n_joints), rad; attitude (n, 3), rad) at the start of every step.
+    """
+    mbs = model._mbs
+    joints = model.joint_items
+    cm = np.broadcast_to(np.asarray(cm_Nm, float), (len(joints),))
+    n = int(round(duration_s / dt_s))
+    for j, c in zip(joints, cm):
+        axis_a = model.spacecraft.appendage(j.name).connection.axis
+        mbs.SetLoadParameter(j.torque_load, "loadVector", (float(c) * np.asarray(axis_a)).tolist())
+    mbs.SetLoadParameter(model._hub_torque, "loadVector", (-(cm @ np.array([j.axis_b for j in joints]))).tolist())
+    th = np.zeros((n, len(joints)))
+    att = np.zeros((n, 3))
+    state = {"k": 0}
+
+    def pre_step(mbs_, t):
+        k = state["k"]
+        if k < n:
+            att[k] = mbs_.GetNodeOutput(model._hub_node, _OVT.Rotation)
+            for i, j in enumerate(joints):
+                th[k, i] = mbs_.GetObjectOutput(j.torque_connector, _OVT.Rotation)
+            state["k"] = k + 1
+        return True
+
+    mbs.SetPreStepUserFunction(pre_step)
+    mbs.Assemble()
+    ss = exu.SimulationSettings()
+    ss.timeIntegration.numberOfSteps = n
+    ss.timeIntegration.endTime = n * dt_s
+    ss.timeIntegration.verboseMode = 0
+    ss.solution.file.write = False
+    ss.solution.sensors.writePeriod = 1e9
+    exu.SolveDynamic(mbs, ss)
+    return np.arange(n) * dt_s, th, att
