@@ -199,7 +199,11 @@ def _panel(scene: Scene) -> str:
                    f"<td>{f:.6g} Hz</td></tr>" for i, (label, f) in enumerate(scene.modes))
     notes = "".join(f"<li>{esc(n)}</li>" for n in scene.notes)
     table = f"<table id='mbs-modes'>{rows}</table>" if rows else ""
-    return (f"<div id='mbs-panel'><b id='mbs-title'>{esc(scene.title)}</b>{table}"
+    coloured = any(isinstance(i, MeshItem) and i.colours is not None for i in scene.items)
+    legend = ("<div id='mbs-legend'>displacement: 0 <span style='display:inline-block;width:8em;height:0.8em;"
+              "background:linear-gradient(to right,#00f,#0ff,#0f0,#ff0,#f00)'></span> largest</div>"
+              if coloured else "")
+    return (f"<div id='mbs-panel'><b id='mbs-title'>{esc(scene.title)}</b>{legend}{table}"
             f"<details><summary>notes</summary><ul id='mbs-notes'>{notes}</ul></details></div>")
 
 

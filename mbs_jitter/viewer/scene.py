@@ -203,8 +203,8 @@ def _triad(path, length_m: float) -> LinesItem:
 
 def _camera(extent_min, extent_max) -> np.ndarray:
     size = float(np.max(np.asarray(extent_max) - np.asarray(extent_min)))
-    d = np.array([0.55, -0.75, 0.45])
-    return 0.95 * max(size, 1.0) * d / np.linalg.norm(d)
+    d = np.array([0.8, -0.5, 0.45])
+    return 0.65 * max(size, 1.0) * d / np.linalg.norm(d)
 
 
 def _period_keys():

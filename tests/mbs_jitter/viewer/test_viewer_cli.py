@@ -1,0 +1,86 @@
+"""The ``mbs-jitter view`` command: scenes written to HTML, mode lists, errors with exit status 2."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+
+import numpy as np
+import pytest
+import xarray as xr
+from typer.testing import CliRunner
+
+from mbs_jitter.cli import app
+from mbs_jitter.hybrid_assembly import flexible_frequencies_hz
+from mbs_jitter.scenario import build_spacecraft, load_scenario
+from viewer_helpers import NASTRAN, REPO
+
+runner = CliRunner()
+DIRECT = REPO / "examples" / "direct_entry.toml"
+BEAM = NASTRAN / "pynastran_beam_modes"
+
+
+def test_coupled_modes_listed_and_page_written(tmp_path):
+    out = tmp_path / "c.html"
+    r = runner.invoke(app, ["view", str(DIRECT), "--coupled", "2", "--tilt-deg", "30", "--html", str(out), "--json"])
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    sc = build_spacecraft(load_scenario(DIRECT), tilt_deg=30.0)
+    ref = flexible_frequencies_hz(sc, locked=True)  # drives locked, the command's default
+    np.testing.assert_allclose([m["frequency_hz"] for m in d["modes"]], ref, rtol=1e-9, atol=0)
+    assert d["shown_mode"] == 2
+    # typed-in modal data have no geometry: said so, drawn as sticks
+    assert any("rigid stick" in n for n in d["notes"])
+    assert out.stat().st_size > 500_000  # the inlined meshcat viewer script
+    assert "spacecraft/north_wing/joint/body" in d["objects"]
+
+
+def test_playback_from_a_file(tmp_path):
+    t = np.linspace(0.0, 2.0, 21)
+    ds = xr.Dataset({"att_x": ("time", 1e-4 * t, {"units": "rad"}), "antenna_eta1": ("time", np.sin(t))},
+                    coords={"time": ("time", t, {"units": "s"})})
+    res = tmp_path / "r.nc"
+    ds.to_netcdf(res, engine="h5netcdf" if importlib.util.find_spec("h5py") else "netcdf4")
+    r = runner.invoke(app, ["view", str(DIRECT), "--result", str(res), "--time-scale", "3", "--html", str(tmp_path / "p.html")])
+    assert r.exit_code == 0, r.output
+    assert "playback of 2 s" in r.stdout and "att_x, antenna_eta1" in r.stdout
+    assert "time scale 3 display s per simulated s" in r.stdout
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--mode", "1"], "--mode K needs --appendage"),
+    (["--coupled", "1", "--mode", "1"], "at most one of --mode, --coupled, --result"),
+    (["--appendage", "north_wing", "--mode", "1"], "no mode shapes on geometry"),
+    (["--appendage", "nowhere"], "no appendage named 'nowhere'"),
+    (["--coupled", "99"], "coupled mode 99 outside"),
+])
+def test_bad_requests_exit_2(args, message, tmp_path):
+    r = runner.invoke(app, ["view", str(DIRECT), *args, "--html", str(tmp_path / "x.html")])
+    assert r.exit_code == 2, r.output
+    assert message in r.output
+    assert not (tmp_path / "x.html").exists()
+
+
+def test_nastran_needs_units_and_grid(tmp_path):
+    r = runner.invoke(app, ["view", "--nastran", str(BEAM / "beam_modes.f06"), "--deck", str(BEAM / "beam_modes.dat"),
+                            "--html", str(tmp_path / "n.html")])
+    assert r.exit_code == 2 and "--interface-grid G and --units U" in r.output
+    r = runner.invoke(app, ["view", "--nastran", str(BEAM / "beam_modes.f06"), "--deck", str(BEAM / "beam_modes.dat"),
+                            "--interface-grid", "1", "--units", "SI", "--mode", "3", "--html", str(tmp_path / "n.html")])
+    assert r.exit_code == 0, r.output
+    # beam_modes.f06 (tests/data/nastran/README.md): third frequency printed 2.674588E+03 Hz
+    assert "cantilever mode 3, 2674.59 Hz" in r.stdout
+    assert "drawn: 9 CBAR, 1 CBEAM" in r.stdout
+
+
+@pytest.mark.slow
+def test_reference_case_finite_element_wing_mode(tmp_path):
+    # the built-in reference case has finite-element appendages (meshed on first use, then cached)
+    r = runner.invoke(app, ["view", "--appendage", "north_wing", "--mode", "2", "--html", str(tmp_path / "w.html"), "--json"])
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    from structures.reference import north_wing
+
+    w = north_wing()
+    np.testing.assert_allclose(d["modes"][1]["frequency_hz"], w.omega_rad_s[1] / (2 * np.pi), rtol=1e-12, atol=0)
+    assert any("not sent" in n for n in d["notes"])  # the solid's interior nodes
