@@ -4,8 +4,10 @@ Everything here works in the run's own units and in the basic frame. The lumped 
 matrix reproduces Nastran's default (PARAM,COUPMASS off) mass model of the elements
 read: bars and rods half their mass ``(rho A + nsm) L`` on the translations of each end,
 beams also half their axial rotational inertia ``rho (I1 + I2) L`` on each end, shells
-``(rho t + nsm) area`` and solids ``rho V`` shared equally by their corner grids, CONM2
-as a rigid 6x6 mass (offset and inertia). It is in deck mass units: multiply by WTMASS.
+``(rho t + nsm) area`` (t the area mean of the corner thicknesses T1..T4 interpolated over
+the element, PSHELL T where they are blank) and solids ``rho V`` shared equally by their
+corner grids, CONM2 as a rigid 6x6 mass (offset and inertia). It is in deck mass units:
+multiply by WTMASS.
 """
 
 from __future__ import annotations
@@ -17,7 +19,57 @@ from .errors import NastranDataError
 from .results import Eigenvectors
 
 __all__ = ["lumped_mass_matrix", "rigid_body_modes", "vectors_in_basic",
-           "participation_factors", "skew3", "rigid_transform"]
+           "participation_factors", "skew3", "rigid_transform", "shell_corner_thickness",
+           "shell_thickness_means"]
+
+_GAUSS3 = (np.array([-np.sqrt(0.6), 0.0, np.sqrt(0.6)]), np.array([5.0, 8.0, 5.0]) / 9.0)
+#: degree-3 rule on the triangle (barycentric points, weights summing to 1; Strang and Fix)
+_TRI3 = (np.array([[1 / 3, 1 / 3, 1 / 3], [0.6, 0.2, 0.2], [0.2, 0.6, 0.2], [0.2, 0.2, 0.6]]),
+         np.array([-27.0, 25.0, 25.0, 25.0]) / 48.0)
+
+
+def shell_corner_thickness(model: BdfModel, e) -> np.ndarray:
+    """Corner thicknesses (k,) of a CQUAD4 / CTRIA3: T1..Tk of the card (relative to the PSHELL
+    T when TFLAG = 1), the PSHELL T where blank. Deck length units."""
+    prop = model.properties.get(e.pid)
+    if prop is None or prop.type != "PSHELL":
+        raise NastranDataError(f"{model.path}: shell {e.id}: property {e.pid} is not a PSHELL")
+    tc = np.full(len(e.nodes), prop.t)
+    if e.thickness is not None:
+        tc = np.array([prop.t if t is None else (t * prop.t if e.tflag == 1 else t) for t in e.thickness])
+    return tc
+
+
+def shell_thickness_means(P, tc) -> tuple[float, float]:
+    """Area means of the thickness t and of t^3 over a shell element whose corner thicknesses
+    ``tc`` (k,) are interpolated like its displacements (bilinear CQUAD4, linear CTRIA3).
+
+    Parameters
+    ----------
+    P : (k, 3) corner coordinates, k = 3 or 4.
+    tc : (k,) corner thicknesses.
+
+    Returns
+    -------
+    (mean t, mean t^3), exact for the interpolated field (3 x 3 Gauss points on the
+    quadrilateral, the degree-3 rule on the triangle).
+    """
+    P = np.asarray(P, float)
+    tc = np.asarray(tc, float)
+    if P.shape[0] == 3:
+        pts, wts = _TRI3
+        t = pts @ tc
+        return float(wts @ t), float(wts @ t ** 3)
+    (g, wg), num1, num3, den = _GAUSS3, 0.0, 0.0, 0.0
+    for a, wa in zip(g, wg):
+        for b, wb in zip(g, wg):
+            N = 0.25 * np.array([(1 - a) * (1 - b), (1 + a) * (1 - b), (1 + a) * (1 + b), (1 - a) * (1 + b)])
+            dNa = 0.25 * np.array([-(1 - b), 1 - b, 1 + b, -(1 + b)])
+            dNb = 0.25 * np.array([-(1 - a), -(1 + a), 1 + a, 1 - a])
+            J = wa * wb * float(np.linalg.norm(np.cross(dNa @ P, dNb @ P)))
+            t = float(N @ tc)
+            num1, num3, den = num1 + J * t, num3 + J * t ** 3, den + J
+    return num1 / den, num3 / den
 
 
 def skew3(v) -> np.ndarray:
@@ -126,7 +178,8 @@ def lumped_mass_matrix(model: BdfModel, grid_ids=None) -> tuple[np.ndarray, np.n
                 area = _tri_area(*pts)
             else:
                 area = _tri_area(pts[0], pts[1], pts[2]) + _tri_area(pts[0], pts[2], pts[3])
-            m = (rho * prop.t + prop.nsm) * area
+            t_mean = shell_thickness_means(np.array(pts), shell_corner_thickness(model, e))[0]
+            m = (rho * t_mean + prop.nsm) * area
             for g in e.nodes:
                 add_translational(g, m / len(e.nodes))
         elif e.type in _TETS:

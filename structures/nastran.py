@@ -31,7 +31,8 @@ from pydantic import BaseModel, ConfigDict, Field
 from nastran_io import BdfModel, F06Result, NastranDataError, parse_bdf_lines, read_bdf, read_f06
 from nastran_io.fields import nastran_float
 from nastran_io.modal import (lumped_mass_matrix, participation_factors, rigid_body_modes,
-                              rigid_transform, skew3, vectors_in_basic)
+                              rigid_transform, shell_corner_thickness, shell_thickness_means, skew3,
+                              vectors_in_basic)
 from nastran_io.punch import read_dmig_punch
 from nastran_io.units import UNIT_PRESETS, NastranUnits
 from structures.beam import BeamSection, assemble_frame, point_mass_matrix
@@ -473,7 +474,8 @@ def spc_components(deck: BdfModel, spc_set: int | None = None) -> dict[int, str]
             raise NastranDataError(f"{deck.path}: SPC sets {sets} and no SPC = n in case control: give spc_set")
         sid = sets[0] if sets else None
     elif sid not in sets:
-        raise NastranDataError(f"{deck.path}: SPC set {sid} is not in the deck (sets {sets})")
+        hint = " (SPCADD, which combines sets, is not read)" if "SPCADD" in deck.unsupported else ""
+        raise NastranDataError(f"{deck.path}: SPC set {sid} is not in the deck (sets {sets}){hint}")
     out: dict[int, set[str]] = {}
     for c in deck.constraints:
         if c.type in ("SPC", "SPC1") and c.sid == sid:
@@ -593,31 +595,6 @@ def frame_from_deck(deck: BdfModel, units: NastranUnits | str, *, spc_set: int |
     return DeckRebuild(K, M, dofs[keep], None, None, notes)
 
 
-_GAUSS3 = (np.array([-np.sqrt(0.6), 0.0, np.sqrt(0.6)]), np.array([5.0, 8.0, 5.0]) / 9.0)
-#: degree-3 rule on the triangle (barycentric points, weights summing to 1; Strang and Fix)
-_TRI3 = (np.array([[1 / 3, 1 / 3, 1 / 3], [0.6, 0.2, 0.2], [0.2, 0.6, 0.2], [0.2, 0.2, 0.6]]),
-         np.array([-27.0, 25.0, 25.0, 25.0]) / 48.0)
-
-
-def _shell_thickness_means(P: np.ndarray, tc: np.ndarray) -> tuple[float, float]:
-    """Area means of t and t^3 over a shell with corner thicknesses ``tc`` interpolated like
-    the element's displacements (bilinear CQUAD4, linear CTRIA3)."""
-    if P.shape[0] == 3:
-        pts, wts = _TRI3
-        t = pts @ tc
-        return float(wts @ t), float(wts @ t ** 3)
-    (g, wg), num1, num3, den = _GAUSS3, 0.0, 0.0, 0.0
-    for a, wa in zip(g, wg):
-        for b, wb in zip(g, wg):
-            N = 0.25 * np.array([(1 - a) * (1 - b), (1 + a) * (1 - b), (1 + a) * (1 + b), (1 - a) * (1 + b)])
-            dNa = 0.25 * np.array([-(1 - b), 1 - b, 1 + b, -(1 + b)])
-            dNb = 0.25 * np.array([-(1 - a), -(1 + a), 1 + a, 1 - a])
-            J = wa * wb * float(np.linalg.norm(np.cross(dNa @ P, dNb @ P)))
-            t = float(N @ tc)
-            num1, num3, den = num1 + J * t, num3 + J * t ** 3, den + J
-    return num1 / den, num3 / den
-
-
 def _free_edges(elements) -> dict[tuple[int, int], int]:
     """Shell edges that belong to one element only: {(grid a, grid b) sorted: element id}."""
     count: dict[tuple[int, int], list[int]] = {}
@@ -695,10 +672,7 @@ def plate_solid_from_deck(deck: BdfModel, units: NastranUnits | str, *, maxh_m: 
             raise NastranDataError(f"{deck.path}: PSHELL {p.id} refers to undefined material {p.mid}")
         P = np.array([deck.grid_basic(g) for g in e.nodes])
         T = p.t
-        tc = np.full(len(e.nodes), T)
-        if e.thickness is not None:
-            tc = np.array([T if t is None else (t * T if e.tflag == 1 else t) for t in e.thickness])
-        t_m, t3 = _shell_thickness_means(P, tc)
+        t_m, t3 = shell_thickness_means(P, shell_corner_thickness(deck, e))
         t_b = t3 ** (1.0 / 3.0)
         rho_si = (mat.rho * t_m + p.nsm) / T * w * u.mass_kg / L ** 3
         facets.append(P * L)

@@ -213,3 +213,24 @@ def test_eigenvectors_rotated_from_displacement_frames():
                      np.zeros(0, int), np.zeros((1, 0)), 1)
     out = vectors_in_basic(v, deck)
     np.testing.assert_allclose(out[0, 0], [0, 1, 0, 2, 0, 0], rtol=0, atol=1e-12)
+
+
+def test_readme_boundary_conditions_and_sections():
+    """Data README, BCs column and model column: beam_modes SPC 123456 at grid 1 (case control
+    SPC = 1); mode_solid_shell_bar SPC1 123456 at grids 22-25 and SPC1 456 at grids 5-13 (set
+    123456, selected through an SPCADD, which is counted as unsupported); test_case PBARL BAR."""
+    beam = read_bdf(DATA / "pynastran_beam_modes/beam_modes.dat")
+    assert [(c.type, c.sid, c.grid, c.components) for c in beam.constraints] == [("SPC", 1, 1, "123456")]
+    assert "SPC = 1" in beam.case_control
+    msb = read_bdf(DATA / "pynastran_mode_solid_shell_bar/mode_solid_shell_bar.bdf")
+    clamp = sorted(c.grid for c in msb.constraints if c.components == "123456")
+    rot = sorted(c.grid for c in msb.constraints if c.components == "456")
+    assert clamp == [22, 23, 24, 25] and rot == list(range(5, 14))
+    assert msb.unsupported["SPCADD"] == 1
+    tc = read_bdf(DATA / "zhaowei_test_case/test_case.bdf")
+    (p,) = tc.properties.values()
+    assert (p.type, p.section) == ("PBARL", "BAR")
+    # ha145e: the tapered leading / trailing rows carry corner thicknesses (CQUAD4 continuation)
+    ha = read_bdf(DATA / "pynastran_ha145e/ha145e_deck_from_f06_echo.bdf")
+    assert ha.elements[1].thickness == (0.0, 0.0, 0.041, 0.041) and ha.elements[22].thickness == (0.041, 0.041, 0.0, 0.0)
+    assert ha.elements[10].thickness is None

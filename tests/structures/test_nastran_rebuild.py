@@ -11,8 +11,8 @@ from hypothesis import strategies as st
 
 from nastran_io import NastranDataError, parse_bdf_lines, read_bdf, read_f06
 from nastran_io.units import NastranUnits
-from structures.nastran import (_shell_thickness_means, frame_from_deck, plate_solid_from_deck,
-                                spc_components)
+from nastran_io.modal import lumped_mass_matrix, shell_thickness_means
+from structures.nastran import frame_from_deck, plate_solid_from_deck, spc_components
 from structures.solid import SolidError, SolidMaterial, mesh_flat_plate
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "nastran"
@@ -62,6 +62,16 @@ def test_ha145e_constraints_of_the_case_control_set():
     assert set(spc) == set(range(1, 41)) and all(spc[g] == "6" for g in spc if g not in (9, 25))
     with pytest.raises(NastranDataError, match="SPC set 7"):
         spc_components(read_bdf(HA_BDF), 7)
+    # mode_solid_shell_bar: SPC = 2 is an SPCADD of set 123456; SPCADD is not read: a named error
+    with pytest.raises(NastranDataError, match="SPCADD"):
+        spc_components(read_bdf(DATA / "pynastran_mode_solid_shell_bar/mode_solid_shell_bar.bdf"))
+
+
+def test_lumped_mass_of_tapered_shells_is_the_gpwg_mass():
+    # the deck's lumped mass with the corner thicknesses: ha145e GPWG mass 4.000018E-02 (WTMASS divided
+    # out, as the deck's masses); with the PSHELL T alone it would be 14 % heavy
+    ids, M = lumped_mass_matrix(read_bdf(HA_BDF))
+    np.testing.assert_allclose(M[0::6, 0::6].sum(), 4.000018e-02, rtol=2e-6, atol=0)
 
 
 def test_interior_clamp_is_refused_before_meshing():
@@ -129,12 +139,12 @@ def test_thickness_means_of_parallelograms_and_triangles(a, shear, b, t):
     thickness gives t and t^3 exactly."""
     P = np.array([[0.0, 0, 0], [a, 0, 0], [a + shear, b, 0], [shear, b, 0]])
     tc = np.array(t)
-    t_m, t3 = _shell_thickness_means(P, tc)
+    t_m, t3 = shell_thickness_means(P, tc)
     np.testing.assert_allclose(t_m, tc.mean(), rtol=1e-12, atol=1e-12)
     assert t3 >= t_m ** 3 - 1e-12  # Jensen: mean of t^3 >= (mean t)^3
-    t_m, t3 = _shell_thickness_means(P[:3], tc[:3])
+    t_m, t3 = shell_thickness_means(P[:3], tc[:3])
     np.testing.assert_allclose(t_m, tc[:3].mean(), rtol=1e-12, atol=1e-12)
-    t_m, t3 = _shell_thickness_means(P, np.full(4, t[0]))
+    t_m, t3 = shell_thickness_means(P, np.full(4, t[0]))
     np.testing.assert_allclose([t_m, t3], [t[0], t[0] ** 3], rtol=1e-12, atol=1e-15)
 
 
