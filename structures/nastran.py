@@ -57,7 +57,17 @@ class NastranRun:
 
 
 def load_run(f06, bdf=None) -> NastranRun:
-    """Read an f06 and its deck; without a deck, the f06 sorted bulk echo when printed."""
+    """Read an f06 and its deck; without a deck, the f06 sorted bulk echo when printed.
+
+    Parameters
+    ----------
+    f06 : path of the f06 file.
+    bdf : path of the deck (optional).
+
+    Returns
+    -------
+    NastranRun with ``deck`` None when there is neither a deck nor a bulk echo.
+    """
     result = read_f06(f06)
     if bdf is not None:
         return NastranRun(result, read_bdf(bdf), f"deck {bdf}")
@@ -322,6 +332,17 @@ def mode_shapes_from_nastran(run: NastranRun, *, interface_grid: int, units: Nas
 
     The shapes are the printed eigenvectors scaled to unit generalised mass, translations
     only, converted to SI (kg^-1/2). Grids printed but absent from the deck are dropped.
+
+    Parameters
+    ----------
+    run : the parsed run (:func:`load_run`), with a deck or a bulk echo.
+    interface_grid : grid id of the interface point P (origin of the node positions).
+    units : the run's unit system.
+    n_modes, subcase : as in :func:`hybrid_from_nastran`.
+
+    Returns
+    -------
+    ModeShapes: nodes (n, 3) m from P, phi (N, n, 3), triangles, edges.
     """
     u = NastranUnits.preset(units) if isinstance(units, str) else units
     if run.deck is None:
@@ -361,7 +382,18 @@ class NastranAppendageSource(BaseModel):
 
 def hybrid_from_source(name: str, source: NastranAppendageSource | dict, base_dir=None) -> CantileverHybridModel:
     """The scenario-file entry point: a validated ``[appendages.<name>.nastran]`` table to a
-    :class:`CantileverHybridModel` (relative paths resolved against ``base_dir``)."""
+    :class:`CantileverHybridModel` (relative paths resolved against ``base_dir``).
+
+    Parameters
+    ----------
+    name : appendage name (the model's name).
+    source : the table, validated or as a dict (validated here; extra keys refused).
+    base_dir : directory of the scenario file (default: the working directory).
+
+    Returns
+    -------
+    CantileverHybridModel, as :func:`hybrid_from_nastran`.
+    """
     src = source if isinstance(source, NastranAppendageSource) else NastranAppendageSource.model_validate(source)
     base = Path(base_dir) if base_dir is not None else Path.cwd()
 

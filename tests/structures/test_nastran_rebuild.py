@@ -192,3 +192,23 @@ def test_shear_factors_read_from_the_cards():
     assert beam[1].k1 == beam[1].k2 == beam[3].k1 == 0.9
     text = BEAM_F06.read_text(encoding="latin-1")
     assert "9.0000E-01  9.0000E-01" in text
+
+
+def test_structures_nastran_public_api_is_documented():
+    """Every public name of structures.nastran has a numpydoc docstring (Parameters and Returns
+    sections for functions), as the other structures modules (test_structures_api_docs.py)."""
+    import inspect
+
+    import structures.nastran as m
+
+    missing = []
+    for name in m.__all__:
+        obj = getattr(m, name)
+        doc = inspect.getdoc(obj) or ""
+        if not doc.strip():
+            missing.append(f"{name}: no docstring")
+        elif inspect.isfunction(obj) and inspect.signature(obj).parameters and "Parameters" not in doc:
+            missing.append(f"{name}: no Parameters section")
+        elif inspect.isfunction(obj) and "Returns" not in doc:
+            missing.append(f"{name}: no Returns section")
+    assert not missing, missing
