@@ -20,8 +20,9 @@ linearised model (``b`` the generalised force of a unit drive torque, ``c`` the 
 row; the modes and the hub are free and respond inertially within the step): the rest
 torque is then the torque of the modal stiffness and damping and of the hub's motion, which
 varies at the structure's frequencies, so holding it over a step is accurate. (The rigid
-inertia of the wing about its axis, 5 to 10 times larger, made the kernel's joint far too
-heavy within a step and the result depend on the step.)
+inertia of the wing about its axis, far larger, made the kernel's joint too heavy within a
+step; a rest torque from the finite difference of the joint rates, half a step late, made
+the drive torque's RMS depend on the step by a factor 2: both were measured and dropped.)
 The wings carry ``J_Gear`` about their axes (the stepper's structure model must). The
 results are an ``xarray.Dataset`` (dims ``time``, ``joint``, ``mode``) with units and
 assumptions, so :mod:`mbs_jitter.pointing` and the FSM loop take its line of sight unchanged.
@@ -150,11 +151,12 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
     tcs = [j.torque_connector for j in joints]
     axes_b = np.array([j.axis_b for j in joints]).reshape(nj, 3)
     tls = [j.torque_load for j in joints]
+    wing_nodes = [j.node_rigid for j in joints]
     # one driver: every wing turns the same way about the first wing's axis in the hub frame (sun
     # tracking); a wing whose axis points the other way is driven negatively about its own axis
     sense = np.array([1.0 if float(a @ axes_b[0]) >= 0.0 else -1.0 for a in axes_b])
     axes_a = np.array([model.spacecraft.appendage(j.name).connection.axis for j in joints]).reshape(nj, 3)
-    state = {"k": 0, "w_prev": np.zeros(nj), "c_prev": np.zeros(nj), "sadm": 0.0, "io": 0.0}
+    state = {"k": 0, "c_prev": np.zeros(nj), "sadm": 0.0, "io": 0.0}
     every = max(1, n // 100)
 
     def sample(k: int) -> None:
@@ -181,8 +183,13 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
         att, rate = rec["att"][k], rec["rate"][k]
         tpd = np.clip(-kv * (kp * att + rate), -tmax, tmax)
         th, om = rec["theta"][k], rec["thetad"][k]
+        # the torque of the rest of the structure on each joint at the start of the step, from the joint's
+        # acceleration there (the solver's acceleration, with the previous step's drive torque applied)
+        alpha_h = np.asarray(mbs_.GetNodeOutput(hub_node, _OVT.AngularAcceleration))
+        acc = np.array([float(axes_b[i] @ (np.asarray(mbs_.GetNodeOutput(wn, _OVT.AngularAcceleration)) - alpha_h))
+                        for i, wn in enumerate(wing_nodes)])
+        rest = J_loc * acc - state["c_prev"]
         t1 = time.perf_counter()
-        rest = (J_loc * (om - state["w_prev"]) / H - state["c_prev"]) if k > 0 else np.zeros(nj)
         out = stepper.advance(sense * th, sense * om, rest_torque_Nm=sense * rest)
         t2 = time.perf_counter()
         cbar = sense * out.torque_mean_Nm  # about each joint axis
@@ -194,7 +201,7 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
         rec["tpd"][k] = tpd
         rec["cm"][k] = cbar
         rec["cmhub"][k] = sense * out.hub_torque_mean_Nm
-        state["w_prev"], state["c_prev"] = om.copy(), cbar
+        state["c_prev"] = cbar
         state["k"] = k + 1
         state["sadm"] += t2 - t1
         state["io"] += (t1 - t0) + (time.perf_counter() - t2)
@@ -209,11 +216,11 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
     ss.timeIntegration.endTime = n * H
     ss.timeIntegration.verboseMode = 0
     ss.timeIntegration.generalizedAlpha.spectralRadius = cfg.spectral_radius
-    ss.timeIntegration.newton.useModifiedNewton = True  # Jacobian kept over steps: 10x cheaper, same results (test)
+    ss.timeIntegration.newton.useModifiedNewton = True  # the default, stated: Jacobian kept over steps
     ss.solution.file.write = False
     ss.solution.sensors.writePeriod = 1e9
-    ss.displayStatistics = False
-    ss.displayComputationTime = False
+    ss.show.statistics = False
+    ss.show.computationTime = False
     t_start = time.perf_counter()
     exu.SolveDynamic(mbs, ss)
     wall = time.perf_counter() - t_start
@@ -243,7 +250,8 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
         coords["mode"] = mode_names
     assumptions = list(model.assumptions) + [
         f"SADM co-simulation, scheme 'local', macro step {H:g} s, fine step {sadm.dt_s:g} s; the rest torque on "
-        "the joint lags one macro step; the mean SADM torque of a step is held over the multibody step",
+        "the joint from the joint acceleration at the start of the step, held over it; the mean SADM torque of "
+        "a step is held over the multibody step",
         f"SADM local inertia J_loc = {', '.join(f'{v:.4g}' for v in J_loc)} kg m^2 (instantaneous joint inertia, "
         "modes and hub free, J_Gear included)",
         f"attitude control PD (Eq. 14), w_des = {pd.w_des_rad_s:g} rad/s, zeta = {pd.zeta:g}, "

@@ -1,0 +1,131 @@
+"""Nonlinear runs: labelled results, drive sense, agreement with the linear references, step convergence."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mbs_jitter.errors import ModelError
+from mbs_jitter.hifi.analysis import apply_fsm, linear_reference, pointing_summary, with_gear_inertia
+from mbs_jitter.hifi.compare import truncate_modes
+from mbs_jitter.hifi.io import load_dataset, save_dataset
+from mbs_jitter.hifi.simulate import HifiRunConfig, simulate
+from mbs_jitter.sadm.params import SadmConfig
+
+
+@pytest.fixture(scope="module")
+def reference_sc():
+    from mbs_jitter.scenario import build_spacecraft, load_scenario
+
+    return truncate_modes(build_spacecraft(load_scenario(None)), 10, 4)
+
+
+@pytest.fixture(scope="module")
+def short_run(reference_sc):
+    return simulate(reference_sc, HifiRunConfig(duration_s=4.0), SadmConfig(mu=4))
+
+
+def test_dataset_is_labelled(short_run):
+    ds = short_run.dataset
+    for v in ("att_x", "att_y", "att_z", "rate_x", "theta", "thetad", "torque_sadm", "torque_sadm_hub",
+              "torque_pd", "eta"):
+        assert "units" in ds[v].attrs, v
+    assert ds["time"].attrs["units"] == "s"
+    assert list(ds["joint"].values) == ["north_wing", "south_wing"]
+    assert ds.sizes["mode"] == 24
+    assert ds.sizes["time"] == 4001
+    np.testing.assert_allclose(np.diff(ds["time"].values), 1e-3, rtol=1e-9)
+    assert any("co-simulation" in a for a in ds.attrs["assumptions"])
+    assert any("second order" in a for a in ds.attrs["assumptions"])
+
+
+def test_drive_sense_and_speed(short_run):
+    # one driver: both wings turn the same way about +y_b; the south wing's axis is -y_b (mounted
+    # turned by 180 deg), so its joint angle about its own axis is negative. Mean speed after the
+    # start-up: the commanded 0.0042 deg/s (reference-case.md, SADM table) within a micro-step
+    ds = short_run.dataset
+    th = ds["theta"].values
+    assert th[-1, 0] > 0.0 > th[-1, 1]
+    cfg = SadmConfig(mu=4)
+    micro_step_out = np.radians(cfg.alpha_full_deg / cfg.mu) / cfg.n_red
+    t = ds["time"].values
+    expect = np.radians(cfg.omega_sa_deg_s) * t[-1]
+    assert abs(th[-1, 0] - expect) < 2 * micro_step_out + 0.1 * expect
+
+
+def test_pointing_agrees_with_linear_closed_loop(reference_sc, short_run):
+    # reference: the linear closed loop of the same spacecraft (same modes, J_Gear, PD) driven by the
+    # run's SADM torques (mbs_jitter.hifi.analysis): APE and RPE within 10 % (issue's threshold)
+    t, los = short_run.line_of_sight()
+    lin = linear_reference(with_gear_inertia(reference_sc, SadmConfig().j_gear_kgm2), short_run.dataset)
+    a = pointing_summary(t, los, settle_s=2.0)
+    b = pointing_summary(t, lin, settle_s=2.0)
+    for axis in ("x", "y"):
+        np.testing.assert_allclose(a.ape_max_rad[axis], b.ape_max_rad[axis], rtol=0.1)
+        np.testing.assert_allclose(a.rpe_max_rad[axis], b.rpe_max_rad[axis], rtol=0.1)
+
+
+def test_fsm_applies_to_the_line_of_sight(short_run):
+    t, los = short_run.line_of_sight()
+    res = apply_fsm(t, los, switch_on_s=2.0)
+    assert res.los_rad.shape == los.shape
+    np.testing.assert_allclose(res.los_open_rad, los, rtol=0, atol=0)
+    # before switch-on the mirror is at rest: the corrected line of sight is the input one
+    before = t < 2.0 - 1e-9
+    np.testing.assert_allclose(res.los_rad[before], los[before], rtol=0, atol=1e-15)
+
+
+def test_save_load_round_trip_atomic(short_run, tmp_path):
+    p = save_dataset(short_run.dataset, tmp_path / "run.nc")
+    assert [f.name for f in tmp_path.iterdir()] == ["run.nc"]
+    back = load_dataset(p)
+    np.testing.assert_allclose(back["att_y"].values, short_run.dataset["att_y"].values, rtol=0, atol=0)
+    assert back.attrs["assumptions"] == list(short_run.dataset.attrs["assumptions"])
+    assert back["theta"].attrs["units"] == "rad"
+
+
+def test_failed_write_leaves_nothing(short_run, tmp_path, monkeypatch):
+    import xarray as xr
+
+    def boom(self, *a, **k):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", boom)
+    with pytest.raises(OSError):
+        save_dataset(short_run.dataset, tmp_path / "run.nc")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_bad_inputs_named(reference_sc):
+    with pytest.raises(ModelError, match="duration_s"):
+        HifiRunConfig(duration_s=-1.0)
+    with pytest.raises(ModelError, match="dt_s"):
+        HifiRunConfig(dt_s=0.5)
+    with pytest.raises(ModelError, match="n_wings"):
+        simulate(reference_sc, HifiRunConfig(duration_s=0.01), SadmConfig(n_wings=1))
+
+
+def _rpe_and_torque(sc, dt_s, duration_s, settle_s):
+    run = simulate(sc, HifiRunConfig(duration_s=duration_s, dt_s=dt_s, record_modes=False), SadmConfig(mu=4))
+    t, los = run.line_of_sight()
+    p = pointing_summary(t, los, settle_s=settle_s)
+    m = t >= settle_s
+    return p, float(np.std(run.dataset["torque_sadm"].values[m, 0]))
+
+
+def test_step_convergence_short(reference_sc):
+    # the coupling converges with the step: the drive torque's RMS at 1 ms and 0.5 ms within 5 %
+    _, c1 = _rpe_and_torque(reference_sc, 1e-3, 3.0, 1.0)
+    _, c2 = _rpe_and_torque(reference_sc, 5e-4, 3.0, 1.0)
+    np.testing.assert_allclose(c1, c2, rtol=0.05)
+
+
+@pytest.mark.slow
+def test_step_convergence_pointing(reference_sc):
+    # APE within 2 % and RPE within 15 % between 1 ms and 0.25 ms (measured: 0.4 % and 10 %)
+    p1, _ = _rpe_and_torque(reference_sc, 1e-3, 12.0, 6.0)
+    p4, _ = _rpe_and_torque(reference_sc, 2.5e-4, 12.0, 6.0)
+    np.testing.assert_allclose(p1.ape_max_rad["y"], p4.ape_max_rad["y"], rtol=0.02)
+    np.testing.assert_allclose(p1.rpe_max_rad["y"], p4.rpe_max_rad["y"], rtol=0.15)
