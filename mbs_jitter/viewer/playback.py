@@ -20,6 +20,10 @@ variable                   units    meaning
                                     model's states ``<appendage>_eta<i>``)
 =========================  =======  ==================================================
 
+The stacked layout of the Exudyn runs (:mod:`mbs_jitter.hifi`) is read too: ``theta`` on
+``(time, joint)`` with the joint names as the ``joint`` coordinate, and ``eta`` on
+``(time, mode)`` with the names ``<appendage>_eta<i>`` as the ``mode`` coordinate.
+
 A ``units`` attribute, when present, must be the one above (``rad``, ``s``, ``m``; any for
 the modal coordinates). The history is resampled (linear interpolation) onto at most
 ``max_frames`` instants evenly spaced in time; ``time_scale`` is display seconds per
@@ -75,7 +79,19 @@ def _series(ds, name: str) -> np.ndarray:
     return v
 
 
+def _flatten(ds):
+    """The stacked layout (``theta`` on (time, joint), ``eta`` on (time, mode)) as flat variables."""
+    out = ds
+    for var, dim, fmt in (("theta", "joint", "theta_{}"), ("eta", "mode", "{}")):
+        if var in ds.data_vars and ds[var].dims == ("time", dim):
+            da = ds[var]
+            flat = {fmt.format(str(c)): da.sel({dim: c}, drop=True).assign_attrs(da.attrs) for c in ds[dim].values}
+            out = out.drop_vars(var).assign(flat)
+    return out
+
+
 def _history(sc: Spacecraft, ds):
+    ds = _flatten(ds)
     if "time" not in ds.coords and "time" not in ds:
         raise ViewerError("the result has no 'time' coordinate")
     _units_ok(ds, "time", "s")

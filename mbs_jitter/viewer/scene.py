@@ -201,10 +201,17 @@ def _triad(path, length_m: float) -> LinesItem:
     return LinesItem(path, pts, cols)
 
 
-def _camera(extent_min, extent_max) -> np.ndarray:
+#: camera directions (from the origin): a spacecraft is seen from above (z_b) so that tilted
+#: wings are not seen edge-on; a lone appendage from its side, where out-of-plane modes show
+_VIEW_SPACECRAFT = np.array([0.45, -0.55, 0.7])
+_VIEW_APPENDAGE = np.array([0.8, -0.5, 0.45])
+
+
+def _camera(extent_min, extent_max, direction=_VIEW_SPACECRAFT, distance: float = 0.85) -> np.ndarray:
+    """Camera position (looking at the origin) at ``distance`` x the scene's size along ``direction``."""
     size = float(np.max(np.asarray(extent_max) - np.asarray(extent_min)))
-    d = np.array([0.8, -0.5, 0.45])
-    return 0.65 * max(size, 1.0) * d / np.linalg.norm(d)
+    d = np.asarray(direction, float)
+    return distance * max(size, 1.0) * d / np.linalg.norm(d)
 
 
 def _period_keys():
@@ -349,7 +356,7 @@ def appendage_mode_scene(modes: AppendageModes, k: int, *, scale: float = DEFAUL
         f"mode {k} at {f:.6g} Hz shown with a display period of {MODE_PERIOD_S:g} s; largest displacement "
         f"drawn {amp * top:.3g} m ({scale:g} of the size {size:.3g} m); colour: displacement magnitude"]
     return Scene(f"{modes.name}: cantilever mode {k}, {f:.6g} Hz", tuple(items),
-                 ((base, _matrix(t=-centre)),), tracks, _camera(lo - centre, hi - centre),
+                 ((base, _matrix(t=-centre)),), tracks, _camera(lo - centre, hi - centre, _VIEW_APPENDAGE, 0.65),
                  tuple((f"mode {i}", fr) for i, fr in modes.table()), tuple(notes), MODE_PERIOD_S, k)
 
 

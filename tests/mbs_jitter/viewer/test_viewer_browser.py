@@ -107,3 +107,22 @@ def test_live_server_page(browser, artifacts):
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGTERM)  # the server started by this test, by its own process group
             proc.wait(timeout=10)
+
+
+@pytest.mark.slow
+def test_reference_spacecraft_coupled_mode_page(browser, tmp_path, artifacts):
+    # the built-in reference case (finite-element wings and antenna), exported by the command line
+    from typer.testing import CliRunner
+
+    from mbs_jitter.cli import app
+
+    page = tmp_path / "ref.html"
+    r = CliRunner().invoke(app, ["view", "--coupled", "1", "--tilt-deg", "30", "--frames", "--drive-axes",
+                                 "--html", str(page)])
+    assert r.exit_code == 0, r.output
+    tree, stats = _open(browser, page.as_uri(), artifacts, "reference_coupled_mode_1")
+    for name in ("north_wing", "south_wing", "antenna"):
+        assert f"/meshcat/spacecraft/{name}/joint/body/<object>" in tree or \
+            f"/meshcat/spacecraft/{name}/joint/body/lines/<object>" in tree, name
+    assert "/meshcat/spacecraft/hub/<object>" in tree
+    assert stats["non_white"] > 0.02 and stats["coloured"] > 0.005, stats

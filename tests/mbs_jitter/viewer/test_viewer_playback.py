@@ -118,3 +118,22 @@ def test_read_result_round_trip(tmp_path):
     np.testing.assert_allclose(back.att_x.values, ds.att_x.values, rtol=0, atol=0)
     with pytest.raises(ViewerError, match="cannot read"):
         read_result(tmp_path / "missing.nc")
+
+
+def test_stacked_layout_of_the_exudyn_runs():
+    # mbs_jitter.hifi stores theta on (time, joint) and eta on (time, mode): same scene as the flat names
+    flat = _result(n=31)
+    t = flat.time.values
+    stacked = xr.Dataset(
+        {"att_x": flat.att_x, "att_y": flat.att_y,
+         "theta": (("time", "joint"), np.stack([flat.theta_north_wing.values, np.zeros(t.size)], axis=1), {"units": "rad"}),
+         "eta": (("time", "mode"), np.stack([flat[f"north_wing_eta{i}"].values for i in (1, 2, 3)], axis=1))},
+        coords={"time": flat.time, "joint": ["north_wing", "south_wing"],
+                "mode": ["north_wing_eta1", "north_wing_eta2", "north_wing_eta3"]})
+    a = playback_scene(small_spacecraft(), flat)
+    b = playback_scene(small_spacecraft(), stacked)
+    ja, jb = _track(a, ("spacecraft", "north_wing", "joint")), _track(b, ("spacecraft", "north_wing", "joint"))
+    np.testing.assert_allclose(jb.quaternions, ja.quaternions, rtol=0, atol=1e-15)
+    ma = next(i for i in a.items if i.path == ("spacecraft", "north_wing", "joint", "body"))
+    mb = next(i for i in b.items if i.path == ("spacecraft", "north_wing", "joint", "body"))
+    np.testing.assert_allclose(mb.morphs, ma.morphs, rtol=0, atol=1e-15)
