@@ -200,9 +200,16 @@ _RGB = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 1.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0
 
 
 def displacement_colours(magnitude) -> np.ndarray:
-    """RGB colours (n, 3) in [0, 1] of displacement magnitudes (n,), scaled by their maximum.
+    """RGB colours of displacement magnitudes, scaled by their maximum.
 
-    Blue is no displacement, red the largest; all blue when every magnitude is zero.
+    Parameters
+    ----------
+    magnitude : (n,) displacement magnitudes, >= 0 (any length unit).
+
+    Returns
+    -------
+    (n, 3) RGB in [0, 1]: blue no displacement, red the largest; all blue when every
+    magnitude is zero.
     """
     m = np.asarray(magnitude, float).reshape(-1)
     if not np.all(np.isfinite(m)) or np.any(m < 0.0):
@@ -253,6 +260,10 @@ def nastran_mesh_report(deck, grid_ids) -> MeshReport:
     ----------
     deck : :class:`nastran_io.BdfModel`.
     grid_ids : ids of the grids that carry mode shapes.
+
+    Returns
+    -------
+    MeshReport of the elements drawn, skipped and not drawn.
     """
     have = {int(g) for g in np.asarray(grid_ids).reshape(-1)}
     drawn: dict[str, int] = {}

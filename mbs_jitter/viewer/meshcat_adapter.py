@@ -59,7 +59,12 @@ def _viewer_root() -> Path:
 
 
 def viewer_script() -> str:
-    """meshcat's browser viewer (``main.min.js``) from the installed package."""
+    """meshcat's browser viewer script.
+
+    Returns
+    -------
+    The text of ``main.min.js`` of the installed meshcat package.
+    """
     return (_viewer_root() / "main.min.js").read_text(encoding="utf-8")
 
 
@@ -166,7 +171,17 @@ def _camera_property(scene: Scene) -> dict:
 
 
 def scene_commands(scene: Scene) -> list[bytes]:
-    """meshcat drawing commands of a scene, msgpack-encoded, in the order they must be replayed."""
+    """meshcat drawing commands of a scene.
+
+    Parameters
+    ----------
+    scene : the scene.
+
+    Returns
+    -------
+    list of msgpack-encoded commands, in the order they must be replayed (objects, then
+    transforms, then the animation).
+    """
     _, g, umsgpack = _meshcat()
     cmds: list[dict] = [
         {"type": "set_property", "path": "/Background", "property": "visible", "value": False},
@@ -208,7 +223,17 @@ def _panel(scene: Scene) -> str:
 
 
 def html_page(scene: Scene) -> str:
-    """One self-contained HTML page of the scene (meshcat's viewer script inlined, no network)."""
+    """One self-contained HTML page of the scene.
+
+    Parameters
+    ----------
+    scene : the scene.
+
+    Returns
+    -------
+    The page's text: meshcat's viewer script inlined, the commands embedded and replayed in
+    order on load, the title, mode list and notes in an overlay; no network access.
+    """
     cmds = [base64.b64encode(c).decode("ascii") for c in scene_commands(scene)]
     meta = {"title": scene.title, "paths": list(scene.paths()), "duration_s": scene.duration_s,
             "modes": [[str(a), float(f)] for a, f in scene.modes]}
@@ -247,7 +272,17 @@ window.mbsScene.ready = true;
 
 
 def write_html(scene: Scene, path: str | os.PathLike) -> Path:
-    """Write the scene's self-contained page to ``path`` (through a temporary file, renamed)."""
+    """Write the scene's self-contained page.
+
+    Parameters
+    ----------
+    scene : the scene.
+    path : the HTML file (its folder is created; written to a temporary file, then renamed).
+
+    Returns
+    -------
+    The path written.
+    """
     from mbs_jitter.cli_common import atomic_path
 
     path = Path(path)
@@ -260,8 +295,15 @@ def write_html(scene: Scene, path: str | os.PathLike) -> Path:
 def make_server(scene: Scene, port: int = 7000):
     """An HTTP + websocket server of the scene on 127.0.0.1 (not started).
 
-    Returns ``(http_server, url)``; ``port = 0`` picks a free port. The page is meshcat's
-    viewer; the scene's commands are sent to every browser that connects.
+    Parameters
+    ----------
+    scene : the scene.
+    port : TCP port on 127.0.0.1; 0 picks a free port.
+
+    Returns
+    -------
+    ``(tornado HTTPServer, url)``. The page is meshcat's viewer; the scene's commands are
+    sent to every browser that connects.
     """
     import tornado.httpserver
     import tornado.netutil
@@ -292,7 +334,14 @@ def make_server(scene: Scene, port: int = 7000):
 
 
 def serve(scene: Scene, port: int = 7000, on_ready: Callable[[str], None] | None = None) -> None:
-    """Serve the scene on 127.0.0.1 until interrupted; ``on_ready(url)`` is called once listening."""
+    """Serve the scene on 127.0.0.1 until interrupted (Ctrl-C).
+
+    Parameters
+    ----------
+    scene : the scene.
+    port : TCP port on 127.0.0.1; 0 picks a free port.
+    on_ready : called with the page's address once the server listens.
+    """
     import tornado.ioloop
 
     server, url = make_server(scene, port)

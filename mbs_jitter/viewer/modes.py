@@ -69,7 +69,16 @@ class AppendageModes:
 
 
 def appendage_modes(model: CantileverHybridModel) -> AppendageModes:
-    """The cantilever modes of a hybrid model (frequencies from ``omega_rad_s``)."""
+    """The cantilever modes of a hybrid model.
+
+    Parameters
+    ----------
+    model : the appendage's cantilever hybrid model (its ``shapes`` may be None).
+
+    Returns
+    -------
+    AppendageModes with the frequencies ``omega_rad_s / 2 pi`` (Hz) and the model's shapes.
+    """
     if not isinstance(model, CantileverHybridModel):
         raise ViewerError(f"expected a CantileverHybridModel, got {type(model).__name__}")
     notes = () if model.shapes is not None else (f"{model.name}: no mode shapes on geometry (modal data only)",)
@@ -164,6 +173,11 @@ def coupled_modes(sc: Spacecraft, joints: Literal["locked", "free"] = "locked") 
     ----------
     sc : the spacecraft at its joint tilts.
     joints : ``"locked"`` (revolute joints clamped at their tilt) or ``"free"``.
+
+    Returns
+    -------
+    CoupledModes, ascending in frequency, each eigenvector signed so that its largest modal
+    coordinate is positive.
     """
     if joints not in ("locked", "free"):
         raise ViewerError(f"joints = {joints!r} must be 'locked' or 'free'")

@@ -53,7 +53,16 @@ _ETA = re.compile(r"^(?P<app>.+)_eta(?P<i>[1-9][0-9]*)$")
 
 
 def read_result(path):
-    """Open a saved result (netCDF / HDF5) as an xarray Dataset, loaded in memory."""
+    """Open a saved result as an xarray Dataset, loaded in memory.
+
+    Parameters
+    ----------
+    path : netCDF / HDF5 file.
+
+    Returns
+    -------
+    xarray.Dataset (the file is closed).
+    """
     import xarray as xr
 
     try:
@@ -172,6 +181,11 @@ def playback_scene(sc: Spacecraft, ds, *, time_scale: float = 1.0, magnification
     attitude_magnification : factor on the hub attitude and translation, > 0.
     max_frames : largest number of animation frames (>= 2).
     frames, drive_axes, max_triangles : as :func:`mbs_jitter.viewer.scene.spacecraft_scene`.
+
+    Returns
+    -------
+    Scene with the hub, joint and deformation tracks; its notes list the variables played
+    back, the resampling and the share of the deformation the morph targets carry.
     """
     for label, val in (("time_scale", time_scale), ("magnification", magnification),
                        ("attitude_magnification", attitude_magnification)):

@@ -154,7 +154,16 @@ class Scene:
 
 
 def quaternion_xyzw(R: np.ndarray) -> np.ndarray:
-    """Unit quaternion (x, y, z, w) of a rotation matrix (Shepperd's method), w >= 0."""
+    """Unit quaternion of a rotation matrix (Shepperd's method).
+
+    Parameters
+    ----------
+    R : (3, 3) proper rotation matrix.
+
+    Returns
+    -------
+    (4,) quaternion (x, y, z, w) with w >= 0 (three.js order).
+    """
     R = np.asarray(R, float)
     tr = np.trace(R)
     q = np.empty(4)
@@ -177,7 +186,16 @@ def quaternion_xyzw(R: np.ndarray) -> np.ndarray:
 
 
 def small_rotation(rot_rad) -> np.ndarray:
-    """Rotation matrix of the rotation vector ``rot_rad`` (3,) (exact, Rodrigues)."""
+    """Rotation matrix of a rotation vector (exact, Rodrigues).
+
+    Parameters
+    ----------
+    rot_rad : (3,) rotation vector (axis times angle), rad.
+
+    Returns
+    -------
+    (3, 3) rotation matrix.
+    """
     r = np.asarray(rot_rad, float).reshape(3)
     a = float(np.linalg.norm(r))
     return np.eye(3) if a == 0.0 else axis_angle_matrix(r / a, a)
@@ -306,6 +324,10 @@ def spacecraft_scene(sc: Spacecraft, *, frames: bool = False, drive_axes: bool =
     frames : draw the axes of Rb and of every Ra.
     drive_axes : draw the revolute joint axes.
     max_triangles : limit of triangles per appendage (decimated above it).
+
+    Returns
+    -------
+    Scene without animation.
     """
     meshes, notes = _meshes(sc, max_triangles)
     items, transforms, n2, (lo, hi) = _spacecraft_nodes(sc, meshes, frames=frames, drive_axes=drive_axes)
@@ -326,8 +348,11 @@ def appendage_mode_scene(modes: AppendageModes, k: int, *, scale: float = DEFAUL
     max_triangles : limit of triangles (decimated above it).
     frames : draw the axes of Ra at P.
 
-    The colour is the displacement magnitude of the mode (blue none, red the largest); the
-    mode oscillates with a display period of :data:`MODE_PERIOD_S` whatever its frequency.
+    Returns
+    -------
+    Scene of the appendage alone, centred on its bounding box. The colour is the
+    displacement magnitude of the mode (blue none, red the largest); the mode oscillates
+    with a display period of :data:`MODE_PERIOD_S` whatever its frequency.
     """
     scale = _check_scale(scale)
     if modes.shapes is None:
@@ -389,6 +414,11 @@ def coupled_mode_scene(modes: CoupledModes, k: int, *, scale: float = DEFAULT_SC
     k : mode number, from 1.
     scale : largest displacement drawn as a fraction of the spacecraft's size, in (0, 1].
     frames, drive_axes, max_triangles : as :func:`spacecraft_scene`.
+
+    Returns
+    -------
+    Scene with the hub, joint and morph tracks of one period; colour: the mode's linear
+    displacement magnitude, on one scale for the whole spacecraft.
     """
     scale = _check_scale(scale)
     sc = modes.spacecraft
