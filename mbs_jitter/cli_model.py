@@ -91,8 +91,16 @@ def model_command(
 
 def demo_command(
     out: Path = typer.Option(Path("demo-output"), "--out", help="folder for the outputs"),
+    budget_duration_s: Optional[float] = typer.Option(
+        None, "--budget-duration-s", help="simulated time per budget case, s (default: the [budget] table, 1000 s)"),
+    budget_workers: int = typer.Option(2, "--workers", help="parallel processes of the budget sweep"),
 ) -> None:
-    """The main job on the built-in reference case; writes its outputs to OUT."""
+    """The main job on the built-in reference case: the linear model, then the jitter budget; outputs in OUT.
+
+    The budget (micro-step sweep at N_red = 180, the N_red = 160 mirror case and its three
+    CCD delays) goes to OUT/budget (table, figures, one results file per case, summary.md);
+    Ctrl-C keeps the cases already finished.
+    """
     import json
 
     t0 = time.perf_counter()
@@ -127,3 +135,26 @@ def demo_command(
         tmp.write_text("\n".join(lines) + "\n", encoding="utf-8")
     typer.echo("\n".join(lines))
     typer.echo(f"\nwrote {out}/model.json, {out}/singular_values.png, {out}/summary.md in {time.perf_counter() - t0:.1f} s")
+
+    from mbs_jitter.budget.closed_loop import BudgetInputError
+    from mbs_jitter.cli_budget import run_with_progress
+
+    typer.echo("\njitter budget (micro-step sweep, N_red = 160 mirror case):")
+    notes: tuple[str, ...] = ()
+    settle = None
+    if budget_duration_s is not None:
+        settle = min(100.0, 0.1 * budget_duration_s)
+        notes = (f"the demo ran {budget_duration_s:g} s per case with {settle:g} s of settling instead of the "
+                 "paper's 1000 s and 100 s (--budget-duration-s)",)
+    doc = run_with_progress(None, None, None, budget_duration_s, settle, out / "budget", budget_workers, True,
+                            quiet=False, errors=(BudgetInputError, ScenarioError, ValueError), notes=notes)
+    budget_text = (out / "budget" / "summary.md").read_text(encoding="utf-8")
+    with atomic_path(out / "summary.md") as tmp:
+        tmp.write_text("\n".join(lines) + "\n\n" + budget_text.replace("# Jitter budget", "## Jitter budget", 1)
+                       .replace("\n## ", "\n### ").replace("\n### Jitter budget", "\n## Jitter budget"),
+                       encoding="utf-8")
+    typer.echo(budget_text)
+    typer.echo(f"wrote {out}/budget/ (budget.json, budget_table.md, figure13.png, torque_to_los.png, fsm_fig17.png, "
+               f"cases/*.nc, summary.md) in {time.perf_counter() - t0:.1f} s")
+    if doc["interrupted"]:
+        raise typer.Exit(130)

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import Mapping
 
+import control as ct
 import numpy as np
 from scipy.linalg import expm
 
@@ -88,7 +89,10 @@ class DiscreteStructure:
     Attributes
     ----------
     dt_s : structure step, s.
-    ad, bd : (n, n), (n, 3 + n_w) discrete matrices; inputs ``T_x, T_y, T_z, Cm_<joint>...``.
+    ad, bd : (n, n), (n, 3 + n_w) discrete matrices in the block-diagonal coordinates ``z``
+        (``x = transform z``); inputs ``T_x, T_y, T_z, Cm_<joint>...``.
+    block_starts, ad_blocks : (n_b + 1,) first index of each diagonal block and (n_b, b, b) the blocks of ``ad``.
+    transform : (n, n) ``T`` with ``x = T z`` (x the inverse model's states).
     c_out : (6 + 2 n_w, n) outputs ``att_x, att_y, att_z, rate_x, rate_y, rate_z, theta_j1, thetad_j1, ...``.
     c_dd, d_dd : joint-acceleration rows ``thetadd_<joint>`` of the continuous model.
     jloc_kgm2 : (n_w,) local joint inertia ``1 / d_dd[i, 3 + i]``.
@@ -101,6 +105,9 @@ class DiscreteStructure:
     dt_s: float
     ad: np.ndarray
     bd: np.ndarray
+    block_starts: np.ndarray
+    ad_blocks: np.ndarray
+    transform: np.ndarray
     c_out: np.ndarray
     c_dd: np.ndarray
     d_dd: np.ndarray
@@ -109,6 +116,16 @@ class DiscreteStructure:
     axis_b: np.ndarray
     joints: tuple[str, ...]
     continuous: object = field(repr=False)
+
+    @property
+    def c_dd_ad(self) -> np.ndarray:
+        """``c_dd @ ad``: joint-acceleration rows at the end of a step (from the start state)."""
+        return np.ascontiguousarray(self.c_dd @ self.ad)
+
+    @property
+    def c_dd_bd(self) -> np.ndarray:
+        """``c_dd @ bd``: the same from the step's held inputs."""
+        return np.ascontiguousarray(self.c_dd @ self.bd)
 
     @property
     def outputs(self) -> tuple[str, ...]:
@@ -147,16 +164,39 @@ def discretise_structure(sc: Spacecraft, dt_s: float) -> DiscreteStructure:
     if np.any(D[np.ix_(io, iu)] != 0.0):
         raise BudgetInputError("the attitude, rate and joint rows of the inverse model must have no feedthrough")
     n, m = A.shape[0], B.shape[1]
-    M = np.zeros((n + m, n + m))
-    M[:n, :n] = A * dt_s
-    M[:n, n:] = B * dt_s
-    E = expm(M)
+    # block-diagonal (real, 1x1 / 2x2 ...) coordinates x = T z: the step costs O(n), and the ZOH of
+    # each block is exact (the matrix exponential of a block-diagonal matrix is block-diagonal)
+    _, T, sizes = ct.bdschur(A)
+    Tinv = np.linalg.inv(T)
+    Ab = Tinv @ A @ T
+    Bb = Tinv @ B
+    starts = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+    bmax = int(np.max(sizes))
+    ad_blocks = np.zeros((len(sizes), bmax, bmax))
+    ad = np.zeros((n, n))
+    bd = np.zeros((n, m))
+    for k, (i0, i1) in enumerate(zip(starts[:-1], starts[1:])):
+        sz = i1 - i0
+        M = np.zeros((sz + m, sz + m))
+        M[:sz, :sz] = Ab[i0:i1, i0:i1] * dt_s
+        M[:sz, sz:] = Bb[i0:i1] * dt_s
+        E = expm(M)
+        ad[i0:i1, i0:i1] = E[:sz, :sz]
+        ad_blocks[k, :sz, :sz] = E[:sz, :sz]
+        bd[i0:i1] = E[:sz, sz:]
+    off = Ab.copy()
+    for i0, i1 in zip(starts[:-1], starts[1:]):
+        off[i0:i1, i0:i1] = 0.0
+    if np.max(np.abs(off)) > 1e-9 * max(1.0, np.max(np.abs(Ab))):
+        raise BudgetInputError(f"block diagonalisation of the structure failed (off-block residual "
+                               f"{np.max(np.abs(off)):.3g}); the model's modes are too close to be separated")
+    C = C @ T
     d_dd = D[np.ix_(idd, iu)]
     jloc = 1.0 / np.diag(d_dd[:, 3:])
     axes_b = np.array([a.frame_rotation() @ a.connection.axis for a in sc.joints])
     sense = np.where(axes_b @ axes_b[0] >= 0.0, 1.0, -1.0)
     return DiscreteStructure(
-        dt_s=float(dt_s), ad=np.ascontiguousarray(E[:n, :n]), bd=np.ascontiguousarray(E[:n, n:]),
+        dt_s=float(dt_s), ad=ad, bd=bd, block_starts=starts, ad_blocks=ad_blocks, transform=T,
         c_out=np.ascontiguousarray(C[io]), c_dd=np.ascontiguousarray(C[idd]), d_dd=np.ascontiguousarray(d_dd),
         jloc_kgm2=jloc, sense=sense, axis_b=np.ascontiguousarray(axes_b), joints=joints,
         continuous=G[outs + [sg.joint_accel(j) for j in joints], ins],
@@ -334,8 +374,8 @@ def simulate_case(
                 break
         r0 = done // n_store
         status = run_closed_loop(
-            structure.ad, structure.bd, structure.c_out, structure.c_dd, structure.d_dd,
-            structure.jloc_kgm2, structure.sense, structure.axis_b, kp, kv, aocs.torque_limit_Nm, att_ref, n_ctrl,
+            structure.block_starts, structure.ad_blocks, structure.bd, structure.c_out, structure.c_dd, structure.d_dd,
+            structure.c_dd_ad, structure.c_dd_bd, structure.jloc_kgm2, structure.sense, structure.axis_b, kp, kv, aocs.torque_limit_Nm, att_ref, n_ctrl,
             a.fp, a.ip, a.sched_t, a.sched_w, a.sched_th, a.traj, a.state, a.bridge, a.energy, step0, a.nsub,
             a.out_mean, a.out_state, a.out_energy, a.out_nmicro, a.fail, a.joint, a.res,
             x, carry, n, n_store, att[done:done + n + 1], store_y[r0:r0 + n // n_store + 1],
@@ -363,7 +403,8 @@ def simulate_case(
         "structure_discretisation": "exact zero-order hold (matrix exponential)",
         "sadm_dt_s": cfg.dt_s,
         "sadm_coupling": "SadmStepper 'local' scheme: joint integrated at the fine step with J_loc = 1/D_ii, "
-                         "rest torque held over the structure step",
+                         "rest torque held over the structure step at the mean of its start value and "
+                         "its predicted end value",
         "sadm_fidelity": cfg.fidelity,
         "drive_sense": "one driver; all wings turn the same way about the hub axis of the first wing",
         "control": f"PD of Eq. (14) on the total static inertia, w_des = {aocs.w_des_rad_s} rad/s, "

@@ -73,7 +73,7 @@ class BudgetConfig(_Table):
     mu: tuple[int, ...] = _f((1, 2, 4, 8, 16, 32, 64), PAPER, "-", "micro-step ratios of the sweep")
     n_red: tuple[float, ...] = _f((180.0,), PAPER, "-", "gearbox reductions of the sweep")
     structure_dt_s: float = _f(
-        1.0e-3, ASSUMPTION, "s",
+        5.0e-4, ASSUMPTION, "s",
         "structure step (exact zero-order-hold discretisation) = SADM co-simulation macro step",
         gt=0.0, le=0.1)
     store_dt_s: float = _f(

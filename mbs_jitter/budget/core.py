@@ -12,8 +12,10 @@ Per structure step k (length H = the SADM macro step):
 3. the SADM kernel advances H with the ``local`` scheme: the joint starts from the structure's
    angle and rate (in the SADM's sense ``s_i``), with the local inertia ``J_loc,i = 1 / D_ii``
    (the inverse of the torque-to-joint-acceleration feedthrough) and the rest torque
-   ``s_i J_loc,i (C_dd,i x + sum_{j != i} D_ij Cm_j + D_iT T)`` held over the step (the
-   other wings' torques of the previous step);
+   ``s_i J_loc,i (a_rest + sum_{j != i} D_ij Cm_j + D_iT T)`` held over the step, where
+   ``a_rest`` is the mean of ``C_dd,i x`` at the start and at the predicted end of the step
+   (the structure advanced with the last step's inputs): second order in H where the value at
+   the start alone is first order; the other wings' torques are those of the previous step;
 4. the structure advances with the step means: ``x <- A_d x + B_d u``, ``u = [T + T_rot, Cm]``
    where ``Cm_i = s_i Cbar_i`` is the mean SADM torque on the joint and ``T_rot`` the mean
    rotor reaction on the hub ``s_i (C_hub,i + Cbar_i) a_i``.
@@ -34,7 +36,8 @@ __all__ = ["run_closed_loop"]
 
 @njit(cache=True)
 def run_closed_loop(
-    ad: np.ndarray, bd: np.ndarray, c_out: np.ndarray, c_dd: np.ndarray, d_dd: np.ndarray,
+    starts: np.ndarray, ad_blocks: np.ndarray, bd: np.ndarray, c_out: np.ndarray, c_dd: np.ndarray, d_dd: np.ndarray,
+    c_dd_ad: np.ndarray, c_dd_bd: np.ndarray,
     jloc: np.ndarray, sgn: np.ndarray, axis_b: np.ndarray,
     kp: np.ndarray, kv: np.ndarray, t_max: float, att_ref: np.ndarray, n_ctrl: int,
     fp: np.ndarray, ip: np.ndarray, sched_t: np.ndarray, sched_w: np.ndarray, sched_th: np.ndarray,
@@ -48,9 +51,13 @@ def run_closed_loop(
 
     Parameters (SI units; n states, m = 3 + n_w inputs, n_w wings)
     ----------
-    ad, bd : (n, n), (n, m) ZOH matrices of the structure, inputs [T_x, T_y, T_z, Cm_1..Cm_nw].
+    starts, ad_blocks : (n_b + 1,), (n_b, b, b) the block-diagonal ZOH state matrix (block k covers the
+        states ``starts[k]:starts[k+1]``).
+    bd : (n, m) ZOH input matrix, inputs [T_x, T_y, T_z, Cm_1..Cm_nw].
     c_out : (6 + 2 n_w, n) outputs [att_x, att_y, att_z, rate_x, rate_y, rate_z, theta_1, thetad_1, ...].
     c_dd, d_dd : (n_w, n), (n_w, m) joint-acceleration rows.
+    c_dd_ad, c_dd_bd : (n_w, n), (n_w, m) ``c_dd @ ad`` and ``c_dd @ bd``: the joint-acceleration rows
+        at the end of the step, for the predicted rest torque.
     jloc : (n_w,) local joint inertia 1 / d_dd[i, 3 + i] [kg m^2].
     sgn : (n_w,) +1 / -1, sense of the SADM's positive rotation about the joint axis.
     axis_b : (n_w, 3) joint axes in the hub frame.
@@ -103,15 +110,26 @@ def run_closed_loop(
                     t = -t_max
                 tw[i] = t
         # 3. SADM: local scheme
+        for i in range(3):
+            u[i] = tw[i] + trot[i]
         for w in range(nw):
-            acc = 0.0
+            u[3 + w] = cm[w]
+        for w in range(nw):
+            # rest acceleration at the start and predicted at the end (inputs of the last step held)
+            a0 = 0.0
+            a1 = 0.0
             for j in range(n):
-                acc += c_dd[w, j] * x[j]
+                a0 += c_dd[w, j] * x[j]
+                a1 += c_dd_ad[w, j] * x[j]
+            for j in range(m):
+                a1 += c_dd_bd[w, j] * u[j]
+            rest = 0.0
             for i in range(3):
-                acc += d_dd[w, i] * (tw[i] + trot[i])
+                rest += d_dd[w, i] * u[i]
             for v in range(nw):
                 if v != w:
-                    acc += d_dd[w, 3 + v] * cm[v]
+                    rest += d_dd[w, 3 + v] * u[3 + v]
+            acc = 0.5 * (a0 + a1) + rest
             joint[w, 0] = sgn[w] * y[6 + 2 * w]
             joint[w, 1] = sgn[w] * y[7 + 2 * w]
             joint[w, 2] = sgn[w] * jloc[w] * acc
@@ -134,13 +152,16 @@ def run_closed_loop(
             u[i] = tw[i] + trot[i]
         for w in range(nw):
             u[3 + w] = cm[w]
-        for i in range(n):
-            s = 0.0
-            for j in range(n):
-                s += ad[i, j] * x[j]
-            for j in range(m):
-                s += bd[i, j] * u[j]
-            xn[i] = s
+        for b in range(starts.shape[0] - 1):
+            i0 = starts[b]
+            sz = starts[b + 1] - i0
+            for i in range(sz):
+                s = 0.0
+                for j in range(sz):
+                    s += ad_blocks[b, i, j] * x[i0 + j]
+                for j in range(m):
+                    s += bd[i0 + i, j] * u[j]
+                xn[i0 + i] = s
         for i in range(n):
             x[i] = xn[i]
         for i in range(3):

@@ -6,8 +6,8 @@ the regularised Coulomb friction's slope at the nominal output speed) between th
 angle ``u = theta_rotor / N_red`` and the joint. The motor barely feels the load (it sees
 ``K_Gear / N_red^2``, 0.3 N m/rad with the reference values, against its magnetic stiffness of
 about 56 N m/rad), so ``u`` from a rigid-load SADM run is a displacement source: the line of
-sight is ``H(j w) U(j w)``, and the metrics follow from the line spectrum with the exact weights
-(:func:`mbs_jitter.pointing.metric_variances_from_lines`). Valid when the array slides (fine
+sight's PSD is ``|H(j w)|^2 S_u(w)``, and the metrics follow with the exact weights
+(Welch PSD, :func:`mbs_jitter.pointing.metric_variances_from_psd`). Valid when the array slides (fine
 micro-steps); at full step the array sticks between steps and the linear drive train is an
 approximation.
 """
@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mbs_jitter.budget.closed_loop import DiscreteStructure
-from mbs_jitter.pointing import FrequencyDomainMetrics, metric_variances_from_lines
+from mbs_jitter.pointing import FrequencyDomainMetrics, metric_variances_from_psd
 from mbs_jitter.sadm.params import SadmConfig
 
 __all__ = ["drive_slope_Nms_per_rad", "closed_loop_matrices", "los_response", "torque_to_los_response",
@@ -57,12 +57,12 @@ def closed_loop_matrices(structure: DiscreteStructure, kp, kv, k_gear: float | N
 
 
 def _solve(A, B, C, s):
-    n = A.shape[0]
-    out = np.empty((s.size, C.shape[0], B.shape[1]), complex)
-    eye = np.eye(n)
-    for k, sk in enumerate(s):
-        out[k] = C @ np.linalg.solve(sk * eye - A, B)
-    return out
+    """C (sI - A)^-1 B at the points ``s`` by the eigendecomposition of A (A diagonalisable: the
+    closed loop's poles are distinct), O(n) per point."""
+    lam, V = np.linalg.eig(A)
+    CV = C @ V
+    WB = np.linalg.solve(V, B.astype(complex))
+    return np.einsum("ik,fk,kj->fij", CV, 1.0 / (s[:, None] - lam[None, :]), WB)
 
 
 def torque_to_los_response(structure: DiscreteStructure, kp, kv, freq_hz) -> dict[str, np.ndarray]:
@@ -83,38 +83,44 @@ def los_response(structure: DiscreteStructure, kp, kv, cfg: SadmConfig, freq_hz)
 
 @dataclass(frozen=True)
 class FrequencyBudget:
-    """Frequency-domain metrics of the line of sight (RMS, rad) from a line spectrum of ``u``."""
+    """Frequency-domain metrics of the line of sight (RMS, rad) from the spectrum of ``u``.
+
+    ``los_asd`` (nf, 3): amplitude spectral density of the line of sight, rad/sqrt(Hz).
+    """
 
     metrics: FrequencyDomainMetrics
     freq_hz: np.ndarray
-    los_amplitude_rad: np.ndarray
+    los_asd: np.ndarray
     assumptions: dict
 
 
 def frequency_budget(structure: DiscreteStructure, kp, kv, cfg: SadmConfig, t_s, rotor_angle_rad, *,
-                     window_s: float = 0.1, convention: str = "centred", f_max_hz: float = 200.0) -> FrequencyBudget:
+                     window_s: float = 0.1, convention: str = "centred", f_max_hz: float = 200.0,
+                     segment_s: float = 16.0) -> FrequencyBudget:
     """RMS APE/MPE/RPE of the stationary line of sight from a rotor-angle history of a SADM run.
 
     Parameters
     ----------
     t_s, rotor_angle_rad : (n,) uniform history of the rotor angle (motor side), s and rad; the
         linear trend (the commanded motion) is removed.
-    f_max_hz : highest line kept, Hz.
+    f_max_hz : highest frequency kept, Hz.
+    segment_s : Welch segment length (rounded down to a power of two samples), s.
     """
+    from scipy.signal import welch
+
     t = np.asarray(t_s, float)
     u = np.asarray(rotor_angle_rad, float) / cfg.n_red
     p = np.polyfit(t - t[0], u, 1)
     u = u - np.polyval(p, t - t[0])
-    n = u.size
     dt = float(np.mean(np.diff(t)))
-    U = np.fft.rfft(u)
-    f = np.fft.rfftfreq(n, dt)
+    nper = min(u.size, int(2 ** np.floor(np.log2(segment_s / dt))))
+    f, psd_u = welch(u, fs=1.0 / dt, window="hann", nperseg=nper, detrend="linear", scaling="density")
     keep = (f > 0) & (f <= f_max_hz)
-    amp_u = 2.0 * np.abs(U[keep]) / n
     H = los_response(structure, kp, kv, cfg, f[keep])
-    amp = np.abs(H) * amp_u[:, None]
-    m = metric_variances_from_lines(f[keep], amp, window_s=window_s, convention=convention, axes=("x", "y", "z"))
-    return FrequencyBudget(m, f[keep], amp, {
+    psd = (np.abs(H) ** 2) * psd_u[keep, None]
+    m = metric_variances_from_psd(f[keep], psd, window_s=window_s, convention=convention, axes=("x", "y", "z"))
+    return FrequencyBudget(m, f[keep], np.sqrt(psd), {
         "drive_train": "linear: K_Gear and the friction slope at the nominal speed",
         "source": "motor-side angle of a rigid-load SADM run as a displacement source",
+        "spectrum": f"Welch, Hann window, segments of {nper * dt:g} s",
         "record_s": float(t[-1] - t[0]), "f_max_hz": f_max_hz, "convention": convention})
