@@ -8,8 +8,9 @@ import typer
 
 from mbs_jitter.cli_common import atomic_path, fail, print_json
 
+# a group without sub-commands: options may follow the scenario argument
 app = typer.Typer(help="High-fidelity Exudyn model: linearisation vs linear model, nonlinear run with the SADM.",
-                  add_completion=False)
+                  add_completion=False, context_settings={"allow_interspersed_args": True})
 
 
 def _tilts(text: str) -> list[float]:
@@ -36,7 +37,7 @@ def _report_text(study) -> str:
                      f"{r.max_rel_freq_err:.2e} | {r.max_rel_frf_err:.2e} | {r.excluded_points} |")
     if study.run is not None:
         lines += ["", "| line of sight | APE max x, y [rad] | RPE max x, y [rad] |", "|---|---|---|"]
-        for p in (study.hifi, study.linear, study.fsm):
+        for p in (study.hifi, study.budget, study.linear, study.fsm):
             lines.append(f"| {p.label} | {p.ape_max_rad['x']:.3e}, {p.ape_max_rad['y']:.3e} | "
                          f"{p.rpe_max_rad['x']:.3e}, {p.rpe_max_rad['y']:.3e} |")
         lines += ["", f"real-time factor {study.run.real_time_factor:.2f} (wall {study.run.wall_s:.2f} s, "
@@ -62,7 +63,7 @@ def _write_outputs(study, out: Path) -> list[str]:
         t, los = study.run.line_of_sight()
         t_f, los_f, lin = study.fsm_los
         p = out / "hifi_line_of_sight.png"
-        _save_png(plot_line_of_sight(t, {"Exudyn": los, "linear reference": lin}, "hub line of sight"), p)
+        _save_png(plot_line_of_sight(t, {"Exudyn": los, "linear, replayed SADM torques": lin}, "hub line of sight"), p)
         written.append(str(p))
         p = out / "hifi_line_of_sight_fsm.png"
         _save_png(plot_line_of_sight(t_f, {"with mirror loop": los_f}, "line of sight, mirror loop on"), p)
@@ -104,7 +105,8 @@ def hifi(
             bar.start()
             progress = lambda f: bar.update(task, completed=f)  # noqa: E731
         try:
-            study = hifi_study(sc, sadm, duration_s=duration_s, tilts_deg=tilts, progress=progress)
+            study = hifi_study(sc, sadm, duration_s=duration_s, tilts_deg=tilts, aocs=scn.aocs, budget=scn.budget,
+                               progress=progress)
         finally:
             if progress is not None:
                 bar.stop()
@@ -123,8 +125,10 @@ def hifi(
         typer.echo(f"{r.tilt_deg:8g} {r.freq_hz_exudyn[0]:13.6f} {r.freq_hz_lft[0]:10.6f} "
                    f"{r.max_rel_freq_err:17.2e} {r.max_rel_frf_err:16.2e}")
     if study.run is not None:
-        typer.echo(f"ape_max_rad {figs['ape_max_rad']:.4e} (linear {figs['ape_max_rad_linear']:.4e})")
-        typer.echo(f"rpe_max_rad {figs['rpe_max_rad']:.4e} (linear {figs['rpe_max_rad_linear']:.4e})")
+        typer.echo(f"ape_max_rad {figs['ape_max_rad']:.4e} (budget {figs['ape_max_rad_budget']:.4e}, "
+                   f"replayed linear {figs['ape_max_rad_linear']:.4e})")
+        typer.echo(f"rpe_max_rad {figs['rpe_max_rad']:.4e} (budget {figs['rpe_max_rad_budget']:.4e}, "
+                   f"replayed linear {figs['rpe_max_rad_linear']:.4e})")
         typer.echo(f"with mirror: ape_max_rad {figs['ape_max_rad_fsm']:.4e}, rpe_max_rad {figs['rpe_max_rad_fsm']:.4e}")
         typer.echo(f"real_time_factor {figs['real_time_factor']:.2f}")
     for w in figs.get("written", []):

@@ -18,14 +18,40 @@ from scipy.linalg import expm
 from mbs_jitter import linear
 from mbs_jitter import signals as sg
 from mbs_jitter.aocs import PDAttitudeControl, REFERENCE_PD
-from mbs_jitter.pointing import DEFAULT_WINDOW_S, pointing_metrics
+from mbs_jitter.pointing import DEFAULT_CONVENTION, DEFAULT_WINDOW_S, pointing_metrics
 from mbs_jitter.spacecraft import Spacecraft
 from structures.hybrid import CantileverHybridModel
 
 __all__ = ["with_gear_inertia", "PointingSummary", "pointing_summary", "linear_reference", "apply_fsm",
-           "LINEAR_REFERENCE_LABEL"]
+           "budget_reference", "pd_from_aocs", "LINEAR_REFERENCE_LABEL", "BUDGET_LABEL"]
 
 LINEAR_REFERENCE_LABEL = "linear closed loop (inverse model + PD), replayed SADM torques of the nonlinear run"
+BUDGET_LABEL = "linear jitter budget, same case (mbs_jitter.budget.closed_loop.simulate_case)"
+
+
+def pd_from_aocs(aocs) -> PDAttitudeControl:
+    """The PD law of a budget ``[aocs]`` table (same w_des, zeta and saturation)."""
+    return PDAttitudeControl(aocs.w_des_rad_s, aocs.zeta, aocs.torque_limit_Nm)
+
+
+def budget_reference(sc: Spacecraft, sadm, aocs, budget, *, duration_s: float, settle_s: float,
+                     dt_s: float = 1e-3) -> PointingSummary:
+    """APE/RPE of the linear jitter budget's closed loop for the same case (mu, N_red, duration, step).
+
+    Parameters
+    ----------
+    sc : the spacecraft of the run (same modes; without ``J_Gear``, the budget adds it).
+    sadm, aocs, budget : the scenario's tables (:mod:`mbs_jitter.budget.config`).
+    duration_s, settle_s, dt_s : the run's length, settling time and structure step, s.
+    """
+    from mbs_jitter.budget.closed_loop import simulate_case
+
+    b = budget.model_copy(update={"settle_s": float(settle_s)})
+    res = simulate_case(sc, sadm, aocs, b, mu=sadm.mu, n_red=sadm.n_red, duration_s=duration_s,
+                        structure_dt_s=dt_s)
+    los = np.asarray(res.att_rad, float)[:, :2]
+    return pointing_summary(res.t_s, los, settle_s=settle_s, window_s=b.window_s, convention=b.convention,
+                            label=BUDGET_LABEL)
 
 
 def with_gear_inertia(sc: Spacecraft, j_gear_kgm2: float) -> Spacecraft:
@@ -80,9 +106,9 @@ class PointingSummary:
 
 
 def pointing_summary(t_s, los_rad, *, settle_s: float, window_s: float = DEFAULT_WINDOW_S,
-                     label: str = "") -> PointingSummary:
+                     convention: str = DEFAULT_CONVENTION, label: str = "") -> PointingSummary:
     """APE/RPE (:func:`mbs_jitter.pointing.pointing_metrics`) of a (n, 2) line of sight about x_b, y_b."""
-    pm = pointing_metrics(t_s, los_rad, settle_s=settle_s, window_s=window_s, axes=("x", "y"))
+    pm = pointing_metrics(t_s, los_rad, settle_s=settle_s, window_s=window_s, convention=convention, axes=("x", "y"))
     return PointingSummary(pm["APE"].max_rad(), pm["RPE"].max_rad(), pm["APE"].rms(), pm["RPE"].rms(),
                            float(settle_s), float(window_s), label)
 

@@ -10,9 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mbs_jitter.aocs import PDAttitudeControl, REFERENCE_PD
-from mbs_jitter.hifi.analysis import (LINEAR_REFERENCE_LABEL, PointingSummary, apply_fsm, linear_reference,
-                                      pointing_summary, with_gear_inertia)
+from mbs_jitter.hifi.analysis import (LINEAR_REFERENCE_LABEL, PointingSummary, apply_fsm, budget_reference,
+                                      linear_reference, pd_from_aocs, pointing_summary, with_gear_inertia)
 from mbs_jitter.hifi.compare import ComparisonRow, compare_at_tilt, truncate_modes
 from mbs_jitter.hifi.simulate import HifiRun, HifiRunConfig, simulate
 from mbs_jitter.sadm.params import SadmConfig
@@ -39,7 +38,8 @@ class HifiStudy:
     comparison : one row per tilt.
     run : the nonlinear run (None when ``duration_s`` is 0).
     hifi, linear, fsm : pointing of the nonlinear line of sight, of the linear closed-loop
-        reference, and of the nonlinear line of sight corrected by the mirror.
+        reference (replayed SADM torques), and of the nonlinear line of sight corrected by the mirror.
+    budget : pointing of the linear jitter budget's closed loop for the same case.
     linear_label : what the linear reference is.
     fsm_los : (time (m,), corrected line of sight (m, 2)) or None.
     assumptions : everything the figures rest on.
@@ -50,6 +50,7 @@ class HifiStudy:
     hifi: PointingSummary | None
     linear: PointingSummary | None
     fsm: PointingSummary | None
+    budget: PointingSummary | None
     linear_label: str
     fsm_los: tuple | None
     assumptions: tuple[str, ...]
@@ -62,8 +63,13 @@ class HifiStudy:
             rpe = max(self.hifi.rpe_max_rad.values())
             ape_l = max(self.linear.ape_max_rad.values())
             rpe_l = max(self.linear.rpe_max_rad.values())
+            ape_b = max(self.budget.ape_max_rad.values())
+            rpe_b = max(self.budget.rpe_max_rad.values())
             out.update({
                 "ape_max_rad": ape, "rpe_max_rad": rpe,
+                "ape_max_rad_budget": ape_b, "rpe_max_rad_budget": rpe_b,
+                "ape_rel_diff_budget": abs(ape - ape_b) / ape_b, "rpe_rel_diff_budget": abs(rpe - rpe_b) / rpe_b,
+                "budget_reference": self.budget.label,
                 "ape_max_rad_linear": ape_l, "rpe_max_rad_linear": rpe_l,
                 "ape_rel_diff": abs(ape - ape_l) / ape_l, "rpe_rel_diff": abs(rpe - rpe_l) / rpe_l,
                 "linear_reference": self.linear_label,
@@ -80,7 +86,7 @@ class HifiStudy:
 
 
 def hifi_study(sc: Spacecraft, sadm: SadmConfig, *, duration_s: float, tilts_deg=(0.0, 30.0, 60.0, 90.0),
-               pd: PDAttitudeControl = REFERENCE_PD, n_wing_modes: int | None = N_WING_MODES,
+               aocs=None, budget=None, n_wing_modes: int | None = N_WING_MODES,
                n_fixed_modes: int | None = N_FIXED_MODES, fsm_delay_s: float = 1e-3, progress=None) -> HifiStudy:
     """Compare the linearised Exudyn model with the linear model at ``tilts_deg``, then run it.
 
@@ -90,27 +96,40 @@ def hifi_study(sc: Spacecraft, sadm: SadmConfig, *, duration_s: float, tilts_deg
     sadm : the drive mechanism.
     duration_s : nonlinear run length, s (0: comparison only).
     tilts_deg : tilts of the comparison, deg.
-    pd : attitude control law.
+    aocs, budget : the scenario's ``[aocs]`` and ``[budget]`` tables (None: their reference values);
+        the run's PD uses the ``[aocs]`` law, its metrics the ``[budget]`` window and convention.
     n_wing_modes, n_fixed_modes : modes kept on revolute and on clamped appendages (None: all).
     fsm_delay_s : camera delay of the mirror loop, s.
     progress : optional callable(fraction) for the run.
     """
+    from mbs_jitter.budget.config import AocsConfig, BudgetConfig
+
+    aocs = AocsConfig() if aocs is None else aocs
+    budget = BudgetConfig() if budget is None else budget
+    pd = pd_from_aocs(aocs)
     s = truncate_modes(sc, n_wing_modes, n_fixed_modes)
     rows = tuple(compare_at_tilt(s, float(t)) for t in tilts_deg)
     assumptions = [f"modes kept: {n_wing_modes} per revolute appendage, {n_fixed_modes} per clamped one "
                    "(the same on both sides of the comparison)"]
     if duration_s <= 0:
-        return HifiStudy(rows, None, None, None, None, LINEAR_REFERENCE_LABEL, None, tuple(assumptions))
+        return HifiStudy(rows, None, None, None, None, None, LINEAR_REFERENCE_LABEL, None, tuple(assumptions))
     run = simulate(s, HifiRunConfig(duration_s=duration_s), sadm, pd, progress=progress)
     t, los = run.line_of_sight()
     settle = settle_time_s(duration_s)
-    hifi = pointing_summary(t, los, settle_s=settle, label="Exudyn nonlinear run")
+    kw = {"settle_s": settle, "window_s": budget.window_s, "convention": budget.convention}
+    hifi = pointing_summary(t, los, label="Exudyn nonlinear run", **kw)
     lin_los = linear_reference(with_gear_inertia(s, sadm.j_gear_kgm2), run.dataset, pd)
-    lin = pointing_summary(t, lin_los, settle_s=settle, label=LINEAR_REFERENCE_LABEL)
-    fsm_res = apply_fsm(t, los, delay_s=fsm_delay_s, switch_on_s=settle)
-    fsm = pointing_summary(fsm_res.t_s, fsm_res.los_rad, settle_s=settle,
-                           label=f"Exudyn run with the mirror loop (CCD delay {fsm_delay_s:g} s, on at {settle:g} s)")
+    lin = pointing_summary(t, lin_los, label=LINEAR_REFERENCE_LABEL, **kw)
+    bud = budget_reference(s, sadm, aocs, budget, duration_s=duration_s, settle_s=settle)
+    # the mirror loop is switched on at half the settling time, so that its own transient is over
+    # when the statistics start
+    on = 0.5 * settle
+    fsm_res = apply_fsm(t, los, delay_s=fsm_delay_s, switch_on_s=on)
+    fsm = pointing_summary(fsm_res.t_s, fsm_res.los_rad,
+                           label=f"Exudyn run with the mirror loop (CCD delay {fsm_delay_s:g} s, on at {on:g} s)", **kw)
     assumptions += list(run.dataset.attrs["assumptions"])
-    assumptions.append(f"pointing metrics after {settle:g} s; mirror loop switched on at {settle:g} s")
-    return HifiStudy(rows, run, hifi, lin, fsm, LINEAR_REFERENCE_LABEL, (fsm_res.t_s, fsm_res.los_rad, lin_los),
+    assumptions.append(f"pointing metrics after {settle:g} s (window {budget.window_s:g} s, convention "
+                       f"{budget.convention!r}); mirror loop switched on at {0.5 * settle:g} s")
+    assumptions.append(f"the budget's PD is digital at {aocs.control_rate_hz:g} Hz, the run's PD acts every step")
+    return HifiStudy(rows, run, hifi, lin, fsm, bud, LINEAR_REFERENCE_LABEL, (fsm_res.t_s, fsm_res.los_rad, lin_los),
                      tuple(dict.fromkeys(assumptions)))

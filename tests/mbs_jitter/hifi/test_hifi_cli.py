@@ -1,0 +1,60 @@
+"""``mbs-jitter hifi``: figures, report files, named errors."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from mbs_jitter.cli_hifi import app
+
+
+def _run(args):
+    return CliRunner().invoke(app, args)
+
+
+def test_comparison_only_json():
+    r = _run(["--duration-s", "0", "--compare-tilts", "0,45", "--json"])
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.output)
+    assert [row["tilt_deg"] for row in d["comparison"]] == [0.0, 45.0]
+    for row in d["comparison"]:
+        assert set(row) >= {"tilt_deg", "freq_hz_exudyn", "freq_hz_lft", "max_rel_freq_err", "max_rel_frf_err"}
+        assert len(row["freq_hz_exudyn"]) == 10
+        assert row["max_rel_freq_err"] < 5e-3 and row["max_rel_frf_err"] < 2e-2
+    assert d["ape_max_rad"] is None and d["real_time_factor"] is None
+
+
+def test_short_run_writes_the_report(tmp_path):
+    r = _run(["--duration-s", "3", "--compare-tilts", "30", "--json", "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.output)
+    for k in ("ape_max_rad", "rpe_max_rad", "real_time_factor", "ape_max_rad_budget", "rpe_max_rad_fsm"):
+        assert d[k] is not None and d[k] > 0.0, k
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["hifi_frf_tilt30.png", "hifi_line_of_sight.png", "hifi_line_of_sight_fsm.png",
+                     "hifi_report.md", "hifi_run.nc"]
+    text = (tmp_path / "hifi_report.md").read_text()
+    assert "| 30 |" in text and "## Assumptions" in text
+    assert (tmp_path / "hifi_frf_tilt30.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_plain_text_table():
+    r = _run(["--duration-s", "0", "--compare-tilts", "0"])
+    assert r.exit_code == 0, r.output
+    assert "max_rel_freq_err" in r.output.splitlines()[0]
+
+
+@pytest.mark.parametrize("bad", ["a,b", "", "1000"])
+def test_bad_tilts_named(bad):
+    r = _run(["--duration-s", "0", "--compare-tilts", bad])
+    assert r.exit_code == 2
+    assert "--compare-tilts" in r.output
+
+
+def test_missing_scenario_named(tmp_path):
+    missing = tmp_path / "nope.toml"
+    r = _run([str(missing), "--duration-s", "0"])
+    assert r.exit_code != 0
+    assert "nope.toml" in r.output

@@ -1,0 +1,59 @@
+"""Design rules of the high-fidelity package: one adapter for the engine, lazy plotting, documented API."""
+
+from __future__ import annotations
+
+import ast
+import importlib
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[3]
+#: the only modules allowed to import exudyn (the adapter)
+ENGINE_MODULES = {"mbs_jitter/hifi/model.py", "mbs_jitter/hifi/linearize.py", "mbs_jitter/hifi/simulate.py"}
+
+
+def _top_imports(path: Path) -> set[str]:
+    tree = ast.parse(path.read_text())
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out |= {a.name.split(".")[0] for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            out.add(node.module.split(".")[0])
+    return out
+
+
+def _module_level_imports(path: Path) -> set[str]:
+    tree = ast.parse(path.read_text())
+    out = set()
+    for node in tree.body:
+        if isinstance(node, ast.Import):
+            out |= {a.name.split(".")[0] for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            out.add(node.module.split(".")[0])
+    return out
+
+
+def test_exudyn_only_in_the_adapter():
+    users = set()
+    for pkg in ("mbs_jitter", "structures", "nastran_io"):
+        for p in (ROOT / pkg).rglob("*.py"):
+            if "exudyn" in _top_imports(p):
+                users.add(str(p.relative_to(ROOT)))
+    assert users <= ENGINE_MODULES, users - ENGINE_MODULES
+    assert users, "the adapter imports exudyn"
+
+
+def test_matplotlib_imported_lazily():
+    for p in (ROOT / "mbs_jitter" / "hifi").glob("*.py"):
+        assert "matplotlib" not in _module_level_imports(p), p.name
+    assert "matplotlib" not in _module_level_imports(ROOT / "mbs_jitter" / "cli_hifi.py")
+
+
+def test_public_api_documented():
+    for name in ("ffrf", "model", "linearize", "simulate", "compare", "analysis", "io", "plots", "study"):
+        mod = importlib.import_module(f"mbs_jitter.hifi.{name}")
+        assert mod.__doc__ and len(mod.__doc__) > 40, name
+        for sym in mod.__all__:
+            obj = getattr(mod, sym)
+            if callable(obj):
+                assert obj.__doc__, f"{name}.{sym}"
