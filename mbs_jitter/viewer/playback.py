@@ -150,18 +150,24 @@ def _history(sc: Spacecraft, ds):
     return t, att, pos, theta, eta, used
 
 
-def _compress(D: np.ndarray, k_max: int):
-    """Leading singular components of a deformation history D (T, n, 3): targets (k, n, 3),
-    influences (k, T) in [-1, 1], share of the squared norm kept."""
-    T, n, _ = D.shape
-    A = D.reshape(T, 3 * n)
-    total = float(np.sum(A * A))
+def _compress(eta: np.ndarray, shapes: np.ndarray, k_max: int):
+    """Leading singular components of the deformation history ``D(t) = sum_i eta_i(t) phi_i``.
+
+    ``eta`` (T, N), ``shapes`` (N, n, 3). With ``Phi^T = Q R`` (thin QR, Q: 3n x N), the SVD of the
+    small ``eta R^T = U s W^T`` gives that of ``D = U s (Q W)^T``. Returns targets (k, n, 3),
+    influences (k, T) in [-1, 1] and the share of the squared norm kept.
+    """
+    T = eta.shape[0]
+    N, n, _ = shapes.shape
+    Q, R = np.linalg.qr(shapes.reshape(N, 3 * n).T)
+    U, s, W = np.linalg.svd(eta @ R.T, full_matrices=False)
+    total = float(np.sum(s**2))
     if total == 0.0:
         return np.zeros((0, n, 3)), np.zeros((0, T)), 1.0
-    U, s, Vt = np.linalg.svd(A, full_matrices=False)
     k = min(k_max, int(np.count_nonzero(s > s[0] * 1e-9)))
+    Vt = (Q @ W.T).T[:k]
     scale = np.max(np.abs(U[:, :k]), axis=0)
-    targets = (s[:k, None] * scale[:, None] * Vt[:k]).reshape(k, n, 3)
+    targets = (s[:k, None] * scale[:, None] * Vt).reshape(k, n, 3)
     influences = (U[:, :k] / scale).T
     return targets, influences, float(np.sum(s[:k] ** 2) / total)
 
@@ -213,13 +219,17 @@ def playback_scene(sc: Spacecraft, ds, *, time_scale: float = 1.0, magnification
         m = meshes.get(name)
         if m is None:
             continue
-        D = magnification * np.einsum("ti,inc->tnc", e, m.shapes)
-        targets, w, share = _compress(D, MAX_MORPH_TARGETS)
+        targets, w, share = _compress(magnification * e, m.shapes, MAX_MORPH_TARGETS)
         morphs[name], influences[name] = targets, w
-        colours[name] = displacement_colours(np.max(np.linalg.norm(D, axis=2), axis=0))
+        # colour: the largest displacement of each vertex over the frames
+        top = np.zeros(m.vertices_m.shape[0])
+        for chunk in np.array_split(np.arange(e.shape[0]), max(1, e.shape[0] // 50)):
+            D = magnification * np.einsum("ti,inc->tnc", e[chunk], m.shapes)
+            top = np.maximum(top, np.max(np.linalg.norm(D, axis=2), axis=0))
+        colours[name] = displacement_colours(top)
         if targets.shape[0] < e.shape[1]:
             notes.append(f"{name}: deformation history drawn with {targets.shape[0]} shapes (leading singular "
-                         f"vectors) carrying {100.0 * share:.4g} % of its squared norm")
+                         f"vectors) carrying {100.0 * share:.6g} % of its squared norm")
     for name, m in meshes.items():
         if m is not None and name not in colours:
             colours[name] = displacement_colours(np.zeros(m.vertices_m.shape[0]))

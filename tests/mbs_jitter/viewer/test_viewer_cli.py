@@ -84,3 +84,21 @@ def test_reference_case_finite_element_wing_mode(tmp_path):
     w = north_wing()
     np.testing.assert_allclose(d["modes"][1]["frequency_hz"], w.omega_rad_s[1] / (2 * np.pi), rtol=1e-12, atol=0)
     assert any("not sent" in n for n in d["notes"])  # the solid's interior nodes
+
+
+@pytest.mark.slow
+def test_playback_of_an_exudyn_run(tmp_path):
+    # a short nonlinear run of the high-fidelity model (mbs_jitter.hifi), saved to netCDF, played back
+    r = runner.invoke(app, ["hifi", "--duration-s", "0.3", "--compare-tilts", "0", "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    run = tmp_path / "hifi_run.nc"
+    ds = xr.open_dataset(run)
+    n_modes = ds.sizes["mode"]
+    ds.close()
+    r = runner.invoke(app, ["view", "--result", str(run), "--magnification", "100", "--html", str(tmp_path / "h.html"),
+                            "--json"])
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    played = next(n for n in d["notes"] if n.startswith("result variables played back"))
+    # every modal coordinate and both joint angles of the run are read (stacked layout)
+    assert played.count("_eta") == n_modes and "theta_north_wing" in played and "theta_south_wing" in played
