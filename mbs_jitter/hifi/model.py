@@ -4,9 +4,11 @@ Hub: a rigid body on an Euler-parameter node at the hub frame origin (Rb). Each 
 an Exudyn ``ObjectFFRFreducedOrder`` (floating frame at its interface point P, axes Ra at
 the joint's initial tilt) built from :mod:`mbs_jitter.hifi.ffrf`; revolute appendages on an
 ``ObjectJointRevoluteZ`` about the drive axis, rigid ones clamped by an ``ObjectJointGeneric``.
-Each revolute joint carries an ``ObjectConnectorTorsionalSpringDamper`` of zero stiffness and
-damping whose ``torque`` parameter is the drive torque of the current step (the SADM's); the
-hub carries a body-fixed torque load (attitude control and the drive's rotor reaction).
+The drive torque of the current step (the SADM's) is a body-fixed torque load on the array's
+frame about the joint axis, its reaction part of the hub's body-fixed torque load (with the
+attitude control torque and the drive's rotor reaction); setting a load costs a third of
+setting a connector parameter. The joint's relative angle and rate are the revolute joint's
+outputs (z components of ``Rotation`` and ``AngularVelocityLocal``).
 No renderer is started. The markers on the flexible bodies are rigid-node markers on the
 floating frame: with fixed-interface modes the interface point does not move in the frame.
 """
@@ -52,7 +54,6 @@ class _BodyItems:
     obj: int
     marker: int
     joint: int
-    torque_connector: int | None
     torque_load: int | None
     axis_b: np.ndarray  # joint axis in Rb (revolute) or zeros
     invariants: FfrfInvariants
@@ -121,10 +122,6 @@ class HifiModel:
                 mj = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=nr, localHT=exu.HT(rotation=Rj, translation=[0.0] * 3)))
                 jt = mbs.AddObject(eii.ObjectJointRevoluteZ(markerNumbers=[mh, mj],
                                                             visualization=eii.VObjectJointRevoluteZ(show=False)))
-                # zero stiffness and damping: the joint's relative angle and rate as outputs
-                tc = mbs.AddObject(eii.ObjectConnectorTorsionalSpringDamper(
-                    markerNumbers=[mh, mj], stiffness=0.0, damping=0.0, offset=0.0, torque=0.0,
-                    visualization=eii.VObjectConnectorTorsionalSpringDamper(show=False)))
                 axis_b = T @ np.asarray(app.connection.axis, float)
                 # the drive torque on the array, about the axis in Ra (body-fixed; the hub's reaction is
                 # part of the hub torque load): a load is set at a third of a connector parameter's cost
@@ -134,9 +131,9 @@ class HifiModel:
                     rotation=T, translation=list(app.attachment_m))))
                 jt = mbs.AddObject(eii.ObjectJointGeneric(markerNumbers=[mh, mk], constrainedAxes=[1] * 6,
                                                           visualization=eii.VObjectJointGeneric(show=False)))
-                tc = tl = None
+                tl = None
                 axis_b = np.zeros(3)
-            items.append(_BodyItems(app.name, nr, ng, obj, mk, jt, tc, tl, axis_b, inv))
+            items.append(_BodyItems(app.name, nr, ng, obj, mk, jt, tl, axis_b, inv))
         self._items = tuple(items)
         self.joint_names = tuple(a.name for a in sc.joints)
         mbs.Assemble()

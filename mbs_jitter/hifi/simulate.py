@@ -42,8 +42,10 @@ from mbs_jitter.errors import ModelError
 from mbs_jitter.hifi.analysis import with_gear_inertia
 from mbs_jitter.hifi.linearize import linearize
 from mbs_jitter.hifi.model import HifiModel, build_model
+from mbs_jitter.sadm import kernel as K
 from mbs_jitter.sadm.cosim import SadmStepper
 from mbs_jitter.sadm.params import SadmConfig
+from mbs_jitter.sadm.simulate import raise_divergence
 from mbs_jitter.spacecraft import Spacecraft
 
 __all__ = ["HifiRunConfig", "HifiRun", "simulate", "torque_response"]
@@ -139,8 +141,16 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
     # the inertia the joint sees over a short step: modes and hub free (1 / (c M^-1 b)), J_Gear included
     J_loc = np.array(linearize(model).joint_inertia_kgm2)
     stepper = SadmStepper(sadm, H, scheme="local", joint_inertia_kgm2=J_loc)
+    # the kernel is called directly on the stepper's arrays (SadmStepper.kernel_args, the documented
+    # route for compiled loops): the same macro step without the per-call Python of advance()
+    ka = stepper.kernel_args()
+    kargs_head = (ka.fp, ka.ip, ka.sched_t, ka.sched_w, ka.sched_th, ka.traj, ka.state, ka.bridge, ka.energy)
+    kargs_tail = (ka.nsub, ka.out_mean, ka.out_state, ka.out_energy, ka.out_nmicro, ka.fail, ka.joint, False, ka.res)
+    jbuf, res = ka.joint, ka.res
     kp, kv = pd.gains(np.diag(sc.mass_properties().inertia_com_kg_m2))
-    tmax = pd.torque_limit_Nm
+    kp0, kp1, kp2 = (float(v) for v in kp)
+    kv0, kv1, kv2 = (float(v) for v in kv)
+    tmax = float(pd.torque_limit_Nm)
     modal_nodes = [it.node_modal for it in model._items]
     n_modes = sum(it.invariants.n_modes for it in model._items)
     mode_names = [f"{it.name}_eta{i + 1}" for it in model._items for i in range(it.invariants.n_modes)]
@@ -148,29 +158,36 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
     rec.update({k: np.zeros((n + 1, nj)) for k in ("theta", "thetad", "cm", "cmhub")})
     eta = np.zeros((n + 1, n_modes)) if cfg.record_modes else None
     hub_node, hub_load = model._hub_node, model._hub_torque
-    tcs = [j.torque_connector for j in joints]
+    jts = [j.joint for j in joints]
     axes_b = np.array([j.axis_b for j in joints]).reshape(nj, 3)
     tls = [j.torque_load for j in joints]
     wing_nodes = [j.node_rigid for j in joints]
+    axes_a = np.array([model.spacecraft.appendage(j.name).connection.axis for j in joints]).reshape(nj, 3)
     # one driver: every wing turns the same way about the first wing's axis in the hub frame (sun
     # tracking); a wing whose axis points the other way is driven negatively about its own axis
     sense = np.array([1.0 if float(a @ axes_b[0]) >= 0.0 else -1.0 for a in axes_b])
-    axes_a = np.array([model.spacecraft.appendage(j.name).connection.axis for j in joints]).reshape(nj, 3)
-    state = {"k": 0, "c_prev": np.zeros(nj), "sadm": 0.0, "io": 0.0}
+    per_joint = [(i, jts[i], wing_nodes[i], tls[i], float(sense[i]), float(J_loc[i]),
+                  tuple(float(v) for v in axes_b[i]), tuple(float(v) for v in axes_a[i])) for i in range(nj)]
+    rec_att, rec_rate, rec_tpd = rec["att"], rec["rate"], rec["tpd"]
+    rec_th, rec_om, rec_cm, rec_cmhub = rec["theta"], rec["thetad"], rec["cm"], rec["cmhub"]
+    c_prev = [0.0] * nj
+    state = {"k": 0, "step": 0, "sadm": 0.0, "io": 0.0}
+    nsub = ka.nsub
     every = max(1, n // 100)
+    get_node, get_obj = mbs.GetNodeOutput, mbs.GetObjectOutput
+    set_load = mbs.SetLoadParameter
+    ROT, W_LOC, ACC, COORD = _OVT.Rotation, _OVT.AngularVelocityLocal, _OVT.AngularAcceleration, _OVT.Coordinates
 
     def sample(k: int) -> None:
-        att = np.asarray(mbs.GetNodeOutput(hub_node, _OVT.Rotation))
-        rate = np.asarray(mbs.GetNodeOutput(hub_node, _OVT.AngularVelocityLocal))
-        rec["att"][k] = att
-        rec["rate"][k] = rate
-        for i, tc in enumerate(tcs):
-            rec["theta"][k, i] = mbs.GetObjectOutput(tc, _OVT.Rotation)
-            rec["thetad"][k, i] = mbs.GetObjectOutput(tc, _OVT.AngularVelocityLocal)
+        rec_att[k] = get_node(hub_node, ROT)
+        rec_rate[k] = get_node(hub_node, W_LOC)
+        for i, jt, *_ in per_joint:
+            rec_th[k, i] = get_obj(jt, ROT)[2]
+            rec_om[k, i] = get_obj(jt, W_LOC)[2]
         if eta is not None:
             off = 0
             for nd in modal_nodes:
-                q = mbs.GetNodeOutput(nd, _OVT.Coordinates)
+                q = get_node(nd, COORD)
                 eta[k, off:off + len(q)] = q
                 off += len(q)
 
@@ -180,28 +197,40 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
             return True
         t0 = time.perf_counter()
         sample(k)
-        att, rate = rec["att"][k], rec["rate"][k]
-        tpd = np.clip(-kv * (kp * att + rate), -tmax, tmax)
-        th, om = rec["theta"][k], rec["thetad"][k]
+        a0, a1, a2 = rec_att[k]
+        w0, w1, w2 = rec_rate[k]
+        # attitude control, paper Eq. (14), saturated per axis
+        tp0 = min(tmax, max(-tmax, -kv0 * (kp0 * a0 + w0)))
+        tp1 = min(tmax, max(-tmax, -kv1 * (kp1 * a1 + w1)))
+        tp2 = min(tmax, max(-tmax, -kv2 * (kp2 * a2 + w2)))
         # the torque of the rest of the structure on each joint at the start of the step, from the joint's
         # acceleration there (the solver's acceleration, with the previous step's drive torque applied)
-        alpha_h = np.asarray(mbs_.GetNodeOutput(hub_node, _OVT.AngularAcceleration))
-        acc = np.array([float(axes_b[i] @ (np.asarray(mbs_.GetNodeOutput(wn, _OVT.AngularAcceleration)) - alpha_h))
-                        for i, wn in enumerate(wing_nodes)])
-        rest = J_loc * acc - state["c_prev"]
+        ah = get_node(hub_node, ACC)
+        for i, jt, wn, tl, sg_, jl, ab, aa in per_joint:
+            aw = get_node(wn, ACC)
+            acc = ab[0] * (aw[0] - ah[0]) + ab[1] * (aw[1] - ah[1]) + ab[2] * (aw[2] - ah[2])
+            jbuf[i, 0] = sg_ * rec_th[k, i]
+            jbuf[i, 1] = sg_ * rec_om[k, i]
+            jbuf[i, 2] = sg_ * (jl * acc - c_prev[i])
         t1 = time.perf_counter()
-        out = stepper.advance(sense * th, sense * om, rest_torque_Nm=sense * rest)
+        status = K.cosim_macro(*kargs_head, state["step"], *kargs_tail)
+        if status != K.ST_OK:
+            raise_divergence(status, ka.fail, sadm, ka.state)
+        state["step"] += nsub
         t2 = time.perf_counter()
-        cbar = sense * out.torque_mean_Nm  # about each joint axis
-        # on the hub: the reaction -Cbar and the rotor's reaction, together hub_torque_mean, about the axis
-        hub_t = tpd + (sense * out.hub_torque_mean_Nm) @ axes_b
-        for i, tl in enumerate(tls):
-            mbs_.SetLoadParameter(tl, "loadVector", (float(cbar[i]) * axes_a[i]).tolist())
-        mbs_.SetLoadParameter(hub_load, "loadVector", hub_t.tolist())
-        rec["tpd"][k] = tpd
-        rec["cm"][k] = cbar
-        rec["cmhub"][k] = sense * out.hub_torque_mean_Nm
-        state["c_prev"] = cbar
+        h0, h1, h2 = tp0, tp1, tp2
+        for i, jt, wn, tl, sg_, jl, ab, aa in per_joint:
+            c = sg_ * float(res[i, K.C_MEAN])  # about the joint axis
+            ch = sg_ * float(res[i, K.C_HUB])  # on the hub: the reaction -C and the rotor's reaction
+            set_load(tl, "loadVector", [c * aa[0], c * aa[1], c * aa[2]])
+            h0 += ch * ab[0]
+            h1 += ch * ab[1]
+            h2 += ch * ab[2]
+            rec_cm[k, i] = c
+            rec_cmhub[k, i] = ch
+            c_prev[i] = c
+        set_load(hub_load, "loadVector", [h0, h1, h2])
+        rec_tpd[k, 0], rec_tpd[k, 1], rec_tpd[k, 2] = tp0, tp1, tp2
         state["k"] = k + 1
         state["sadm"] += t2 - t1
         state["io"] += (t1 - t0) + (time.perf_counter() - t2)
@@ -300,7 +329,7 @@ def torque_response(model: HifiModel, cm_Nm, duration_s: float, dt_s: float = 1e
         if k < n:
             att[k] = mbs_.GetNodeOutput(model._hub_node, _OVT.Rotation)
             for i, j in enumerate(joints):
-                th[k, i] = mbs_.GetObjectOutput(j.torque_connector, _OVT.Rotation)
+                th[k, i] = mbs_.GetObjectOutput(j.joint, _OVT.Rotation)[2]
             state["k"] = k + 1
         return True
 
