@@ -47,13 +47,25 @@ def _trial(args) -> dict:
 
 
 def calibrate(scenario_path: str | None, *, duration_s: float = 300.0, settle_s: float = 100.0,
-              workers: int = 2) -> dict:
-    """Run the search; returns the record (trials, chosen values, what changed and why, remaining mismatch)."""
+              workers: int = 2, trials: dict[str, tuple[float, ...]] | None = None) -> dict:
+    """Run the search; returns the record (trials, chosen values, what changed and why, remaining mismatch).
+
+    ``trials``: values per parameter of :data:`RANGES` (default :data:`TRIALS`); each must lie in
+    its stated range and the reference value must be among them.
+    """
     if not (duration_s > settle_s + 1.0):
         raise ValueError(f"duration_s = {duration_s} must exceed settle_s + 1 = {settle_s + 1} s")
+    grid = dict(TRIALS if trials is None else trials)
+    for n, vals in grid.items():
+        if n not in RANGES:
+            raise ValueError(f"calibration parameter {n!r} unknown (allowed: {sorted(RANGES)})")
+        lo, ref, hi = RANGES[n]
+        bad = [v for v in vals if not lo <= v <= hi]
+        if bad or ref not in vals:
+            raise ValueError(f"trials of {n!r} must lie in [{lo}, {hi}] and include the reference {ref}, got {list(vals)}")
     t0 = time.perf_counter()
-    names = list(TRIALS)
-    combos = [dict(zip(names, v)) for v in itertools.product(*(TRIALS[n] for n in names))]
+    names = list(grid)
+    combos = [dict(zip(names, v)) for v in itertools.product(*(grid[n] for n in names))]
     jobs = [(scenario_path, c, mu, n, duration_s, settle_s) for c in combos for mu, n, _ in DECISIVE]
     with ProcessPoolExecutor(max_workers=workers) as ex:
         results = list(ex.map(_trial, jobs))

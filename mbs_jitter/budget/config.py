@@ -8,7 +8,7 @@ of a bad value.
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -70,8 +70,10 @@ class BudgetConfig(_Table):
     duration_s: float = _f(1000.0, PAPER, "s", "simulated duration of each case", gt=0.0, le=1.0e5)
     convention: Literal["centred", "disjoint"] = _f(
         "centred", ASSUMPTION, "-", "window convention of the MPE/RPE (mbs_jitter.pointing)")
-    mu: tuple[int, ...] = _f((1, 2, 4, 8, 16, 32, 64), PAPER, "-", "micro-step ratios of the sweep")
-    n_red: tuple[float, ...] = _f((180.0,), PAPER, "-", "gearbox reductions of the sweep")
+    mu: tuple[Annotated[int, Field(ge=1, le=256)], ...] = _f((1, 2, 4, 8, 16, 32, 64), PAPER, "-",
+                                                            "micro-step ratios of the sweep", min_length=1)
+    n_red: tuple[Annotated[float, Field(ge=1.0, le=1e5)], ...] = _f((180.0,), PAPER, "-",
+                                                                   "gearbox reductions of the sweep", min_length=1)
     structure_dt_s: float = _f(
         5.0e-4, ASSUMPTION, "s",
         "structure step (exact zero-order-hold discretisation) = SADM co-simulation macro step",
@@ -88,10 +90,6 @@ class BudgetConfig(_Table):
 
     @model_validator(mode="after")
     def _consistent(self):
-        if not self.mu or any(m < 1 or m > 256 for m in self.mu):
-            raise ValueError(f"mu must list micro-step ratios in [1, 256], got {list(self.mu)}")
-        if not self.n_red or any(not (1.0 <= n <= 1e5) for n in self.n_red):
-            raise ValueError(f"n_red must list reductions in [1, 1e5], got {list(self.n_red)}")
         if self.settle_s + self.window_s >= self.duration_s:
             raise ValueError(f"settle_s + window_s = {self.settle_s + self.window_s} s must be below "
                              f"duration_s = {self.duration_s} s")

@@ -57,12 +57,29 @@ def closed_loop_matrices(structure: DiscreteStructure, kp, kv, k_gear: float | N
 
 
 def _solve(A, B, C, s):
-    """C (sI - A)^-1 B at the points ``s`` by the eigendecomposition of A (A diagonalisable: the
-    closed loop's poles are distinct), O(n) per point."""
-    lam, V = np.linalg.eig(A)
-    CV = C @ V
-    WB = np.linalg.solve(V, B.astype(complex))
-    return np.einsum("ik,fk,kj->fij", CV, 1.0 / (s[:, None] - lam[None, :]), WB)
+    """C (sI - A)^-1 B at the points ``s`` (nf, ny, nu), in the block-diagonal coordinates of A.
+
+    :func:`control.bdschur` separates A into small diagonal blocks (defective rigid-body pairs
+    included, as 2x2 Jordan-like blocks), so each point costs O(n) small solves.
+    """
+    import control as ct
+
+    _, T, sizes = ct.bdschur(A)
+    Tinv = np.linalg.inv(T)
+    Ab = Tinv @ A @ T
+    Bb = (Tinv @ B).astype(complex)
+    Cb = (C @ T).astype(complex)
+    s = np.asarray(s, complex)
+    out = np.zeros((s.size, C.shape[0], B.shape[1]), complex)
+    i0 = 0
+    for sz in sizes:
+        i1 = i0 + int(sz)
+        blk = Ab[i0:i1, i0:i1]
+        M = s[:, None, None] * np.eye(i1 - i0)[None] - blk[None]
+        X = np.linalg.solve(M, np.broadcast_to(Bb[i0:i1], (s.size, i1 - i0, B.shape[1])))
+        out += np.einsum("ik,fkj->fij", Cb[:, i0:i1], X)
+        i0 = i1
+    return out
 
 
 def torque_to_los_response(structure: DiscreteStructure, kp, kv, freq_hz) -> dict[str, np.ndarray]:

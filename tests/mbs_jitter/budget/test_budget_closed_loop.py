@@ -1,0 +1,90 @@
+"""Short closed-loop runs of the budget (20-40 s): kinematics, interruption, convergence, trends."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mbs_jitter.budget.closed_loop import CHUNK_S, BudgetInputError, simulate_case
+
+
+@pytest.fixture(scope="module")
+def short_case(reference):
+    _, sc, sadm, aocs, budget = reference
+    b = budget.with_updates(settle_s=10.0)
+    return simulate_case(sc, sadm, aocs, b, mu=16, n_red=180.0, duration_s=30.0)
+
+
+def test_joints_follow_the_commanded_speed(short_case, reference):
+    _, _, sadm, _, _ = reference
+    c = short_case
+    names = list(c.output_names)
+    t_end = c.t_store_s[-1]
+    # Table 1: w_SA = 0.0042 deg/s; one driver, both wings the same way about y_b (south axis is -y_b)
+    expected = np.deg2rad(sadm.omega_sa_deg_s) * t_end
+    th_n = c.outputs[-1, names.index("theta_north_wing")]
+    th_s = c.outputs[-1, names.index("theta_south_wing")]
+    assert th_n == pytest.approx(expected, rel=0.03)
+    assert th_s == pytest.approx(-expected, rel=0.03)
+
+
+def test_wheel_torque_respects_the_saturation(short_case, reference):
+    _, _, _, aocs, _ = reference
+    tw = short_case.input_means[:, :3]
+    assert np.max(np.abs(tw)) <= aocs.torque_limit_Nm * (1 + 1e-12)
+
+
+def test_y_is_the_worst_axis_and_the_result_is_labelled(short_case):
+    rpe = short_case.rpe_max_rad
+    # paper section 3: the SADM axis y is the worst axis
+    assert rpe["y"] > 10.0 * rpe["x"] and rpe["y"] > 10.0 * rpe["z"]
+    row = short_case.summary()
+    assert set(row) >= {"mu", "n_red", "ape_max_rad", "rpe_max_rad", "ape_ok", "rpe_ok"}
+    assert row["rpe_ok"] == (max(rpe["x"], rpe["y"]) <= 25e-9)
+    assert "structure_dt_s" in short_case.assumptions and short_case.complete
+    with pytest.raises(TypeError):
+        short_case.assumptions["x"] = 1  # read-only
+
+
+def test_interrupted_run_is_the_prefix_of_the_full_run(reference, short_case):
+    _, sc, sadm, aocs, budget = reference
+    b = budget.with_updates(settle_s=1.0)
+    calls = []
+    part = simulate_case(sc, sadm, aocs, b, mu=16, n_red=180.0, duration_s=30.0,
+                         progress=calls.append, stop=lambda: True)
+    assert not part.complete
+    assert part.t_s[-1] == pytest.approx(CHUNK_S, rel=1e-12)
+    assert calls == [pytest.approx(CHUNK_S, rel=1e-12)]
+    n = part.att_rad.shape[0]
+    # the compiled loop split into calls gives the same numbers as one run (deterministic kernel)
+    np.testing.assert_array_equal(part.att_rad, short_case.att_rad[:n])
+
+
+def test_rpe_falls_with_the_micro_step_ratio(reference, short_case):
+    _, sc, sadm, aocs, budget = reference
+    b = budget.with_updates(settle_s=10.0)
+    full = simulate_case(sc, sadm, aocs, b, mu=1, n_red=180.0, duration_s=30.0)
+    # paper Fig. 13: full step far worse than 1/16
+    assert full.rpe_max_rad["y"] > 5.0 * short_case.rpe_max_rad["y"]
+    assert not full.ok("rpe") and full.ok("ape")
+
+
+def test_halving_the_structure_step_changes_the_rms_rpe_by_under_1_percent(reference):
+    _, sc, sadm, aocs, budget = reference
+    b = budget.with_updates(settle_s=10.0)
+    r = [simulate_case(sc, sadm, aocs, b, mu=64, n_red=180.0, duration_s=30.0, structure_dt_s=h)
+         for h in (5e-4, 2.5e-4)]
+    rms = [c.metrics.rpe.rms()["y"] for c in r]
+    # the issue's convergence criterion (RMS here; the 1000 s maximum in the slow test)
+    assert rms[0] == pytest.approx(rms[1], rel=0.01)
+
+
+def test_bad_case_inputs_are_refused(reference):
+    _, sc, sadm, aocs, budget = reference
+    with pytest.raises(BudgetInputError, match="duration_s"):
+        simulate_case(sc, sadm, aocs, budget, mu=4, n_red=180.0, duration_s=50.0)
+    with pytest.raises(BudgetInputError, match="mu"):
+        simulate_case(sc, sadm, aocs, budget.with_updates(settle_s=1.0), mu=0, n_red=180.0, duration_s=5.0)
+    with pytest.raises(BudgetInputError, match="multiple"):
+        simulate_case(sc, sadm, aocs, budget.with_updates(settle_s=1.0), mu=4, n_red=180.0, duration_s=5.0,
+                      structure_dt_s=1.5e-5)
