@@ -63,18 +63,24 @@ class HifiRunConfig:
     dt_s : multibody step = SADM macro step, s (an integer multiple of the SADM fine step).
     spectral_radius : generalised-alpha spectral radius at infinity (numerical damping), in [0, 1].
     record_modes : record the modal coordinates of every appendage at every step.
+    newton_rtol : relative tolerance of the Newton iterations of each step. Default 1e-4 (Exudyn's
+        own default is 1e-8): measured on 12 s of the reference case, APE and RPE equal to those
+        at 1e-10 within 0.05 % with 1.5 instead of 3 iterations a step (test).
     """
 
     duration_s: float = 10.0
     dt_s: float = 1e-3
     spectral_radius: float = 0.9
     record_modes: bool = True
+    newton_rtol: float = 1e-4
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.duration_s) and self.duration_s > 0):
             raise ModelError(f"hifi run: field 'duration_s' = {self.duration_s!r} must be > 0")
         if not (np.isfinite(self.dt_s) and 0 < self.dt_s <= 0.01):
             raise ModelError(f"hifi run: field 'dt_s' = {self.dt_s!r} must be in (0, 0.01] s")
+        if not (np.isfinite(self.newton_rtol) and 0.0 < self.newton_rtol <= 1e-3):
+            raise ModelError(f"hifi run: field 'newton_rtol' = {self.newton_rtol!r} must be in (0, 1e-3]")
         if not (0.0 <= self.spectral_radius <= 1.0):
             raise ModelError(f"hifi run: field 'spectral_radius' = {self.spectral_radius!r} must be in [0, 1]")
 
@@ -89,12 +95,14 @@ class HifiRun:
     wall_s : wall-clock time of the integration loop, s.
     wall_sadm_s : of which in the SADM stepper, s.
     wall_io_s : of which reading states and setting loads in the pre-step function, s.
+    newton_per_step : mean number of Newton iterations per step.
     """
 
     dataset: object
     wall_s: float
     wall_sadm_s: float
     wall_io_s: float
+    newton_per_step: float = float("nan")
 
     @property
     def real_time_factor(self) -> float:
@@ -250,9 +258,12 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
     ss.solution.sensors.writePeriod = 1e9
     ss.show.statistics = False
     ss.show.computationTime = False
+    ss.timeIntegration.newton.relativeTolerance = cfg.newton_rtol
+    solver = exu.MainSolverImplicitSecondOrder()
     t_start = time.perf_counter()
-    exu.SolveDynamic(mbs, ss)
+    solver.SolveSystem(mbs, ss)
     wall = time.perf_counter() - t_start
+    newton_per_step = solver.it.newtonStepsCount / max(n, 1)
     sample(n)
     rec["tpd"][n] = rec["tpd"][n - 1]
     rec["cm"][n] = rec["cm"][n - 1]
@@ -285,7 +296,8 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
         "modes and hub free, J_Gear included)",
         f"attitude control PD (Eq. 14), w_des = {pd.w_des_rad_s:g} rad/s, zeta = {pd.zeta:g}, "
         f"saturation {pd.torque_limit_Nm:g} N m, evaluated at the start of each step",
-        f"generalised-alpha, step {H:g} s, spectral radius {cfg.spectral_radius:g}",
+        f"generalised-alpha, step {H:g} s, spectral radius {cfg.spectral_radius:g}, modified Newton "
+        f"(relative tolerance {cfg.newton_rtol:g})",
         "line of sight = hub attitude about x_b, y_b (Tait-Bryan xyz angles of the hub)",
         "one driver: the wings turn the same way about the first wing's axis in the hub frame (a wing mounted "
         "the other way is driven negatively about its own axis)",
@@ -295,7 +307,7 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
              "assumptions": list(dict.fromkeys(assumptions)), "model": "mbs_jitter.hifi (Exudyn FFRF)",
              "exudyn_version": exu.__version__}
     ds = xr.Dataset(data, coords=coords, attrs=attrs)
-    return HifiRun(ds, wall, state["sadm"], state["io"])
+    return HifiRun(ds, wall, state["sadm"], state["io"], newton_per_step)
 
 
 def torque_response(model: HifiModel, cm_Nm, duration_s: float, dt_s: float = 1e-3):

@@ -129,3 +129,16 @@ def test_step_convergence_pointing(reference_sc):
     p4, _ = _rpe_and_torque(reference_sc, 2.5e-4, 12.0, 6.0)
     np.testing.assert_allclose(p1.ape_max_rad["y"], p4.ape_max_rad["y"], rtol=0.02)
     np.testing.assert_allclose(p1.rpe_max_rad["y"], p4.rpe_max_rad["y"], rtol=0.15)
+
+
+def test_newton_tolerance_does_not_change_the_pointing(reference_sc):
+    # the default Newton tolerance (1e-4) against a tight one (1e-10): same APE/RPE within 0.5 %
+    out = []
+    for rtol in (1e-4, 1e-10):
+        run = simulate(reference_sc, HifiRunConfig(duration_s=3.0, record_modes=False, newton_rtol=rtol), SadmConfig(mu=4))
+        t, los = run.line_of_sight()
+        out.append((pointing_summary(t, los, settle_s=1.0), run.newton_per_step))
+    (a, na), (b, nb) = out
+    np.testing.assert_allclose(a.ape_max_rad["y"], b.ape_max_rad["y"], rtol=5e-3)
+    np.testing.assert_allclose(a.rpe_max_rad["y"], b.rpe_max_rad["y"], rtol=5e-3)
+    assert na < nb
