@@ -180,13 +180,14 @@ def surface_from_shapes(name: str, shapes: ModeShapes, max_triangles: int = DEFA
     node_index = used.copy()
     if tri.shape[0] > max_triangles:
         n_before = tri.shape[0]
-        span = float(np.max(np.ptp(vertices, axis=0))) or 1.0
-        cell = span / np.sqrt(0.5 * max_triangles)
-        for _ in range(60):
+        # start from the mesh's own edge length and coarsen by 15 % steps: the finest grid under the limit
+        ends = vertices[tri[:, [1, 2, 0]]] - vertices[tri]
+        cell = float(np.mean(np.linalg.norm(ends, axis=2))) or 1.0
+        for _ in range(200):
             v2, t2, e2, p2 = _cluster(vertices, tri, edges, phi, cell)
             if t2.shape[0] <= max_triangles:
                 break
-            cell *= 1.25
+            cell *= 1.15
         vertices, tri, edges, phi = v2, t2, e2, p2
         node_index = np.full(vertices.shape[0], -1, dtype=np.int64)
         notes.append(f"{name}: surface decimated from {n_before} to {tri.shape[0]} triangles "

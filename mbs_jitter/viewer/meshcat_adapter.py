@@ -106,8 +106,11 @@ def _mesh_objects(g, item: MeshItem) -> list[tuple[str, dict]]:
     vc = item.colours is not None
     if item.triangles.shape[0]:
         geom = _buffer_geometry(g, item.vertices_m, item.triangles, item.colours, item.morphs)
-        mat = {"uuid": _uuid(), "type": "MeshLambertMaterial", "color": 0xFFFFFF if vc else item.colour,
-               "side": 2, "vertexColors": vc, "transparent": False, "opacity": 1.0}
+        # flat shading: face normals from the screen-space derivatives, right whatever the winding
+        # (a decimated thin solid mixes the orientations of its two faces)
+        mat = {"uuid": _uuid(), "type": "MeshPhongMaterial", "color": 0xFFFFFF if vc else item.colour,
+               "side": 2, "vertexColors": vc, "transparent": False, "opacity": 1.0, "flatShading": True,
+               "shininess": 10}
         out.append((_path(item.path), _object(geom, mat, "Mesh")))
     if item.edges.shape[0]:
         geom = _buffer_geometry(g, item.vertices_m, item.edges, item.colours, item.morphs)
@@ -289,6 +292,7 @@ def write_html(scene: Scene, path: str | os.PathLike) -> Path:
     text = html_page(scene)
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
+        tmp.chmod(0o644)  # a page to share: readable by all (the temporary file is private)
     return path
 
 
