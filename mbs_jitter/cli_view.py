@@ -31,11 +31,11 @@ def _fe_spacecraft(sc):
     from structures.reference import APPENDAGE_NAMES, reference_appendages
     from structures.hybrid import CantileverHybridModel
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         fe = reference_appendages()
     apps = []
-    notes = []
+    notes = [f"warning: {w.message}" for w in caught]
     for a in sc.appendages:
         if a.name in APPENDAGE_NAMES:
             m = fe[a.name]
