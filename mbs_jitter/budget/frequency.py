@@ -3,7 +3,7 @@
 Linear closed loop: the structure (with ``J_Gear``), the continuous PD of Eq. (14), and each
 SADM as a linear drive train: the gearbox spring ``K_Gear`` and a viscous slope (``B_dynGear`` plus
 the regularised Coulomb friction's slope at the nominal output speed) between the motor-side
-angle ``u = theta_rotor / N_red`` and the joint. The motor barely feels the load (it sees
+angle ``u = theta_rotor / N_red`` and the joint, plus the rotor's inertial reaction on the hub. The motor barely feels the load (it sees
 ``K_Gear / N_red^2``, 0.3 N m/rad with the reference values, against its magnetic stiffness of
 about 56 N m/rad), so ``u`` from a rigid-load SADM run is a displacement source: the line of
 sight's PSD is ``|H(j w)|^2 S_u(w)``, and the metrics follow with the exact weights
@@ -91,11 +91,18 @@ def torque_to_los_response(structure: DiscreteStructure, kp, kv, freq_hz) -> dic
 
 
 def los_response(structure: DiscreteStructure, kp, kv, cfg: SadmConfig, freq_hz) -> np.ndarray:
-    """(nf, 3) complex response att_{x,y,z} / u of the motor-side angle ``u`` (all wings), rad/rad."""
+    """(nf, 3) complex response att_{x,y,z} / u of the motor-side angle ``u`` (all wings), rad/rad.
+
+    Two paths: the gearbox spring ``K_Gear u`` on each joint (in the SADM's sense), and the
+    rotor's reaction on the hub ``-J N_red s^2 u`` about each joint axis (stator on the hub).
+    """
     kg = cfg.k_gear_nm_per_rad
     A, B, C = closed_loop_matrices(structure, kp, kv, kg, drive_slope_Nms_per_rad(cfg))
-    b = kg * (B[:, 3:] @ structure.sense)
-    return _solve(A, b[:, None], C[:3], 2j * np.pi * np.asarray(freq_hz, float))[:, :, 0]
+    s = 2j * np.pi * np.asarray(freq_hz, float)
+    hub_dir = (structure.sense[:, None] * structure.axis_b).sum(axis=0)  # sum_i s_i a_i, hub axes
+    b = np.column_stack([kg * (B[:, 3:] @ structure.sense), B[:, :3] @ hub_dir])
+    H = _solve(A, b, C[:3], s)
+    return H[:, :, 0] + H[:, :, 1] * (-cfg.j_rotor_kgm2 * cfg.n_red * s * s)[:, None]
 
 
 @dataclass(frozen=True)

@@ -96,7 +96,8 @@ def findings(rows: Sequence[Mapping]) -> list[tuple[str, bool | None, str]]:
 def summary_markdown(*, scenario: str, rows: Sequence[Mapping], requirements: Mapping, window_s: float,
                      settle_s: float, duration_s: float, assumptions: Mapping, wall_s: float,
                      missing: Sequence[str], fsm_rows: Sequence[Mapping] | None = None,
-                     frequency_check: Mapping | None = None, notes: Sequence[str] = ()) -> str:
+                     frequency_check: Mapping | None = None, notes: Sequence[str] = (),
+                     fsm_case: Mapping | None = None) -> str:
     """The one-page summary (Markdown)."""
     L = [f"# Jitter budget: {scenario}", ""]
     L.append(f"Requirements: APE <= {requirements['ape_rad'] * 1e6:g} urad, RPE <= {requirements['rpe_rad'] * 1e9:g} nrad "
@@ -109,7 +110,9 @@ def summary_markdown(*, scenario: str, rows: Sequence[Mapping], requirements: Ma
     for text, ok, detail in findings(rows):
         L.append(f"- {'reproduced' if ok else 'NOT reproduced'}: {text} ({detail})")
     if fsm_rows:
-        L += ["", "## Fast steering mirror (N_red = 160, mu = 64, on at 100 s)", "",
+        fc = fsm_case or {}
+        L += ["", f"## Fast steering mirror (N_red = {fc.get('n_red', 160):g}, mu = {fc.get('mu', 64)}, "
+                  f"on at {fc.get('switch_on_s', 100):g} s)", "",
               "| delay [ms] | kp [V/rad] | ki [V/(rad s)] | PM [deg] | GM [dB] | RPE x [nrad] | RPE y [nrad] | APE x [urad] | APE y [urad] | RPE met |",
               "|---|---|---|---|---|---|---|---|---|---|"]
         for r in fsm_rows:

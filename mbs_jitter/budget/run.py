@@ -156,6 +156,7 @@ def _write_report(out_dir: Path, out: dict, scen, sadm, aocs, budget, fsm_cases,
         scenario=out["scenario"], rows=rows, requirements=req, window_s=out["window_s"], settle_s=out["settle_s"],
         duration_s=out["duration_s"], assumptions={k: v for k, v in out["assumptions"].items() if k != "spacecraft"}
         | {"spacecraft": "; ".join(out["assumptions"]["spacecraft"])},
-        wall_s=out["wall_s"], missing=out["missing"], fsm_rows=out.get("fsm", {}).get("designs"), notes=notes)
+        wall_s=out["wall_s"], missing=out["missing"], fsm_rows=out.get("fsm", {}).get("designs"), notes=notes,
+        fsm_case=out.get("fsm"))
     with report.atomic_path(out_dir / "summary.md") as tmp:
         tmp.write_text(text, encoding="utf-8")

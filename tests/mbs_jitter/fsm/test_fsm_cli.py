@@ -10,25 +10,57 @@ from typer.testing import CliRunner
 from mbs_jitter.cli import app
 from mbs_jitter.fsm.bench import simulate_bench, write_io_csv
 from mbs_jitter.fsm.model import identified_parameters
+from mbs_jitter.scenario import reference_scenario_path
 
 runner = CliRunner()
 
 
 def test_fsm_design_json_and_plot(tmp_path):
-    res = runner.invoke(app, ["fsm", "--delays-ms", "10", "--json", "--plot", str(tmp_path)])
+    res = runner.invoke(app, ["fsm", "--delays-ms", "10", "--json", "--plot", str(tmp_path), "--designs-only"])
     assert res.exit_code == 0, res.output
     out = json.loads(res.output)
     (d,) = out["designs"]
     assert {"delay_ms", "kp", "ki", "pm_deg", "gm_db", "crossover_hz"} <= set(d)
     assert d["delay_ms"] == pytest.approx(10.0, rel=1e-12)
     assert d["pm_deg"] >= 45.0 - 1e-6 and d["gm_db"] >= 6.0 - 1e-6  # paper section 4.3
-    assert "budget" in out["pending"]
+    assert d["rpe_max_rad"] is None and d["rpe_ok"] is None and "designs-only" in out["budget"]
     assert (tmp_path / "fsm_open_loop_bode_nichols.png").stat().st_size > 10_000
     assert [p.name for p in tmp_path.iterdir()] == ["fsm_open_loop_bode_nichols.png"]
 
 
+def test_fsm_corrected_pointing_of_the_budget_case(tmp_path):
+    scen = tmp_path / "s.toml"
+    scen.write_text(reference_scenario_path().read_text(encoding="utf-8"), encoding="utf-8")
+    res = runner.invoke(app, ["fsm", str(scen), "--delays-ms", "1,20", "--duration-s", "40", "--switch-on-s", "20",
+                              "--json", "--plot", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.output)
+    b = out["budget"]
+    # paper section 4.3: the mirror case is N_red = 160, mu = 64
+    assert (b["mu"], b["n_red"], b["switch_on_s"]) == (64, 160.0, 20.0)
+    assert b["scenario"] == str(scen)
+    req = b["requirements"]["rpe_rad"]
+    assert req == pytest.approx(25e-9, rel=1e-12)
+    for d in out["designs"]:
+        assert set(d["rpe_max_rad"]) == {"x", "y"} and set(d["ape_max_rad"]) == {"x", "y"}
+        assert d["rpe_ok"] == all(v <= req for v in d["rpe_max_rad"].values())
+    d1, d20 = out["designs"]
+    # the shorter camera delay gives the higher loop bandwidth (design table): it removes more of the
+    # slow line-of-sight error
+    assert d1["crossover_hz"] > d20["crossover_hz"]
+    assert d1["ape_max_rad"]["y"] < d20["ape_max_rad"]["y"]
+    assert (tmp_path / "fsm_fig17.png").stat().st_size > 10_000
+    text = runner.invoke(app, ["fsm", "--delays-ms", "10", "--duration-s", "30", "--switch-on-s", "10"])
+    assert text.exit_code == 0, text.output
+    assert "corrected line of sight" in text.output and "rpe_ok" in text.output
+    missing = runner.invoke(app, ["fsm", str(tmp_path / "nope.toml"), "--designs-only"])
+    assert missing.exit_code == 2 and "nope.toml" in missing.output
+    late = runner.invoke(app, ["fsm", "--delays-ms", "10", "--duration-s", "30", "--switch-on-s", "25"])
+    assert late.exit_code == 2 and "--switch-on-s" in late.output
+
+
 def test_fsm_design_table_and_bad_delays():
-    res = runner.invoke(app, ["fsm", "--delays-ms", "20"])
+    res = runner.invoke(app, ["fsm", "--delays-ms", "20", "--designs-only"])
     assert res.exit_code == 0, res.output
     assert "crossover_hz" in res.output and "note:" in res.output
     bad = runner.invoke(app, ["fsm", "--delays-ms", "1,x"])

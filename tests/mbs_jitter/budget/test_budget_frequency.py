@@ -1,0 +1,66 @@
+"""Frequency-domain budget against the time domain on a stationary case; the torque-to-LOS response."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mbs_jitter.aocs import PDAttitudeControl
+from mbs_jitter.budget.closed_loop import discretise_structure, simulate_case, with_gear_inertia
+from mbs_jitter.budget.frequency import drive_slope_Nms_per_rad, frequency_budget, torque_to_los_response
+from mbs_jitter.budget.run import harmonics_hz
+from mbs_jitter.sadm.simulate import simulate_rigid
+
+
+@pytest.fixture(scope="module")
+def structure(reference):
+    _, sc, sadm, aocs, budget = reference
+    st = discretise_structure(with_gear_inertia(sc, sadm.j_gear_kgm2), budget.structure_dt_s)
+    kp, kv = PDAttitudeControl.from_config(aocs).gains(np.diag(sc.mass_properties().inertia_com_kg_m2))
+    return st, kp, kv
+
+
+def test_torque_response_follows_the_hub_inertia_between_modes(structure, reference):
+    _, sc, _, _, _ = reference
+    st, kp, kv = structure
+    f = np.array([30.0])
+    mag = torque_to_los_response(st, kp, kv, f)["y"][0]
+    # away from the modes a torque C on the joint turns the hub by about 2 C / (J_hub,y w^2) (two
+    # wings, reaction on the hub); J_hub,y = 4000 kg m^2 (reference case), the wings' residual
+    # inertia adds a little: within 30 %
+    w = 2 * np.pi * 30.0
+    assert mag == pytest.approx(2.0 / (4000.0 * w * w), rel=0.3)
+
+
+def test_harmonics_of_the_micro_step_frequency():
+    # reference-case.md: f_mu = mu w_SA N_red / alpha_full = 3.024 Hz at mu = 4, 43.008 Hz at mu = 64, N_red = 160
+    np.testing.assert_allclose(harmonics_hz(4, 180.0, 0.0042, 1.0, 10.0), [3.024, 6.048, 9.072], rtol=1e-12)
+    np.testing.assert_allclose(harmonics_hz(64, 160.0, 0.0042, 1.0, 50.0), [43.008], rtol=1e-12)
+
+
+def test_friction_slope_at_the_nominal_speed(reference):
+    _, _, sadm, _, _ = reference
+    w = np.deg2rad(sadm.omega_sa_deg_s)
+    e = sadm.gear_friction_eps_rad_s
+    # d/dw of B_st w / sqrt(w^2 + eps^2) = B_st eps^2 / (w^2 + eps^2)^(3/2), plus the viscous B_dyn
+    expected = sadm.b_dyn_gear_nms_per_rad + sadm.b_st_gear_nm * e * e / (w * w + e * e) ** 1.5
+    assert drive_slope_Nms_per_rad(sadm) == pytest.approx(expected, rel=1e-12)
+
+
+def test_frequency_budget_against_time_domain_on_a_stationary_case(structure, reference):
+    _, sc, sadm, aocs, budget = reference
+    st, kp, kv = structure
+    mu, T, S = 16, 90.0, 50.0
+    cfg = sadm.with_updates(mu=mu, duration_s=T, n_wings=1)
+    run = simulate_rigid(cfg)
+    keep = run.time_s >= S
+    fb = frequency_budget(st, kp, kv, cfg, run.time_s[keep], run.signal("rotor_angle_rad")[keep],
+                          window_s=budget.window_s, convention=budget.convention)
+    case = simulate_case(sc, sadm, aocs, budget.with_updates(settle_s=S), mu=mu, n_red=180.0, duration_s=T)
+    rms_f = fb.metrics.rpe.rms_exact()["y"]
+    rms_t = case.metrics.rpe.rms()["y"]
+    # at mu = 16 the array slides (SADM README), the linearised drive train holds: the two RMS RPE
+    # agree within 30 % (the residual is the friction's nonlinear damping of the 3 Hz mode)
+    assert rms_f == pytest.approx(rms_t, rel=0.3)
+    # both budgets find y the worst axis
+    assert rms_f > 10 * fb.metrics.rpe.rms_exact()["x"]
