@@ -2,9 +2,9 @@
 
 Goal of the issue: at least 10 times faster than real time with the SADM co-simulation.
 Figures from one process: the real-time factor of a nonlinear run (SADM, PD, Exudyn), where
-the time goes (Exudyn's solver, the SADM kernel, the pre-step reads and writes), the same
-Exudyn system with no pre-step function and constant loads (the solver alone), the build and
-linearisation times, and the load average (the machine is shared).
+the time goes (Exudyn's solver and its Newton iterations per step, the SADM kernel, the
+pre-step reads and writes), the build and linearisation times, and the load average (the
+machine is shared: best of two runs).
 """
 
 from __future__ import annotations
@@ -16,12 +16,10 @@ DURATION_S = 20.0
 
 
 def run() -> dict:
-    import exudyn as exu
-
     from mbs_jitter.hifi.compare import truncate_modes
     from mbs_jitter.hifi.linearize import linearize
     from mbs_jitter.hifi.model import build_model
-    from mbs_jitter.hifi.simulate import HifiRunConfig, simulate, torque_response
+    from mbs_jitter.hifi.simulate import HifiRunConfig, simulate
     from mbs_jitter.sadm.params import SadmConfig
     from mbs_jitter.scenario import build_spacecraft, load_scenario
 
@@ -41,18 +39,13 @@ def run() -> dict:
         if best is None or r.wall_s < best.wall_s:
             best = r
     n = int(round(DURATION_S / 1e-3))
-    # the solver alone: same system, constant drive torques, no pre-step function of ours
-    t3 = time.perf_counter()
-    torque_response(build_model(sc), [0.1, 0.1], DURATION_S / 4, 1e-3)
-    solver_us = (time.perf_counter() - t3) / (n / 4) * 1e6
-    del exu
     return {
         "real_time_factor": best.real_time_factor,
         "wall_us_per_step": best.wall_s / n * 1e6,
         "sadm_us_per_step": best.wall_sadm_s / n * 1e6,
         "prestep_io_us_per_step": best.wall_io_s / n * 1e6,
         "exudyn_us_per_step": (best.wall_s - best.wall_sadm_s - best.wall_io_s) / n * 1e6,
-        "solver_alone_us_per_step": solver_us,
+        "newton_iterations_per_step": best.newton_per_step,
         "n_ode2": model.n_ode2(),
         "n_modes": sum(b.n_modes for b in model.bodies.values()),
         "build_s": t1 - t0,

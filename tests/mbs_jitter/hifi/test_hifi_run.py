@@ -142,3 +142,22 @@ def test_newton_tolerance_does_not_change_the_pointing(reference_sc):
     np.testing.assert_allclose(a.ape_max_rad["y"], b.ape_max_rad["y"], rtol=5e-3)
     np.testing.assert_allclose(a.rpe_max_rad["y"], b.rpe_max_rad["y"], rtol=5e-3)
     assert na < nb
+
+
+@pytest.mark.slow
+def test_reference_run_against_the_jitter_budget():
+    # the check: the reference case (mu = 4), 200 s, metrics after 100 s: APE and RPE of the
+    # nonlinear run within 10 % of the linear jitter budget's closed loop for the same case
+    # (mbs_jitter.budget.closed_loop.simulate_case; measured 4.7 % and 5.2 %); the mirror loop applied
+    # to the run's line of sight lowers the RPE
+    from mbs_jitter.hifi.study import hifi_study
+    from mbs_jitter.scenario import build_spacecraft, load_scenario
+
+    scn = load_scenario(None)
+    st = hifi_study(build_spacecraft(scn), scn.sadm, duration_s=200.0, tilts_deg=(0.0,), aocs=scn.aocs,
+                    budget=scn.budget)
+    f = st.figures()
+    assert f["settle_s"] == 100.0 and f["duration_s"] == 200.0
+    assert f["ape_rel_diff_budget"] < 0.10
+    assert f["rpe_rel_diff_budget"] < 0.10
+    assert f["rpe_max_rad_fsm"] < f["rpe_max_rad"]
