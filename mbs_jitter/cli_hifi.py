@@ -84,6 +84,7 @@ def hifi(
     out: Path | None = typer.Option(None, "--out", help="folder for the report (table, PNG overlays, netCDF run)"),
 ) -> None:
     """Linearise the Exudyn model at the tilts and compare with the linear model; run it with the SADM and PD."""
+    import signal
     import sys
 
     from mbs_jitter.errors import ModelError, ScenarioError
@@ -104,10 +105,18 @@ def hifi(
             task = bar.add_task("hifi run", total=1.0)
             bar.start()
             progress = lambda f: bar.update(task, completed=f)  # noqa: E731
+        # Ctrl-C ends the run at the next poll; the figures and files are those of the part computed
+        flag = {"stop": False}
+
+        def _on_interrupt(signum, frame):
+            flag["stop"] = True
+
+        old = signal.signal(signal.SIGINT, _on_interrupt)
         try:
             study = hifi_study(sc, sadm, duration_s=duration_s, tilts_deg=tilts, aocs=scn.aocs, budget=scn.budget,
-                               progress=progress)
+                               progress=progress, stop=lambda: flag["stop"])
         finally:
+            signal.signal(signal.SIGINT, old)
             if progress is not None:
                 bar.stop()
     except (ScenarioError, ModelError, ValueError) as exc:
@@ -131,5 +140,7 @@ def hifi(
                    f"replayed linear {figs['rpe_max_rad_linear']:.4e})")
         typer.echo(f"with mirror: ape_max_rad {figs['ape_max_rad_fsm']:.4e}, rpe_max_rad {figs['rpe_max_rad_fsm']:.4e}")
         typer.echo(f"real_time_factor {figs['real_time_factor']:.2f}")
+        if not study.run.dataset.attrs["complete"]:
+            typer.echo(f"interrupted: {figs['duration_s']:g} s computed")
     for w in figs.get("written", []):
         typer.echo(f"wrote {w}")

@@ -116,7 +116,7 @@ class HifiRun:
 
 
 def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitudeControl = REFERENCE_PD,
-             model: HifiModel | None = None, progress=None) -> HifiRun:
+             model: HifiModel | None = None, progress=None, stop=None) -> HifiRun:
     """Run the nonlinear model.
 
     Parameters
@@ -127,6 +127,8 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
     pd : attitude control law (gains from the total static inertia, torque saturation).
     model : an already built model of ``with_gear_inertia(sc, sadm.j_gear_kgm2)`` (else built here).
     progress : optional callable ``progress(fraction)`` called about 100 times.
+    stop : optional callable polled about 100 times; when it returns True the run ends there and
+        the result holds what was computed (``dataset.attrs["complete"]`` = 0).
 
     Returns
     -------
@@ -242,8 +244,11 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
         state["k"] = k + 1
         state["sadm"] += t2 - t1
         state["io"] += (t1 - t0) + (time.perf_counter() - t2)
-        if progress is not None and k % every == 0:
-            progress(k / n)
+        if k % every == 0:
+            if progress is not None:
+                progress(k / n)
+            if stop is not None and stop():
+                return False  # Exudyn ends the simulation at this step
         return True
 
     mbs.SetPreStepUserFunction(pre_step)
@@ -264,10 +269,15 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
     solver.SolveSystem(mbs, ss)
     wall = time.perf_counter() - t_start
     newton_per_step = solver.it.newtonStepsCount / max(n, 1)
-    sample(n)
-    rec["tpd"][n] = rec["tpd"][n - 1]
-    rec["cm"][n] = rec["cm"][n - 1]
-    rec["cmhub"][n] = rec["cmhub"][n - 1]
+    m = state["k"]  # steps done (n unless stopped)
+    complete = m == n
+    sample(m)
+    for key in ("tpd", "cm", "cmhub"):
+        rec[key][m] = rec[key][max(m - 1, 0)]
+    rec = {key: v[: m + 1] for key, v in rec.items()}
+    if eta is not None:
+        eta = eta[: m + 1]
+    n = m
     t = np.arange(n + 1) * H
     jn = list(model.joint_names)
     data = {
@@ -302,7 +312,7 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
         "one driver: the wings turn the same way about the first wing's axis in the hub frame (a wing mounted "
         "the other way is driven negatively about its own axis)",
     ]
-    attrs = {"duration_s": n * H, "dt_s": H, "mu": sadm.mu, "scenario": sc.name,
+    attrs = {"duration_s": n * H, "dt_s": H, "mu": sadm.mu, "scenario": sc.name, "complete": int(complete),
              "tilts_deg": str({k: float(np.degrees(v)) for k, v in sc.tilts_rad().items()}),
              "assumptions": list(dict.fromkeys(assumptions)), "model": "mbs_jitter.hifi (Exudyn FFRF)",
              "exudyn_version": exu.__version__}

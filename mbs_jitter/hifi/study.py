@@ -87,7 +87,8 @@ class HifiStudy:
 
 def hifi_study(sc: Spacecraft, sadm: SadmConfig, *, duration_s: float, tilts_deg=(0.0, 30.0, 60.0, 90.0),
                aocs=None, budget=None, n_wing_modes: int | None = N_WING_MODES,
-               n_fixed_modes: int | None = N_FIXED_MODES, fsm_delay_s: float = 1e-3, progress=None) -> HifiStudy:
+               n_fixed_modes: int | None = N_FIXED_MODES, fsm_delay_s: float = 1e-3, progress=None,
+               stop=None) -> HifiStudy:
     """Compare the linearised Exudyn model with the linear model at ``tilts_deg``, then run it.
 
     Parameters
@@ -101,6 +102,8 @@ def hifi_study(sc: Spacecraft, sadm: SadmConfig, *, duration_s: float, tilts_deg
     n_wing_modes, n_fixed_modes : modes kept on revolute and on clamped appendages (None: all).
     fsm_delay_s : camera delay of the mirror loop, s.
     progress : optional callable(fraction) for the run.
+    stop : optional callable polled during the run; True ends it early, and the figures are those
+        of the part computed (its length sets the settling time and the budget case's length).
     """
     from mbs_jitter.budget.config import AocsConfig, BudgetConfig
 
@@ -113,8 +116,12 @@ def hifi_study(sc: Spacecraft, sadm: SadmConfig, *, duration_s: float, tilts_deg
                    "(the same on both sides of the comparison)"]
     if duration_s <= 0:
         return HifiStudy(rows, None, None, None, None, None, LINEAR_REFERENCE_LABEL, None, tuple(assumptions))
-    run = simulate(s, HifiRunConfig(duration_s=duration_s), sadm, pd, progress=progress)
+    run = simulate(s, HifiRunConfig(duration_s=duration_s), sadm, pd, progress=progress, stop=stop)
     t, los = run.line_of_sight()
+    done_s = float(run.dataset.attrs["duration_s"])
+    if done_s <= 2 * budget.window_s:
+        raise ValueError(f"the run was stopped at {done_s:g} s, too short for the pointing metrics")
+    duration_s = done_s
     settle = settle_time_s(duration_s)
     kw = {"settle_s": settle, "window_s": budget.window_s, "convention": budget.convention}
     hifi = pointing_summary(t, los, label="Exudyn nonlinear run", **kw)
@@ -128,6 +135,8 @@ def hifi_study(sc: Spacecraft, sadm: SadmConfig, *, duration_s: float, tilts_deg
     fsm = pointing_summary(fsm_res.t_s, fsm_res.los_rad,
                            label=f"Exudyn run with the mirror loop (CCD delay {fsm_delay_s:g} s, on at {on:g} s)", **kw)
     assumptions += list(run.dataset.attrs["assumptions"])
+    if not run.dataset.attrs["complete"]:
+        assumptions.append(f"the run was interrupted at {done_s:g} s: figures of the part computed")
     assumptions.append(f"pointing metrics after {settle:g} s (window {budget.window_s:g} s, convention "
                        f"{budget.convention!r}); mirror loop switched on at {0.5 * settle:g} s")
     assumptions.append(f"the budget's PD is digital at {aocs.control_rate_hz:g} Hz, the run's PD acts every step")

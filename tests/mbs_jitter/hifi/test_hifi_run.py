@@ -161,3 +161,20 @@ def test_reference_run_against_the_jitter_budget():
     assert f["ape_rel_diff_budget"] < 0.10
     assert f["rpe_rel_diff_budget"] < 0.10
     assert f["rpe_max_rad_fsm"] < f["rpe_max_rad"]
+
+
+def test_stopped_run_keeps_what_was_computed(reference_sc):
+    # a stop request (Ctrl-C in the CLI) ends the run at the next poll; the data up to there are kept
+    polls = {"n": 0}
+
+    def stop():
+        polls["n"] += 1
+        return polls["n"] > 30
+
+    run = simulate(reference_sc, HifiRunConfig(duration_s=2.0, record_modes=False), SadmConfig(mu=4), stop=stop)
+    ds = run.dataset
+    assert ds.attrs["complete"] == 0
+    assert 0.5 < ds.attrs["duration_s"] < 2.0
+    assert ds.sizes["time"] == int(round(ds.attrs["duration_s"] / 1e-3)) + 1
+    assert np.all(np.isfinite(ds["att_y"].values))
+    assert ds["theta"].values[-1, 0] > 0.0
