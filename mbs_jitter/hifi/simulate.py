@@ -3,15 +3,17 @@
 Coupling (one macro step H = the multibody step, default 1 ms), in a pre-step function:
 
 1. read the hub attitude (Tait-Bryan xyz of its Euler parameters) and body rate, the
-   joints' relative angles and rates (from the torque connectors) and the modal coordinates;
+   joints' relative angles and rates (revolute joint outputs), the hub's and wings' angular
+   accelerations and the modal coordinates;
 2. attitude control: ``T = sat(-K_v (K_p att + rate), +-T_max)`` per hub axis (paper Eq. 14);
 3. SADM (:class:`mbs_jitter.sadm.cosim.SadmStepper`, scheme ``"local"``, the recommended
    one at a 1 ms step): the fine kernel advances over ``[t, t + H]`` from the joint angle
    (measured from the initial tilt) and rate, integrating the joint with the local inertia
-   ``J_loc`` (the wing's rigid inertia about the axis plus ``J_Gear``) and the rest torque of
-   the structure on the joint from the previous step,
-   ``T_rest = J_loc (omega_k - omega_{k-1}) / H - Cbar_{k-1}``;
-4. its mean torque ``Cbar`` over the step is the connector torque (on the array, reaction
+   ``J_loc`` and the rest torque of the structure on the joint at the start of the step,
+   ``T_rest = J_loc alpha_k - Cbar_{k-1}`` (``alpha_k`` the joint's relative angular
+   acceleration the solver ended the previous step with, under the previous drive torque),
+   held over the step (drive sense: one driver, see below);
+4. its mean torque ``Cbar`` over the step is a torque load on the array (its reaction
    on the hub); the rotor's reaction (``hub_torque_mean + Cbar``, about the joint axis) is
    added to the hub torque; the multibody step (generalised-alpha) follows.
 
@@ -23,7 +25,9 @@ varies at the structure's frequencies, so holding it over a step is accurate. (T
 inertia of the wing about its axis, far larger, made the kernel's joint too heavy within a
 step; a rest torque from the finite difference of the joint rates, half a step late, made
 the drive torque's RMS depend on the step by a factor 2: both were measured and dropped.)
-The wings carry ``J_Gear`` about their axes (the stepper's structure model must). The
+The wings carry ``J_Gear`` about their axes (the stepper's structure model must). One
+driver: every wing turns the same way about the first wing's axis in the hub frame; a wing
+mounted the other way is driven negatively about its own axis (as in the jitter budget). The
 results are an ``xarray.Dataset`` (dims ``time``, ``joint``, ``mode``) with units and
 assumptions, so :mod:`mbs_jitter.pointing` and the FSM loop take its line of sight unchanged.
 """
