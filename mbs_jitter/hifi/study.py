@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
 
 from mbs_jitter.hifi.analysis import (LINEAR_REFERENCE_LABEL, PointingSummary, apply_fsm, budget_reference,
                                       linear_reference, pd_from_aocs, pointing_summary, with_gear_inertia)
