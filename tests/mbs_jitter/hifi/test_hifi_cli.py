@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -58,3 +59,49 @@ def test_missing_scenario_named(tmp_path):
     r = _run([str(missing), "--duration-s", "0"])
     assert r.exit_code != 0
     assert "nope.toml" in r.output
+
+
+def test_nastran_appendage_from_a_scenario_file(tmp_path):
+    # an appendage from a Nastran run (tests/data/nastran/README.md: pyNastran beam_modes, in-lbf-s) in
+    # the scenario file, in place of a structures appendage: the comparison runs on it unchanged
+    nas = Path(__file__).resolve().parents[2] / "data" / "nastran" / "pynastran_beam_modes"
+    text = f'''
+name = "nastran-antenna"
+[hub]
+mass_kg = 2500.0
+inertia_kg_m2 = [[4500.0, 0.0, 0.0], [0.0, 4000.0, 0.0], [0.0, 0.0, 3000.0]]
+com_m = [0.0, 0.0, 0.0]
+
+[appendages.wing]
+attachment_m = [0.0, 1.25, 0.0]
+joint = {{ type = "revolute", axis = [0.0, 1.0, 0.0], tilt_deg = 0.0 }}
+[appendages.wing.modal]
+mass_kg = 60.78
+com_m = [0, 4.25123396, 0]
+inertia_com_kg_m2 = [[228.983657, 0, 0], [0, 13.4491864, 0], [0, 0, 242.432844]]
+frequencies_hz = [0.541263552, 1.01635418, 3.28766671]
+zeta = 0.005
+participation = [[0, 0, -6.34224088, -35.6797465, 0, 0], [-6.93436322, 0, 0, 0, 0, 36.3947055],
+                 [0, 0, -3.5695894, -6.74361301, 0, 0]]
+
+[appendages.antenna]
+attachment_m = [1.0, 0.0, 0.8]
+joint = {{ type = "rigid" }}
+[appendages.antenna.nastran]
+f06 = "{nas / 'beam_modes.f06'}"
+bdf = "{nas / 'beam_modes.dat'}"
+interface_grid = 1
+n_modes = 4
+zeta = 0.005
+units = "in-lbf-s"
+'''
+    p = tmp_path / "scenario.toml"
+    p.write_text(text)
+    r = _run([str(p), "--duration-s", "0", "--compare-tilts", "0,60", "--json"])
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.output)
+    assert len(d["comparison"]) == 2
+    for row in d["comparison"]:
+        # 3 wing modes + 4 Nastran modes, all compared
+        assert len(row["freq_hz_exudyn"]) == 7
+        assert row["max_rel_freq_err"] < 1e-6 and row["max_rel_frf_err"] < 1e-4
