@@ -125,7 +125,8 @@ def compare_at_tilt(sc: Spacecraft, tilt_deg: float, *, f_min_hz: float = 0.01, 
     m = min(len(f_lin), len(f_hi))
     ferr = float(np.max(np.abs(f_hi[:m] - f_lin[:m]) / f_lin[:m])) if m else 0.0
     joints = [a.name for a in s.joints]
-    inputs = [sg.joint_torque(j) for j in joints]
+    # the drive torques; a spacecraft without revolute joints is compared on its hub torques
+    inputs = [sg.joint_torque(j) for j in joints] or list(sg.WRENCH[3:])
     outputs = list(sg.ATTITUDE) + [sg.joint_angle(j) for j in joints]
     fz = np.logspace(np.log10(f_min_hz), np.log10(f_max_hz), n_points)
     w = 2 * np.pi * fz

@@ -127,3 +127,10 @@ def test_nastran_appendage_as_ffrf_body(asym):
     lin = linearize(model)
     f_ref = np.sort(linear.summarise(sc).frequencies_free_hz)
     np.testing.assert_allclose(lin.frequencies_hz, f_ref[f_ref > 1e-4], rtol=1e-7)
+
+
+def test_comparison_without_joints_uses_hub_torques(asym):
+    # every appendage clamped: no drive torque, the hub torques to the attitude are compared
+    row = compare_at_tilt(asym.locked(), 0.0)
+    assert {u for u, _ in row.frf_channels} <= {"T_x", "T_y", "T_z"}
+    assert row.max_rel_freq_err < 1e-6 and row.max_rel_frf_err < 1e-4
