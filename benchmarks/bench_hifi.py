@@ -4,7 +4,8 @@ Goal of the issue: at least 10 times faster than real time with the SADM co-simu
 Figures from one process: the real-time factor of a nonlinear run (SADM, PD, Exudyn), where
 the time goes (Exudyn's solver and its Newton iterations per step, the SADM kernel, the
 pre-step reads and writes), the build and linearisation times, and the load average (the
-machine is shared: best of two runs).
+machine is shared: best of two runs; ``real_time_factor_cpu`` divides by the process's CPU
+time, whole run with the dataset, and is less sensitive to the other jobs).
 """
 
 from __future__ import annotations
@@ -33,14 +34,18 @@ def run() -> dict:
     t2 = time.perf_counter()
     load0 = os.getloadavg()[0]
     simulate(sc, HifiRunConfig(duration_s=1.0), sadm)  # warm-up (numba cache, first Exudyn call)
-    best = None
+    best, cpu_best = None, None
     for _ in range(2):
+        c0 = time.process_time()
         r = simulate(sc, HifiRunConfig(duration_s=DURATION_S, record_modes=False), sadm)
+        cpu = time.process_time() - c0
         if best is None or r.wall_s < best.wall_s:
             best = r
+        cpu_best = cpu if cpu_best is None else min(cpu_best, cpu)
     n = int(round(DURATION_S / 1e-3))
     return {
         "real_time_factor": best.real_time_factor,
+        "real_time_factor_cpu": DURATION_S / cpu_best,
         "wall_us_per_step": best.wall_s / n * 1e6,
         "sadm_us_per_step": best.wall_sadm_s / n * 1e6,
         "prestep_io_us_per_step": best.wall_io_s / n * 1e6,
