@@ -56,6 +56,8 @@ class _BodyItems:
     joint: int
     torque_load: int | None
     axis_b: np.ndarray  # joint axis in Rb (revolute) or zeros
+    frame_hub: np.ndarray  # (3, 3) joint frame in the hub frame (revolute) or T_ba
+    frame_body: np.ndarray  # (3, 3) joint frame in the appendage frame Ra (revolute) or I
     invariants: FfrfInvariants
 
 
@@ -133,7 +135,8 @@ class HifiModel:
                                                           visualization=eii.VObjectJointGeneric(show=False)))
                 tl = None
                 axis_b = np.zeros(3)
-            items.append(_BodyItems(app.name, nr, ng, obj, mk, jt, tl, axis_b, inv))
+                R0, Rj = T, np.eye(3)
+            items.append(_BodyItems(app.name, nr, ng, obj, mk, jt, tl, axis_b, np.array(R0), np.array(Rj), inv))
         self._items = tuple(items)
         self.joint_names = tuple(a.name for a in sc.joints)
         mbs.Assemble()
@@ -154,6 +157,10 @@ class HifiModel:
     def joint_items(self) -> tuple[_BodyItems, ...]:
         """The revolute appendages' items, in the order of ``joint_names``."""
         return tuple(self.item(n) for n in self.joint_names)
+
+    def ode2_index(self, node: int) -> int:
+        """Index of a node's first second-order coordinate in the system vector."""
+        return int(self._mbs.GetNodeODE2Index(node))
 
     def n_ode2(self) -> int:
         """Number of second-order coordinates of the system."""

@@ -43,6 +43,7 @@ import exudyn as exu
 
 from mbs_jitter.aocs import PDAttitudeControl, REFERENCE_PD
 from mbs_jitter.errors import ModelError
+from mbs_jitter.hifi._kernel import read_state
 from mbs_jitter.hifi.analysis import with_gear_inertia
 from mbs_jitter.hifi.linearize import linearize
 from mbs_jitter.hifi.model import HifiModel, build_model
@@ -188,22 +189,28 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
     state = {"k": 0, "step": 0, "sadm": 0.0, "io": 0.0}
     nsub = ka.nsub
     every = max(1, n // 100)
-    get_node, get_obj = mbs.GetNodeOutput, mbs.GetObjectOutput
     set_load = mbs.SetLoadParameter
-    ROT, W_LOC, ACC, COORD = _OVT.Rotation, _OVT.AngularVelocityLocal, _OVT.AngularAcceleration, _OVT.Coordinates
+
+    # the readings from the coordinates, in three calls and a compiled function (mbs_jitter.hifi._kernel)
+    sd = mbs.systemData
+    get_q, get_qd, get_qdd = sd.GetODE2Coordinates, sd.GetODE2Coordinates_t, sd.GetODE2Coordinates_tt
+    qref = np.asarray(sd.GetODE2Coordinates(exu.ConfigurationType.Reference), float)
+    i_hub = model.ode2_index(hub_node) + 3
+    i_wings = np.array([model.ode2_index(nd) + 3 for nd in wing_nodes], dtype=np.int64)
+    R0s = np.ascontiguousarray(np.array([j.frame_hub for j in joints], float).reshape(nj, 3, 3))
+    Rjs = np.ascontiguousarray(np.array([j.frame_body for j in joints], float).reshape(nj, 3, 3))
+    i_modes = [(model.ode2_index(nd), it.invariants.n_modes) for nd, it in zip(modal_nodes, model._items)]
+    thdd = np.zeros(nj)
 
     def sample(k: int) -> None:
-        rec_att[k] = get_node(hub_node, ROT)
-        rec_rate[k] = get_node(hub_node, W_LOC)
-        for i, jt, *_ in per_joint:
-            rec_th[k, i] = get_obj(jt, ROT)[2]
-            rec_om[k, i] = get_obj(jt, W_LOC)[2]
+        q = get_q()
+        read_state(q, get_qd(), get_qdd(), qref, i_hub, i_wings, R0s, Rjs, rec_att[k], rec_rate[k],
+                   rec_th[k], rec_om[k], thdd)
         if eta is not None:
             off = 0
-            for nd in modal_nodes:
-                q = get_node(nd, COORD)
-                eta[k, off:off + len(q)] = q
-                off += len(q)
+            for i0, nm in i_modes:
+                eta[k, off:off + nm] = q[i0:i0 + nm]
+                off += nm
 
     def pre_step(mbs_, t):
         k = state["k"]
@@ -219,13 +226,10 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
         tp2 = min(tmax, max(-tmax, -kv2 * (kp2 * a2 + w2)))
         # the torque of the rest of the structure on each joint at the start of the step, from the joint's
         # acceleration there (the solver's acceleration, with the previous step's drive torque applied)
-        ah = get_node(hub_node, ACC)
         for i, jt, wn, tl, sg_, jl, ab, aa in per_joint:
-            aw = get_node(wn, ACC)
-            acc = ab[0] * (aw[0] - ah[0]) + ab[1] * (aw[1] - ah[1]) + ab[2] * (aw[2] - ah[2])
             jbuf[i, 0] = sg_ * rec_th[k, i]
             jbuf[i, 1] = sg_ * rec_om[k, i]
-            jbuf[i, 2] = sg_ * (jl * acc - c_prev[i])
+            jbuf[i, 2] = sg_ * (jl * float(thdd[i]) - c_prev[i])
         t1 = time.perf_counter()
         status = K.cosim_macro(*kargs_head, state["step"], *kargs_tail)
         if status != K.ST_OK:

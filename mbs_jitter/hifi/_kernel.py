@@ -1,0 +1,95 @@
+"""Compiled reads of the run's pre-step: hub attitude and rate, joint angles, rates and accelerations.
+
+Plain numba functions on arrays (no engine, plotting or configuration imports). They take the
+system's second-order coordinates and their first and second time derivatives (Exudyn gives
+them in three calls instead of nine output calls) and the nodes' Euler parameters:
+
+- rotation matrix ``A(p)`` (body to global), ``omega = G(p) p'`` global,
+  ``omega_local = G_local(p) p'`` and ``alpha = G(p) p''`` (``G' p' = 0`` for Euler parameters);
+- hub attitude: Tait-Bryan xyz angles of ``A`` (``A = R_x(a) R_y(b) R_z(c)``), the convention of
+  Exudyn's ``OutputVariableType.Rotation``;
+- joint angle: the rotation about z of ``(A_h R0)^T (A_w Rj)`` (the revolute joint's marker frames),
+  rate and acceleration about the joint axis ``A_h R0 e_z`` from the global angular rates.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = ["read_state"]
+
+
+@njit(cache=True)
+def _ep_matrix(e0, e1, e2, e3, A):
+    A[0, 0] = e0 * e0 + e1 * e1 - e2 * e2 - e3 * e3
+    A[0, 1] = 2.0 * (e1 * e2 - e0 * e3)
+    A[0, 2] = 2.0 * (e1 * e3 + e0 * e2)
+    A[1, 0] = 2.0 * (e1 * e2 + e0 * e3)
+    A[1, 1] = e0 * e0 - e1 * e1 + e2 * e2 - e3 * e3
+    A[1, 2] = 2.0 * (e2 * e3 - e0 * e1)
+    A[2, 0] = 2.0 * (e1 * e3 - e0 * e2)
+    A[2, 1] = 2.0 * (e2 * e3 + e0 * e1)
+    A[2, 2] = e0 * e0 - e1 * e1 - e2 * e2 + e3 * e3
+
+
+@njit(cache=True)
+def _g_global(e0, e1, e2, e3, d0, d1, d2, d3, out):
+    # G = 2 [-e, e0 I + skew(e)]
+    out[0] = 2.0 * (-e1 * d0 + e0 * d1 - e3 * d2 + e2 * d3)
+    out[1] = 2.0 * (-e2 * d0 + e3 * d1 + e0 * d2 - e1 * d3)
+    out[2] = 2.0 * (-e3 * d0 - e2 * d1 + e1 * d2 + e0 * d3)
+
+
+@njit(cache=True)
+def _g_local(e0, e1, e2, e3, d0, d1, d2, d3, out):
+    # G_local = 2 [-e, e0 I - skew(e)]
+    out[0] = 2.0 * (-e1 * d0 + e0 * d1 + e3 * d2 - e2 * d3)
+    out[1] = 2.0 * (-e2 * d0 - e3 * d1 + e0 * d2 + e1 * d3)
+    out[2] = 2.0 * (-e3 * d0 + e2 * d1 - e1 * d2 + e0 * d3)
+
+
+@njit(cache=True)
+def read_state(q, qd, qdd, qref, i_hub, i_wings, R0s, Rjs, att, rate, theta, thetad, thetadd):
+    """Fill the pre-step readings from the coordinates.
+
+    Parameters
+    ----------
+    q, qd, qdd : (n,) second-order coordinates (displacements from ``qref``) and their rates.
+    qref : (n,) reference coordinates.
+    i_hub : index of the hub's first Euler parameter.
+    i_wings : (n_j,) indices of each wing frame's first Euler parameter.
+    R0s, Rjs : (n_j, 3, 3) the joint frame in the hub frame and in the wing frame.
+    att, rate : (3,) out: hub Tait-Bryan xyz angles [rad], body-frame rate [rad/s].
+    theta, thetad, thetadd : (n_j,) out: joint angle [rad], rate [rad/s], acceleration [rad/s^2].
+    """
+    Ah = np.empty((3, 3))
+    Aw = np.empty((3, 3))
+    wh = np.empty(3)
+    ww = np.empty(3)
+    ah = np.empty(3)
+    aw = np.empty(3)
+    i = i_hub
+    h0, h1, h2, h3 = qref[i] + q[i], qref[i + 1] + q[i + 1], qref[i + 2] + q[i + 2], qref[i + 3] + q[i + 3]
+    _ep_matrix(h0, h1, h2, h3, Ah)
+    att[0] = math.atan2(-Ah[1, 2], Ah[2, 2])
+    att[1] = math.asin(max(-1.0, min(1.0, Ah[0, 2])))
+    att[2] = math.atan2(-Ah[0, 1], Ah[0, 0])
+    _g_local(h0, h1, h2, h3, qd[i], qd[i + 1], qd[i + 2], qd[i + 3], rate)
+    _g_global(h0, h1, h2, h3, qd[i], qd[i + 1], qd[i + 2], qd[i + 3], wh)
+    _g_global(h0, h1, h2, h3, qdd[i], qdd[i + 1], qdd[i + 2], qdd[i + 3], ah)
+    for k in range(i_wings.shape[0]):
+        i = i_wings[k]
+        w0, w1, w2, w3 = qref[i] + q[i], qref[i + 1] + q[i + 1], qref[i + 2] + q[i + 2], qref[i + 3] + q[i + 3]
+        _ep_matrix(w0, w1, w2, w3, Aw)
+        _g_global(w0, w1, w2, w3, qd[i], qd[i + 1], qd[i + 2], qd[i + 3], ww)
+        _g_global(w0, w1, w2, w3, qdd[i], qdd[i + 1], qdd[i + 2], qdd[i + 3], aw)
+        F0 = Ah @ R0s[k]
+        F1 = Aw @ Rjs[k]
+        R = F0.T @ F1
+        theta[k] = math.atan2(R[1, 0], R[0, 0])
+        a0, a1, a2 = F0[0, 2], F0[1, 2], F0[2, 2]
+        thetad[k] = a0 * (ww[0] - wh[0]) + a1 * (ww[1] - wh[1]) + a2 * (ww[2] - wh[2])
+        thetadd[k] = a0 * (aw[0] - ah[0]) + a1 * (aw[1] - ah[1]) + a2 * (aw[2] - ah[2])
