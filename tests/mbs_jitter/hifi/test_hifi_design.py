@@ -57,3 +57,9 @@ def test_public_api_documented():
             obj = getattr(mod, sym)
             if callable(obj):
                 assert obj.__doc__, f"{name}.{sym}"
+
+
+def test_compiled_reads_import_no_engine():
+    # the fast tier: numba functions on arrays, no engine, plotting or configuration imports
+    mods = _top_imports(ROOT / "mbs_jitter" / "hifi" / "_kernel.py")
+    assert mods <= {"__future__", "math", "numpy", "numba"}, mods
