@@ -121,9 +121,10 @@ def calibrate(
     json_out: bool = typer.Option(False, "--json", help="Machine-readable output."),
     out: Path | None = typer.Option(None, "--out", help="Write calibration.json here."),
 ) -> None:
-    """Search the assumed drive-train stiffness and modal damping, within stated ranges, for the paper's findings.
+    """Search assumed gearbox values (stiffness, viscous friction), within stated ranges, for the paper's findings.
 
-    Records the trials, the values that changed and why, and the remaining mismatch.
+    Records the trials, the values that changed and why, and the remaining mismatch; with --out
+    writes calibration.json and calibrated.toml (the scenario with the changed [sadm] values).
     """
     from mbs_jitter.budget.calibrate import calibrate as run_calibration
 
@@ -134,10 +135,19 @@ def calibrate(
     except ValueError as exc:
         fail(str(exc))
     if out is not None:
+        from mbs_jitter.budget.calibrate import calibrated_scenario_text
         from mbs_jitter.budget.report import write_json
+        from mbs_jitter.cli_common import atomic_path
+        from mbs_jitter.scenario import reference_scenario_path
 
+        src = scenario if scenario is not None else reference_scenario_path()
+        calibrated = calibrated_scenario_text(Path(src).read_text(encoding="utf-8"), doc["changed"])
+        with atomic_path(out / "calibrated.toml") as tmp:
+            tmp.write_text(calibrated, encoding="utf-8")
+        doc["calibrated_scenario"] = str(out / "calibrated.toml")
         write_json(doc, out / "calibration.json")
     if json_out:
         print_json(doc)
         return
-    typer.echo(json.dumps({k: doc[k] for k in ("chosen", "changed", "why", "remaining_mismatch")}, indent=2))
+    keys = ("chosen", "changed", "why", "remaining_mismatch", "calibrated_scenario")
+    typer.echo(json.dumps({k: doc[k] for k in keys if k in doc}, indent=2))

@@ -22,7 +22,7 @@ import math
 import time
 from concurrent.futures import ProcessPoolExecutor
 
-__all__ = ["RANGES", "TRIALS", "calibrate"]
+__all__ = ["RANGES", "TRIALS", "calibrate", "calibrated_scenario_text"]
 
 #: parameter -> (low, reference, high), the stated plausible ranges
 RANGES = {"k_gear_nm_per_rad": (5.0e3, 1.0e4, 5.0e4), "b_dyn_gear_nms_per_rad": (0.5, 2.0, 8.0)}
@@ -104,3 +104,23 @@ def calibrate(scenario_path: str | None, *, duration_s: float = 300.0, settle_s:
         "remaining_mismatch": mismatch,
         "wall_s": time.perf_counter() - t0,
     }
+
+
+def calibrated_scenario_text(text: str, changes: dict[str, dict]) -> str:
+    """The scenario TOML ``text`` with the calibration's ``changes`` written into its ``[sadm]`` table.
+
+    A key already in the table has its line replaced; a new key is added after the table header
+    (a missing table is appended). Each changed line carries a comment saying it was calibrated.
+    """
+    lines = text.splitlines()
+    new = {k: f"{k} = {v['to']!r}  # calibrated (mbs-jitter calibrate), reference {v['from']!r}" for k, v in changes.items()}
+    start = next((i for i, ln in enumerate(lines) if ln.split("#", 1)[0].strip() == "[sadm]"), None)
+    if start is None:
+        return text.rstrip("\n") + "\n\n[sadm]\n" + "\n".join(new.values()) + "\n"
+    end = next((i for i in range(start + 1, len(lines)) if lines[i].strip().startswith("[")), len(lines))
+    for i in range(start + 1, end):
+        key = lines[i].split("=", 1)[0].strip()
+        if "=" in lines[i] and key in new:
+            lines[i] = new.pop(key)
+    lines[start + 1:start + 1] = list(new.values())
+    return "\n".join(lines) + "\n"

@@ -81,12 +81,13 @@ def torque_to_los_figure(freq_hz: np.ndarray, mag_rad_per_Nm: Mapping[str, np.nd
     ax = fig.subplots()
     for a, m in mag_rad_per_Nm.items():
         ax.loglog(freq_hz, np.maximum(m, 1e-20), label=f"att_{a}")
-    colors = ("C3", "C4", "C5", "C6", "C7", "C8", "C9")
-    for (label, fh), c in zip(harmonics_hz.items(), colors):
+    colors = ("C3", "C2", "C4", "C5", "C6", "C7", "C8", "C9")
+    styles = ("--", ":", "-.")
+    for k, ((label, fh), c) in enumerate(zip(harmonics_hz.items(), colors)):
         fh = np.asarray(fh)
         fh = fh[(fh >= freq_hz[0]) & (fh <= freq_hz[-1])]
         for i, f in enumerate(fh):
-            ax.axvline(f, color=c, lw=0.6, alpha=0.6, ls=":", label=label if i == 0 else None)
+            ax.axvline(f, color=c, lw=0.9, alpha=0.8, ls=styles[k % 3], label=label if i == 0 else None)
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("line of sight / SADM torque (rad/(N m))")
     ax.set_title("SADM torque (both wings, synchronised) -> line of sight, attitude loop closed")

@@ -139,8 +139,9 @@ def _write_report(out_dir: Path, out: dict, scen, sadm, aocs, budget, fsm_cases,
     kp, kv = PDAttitudeControl.from_config(aocs).gains(np.diag(sc.mass_properties().inertia_com_kg_m2))
     f = np.logspace(-1, np.log10(200.0), 1500)
     mag = torque_to_los_response(st, kp, kv, f)
-    harm = {f"mu={m}, N_red={n:g}": harmonics_hz(m, n, sadm.omega_sa_deg_s, sadm.alpha_full_deg, 200.0)
-            for m, n in ((4, 180.0), (64, 180.0), (64, 160.0))}
+    harm = {f"mu={m}, N_red={n:g}, harmonics 1-{k}": harmonics_hz(m, n, sadm.omega_sa_deg_s, sadm.alpha_full_deg,
+                                                                  200.0)[:k]
+            for m, n, k in ((1, 180.0, 8), (4, 180.0, 6), (64, 180.0, 4), (64, 160.0, 4))}
     report.save_figure(plots.torque_to_los_figure(f, {a: mag[a] for a in "xy"}, harm), out_dir / "torque_to_los.png")
     if fsm_cases:
         hs = []

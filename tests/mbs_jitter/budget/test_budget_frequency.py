@@ -50,7 +50,7 @@ def test_friction_slope_at_the_nominal_speed(reference):
 def test_frequency_budget_against_time_domain_on_a_stationary_case(structure, reference):
     _, sc, sadm, aocs, budget = reference
     st, kp, kv = structure
-    mu, T, S = 16, 90.0, 50.0
+    mu, T, S = 16, 70.0, 40.0
     cfg = sadm.with_updates(mu=mu, duration_s=T, n_wings=1)
     run = simulate_rigid(cfg)
     keep = run.time_s >= S

@@ -31,13 +31,13 @@ def test_fsm_design_json_and_plot(tmp_path):
 def test_fsm_corrected_pointing_of_the_budget_case(tmp_path):
     scen = tmp_path / "s.toml"
     scen.write_text(reference_scenario_path().read_text(encoding="utf-8"), encoding="utf-8")
-    res = runner.invoke(app, ["fsm", str(scen), "--delays-ms", "1,20", "--duration-s", "40", "--switch-on-s", "20",
+    res = runner.invoke(app, ["fsm", str(scen), "--delays-ms", "1,20", "--duration-s", "32", "--switch-on-s", "15",
                               "--json", "--plot", str(tmp_path)])
     assert res.exit_code == 0, res.output
     out = json.loads(res.output)
     b = out["budget"]
     # paper section 4.3: the mirror case is N_red = 160, mu = 64
-    assert (b["mu"], b["n_red"], b["switch_on_s"]) == (64, 160.0, 20.0)
+    assert (b["mu"], b["n_red"], b["switch_on_s"]) == (64, 160.0, 15.0)
     assert b["scenario"] == str(scen)
     req = b["requirements"]["rpe_rad"]
     assert req == pytest.approx(25e-9, rel=1e-12)
@@ -50,7 +50,7 @@ def test_fsm_corrected_pointing_of_the_budget_case(tmp_path):
     assert d1["crossover_hz"] > d20["crossover_hz"]
     assert d1["ape_max_rad"]["y"] < d20["ape_max_rad"]["y"]
     assert (tmp_path / "fsm_fig17.png").stat().st_size > 10_000
-    text = runner.invoke(app, ["fsm", "--delays-ms", "10", "--duration-s", "30", "--switch-on-s", "10"])
+    text = runner.invoke(app, ["fsm", "--delays-ms", "10", "--duration-s", "22", "--switch-on-s", "5"])
     assert text.exit_code == 0, text.output
     assert "corrected line of sight" in text.output and "rpe_ok" in text.output
     missing = runner.invoke(app, ["fsm", str(tmp_path / "nope.toml"), "--designs-only"])

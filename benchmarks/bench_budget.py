@@ -1,0 +1,49 @@
+"""Jitter budget speed: one 1000 s closed-loop case, the 7-case sweep in two processes, the split of a case.
+
+Goals of the issue: one 1000 s case in under 30 s; the whole 7-case micro-step sweep (N_red = 180,
+1000 s each) in under 3 minutes on the 2-core machine, cases in parallel processes. Also measured
+in the same run: the SADM kernel alone on the same 1000 s (two wings, rigid load) and the
+structure loop's share (the difference), and the load average (the machine is shared).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+
+def run() -> dict:
+    from mbs_jitter.budget.closed_loop import discretise_structure, simulate_case, with_gear_inertia
+    from mbs_jitter.budget.study import CaseSpec, run_sweep
+    from mbs_jitter.budget.tables import scenario_tables
+    from mbs_jitter.sadm.simulate import simulate_rigid
+    from mbs_jitter.scenario import build_spacecraft, load_scenario
+
+    scen = load_scenario(None)
+    sadm, aocs, budget = scenario_tables(scen)
+    sc = build_spacecraft(scen)
+    t0 = time.perf_counter()
+    st = discretise_structure(with_gear_inertia(sc, sadm.j_gear_kgm2), budget.structure_dt_s)
+    t_disc = time.perf_counter() - t0
+    simulate_case(sc, sadm, aocs, budget.with_updates(settle_s=1.0), mu=4, n_red=180.0, duration_s=2.0,
+                  structure=st)  # compile / load from cache
+    case = simulate_case(sc, sadm, aocs, budget, mu=4, n_red=180.0, structure=st)
+    t0 = time.perf_counter()
+    simulate_rigid(sadm.with_updates(mu=4, duration_s=budget.duration_s, n_wings=2))
+    t_sadm = time.perf_counter() - t0
+    load_before = os.getloadavg()[0]
+    specs = [CaseSpec(m, 180.0, budget.duration_s, budget.settle_s) for m in budget.mu]
+    sweep = run_sweep(None, specs, None, workers=2)
+    return {
+        "case_1000s_wall_s": case.wall_s,
+        "case_structure_dt_s": budget.structure_dt_s,
+        "case_n_states": int(st.ad.shape[0]),
+        "discretisation_s": t_disc,
+        "sadm_alone_1000s_two_wings_s": t_sadm,
+        "structure_and_coupling_share_s": case.wall_s - t_sadm,
+        "sweep_7_cases_2_processes_wall_s": sweep.wall_s,
+        "sweep_cases": len(sweep.rows),
+        "load_average_1min_before_sweep": load_before,
+        "load_average_1min_after": os.getloadavg()[0],
+        "cpus": os.cpu_count(),
+    }

@@ -1,0 +1,41 @@
+"""The paper's studies at full length (1000 s, 100 s settling): slow tests (``make test-all``)."""
+
+from __future__ import annotations
+
+import pytest
+
+from mbs_jitter.budget.closed_loop import simulate_case
+from mbs_jitter.budget.report import findings
+from mbs_jitter.budget.study import CaseSpec, run_sweep
+
+pytestmark = pytest.mark.slow
+
+
+def test_paper_sweep_findings():
+    specs = [CaseSpec(m, 180.0, 1000.0, 100.0) for m in (1, 2, 4, 8, 16, 32, 64)]
+    specs.append(CaseSpec(64, 160.0, 1000.0, 100.0))
+    res = run_sweep(None, specs, None, workers=2)
+    by = {text: ok for text, ok, _ in findings(res.rows)}
+    # paper section 3 (Fig. 13): reproduced by the reference case
+    assert by["APE met by every stepping mode (N_red = 180)"]
+    assert by["y is the worst axis"]
+    assert by["RPE falls as mu grows"]
+    rows = {(r["mu"], r["n_red"]): r for r in res.rows}
+    # full step and 1/2 miss the 25 nrad RPE, 1/8 and finer meet it (paper: met from 1/4 on; the
+    # reference case misses at 1/4 by about 30 %, see the budget README)
+    assert not rows[(1, 180.0)]["rpe_ok"] and not rows[(2, 180.0)]["rpe_ok"]
+    assert all(rows[(m, 180.0)]["rpe_ok"] for m in (8, 16, 32, 64))
+
+
+def test_halving_the_structure_step_changes_the_rpe_by_under_1_percent(reference):
+    _, sc, sadm, aocs, budget = reference
+    r = [simulate_case(sc, sadm, aocs, budget, mu=4, n_red=180.0, structure_dt_s=h) for h in (5e-4, 2.5e-4)]
+    # the issue's convergence criterion: the RMS and the 99.73rd percentile of the RPE within 1 %
+    rms = [c.metrics.rpe.rms()["y"] for c in r]
+    p3s = [c.metrics.rpe["y"].percentile(99.73) for c in r]
+    assert rms[0] == pytest.approx(rms[1], rel=0.01)
+    assert p3s[0] == pytest.approx(p3s[1], rel=0.01)
+    # the maximum of the stick-slip case moves by a few per cent under round-off-level changes
+    # already (budget README, "Convergence"): within 5 %
+    mx = [c.rpe_max_rad["y"] for c in r]
+    assert mx[0] == pytest.approx(mx[1], rel=0.05)
