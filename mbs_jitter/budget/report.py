@@ -128,6 +128,6 @@ def summary_markdown(*, scenario: str, rows: Sequence[Mapping], requirements: Ma
         L.append(f"- {k}: {v}")
     if notes:
         L += ["", "## Notes", "", *[f"- {n}" for n in notes]]
-    L += ["", "Files: budget.json, budget_table.md/.csv, figure13.png, torque_to_los.png, cases/*.nc"
+    L += ["", "Files: budget.json, budget_table.md/.csv, figure13.png, torque_to_los.png, case_histories_*.png, cases/*.nc"
           + (", fsm_fig17.png" if fsm_rows else "")]
     return "\n".join(L) + "\n"

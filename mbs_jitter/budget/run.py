@@ -134,6 +134,17 @@ def _write_report(out_dir: Path, out: dict, scen, sadm, aocs, budget, fsm_cases,
             if len(sel) > 1:
                 name = "figure13.png" if abs(n - 180.0) < 1e-9 else f"figure13_nred{n:g}.png"
                 report.save_figure(plots.figure13(sel, req["ape_rad"], req["rpe_rad"], n), out_dir / name)
+    pick = [r for r in rows if r.get("file")]
+    pick = sorted(pick, key=lambda r: (abs(r["n_red"] - 180.0) > 1e-9, abs(r["mu"] - 4)))[:1]
+    for r in pick:
+        import xarray as xr
+
+        from mbs_jitter.budget.study import netcdf_engine
+
+        with xr.open_dataset(r["file"], engine=netcdf_engine()) as ds:
+            joints = [v[len("theta_"):] for v in ds.data_vars if v.startswith("theta_")]
+            report.save_figure(plots.case_histories_figure(ds.load(), joints),
+                               out_dir / f"case_histories_nred{r['n_red']:g}_mu{r['mu']}.png")
     sc = build_spacecraft(scen)
     st = discretise_structure(with_gear_inertia(sc, sadm.j_gear_kgm2), budget.structure_dt_s)
     kp, kv = PDAttitudeControl.from_config(aocs).gains(np.diag(sc.mass_properties().inertia_com_kg_m2))
