@@ -10,9 +10,10 @@ Coupling (one macro step H = the multibody step, default 1 ms), in a pre-step fu
    one at a 1 ms step): the fine kernel advances over ``[t, t + H]`` from the joint angle
    (measured from the initial tilt) and rate, integrating the joint with the local inertia
    ``J_loc`` and the rest torque of the structure on the joint at the start of the step,
-   ``T_rest = J_loc alpha_k - Cbar_{k-1}`` (``alpha_k`` the joint's relative angular
+   ``T_k = J_loc alpha_k - Cbar_{k-1}`` (``alpha_k`` the joint's relative angular
    acceleration the solver ended the previous step with, under the previous drive torque),
-   held over the step (drive sense: one driver, see below);
+   held over the step at its predicted mean ``1.5 T_k - 0.5 T_{k-1}`` (drive sense: one
+   driver, see below);
 4. its mean torque ``Cbar`` over the step is a torque load on the array (its reaction
    on the hub); the rotor's reaction (``hub_torque_mean + Cbar``, about the joint axis) is
    added to the hub torque; the multibody step (generalised-alpha) follows.
@@ -68,6 +69,8 @@ class HifiRunConfig:
     dt_s : multibody step = SADM macro step, s (an integer multiple of the SADM fine step).
     spectral_radius : generalised-alpha spectral radius at infinity (numerical damping), in [0, 1].
     record_modes : record the modal coordinates of every appendage at every step.
+    pd_every : the PD is sampled every ``pd_every`` steps and held in between (digital PD at
+        ``1 / (pd_every dt_s)``; 1: every step).
     newton_rtol : relative tolerance of the Newton iterations of each step. Default 1e-4 (Exudyn's
         own default is 1e-8): measured on 12 s of the reference case, APE and RPE equal to those
         at 1e-10 within 0.05 % with 1.5 instead of 3 iterations a step (test).
@@ -77,6 +80,7 @@ class HifiRunConfig:
     dt_s: float = 1e-3
     spectral_radius: float = 0.9
     record_modes: bool = True
+    pd_every: int = 1
     newton_rtol: float = 1e-4
 
     def __post_init__(self) -> None:
@@ -84,6 +88,8 @@ class HifiRunConfig:
             raise ModelError(f"hifi run: field 'duration_s' = {self.duration_s!r} must be > 0")
         if not (np.isfinite(self.dt_s) and 0 < self.dt_s <= 0.01):
             raise ModelError(f"hifi run: field 'dt_s' = {self.dt_s!r} must be in (0, 0.01] s")
+        if not (isinstance(self.pd_every, int) and self.pd_every >= 1):
+            raise ModelError(f"hifi run: field 'pd_every' = {self.pd_every!r} must be an integer >= 1")
         if not (np.isfinite(self.newton_rtol) and 0.0 < self.newton_rtol <= 1e-3):
             raise ModelError(f"hifi run: field 'newton_rtol' = {self.newton_rtol!r} must be in (0, 1e-3]")
         if not (0.0 <= self.spectral_radius <= 1.0):
@@ -186,6 +192,9 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
     rec_att, rec_rate, rec_tpd = rec["att"], rec["rate"], rec["tpd"]
     rec_th, rec_om, rec_cm, rec_cmhub = rec["theta"], rec["thetad"], rec["cm"], rec["cmhub"]
     c_prev = [0.0] * nj
+    tp = [0.0, 0.0, 0.0]
+    r_prev = [0.0] * nj
+    pd_every = cfg.pd_every
     state = {"k": 0, "step": 0, "sadm": 0.0, "io": 0.0}
     nsub = ka.nsub
     every = max(1, n // 100)
@@ -220,16 +229,21 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
         sample(k)
         a0, a1, a2 = rec_att[k]
         w0, w1, w2 = rec_rate[k]
-        # attitude control, paper Eq. (14), saturated per axis
-        tp0 = min(tmax, max(-tmax, -kv0 * (kp0 * a0 + w0)))
-        tp1 = min(tmax, max(-tmax, -kv1 * (kp1 * a1 + w1)))
-        tp2 = min(tmax, max(-tmax, -kv2 * (kp2 * a2 + w2)))
+        # attitude control, paper Eq. (14), saturated per axis, sampled every pd_every steps
+        if k % pd_every == 0:
+            tp[0] = min(tmax, max(-tmax, -kv0 * (kp0 * a0 + w0)))
+            tp[1] = min(tmax, max(-tmax, -kv1 * (kp1 * a1 + w1)))
+            tp[2] = min(tmax, max(-tmax, -kv2 * (kp2 * a2 + w2)))
+        tp0, tp1, tp2 = tp
         # the torque of the rest of the structure on each joint at the start of the step, from the joint's
         # acceleration there (the solver's acceleration, with the previous step's drive torque applied)
         for i, jt, wn, tl, sg_, jl, ab, aa in per_joint:
             jbuf[i, 0] = sg_ * rec_th[k, i]
             jbuf[i, 1] = sg_ * rec_om[k, i]
-            jbuf[i, 2] = sg_ * (jl * float(thdd[i]) - c_prev[i])
+            tr = jl * float(thdd[i]) - c_prev[i]
+            # its mean over the step, predicted to the mid-step from the last two start values (second order)
+            jbuf[i, 2] = sg_ * ((1.5 * tr - 0.5 * r_prev[i]) if k > 0 else tr)
+            r_prev[i] = tr
         t1 = time.perf_counter()
         status = K.cosim_macro(*kargs_head, state["step"], *kargs_tail)
         if status != K.ST_OK:
@@ -308,12 +322,12 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
         coords["mode"] = mode_names
     assumptions = list(model.assumptions) + [
         f"SADM co-simulation, scheme 'local', macro step {H:g} s, fine step {sadm.dt_s:g} s; the rest torque on "
-        "the joint from the joint acceleration at the start of the step, held over it; the mean SADM torque of "
-        "a step is held over the multibody step",
+        "the joint from the joint acceleration at the start of the step, held over it at its mean predicted "
+        "from the last two start values; the mean SADM torque of a step is held over the multibody step",
         f"SADM local inertia J_loc = {', '.join(f'{v:.4g}' for v in J_loc)} kg m^2 (instantaneous joint inertia, "
         "modes and hub free, J_Gear included)",
         f"attitude control PD (Eq. 14), w_des = {pd.w_des_rad_s:g} rad/s, zeta = {pd.zeta:g}, "
-        f"saturation {pd.torque_limit_Nm:g} N m, evaluated at the start of each step",
+        f"saturation {pd.torque_limit_Nm:g} N m, sampled every {cfg.pd_every} step(s) and held",
         f"generalised-alpha, step {H:g} s, spectral radius {cfg.spectral_radius:g}, modified Newton "
         f"(relative tolerance {cfg.newton_rtol:g})",
         "line of sight = hub attitude about x_b, y_b (Tait-Bryan xyz angles of the hub)",

@@ -115,7 +115,10 @@ def hifi_study(sc: Spacecraft, sadm: SadmConfig, *, duration_s: float, tilts_deg
                    "(the same on both sides of the comparison)"]
     if duration_s <= 0:
         return HifiStudy(rows, None, None, None, None, None, LINEAR_REFERENCE_LABEL, None, tuple(assumptions))
-    run = simulate(s, HifiRunConfig(duration_s=duration_s), sadm, pd, progress=progress, stop=stop)
+    # the PD at the budget's control rate (digital, zero-order hold), so that both runs differ in the structure
+    # and the coupling only
+    pd_every = max(1, int(round(1.0 / (aocs.control_rate_hz * 1e-3))))
+    run = simulate(s, HifiRunConfig(duration_s=duration_s, pd_every=pd_every), sadm, pd, progress=progress, stop=stop)
     t, los = run.line_of_sight()
     done_s = float(run.dataset.attrs["duration_s"])
     if done_s <= 2 * budget.window_s:
@@ -138,6 +141,6 @@ def hifi_study(sc: Spacecraft, sadm: SadmConfig, *, duration_s: float, tilts_deg
         assumptions.append(f"the run was interrupted at {done_s:g} s: figures of the part computed")
     assumptions.append(f"pointing metrics after {settle:g} s (window {budget.window_s:g} s, convention "
                        f"{budget.convention!r}); mirror loop switched on at {0.5 * settle:g} s")
-    assumptions.append(f"the budget's PD is digital at {aocs.control_rate_hz:g} Hz, the run's PD acts every step")
+    assumptions.append(f"PD digital at {aocs.control_rate_hz:g} Hz ([aocs] control_rate_hz) in the run as in the budget")
     return HifiStudy(rows, run, hifi, lin, fsm, bud, LINEAR_REFERENCE_LABEL, (fsm_res.t_s, fsm_res.los_rad, lin_los),
                      tuple(dict.fromkeys(assumptions)))

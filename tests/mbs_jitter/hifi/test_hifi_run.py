@@ -116,19 +116,20 @@ def _rpe_and_torque(sc, dt_s, duration_s, settle_s):
 
 
 def test_step_convergence_short(reference_sc):
-    # the coupling converges with the step: the drive torque's RMS at 1 ms and 0.5 ms within 5 %
+    # the coupling converges with the step: the drive torque's RMS at 1 ms and 0.5 ms within 2 %
+    # (measured 0.2 % on 12 s, README)
     _, c1 = _rpe_and_torque(reference_sc, 1e-3, 3.0, 1.0)
     _, c2 = _rpe_and_torque(reference_sc, 5e-4, 3.0, 1.0)
-    np.testing.assert_allclose(c1, c2, rtol=0.05)
+    np.testing.assert_allclose(c1, c2, rtol=0.02)
 
 
 @pytest.mark.slow
 def test_step_convergence_pointing(reference_sc):
-    # APE within 2 % and RPE within 15 % between 1 ms and 0.25 ms (measured: 0.4 % and 10 %)
+    # APE within 2 % and RPE within 10 % between 1 ms and 0.25 ms (measured: 0.2 % and 5 %)
     p1, _ = _rpe_and_torque(reference_sc, 1e-3, 12.0, 6.0)
     p4, _ = _rpe_and_torque(reference_sc, 2.5e-4, 12.0, 6.0)
     np.testing.assert_allclose(p1.ape_max_rad["y"], p4.ape_max_rad["y"], rtol=0.02)
-    np.testing.assert_allclose(p1.rpe_max_rad["y"], p4.rpe_max_rad["y"], rtol=0.15)
+    np.testing.assert_allclose(p1.rpe_max_rad["y"], p4.rpe_max_rad["y"], rtol=0.10)
 
 
 def test_newton_tolerance_does_not_change_the_pointing(reference_sc):
@@ -148,7 +149,7 @@ def test_newton_tolerance_does_not_change_the_pointing(reference_sc):
 def test_reference_run_against_the_jitter_budget():
     # the check: the reference case (mu = 4), 200 s, metrics after 100 s: APE and RPE of the
     # nonlinear run within 10 % of the linear jitter budget's closed loop for the same case
-    # (mbs_jitter.budget.closed_loop.simulate_case; measured 4.7 % and 5.2 %); the mirror loop applied
+    # (mbs_jitter.budget.closed_loop.simulate_case; measured 2.5 % and 3.5 %); the mirror loop applied
     # to the run's line of sight lowers the RPE
     from mbs_jitter.hifi.study import hifi_study
     from mbs_jitter.scenario import build_spacecraft, load_scenario
