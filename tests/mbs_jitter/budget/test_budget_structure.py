@@ -7,7 +7,16 @@ import pytest
 from scipy.linalg import expm
 
 from mbs_jitter.budget.closed_loop import BudgetInputError, discretise_structure, with_gear_inertia
-from mbs_jitter.budget.frequency import _solve
+from mbs_jitter.aocs import PDAttitudeControl
+from mbs_jitter.budget.frequency import _solve, closed_loop_matrices
+
+
+@pytest.fixture(scope="module")
+def structure_and_gains(reference):
+    _, sc, sadm, aocs, _ = reference
+    st = discretise_structure(with_gear_inertia(sc, sadm.j_gear_kgm2), 1e-3)
+    kp, kv = PDAttitudeControl.from_config(aocs).gains(np.diag(sc.mass_properties().inertia_com_kg_m2))
+    return st, kp, kv
 
 
 def test_gear_inertia_is_added_on_the_joint_axis_only(reference):
@@ -65,17 +74,19 @@ def test_local_inertia_and_drive_sense(reference):
     np.testing.assert_allclose(st.axis_b, [[0, 1, 0], [0, -1, 0]], rtol=0, atol=1e-12)
 
 
-def test_block_solve_matches_direct_solve(reference):
-    _, sc, sadm, _, _ = reference
-    st = discretise_structure(with_gear_inertia(sc, sadm.j_gear_kgm2), 1e-3)
-    G = st.continuous
-    A, B, C = np.asarray(G.A), np.asarray(G.B), np.asarray(G.C)[:3]
-    A = A - 1e-3 * np.eye(A.shape[0])  # rigid-body poles off the origin (still defective pairs)
+def test_block_solve_matches_direct_solve(reference, structure_and_gains):
+    _, _, sadm, _, _ = reference
+    st, kp, kv = structure_and_gains
+    # the closed loop of the frequency-domain budget (PD and gearbox spring; translational rigid
+    # pairs stay defective): block solve against a dense solve per frequency
+    A, B, C = closed_loop_matrices(st, kp, kv, sadm.k_gear_nm_per_rad, 2.0)
+    C = C[:3]
     s = 2j * np.pi * np.array([0.3, 3.0, 48.384])
     H = _solve(A, B, C, s)
     for k, sk in enumerate(s):
         ref = C @ np.linalg.solve(sk * np.eye(A.shape[0]) - A, B)
-        np.testing.assert_allclose(H[k], ref, rtol=1e-6, atol=1e-9 * np.abs(ref).max())
+        # relative to the largest entry: the transform to block form has a condition number of ~3e3
+        np.testing.assert_allclose(H[k], ref, rtol=1e-6, atol=1e-6 * np.abs(ref).max())
 
 
 def test_bad_step_is_refused(reference):
