@@ -9,7 +9,9 @@ labelled ``xarray.Dataset`` (units and assumptions in the attributes).
 from __future__ import annotations
 
 import json
+import multiprocessing
 import os
+import signal
 import tempfile
 import time
 from collections.abc import Callable, Sequence
@@ -110,11 +112,19 @@ def write_dataset(ds, path: str | Path) -> Path:
     return path
 
 
-def run_case_from_scenario(scenario_path: str | None, spec: CaseSpec, out_dir: str | None = None) -> dict:
+def _ignore_sigint() -> None:
+    """Worker initialiser: Ctrl-C is the main process's to handle (it asks the workers to stop)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def run_case_from_scenario(scenario_path: str | None, spec: CaseSpec, out_dir: str | None = None,
+                           stop_event=None) -> dict:
     """Load the scenario, simulate one case, write its results file; returns its summary row.
 
     Runs in a worker process (picklable arguments). With ``spec.keep_history`` the row also holds the
-    line of sight at every structure step (``t_s``, ``att_rad``), e.g. for the mirror loop.
+    line of sight at every structure step (``t_s``, ``att_rad``), e.g. for the mirror loop. When
+    ``stop_event`` (an event shared with the main process) is set, the case stops at its next
+    chunk and nothing is written (the row has ``complete`` False).
     """
     from mbs_jitter.budget.tables import scenario_tables
     from mbs_jitter.scenario import build_spacecraft, load_scenario
@@ -123,8 +133,12 @@ def run_case_from_scenario(scenario_path: str | None, spec: CaseSpec, out_dir: s
     sadm, aocs, budget = scenario_tables(scen)
     budget = budget.with_updates(settle_s=spec.settle_s, duration_s=spec.duration_s)
     sc = build_spacecraft(scen)
-    case = simulate_case(sc, sadm, aocs, budget, mu=spec.mu, n_red=spec.n_red, structure_dt_s=spec.structure_dt_s)
+    stop = None if stop_event is None else stop_event.is_set
+    case = simulate_case(sc, sadm, aocs, budget, mu=spec.mu, n_red=spec.n_red, structure_dt_s=spec.structure_dt_s,
+                         stop=stop)
     row = case.summary(budget.los_axes)
+    if not case.complete:
+        return row
     if out_dir is not None:
         row["file"] = str(write_dataset(case_dataset(case), Path(out_dir) / "cases" / case_file_name(spec.mu, spec.n_red)))
     if spec.keep_history:
@@ -153,8 +167,9 @@ def run_sweep(
 ) -> SweepResult:
     """Run the cases in ``workers`` processes; each finished case is on disk before the next report.
 
-    An interruption (KeyboardInterrupt) cancels the cases not started and returns what finished
-    (``interrupted`` True).
+    An interruption (KeyboardInterrupt, Ctrl-C) cancels the cases not started, stops the running
+    ones at their next chunk (they are not written) and returns the finished cases
+    (``interrupted`` True). The workers ignore SIGINT; the main process stops them.
     """
     if workers < 1:
         raise BudgetInputError(f"workers = {workers!r} must be >= 1")
@@ -171,21 +186,33 @@ def run_sweep(
         except KeyboardInterrupt:
             interrupted = True
     else:
-        ex = ProcessPoolExecutor(max_workers=min(workers, len(specs)))
-        try:
-            futs = {ex.submit(run_case_from_scenario, scenario_path, s, out): i for i, s in enumerate(specs)}
+        with multiprocessing.Manager() as manager:
+            stop_event = manager.Event()
+            ex = ProcessPoolExecutor(max_workers=min(workers, len(specs)), initializer=_ignore_sigint)
+            futs = {ex.submit(run_case_from_scenario, scenario_path, s, out, stop_event): i for i, s in enumerate(specs)}
             pending = set(futs)
-            while pending:
-                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for f in finished:
-                    done[futs[f]] = f.result()
-                    if on_done is not None:
-                        on_done(done[futs[f]])
-        except KeyboardInterrupt:
-            interrupted = True
-            ex.shutdown(wait=False, cancel_futures=True)
-        finally:
-            ex.shutdown(wait=not interrupted, cancel_futures=True)
+            try:
+                while pending:
+                    finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                    for f in finished:
+                        done[futs[f]] = f.result()
+                        if on_done is not None:
+                            on_done(done[futs[f]])
+            except KeyboardInterrupt:
+                interrupted = True
+                stop_event.set()  # running cases stop at their next chunk, unwritten
+                for f in pending:
+                    f.cancel()
+                for f in pending:
+                    if not f.cancelled():
+                        try:
+                            row = f.result()
+                        except Exception:  # a case that failed while stopping is simply not kept
+                            continue
+                        if row.get("complete"):
+                            done[futs[f]] = row
+            finally:
+                ex.shutdown(wait=True, cancel_futures=True)
     rows = tuple(done[i] for i in sorted(done))
     missing = tuple(s for i, s in enumerate(specs) if i not in done)
     return SweepResult(rows, missing, time.perf_counter() - t0, interrupted)
