@@ -272,6 +272,7 @@ class CaseResult:
             "rpe_max_rad": self.rpe_max_rad,
             "ape_ok": self.ok("ape", los_axes),
             "rpe_ok": self.ok("rpe", los_axes),
+            "rpe_rms_rad": self.metrics.rpe.rms(),
             "complete": self.complete,
             "simulated_s": float(self.t_s[-1]),
             "wall_s": self.wall_s,

@@ -163,12 +163,43 @@ def _write_report(out_dir: Path, out: dict, scen, sadm, aocs, budget, fsm_cases,
             hs.append((f"FSM, CCD delay {1e3 * c.design.delay_s:g} ms", h))
         report.save_figure(plots.fsm_histories_figure([("no FSM", h_open)] + hs, req["ape_rad"], req["rpe_rad"]),
                            out_dir / "fsm_fig17.png")
+    fcheck = _frequency_check(rows, st, kp, kv, sadm, budget)
+    if fcheck:
+        out["frequency_check"] = fcheck
     report.write_json(out, out_dir / "budget.json")
     text = report.summary_markdown(
         scenario=out["scenario"], rows=rows, requirements=req, window_s=out["window_s"], settle_s=out["settle_s"],
         duration_s=out["duration_s"], assumptions={k: v for k, v in out["assumptions"].items() if k != "spacecraft"}
         | {"spacecraft": "; ".join(out["assumptions"]["spacecraft"])},
         wall_s=out["wall_s"], missing=out["missing"], fsm_rows=out.get("fsm", {}).get("designs"), notes=notes,
-        fsm_case=out.get("fsm"))
+        fsm_case=out.get("fsm"), frequency_check=fcheck)
     with report.atomic_path(out_dir / "summary.md") as tmp:
         tmp.write_text(text, encoding="utf-8")
+
+
+def _frequency_check(rows, st, kp, kv, sadm, budget, mu: int = 16, record_s: float = 60.0) -> dict | None:
+    """Frequency-domain RMS RPE of a stationary case (mu = 16: the array slides) against its time domain."""
+    from mbs_jitter.budget.frequency import frequency_budget
+    from mbs_jitter.sadm.simulate import simulate_rigid
+
+    row = next((r for r in rows if r["mu"] == mu and abs(r["n_red"] - 180.0) < 1e-9 and "rpe_rms_rad" in r), None)
+    if row is None:
+        return None
+    t0 = time.perf_counter()
+    settle = min(60.0, budget.settle_s)
+    cfg = sadm.with_updates(mu=mu, n_red=180.0, duration_s=settle + record_s, n_wings=1)
+    run = simulate_rigid(cfg)
+    keep = run.time_s >= settle
+    fb = frequency_budget(st, kp, kv, cfg, run.time_s[keep], run.signal("rotor_angle_rad")[keep],
+                          window_s=budget.window_s, convention=budget.convention)
+    f = fb.metrics.rpe.rms_exact()["y"]
+    t = row["rpe_rms_rad"]["y"]
+    return {
+        "case": f"mu = {mu}, N_red = 180 (stationary: the array slides)",
+        "rms_rpe_y_time_domain_rad": t,
+        "rms_rpe_y_frequency_domain_rad": f,
+        "ratio_frequency_to_time": f / t if t > 0 else None,
+        "frequency_domain_wall_s": time.perf_counter() - t0,
+        "frequency_domain_record_s": record_s,
+        "assumptions": fb.assumptions,
+    }
