@@ -18,9 +18,10 @@ from mbs_jitter.cli_common import fail, print_json
 __all__ = ["app", "calibrate_app", "parse_list"]
 
 app = typer.Typer(name="budget", help="Jitter budget: closed loop, SADM sweep, APE/RPE against the requirements.",
-                  add_completion=False)
+                  add_completion=False, subcommand_metavar="")
+
 calibrate_app = typer.Typer(name="calibrate", help="Calibrate assumed parameters to the paper's findings.",
-                            add_completion=False)
+                            add_completion=False, subcommand_metavar="")
 
 
 def parse_list(text: str | None, kind: type, option: str) -> list | None:
@@ -48,7 +49,7 @@ def _progress_runner(total: int, quiet: bool):
 @app.callback(invoke_without_command=True)
 def budget(
     scenario: Path | None = typer.Argument(None, help="Scenario TOML file (default: the built-in reference case)."),
-    mu: str | None = typer.Option(None, "--mu", help="Micro-step ratios, comma-separated (default: the [budget] table)."),
+    mu: str | None = typer.Option(None, "--mu", help=r"Micro-step ratios, comma-separated (default: the \[budget] table)."),
     n_red: str | None = typer.Option(None, "--n-red", help="Gearbox reductions, comma-separated."),
     duration_s: float | None = typer.Option(None, "--duration-s", help="Simulated time per case, s."),
     settle_s: float | None = typer.Option(None, "--settle-s", help="Settling time discarded, s."),

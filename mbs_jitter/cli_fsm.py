@@ -55,6 +55,7 @@ app = typer.Typer(
     "(fsm [SCENARIO]); identification of bench data (fsm identify).",
     add_completion=False,
     cls=_ScenarioGroup,
+    subcommand_metavar="[SCENARIO] | identify DATA.csv --poles N --zeros M",
 )
 
 DESIGNS_ONLY = "rpe_max_rad, ape_max_rad and rpe_ok not computed: --designs-only skips the jitter budget"
