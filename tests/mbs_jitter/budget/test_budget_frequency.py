@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as hst
 
 from mbs_jitter.aocs import PDAttitudeControl
 from mbs_jitter.budget.closed_loop import discretise_structure, simulate_case, with_gear_inertia
@@ -64,3 +66,14 @@ def test_frequency_budget_against_time_domain_on_a_stationary_case(structure, re
     assert rms_f == pytest.approx(rms_t, rel=0.3)
     # both budgets find y the worst axis
     assert rms_f > 10 * fb.metrics.rpe.rms_exact()["x"]
+
+
+@given(mu=hst.sampled_from([1, 2, 4, 8, 16, 32, 64]), n_red=hst.floats(100.0, 200.0), f_max=hst.floats(1.0, 300.0))
+@settings(max_examples=50, deadline=None)
+def test_harmonics_are_the_multiples_below_the_limit(mu, n_red, f_max):
+    f = harmonics_hz(mu, n_red, 0.0042, 1.0, f_max)
+    f_mu = mu * 0.0042 * n_red  # reference-case.md, motor fundamental frequency
+    assert f.size == int(f_max / f_mu)
+    if f.size:
+        assert f[-1] <= f_max * (1 + 1e-12)
+        np.testing.assert_allclose(f / f_mu, np.arange(1, f.size + 1), rtol=1e-12)
