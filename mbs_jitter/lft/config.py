@@ -1,0 +1,80 @@
+"""The ``[uncertainty]`` table of a scenario: which parameters the LFT carries, and their ranges."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+__all__ = ["RangeConfig", "AppendageUncertainty", "HubUncertainty", "UncertaintyConfig"]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class RangeConfig(_Strict):
+    """A range about the nominal: ``relative`` (fraction of the nominal, scale factor in
+    [1 - r, 1 + r]) or ``absolute`` (in the quantity's unit). ``parameter`` names the LFT
+    parameter; appendages that give the same name share one parameter (e.g. both wings'
+    frequencies moving together)."""
+
+    relative: Annotated[float, Field(gt=0.0, lt=1.0)] | None = None
+    absolute: Annotated[float, Field(gt=0.0)] | None = None
+    parameter: str | None = Field(default=None, min_length=1)
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.relative is None) == (self.absolute is None):
+            raise ValueError("give exactly one of 'relative' or 'absolute'")
+        return self
+
+
+class AppendageUncertainty(_Strict):
+    """Uncertain quantities of one appendage: all its cantilever frequencies (one scale
+    factor), damping ratios (one scale factor), mass (a scale of its mass distribution:
+    mass, inertia and participation consistently) and the attachment point (absolute, m)."""
+
+    frequency: RangeConfig | None = None
+    damping: RangeConfig | None = None
+    mass: RangeConfig | None = None
+    attachment_x: RangeConfig | None = None
+    attachment_y: RangeConfig | None = None
+    attachment_z: RangeConfig | None = None
+
+    @model_validator(mode="after")
+    def _kinds(self):
+        for f in ("frequency", "damping", "mass"):
+            r = getattr(self, f)
+            if r is not None and r.relative is None:
+                raise ValueError(f"{f}: give a 'relative' range (a scale factor of the nominal)")
+        for f in ("attachment_x", "attachment_y", "attachment_z"):
+            r = getattr(self, f)
+            if r is not None and r.absolute is None:
+                raise ValueError(f"{f}: give an 'absolute' range in m")
+        return self
+
+
+class HubUncertainty(_Strict):
+    """Hub mass and inertia (relative scale factors)."""
+
+    mass: RangeConfig | None = None
+    inertia: RangeConfig | None = None
+
+    @model_validator(mode="after")
+    def _kinds(self):
+        for f in ("mass", "inertia"):
+            r = getattr(self, f)
+            if r is not None and r.relative is None:
+                raise ValueError(f"{f}: give a 'relative' range")
+        return self
+
+
+class UncertaintyConfig(_Strict):
+    """``tilt``: how the revolute joints enter the LFT through tau = tan(theta/4) in ]-1, 1]:
+    ``synchronised`` (one tau for every joint, the drives turning together), ``independent``
+    (one tau per joint) or ``fixed`` (the scenario's tilts, no tilt parameter)."""
+
+    tilt: Literal["synchronised", "independent", "fixed"]
+    hub: HubUncertainty | None = None
+    appendages: dict[str, AppendageUncertainty] = Field(default_factory=dict)
