@@ -75,7 +75,7 @@ class BudgetConfig(_Table):
     n_red: tuple[Annotated[float, Field(ge=1.0, le=1e5)], ...] = _f((180.0,), PAPER, "-",
                                                                    "gearbox reductions of the sweep", min_length=1)
     structure_dt_s: float = _f(
-        5.0e-4, ASSUMPTION, "s",
+        2.0e-4, ASSUMPTION, "s",
         "structure step (exact zero-order-hold discretisation) = SADM co-simulation macro step",
         gt=0.0, le=0.1)
     store_dt_s: float = _f(

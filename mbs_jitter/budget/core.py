@@ -88,8 +88,11 @@ def run_closed_loop(
     xn = np.zeros(n)
     step = step0
     for k in range(n_steps):
-        # 1. outputs at the start of the step
+        # 1. outputs at the start of the step (the rates only when the PD or the storage reads them)
+        full = (k % n_ctrl == 0) or (k % n_store == 0)
         for i in range(ny):
+            if (not full) and 3 <= i < 6:
+                continue
             s = 0.0
             for j in range(n):
                 s += c_out[i, j] * x[j]

@@ -72,11 +72,11 @@ def test_rpe_falls_with_the_micro_step_ratio(reference, short_case):
 def test_halving_the_structure_step_changes_the_rms_rpe_by_under_1_percent(reference):
     _, sc, sadm, aocs, budget = reference
     b = budget.with_updates(settle_s=10.0)
-    r = [simulate_case(sc, sadm, aocs, b, mu=64, n_red=180.0, duration_s=25.0, structure_dt_s=h)
-         for h in (5e-4, 2.5e-4)]
-    rms = [c.metrics.rpe.rms()["y"] for c in r]
-    # the convergence criterion (RMS here; the 1000 s maximum in the slow test)
-    assert rms[0] == pytest.approx(rms[1], rel=0.01)
+    h = budget.structure_dt_s
+    r = [simulate_case(sc, sadm, aocs, b, mu=64, n_red=180.0, duration_s=25.0, structure_dt_s=s) for s in (h, h / 2)]
+    # the convergence criterion on the default step (the 1000 s mu = 4 case in the slow test)
+    for stat in (lambda c: c.metrics.rpe.rms()["y"], lambda c: c.rpe_max_rad["y"]):
+        assert stat(r[0]) == pytest.approx(stat(r[1]), rel=0.01)
 
 
 def test_bad_case_inputs_are_refused(reference):

@@ -58,6 +58,6 @@ def test_inconsistent_budget_values_are_refused():
 
 
 def test_control_rate_must_divide_the_structure_rate():
-    assert control_every(AocsConfig(control_rate_hz=100.0), 5e-4) == 20  # 0.01 s / 0.5 ms
+    assert control_every(AocsConfig(control_rate_hz=100.0), 2e-4) == 50  # 0.01 s / 0.2 ms
     with pytest.raises(ValueError, match="control_rate_hz"):
         control_every(AocsConfig(control_rate_hz=300.0), 1e-3)

@@ -29,13 +29,9 @@ def test_paper_sweep_findings():
 
 def test_halving_the_structure_step_changes_the_rpe_by_under_1_percent(reference):
     _, sc, sadm, aocs, budget = reference
-    r = [simulate_case(sc, sadm, aocs, budget, mu=4, n_red=180.0, structure_dt_s=h) for h in (5e-4, 2.5e-4)]
-    # the convergence criterion: the RMS and the 99.73rd percentile of the RPE within 1 %
-    rms = [c.metrics.rpe.rms()["y"] for c in r]
-    p3s = [c.metrics.rpe["y"].percentile(99.73) for c in r]
-    assert rms[0] == pytest.approx(rms[1], rel=0.01)
-    assert p3s[0] == pytest.approx(p3s[1], rel=0.01)
-    # the maximum of the stick-slip case moves by a few per cent under round-off-level changes
-    # already (budget README, "Convergence"): within 5 %
-    mx = [c.rpe_max_rad["y"] for c in r]
-    assert mx[0] == pytest.approx(mx[1], rel=0.05)
+    h = budget.structure_dt_s
+    r = [simulate_case(sc, sadm, aocs, budget, mu=4, n_red=180.0, structure_dt_s=s) for s in (h, h / 2)]
+    # the convergence criterion on the maximum over 1000 s, and on the RMS and the 99.73rd percentile
+    for stat in (lambda c: c.rpe_max_rad["y"], lambda c: c.metrics.rpe.rms()["y"],
+                 lambda c: c.metrics.rpe["y"].percentile(99.73)):
+        assert stat(r[0]) == pytest.approx(stat(r[1]), rel=0.01)
