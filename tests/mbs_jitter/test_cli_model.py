@@ -57,10 +57,15 @@ def test_model_bad_scenario_exit_code(tmp_path):
 
 
 def test_demo_writes_outputs(tmp_path):
+    """The demo end to end, with budget cases shortened to 130 s (100 s settling + 30 s) to stay fast."""
     out = tmp_path / "demo"
-    r = runner.invoke(app, ["demo", "--out", str(out)])
+    r = runner.invoke(app, ["demo", "--out", str(out), "--budget-duration-s", "130"])
     assert r.exit_code == 0, r.output
     d = json.loads((out / "model.json").read_text())
     assert d["total_mass_kg"] > 2500.0
     assert (out / "singular_values.png").stat().st_size > 1000
     assert "Assumptions" in (out / "summary.md").read_text()
+    budget = out / "budget"
+    assert (budget / "summary.md").is_file() and (budget / "budget.json").is_file()
+    cases = json.loads((budget / "budget.json").read_text())["cases"]
+    assert {(c["n_red"], c["mu"]) for c in cases} >= {(180, 1), (180, 64)}
