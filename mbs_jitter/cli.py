@@ -26,3 +26,4 @@ from mbs_jitter.cli_budget import calibrate_app; app.add_typer(calibrate_app, na
 from mbs_jitter.cli_hifi import app as hifi_app; app.add_typer(hifi_app, name="hifi")  # noqa: E402,E702
 from mbs_jitter.cli_view import app as view_app; app.add_typer(view_app, name="view")  # noqa: E402,E702
 from mbs_jitter.cli_lft import lft_command; app.command("lft")(lft_command)  # noqa: E402,E702
+from mbs_jitter.cli_campaign import app as campaign_app; app.add_typer(campaign_app, name="campaign")  # noqa: E402,E702

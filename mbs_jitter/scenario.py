@@ -34,6 +34,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from mbs_jitter.budget.config import AocsConfig, BudgetConfig
+from mbs_jitter.campaign.config import CampaignConfig
 from mbs_jitter.errors import ModelError, ScenarioError
 from mbs_jitter.kinematics import axis_angle_matrix
 from mbs_jitter.lft.config import UncertaintyConfig
@@ -162,6 +163,7 @@ class Scenario(_Strict):
     uncertainty: UncertaintyConfig | None = Field(default=None, description="parameters of the LFT")
     aocs: AocsConfig | None = Field(default=None, description="attitude control (PD of Eq. 14)")
     budget: BudgetConfig | None = Field(default=None, description="requirements and sweep of the jitter budget")
+    campaign: CampaignConfig | None = Field(default=None, description="uncertain parameters and plan of a campaign")
     #: where the file was read from (set by :func:`load_scenario`)
     source: str = Field(default="<memory>", exclude=True)
 

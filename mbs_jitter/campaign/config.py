@@ -1,0 +1,145 @@
+"""The ``[campaign]`` table of a scenario: uncertain parameters, sample plan and metrics.
+
+Example::
+
+    [campaign]
+    samples = 200
+    plan = "lhs"            # random | lhs | grid
+    seed = 1
+    metric = "frequency"    # frequency | time | both
+    [campaign.parameters]
+    tilt_deg = { low = 0.0, high = 90.0 }                       # uniform over a range
+    "sadm.k_gear_nm_per_rad" = { low = 5e3, high = 2e4 }
+    "sadm.mu" = { values = [4, 8, 16] }                          # discrete, equally likely
+    "hub.inertia_scale" = { distribution = "normal", mean = 1.0, std = 0.05 }
+
+A parameter name is ``tilt_deg`` (the tilt of every revolute joint, deg), ``hub.inertia_scale``
+(factor on the hub inertia, -), ``sadm.<field>`` or ``aocs.<field>`` (any field of those tables,
+in its unit). The loader (:func:`mbs_jitter.scenario.load_scenario`) names the file, key and
+line of a bad value.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+__all__ = ["ParameterSpec", "CampaignConfig", "parameter_kind"]
+
+_SCALAR = ("tilt_deg", "hub.inertia_scale")
+
+
+def parameter_kind(name: str) -> str:
+    """``"tilt"``, ``"hub"``, ``"sadm"`` or ``"aocs"``; ValueError naming the allowed names otherwise."""
+    from mbs_jitter.budget.config import AocsConfig
+    from mbs_jitter.sadm.params import SadmConfig
+
+    if name == "tilt_deg":
+        return "tilt"
+    if name == "hub.inertia_scale":
+        return "hub"
+    table, _, field = name.partition(".")
+    fields = {"sadm": SadmConfig.model_fields, "aocs": AocsConfig.model_fields}.get(table)
+    if fields is not None and field in fields:
+        return table
+    raise ValueError(f"unknown parameter {name!r}: allowed are {', '.join(_SCALAR)}, sadm.<field> or aocs.<field> "
+                     f"(fields of those tables)")
+
+
+class ParameterSpec(BaseModel):
+    """One uncertain parameter: ``uniform`` (low, high), ``normal`` (mean, std) or ``values`` (discrete)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+    distribution: Literal["uniform", "normal", "discrete"] | None = None
+    low: float | None = None
+    high: float | None = None
+    mean: float | None = None
+    std: float | None = Field(default=None, gt=0.0)
+    values: tuple[float, ...] | None = Field(default=None, min_length=1)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _ints(cls, data):
+        # TOML integers are accepted where floats are meant (strict mode refuses strings and bools)
+        if isinstance(data, dict):
+            out = {}
+            for k, v in data.items():
+                if k == "values" and isinstance(v, list):
+                    v = tuple(float(x) if isinstance(x, int) and not isinstance(x, bool) else x for x in v)
+                elif isinstance(v, int) and not isinstance(v, bool):
+                    v = float(v)
+                out[k] = v
+            return out
+        return data
+
+    @model_validator(mode="after")
+    def _complete(self):
+        kind = self.kind
+        need = {"uniform": ("low", "high"), "normal": ("mean", "std"), "discrete": ("values",)}[kind]
+        other = {"low", "high", "mean", "std", "values"} - set(need)
+        missing = [k for k in need if getattr(self, k) is None]
+        extra = [k for k in sorted(other) if getattr(self, k) is not None]
+        if missing:
+            raise ValueError(f"a {kind} parameter needs {', '.join(need)}; missing {', '.join(missing)}")
+        if extra:
+            raise ValueError(f"a {kind} parameter takes only {', '.join(need)}; remove {', '.join(extra)}")
+        vals = [getattr(self, k) for k in need if k != "values"] + list(self.values or ())
+        if not all(math.isfinite(v) for v in vals):
+            raise ValueError(f"values must be finite, got {vals}")
+        if kind == "uniform" and not self.low < self.high:
+            raise ValueError(f"low = {self.low} must be below high = {self.high}")
+        return self
+
+    @property
+    def kind(self) -> str:
+        """The distribution, inferred from the keys when not given."""
+        if self.distribution is not None:
+            return self.distribution
+        if self.values is not None:
+            return "discrete"
+        if self.mean is not None or self.std is not None:
+            return "normal"
+        return "uniform"
+
+
+class CampaignConfig(BaseModel):
+    """A campaign: parameters, plan, sample count, seed and the metric of each sample."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+    parameters: dict[str, ParameterSpec] = Field(min_length=1, description="uncertain parameters by name")
+    samples: int = Field(default=100, ge=1, le=10_000_000, description="number of samples [-]")
+    plan: Literal["random", "lhs", "grid"] = Field(default="lhs", description="sample plan")
+    seed: int = Field(default=0, ge=0, description="seed of the random and lhs plans [-]")
+    metric: Literal["frequency", "time", "both"] = Field(default="frequency", description="budget of each sample")
+    record_s: float = Field(default=60.0, gt=0.0, le=1e5, description="record of the frequency-domain budget [s]")
+    settle_s: float = Field(default=60.0, ge=0.0, le=1e5, description="settling discarded before the record [s]")
+    time_duration_s: float = Field(default=30.0, gt=0.0, le=1e5, description="duration of a time-domain sample [s]")
+    time_settle_s: float = Field(default=10.0, ge=0.0, le=1e5, description="settling of a time-domain sample [s]")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _floats(cls, data):
+        if isinstance(data, dict):
+            return {k: float(v) if k.endswith("_s") and isinstance(v, int) and not isinstance(v, bool) else v
+                    for k, v in data.items()}
+        return data
+
+    @model_validator(mode="after")
+    def _names(self):
+        for name in self.parameters:
+            parameter_kind(name)
+        if self.time_settle_s >= self.time_duration_s:
+            raise ValueError(f"time_settle_s = {self.time_settle_s} s must be below time_duration_s = "
+                             f"{self.time_duration_s} s")
+        return self
+
+    def with_updates(self, **changes) -> "CampaignConfig":
+        """A new validated table with ``changes`` applied."""
+        data = {**self.model_dump(), **changes}
+        data["parameters"] = {k: (v.model_dump(exclude_none=True) if isinstance(v, ParameterSpec) else v)
+                              for k, v in data["parameters"].items()}
+        return type(self).model_validate(data)

@@ -1,0 +1,71 @@
+"""Sample plans of a campaign: random (seeded), Latin hypercube (:mod:`scipy.stats.qmc`), grid.
+
+A plan is a pure function of the campaign table: the same table (parameters, plan, samples,
+seed) gives the same samples, whatever runs them. Sample ``i`` is row ``i`` of the plan.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mbs_jitter.campaign.config import CampaignConfig, ParameterSpec
+
+__all__ = ["unit_plan", "plan_values", "sample_values", "parameter_names"]
+
+
+def parameter_names(cfg: CampaignConfig) -> tuple[str, ...]:
+    """The parameters in a fixed order (sorted by name: the plan's columns)."""
+    return tuple(sorted(cfg.parameters))
+
+
+def unit_plan(plan: str, n: int, d: int, seed: int) -> np.ndarray:
+    """(n, d) points in the open unit cube.
+
+    ``random``: ``numpy.random.default_rng(seed)``; ``lhs``: ``scipy.stats.qmc.LatinHypercube``
+    (one point per stratum of each axis) with that generator; ``grid``: the cell centres
+    ``(j + 0.5) / k`` of a ``k^d`` grid, ``k = ceil(n^(1/d))``, in lexicographic order, the first
+    ``n`` of them.
+    """
+    if n < 1 or d < 1:
+        raise ValueError(f"a plan needs n >= 1 samples and d >= 1 parameters, got n = {n}, d = {d}")
+    if plan == "random":
+        return np.random.default_rng(seed).random((n, d))
+    if plan == "lhs":
+        from scipy.stats import qmc
+
+        return qmc.LatinHypercube(d=d, rng=np.random.default_rng(seed)).random(n)
+    if plan == "grid":
+        k = max(1, math.ceil(n ** (1.0 / d) - 1e-9))
+        idx = np.arange(n)
+        digits = np.stack([(idx // k ** (d - 1 - j)) % k for j in range(d)], axis=1)
+        return (digits + 0.5) / k
+    raise ValueError(f"plan = {plan!r}: allowed are 'random', 'lhs', 'grid'")
+
+
+def _map(spec: ParameterSpec, u: np.ndarray) -> np.ndarray:
+    kind = spec.kind
+    if kind == "uniform":
+        return spec.low + u * (spec.high - spec.low)
+    if kind == "normal":
+        from scipy.stats import norm
+
+        return spec.mean + spec.std * norm.ppf(u)
+    vals = np.asarray(spec.values, float)
+    return vals[np.minimum((u * vals.size).astype(int), vals.size - 1)]
+
+
+def plan_values(cfg: CampaignConfig) -> np.ndarray:
+    """(samples, d) parameter values of the whole plan, columns in :func:`parameter_names` order."""
+    names = parameter_names(cfg)
+    u = unit_plan(cfg.plan, cfg.samples, len(names), cfg.seed)
+    return np.column_stack([_map(cfg.parameters[n], u[:, j]) for j, n in enumerate(names)])
+
+
+def sample_values(cfg: CampaignConfig, index: int) -> dict[str, float]:
+    """Parameter values of sample ``index`` (0 <= index < samples)."""
+    if not (0 <= int(index) < cfg.samples):
+        raise ValueError(f"sample index {index} outside 0 .. {cfg.samples - 1}")
+    row = plan_values(cfg)[int(index)]
+    return {n: float(v) for n, v in zip(parameter_names(cfg), row)}

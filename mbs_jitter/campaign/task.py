@@ -1,0 +1,113 @@
+"""The task of one campaign sample: the scenario with the sample's parameters, then its budget.
+
+:func:`evaluate_sample` is a pure function of (scenario file, campaign table, sample index):
+the parameters come from the plan (:mod:`mbs_jitter.campaign.plan`), the simulation is
+deterministic, so a sample gives the same result on any worker and in any order.
+
+Figures of merit per axis (``ape_rad``, ``rpe_rad``, compared with the requirements):
+``frequency`` metric: 3 x the RMS of the frequency-domain budget
+(:func:`mbs_jitter.budget.frequency.frequency_budget`; the 99.73 % level of a Gaussian error,
+an assumption); ``time`` metric: the maxima of the closed-loop time-domain budget
+(:func:`mbs_jitter.budget.closed_loop.simulate_case`) over ``time_duration_s``; ``both``: the
+time domain's, the frequency domain's kept under ``frequency``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from mbs_jitter.campaign.config import CampaignConfig, parameter_kind
+from mbs_jitter.campaign.plan import sample_values
+
+__all__ = ["apply_parameters", "evaluate_sample", "SampleTask", "GAUSSIAN_FACTOR"]
+
+GAUSSIAN_FACTOR = 3.0  # RMS -> 99.73 % level of a Gaussian error (assumption of the frequency metric)
+
+
+def apply_parameters(scenario, values: dict[str, float]):
+    """``(scenario, sadm, aocs, budget, tilt_deg)`` with the sample's values applied.
+
+    ``tilt_deg`` is None when not a campaign parameter (the scenario's joint tilts then hold).
+    """
+    from mbs_jitter.budget.tables import scenario_tables
+
+    sadm, aocs, budget = scenario_tables(scenario)
+    tilt = None
+    s_up: dict[str, Any] = {}
+    a_up: dict[str, Any] = {}
+    for name, v in values.items():
+        kind = parameter_kind(name)
+        if kind == "tilt":
+            tilt = float(v)
+        elif kind == "hub":
+            J = (np.asarray(scenario.hub.inertia_kg_m2, float) * float(v)).tolist()
+            scenario = scenario.model_copy(update={"hub": scenario.hub.model_copy(update={"inertia_kg_m2": J})})
+        else:
+            table = sadm if kind == "sadm" else aocs
+            field = name.split(".", 1)[1]
+            ann = type(table).model_fields[field].annotation
+            val = int(round(v)) if ann is int else float(v)
+            (s_up if kind == "sadm" else a_up)[field] = val
+    if s_up:
+        sadm = sadm.with_updates(**s_up)
+    if a_up:
+        aocs = type(aocs).model_validate({**aocs.model_dump(), **a_up})
+    return scenario, sadm, aocs, budget, tilt
+
+
+def _frequency(sc, st, kp, kv, sadm, budget, cfg: CampaignConfig) -> dict:
+    from mbs_jitter.budget.frequency import frequency_budget
+    from mbs_jitter.sadm.simulate import simulate_rigid
+
+    run_cfg = sadm.with_updates(duration_s=cfg.settle_s + cfg.record_s, n_wings=1)
+    run = simulate_rigid(run_cfg)
+    keep = run.time_s >= cfg.settle_s
+    fb = frequency_budget(st, kp, kv, run_cfg, run.time_s[keep], run.signal("rotor_angle_rad")[keep],
+                          window_s=budget.window_s, convention=budget.convention)
+    ape = fb.metrics.ape.rms_exact()
+    rpe = fb.metrics.rpe.rms_exact()
+    return {"ape_rms_rad": {a: float(ape[a]) for a in "xyz"}, "rpe_rms_rad": {a: float(rpe[a]) for a in "xyz"}}
+
+
+def evaluate_sample(scenario_path: str | None, cfg: CampaignConfig, index: int) -> dict:
+    """Budget of sample ``index``: its ``parameters``, ``ape_rad``, ``rpe_rad`` per axis, details, ``wall_s``."""
+    from mbs_jitter.aocs import PDAttitudeControl
+    from mbs_jitter.budget.closed_loop import discretise_structure, simulate_case, with_gear_inertia
+    from mbs_jitter.scenario import build_spacecraft, load_scenario
+
+    t0 = time.perf_counter()
+    values = sample_values(cfg, index)
+    scen, sadm, aocs, budget, tilt = apply_parameters(load_scenario(scenario_path), values)
+    sc = build_spacecraft(scen, tilt_deg=tilt)
+    st = discretise_structure(with_gear_inertia(sc, sadm.j_gear_kgm2), budget.structure_dt_s)
+    kp, kv = PDAttitudeControl.from_config(aocs).gains(np.diag(sc.mass_properties().inertia_com_kg_m2))
+    out: dict[str, Any] = {"parameters": values, "metric": cfg.metric}
+    if cfg.metric in ("frequency", "both"):
+        f = _frequency(sc, st, kp, kv, sadm, budget, cfg)
+        out["frequency"] = f
+        out["ape_rad"] = {a: GAUSSIAN_FACTOR * f["ape_rms_rad"][a] for a in "xyz"}
+        out["rpe_rad"] = {a: GAUSSIAN_FACTOR * f["rpe_rms_rad"][a] for a in "xyz"}
+    if cfg.metric in ("time", "both"):
+        b = budget.with_updates(duration_s=cfg.time_duration_s, settle_s=cfg.time_settle_s)
+        case = simulate_case(sc, sadm, aocs, b, mu=sadm.mu, n_red=sadm.n_red, structure=st)
+        out["time"] = {"ape_max_rad": dict(case.ape_max_rad), "rpe_max_rad": dict(case.rpe_max_rad),
+                       "duration_s": cfg.time_duration_s, "settle_s": cfg.time_settle_s}
+        out["ape_rad"] = {a: float(case.ape_max_rad[a]) for a in "xyz"}
+        out["rpe_rad"] = {a: float(case.rpe_max_rad[a]) for a in "xyz"}
+    out["wall_s"] = time.perf_counter() - t0
+    return out
+
+
+@dataclass(frozen=True)
+class SampleTask:
+    """Picklable ``index -> record`` of one campaign (scenario file and table bound)."""
+
+    scenario_path: str | None
+    cfg: CampaignConfig
+
+    def __call__(self, index: int) -> dict:
+        return evaluate_sample(self.scenario_path, self.cfg, index)
