@@ -1,0 +1,102 @@
+"""Engine and store: determinism over worker counts, resume, failures, store integrity."""
+
+from __future__ import annotations
+
+import json
+import math
+import uuid
+
+import pytest
+
+from mbs_jitter.campaign.config import CampaignConfig
+from mbs_jitter.campaign.engine import run_tasks
+from mbs_jitter.campaign.plan import sample_values
+from mbs_jitter.campaign.store import CampaignStore, StoreError
+
+CFG = CampaignConfig.model_validate({
+    "parameters": {"tilt_deg": {"low": 0.0, "high": 90.0}, "sadm.mu": {"values": [4, 8, 16]}},
+    "samples": 12, "plan": "lhs", "seed": 7})
+
+
+class CheapTask:
+    """A pure function of the sample index (a synthetic RPE from the sample's parameters)."""
+
+    def __init__(self, cfg: CampaignConfig, fail_on: frozenset = frozenset(), calls_dir=None) -> None:
+        self.cfg, self.fail_on, self.calls_dir = cfg, fail_on, calls_dir
+
+    def __call__(self, i: int) -> dict:
+        if self.calls_dir is not None:  # the task is serialised to the workers: count calls on disk
+            (self.calls_dir / f"call_{i}_{uuid.uuid4().hex}").touch()
+        if i in self.fail_on:
+            raise FloatingPointError(f"diverged at sample {i}")
+        p = sample_values(self.cfg, i)
+        r = 1e-8 * (1.0 + math.sin(math.radians(p["tilt_deg"]))) * 16.0 / p["sadm.mu"]
+        return {"parameters": p, "rpe_rad": {"x": r / 10, "y": r, "z": r / 100},
+                "ape_rad": {"x": r, "y": 10 * r, "z": r}}
+
+
+def _strip(recs):
+    return [{k: v for k, v in r.items() if k != "task_wall_s"} for r in recs]
+
+
+def test_same_results_with_one_and_two_workers(tmp_path):
+    runs = []
+    for w in (1, 2):
+        store = CampaignStore(tmp_path / f"w{w}", {"c": 1})
+        res = run_tasks(CheapTask(CFG), CFG.samples, store, n_workers=w)
+        assert res.workers == w
+        runs.append(_strip(store.records()))
+    assert runs[0] == runs[1]  # exact equality: same floats whatever the worker count
+    assert [r["index"] for r in runs[0]] == list(range(CFG.samples))
+
+
+def test_resume_computes_only_the_missing_samples(tmp_path):
+    task = CheapTask(CFG)
+    store = CampaignStore(tmp_path, {"c": 1})
+    first = run_tasks(task, CFG.samples, store, n_workers=2, stop_after=5)
+    assert first.interrupted
+    assert len(first.computed) == 5
+    stored_first = set(first.computed)
+    assert CampaignStore(tmp_path, {"c": 1}).done() == stored_first  # index rebuilt from the sample files
+    calls = tmp_path.parent / f"{tmp_path.name}-calls"
+    calls.mkdir()
+    task2 = CheapTask(CFG, calls_dir=calls)
+    store2 = CampaignStore(tmp_path, {"c": 1})
+    second = run_tasks(task2, CFG.samples, store2, n_workers=2)
+    assert not second.interrupted
+    assert second.skipped == 5
+    ran = [int(p.name.split("_")[1]) for p in calls.iterdir()]
+    assert set(ran) == set(range(CFG.samples)) - stored_first  # only the missing ones ran
+    assert len(ran) == CFG.samples - 5  # each once
+    files = sorted(p.name for p in (tmp_path / "samples").glob("sample_*.json"))
+    assert len(files) == CFG.samples  # every sample exactly once
+    assert not list(tmp_path.rglob("*.tmp"))  # nothing half-written
+    index = json.loads((tmp_path / "index.json").read_text())
+    assert sorted(int(k) for k in index["samples"]) == list(range(CFG.samples))
+    # a resumed campaign's results are those of a campaign run in one go
+    whole = CampaignStore(tmp_path / "whole", {"c": 1})
+    run_tasks(CheapTask(CFG), CFG.samples, whole, n_workers=1)
+    assert _strip(store2.records()) == _strip(whole.records())
+
+
+def test_failing_sample_is_recorded_and_campaign_finishes(tmp_path):
+    store = CampaignStore(tmp_path, {"c": 1})
+    res = run_tasks(CheapTask(CFG, fail_on=frozenset({2, 9})), CFG.samples, store, n_workers=2)
+    assert not res.interrupted
+    recs = {r["index"]: r for r in store.records()}
+    assert len(recs) == CFG.samples
+    assert {i for i, r in recs.items() if r["status"] == "failed"} == {2, 9}
+    assert "FloatingPointError: diverged at sample 2" in recs[2]["error"]
+    assert all("rpe_rad" in r for i, r in recs.items() if i not in (2, 9))
+
+
+def test_store_refuses_duplicates_and_other_campaigns(tmp_path):
+    store = CampaignStore(tmp_path, {"c": 1})
+    store.write(0, {"status": "ok", "v": 1.0})
+    with pytest.raises(StoreError, match="already stored"):
+        store.write(0, {"status": "ok", "v": 2.0})
+    with pytest.raises(StoreError, match="status"):
+        store.write(1, {"status": "maybe"})
+    with pytest.raises(StoreError, match="another campaign"):
+        CampaignStore(tmp_path, {"c": 2})
+    assert store.records()[0]["v"] == pytest.approx(1.0, rel=0, abs=0)
