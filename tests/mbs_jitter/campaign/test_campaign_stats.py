@@ -118,7 +118,9 @@ def test_summary_against_hand_computation():
     # 1 - 6 sum d^2 / (n (n^2 - 1)) = 1 - 6*10/120 = 0.5
     sens = {d["parameter"]: d["spearman_rho"] for d in s["sensitivity"]}
     assert sens["tilt_deg"] == pytest.approx(0.5, rel=1e-12)
-    assert s["sensitivity"][0]["parameter"] == "tilt_deg"
+    # "noise" (+1, -1, +1, -1, +1; tied ranks 4, 1.5, ...): Pearson of the ranks = -7.5 / sqrt(7.5 * 10) = -sqrt(3)/2
+    assert sens["noise"] == pytest.approx(-math.sqrt(3) / 2, rel=1e-12)
+    assert [d["parameter"] for d in s["sensitivity"]] == ["noise", "tilt_deg"]  # by decreasing |rho|
 
 
 def test_spearman_constant_parameter_has_no_rho():
