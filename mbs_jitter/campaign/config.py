@@ -100,6 +100,8 @@ class ParameterSpec(BaseModel):
             return self.distribution
         if self.values is not None:
             return "discrete"
+        if self.low is not None or self.high is not None:
+            return "uniform"
         if self.mean is not None or self.std is not None:
             return "normal"
         return "uniform"

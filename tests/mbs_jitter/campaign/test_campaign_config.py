@@ -1,0 +1,92 @@
+"""The [campaign] table: values, errors naming the file, key and line."""
+
+from __future__ import annotations
+
+import pytest
+
+from mbs_jitter.campaign.config import CampaignConfig
+from mbs_jitter.campaign.tables import DEFAULT_CAMPAIGN, load_campaign_table
+from mbs_jitter.errors import ScenarioError
+from mbs_jitter.scenario import load_scenario, reference_scenario_path
+
+GOOD = """
+[campaign]
+samples = 8
+plan = "grid"
+seed = 3
+[campaign.parameters]
+tilt_deg = { low = 0, high = 45 }
+"sadm.mu" = { values = [8, 16] }
+"""
+
+
+def _scenario(tmp_path, table: str):
+    p = tmp_path / "s.toml"
+    p.write_text(reference_scenario_path().read_text(encoding="utf-8") + table, encoding="utf-8")
+    return p
+
+
+def test_scenario_with_campaign_table(tmp_path):
+    c = load_scenario(_scenario(tmp_path, GOOD)).campaign
+    assert (c.samples, c.plan, c.seed, c.metric) == (8, "grid", 3, "frequency")
+    assert c.parameters["tilt_deg"].kind == "uniform" and c.parameters["tilt_deg"].high == pytest.approx(45.0, abs=0)
+    assert c.parameters["sadm.mu"].kind == "discrete"
+    assert load_scenario(None).campaign is None  # optional table
+
+
+@pytest.mark.parametrize("bad,key,msg", [
+    ('samples = 0', "campaign.samples", "greater than or equal to 1"),
+    ('plan = "sobol"', "campaign.plan", "random"),
+    ('samples = "8"', "campaign.samples", "valid integer"),
+    ('colour = 1', "campaign.colour", "unknown key"),
+])
+def test_bad_values_name_file_key_and_line(tmp_path, bad, key, msg):
+    name = bad.split("=")[0].strip()
+    lines = GOOD.splitlines()
+    at = next((i for i, ln in enumerate(lines) if ln.startswith(name + " ")), None)
+    if at is None:
+        lines.insert(lines.index("seed = 3") + 1, bad)
+    else:
+        lines[at] = bad
+    text = "\n".join(lines) + "\n"
+    path = _scenario(tmp_path, text)
+    line = path.read_text().splitlines().index(bad) + 1
+    with pytest.raises(ScenarioError) as e:
+        load_scenario(path)
+    s = str(e.value)
+    assert str(path) in s and key in s and msg in s
+    assert f"{path}:{line}" in s
+
+
+@pytest.mark.parametrize("params,msg", [
+    ({"wing.frequency": {"low": 0.9, "high": 1.1}}, "unknown parameter 'wing.frequency'"),
+    ({"sadm.not_a_field": {"low": 0.9, "high": 1.1}}, "unknown parameter"),
+    ({"tilt_deg": {"low": 10.0, "high": 5.0}}, "must be below high"),
+    ({"tilt_deg": {"low": 1.0}}, "missing high"),
+    ({"tilt_deg": {"low": 1.0, "high": 2.0, "std": 1.0}}, "remove std"),
+    ({"tilt_deg": {"mean": 1.0, "std": -1.0}}, "greater than 0"),
+    ({"tilt_deg": {"low": "a", "high": 1.0}}, "valid number"),
+])
+def test_bad_parameters_refused(params, msg):
+    with pytest.raises(ValueError, match=msg):
+        CampaignConfig.model_validate({"parameters": params})
+
+
+def test_empty_parameters_and_time_window_refused():
+    with pytest.raises(ValueError, match="at least 1"):
+        CampaignConfig.model_validate({"parameters": {}})
+    with pytest.raises(ValueError, match="time_settle_s"):
+        CampaignConfig.model_validate({"parameters": {"tilt_deg": {"low": 0, "high": 1}},
+                                       "time_duration_s": 5.0, "time_settle_s": 5.0})
+
+
+def test_campaign_file_errors_and_builtin_table(tmp_path):
+    c = load_campaign_table(DEFAULT_CAMPAIGN)
+    assert c.samples == 200 and "tilt_deg" in c.parameters
+    p = tmp_path / "c.toml"
+    p.write_text('[campaign]\nsamples = -3\n[campaign.parameters]\ntilt_deg = { low = 0, high = 1 }\n')
+    with pytest.raises(ScenarioError, match=rf"{p}:2: key 'campaign.samples'"):
+        load_campaign_table(p)
+    p.write_text("[other]\n")
+    with pytest.raises(ScenarioError, match="no \\[campaign\\] table"):
+        load_campaign_table(p)
