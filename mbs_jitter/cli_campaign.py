@@ -74,9 +74,9 @@ def campaign_command(
 
         recs = CampaignStore(out, definition(None if scenario is None else str(scenario), cfg)).records()
         figs = {"histograms.png": plot_histograms(recs, summary["requirements"])}
-        top = next((s["parameter"] for s in summary["sensitivity"] if s["spearman_rho"] is not None), None)
-        if top is not None:
-            figs["rpe_scatter.png"] = plot_rpe_scatter(recs, top, summary["requirements"]["rpe_rad"])
+        # the most influential parameter (the first of the ranking; the first by name when too few samples)
+        top = summary["sensitivity"][0]["parameter"] if summary["sensitivity"] else summary["parameters"][0]
+        figs["rpe_scatter.png"] = plot_rpe_scatter(recs, top, summary["requirements"]["rpe_rad"])
         for name, fig in figs.items():
             with atomic_path(out / name) as tmp:
                 fig.savefig(tmp, dpi=110, format="png")
