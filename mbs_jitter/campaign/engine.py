@@ -4,7 +4,9 @@ An in-process :class:`distributed.LocalCluster` by default (threads over the in-
 transport, no socket, no dashboard; with processes, TCP bound to 127.0.0.1) or an existing cluster by its scheduler address. Each task is a pure function of
 the sample index (the campaign and the scenario are bound into it); a task whose function
 raises is recorded as ``failed`` with its error and the campaign goes on; a task lost with its
-worker is resubmitted by the scheduler (``retries``). Only the parent process writes the store.
+worker is run again on another worker by the scheduler (Dask's ``allowed-failures``, 3 by
+default), and ``retries`` resubmits a task whose error escaped the task wrapper (e.g. it could
+not be deserialised). Only the parent process writes the store.
 """
 
 from __future__ import annotations
@@ -63,7 +65,8 @@ def run_tasks(
         cluster uses processes or is remote).
     address : scheduler address of an existing cluster; None starts a local one.
     n_workers, processes : the local cluster's workers and whether they are processes.
-    retries : resubmissions of a task whose worker was lost.
+    retries : resubmissions of a task that errs outside the wrapper (lost workers: the scheduler's
+        ``allowed-failures``).
     on_done : called in the parent with (index, record) after each sample is stored.
     stop_after : stop (as on Ctrl-C) after this many samples stored in this run (tests of resume).
     """

@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import signal
+import sys
+import time
 import uuid
 
 import pytest
@@ -100,3 +104,37 @@ def test_store_refuses_duplicates_and_other_campaigns(tmp_path):
     with pytest.raises(StoreError, match="another campaign"):
         CampaignStore(tmp_path, {"c": 2})
     assert store.records()[0]["v"] == pytest.approx(1.0, rel=0, abs=0)
+
+
+class SlowTask:
+    """A sample that takes a little time (so a worker can be killed while it runs)."""
+
+    def __call__(self, i: int) -> dict:
+        time.sleep(0.3)
+        return {"square": float(i * i)}
+
+
+def test_killed_worker_campaign_completes_with_every_sample_once(tmp_path):
+    import cloudpickle
+    from distributed import LocalCluster
+
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])  # workers cannot import the test module
+    n = 10
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None, silence_logs=50) as cluster:
+        victim = list(cluster.workers.values())[0].process.process.pid
+        killed = []
+
+        def on_done(i, rec):
+            if not killed:  # kill one worker (its nanny restarts it) while the others' samples run
+                os.kill(victim, signal.SIGKILL)
+                killed.append(i)
+
+        store = CampaignStore(tmp_path, {"c": "kill"})
+        res = run_tasks(SlowTask(), n, store, address=cluster.scheduler_address, on_done=on_done)
+    assert killed
+    assert not res.interrupted and sorted(res.computed) == list(range(n))  # each sample stored once
+    recs = store.records()
+    assert [r["index"] for r in recs] == list(range(n))
+    assert all(r["status"] == "ok" for r in recs)
+    assert [r["square"] for r in recs] == pytest.approx([float(i * i) for i in range(n)], rel=0, abs=0)
