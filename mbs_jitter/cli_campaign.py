@@ -27,7 +27,7 @@ def campaign_command(
     out: Path = typer.Option(Path("campaign-output"), "--out", help="results folder (resumed if it exists)"),
     address: Optional[str] = typer.Option(None, "--address", "--scheduler", help="address of an existing Dask scheduler"),
     workers: int = typer.Option(2, "--workers", min=1, max=64, help="workers of the local cluster"),
-    processes: bool = typer.Option(False, "--processes", help="local workers as processes (default: threads)"),
+    threads: bool = typer.Option(False, "--threads", help="local workers as threads of this process (default: processes)"),
     plot: bool = typer.Option(True, "--plot/--no-plot", help="write histograms.png and rpe_scatter.png in OUT"),
     as_json: bool = typer.Option(False, "--json", help="print one JSON object"),
 ) -> None:
@@ -62,7 +62,7 @@ def campaign_command(
 
         try:
             summary = run_campaign(None if scenario is None else str(scenario), cfg, out, address=address,
-                                   n_workers=workers, processes=processes, on_done=on_done)
+                                   n_workers=workers, processes=not threads, on_done=on_done)
         except (ScenarioError, ValueError, OSError) as exc:
             fail(str(exc))
             return

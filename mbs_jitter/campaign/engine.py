@@ -1,7 +1,8 @@
 """Run the samples of a campaign on Dask and store each one as it finishes.
 
-An in-process :class:`distributed.LocalCluster` by default (threads over the in-process
-transport, no socket, no dashboard; with processes, TCP bound to 127.0.0.1) or an existing cluster by its scheduler address. Each task is a pure function of
+A :class:`distributed.LocalCluster` by default (worker processes over TCP bound to 127.0.0.1,
+no dashboard; ``processes=False``: threads in this process over the in-process transport, no
+socket, but the budget's numerical parts hold the GIL, so threads do not speed it up) or an existing cluster by its scheduler address. Each task is a pure function of
 the sample index (the campaign and the scenario are bound into it); a task whose function
 raises is recorded as ``failed`` with its error and the campaign goes on; a task lost with its
 worker is run again on another worker by the scheduler (Dask's ``allowed-failures``, 3 by
@@ -52,7 +53,7 @@ def run_tasks(
     *,
     address: str | None = None,
     n_workers: int = 2,
-    processes: bool = False,
+    processes: bool = True,
     retries: int = 2,
     on_done: Callable[[int, dict], None] | None = None,
     stop_after: int | None = None,

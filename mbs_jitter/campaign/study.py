@@ -37,7 +37,7 @@ def definition(scenario_path: str | None, cfg: CampaignConfig) -> dict:
 
 
 def run_campaign(scenario_path: str | None, cfg: CampaignConfig, out_dir: str | Path, *,
-                 address: str | None = None, n_workers: int = 2, processes: bool = False, retries: int = 2,
+                 address: str | None = None, n_workers: int = 2, processes: bool = True, retries: int = 2,
                  on_done: Callable[[int, dict], None] | None = None,
                  task: Callable[[int], dict] | None = None) -> dict:
     """Run (or resume) the campaign into ``out_dir``, write ``summary.json``, return the summary.

@@ -47,7 +47,7 @@ def test_same_results_with_one_and_two_workers(tmp_path):
     runs = []
     for w in (1, 2):
         store = CampaignStore(tmp_path / f"w{w}", {"c": 1})
-        res = run_tasks(CheapTask(CFG), CFG.samples, store, n_workers=w)
+        res = run_tasks(CheapTask(CFG), CFG.samples, store, n_workers=w, processes=False)
         assert res.workers == w
         runs.append(_strip(store.records()))
     assert runs[0] == runs[1]  # exact equality: same floats whatever the worker count
@@ -57,7 +57,7 @@ def test_same_results_with_one_and_two_workers(tmp_path):
 def test_resume_computes_only_the_missing_samples(tmp_path):
     task = CheapTask(CFG)
     store = CampaignStore(tmp_path, {"c": 1})
-    first = run_tasks(task, CFG.samples, store, n_workers=2, stop_after=5)
+    first = run_tasks(task, CFG.samples, store, n_workers=2, processes=False, stop_after=5)
     assert first.interrupted
     assert len(first.computed) == 5
     stored_first = set(first.computed)
@@ -66,7 +66,7 @@ def test_resume_computes_only_the_missing_samples(tmp_path):
     calls.mkdir()
     task2 = CheapTask(CFG, calls_dir=calls)
     store2 = CampaignStore(tmp_path, {"c": 1})
-    second = run_tasks(task2, CFG.samples, store2, n_workers=2)
+    second = run_tasks(task2, CFG.samples, store2, n_workers=2, processes=False)
     assert not second.interrupted
     assert second.skipped == 5
     ran = [int(p.name.split("_")[1]) for p in calls.iterdir()]
@@ -79,13 +79,13 @@ def test_resume_computes_only_the_missing_samples(tmp_path):
     assert sorted(int(k) for k in index["samples"]) == list(range(CFG.samples))
     # a resumed campaign's results are those of a campaign run in one go
     whole = CampaignStore(tmp_path / "whole", {"c": 1})
-    run_tasks(CheapTask(CFG), CFG.samples, whole, n_workers=1)
+    run_tasks(CheapTask(CFG), CFG.samples, whole, n_workers=1, processes=False)
     assert _strip(store2.records()) == _strip(whole.records())
 
 
 def test_failing_sample_is_recorded_and_campaign_finishes(tmp_path):
     store = CampaignStore(tmp_path, {"c": 1})
-    res = run_tasks(CheapTask(CFG, fail_on=frozenset({2, 9})), CFG.samples, store, n_workers=2)
+    res = run_tasks(CheapTask(CFG, fail_on=frozenset({2, 9})), CFG.samples, store, n_workers=2, processes=False)
     assert not res.interrupted
     recs = {r["index"]: r for r in store.records()}
     assert len(recs) == CFG.samples
