@@ -60,3 +60,23 @@ def test_campaign_cli_bad_option(tmp_path):
     cfile.write_text(CAMPAIGN)
     r = CliRunner().invoke(app, ["campaign", "--campaign", str(cfile), "--plan", "sobol", "--out", str(tmp_path)])
     assert r.exit_code == 2 and "plan" in r.output and "grid" in r.output
+
+
+def test_time_and_frequency_metrics_of_one_sample():
+    from mbs_jitter.campaign.config import CampaignConfig
+    from mbs_jitter.campaign.task import GAUSSIAN_FACTOR, evaluate_sample
+
+    cfg = CampaignConfig.model_validate({"parameters": {"sadm.mu": {"values": [16]}}, "samples": 1, "metric": "both",
+                                         "record_s": 10.0, "settle_s": 5.0, "time_duration_s": 4.0,
+                                         "time_settle_s": 1.0})
+    r = evaluate_sample(None, cfg, 0)
+    assert r["parameters"] == {"sadm.mu": 16.0}
+    assert r["time"]["duration_s"] == pytest.approx(4.0, rel=0, abs=0)
+    # with both, the figure of merit is the time domain's maxima; the frequency domain's RMS kept aside
+    assert r["rpe_rad"] == r["time"]["rpe_max_rad"]
+    assert max(r["rpe_rad"], key=r["rpe_rad"].get) == "y"  # the SADM axis
+    f = r["frequency"]["rpe_rms_rad"]
+    assert f["y"] > 0 and max(f, key=f.get) == "y"
+    only_f = evaluate_sample(None, cfg.with_updates(metric="frequency"), 0)
+    assert only_f["rpe_rad"] == {a: GAUSSIAN_FACTOR * v for a, v in only_f["frequency"]["rpe_rms_rad"].items()}
+    assert only_f["frequency"] == r["frequency"]  # pure: same sample, same numbers
