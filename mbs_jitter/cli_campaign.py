@@ -29,6 +29,8 @@ def campaign_command(
     workers: int = typer.Option(2, "--workers", min=1, max=64, help="workers of the local cluster"),
     threads: bool = typer.Option(False, "--threads", help="local workers as threads of this process (default: processes)"),
     plot: bool = typer.Option(True, "--plot/--no-plot", help="write histograms.png and rpe_scatter.png in OUT"),
+    verify: int = typer.Option(0, "--verify-worst", min=0, max=100,
+                               help="simulate the K worst samples in the time domain (table's time_duration_s)"),
     as_json: bool = typer.Option(False, "--json", help="print one JSON object"),
 ) -> None:
     """Run or resume a campaign; print the summary (n_samples, n_done, n_failed, metrics, prob_rpe_ok, worst, sensitivity)."""
@@ -67,6 +69,11 @@ def campaign_command(
             fail(str(exc))
             return
     summary["campaign_table"] = source
+    if verify and summary["n_ok"] > 0 and not summary["interrupted"]:
+        from mbs_jitter.campaign.study import verify_worst
+
+        summary["worst_time_domain"] = verify_worst(None if scenario is None else str(scenario), cfg, summary,
+                                                    n_worst=verify)
     if plot and summary["n_ok"] > 0:
         from mbs_jitter.campaign.plots import plot_histograms, plot_rpe_scatter
         from mbs_jitter.campaign.store import CampaignStore
@@ -95,5 +102,8 @@ def campaign_command(
         typer.echo(f"  sensitivity {s['parameter']}: rho = {'n/a' if rho is None else f'{rho:+.2f}'}")
     for w in summary.get("worst", [])[:3]:
         typer.echo(f"  worst #{w['index']}: RPE y {w['rpe_rad']['y'] * 1e9:.3g} nrad at {w['parameters']}")
+    for v in summary.get("worst_time_domain", []):
+        typer.echo(f"  time domain #{v['index']} ({v['duration_s']:g} s): RPE y {v['time_rpe_max_rad']['y'] * 1e9:.3g} nrad "
+                   f"(campaign's metric {v['rpe_rad']['y'] * 1e9:.3g} nrad)")
     if summary["interrupted"]:
         raise typer.Exit(130)

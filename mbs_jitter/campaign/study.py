@@ -13,7 +13,7 @@ from mbs_jitter.campaign.store import CampaignStore, atomic_write_json
 from mbs_jitter.campaign.summary import summarise
 from mbs_jitter.campaign.task import GAUSSIAN_FACTOR, SampleTask
 
-__all__ = ["campaign_table", "run_campaign", "definition"]
+__all__ = ["campaign_table", "run_campaign", "definition", "verify_worst"]
 
 
 def campaign_table(scenario, **overrides: Any) -> CampaignConfig:
@@ -72,3 +72,26 @@ def run_campaign(scenario_path: str | None, cfg: CampaignConfig, out_dir: str | 
     })
     atomic_write_json(summary, Path(out_dir) / "summary.json")
     return summary
+
+
+def verify_worst(scenario_path: str | None, cfg: CampaignConfig, summary: dict, *, n_worst: int = 1,
+                 duration_s: float | None = None, settle_s: float | None = None) -> list[dict]:
+    """Time-domain budget of the campaign's worst samples (by worst-axis RPE).
+
+    Each entry: ``index``, ``parameters``, the campaign's ``rpe_rad`` / ``ape_rad`` (its metric) and
+    the time domain's ``time_rpe_max_rad`` / ``time_ape_max_rad`` over ``duration_s`` (default the
+    table's ``time_duration_s``) after ``settle_s``, ``time_rpe_ok``, ``wall_s``.
+    """
+    from mbs_jitter.campaign.task import evaluate_sample
+
+    tcfg = cfg.with_updates(metric="time", **({} if duration_s is None else {"time_duration_s": float(duration_s)}),
+                            **({} if settle_s is None else {"time_settle_s": float(settle_s)}))
+    req = summary["requirements"]["rpe_rad"]
+    out = []
+    for w in summary.get("worst", [])[:n_worst]:
+        r = evaluate_sample(scenario_path, tcfg, w["index"])
+        out.append({"index": w["index"], "parameters": w["parameters"], "rpe_rad": w["rpe_rad"],
+                    "ape_rad": w["ape_rad"], "time_rpe_max_rad": r["rpe_rad"], "time_ape_max_rad": r["ape_rad"],
+                    "time_rpe_ok": max(r["rpe_rad"].values()) <= req, "duration_s": tcfg.time_duration_s,
+                    "settle_s": tcfg.time_settle_s, "wall_s": r["wall_s"]})
+    return out

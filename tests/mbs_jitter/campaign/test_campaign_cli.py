@@ -17,6 +17,8 @@ seed = 5
 metric = "frequency"
 record_s = 10.0
 settle_s = 5.0
+time_duration_s = 3.0
+time_settle_s = 1.0
 [campaign.parameters]
 tilt_deg = { low = 0.0, high = 90.0 }
 "sadm.mu" = { values = [8, 16] }
@@ -45,9 +47,15 @@ def test_campaign_cli_runs_resumes_and_is_worker_independent(tmp_path):
     assert s["metrics"]["rpe_rad"]["y"]["p100"] > s["metrics"]["rpe_rad"]["x"]["p100"]  # y is the SADM axis
     assert sorted(s["figures"]) == ["histograms.png", "rpe_scatter.png"]
     assert _records(tmp_path / "out1") == _records(tmp_path / "out2")  # same samples, same results
-    # resume of a finished campaign: nothing recomputed, same summary
-    r = runner.invoke(app, ["campaign", "--campaign", str(cfile), "--out", str(tmp_path / "out2"), "--json"])
+    # resume of a finished campaign: nothing recomputed, same summary; the worst sample in the time domain
+    r = runner.invoke(app, ["campaign", "--campaign", str(cfile), "--out", str(tmp_path / "out2"), "--json",
+                            "--verify-worst", "1"])
+    assert r.exit_code == 0, r.output
     again = json.loads(r.stdout)
+    (v,) = again["worst_time_domain"]
+    assert v["index"] == s["worst"][0]["index"] and v["duration_s"] == pytest.approx(3.0, rel=0, abs=0)
+    assert max(v["time_rpe_max_rad"], key=v["time_rpe_max_rad"].get) == "y"
+    assert v["time_rpe_ok"] == (max(v["time_rpe_max_rad"].values()) <= 25e-9)
     assert again["computed_now"] == 0 and again["skipped_stored"] == 2
     assert again["metrics"] == s["metrics"]  # exact: the stored values themselves
     # the same folder refuses another campaign

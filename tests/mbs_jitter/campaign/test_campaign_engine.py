@@ -138,3 +138,18 @@ def test_killed_worker_campaign_completes_with_every_sample_once(tmp_path):
     assert [r["index"] for r in recs] == list(range(n))
     assert all(r["status"] == "ok" for r in recs)
     assert [r["square"] for r in recs] == pytest.approx([float(i * i) for i in range(n)], rel=0, abs=0)
+
+
+def test_ctrl_c_leaves_a_consistent_store(tmp_path):
+    store = CampaignStore(tmp_path, {"c": 1})
+
+    def interrupt(i, rec):
+        if len(store.done()) == 3:
+            raise KeyboardInterrupt
+
+    res = run_tasks(CheapTask(CFG), CFG.samples, store, n_workers=2, processes=False, on_done=interrupt)
+    assert res.interrupted and len(res.computed) == 3
+    assert not list(tmp_path.rglob("*.tmp"))
+    again = CampaignStore(tmp_path, {"c": 1})
+    assert again.done() == set(res.computed)
+    assert json.loads((tmp_path / "index.json").read_text())["samples"] == {str(i): "ok" for i in sorted(res.computed)}
