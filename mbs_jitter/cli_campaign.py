@@ -12,14 +12,14 @@ from mbs_jitter.cli_common import atomic_path, fail, print_json
 __all__ = ["app", "campaign_command"]
 
 app = typer.Typer(help="Campaigns of the jitter budget on Dask (local cluster or an existing one).",
-                  invoke_without_command=True, add_completion=False)
+                  invoke_without_command=True, add_completion=False, subcommand_metavar="")
 
 
 @app.callback(invoke_without_command=True)
 def campaign_command(
     scenario: Optional[Path] = typer.Argument(None, help="scenario TOML (default: the reference case)"),
     campaign_file: Optional[Path] = typer.Option(
-        None, "--campaign", help="TOML file with a [campaign] table (default: the scenario's, else the built-in one)"),
+        None, "--campaign", help="TOML file with a \\[campaign] table (default: the scenario's, else the built-in one)"),
     samples: Optional[int] = typer.Option(None, "--samples", min=1, help="number of samples"),
     plan: Optional[str] = typer.Option(None, "--plan", help="random | lhs | grid"),
     seed: Optional[int] = typer.Option(None, "--seed", min=0, help="seed of the plan"),
