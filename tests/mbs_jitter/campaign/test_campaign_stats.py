@@ -127,3 +127,15 @@ def test_spearman_constant_parameter_has_no_rho():
     out = spearman_ranking(np.array([[1.0, 0.0], [1.0, 1.0], [1.0, 2.0]]), ["const", "lin"], np.array([3.0, 2.0, 1.0]))
     assert out[0]["parameter"] == "lin" and out[0]["spearman_rho"] == pytest.approx(-1.0, rel=1e-12)
     assert out[1]["spearman_rho"] is None
+
+
+def test_plots_return_figures_with_the_data():
+    from mbs_jitter.campaign.plots import plot_histograms, plot_rpe_scatter
+
+    recs = _records()
+    fig = plot_histograms(recs, {"ape_rad": 180e-6, "rpe_rad": 25e-9})
+    assert len(fig.axes) == 6 and fig.axes[4].get_xlabel() == "RPE y [nrad]"
+    sc = plot_rpe_scatter(recs, "tilt_deg", 25e-9)
+    offsets = sc.axes[0].collections[0].get_offsets()
+    np.testing.assert_allclose(offsets[:, 1], [5.0, 30.0, 12.0, 40.0, 20.0], rtol=1e-12, atol=0)  # nrad, ok samples only
+    assert sc.axes[0].get_xlabel() == "tilt_deg"
