@@ -12,7 +12,7 @@ import tempfile
 import time
 from pathlib import Path
 
-N_SAMPLES = 10
+N_SAMPLES = 30  # enough samples that the workers' one-off start-up does not dominate
 
 
 def _empty(i: int) -> dict:

@@ -31,6 +31,8 @@ def campaign_command(
     plot: bool = typer.Option(True, "--plot/--no-plot", help="write histograms.png and rpe_scatter.png in OUT"),
     verify: int = typer.Option(0, "--verify-worst", min=0, max=100,
                                help="simulate the K worst samples in the time domain (table's time_duration_s)"),
+    verify_lft: bool = typer.Option(False, "--verify-lft",
+                                    help="simulate the LFT analysis' worst case (needs [uncertainty]) in the time domain"),
     as_json: bool = typer.Option(False, "--json", help="print one JSON object"),
 ) -> None:
     """Run or resume a campaign; print the summary (n_samples, n_done, n_failed, metrics, prob_rpe_ok, worst, sensitivity)."""
@@ -74,6 +76,15 @@ def campaign_command(
 
         summary["worst_time_domain"] = verify_worst(None if scenario is None else str(scenario), cfg, summary,
                                                     n_worst=verify)
+    if verify_lft and not summary["interrupted"]:
+        from mbs_jitter.campaign.lft_worst import verify_lft_worst_case
+
+        try:
+            summary["lft_worst_time_domain"] = verify_lft_worst_case(
+                None if scenario is None else str(scenario), duration_s=cfg.time_duration_s,
+                settle_s=cfg.time_settle_s)
+        except (ScenarioError, ValueError) as exc:
+            fail(str(exc))
     if plot and summary["n_ok"] > 0:
         from mbs_jitter.campaign.plots import plot_histograms, plot_rpe_scatter
         from mbs_jitter.campaign.store import CampaignStore
