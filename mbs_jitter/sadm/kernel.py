@@ -193,6 +193,34 @@ def command_angle(t: float, sched_t: np.ndarray, sched_w: np.ndarray, sched_th: 
 
 
 @njit(cache=True)
+def pwm_phase(d: float, s: int, c0: float, rising: bool, hyst: float, cslope: float) -> tuple[float, int]:
+    """One phase of the bipolar PWM over one fine step.
+
+    Compares the duty ``d`` (in [-1, 1]) with the triangular carrier, starting at ``c0`` and
+    rising or falling with slope ``cslope`` per step, through a comparator of hysteresis ``hyst``
+    whose state ``s`` is +1 (high side on) or -1. Returns the fraction of the step spent at +V_bus
+    (the switching instant located exactly inside the step) and the comparator state at its end.
+    """
+    if rising:
+        if s < 0 and c0 < d - hyst:
+            s = 1
+        if s > 0:
+            ts = (d + hyst - c0) / cslope
+            if ts < 1.0:
+                return (ts if ts > 0.0 else 0.0), -1
+            return 1.0, s
+        return 0.0, s
+    if s > 0 and c0 > d + hyst:
+        s = -1
+    if s < 0:
+        ts = (c0 - d + hyst) / cslope
+        if ts < 1.0:
+            return 1.0 - (ts if ts > 0.0 else 0.0), 1
+        return 0.0, s
+    return 1.0, s
+
+
+@njit(cache=True)
 def advance(
     fp: np.ndarray,
     ip: np.ndarray,
@@ -390,59 +418,10 @@ def advance(
                         c0 = -1.0 + cslope * kc
                     else:
                         c0 = 1.0 - cslope * (kc - half)
-                    # phase A: comparator with hysteresis on the carrier, switching instant in the step
-                    d = ua / vbus
-                    if rising:
-                        if sa < 0 and c0 < d - hyst:
-                            sa = 1
-                        if sa > 0:
-                            ts = (d + hyst - c0) / cslope
-                            if ts < 1.0:
-                                fh = ts if ts > 0.0 else 0.0
-                                sa = -1
-                            else:
-                                fh = 1.0
-                        else:
-                            fh = 0.0
-                    else:
-                        if sa > 0 and c0 > d + hyst:
-                            sa = -1
-                        if sa < 0:
-                            ts = (c0 - d + hyst) / cslope
-                            if ts < 1.0:
-                                fh = 1.0 - (ts if ts > 0.0 else 0.0)
-                                sa = 1
-                            else:
-                                fh = 0.0
-                        else:
-                            fh = 1.0
+                    # each phase: comparator with hysteresis on the carrier, switching instant in the step
+                    fh, sa = pwm_phase(ua / vbus, sa, c0, rising, hyst, cslope)
                     va = vbus * (2.0 * fh - 1.0)
-                    # phase B
-                    d = ub / vbus
-                    if rising:
-                        if sb < 0 and c0 < d - hyst:
-                            sb = 1
-                        if sb > 0:
-                            ts = (d + hyst - c0) / cslope
-                            if ts < 1.0:
-                                fh = ts if ts > 0.0 else 0.0
-                                sb = -1
-                            else:
-                                fh = 1.0
-                        else:
-                            fh = 0.0
-                    else:
-                        if sb > 0 and c0 > d + hyst:
-                            sb = -1
-                        if sb < 0:
-                            ts = (c0 - d + hyst) / cslope
-                            if ts < 1.0:
-                                fh = 1.0 - (ts if ts > 0.0 else 0.0)
-                                sb = 1
-                            else:
-                                fh = 0.0
-                        else:
-                            fh = 1.0
+                    fh, sb = pwm_phase(ub / vbus, sb, c0, rising, hyst, cslope)
                     vb = vbus * (2.0 * fh - 1.0)
                 else:
                     va = ua
