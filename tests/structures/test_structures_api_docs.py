@@ -1,25 +1,12 @@
 """Every public function of the structures modules of this package has a numpydoc docstring."""
 
-import importlib
-import inspect
-
 import pytest
+from api_docs import missing_numpydoc
 
 MODULES = ["beam", "fem", "modal", "solid", "superelement", "reference", "cache"]
 
 
 @pytest.mark.parametrize("mod", MODULES)
 def test_public_api_is_documented(mod):
-    m = importlib.import_module(f"structures.{mod}")
-    assert (m.__doc__ or "").strip(), f"structures.{mod} has no module docstring"
-    missing = []
-    for name in m.__all__:
-        obj = getattr(m, name)
-        doc = inspect.getdoc(obj) or ""
-        if not doc.strip():
-            missing.append(f"{name}: no docstring")
-        elif inspect.isfunction(obj) and inspect.signature(obj).parameters and "Parameters" not in doc:
-            missing.append(f"{name}: no Parameters section")
-        elif inspect.isfunction(obj) and "Returns" not in doc and inspect.signature(obj).return_annotation not in (None, "None"):
-            missing.append(f"{name}: no Returns section")
+    missing = missing_numpydoc(f"structures.{mod}")
     assert not missing, f"structures.{mod}: {missing}"

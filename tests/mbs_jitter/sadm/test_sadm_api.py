@@ -3,12 +3,12 @@ configuration and plotting imports, matplotlib imported lazily."""
 
 import ast
 import importlib
-import inspect
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from api_docs import undocumented
 
 MODULES = [
     "mbs_jitter.sadm",
@@ -25,20 +25,7 @@ MODULES = [
 
 @pytest.mark.parametrize("name", MODULES)
 def test_public_names_documented(name):
-    mod = importlib.import_module(name)
-    assert mod.__doc__ and mod.__doc__.strip()
-    missing = []
-    for attr in getattr(mod, "__all__", []):
-        obj = getattr(mod, attr)
-        if (inspect.isclass(obj) or inspect.isfunction(obj)) and not (obj.__doc__ or "").strip():
-            missing.append(attr)
-        if inspect.isclass(obj) and obj.__module__ == name:
-            for meth_name, meth in vars(obj).items():
-                if meth_name.startswith("_"):
-                    continue
-                target = meth.fget if isinstance(meth, property) else meth
-                if callable(target) and not (getattr(target, "__doc__", "") or "").strip():
-                    missing.append(f"{attr}.{meth_name}")
+    missing = undocumented(name)
     assert not missing, f"{name}: undocumented {missing}"
 
 
