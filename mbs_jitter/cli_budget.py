@@ -17,11 +17,13 @@ from mbs_jitter.cli_common import fail, print_json
 
 __all__ = ["app", "calibrate_app", "parse_list"]
 
+# options may follow the SCENARIO argument (these groups have no sub-command)
+_ARGS = {"allow_interspersed_args": True}
 app = typer.Typer(name="budget", help="Jitter budget: closed loop, SADM sweep, APE/RPE against the requirements.",
-                  add_completion=False, subcommand_metavar="")
+                  add_completion=False, subcommand_metavar="", context_settings=_ARGS)
 
 calibrate_app = typer.Typer(name="calibrate", help="Calibrate assumed parameters to the paper's findings.",
-                            add_completion=False, subcommand_metavar="")
+                            add_completion=False, subcommand_metavar="", context_settings=_ARGS)
 
 
 def parse_list(text: str | None, kind: type, option: str) -> list | None:

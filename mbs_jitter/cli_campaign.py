@@ -12,7 +12,8 @@ from mbs_jitter.cli_common import atomic_path, fail, print_json
 __all__ = ["app", "campaign_command"]
 
 app = typer.Typer(help="Campaigns of the jitter budget on Dask (local cluster or an existing one).",
-                  invoke_without_command=True, add_completion=False, subcommand_metavar="")
+                  invoke_without_command=True, add_completion=False, subcommand_metavar="",
+                  context_settings={"allow_interspersed_args": True})  # options may follow SCENARIO
 
 
 @app.callback(invoke_without_command=True)

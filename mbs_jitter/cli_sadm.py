@@ -15,6 +15,8 @@ from mbs_jitter.sadm.params import FIDELITIES, SadmConfig, SadmConfigError, load
 app = typer.Typer(
     help="Solar array drive mechanism on a rigid load: spectra, speed, torques.",
     add_completion=False,
+    # options may follow the SCENARIO argument (the group has no sub-command)
+    context_settings={"allow_interspersed_args": True},
 )
 
 
