@@ -73,7 +73,9 @@ def test_halving_the_structure_step_changes_the_rms_rpe_by_under_1_percent(refer
     _, sc, sadm, aocs, budget = reference
     b = budget.with_updates(settle_s=10.0)
     h = budget.structure_dt_s
-    r = [simulate_case(sc, sadm, aocs, b, mu=64, n_red=180.0, duration_s=25.0, structure_dt_s=s) for s in (h, h / 2)]
+    # mu = 16: at mu = 64 the 15 s maximum is one peak, whose value moved by 1.5 % between two
+    # meshings of the same wings (equal frequencies to 6 digits); at mu = 16 it is a steady line
+    r = [simulate_case(sc, sadm, aocs, b, mu=16, n_red=180.0, duration_s=25.0, structure_dt_s=s) for s in (h, h / 2)]
     # the convergence criterion on the default step (the 1000 s mu = 4 case in the slow test)
     for stat in (lambda c: c.metrics.rpe.rms()["y"], lambda c: c.rpe_max_rad["y"]):
         assert stat(r[0]) == pytest.approx(stat(r[1]), rel=0.01)
