@@ -15,7 +15,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import nastran_io.f06 as f06
+import nastran_io.f06._kernel as f06_kernel
+import nastran_io.f06._source as f06_source
+import nastran_io.f06.eigenvectors as f06_vectors
 from nastran_io import NastranParseError, parse_f06_text, read_f06
 from nastran_io.synthetic import F06Writer, chain_model, run_text, write_modes_f06, write_superelement_f06
 
@@ -334,7 +336,7 @@ def test_fast_kernel_and_per_token_path_agree(monkeypatch, msc12):
              (data / "pynastran_mode_solid_shell_bar/mode_solid_shell_bar.f06").read_text("latin-1"),
              run_text(chain_model(30), vectors=4)]
     fast = [parse_f06_text(t).vectors().values for t in texts]
-    monkeypatch.setattr(f06, "_grid_rows_fast", lambda rows: None)
+    monkeypatch.setattr(f06_vectors, "_grid_rows_fast", lambda rows: None)
     for t, a in zip(texts, fast):
         np.testing.assert_array_equal(parse_f06_text(t).vectors().values, a)
 
@@ -347,13 +349,13 @@ def test_fast_kernel_exact_for_every_exponent():
     vals[::7, 3] = 0.0
     rows = [(f"{i + 1:14d}      G     " + "  ".join(" 0.0         " if x == 0 else f"{x:13.6E}" for x in v))
             .rstrip().encode() + b"\n" for i, v in enumerate(vals)]
-    ids, got = f06._grid_rows_fast(rows)
+    ids, got = f06_kernel._grid_rows_fast(rows)
     np.testing.assert_array_equal(ids, np.arange(1, 3001))
     np.testing.assert_array_equal(got, np.array([[float(t) for t in r.split()[2:]] for r in rows]))
     # rows the kernel must not vouch for: a letter in a value, a missing value, a shifted value
     for bad in (rows[5].replace(b"E", b"X", 1), rows[5].rsplit(b" ", 1)[0] + b"\n",
                 rows[5][:40] + b" " + rows[5][40:]):
-        assert f06._grid_rows_fast(rows[:5] + [bad] + rows[6:30]) is None
+        assert f06_kernel._grid_rows_fast(rows[:5] + [bad] + rows[6:30]) is None
 
 
 def test_scalar_points_in_real_eigenvectors():
@@ -405,7 +407,7 @@ def test_buffer_boundaries_anywhere(monkeypatch, chunk):
     same line count, LF or CR LF, with or without the last line ending."""
     text = run_text(chain_model(30), vectors=3)
     ref = parse_f06_text(text)
-    monkeypatch.setattr(f06, "_CHUNK", chunk)
+    monkeypatch.setattr(f06_source, "_CHUNK", chunk)
     for t in (text, text.replace("\n", "\r\n"), text.rstrip("\n")):
         r = parse_f06_text(t)
         np.testing.assert_array_equal(r.vectors().values, ref.vectors().values)

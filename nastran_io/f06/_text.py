@@ -1,0 +1,115 @@
+"""Line tests, title table and number parsing shared by the f06 block readers."""
+
+from __future__ import annotations
+
+import difflib
+import math
+import re
+
+from ..fields import nastran_float
+
+_PAGE = re.compile(r"PAGE\s+\d+\s*$")
+_END_OF_JOB = re.compile(r"^1?\s*\*\s*\*\s*\*\s*END OF JOB\s*\*\s*\*\s*\*\s*$")
+_STAMP = re.compile(r"(SIMCENTER NASTRAN|NX NASTRAN|MSC\.NASTRAN|MSC/NASTRAN|MSC NASTRAN|NASTRAN)"
+                    r"\s+(\d+/\s*\d+/\s*\d+)\s+PAGE", re.IGNORECASE)
+_SE = re.compile(r"SUPERELEMENT\s+(\d+)\s*$")
+_SUBCASE = re.compile(r"SUBCASE\s+(\d+)\s*$")
+_BANNER_SIMCENTER = re.compile(r"\*\s*\*\s+Simcenter Nastran\s+(\S+)\s+\*\s*\*")
+_BANNER_VERSION = re.compile(r"\*\s*\*\s+Version\s+(\S+)\s+\*\s*\*")
+_BANNER_VERSION_NX = re.compile(r"\*\s*\*\s+VERSION\s+-\s+(\S+)\s+\*\s*\*")
+_BANNER_PRODUCT = re.compile(r"\*\s*\*\s+(M S C[ .]+N a s t r a n|N X   N a s t r a n|Simcenter Nastran)")
+_SPACED = re.compile(r"^[0 ]?\s+((?:[A-Z0-9()/.-] ){3,}[A-Z0-9()/.-](?:\s{2,4}(?:[A-Z0-9()/.-] )*[A-Z0-9()/.-])*)"
+                     r"(?:\s+\([A-Z][A-Z0-9 /.-]*\))?\s*$")
+#: headings of blocks printed without letter spacing (skipped and listed like the others)
+_PLAIN_HEADING = re.compile(r"^[0 ]?\s+(MAXIMUM\s+(?:DISPLACEMENTS|SPCFORCES|APPLIED LOADS|MPCFORCES)|"
+                            r"EIGENVALUE ANALYSIS SUMMARY(?:\s+\([A-Z /-]+\))?)\s*$")
+_ECHO_ROW = re.compile(r"^\s+(\d+)-\s?")
+_CC_ROW = re.compile(r"^\s+(\d+)\s{2,}(\S.*)?$")
+_VEC_TITLE = re.compile(r"^CYCLES=(\S+?)REALEIGENVECTORNO\.(\d+)$")
+_BORDER = re.compile(r"^\s*\*\*\*\s+\*\*\*\s*$")
+_ROOTS = re.compile(r"NUMBER OF ROOTS FOUND\s*\.+\s*(\d+)\s*$")
+_REFPT = re.compile(r"AT REFERENCE POINT\s+(-?\d+)")
+#: bytes that never occur in a printed run: NUL and the other C0 controls but TAB, LF, FF, CR; DEL
+_CTRL = re.compile(r"[\x00-\x08\x0b\x0e-\x1f\x7f]")
+_CTRL_B = re.compile(rb"[\x00-\x08\x0b\x0e-\x1f\x7f]")
+
+_TITLES = {
+    "REALEIGENVALUES": "REAL EIGENVALUES",
+    "OUTPUTFROMGRIDPOINTWEIGHTGENERATOR": "GRID POINT WEIGHT GENERATOR",
+    "OUTPUTFROMWEIGHTCHECK": "WEIGHT CHECK",
+    "COMPLEXEIGENVALUESUMMARY": "COMPLEX EIGENVALUE SUMMARY",
+    "MODALPARTICIPATIONFACTORS": "MODAL PARTICIPATION FACTORS",
+    "MODALEFFECTIVEMASS": "MODAL EFFECTIVE MASS",
+    "MODALEFFECTIVEWEIGHT": "MODAL EFFECTIVE WEIGHT",
+    "MODALEFFECTIVEMASSFRACTION": "MODAL EFFECTIVE MASS FRACTION",
+    "MODALEFFECTIVEMASSSUMMARY": "MODAL EFFECTIVE MASS SUMMARY",
+    "TOTALEFFECTIVEMASSFRACTION": "TOTAL EFFECTIVE MASS FRACTION",
+    "EFFECTIVEMASSMATRIX": "EFFECTIVE MASS MATRIX",
+    "A-SETRIGIDBODYMASSMATRIX": "A-SET RIGID BODY MASS MATRIX",
+    "SORTEDBULKDATAECHO": "SORTED BULK DATA ECHO",
+    "CASECONTROLECHO": "CASE CONTROL ECHO",
+    "CASECONTROLDECKECHO": "CASE CONTROL ECHO",
+}
+_TITLE_ENDS = {k[:5] for k in _TITLES} | {k[-5:] for k in _TITLES}
+
+
+def _near_title(key: str) -> str | None:
+    """The title of a block read that ``key`` (a squeezed line) is a damaged copy of, or None."""
+    if len(key) < 10 or (key[:5] not in _TITLE_ENDS and key[-5:] not in _TITLE_ENDS):
+        return None
+    for title, name in _TITLES.items():
+        if (title[:5] == key[:5] or title[-5:] == key[-5:]) and \
+                difflib.SequenceMatcher(None, key, title).ratio() >= 0.85:
+            return name
+    return None
+
+
+#: relative tolerances of the cross-checks: every value is printed with 7 significant digits
+#: (relative rounding 5e-7); a relation of k printed values holds to about k times that
+_RTOL_PAIR = 2.5e-6
+_RTOL_SUM = 1.2e-6
+
+
+_NUMBER_START = frozenset("0123456789-+.")
+
+
+def _squeeze(text: str) -> str:
+    s = text.replace(" ", "").upper()
+    return s[1:] if s.startswith("0") else s
+
+
+def _spaced_name(text: str) -> str:
+    s = re.sub(r"(?<=\S) (?=\S)", "", text.strip().lstrip("0").strip())
+    return " ".join(s.split())
+
+
+def _float(tok: str) -> float:
+    try:
+        v = float(tok)
+    except ValueError:
+        return nastran_float(tok)
+    if not math.isfinite(v) or tok[:1].isalpha() or tok[-1:].isalpha():
+        # "nan", "inf", "infinity" are not Nastran numbers
+        raise ValueError(f"{tok!r} is not a printed number")
+    return v
+
+
+def _is_int(tok: str) -> bool:
+    return tok.isdigit() or (tok[:1] == "-" and tok[1:].isdigit())
+
+
+def _is_page_header(text: str) -> bool:
+    return text[:1] == "1" and "PAGE" in text and _PAGE.search(text) is not None
+
+
+def _heading(text: str) -> bool:
+    """A letter-spaced or plain block heading (cheap tests first)."""
+    s = text.lstrip("0 ")
+    return bool((s[1:2] == " " and _SPACED.match(text)) or
+                (s[:4] in ("MAXI", "EIGE") and _PLAIN_HEADING.match(text)))
+
+
+def _blank(text: str) -> bool:
+    s = text.strip()
+    return not s or s == "0"
+
