@@ -35,6 +35,9 @@ class EigenvalueTable:
     ----------
     superelement, subcase : the page-header context (0 and 1 when not printed).
     augmentation : ``"before"`` / ``"after"`` augmentation of residual vectors, or ``""``.
+    subtitle : the parenthesised line under the title, its words (``"BEFORE AUGMENTATION OF
+        RESIDUAL VECTORS"``, ``"ACTUAL MODES USED IN THE DYNAMIC ANALYSIS"`` in SOL 145/146:
+        the modes kept of those computed), or ``""``.
     mode, extraction_order : (N,) int.
     eigenvalue : (N,) (rad/s)^2; radians : (N,) rad/s; cycles : (N,) Hz.
     generalized_mass, generalized_stiffness : (N,), run units (0.0 for modes without vectors).
@@ -53,6 +56,7 @@ class EigenvalueTable:
     generalized_stiffness: np.ndarray
     line: int
     units: str = "eigenvalue (rad/s)^2, radians rad/s, cycles Hz, generalized mass in run mass units"
+    subtitle: str = ""
 
     def __post_init__(self) -> None:
         _frozen(self.mode, self.extraction_order, self.eigenvalue, self.radians, self.cycles,
@@ -355,7 +359,10 @@ class F06Result:
     eigenvalues, eigenvectors, gpwg, meffmass, complex_eigenvalues : the blocks read
         (``gpwg`` holds every grid point weight generator and weight check output, one
         entry per DOF set).
-    bulk_echo : lines of the SORTED BULK DATA ECHO (card text), if printed.
+    bulk_echo : lines of the SORTED BULK DATA ECHO (card text) of the residual structure
+        (the echo printed without ``SUPER = n``), if printed.
+    bulk_echoes : ((superelement, lines), ...): every sorted bulk echo, one per superelement
+        (0 for the residual structure's), in print order.
     blocks_seen : names of every titled block met, in order of first appearance.
     blocks_read : the subset that was parsed.
     blocks_skipped : (name, first line) of every block met and not read.
@@ -384,6 +391,7 @@ class F06Result:
     blocks_skipped: tuple[tuple[str, int], ...] = ()
     end_of_job: bool = False
     case_control: tuple[str, ...] = ()
+    bulk_echoes: tuple[tuple[int, tuple[str, ...]], ...] = ()
 
     @property
     def wtmass(self) -> float | None:

@@ -13,7 +13,7 @@ if TYPE_CHECKING:
     from ..results import GridPointWeight
     from ._source import _Source
     from .eigenvectors import _VectorGroup
-from ._text import (_BANNER_PRODUCT, _BANNER_SIMCENTER, _BANNER_VERSION, _BANNER_VERSION_NX, _BORDER, _CTRL, _END_OF_JOB, _NUMBER_START, _PLAIN_HEADING, _ROOTS, _SE, _SPACED, _STAMP, _SUBCASE, _TITLES, _blank, _float, _heading, _is_int, _is_page_header, _near_title, _spaced_name, _squeeze)
+from ._text import (_SUPER_SUFFIX, _SUPER_SUFFIX_TEXT, _BANNER_PRODUCT, _BANNER_SIMCENTER, _BANNER_VERSION, _BANNER_VERSION_NX, _BORDER, _CTRL, _END_OF_JOB, _NUMBER_START, _PLAIN_HEADING, _ROOTS, _SE, _SPACED, _STAMP, _SUBCASE, _TITLES, _blank, _float, _heading, _is_int, _is_page_header, _near_title, _spaced_name, _squeeze)
 
 class ParserCore:
     """State of one read, the page and table machinery and the dispatch of titles to handlers.
@@ -44,9 +44,11 @@ class ParserCore:
         self.gpwg: list[GridPointWeight] = []
         self.meff: list[dict] = []
         self.cplx: list[dict] = []
-        self.echo: list[str] = []
-        self.echo_next = 1
-        self.echo_done = False
+        self.echoes: dict[int, list[str]] = {}      # sorted bulk echo lines per superelement (SUPER = n)
+        self.echo_done: set[int] = set()
+        self.echo_lines: dict[int, int] = {}
+        self.title_se: int | None = None            # the SUPER = n of the title being read
+        self.in_skipped: str | None = None          # a block not read, open until the next page or block
         self.case_control: list[str] = []
         self.cc_next = 1
         self.last_eigenvalue = (float("nan"), 0)
@@ -80,8 +82,17 @@ class ParserCore:
         if parsed:
             if name not in self.read:
                 self.read.append(name)
-        elif name not in self.skipped:
-            self.skipped[name] = line
+        else:
+            self.in_skipped = name
+            if name not in self.skipped:
+                self.skipped[name] = line
+
+    def header_line_skipped(self, item: tuple[int, str]) -> None:
+        """A text line inside a known table's header that the reader has no use for (a subtitle a
+        version adds): listed in ``blocks_skipped`` under the block's name, never refused."""
+        name = f"{self.block}: {' '.join(item[1].split())[:70]}"
+        if name not in self.skipped:
+            self.skipped[name] = item[0]
 
     def consume_header(self, text: str, row_test=None) -> None:
         """Take the page header's two context lines; update subcase / superelement.
@@ -90,6 +101,7 @@ class ParserCore:
         the table is not taken: a repeated page-header line is thus harmless.
         """
         self.n_pages += 1
+        self.in_skipped = None
         m = _STAMP.search(text) if not self.stamp or self.flavour == "unknown" else None
         if m:
             self.stamp = m.group(2).replace(" ", "")
@@ -181,6 +193,12 @@ class ParserCore:
                 self.cycles_line(lineno, stripped)
                 continue
             key = _squeeze(text)
+            self.title_se = None
+            ms = _SUPER_SUFFIX.search(key) if "SUPER" in key else None
+            if ms:
+                # a title printed per superelement ("...  SUPER = 5"): the title, then its superelement
+                key, self.title_se = key[:ms.start()], int(ms.group(1))
+                text = text[:_SUPER_SUFFIX_TEXT.search(text).start()]
             name = _TITLES.get(key)
             if name is None:
                 near = _near_title(key)
@@ -205,6 +223,7 @@ class ParserCore:
                 continue
             self.block = name
             self.mark(name, True, lineno)
+            self.in_skipped = None
             handler = self.HANDLERS.get(name)
             if handler is not None:
                 handler(self, lineno)
@@ -223,7 +242,12 @@ class ParserCore:
 
     def orphan_check(self, lineno: int, text: str, key: str) -> None:
         """A column header of a block read, met outside that block: its title is damaged or
-        missing, or a table continues on a page the reader did not join. Never skipped."""
+        missing, or a table continues on a page the reader did not join. Never skipped, except
+        inside a block not read (after its title, on the same page): there a header of the same
+        words belongs to that block (``MAXIMUM  DISPLACEMENTS`` prints ``T1 T2 T3 R1 R2 R3``, the
+        unsorted ``INPUT BULK DATA ECHO`` prints ``ENTRY`` / ``COUNT``)."""
+        if self.in_skipped is not None:
+            return
         up = text.upper()
         what = None
         if "MODE" in up and "EXTRACTION" in up and "RADIANS" in up:
@@ -234,7 +258,7 @@ class ParserCore:
             what = "COMPLEX EIGENVALUE SUMMARY"
         elif key in ("MO",) or key.startswith("DEGREESOFFREEDOMSET="):
             what = "WEIGHT CHECK"
-        elif key.startswith("COUNT.1..2..3..") and not self.echo_done:
+        elif key.startswith("COUNT.1..2..3.."):
             what = "SORTED BULK DATA ECHO"
         elif "***" in text and _BORDER.match(text):
             what = "MODAL EFFECTIVE MASS SUMMARY"
@@ -311,6 +335,8 @@ class ParserCore:
                     raise self.error(f"file ends inside the {what} table")
                 self.src.push(nxt)
                 if rows and not _is_page_header(nxt[1]) and not is_row(nxt[1]):
+                    if total and tot is None and nxt[1].split()[:1] == ["TOTAL"]:
+                        continue            # the TOTAL row, printed after a blank line
                     if damaged_like(nxt[1]):
                         raise self.error(f"damaged row: {nxt[1].strip()[:80]!r}", nxt[0])
                     break
@@ -412,7 +438,8 @@ class ParserCore:
             version=self.version or (f"stamp {self.stamp}" if self.stamp else "unknown"),
             eigenvalues=tuple(self._eig_objects()), eigenvectors=tuple(self._vectors(complete)),
             gpwg=tuple(self.gpwg), meffmass=tuple(self._meff_objects()),
-            complex_eigenvalues=tuple(self._complex()), bulk_echo=tuple(self.echo),
+            complex_eigenvalues=tuple(self._complex()), bulk_echo=tuple(self.echoes.get(0, ())),
+            bulk_echoes=tuple((se, tuple(lines)) for se, lines in self.echoes.items()),
             blocks_seen=tuple(self.seen), blocks_read=tuple(self.read),
             n_lines=self.src.lineno, complete=complete, error=error,
             blocks_skipped=tuple(self.skipped.items()), end_of_job=self.end_of_job,

@@ -21,28 +21,48 @@ class EigenvalueBlocks:
     def _eig_row(t):
         return (int(t[0]), int(t[1]), _float(t[2]), _float(t[3]), _float(t[4]), _float(t[5]), _float(t[6]))
 
-    def _eig_header(self) -> str:
-        """After the title: the optional augmentation subtitle and the two header lines."""
-        aug = ""
-        item = self.next_content()
-        if item is None:
-            raise self.error("file ends after the title")
-        up = item[1].upper()
-        if "AUGMENTATION" in up:
-            aug = "before" if "BEFORE" in up else ("after" if "AFTER" in up else "")
+    @staticmethod
+    def _subtitle(text: str) -> str | None:
+        """A parenthesised subtitle under the title (``(BEFORE AUGMENTATION OF RESIDUAL VECTORS)``,
+        ``(ACTUAL MODES USED IN THE DYNAMIC ANALYSIS)``), its words; None for another line."""
+        s = text.strip().lstrip("0").strip()
+        if len(s) > 2 and s[0] == "(" and s[-1] == ")":
+            return " ".join(s[1:-1].split()).upper()
+        return None
+
+    @staticmethod
+    def _augmentation(subtitle: str) -> str:
+        if "AUGMENTATION" not in subtitle:
+            return ""
+        return "before" if "BEFORE" in subtitle else ("after" if "AFTER" in subtitle else "")
+
+    def _eig_header(self, continued: bool = False) -> str:
+        """After the title: a subtitle (optional), text lines a version adds (listed as skipped),
+        the two header lines. Returns the subtitle ("" without one)."""
+        subtitle = ""
+        for k in range(4):
             item = self.next_content()
             if item is None:
                 raise self.error("file ends after the title")
             up = item[1].upper()
-        if not ("MODE" in up and "EXTRACTION" in up):
-            raise self.error(f"expected the column header MODE EXTRACTION ..., found {item[1].strip()[:60]!r}", item[0])
+            if "MODE" in up and "EXTRACTION" in up:
+                break
+            sub = self._subtitle(item[1])
+            if sub is not None and k == 0:
+                subtitle = sub
+                continue
+            if up.split()[:1] and (up.split()[0][:1] in "0123456789-+." or k == 3):
+                raise self.error(f"expected the column header MODE EXTRACTION ..., found {item[1].strip()[:60]!r}"
+                                 + (" on the continued page" if continued else ""), item[0])
+            self.header_line_skipped(item)
         item = self.next_content()
         if item is None or "NO." not in item[1].upper():
             raise self.error("expected the column header line NO. ORDER ...", None if item is None else item[0])
-        return aug
+        return subtitle
 
     def eigenvalues(self, title_line: int) -> None:
-        aug = self._eig_header()
+        subtitle = self._eig_header()
+        aug = self._augmentation(subtitle)
 
         def cont(item) -> bool:
             if _squeeze(item[1]) != "REALEIGENVALUES":
@@ -50,23 +70,14 @@ class EigenvalueBlocks:
             sub = self.next_content()
             if sub is None:
                 raise self.error("file ends after the title")
-            up = sub[1].upper()
-            page_aug = ("before" if "BEFORE" in up else ("after" if "AFTER" in up else "")) if "AUGMENTATION" in up else ""
-            if page_aug != aug:
-                self.src.push(sub)
+            page_sub = self._subtitle(sub[1]) or ""
+            self.src.push(sub)
+            if page_sub != subtitle:
                 return False
-            if "AUGMENTATION" not in up:
-                self.src.push(sub)
-            h1 = self.next_content()
-            if h1 is None or not ("MODE" in h1[1].upper() and "EXTRACTION" in h1[1].upper()):
-                raise self.error("expected the column header MODE EXTRACTION ... on the continued page",
-                                 None if h1 is None else h1[0])
-            h2 = self.next_content()
-            if h2 is None or "NO." not in h2[1].upper():
-                raise self.error("expected the column header line NO. ORDER ...", None if h2 is None else h2[0])
+            self._eig_header(continued=True)
             return True
 
-        key = (self.se, self.subcase, aug)
+        key = (self.se, self.subcase, aug, subtitle)
         rows, lines, _ = self._table_rows(7, self._eig_row, cont, "REAL EIGENVALUES")
         if not rows:
             raise self.error("REAL EIGENVALUES table without rows", title_line)
@@ -79,7 +90,7 @@ class EigenvalueBlocks:
             return
         table = {"key": key, "rows": rows, "lines": lines, "line": title_line}
         self._check_eigen(table)
-        if self.pending_roots is not None and aug in ("", "before"):
+        if self.pending_roots is not None and aug in ("", "before") and "ACTUAL MODES" not in subtitle:
             n, ln = self.pending_roots
             if n != len(rows):
                 raise self.error(f"the table has {len(rows)} modes, line {ln} says NUMBER OF ROOTS FOUND {n}",
@@ -138,9 +149,9 @@ class EigenvalueBlocks:
     def _eig_objects(self):
         for f in self.eig_tables:
             a = np.array(f["rows"], dtype=float).reshape(-1, 7)
-            se, sc, aug = f["key"]
+            se, sc, aug, subtitle = f["key"]
             yield EigenvalueTable(se, sc, aug, a[:, 0].astype(int), a[:, 1].astype(int), a[:, 2].copy(),
-                                  a[:, 3].copy(), a[:, 4].copy(), a[:, 5].copy(), a[:, 6].copy(), f["line"])
+                                  a[:, 3].copy(), a[:, 4].copy(), a[:, 5].copy(), a[:, 6].copy(), f["line"], subtitle=subtitle)
 
     def _complex(self):
         for f in self.cplx:

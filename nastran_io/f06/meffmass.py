@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 
@@ -68,7 +69,7 @@ class MeffmassBlocks:
 
         part = _MEFF_KEYS[name]
         key = (self.se, self.subcase)
-        rows, lines, tot = self._table_rows(8, self._meff_row, cont, name, total=part in ("em", "ew"))
+        rows, lines, tot = self._table_rows(8, self._meff_row, cont, name, total=True)
         if not rows:
             raise self.error(f"{name} table without rows", title_line)
         if part in ("em", "ew") and tot is None:
@@ -126,18 +127,33 @@ class MeffmassBlocks:
         rec[part] = {"rows": rows, "lines": lines, "line": title_line}
 
     def meff_total_fraction(self, title_line: int) -> None:
-        item = self.next_content()
-        if item is None:
-            raise self.error("file ends after the title")
+        """``TOTAL EFFECTIVE MASS FRACTION``: text lines (the reference point, as ``AT REFERENCE
+        POINT n`` or ``REFERENCE POINT AT ORIGIN OF BASIC COORDINATE SYSTEM``, or a subtitle a
+        version adds), the ``T1 .. R3`` header, one row of six values."""
         ref = None
-        mr = _REFPT.search(item[1].upper())
-        if mr:
-            ref = int(mr.group(1))
+        for _ in range(5):
             item = self.next_content()
             if item is None:
-                raise self.error("file ends after the reference point")
-        if item[1].split() != ["T1", "T2", "T3", "R1", "R2", "R3"]:
-            raise self.error(f"expected the column header T1 T2 T3 R1 R2 R3, found {item[1].strip()[:60]!r}", item[0])
+                raise self.error("file ends after the title")
+            if item[1].split() == ["T1", "T2", "T3", "R1", "R2", "R3"]:
+                break
+            up = " ".join(item[1].upper().split())
+            if up[:1] in "0123456789-+." or "E+" in up or "E-" in up:
+                raise self.error(f"expected the column header T1 T2 T3 R1 R2 R3, found {item[1].strip()[:60]!r}",
+                                 item[0])
+            if "REFERENCE POINT" in up:
+                mr = _REFPT.search(up) or re.search(r"REFERENCE POINT\s*=\s*(-?\d+)", up)
+                if mr:
+                    ref = int(mr.group(1))
+                elif "ORIGIN OF BASIC" in up:
+                    ref = 0
+                else:
+                    raise self.error(f"reference point not understood: {item[1].strip()[:60]!r}", item[0])
+                continue
+            self.header_line_skipped(item)
+        else:
+            raise self.error("expected the column header T1 T2 T3 R1 R2 R3 within five lines of the title",
+                             item[0])
         val = self.next_content()
         if val is None:
             raise self.error("file ends before the total effective mass fractions")
