@@ -87,6 +87,11 @@ class Eigenvectors:
         vector does not list a grid).
     scalar_ids : (s,) scalar/extra point ids (the values of one printed line are taken
         as consecutive ids); scalar_values : (N, s).
+    grid_groups : how many times the subcase's vectors were printed for different grids
+        (MSC SOL 145 prints every mode's structural grids, then every mode's aerodynamic
+        grids): the groups are joined, their grids in print order.
+    matched : how the vectors were matched to an eigenvalue table (the table's superelement,
+        subcase and line; said when it is not the vectors' own subcase's).
     """
 
     superelement: int
@@ -100,6 +105,8 @@ class Eigenvectors:
     scalar_values: np.ndarray
     line: int
     units: str = "as printed (normalisation of the run: MASS, MAX or POINT)"
+    grid_groups: int = 1
+    matched: str = ""
 
     def __post_init__(self) -> None:
         _frozen(self.mode, self.eigenvalue, self.cycles, self.grid_ids, self.values,
@@ -135,9 +142,9 @@ class GridPointWeight:
     I_S : (3, 3) inertia about the centre of gravity in S; I_Q : (3,) principal; Q : (3, 3)
         (None when not printed).
     dof_set : ``DEGREES OF FREEDOM SET = X`` of a weight check (``G``, ``N``, ``F``,
-        ``A``, ``V`` ...), None for the grid point weight generator.
+        ``A``, ``V``, ``N+AUTO`` ...), None for the grid point weight generator.
     percent_change : (6,) the diagonal of ``CHANGE WITH RESPECT TO G-SET RIGID BODY
-        MASS/WEIGHT`` in percent, or None.
+        MASS/WEIGHT`` in percent (NaN where the run prints ``.... N/A ....``), or None.
     """
 
     kind: str
@@ -175,18 +182,45 @@ class GridPointWeight:
             out["mass"] = [float(x) for x in self.direction_mass]
             out["center_of_gravity"] = [[float(x) for x in r] for r in self.direction_cg]
         if self.percent_change is not None:
-            out["percent_change_matrix"] = [[float(self.percent_change[i]) if i == j else 0.0
-                                             for j in range(6)] for i in range(6)]
+            out["percent_change_matrix"] = [[(float(self.percent_change[i]) if self.percent_change[i] == self.percent_change[i]
+                                              else None) if i == j else 0.0
+                                             for j in range(6)] for i in range(6)]   # None: printed N/A
         return out
 
     @property
+    def translational_masses(self) -> np.ndarray:
+        """(3,) the mass in X, Y and Z (deck mass units): the printed direction masses, else
+        the translational diagonal of M0."""
+        if self.direction_mass is not None:
+            return np.asarray(self.direction_mass, dtype=float).copy()
+        return np.diag(self.M0)[:3].copy()
+
+    @property
+    def mass_same_in_every_direction(self) -> bool:
+        """True when X, Y and Z carry the same mass (to print precision): a model with mass in
+        some directions only (scalar masses, a planar model) has no single total mass."""
+        m = self.translational_masses
+        return bool(np.all(np.abs(m - m.max()) <= 2e-6 * abs(m.max())))
+
+    @property
     def mass(self) -> float:
-        """Total mass M0[0, 0], deck mass units (WTMASS divided out)."""
+        """Total mass M0[0, 0], deck mass units (WTMASS divided out).
+
+        Raises ``NastranDataError`` when the directions differ (mass in some directions only):
+        then :attr:`translational_masses`, :attr:`direction_mass` and :attr:`direction_cg` say
+        what the run prints."""
+        if not self.mass_same_in_every_direction:
+            m = self.translational_masses
+            raise NastranDataError(
+                f"the weight output (reference point {self.reference_point}, line {self.line}) has mass in some "
+                f"directions only (X {m[0]:.6E}, Y {m[1]:.6E}, Z {m[2]:.6E}): no single total mass; use "
+                f"translational_masses / direction_cg")
         return float(self.M0[0, 0])
 
     @property
     def cg_from_reference(self) -> np.ndarray:
-        """Centre of gravity relative to the reference point (3,), from M0, deck length units."""
+        """Centre of gravity relative to the reference point (3,), from M0, deck length units
+        (a model with mass in some directions only: :attr:`direction_cg`, per direction)."""
         m = self.mass
         if m <= 0.0:
             raise NastranDataError("GPWG mass is not positive: no centre of gravity")
@@ -515,9 +549,14 @@ class F06Result:
         g = [w for w in self.gpwg if w.is_g_set]
         if g:
             w = self.weight()
+            same = w.mass_same_in_every_direction
             out["gpwg"] = {
-                "kind": w.kind, "mass": w.mass, "reference_point": w.reference_point,
-                "center_of_gravity": [float(x) for x in w.cg_from_reference] if w.mass > 0 else None,
+                "kind": w.kind, "reference_point": w.reference_point,
+                "mass": w.mass if same else None,
+                "center_of_gravity": [float(x) for x in w.cg_from_reference] if same and w.mass > 0 else None,
+                "direction_mass": [float(x) for x in w.translational_masses],
+                "direction_cg": None if w.direction_cg is None else [[float(x) for x in r] for r in w.direction_cg],
+                "mass_same_in_every_direction": same,
                 "units": w.units,
             }
         return out

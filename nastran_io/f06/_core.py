@@ -452,7 +452,8 @@ class ParserCore:
         for key in self.group_order:
             g = self.groups[key]
             self.block = "REAL EIGENVECTOR"
-            self._close_vector(g, self.src.lineno)
+            for p in g.passes:
+                self._close_vector(p, self.src.lineno)
             self._check_vectors_against_tables(g)
         self.block = "(between blocks)"
         for rec in self.meff:

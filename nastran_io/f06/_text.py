@@ -15,8 +15,9 @@ _STAMP = re.compile(r"(SIMCENTER NASTRAN|NX NASTRAN|MSC\.NASTRAN|MSC/NASTRAN|MSC
 _SE = re.compile(r"SUPERELEMENT\s+(\d+)\s*$")
 _SUBCASE = re.compile(r"SUBCASE\s+(\d+)\s*$")
 _BANNER_SIMCENTER = re.compile(r"\*\s*\*\s+Simcenter Nastran\s+(\S+)\s+\*\s*\*")
-_BANNER_VERSION = re.compile(r"\*\s*\*\s+Version\s+(\S+)\s+\*\s*\*")
-_BANNER_VERSION_NX = re.compile(r"\*\s*\*\s+VERSION\s+-\s+(\S+)\s+\*\s*\*")
+_BANNER_VERSION = re.compile(r"\*\s*\*\s+Version\s+(\S+(?: \S+)*?)\s+\*\s*\*")
+#: NX banners: "VERSION -  8.5 MP1", "VERSION -   10.2", "VERSION - 1859.0018"
+_BANNER_VERSION_NX = re.compile(r"\*\s*\*\s+VERSION\s+-\s+(\S+(?: \S+)*?)\s+\*\s*\*")
 _BANNER_PRODUCT = re.compile(r"\*\s*\*\s+(M S C[ .]+N a s t r a n|N X   N a s t r a n|Simcenter Nastran)")
 _SPACED = re.compile(r"^[0 ]?\s+((?:[A-Z0-9()/.-] ){3,}[A-Z0-9()/.-](?:\s{2,4}(?:[A-Z0-9()/.-] )*[A-Z0-9()/.-])*)"
                      r"(?:\s+\([A-Z][A-Z0-9 /.-]*\))?\s*$")
@@ -95,6 +96,13 @@ def _float(tok: str) -> float:
         # "nan", "inf", "infinity" are not Nastran numbers
         raise ValueError(f"{tok!r} is not a printed number")
     return v
+
+
+def _same_printed(a: float, b: float) -> bool:
+    """Two printed 7-digit values that are the same number at print precision: they differ by at
+    most one unit in the last digit (relative 1e-6 of the larger, with a margin for the binary
+    conversion), as a title's CYCLES and its table row may (NX 5.1 rounds them separately)."""
+    return a == b or abs(a - b) <= 1.0000001e-6 * max(abs(a), abs(b))
 
 
 def _is_int(tok: str) -> bool:

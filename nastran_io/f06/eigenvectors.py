@@ -9,7 +9,7 @@ import numpy as np
 
 from ..results import Eigenvectors
 from ._kernel import _grid_rows_fast
-from ._text import (_CTRL, _CTRL_B, _END_OF_JOB, _VEC_TITLE, _blank, _float, _is_int, _is_page_header)
+from ._text import (_same_printed, _CTRL, _CTRL_B, _END_OF_JOB, _VEC_TITLE, _blank, _float, _is_int, _is_page_header)
 
 
 class _VectorGroup:
@@ -31,6 +31,11 @@ class _VectorGroup:
         self.count = 0       # grid rows of the open vector
         self.scount = 0      # scalar values of the open vector
         self.open = False
+        #: grid groups: the same modes printed again for other grids (MSC SOL 145 prints the
+        #: structural grids of every mode, then the aerodynamic grids of every mode); this
+        #: group is the first, each later one holds its own grids and values
+        self.passes: list[_VectorGroup] = [self]
+        self.matched = ""    # how the vectors were matched to an eigenvalue table
 
     @property
     def n_grids(self) -> int:
@@ -43,10 +48,17 @@ class EigenvectorBlocks:
 
     # ---- REAL EIGENVECTOR
     def _group(self, key) -> _VectorGroup:
+        """The grid group now printed of (superelement, subcase) ``key``."""
         g = self.groups.get(key)
         if g is None:
             g = self.groups[key] = _VectorGroup(key, self.src.lineno)
             self.group_order.append(key)
+        return g.passes[-1]
+
+    def _new_pass(self, key, line: int) -> _VectorGroup:
+        first = self.groups[key]
+        g = _VectorGroup(key, line)
+        first.passes.append(g)
         return g
 
     def _close_vector(self, g: _VectorGroup, line: int) -> None:
@@ -93,7 +105,9 @@ class EigenvectorBlocks:
         else:
             self._close_vector(g, lineno)
             if mode in g.modes:
-                raise self.error(f"eigenvector {mode} printed twice in subcase {key[1]}", lineno)
+                # printed again: the next grid group of the subcase's vectors (checked when the
+                # groups are joined: the same modes, no grid in two groups)
+                g = self._new_pass(key, lineno)
             g.modes.append(mode)
             g.cycles.append(cycles)
             g.eigenvalues.append(eig)
@@ -270,49 +284,123 @@ class EigenvectorBlocks:
         return ids, np.array(gvals, dtype=np.float64).reshape(-1, 6), sids, svals
 
 
+    @staticmethod
+    def _pass_arrays(g: _VectorGroup):
+        """(grid ids, (N, n, 6) values, scalar ids, (N, s) values) of one grid group; a vector
+        cut by the end of a partial read is padded with NaN."""
+        N = len(g.modes)
+        ids = g.ref_ids if g.ref_ids is not None else (
+            np.concatenate(g.first_ids) if g.first_ids else np.zeros(0, np.int64))
+        sids = g.ref_sids if g.ref_sids is not None else list(g.first_sids)
+        n, s = ids.size, len(sids)
+        vals = np.frombuffer(g.buf, dtype=np.float64) if len(g.buf) else np.zeros(0)
+        svals = np.frombuffer(g.sbuf, dtype=np.float64) if len(g.sbuf) else np.zeros(0)
+        if vals.size != N * n * 6 or svals.size != N * s:
+            v2 = np.full(N * n * 6, np.nan)
+            v2[:min(vals.size, v2.size)] = vals[:v2.size]
+            vals = v2
+            s2 = np.full(N * s, np.nan)
+            s2[:min(svals.size, s2.size)] = svals[:s2.size]
+            svals = s2
+        return ids, vals.reshape(N, n, 6), list(sids), svals.reshape(N, s)
+
+    def _join_passes(self, first: _VectorGroup, complete: bool):
+        """The grid groups of one subcase as one set of vectors: every group must hold the modes
+        of the first (in any order), and no grid or scalar point may be in two groups."""
+        ids, vals, sids, svals = self._pass_arrays(first)
+        for k, g in enumerate(first.passes[1:], start=2):
+            gi, gv, gs, gsv = self._pass_arrays(g)
+            if complete and sorted(g.modes) != sorted(first.modes):
+                missing = sorted(set(first.modes) ^ set(g.modes))
+                self.block = "REAL EIGENVECTOR"
+                raise self.error(f"eigenvectors of subcase {first.key[1]}: grid group {k} (from line {g.line}) holds "
+                                 f"modes {g.modes[0]}..{g.modes[-1]}, the first group {first.modes[0]}.."
+                                 f"{first.modes[-1]} (mode {missing[0]} is in one only): a vector printed twice "
+                                 f"or missing", g.line)
+            order = [g.modes.index(m) if m in g.modes else -1 for m in first.modes]
+            common = np.intersect1d(ids, gi)
+            if common.size or set(sids) & set(gs):
+                self.block = "REAL EIGENVECTOR"
+                what = f"grid {int(common[0])}" if common.size else f"scalar point {sorted(set(sids) & set(gs))[0]}"
+                raise self.error(f"eigenvectors of subcase {first.key[1]}: {what} printed in grid groups 1 and {k}: "
+                                 f"a vector printed twice", g.line)
+            take = np.array([max(o, 0) for o in order], dtype=int)
+            gv, gsv = gv[take], gsv[take]
+            gv[np.array(order) < 0] = np.nan
+            gsv[np.array(order) < 0] = np.nan
+            ids = np.concatenate([ids, gi])
+            vals = np.concatenate([vals, gv], axis=1)
+            sids = sids + gs
+            svals = np.concatenate([svals, gsv], axis=1)
+            for m, c, e in zip(g.modes, g.cycles, g.eigenvalues):
+                if m in first.modes:
+                    j = first.modes.index(m)
+                    if not (_same_printed(c, first.cycles[j]) and (math.isnan(e) or math.isnan(first.eigenvalues[j])
+                                                                    or _same_printed(e, first.eigenvalues[j]))):
+                        self.block = "REAL EIGENVECTOR"
+                        raise self.error(f"eigenvector {m} of subcase {first.key[1]}: grid group {k} prints CYCLES "
+                                         f"{c:.6E}, the first group {first.cycles[j]:.6E}", g.line)
+        return ids, vals, sids, svals
+
     def _vectors(self, complete: bool):
         for key in self.group_order:
             g = self.groups[key]
             if not g.modes:
                 continue
             se, sc = key
-            N = len(g.modes)
-            ids = g.ref_ids if g.ref_ids is not None else (
-                np.concatenate(g.first_ids) if g.first_ids else np.zeros(0, np.int64))
-            sids = g.ref_sids if g.ref_sids is not None else list(g.first_sids)
-            n, s = ids.size, len(sids)
-            vals = np.frombuffer(g.buf, dtype=np.float64) if len(g.buf) else np.zeros(0)
-            svals = np.frombuffer(g.sbuf, dtype=np.float64) if len(g.sbuf) else np.zeros(0)
-            if vals.size != N * n * 6 or svals.size != N * s:
-                # partial result: the open vector was cut; pad it with NaN
-                v2 = np.full(N * n * 6, np.nan)
-                v2[:min(vals.size, v2.size)] = vals[:v2.size]
-                vals = v2
-                s2 = np.full(N * s, np.nan)
-                s2[:min(svals.size, s2.size)] = svals[:s2.size]
-                svals = s2
+            ids, vals, sids, svals = self._join_passes(g, complete)
             yield Eigenvectors(se, sc, np.array(g.modes, dtype=int), np.array(g.eigenvalues, dtype=float),
-                               np.array(g.cycles, dtype=float), ids.astype(int), vals.reshape(N, n, 6),
-                               np.array(sids, dtype=int), svals.reshape(N, s), g.line)
-
+                               np.array(g.cycles, dtype=float), ids.astype(int), vals,
+                               np.array(sids, dtype=int), svals, g.line, grid_groups=len(g.passes),
+                               matched=g.matched)
 
     def _check_vectors_against_tables(self, g: _VectorGroup) -> None:
-        tables = [t for t in self.eig_tables if t["key"][:2] == g.key] or \
-            [t for t in self.eig_tables if t["key"][1] == g.key[1]]
-        if not tables:
-            if self.eig_tables:
-                raise self.error(f"eigenvectors of subcase {g.key[1]} without a REAL EIGENVALUES table of that "
-                                 f"subcase (a page header damaged?)", g.lines[0])
+        """Every vector's mode number, CYCLES and EIGENVALUE are those of a row of an eigenvalue
+        table, compared at print precision (a title and its row may differ in the last digit).
+        The table is the vectors' own subcase's (and superelement's); where there is none (SOL
+        146 prints the table without SUBCASE and the vectors under it; superelement data
+        recovery prints the system modes under the component's label), the table of another
+        subcase or superelement in which every vector finds its row, said in ``matched``."""
+        se, sc = g.key
+        own = [t for t in self.eig_tables if t["key"][:2] == g.key]
+        same_sc = [t for t in self.eig_tables if t["key"][1] == sc and t["key"][:2] != g.key]
+        others = [t for t in self.eig_tables if t["key"][1] != sc and t["key"][:2] != g.key]
+        if not self.eig_tables:
+            g.matched = "no eigenvalue table in the file: not checked"
             return
-        for mode, cyc, eig, ln in zip(g.modes, g.cycles, g.eigenvalues, g.lines):
-            ok = False
+        bad = None
+        for label, tables in ((f"the eigenvalue table of superelement {se}, subcase {sc}", own),
+                              (f"the eigenvalue table of subcase {sc}", same_sc),
+                              ("an eigenvalue table of another subcase or superelement", others)):
             for t in reversed(tables):
-                if 1 <= mode <= len(t["rows"]):
-                    row = t["rows"][mode - 1]
-                    if cyc == row[4] and (math.isnan(eig) or eig == row[2]):
-                        ok = True
-                        break
-            if not ok:
-                raise self.error(f"eigenvector {mode} (CYCLES {cyc:.6E}) matches no row of the REAL EIGENVALUES "
-                                 f"table of subcase {g.key[1]}: the title or the table is damaged", ln)
+                miss = self._vector_miss(g, t)
+                if miss is None:
+                    tse, tsc = t["key"][:2]
+                    g.matched = (f"{label} (superelement {tse}, subcase {tsc}, line {t['line']}) by mode number, "
+                                 f"CYCLES and EIGENVALUE")
+                    if tables is not own:
+                        g.matched += (f": the vectors are printed under superelement {se}, subcase {sc}, which has "
+                                      f"no table of its own")
+                    return
+                if bad is None and tables is own:
+                    bad = miss
+            if tables and tables is own:
+                break       # the vectors' own table exists: they must match it
+        mode, cyc, ln = bad if bad is not None else (g.modes[0], g.cycles[0], g.lines[0])
+        raise self.error(f"eigenvector {mode} (CYCLES {cyc:.6E}) of superelement {se}, subcase {sc} matches no row of "
+                         f"the REAL EIGENVALUES table{'' if own else 's'} of "
+                         f"{'its subcase' if own else 'the file'}: the title or the table is damaged", ln)
 
+    @staticmethod
+    def _vector_miss(g: _VectorGroup, t: dict):
+        """None when every vector of ``g`` (all its grid groups) has its row in table ``t``, else
+        (mode, cycles, line) of the first that has not."""
+        rows = t["rows"]
+        for p in g.passes:
+            for mode, cyc, eig, ln in zip(p.modes, p.cycles, p.eigenvalues, p.lines):
+                if not 1 <= mode <= len(rows):
+                    return mode, cyc, ln
+                row = rows[mode - 1]
+                if not (_same_printed(cyc, row[4]) and (math.isnan(eig) or _same_printed(eig, row[2]))):
+                    return mode, cyc, ln
+        return None

@@ -27,8 +27,8 @@ class WeightBlocks:
                 raise self.error("file ends before REFERENCE POINT")
             up = item[1].upper()
             if "DEGREES OF FREEDOM SET" in up:
-                dof_set = up.split("=", 1)[1].strip() if "=" in up else ""
-                if not re.fullmatch(r"[A-Z]{1,2}", dof_set):
+                dof_set = "".join(up.split("=", 1)[1].split()) if "=" in up else ""
+                if not re.fullmatch(r"[A-Z]{1,2}(?:\+AUTO)?", dof_set):
                     raise self.error(f"DOF set not understood: {item[1].strip()[:60]!r}", item[0])
                 continue
             if "REFERENCE POINT" in up:
@@ -61,6 +61,9 @@ class WeightBlocks:
                     raise self.error("file ends inside the percent-change matrix")
                 body = it[1].strip()
                 toks = body[1:-1].split() if body.startswith("*") and body.endswith("*") else []
+                if toks == ["....", "N/A", "...."]:
+                    pc[r] = np.nan          # not applicable (printed when the G set is not at hand)
+                    continue
                 if len(toks) != 2 or toks[1] != "%":
                     raise self.error(f"malformed percent-change row: {body[:80]!r}", it[0])
                 try:
@@ -114,8 +117,9 @@ class WeightBlocks:
         mine = np.diag(M0)
         ok = base != 0.0
         expect = np.where(ok, 100.0 * (mine / np.where(ok, base, 1.0) - 1.0), pc)
-        if np.any(np.abs(expect - pc) > 0.5 + 1e-3 * np.abs(expect)):
-            k = int(np.argmax(np.abs(expect - pc)))
+        known = ~np.isnan(pc)
+        if np.any(known & (np.abs(expect - pc) > 0.5 + 1e-3 * np.abs(expect))):
+            k = int(np.nanargmax(np.where(known, np.abs(expect - pc), np.nan)))
             raise self.error(f"set {dof_set}: CHANGE WITH RESPECT TO G-SET prints {pc[k]:g} % on row {k + 1}, the M O "
                              f"diagonals give {expect[k]:.2f} %", line)
 
