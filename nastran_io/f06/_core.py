@@ -202,7 +202,7 @@ class ParserCore:
             name = _TITLES.get(key)
             if name is None:
                 near = _near_title(key)
-                if near is not None:
+                if near is not None and self._header_follows():
                     raise self.error(f"a damaged title of {near}: {stripped[:70]!r}", lineno, block=near)
                 self.orphan_check(lineno, text, key)
                 if "ROOTS FOUND" in text:
@@ -216,7 +216,7 @@ class ParserCore:
                     if m and len(key) >= 6:
                         self.mark(_spaced_name(m.group(1)), False, lineno)
                         continue
-                if head[:4] in ("MAXI", "EIGE"):
+                if head[:4] in ("MAXI", "EIGE", "OLOA"):
                     m = _PLAIN_HEADING.match(text)
                     if m:
                         self.mark(" ".join(m.group(1).split()), False, lineno)
@@ -240,6 +240,50 @@ class ParserCore:
             self.block = "REAL EIGENVECTOR"
             raise self.error(f"eigenvector title not understood: {stripped[:80]!r}", lineno)
 
+    def _header_follows(self) -> bool:
+        """Whether one of the next three content lines is the column header of a block read: a
+        line close to a known title is a damaged title only then; another block whose title
+        resembles one (a new version's table) is skipped like any block not read."""
+        taken = []
+        found = False
+        for _ in range(3):
+            item = self.line()
+            if item is None:
+                break
+            taken.append(item)
+            if _blank(item[1]):
+                continue
+            if _is_page_header(item[1]):
+                break
+            if self._header_kind(item[1], _squeeze(item[1])) is not None:
+                found = True
+                break
+        for item in reversed(taken):
+            self.src.push(item)
+        return found
+
+    @staticmethod
+    def _header_kind(text: str, key: str) -> str | None:
+        """The block read whose column header ``text`` is (``key``: squeezed), or None."""
+        up = text.upper()
+        if "MODE" in up and "EXTRACTION" in up and "RADIANS" in up:
+            return "REAL EIGENVALUES"
+        if key.startswith("MODEFREQUENCY") or key.startswith("MODENO.FREQUENCY"):
+            return "MEFFMASS"
+        if "ROOT" in up and "EXTRACTION" in up and "EIGENVALUE" in up:
+            return "COMPLEX EIGENVALUE SUMMARY"
+        if key in ("MO",) or key.startswith("DEGREESOFFREEDOMSET="):
+            return "WEIGHT CHECK"
+        if key.startswith("COUNT.1..2..3.."):
+            return "SORTED BULK DATA ECHO"
+        if "***" in text and _BORDER.match(text):
+            return "MODAL EFFECTIVE MASS SUMMARY"
+        if key == "T1T2T3R1R2R3" or key.startswith("ATREFERENCEPOINT"):
+            return "TOTAL EFFECTIVE MASS FRACTION"
+        if key in ("COMMAND", "CARD", "ENTRY", "COUNT"):
+            return "CASE CONTROL ECHO" if key in ("COMMAND", "COUNT") else "CASE CONTROL ECHO or SORTED BULK DATA ECHO"
+        return None
+
     def orphan_check(self, lineno: int, text: str, key: str) -> None:
         """A column header of a block read, met outside that block: its title is damaged or
         missing, or a table continues on a page the reader did not join. Never skipped, except
@@ -248,24 +292,7 @@ class ParserCore:
         unsorted ``INPUT BULK DATA ECHO`` prints ``ENTRY`` / ``COUNT``)."""
         if self.in_skipped is not None:
             return
-        up = text.upper()
-        what = None
-        if "MODE" in up and "EXTRACTION" in up and "RADIANS" in up:
-            what = "REAL EIGENVALUES"
-        elif key.startswith("MODEFREQUENCY") or key.startswith("MODENO.FREQUENCY"):
-            what = "MEFFMASS"
-        elif "ROOT" in up and "EXTRACTION" in up and "EIGENVALUE" in up:
-            what = "COMPLEX EIGENVALUE SUMMARY"
-        elif key in ("MO",) or key.startswith("DEGREESOFFREEDOMSET="):
-            what = "WEIGHT CHECK"
-        elif key.startswith("COUNT.1..2..3.."):
-            what = "SORTED BULK DATA ECHO"
-        elif "***" in text and _BORDER.match(text):
-            what = "MODAL EFFECTIVE MASS SUMMARY"
-        elif key == "T1T2T3R1R2R3" or key.startswith("ATREFERENCEPOINT"):
-            what = "TOTAL EFFECTIVE MASS FRACTION"
-        elif key in ("COMMAND", "CARD", "ENTRY", "COUNT"):
-            what = "CASE CONTROL ECHO" if key in ("COMMAND", "COUNT") else "CASE CONTROL ECHO or SORTED BULK DATA ECHO"
+        what = self._header_kind(text, key)
         if what is not None:
             raise self.error(f"a {what} column header without its title (title damaged, or a page of the "
                              f"table not joined): {text.strip()[:70]!r}", lineno, block=what)

@@ -20,9 +20,9 @@ _BANNER_VERSION = re.compile(r"\*\s*\*\s+Version\s+(\S+(?: \S+)*?)\s+\*\s*\*")
 _BANNER_VERSION_NX = re.compile(r"\*\s*\*\s+VERSION\s+-\s+(\S+(?: \S+)*?)\s+\*\s*\*")
 _BANNER_PRODUCT = re.compile(r"\*\s*\*\s+(M S C[ .]+N a s t r a n|N X   N a s t r a n|Simcenter Nastran)")
 _SPACED = re.compile(r"^[0 ]?\s+((?:[A-Z0-9()/.-] ){3,}[A-Z0-9()/.-](?:\s{2,4}(?:[A-Z0-9()/.-] )*[A-Z0-9()/.-])*)"
-                     r"(?:\s+\([A-Z][A-Z0-9 /.-]*\))?\s*$")
+                     r"(?:\s+\([A-Z][A-Z0-9 /.-]*\))?(?:\s{3,}[A-Z]+\s*=\s*\S+)?\s*$")
 #: headings of blocks printed without letter spacing (skipped and listed like the others)
-_PLAIN_HEADING = re.compile(r"^[0 ]?\s+(MAXIMUM\s+(?:DISPLACEMENTS|SPCFORCES|APPLIED LOADS|MPCFORCES)|"
+_PLAIN_HEADING = re.compile(r"^[0 ]?\s+(MAXIMUM\s+(?:DISPLACEMENTS|SPCFORCES|APPLIED LOADS|MPCFORCES)|OLOAD\s+RESULTANT|"
                             r"EIGENVALUE ANALYSIS SUMMARY(?:\s+\([A-Z /-]+\))?)\s*$")
 _ECHO_ROW = re.compile(r"^\s+(\d+)-\s?")
 _CC_ROW = re.compile(r"^\s+(\d+)\s{2,}(\S.*)?$")
@@ -117,7 +117,7 @@ def _heading(text: str) -> bool:
     """A letter-spaced or plain block heading (cheap tests first)."""
     s = text.lstrip("0 ")
     return bool((s[1:2] == " " and _SPACED.match(text)) or
-                (s[:4] in ("MAXI", "EIGE") and _PLAIN_HEADING.match(text)))
+                (s[:4] in ("MAXI", "EIGE", "OLOA") and _PLAIN_HEADING.match(text)))
 
 
 def _blank(text: str) -> bool:
