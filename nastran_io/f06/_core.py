@@ -89,8 +89,8 @@ class ParserCore:
 
     def header_line_skipped(self, item: tuple[int, str]) -> None:
         """A text line inside a known table's header that the reader has no use for (a subtitle a
-        version adds): listed in ``blocks_skipped`` under the block's name, never refused."""
-        name = f"{self.block}: {' '.join(item[1].split())[:70]}"
+        version adds): listed in ``blocks_skipped`` with its words and line, never refused."""
+        name = " ".join(item[1][1:].split())[:70]
         if name not in self.skipped:
             self.skipped[name] = item[0]
 

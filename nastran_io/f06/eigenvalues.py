@@ -25,7 +25,7 @@ class EigenvalueBlocks:
     def _subtitle(text: str) -> str | None:
         """A parenthesised subtitle under the title (``(BEFORE AUGMENTATION OF RESIDUAL VECTORS)``,
         ``(ACTUAL MODES USED IN THE DYNAMIC ANALYSIS)``), its words; None for another line."""
-        s = text.strip().lstrip("0").strip()
+        s = text[1:].strip()        # column 1 is carriage control
         if len(s) > 2 and s[0] == "(" and s[-1] == ")":
             return " ".join(s[1:-1].split()).upper()
         return None

@@ -25,7 +25,12 @@ from nastran_io.synthetic import chain_model, run_text, write_superelement_f06
 DATA = Path(__file__).resolve().parents[1] / "data" / "nastran"
 F06_FILES = ["pynastran_beam_modes/beam_modes.f06", "pynastran_ha145e/ha145e.f06",
              "zhaowei_test_case/test_case.f06", "pynastran_actuator_tf/actuator_tf_modeling.f06",
-             "pyyeti_rdop2gpwg/rdop2gpwg_2.f06", "pyyeti_inboard_weightcheck/inboard.out"]
+             "pyyeti_rdop2gpwg/rdop2gpwg_2.f06", "pyyeti_inboard_weightcheck/inboard.out",
+             # real runs of the constructs the reader once refused (real_runs/README.md): unsorted and
+             # per-superelement bulk echoes, SOL 145 subtitles, SOL 146 vectors under another subcase,
+             # mass in one direction only, weight checks with N/A rows
+             "real_runs/cofe__svanberg_beam_modes.f06", "real_runs/pynastran__bah_plane_qhh.f06",
+             "real_runs/pynastran__gloads_bah.f06", "real_runs/pyyeti__cla2020_residual.out"]
 DECKS = ["pynastran_beam_modes/beam_modes.dat", "zhaowei_test_case/test_case.bdf",
          "pyyeti_with_se/with_se.dat", "pynastran_ha145e/ha145e_deck_from_f06_echo.bdf"]
 SOURCES = {name: (DATA / name).read_bytes() for name in F06_FILES + DECKS + ["zhaowei_test_case/test_case.pch"]}
@@ -84,13 +89,13 @@ def _leaves(r: F06Result) -> dict:
 
     for k, t in enumerate(r.eigenvalues):
         p = ("eig", k)
-        out[p + ("key",)] = (t.superelement, t.subcase, t.augmentation)
+        out[p + ("key",)] = (t.superelement, t.subcase, t.augmentation, t.subtitle)
         for name in ("mode", "extraction_order", "eigenvalue", "radians", "cycles", "generalized_mass",
                      "generalized_stiffness"):
             arr(p + (name,), getattr(t, name))
     for k, v in enumerate(r.eigenvectors):
         p = ("vec", k)
-        out[p + ("key",)] = (v.superelement, v.subcase)
+        out[p + ("key",)] = (v.superelement, v.subcase, v.grid_groups)
         for name in ("mode", "eigenvalue", "cycles", "grid_ids", "values", "scalar_ids", "scalar_values"):
             arr(p + (name,), getattr(v, name))
     for k, w in enumerate(r.gpwg):
@@ -113,8 +118,9 @@ def _leaves(r: F06Result) -> dict:
     for k, c in enumerate(r.complex_eigenvalues):
         for name in ("root", "extraction_order", "real", "imag", "cycles", "damping"):
             arr(("cplx", k, name), getattr(c, name))
-    for k, line in enumerate(r.bulk_echo):
-        out[("echo", k)] = line
+    for se, lines in r.bulk_echoes:
+        for k, line in enumerate(lines):
+            out[("echo", se, k)] = line
     for k, line in enumerate(r.case_control):
         out[("cc", k)] = line
     out[("meta",)] = (r.flavour, r.product, r.version)
