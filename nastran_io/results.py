@@ -92,6 +92,7 @@ class Eigenvectors:
         grids): the groups are joined, their grids in print order.
     matched : how the vectors were matched to an eigenvalue table (the table's superelement,
         subcase and line; said when it is not the vectors' own subcase's).
+    matched_table : (superelement, subcase, title line) of that table, or None (no table in the file).
     """
 
     superelement: int
@@ -107,6 +108,7 @@ class Eigenvectors:
     units: str = "as printed (normalisation of the run: MASS, MAX or POINT)"
     grid_groups: int = 1
     matched: str = ""
+    matched_table: tuple[int, int, int] | None = None
 
     def __post_init__(self) -> None:
         _frozen(self.mode, self.eigenvalue, self.cycles, self.grid_ids, self.values,
@@ -519,12 +521,13 @@ class F06Result:
         subcases = []
         for k, t in enumerate(self.eigenvalues):
             n_vec = sum(v.n_modes for v in self.eigenvectors
-                        if v.subcase == t.subcase and v.superelement == t.superelement)
+                        if (v.matched_table == (t.superelement, t.subcase, t.line) if v.matched_table
+                            else (v.superelement, v.subcase) == (t.superelement, t.subcase)))
             key = (t.superelement, t.subcase)
             m = meff_of.get(key) if last_table[key] == k else None
             subcases.append({
                 "id": t.subcase, "superelement": t.superelement, "augmentation": t.augmentation,
-                "n_modes": t.n_modes, "frequencies_hz": [float(x) for x in t.cycles],
+                "subtitle": t.subtitle, "n_modes": t.n_modes, "frequencies_hz": [float(x) for x in t.cycles],
                 "n_eigenvectors": n_vec, "meffmass": None if m is None else m.to_dict(),
             })
         for key, m in meff_of.items():
@@ -536,6 +539,10 @@ class F06Result:
             "file": self.path, "flavour": self.flavour, "product": self.product,
             "version": self.version, "subcases": subcases, "meffmass": bool(self.meffmass),
             "weight_checks": [w.to_dict() for w in self.gpwg],
+            "eigenvectors": [{"subcase": v.subcase, "superelement": v.superelement, "n_modes": v.n_modes,
+                              "n_grids": int(v.grid_ids.size), "n_scalar_points": int(v.scalar_ids.size),
+                              "grid_groups": v.grid_groups, "matched": v.matched} for v in self.eigenvectors],
+            "bulk_echoes": [{"superelement": se, "cards": len(lines)} for se, lines in self.bulk_echoes],
             "complex_roots": sum(int(c.root.size) for c in self.complex_eigenvalues),
             "blocks_seen": list(self.blocks_seen), "blocks_read": list(self.blocks_read),
             "blocks_skipped": [{"name": n, "line": ln} for n, ln in self.blocks_skipped],

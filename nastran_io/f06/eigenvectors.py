@@ -36,6 +36,7 @@ class _VectorGroup:
         #: group is the first, each later one holds its own grids and values
         self.passes: list[_VectorGroup] = [self]
         self.matched = ""    # how the vectors were matched to an eigenvalue table
+        self.matched_table: tuple[int, int, int] | None = None
 
     @property
     def n_grids(self) -> int:
@@ -352,7 +353,7 @@ class EigenvectorBlocks:
             yield Eigenvectors(se, sc, np.array(g.modes, dtype=int), np.array(g.eigenvalues, dtype=float),
                                np.array(g.cycles, dtype=float), ids.astype(int), vals,
                                np.array(sids, dtype=int), svals, g.line, grid_groups=len(g.passes),
-                               matched=g.matched)
+                               matched=g.matched, matched_table=g.matched_table)
 
     def _check_vectors_against_tables(self, g: _VectorGroup) -> None:
         """Every vector's mode number, CYCLES and EIGENVALUE are those of a row of an eigenvalue
@@ -376,6 +377,7 @@ class EigenvectorBlocks:
                 miss = self._vector_miss(g, t)
                 if miss is None:
                     tse, tsc = t["key"][:2]
+                    g.matched_table = (tse, tsc, t["line"])
                     g.matched = (f"{label} (superelement {tse}, subcase {tsc}, line {t['line']}) by mode number, "
                                  f"CYCLES and EIGENVALUE")
                     if tables is not own:
