@@ -281,7 +281,8 @@ class MeffMass:
         :class:`ModalTable` or None when not printed.
     total_effective_mass_fraction : (6,) or None; effective_mass_matrix,
         a_set_rigid_body_mass_matrix : (6, 6) or None.
-    reference_point : grid id of ``AT REFERENCE POINT n`` when printed, else None.
+    reference_point : the MEFFMASS reference point when printed: the grid of ``AT REFERENCE POINT n``, 0 for
+        ``REFERENCE POINT AT ORIGIN OF BASIC COORDINATE SYSTEM``; else None (PARAM GRDPNT says).
     line : line of the first MEFFMASS table of the subcase.
     """
 
