@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nastran_io import NastranParseError, read_f06
+from nastran_io import NastranParseError, parse_f06_text, read_f06
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "nastran"
 
@@ -224,3 +224,15 @@ def test_every_real_run_passes_the_cross_checks(rel):
     assert r.complete and r.eigenvalues
     for t in r.eigenvalues:
         np.testing.assert_array_equal(t.mode, np.arange(1, t.n_modes + 1))
+
+
+def test_nx_banner_versions_with_a_maintenance_pack():
+    # NX banners print "VERSION -   9.1" (inboard.out line 65) and, with a maintenance pack,
+    # "VERSION -  8.5 MP1" (the NX 8.5 banner layout, seen in real runs): the whole label is the version
+    text = (DATA / "pyyeti_inboard_weightcheck/inboard.out").read_text("latin-1")
+    assert read_f06(DATA / "pyyeti_inboard_weightcheck/inboard.out").version == "9.1"
+    line = next(t for t in text.splitlines() if "VERSION -" in t)
+    patched = text.replace(line, line.replace("VERSION -   9.1    ", "VERSION -  8.5 MP1 "), 1)
+    assert "VERSION -  8.5 MP1" in patched
+    r = parse_f06_text(patched, "nx85.out")
+    assert (r.flavour, r.version) == ("NX", "8.5 MP1")
