@@ -179,7 +179,11 @@ def split_cards(lines, file: str, first_line: int = 1):
         start = lineno
         if free and last is not None and last.name == name and any(t in ("=", "==") for t in data):
             # a named free-field card with '=' / '==' copies fields of the card above it
-            data = list(_replicate(last.fields, [t for t in data]))
+            try:
+                data = list(_replicate(last.fields, [t for t in data]))
+            except ValueError as exc:
+                raise NastranParseError(f"replication field is not a number: {exc}", file=file, line=lineno,
+                                        block=name) from None
     card = flush()
     if card is not None:
         yield card

@@ -234,3 +234,14 @@ def test_readme_boundary_conditions_and_sections():
     ha = read_bdf(DATA / "pynastran_ha145e/ha145e_deck_from_f06_echo.bdf")
     assert ha.elements[1].thickness == (0.0, 0.0, 0.041, 0.041) and ha.elements[22].thickness == (0.041, 0.041, 0.0, 0.0)
     assert ha.elements[10].thickness is None
+
+
+def test_replication_in_a_named_free_field_card_that_is_not_a_number(tmp_path):
+    # a named free-field card copying the card above with an increment "*1" of a field that is
+    # not a number (found by the deck fuzzing: a damaged card name before "=,*1,,=,*-300.,=="):
+    # a NastranParseError naming the file and the line, not a bare ValueError
+    deck = tmp_path / "rep.bdf"
+    deck.write_text("BEGIN BULK\nPARAM,WTMASS,.0025\nPARAM,*1,=\nENDDATA\n")
+    with pytest.raises(NastranParseError) as info:
+        read_bdf(deck)
+    assert info.value.line == 3 and "replication" in str(info.value)
