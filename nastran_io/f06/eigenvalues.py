@@ -48,7 +48,7 @@ class EigenvalueBlocks:
             if "MODE" in up and "EXTRACTION" in up:
                 break
             sub = self._subtitle(item[1])
-            if sub is not None and k == 0:
+            if sub is not None and not subtitle:
                 subtitle = sub
                 continue
             if up.split()[:1] and (up.split()[0][:1] in "0123456789-+." or k == 3):
