@@ -13,7 +13,7 @@ if TYPE_CHECKING:
     from ..results import GridPointWeight
     from ._source import _Source
     from .eigenvectors import _VectorGroup
-from ._text import (_SUPER_SUFFIX, _SUPER_SUFFIX_TEXT, _BANNER_PRODUCT, _BANNER_SIMCENTER, _BANNER_VERSION, _BANNER_VERSION_NX, _BORDER, _CTRL, _END_OF_JOB, _NUMBER_START, _PLAIN_HEADING, _ROOTS, _SE, _SPACED, _STAMP, _SUBCASE, _TITLES, _blank, _float, _heading, _is_int, _is_page_header, _near_title, _spaced_name, _squeeze)
+from ._text import (_SUBCASE_AT_COLUMN, _SUPER_SUFFIX, _SUPER_SUFFIX_TEXT, _BANNER_PRODUCT, _BANNER_SIMCENTER, _BANNER_VERSION, _BANNER_VERSION_NX, _BORDER, _CTRL, _END_OF_JOB, _NUMBER_START, _PLAIN_HEADING, _ROOTS, _SE, _SPACED, _STAMP, _SUBCASE, _TITLES, _blank, _float, _heading, _is_int, _is_page_header, _near_title, _spaced_name, _squeeze)
 
 class ParserCore:
     """State of one read, the page and table machinery and the dispatch of titles to handlers.
@@ -125,6 +125,10 @@ class ParserCore:
             if ms:
                 self.se = int(ms.group(1))
             mc = _SUBCASE.search(t)
+            if mc is None and "SUBCASE" in t:
+                mc = _SUBCASE_AT_COLUMN.match(t)
+                if mc is not None and mc.start(1) < 90:
+                    mc = None
             if mc:
                 self.subcase = int(mc.group(1))
 
@@ -169,6 +173,7 @@ class ParserCore:
                 if "COMPLEXEIGENVECTOR" in key:
                     self.mark("COMPLEX EIGENVECTOR", False, lineno)
                     continue
+                self.after_eigenvalue = False
                 self.block = "REAL EIGENVECTOR"
                 self.mark("REAL EIGENVECTOR", True, lineno)
                 self.eigenvector(lineno, text)
@@ -176,7 +181,9 @@ class ParserCore:
                 continue
             if self.after_eigenvalue:
                 self.after_eigenvalue = False
-                if stripped.startswith("POINT ID.") or stripped[:1].isdigit():
+                toks = text[1:].split()
+                if stripped.startswith("POINT ID.") or (len(toks) >= 3 and toks[0].isdigit()
+                                                       and toks[1] in ("G", "S", "E", "H")):
                     self.block = "REAL EIGENVECTOR"
                     raise self.error(f"a vector column header or row after an EIGENVALUE = line, without the "
                                      f"vector's title: {stripped[:60]!r}", lineno)

@@ -89,6 +89,8 @@ class _Source:
             return False
         ms = _SE_B.search(m.group(1))
         mc = _SUBCASE_B.search(m.group(2))
+        if mc is None and b"SUBCASE" in m.group(2):
+            return False        # a label the fixed pattern does not take: the line-by-line path decides
         try:
             ok = ((int(ms.group(1)) if ms else 0) == se and (int(mc.group(1)) if mc else subcase) == subcase
                   and int(m.group(5)) == mode and float(m.group(4)) == cycles

@@ -14,6 +14,9 @@ _STAMP = re.compile(r"(SIMCENTER NASTRAN|NX NASTRAN|MSC\.NASTRAN|MSC/NASTRAN|MSC
                     r"\s+(\d+/\s*\d+/\s*\d+)\s+PAGE", re.IGNORECASE)
 _SE = re.compile(r"SUPERELEMENT\s+(\d+)\s*$")
 _SUBCASE = re.compile(r"SUBCASE\s+(\d+)\s*$")
+#: the subcase label at its print column (about 109) followed by more text: a LABEL's comment cut
+#: at the page width ("SUBCASE 4 $ ADDED FO" in MSC 2005 sbuckl2a); the last such label counts
+_SUBCASE_AT_COLUMN = re.compile(r".*\bSUBCASE\s+(\d+)\b")
 _BANNER_SIMCENTER = re.compile(r"\*\s*\*\s+Simcenter Nastran\s+(\S+)\s+\*\s*\*")
 _BANNER_VERSION = re.compile(r"\*\s*\*\s+Version\s+(\S+(?: \S+)*?)\s+\*\s*\*")
 #: NX banners: "VERSION -  8.5 MP1", "VERSION -   10.2", "VERSION - 1859.0018"
@@ -26,7 +29,9 @@ _PLAIN_HEADING = re.compile(r"^[0 ]?\s+(MAXIMUM\s+(?:DISPLACEMENTS|SPCFORCES|APP
                             r"EIGENVALUE ANALYSIS SUMMARY(?:\s+\([A-Z /-]+\))?)\s*$")
 _ECHO_ROW = re.compile(r"^\s+(\d+)-\s?")
 _CC_ROW = re.compile(r"^\s+(\d+)\s{2,}(\S.*)?$")
-_VEC_TITLE = re.compile(r"^CYCLES=(\S+?)REALEIGENVECTORNO\.(\d+)$")
+#: a real eigenvector title: "CYCLES = f  R E A L   E I G E N V E C T O R   N O .  n" (normal modes),
+#: without CYCLES in buckling runs (SOL 105, 106: the EIGENVALUE line above is the load factor)
+_VEC_TITLE = re.compile(r"^(?:CYCLES=(\S+?))?REALEIGENVECTORNO\.(\d+)$")
 _BORDER = re.compile(r"^\s*\*\*\*\s+\*\*\*\s*$")
 _ROOTS = re.compile(r"NUMBER OF ROOTS FOUND\s*\.+\s*(\d+)\s*$")
 #: a title's superelement suffix, squeezed ("SUPER=5") and as printed ("SUPER    =     5", "SUPER=5")
@@ -103,6 +108,11 @@ def _same_printed(a: float, b: float) -> bool:
     most one unit in the last digit (relative 1e-6 of the larger, with a margin for the binary
     conversion), as a title's CYCLES and its table row may (NX 5.1 rounds them separately)."""
     return a == b or abs(a - b) <= 1.0000001e-6 * max(abs(a), abs(b))
+
+
+def _same_value(a: float, b: float) -> bool:
+    """:func:`_same_printed`, or both not printed (NaN)."""
+    return (a != a and b != b) or _same_printed(a, b)
 
 
 def _is_int(tok: str) -> bool:

@@ -67,6 +67,11 @@ class EchoBlocks:
                 return
             if _blank(t) or s in ("ENTRY", "CARD") or s.startswith("COUNT"):
                 continue
+            key = _squeeze(t)
+            if key.startswith("SORTEDBULKDATAECHO"):
+                m = _SUPER_SUFFIX.search(key)
+                if (int(m.group(1)) if m else 0) == se:
+                    continue        # the title repeated (a page whose header line is missing)
             raise self.error(f"damaged line inside the sorted bulk data echo: {t.strip()[:70]!r}", ln)
 
     def _echo_end(self, se: int, nxt_card: int, enddata: bool = True) -> None:

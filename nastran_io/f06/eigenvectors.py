@@ -9,7 +9,7 @@ import numpy as np
 
 from ..results import Eigenvectors
 from ._kernel import _grid_rows_fast
-from ._text import (_same_printed, _CTRL, _CTRL_B, _END_OF_JOB, _VEC_TITLE, _blank, _float, _is_int, _is_page_header)
+from ._text import (_same_printed, _same_value, _CTRL, _CTRL_B, _END_OF_JOB, _VEC_TITLE, _blank, _float, _is_int, _is_page_header)
 
 
 class _VectorGroup:
@@ -91,7 +91,7 @@ class EigenvectorBlocks:
         if m is None:
             raise self.error(f"eigenvector title not understood: {text.strip()[:80]!r}", lineno)
         try:
-            cycles = _float(m.group(1))
+            cycles = _float(m.group(1)) if m.group(1) is not None else float("nan")
             mode = int(m.group(2))
         except ValueError:
             raise self.error(f"eigenvector title not understood: {text.strip()[:80]!r}", lineno) from None
@@ -101,7 +101,7 @@ class EigenvectorBlocks:
         self.last_eigenvalue = (float("nan"), 0)
         if g.open and g.modes[-1] == mode and self.last_group is g:
             # the next page of the same vector
-            if cycles != g.cycles[-1]:
+            if not _same_value(cycles, g.cycles[-1]):
                 raise self.error(f"eigenvector {mode} continues with CYCLES {cycles:g}, was {g.cycles[-1]:g}", lineno)
         else:
             self._close_vector(g, lineno)
@@ -174,7 +174,8 @@ class EigenvectorBlocks:
                             if prev == prev and e != prev:
                                 raise self.error(f"eigenvector {mode} continues with EIGENVALUE {e:g}, was {prev:g}",
                                                  nxt[0])
-                            if _float(mt.group(1)) != g.cycles[-1]:
+                            if not _same_value(_float(mt.group(1)) if mt.group(1) is not None else float("nan"),
+                                               g.cycles[-1]):
                                 raise self.error(f"eigenvector {mode} continues with CYCLES {mt.group(1)}, was "
                                                  f"{g.cycles[-1]:g}", title[0])
                             self._vector_header()
@@ -336,7 +337,7 @@ class EigenvectorBlocks:
             for m, c, e in zip(g.modes, g.cycles, g.eigenvalues):
                 if m in first.modes:
                     j = first.modes.index(m)
-                    if not (_same_printed(c, first.cycles[j]) and (math.isnan(e) or math.isnan(first.eigenvalues[j])
+                    if not (_same_value(c, first.cycles[j]) and (math.isnan(e) or math.isnan(first.eigenvalues[j])
                                                                     or _same_printed(e, first.eigenvalues[j]))):
                         self.block = "REAL EIGENVECTOR"
                         raise self.error(f"eigenvector {m} of subcase {first.key[1]}: grid group {k} prints CYCLES "
@@ -358,10 +359,12 @@ class EigenvectorBlocks:
     def _check_vectors_against_tables(self, g: _VectorGroup) -> None:
         """Every vector's mode number, CYCLES and EIGENVALUE are those of a row of an eigenvalue
         table, compared at print precision (a title and its row may differ in the last digit).
-        The table is the vectors' own subcase's (and superelement's); where there is none (SOL
+        The table is the vectors' own subcase's (and superelement's); where none matches (SOL
         146 prints the table without SUBCASE and the vectors under it; superelement data
-        recovery prints the system modes under the component's label), the table of another
-        subcase or superelement in which every vector finds its row, said in ``matched``."""
+        recovery prints the system modes under the component's label; a buckling run prints
+        a table without SUBCASE before its vectors), the table of the same subcase, else of
+        another one, in which every vector finds its row, said in ``matched``; a vector that
+        matches no table anywhere is refused."""
         se, sc = g.key
         own = [t for t in self.eig_tables if t["key"][:2] == g.key]
         same_sc = [t for t in self.eig_tables if t["key"][1] == sc and t["key"][:2] != g.key]
@@ -378,16 +381,16 @@ class EigenvectorBlocks:
                 if miss is None:
                     tse, tsc = t["key"][:2]
                     g.matched_table = (tse, tsc, t["line"])
-                    g.matched = (f"{label} (superelement {tse}, subcase {tsc}, line {t['line']}) by mode number, "
-                                 f"CYCLES and EIGENVALUE")
+                    how = ("mode number and EIGENVALUE (buckling vectors print no CYCLES)"
+                           if all(math.isnan(c) for p in g.passes for c in p.cycles) else
+                           "mode number, CYCLES and EIGENVALUE")
+                    g.matched = f"{label} (superelement {tse}, subcase {tsc}, line {t['line']}) by {how}"
                     if tables is not own:
-                        g.matched += (f": the vectors are printed under superelement {se}, subcase {sc}, which has "
-                                      f"no table of its own")
+                        g.matched += (f": the vectors are printed under superelement {se}, subcase {sc}, "
+                                      + ("whose tables they do not match" if own else "which has no table of its own"))
                     return
-                if bad is None and tables is own:
+                if bad is None:
                     bad = miss
-            if tables and tables is own:
-                break       # the vectors' own table exists: they must match it
         mode, cyc, ln = bad if bad is not None else (g.modes[0], g.cycles[0], g.lines[0])
         raise self.error(f"eigenvector {mode} (CYCLES {cyc:.6E}) of superelement {se}, subcase {sc} matches no row of "
                          f"the REAL EIGENVALUES table{'' if own else 's'} of "
@@ -403,6 +406,9 @@ class EigenvectorBlocks:
                 if not 1 <= mode <= len(rows):
                     return mode, cyc, ln
                 row = rows[mode - 1]
-                if not (_same_printed(cyc, row[4]) and (math.isnan(eig) or _same_printed(eig, row[2]))):
+                if math.isnan(cyc):     # a buckling vector: its EIGENVALUE line must match
+                    if math.isnan(eig) or not _same_printed(eig, row[2]):
+                        return mode, cyc, ln
+                elif not (_same_printed(cyc, row[4]) and (math.isnan(eig) or _same_printed(eig, row[2]))):
                     return mode, cyc, ln
         return None

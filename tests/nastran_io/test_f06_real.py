@@ -1,6 +1,7 @@
 """f06 reader against the real runs in tests/data/nastran (facts from its README, read
 from the files themselves: eigenvalue tables, eigenvector blocks, GPWG output)."""
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -236,3 +237,42 @@ def test_nx_banner_versions_with_a_maintenance_pack():
     assert "VERSION -  8.5 MP1" in patched
     r = parse_f06_text(patched, "nx85.out")
     assert (r.flavour, r.version) == ("NX", "8.5 MP1")
+
+
+def test_buckling_vectors_print_no_cycles():
+    # SOL 105 prints "R E A L   E I G E N V E C T O R   N O .  n" without "CYCLES =" (MSC 2005
+    # sbuckl2a); the same run without CYCLES in its titles: the same vectors, CYCLES not printed
+    # (NaN), matched to the table by mode number and EIGENVALUE
+    path = DATA / "pynastran_beam_modes/beam_modes.f06"
+    text = path.read_text("latin-1")
+    ref = read_f06(path).vectors()
+    cut = "\n".join(re.sub(r"^( +)CYCLES = +\S+(?= +R E A L   E I G E N V E C T O R)",
+                           lambda m: " " * len(m.group(0)), t) for t in text.split("\n"))
+    assert cut.count("CYCLES =") == text.count("CYCLES =") - 10
+    v = parse_f06_text(cut, "buckling.f06").vectors()
+    np.testing.assert_array_equal(v.values, ref.values)
+    np.testing.assert_array_equal(v.eigenvalue, ref.eigenvalue)
+    assert np.isnan(v.cycles).all() and "buckling" in v.matched
+    # a damaged EIGENVALUE line then matches no row: refused, not read under a wrong table
+    bad = cut.replace("EIGENVALUE =  8.232777E+06", "EIGENVALUE =  8.232787E+06", 1)
+    with pytest.raises(NastranParseError, match="matches no row"):
+        parse_f06_text(bad, "buckling.f06")
+
+
+def test_subcase_label_with_text_after_it():
+    # a LABEL comment cut at the page width after the subcase label ("SUBCASE 4 $ ADDED FO",
+    # MSC 2005 sbuckl2a): the label still names the subcase of the page
+    from nastran_io.synthetic import chain_model, run_text
+
+    text = run_text(chain_model(10), flavour="MSC", vectors=3)
+    r0 = parse_f06_text(text)
+    i = text.index("R E A L   E I G E N V E C T O R")
+    i = text.rindex("SUBCASE 1\n", 0, i)               # the page header of the first vector
+    j = min(text.index(t, i) for t in ("MODAL PARTICIPATION", "MODAL EFFECTIVE", "END OF JOB") if t in text[i:])
+    j = text.rindex("SUBCASE 1\n", 0, j)               # the vectors' pages only (MEFFMASS keeps its subcase)
+    mid = text[i:j].replace("SUBCASE 1\n", "SUBCASE 7 $ ADDED FO\n")
+    r = parse_f06_text(text[:i] + mid + text[j:])
+    v = r.vectors()
+    assert v.subcase == 7 and r0.vectors().subcase == 1
+    np.testing.assert_array_equal(v.values, r0.vectors().values)
+    assert "subcase 7, which has no table of its own" in v.matched
