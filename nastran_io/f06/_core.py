@@ -301,8 +301,10 @@ class ParserCore:
             return
         what = self._header_kind(text, key)
         if what is not None:
+            hint = "" if (self.n_pages or self.banner_seen) else \
+                " -- no Nastran banner nor page header before it: is this a Nastran f06 at all?"
             raise self.error(f"a {what} column header without its title (title damaged, or a page of the "
-                             f"table not joined): {text.strip()[:70]!r}", lineno, block=what)
+                             f"table not joined): {text.strip()[:70]!r}{hint}", lineno, block=what)
 
     def banner(self, text: str) -> None:
         m = _BANNER_SIMCENTER.search(text)
