@@ -21,7 +21,7 @@ import numpy as np
 
 from .cards import Card, split_cards
 from .errors import NastranDataError, NastranParseError
-from .fields import nastran_float, nastran_int
+from .fields import is_int_token, nastran_float, nastran_int
 
 __all__ = [
     "Grid", "CoordSystem", "Element", "ConcentratedMass", "Material", "Property",
@@ -353,8 +353,8 @@ class _Builder:
         cp_s = c.get(1) or self.grdset[0]
         cd_s = c.get(5) or self.grdset[1]
         ps = c.get(6) or self.grdset[2]
-        cp = nastran_int(cp_s) if cp_s and cp_s.lstrip("+-").isdigit() else (0 if not cp_s else None)
-        cd = nastran_int(cd_s) if cd_s and cd_s.lstrip("+-").isdigit() else (0 if not cd_s else None)
+        cp = nastran_int(cp_s) if cp_s and is_int_token(cp_s.strip()) else (0 if not cp_s else None)
+        cd = nastran_int(cd_s) if cd_s and is_int_token(cd_s.strip()) else (0 if not cd_s else None)
         if cp is None or cd is None:
             raise self._err(c, f"grid {gid}: CP {cp_s!r} or CD {cd_s!r} is not an integer")
         xyz = (self.f(c, 2, 0.0), self.f(c, 3, 0.0), self.f(c, 4, 0.0))
@@ -522,7 +522,7 @@ class _Builder:
         self._pbarl(c)
 
     def _components(self, c: Card, s: str) -> str:
-        if s and not s.isdigit():
+        if s and not all(ch in "0123456" for ch in s):
             raise self._err(c, f"component field {s!r} is not made of digits 1-6")
         return s
 

@@ -13,7 +13,7 @@ if TYPE_CHECKING:
     from ..results import GridPointWeight
     from ._source import _Source
     from .eigenvectors import _VectorGroup
-from ._text import (_SUBCASE_AT_COLUMN, _SUPER_SUFFIX, _SUPER_SUFFIX_TEXT, _BANNER_PRODUCT, _BANNER_SIMCENTER, _BANNER_VERSION, _BANNER_VERSION_NX, _BORDER, _CTRL, _END_OF_JOB, _NUMBER_START, _PLAIN_HEADING, _ROOTS, _SE, _SPACED, _STAMP, _SUBCASE, _TITLES, _blank, _float, _heading, _is_int, _is_page_header, _near_title, _spaced_name, _squeeze)
+from ._text import (_letter_spaced, _SUBCASE_AT_COLUMN, _SUPER_SUFFIX, _SUPER_SUFFIX_TEXT, _BANNER_PRODUCT, _BANNER_SIMCENTER, _BANNER_VERSION, _BANNER_VERSION_NX, _BORDER, _CTRL, _END_OF_JOB, _NUMBER_START, _PLAIN_HEADING, _ROOTS, _SE, _SPACED, _STAMP, _SUBCASE, _TITLES, _blank, _float, _heading, _is_int, _is_page_header, _near_title, _spaced_name, _squeeze)
 
 class ParserCore:
     """State of one read, the page and table machinery and the dispatch of titles to handlers.
@@ -223,6 +223,10 @@ class ParserCore:
                     if m and len(key) >= 6:
                         self.mark(_spaced_name(m.group(1)), False, lineno)
                         continue
+                    loose = _letter_spaced(text)
+                    if loose is not None:
+                        self.mark(loose, False, lineno)
+                        continue
                 if head[:4] in ("MAXI", "EIGE", "OLOA"):
                     m = _PLAIN_HEADING.match(text)
                     if m:
@@ -246,6 +250,9 @@ class ParserCore:
                 difflib.SequenceMatcher(None, stripped.split("=", 1)[0].replace(" ", ""), "CYCLES").ratio() < 1.0:
             self.block = "REAL EIGENVECTOR"
             raise self.error(f"eigenvector title not understood: {stripped[:80]!r}", lineno)
+        if len(rest) > 1:
+            # the modal block titled on this line (G R I D   P O I N T   K I N E T I C   E N E R G Y ...)
+            self.mark(_spaced_name(" " + rest[1]), False, lineno)
 
     def _header_follows(self) -> bool:
         """Whether one of the next three content lines is the column header of a block read: a
@@ -283,6 +290,10 @@ class ParserCore:
             return "WEIGHT CHECK"
         if key.startswith("COUNT.1..2..3.."):
             return "SORTED BULK DATA ECHO"
+        if key.startswith("POINTID.TYPET1T2T3"):
+            # the eigenvector's (other blocks printing it, displacements, SPC forces, complex
+            # vectors, have titles of their own: the header then belongs to a skipped block)
+            return "REAL EIGENVECTOR"
         if "***" in text and _BORDER.match(text):
             return "MODAL EFFECTIVE MASS SUMMARY"
         if key == "T1T2T3R1R2R3" or key.startswith("ATREFERENCEPOINT"):

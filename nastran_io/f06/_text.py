@@ -87,6 +87,21 @@ def _squeeze(text: str) -> str:
     return s[1:] if s.startswith("0") else s
 
 
+def _letter_spaced(text: str) -> str | None:
+    """The name of a letter-spaced heading that :data:`_SPACED` does not take (words five
+    spaces apart, ``G L U E     S L I D E     D I S T A N C E``; a parenthesised part,
+    ``G R O U N D   C H E C K   F O R C E S  ( N + A UT O - S E T )``): most of its tokens single
+    characters, letters among them; None for another line."""
+    toks = text[1:].split()
+    if len(toks) < 6 or toks[:2] == ["*", "*"]:
+        return None     # the banner's lines ("* *   N X   N a s t r a n   * *") are the banner's
+    singles = sum(1 for t in toks if len(t) == 1)
+    letters = sum(1 for t in toks if len(t) == 1 and t.isalpha())
+    if singles < 0.75 * len(toks) or letters < 4:
+        return None
+    return " ".join("".join(w.split()) for w in re.split(r"\s{2,}", text[1:].strip()))[:80]
+
+
 def _spaced_name(text: str) -> str:
     s = re.sub(r"(?<=\S) (?=\S)", "", text.strip().lstrip("0").strip())
     return " ".join(s.split())

@@ -18,7 +18,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from nastran_io import NastranError, parse_f06_text, read_bdf, read_dmig_punch
+from nastran_io import NastranError, NastranParseError, parse_f06_text, read_bdf, read_dmig_punch
 from nastran_io.results import F06Result
 from nastran_io.synthetic import chain_model, run_text, write_superelement_f06
 
@@ -152,6 +152,22 @@ def _meta_explained(new_lines, old_lines) -> bool:
     return any("* *" in t or "PAGE" in t for t in new_lines + old_lines)
 
 
+#: the title and column header of each MEFFMASS table (squeezed), by its key in the leaves
+_MEFF_TITLES = {"participation_factors": "MODALPARTICIPATIONFACTORS", "effective_mass": "MODALEFFECTIVEMASS",
+                "effective_weight": "MODALEFFECTIVEWEIGHT"}
+
+
+def _table_erased(key, old_text: str) -> bool:
+    """A MEFFMASS table gone because its title and its column header were both deleted: its
+    rows stand under no title and are read as those of a block not read. The one loss the
+    reader cannot see (README, "Not checked"); a title deleted alone is refused."""
+    if len(key) < 3 or key[0] != "meff" or key[2] not in _MEFF_TITLES:
+        return False
+    lines = old_text.split("\n")
+    return any(t.lstrip("0") == _MEFF_TITLES[key[2]] for t in lines) and \
+        any(t.lstrip("0").startswith("MODEFREQUENCYT1T2T3R1R2R3") for t in lines)
+
+
 def _check_f06(name: str, case) -> None:
     blob, new_lines, old_lines, cut = case
     try:
@@ -185,7 +201,8 @@ def _check_f06(name: str, case) -> None:
         if key == ("meta",) and _meta_explained(new_lines, old_lines):
             continue
         ok = (b != "<absent>" and _explained(b, new_nums, new_text)) or \
-             (a != "<absent>" and _explained(a, old_nums, old_text))
+             (a != "<absent>" and _explained(a, old_nums, old_text)) or \
+             (b in ("<absent>", None) and _table_erased(key, old_text))
         assert ok, f"{name}: silent change at {key}: {a!r} -> {b!r}"
     # skipped blocks: only names printed on a mutated line may appear or go
     names_ref = sorted(n for n, _ in ORIGINAL[name].blocks_skipped)
@@ -261,7 +278,8 @@ def _check_deck(name: str, blob: bytes) -> None:
                 ids, xyz = m.grids_basic()
                 assert len(ids) == len(m.grids) and np.all(np.isfinite(xyz))
         except NastranError as exc:
-            assert exc.file and str(exc)
+            # a parse error names its file (attribute), a data error in its message
+            assert (exc.file if isinstance(exc, NastranParseError) else str(p) in str(exc)), exc
             return
 
 
