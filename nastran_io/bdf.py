@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 
@@ -174,7 +174,10 @@ class BdfModel:
     rbe2 : RBE2 elements by id.
     spoints : scalar point ids.
     params : PARAM name -> value fields (text).
-    unsupported : card name -> count of the cards that were skipped.
+    unsupported : card name -> count of the cards that were skipped (``PBARL T``: a section
+        type not read).
+    unread_properties : property id -> what it is, for properties read but not understood
+        (a PBARL / PBEAML section other than ROD, TUBE, BAR); :meth:`property_of` names them.
     card_counts : card name -> count of every card read.
     includes : files read through INCLUDE.
     case_control : the case-control lines (between CEND and BEGIN BULK).
@@ -195,6 +198,17 @@ class BdfModel:
     card_counts: Mapping[str, int]
     includes: tuple[str, ...] = ()
     case_control: tuple[str, ...] = ()
+    unread_properties: Mapping[int, str] = field(default_factory=dict)
+
+    def property_of(self, eid: int, pid: int) -> Property:
+        """The property ``pid`` of element ``eid``; ``NastranDataError`` naming why when it is
+        not there (undefined, or a section type the reader does not read)."""
+        prop = self.properties.get(pid)
+        if prop is None:
+            why = self.unread_properties.get(pid)
+            raise NastranDataError(f"{self.path}: element {eid} uses property {pid}, "
+                                   + (f"a {why}: its section is not read" if why else "which is not defined"))
+        return prop
 
     # ---- parameters
     @property
@@ -278,6 +292,7 @@ class _Builder:
         self.spoints: list[int] = []
         self.params: dict[str, tuple[str, ...]] = {}
         self.unsupported: dict[str, int] = {}
+        self.unread_properties: dict[int, str] = {}
         self.counts: dict[str, int] = {}
         self.grdset = ("", "", "")
         self.includes: list[str] = []
@@ -507,7 +522,12 @@ class _Builder:
         sec = c.get(3).upper()
         ndim = {"ROD": 1, "TUBE": 2, "BAR": 2}.get(sec)
         if ndim is None:
-            raise self._err(c, f"section type {sec!r} is not read (ROD, TUBE, BAR are)")
+            # counted, not fatal: the geometry and the other properties stand; what needs this
+            # property's section (mass, stiffness) says it is not read
+            key = f"{c.name} {sec}"
+            self.unsupported[key] = self.unsupported.get(key, 0) + 1
+            self.unread_properties[pid] = f"{c.name} {pid} of section type {sec!r} (ROD, TUBE, BAR are read)"
+            return
         dims = tuple(self.f(c, 8 + k, name=f"DIM{k + 1}") for k in range(ndim))
         nsm = self.f(c, 8 + ndim, 0.0, name="NSM")
         A, I1, I2, J = section_properties(sec, dims)
@@ -608,7 +628,7 @@ class _Builder:
             self.path, ro(self.grids), ro(self.resolve_coords()), ro(self.elements), ro(self.masses),
             ro(self.materials), ro(self.properties), tuple(self.constraints), ro(self.rbe2),
             tuple(self.spoints), ro(self.params), ro(self.unsupported), ro(self.counts),
-            tuple(self.includes), tuple(self.case_control))
+            tuple(self.includes), tuple(self.case_control), ro(self.unread_properties))
 
 
 def section_properties(section: str, dims: tuple[float, ...]) -> tuple[float, float, float, float]:

@@ -70,7 +70,9 @@ def _physical_fields(text: str) -> tuple[str, list[str], bool]:
         return head, data, True
     text = text.expandtabs(8)
     head = text[:8].strip()
-    if head.endswith("*"):
+    if head.endswith("*") or head.startswith("*"):
+        # a large-field line: "GRID*", "GRID   *" (MSC 2019 / Simcenter echoes), or its continuation
+        # "*" or "*000000F" (a continuation marker after the "*")
         data = [text[8 + 16 * i: 24 + 16 * i].strip() for i in range(4)]
     else:
         data = [text[8 + 8 * i: 16 + 8 * i].strip() for i in range(8)]
@@ -174,7 +176,7 @@ def split_cards(lines, file: str, first_line: int = 1):
             raise NastranParseError(
                 f"replication field is not a number: {exc}", file=file, line=lineno, block=last.name
             ) from None
-        name = upper.rstrip("*")
+        name = upper.rstrip("*").rstrip()     # a large-field name printed "MAT1   *" (MSC 2019 echo)
         data = list(fields)
         start = lineno
         if free and last is not None and last.name == name and any(t in ("=", "==") for t in data):

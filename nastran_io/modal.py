@@ -144,10 +144,7 @@ def lumped_mass_matrix(model: BdfModel, grid_ids=None) -> tuple[np.ndarray, np.n
             M[6 * k:6 * k + 3, 6 * k:6 * k + 3] += m * np.eye(3)
 
     def material(pid: int, eid: int):
-        try:
-            prop = model.properties[pid]
-        except KeyError:
-            raise NastranDataError(f"{model.path}: element {eid} refers to undefined property {pid}") from None
+        prop = model.property_of(eid, pid)
         mat = model.materials.get(prop.mid)
         if mat is None and prop.mid:
             raise NastranDataError(f"{model.path}: property {pid} refers to undefined material {prop.mid}")

@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nastran_io import NastranParseError, parse_bdf_lines, read_bdf, read_dmig_punch, read_f06
+from nastran_io import NastranDataError, NastranParseError, parse_bdf_lines, read_bdf, read_dmig_punch, read_f06
 from nastran_io.modal import lumped_mass_matrix, participation_factors, rigid_body_modes, vectors_in_basic
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "nastran"
@@ -245,3 +245,33 @@ def test_replication_in_a_named_free_field_card_that_is_not_a_number(tmp_path):
     with pytest.raises(NastranParseError) as info:
         read_bdf(deck)
     assert info.value.line == 3 and "replication" in str(info.value)
+
+
+def test_large_field_names_and_continuations_as_real_echoes_print_them():
+    # MSC 2019 and Simcenter 2020 sorted echoes print large-field cards as "MAT1   *" and
+    # "GRID   *3 ..." with a continuation "*000000F..." (cofe__svanberg_beam_modes.f06 line 225,
+    # pyyeti__cla2020_residual.out echo card 82): the name is MAT1 / GRID, the continuation four
+    # 16-character fields after its marker
+    lines = ["MAT1   *501             1.44+9                          .33",
+             "*       5.37078819",
+             "GRID   *3               0               0.600000000E+03 0.000000000E+00  000000F",
+             "*000000F0.300000000E+03 0               0               0                000000G"]
+    d = parse_bdf_lines(lines, "echo")
+    assert d.materials[501].rho == pytest.approx(5.37078819, rel=1e-12)
+    assert d.materials[501].E == pytest.approx(1.44e9, rel=1e-12)
+    assert d.grids[3].xyz == pytest.approx((600.0, 0.0, 300.0), rel=1e-12)
+    assert not d.unsupported
+
+
+def test_pbarl_section_not_read_is_counted_and_named_where_used(tmp_path):
+    # NX 5.1 fict_mass prints PBARL T sections (f06 echo): the deck reads (the geometry stands),
+    # the section is counted as unsupported, and the lumped mass that needs it names it
+    from nastran_io.modal import lumped_mass_matrix
+
+    deck = tmp_path / "t.bdf"
+    deck.write_text("BEGIN BULK\nGRID,1,,0.,0.,0.\nGRID,2,,1.,0.,0.\nCBAR,1,7,1,2,0.,1.,0.\n"
+                    "MAT1,3,7.+10,,.3,2700.\nPBARL,7,3,,T\n,.1,.2,.01,.01\nENDDATA\n")
+    m = read_bdf(deck)
+    assert m.unsupported == {"PBARL T": 1} and 7 not in m.properties and len(m.grids) == 2
+    with pytest.raises(NastranDataError, match="property 7, a PBARL 7 of section type 'T'"):
+        lumped_mass_matrix(m)
