@@ -15,7 +15,12 @@ the appendage frame Ra is the Nastran basic frame translated to P, SI units insi
   ``D_P = T^T M0 T`` with T the rigid transformation from P to the reference point; without
   it, the MEFFMASS A-set rigid body mass matrix (run units; it leaves out the mass on the
   constrained degrees of freedom, which moves rigidly with the interface: said in the
-  assumptions); else the rigid mass of the deck's lumped mass matrix.
+  assumptions); else the rigid mass of the deck's lumped mass matrix. ``interface_mass``
+  (M, I11, I22, I33, deck units) is added as a CONM2 on the clamped interface grid would
+  be: it moves with the interface, so it changes neither the cantilever modes nor L_P.
+  A D_P without mass along a direction or without rotational inertia about an axis through
+  the centre of mass (a straight beam of CBAR elements with Nastran's lumped mass has none
+  about its axis) is refused, naming the directions and what to give.
 * L_P: from the MEFFMASS participation factors when printed (``L = Gamma sqrt(m_gen)``;
   the reader has checked them against the effective masses), else ``(Phi^T M R_P)^T``
   from the printed eigenvectors scaled to unit generalised mass and a mass matrix: a DMIG
@@ -52,12 +57,20 @@ from structures.solid import SolidMaterial, SolidMesh, cholesky_solver, mesh_fla
 
 __all__ = ["NastranAppendageSource", "hybrid_from_nastran", "hybrid_from_source",
            "mode_shapes_from_nastran", "NastranRun", "load_run", "DeckRebuild", "spc_components",
-           "frame_from_deck", "plate_solid_from_deck", "run_constraints"]
+           "frame_from_deck", "plate_solid_from_deck", "run_constraints", "check_interface"]
 
 #: relative tolerance of the generalised-mass check of L_P from eigenvectors
 GEN_MASS_RTOL = 0.02
 #: relative tolerance between a stated WTMASS and the MEFFMASS effective mass / weight ratio
 WTMASS_RTOL = 1e-5
+#: a principal mass of D_P below this fraction of the largest, or a principal inertia about the
+#: centre of mass below this fraction of the largest inertia about the interface, is zero to the
+#: printed precision (7 digits; the inertia about the centre of mass is a difference of printed values)
+RIGID_MASS_RTOL = 1e-6
+#: an eigenvalue below this fraction of the median |eigenvalue| of its table (or negative) is a
+#: rigid-body mode: a cantilever has none (0.001 Hz beside modes of 1000 Hz is still a flexible
+#: mode; the median, not the largest, as residual vectors or large-mass SPOINTs print huge ones)
+RIGID_MODE_RTOL = 1e-12
 
 
 class NastranRun:
@@ -174,16 +187,39 @@ def run_constraints(run: NastranRun) -> tuple[dict[int, str], dict[int, str]] | 
     return spc, {g: "".join(sorted(v)) for g, v in sorted(sup.items())}
 
 
-def _check_interface(run: NastranRun, P: int, meff_ref: int | None, require: bool, notes: list[str]) -> None:
-    """The interface grid must be where the run is clamped (see the module docstring)."""
+def check_interface(run: NastranRun, P: int, meff_ref: int | None, require: bool, notes: list[str]) -> None:
+    """The interface grid must be where the run is clamped (see the module docstring).
+
+    Parameters
+    ----------
+    run : the parsed run (:func:`load_run`).
+    P : the interface grid (0: the basic origin).
+    meff_ref : the MEFFMASS reference point, or None.
+    require : refuse an interface the run does not clamp (else a ``WARNING:`` note).
+    notes : the list the statements are appended to.
+
+    Returns
+    -------
+    None; what was found (clamped, constrained elsewhere, unknown) is appended to ``notes``.
+
+    Raises
+    ------
+    NastranDataError
+        With ``require``, when the run's constraints do not clamp P in 123456.
+    """
     info = run_constraints(run)
     if info is None:
         why = ("its sorted bulk echo holds PARAM cards only" if run.params_only
                else "neither a deck nor a bulk echo is available")
         if meff_ref is not None and meff_ref != P:
-            notes.append(f"WARNING: the run's constraints are unknown ({why}) and the MEFFMASS reference point is grid "
-                         f"{meff_ref}, not the interface grid {P}: if the run is not clamped at grid {P} its "
-                         f"participation factors are not those of the cantilever at {P}; give the deck to check")
+            notes.append(f"WARNING: the run's constraints are unknown ({why}) and the MEFFMASS reference point is "
+                         f"{_where(meff_ref)}, not the interface {_where(P)}: if the run is not clamped at {_where(P)} "
+                         f"its participation factors are not those of the cantilever at {_where(P)}; give the deck to "
+                         "check")
+        elif P == 0:
+            notes.append(f"the run's constraints are unknown ({why}): the interface is the basic origin (grid 0), the "
+                         "MEFFMASS reference point; D_P and L_P there are those of the cantilever at its clamped "
+                         "grid moved rigidly to the origin, valid when the constraints clamp a rigid interface")
         else:
             notes.append(f"the run's constraints are unknown ({why}): taken to be clamped at the interface grid {P}"
                          + (" (the MEFFMASS reference point)" if meff_ref == P else ""))
@@ -193,12 +229,16 @@ def _check_interface(run: NastranRun, P: int, meff_ref: int | None, require: boo
     if comps != "123456":
         where = ", ".join(f"{g} ({c})" for g, c in spc.items()) or "no grid"
         msg = (f"{run.f06.path}: the run is constrained at grid(s) {where}"
-               + (f" and SUPORT {sup}" if sup else "") + f"; the interface grid {P} is "
+               + (f" and SUPORT {sup}" if sup else "") + f"; the interface {_where(P)} is "
                + ("not constrained" if not comps else f"constrained in {comps} only")
-               + f": the modes are not those of the appendage clamped at grid {P}, so its participation factors "
-               f"at {P} mean something else")
+               + f": the modes are not those of the appendage clamped at {_where(P)}, so its participation factors "
+               "there mean something else")
         if require:
-            raise NastranDataError(msg + f"; take the clamped grid as the interface, or rerun clamped at {P}")
+            clamped = [g for g, c in spc.items() if c == "123456"]
+            hint = (f"take the clamped grid {clamped[0]} as the interface" if len(clamped) == 1 else
+                    f"take one of the clamped grids {clamped} as the interface" if clamped else
+                    "no grid is clamped in 123456 (a free or symmetric model: not a cantilever)")
+            raise NastranDataError(msg + f"; {hint}, or rerun clamped at {_where(P)}")
         notes.append("WARNING: " + msg)
         return
     others = [g for g, c in spc.items() if g != P and set(c) & set("123")]
@@ -209,6 +249,125 @@ def _check_interface(run: NastranRun, P: int, meff_ref: int | None, require: boo
         notes.append(f"SUPORT at {sup}")
 
 
+def _where(P: int) -> str:
+    """The interface point in words: ``grid P``, or the basic origin for P = 0."""
+    return f"grid {P}" if P > 0 else "the basic origin (grid 0)"
+
+
+def _direction(v) -> str:
+    """A unit vector in words: ``x``, ``y``, ``z`` when it is one of the basic axes, else its components."""
+    v = np.asarray(v, float)
+    k = int(np.argmax(np.abs(v)))
+    if abs(v[k]) > 1.0 - 1e-6:
+        return "xyz"[k]
+    v = v * np.sign(v[k])
+    return "(" + ", ".join(f"{x:.3g}" for x in v) + ")"
+
+
+def _interface_mass_matrix(interface_mass, wtmass: float) -> np.ndarray:
+    """6x6 rigid mass (run units) of ``interface_mass`` = (M, I11, I22, I33) in deck units at the interface."""
+    try:
+        vals = np.array(interface_mass, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        vals = np.array([np.nan])
+    if vals.size != 4 or not np.all(np.isfinite(vals)) or np.any(vals < 0.0) or not np.any(vals > 0.0):
+        raise NastranDataError(
+            f"interface_mass = {interface_mass!r}: must be four numbers M, I11, I22, I33 >= 0, not all zero "
+            "(mass and inertias about the interface grid along the basic axes, deck units, as on a CONM2)")
+    return wtmass * np.diag(np.r_[np.full(3, vals[0]), vals[1:]])
+
+
+def _rigid_mass_gaps(D) -> tuple[list[np.ndarray], list[np.ndarray], np.ndarray, np.ndarray]:
+    """Directions in which the rigid-body mass ``D`` (6x6 at P) has no mass, and axes through the
+    centre of mass about which it has no rotational inertia (to :data:`RIGID_MASS_RTOL`).
+
+    Returns
+    -------
+    (directions without mass, axes without inertia, centre of mass from P (3,) (NaN if undefined),
+    principal inertias about the centre of mass (3,)).
+    """
+    D = 0.5 * (np.asarray(D, float) + np.asarray(D, float).T)
+    Dt, C, Dr = D[:3, :3], D[3:, :3], D[3:, 3:]
+    mt, Vt = np.linalg.eigh(Dt)
+    top = float(mt.max())
+    no_mass = [Vt[:, k] for k in range(3) if mt[k] <= RIGID_MASS_RTOL * top] if top > 0.0 else list(np.eye(3))
+    # inertia about the centre of mass: the Schur complement of the translational block (on the
+    # directions that have mass; C = m skew(c) for a mass isotropic in translation)
+    J = Dr - C @ np.linalg.pinv(Dt, rcond=RIGID_MASS_RTOL) @ C.T
+    lam, V = np.linalg.eigh(0.5 * (J + J.T))
+    scale = max(float(np.linalg.eigvalsh(Dr).max()), 0.0)
+    no_inertia = [V[:, k] for k in range(3) if lam[k] <= RIGID_MASS_RTOL * scale] if scale > 0.0 else list(np.eye(3))
+    m = float(np.trace(Dt)) / 3.0
+    c = np.array([C[2, 1], C[0, 2], C[1, 0]]) / m if not no_mass and m > 0.0 else np.full(3, np.nan)
+    return no_mass, no_inertia, c, lam
+
+
+def _check_rigid_mass(run: NastranRun, P: int, D: np.ndarray, source: str) -> None:
+    """Refuse a singular rigid-body mass D_P (run units), saying which directions lack mass or
+    inertia, why, and what to give."""
+    no_mass, no_inertia, c, lam = _rigid_mass_gaps(D)
+    if not no_mass and not no_inertia:
+        return
+    parts = []
+    if no_mass:
+        parts.append("no mass along " + " and ".join(_direction(v) for v in no_mass))
+    if no_inertia:
+        about = " and ".join(_direction(v) for v in no_inertia)
+        where = ("" if np.any(np.isnan(c)) else
+                 " through the centre of mass, at (" + ", ".join(f"{x:.6g}" for x in c)
+                 + f") from {_where(P)} (run length units)")
+        parts.append(f"no rotational inertia about {about}{where}")
+    why = []
+    if no_inertia and not no_mass and len(no_inertia) == 1:
+        why.append(f"the mass lies on the line along {_direction(no_inertia[0])} through the centre of mass with no "
+                   "inertia about it: a straight beam of CBAR or CBEAM elements with Nastran's lumped mass (a "
+                   "CBAR's lumped mass has no torsional inertia) and CONM2s without inertia about that axis")
+    elif no_inertia and not no_mass:
+        why.append("all the mass is at the centre of mass, without rotational inertia (point masses)")
+    if no_mass:
+        why.append("the run's mass acts on some components only (scalar masses such as CMASS or DMIG, or a "
+                   "GPWG with direction masses that differ)")
+    deck = run.deck
+    if deck is not None and not run.params_only:
+        counts: dict[str, int] = {}
+        for e in deck.elements.values():
+            counts[e.type] = counts.get(e.type, 0) + 1
+        if deck.masses:
+            counts["CONM2"] = len(deck.masses)
+        scalar = {k: int(n) for k, n in deck.unsupported.items()
+                  if k in ("CMASS1", "CMASS2", "CMASS3", "CMASS4", "CONM1", "DMIG")}
+        if counts or scalar:
+            coup = deck.params.get("COUPMASS")
+            why.append(f"the {run.deck_source} has " + ", ".join(f"{n} {t}" for t, n in sorted(counts.items()))
+                       + (", " if counts and scalar else "")
+                       + ", ".join(f"{n} {t}" for t, n in sorted(scalar.items()))
+                       + (" (CMASS, CONM1 and DMIG cards are not read here: their mass is in the printed weight "
+                          "output only)" if scalar else "")
+                       + (("; PARAM COUPMASS" if coup else "; no PARAM COUPMASS (lumped mass)")
+                          if {"CBAR", "CBEAM", "CROD"} & set(counts) else ""))
+    lam_txt = ", ".join(f"{x:.4g}" for x in lam)
+    raise NastranDataError(
+        f"{run.f06.path}: the rigid-body mass D_P at {_where(P)} ({source}) is singular: " + "; ".join(parts)
+        + f" (principal inertias about the centre of mass {lam_txt}, run units). Why: " + "; ".join(why)
+        + ". The hybrid model needs a positive-definite D_P: give the missing mass and inertia at the interface, "
+        "interface_mass = (M, I11, I22, I33) in deck units about the interface grid along the basic axes "
+        "(mbs-jitter nastran --interface-mass M,I11,I22,I33; scenario key interface_mass), added as a CONM2 on the "
+        "clamped interface grid would be, which changes neither the cantilever modes nor L_P (e.g. the beam's "
+        "rho J L about its axis); or rerun with that inertia in the model (CONM2 inertia, CBEAM / PBEAM whose "
+        "lumped mass carries rho (I1 + I2) L about the axis, PBEAM NSI)")
+
+
+def _table_vectors(run: NastranRun, table) -> list:
+    """The eigenvector blocks of an eigenvalue table: those the reader matched to it
+    (``Eigenvectors.matched_table``: a SOL 146 run prints the table without SUBCASE and the
+    vectors under SUBCASE 10, a superelement run the system modes under the component's
+    label), else those printed under its subcase and superelement."""
+    key = (table.superelement, table.subcase, table.line)
+    hits = [e for e in run.f06.eigenvectors if e.matched_table == key]
+    return hits or [e for e in run.f06.eigenvectors
+                    if e.subcase == table.subcase and e.superelement == table.superelement]
+
+
 def _select_modes(run: NastranRun, subcase: int | None, n_modes: int | None, meff=None):
     table = run.f06.modes(subcase)
     n_avail = table.n_modes
@@ -217,8 +376,7 @@ def _select_modes(run: NastranRun, subcase: int | None, n_modes: int | None, mef
             n_modes = min(meff.n_modes, n_avail)      # MEFFMASS: every mode of its tables
         else:
             # the leading modes that have printed eigenvectors (all of them without vectors)
-            printed = {int(v) for e in run.f06.eigenvectors
-                       if e.subcase == table.subcase and e.superelement == table.superelement for v in e.mode}
+            printed = {int(v) for e in _table_vectors(run, table) for v in e.mode}
             n_modes = n_avail
             if printed:
                 n_modes = next((k for k, m in enumerate(table.mode) if int(m) not in printed), n_avail)
@@ -229,7 +387,11 @@ def _select_modes(run: NastranRun, subcase: int | None, n_modes: int | None, mef
 
 
 def _vector_block(run: NastranRun, table, n_modes: int):
-    vecs = run.f06.vectors(table.subcase, table.superelement)
+    blocks = _table_vectors(run, table)
+    if not blocks:
+        raise NastranDataError(f"{run.f06.path}: no REAL EIGENVECTOR output for the modes of subcase {table.subcase}"
+                               f" (superelement {table.superelement})")
+    vecs = blocks[-1]
     pos = {int(m): k for k, m in enumerate(vecs.mode)}
     missing = [int(m) for m in table.mode[:n_modes] if int(m) not in pos]
     if missing:
@@ -273,6 +435,10 @@ def _factors_from_meff(run, table, n_modes, meff, notes) -> np.ndarray:
 
 def _factors_from_vectors(run, table, n_modes, ref_point_xyz, wtmass, punch, matrix_name, notes):
     vecs, phi = _vector_block(run, table, n_modes)
+    if (vecs.subcase, vecs.superelement) != (table.subcase, table.superelement):
+        notes.append(f"eigenvectors printed under subcase {vecs.subcase} (superelement {vecs.superelement}): their "
+                     f"EIGENVALUEs are those of the table of subcase {table.subcase} (superelement "
+                     f"{table.superelement})")
     gm_printed = np.ones(n_modes)  # phi is scaled to unit generalised mass
     if punch is not None:
         mats = read_dmig_punch(punch)
@@ -329,6 +495,7 @@ def hybrid_from_nastran(
     name: str | None = None,
     with_shapes: bool = True,
     require_clamped_interface: bool = True,
+    interface_mass=None,
 ) -> CantileverHybridModel:
     """Cantilever hybrid model of a Nastran normal-modes run at ``interface_grid``.
 
@@ -348,6 +515,11 @@ def hybrid_from_nastran(
     with_shapes : attach mode shapes on the grid geometry when a deck and eigenvectors are available.
     require_clamped_interface : refuse a run whose constraints do not clamp the interface grid
         (False: build it anyway, with a ``WARNING:`` assumption).
+    interface_mass : (M, I11, I22, I33) in deck units (multiplied by WTMASS, like a CONM2): a
+        mass and inertias about the interface grid along the basic axes added to D_P, as a
+        CONM2 on the clamped interface grid would be (it moves with the interface: the
+        cantilever modes and L_P are unchanged). For a run whose D_P lacks them (a planar
+        CBAR model has no inertia about the beam axis).
 
     Returns
     -------
@@ -357,7 +529,9 @@ def hybrid_from_nastran(
 
     Raises
     ------
-    NastranParseError, NastranDataError, HybridModelError (all ValueError).
+    NastranParseError, NastranDataError, HybridModelError (all ValueError). A singular D_P
+    (no mass along a direction, no rotational inertia about an axis through the centre of
+    mass) is a NastranDataError naming the directions, the likely cause and what to give.
     """
     u = NastranUnits.preset(units) if isinstance(units, str) else units
     run = load_run(f06, bdf)
@@ -376,21 +550,31 @@ def hybrid_from_nastran(
         k = int(np.flatnonzero(omega <= 0.0)[0])
         raise NastranDataError(f"{run.f06.path}: mode {int(table.mode[k])} has zero frequency: the run is not "
                                f"a cantilever at grid {interface_grid}")
+    lam = np.asarray(table.eigenvalue[:n], float)
+    rigid = np.flatnonzero(lam <= RIGID_MODE_RTOL * float(np.median(np.abs(table.eigenvalue))))
+    if rigid.size:
+        k = int(rigid[0])
+        raise NastranDataError(
+            f"{run.f06.path}: mode {int(table.mode[k])} has eigenvalue {lam[k]:.6E} (rad/s)^2 "
+            + ("< 0" if lam[k] < 0 else f"<= {RIGID_MODE_RTOL:g} x the median of the table")
+            + f": a rigid-body mode ({rigid.size} such in subcase {table.subcase}), so the run is free or "
+            f"supported (SUPORT), not a cantilever at {_where(P)}: rerun it clamped at the interface grid")
     grd = run.deck.grdpnt if run.deck is not None else -1
     gpwg = [w for w in run.f06.gpwg if w.is_g_set]
     mref = None
     if meff is not None:
         mref = meff.reference_point if meff.reference_point is not None else (
             grd if grd >= 0 else (run.f06.weight().reference_point if gpwg else 0))
-    _check_interface(run, P, mref, require_clamped_interface, notes)
+    check_interface(run, P, mref, require_clamped_interface, notes)
     aset = meff.a_set_rigid_body_mass_matrix if meff is not None else None
-    w = _wtmass(run, wtmass, meff, notes, needed=bool(gpwg) or aset is None or
+    w = _wtmass(run, wtmass, meff, notes, needed=bool(gpwg) or aset is None or interface_mass is not None or
                 meff is None or meff.participation_factors is None)
     # rigid mass at its reference point, then moved to P
     if gpwg:
         gw = run.f06.weight()
         r_ref = _relative(run, gw.reference_point, P, "GPWG reference")
         D_ref = w * np.asarray(gw.M0)
+        d_source = f"{gw.kind} M0 x WTMASS"
         notes.append(f"D_P from the {gw.kind} M0 (reference point {gw.reference_point}) x WTMASS")
         if aset is not None:
             dm = D_ref[0, 0] - aset[0, 0]
@@ -399,6 +583,7 @@ def hybrid_from_nastran(
     elif aset is not None:
         r_ref = _relative(run, mref, P, "MEFFMASS reference")
         D_ref = np.asarray(aset, dtype=float)
+        d_source = "MEFFMASS A-SET RIGID BODY MASS MATRIX"
         notes.append(f"D_P from the MEFFMASS A-SET RIGID BODY MASS MATRIX (reference point {mref}, run units, WTMASS "
                      "applied): it excludes the mass on the constrained degrees of freedom (the interface grid's own "
                      "mass), which D_P then lacks")
@@ -409,14 +594,30 @@ def hybrid_from_nastran(
                                                              if run.params_only else ""))
         r_ref = np.zeros(3)
         D_ref = _rigid_mass_from_deck(run, _position(run, P, "interface"), w)
+        d_source = "the deck's lumped mass x WTMASS"
         notes.append("D_P from the deck's lumped mass matrix x WTMASS")
     T = rigid_transform(r_ref)
     D_P = T.T @ D_ref @ T
+    if interface_mass is not None:
+        D_P = D_P + _interface_mass_matrix(interface_mass, w)
+        m_i = [float(x) for x in np.asarray(interface_mass, float).reshape(-1)]
+        notes.append(f"interface mass added to D_P at {_where(P)}: M = {m_i[0]:g}, I11, I22, I33 = {m_i[1]:g}, "
+                     f"{m_i[2]:g}, {m_i[3]:g} (deck units x WTMASS), as a CONM2 on the clamped interface grid: the "
+                     "cantilever modes and L_P are unchanged")
+        d_source += " + interface_mass"
+    _check_rigid_mass(run, P, D_P, d_source)
     if meff is not None and meff.participation_factors is not None:
         r_m = _relative(run, mref, P, "MEFFMASS reference")
         L_ref = _factors_from_meff(run, table, n, meff, notes)
         notes.append(f"L_P from the MEFFMASS participation factors (reference grid {mref})")
     else:
+        if not _table_vectors(run, table):
+            printed = ("MEFFMASS without participation factors (SUMMARY / FRACSUM only: their signs are not "
+                       "printed)" if run.f06.meff(table.subcase, table.superelement) is not None else "no MEFFMASS")
+            raise NastranDataError(
+                f"{run.f06.path}: L_P cannot be formed: the run prints {printed} and no eigenvector of subcase "
+                f"{table.subcase}; rerun with MEFFMASS(PRINT,PARTFAC) = YES, or with DISPLACEMENT = ALL and the "
+                "deck (or a DMIG mass matrix)")
         r_m = np.zeros(3)
         ref_xyz = _position(run, P, "interface")
         L_ref = _factors_from_vectors(run, table, n, ref_xyz, w, punch, mass_matrix, notes)
@@ -429,8 +630,7 @@ def hybrid_from_nastran(
                     if table.augmentation == "after" else ""))
     shapes = None
     if with_shapes and run.deck is not None and not run.params_only and run.f06.eigenvectors:
-        printed = {int(m) for e in run.f06.eigenvectors
-                   if e.subcase == table.subcase and e.superelement == table.superelement for m in e.mode}
+        printed = {int(m) for e in _table_vectors(run, table) for m in e.mode}
         if all(int(m) in printed for m in table.mode[:n]):
             shapes = mode_shapes_from_nastran(run, interface_grid=interface_grid, units=u,
                                               n_modes=n, subcase=table.subcase)
@@ -502,7 +702,8 @@ class NastranAppendageSource(BaseModel):
 
     Paths are relative to the scenario file. ``units`` is required (a Nastran run does
     not state its units): a preset name (``SI``, ``mm-t-s``, ``mm-kg-s``, ``in-lbf-s``...)
-    or ``{length_m, mass_kg, time_s}``.
+    or ``{length_m, mass_kg, time_s}``. ``interface_mass = [M, I11, I22, I33]`` (deck units)
+    adds a mass and inertias at the interface grid (see :func:`hybrid_from_nastran`).
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -518,6 +719,7 @@ class NastranAppendageSource(BaseModel):
     subcase: int | None = Field(default=None, ge=1)
     wtmass: float | None = Field(default=None, gt=0.0)
     require_clamped_interface: bool = True
+    interface_mass: tuple[float, float, float, float] | None = None
 
 
 def hybrid_from_source(name: str, source: NastranAppendageSource | dict, base_dir=None) -> CantileverHybridModel:
@@ -551,7 +753,8 @@ def hybrid_from_source(name: str, source: NastranAppendageSource | dict, base_di
     return hybrid_from_nastran(
         path(src.f06), interface_grid=src.interface_grid, units=units, zeta=src.zeta, bdf=path(src.bdf),
         punch=path(src.punch), mass_matrix=src.mass_matrix, n_modes=src.n_modes, subcase=src.subcase,
-        wtmass=src.wtmass, name=name, require_clamped_interface=src.require_clamped_interface)
+        wtmass=src.wtmass, name=name, require_clamped_interface=src.require_clamped_interface,
+        interface_mass=src.interface_mass)
 
 
 # --------------------------------------------------------------------------------------------
@@ -659,10 +862,7 @@ def spc_components(deck: BdfModel, spc_set: int | None = None) -> dict[int, str]
 
 
 def _beam_section(deck: BdfModel, e, u: NastranUnits, lumped: bool) -> BeamSection:
-    try:
-        p = deck.properties[e.pid]
-    except KeyError:
-        raise NastranDataError(f"{deck.path}: element {e.id} refers to undefined property {e.pid}") from None
+    p = deck.property_of(e.id, e.pid)
     if p.type not in ("PBAR", "PBARL", "PBEAM", "PBEAML"):
         raise NastranDataError(f"{deck.path}: {e.type} {e.id}: property {p.type} {p.id} is not a bar/beam property")
     if p.I12 != 0.0:

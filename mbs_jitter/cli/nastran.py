@@ -64,15 +64,36 @@ def _table(summary: dict) -> str:
     return "\n".join(lines)
 
 
+def _four_numbers(option: str, text: str | None) -> tuple[float, ...] | None:
+    """``"M,I11,I22,I33"`` as four floats (None stays None); anything else is an OptionError naming ``option``."""
+    from mbs_jitter.jobs._base import OptionError
+
+    if text is None:
+        return None
+    try:
+        vals = tuple(float(x) for x in text.split(","))
+    except ValueError:
+        vals = ()
+    if len(vals) != 4:
+        raise OptionError(option, text, "four numbers separated by commas, M,I11,I22,I33 (deck units)")
+    return vals
+
+
 def command(
     file: Path = typer.Argument(..., help="f06 file of a normal-modes run."),
     deck: Optional[Path] = typer.Option(None, "--deck", help="The run's bulk-data deck (bdf/dat)."),
-    interface: Optional[int] = typer.Option(None, "--interface", help="Interface grid: print D_P and L_P there."),
+    interface: Optional[int] = typer.Option(None, "--interface", "--interface-grid",
+                                            help="Interface grid: print D_P and L_P there (0: the basic origin, "
+                                                 "the MEFFMASS reference point of a run without its deck)."),
     units: Optional[str] = typer.Option(None, "--units", help="Run units for --interface: SI, mm-t-s, mm-kg-s, in-lbf-s..."),
     punch: Optional[Path] = typer.Option(None, "--punch", help="Punch file with a DMIG mass matrix (MAAX)."),
     n_modes: Optional[int] = typer.Option(None, "--n-modes", help="Modes kept in the hybrid model."),
     wtmass: Optional[float] = typer.Option(None, "--wtmass", help="The run's PARAM WTMASS, when neither the deck "
                                            "nor the f06 says it."),
+    interface_mass: Optional[str] = typer.Option(None, "--interface-mass", metavar="M,I11,I22,I33",
+                                                 help="Mass and inertias (deck units) added at the interface grid, "
+                                                      "as a CONM2 there: for a run whose rigid-body mass lacks them "
+                                                      "(a planar CBAR model has no inertia about its axis)."),
     allow_unclamped: bool = typer.Option(False, "--allow-unclamped-interface",
                                          help="Build the hybrid model even if the run does not clamp the interface "
                                               "grid (a warning instead of the refusal)."),
@@ -84,7 +105,8 @@ def command(
     from mbs_jitter.jobs.nastran import NastranOptions, run_nastran
 
     options = run_job(NastranOptions, deck=deck, interface_grid=interface, units=units, punch=punch, n_modes=n_modes,
-                      wtmass=wtmass, allow_unclamped_interface=allow_unclamped)
+                      wtmass=wtmass, allow_unclamped_interface=allow_unclamped,
+                      interface_mass=run_job(_four_numbers, "--interface-mass", interface_mass))
     report_obj = run_job(run_nastran, file, options)
     for w in report_obj.warnings:
         typer.echo(f"warning: {w}", err=True)

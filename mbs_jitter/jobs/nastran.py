@@ -24,7 +24,9 @@ class NastranOptions:
     Attributes
     ----------
     deck : the run's bulk-data deck (bdf/dat), optional.
-    interface_grid : grid of the interface point P: build the hybrid model there.
+    interface_grid : grid of the interface point P: build the hybrid model there (0: the basic
+        origin, the MEFFMASS reference point of a run printed without its deck; the model at the
+        clamped grid moved rigidly there).
     units : the run's unit system (needed with ``interface_grid``; a run does not state it).
     punch : punch file with a DMIG mass matrix (MAAX), optional.
     n_modes : modes kept in the hybrid model (default: every MEFFMASS mode, else the leading
@@ -32,6 +34,9 @@ class NastranOptions:
     wtmass : PARAM WTMASS of the run, when neither the deck nor the f06 says it.
     allow_unclamped_interface : build the hybrid model even when the run's constraints do not
         clamp the interface grid (a warning instead of the refusal).
+    interface_mass : (M, I11, I22, I33), deck units: mass and inertias about the interface grid
+        (basic axes) added to D_P as a CONM2 on the clamped grid would be; for a run whose
+        rigid-body mass lacks them (a planar CBAR model has no inertia about the beam axis).
     """
 
     deck: Path | None = None
@@ -41,18 +46,19 @@ class NastranOptions:
     n_modes: int | None = None
     wtmass: float | None = None
     allow_unclamped_interface: bool = False
+    interface_mass: tuple[float, float, float, float] | None = None
 
     def __post_init__(self) -> None:
         from nastran_io.units import UNIT_PRESETS
 
         if self.interface_grid is not None:
-            check_number("--interface", self.interface_grid, low=1, high=MAX_GRID_ID, integer=True)
+            check_number("--interface", self.interface_grid, low=0, high=MAX_GRID_ID, integer=True)
             if self.units is None:
                 raise OptionError("--units", None, "given with --interface (the run's unit system: "
                                   + ", ".join(UNIT_PRESETS) + ")")
         else:  # what only the hybrid model uses must not be ignored silently
             for option, value in (("--units", self.units), ("--punch", self.punch), ("--n-modes", self.n_modes),
-                                  ("--wtmass", self.wtmass)):
+                                  ("--wtmass", self.wtmass), ("--interface-mass", self.interface_mass)):
                 if value is not None:
                     raise OptionError(option, str(value), "given with --interface GRID (it is used only by the "
                                       "hybrid model at that grid)")
@@ -64,6 +70,15 @@ class NastranOptions:
             check_number("--n-modes", self.n_modes, low=1, high=MAX_GRID_ID, integer=True)
         if self.wtmass is not None:
             check_number("--wtmass", self.wtmass, low=0.0, low_open=True, high=MAX_WTMASS)
+        if self.interface_mass is not None:
+            v = self.interface_mass
+            ok = isinstance(v, (tuple, list)) and len(v) == 4
+            if ok:
+                for x in v:
+                    check_number("--interface-mass", x, low=0.0)
+            if not ok or not any(x > 0 for x in v):
+                raise OptionError("--interface-mass", v, "four numbers M,I11,I22,I33 >= 0, not all zero (mass and "
+                                  "inertias about the interface grid along the basic axes, deck units)")
         for option, path in (("--deck", self.deck), ("--punch", self.punch)):
             if path is not None and not Path(path).is_file():
                 raise OptionError(option, str(path), "an existing file")
@@ -142,7 +157,7 @@ def run_nastran(path: str | Path, options: NastranOptions = NastranOptions()) ->
 
         h = hybrid_from_nastran(path, interface_grid=options.interface_grid, units=options.units, zeta=0.0,
                                 bdf=options.deck, punch=options.punch, n_modes=options.n_modes, with_shapes=False,
-                                wtmass=options.wtmass,
+                                wtmass=options.wtmass, interface_mass=options.interface_mass,
                                 require_clamped_interface=not options.allow_unclamped_interface)
         hybrid = {"interface_grid": options.interface_grid, "n_modes": h.n_modes, "D_P": h.D_P, "L_P": h.L_P,
                   "omega_rad_s": h.omega_rad_s, "assumptions": list(h.assumptions),
