@@ -19,7 +19,8 @@ def command(
     coupled: Optional[int] = typer.Option(None, "--coupled", help="animate coupled mode K (from 1) of the spacecraft"),
     result: Optional[Path] = typer.Option(None, "--result", help="play back a saved result (netCDF/HDF5)"),
     nastran: Optional[Path] = typer.Option(None, "--nastran", help="f06 of a cantilever normal-modes run"),
-    deck: Optional[Path] = typer.Option(None, "--deck", help="the run's bulk-data deck (geometry)"),
+    deck: Optional[Path] = typer.Option(None, "--deck", help="the run's bulk-data deck (geometry; default the "
+                                                           "f06's sorted bulk data echo)"),
     interface_grid: Optional[int] = typer.Option(None, "--interface-grid", help="clamped interface grid of --nastran"),
     units: Optional[str] = typer.Option(None, "--units", help="unit system of --nastran: SI, mm-t-s, mm-kg-s, in-lbf-s..."),
     tilt_deg: Optional[float] = typer.Option(None, "--tilt-deg", help="solar array tilt [deg], for every revolute joint"),

@@ -39,7 +39,8 @@ class ViewOptions:
     coupled : coupled mode K (from 1) of the spacecraft.
     result : a saved result (netCDF/HDF5) to play back.
     nastran, deck, interface_grid, units : one appendage's modes from a cantilever Nastran run
-        (f06, its bulk-data deck, the clamped grid and the run's unit system).
+        (f06, its bulk-data deck, the clamped grid and the run's unit system); without ``deck``
+        the geometry is the f06's sorted bulk data echo.
     tilt_deg : solar array tilt [deg] in [-360, 360] for every revolute joint (None: the scenario's).
     fe : the finite-element reference appendages in place of typed-in modal data.
     scale : largest displacement of a mode as a fraction of the scene's size, > 0.
@@ -81,9 +82,9 @@ class ViewOptions:
             if getattr(self, name) is not None:
                 check_number(f"--{name}", getattr(self, name), low=1, integer=True)
         if self.nastran is not None:
-            if self.deck is None or self.interface_grid is None or self.units is None:
-                raise OptionError("--nastran", str(self.nastran), "given with --deck BDF, --interface-grid G and "
-                                  "--units U (the run's unit system)")
+            if self.interface_grid is None or self.units is None:
+                raise OptionError("--nastran", str(self.nastran), "given with --interface-grid G and --units U (the "
+                                  "run's unit system), and --deck BDF unless the f06 prints its bulk data echo")
             if self.coupled is not None or self.result is not None:
                 raise OptionError("--nastran", str(self.nastran), "alone: it shows one appendage's modes, not with "
                                   "--coupled or --result")
@@ -106,7 +107,7 @@ class ViewOptions:
             check_choice("--units", self.units, tuple(UNIT_PRESETS))
             check_number("--interface-grid", self.interface_grid, low=1, high=99_999_999, integer=True)
             for option, path in (("--nastran", self.nastran), ("--deck", self.deck)):
-                if not Path(path).is_file():
+                if path is not None and not Path(path).is_file():
                     raise OptionError(option, str(path), "an existing file")
         if self.result is not None and not Path(self.result).is_file():
             raise OptionError("--result", str(self.result), "an existing results file (netCDF/HDF5)")

@@ -80,14 +80,15 @@ def appendage_modes(model: CantileverHybridModel) -> AppendageModes:
     return AppendageModes(model.name, model.omega_rad_s / (2.0 * np.pi), model.shapes, model.source, notes)
 
 
-def nastran_appendage_modes(f06, deck, *, interface_grid: int, units, n_modes: int | None = None,
+def nastran_appendage_modes(f06, deck=None, *, interface_grid: int, units, n_modes: int | None = None,
                             subcase: int | None = None, name: str | None = None) -> tuple[AppendageModes, MeshReport]:
     """Cantilever modes of a Nastran normal-modes run, on the deck's grids.
 
     Parameters
     ----------
     f06 : the run's f06 file (with printed eigenvectors).
-    deck : the bulk-data deck (geometry and connectivity).
+    deck : the bulk-data deck (geometry and connectivity); None: the f06's sorted bulk data
+        echo, when it prints the grids and elements.
     interface_grid : grid id of the clamped interface P (origin of the frame Ra).
     units : the run's unit system, a preset name (``"SI"``, ``"mm-t-s"``, ``"in-lbf-s"``...) or
         :class:`nastran_io.units.NastranUnits`.
@@ -96,13 +97,21 @@ def nastran_appendage_modes(f06, deck, *, interface_grid: int, units, n_modes: i
 
     Returns
     -------
-    (AppendageModes in SI units, MeshReport of what of the deck is drawn).
+    (AppendageModes in SI units, MeshReport of what of the deck is drawn). The notes say
+    where the geometry came from and whether the run's constraints clamp the interface grid
+    (a ``WARNING:`` note when they do not: the shapes are drawn all the same, relative to P).
     """
+    from nastran_io import NastranDataError
     from nastran_io.units import NastranUnits
-    from structures.nastran import load_run, mode_shapes_from_nastran
+    from structures.nastran import check_interface, load_run, mode_shapes_from_nastran
 
     u = NastranUnits.preset(units) if isinstance(units, str) else units
     run = load_run(f06, deck)
+    if run.deck is None or run.params_only or not run.deck.grids:
+        why = ("its sorted bulk data echo holds PARAM cards only" if run.params_only else
+               "it prints no sorted bulk data echo" if run.deck is None else "its bulk data echo has no GRID")
+        raise NastranDataError(f"{f06}: the mode shapes need the run's geometry and {why}: give the deck "
+                               "(--deck BDF)")
     shapes = mode_shapes_from_nastran(run, interface_grid=interface_grid, units=u, n_modes=n_modes,
                                       subcase=subcase)
     table = run.f06.modes(subcase)
@@ -112,9 +121,16 @@ def nastran_appendage_modes(f06, deck, *, interface_grid: int, units, n_modes: i
     for v in run.f06.eigenvectors:
         grids.update(int(g) for g in v.grid_ids)
     report = nastran_mesh_report(run.deck, sorted(grids))
-    notes = (u.describe(), f"frame Ra: Nastran basic axes, origin at grid {interface_grid}") + report.lines()
+    constraints: list[str] = []
+    try:
+        check_interface(run, int(interface_grid), None, False, constraints)
+    except NastranDataError as exc:  # e.g. several SPC sets and no case control to choose one
+        constraints.append(f"WARNING: the run's constraints could not be checked: {exc}")
+    notes = ((u.describe(), f"frame Ra: Nastran basic axes, origin at grid {interface_grid}",
+              f"geometry: {run.deck_source}") + tuple(constraints) + report.lines())
     label = name or Path(f06).stem
-    return AppendageModes(label, freq, shapes, f"Nastran run {f06} with deck {deck}", notes), report
+    source = f"Nastran run {f06} with " + (f"deck {deck}" if deck is not None else "its sorted bulk data echo")
+    return AppendageModes(label, freq, shapes, source, notes), report
 
 
 @dataclass(frozen=True)

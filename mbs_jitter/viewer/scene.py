@@ -227,6 +227,32 @@ def _camera(extent_min, extent_max, direction=_VIEW_SPACECRAFT, distance: float 
     return distance * max(size, 1.0) * d / np.linalg.norm(d)
 
 
+#: half the vertical field of view of meshcat's camera (three.js PerspectiveCamera(75, ...)), rad
+_HALF_FOV = np.deg2rad(37.5)
+
+
+def _appendage_camera(lo, hi) -> np.ndarray:
+    """Camera of a lone appendage centred on its bounding box (``lo``, ``hi`` relative to the centre).
+
+    From :data:`_VIEW_APPENDAGE`, except for a line-like body (second extent below a quarter of
+    the largest: a beam model), seen at 66 deg from its long axis instead of along it; far enough
+    that the bounding sphere fits in the field of view (and at least 0.65 x the largest extent).
+    """
+    e = np.asarray(hi, float) - np.asarray(lo, float)
+    d = np.asarray(_VIEW_APPENDAGE, float)
+    d = d / np.linalg.norm(d)
+    order = np.argsort(e)[::-1]
+    if e[order[0]] > 0.0 and e[order[1]] < 0.25 * e[order[0]]:
+        a = np.zeros(3)
+        a[order[0]] = 1.0
+        perp = d - (d @ a) * a
+        d = perp / np.linalg.norm(perp) + 0.45 * np.sign(d @ a) * a
+        d /= np.linalg.norm(d)
+    size = max(float(e.max()), 1e-9)
+    radius = 0.5 * float(np.linalg.norm(e))
+    return max(0.65 * size, 1.1 * radius / np.sin(_HALF_FOV)) * d
+
+
 def _period_keys():
     t = np.linspace(0.0, MODE_PERIOD_S, _KEYS_PER_PERIOD)
     return t, np.sin(2.0 * np.pi * t / MODE_PERIOD_S)
@@ -376,7 +402,7 @@ def appendage_mode_scene(modes: AppendageModes, k: int, *, scale: float = DEFAUL
         f"mode {k} at {f:.6g} Hz shown with a display period of {MODE_PERIOD_S:g} s; largest displacement "
         f"drawn {amp * top:.3g} m ({scale:g} of the size {size:.3g} m); colour: displacement magnitude"]
     return Scene(f"{modes.name}: cantilever mode {k}, {f:.6g} Hz", tuple(items),
-                 ((base, _matrix(t=-centre)),), tracks, _camera(lo - centre, hi - centre, _VIEW_APPENDAGE, 0.65),
+                 ((base, _matrix(t=-centre)),), tracks, _appendage_camera(lo - centre, hi - centre),
                  tuple((f"mode {i}", fr) for i, fr in modes.table()), tuple(notes), MODE_PERIOD_S, k)
 
 
