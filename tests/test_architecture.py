@@ -1,4 +1,4 @@
-"""The project's architecture rules (ARCHITECTURE.md, the design section of the README).
+"""The project's architecture rules (docs/architecture.md, the design section of the README).
 
 The dependency rules (one direction between the packages, the layers inside mbs_jitter, no
 library module importing the command line, one adapter module per engine) are an

@@ -41,7 +41,7 @@ def _imports(path: Path) -> set[str]:
 
 
 def test_kernel_imports_numpy_and_numba_only():
-    # the boundary of fast code (ARCHITECTURE.md): no plotting, engine or configuration imports
+    # the boundary of fast code (docs/architecture.md): no plotting, engine or configuration imports
     path = Path(importlib.import_module("mbs_jitter.sadm.kernel").__file__)
     assert _imports(path) <= {"__future__", "math", "numpy", "numba"}
 
