@@ -13,6 +13,8 @@ Every file the project writes goes through here:
 - :func:`toml_key_line`: the line of a key in a TOML text, for errors naming file, key and line;
 - :func:`read_only`: a read-only numpy array (immutable result and model objects);
 - :func:`check_output`: an output path checked before any work starts;
+- :func:`check_input_file`: an input path checked before it is opened (a regular file of a stated size:
+  no FIFO, device, socket or folder);
 - :func:`claim_folder`, :func:`seal_folder`: a report folder belongs to one run (a manifest of what it wrote).
 
 ``structures`` and ``nastran_io`` may use it: it imports nothing of the project.
@@ -22,6 +24,7 @@ from __future__ import annotations
 
 import json
 import os
+import stat
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
@@ -29,10 +32,13 @@ from typing import Any, Iterator
 
 import numpy as np
 
+from mbs_io.errors import PathError
+
 __all__ = [
     "atomic_path", "write_text", "write_bytes", "save_figure", "write_json", "to_jsonable", "dumps", "file_mode",
     "write_netcdf", "netcdf_engine", "toml_key_line", "read_only", "check_output", "OutputPathError",
-    "claim_folder", "seal_folder", "FolderInUseError", "MANIFEST_NAME",
+    "claim_folder", "seal_folder", "FolderInUseError", "MANIFEST_NAME", "check_input_file", "InputFileError",
+    "MAX_INPUT_BYTES",
 ]
 
 
@@ -217,8 +223,48 @@ def read_only(a: Any, dtype: Any = float, *, copy: bool = True) -> np.ndarray:
     return arr
 
 
-class OutputPathError(ValueError):
+class OutputPathError(PathError):
     """An output path that cannot be written: names the path and why."""
+
+
+class InputFileError(PathError):
+    """An input path that is not a readable regular file of a stated size: names the path and why."""
+
+
+#: the largest input file read by default, bytes (an f06 of a large model is a few GB at most)
+MAX_INPUT_BYTES = 8 * 1024 ** 3
+
+_KINDS = ((stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a FIFO (named pipe): reading it could wait forever"),
+          (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"))
+
+
+def check_input_file(path: str | Path, *, what: str = "input", max_bytes: int = MAX_INPUT_BYTES) -> Path:
+    """Check, before reading, that ``path`` is a regular file of at most ``max_bytes``.
+
+    A FIFO, a device (``/dev/zero``, ``/dev/urandom``), a socket or a folder is refused without
+    being opened (reading a FIFO waits for a writer; a device never ends); so is a file larger
+    than ``max_bytes``.
+
+    Raises
+    ------
+    InputFileError
+        Naming ``what``, the path and the reason (the size and the limit for a large file).
+    """
+    p = Path(path).expanduser()
+    try:
+        st = os.stat(p)
+    except FileNotFoundError:
+        raise InputFileError(f"{what} {path}: no such file") from None
+    except OSError as exc:
+        raise InputFileError(f"{what} {path}: cannot be read ({exc.strerror or exc})") from None
+    for test, kind in _KINDS:
+        if test(st.st_mode):
+            raise InputFileError(f"{what} {path}: is {kind}, not a file")
+    if not stat.S_ISREG(st.st_mode):
+        raise InputFileError(f"{what} {path}: is not a regular file")
+    if st.st_size > max_bytes:
+        raise InputFileError(f"{what} {path}: {st.st_size} bytes, more than the {max_bytes} bytes read at most")
+    return p
 
 
 _SYSTEM_TREES = ("/proc", "/sys", "/dev")
@@ -274,49 +320,110 @@ def _entries(path: Path) -> list[Path]:
     return sorted(p for p in path.rglob("*") if p.is_file() and p.name != MANIFEST_NAME)
 
 
+def _protected(folder: Path) -> str | None:
+    """Why ``folder`` may never be emptied: it is, or holds, the working directory, HOME or /."""
+    target = folder.resolve()
+    places = {"/": Path("/")}
+    try:
+        places["the working directory"] = Path.cwd().resolve()
+    except OSError:
+        pass
+    home = os.environ.get("HOME")
+    if home:
+        places["HOME"] = Path(home).resolve()
+    for what, place in places.items():
+        if place == target:
+            return f"it is {what}" if what != "/" else "it is /"
+        if place.is_relative_to(target):
+            return f"it holds {what} ({place})"
+    return None
+
+
+_TRASH_PREFIX = ".mbs-jitter-removing-"
+
+
+def _remove_all_or_none(files: list[Path], folder: Path, option: str, path: Any) -> None:
+    """Remove ``files`` (inside ``folder``) all, or none of them: each is first renamed into one
+    hidden folder inside ``folder`` (a rename fails where a removal would: a read-only folder,
+    an immutable file, another mount); on the first failure the renamed ones are put back and
+    the folder is refused, naming the file; then that hidden folder is deleted (a run
+    interrupted meanwhile leaves it, and the next claim deletes it: it holds only files the
+    project was removing)."""
+    import shutil
+
+    trash = Path(tempfile.mkdtemp(prefix=_TRASH_PREFIX, dir=folder))
+    moved: list[tuple[Path, Path]] = []
+    for k, f in enumerate(files):
+        dest = trash / str(k)
+        try:
+            os.rename(f, dest)
+        except OSError as exc:
+            for orig, tmp in reversed(moved):
+                os.rename(tmp, orig)
+            trash.rmdir()
+            raise FolderInUseError(
+                f"{option} {path}: {f.relative_to(folder)} cannot be removed ({exc.strerror or exc}): nothing was "
+                "removed; give another folder") from None
+        moved.append((f, dest))
+    shutil.rmtree(trash)
+
+
 def claim_folder(path: str | Path, *, command: str, overwrite: bool = False, option: str = "--out") -> Path:
     """Make ``path`` the report folder of one run of ``command``, before any work starts.
 
     A report folder belongs to one run: files of an earlier run must not sit beside the new
-    ones. An absent or empty folder is taken as it is. A folder whose manifest says ``command``
-    wrote it has the files of that manifest removed (only those). Any other non-empty folder
-    (another command's, or files the tool did not write) is refused unless ``overwrite``, which
-    empties it whole. The manifest is written at once (marked incomplete), so an interrupted
-    run's folder is still recognised; :func:`seal_folder` completes it.
+    ones, and nothing the project did not write is ever removed. An absent or empty folder is
+    taken as it is. A folder whose manifest says ``command`` wrote it has the files of that
+    manifest removed (only those); another command's report is refused unless ``overwrite``,
+    which then removes the files of its manifest (only those). A file that no manifest lists
+    (the user's, or added by hand) is refused, with or without ``overwrite``: it is named, and
+    nothing is removed. Before anything is removed, every file to remove is checked to be
+    removable (a folder that cannot be emptied is not half emptied), and a folder that is or
+    holds the working directory, HOME or / is refused. The manifest is written at once (marked
+    incomplete), so an interrupted run's folder is still recognised; :func:`seal_folder`
+    completes it.
 
     Raises
     ------
     FolderInUseError
-        Naming ``option``, the folder, what it holds and the way out (``--overwrite``).
+        Naming ``option``, the folder, what it holds and the way out.
     """
-    import shutil
-
     p = check_output(path, kind="dir", option=option)
     if p.is_dir() and any(c.name != MANIFEST_NAME for c in p.iterdir()):
+        why = _protected(p)
+        if why is not None:
+            raise FolderInUseError(f"{option} {path}: {why}: a report folder is never emptied there; give a new "
+                                   "or empty folder")
+        import shutil
+
+        for stale in p.glob(_TRASH_PREFIX + "*"):   # an interrupted removal's files: the project's own
+            shutil.rmtree(stale, ignore_errors=True)
         man = _manifest(p)
-        if overwrite:
-            for child in p.iterdir():
-                shutil.rmtree(child) if child.is_dir() and not child.is_symlink() else child.unlink()
-        elif man is not None and man.get("command") == command:
-            # an incomplete manifest is a run that died while writing into the folder it had emptied
-            listed = (set(man["files"]) if man.get("complete")
-                      else {f.relative_to(p).as_posix() for f in _entries(p)})
-            extra = [f for f in _entries(p) if f.relative_to(p).as_posix() not in listed]
-            if extra:  # refused before anything is removed
-                raise FolderInUseError(
-                    f"{option} {path}: holds {len(extra)} file(s) that the earlier '{command}' run did not write "
-                    f"(e.g. {extra[0].relative_to(p)}): give --overwrite to replace the folder whole, or another folder")
-            for rel in listed:
-                f = p / rel
-                if f.is_file() and f.resolve().is_relative_to(p.resolve()):
-                    f.unlink()
-            for d in sorted((d for d in p.rglob("*") if d.is_dir()), key=lambda d: len(d.parts), reverse=True):
-                if not any(d.iterdir()):
-                    d.rmdir()
+        if man is not None and man.get("command") != command and not overwrite:
+            raise FolderInUseError(f"{option} {path}: the folder holds the report of '{man.get('command')}': give "
+                                   "--overwrite to replace it, or another folder")
+        entries = _entries(p)
+        if man is None:
+            listed: set[str] = set()
+        elif man.get("complete"):
+            listed = {str(f) for f in man["files"]}
         else:
-            what = f"the report of '{man.get('command')}'" if man is not None else "files mbs-jitter did not write"
-            raise FolderInUseError(f"{option} {path}: the folder holds {what}: give --overwrite to replace it whole, "
-                                   "or another folder")
+            # an incomplete manifest is a run that died while writing into the folder it had claimed
+            listed = {f.relative_to(p).as_posix() for f in entries}
+        extra = [f for f in entries if f.relative_to(p).as_posix() not in listed]
+        if extra:  # refused before anything is removed
+            whose = "that the earlier run did not write" if man is not None else "that mbs-jitter did not write"
+            raise FolderInUseError(
+                f"{option} {path}: holds {len(extra)} file(s) {whose} (e.g. {extra[0].relative_to(p)}): "
+                "mbs-jitter removes only what it wrote (even with --overwrite); move them, or give another folder")
+        doomed = [p / rel for rel in sorted(listed)]
+        doomed = [f for f in doomed if f.is_file() and f.resolve().is_relative_to(p.resolve())]
+        _remove_all_or_none(doomed, p, option, path)
+        # the sub-folders the removed files were in, when that left them empty (no other folder)
+        parents = {d for f in doomed for d in f.parents if d != p and d.is_relative_to(p)}
+        for d in sorted(parents, key=lambda d: len(d.parts), reverse=True):
+            if d.is_dir() and not any(d.iterdir()):
+                d.rmdir()
     p.mkdir(parents=True, exist_ok=True)
     write_json({"command": command, "complete": False, "files": []}, p / MANIFEST_NAME)
     return p

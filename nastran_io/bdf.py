@@ -20,7 +20,7 @@ from types import MappingProxyType
 import numpy as np
 
 from .cards import Card, split_cards
-from .errors import NastranDataError, NastranParseError
+from .errors import NastranDataError, NastranParseError, checked_input
 from .fields import is_int_token, nastran_float, nastran_int
 
 __all__ = [
@@ -660,6 +660,7 @@ def section_properties(section: str, dims: tuple[float, ...]) -> tuple[float, fl
 
 
 def _read_lines(path: Path):
+    checked_input(path, "file")
     with open(path, "rb") as fh:
         for k, raw in enumerate(fh, start=1):
             yield k, raw.decode("latin-1").rstrip("\r\n")
@@ -722,6 +723,7 @@ def _include(builder: _Builder, path: Path, text: str, lineno: int, depth: int):
 
 
 def _has_sections(path: Path) -> bool:
+    checked_input(path, "file")
     with open(path, "rb") as fh:
         for raw in fh:
             u = raw.decode("latin-1").strip().upper()

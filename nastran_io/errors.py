@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["NastranError", "NastranParseError", "NastranDataError"]
+__all__ = ["NastranError", "NastranParseError", "NastranDataError", "checked_input"]
 
 
 class NastranError(ValueError):
@@ -50,3 +50,16 @@ def _rebuild_parse_error(message: str, file: str, line: int, block: str) -> Nast
 
 class NastranDataError(NastranError):
     """Data asked of a parsed Nastran file is missing or inconsistent."""
+
+
+def checked_input(path, block: str):
+    """``path`` checked to be a regular file before it is opened (:func:`mbs_io.check_input_file`:
+    no FIFO, device, socket or folder, at most ``mbs_io.MAX_INPUT_BYTES``), else a
+    :class:`NastranParseError` naming it (line 0, ``block``)."""
+    from mbs_io import InputFileError, check_input_file
+
+    try:
+        return check_input_file(path, what="file")
+    except InputFileError as exc:
+        msg = str(exc).split(": ", 1)[1] if ": " in str(exc) else str(exc)
+        raise NastranParseError(msg, file=str(path), line=0, block=block) from None

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from .cards import split_cards
-from .errors import NastranDataError, NastranParseError
+from .errors import NastranDataError, NastranParseError, checked_input
 from .fields import nastran_float, nastran_int
 
 __all__ = ["DmigMatrix", "read_dmig_punch"]
@@ -64,8 +64,7 @@ def read_dmig_punch(path) -> dict[str, DmigMatrix]:
         matrix whose header is missing (file, line and matrix named).
     """
     path = Path(path)
-    if not path.is_file():
-        raise NastranParseError("file not found", file=str(path), line=0, block="DMIG")
+    checked_input(path, "DMIG")
     with open(path, "rb") as fh:
         lines = [(k, raw.decode("latin-1").rstrip("\r\n")) for k, raw in enumerate(fh, start=1)]
     headers: dict[str, tuple[int, int, int]] = {}

@@ -32,7 +32,7 @@ from __future__ import annotations
 import io
 from pathlib import Path
 
-from ..errors import NastranParseError
+from ..errors import NastranParseError, checked_input
 from ..results import F06Result
 from ._core import ParserCore
 from ._source import _Source
@@ -103,6 +103,7 @@ def read_f06(path, *, partial: bool = False) -> F06Result:
         holds what was read).
     """
     path = Path(path)
+    checked_input(path, "file")
     try:
         fh = open(path, "rb")
     except OSError as exc:

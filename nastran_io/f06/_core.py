@@ -13,7 +13,7 @@ if TYPE_CHECKING:
     from ..results import GridPointWeight
     from ._source import _Source
     from .eigenvectors import _VectorGroup
-from ._text import (_letter_spaced, _SUBCASE_AT_COLUMN, _SUPER_SUFFIX, _SUPER_SUFFIX_TEXT, _BANNER_PRODUCT, _BANNER_SIMCENTER, _BANNER_VERSION, _BANNER_VERSION_NX, _BORDER, _CTRL, _END_OF_JOB, _NUMBER_START, _PLAIN_HEADING, _ROOTS, _SE, _SPACED, _STAMP, _SUBCASE, _TITLES, _blank, _float, _heading, _is_int, _is_page_header, _near_title, _spaced_name, _squeeze)
+from ._text import (_ECHO_CARD, _letter_spaced, _SUBCASE_AT_COLUMN, _SUPER_SUFFIX, _SUPER_SUFFIX_TEXT, _BANNER_PRODUCT, _BANNER_SIMCENTER, _BANNER_VERSION, _BANNER_VERSION_NX, _BORDER, _CTRL, _END_OF_JOB, _NUMBER_START, _PLAIN_HEADING, _ROOTS, _SE, _SPACED, _STAMP, _SUBCASE, _TITLES, _blank, _float, _heading, _is_int, _is_page_header, _near_title, _spaced_name, _squeeze)
 
 class ParserCore:
     """State of one read, the page and table machinery and the dispatch of titles to handlers.
@@ -165,6 +165,11 @@ class ParserCore:
             if not stripped or stripped == "0":
                 continue
             if stripped.lstrip("0 ")[:1] in _NUMBER_START and not self.after_eigenvalue:
+                if stripped[:1].isdigit() and _ECHO_CARD.match(text):
+                    # a numbered bulk-echo card outside the sorted echo: its title is damaged
+                    self.block = "SORTED BULK DATA ECHO"
+                    raise self.error(f"a sorted bulk data echo card without the echo's title (title damaged): "
+                                     f"{stripped[:60]!r}", lineno)
                 continue  # a data row of a block not read (titles and headers start with a letter)
             if "* *" in text:
                 self.banner(text)

@@ -28,6 +28,8 @@ _SPACED = re.compile(r"^[0 ]?\s+((?:[A-Z0-9()/.-] ){3,}[A-Z0-9()/.-](?:\s{2,4}(?
 _PLAIN_HEADING = re.compile(r"^[0 ]?\s+(MAXIMUM\s+(?:DISPLACEMENTS|SPCFORCES|APPLIED LOADS|MPCFORCES)|OLOAD\s+RESULTANT|"
                             r"EIGENVALUE ANALYSIS SUMMARY(?:\s+\([A-Z /-]+\))?)\s*$")
 _ECHO_ROW = re.compile(r"^\s+(\d+)-\s?")
+#: a numbered card of the sorted bulk echo as printed: "   12-        GRID    1 ..." (the card at column 31)
+_ECHO_CARD = re.compile(r"^ {5,}\d{1,9}- {6,}\S")
 _CC_ROW = re.compile(r"^\s+(\d+)\s{2,}(\S.*)?$")
 #: a real eigenvector title: "CYCLES = f  R E A L   E I G E N V E C T O R   N O .  n" (normal modes),
 #: without CYCLES in buckling runs (SOL 105, 106: the EIGENVALUE line above is the load factor)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import stat
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -73,14 +74,16 @@ def test_a_report_folder_belongs_to_one_run(tmp_path):
     seal_folder(out, command="budget")
     with pytest.raises(FolderInUseError, match=r"--out .*report of 'budget'.*--overwrite"):
         claim_folder(out, command="hifi")
+    claim_folder(out, command="hifi", overwrite=True)      # asked: the other report's files go, only those
+    assert [p.name for p in out.rglob("*") if p.is_file()] == [mbs_io.MANIFEST_NAME]
     mine = tmp_path / "mine"
     mine.mkdir()
     (mine / "notes.txt").write_text("keep")
-    with pytest.raises(FolderInUseError, match="files mbs-jitter did not write"):
-        claim_folder(mine, command="budget")
-    assert (mine / "notes.txt").read_text() == "keep"
-    claim_folder(mine, command="budget", overwrite=True)
-    assert not (mine / "notes.txt").exists()
+    # the user's files are never removed, not even with overwrite
+    for overwrite in (False, True):
+        with pytest.raises(FolderInUseError, match=r"1 file\(s\) that mbs-jitter did not write \(e.g. notes.txt\)"):
+            claim_folder(mine, command="budget", overwrite=overwrite)
+        assert (mine / "notes.txt").read_text() == "keep"
 
 
 def test_files_added_by_hand_to_a_report_folder_are_not_deleted(tmp_path):
@@ -113,3 +116,66 @@ def test_toml_key_line_keeps_the_dots_of_quoted_keys():
     text = '[campaign.parameters]\ntilt_deg = { low = 0 }\n"appendages.x.mass_scale" = { low = 1 }\n[a."b.c"]\nd = 1\n'
     assert mbs_io.toml_key_line(text, ("campaign", "parameters", "appendages.x.mass_scale", "low")) == 3
     assert mbs_io.toml_key_line(text, ("a", "b.c", "d")) == 5
+
+
+@pytest.mark.parametrize("where", ["cwd", "parent of cwd", "home", "parent of home"])
+def test_a_folder_holding_the_working_directory_or_home_is_never_emptied(tmp_path, monkeypatch, where):
+    # "budget --out .. --overwrite" from a subfolder once emptied the parent: the working directory,
+    # HOME and their parents (and /) are refused whatever they hold, and nothing is removed
+    base = tmp_path / "base"
+    sub = base / "work"
+    sub.mkdir(parents=True)
+    claim_folder(base, command="budget")          # even a report folder of the same command
+    (base / "budget.json").write_text("{}")
+    seal_folder(base, command="budget")
+    (sub / "data.txt").write_text("the user's")
+    if where.endswith("cwd"):
+        monkeypatch.chdir(sub if where == "parent of cwd" else base)
+    else:
+        monkeypatch.setenv("HOME", str(sub if where == "parent of home" else base))
+    for overwrite in (False, True):
+        with pytest.raises(FolderInUseError, match="a report folder is never emptied there"):
+            claim_folder(base, command="budget", overwrite=overwrite)
+    assert (base / "budget.json").is_file() and (sub / "data.txt").read_text() == "the user's"
+
+
+def test_a_folder_that_cannot_be_emptied_is_not_half_emptied(tmp_path, monkeypatch):
+    # an undeletable file (immutable, another mount; root's permissions do not stop it): the removal
+    # renames every file first and puts them all back on the first failure
+    out = tmp_path / "r"
+    claim_folder(out, command="budget")
+    for name in ("a.nc", "b.nc", "c.nc"):
+        (out / name).write_text(name)
+    seal_folder(out, command="budget")
+    real = os.rename
+
+    def rename(src, dst):
+        if Path(src).name == "b.nc":
+            raise PermissionError(1, "Operation not permitted")
+        return real(src, dst)
+
+    monkeypatch.setattr(os, "rename", rename)
+    with pytest.raises(FolderInUseError, match=r"b.nc cannot be removed \(Operation not permitted\): nothing was removed"):
+        claim_folder(out, command="budget")
+    assert sorted(p.name for p in out.iterdir()) == [mbs_io.MANIFEST_NAME, "a.nc", "b.nc", "c.nc"]
+    assert (out / "a.nc").read_text() == "a.nc"
+    monkeypatch.setattr(os, "rename", real)
+    claim_folder(out, command="budget")
+    assert [p.name for p in out.iterdir()] == [mbs_io.MANIFEST_NAME]
+
+
+def test_inputs_that_are_not_regular_files_are_refused_before_being_opened(tmp_path):
+    # a FIFO waits forever for a writer, /dev/zero and /dev/urandom never end: refused by their
+    # kind from os.stat, without being opened; a file over the limit by its size
+    fifo = tmp_path / "scenario.toml"
+    os.mkfifo(fifo)
+    for path, why in ((fifo, "is a FIFO"), (Path("/dev/zero"), "is a character device"),
+                      (Path("/dev/urandom"), "is a character device"), (tmp_path, "is a folder"),
+                      (tmp_path / "absent.toml", "no such file")):
+        with pytest.raises(mbs_io.InputFileError, match=f"scenario {path}: {why}"):
+            mbs_io.check_input_file(path, what="scenario")
+    big = tmp_path / "big.f06"
+    big.write_bytes(b"x" * 2048)
+    with pytest.raises(mbs_io.InputFileError, match=r"2048 bytes, more than the 1024 bytes read at most"):
+        mbs_io.check_input_file(big, max_bytes=1024)
+    assert mbs_io.check_input_file(big) == big

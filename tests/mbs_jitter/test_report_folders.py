@@ -3,7 +3,8 @@
 ``budget --out``, ``hifi --out`` and ``demo --out`` claim their folder through
 :func:`mbs_io.claim_folder` (the mechanics, replacing an earlier run of the same command, are
 tested in ``tests/mbs_io``); here: the commands refuse, with exit 2 and one line, a folder of
-files they did not write, remove nothing, and take it with ``--overwrite``.
+files they did not write and remove nothing, with or without ``--overwrite`` (which replaces
+only another command's report).
 """
 
 from __future__ import annotations
@@ -27,8 +28,13 @@ def test_a_folder_of_other_files_is_refused_before_any_work(tmp_path, args):
     res = CliRunner().invoke(app, args + ["--out", str(out)])
     assert res.exit_code == 2, res.output
     err = res.stderr.strip().splitlines()
-    assert err == [f"error: --out {out}: the folder holds files mbs-jitter did not write: give --overwrite to "
-                   "replace it whole, or another folder"], res.stderr
+    assert err == [f"error: --out {out}: holds 1 file(s) that mbs-jitter did not write (e.g. notes.md): "
+                   "mbs-jitter removes only what it wrote (even with --overwrite); move them, or give another "
+                   "folder"], res.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["notes.md"]
+    # --overwrite does not remove the user's files either
+    res = CliRunner().invoke(app, args + ["--out", str(out), "--overwrite"])
+    assert res.exit_code == 2 and "removes only what it wrote" in res.stderr, res.output
     assert sorted(p.name for p in out.iterdir()) == ["notes.md"]
 
 

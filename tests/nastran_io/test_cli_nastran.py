@@ -146,3 +146,25 @@ def test_not_a_run_and_damaged_block_exit_2(tmp_path):
     res = runner.invoke(app, ["nastran", str(q), "--json"])
     assert res.exit_code == 2 and f"line {k + 1}" in res.output and "block MODAL" in res.output
     assert res.stdout == ""
+
+
+def test_devices_fifos_and_folders_are_refused_without_waiting(tmp_path):
+    # /dev/zero, a FIFO and a folder given as the f06, the deck or the punch file: exit 2 and one
+    # line naming the file, at once (a FIFO would otherwise wait for a writer forever)
+    import os
+    import subprocess
+    import sys
+
+    fifo = tmp_path / "run.f06"
+    os.mkfifo(fifo)
+    good = Path(__file__).resolve().parents[1] / "data" / "nastran" / "pynastran_beam_modes" / "beam_modes.f06"
+    for args, shown in (([str(fifo)], f"{fifo}, line 0, block file: is a FIFO"),
+                        (["/dev/zero"], "/dev/zero, line 0, block file: is a character device"),
+                        ([str(tmp_path)], "block file: is a folder"),
+                        ([str(good), "--deck", "/dev/urandom", "--interface", "1", "--units", "in-lbf-s"],
+                         "--deck = '/dev/urandom': must be an existing file")):
+        res = subprocess.run([sys.executable, "-m", "mbs_jitter", "nastran", *args], capture_output=True, text=True,
+                             timeout=60)
+        assert res.returncode == 2, (args, res.stderr)
+        lines = res.stderr.strip().splitlines()
+        assert len(lines) == 1 and shown in lines[0], (args, res.stderr)
