@@ -41,6 +41,52 @@ app.command("view")(view.command)
 app.command("demo")(demo.command)
 
 
+#: the signals that end a run as Ctrl-C does (a batch scheduler's or ``kill``'s SIGTERM, a closed
+#: terminal's SIGHUP): finished work kept, the report written, the exit status the signal's
+_STOP_SIGNALS = ("SIGTERM", "SIGHUP")
+
+
+def _install_stop_signals() -> list:
+    """SIGTERM and SIGHUP delivered as SIGINT would be (to the handler in force at that moment,
+    so the parallel engine's deferral of SIGINT while a cluster starts applies to them too); a
+    second stop signal ends the process at once with its status. SIGXFSZ (a file-size limit)
+    ignored, so a write past the limit fails with an error that names the file instead of
+    killing the process. Returns the list the received signals are appended to."""
+    import os
+    import signal
+
+    received: list[int] = []
+
+    def stop(signum, frame):
+        if received:
+            os._exit(128 + signum)          # a second signal: at once
+        received.append(signum)
+        handler = signal.getsignal(signal.SIGINT)
+        if callable(handler):
+            handler(signal.SIGINT, frame)
+        elif handler != signal.SIG_IGN:
+            raise KeyboardInterrupt
+
+    for name in _STOP_SIGNALS:
+        if hasattr(signal, name):
+            signal.signal(getattr(signal, name), stop)
+    if hasattr(signal, "SIGXFSZ"):
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+    return received
+
+
 def main() -> None:
-    """Entry point of the ``mbs-jitter`` console script."""
-    app()
+    """Entry point of the ``mbs-jitter`` console script.
+
+    Ctrl-C, SIGTERM and SIGHUP stop a run the same way (finished cases kept, the report of what
+    finished written); the exit status is then 128 + the signal's number (130, 143, 129).
+    """
+    received = _install_stop_signals()
+    try:
+        app()
+    except SystemExit as exc:
+        if received:
+            raise SystemExit(128 + received[0]) from None
+        raise
+    if received:
+        raise SystemExit(128 + received[0])
