@@ -37,7 +37,7 @@ from mbs_io.errors import PathError
 __all__ = [
     "atomic_path", "write_text", "write_bytes", "save_figure", "write_json", "to_jsonable", "dumps", "file_mode",
     "write_netcdf", "netcdf_engine", "toml_key_line", "read_only", "check_output", "OutputPathError",
-    "claim_folder", "seal_folder", "FolderInUseError", "MANIFEST_NAME", "check_input_file", "InputFileError",
+    "claim_folder", "seal_folder", "FolderInUseError", "MANIFEST_NAME", "check_input_file", "InputFileError", "OutputWriteError",
     "MAX_INPUT_BYTES",
 ]
 
@@ -66,14 +66,25 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     Path of the temporary file to write.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".tmp{path.suffix}", dir=path.parent)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".tmp{path.suffix}", dir=path.parent)
+    except OSError as exc:
+        raise OutputWriteError(f"{path}: cannot be written ({exc.strerror or exc}): nothing was written") from None
     os.close(fd)
     tmp_path = Path(tmp)
     try:
         yield tmp_path
         os.chmod(tmp_path, file_mode())
         os.replace(tmp_path, path)
+    except OSError as exc:
+        try:
+            written = tmp_path.stat().st_size
+        except OSError:
+            written = 0
+        kept = "its previous content is kept" if path.exists() else "it does not exist"
+        raise OutputWriteError(f"{path}: could not be written ({exc.strerror or exc}, after {written} bytes): "
+                               f"the partial file was removed, {kept}") from None
     finally:
         if tmp_path.exists():
             tmp_path.unlink()
@@ -154,8 +165,13 @@ def write_netcdf(ds: Any, path: str | Path, *, compress: bool = True) -> Path:
     if not any(k.startswith("assumptions") for k in ds.attrs):
         raise ValueError(f"{path}: the dataset has no 'assumptions' attribute")
     enc = {v: {"zlib": True, "complevel": 4} for v in ds.data_vars} if compress else None
+    engine = netcdf_engine()
+    if engine == "h5netcdf":
+        # built in memory, then written by Python: a full disk or a file-size limit is then an
+        # error that names the file (HDF5 writing straight to a full disk can end the process)
+        return write_bytes(path, bytes(ds.to_netcdf(engine=engine, encoding=enc)))
     with atomic_path(path) as tmp:
-        ds.to_netcdf(tmp, engine=netcdf_engine(), encoding=enc)
+        ds.to_netcdf(tmp, engine=engine, encoding=enc)
     return Path(path)
 
 
@@ -225,6 +241,11 @@ def read_only(a: Any, dtype: Any = float, *, copy: bool = True) -> np.ndarray:
 
 class OutputPathError(PathError):
     """An output path that cannot be written: names the path and why."""
+
+
+class OutputWriteError(OutputPathError):
+    """A file that could not be written whole (a full disk, a file-size limit, an I/O error): names
+    the file, the error, the bytes written before it and what is kept; no partial file is left."""
 
 
 class InputFileError(PathError):

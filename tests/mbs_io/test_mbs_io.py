@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 import os
 import stat
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -179,3 +181,32 @@ def test_inputs_that_are_not_regular_files_are_refused_before_being_opened(tmp_p
     with pytest.raises(mbs_io.InputFileError, match=r"2048 bytes, more than the 1024 bytes read at most"):
         mbs_io.check_input_file(big, max_bytes=1024)
     assert mbs_io.check_input_file(big) == big
+
+
+def test_a_write_past_a_file_size_limit_is_one_error_naming_the_file(tmp_path):
+    # RLIMIT_FSIZE (what a full disk also gives, as ENOSPC): with SIGXFSZ ignored (the command
+    # line does it) the write fails with EFBIG; the error names the file, the bytes written and
+    # what is kept, and no partial or temporary file is left; netCDF is built in memory first,
+    # so HDF5 never writes to the limited file itself
+    code = ("import resource, signal, sys\n"
+            "import numpy as np, xarray as xr\n"
+            "import mbs_io\n"
+            "signal.signal(signal.SIGXFSZ, signal.SIG_IGN)\n"
+            f"out = {str(tmp_path)!r}\n"
+            "mbs_io.write_text(out + '/old.json', 'previous')\n"
+            "resource.setrlimit(resource.RLIMIT_FSIZE, (4096, 4096))\n"
+            "for name, write in (('old.json', lambda p: mbs_io.write_text(p, 'x' * 100000)),\n"
+            "                    ('case.nc', lambda p: mbs_io.write_netcdf(xr.Dataset({'a': ('t', np.random.rand(20000), {'units': 'rad'})}, attrs={'assumptions': 'test'}), p, compress=False))):\n"
+            "    try:\n"
+            "        write(out + '/' + name)\n"
+            "    except mbs_io.OutputWriteError as exc:\n"
+            "        print(exc)\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0, res.stderr
+    lines = res.stdout.strip().splitlines()
+    assert len(lines) == 2, res.stdout
+    assert lines[0].startswith(f"{tmp_path}/old.json: could not be written (File too large, after 4096 bytes)")
+    assert lines[0].endswith("its previous content is kept")
+    assert lines[1].startswith(f"{tmp_path}/case.nc: could not be written (File too large")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["old.json"]
+    assert (tmp_path / "old.json").read_text() == "previous"
