@@ -15,7 +15,8 @@ Every file the project writes goes through here:
 - :func:`check_output`: an output path checked before any work starts;
 - :func:`check_input_file`: an input path checked before it is opened (a regular file of a stated size:
   no FIFO, device, socket or folder);
-- :func:`claim_folder`, :func:`seal_folder`: a report folder belongs to one run (a manifest of what it wrote).
+- :func:`claim_folder`, :func:`seal_folder`: a report folder belongs to one run (a manifest of what it wrote,
+  a lock held while the run writes).
 
 ``structures`` and ``nastran_io`` may use it: it imports nothing of the project.
 """
@@ -37,7 +38,7 @@ from mbs_io.errors import PathError
 __all__ = [
     "atomic_path", "write_text", "write_bytes", "save_figure", "write_json", "to_jsonable", "dumps", "file_mode",
     "write_netcdf", "netcdf_engine", "toml_key_line", "read_only", "check_output", "OutputPathError",
-    "claim_folder", "seal_folder", "FolderInUseError", "MANIFEST_NAME", "check_input_file", "InputFileError", "OutputWriteError",
+    "claim_folder", "seal_folder", "FolderInUseError", "MANIFEST_NAME", "check_input_file", "InputFileError", "OutputWriteError", "release_folder", "LOCK_NAME",
     "MAX_INPUT_BYTES",
 ]
 
@@ -337,8 +338,54 @@ def _manifest(path: Path) -> dict | None:
     return data if isinstance(data, dict) and isinstance(data.get("files"), list) else None
 
 
+#: the lock a run holds on its report folder from :func:`claim_folder` to :func:`seal_folder`
+LOCK_NAME = ".mbs-jitter-lock"
+_HELD: dict[str, int] = {}     # folder -> file descriptor of its lock, in this process
+
+
 def _entries(path: Path) -> list[Path]:
-    return sorted(p for p in path.rglob("*") if p.is_file() and p.name != MANIFEST_NAME)
+    return sorted(p for p in path.rglob("*") if p.is_file() and p.name not in (MANIFEST_NAME, LOCK_NAME))
+
+
+def _lock(folder: Path, option: str, path: Any) -> None:
+    """Take the folder's lock (an exclusive ``flock`` on its lock file, released by
+    :func:`seal_folder` or when the process ends, however it ends); a folder another run holds
+    is refused, naming that run's process."""
+    import fcntl
+
+    key = str(folder.resolve())
+    if key in _HELD:
+        return
+    lock = folder / LOCK_NAME
+    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        try:
+            holder = os.read(fd, 64).decode("ascii", "replace").strip() or "?"
+        except OSError:
+            holder = "?"
+        os.close(fd)
+        raise FolderInUseError(f"{option} {path}: another run (process {holder}) is writing into this folder: wait "
+                               "for it to end, or give another folder") from None
+    os.ftruncate(fd, 0)
+    os.write(fd, f"{os.getpid()}\n".encode())
+    _HELD[key] = fd
+
+
+def release_folder(path: str | Path) -> None:
+    """Release this process's lock on a report folder (:func:`seal_folder` does; a run that
+    stops without sealing may call it, or let the process's end release it)."""
+    import fcntl
+
+    fd = _HELD.pop(str(Path(path).resolve()), None)
+    if fd is not None:
+        try:
+            os.unlink(Path(path) / LOCK_NAME)
+        except OSError:
+            pass
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        os.close(fd)
 
 
 def _protected(folder: Path) -> str | None:
@@ -389,28 +436,9 @@ def _remove_all_or_none(files: list[Path], folder: Path, option: str, path: Any)
     shutil.rmtree(trash)
 
 
-def claim_folder(path: str | Path, *, command: str, overwrite: bool = False, option: str = "--out") -> Path:
-    """Make ``path`` the report folder of one run of ``command``, before any work starts.
-
-    A report folder belongs to one run: files of an earlier run must not sit beside the new
-    ones, and nothing the project did not write is ever removed. An absent or empty folder is
-    taken as it is. A folder whose manifest says ``command`` wrote it has the files of that
-    manifest removed (only those); another command's report is refused unless ``overwrite``,
-    which then removes the files of its manifest (only those). A file that no manifest lists
-    (the user's, or added by hand) is refused, with or without ``overwrite``: it is named, and
-    nothing is removed. Before anything is removed, every file to remove is checked to be
-    removable (a folder that cannot be emptied is not half emptied), and a folder that is or
-    holds the working directory, HOME or / is refused. The manifest is written at once (marked
-    incomplete), so an interrupted run's folder is still recognised; :func:`seal_folder`
-    completes it.
-
-    Raises
-    ------
-    FolderInUseError
-        Naming ``option``, the folder, what it holds and the way out.
-    """
-    p = check_output(path, kind="dir", option=option)
-    if p.is_dir() and any(c.name != MANIFEST_NAME for c in p.iterdir()):
+def _take(p: Path, command: str, overwrite: bool, option: str, path: Any) -> None:
+    """The checks and removals of :func:`claim_folder` on an existing folder ``p`` (locked)."""
+    if any(c.name not in (MANIFEST_NAME, LOCK_NAME) for c in p.iterdir()):
         why = _protected(p)
         if why is not None:
             raise FolderInUseError(f"{option} {path}: {why}: a report folder is never emptied there; give a new "
@@ -445,7 +473,40 @@ def claim_folder(path: str | Path, *, command: str, overwrite: bool = False, opt
         for d in sorted(parents, key=lambda d: len(d.parts), reverse=True):
             if d.is_dir() and not any(d.iterdir()):
                 d.rmdir()
+
+
+def claim_folder(path: str | Path, *, command: str, overwrite: bool = False, option: str = "--out") -> Path:
+    """Make ``path`` the report folder of one run of ``command``, before any work starts.
+
+    A report folder belongs to one run: files of an earlier run must not sit beside the new
+    ones, and nothing the project did not write is ever removed. An absent or empty folder is
+    taken as it is. A folder whose manifest says ``command`` wrote it has the files of that
+    manifest removed (only those); another command's report is refused unless ``overwrite``,
+    which then removes the files of its manifest (only those). A file that no manifest lists
+    (the user's, or added by hand) is refused, with or without ``overwrite``: it is named, and
+    nothing is removed. Before anything is removed, every file to remove is checked to be
+    removable (a folder that cannot be emptied is not half emptied), and a folder that is or
+    holds the working directory, HOME or / is refused. The run takes the folder's lock first
+    (another run writing into it is refused, naming its process; the lock goes with the
+    process however it ends, and :func:`seal_folder` releases it). The manifest is written at
+    once (marked incomplete), so an interrupted run's folder is still recognised;
+    :func:`seal_folder` completes it.
+
+    Raises
+    ------
+    FolderInUseError
+        Naming ``option``, the folder, what it holds and the way out.
+    """
+    p = check_output(path, kind="dir", option=option)
+    if p.is_dir():
+        _lock(p, option, path)   # before looking at what it holds: a run writing into it is left alone
+        try:
+            _take(p, command, overwrite, option, path)
+        except BaseException:
+            release_folder(p)    # refused: the folder is left as it was (no lock file either)
+            raise
     p.mkdir(parents=True, exist_ok=True)
+    _lock(p, option, path)
     write_json({"command": command, "complete": False, "files": []}, p / MANIFEST_NAME)
     return p
 
@@ -454,4 +515,6 @@ def seal_folder(path: str | Path, *, command: str) -> Path:
     """Write the manifest of a report folder claimed by :func:`claim_folder`: every file it now holds."""
     p = Path(path)
     files = [f.relative_to(p).as_posix() for f in _entries(p)]
-    return write_json({"command": command, "complete": True, "files": files}, p / MANIFEST_NAME)
+    out = write_json({"command": command, "complete": True, "files": files}, p / MANIFEST_NAME)
+    release_folder(p)
+    return out

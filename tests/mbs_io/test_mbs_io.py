@@ -70,14 +70,14 @@ def test_a_report_folder_belongs_to_one_run(tmp_path):
     seal_folder(out, command="budget")
     # the same command again: the earlier run's files are gone, the folder is the new run's
     claim_folder(out, command="budget")
-    assert [p.name for p in out.rglob("*") if p.is_file()] == [mbs_io.MANIFEST_NAME]
+    assert [p.name for p in out.rglob("*") if p.is_file() and p.name != mbs_io.LOCK_NAME] == [mbs_io.MANIFEST_NAME]
     # another command's folder, or the user's files: refused, then replaced only when asked
     (out / "budget.json").write_text("{}")
     seal_folder(out, command="budget")
     with pytest.raises(FolderInUseError, match=r"--out .*report of 'budget'.*--overwrite"):
         claim_folder(out, command="hifi")
     claim_folder(out, command="hifi", overwrite=True)      # asked: the other report's files go, only those
-    assert [p.name for p in out.rglob("*") if p.is_file()] == [mbs_io.MANIFEST_NAME]
+    assert [p.name for p in out.rglob("*") if p.is_file() and p.name != mbs_io.LOCK_NAME] == [mbs_io.MANIFEST_NAME]
     mine = tmp_path / "mine"
     mine.mkdir()
     (mine / "notes.txt").write_text("keep")
@@ -159,11 +159,12 @@ def test_a_folder_that_cannot_be_emptied_is_not_half_emptied(tmp_path, monkeypat
     monkeypatch.setattr(os, "rename", rename)
     with pytest.raises(FolderInUseError, match=r"b.nc cannot be removed \(Operation not permitted\): nothing was removed"):
         claim_folder(out, command="budget")
-    assert sorted(p.name for p in out.iterdir()) == [mbs_io.MANIFEST_NAME, "a.nc", "b.nc", "c.nc"]
+    assert sorted(p.name for p in out.iterdir() if p.name != mbs_io.LOCK_NAME) == [mbs_io.MANIFEST_NAME, "a.nc", "b.nc",
+                                                                                "c.nc"]
     assert (out / "a.nc").read_text() == "a.nc"
     monkeypatch.setattr(os, "rename", real)
     claim_folder(out, command="budget")
-    assert [p.name for p in out.iterdir()] == [mbs_io.MANIFEST_NAME]
+    assert [p.name for p in out.iterdir() if p.name != mbs_io.LOCK_NAME] == [mbs_io.MANIFEST_NAME]
 
 
 def test_inputs_that_are_not_regular_files_are_refused_before_being_opened(tmp_path):
@@ -210,3 +211,39 @@ def test_a_write_past_a_file_size_limit_is_one_error_naming_the_file(tmp_path):
     assert lines[1].startswith(f"{tmp_path}/case.nc: could not be written (File too large")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["old.json"]
     assert (tmp_path / "old.json").read_text() == "previous"
+
+
+def test_two_runs_into_one_folder_the_second_is_refused_naming_the_first(tmp_path):
+    # two "budget --out" at once used to leave one run's report beside the other's cases: the
+    # folder's lock is held from the claim to the seal (or the process's end, however it ends)
+    out = tmp_path / "report"
+    code = ("import sys, time, mbs_io\n"
+            f"mbs_io.claim_folder({str(out)!r}, command='budget')\n"
+            "print('claimed', flush=True)\n"
+            "time.sleep(30)\n")
+    first = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        assert first.stdout.readline().strip() == "claimed"
+        with pytest.raises(FolderInUseError, match=rf"another run \(process {first.pid}\) is writing into this folder"):
+            claim_folder(out, command="budget")
+        assert sorted(p.name for p in out.iterdir()) == sorted([mbs_io.LOCK_NAME, mbs_io.MANIFEST_NAME])
+    finally:
+        first.kill()
+        first.wait()
+    # the first run was killed: its lock went with it, and its folder is taken
+    claim_folder(out, command="budget")
+    (out / "budget.json").write_text("{}")
+    seal_folder(out, command="budget")
+    assert not (out / mbs_io.LOCK_NAME).exists()
+    assert json.loads((out / mbs_io.MANIFEST_NAME).read_text())["files"] == ["budget.json"]
+
+
+def test_a_refused_folder_is_left_as_it_was(tmp_path):
+    # the lock taken to inspect a folder goes when the folder is refused: the user's folder holds
+    # exactly what it held
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep")
+    with pytest.raises(FolderInUseError):
+        claim_folder(mine, command="budget", overwrite=True)
+    assert [p.name for p in mine.iterdir()] == ["notes.txt"]
