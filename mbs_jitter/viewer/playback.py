@@ -65,11 +65,28 @@ def read_result(path):
     """
     import xarray as xr
 
+    from mbs_io import InputFileError, check_input_file
+
     try:
-        with xr.open_dataset(path) as ds:
-            return ds.load()
+        check_input_file(path, what="result")
+    except InputFileError as exc:
+        raise ViewerError(str(exc)) from None
+    try:
+        # times as written: a "seconds since <date>" axis stays numbers with its units, so it is
+        # refused below instead of being decoded to dates and played as nanoseconds
+        with xr.open_dataset(path, decode_times=False, decode_timedelta=False) as ds:
+            ds = ds.load()
     except (OSError, ValueError) as exc:
         raise ViewerError(f"{path}: cannot read the result: {exc}") from None
+    # the project's own result files carry what they rest on and every variable's units (mbs_io.write_netcdf)
+    if not any(str(k).startswith("assumptions") for k in ds.attrs):
+        found = ", ".join(sorted(map(str, ds.data_vars))[:8]) or "no variables"
+        raise ViewerError(f"{path}: not a result file of mbs-jitter (no 'assumptions' attribute; it holds {found})")
+    no_units = sorted(str(v) for v in ds.data_vars if "units" not in ds[v].attrs)
+    if no_units:
+        raise ViewerError(f"{path}: not a result file of mbs-jitter (variables without units: "
+                          f"{', '.join(no_units[:8])})")
+    return ds
 
 
 def _units_ok(ds, name: str, want: str) -> None:
@@ -103,7 +120,11 @@ def _history(sc: Spacecraft, ds):
     ds = _flatten(ds)
     if "time" not in ds.coords and "time" not in ds:
         raise ViewerError("the result has no 'time' coordinate")
-    _units_ok(ds, "time", "s")
+    if ds["time"].dtype.kind not in "iuf":
+        raise ViewerError(f"result 'time' holds {ds['time'].dtype} values, expected seconds (s)")
+    if str(ds["time"].attrs.get("units", "s")) != "s":
+        raise ViewerError(f"result 'time' has units {ds['time'].attrs.get('units')!r}, expected 's' (seconds from "
+                          "the start of the run)")
     t = np.asarray(ds["time"].values, float).reshape(-1)
     if t.size < 2 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0.0):
         raise ViewerError("result 'time' must hold at least 2 finite, strictly increasing values (s)")

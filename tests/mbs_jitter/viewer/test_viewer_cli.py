@@ -37,8 +37,10 @@ def test_coupled_modes_listed_and_page_written(tmp_path):
 
 def test_playback_from_a_file(tmp_path):
     t = np.linspace(0.0, 2.0, 21)
-    ds = xr.Dataset({"att_x": ("time", 1e-4 * t, {"units": "rad"}), "antenna_eta1": ("time", np.sin(t))},
-                    coords={"time": ("time", t, {"units": "s"})})
+    # a result as the project writes it: every variable with its units, the dataset with its assumptions
+    ds = xr.Dataset({"att_x": ("time", 1e-4 * t, {"units": "rad"}),
+                     "antenna_eta1": ("time", np.sin(t), {"units": "kg^1/2 m"})},
+                    coords={"time": ("time", t, {"units": "s"})}, attrs={"assumptions": "a test history"})
     res = tmp_path / "r.nc"
     ds.to_netcdf(res, engine="h5netcdf" if importlib.util.find_spec("h5py") else "netcdf4")
     r = runner.invoke(app, ["view", str(DIRECT), "--result", str(res), "--time-scale", "3", "--html", str(tmp_path / "p.html")])

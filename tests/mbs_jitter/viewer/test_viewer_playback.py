@@ -109,15 +109,35 @@ def test_time_must_increase_and_factors_positive():
 
 
 def test_read_result_round_trip(tmp_path):
-    ds = _result(n=11)
-    p = tmp_path / "run.nc"
-    import importlib.util
+    from mbs_io import write_netcdf
 
-    ds.to_netcdf(p, engine="h5netcdf" if importlib.util.find_spec("h5py") else "netcdf4")
+    ds = _result(n=11).assign_attrs(assumptions="a test history")
+    p = tmp_path / "run.nc"
+    write_netcdf(ds, p)
     back = read_result(p)
     np.testing.assert_allclose(back.att_x.values, ds.att_x.values, rtol=0, atol=0)
-    with pytest.raises(ViewerError, match="cannot read"):
+    with pytest.raises(ViewerError, match="missing.nc: no such file"):
         read_result(tmp_path / "missing.nc")
+
+
+def test_only_the_projects_own_results_are_played(tmp_path):
+    # a netCDF file of another tool (no 'assumptions', variables without units) is refused saying
+    # what it holds; a time axis of dates ("seconds since 2000-01-01", decoded by default to
+    # datetimes) is refused instead of being played as nanoseconds
+    import importlib.util
+
+    engine = "h5netcdf" if importlib.util.find_spec("h5py") else "netcdf4"
+    other = tmp_path / "other.nc"
+    xr.Dataset({"temperature": ("x", np.arange(3.0))}).to_netcdf(other, engine=engine)
+    with pytest.raises(ViewerError, match=r"other.nc: not a result file of mbs-jitter \(no 'assumptions' attribute; "
+                                          r"it holds temperature\)"):
+        read_result(other)
+    dated = tmp_path / "dated.nc"
+    ds = _result(n=11).assign_attrs(assumptions="a test history")
+    ds["time"].attrs = {"units": "seconds since 2000-01-01"}
+    ds.to_netcdf(dated, engine=engine)
+    with pytest.raises(ViewerError, match=r"result 'time' has units 'seconds since 2000-01-01', expected 's'"):
+        playback_scene(small_spacecraft(), read_result(dated))
 
 
 def test_stacked_layout_of_the_exudyn_runs():
