@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mbs_io import write_bytes
+from mbs_io import OutputPathError, write_bytes
 
 __all__ = ["CACHE_ENV", "CODE_MODULES", "cache_dir", "cache_key", "code_fingerprint", "load", "store"]
 
@@ -128,7 +128,12 @@ def load(key: str) -> dict[str, np.ndarray] | None:
     dict of the stored arrays, or ``None`` if absent or unreadable.
     """
     path = cache_dir() / f"{key}.npz"
-    if not path.is_file():
+    if _FALLBACK and not path.is_file():
+        path = _FALLBACK[0] / f"{key}.npz"
+    try:
+        if not path.is_file():
+            return None
+    except OSError:          # a cache "folder" that is a file, or unreadable: nothing cached there
         return None
     try:
         with np.load(path, allow_pickle=False) as data:
@@ -151,4 +156,30 @@ def store(key: str, arrays: dict[str, np.ndarray]) -> Path:
     """
     buf = io.BytesIO()
     np.savez(buf, **arrays)
-    return write_bytes(cache_dir() / f"{key}.npz", buf.getvalue())
+    data = buf.getvalue()
+    if _FALLBACK:
+        return write_bytes(_FALLBACK[0] / f"{key}.npz", data)
+    target = cache_dir()
+    try:
+        return write_bytes(target / f"{key}.npz", data)
+    except (OSError, OutputPathError) as exc:
+        return write_bytes(_fallback(target, exc) / f"{key}.npz", data)
+
+
+#: the temporary cache folder of this process, once the configured one could not be written
+_FALLBACK: list[Path] = []
+
+
+def _fallback(target: Path, exc: Exception) -> Path:
+    """A temporary cache folder for the rest of the process, said in one warning line: the
+    configured folder is a file, read-only, under /proc, or HOME is read-only."""
+    import sys
+    import tempfile
+
+    folder = Path(tempfile.mkdtemp(prefix="mbs-jitter-cache-")) / "structures"
+    folder.mkdir()
+    _FALLBACK.append(folder)
+    why = str(exc).split(": ", 1)[-1] if isinstance(exc, OutputPathError) else (exc.strerror or str(exc))
+    sys.stderr.write(f"warning: the finite-element cache {target} cannot be written ({why}): this run caches in "
+                     f"{folder} (set {CACHE_ENV} to a writable folder to keep the models)\n")
+    return folder

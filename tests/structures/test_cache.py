@@ -76,3 +76,33 @@ def test_the_session_cache_is_a_temporary_folder_not_the_users():
 @pytest.mark.parametrize("name", ["cache_key", "code_fingerprint", "store", "load", "cache_dir"])
 def test_documented(name):
     assert getattr(cache, name).__doc__
+
+
+@pytest.mark.parametrize("kind", ["a file", "read-only", "under /proc"])
+def test_an_unusable_cache_folder_falls_back_to_a_temporary_one(tmp_path, monkeypatch, capsys, kind):
+    # the cache folder a file, read-only (as for a read-only HOME), or under /proc: the model is
+    # cached in a temporary folder for the rest of the run, with one warning line naming both
+    import structures.cache as cache
+
+    if kind == "a file":
+        bad = tmp_path / "cache"
+        bad.write_text("not a folder")
+    elif kind == "read-only":
+        bad = tmp_path / "ro"
+        bad.mkdir()
+        os.chmod(bad, 0o500)
+        if os.access(bad, os.W_OK):
+            os.chmod(bad, 0o700)
+            pytest.skip("running as root: a read-only folder is still writable")
+    else:
+        bad = Path("/proc/mbs-jitter-cache")
+    monkeypatch.setenv(cache.CACHE_ENV, str(bad))
+    monkeypatch.setattr(cache, "_FALLBACK", [])
+    key = cache.cache_key("test", {"n": 1}, code="c")
+    path = cache.store(key, {"a": np.arange(3.0)})
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"warning: the finite-element cache {bad}/structures cannot be written")
+    assert str(path.parent) in err[0] and path.is_file()
+    np.testing.assert_array_equal(cache.load(key)["a"], np.arange(3.0))
+    cache.store(cache.cache_key("test", {"n": 2}, code="c"), {"a": np.zeros(2)})
+    assert capsys.readouterr().err == ""                  # one warning a run
