@@ -25,6 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from structures.errors import StructuresInputError
+
 __all__ = [
     "BeamError",
     "BeamSection",
@@ -39,7 +41,7 @@ __all__ = [
 ]
 
 
-class BeamError(ValueError):
+class BeamError(StructuresInputError):
     """Invalid beam data (names the field, element and value)."""
 
 

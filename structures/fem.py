@@ -18,12 +18,13 @@ import numpy as np
 import scipy.sparse as sp
 
 from structures.beam import BeamSection, assemble_frame, point_mass_matrix, spring_matrix
+from structures.errors import StructuresInputError
 from structures.hybrid import skew
 
 __all__ = ["FEModelError", "RigidLink", "FEModel", "FEModelBuilder"]
 
 
-class FEModelError(ValueError):
+class FEModelError(StructuresInputError):
     """Invalid finite-element model data (names the item and value)."""
 
 

@@ -16,11 +16,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from mbs_io import read_only
+from structures.errors import StructuresInputError
 
 __all__ = ["HybridModelError", "ModeShapes", "CantileverHybridModel"]
 
 
-class HybridModelError(ValueError):
+class HybridModelError(StructuresInputError):
     """Invalid cantilever hybrid model data (names the model, field and value)."""
 
 

@@ -22,6 +22,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from structures.errors import StructuresInputError
 from structures.fem import FEModel
 from structures.hybrid import CantileverHybridModel, ModeShapes
 
@@ -43,7 +44,7 @@ EFFECTIVE_MASS_THRESHOLD = 0.90
 _EXTRA_MODES = 10
 
 
-class ModalError(ValueError):
+class ModalError(StructuresInputError):
     """Invalid modal-analysis request (names the model, field and value)."""
 
 

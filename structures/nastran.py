@@ -52,6 +52,7 @@ from nastran_io.modal import (lumped_mass_matrix, participation_factors, rigid_b
 from nastran_io.punch import read_dmig_punch
 from nastran_io.units import UNIT_PRESETS, NastranUnits
 from structures.beam import BeamSection, assemble_frame, point_mass_matrix
+from structures.errors import StructuresInputError
 from structures.hybrid import CantileverHybridModel, ModeShapes
 from structures.solid import SolidMaterial, SolidMesh, cholesky_solver, mesh_flat_plate
 
@@ -747,8 +748,8 @@ def hybrid_from_source(name: str, source: NastranAppendageSource | dict, base_di
     else:
         extra = set(src.units) - {"length_m", "mass_kg", "time_s"}
         if extra or not {"length_m", "mass_kg"} <= set(src.units):
-            raise ValueError(f"appendage {name!r}: nastran.units table needs length_m, mass_kg (time_s optional), "
-                             f"got {sorted(src.units)}")
+            raise StructuresInputError(f"appendage {name!r}: nastran.units table needs length_m, mass_kg "
+                                       f"(time_s optional), got {sorted(src.units)}")
         units = NastranUnits("custom", src.units["length_m"], src.units["mass_kg"], src.units.get("time_s", 1.0))
     return hybrid_from_nastran(
         path(src.f06), interface_grid=src.interface_grid, units=units, zeta=src.zeta, bdf=path(src.bdf),
@@ -796,13 +797,13 @@ class DeckRebuild:
         above, NGSolve's sparse Cholesky of K drives shift-invert Lanczos about 0.
         """
         if not 1 <= int(n_modes) <= self.n_dof:
-            raise ValueError(f"n_modes = {n_modes!r} outside 1..{self.n_dof}")
+            raise StructuresInputError(f"n_modes = {n_modes!r} outside 1..{self.n_dof}")
         if self.n_dof <= 3000:
             mu = sla.eigh(self.M.toarray(), self.K.toarray(), eigvals_only=True)
             mu = mu[mu > 1e-12 * mu.max()]
             omega = np.sort(1.0 / np.sqrt(mu))
             if omega.size < n_modes:
-                raise ValueError(f"only {omega.size} modes have mass; n_modes = {n_modes}")
+                raise StructuresInputError(f"only {omega.size} modes have mass; n_modes = {n_modes}")
             return omega[:n_modes] / (2.0 * np.pi)
         solve = cholesky_solver(self.K)
         op = spla.LinearOperator(self.K.shape, matvec=solve, dtype=float)

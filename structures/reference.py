@@ -35,6 +35,7 @@ from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, model_validator
 
 from structures import cache
 from structures.beam import BeamSection
+from structures.errors import StructuresInputError
 from structures.fem import FEModel, FEModelBuilder
 from structures.hybrid import CantileverHybridModel, ModeShapes
 from structures.modal import EFFECTIVE_MASS_THRESHOLD, EffectiveMassWarning, cantilever_hybrid
@@ -168,7 +169,7 @@ def default_structure(name: str) -> WingStructure | AntennaStructure:
     WingStructure or AntennaStructure with the reference-case values.
     """
     if name not in APPENDAGE_NAMES:
-        raise ValueError(f"appendage name {name!r} is not a reference-case appendage {APPENDAGE_NAMES}")
+        raise StructuresInputError(f"appendage name {name!r} is not a reference-case appendage {APPENDAGE_NAMES}")
     return AntennaStructure() if name == "antenna" else WingStructure()
 
 
@@ -450,8 +451,8 @@ def build_appendage(name: str, params: WingStructure | AntennaStructure | None =
     if params is None:
         params = default_structure(name)
     if not isinstance(params, (WingStructure, AntennaStructure)):
-        raise ValueError(f"appendage {name!r}: params must be a WingStructure or AntennaStructure, "
-                         f"got {type(params).__name__}")
+        raise StructuresInputError(f"appendage {name!r}: params must be a WingStructure or AntennaStructure, "
+                                   f"got {type(params).__name__}")
     is_wing = isinstance(params, WingStructure)
     kind = "wing" if is_wing else "antenna"
     key = cache.cache_key(f"hybrid-{kind}", params.model_dump(mode="json"))

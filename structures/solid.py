@@ -20,6 +20,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
+from structures.errors import StructuresInputError
+
 __all__ = ["SolidError", "SolidMaterial", "BoxRegion", "SolidMesh", "mesh_boxes", "mesh_flat_plate", "cholesky_solver"]
 
 #: value at the edge midpoint of NGSolve's order-2 H1 edge shape function (measured: -1/8
@@ -27,7 +29,7 @@ __all__ = ["SolidError", "SolidMaterial", "BoxRegion", "SolidMesh", "mesh_boxes"
 _EDGE_MIDPOINT_VALUE = -0.125
 
 
-class SolidError(ValueError):
+class SolidError(StructuresInputError):
     """Invalid solid-model data (names the field and value)."""
 
 

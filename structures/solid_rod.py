@@ -40,8 +40,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from mbs_io import read_only
-from structures.beam import BeamSection
-from structures.solid import SolidMaterial, SolidMesh
+from structures.beam import BeamError, BeamSection
+from structures.solid import SolidError, SolidMaterial, SolidMesh
 
 __all__ = ["TORSION_BETA_SQUARE", "LINK_STIFFNESS_FACTOR", "ROD_ELEMENTS_ACROSS", "EquivalentRod", "equivalent_square_rod",
            "rigid_fit_matrix", "penalty_rigid_link", "WingRodMesh", "wing_rod_mesh", "rod_mesh"]
@@ -90,14 +90,14 @@ def equivalent_square_rod(section: BeamSection) -> EquivalentRod:
 
     Raises
     ------
-    ValueError
+    structures.beam.BeamError
         Unequal bending stiffnesses, a non-structural mass, or a torsion stiffness that no
         Poisson's ratio in [0, 0.5) reproduces (the ratio is named).
     """
     if not np.isclose(section.iy_m4, section.iz_m4, rtol=1e-12):
-        raise ValueError(f"equivalent rod: iy_m4 = {section.iy_m4:g} and iz_m4 = {section.iz_m4:g} m^4 must be equal")
+        raise BeamError(f"equivalent rod: iy_m4 = {section.iy_m4:g} and iz_m4 = {section.iz_m4:g} m^4 must be equal")
     if section.nsm_kg_m != 0.0:
-        raise ValueError(f"equivalent rod: nsm_kg_m = {section.nsm_kg_m:g} kg/m must be 0")
+        raise BeamError(f"equivalent rod: nsm_kg_m = {section.nsm_kg_m:g} kg/m must be 0")
     r_g2 = section.iy_m4 / section.area_m2
     side = float(np.sqrt(12.0 * r_g2))
     area = side**2
@@ -107,8 +107,8 @@ def equivalent_square_rod(section: BeamSection) -> EquivalentRod:
     g_eq = gj / (TORSION_BETA_SQUARE * side**4)
     nu = e_eq / (2.0 * g_eq) - 1.0
     if not 0.0 <= nu < 0.5:
-        raise ValueError(f"equivalent rod: the torsion stiffness G J = {gj:g} N m^2 needs a Poisson's ratio "
-                         f"{nu:.3g}, outside [0, 0.5)")
+        raise BeamError(f"equivalent rod: the torsion stiffness G J = {gj:g} N m^2 needs a Poisson's ratio "
+                        f"{nu:.3g}, outside [0, 0.5)")
     desc = (f"equivalent square solid rod {side * 1e3:.1f} mm (E {e_eq / 1e9:.3g} GPa, nu {nu:.3f}, "
             f"rho {rho_eq:.4g} kg/m^3): EA, EI, GJ and mass per length of the beam section")
     return EquivalentRod(side, SolidMaterial(float(e_eq), float(nu), float(rho_eq)), float(section.e_pa * section.area_m2),
@@ -152,7 +152,7 @@ def penalty_rigid_link(nodes_m: np.ndarray, master: np.ndarray, slaves: np.ndarr
     master = np.asarray(master, int)
     slaves = np.asarray(slaves, int)
     if np.intersect1d(master, slaves).size:
-        raise ValueError("penalty rigid link: master and slave nodes must differ")
+        raise SolidError("penalty rigid link: master and slave nodes must differ")
     c = x[master].mean(axis=0)
     W = rigid_fit_matrix(x[master], c)
     ns, nm = slaves.size, master.size
@@ -229,13 +229,13 @@ def wing_rod_mesh(p, rod_maxh_m: float | None = None, use_cache: bool = True) ->
     from structures.reference import wing_solid_mesh
 
     if p.model != "solid" or p.hinge_stiffness_Nm_rad is not None:
-        raise ValueError("wing rod mesh: only the solid-panel wing with rigid hinges (model = 'solid', "
+        raise SolidError("wing rod mesh: only the solid-panel wing with rigid hinges (model = 'solid', "
                          "no hinge_stiffness_Nm_rad)")
     rod = equivalent_square_rod(BeamSection.tube(p.yoke_outer_diameter_m, p.yoke_wall_m, p.yoke_e_pa, p.yoke_g_pa,
                                                  p.yoke_rho_kg_m3))
     h_rod = rod.side_m / ROD_ELEMENTS_ACROSS if rod_maxh_m is None else float(rod_maxh_m)
     if not (np.isfinite(h_rod) and h_rod > 0.0):
-        raise ValueError(f"wing rod mesh: rod_maxh_m = {rod_maxh_m!r} must be > 0")
+        raise SolidError(f"wing rod mesh: rod_maxh_m = {rod_maxh_m!r} must be > 0")
     rm = rod_mesh(rod, p.yoke_length_m, h_rod, use_cache)
     pm = wing_solid_mesh(p, use_cache)
     nr = rm.n_nodes

@@ -25,6 +25,7 @@ import numpy as np
 import scipy.linalg as la
 
 from structures.beam import spring_matrix
+from structures.errors import StructuresInputError
 from structures.fem import FEModel, FEModelBuilder
 from structures.hybrid import CantileverHybridModel, skew
 from structures.modal import _factorise, normalise_modes, solve_modes
@@ -33,7 +34,7 @@ __all__ = ["SuperElementError", "TwoPortSuperElement", "craig_bampton", "assembl
            "chain_hybrid", "wing_chain"]
 
 
-class SuperElementError(ValueError):
+class SuperElementError(StructuresInputError):
     """Invalid super-element data or chain (names the body and value)."""
 
 

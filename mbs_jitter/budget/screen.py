@@ -72,12 +72,12 @@ def drive_model(sc: Spacecraft, sadm: SadmConfig) -> DriveModel:
     ValueError
         The spacecraft has no revolute joint.
     """
-    from mbs_jitter.budget.closed_loop import with_gear_inertia
+    from mbs_jitter.budget.closed_loop import BudgetInputError, with_gear_inertia
 
     s = with_gear_inertia(sc, sadm.j_gear_kg_m2)
     joints = [a.name for a in s.joints]
     if not joints:
-        raise ValueError(f"spacecraft {sc.name!r} has no revolute joint: no drive to screen")
+        raise BudgetInputError(f"spacecraft {sc.name!r} has no revolute joint: no drive to screen")
     g = linear.inverse_model(s)
     a = np.array(g.A, dtype=float)
     b_all = np.asarray(g.B, dtype=float)

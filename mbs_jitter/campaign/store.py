@@ -19,11 +19,12 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from mbs_io import dumps, write_json
+from mbs_jitter.errors import InputError
 
 __all__ = ["CampaignStore", "StoreError"]
 
 
-class StoreError(ValueError):
+class StoreError(InputError):
     """A store that does not belong to this campaign, or a sample written twice."""
 
 

@@ -28,9 +28,26 @@ CHECK_FOLDER = "time_check"
 
 
 def with_overrides(table: CampaignConfig, **overrides: Any) -> CampaignConfig:
-    """``table`` with ``overrides`` (None values ignored), validated again."""
+    """``table`` with ``overrides`` (None values ignored), validated again.
+
+    Raises
+    ------
+    mbs_jitter.errors.InputError
+        The table with the overrides (the command line's options) is not valid: one line per
+        problem, ``command line: key 'campaign.<name>': ...``.
+    """
+    from pydantic import ValidationError
+
+    from mbs_jitter.config._table import validation_messages
+    from mbs_jitter.errors import InputError
+
     changes = {k: v for k, v in overrides.items() if v is not None}
-    return table.with_updates(**changes) if changes else table
+    if not changes:
+        return table
+    try:
+        return table.with_updates(**changes)
+    except ValidationError as exc:
+        raise InputError("; ".join(validation_messages(exc, where="command line", prefix=("campaign",)))) from None
 
 
 def content_digest(scenario, cfg: CampaignConfig) -> str:

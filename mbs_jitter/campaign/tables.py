@@ -115,9 +115,11 @@ def select_table(scenario, given: CampaignTable | None = None) -> CampaignTable:
     cfg = table.config
     if cfg.from_uncertainty:
         own = {k: v.model_dump(exclude_none=True) for k, v in cfg.parameters.items()}
+        box = uncertainty_parameters(scenario)
         try:
-            cfg = cfg.with_updates(parameters={**uncertainty_parameters(scenario), **own})
-        except ValueError as exc:
-            raise ScenarioError(f"{table.source}: from_uncertainty: {exc}") from None
+            cfg = cfg.with_updates(parameters={**box, **own})
+        except ValidationError as exc:
+            msgs = validation_messages(exc, where=f"{table.source}: from_uncertainty", prefix=("campaign",))
+            raise ScenarioError("; ".join(msgs)) from None
         table = CampaignTable(cfg, table.source)
     return table

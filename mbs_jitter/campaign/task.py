@@ -29,6 +29,7 @@ import numpy as np
 
 from mbs_jitter.campaign.plan import parameter_names, plan_values, sample_values
 from mbs_jitter.config.campaign import CampaignConfig, appendage_parameter, parameter_kind
+from mbs_jitter.errors import InputError, SimulationError
 
 __all__ = ["apply_parameters", "apply_structure", "evaluate_sample", "sample_convention", "SampleTask",
            "GAUSSIAN_FACTOR"]
@@ -101,7 +102,7 @@ def apply_structure(sc, values: dict[str, float]):
 
     Raises
     ------
-    ValueError
+    mbs_jitter.errors.InputError
         A mode group beyond the appendage's modes, or a scale that is not positive.
     """
     from dataclasses import replace
@@ -128,9 +129,9 @@ def apply_structure(sc, values: dict[str, float]):
         P = np.array(a.attachment_m, float)
         for qty, modes, v in mods[a.name]:
             if qty.endswith("_scale") and not v > 0:
-                raise ValueError(f"appendages.{a.name}.{qty} = {v:g}: a scale factor must be > 0")
+                raise InputError(f"appendages.{a.name}.{qty} = {v:g}: a scale factor must be > 0")
             if modes is not None and modes[1] > n:
-                raise ValueError(f"appendages.{a.name}.{qty}.{modes[0]}-{modes[1]}: the appendage has {n} modes")
+                raise InputError(f"appendages.{a.name}.{qty}.{modes[0]}-{modes[1]}: the appendage has {n} modes")
             sel = slice(None) if modes is None else slice(modes[0] - 1, modes[1])
             if qty == "frequency_scale":
                 f[sel] *= v
@@ -168,7 +169,7 @@ def _check_finite(out: dict) -> None:
         bad += [f"fsm.{m}.{a}" for m in ("ape_max_rad", "rpe_max_rad") for a, v in out["fsm"][m].items()
                 if not np.isfinite(v)]
     if bad:
-        raise FloatingPointError(f"non-finite {', '.join(bad)}: the simulation diverged")
+        raise SimulationError(f"non-finite {', '.join(bad)}: the simulation diverged")
 
 
 def evaluate_sample(scenario, cfg: CampaignConfig, index: int, *, values: dict[str, float] | None = None) -> dict:
@@ -183,8 +184,9 @@ def evaluate_sample(scenario, cfg: CampaignConfig, index: int, *, values: dict[s
 
     Raises
     ------
-    FloatingPointError
-        When the budget is not finite (a diverged simulation).
+    mbs_jitter.errors.SimulationError
+        When the budget is not finite (a diverged simulation), or the SADM kernel diverged
+        (:class:`~mbs_jitter.sadm.simulate.SadmDivergenceError`).
     """
     from mbs_jitter.aocs import PDAttitudeControl
     from mbs_jitter.budget.closed_loop import discretise_structure, simulate_case, with_gear_inertia

@@ -1,4 +1,4 @@
-"""What the commands share: one-line errors with exit 2, JSON on stdout, scenario loading, lists.
+"""What the commands share: one-line errors with exit 2 (a bug exits 1), JSON on stdout, scenario loading, lists.
 
 Imports nothing heavy at module level: ``mbs-jitter --help`` must start at once.
 """
@@ -56,8 +56,22 @@ def parse_list(text: str | None, kind: type, option: str) -> list | None:
 
 
 def run_job(job, *args: Any, **kwargs: Any) -> Any:
-    """Call ``job``; the project's input errors (every ``ValueError`` subclass) end the command with exit 2."""
+    """Call ``job``: bad input and a failed run end the command with exit 2 and one line; a bug exits 1.
+
+    * an input error (:data:`mbs_jitter.errors.INPUT_ERRORS`: the project's own, those of
+      ``structures`` and ``nastran_io``, a path that cannot be written or read): exit 2,
+      ``error: <message>``;
+    * a :class:`~mbs_jitter.errors.SimulationError` (the run diverged, a solver did not converge):
+      exit 2, ``error: the run failed, not the input: <message>``;
+    * anything else (``numpy.linalg.LinAlgError``, a shape error, a ``KeyError``, a bare
+      ``ValueError``) is a bug: it is not caught, so Python prints its traceback and the command
+      exits with status 1.
+    """
+    from mbs_jitter.errors import INPUT_ERRORS, SimulationError
+
     try:
         return job(*args, **kwargs)
-    except ValueError as exc:
+    except INPUT_ERRORS as exc:
         fail(str(exc))
+    except SimulationError as exc:
+        fail(f"the run failed, not the input: {exc}")

@@ -8,6 +8,7 @@ from typing import Optional
 import typer
 
 from mbs_jitter.cli._common import fail, load_scenario_or_fail, print_json, run_job
+from mbs_jitter.config.limits import MAX_CHECK_SAMPLES
 
 __all__ = ["command"]
 
@@ -85,7 +86,7 @@ def command(
                                "the default), fast (the frequency-domain screen, checked in the time domain on its "
                                "worst and borderline samples) or both."),
     check_samples: Optional[int] = typer.Option(
-        None, "--check-samples", help="With --metric fast: samples run again in the time domain (1 .. 1000)."),
+        None, "--check-samples", help=f"With --metric fast: samples run again in the time domain (1 .. {MAX_CHECK_SAMPLES})."),
     out: Path = typer.Option(Path("campaign-output"), "--out",
                              help="Results folder (resumed if it holds this campaign)."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", "--address",

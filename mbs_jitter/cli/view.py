@@ -81,5 +81,5 @@ def command(
     try:
         mc.serve(report.scene, port,
                  on_ready=lambda url: (typer.echo(f"serving {url} (Ctrl-C to stop)"), sys.stdout.flush()))
-    except (OSError, ValueError) as exc:
+    except OSError as exc:  # the port in use or not allowed (its range was checked above)
         fail(f"cannot serve on 127.0.0.1:{port}: {exc}")

@@ -54,11 +54,19 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from mbs_jitter.config.limits import (MAX_CASE_DURATION_S, MAX_CHECK_SAMPLES, MAX_FSM_DELAY_MS, MAX_FSM_FRAME_RATE_HZ,
+                                      CameraModel, CampaignMetric, CampaignPlan)
+from mbs_jitter.errors import InputError
+
 __all__ = ["ParameterSpec", "CampaignConfig", "parameter_kind", "appendage_parameter", "check_names",
-           "APPENDAGE_QUANTITIES", "ParameterNameError", "FSM_PARAMETERS", "MAX_FSM_FRAME_RATE_HZ"]
+           "APPENDAGE_QUANTITIES", "ParameterNameError", "FSM_PARAMETERS"]
 
 
-class ParameterNameError(ValueError):
+class CampaignWindowError(InputError):
+    """A campaign's time-domain window that does not fit (settling and RPE window not below the duration)."""
+
+
+class ParameterNameError(InputError):
     """A campaign parameter the scenario cannot take (``parameter``: its name)."""
 
     def __init__(self, parameter: str, message: str):
@@ -68,9 +76,6 @@ class ParameterNameError(ValueError):
 _HUB = ("hub.mass_scale", "hub.inertia_scale")
 #: parameters of the mirror loop (the mirror stage of a sample): CCD delay [ms], camera frame rate [frames/s]
 FSM_PARAMETERS = ("fsm_delay_ms", "fsm_frame_rate_hz")
-#: highest camera frame rate of a campaign [frames/s] (a fine-guidance sensor runs 100 to 1000;
-#: mbs_jitter.fsm.loop.MAX_FRAME_RATE_HZ)
-MAX_FSM_FRAME_RATE_HZ = 1.0e3
 #: quantities of an appendage a campaign varies (``appendages.<name>.<quantity>``)
 APPENDAGE_QUANTITIES = ("frequency_scale", "damping_scale", "mass_scale", "attachment_x_m", "attachment_y_m",
                         "attachment_z_m")
@@ -209,40 +214,44 @@ class CampaignConfig(BaseModel):
     from_uncertainty: bool = Field(
         default=False, description="add the scenario's [uncertainty] ranges as uniform parameters (the LFT's box)")
     samples: int = Field(default=100, ge=1, le=10_000_000, description="number of samples [-]")
-    plan: Literal["random", "lhs", "grid"] = Field(default="lhs", description="sample plan")
+    plan: CampaignPlan = Field(default="lhs", description="sample plan")
     seed: int = Field(default=0, ge=0, description="seed of the random and lhs plans [-]")
-    metric: Literal["time", "fast", "both"] = Field(
+    metric: CampaignMetric = Field(
         default="time", description="budget of each sample: time (the time-domain budget), fast (the "
                                     "frequency-domain screen, checked in the time domain), both")
-    record_s: float = Field(default=60.0, gt=0.0, le=1e5, description="record of the frequency-domain budget [s]")
-    settle_s: float = Field(default=60.0, ge=0.0, le=1e5, description="settling discarded before the record [s]")
+    record_s: float = Field(default=60.0, gt=0.0, le=MAX_CASE_DURATION_S,
+                            description="record of the frequency-domain budget [s]")
+    settle_s: float = Field(default=60.0, ge=0.0, le=MAX_CASE_DURATION_S,
+                            description="settling discarded before the record [s]")
     time_duration_s: float | None = Field(
-        default=None, gt=0.0, le=1e5, description="duration of a time-domain sample [s] (None: the scenario's "
-                                                  "[budget] duration_s)")
+        default=None, gt=0.0, le=MAX_CASE_DURATION_S,
+        description="duration of a time-domain sample [s] (None: the scenario's [budget] duration_s)")
     time_settle_s: float | None = Field(
-        default=None, ge=0.0, le=1e5, description="settling of a time-domain sample [s] (None: the scenario's "
-                                                  "[budget] settle_s)")
+        default=None, ge=0.0, le=MAX_CASE_DURATION_S,
+        description="settling of a time-domain sample [s] (None: the scenario's [budget] settle_s)")
     check_samples: int = Field(
-        default=10, ge=1, le=1000, description="fast metric: worst and borderline samples run again in the time "
-                                               "domain to measure the screen's error [-]")
+        default=10, ge=1, le=MAX_CHECK_SAMPLES,
+        description="fast metric: worst and borderline samples run again in the time domain to measure the "
+                    "screen's error [-]")
     mirror: bool | None = Field(
         default=None, description="apply the mirror loop to each time-domain sample's line of sight (None: when "
                                   "an fsm_* parameter is varied)")
     fsm_delay_ms: float | None = Field(
-        default=None, ge=0.0, le=100.0, description="CCD delay of the mirror loop when not a parameter [ms] (at "
-                                                    "most one frame of the paper's 10 frames/s camera)")
+        default=None, ge=0.0, le=MAX_FSM_DELAY_MS,
+        description="CCD delay of the mirror loop when not a parameter [ms] (at most one frame of the paper's "
+                    "10 frames/s camera)")
     fsm_frame_rate_hz: float | None = Field(
         default=None, gt=0.0, le=MAX_FSM_FRAME_RATE_HZ,
         description="camera frame rate of the mirror loop when not a parameter [frames/s] (None: the "
                     "[budget] table's fsm_frame_rate_hz)")
-    fsm_camera: Literal["sampled", "paper-lowpass"] | None = Field(
+    fsm_camera: CameraModel | None = Field(
         default=None, description="camera model of the mirror loop (None: the [budget] table's fsm_camera)")
     fsm_exposure_fraction: float | None = Field(
         default=None, gt=0.0, le=1.0, description="exposure over frame period of the sampled camera [-] (None: the [budget] "
                                                  "table's fsm_exposure_fraction)")
     fsm_switch_on_s: float | None = Field(
-        default=None, ge=0.0, le=1e5, description="mirror switched on [s] (None: the time-domain sample's "
-                                                  "settling time)")
+        default=None, ge=0.0, le=MAX_CASE_DURATION_S,
+        description="mirror switched on [s] (None: the time-domain sample's settling time)")
 
     @model_validator(mode="before")
     @classmethod
@@ -276,7 +285,7 @@ class CampaignConfig(BaseModel):
             if "fsm_delay_ms" not in self.parameters and self.fsm_delay_ms is None:
                 raise ValueError("the mirror stage needs the CCD delay: fsm_delay_ms = <ms> in the table, or "
                                  "an fsm_delay_ms parameter")
-            bounds = {"fsm_delay_ms": (0.0, 100.0), "fsm_frame_rate_hz": (0.0, MAX_FSM_FRAME_RATE_HZ)}
+            bounds = {"fsm_delay_ms": (0.0, MAX_FSM_DELAY_MS), "fsm_frame_rate_hz": (0.0, MAX_FSM_FRAME_RATE_HZ)}
             for n in varied:
                 p = self.parameters[n]
                 lo, hi = bounds[n]
@@ -306,13 +315,13 @@ class CampaignConfig(BaseModel):
 
         Raises
         ------
-        ValueError
-            The settling not below the duration (one of them taken from ``budget``).
+        ParameterNameError
+            The settling not below the duration (one of them taken from ``budget``); an input error.
         """
         duration = float(budget.duration_s if self.time_duration_s is None else self.time_duration_s)
         settle = float(budget.settle_s if self.time_settle_s is None else self.time_settle_s)
         if not settle + float(budget.window_s) < duration:
-            raise ValueError(f"campaign time_settle_s + [budget] window_s = {settle + float(budget.window_s):g} s "
+            raise CampaignWindowError(f"campaign time_settle_s + [budget] window_s = {settle + float(budget.window_s):g} s "
                              f"must be below time_duration_s = {duration:g} s (unset values are the [budget] "
                              f"table's duration_s and settle_s)")
         return duration, settle

@@ -34,6 +34,7 @@ from scipy.optimize import least_squares, minimize_scalar
 from scipy.signal import cont2discrete
 
 from mbs_io import read_only
+from mbs_jitter.errors import InputError
 from mbs_jitter.fsm._kernel import dlsim_kernel
 from mbs_jitter.fsm.model import FsmParameters
 
@@ -47,7 +48,7 @@ __all__ = [
 ]
 
 
-class IdentificationError(ValueError):
+class IdentificationError(InputError):
     """Bad identification input (names the argument and its allowed values) or a failed estimate."""
 
 

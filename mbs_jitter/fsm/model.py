@@ -16,6 +16,8 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
+from mbs_jitter.errors import InputError
+
 __all__ = [
     "FsmParameterError",
     "check_positive",
@@ -27,7 +29,7 @@ __all__ = [
 ]
 
 
-class FsmParameterError(ValueError):
+class FsmParameterError(InputError):
     """An invalid mirror, camera or controller parameter (names the field and its allowed range)."""
 
 

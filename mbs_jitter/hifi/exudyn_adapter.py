@@ -32,7 +32,7 @@ import exudyn.itemInterface as eii
 from exudyn.rigidBodyUtilities import EulerParameters2G, RigidBodyInertia, RotationMatrix2EulerParameters
 
 from mbs_io import read_only
-from mbs_jitter.errors import ModelError
+from mbs_jitter.errors import ModelError, SimulationError
 from mbs_jitter.hifi.ffrf import FfrfInvariants, invariants_from_hybrid
 from mbs_jitter.spacecraft import Spacecraft
 
@@ -371,7 +371,7 @@ class HifiModel:
 
         The step is fixed (``adaptiveStep = False``): a step Exudyn rejected would be redone from its start and
         call ``pre_step`` a second time (a co-simulated partner would advance twice); a step whose Newton
-        iterations do not converge ends the integration with a ModelError instead.
+        iterations do not converge ends the integration with a SimulationError instead.
 
         Returns
         -------
@@ -379,7 +379,7 @@ class HifiModel:
 
         Raises
         ------
-        ModelError
+        mbs_jitter.errors.SimulationError
             If a step's Newton iterations did not converge.
         """
         mbs = self._mbs
@@ -413,7 +413,7 @@ class HifiModel:
         if counts is not None:
             counts.update(newton_iterations=int(solver.it.newtonStepsCount), jacobians=int(solver.it.newtonJacobiCount))
         if ok is False:
-            raise ModelError(f"high-fidelity run: the Newton iterations of the step at t = {solver.it.currentTime:.6g} s "
+            raise SimulationError(f"high-fidelity run: the Newton iterations of the step at t = {solver.it.currentTime:.6g} s "
                              f"did not converge within {ti.newton.maxIterations} iterations (relative tolerance "
                              f"{ti.newton.relativeTolerance:g}, step {dt_s:g} s)")
         return float(solver.it.newtonStepsCount)

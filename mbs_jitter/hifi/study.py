@@ -16,6 +16,7 @@ from mbs_jitter.hifi.compare import ComparisonRow, compare_at_tilt, truncate_mod
 from mbs_jitter.hifi.mesh_path import run_model
 from mbs_jitter.hifi.simulate import HifiRun, HifiRunConfig, simulate
 from mbs_jitter.config.sadm import SadmConfig
+from mbs_jitter.errors import SimulationError
 from mbs_jitter.spacecraft import Spacecraft
 
 __all__ = ["HifiStudy", "hifi_study", "settle_time_s", "N_WING_MODES", "N_FIXED_MODES", "HYBRID_DETAIL",
@@ -157,7 +158,7 @@ def hifi_study(sc: Spacecraft, sadm: SadmConfig, *, duration_s: float, tilts_deg
     t, los = run.line_of_sight()
     done_s = float(run.dataset.attrs["duration_s"])
     if done_s <= 2 * budget.window_s:
-        raise ValueError(f"the run was stopped at {done_s:g} s, too short for the pointing metrics")
+        raise SimulationError(f"the run was stopped at {done_s:g} s, too short for the pointing metrics")
     duration_s = done_s
     settle = settle_time_s(duration_s)
     kw = {"settle_s": settle, "window_s": budget.window_s, "convention": budget.convention}

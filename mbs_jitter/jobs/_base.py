@@ -9,10 +9,12 @@ from typing import Any
 
 import numpy as np
 
+from mbs_jitter.errors import InputError
+
 __all__ = ["JobResult", "OptionError", "check_number", "check_choice", "jsonable"]
 
 
-class OptionError(ValueError):
+class OptionError(InputError):
     """An option of a job out of its allowed range: names the option, the value and what is allowed.
 
     Attributes

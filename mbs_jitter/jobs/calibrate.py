@@ -16,6 +16,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from mbs_jitter.config.limits import MAX_CASE_DURATION_S
+from mbs_jitter.errors import InputError
 from mbs_jitter.jobs._base import JobResult, OptionError, check_number
 
 __all__ = ["CalibrateOptions", "CalibrationResult", "run_calibration"]
@@ -48,7 +50,7 @@ class CalibrateOptions:
     top: int = 3
 
     def __post_init__(self) -> None:
-        check_number("--duration-s", self.duration_s, low=1.0, high=1e5, low_open=True, unit="s")
+        check_number("--duration-s", self.duration_s, low=1.0, high=MAX_CASE_DURATION_S, low_open=True, unit="s")
         check_number("--settle-s", self.settle_s, low=0.0, unit="s")
         if self.settle_s + 1.0 >= self.duration_s:
             raise OptionError("--settle-s", self.settle_s, f"below --duration-s less 1 s, {self.duration_s - 1.0:g} s")
@@ -65,7 +67,11 @@ class CalibrateOptions:
         from mbs_jitter.budget.calibrate import check_trials
 
         if self.trials is not None:
-            object.__setattr__(self, "trials", check_trials(self.trials))
+            try:  # its one documented error: a parameter or a value outside its range (a plain ValueError)
+                trials = check_trials(self.trials)
+            except ValueError as exc:
+                raise InputError(f"trials: {exc}") from None
+            object.__setattr__(self, "trials", trials)
 
 
 @dataclass(frozen=True)
@@ -114,6 +120,8 @@ def run_calibration(scenario, options: CalibrateOptions | None = None, *,
     ------
     mbs_io.OutputPathError
         The output folder cannot be written (checked before any work).
+    OptionError
+        ``--out`` with a scenario not read from a file (the built-in reference case).
     """
     from mbs_io import check_output, write_json, write_text
     from mbs_jitter.budget.calibrate import calibrate, calibrate_paper, calibrated_scenario_text
@@ -132,8 +140,8 @@ def run_calibration(scenario, options: CalibrateOptions | None = None, *,
     if options.out_dir is not None:
         check_output(options.out_dir, kind="dir", option="--out")
         if not Path(scenario.source).is_file():
-            raise ValueError(f"--out: the scenario {scenario.source!r} was not read from a file, so there is no "
-                             "text to write calibrated.toml from")
+            raise OptionError("--out", str(options.out_dir), f"given with a scenario read from a file "
+                              f"({scenario.source!r} was not: there is no text to write calibrated.toml from)")
     record = calibrate(scenario, duration_s=options.duration_s, settle_s=options.settle_s, workers=options.workers,
                        trials=options.trials, on_trial_done=on_trial_done)
     result = CalibrationResult(record)
@@ -158,13 +166,21 @@ def run_probe_stage(scenario, options: CalibrateOptions):
     ------
     OptionError
         Without ``paper`` and ``record``, or a record that does not exist.
-    ValueError
-        The file is not a paper calibration record.
+    mbs_jitter.errors.InputError
+        A record that is not JSON or not a paper calibration record (checked before the probes run).
     """
+    import json
+
     from mbs_jitter.budget.calibrate import add_probe_stage
 
     if not options.paper or options.record is None:
         raise OptionError("--probes", True, "given with --paper and --record FILE (the record whose probes it runs)")
     if not Path(options.record).is_file():
         raise OptionError("--record", str(options.record), "an existing paper calibration record with --probes")
+    try:
+        rec = json.loads(Path(options.record).read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:  # unreadable, not UTF-8 or not JSON
+        raise InputError(f"{options.record}: not a paper calibration record (not a JSON file: {exc})") from None
+    if not isinstance(rec, dict) or "verification" not in rec:
+        raise InputError(f"{options.record}: not a paper calibration record (no 'verification' key)")
     return add_probe_stage(options.record, scenario)

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
 
+from mbs_jitter.config.limits import CAMPAIGN_METRICS, CAMPAIGN_PLANS, MAX_CHECK_SAMPLES
 from mbs_jitter.jobs._base import JobResult, OptionError, check_choice, check_number
 
 if TYPE_CHECKING:
@@ -76,13 +77,13 @@ class CampaignOptions:
             if self.samples > MAX_SAMPLES:
                 raise OptionError("--samples", self.samples, f"at most {MAX_SAMPLES}: {_WHY_MAX}")
         if self.plan is not None:
-            check_choice("--plan", self.plan, ("random", "lhs", "grid"))
+            check_choice("--plan", self.plan, CAMPAIGN_PLANS)
         if self.seed is not None:
             check_number("--seed", self.seed, low=0, integer=True)
         if self.metric is not None:
-            check_choice("--metric", self.metric, ("time", "fast", "both"))
+            check_choice("--metric", self.metric, CAMPAIGN_METRICS)
         if self.check_samples is not None:
-            check_number("--check-samples", self.check_samples, low=1, high=1000, integer=True)
+            check_number("--check-samples", self.check_samples, low=1, high=MAX_CHECK_SAMPLES, integer=True)
         check_number("--workers", self.workers, low=1, high=MAX_WORKERS, integer=True)
         check_number("--verify-worst", self.verify_worst, low=0, high=MAX_VERIFY, integer=True)
         check_number("--interval-width", self.interval_width, low=1e-6, high=0.999)
@@ -147,11 +148,14 @@ def _check_table(scenario, table, cfg) -> tuple[float, float]:
     naming the file, the line of the parameter (or of its table) and what the scenario has."""
     from mbs_io import toml_key_line
     from mbs_jitter.campaign.mirror import check_mirror
-    from mbs_jitter.config.campaign import ParameterNameError, check_names
-    from mbs_jitter.errors import ScenarioError
+    from mbs_jitter.config.campaign import CampaignWindowError, ParameterNameError, check_names
+    from mbs_jitter.errors import InputError, ScenarioError
 
-    try:
+    try:  # its one documented error: the settling not below the duration
         window = cfg.time_window(scenario.tables()[2])
+    except CampaignWindowError as exc:
+        raise ScenarioError(f"{table.source}: {exc}") from None
+    try:
         check_names(cfg, scenario)
         check_mirror(cfg, scenario.tables()[2])
     except ParameterNameError as exc:
@@ -165,7 +169,7 @@ def _check_table(scenario, table, cfg) -> tuple[float, float]:
             line = toml_key_line(text, ("campaign", "parameters", exc.parameter))
         where = f"{path}:{line}" if line else table.source
         raise ScenarioError(f"{where}: key 'campaign.parameters.{exc.parameter}': {exc}") from None
-    except ValueError as exc:
+    except InputError as exc:  # the mirror's switch-on (SwitchOnError)
         raise ScenarioError(f"{table.source}: {exc}") from None
     return window
 
@@ -193,9 +197,9 @@ def run_campaign_job(scenario, campaign_table=None, options: CampaignOptions | N
     ------
     mbs_io.OutputPathError
         ``--out`` cannot be a results folder (checked before any work).
-    mbs_jitter.errors.ScenarioError, ValueError
-        A table that is not valid with the overrides, a folder holding another campaign
-        (``StoreError``), ``--verify-lft`` without an ``[uncertainty]`` table.
+    mbs_jitter.errors.InputError
+        A table that is not valid with the overrides, the scenario (``ScenarioError``), a folder
+        holding another campaign (``StoreError``), ``--verify-lft`` without an ``[uncertainty]`` table.
     mbs_jitter.parallel.ParallelError
         The cluster could not be started or reached.
     """

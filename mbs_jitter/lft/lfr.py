@@ -23,10 +23,12 @@ from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
+from mbs_jitter.errors import InputError
+
 __all__ = ["Parameter", "LFR", "LFRError"]
 
 
-class LFRError(ValueError):
+class LFRError(InputError):
     """Invalid LFR operation or parameter (names the parameter and the value)."""
 
 

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from mbs_io import read_only
+from mbs_jitter.errors import SimulationError
 from mbs_jitter.sadm import kernel as K
 from mbs_jitter.config.sadm import SadmConfig
 
@@ -78,7 +79,7 @@ ENERGY_CHANNELS = {
 }
 
 
-class SadmDivergenceError(ValueError):
+class SadmDivergenceError(SimulationError):
     """The SADM simulation diverged (NaN, or a current or speed beyond its bound)."""
 
     def __init__(self, message: str, time_s: float, wing: int, state: dict[str, float]):

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from mbs_jitter.config.sadm import SadmConfig
+from mbs_jitter.config.sadm import SadmConfig, SadmConfigError
 from mbs_jitter.sadm.simulate import SadmRun, simulate_rigid
 from mbs_jitter.sadm.spectra import Peak, Spectrum, amplitude_spectrum, find_peaks, periodic_window
 
@@ -115,17 +115,20 @@ def summarize(run: SadmRun, t_skip_s: float | None = None, n_peaks: int = 10, f_
 
     Raises
     ------
+    mbs_jitter.config.sadm.SadmConfigError
+        The speed command is a schedule, or zero (nothing to analyse).
     ValueError
-        The window after ``t_skip_s`` holds no whole full-step period, or the speed command is zero.
+        The window after ``t_skip_s`` holds no whole full-step period (the callers check it first).
     """
     cfg = run.config
     if cfg.speed_schedule:
-        raise ValueError("summarize needs a constant speed command (speed_schedule is set)")
+        raise SadmConfigError("[sadm] speed_schedule is set: the rigid-load analysis needs a constant speed command "
+                              "(omega_sa_deg_s)")
     skip = default_skip_s(cfg) if t_skip_s is None else t_skip_s
     fs = cfg.output_rate_hz
     n = run.time_s.size
     if cfg.full_step_hz <= 0.0:
-        raise ValueError("omega_sa_deg_s = 0: no stepping to analyse")
+        raise SadmConfigError("[sadm] omega_sa_deg_s = 0: no stepping to analyse")
     sl = periodic_window(n, fs, electrical_hz(cfg), skip)
     i0 = sl.start - 1 if sl.start > 0 else 0
     i1 = sl.stop - 1

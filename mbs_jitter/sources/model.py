@@ -16,13 +16,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from mbs_io import read_only
+from mbs_jitter.errors import InputError
 
 __all__ = ["SourceInputError", "LineSpectrum", "wrench_direction", "WRENCH_NAMES"]
 
 WRENCH_NAMES = ("F_x", "F_y", "F_z", "T_x", "T_y", "T_z")
 
 
-class SourceInputError(ValueError):
+class SourceInputError(InputError):
     """Invalid input of a disturbance source (names the source, the field and the value)."""
 
 

@@ -23,6 +23,7 @@ import numpy as np
 
 from mbs_io import read_only
 
+from mbs_jitter.errors import InputError
 from structures.hybrid import ModeShapes
 
 __all__ = [
@@ -46,7 +47,7 @@ DRAWN_ELEMENTS = MappingProxyType({
 })
 
 
-class ViewerError(ValueError):
+class ViewerError(InputError):
     """Invalid input of the viewer (names the object, the field and the value)."""
 
 

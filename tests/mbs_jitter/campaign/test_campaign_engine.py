@@ -94,6 +94,30 @@ def test_failing_sample_is_recorded_and_campaign_finishes(tmp_path):
     assert all("rpe_rad" in r for i, r in recs.items() if i not in (2, 9))
 
 
+def test_a_diverged_sample_is_recorded_as_failed(tmp_path):
+    # the sample task's own failures (mbs_jitter.errors.SimulationError, its SADM's divergence) are data:
+    # the sample is recorded as failed with the error, the campaign goes on
+    from mbs_jitter.errors import SimulationError
+    from mbs_jitter.sadm.simulate import SadmDivergenceError
+
+    class DivergingTask(CheapTask):
+        def __call__(self, i: int) -> dict:
+            if i == 3:
+                raise SadmDivergenceError("SADM simulation diverged at t = 0.000600 s (wing 0)", 6e-4, 0, {})
+            if i == 5:
+                raise SimulationError("non-finite rpe_rad.y: the simulation diverged")
+            return super().__call__(i)
+
+    store = CampaignStore(tmp_path, {"c": 1})
+    res = run_tasks(DivergingTask(CFG), CFG.samples, store, workers=2, threads=True)
+    assert not res.interrupted
+    recs = {r["index"]: r for r in store.records()}
+    assert len(recs) == CFG.samples
+    assert {i for i, r in recs.items() if r["status"] == "failed"} == {3, 5}
+    assert recs[3]["error"].startswith("SadmDivergenceError: SADM simulation diverged at t = 0.000600 s")
+    assert recs[5]["error"] == "SimulationError: non-finite rpe_rad.y: the simulation diverged"
+
+
 def test_store_refuses_duplicates_and_other_campaigns(tmp_path):
     store = CampaignStore(tmp_path, {"c": 1})
     store.write(0, {"status": "ok", "v": 1.0})

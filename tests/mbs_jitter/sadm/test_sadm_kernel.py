@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from mbs_jitter.sadm import kernel as K
 from mbs_jitter.config.sadm import SadmConfig
+from mbs_jitter.errors import SimulationError
 from mbs_jitter.sadm.simulate import (
     KernelArrays,
     SadmDivergenceError,
@@ -108,7 +109,8 @@ def test_divergence_stops_with_time_and_state():
     assert err.value.time_s - cfg.dt_s <= t_cross <= err.value.time_s
     assert err.value.state["current_a_end_A"] > 1.0
     assert f"t = {err.value.time_s:.6f} s" in str(err.value) and "current_bound_A" in str(err.value)
-    assert isinstance(err.value, ValueError)
+    # a failed run, not bad input: the command line says the run failed (mbs_jitter.errors)
+    assert isinstance(err.value, SimulationError) and not isinstance(err.value, ValueError)
     cfg2 = SadmConfig(speed_bound_rad_s=1e-6, mu=1, omega_sa_deg_s=0.5, n_wings=1, duration_s=1.0)
     with pytest.raises(SadmDivergenceError, match="speed_bound_rad_s") as err2:
         simulate_rigid(cfg2)
