@@ -90,6 +90,8 @@ import numpy as np
 
 from mbs_io import read_only
 from mbs_jitter import pointing_windows as W
+from mbs_jitter.config.limits import CONVENTIONS, DEFAULT_CONVENTION, Convention
+from mbs_jitter.errors import InputError
 
 __all__ = [
     "PointingInputError",
@@ -120,20 +122,19 @@ __all__ = [
 ]
 
 Metric = Literal["APE", "MPE", "RPE"]
-Convention = Literal["all", "centred", "trailing", "disjoint"]
 
 METRICS: tuple[str, ...] = ("APE", "MPE", "RPE")
-CONVENTIONS: tuple[str, ...] = ("all", "centred", "trailing", "disjoint")
+# the window conventions (Convention, CONVENTIONS, DEFAULT_CONVENTION) are mbs_jitter.config.limits',
+# shared with the [budget] table's convention field
 DEFAULT_WINDOW_S = 0.1
 DEFAULT_SETTLE_S = 100.0
-DEFAULT_CONVENTION: Convention = "all"
 DEFAULT_PERCENTILES: tuple[float, ...] = (50.0, 95.0, 99.0, 99.73)
 
 #: relative tolerance on the uniformity of the time step
 _DT_RTOL = 1e-6
 
 
-class PointingInputError(ValueError):
+class PointingInputError(InputError):
     """Invalid input to a pointing metric (names the argument, its value and the allowed range)."""
 
 
@@ -279,7 +280,7 @@ class MetricStatistics:
         """Maximum absolute value per axis, rad."""
         return {a: s.max_abs_rad for a, s in zip(self.axes, self.per_axis)}
 
-    def rms(self) -> dict[str, float]:
+    def rms_rad(self) -> dict[str, float]:
         """RMS per axis, rad."""
         return {a: s.rms_rad for a, s in zip(self.axes, self.per_axis)}
 
@@ -289,7 +290,7 @@ class MetricStatistics:
             "metric": self.metric,
             "units": self.units,
             "max_rad": self.max_rad(),
-            "rms_rad": self.rms(),
+            "rms_rad": self.rms_rad(),
             "percentiles_rad": {
                 a: {f"{p:g}": v for p, v in s.percentiles_rad} for a, s in zip(self.axes, self.per_axis)
             },

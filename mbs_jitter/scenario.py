@@ -6,8 +6,8 @@ mirror. Every value is checked when the file is read: an unknown key, a missing 
 value out of range raises :class:`mbs_jitter.errors.ScenarioError` naming the file, the key
 and its line. Angles are in degrees in the file and radians inside the code. Values are finite
 and within physical bounds (``MAX_*`` below: masses up to 1e6 kg, inertia entries up to 1e9
-kg m^2, positions within 1 km, frequencies up to 1e5 Hz, angles within +-360 deg); a file that
-is not UTF-8 text is refused naming it.
+kg m^2, positions within 1 km; and :mod:`mbs_jitter.config.limits`: modal frequencies up to 1e5 Hz,
+angles within +-360 deg); a file that is not UTF-8 text is refused naming it.
 
 The appendage modal data come from exactly one source per appendage:
 
@@ -47,8 +47,9 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationErr
 
 from mbs_jitter.config import AocsConfig, BudgetConfig, CampaignConfig, SadmConfig, UncertaintyConfig
 from mbs_jitter.config._table import validation_messages
+from mbs_jitter.config.limits import MAX_ANGLE_DEG, MAX_MODE_FREQUENCY_HZ
 from mbs_jitter.config.sources import SourcesConfig, read_source_files
-from mbs_jitter.errors import ModelError, ScenarioError
+from mbs_jitter.errors import INPUT_ERRORS, ModelError, ScenarioError
 from mbs_jitter.kinematics import axis_angle_matrix
 from mbs_jitter.spacecraft import Appendage, RevoluteJoint, RigidConnection, RigidHub, Spacecraft
 from structures.hybrid import CantileverHybridModel, HybridModelError, rigid_mass_matrix
@@ -63,7 +64,6 @@ REFERENCE_NAME = "reference"
 MAX_MASS_KG = 1.0e6
 MAX_INERTIA_KG_M2 = 1.0e9
 MAX_LENGTH_M = 1.0e3
-MAX_FREQUENCY_HZ = 1.0e5
 MAX_PARTICIPATION = 1.0e6
 #: largest embedded angular momentum (the largest flown CMGs hold about 5e3 N m s)
 MAX_MOMENTUM_N_M_S = 1.0e5
@@ -87,7 +87,7 @@ def _nonzero(v: list[float]) -> list[float]:
 
 Axis = Annotated[Vec3, AfterValidator(_nonzero)]
 Mass = Annotated[float, Field(gt=0.0, le=MAX_MASS_KG, allow_inf_nan=False)]
-Frequency = Annotated[float, Field(gt=0.0, le=MAX_FREQUENCY_HZ, allow_inf_nan=False)]
+Frequency = Annotated[float, Field(gt=0.0, le=MAX_MODE_FREQUENCY_HZ, allow_inf_nan=False)]
 MomentumEntry = Annotated[float, Field(ge=-MAX_MOMENTUM_N_M_S, le=MAX_MOMENTUM_N_M_S, allow_inf_nan=False)]
 Momentum3 = Annotated[list[MomentumEntry], Field(min_length=3, max_length=3)]
 
@@ -112,7 +112,7 @@ class RotationConfig(_Strict):
     """A rotation by ``angle_deg`` about ``axis`` (Ra coordinates to Rb coordinates)."""
 
     axis: Axis
-    angle_deg: float = Field(ge=-360.0, le=360.0, allow_inf_nan=False)
+    angle_deg: float = Field(ge=-MAX_ANGLE_DEG, le=MAX_ANGLE_DEG, allow_inf_nan=False)
 
     def matrix(self) -> np.ndarray:
         a = np.asarray(self.axis, float)
@@ -128,7 +128,7 @@ class RevoluteJointConfig(_Strict):
 
     type: Literal["revolute"]
     axis: Axis
-    tilt_deg: float = Field(ge=-360.0, le=360.0, allow_inf_nan=False)
+    tilt_deg: float = Field(ge=-MAX_ANGLE_DEG, le=MAX_ANGLE_DEG, allow_inf_nan=False)
 
 
 class CmgJointConfig(_Strict):
@@ -143,7 +143,7 @@ class CmgJointConfig(_Strict):
     axis: Axis
     rotor_momentum_N_m_s: float = Field(gt=0.0, le=MAX_MOMENTUM_N_M_S, allow_inf_nan=False)
     momentum_axis: Axis
-    gimbal_deg: float = Field(ge=-360.0, le=360.0, allow_inf_nan=False)
+    gimbal_deg: float = Field(ge=-MAX_ANGLE_DEG, le=MAX_ANGLE_DEG, allow_inf_nan=False)
 
     @model_validator(mode="after")
     def _perpendicular(self):
@@ -340,7 +340,7 @@ def build_spacecraft(scenario: Scenario, *, tilt_deg: float | dict[str, float] |
                 base = Path(where).parent if where != "<memory>" else Path.cwd()
                 try:
                     modal[name] = hybrid_from_source(name, cfg.nastran, base_dir=base)
-                except (OSError, ValueError) as exc:
+                except (OSError, *INPUT_ERRORS) as exc:
                     raise ScenarioError(f"{where}: appendages.{name}.nastran: {exc}") from None
         apps = []
         for name, cfg in scenario.appendages.items():

@@ -27,8 +27,9 @@ KERNELS = ("mbs_jitter/sadm/kernel.py", "mbs_jitter/budget/core.py", "mbs_jitter
            "mbs_jitter/hifi/_kernel.py")
 #: what a kernel may import: numpy, numba, math, other kernels; ``__future__`` and ``typing`` are language features
 KERNEL_ALLOWED = {"__future__", "typing", "math", "numpy", "numba"}
-#: what a command module may import at module level besides the standard library (all else inside the command)
-CLI_ALLOWED = {"typer", "mbs_jitter.cli._common"}
+#: what a command module may import at module level besides the standard library (all else inside the command):
+#: the shared bounds (mbs_jitter.config.limits, standard library only) its help texts state
+CLI_ALLOWED = {"typer", "mbs_jitter.cli._common", "mbs_jitter.config.limits"}
 
 
 def _modules():

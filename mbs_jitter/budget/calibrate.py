@@ -48,6 +48,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
 
+from mbs_jitter.config.limits import MAX_FSM_FRAME_RATE_HZ
 from mbs_jitter.scenario import Scenario
 
 __all__ = ["RANGES", "TRIALS", "DECISIVE", "TrialCase", "Trial", "Calibration", "TrialTask", "calibrate",
@@ -389,7 +390,7 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("sadm.k_detent_N_m", "N m", 0.02, 0.005, 0.05, False,
               "detent torque of a permanent-magnet stepper, 1 to 8 % of its holding torque (0.625 N m here)",
               "sets the line at the full-step frequency, the same at every micro-step ratio"),
-    Parameter("fsm.frame_rate_hz", "Hz", 10.0, 10.0, 1000.0, False,
+    Parameter("fsm.frame_rate_hz", "Hz", 10.0, 10.0, MAX_FSM_FRAME_RATE_HZ, False,
               "the paper's 10 frames/s camera; 100 to 1000 frames/s for a fine-guidance sensor",
               "the mirror's camera is a parameter of the realisable camera model (mbs_jitter.fsm), not of "
               "this search: its findings (1, 10 ms met, 20 ms not) are evaluated by the fsm command"),

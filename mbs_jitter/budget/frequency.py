@@ -22,7 +22,7 @@ from mbs_jitter.budget.closed_loop import DiscreteStructure
 from mbs_jitter.pointing import DEFAULT_CONVENTION, FrequencyDomainMetrics, metric_variances_from_psd
 from mbs_jitter.config.sadm import SadmConfig
 
-__all__ = ["harmonics_hz", "drive_slope_Nms_per_rad", "closed_loop_matrices", "los_response", "torque_to_los_response",
+__all__ = ["harmonics_hz", "drive_slope_N_m_s_per_rad", "closed_loop_matrices", "los_response", "torque_to_los_response",
            "FrequencyBudget", "frequency_budget"]
 
 
@@ -54,7 +54,7 @@ def harmonics_hz(mu: int, n_red: float, omega_sa_deg_s: float, alpha_full_deg: f
     return k * f_mu
 
 
-def drive_slope_Nms_per_rad(cfg: SadmConfig) -> float:
+def drive_slope_N_m_s_per_rad(cfg: SadmConfig) -> float:
     """Viscous slope of the gearbox friction at the nominal output speed [N m s/rad].
 
     Parameters
@@ -167,7 +167,7 @@ def los_response(structure: DiscreteStructure, kp, kv, cfg: SadmConfig, freq_hz)
     (nf, 3) complex ndarray, rad/rad.
     """
     kg = cfg.k_gear_N_m_per_rad
-    A, B, C = closed_loop_matrices(structure, kp, kv, kg, drive_slope_Nms_per_rad(cfg))
+    A, B, C = closed_loop_matrices(structure, kp, kv, kg, drive_slope_N_m_s_per_rad(cfg))
     s = 2j * np.pi * np.asarray(freq_hz, float)
     hub_dir = (structure.sense[:, None] * structure.axis_b).sum(axis=0)  # sum_i s_i a_i, hub axes
     b = np.column_stack([kg * (B[:, 3:] @ structure.sense), B[:, :3] @ hub_dir])

@@ -18,6 +18,7 @@ from typing import Optional
 import typer
 
 from mbs_jitter.cli._common import load_scenario_or_fail, parse_list, print_json, run_job
+from mbs_jitter.config.limits import MAX_FSM_DELAY_MS, MAX_FSM_FRAME_RATE_HZ
 
 __all__ = ["command", "identify_command"]
 
@@ -62,10 +63,10 @@ def command(
     scenario: Optional[Path] = typer.Argument(
         None, help="scenario TOML file (default: the built-in reference case); its [budget] table is used"),
     delays_ms: Optional[str] = typer.Option(
-        None, "--delays-ms", help="CCD delays, ms, comma-separated, each in [0, 100] (default: [budget] fsm_delays_ms, "
+        None, "--delays-ms", help=f"CCD delays, ms, comma-separated, each in [0, {MAX_FSM_DELAY_MS:g}] (default: [budget] fsm_delays_ms, "
                                   "1,10,20 in the reference case)"),
     frame_rate_hz: Optional[float] = typer.Option(
-        None, "--frame-rate-hz", help="camera frames per second, in (0, 1000] (paper: 10; a fine-guidance sensor 100 "
+        None, "--frame-rate-hz", help=f"camera frames per second, in (0, {MAX_FSM_FRAME_RATE_HZ:g}] (paper: 10; a fine-guidance sensor 100 "
                                       "to 1000; default: [budget] fsm_frame_rate_hz)"),
     camera: Optional[str] = typer.Option(
         None, "--camera", help="camera model: sampled (exposure, frames, delay, PI at the frame rate) or "

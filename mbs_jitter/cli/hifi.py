@@ -8,6 +8,7 @@ from typing import Optional
 import typer
 
 from mbs_jitter.cli._common import load_scenario_or_fail, parse_list, print_json, run_job
+from mbs_jitter.config.limits import MAX_ANGLE_DEG
 
 __all__ = ["command"]
 
@@ -51,7 +52,7 @@ def command(
                                "fast) or mesh (the wings' mesh through Exudyn's FEM module)"),
     slew_rate_deg_s: float = typer.Option(0.0, "--slew-rate-deg-s", help="also run a slew of the arrays at this "
                                           "output speed, deg/s, in [0, 10] (0: none), against the budget"),
-    slew_deg: float = typer.Option(90.0, "--slew-deg", help="angle of the slew run, deg, in (0, 360]"),
+    slew_deg: float = typer.Option(90.0, "--slew-deg", help=f"angle of the slew run, deg, in (0, {MAX_ANGLE_DEG:g}]"),
     overwrite: bool = typer.Option(False, "--overwrite", help="replace an --out folder that holds other files whole "
                                    "(an earlier hifi report is replaced without it)"),
 ) -> None:

@@ -8,6 +8,7 @@ from typing import Optional
 import typer
 
 from mbs_jitter.cli._common import fail, load_scenario_or_fail, print_json, run_job
+from mbs_jitter.config.limits import MAX_ANGLE_DEG
 
 __all__ = ["command"]
 
@@ -39,7 +40,7 @@ def _table(report) -> str:
 def command(
     scenario: Optional[Path] = typer.Argument(None, metavar="SCENARIO", help="scenario TOML file (default: the built-in reference case)"),
     tilt_deg: Optional[list[float]] = typer.Option(
-        None, "--tilt-deg", help="solar array tilt [deg] in [-360, 360], for every drive (CMG gimbals keep theirs); repeat for several"),
+        None, "--tilt-deg", help=f"solar array tilt [deg] in [{-MAX_ANGLE_DEG:g}, {MAX_ANGLE_DEG:g}], for every drive (CMG gimbals keep theirs); repeat for several"),
     as_json: bool = typer.Option(False, "--json", help="print one JSON object"),
     plot: Optional[Path] = typer.Option(
         None, "--plot", help="write the hub torque -> attitude singular values at the tilts (PNG, paper Fig. 4)"),

@@ -8,6 +8,7 @@ from typing import Optional
 import typer
 
 from mbs_jitter.cli._common import fail, load_scenario_or_fail, print_json, run_job
+from mbs_jitter.config.limits import MAX_MU, MIN_MU
 
 __all__ = ["command"]
 
@@ -68,7 +69,7 @@ def _table(report, figures: list[str]) -> str:
 def command(
     scenario: Optional[Path] = typer.Argument(
         None, metavar="SCENARIO", help="scenario TOML file (default: the built-in reference case); its [sadm] table is used"),
-    mu: Optional[int] = typer.Option(None, "--mu", help="micro-steps per full step, 1 (full step) to 256"),
+    mu: Optional[int] = typer.Option(None, "--mu", help=f"micro-steps per full step, {MIN_MU} (full step) to {MAX_MU}"),
     n_red: Optional[float] = typer.Option(None, "--n-red", help="gearbox reduction N_red"),
     duration_s: Optional[float] = typer.Option(None, "--duration-s", help="simulated duration [s]"),
     fidelity: Optional[str] = typer.Option(None, "--fidelity", help="driver fidelity: switched, averaged or ideal"),

@@ -8,31 +8,22 @@ of a bad value.
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import Annotated
 
 import numpy as np
 from pydantic import Field, model_validator
 
 from mbs_jitter.config._table import ASSUMPTION, PAPER, Table
 from mbs_jitter.config._table import field as _f
+from mbs_jitter.config.limits import (DEFAULT_CAMERA_MODEL, DEFAULT_CONVENTION, MAX_CASE_DURATION_S, MAX_FSM_DELAY_MS,
+                                      MAX_FSM_FRAME_RATE_HZ, MAX_MU, MAX_N_RED, MIN_MU, MIN_N_RED, CameraModel,
+                                      Convention)
 
 __all__ = ["AocsConfig", "BudgetConfig", "PAPER", "ASSUMPTION", "REFERENCE_N_RED"]
 
 #: the paper's gearbox reduction (Table 1): its micro-step sweep (Fig. 13) and findings are at it
 REFERENCE_N_RED = 180.0
 
-
-#: longest CCD delay of a mirror design [ms]. Not a frame: the sampled camera models a delay of any
-#: number of frames (a delay line of tau * frame rate frames, 100 at 1000 frames/s), the paper-lowpass
-#: camera a pure delay. The bound is the mirror's use: at 100 ms the sampled loop crosses over at
-#: 0.6 Hz (10 frames/s) and 1.0 Hz (100 frames/s), far under the SADM lines the mirror is for (43 Hz
-#: in the mirror case), and the paper-lowpass design's frequency grid grows with the delay (13 s of
-#: design at 100 ms).
-MAX_FSM_DELAY_MS = 100.0
-#: the camera models of the mirror loop (mbs_jitter.fsm.loop.CAMERA_MODELS)
-FSM_CAMERA_MODELS = ("sampled", "paper-lowpass")
-#: highest camera frame rate [frames/s] (mbs_jitter.fsm.loop.MAX_FRAME_RATE_HZ)
-MAX_FSM_FRAME_RATE_HZ = 1000.0
 
 
 class AocsConfig(Table):
@@ -62,15 +53,15 @@ class BudgetConfig(Table):
     rpe_requirement_rad: float = _f(25e-9, PAPER, "rad", "RPE requirement over the window", gt=0.0)
     window_s: float = _f(0.1, PAPER, "s", "window Delta t of the RPE requirement", gt=0.0)
     settle_s: float = _f(100.0, PAPER, "s", "settling time discarded before the statistics", ge=0.0)
-    duration_s: float = _f(1000.0, PAPER, "s", "simulated duration of each case", gt=0.0, le=1.0e5)
-    convention: Literal["all", "centred", "trailing", "disjoint"] = _f(
-        "all", ASSUMPTION, "-",
+    duration_s: float = _f(1000.0, PAPER, "s", "simulated duration of each case", gt=0.0, le=MAX_CASE_DURATION_S)
+    convention: Convention = _f(
+        DEFAULT_CONVENTION, ASSUMPTION, "-",
         "window convention of the MPE/RPE (mbs_jitter.pointing): 'all' (every window placement and every "
         "instant in it, the strict reading of the requirement), 'centred', 'trailing' or 'disjoint'")
-    mu: tuple[Annotated[int, Field(ge=1, le=256)], ...] = _f((1, 2, 4, 8, 16, 32, 64), PAPER, "-",
-                                                            "micro-step ratios of the sweep", min_length=1)
-    n_red: tuple[Annotated[float, Field(ge=1.0, le=1e5)], ...] = _f((REFERENCE_N_RED,), PAPER, "-",
-                                                                   "gearbox reductions of the sweep", min_length=1)
+    mu: tuple[Annotated[int, Field(ge=MIN_MU, le=MAX_MU)], ...] = _f((1, 2, 4, 8, 16, 32, 64), PAPER, "-",
+                                                                      "micro-step ratios of the sweep", min_length=1)
+    n_red: tuple[Annotated[float, Field(ge=MIN_N_RED, le=MAX_N_RED)], ...] = _f(
+        (REFERENCE_N_RED,), PAPER, "-", "gearbox reductions of the sweep", min_length=1)
     structure_dt_s: float = _f(
         2.0e-4, ASSUMPTION, "s",
         "structure step (exact zero-order-hold discretisation) = SADM co-simulation macro step",
@@ -80,12 +71,12 @@ class BudgetConfig(Table):
         "step of the histories written to the results file (the metrics use every structure step)",
         gt=0.0, le=10.0)
     los_axes: tuple[str, ...] = _f(("x", "y"), PAPER, "-", "hub axes that make the line of sight (z reported)")
-    fsm_n_red: float = _f(160.0, PAPER, "-", "gearbox reduction of the mirror case (paper section 4.3)", ge=1.0)
-    fsm_mu: int = _f(64, PAPER, "-", "micro-step ratio of the mirror case", ge=1)
+    fsm_n_red: float = _f(160.0, PAPER, "-", "gearbox reduction of the mirror case (paper section 4.3)", ge=MIN_N_RED)
+    fsm_mu: int = _f(64, PAPER, "-", "micro-step ratio of the mirror case", ge=MIN_MU, le=MAX_MU)
     fsm_switch_on_s: float = _f(100.0, PAPER, "s", "time the mirror loop is switched on", ge=0.0)
     fsm_delays_ms: tuple[float, ...] = _f((1.0, 10.0, 20.0), PAPER, "ms", "CCD delays of the mirror designs")
-    fsm_camera: Literal["sampled", "paper-lowpass"] = _f(
-        "sampled", ASSUMPTION, "-",
+    fsm_camera: CameraModel = _f(
+        DEFAULT_CAMERA_MODEL, ASSUMPTION, "-",
         "camera model of the mirror loop: sampled (exposure, frames, delay, PI at the frame rate) or "
         "paper-lowpass (the paper's literal first-order low-pass at the frame rate and pure delay)")
     fsm_frame_rate_hz: float = _f(

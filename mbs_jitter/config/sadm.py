@@ -18,19 +18,26 @@ Units: SI, with the unit in the field name; degrees only at this edge
 from __future__ import annotations
 
 import math
-from typing import Any, Literal
+from typing import Any
 
 from pydantic import ConfigDict, ValidationError, field_validator, model_validator
 
 from mbs_jitter.config._table import ASSUMPTION, DERIVED, PAPER, Table, validation_messages
 from mbs_jitter.config._table import field as _f
+from mbs_jitter.config.limits import (FIDELITIES, MAX_MU, MAX_N_RED, MAX_N_WINGS, MAX_SADM_DURATION_S, MIN_MU,
+                                      MIN_N_RED, Fidelity)
+from mbs_jitter.errors import InputError
 
 __all__ = ["SadmConfig", "SadmConfigError", "make_config", "FIDELITIES"]
 
-FIDELITIES = ("switched", "averaged", "ideal")
 __all__ += ["PAPER", "ASSUMPTION", "DERIVED"]
 
-class SadmConfigError(ValueError):
+#: largest commanded output speed, either sign [deg/s] (the field and each speed of the schedule): a turn
+#: a second, 86 000 times the paper's 0.0042 deg/s sun tracking
+MAX_SHAFT_SPEED_DEG_S = 360.0
+
+
+class SadmConfigError(InputError):
     """Invalid SADM parameters (names the parameter, its value and its allowed range)."""
 
 
@@ -66,7 +73,8 @@ class SadmConfig(Table):
     f_pwm_hz: float = _f(1.0e4, ASSUMPTION, "Hz", "PWM carrier frequency", gt=0.0, le=1e7)
     f_aa_hz: float = _f(5.0e3, ASSUMPTION, "Hz", "anti-aliasing filter cut-off (first order)", gt=0.0, le=1e7)
     # --- gearbox, Eq. (12)-(13)
-    n_red: float = _f(180.0, PAPER, "-", "gearbox reduction N_red (the paper also uses 160)", ge=1.0, le=1e5)
+    n_red: float = _f(180.0, PAPER, "-", "gearbox reduction N_red (the paper also uses 160)", ge=MIN_N_RED,
+                      le=MAX_N_RED)
     k_gear_N_m_per_rad: float = _f(1.0e4, ASSUMPTION, "N m/rad", "gearbox stiffness, output side", gt=0.0, le=1e9)
     j_gear_kg_m2: float = _f(0.05, ASSUMPTION, "kg m^2", "gearbox output inertia without the array", ge=0.0, le=1e3)
     b_st_gear_N_m: float = _f(0.2, ASSUMPTION, "N m", "gearbox Coulomb friction", ge=0.0, le=1e3)
@@ -76,7 +84,8 @@ class SadmConfig(Table):
     )
     # --- load and command
     j_sa_kg_m2: float = _f(13.5, PAPER, "kg m^2", "array inertia on the shaft axis J_SA (rigid load)", gt=0.0, le=1e6)
-    omega_sa_deg_s: float = _f(0.0042, PAPER, "deg/s", "commanded output shaft speed w_SA", ge=-360.0, le=360.0)
+    omega_sa_deg_s: float = _f(0.0042, PAPER, "deg/s", "commanded output shaft speed w_SA",
+                               ge=-MAX_SHAFT_SPEED_DEG_S, le=MAX_SHAFT_SPEED_DEG_S)
     speed_schedule: tuple[tuple[float, float], ...] = _f(
         (),
         ASSUMPTION,
@@ -85,11 +94,13 @@ class SadmConfig(Table):
         "omega_sa_deg_s holds from t = 0 to the first change",
     )
     # --- simulation
-    mu: int = _f(4, PAPER, "-", "micro-steps per full step (1 = full step; the paper retains 4)", ge=1, le=256)
-    fidelity: Literal["switched", "averaged", "ideal"] = _f("switched", ASSUMPTION, "-", "driver fidelity level")
+    mu: int = _f(4, PAPER, "-", "micro-steps per full step (1 = full step; the paper retains 4)", ge=MIN_MU,
+                 le=MAX_MU)
+    fidelity: Fidelity = _f("switched", ASSUMPTION, "-", "driver fidelity level")
     dt_s: float = _f(1.0e-5, PAPER, "s", "fixed simulation step h", gt=0.0, le=1e-3)
-    n_wings: int = _f(2, ASSUMPTION, "-", "motors fed by the one driver (wings North and South)", ge=1, le=2)
-    duration_s: float = _f(100.0, ASSUMPTION, "s", "simulated duration", gt=0.0, le=1e6)
+    n_wings: int = _f(2, ASSUMPTION, "-", "motors fed by the one driver (wings North and South)", ge=1,
+                      le=MAX_N_WINGS)
+    duration_s: float = _f(100.0, ASSUMPTION, "s", "simulated duration", gt=0.0, le=MAX_SADM_DURATION_S)
     output_rate_hz: float = _f(1.0e3, ASSUMPTION, "Hz", "output rate (means over each output interval)", gt=0.0, le=1e6)
     current_bound_A: float = _f(10.0, ASSUMPTION, "A", "divergence bound on the phase currents", gt=0.0, le=1e4)
     speed_bound_rad_s: float = _f(100.0, ASSUMPTION, "rad/s", "divergence bound on the rotor speed", gt=0.0, le=1e6)
@@ -138,8 +149,9 @@ class SadmConfig(Table):
             t, w = entry
             if not (t > last and math.isfinite(t)):
                 raise ValueError(f"speed_schedule[{k}] time {t} s must be finite and > {last} s (strictly increasing, > 0)")
-            if not (-360.0 <= w <= 360.0):
-                raise ValueError(f"speed_schedule[{k}] speed {w} deg/s outside [-360, 360]")
+            if not (-MAX_SHAFT_SPEED_DEG_S <= w <= MAX_SHAFT_SPEED_DEG_S):
+                raise ValueError(f"speed_schedule[{k}] speed {w} deg/s outside [{-MAX_SHAFT_SPEED_DEG_S:g}, "
+                                 f"{MAX_SHAFT_SPEED_DEG_S:g}]")
             last = t
         return self
 

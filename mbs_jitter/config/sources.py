@@ -35,15 +35,14 @@ from pydantic import Field, model_validator
 
 from mbs_jitter.config._table import ASSUMPTION, Table
 from mbs_jitter.config._table import field as _f
+from mbs_jitter.config.limits import MAX_ANGLE_DEG, MAX_SOURCE_FREQUENCY_HZ, RPM_TO_RAD_S
 from mbs_jitter.errors import ScenarioError
 
 __all__ = ["HarmonicSeries", "RockingMode", "TranslationMode", "WheelModelConfig", "SpeedProfileConfig",
            "WheelConfig", "HarmonicSourceConfig", "BroadbandSourceConfig", "SourcesConfig", "read_source_files",
-           "RPM_TO_RAD_S", "MAX_HARMONIC", "MAX_SPEED_RPM", "MAX_FORCE_COEFF_KG_M", "MAX_TORQUE_COEFF_KG_M2",
+           "MAX_HARMONIC", "MAX_SPEED_RPM", "MAX_FORCE_COEFF_KG_M", "MAX_TORQUE_COEFF_KG_M2",
            "SERIES_KINDS"]
 
-#: 1 rpm in rad/s
-RPM_TO_RAD_S = 2.0 * math.pi / 60.0
 #: highest harmonic number of a wheel series
 MAX_HARMONIC = 100.0
 #: highest wheel speed, rpm (flywheels of spacecraft turn below 10 000 rpm)
@@ -56,8 +55,6 @@ MAX_TORQUE_COEFF_KG_M2 = 1.0e-2
 MAX_AMPLITUDE = 1.0e3
 #: largest one-sided PSD of a broadband source, N^2/Hz or (N m)^2/Hz
 MAX_PSD = 1.0e6
-#: highest frequency of a source, Hz
-MAX_FREQUENCY_HZ = 1.0e4
 #: largest distance of a source from the hub origin, m
 MAX_POSITION_M = 100.0
 
@@ -72,6 +69,7 @@ _MAX_COEFF = {"radial_force": MAX_FORCE_COEFF_KG_M, "axial_force": MAX_FORCE_COE
               "radial_torque": MAX_TORQUE_COEFF_KG_M2}
 
 Position = Annotated[float, Field(ge=-MAX_POSITION_M, le=MAX_POSITION_M, allow_inf_nan=False)]
+Phase = Annotated[float, Field(ge=-MAX_ANGLE_DEG, le=MAX_ANGLE_DEG, allow_inf_nan=False)]
 Vec3 = Annotated[tuple[Position, Position, Position], Field()]
 
 
@@ -95,7 +93,7 @@ class HarmonicSeries(Table):
     coefficients: tuple[Annotated[float, Field(ge=0.0, allow_inf_nan=False)], ...] = _f(
         ..., ASSUMPTION, "unit", "coefficients C_i, in `unit`", min_length=1)
     unit: Literal["kg m", "N/rpm^2", "kg m^2", "N m/rpm^2"] = _f(..., ASSUMPTION, "-", "unit of the coefficients")
-    phases_deg: tuple[Annotated[float, Field(ge=-360.0, le=360.0, allow_inf_nan=False)], ...] | None = _f(
+    phases_deg: tuple[Phase, ...] | None = _f(
         None, ASSUMPTION, "deg", "phases phi_i (default: drawn per wheel)")
     source: str = _f("typed in", ASSUMPTION, "-", "where the values come from (file and line, or typed in)")
 
@@ -122,7 +120,8 @@ class RockingMode(Table):
     ``I_t w^2 -+ I_p Omega w - k = 0``: the forward whirl rises with the speed, the backward one falls.
     """
 
-    frequency_hz: float = _f(..., ASSUMPTION, "Hz", "rocking frequency at zero speed f_0", gt=0.0, le=MAX_FREQUENCY_HZ)
+    frequency_hz: float = _f(..., ASSUMPTION, "Hz", "rocking frequency at zero speed f_0", gt=0.0,
+                             le=MAX_SOURCE_FREQUENCY_HZ)
     zeta: float = _f(..., ASSUMPTION, "-", "damping ratio of the rocking mode at zero speed", gt=0.0, lt=1.0)
     transverse_inertia_kg_m2: float = _f(..., ASSUMPTION, "kg m^2", "rotor inertia about a diameter I_t",
                                          gt=0.0, le=10.0)
@@ -131,7 +130,7 @@ class RockingMode(Table):
 class TranslationMode(Table):
     """A translation mode of the wheel on its bearings (radial or axial): a mass on a spring."""
 
-    frequency_hz: float = _f(..., ASSUMPTION, "Hz", "natural frequency", gt=0.0, le=MAX_FREQUENCY_HZ)
+    frequency_hz: float = _f(..., ASSUMPTION, "Hz", "natural frequency", gt=0.0, le=MAX_SOURCE_FREQUENCY_HZ)
     zeta: float = _f(..., ASSUMPTION, "-", "damping ratio", gt=0.0, lt=1.0)
 
 
@@ -250,12 +249,12 @@ class HarmonicSourceConfig(_PointSource):
     ``amplitudes`` [N or N m] of the sinusoids at ``harmonics`` times ``fundamental_hz``.
     """
 
-    fundamental_hz: float = _f(..., ASSUMPTION, "Hz", "drive frequency", gt=0.0, le=MAX_FREQUENCY_HZ)
+    fundamental_hz: float = _f(..., ASSUMPTION, "Hz", "drive frequency", gt=0.0, le=MAX_SOURCE_FREQUENCY_HZ)
     harmonics: tuple[Annotated[float, Field(gt=0.0, le=MAX_HARMONIC, allow_inf_nan=False)], ...] = _f(
         ..., ASSUMPTION, "-", "harmonic numbers of the drive frequency", min_length=1)
     amplitudes: tuple[Annotated[float, Field(ge=0.0, le=MAX_AMPLITUDE, allow_inf_nan=False)], ...] = _f(
         ..., ASSUMPTION, "N or N m", "amplitude of each harmonic", min_length=1)
-    phases_deg: tuple[Annotated[float, Field(ge=-360.0, le=360.0, allow_inf_nan=False)], ...] | None = _f(
+    phases_deg: tuple[Phase, ...] | None = _f(
         None, ASSUMPTION, "deg", "phase of each harmonic (default: 0)")
 
     @model_validator(mode="after")
@@ -267,16 +266,16 @@ class HarmonicSourceConfig(_PointSource):
             raise ValueError(f"phases_deg has {len(self.phases_deg)} values for {n} harmonics")
         if len(set(self.harmonics)) != n:
             raise ValueError("harmonics must be distinct")
-        if max(self.harmonics) * self.fundamental_hz > MAX_FREQUENCY_HZ:
+        if max(self.harmonics) * self.fundamental_hz > MAX_SOURCE_FREQUENCY_HZ:
             raise ValueError(f"the highest harmonic {max(self.harmonics) * self.fundamental_hz:g} Hz is beyond "
-                             f"{MAX_FREQUENCY_HZ:g} Hz")
+                             f"{MAX_SOURCE_FREQUENCY_HZ:g} Hz")
         return self
 
 
 class BroadbandSourceConfig(_PointSource):
     """A broadband source: a one-sided PSD ``psd`` [N^2/Hz or (N m)^2/Hz] at ``freq_hz`` (log-log in between)."""
 
-    freq_hz: tuple[Annotated[float, Field(gt=0.0, le=MAX_FREQUENCY_HZ, allow_inf_nan=False)], ...] = _f(
+    freq_hz: tuple[Annotated[float, Field(gt=0.0, le=MAX_SOURCE_FREQUENCY_HZ, allow_inf_nan=False)], ...] = _f(
         ..., ASSUMPTION, "Hz", "frequencies of the PSD table (increasing)", min_length=2)
     psd: tuple[Annotated[float, Field(ge=0.0, le=MAX_PSD, allow_inf_nan=False)], ...] = _f(
         ..., ASSUMPTION, "N^2/Hz or (N m)^2/Hz", "one-sided PSD at each frequency", min_length=2)
@@ -360,8 +359,9 @@ def _read_series_csv(path: Path, kind: str, unit: str, where: str) -> dict[str, 
         hs.append(h)
         cs.append(c)
         if len(vals) == 3:
-            if not (math.isfinite(vals[2]) and -360.0 <= vals[2] <= 360.0):
-                raise ScenarioError(f"{path}:{line}: phase_deg = {row[2]} must be in [-360, 360] deg")
+            if not (math.isfinite(vals[2]) and -MAX_ANGLE_DEG <= vals[2] <= MAX_ANGLE_DEG):
+                raise ScenarioError(f"{path}:{line}: phase_deg = {row[2]} must be in [{-MAX_ANGLE_DEG:g}, "
+                                    f"{MAX_ANGLE_DEG:g}] deg")
             ps.append(vals[2])
     if not hs:
         raise ScenarioError(f"{path}: no harmonic after the header")
@@ -388,8 +388,8 @@ def _read_psd_csv(path: Path, where: str) -> dict[str, Any]:
             a, b = (float(x) for x in row)
         except ValueError:
             raise ScenarioError(f"{path}:{line}: expected two numbers, got {','.join(row)!r}") from None
-        if not (math.isfinite(a) and 0.0 < a <= MAX_FREQUENCY_HZ):
-            raise ScenarioError(f"{path}:{line}: freq_hz = {row[0]} must be in (0, {MAX_FREQUENCY_HZ:g}] Hz")
+        if not (math.isfinite(a) and 0.0 < a <= MAX_SOURCE_FREQUENCY_HZ):
+            raise ScenarioError(f"{path}:{line}: freq_hz = {row[0]} must be in (0, {MAX_SOURCE_FREQUENCY_HZ:g}] Hz")
         if f and a <= f[-1]:
             raise ScenarioError(f"{path}:{line}: freq_hz = {row[0]} must be above the previous row's {f[-1]:g} Hz")
         if not (math.isfinite(b) and 0.0 <= b <= MAX_PSD):

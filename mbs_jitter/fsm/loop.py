@@ -42,6 +42,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from mbs_io import read_only
+from mbs_jitter.config.limits import CAMERA_MODELS, DEFAULT_CAMERA_MODEL, MAX_FSM_FRAME_RATE_HZ
 from mbs_jitter.fsm._kernel import fsm_loop_kernel, sampled_loop_kernel
 from mbs_jitter.fsm.model import FsmParameterError, FsmParameters, check_positive
 
@@ -50,7 +51,7 @@ __all__ = [
     "CAMERA_MODELS",
     "DEFAULT_CAMERA_MODEL",
     "DEFAULT_FRAME_RATE_HZ",
-    "MAX_FRAME_RATE_HZ",
+    "MAX_FSM_FRAME_RATE_HZ",
     "OPTICAL_GAIN",
     "COMMAND_GAIN",
     "CcdParameters",
@@ -68,14 +69,11 @@ __all__ = [
 OPTICAL_GAIN = 2.0
 #: command-side factor (paper, Fig. 16)
 COMMAND_GAIN = 0.5
-#: camera models: the realisable sampled camera (default) and the paper's literal low-pass reading
-CAMERA_MODELS: tuple[str, ...] = ("sampled", "paper-lowpass")
-#: the default camera model
-DEFAULT_CAMERA_MODEL = "sampled"
+# the camera models (CAMERA_MODELS: the realisable sampled camera, DEFAULT_CAMERA_MODEL, and the paper's
+# literal low-pass reading) and the highest frame rate (MAX_FSM_FRAME_RATE_HZ) are mbs_jitter.config.limits',
+# shared with the [budget] and [campaign] tables and the fsm job's options
 #: the paper's camera: 10 frames/s (section 4.3)
 DEFAULT_FRAME_RATE_HZ = 10.0
-#: highest frame rate accepted, frames/s (a fine-guidance sensor: 100 to 1000 frames/s)
-MAX_FRAME_RATE_HZ = 1000.0
 
 
 @dataclass(frozen=True)
@@ -85,7 +83,7 @@ class CcdParameters:
     Attributes
     ----------
     delay_s : processing delay tau_CCD from the end of a frame's exposure to the command, s, >= 0.
-    frame_rate_hz : frames per second, in (0, :data:`MAX_FRAME_RATE_HZ`] (paper: 10); for
+    frame_rate_hz : frames per second, in (0, :data:`MAX_FSM_FRAME_RATE_HZ`] (paper: 10); for
         ``"paper-lowpass"`` the low-pass corner, Hz.
     model : ``"sampled"`` (default) or ``"paper-lowpass"`` (:data:`CAMERA_MODELS`).
     exposure_fraction : exposure over frame period, in (0, 1] (``"sampled"``; 1: the whole frame).
@@ -105,8 +103,8 @@ class CcdParameters:
             raise FsmParameterError(f"CCD: delay_s must be finite and >= 0, got {self.delay_s!r}")
         object.__setattr__(self, "delay_s", d)
         f = check_positive("CCD", "frame_rate_hz", self.frame_rate_hz)
-        if f > MAX_FRAME_RATE_HZ:
-            raise FsmParameterError(f"CCD: frame_rate_hz must be in (0, {MAX_FRAME_RATE_HZ:g}] frames/s, got "
+        if f > MAX_FSM_FRAME_RATE_HZ:
+            raise FsmParameterError(f"CCD: frame_rate_hz must be in (0, {MAX_FSM_FRAME_RATE_HZ:g}] frames/s, got "
                                     f"{self.frame_rate_hz!r}")
         object.__setattr__(self, "frame_rate_hz", f)
         if self.model not in CAMERA_MODELS:

@@ -105,7 +105,7 @@ def pointing_summary(t_s, los_rad, *, settle_s: float, window_s: float = DEFAULT
 
 def summary_of_metrics(metrics, *, settle_s: float, window_s: float, label: str = "") -> PointingSummary:
     """The :class:`PointingSummary` of metrics already computed (:class:`mbs_jitter.pointing.PointingMetrics`)."""
-    return PointingSummary(metrics.ape.max_rad(), metrics.rpe.max_rad(), metrics.ape.rms(), metrics.rpe.rms(),
+    return PointingSummary(metrics.ape.max_rad(), metrics.rpe.max_rad(), metrics.ape.rms_rad(), metrics.rpe.rms_rad(),
                            float(settle_s), float(window_s), label)
 
 

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from mbs_jitter.config.limits import MAX_CASE_DURATION_S
 from mbs_jitter.jobs._base import JobResult, jsonable
 
 __all__ = ["DemoResult", "run_demo"]
@@ -113,7 +114,8 @@ def run_demo(out_dir: str | Path, *, progress: Callable[[Any, int, int], None] |
     settle = None
     scenario = load_scenario(None)
     if budget_duration_s is not None:
-        check_number("--budget-duration-s", budget_duration_s, low=0.0, low_open=True, high=1.0e5, unit="s")
+        check_number("--budget-duration-s", budget_duration_s, low=0.0, low_open=True, high=MAX_CASE_DURATION_S,
+                     unit="s")
         settle = min(100.0, 0.1 * float(budget_duration_s))
         notes = (f"the demo ran {budget_duration_s:g} s per case with {settle:g} s of settling, the mirror switched "
                  f"on at {settle:g} s, instead of the paper's 1000 s, 100 s and 100 s (--budget-duration-s)",)

@@ -16,25 +16,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from mbs_jitter.config.budget import FSM_CAMERA_MODELS, MAX_FSM_DELAY_MS, MAX_FSM_FRAME_RATE_HZ
+from mbs_jitter.config.limits import CAMERA_MODELS, MAX_CASE_DURATION_S, MAX_FSM_DELAY_MS, MAX_FSM_FRAME_RATE_HZ
 from mbs_jitter.jobs._base import JobResult, OptionError, check_choice, check_number, jsonable
 
 __all__ = ["FsmOptions", "FsmCase", "FsmResult", "run_fsm", "IdentifyOptions", "IdentifyResult", "run_identify",
-           "MAX_DELAY_MS", "MIRRORS", "DESIGNS_ONLY", "CAMERAS", "LINE_HARMONICS"]
+           "MIRRORS", "DESIGNS_ONLY", "LINE_HARMONICS"]
 
-#: longest CCD delay of a design, ms (justified at mbs_jitter.config.budget.MAX_FSM_DELAY_MS: any number
-#: of frames is modelled; beyond 100 ms the loop has no bandwidth left against the SADM lines)
-MAX_DELAY_MS = MAX_FSM_DELAY_MS
-#: the camera models (mbs_jitter.fsm.loop.CAMERA_MODELS)
-CAMERAS = FSM_CAMERA_MODELS
 #: harmonics of the mirror case's SADM line reported per design (the fundamental and the next two)
 LINE_HARMONICS = 3
 #: the mirror parameter sets: Eq. (17) identified, Eq. (16) theoretical
 MIRRORS = ("identified", "theoretical")
 #: the note of a run without the jitter budget
 DESIGNS_ONLY = "rpe_max_rad, ape_max_rad and rpe_ok not computed: --designs-only skips the jitter budget"
-#: the longest mirror case, s (the [budget] table's own bound)
-MAX_DURATION_S = 1.0e5
 
 
 def _check_delays(name: str, delays_ms) -> tuple[float, ...]:
@@ -43,9 +36,9 @@ def _check_delays(name: str, delays_ms) -> tuple[float, ...]:
         raise OptionError(name, list(vals), "a non-empty list of CCD delays in ms")
     for d in vals:
         try:
-            check_number(name, d, low=0.0, high=MAX_DELAY_MS, unit="ms")
+            check_number(name, d, low=0.0, high=MAX_FSM_DELAY_MS, unit="ms")
         except OptionError:
-            raise OptionError(name, d, f"a CCD delay in [0, {MAX_DELAY_MS:g}] ms") from None
+            raise OptionError(name, d, f"a CCD delay in [0, {MAX_FSM_DELAY_MS:g}] ms") from None
     return tuple(float(d) for d in vals)
 
 
@@ -55,7 +48,8 @@ class FsmOptions:
 
     Attributes
     ----------
-    delays_ms : CCD delays, ms, each in [0, :data:`MAX_DELAY_MS`] (default: ``[budget] fsm_delays_ms``).
+    delays_ms : CCD delays, ms, each in [0, :data:`~mbs_jitter.config.limits.MAX_FSM_DELAY_MS`] (default:
+        ``[budget] fsm_delays_ms``).
     mirror : ``"identified"`` (Eq. 17) or ``"theoretical"`` (Eq. 16).
     duration_s : simulated time of the mirror case, s, in (0, 1e5] (default: ``[budget] duration_s``).
     switch_on_s : mirror switched on, s, >= 0 (default: ``[budget] fsm_switch_on_s``); it must leave the
@@ -82,14 +76,14 @@ class FsmOptions:
             object.__setattr__(self, "delays_ms", _check_delays("--delays-ms", self.delays_ms))
         check_choice("--mirror", self.mirror, MIRRORS)
         if self.duration_s is not None:
-            check_number("--duration-s", self.duration_s, low=0.0, low_open=True, high=MAX_DURATION_S, unit="s")
+            check_number("--duration-s", self.duration_s, low=0.0, low_open=True, high=MAX_CASE_DURATION_S, unit="s")
         if self.switch_on_s is not None:
-            check_number("--switch-on-s", self.switch_on_s, low=0.0, high=MAX_DURATION_S, unit="s")
+            check_number("--switch-on-s", self.switch_on_s, low=0.0, high=MAX_CASE_DURATION_S, unit="s")
         if self.frame_rate_hz is not None:
             check_number("--frame-rate-hz", self.frame_rate_hz, low=0.0, low_open=True, high=MAX_FSM_FRAME_RATE_HZ,
                          unit="frames/s")
         if self.camera is not None:
-            check_choice("--camera", self.camera, CAMERAS)
+            check_choice("--camera", self.camera, CAMERA_MODELS)
         if self.exposure_fraction is not None:
             check_number("--exposure-fraction", self.exposure_fraction, low=0.0, low_open=True, high=1.0)
         if self.plot_dir is not None:

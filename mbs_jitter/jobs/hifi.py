@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from mbs_jitter.config.limits import MAX_ANGLE_DEG
 from mbs_jitter.jobs._base import JobResult, OptionError, check_choice, check_number
 
 __all__ = ["HifiOptions", "HifiResult", "run_hifi", "MAX_DURATION_S", "BODIES"]
@@ -58,10 +59,10 @@ class HifiOptions:
     def __post_init__(self) -> None:
         check_choice("--bodies", self.bodies, BODIES)
         check_number("--slew-rate-deg-s", self.slew_rate_deg_s, low=0.0, high=MAX_SLEW_RATE_DEG_S, unit="deg/s")
-        check_number("--slew-deg", self.slew_deg, low=0.0, high=360.0, unit="deg")
+        check_number("--slew-deg", self.slew_deg, low=0.0, high=MAX_ANGLE_DEG, unit="deg")
         if self.slew_rate_deg_s > 0.0:
             if self.slew_deg <= 0.0:
-                raise OptionError("--slew-deg", self.slew_deg, "an angle in (0, 360] deg")
+                raise OptionError("--slew-deg", self.slew_deg, f"an angle in (0, {MAX_ANGLE_DEG:g}] deg")
             if self.slew_deg / self.slew_rate_deg_s > MAX_DURATION_S:
                 raise OptionError("--slew-rate-deg-s", self.slew_rate_deg_s,
                                   f"at least --slew-deg / {MAX_DURATION_S:g} s = {self.slew_deg / MAX_DURATION_S:g} deg/s "
@@ -69,9 +70,10 @@ class HifiOptions:
         check_number("--duration-s", self.duration_s, low=0.0, high=MAX_DURATION_S, unit="s")
         tilts = tuple(self.compare_tilts_deg)
         if not tilts:
-            raise OptionError("--compare-tilts", list(tilts), "a non-empty list of angles in [-360, 360] deg")
+            raise OptionError("--compare-tilts", list(tilts),
+                              f"a non-empty list of angles in [{-MAX_ANGLE_DEG:g}, {MAX_ANGLE_DEG:g}] deg")
         for t in tilts:
-            check_number("--compare-tilts", t, low=-360.0, high=360.0, unit="deg")
+            check_number("--compare-tilts", t, low=-MAX_ANGLE_DEG, high=MAX_ANGLE_DEG, unit="deg")
         object.__setattr__(self, "compare_tilts_deg", tuple(float(t) for t in tilts))
         if self.out_dir is not None:
             from mbs_io import check_output
@@ -129,8 +131,10 @@ def run_hifi(scenario, options: HifiOptions = HifiOptions(), *, progress: Callab
     ------
     OptionError
         A run too short for the pointing metrics (before any work).
-    mbs_jitter.errors.ModelError, ValueError
-        A spacecraft the model cannot be built for, a run stopped before two RPE windows.
+    mbs_jitter.errors.ModelError
+        A spacecraft the model cannot be built for.
+    mbs_jitter.errors.SimulationError
+        A run stopped before two RPE windows, a diverged SADM, a step whose Newton iterations did not converge.
     """
     import numpy as np
 

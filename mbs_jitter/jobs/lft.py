@@ -15,6 +15,7 @@ import time
 from dataclasses import dataclass
 from typing import Any, Callable
 
+from mbs_jitter.config.limits import MAX_CASE_DURATION_S
 from mbs_jitter.jobs._base import JobResult, OptionError, check_choice, check_number, jsonable
 
 __all__ = ["LftOptions", "LftReport", "TimeDomainCheck", "run_lft"]
@@ -74,8 +75,8 @@ class LftOptions:
         check_number("--bnb-time-s", self.bnb_time_s, low=0.0, high=1e5, unit="s")
         check_number("--bnb-workers", self.bnb_workers, low=0, high=256, integer=True)
         check_number("--tilts", self.n_tilts, low=3, high=721, integer=True)
-        check_number("--duration-s", self.duration_s, low=0.0, high=1e5, low_open=True, unit="s")
-        check_number("--settle-s", self.settle_s, low=0.0, high=1e5, unit="s")
+        check_number("--duration-s", self.duration_s, low=0.0, high=MAX_CASE_DURATION_S, low_open=True, unit="s")
+        check_number("--settle-s", self.settle_s, low=0.0, high=MAX_CASE_DURATION_S, unit="s")
         check_number("--seed", self.seed, low=0, integer=True)
         if self.time_domain and self.settle_s >= self.duration_s:
             raise OptionError("--settle-s", self.settle_s, f"below --duration-s ({self.duration_s:g} s)")
@@ -144,6 +145,8 @@ def run_lft(scenario, options: LftOptions = LftOptions(), *,
     ------
     mbs_jitter.errors.ScenarioError
         The scenario has no ``[uncertainty]`` table (which parameters the LFT carries).
+    OptionError
+        ``--settle-s`` plus the ``[budget]`` RPE window not below ``--duration-s`` (with the time domain).
     """
     import numpy as np
 
@@ -157,6 +160,9 @@ def run_lft(scenario, options: LftOptions = LftOptions(), *,
                             "(which parameters the LFT carries)")
     say = progress or (lambda m: None)
     sadm, aocs, budget = scenario.tables()
+    if options.time_domain and options.settle_s + budget.window_s >= options.duration_s:  # before the LFT's minutes
+        raise OptionError("--settle-s", options.settle_s, f"below --duration-s less the RPE window, "
+                          f"{options.duration_s - budget.window_s:g} s ([budget] window_s = {budget.window_s:g} s)")
     sc = model_spacecraft(scenario)  # the wheels' bias momentum on the hub, as the model and the budget
     study, L = run_lft_study(sc, scenario.uncertainty, PDAttitudeControl.from_config(aocs), n_freq=options.n_freq,
                              mu_modes=options.mu_modes, seed=options.seed, refine_levels=options.refine_levels,

@@ -13,15 +13,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from mbs_jitter.config.limits import MAX_ANGLE_DEG
 from mbs_jitter.jobs._base import JobResult, check_number, jsonable
 
-__all__ = ["ModelOptions", "ModelReport", "run_model", "model_spacecraft", "attitude_singular_values", "DEFAULT_PLOT_TILTS_DEG",
-           "TILT_LIMIT_DEG"]
+__all__ = ["ModelOptions", "ModelReport", "run_model", "model_spacecraft", "attitude_singular_values", "DEFAULT_PLOT_TILTS_DEG"]
 
 #: the tilt angles of the Fig. 4 plot when none are given (three array positions, as the paper)
 DEFAULT_PLOT_TILTS_DEG = (0.0, 45.0, 90.0)
-#: a tilt's bound, the scenario's own (``joint.tilt_deg`` in [-360, 360] deg)
-TILT_LIMIT_DEG = 360.0
 
 
 @dataclass(frozen=True)
@@ -43,7 +41,7 @@ class ModelOptions:
     def __post_init__(self) -> None:
         object.__setattr__(self, "tilts_deg", tuple(self.tilts_deg))
         for t in self.tilts_deg:
-            check_number("--tilt-deg", t, low=-TILT_LIMIT_DEG, high=TILT_LIMIT_DEG, unit="deg")
+            check_number("--tilt-deg", t, low=-MAX_ANGLE_DEG, high=MAX_ANGLE_DEG, unit="deg")
 
 
 @dataclass(frozen=True)

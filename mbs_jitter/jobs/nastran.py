@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from mbs_jitter.config.limits import MAX_GRID_ID
 from mbs_jitter.jobs._base import JobResult, OptionError, check_number, jsonable
 
 __all__ = ["NastranOptions", "NastranReport", "run_nastran", "MAX_WTMASS", "MAX_GRID_ID"]
@@ -13,8 +14,6 @@ __all__ = ["NastranOptions", "NastranReport", "run_nastran", "MAX_WTMASS", "MAX_
 #: PARAM WTMASS converts the run's weight units to mass: 1 (mass units) or 1/g (0.00259 in
 #: in-lbf-s, 0.10197 in kgf-s); a value above this is a typing error, not a unit system
 MAX_WTMASS = 1.0e3
-#: Nastran's largest grid (and count) number: an 8-digit integer field
-MAX_GRID_ID = 99_999_999
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from mbs_jitter.config.sadm import FIDELITIES
+from mbs_jitter.config.limits import FIDELITIES, MAX_MU, MAX_N_RED, MAX_N_WINGS, MAX_SADM_DURATION_S, MIN_MU, MIN_N_RED
 from mbs_jitter.jobs._base import JobResult, OptionError, check_choice, check_number, jsonable
 
 __all__ = ["SadmOptions", "SadmFigureData", "SadmReport", "run_sadm", "shortest_duration_s"]
@@ -46,17 +46,17 @@ class SadmOptions:
 
     def __post_init__(self) -> None:
         if self.mu is not None:
-            check_number("--mu", self.mu, low=1, high=256, integer=True)
+            check_number("--mu", self.mu, low=MIN_MU, high=MAX_MU, integer=True)
         if self.n_red is not None:
-            check_number("--n-red", self.n_red, low=1.0, high=1e5)
+            check_number("--n-red", self.n_red, low=MIN_N_RED, high=MAX_N_RED)
         if self.duration_s is not None:
-            check_number("--duration-s", self.duration_s, low=0.0, low_open=True, high=1e6, unit="s")
+            check_number("--duration-s", self.duration_s, low=0.0, low_open=True, high=MAX_SADM_DURATION_S, unit="s")
         if self.fidelity is not None:
             check_choice("--fidelity", self.fidelity, FIDELITIES)
         if self.n_wings is not None:
-            check_number("--n-wings", self.n_wings, low=1, high=2, integer=True)
+            check_number("--n-wings", self.n_wings, low=1, high=MAX_N_WINGS, integer=True)
         if self.skip_s is not None:
-            check_number("--skip-s", self.skip_s, low=0.0, high=1e6, unit="s")
+            check_number("--skip-s", self.skip_s, low=0.0, high=MAX_SADM_DURATION_S, unit="s")
 
     def overrides(self) -> dict[str, Any]:
         """The ``[sadm]`` fields the options replace."""
@@ -195,15 +195,18 @@ def run_sadm(scenario, options: SadmOptions = SadmOptions(), *,
     OptionError
         A duration too short for the analysis window (says the shortest that works).
     mbs_jitter.config.sadm.SadmConfigError
-        The options make the ``[sadm]`` table inconsistent.
+        The options make the ``[sadm]`` table inconsistent, or its speed command (a schedule, zero)
+        leaves nothing to analyse.
     mbs_jitter.sadm.simulate.SadmDivergenceError
         The run diverged (names the time and the state).
     """
+    from mbs_jitter.config.sadm import make_config
     from mbs_jitter.sadm.simulate import simulate_rigid
     from mbs_jitter.sadm.study import PAPER_MUS, spectra_by_mu, summarize
 
     sadm_table = scenario.tables()[0]
-    cfg = sadm_table.with_updates(**options.overrides())
+    overrides = options.overrides()
+    cfg = make_config({**sadm_table.model_dump(), **overrides}, where="command line") if overrides else sadm_table
     if options.skip_s is not None and options.skip_s >= cfg.duration_s:
         raise OptionError("--skip-s", options.skip_s, f"below the run's duration ({cfg.duration_s:g} s): it is the "
                                                       "start-up time excluded from the analysis")

@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from mbs_jitter.config.limits import MAX_ANGLE_DEG, MAX_GRID_ID
 from mbs_jitter.jobs._base import JobResult, OptionError, check_choice, check_number
 
 __all__ = ["ViewOptions", "ViewReport", "run_view", "MAX_SCALE", "MAX_TIME_SCALE", "MAX_MAGNIFICATION",
@@ -100,12 +101,12 @@ class ViewOptions:
             raise OptionError("--appendage", self.appendage, "alone: --appendage shows one appendage's cantilever "
                               "modes, not with --coupled or --result")
         if self.tilt_deg is not None:
-            check_number("--tilt-deg", self.tilt_deg, low=-360.0, high=360.0, unit="deg")
+            check_number("--tilt-deg", self.tilt_deg, low=-MAX_ANGLE_DEG, high=MAX_ANGLE_DEG, unit="deg")
         if self.nastran is not None:
             from nastran_io.units import UNIT_PRESETS
 
             check_choice("--units", self.units, tuple(UNIT_PRESETS))
-            check_number("--interface-grid", self.interface_grid, low=1, high=99_999_999, integer=True)
+            check_number("--interface-grid", self.interface_grid, low=1, high=MAX_GRID_ID, integer=True)
             for option, path in (("--nastran", self.nastran), ("--deck", self.deck)):
                 if path is not None and not Path(path).is_file():
                     raise OptionError(option, str(path), "an existing file")

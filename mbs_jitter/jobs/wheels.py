@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from mbs_jitter.config.limits import MAX_MU, MIN_MU
 from mbs_jitter.jobs._base import JobResult, OptionError, check_number, jsonable
 
 __all__ = ["WheelsOptions", "WheelsResult", "run_wheels", "DEFAULT_SPEEDS_RPM", "MAX_SPEEDS"]
@@ -72,7 +73,7 @@ class WheelsOptions:
         check_number("check_settle_s", self.check_settle_s, low=0.0, high=1e4, unit="s")
         check_number("check_record_s", self.check_record_s, low=1.0, high=1e4, unit="s")
         if self.sadm_mu is not None:
-            check_number("--sadm-mu", self.sadm_mu, low=1, high=256, integer=True)
+            check_number("--sadm-mu", self.sadm_mu, low=MIN_MU, high=MAX_MU, integer=True)
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,8 @@ and figures (:mod:`~mbs_jitter.sadm.plots`, matplotlib imported there only).
 """
 
 from mbs_jitter.sadm.cosim import CosimOutput, SadmStepper, couple_rigid_inertia
-from mbs_jitter.config.sadm import FIDELITIES, SadmConfig, SadmConfigError
+from mbs_jitter.config.limits import FIDELITIES
+from mbs_jitter.config.sadm import SadmConfig, SadmConfigError
 from mbs_jitter.sadm.simulate import SadmDivergenceError, SadmRun, simulate_rigid
 
 __all__ = [

@@ -87,7 +87,7 @@ class CosimOutput:
     torque_mean_N_m : mean of C_m over the step, on the array, positive about the joint axis.
     torque_end_N_m : C_m at the end of the step (with the end joint state used by the kernel).
     dtorque_dangle_N_m_per_rad : dC_m/dtheta_j = -K_Gear.
-    dtorque_drate_Nms_per_rad : dC_m/domega_j at the end of the step (gearbox friction slope, <= 0).
+    dtorque_drate_N_m_s_per_rad : dC_m/domega_j at the end of the step (gearbox friction slope, <= 0).
     hub_torque_mean_N_m : mean torque on the hub about the joint axis: -C_m - J d(omega)/dt (stator,
         gearbox housing and bearing reactions together; rotor axis parallel to the joint axis).
     rotor_angle_rad, rotor_rate_rad_s : motor state at the end of the step.
@@ -100,7 +100,7 @@ class CosimOutput:
     torque_mean_N_m: np.ndarray
     torque_end_N_m: np.ndarray
     dtorque_dangle_N_m_per_rad: np.ndarray
-    dtorque_drate_Nms_per_rad: np.ndarray
+    dtorque_drate_N_m_s_per_rad: np.ndarray
     hub_torque_mean_N_m: np.ndarray
     rotor_angle_rad: np.ndarray
     rotor_rate_rad_s: np.ndarray
@@ -326,7 +326,7 @@ class SadmStepper:
             torque_mean_N_m=res[:, K.C_MEAN].copy(),
             torque_end_N_m=res[:, K.C_END].copy(),
             dtorque_dangle_N_m_per_rad=self._dcdth,
-            dtorque_drate_Nms_per_rad=res[:, K.C_DCDW].copy(),
+            dtorque_drate_N_m_s_per_rad=res[:, K.C_DCDW].copy(),
             hub_torque_mean_N_m=res[:, K.C_HUB].copy(),
             rotor_angle_rad=res[:, K.C_TH].copy(),
             rotor_rate_rad_s=res[:, K.C_W].copy(),

@@ -38,7 +38,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from mbs_jitter.config.sources import RPM_TO_RAD_S, SERIES_KINDS, SpeedProfileConfig, WheelConfig, WheelModelConfig
+from mbs_jitter.config.limits import RPM_TO_RAD_S
+from mbs_jitter.config.sources import SERIES_KINDS, SpeedProfileConfig, WheelConfig, WheelModelConfig
 from mbs_jitter.sources.model import LineSpectrum, SourceInputError
 
 __all__ = ["SpeedProfile", "Series", "Rocking", "Translation", "WheelModel", "Wheel", "radial_basis",

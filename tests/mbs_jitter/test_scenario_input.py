@@ -173,4 +173,5 @@ def test_stated_bounds_are_the_ones_enforced():
     assert "1e6 kg" in doc and scn.MAX_MASS_KG == 1.0e6
     assert "1e9" in doc and scn.MAX_INERTIA_KG_M2 == 1.0e9
     assert "1 km" in doc and scn.MAX_LENGTH_M == 1.0e3
-    assert "1e5 Hz" in doc and scn.MAX_FREQUENCY_HZ == 1.0e5
+    assert "1e5 Hz" in doc and scn.MAX_MODE_FREQUENCY_HZ == 1.0e5
+    assert "360 deg" in doc and scn.MAX_ANGLE_DEG == 360.0

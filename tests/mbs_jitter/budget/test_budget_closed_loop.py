@@ -81,7 +81,7 @@ def test_halving_the_structure_step_changes_the_rms_rpe_by_under_1_percent(refer
     # meshings of the same wings (equal frequencies to 6 digits); at mu = 16 it is a steady line
     r = [simulate_case(sc, sadm, aocs, b, mu=16, n_red=180.0, duration_s=25.0, structure_dt_s=s) for s in (h, h / 2)]
     # the convergence criterion on the default step (the 1000 s mu = 4 case in the slow test)
-    for stat in (lambda c: c.metrics.rpe.rms()["y"], lambda c: c.rpe_max_rad["y"]):
+    for stat in (lambda c: c.metrics.rpe.rms_rad()["y"], lambda c: c.rpe_max_rad["y"]):
         assert stat(r[0]) == pytest.approx(stat(r[1]), rel=0.01)
 
 
@@ -116,7 +116,7 @@ def test_metrics_come_from_every_structure_step_under_every_convention(short_cas
         ref = pointing_metrics(c.t_s, c.att_rad, window_s=a.window_s, settle_s=a.settle_s, convention=conv)
         for ax in "xyz":
             assert row.rpe_max_rad_by_convention[conv][ax] == pytest.approx(ref.rpe.max_rad()[ax], rel=1e-12)
-            assert row.rpe_rms_rad_by_convention[conv][ax] == pytest.approx(ref.rpe.rms()[ax], rel=1e-9)
+            assert row.rpe_rms_rad_by_convention[conv][ax] == pytest.approx(ref.rpe.rms_rad()[ax], rel=1e-9)
             assert row.rpe_max_rad_by_convention[conv][ax] <= row.rpe_max_rad_by_convention["all"][ax] * (1 + 1e-12)
     assert row.rpe_max_rad.to_dict() == row.rpe_max_rad_by_convention["all"].to_dict()
     assert row.rpe_max_rad_by_convention.decides() == "all"

@@ -9,7 +9,7 @@ from hypothesis import strategies as hst
 
 from mbs_jitter.aocs import PDAttitudeControl
 from mbs_jitter.budget.closed_loop import discretise_structure, simulate_case, with_gear_inertia
-from mbs_jitter.budget.frequency import (drive_slope_Nms_per_rad, frequency_budget, harmonics_hz,
+from mbs_jitter.budget.frequency import (drive_slope_N_m_s_per_rad, frequency_budget, harmonics_hz,
                                          torque_to_los_response)
 from mbs_jitter.sadm.simulate import simulate_rigid
 
@@ -47,7 +47,7 @@ def test_friction_slope_at_the_nominal_speed(reference):
     e = sadm.gear_friction_eps_rad_s
     # d/dw of B_st w / sqrt(w^2 + eps^2) = B_st eps^2 / (w^2 + eps^2)^(3/2), plus the viscous B_dyn
     expected = sadm.b_dyn_gear_N_m_s_per_rad + sadm.b_st_gear_N_m * e * e / (w * w + e * e) ** 1.5
-    assert drive_slope_Nms_per_rad(sadm) == pytest.approx(expected, rel=1e-12)
+    assert drive_slope_N_m_s_per_rad(sadm) == pytest.approx(expected, rel=1e-12)
 
 
 def test_frequency_budget_against_time_domain_on_a_stationary_case(structure, reference):
@@ -68,7 +68,7 @@ def test_frequency_budget_against_time_domain_on_a_stationary_case(structure, re
     assert fb.metrics.rpe.rms_exact()["y"] == pytest.approx(fd.metrics.rpe.rms_exact()["y"], rel=1e-12)
     case = simulate_case(sc, sadm, aocs, budget.with_updates(settle_s=S), mu=mu, n_red=180.0, duration_s=T)
     rms_f = fb.metrics.rpe.rms_exact()["y"]
-    rms_t = case.rpe_by_convention["disjoint"].rms()["y"]
+    rms_t = case.rpe_by_convention["disjoint"].rms_rad()["y"]
     # at mu = 16 the array slides (SADM README), the linearised drive train holds: the two RMS RPE
     # agree within 30 % (the residual is the friction's nonlinear damping of the 3 Hz mode)
     assert rms_f == pytest.approx(rms_t, rel=0.3)

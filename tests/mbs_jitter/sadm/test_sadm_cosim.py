@@ -80,7 +80,7 @@ def test_signs_and_hub_reaction():
     # the mean torque on the array over the start-up has the sign of the acceleration it caused
     assert np.mean(torques) * 400e-3 * 1e0 == pytest.approx(cfg.j_load_kg_m2 * w[0], rel=1e-6)
     np.testing.assert_allclose(out.dtorque_dangle_N_m_per_rad, -cfg.k_gear_N_m_per_rad, rtol=0)
-    assert np.all(out.dtorque_drate_Nms_per_rad <= -cfg.b_dyn_gear_N_m_s_per_rad)
+    assert np.all(out.dtorque_drate_N_m_s_per_rad <= -cfg.b_dyn_gear_N_m_s_per_rad)
     assert out.currents_A.shape == (2, 2)
     # energy: the spring's work on the joint minus the gearbox friction is the joint's kinetic energy
     e = st.energies_J()

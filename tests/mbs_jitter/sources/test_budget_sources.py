@@ -189,7 +189,7 @@ def test_ramp_settles_on_the_constant_speed_budget(flexible):
 
     m = pointing_metrics(dt * np.arange(n + 1), y, window_s=0.1, settle_s=15.0, convention="disjoint")
     for a in "xyz":
-        assert m.rpe.rms()[a] == pytest.approx(fb.total.rpe.rms_exact()[a], rel=0.05)
+        assert m.rpe.rms_rad()[a] == pytest.approx(fb.total.rpe.rms_exact()[a], rel=0.05)
 
 
 @pytest.mark.parametrize("f_hz", [3.0, 9.0, 14.0, 47.0])

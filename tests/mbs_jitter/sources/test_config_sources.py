@@ -7,7 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mbs_jitter.config.sources import RPM_TO_RAD_S, SourcesConfig
+from mbs_jitter.config.limits import RPM_TO_RAD_S
+from mbs_jitter.config.sources import SourcesConfig
 from mbs_jitter.errors import ScenarioError
 from mbs_jitter.scenario import load_scenario
 

@@ -8,7 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from mbs_jitter.config.sources import RPM_TO_RAD_S, SourcesConfig, SpeedProfileConfig
+from mbs_jitter.config.limits import RPM_TO_RAD_S
+from mbs_jitter.config.sources import SourcesConfig, SpeedProfileConfig
 from mbs_jitter.sources import Rocking, SpeedProfile, radial_basis, source_set, whirl_frequencies_hz
 
 RF = {"harmonics": [1.0, 2.0, 5.3], "coefficients": [1.0e-5, 1.0e-6, 4.0e-7], "unit": "kg m"}

@@ -1,0 +1,117 @@
+"""The literals, bounds and unit factors that more than one module checks or uses, defined once.
+
+The floor of :mod:`mbs_jitter.config`: it imports nothing of the project and nothing but the
+standard library, so every layer can import it, down to :mod:`mbs_jitter.pointing` and the
+command modules at their top level (``mbs-jitter --help`` loads no numerical library). The
+tables (pydantic ``Field`` bounds), the jobs' option checks (:func:`mbs_jitter.jobs._base.check_number`),
+the command line's help texts and the library's own checks (the mirror loop's camera, the
+pointing metrics' window conventions) read the values here; a literal's tuple is
+``get_args`` of its ``Literal``, so the type and the runtime check cannot drift apart.
+
+Units are in the names (SI, or the unit of the key the bound applies to: ``_DEG``, ``_MS``,
+``_RPM``); a name without a unit is a count or a ratio. Each bound says what it bounds and why
+that value; a value beyond a bound is taken for a typing error, not for a spacecraft.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal, get_args
+
+__all__ = [
+    "Convention", "CONVENTIONS", "DEFAULT_CONVENTION",
+    "CameraModel", "CAMERA_MODELS", "DEFAULT_CAMERA_MODEL",
+    "Fidelity", "FIDELITIES",
+    "CampaignPlan", "CAMPAIGN_PLANS", "CampaignMetric", "CAMPAIGN_METRICS",
+    "MIN_MU", "MAX_MU", "MIN_N_RED", "MAX_N_RED", "MAX_N_WINGS", "MAX_SADM_DURATION_S",
+    "MAX_CASE_DURATION_S", "MAX_FSM_DELAY_MS", "MAX_FSM_FRAME_RATE_HZ", "MAX_CHECK_SAMPLES",
+    "MAX_ANGLE_DEG", "MAX_MODE_FREQUENCY_HZ", "MAX_SOURCE_FREQUENCY_HZ", "MAX_GRID_ID",
+    "RPM_TO_RAD_S",
+]
+
+# ----------------------------------------------------------------------------- literals
+
+#: window convention of the MPE/RPE (mbs_jitter.pointing): every placement and instant, centred,
+#: trailing or disjoint windows
+Convention = Literal["all", "centred", "trailing", "disjoint"]
+#: the conventions, in the order the reports list them
+CONVENTIONS: tuple[str, ...] = get_args(Convention)
+#: the strict reading of a windowed requirement: every window placement and every instant in it
+DEFAULT_CONVENTION: Convention = "all"
+
+#: camera model of the mirror loop (mbs_jitter.fsm.loop): a realisable sampled camera, or the
+#: paper's literal first-order low-pass at the frame rate
+CameraModel = Literal["sampled", "paper-lowpass"]
+#: the camera models
+CAMERA_MODELS: tuple[str, ...] = get_args(CameraModel)
+#: the camera that can be built (its loop cannot cross over above the frame rate's Nyquist frequency)
+DEFAULT_CAMERA_MODEL: CameraModel = "sampled"
+
+#: driver fidelity of the SADM simulation (mbs_jitter.sadm): switched H-bridges, their average, ideal currents
+Fidelity = Literal["switched", "averaged", "ideal"]
+#: the fidelities
+FIDELITIES: tuple[str, ...] = get_args(Fidelity)
+
+#: sample plan of a campaign (mbs_jitter.campaign)
+CampaignPlan = Literal["random", "lhs", "grid"]
+#: the plans
+CAMPAIGN_PLANS: tuple[str, ...] = get_args(CampaignPlan)
+#: budget of each campaign sample: time domain, frequency-domain screen, or both
+CampaignMetric = Literal["time", "fast", "both"]
+#: the metrics
+CAMPAIGN_METRICS: tuple[str, ...] = get_args(CampaignMetric)
+
+# ----------------------------------------------------------------------------- the drive mechanism
+
+#: fewest micro-steps per full step [-]: 1 is full stepping
+MIN_MU = 1
+#: most micro-steps per full step [-]: the finest stepper drivers offer (1/256), four times the paper's
+#: finest sweep point (64)
+MAX_MU = 256
+#: smallest gearbox reduction N_red [-]: 1 is a direct drive
+MIN_N_RED = 1.0
+#: largest gearbox reduction N_red [-]: hundreds of times the paper's 160 and 180, beyond any gear train
+MAX_N_RED = 1.0e5
+#: most motors one driver feeds [-]: the two wings, North and South
+MAX_N_WINGS = 2
+#: longest simulated run of the SADM on its rigid load [s]: 1e11 fine steps at the paper's 1e-5 s
+MAX_SADM_DURATION_S = 1.0e6
+
+# ----------------------------------------------------------------------------- budget, mirror, campaign
+
+#: longest simulated record of a budget case, and any time in it (settling, switch-on) [s]: 100 times
+#: the paper's 1000 s record, 5e8 structure steps at the default 2e-4 s
+MAX_CASE_DURATION_S = 1.0e5
+#: longest CCD delay of a mirror design [ms]. Not a frame: the sampled camera models a delay of any
+#: number of frames (a delay line of tau * frame rate frames, 100 at 1000 frames/s), the paper-lowpass
+#: camera a pure delay. The bound is the mirror's use: at 100 ms the sampled loop crosses over at
+#: 0.6 Hz (10 frames/s) and 1.0 Hz (100 frames/s), far under the SADM lines the mirror is for (43 Hz
+#: in the mirror case), and the paper-lowpass design's frequency grid grows with the delay (13 s of
+#: design at 100 ms).
+MAX_FSM_DELAY_MS = 100.0
+#: highest camera frame rate of the mirror loop [frames/s, Hz]: a fine-guidance sensor runs 100 to 1000
+#: (the paper's camera: 10)
+MAX_FSM_FRAME_RATE_HZ = 1000.0
+#: most samples of a campaign's fast metric run again in the time domain [-]: each is a whole budget
+#: case; the check measures the screen's error, it is not a second campaign
+MAX_CHECK_SAMPLES = 1000
+
+# ----------------------------------------------------------------------------- scenario and sources
+
+#: largest angle typed in degrees, either sign [deg] (tilts, rotations, gimbal angles, phases, a
+#: slew): one turn
+MAX_ANGLE_DEG = 360.0
+#: highest cantilever (modal) frequency of an appendage in a scenario [Hz]: forty times the 2.5 kHz the
+#: default structure step (2e-4 s) resolves, so the stiff modes of a finite-element model are kept
+MAX_MODE_FREQUENCY_HZ = 1.0e5
+#: highest frequency of a disturbance source [Hz] (a drive frequency and its harmonics, a PSD grid
+#: point, a wheel's structural mode on its bearings): four times the 2.5 kHz the default structure
+#: step resolves; not the modal bound (MAX_MODE_FREQUENCY_HZ), which bounds the structure, not its loads
+MAX_SOURCE_FREQUENCY_HZ = 1.0e4
+#: largest Nastran grid (and count) number [-]: an 8-digit integer field of the bulk data
+MAX_GRID_ID = 99_999_999
+
+# ----------------------------------------------------------------------------- unit factors
+
+#: 1 rpm in rad/s (wheel speeds are typed in rpm; every model turns them into rad/s)
+RPM_TO_RAD_S = 2.0 * math.pi / 60.0
