@@ -32,8 +32,8 @@ def run() -> dict:
     simulate_rigid(sadm.with_updates(mu=4, duration_s=budget.duration_s, n_wings=2))
     t_sadm = time.perf_counter() - t0
     load_before = os.getloadavg()[0]
-    specs = [CaseSpec(m, 180.0, budget.duration_s, budget.settle_s) for m in budget.mu]
-    sweep = run_sweep(scen, specs, None, workers=2)
+    specs = [CaseSpec(m, 180.0) for m in budget.mu]
+    sweep = run_sweep(scen, specs, None, workers=2)  # the scenario's tables (its [budget] duration and settling)
     return {
         "case_1000s_wall_s": case.wall_s,
         "case_structure_dt_s": budget.structure_dt_s,

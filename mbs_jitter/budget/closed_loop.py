@@ -25,19 +25,22 @@ from typing import Mapping
 
 import control as ct
 import numpy as np
+from pydantic import ValidationError
 from scipy.linalg import expm
 
 from mbs_io import read_only
 from mbs_jitter import linear
 from mbs_jitter import signals as sg
 from mbs_jitter.aocs import PDAttitudeControl
+from mbs_jitter.config._table import validation_messages
 from mbs_jitter.config.budget import AocsConfig, BudgetConfig, control_every
 from mbs_jitter.budget.core import ControlArrays, OutputArrays, SadmArrays, StructureArrays, run_closed_loop
+from mbs_jitter.errors import InputError
 from mbs_jitter.pointing import (CONVENTIONS, DEFAULT_CONVENTION, MetricHistories, MetricStatistics, PointingMetrics,
                                  metric_histories, pointing_metrics, rpe_by_convention)
 from mbs_jitter.sadm import kernel as K
 from mbs_jitter.sadm.cosim import SadmStepper
-from mbs_jitter.config.sadm import SadmConfig
+from mbs_jitter.config.sadm import SadmConfig, SadmConfigError
 from mbs_jitter.sadm.simulate import raise_divergence
 from mbs_jitter.spacecraft import Spacecraft
 from structures.hybrid import CantileverHybridModel
@@ -61,7 +64,7 @@ __all__ = [
 CHUNK_S = 10.0
 
 
-class BudgetInputError(ValueError):
+class BudgetInputError(InputError):
     """Invalid input of the jitter budget (names the field and the value)."""
 
 
@@ -424,12 +427,12 @@ class CaseResult:
         return CaseSummary(
             mu=self.mu, n_red=self.n_red, ape_max_rad=PerAxis.of(self.ape_max_rad),
             rpe_max_rad=PerAxis.of(self.rpe_max_rad), ape_ok=self.ok("ape", los_axes),
-            rpe_ok=self.ok("rpe", los_axes), rpe_rms_rad=PerAxis.of(self.metrics.rpe.rms()),
+            rpe_ok=self.ok("rpe", los_axes), rpe_rms_rad=PerAxis.of(self.metrics.rpe.rms_rad()),
             complete=self.complete, simulated_s=float(self.t_s[-1]), wall_s=self.wall_s,
             convention=self.metrics.assumptions.convention,
             rpe_max_rad_by_convention=ByConvention.of({c: PerAxis.of(r.max_rad()) for c, r in self.rpe_by_convention.items()})
             if self.rpe_by_convention else None,
-            rpe_rms_rad_by_convention=ByConvention.of({c: PerAxis.of(r.rms()) for c, r in self.rpe_by_convention.items()})
+            rpe_rms_rad_by_convention=ByConvention.of({c: PerAxis.of(r.rms_rad()) for c, r in self.rpe_by_convention.items()})
             if self.rpe_by_convention else None)
 
     def convention_histories(self, axes: tuple[str, ...] = ("x", "y", "z")) -> dict[str, MetricHistories]:
@@ -545,8 +548,11 @@ def simulate_case(
                                f"{budget.settle_s + budget.window_s} s")
     try:
         cfg = sadm.with_updates(mu=int(mu), n_red=float(n_red), duration_s=duration_s)
-    except ValueError as exc:
+    except SadmConfigError as exc:   # the table's bounds, in its one-line words
         raise BudgetInputError(f"case mu = {mu!r}, n_red = {n_red!r}: {exc}") from None
+    except ValidationError as exc:
+        raise BudgetInputError(f"case mu = {mu!r}, n_red = {n_red!r}: "
+                               + "; ".join(validation_messages(exc, where="the case", prefix=("sadm",)))) from None
     n_ctrl, n_store = case_steps(cfg, aocs, budget, step_s)
     if structure is None:
         structure = discretise_structure(with_gear_inertia(sc, cfg.j_gear_kg_m2), step_s)
@@ -621,7 +627,7 @@ def simulate_case(
                    f"zeta = {aocs.zeta}, saturation {aocs.torque_limit_N_m} N m, sampled at "
                    f"{aocs.control_rate_hz} Hz (zero-order hold), perfect sensors",
         "kp_per_s": kp.tolist(),
-        "kv_Nms": kv.tolist(),
+        "kv_N_m_s": kv.tolist(),
         "disturbances": "SADM torques (joint torque and rotor reaction on the hub) only",
         "line_of_sight": "hub attitude about x_b and y_b (payload rigid on the hub); z_b reported",
         "metrics": metrics.assumptions.as_dict(),

@@ -37,9 +37,10 @@ from mbs_jitter import linear
 from mbs_jitter.aocs import PDAttitudeControl
 from mbs_jitter.budget.closed_loop import (BudgetInputError, CaseResult, CaseSummary, PerAxis, simulate_case,
                                            with_gear_inertia)
-from mbs_jitter.budget.frequency import drive_slope_Nms_per_rad
+from mbs_jitter.budget.frequency import drive_slope_N_m_s_per_rad
 from mbs_jitter.config.budget import AocsConfig, BudgetConfig
 from mbs_jitter.config.sadm import SadmConfig
+from mbs_jitter.config.limits import RPM_TO_RAD_S
 from mbs_jitter.pointing import (FrequencyDomainMetrics, exact_weight, metric_variances_from_lines,
                                  metric_variances_from_psd, pointing_metrics)
 from mbs_jitter.sources import BroadbandSource, LineSpectrum, SourceSet, Wheel
@@ -49,7 +50,7 @@ __all__ = ["WrenchResponse", "wrench_response", "rpe_peak_factor", "SourceContri
            "frequency_source_budget", "sadm_contribution", "crossing_speeds_rpm", "disturbance_responses", "TimeCheck", "time_domain_check", "SpeedSweep",
            "speed_sweep", "WATCH_FRACTION", "SourcesCase", "simulate_with_sources", "FREQUENCY_WEIGHT_CONVENTION",
            "with_wheel_momentum", "SourcesCaseSummary", "SourcesCaseResult", "simulate_case_with_sources",
-           "source_selection"]
+           "source_selection", "CaseSources", "case_sources"]
 
 #: a speed is to watch when its bound of the RPE maximum exceeds this fraction of the requirement
 WATCH_FRACTION = 0.5
@@ -123,7 +124,7 @@ def wrench_response(sc: Spacecraft, sadm: SadmConfig, aocs: AocsConfig) -> Wrenc
     mp = sc.mass_properties()
     kp, kv = PDAttitudeControl.from_config(aocs).gains(np.diag(mp.inertia_com_kg_m2))
     joints = [a.name for a in scg.joints]
-    c_drive = drive_slope_Nms_per_rad(sadm) if joints else 0.0
+    c_drive = drive_slope_N_m_s_per_rad(sadm) if joints else 0.0
     F = np.zeros((B.shape[1], C.shape[0]))
     for i, ax in enumerate(_AXES):
         F[ins.index(f"T_{ax}"), outs.index(f"att_{ax}")] = -kv[i] * kp[i]
@@ -607,8 +608,8 @@ def time_domain_check(resp: WrenchResponse, sources: SourceSet, budget: Frequenc
     def rms(metric: str) -> PerAxis:
         return PerAxis.of({a: math.sqrt(sum(c.variance_rad2(metric)[a] for c in mine)) for a in _AXES})
 
-    return TimeCheck(float(record_s), float(settle_s), float(dt_s), PerAxis.of(m.ape.rms()), rms("APE"),
-                     PerAxis.of(m.rpe.rms()), rms("RPE"), time.perf_counter() - t0)
+    return TimeCheck(float(record_s), float(settle_s), float(dt_s), PerAxis.of(m.ape.rms_rad()), rms("APE"),
+                     PerAxis.of(m.rpe.rms_rad()), rms("RPE"), time.perf_counter() - t0)
 
 
 # ----------------------------------------------------------------------------- speed sweep
@@ -768,7 +769,7 @@ def speed_sweep(resp: WrenchResponse, sources: SourceSet, speeds_rpm, *, window_
         if w.model.name in seen:
             continue
         seen.add(w.model.name)
-        for k, f in w.model.internal_modes_hz(sp * 2 * np.pi / 60.0).items():
+        for k, f in w.model.internal_modes_hz(sp * RPM_TO_RAD_S).items():
             wm[f"{w.model.name}: {k}"] = read_only(f)
     return SpeedSweep(read_only(sp), read_only(rpe), read_only(np.array(ape)), read_only(np.array(tot)), read_only(bnd),
                       read_only(np.array(lf)), read_only(np.array(la)), labels, resp.modes_hz, wm, tuple(los_axes),
@@ -812,8 +813,8 @@ class SourcesCase:
 def _figures(t, att, budget: BudgetConfig, settle_s: float) -> dict:
     m = pointing_metrics(t, att, window_s=budget.window_s, settle_s=settle_s, convention=budget.convention,
                          axes=_AXES)
-    return {"ape_max_rad": m.ape.max_rad(), "ape_rms_rad": m.ape.rms(), "rpe_max_rad": m.rpe.max_rad(),
-            "rpe_rms_rad": m.rpe.rms()}
+    return {"ape_max_rad": m.ape.max_rad(), "ape_rms_rad": m.ape.rms_rad(), "rpe_max_rad": m.rpe.max_rad(),
+            "rpe_rms_rad": m.rpe.rms_rad()}
 
 
 def simulate_with_sources(sc: Spacecraft, sadm: SadmConfig, aocs: AocsConfig, budget: BudgetConfig,
@@ -932,8 +933,65 @@ class SourcesCaseResult(CaseResult):
                                   contributions=self.contributions)
 
 
+@dataclass(frozen=True)
+class CaseSources:
+    """The disturbance sources of a budget's cases, resolved once from the scenario and the selection.
+
+    Built by :func:`case_sources` in the process that starts a sweep and sent whole with its task
+    (:class:`mbs_jitter.budget.study.SweepTables`): the workers do not read ``[sources]`` again.
+
+    Attributes
+    ----------
+    sadm : the SADM drives are simulated (``"sadm"`` selected).
+    selected : the other sources selected (``"wheels"`` expanded to every wheel), in the file's order.
+    every : every source of the scenario: the wheels spin, their momentum on the hub, whether or not
+        their disturbance is selected.
+    """
+
+    sadm: bool
+    selected: SourceSet
+    every: SourceSet
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The sources the cases add up: ``"sadm"`` when selected, then the others' names."""
+        return ("sadm",) * self.sadm + self.selected.names
+
+    def disturbances(self) -> str:
+        """What disturbs the line of sight, in words (``"disturbances"`` of the cases' assumptions)."""
+        return "selected sources: " + ", ".join(self.names)
+
+
+def case_sources(scenario, select: Sequence[str]) -> CaseSources:
+    """The sources named in ``select``, resolved against the scenario's ``[sources]``.
+
+    Parameters
+    ----------
+    scenario : the validated scenario.
+    select : source names, ``"sadm"`` for the drives and ``"wheels"`` for every wheel (e.g. the
+        names of :func:`source_selection`).
+
+    Returns
+    -------
+    CaseSources
+
+    Raises
+    ------
+    BudgetInputError
+        An unknown source name.
+    """
+    from mbs_jitter.sources import source_set
+
+    every = source_set(getattr(scenario, "sources", None))
+    try:
+        selected = every.select([n for n in select if n != "sadm"])
+    except ValueError as exc:
+        raise BudgetInputError(f"{exc} or 'sadm'") from None
+    return CaseSources(sadm="sadm" in select, selected=selected, every=every)
+
+
 def simulate_case_with_sources(scenario, sadm: SadmConfig, aocs: AocsConfig, budget: BudgetConfig, *, mu: int,
-                               n_red: float, select: Sequence[str], structure_dt_s: float | None = None,
+                               n_red: float, select: Sequence[str] | CaseSources, structure_dt_s: float | None = None,
                                progress=None, stop=None) -> SourcesCaseResult:
     """One case of the budget with the selected sources: the SADM case and every other source added.
 
@@ -942,7 +1000,8 @@ def simulate_case_with_sources(scenario, sadm: SadmConfig, aocs: AocsConfig, bud
     scenario : the validated scenario (its spacecraft and ``[sources]``).
     sadm, aocs, budget : the tables of the case (``budget`` with the case's duration and settling).
     mu, n_red : the SADM case.
-    select : source names, ``"sadm"`` for the drives and ``"wheels"`` for every wheel.
+    select : the sources resolved (:func:`case_sources`), or their names: ``"sadm"`` for the drives
+        and ``"wheels"`` for every wheel.
     structure_dt_s : overrides the budget table's structure step, s.
     progress, stop : passed to the SADM case.
 
@@ -963,21 +1022,16 @@ def simulate_case_with_sources(scenario, sadm: SadmConfig, aocs: AocsConfig, bud
     from mbs_jitter import signals as sg
     from mbs_jitter.budget.closed_loop import case_metrics
     from mbs_jitter.scenario import build_spacecraft
-    from mbs_jitter.sources import source_set
 
     t0 = _time.perf_counter()
-    everything = source_set(getattr(scenario, "sources", None))
-    names = [n for n in select if n != "sadm"]
-    try:
-        chosen = everything.select(names)
-    except ValueError as exc:
-        raise BudgetInputError(f"{exc} or 'sadm'") from None
+    sources = select if isinstance(select, CaseSources) else case_sources(scenario, select)
+    chosen = sources.selected
     # the wheels spin whether or not their disturbance is selected: the momentum of every wheel
-    sc, h, h_note = with_wheel_momentum(scenario, build_spacecraft(scenario), everything)
+    sc, h, h_note = with_wheel_momentum(scenario, build_spacecraft(scenario), sources.every)
     step = float(budget.structure_dt_s if structure_dt_s is None else structure_dt_s)
     budget = budget.with_updates(structure_dt_s=step)
     assumptions: dict = {}
-    if "sadm" in select:
+    if sources.sadm:
         case = simulate_case(sc, sadm, aocs, budget, mu=mu, n_red=n_red, progress=progress, stop=stop)
         t, att_sadm = np.asarray(case.t_s), np.asarray(case.att_rad)
         outputs, input_means = np.array(case.outputs), np.asarray(case.input_means)
@@ -1000,7 +1054,7 @@ def simulate_case_with_sources(scenario, sadm: SadmConfig, aocs: AocsConfig, bud
         complete = True
     settle = min(budget.settle_s, max(0.0, t[-1] - budget.window_s))
     contributions = {}
-    if "sadm" in select:
+    if sources.sadm:
         contributions["sadm"] = _figures(t, att_sadm, budget, settle)
     total = att_sadm.copy()
     if len(chosen):
@@ -1011,7 +1065,7 @@ def simulate_case_with_sources(scenario, sadm: SadmConfig, aocs: AocsConfig, bud
         assumptions["sources"] = list(resp.assumptions) + list(chosen.assumptions()) + [
             "superposition: the sources' motion does not feed back on the SADM co-simulation or the PD's saturation"]
     assumptions["hub_angular_momentum_N_m_s"] = f"{np.round(h, 6).tolist()}: {h_note}"
-    assumptions["disturbances"] = "selected sources: " + ", ".join(["sadm"] * ("sadm" in select) + list(chosen.names))
+    assumptions["disturbances"] = sources.disturbances()
     # the stored attitude columns follow the total (point values at the storage instants)
     n_store = int(round(budget.store_dt_s / step))
     rows = np.arange(outputs.shape[0]) * n_store

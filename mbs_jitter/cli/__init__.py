@@ -84,7 +84,7 @@ def main() -> None:
     received = _install_stop_signals()
     try:
         app()
-    except SystemExit as exc:
+    except SystemExit:
         if received:
             raise SystemExit(128 + received[0]) from None
         raise

@@ -79,6 +79,9 @@ def command(
     n_red: Optional[str] = typer.Option(None, "--n-red", help="Gearbox reductions, comma-separated (default: the [budget] table)."),
     duration_s: Optional[float] = typer.Option(None, "--duration-s", help="Simulated time per case, s."),
     settle_s: Optional[float] = typer.Option(None, "--settle-s", help="Settling time discarded, s."),
+    convention: Optional[str] = typer.Option(
+        None, "--convention", help="Window convention of the RPE that decides rpe_ok: all, centred, trailing or "
+        "disjoint (default: the [budget] table's; every convention is reported)."),
     fsm: bool = typer.Option(False, "--fsm", help="Also run the mirror case of the [budget] table (N_red 160, mu 64) and its designs."),
     workers: int = typer.Option(2, "--workers", help="Worker processes."),
     sources: Optional[str] = typer.Option(
@@ -97,8 +100,8 @@ def command(
     from mbs_jitter.jobs.budget import BudgetOptions, run_budget
 
     options = run_job(BudgetOptions, mu=parse_list(mu, int, "--mu"), n_red=parse_list(n_red, float, "--n-red"),
-                      duration_s=duration_s, settle_s=settle_s, with_fsm=fsm, workers=workers, out_dir=out,
-                      overwrite=overwrite,
+                      duration_s=duration_s, settle_s=settle_s, convention=convention, with_fsm=fsm, workers=workers,
+                      out_dir=out, overwrite=overwrite,
                       sources=None if sources is None else tuple(parse_list(sources, str, "--sources")))
     if out is not None:
         run_job(check_output, out, kind="dir", option="--out")
@@ -112,4 +115,4 @@ def command(
     if result.interrupted:
         raise typer.Exit(130)
     if result.failed:
-        fail("cases failed: " + "; ".join(result.failed), code=1)
+        fail("cases failed: " + "; ".join(str(f) for f in result.failed), code=1)

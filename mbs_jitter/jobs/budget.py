@@ -1,12 +1,19 @@
 """The ``budget`` job: the micro-step sweep in closed loop, the mirror case, the frequency check, the report.
 
 :func:`run_budget` takes the validated :class:`~mbs_jitter.scenario.Scenario` and a
-:class:`BudgetOptions`, runs the sweep's cases on the project's parallel engine
-(:func:`mbs_jitter.budget.study.run_sweep`: each case written to its results file as soon as it
-finishes), applies the mirror to its case's line of sight when asked, and returns a frozen
-:class:`BudgetResult`; with an output folder it also writes the report
+:class:`BudgetOptions`, resolves the case once (the ``[budget]`` table with the options applied,
+:meth:`BudgetOptions.table`, and the selected sources), runs the sweep's cases with those tables
+on the project's parallel engine (:func:`mbs_jitter.budget.study.run_sweep`: the tables travel
+whole with the task, each case written to its results file as soon as it finishes), applies the
+mirror to its case's line of sight when asked, and returns a frozen :class:`BudgetResult`
+labelled with the same tables; with an output folder it also writes the report
 (:func:`mbs_jitter.budget.report.write_report`). Ctrl-C keeps the finished cases and writes the
 report of those (``interrupted`` set).
+
+An option that overrides a ``[budget]`` key is a field of :class:`BudgetOptions` named as the
+key, its entry in :data:`TABLE_OPTIONS` and the command's option: the table validates it (its
+bounds are written once, in :class:`mbs_jitter.config.budget.BudgetConfig`) and the workers run
+with the table as applied.
 """
 
 from __future__ import annotations
@@ -17,14 +24,17 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import TYPE_CHECKING, Annotated, Any, Literal, get_args, get_origin
 
 import numpy as np
 
 from mbs_jitter.jobs._base import JobResult, OptionError, check_number, jsonable
 
+if TYPE_CHECKING:
+    from mbs_jitter.budget.study import CaseFailure
+
 __all__ = ["BudgetOptions", "Requirements", "MirrorCase", "FrequencyCheck", "BudgetResult", "run_budget",
-           "main_reduction"]
+           "main_reduction", "TABLE_OPTIONS"]
 
 #: micro-step ratio of the case whose histories are plotted (the paper's first mode meeting the RPE)
 HISTORY_MU = 4
@@ -32,23 +42,33 @@ HISTORY_MU = 4
 FREQUENCY_CHECK_MU = 16
 #: recorded time of the frequency-domain check's SADM run after its settling, s
 FREQUENCY_CHECK_RECORD_S = 60.0
+#: the ``[budget]`` keys that options override, each with its option (the field of
+#: :class:`BudgetOptions` of the same name holds the value)
+TABLE_OPTIONS = MappingProxyType({"mu": "--mu", "n_red": "--n-red", "duration_s": "--duration-s",
+                                  "settle_s": "--settle-s", "convention": "--convention"})
 
 
 @dataclass(frozen=True)
 class BudgetOptions:
     """Options of :func:`run_budget` (None: the scenario's ``[budget]`` table).
 
+    The options that override a ``[budget]`` key (:data:`TABLE_OPTIONS`) are checked by
+    :meth:`table`, by the table itself: its bounds, the option named in the message.
+
     Attributes
     ----------
-    mu : micro-step ratios of the sweep (``--mu``), each a whole number in [1, 256].
-    n_red : gearbox reductions of the sweep (``--n-red``), each in [1, 1e5].
-    duration_s : simulated time per case, s (``--duration-s``), in (0, 1e5].
-    settle_s : settling time discarded, s (``--settle-s``), >= 0; with the window it must stay
-        below the duration (checked against the table by :meth:`table`).
+    mu : micro-step ratios of the sweep (``--mu``, ``[budget] mu``).
+    n_red : gearbox reductions of the sweep (``--n-red``, ``[budget] n_red``).
+    duration_s : simulated time per case, s (``--duration-s``, ``[budget] duration_s``).
+    settle_s : settling time discarded, s (``--settle-s``, ``[budget] settle_s``); with the RPE
+        window it must stay below the duration.
+    convention : window convention of the MPE/RPE, the one that decides ``rpe_ok`` (``--convention``,
+        ``[budget] convention``: ``all``, ``centred``, ``trailing`` or ``disjoint``).
     with_fsm : also run the mirror case of the table (``--fsm``).
     workers : worker processes (``--workers``), >= 1.
     out_dir : report folder (``--out``), or None.
     notes : lines added to the summary's notes.
+    overwrite : replace an ``out_dir`` that holds other files whole (``--overwrite``).
     sources : the disturbance sources (``--sources``): ``sadm``, ``wheels`` or names of the scenario's
         ``[sources]``; None: every source of the scenario with the SADM.
     """
@@ -57,6 +77,7 @@ class BudgetOptions:
     n_red: tuple[float, ...] | None = None
     duration_s: float | None = None
     settle_s: float | None = None
+    convention: str | None = None
     with_fsm: bool = False
     workers: int = 2
     out_dir: Path | None = None
@@ -65,39 +86,57 @@ class BudgetOptions:
     sources: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
-        for name, option, low, high, integer in (("mu", "--mu", 1, 256, True), ("n_red", "--n-red", 1.0, 1e5, False)):
-            values = getattr(self, name)
-            if values is None:
-                continue
-            values = tuple(values)
-            if not values:
-                raise OptionError(option, [], "a non-empty comma-separated list")
-            for v in values:
-                check_number(option, v, low=low, high=high, integer=integer)
-            object.__setattr__(self, name, tuple(int(v) if integer else float(v) for v in values))
-        if self.duration_s is not None:
-            check_number("--duration-s", self.duration_s, low=0.0, high=1e5, low_open=True, unit="s")
-        if self.settle_s is not None:
-            check_number("--settle-s", self.settle_s, low=0.0, unit="s")
-            if self.duration_s is not None and self.settle_s >= self.duration_s:
-                raise OptionError("--settle-s", self.settle_s,
-                                  f"below --duration-s = {self.duration_s:g} s (less one RPE window)")
+        for name in ("mu", "n_red"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, tuple(getattr(self, name)))
         check_number("--workers", self.workers, low=1, integer=True)
         object.__setattr__(self, "notes", tuple(str(n) for n in self.notes))
         if self.out_dir is not None:
             object.__setattr__(self, "out_dir", Path(self.out_dir))
 
     def table(self, budget):
-        """The ``[budget]`` table ``budget`` with these options applied.
+        """The ``[budget]`` table ``budget`` with these options applied, validated by the table.
+
+        Parameters
+        ----------
+        budget : the scenario's ``[budget]`` table (:class:`mbs_jitter.config.budget.BudgetConfig`).
+
+        Returns
+        -------
+        BudgetConfig
+            The table every case of the sweep runs with, and the result is labelled with.
 
         Raises
         ------
         OptionError
-            ``--settle-s`` (or ``--duration-s`` when the settling is the table's) when the
+            An option out of its key's bounds (the option, the value and the bounds of the table's
+            field); ``--settle-s`` (or ``--duration-s`` when the settling is the table's) when the
             settling time plus the RPE window does not stay below the duration.
         """
-        duration = budget.duration_s if self.duration_s is None else float(self.duration_s)
-        settle = budget.settle_s if self.settle_s is None else float(self.settle_s)
+        from pydantic import ValidationError
+
+        from mbs_jitter.config._table import validation_messages
+
+        changes = {key: getattr(self, key) for key in TABLE_OPTIONS if getattr(self, key) is not None}
+        try:
+            return budget.with_updates(**changes)
+        except ValidationError as exc:
+            errors = exc.errors()
+            messages = validation_messages(exc, where="command line", prefix=("budget",))
+        first: dict[str, dict] = {}
+        for err in errors:  # a key's own bounds (the table's consistency is checked only when every key holds)
+            if err["loc"] and err["loc"][0] in changes:
+                first.setdefault(err["loc"][0], err)
+        for key, option in TABLE_OPTIONS.items():
+            if key in first:
+                value = first[key]["input"] if len(first[key]["loc"]) > 1 else changes[key]
+                raise OptionError(option, list(value) if isinstance(value, tuple) else value,
+                                  _allowed(type(budget), key, first[key]["type"])) from None
+        duration = float(changes.get("duration_s", budget.duration_s))
+        settle = float(changes.get("settle_s", budget.settle_s))
+        if self.settle_s is not None and self.duration_s is not None and settle >= duration:
+            raise OptionError("--settle-s", self.settle_s,
+                              f"below --duration-s = {self.duration_s:g} s (less one RPE window)")
         if settle + budget.window_s >= duration:
             if self.settle_s is not None:
                 raise OptionError("--settle-s", self.settle_s,
@@ -106,19 +145,35 @@ class BudgetOptions:
             raise OptionError("--duration-s", duration,
                               f"above settle_s + window_s = {settle + budget.window_s:g} s of the [budget] table "
                               "(or give a shorter --settle-s)")
-        changes: dict[str, Any] = {"duration_s": duration, "settle_s": settle}
-        if self.mu is not None:
-            changes["mu"] = self.mu
-        if self.n_red is not None:
-            changes["n_red"] = self.n_red
-        from pydantic import ValidationError
+        raise OptionError("the [budget] table", "; ".join(messages), "values the table accepts")
 
-        from mbs_jitter.config._table import validation_messages
 
-        try:
-            return budget.with_updates(**changes)
-        except ValidationError as exc:
-            raise ValueError("; ".join(validation_messages(exc, where="command line", prefix=("budget",)))) from None
+def _allowed(table: type, key: str, kind: str) -> str:
+    """What the table's field ``key`` takes, in words, from its own type and bounds (e.g. ``"a whole
+    number in [1, 256]"``); ``kind`` is pydantic's error type (an empty list: ``too_short``)."""
+    info = table.model_fields[key]
+    of, bounds = info.annotation, list(info.metadata)
+    if get_origin(of) is tuple:  # a list option: the bounds of each item
+        if kind == "too_short":
+            return "a non-empty comma-separated list"
+        of, bounds = get_args(of)[0], []
+        if get_origin(of) is Annotated:
+            of, *extra = get_args(of)
+            bounds = [b for e in extra for b in getattr(e, "metadata", [e])]
+    if get_origin(of) is Literal:
+        return "one of " + ", ".join(repr(c) for c in get_args(of))
+    low = high = None
+    low_open = high_open = False
+    for b in bounds:  # pydantic's Ge, Gt, Le, Lt (annotated_types)
+        if hasattr(b, "ge") or hasattr(b, "gt"):
+            low, low_open = (b.ge, False) if hasattr(b, "ge") else (b.gt, True)
+        elif hasattr(b, "le") or hasattr(b, "lt"):
+            high, high_open = (b.le, False) if hasattr(b, "le") else (b.lt, True)
+    lo = "-inf" if low is None else f"{low:g}"
+    hi = "inf" if high is None else f"{high:g}"
+    span = f"{'(' if low is None or low_open else '['}{lo}, {hi}{')' if high is None or high_open else ']'}"
+    unit = (info.json_schema_extra or {}).get("unit", "-")
+    return f"{'a whole number' if of is int else 'a number'} in {span}{'' if unit == '-' else ' ' + unit}"
 
 
 @dataclass(frozen=True)
@@ -216,7 +271,8 @@ class BudgetResult(JobResult):
     assumptions : what the results rest on (read-only).
     interrupted : stopped early (Ctrl-C); the report holds the finished cases.
     missing : the cases not finished, as ``"mu=<mu>, N_red=<N>"`` (a failed case adds its error).
-    failed : the failed cases' errors (also in ``missing``).
+    failed : the failed cases (:class:`mbs_jitter.budget.study.CaseFailure`: the case, its error and the
+        worker's traceback; also in ``missing``); in :meth:`to_dict` as ``failed`` when there is one.
     reference_n_red : the sweep's main reduction (the paper's, 180, when in the sweep).
     fsm : the mirror case when asked and run, else None.
     frequency_check : the frequency-domain check when a report was written, its case run and the
@@ -235,7 +291,7 @@ class BudgetResult(JobResult):
     assumptions: Mapping[str, Any]
     interrupted: bool
     missing: tuple[str, ...]
-    failed: tuple[str, ...] = ()
+    failed: tuple[CaseFailure, ...] = ()
     reference_n_red: float = 180.0
     fsm: MirrorCase | None = None
     frequency_check: FrequencyCheck | None = None
@@ -259,6 +315,8 @@ class BudgetResult(JobResult):
             "interrupted": self.interrupted,
             "missing": list(self.missing),
         }
+        if self.failed:
+            out["failed"] = [f.to_dict() for f in self.failed]
         if self.fsm is not None:
             out["fsm"] = self.fsm.to_dict()
         if self.frequency_check is not None:
@@ -310,7 +368,8 @@ def run_budget(scenario, options: BudgetOptions | None = None, *,
     """
     from mbs_io import check_output, claim_folder
     from mbs_jitter.budget.closed_loop import case_steps
-    from mbs_jitter.budget.study import CaseSpec, run_sweep
+    from mbs_jitter.budget.sources import case_sources, source_selection
+    from mbs_jitter.budget.study import CaseSpec, SweepTables, run_sweep
 
     t0 = time.perf_counter()
     options = BudgetOptions() if options is None else options
@@ -328,11 +387,10 @@ def run_budget(scenario, options: BudgetOptions | None = None, *,
                         name="[budget] fsm_switch_on_s")
         if fsm_pair not in pairs:
             pairs.append(fsm_pair)
-    from mbs_jitter.budget.sources import source_selection
-
     select = source_selection(scenario, options.sources)  # checked before any case runs
-    specs = [CaseSpec(m, float(n), budget.duration_s, budget.settle_s,
-                      keep_history=options.with_fsm and (m, n) == fsm_pair, sources=select) for m, n in pairs]
+    # the case resolved once: every worker runs with these tables as they are
+    tables = SweepTables(sadm, aocs, budget, None if select is None else case_sources(scenario, select))
+    specs = [CaseSpec(m, float(n), keep_history=options.with_fsm and (m, n) == fsm_pair) for m, n in pairs]
     n_total = len(specs)
     counter = [0]
 
@@ -345,27 +403,27 @@ def run_budget(scenario, options: BudgetOptions | None = None, *,
         claim_folder(options.out_dir, command="budget", overwrite=options.overwrite)
     if on_case_done is not None:
         on_case_done(None, 0, n_total)
-    sweep = run_sweep(scenario, specs, options.out_dir, workers=options.workers, on_done=done)
+    sweep = run_sweep(scenario, specs, options.out_dir, tables=tables, workers=options.workers, on_done=done)
     reference_n_red = main_reduction(budget.n_red)
     fsm = None
     if options.with_fsm and sweep.los is not None and not sweep.interrupted:
         fsm = _mirror_case(sweep.los, budget)
-    failed = tuple(f"{spec.label}: {err}" for spec, err in sweep.failed)
-    errors = dict(sweep.failed)
+    errors = {f.spec: f.error for f in sweep.failed}
     missing = tuple(s.label + (f" (failed: {errors[s]})" if s in errors else "") for s in sweep.missing)
     result = BudgetResult(
         scenario=scenario.name, cases=sweep.cases,
         requirements=Requirements(budget.ape_requirement_rad, budget.rpe_requirement_rad, tuple(budget.los_axes)),
         window_s=budget.window_s, settle_s=budget.settle_s, duration_s=budget.duration_s,
-        convention=budget.convention, assumptions=_assumptions(scenario, sadm, aocs, budget),
-        interrupted=sweep.interrupted, missing=missing, failed=failed, reference_n_red=reference_n_red, fsm=fsm,
+        convention=budget.convention, assumptions=_assumptions(scenario, tables),
+        interrupted=sweep.interrupted, missing=missing, failed=sweep.failed, reference_n_red=reference_n_red, fsm=fsm,
         wall_s=time.perf_counter() - t0)
     if options.out_dir is None:
         return result
     return _with_report(result, scenario, sadm, aocs, budget, options, t0)
 
 
-def _assumptions(scenario, sadm, aocs, budget) -> dict[str, Any]:
+def _assumptions(scenario, tables) -> dict[str, Any]:
+    sadm, aocs, budget = tables.sadm, tables.aocs, tables.budget
     return {
         "scenario": scenario.source,
         "tables_absent_reference_used": scenario.absent_tables(),
@@ -377,7 +435,7 @@ def _assumptions(scenario, sadm, aocs, budget) -> dict[str, Any]:
         "sadm_assumed": dict(sadm.assumptions()),
         "coupling": "SADM 'local' co-simulation scheme at the structure step; structure exact ZOH",
         "drive_sense": "one driver, both wings turning the same way about y_b",
-        "disturbances": "SADM torques only; perfect sensors; ideal wheels but for the saturation",
+        "disturbances": tables.disturbances(),
         "spacecraft": list(scenario.assumptions),
     }
 

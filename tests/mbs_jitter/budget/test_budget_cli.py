@@ -99,6 +99,8 @@ def test_budget_table_output_and_bad_options(tmp_path):
     (["--duration-s", "20", "--settle-s", "19.95"], "error: --settle-s = 19.95: must be below the duration less "
                                                     "the RPE window, 19.9 s"),
     (["--workers", "0"], "error: --workers = 0: must be a whole number in [1, inf)"),
+    (["--convention", "middle"], ("error: --convention = 'middle': must be one of 'all', 'centred', 'trailing', "
+                                  "'disjoint'")),
     # the mirror's switch-on (the table's 100 s) must leave 10 s of loop settling and one window (mbs_jitter.fsm.correction)
     (["--fsm", "--duration-s", "50", "--settle-s", "5"], "error: [budget] fsm_switch_on_s = 100 s: must be in [0, 39.9] s"),
 ])
@@ -121,6 +123,28 @@ def test_output_folder_checked_before_any_work(tmp_path, command, no_case_may_ru
     assert target.read_text(encoding="utf-8") == "not a folder\n"
     proc = runner.invoke(app, [command, "--out", "/proc/mbs-jitter-test"])
     assert proc.exit_code == 2 and proc.stderr.strip() == "error: --out /proc/mbs-jitter-test: cannot write under /proc"
+
+
+def test_an_option_on_a_budget_key_is_the_command_the_job_and_the_table_only():
+    """Each option that overrides a [budget] key: a command option, a BudgetOptions field, a table field; the
+    workers take the table as applied (mbs_jitter.budget.study.SweepTables), never the scenario's again."""
+    import dataclasses
+    import inspect
+
+    from mbs_jitter.budget import study
+    from mbs_jitter.cli.budget import command
+    from mbs_jitter.config.budget import BudgetConfig
+    from mbs_jitter.jobs.budget import TABLE_OPTIONS, BudgetOptions
+
+    options = {(getattr(p.default, "param_decls", None) or (None,))[0] for p in inspect.signature(command).parameters.values()}
+    fields = {f.name for f in dataclasses.fields(BudgetOptions)}
+    for key, option in TABLE_OPTIONS.items():
+        assert option in options and key in fields and key in BudgetConfig.model_fields, key
+    assert "--convention" in options and TABLE_OPTIONS["convention"] == "--convention"
+    # the worker's path reads no table of the scenario: what the task carries is what runs
+    for worker_side in (study.run_case, study.CaseTask):
+        assert ".tables()" not in inspect.getsource(worker_side)
+    assert {f.name for f in dataclasses.fields(study.CaseSpec)} == {"mu", "n_red", "keep_history"}
 
 
 def test_job_checks_its_output_folder_before_any_case(tmp_path, no_case_may_run):

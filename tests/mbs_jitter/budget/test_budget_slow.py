@@ -13,9 +13,9 @@ pytestmark = pytest.mark.slow
 
 
 def test_paper_sweep_findings():
-    specs = [CaseSpec(m, 180.0, 1000.0, 100.0) for m in (1, 2, 4, 8, 16, 32, 64)]
-    specs.append(CaseSpec(64, 160.0, 1000.0, 100.0))
-    res = run_sweep(load_scenario(None), specs, None, workers=2)
+    specs = [CaseSpec(m, 180.0) for m in (1, 2, 4, 8, 16, 32, 64)]
+    specs.append(CaseSpec(64, 160.0))
+    res = run_sweep(load_scenario(None), specs, None, workers=2)  # the [budget] table's 1000 s, 100 s settling
     by = {text: ok for text, ok, _ in findings(res.cases)}
     # paper section 3 (Fig. 13): reproduced by the reference case
     assert by["APE met by every stepping mode (N_red = 180)"]
@@ -46,6 +46,6 @@ def test_halving_the_structure_step_changes_the_rpe_by_under_1_percent(reference
     h = budget.structure_dt_s
     r = [simulate_case(sc, sadm, aocs, budget, mu=4, n_red=180.0, structure_dt_s=s) for s in (h, h / 2)]
     # the convergence criterion on the maximum over 1000 s, and on the RMS and the 99.73rd percentile
-    for stat in (lambda c: c.rpe_max_rad["y"], lambda c: c.metrics.rpe.rms()["y"],
+    for stat in (lambda c: c.rpe_max_rad["y"], lambda c: c.metrics.rpe.rms_rad()["y"],
                  lambda c: c.metrics.rpe["y"].percentile(99.73)):
         assert stat(r[0]) == pytest.approx(stat(r[1]), rel=0.01)

@@ -8,11 +8,24 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from mbs_io import netcdf_engine, write_netcdf
+from mbs_io import dumps, netcdf_engine, write_netcdf
 from mbs_jitter.budget.closed_loop import ByConvention, CaseSummary, PerAxis, simulate_case
 from mbs_jitter.budget.report import findings
-from mbs_jitter.budget.study import CaseSpec, case_dataset, case_file_name, run_sweep
+from mbs_jitter.budget.study import CaseSpec, SweepTables, case_dataset, case_file_name, run_sweep
+from mbs_jitter.config.budget import BudgetConfig
 from mbs_jitter.scenario import load_scenario
+
+
+#: a case on a worker against the same case in this process: the workers' BLAS runs on one thread, this
+#: process's may not; the structure's discretisation then differs in its last bits, which the switched
+#: drive carries to about 1e-4 of the RPE (with one BLAS thread here too the two are bit-identical)
+RTOL_PROCESSES = 1e-2
+
+
+def _short(scenario, duration_s: float, settle_s: float, **changes) -> SweepTables:
+    """The scenario's tables with a short ``[budget]`` (the sweep's, sent whole to the workers)."""
+    _, _, budget = scenario.tables()
+    return SweepTables.of(scenario, budget.with_updates(duration_s=duration_s, settle_s=settle_s, **changes))
 
 
 @pytest.fixture(scope="module")
@@ -46,9 +59,10 @@ def test_failed_write_leaves_nothing(case, tmp_path):
 
 
 def test_sweep_in_two_processes_writes_every_case(tmp_path):
-    specs = [CaseSpec(1, 180.0, 6.0, 2.0), CaseSpec(32, 180.0, 6.0, 2.0)]
+    specs = [CaseSpec(1, 180.0), CaseSpec(32, 180.0)]
     seen = []
-    res = run_sweep(load_scenario(None), specs, tmp_path, workers=2, on_done=seen.append)
+    scen = load_scenario(None)
+    res = run_sweep(scen, specs, tmp_path, tables=_short(scen, 6.0, 2.0), workers=2, on_done=seen.append)
     assert not res.interrupted and res.missing == () and res.failed == ()
     assert [c.mu for c in res.cases] == [1, 32]
     assert len(seen) == 2
@@ -81,20 +95,27 @@ def test_findings_follow_the_paper_statements():
     assert by["RPE not met at full step and 1/2, met from 1/4 on"] is False
 
 
-def test_case_spec_is_checked():
+def test_a_case_is_checked_by_its_tables(reference):
+    _, sc, sadm, aocs, budget = reference
+    # the settling against the duration: the [budget] table's own check, where the options are applied
     with pytest.raises(ValueError, match="settle_s"):
-        CaseSpec(4, 180.0, 10.0, 20.0)
-    with pytest.raises(ValueError, match="mu"):
-        CaseSpec(0, 180.0, 10.0, 2.0)
+        BudgetConfig(duration_s=10.0, settle_s=20.0)
+    # a micro-step ratio out of the [sadm] table's bounds: the case's SADM table refuses it, naming mu
+    with pytest.raises(ValueError, match="mu = 0"):
+        simulate_case(sc, sadm, aocs, budget.with_updates(duration_s=10.0, settle_s=2.0), mu=0, n_red=180.0)
+    # the duration and settling are the sweep's tables', not the case's: only (mu, n_red) is a case
+    with pytest.raises(TypeError):
+        CaseSpec(4, 180.0, 10.0, 2.0)
 
 
 def test_interrupted_sweep_keeps_the_finished_cases(tmp_path):
-    specs = [CaseSpec(4, 180.0, 4.0, 1.0), CaseSpec(8, 180.0, 4.0, 1.0)]
+    specs = [CaseSpec(4, 180.0), CaseSpec(8, 180.0)]
 
     def interrupt(row):
         raise KeyboardInterrupt  # Ctrl-C while the first finished case is reported
 
-    res = run_sweep(load_scenario(None), specs, tmp_path, workers=1, on_done=interrupt)
+    scen = load_scenario(None)
+    res = run_sweep(scen, specs, tmp_path, tables=_short(scen, 4.0, 1.0), workers=1, on_done=interrupt)
     assert res.interrupted
     # the engine runs the cases in any order: the one reported is kept and on disk, the other is missing
     assert len(res.cases) == 1 and len(res.missing) == 1
@@ -149,9 +170,16 @@ def test_budget_options_name_the_option_and_apply_to_the_table():
     with pytest.raises(OptionError) as e:
         BudgetOptions(duration_s=30.0).table(BudgetConfig())  # the table's 100 s settling
     assert e.value.option == "--duration-s" and "settle_s + window_s = 100.1 s" in str(e.value)
+    # the bounds are the table's (config.BudgetConfig), the message names the option
     with pytest.raises(OptionError) as e:
-        BudgetOptions(mu=(4, 2.5))
+        BudgetOptions(mu=(4, 2.5)).table(BudgetConfig())
     assert e.value.option == "--mu" and e.value.value == 2.5
+    assert str(e.value) == "--mu = 2.5: must be a whole number in [1, 256]"
+    with pytest.raises(OptionError) as e:
+        BudgetOptions(convention="middle").table(BudgetConfig())
+    assert str(e.value) == "--convention = 'middle': must be one of 'all', 'centred', 'trailing', 'disjoint'"
+    assert BudgetOptions(convention="trailing", duration_s=30.0, settle_s=5.0).table(BudgetConfig()).convention == (
+        "trailing")
 
 
 def test_interrupted_budget_writes_the_report_of_the_finished_cases(tmp_path):
@@ -165,6 +193,8 @@ def test_interrupted_budget_writes_the_report_of_the_finished_cases(tmp_path):
                                                            out_dir=tmp_path), on_case_done=interrupt)
     assert result.interrupted and len(result.cases) == 1 and len(result.missing) == 1
     assert result.frequency_check is None
+    # the reference case has no [sources]: the SADM alone, and the assumptions say so
+    assert result.assumptions["disturbances"].startswith("SADM torques only")
     saved = json.loads((tmp_path / "budget.json").read_text(encoding="utf-8"))
     assert saved["interrupted"] is True and [c["mu"] for c in saved["cases"]] == [result.cases[0].mu]
     assert saved["missing"] == list(result.missing)
@@ -187,3 +217,64 @@ def test_convention_table_names_the_deciding_and_the_largest_convention(tmp_path
     assert cols["convention"] == "all"
     assert float(cols["rpe_max_centred_y_rad"]) == pytest.approx(15e-9, rel=1e-12)
     assert float(cols["rpe_max_all_y_rad"]) == pytest.approx(float(cols["rpe_max_y_rad"]), rel=0)
+
+
+def test_workers_run_with_the_options_table(reference):
+    """An option on a [budget] key (``--convention``) reaches every case on the worker processes."""
+    from mbs_jitter.jobs.budget import BudgetOptions, run_budget
+
+    scen, sc, sadm, aocs, budget = reference
+    options = BudgetOptions(mu=(4, 16), duration_s=6.0, settle_s=2.0, convention="centred", workers=2)
+    result = run_budget(scen, options)
+    assert budget.convention == "all" and result.convention == "centred" and result.failed == ()
+    assert [c.mu for c in result.cases] == [4, 16]
+    table = options.table(budget)
+    for case in result.cases:
+        # the case was computed with the option's convention: the single-process case with it ...
+        direct = simulate_case(sc, sadm, aocs, table, mu=case.mu, n_red=case.n_red).summary()
+        assert case.convention == direct.convention == "centred"
+        for a in "xyz":
+            assert case.rpe_max_rad[a] == pytest.approx(direct.rpe_max_rad[a], rel=RTOL_PROCESSES)
+            assert case.rpe_rms_rad[a] == pytest.approx(direct.rpe_rms_rad[a], rel=RTOL_PROCESSES)
+        # ... not the file's: on "all" windows the RPE maximum is another (ten times larger or more here)
+        as_file = simulate_case(sc, sadm, aocs, table.with_updates(convention=budget.convention), mu=case.mu,
+                                n_red=case.n_red).summary()
+        assert as_file.convention == "all"
+        assert case.rpe_max_rad.y < 0.5 * as_file.rpe_max_rad.y
+        assert case.rpe_ok == all(case.rpe_max_rad[a] <= table.rpe_requirement_rad for a in ("x", "y"))
+
+
+def test_a_case_failing_on_its_worker_keeps_the_traceback(reference, tmp_path):
+    """A case that raises on its worker: its error and the worker's traceback in the sweep and the JSON."""
+    import dataclasses
+
+    from mbs_jitter.jobs.budget import BudgetResult, Requirements
+
+    scen, sc, sadm, aocs, budget = reference
+    # every field of the tables travels: a window of 50 ms, which no option sets
+    tables = _short(scen, 6.0, 2.0, window_s=0.05)
+    specs = [CaseSpec(4, 180.0), CaseSpec(0, 180.0)]  # mu = 0: out of the [sadm] table's bounds
+    res = run_sweep(scen, specs, tmp_path, tables=tables, workers=2)
+    assert [c.mu for c in res.cases] == [4] and res.missing == (specs[1],)
+    with xr.open_dataset(res.cases[0].file, engine=netcdf_engine()) as ds:
+        assert json.loads(ds.attrs["metrics_json"])["assumptions"]["window_s"] == 0.05
+    direct = simulate_case(sc, sadm, aocs, tables.budget, mu=4, n_red=180.0).summary()
+    assert res.cases[0].rpe_max_rad.y == pytest.approx(direct.rpe_max_rad.y, rel=RTOL_PROCESSES)
+    as_file = simulate_case(sc, sadm, aocs, tables.budget.with_updates(window_s=budget.window_s), mu=4,
+                            n_red=180.0).summary()
+    assert res.cases[0].rpe_max_rad.y < 0.7 * as_file.rpe_max_rad.y  # the file's 100 ms window: another RPE
+    (failure,) = res.failed
+    assert failure.spec == specs[1]
+    assert failure.error.startswith("BudgetInputError: case mu = 0, n_red = 180.0")
+    # the worker's own frames: the case's simulation where it raised
+    assert failure.traceback.startswith("Traceback (most recent call last)")
+    assert "simulate_case" in failure.traceback and "BudgetInputError" in failure.traceback
+    assert str(failure) == "mu=0, N_red=180: " + failure.error
+    # the job keeps it: budget --json (and budget.json) list it under "failed"
+    result = BudgetResult(scenario="reference", cases=res.cases, requirements=Requirements(180e-6, 25e-9, ("x", "y")),
+                          window_s=0.05, settle_s=2.0, duration_s=6.0, convention="all", assumptions={},
+                          interrupted=False, missing=("mu=0, N_red=180 (failed: ...)",), failed=res.failed)
+    doc = json.loads(dumps(result))  # the text of budget --json (mbs_jitter.cli._common.print_json)
+    assert doc["failed"] == [{"case": "mu=0, N_red=180", "mu": 0, "n_red": 180.0, "error": failure.error,
+                              "traceback": failure.traceback}]
+    assert "failed" not in dataclasses.replace(result, failed=()).to_dict()

@@ -108,3 +108,31 @@ def test_momentum_of_unselected_wheels(scenario):
     assert set(case.contributions) == {"cryo"}
     hz = 0.06 * 1200 * 2 * np.pi / 60
     assert f"{round(hz, 6)}" in case.assumptions["hub_angular_momentum_N_m_s"]
+
+
+def test_budget_assumptions_name_the_sources_run(scenario, tmp_path):
+    """The budget's top-level ``disturbances`` are the sources its cases ran with, not the SADM's alone."""
+    import json
+
+    import xarray as xr
+
+    from mbs_io import netcdf_engine
+    from mbs_jitter.budget.sources import case_sources
+    from mbs_jitter.budget.study import SADM_ONLY, SweepTables
+    from mbs_jitter.jobs.budget import BudgetOptions, run_budget
+
+    result = run_budget(scenario, BudgetOptions(mu=(8,), duration_s=3.0, settle_s=1.0, workers=1, out_dir=tmp_path))
+    top = result.assumptions["disturbances"]
+    assert top.startswith("selected sources: sadm, rw1, cryo (the SADM in closed loop, the others' responses added")
+    assert "SADM torques only" not in top
+    # the case's own assumptions name the same sources; budget.json and summary.md carry the top-level line
+    with xr.open_dataset(result.cases[0].file, engine=netcdf_engine()) as ds:
+        assert json.loads(ds.attrs["assumptions_json"])["disturbances"] == "selected sources: sadm, rw1, cryo"
+    assert json.loads((tmp_path / "budget.json").read_text(encoding="utf-8"))["assumptions"]["disturbances"] == top
+    assert f"- disturbances: {top}" in (tmp_path / "summary.md").read_text(encoding="utf-8")
+    # "SADM torques only" exactly when it is true: --sources sadm, or a scenario without [sources]
+    sadm, aocs, budget = scenario.tables()
+    assert SweepTables(sadm, aocs, budget, case_sources(scenario, ("sadm",))).disturbances() == SADM_ONLY
+    assert SweepTables.of(load_scenario(EXAMPLES / "direct_entry.toml")).disturbances() == SADM_ONLY
+    wheels = SweepTables(sadm, aocs, budget, case_sources(scenario, ("wheels",))).disturbances()
+    assert wheels.startswith("selected sources: rw1 (the SADM drives not simulated)")

@@ -45,6 +45,8 @@ def test_contributions_per_case(tmp_path):
         assert case["rpe_rms_rad"][a] ** 2 == pytest.approx(s, rel=0.15)
     r = runner.invoke(app, ["budget", str(p), "--sources", "wheels"] + ARGS)
     assert r.exit_code == 0, r.output
-    case = json.loads(r.stdout)["cases"][0]
+    doc = json.loads(r.stdout)
+    case = doc["cases"][0]
     assert set(case["contributions"]) == {"rw1"}
+    assert doc["assumptions"]["disturbances"].startswith("selected sources: rw1 (the SADM drives not simulated)")
     assert case["rpe_max_rad"]["x"] == pytest.approx(case["contributions"]["rw1"]["rpe_max_rad"]["x"], rel=1e-12)
