@@ -33,10 +33,12 @@ demo: $(STAMP)
 
 test: $(STAMP) system-deps
 	$(VENV)/bin/lint-imports
+	$(VENV)/bin/mypy --no-error-summary
 	$(PY) -m pytest -m "not slow" -q
 
 test-all: $(STAMP) system-deps
 	$(VENV)/bin/lint-imports
+	$(VENV)/bin/mypy --no-error-summary
 	$(PY) -m pytest -q
 
 bench: $(STAMP)

@@ -302,7 +302,7 @@ def _quiet_client_finaliser() -> None:
             return
         previous(unraisable)
 
-    hook._drops_dask_client_finaliser = True
+    setattr(hook, "_drops_dask_client_finaliser", True)   # a mark on the function: installed once
     sys.unraisablehook = hook
 
 
@@ -421,6 +421,8 @@ def run_parallel(
                 _check_workers(client, preflight)
             # no task depends on another: the scheduler spreads them over the workers (a dependency
             # held by one worker drew every task to it)
+            call: Callable[..., TaskOutcome]
+            head: tuple[Any, ...]
             if threads and scheduler is None:  # in-process transport: nothing is pickled
                 call, head = safe_call, (fn,)
             else:  # pickled once here, unpickled once per worker process

@@ -31,7 +31,9 @@ from mbs_jitter.config.sadm import SadmConfig
 from mbs_jitter.scenario import Scenario
 
 if TYPE_CHECKING:
-    from mbs_jitter.budget.sources import CaseSources
+    import xarray as xr
+
+    from mbs_jitter.budget.sources import CaseSources, SourcesCaseResult
 
 __all__ = ["CaseSpec", "SweepTables", "CaseRun", "CaseTask", "CaseFailure", "case_dataset", "case_file_name",
            "run_case", "run_sweep", "SweepResult", "SADM_ONLY"]
@@ -186,7 +188,7 @@ class CaseRun:
 
     spec: CaseSpec
     summary: CaseSummary
-    dataset: Any
+    dataset: xr.Dataset
     t_s: np.ndarray | None = None
     att_rad: np.ndarray | None = None
 
@@ -207,6 +209,7 @@ def run_case(scenario: Scenario, tables: SweepTables, spec: CaseSpec) -> CaseRun
     from mbs_jitter.scenario import build_spacecraft
 
     budget = tables.budget
+    case: CaseResult | SourcesCaseResult
     if tables.sources is not None:  # the SADM and the scenario's other sources (mbs_jitter.budget.sources)
         from mbs_jitter.budget.sources import simulate_case_with_sources
 
@@ -327,7 +330,7 @@ def run_sweep(
         if out_dir is not None:
             path = write_netcdf(run.dataset, Path(out_dir) / "cases" / case_file_name(run.spec.mu, run.spec.n_red))
             summary = replace(summary, file=str(path))
-        if run.t_s is not None:
+        if run.t_s is not None and run.att_rad is not None:
             los.append((run.t_s, run.att_rad))
         done[outcome.index] = summary
         if on_done is not None:

@@ -24,14 +24,20 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import TYPE_CHECKING, Annotated, Any, Literal, get_args, get_origin
+from typing import TYPE_CHECKING, Annotated, Any, Literal, cast, get_args, get_origin
 
 import numpy as np
 
 from mbs_jitter.jobs._base import JobResult, OptionError, check_number, jsonable
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:   # the seams' types, without importing the library when the command starts
+    from pydantic import BaseModel
+
+    from mbs_jitter.budget.closed_loop import CaseSummary
     from mbs_jitter.budget.study import CaseFailure
+    from mbs_jitter.config.budget import BudgetConfig
+    from mbs_jitter.fsm.correction import FsmCorrection
+    from mbs_jitter.scenario import Scenario
 
 __all__ = ["BudgetOptions", "Requirements", "MirrorCase", "FrequencyCheck", "BudgetResult", "run_budget",
            "main_reduction", "TABLE_OPTIONS"]
@@ -94,7 +100,7 @@ class BudgetOptions:
         if self.out_dir is not None:
             object.__setattr__(self, "out_dir", Path(self.out_dir))
 
-    def table(self, budget):
+    def table(self, budget: BudgetConfig) -> BudgetConfig:
         """The ``[budget]`` table ``budget`` with these options applied, validated by the table.
 
         Parameters
@@ -119,11 +125,11 @@ class BudgetOptions:
 
         changes = {key: getattr(self, key) for key in TABLE_OPTIONS if getattr(self, key) is not None}
         try:
-            return budget.with_updates(**changes)
+            return cast("BudgetConfig", budget.with_updates(**changes))   # with_updates keeps the class
         except ValidationError as exc:
             errors = exc.errors()
             messages = validation_messages(exc, where="command line", prefix=("budget",))
-        first: dict[str, dict] = {}
+        first: dict[str, Any] = {}
         for err in errors:  # a key's own bounds (the table's consistency is checked only when every key holds)
             if err["loc"] and err["loc"][0] in changes:
                 first.setdefault(err["loc"][0], err)
@@ -148,7 +154,7 @@ class BudgetOptions:
         raise OptionError("the [budget] table", "; ".join(messages), "values the table accepts")
 
 
-def _allowed(table: type, key: str, kind: str) -> str:
+def _allowed(table: type[BaseModel], key: str, kind: str) -> str:
     """What the table's field ``key`` takes, in words, from its own type and bounds (e.g. ``"a whole
     number in [1, 256]"``); ``kind`` is pydantic's error type (an empty list: ``too_short``)."""
     info = table.model_fields[key]
@@ -172,7 +178,8 @@ def _allowed(table: type, key: str, kind: str) -> str:
     lo = "-inf" if low is None else f"{low:g}"
     hi = "inf" if high is None else f"{high:g}"
     span = f"{'(' if low is None or low_open else '['}{lo}, {hi}{')' if high is None or high_open else ']'}"
-    unit = (info.json_schema_extra or {}).get("unit", "-")
+    schema = info.json_schema_extra if isinstance(info.json_schema_extra, dict) else {}
+    unit = str(schema.get("unit", "-"))
     return f"{'a whole number' if of is int else 'a number'} in {span}{'' if unit == '-' else ' ' + unit}"
 
 
@@ -208,7 +215,7 @@ class MirrorCase:
     n_red: float
     switch_on_s: float
     designs: tuple[Mapping[str, Any], ...]
-    corrections: tuple = field(default=(), repr=False, compare=False)
+    corrections: tuple[FsmCorrection, ...] = field(default=(), repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "designs", tuple(MappingProxyType(dict(d)) for d in self.designs))
@@ -282,7 +289,7 @@ class BudgetResult(JobResult):
     """
 
     scenario: str
-    cases: tuple
+    cases: tuple[CaseSummary, ...]
     requirements: Requirements
     window_s: float
     settle_s: float
@@ -342,7 +349,7 @@ def main_reduction(n_reds: Sequence[float]) -> float:
     return next((float(n) for n in n_reds if abs(n - REFERENCE_N_RED) < 1e-9), float(n_reds[0]))
 
 
-def run_budget(scenario, options: BudgetOptions | None = None, *,
+def run_budget(scenario: Scenario, options: BudgetOptions | None = None, *,
                on_case_done: Callable[[Any, int, int], None] | None = None) -> BudgetResult:
     """The jitter budget of ``scenario``: the sweep (``mu`` x ``n_red``), the mirror case when asked, the report.
 
@@ -495,6 +502,7 @@ def _with_report(result: BudgetResult, scenario, sadm, aocs, budget, options: Bu
     check = None if result.interrupted else _frequency_check(result, st, kp, kv, sadm, budget)
     result = dataclasses.replace(result, frequency_check=check, report_dir=str(options.out_dir),
                                  wall_s=time.perf_counter() - t0)
+    assert options.out_dir is not None    # this function writes the report of a run given --out
     report.write_report(result, options.out_dir, torque_to_los=(freq_hz, {a: mag[a] for a in "xy"}),
                         harmonics=_harmonic_lines(result, sadm, budget, f_max_hz), notes=options.notes)
     seal_folder(options.out_dir, command="budget")
