@@ -290,14 +290,20 @@ def check_input_file(path: str | Path, *, what: str = "input", max_bytes: int = 
 
 
 _SYSTEM_TREES = ("/proc", "/sys", "/dev")
+#: the folders of the system trees that are ordinary writable file systems (``/dev/shm``: a tmpfs)
+_WRITABLE_SYSTEM_TREES = ("/dev/shm",)
+
+
+def _under(path: str, trees: tuple[str, ...]) -> bool:
+    return any(path == t or path.startswith(t + "/") for t in trees)
 
 
 def check_output(path: str | Path, *, kind: str = "file", option: str = "output") -> Path:
     """Check, before any work starts, that ``path`` can be written as a ``kind`` (``"file"`` or ``"dir"``).
 
     A file target must not be an existing folder; a folder target must not be an existing file;
-    neither may lie under /proc, /sys or /dev; the nearest existing parent must be a writable
-    folder. Nothing is created.
+    neither may lie under /proc, /sys or /dev (but for the tmpfs /dev/shm); the nearest existing parent must be
+    a writable folder. Nothing is created.
 
     Raises
     ------
@@ -306,7 +312,7 @@ def check_output(path: str | Path, *, kind: str = "file", option: str = "output"
     """
     p = Path(path).expanduser()
     absolute = p.resolve(strict=False)
-    if any(str(absolute) == t or str(absolute).startswith(t + "/") for t in _SYSTEM_TREES):
+    if _under(str(absolute), _SYSTEM_TREES) and not _under(str(absolute), _WRITABLE_SYSTEM_TREES):
         raise OutputPathError(f"{option} {path}: cannot write under /{absolute.parts[1]}")
     if kind == "file" and p.is_dir():
         raise OutputPathError(f"{option} {path}: is a folder, expected a file name")
@@ -436,7 +442,7 @@ def _remove_all_or_none(files: list[Path], folder: Path, option: str, path: Any)
     shutil.rmtree(trash)
 
 
-def _take(p: Path, command: str, overwrite: bool, option: str, path: Any) -> None:
+def _take(p: Path, command: str, overwrite: bool, option: str, path: Any, keep: Any = None) -> None:
     """The checks and removals of :func:`claim_folder` on an existing folder ``p`` (locked)."""
     if any(c.name not in (MANIFEST_NAME, LOCK_NAME) for c in p.iterdir()):
         why = _protected(p)
@@ -452,6 +458,9 @@ def _take(p: Path, command: str, overwrite: bool, option: str, path: Any) -> Non
             raise FolderInUseError(f"{option} {path}: the folder holds the report of '{man.get('command')}': give "
                                    "--overwrite to replace it, or another folder")
         entries = _entries(p)
+        kept: set[str] = set()
+        if keep is not None and (man is None or man.get("command") == command):
+            kept = {f.relative_to(p).as_posix() for f in entries if keep(f.relative_to(p).as_posix())}
         if man is None:
             listed: set[str] = set()
         elif man.get("complete"):
@@ -459,13 +468,13 @@ def _take(p: Path, command: str, overwrite: bool, option: str, path: Any) -> Non
         else:
             # an incomplete manifest is a run that died while writing into the folder it had claimed
             listed = {f.relative_to(p).as_posix() for f in entries}
-        extra = [f for f in entries if f.relative_to(p).as_posix() not in listed]
+        extra = [f for f in entries if f.relative_to(p).as_posix() not in listed | kept]
         if extra:  # refused before anything is removed
             whose = "that the earlier run did not write" if man is not None else "that mbs-jitter did not write"
             raise FolderInUseError(
                 f"{option} {path}: holds {len(extra)} file(s) {whose} (e.g. {extra[0].relative_to(p)}): "
                 "mbs-jitter removes only what it wrote (even with --overwrite); move them, or give another folder")
-        doomed = [p / rel for rel in sorted(listed)]
+        doomed = [p / rel for rel in sorted(listed - kept)]
         doomed = [f for f in doomed if f.is_file() and f.resolve().is_relative_to(p.resolve())]
         _remove_all_or_none(doomed, p, option, path)
         # the sub-folders the removed files were in, when that left them empty (no other folder)
@@ -475,7 +484,8 @@ def _take(p: Path, command: str, overwrite: bool, option: str, path: Any) -> Non
                 d.rmdir()
 
 
-def claim_folder(path: str | Path, *, command: str, overwrite: bool = False, option: str = "--out") -> Path:
+def claim_folder(path: str | Path, *, command: str, overwrite: bool = False, option: str = "--out",
+                 keep: Any = None) -> Path:
     """Make ``path`` the report folder of one run of ``command``, before any work starts.
 
     A report folder belongs to one run: files of an earlier run must not sit beside the new
@@ -492,6 +502,10 @@ def claim_folder(path: str | Path, *, command: str, overwrite: bool = False, opt
     once (marked incomplete), so an interrupted run's folder is still recognised;
     :func:`seal_folder` completes it.
 
+    ``keep`` (a predicate on a file's ``/``-separated path inside the folder) names the files of a
+    store the run resumes (e.g. a campaign's samples): in a folder of ``command`` (or without a
+    manifest) they are neither refused nor removed; every other file follows the rule above.
+
     Raises
     ------
     FolderInUseError
@@ -501,7 +515,7 @@ def claim_folder(path: str | Path, *, command: str, overwrite: bool = False, opt
     if p.is_dir():
         _lock(p, option, path)   # before looking at what it holds: a run writing into it is left alone
         try:
-            _take(p, command, overwrite, option, path)
+            _take(p, command, overwrite, option, path, keep)
         except BaseException:
             release_folder(p)    # refused: the folder is left as it was (no lock file either)
             raise

@@ -7,7 +7,11 @@ value out of range raises :class:`mbs_jitter.errors.ScenarioError` naming the fi
 and its line. Angles are in degrees in the file and radians inside the code. Values are finite
 and within physical bounds (``MAX_*`` below: masses up to 1e6 kg, inertia entries up to 1e9
 kg m^2, positions within 1 km; and :mod:`mbs_jitter.config.limits`: modal frequencies up to 1e5 Hz,
-angles within +-360 deg); a file that is not UTF-8 text is refused naming it.
+angles within +-360 deg); ``true``/``false`` is refused where a number is expected; a file that is
+not a regular file (a FIFO, a device), is larger than ``MAX_SCENARIO_BYTES``, is not UTF-8 text or
+nests tables and arrays deeper than ``MAX_TOML_DEPTH`` is refused naming it, before any validation;
+an appendage's name holds only letters, digits, ``_`` and ``-`` (it names files and signals); a
+typed-in appendage has at most ``MAX_MODES`` modes (:mod:`mbs_jitter.config.limits`).
 
 The appendage modal data come from exactly one source per appendage:
 
@@ -37,17 +41,19 @@ Further tables: ``[sadm]`` (the drive mechanism, :class:`mbs_jitter.config.sadm.
 
 from __future__ import annotations
 
+import re
 import tomllib
 from importlib import resources
 from pathlib import Path
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import AfterValidator, ConfigDict, Field, ValidationError, model_validator
 
 from mbs_jitter.config import AocsConfig, BudgetConfig, CampaignConfig, SadmConfig, UncertaintyConfig
-from mbs_jitter.config._table import validation_messages
-from mbs_jitter.config.limits import MAX_ANGLE_DEG, MAX_MODE_FREQUENCY_HZ
+from mbs_jitter.config._table import NoBoolFields, validation_messages
+from mbs_jitter.config.limits import (MAX_ANGLE_DEG, MAX_MODE_FREQUENCY_HZ, MAX_MODES, MAX_SCENARIO_BYTES,
+                                     MAX_TOML_DEPTH, NAME_CHARACTERS, NAME_PATTERN)
 from mbs_jitter.config.sources import SourcesConfig, read_source_files
 from mbs_jitter.errors import INPUT_ERRORS, ModelError, ScenarioError
 from mbs_jitter.kinematics import axis_angle_matrix
@@ -92,7 +98,9 @@ MomentumEntry = Annotated[float, Field(ge=-MAX_MOMENTUM_N_M_S, le=MAX_MOMENTUM_N
 Momentum3 = Annotated[list[MomentumEntry], Field(min_length=3, max_length=3)]
 
 
-class _Strict(BaseModel):
+class _Strict(NoBoolFields):
+    """A scenario table: unknown keys refused; ``true``/``false`` refused where a number is expected."""
+
     model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
 
 
@@ -180,9 +188,10 @@ class ModalConfig(_Strict):
     mass_kg: Mass
     com_m: Vec3
     inertia_com_kg_m2: Mat3
-    frequencies_hz: list[Frequency]
-    zeta: Annotated[float, Field(ge=0.0, lt=1.0)] | list[Annotated[float, Field(ge=0.0, lt=1.0)]]
-    participation: list[Row6]
+    frequencies_hz: Annotated[list[Frequency], Field(max_length=MAX_MODES)]
+    zeta: Annotated[float, Field(ge=0.0, lt=1.0)] | Annotated[list[Annotated[float, Field(ge=0.0, lt=1.0)]],
+                                                               Field(max_length=MAX_MODES)]
+    participation: Annotated[list[Row6], Field(max_length=MAX_MODES)]
 
     @model_validator(mode="after")
     def _sizes(self):
@@ -195,6 +204,18 @@ class ModalConfig(_Strict):
 
 
 _SOURCES = ("modal", "structure", "nastran", "model_of", "rigid")
+#: an appendage's name (and its joint's): it names files and signals
+_NAME = re.compile(NAME_PATTERN)
+
+
+def _safe_name(name: str) -> str:
+    if not _NAME.fullmatch(name):
+        raise ValueError(f"the name {name!r} is not a safe file name: an appendage name holds only {NAME_CHARACTERS}")
+    return name
+
+
+#: an appendage (and joint) name
+AppendageName = Annotated[str, AfterValidator(_safe_name)]
 
 
 class AppendageConfig(_Strict):
@@ -225,7 +246,7 @@ class Scenario(_Strict):
     name: str
     description: str = ""
     hub: HubConfig
-    appendages: dict[str, AppendageConfig] = Field(default_factory=dict)
+    appendages: dict[AppendageName, AppendageConfig] = Field(default_factory=dict)
     assumptions: list[str] = Field(default_factory=list)
     sadm: SadmConfig | None = Field(default=None, description="the drive mechanism of every revolute joint")
     uncertainty: UncertaintyConfig | None = Field(default=None, description="parameters of the LFT")
@@ -270,9 +291,15 @@ def reference_scenario_path() -> Path:
 
 def load_scenario(path: str | Path | None = None) -> Scenario:
     """Read and validate a scenario file (the built-in reference case when ``path`` is None)."""
+    from mbs_io import InputFileError, check_input_file
+
     path = reference_scenario_path() if path is None else Path(path)
-    try:
+    try:  # a FIFO, a device or a folder is refused without being opened (a FIFO would wait, a device never end)
+        check_input_file(path, what="", max_bytes=MAX_SCENARIO_BYTES)
         raw = path.read_bytes()
+    except InputFileError as exc:
+        why = str(exc).removeprefix(f" {path}: ")
+        raise ScenarioError(f"{path}: cannot read the scenario file: {why}") from None
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read the scenario file: {exc.strerror or exc}") from None
     try:
@@ -283,10 +310,16 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
     if "\x00" in text:
         raise ScenarioError(f"{path}:{text[:text.index(chr(0))].count(chr(10)) + 1}: NUL byte: a scenario is a "
                             "TOML text file")
+    too_deep = (f"{path}: tables and arrays nested more than {MAX_TOML_DEPTH} levels deep: a scenario nests a few "
+                "(e.g. appendages.<name>.modal.participation)")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ScenarioError(too_deep) from None
+    if _depth(data) > MAX_TOML_DEPTH:  # before the validation, which recurses as deep as the data
+        raise ScenarioError(too_deep)
     data = read_source_files(data, path)  # the [sources] CSV tables; errors name the CSV file and line
     try:
         scenario = Scenario.model_validate(data)
@@ -294,6 +327,17 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
         msgs = validation_messages(exc, where=str(path), text=text)
         raise ScenarioError("invalid scenario:\n  " + "\n  ".join(msgs)) from None
     return scenario.model_copy(update={"source": str(path)})
+
+
+def _depth(data: object) -> int:
+    """The nesting depth of tables and arrays of parsed TOML data (without recursion)."""
+    deepest, stack = 0, [(data, 1)]
+    while stack:
+        node, level = stack.pop()
+        if isinstance(node, (dict, list)):
+            deepest = max(deepest, level)
+            stack.extend((v, level + 1) for v in (node.values() if isinstance(node, dict) else node))
+    return deepest
 
 
 def _modal_model(name: str, cfg: ModalConfig, source: str, assumptions: tuple[str, ...]) -> CantileverHybridModel:

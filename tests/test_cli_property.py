@@ -168,3 +168,79 @@ def test_model_on_a_mutated_scenario_gives_a_model_or_one_error(tmp_path, line, 
     assert "Traceback" not in res.output + res.stderr
     if res.exit_code == 2:
         assert "mutated.toml" in res.stderr
+
+
+# ----------------------------------------------------------------------------- list options, windows, outputs
+
+_runner = CliRunner()
+
+
+@pytest.fixture
+def no_case_runs(monkeypatch):
+    """Fail the test if a budget case starts."""
+    import mbs_jitter.budget.study as study
+
+    def _ran(*args, **kwargs):
+        raise AssertionError("a case ran")
+
+    monkeypatch.setattr(study, "run_sweep", _ran)
+
+
+def _errors(res) -> list[str]:
+    return [ln for ln in res.stderr.splitlines() if ln.strip()]
+
+
+@pytest.mark.parametrize("args,expected", [
+    (["--mu", "4,4"], "error: --mu repeats 4: give each entry once"),
+    (["--mu", "1,4,16,4"], "error: --mu repeats 4: give each entry once"),
+    (["--n-red", "160,180,160.0"], "error: --n-red repeats 160.0: give each entry once"),
+    (["--mu", ",".join(["4"] * 1000)], "error: --mu has 1000 entries: at most 64"),
+])
+def test_a_repeated_or_oversized_list_option_exits_2_before_any_case(no_case_runs, args, expected):
+    res = _runner.invoke(app, ["budget", *args, "--duration-s", "20", "--settle-s", "5"])
+    assert res.exit_code == 2, (res.output, res.exception)
+    assert _errors(res) == [expected]
+    assert res.stdout == ""
+
+
+def test_a_window_shorter_than_two_structure_steps_exits_2_before_any_case(tmp_path, no_case_runs):
+    from mbs_jitter.scenario import reference_scenario_path
+
+    p = tmp_path / "w.toml"
+    text = reference_scenario_path().read_text(encoding="utf-8")
+    assert "\nwindow_s = 0.1\n" in text
+    p.write_text(text.replace("\nwindow_s = 0.1\n", "\nwindow_s = 1e-9\n", 1), encoding="utf-8")
+    line = p.read_text(encoding="utf-8").splitlines().index("[budget]") + 1
+    res = _runner.invoke(app, ["budget", str(p), "--mu", "4", "--duration-s", "20", "--settle-s", "5"])
+    assert res.exit_code == 2, (res.output, res.exception)
+    assert [ln.strip() for ln in _errors(res)] == [
+        "error: invalid scenario:",
+        f"{p}:{line}: key 'budget': window_s = 1e-09 s is 5e-06 structure step(s) of structure_dt_s = 0.0002 s: the "
+        "RPE window needs at least 2 steps (window_s >= 0.0004 s)"]
+
+
+def test_a_scenario_file_name_with_dots_is_accepted(tmp_path):
+    from mbs_jitter.scenario import reference_scenario_path
+
+    p = tmp_path / "my.case.toml"
+    p.write_text(reference_scenario_path().read_text(encoding="utf-8"), encoding="utf-8")
+    res = _runner.invoke(app, ["model", str(p), "--json"])
+    assert res.exit_code == 0, (res.output, res.exception)
+
+
+def test_a_plot_into_dev_shm_is_accepted(tmp_path):
+    import os
+    import uuid
+
+    if not os.path.isdir("/dev/shm") or not os.access("/dev/shm", os.W_OK):
+        pytest.skip("no writable /dev/shm")
+    target = Path("/dev/shm") / f"mbs-jitter-test-{uuid.uuid4().hex}.png"
+    try:
+        res = _runner.invoke(app, ["model", "--plot", str(target)])
+        assert res.exit_code == 0, (res.output, res.exception)
+        assert target.is_file()
+    finally:
+        target.unlink(missing_ok=True)
+    res = _runner.invoke(app, ["model", "--plot", "/dev/mbs-jitter-test.png"])
+    assert res.exit_code == 2
+    assert _errors(res) == ["error: --plot /dev/mbs-jitter-test.png: cannot write under /dev"]

@@ -43,15 +43,27 @@ def load_scenario_or_fail(path: Path | None):
 
 
 def parse_list(text: str | None, kind: type, option: str) -> list | None:
-    """A comma-separated list of ``kind`` values, or None when ``text`` is None; exit 2 naming ``option``."""
+    """A comma-separated list of ``kind`` values, or None when ``text`` is None; exit 2 naming ``option``.
+
+    At most :data:`~mbs_jitter.config.limits.MAX_LIST_ENTRIES` entries, each given once (a repeated
+    entry would run the same case twice): checked before any value is used.
+    """
+    from mbs_jitter.config.limits import MAX_LIST_ENTRIES
+
     if text is None:
         return None
+    tokens = [x.strip() for x in text.split(",") if x.strip()]
+    if len(tokens) > MAX_LIST_ENTRIES:
+        fail(f"{option} has {len(tokens)} entries: at most {MAX_LIST_ENTRIES}")
     try:
-        vals = [kind(x) for x in text.split(",") if x.strip()]
+        vals = [kind(x) for x in tokens]
     except ValueError:
         fail(f"{option} must be a comma-separated list of {kind.__name__}s, got {text!r}")
     if not vals:
         fail(f"{option} is empty: give a comma-separated list of {kind.__name__}s")
+    for j, v in enumerate(vals):
+        if v in vals[:j]:
+            fail(f"{option} repeats {tokens[j]}: give each entry once")
     return vals
 
 

@@ -11,13 +11,13 @@ from __future__ import annotations
 from typing import Annotated
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from mbs_jitter.config._table import ASSUMPTION, PAPER, Table
 from mbs_jitter.config._table import field as _f
 from mbs_jitter.config.limits import (DEFAULT_CAMERA_MODEL, DEFAULT_CONVENTION, MAX_CASE_DURATION_S, MAX_FSM_DELAY_MS,
-                                      MAX_FSM_FRAME_RATE_HZ, MAX_MU, MAX_N_RED, MIN_MU, MIN_N_RED, CameraModel,
-                                      Convention)
+                                      MAX_FSM_FRAME_RATE_HZ, MAX_LIST_ENTRIES, MAX_MU, MAX_N_RED, MIN_MU, MIN_N_RED,
+                                      MIN_WINDOW_STEPS, CameraModel, Convention)
 
 __all__ = ["AocsConfig", "BudgetConfig", "PAPER", "ASSUMPTION", "REFERENCE_N_RED"]
 
@@ -59,9 +59,10 @@ class BudgetConfig(Table):
         "window convention of the MPE/RPE (mbs_jitter.pointing): 'all' (every window placement and every "
         "instant in it, the strict reading of the requirement), 'centred', 'trailing' or 'disjoint'")
     mu: tuple[Annotated[int, Field(ge=MIN_MU, le=MAX_MU)], ...] = _f((1, 2, 4, 8, 16, 32, 64), PAPER, "-",
-                                                                      "micro-step ratios of the sweep", min_length=1)
+                                                                      "micro-step ratios of the sweep", min_length=1,
+                                                                      max_length=MAX_LIST_ENTRIES)
     n_red: tuple[Annotated[float, Field(ge=MIN_N_RED, le=MAX_N_RED)], ...] = _f(
-        (REFERENCE_N_RED,), PAPER, "-", "gearbox reductions of the sweep", min_length=1)
+        (REFERENCE_N_RED,), PAPER, "-", "gearbox reductions of the sweep", min_length=1, max_length=MAX_LIST_ENTRIES)
     structure_dt_s: float = _f(
         2.0e-4, ASSUMPTION, "s",
         "structure step (exact zero-order-hold discretisation) = SADM co-simulation macro step",
@@ -74,7 +75,8 @@ class BudgetConfig(Table):
     fsm_n_red: float = _f(160.0, PAPER, "-", "gearbox reduction of the mirror case (paper section 4.3)", ge=MIN_N_RED)
     fsm_mu: int = _f(64, PAPER, "-", "micro-step ratio of the mirror case", ge=MIN_MU, le=MAX_MU)
     fsm_switch_on_s: float = _f(100.0, PAPER, "s", "time the mirror loop is switched on", ge=0.0)
-    fsm_delays_ms: tuple[float, ...] = _f((1.0, 10.0, 20.0), PAPER, "ms", "CCD delays of the mirror designs")
+    fsm_delays_ms: tuple[float, ...] = _f((1.0, 10.0, 20.0), PAPER, "ms", "CCD delays of the mirror designs",
+                                          max_length=MAX_LIST_ENTRIES)
     fsm_camera: CameraModel = _f(
         DEFAULT_CAMERA_MODEL, ASSUMPTION, "-",
         "camera model of the mirror loop: sampled (exposure, frames, delay, PI at the frame rate) or "
@@ -86,8 +88,22 @@ class BudgetConfig(Table):
     fsm_exposure_fraction: float = _f(1.0, ASSUMPTION, "-", "exposure time over frame period (sampled camera)",
                                       gt=0.0, le=1.0)
 
+    @field_validator("mu", "n_red", "fsm_delays_ms")
+    @classmethod
+    def _once(cls, v: tuple) -> tuple:
+        # a repeated entry would run (or design) the same case twice
+        for j, x in enumerate(v):
+            if x in v[:j]:
+                raise ValueError(f"repeats {x:g}: give each entry once")
+        return v
+
     @model_validator(mode="after")
     def _consistent(self):
+        steps = self.window_s / self.structure_dt_s
+        if steps < MIN_WINDOW_STEPS * (1.0 - 1e-9):
+            raise ValueError(f"window_s = {self.window_s:g} s is {steps:.3g} structure step(s) of structure_dt_s = "
+                             f"{self.structure_dt_s:g} s: the RPE window needs at least {MIN_WINDOW_STEPS} steps "
+                             f"(window_s >= {MIN_WINDOW_STEPS * self.structure_dt_s:g} s)")
         if self.settle_s + self.window_s >= self.duration_s:
             raise ValueError(f"settle_s + window_s = {self.settle_s + self.window_s} s must be below "
                              f"duration_s = {self.duration_s} s")

@@ -26,6 +26,8 @@ __all__ = [
     "MIN_MU", "MAX_MU", "MIN_N_RED", "MAX_N_RED", "MAX_N_WINGS", "MAX_SADM_DURATION_S",
     "MAX_CASE_DURATION_S", "MAX_FSM_DELAY_MS", "MAX_FSM_FRAME_RATE_HZ", "MAX_CHECK_SAMPLES",
     "MAX_ANGLE_DEG", "MAX_MODE_FREQUENCY_HZ", "MAX_SOURCE_FREQUENCY_HZ", "MAX_GRID_ID",
+    "MAX_LIST_ENTRIES", "MAX_HARMONICS", "MAX_MODES", "MAX_TOML_DEPTH", "MAX_SCENARIO_BYTES", "MAX_CSV_BYTES",
+    "MIN_WINDOW_STEPS", "NAME_PATTERN", "NAME_CHARACTERS",
     "RPM_TO_RAD_S",
 ]
 
@@ -110,6 +112,36 @@ MAX_MODE_FREQUENCY_HZ = 1.0e5
 MAX_SOURCE_FREQUENCY_HZ = 1.0e4
 #: largest Nastran grid (and count) number [-]: an 8-digit integer field of the bulk data
 MAX_GRID_ID = 99_999_999
+
+# ----------------------------------------------------------------------------- sizes (checked before any work)
+
+#: most entries of a list option or of a sweep list of a table (``--mu``, ``--n-red``, ``--delays-ms``,
+#: ``--speeds-rpm``, ``[budget] mu`` and ``n_red``) [-]: every entry is at least one whole case (a
+#: budget case simulates 1000 s); the paper's sweep has 7 micro-step ratios, and 64 is each power of
+#: two to 256 at eight gearbox reductions, with room to spare
+MAX_LIST_ENTRIES = 64
+#: most harmonics of one series of a wheel model or of a harmonic source [-]: published wheel models
+#: carry 5 to 30 harmonics (Masterson et al. 2002: 9 radial-force terms); each harmonic is a line of
+#: the frequency-domain budget at every speed of a sweep
+MAX_HARMONICS = 200
+#: most cantilever modes typed in (``modal``) for one appendage [-]: a finite-element reduction
+#: keeps tens to hundreds; each mode is two states of the linear model, whose eigen-analysis grows as
+#: the cube of the states, so a few thousand is the most a budget can run with
+MAX_MODES = 2000
+#: deepest nesting of tables and arrays of a scenario file [-]: the deepest the schema reads is 6
+#: (``appendages.<name>.modal.participation`` rows); far beyond, the validation would run out of stack
+MAX_TOML_DEPTH = 32
+#: fewest structure steps in the RPE window [-]: the RPE is a difference of the pointing over the
+#: window, which needs two samples of it at least
+MIN_WINDOW_STEPS = 2
+#: largest scenario file read [bytes]: a scenario with thousands of typed-in modes is a few MB
+MAX_SCENARIO_BYTES = 64 * 1024 ** 2
+#: largest CSV file of a scenario's sources read [bytes]: a table of a few hundred rows is a few kB
+MAX_CSV_BYTES = 64 * 1024 ** 2
+#: what an appendage or joint name may hold: it becomes the name of files and of the model's signals
+NAME_PATTERN = r"[A-Za-z0-9_-]+"
+#: the same, in words, for the messages
+NAME_CHARACTERS = "letters, digits, '_' and '-'"
 
 # ----------------------------------------------------------------------------- unit factors
 

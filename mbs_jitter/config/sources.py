@@ -35,7 +35,7 @@ from pydantic import Field, model_validator
 
 from mbs_jitter.config._table import ASSUMPTION, Table
 from mbs_jitter.config._table import field as _f
-from mbs_jitter.config.limits import MAX_ANGLE_DEG, MAX_SOURCE_FREQUENCY_HZ, RPM_TO_RAD_S
+from mbs_jitter.config.limits import MAX_ANGLE_DEG, MAX_CSV_BYTES, MAX_HARMONICS, MAX_SOURCE_FREQUENCY_HZ, RPM_TO_RAD_S
 from mbs_jitter.errors import ScenarioError
 
 __all__ = ["HarmonicSeries", "RockingMode", "TranslationMode", "WheelModelConfig", "SpeedProfileConfig",
@@ -89,12 +89,13 @@ class HarmonicSeries(Table):
     """
 
     harmonics: tuple[Annotated[float, Field(gt=0.0, le=MAX_HARMONIC, allow_inf_nan=False)], ...] = _f(
-        ..., ASSUMPTION, "-", "harmonic numbers h_i (multiples of the wheel speed)", min_length=1)
+        ..., ASSUMPTION, "-", "harmonic numbers h_i (multiples of the wheel speed)", min_length=1,
+        max_length=MAX_HARMONICS)
     coefficients: tuple[Annotated[float, Field(ge=0.0, allow_inf_nan=False)], ...] = _f(
-        ..., ASSUMPTION, "unit", "coefficients C_i, in `unit`", min_length=1)
+        ..., ASSUMPTION, "unit", "coefficients C_i, in `unit`", min_length=1, max_length=MAX_HARMONICS)
     unit: Literal["kg m", "N/rpm^2", "kg m^2", "N m/rpm^2"] = _f(..., ASSUMPTION, "-", "unit of the coefficients")
     phases_deg: tuple[Phase, ...] | None = _f(
-        None, ASSUMPTION, "deg", "phases phi_i (default: drawn per wheel)")
+        None, ASSUMPTION, "deg", "phases phi_i (default: drawn per wheel)", max_length=MAX_HARMONICS)
     source: str = _f("typed in", ASSUMPTION, "-", "where the values come from (file and line, or typed in)")
 
     @model_validator(mode="after")
@@ -251,11 +252,11 @@ class HarmonicSourceConfig(_PointSource):
 
     fundamental_hz: float = _f(..., ASSUMPTION, "Hz", "drive frequency", gt=0.0, le=MAX_SOURCE_FREQUENCY_HZ)
     harmonics: tuple[Annotated[float, Field(gt=0.0, le=MAX_HARMONIC, allow_inf_nan=False)], ...] = _f(
-        ..., ASSUMPTION, "-", "harmonic numbers of the drive frequency", min_length=1)
+        ..., ASSUMPTION, "-", "harmonic numbers of the drive frequency", min_length=1, max_length=MAX_HARMONICS)
     amplitudes: tuple[Annotated[float, Field(ge=0.0, le=MAX_AMPLITUDE, allow_inf_nan=False)], ...] = _f(
-        ..., ASSUMPTION, "N or N m", "amplitude of each harmonic", min_length=1)
+        ..., ASSUMPTION, "N or N m", "amplitude of each harmonic", min_length=1, max_length=MAX_HARMONICS)
     phases_deg: tuple[Phase, ...] | None = _f(
-        None, ASSUMPTION, "deg", "phase of each harmonic (default: 0)")
+        None, ASSUMPTION, "deg", "phase of each harmonic (default: 0)", max_length=MAX_HARMONICS)
 
     @model_validator(mode="after")
     def _sizes(self):
@@ -323,17 +324,31 @@ class SourcesConfig(Table):
 # ----------------------------------------------------------------------------- CSV files
 
 
+def _read_csv_text(path: Path, what: str, where: str) -> str:
+    """The text of a CSV file of the scenario, after :func:`mbs_io.check_input_file` (a FIFO, a
+    device or a folder is refused without being opened)."""
+    from mbs_io import InputFileError, check_input_file
+
+    try:
+        check_input_file(path, what="", max_bytes=MAX_CSV_BYTES)
+        return path.read_text(encoding="utf-8")
+    except InputFileError as exc:
+        why = str(exc).removeprefix(f" {path}: ")
+        raise ScenarioError(f"{where}: cannot read the {what} file {path}: {why}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"{where}: cannot read the {what} file {path}: {exc}") from None
+
+
 def _read_series_csv(path: Path, kind: str, unit: str, where: str) -> dict[str, Any]:
     """Rows ``h, c[, phase_deg]`` of a CSV file, each value bounded; errors name the file and line."""
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"{where}: cannot read the coefficient file {path}: {exc}") from None
+    text = _read_csv_text(path, "coefficient", where)
     rows = list(csv.reader(io.StringIO(text)))
     numbered = [(i + 1, [c.strip() for c in r]) for i, r in enumerate(rows)
                 if r and any(c.strip() for c in r) and not r[0].strip().startswith("#")]
     if not numbered:
         raise ScenarioError(f"{path}: no rows (expected a header h,c[,phase_deg] and one row per harmonic)")
+    if len(numbered) - 1 > MAX_HARMONICS:
+        raise ScenarioError(f"{path}: {len(numbered) - 1} harmonics: at most {MAX_HARMONICS} in a series")
     line, header = numbered[0]
     header = [h.lower() for h in header]
     if header not in (["h", "c"], ["h", "c", "phase_deg"]):
@@ -373,10 +388,7 @@ def _read_series_csv(path: Path, kind: str, unit: str, where: str) -> dict[str, 
 
 
 def _read_psd_csv(path: Path, where: str) -> dict[str, Any]:
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"{where}: cannot read the PSD file {path}: {exc}") from None
+    text = _read_csv_text(path, "PSD", where)
     rows = [(i + 1, [c.strip() for c in r]) for i, r in enumerate(csv.reader(io.StringIO(text)))
             if r and any(c.strip() for c in r) and not r[0].strip().startswith("#")]
     if not rows or [h.lower() for h in rows[0][1]] != ["freq_hz", "psd"]:

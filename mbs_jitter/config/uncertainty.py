@@ -4,12 +4,14 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
+
+from mbs_jitter.config._table import NoBoolFields
 
 __all__ = ["RangeConfig", "AppendageUncertainty", "HubUncertainty", "UncertaintyConfig"]
 
 
-class _Strict(BaseModel):
+class _Strict(NoBoolFields):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 

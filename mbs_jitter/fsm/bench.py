@@ -139,9 +139,15 @@ def read_io_csv(path: str | os.PathLike) -> IoData:
         Naming the file and the line: missing file, wrong number of columns, a value that is
         not a finite number, non-increasing or non-uniform time, fewer than 10 rows.
     """
+    from mbs_io import InputFileError, check_input_file
+
     p = Path(path)
-    try:
+    try:  # a FIFO, a device or a folder is refused without being opened
+        check_input_file(p, what="")
         text = p.read_text(encoding="utf-8")
+    except InputFileError as exc:
+        why = str(exc).removeprefix(f" {p}: ")
+        raise CsvFormatError(f"{p}: file not found" if why == "no such file" else f"{p}: cannot be read: {why}") from None
     except FileNotFoundError:
         raise CsvFormatError(f"{p}: file not found") from None
     except (OSError, UnicodeDecodeError) as exc:

@@ -121,7 +121,7 @@ class BudgetOptions:
         """
         from pydantic import ValidationError
 
-        from mbs_jitter.config._table import validation_messages
+        from mbs_jitter.config._table import Boolean, validation_messages
 
         changes = {key: getattr(self, key) for key in TABLE_OPTIONS if getattr(self, key) is not None}
         try:
@@ -136,6 +136,8 @@ class BudgetOptions:
         for key, option in TABLE_OPTIONS.items():
             if key in first:
                 value = first[key]["input"] if len(first[key]["loc"]) > 1 else changes[key]
+                if isinstance(value, Boolean):
+                    value = value.value
                 raise OptionError(option, list(value) if isinstance(value, tuple) else value,
                                   _allowed(type(budget), key, first[key]["type"])) from None
         duration = float(changes.get("duration_s", budget.duration_s))
@@ -162,6 +164,12 @@ def _allowed(table: type[BaseModel], key: str, kind: str) -> str:
     if get_origin(of) is tuple:  # a list option: the bounds of each item
         if kind == "too_short":
             return "a non-empty comma-separated list"
+        if kind == "too_long":
+            from mbs_jitter.config.limits import MAX_LIST_ENTRIES
+
+            return f"a comma-separated list of at most {MAX_LIST_ENTRIES} entries"
+        if kind == "value_error":  # the table's own check of the list: each entry once
+            return "a comma-separated list that gives each entry once"
         of, bounds = get_args(of)[0], []
         if get_origin(of) is Annotated:
             of, *extra = get_args(of)

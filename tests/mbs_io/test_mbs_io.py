@@ -247,3 +247,15 @@ def test_a_refused_folder_is_left_as_it_was(tmp_path):
     with pytest.raises(FolderInUseError):
         claim_folder(mine, command="budget", overwrite=True)
     assert [p.name for p in mine.iterdir()] == ["notes.txt"]
+
+
+def test_check_output_allows_the_tmpfs_dev_shm_but_not_the_rest_of_dev():
+    if not os.path.isdir("/dev/shm") or not os.access("/dev/shm", os.W_OK):
+        pytest.skip("no writable /dev/shm")
+    assert mbs_io.check_output("/dev/shm/mbs-jitter-plot.png", kind="file", option="--plot") == \
+        Path("/dev/shm/mbs-jitter-plot.png")
+    assert mbs_io.check_output("/dev/shm/mbs-jitter-report", kind="dir", option="--plot")
+    for path in ("/dev/null-folder/x.png", "/dev/shmx/x.png"):
+        with pytest.raises(mbs_io.OutputPathError) as info:
+            mbs_io.check_output(path, kind="file", option="--plot")
+        assert str(info.value) == f"--plot {path}: cannot write under /dev"

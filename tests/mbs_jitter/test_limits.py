@@ -40,6 +40,8 @@ PERTURBED = {
     "MAX_CASE_DURATION_S": 9.0e4, "MAX_FSM_DELAY_MS": 90.0, "MAX_FSM_FRAME_RATE_HZ": 900.0, "MAX_CHECK_SAMPLES": 900,
     "MAX_ANGLE_DEG": 350.0, "MAX_MODE_FREQUENCY_HZ": 9.0e4, "MAX_SOURCE_FREQUENCY_HZ": 9.0e3,
     "MAX_GRID_ID": 12_345_678, "RPM_TO_RAD_S": 0.2,
+    "MAX_LIST_ENTRIES": 50, "MAX_HARMONICS": 150, "MAX_MODES": 1500, "MAX_TOML_DEPTH": 20, "MIN_WINDOW_STEPS": 3,
+    "MAX_SCENARIO_BYTES": 32 * 1024 ** 2, "MAX_CSV_BYTES": 16 * 1024 ** 2,
 }
 
 #: the probe: checks every user of a limit against the module's current values; prints the failures
@@ -263,6 +265,59 @@ bounded("nastran --n-modes", lambda n: NastranOptions(interface_grid=1, units=un
         L.MAX_GRID_ID + 1, f"{L.MAX_GRID_ID:g}]")
 import mbs_jitter.jobs.view as jobs_view
 check("view --interface-grid's bound", jobs_view.MAX_GRID_ID, L.MAX_GRID_ID)
+
+# ---------------------------------------------------------------- sizes checked before any work
+import contextlib, io, os, tempfile
+from pathlib import Path
+
+bounded("[budget] mu entries", lambda n: BudgetConfig(mu=tuple(range(1, n + 1))), L.MAX_LIST_ENTRIES,
+        L.MAX_LIST_ENTRIES + 1, f"at most {L.MAX_LIST_ENTRIES} item")
+bounded("[budget] window_s steps", lambda k: BudgetConfig(window_s=k * 2e-4, structure_dt_s=2e-4), L.MIN_WINDOW_STEPS,
+        L.MIN_WINDOW_STEPS - 1, f"at least {L.MIN_WINDOW_STEPS} steps")
+bounded("harmonic series", lambda n: S.HarmonicSeries(harmonics=tuple(1.0 + 0.01 * i for i in range(n)),
+                                                       coefficients=(1e-6,) * n, unit="kg m"),
+        L.MAX_HARMONICS, L.MAX_HARMONICS + 1, f"at most {L.MAX_HARMONICS} item")
+bounded("typed-in modes", lambda n: scn.ModalConfig(mass_kg=1.0, com_m=[0.0, 0.0, 0.0],
+                                                    inertia_com_kg_m2=[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+                                                    frequencies_hz=[10.0] * n, zeta=0.01,
+                                                    participation=[[0.0] * 6] * n),
+        L.MAX_MODES, L.MAX_MODES + 1, f"at most {L.MAX_MODES} item")
+
+
+def _list_refusal(n):
+    from mbs_jitter.cli._common import parse_list
+
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        try:
+            parse_list(",".join(str(i) for i in range(1, n + 1)), int, "--mu")
+        except BaseException:
+            return err.getvalue()
+    return None
+
+
+check("--mu accepts MAX_LIST_ENTRIES", _list_refusal(L.MAX_LIST_ENTRIES), None)
+check("--mu refuses beyond", f"at most {L.MAX_LIST_ENTRIES}" in (_list_refusal(L.MAX_LIST_ENTRIES + 1) or ""), True)
+
+with tempfile.TemporaryDirectory() as tmp:
+    deep = Path(tmp) / "deep.toml"
+    for depth, refused in ((L.MAX_TOML_DEPTH, False), (L.MAX_TOML_DEPTH + 1, True)):
+        deep.write_text("a = " + "[" * (depth - 1) + "]" * (depth - 1) + "\n")
+        message = refusal(lambda: scn.load_scenario(deep)) or ""
+        check(f"scenario depth {depth}", f"more than {L.MAX_TOML_DEPTH} levels" in message, refused)
+    big = Path(tmp) / "big.toml"
+    with open(big, "wb") as f:
+        f.truncate(L.MAX_SCENARIO_BYTES + 1)   # sparse: refused by its size, unread
+    check("scenario bytes", f"the {L.MAX_SCENARIO_BYTES} bytes" in (refusal(lambda: scn.load_scenario(big)) or ""),
+          True)
+    csv = Path(tmp) / "rf.csv"
+    with open(csv, "wb") as f:
+        f.truncate(L.MAX_CSV_BYTES + 1)
+    table = Path(tmp) / "s.toml"
+    table.write_text('name = "w"\n[hub]\nmass_kg = 1.0\ninertia_kg_m2 = [[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]]\n'
+                     '[sources.wheel_models.m]\npolar_inertia_kg_m2 = 0.05\n'
+                     'radial_force = { file = "rf.csv", unit = "kg m" }\n')
+    check("CSV bytes", f"the {L.MAX_CSV_BYTES} bytes" in (refusal(lambda: scn.load_scenario(table)) or ""), True)
 
 # ---------------------------------------------------------------- the command line's help texts
 import inspect

@@ -175,3 +175,213 @@ def test_stated_bounds_are_the_ones_enforced():
     assert "1 km" in doc and scn.MAX_LENGTH_M == 1.0e3
     assert "1e5 Hz" in doc and scn.MAX_MODE_FREQUENCY_HZ == 1.0e5
     assert "360 deg" in doc and scn.MAX_ANGLE_DEG == 360.0
+
+
+# ----------------------------------------------------------------------------- the reliability issue's inputs
+
+
+def _scenario_with(tmp_path, old: str, new: str, name: str = "bad.toml", count: int = 1):
+    text = DIRECT.read_text(encoding="utf-8")
+    assert old in text
+    text = text.replace(old, new, count)
+    p = tmp_path / name
+    p.write_text(text, encoding="utf-8")
+    return p, text
+
+
+def _one_error(p: Path) -> str:
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(p)
+    msg = str(info.value)
+    assert msg.startswith("invalid scenario:\n  "), msg
+    lines = msg.splitlines()[1:]
+    assert len(lines) == 1, msg
+    return lines[0].strip()
+
+
+@pytest.mark.parametrize("old,new,needle,expected", [
+    ("mass_kg = 2500.0", "mass_kg = true", "mass_kg = true",
+     "key 'hub.mass_kg': must be a number, not a boolean (got true)"),
+    ("tilt_deg = 0.0", "tilt_deg = false", "tilt_deg = false",
+     "key 'appendages.north_wing.joint.tilt_deg': must be a number, not a boolean (got false)"),
+])
+def test_a_boolean_where_a_number_is_expected_is_refused(tmp_path, old, new, needle, expected):
+    p, text = _scenario_with(tmp_path, old, new)
+    line = _line_of(text, rf"^.*{re.escape(needle)}")
+    assert _one_error(p) == f"{p}:{line}: {expected}"
+
+
+@pytest.mark.parametrize("table,expected", [
+    ("[budget]\nwindow_s = true", "key 'budget.window_s': must be a number, not a boolean (got true)"),
+    ("[budget]\nmu = [1, true]", "key 'budget.mu.1': must be a whole number, not a boolean (got true)"),
+    ("[sadm]\nmu = true", "key 'sadm.mu': must be a whole number, not a boolean (got true)"),
+    ("[aocs]\nattitude_reference_rad = [0.0, false, 0.0]",
+     "key 'aocs.attitude_reference_rad.1': must be a number, not a boolean (got false)"),
+])
+def test_a_boolean_in_a_table_is_refused(tmp_path, table, expected):
+    text = DIRECT.read_text(encoding="utf-8") + "\n" + table + "\n"
+    p = tmp_path / "bad.toml"
+    p.write_text(text, encoding="utf-8")
+    line = len(text.splitlines())
+    assert _one_error(p) == f"{p}:{line}: {expected}"
+
+
+def test_micro_step_entries_beyond_the_limit_are_refused_at_once(tmp_path):
+    import time
+
+    from mbs_jitter.config.limits import MAX_LIST_ENTRIES
+
+    text = DIRECT.read_text(encoding="utf-8") + "\n[budget]\nmu = [" + ", ".join(["4"] * 100_000) + "]\n"
+    p = tmp_path / "bad.toml"
+    p.write_text(text, encoding="utf-8")
+    t0 = time.perf_counter()
+    msg = _one_error(p)
+    assert time.perf_counter() - t0 < 10.0
+    assert msg.startswith(f"{p}:{len(text.splitlines())}: key 'budget.mu': must have at most {MAX_LIST_ENTRIES} item(s)")
+
+
+@pytest.mark.parametrize("key", ["mu", "n_red"])
+def test_a_repeated_sweep_entry_is_refused_naming_it(tmp_path, key):
+    value = {"mu": "[1, 4, 4]", "n_red": "[160.0, 180.0, 160.0]"}[key]
+    text = DIRECT.read_text(encoding="utf-8") + f"\n[budget]\n{key} = {value}\n"
+    p = tmp_path / "bad.toml"
+    p.write_text(text, encoding="utf-8")
+    repeated = {"mu": "4", "n_red": "160"}[key]
+    got = {"mu": "[1, 4, 4]", "n_red": "[160.0, 180.0, 160.0]"}[key]
+    assert _one_error(p) == (f"{p}:{len(text.splitlines())}: key 'budget.{key}': repeats {repeated}: give each entry "
+                             f"once (got {got})")
+
+
+def test_a_wheel_series_of_too_many_harmonics_is_refused(tmp_path):
+    from mbs_jitter.config.limits import MAX_HARMONICS
+
+    n = 1000
+    text = ('name = "w"\n[hub]\nmass_kg = 100.0\ninertia_kg_m2 = [[10.0, 0.0, 0.0], [0.0, 10.0, 0.0], [0.0, 0.0, 10.0]]\n'
+            "[sources.wheel_models.m]\npolar_inertia_kg_m2 = 0.05\n"
+            f"radial_force = {{ harmonics = [{', '.join(str(1 + i * 0.01) for i in range(n))}], "
+            f"coefficients = [{', '.join(['1e-6'] * n)}], unit = \"kg m\" }}\n")
+    p = tmp_path / "bad.toml"
+    p.write_text(text, encoding="utf-8")
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(p)
+    lines = [ln.strip().split(" (got ")[0] for ln in str(info.value).splitlines()[1:]]
+    assert lines == [
+        f"{p}:7: key 'sources.wheel_models.m.radial_force.harmonics': must have at most {MAX_HARMONICS} item(s)",
+        f"{p}:7: key 'sources.wheel_models.m.radial_force.coefficients': must have at most {MAX_HARMONICS} item(s)"]
+
+
+def test_a_coefficient_file_of_too_many_harmonics_is_refused(tmp_path):
+    from mbs_jitter.config.limits import MAX_HARMONICS
+
+    text = ('name = "w"\n[hub]\nmass_kg = 100.0\ninertia_kg_m2 = [[10.0, 0.0, 0.0], [0.0, 10.0, 0.0], [0.0, 0.0, 10.0]]\n'
+            '[sources.wheel_models.m]\npolar_inertia_kg_m2 = 0.05\nradial_force = { file = "rf.csv", unit = "kg m" }\n')
+    (tmp_path / "rf.csv").write_text("h,c\n" + "".join(f"{1 + i * 0.01},1e-6\n" for i in range(1000)))
+    p = tmp_path / "s.toml"
+    p.write_text(text, encoding="utf-8")
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(p)
+    assert str(info.value) == f"{tmp_path / 'rf.csv'}: 1000 harmonics: at most {MAX_HARMONICS} in a series"
+
+
+def test_too_many_typed_in_modes_are_refused(tmp_path):
+    from mbs_jitter.config.limits import MAX_MODES
+
+    n = 100_000
+    text = DIRECT.read_text(encoding="utf-8")
+    data = tomllib.loads(text)
+    modal = data["appendages"]["antenna"]["modal"]
+    lines = text.splitlines()
+    start = lines.index("[appendages.antenna.modal]")
+    end = next((i for i in range(start + 1, len(lines)) if lines[i].startswith("[")), len(lines))
+    lines[start + 1:end] = [
+        f"mass_kg = {modal['mass_kg']}", f"com_m = {modal['com_m']}", f"inertia_com_kg_m2 = {modal['inertia_com_kg_m2']}",
+        "frequencies_hz = [" + ", ".join(["10.0"] * n) + "]", "zeta = 0.01",
+        "participation = [" + ", ".join(["[0.0, 0.0, 1.0, 0.0, 0.0, 0.0]"] * n) + "]"]
+    p = tmp_path / "bad.toml"
+    p.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(p)
+    got = [ln.strip().split(" (got ")[0] for ln in str(info.value).splitlines()[1:]]
+    assert got == [f"{p}:{start + 5}: key 'appendages.antenna.modal.frequencies_hz': must have at most {MAX_MODES} "
+                   "item(s)",
+                   f"{p}:{start + 7}: key 'appendages.antenna.modal.participation': must have at most {MAX_MODES} "
+                   "item(s)"]
+
+
+@pytest.mark.parametrize("body", ["a = " + "[" * 1000 + "]" * 1000, "a = " + "{ b = " * 1000 + "1" + " }" * 1000,
+                                  "a = " + "[" * 40 + "]" * 40])
+def test_a_deeply_nested_file_is_refused_in_one_line(tmp_path, body):
+    from mbs_jitter.config.limits import MAX_TOML_DEPTH
+
+    p = tmp_path / "deep.toml"
+    p.write_text(body + "\n", encoding="utf-8")
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(p)
+    assert str(info.value) == (f"{p}: tables and arrays nested more than {MAX_TOML_DEPTH} levels deep: a scenario "
+                               "nests a few (e.g. appendages.<name>.modal.participation)")
+
+
+@pytest.mark.parametrize("device", ["/dev/zero", "/dev/urandom"])
+def test_a_device_as_a_scenario_is_refused_unread(device):
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(device)
+    assert str(info.value) == f"{device}: cannot read the scenario file: is a character device, not a file"
+
+
+def _fifo(path: Path) -> Path:
+    import os
+
+    os.mkfifo(path)
+    return path
+
+
+FIFO_REASON = "is a FIFO (named pipe): reading it could wait forever, not a file"
+
+
+def test_a_fifo_as_a_scenario_is_refused_without_waiting(tmp_path):
+    import signal
+
+    p = _fifo(tmp_path / "pipe.toml")
+
+    def _hung(signum, frame):
+        raise AssertionError("the FIFO was opened: the loader waits for a writer")
+
+    old = signal.signal(signal.SIGALRM, _hung)
+    signal.alarm(20)
+    try:
+        with pytest.raises(ScenarioError) as info:
+            load_scenario(p)
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+    assert str(info.value) == f"{p}: cannot read the scenario file: {FIFO_REASON}"
+
+
+@pytest.mark.parametrize("kind", ["fifo", "/dev/zero", "/dev/urandom"])
+def test_a_fifo_or_a_device_as_a_coefficient_file_is_refused(tmp_path, kind):
+    target = _fifo(tmp_path / "rf.csv") if kind == "fifo" else Path(kind)
+    reason = FIFO_REASON if kind == "fifo" else "is a character device, not a file"
+    text = ('name = "w"\n[hub]\nmass_kg = 100.0\ninertia_kg_m2 = [[10.0, 0.0, 0.0], [0.0, 10.0, 0.0], [0.0, 0.0, 10.0]]\n'
+            f'[sources.wheel_models.m]\npolar_inertia_kg_m2 = 0.05\nradial_force = {{ file = "{target}", unit = "kg m" }}\n')
+    p = tmp_path / "s.toml"
+    p.write_text(text, encoding="utf-8")
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(p)
+    assert str(info.value) == (f"{p}: sources.wheel_models.m.radial_force: cannot read the coefficient file "
+                               f"{tmp_path / target}: {reason}")
+
+
+@pytest.mark.parametrize("name", ["ant/enna", "ant enna", "ant:enna", "../antenna"])
+def test_an_appendage_name_that_cannot_be_a_file_name_is_refused(tmp_path, name):
+    p, text = _scenario_with(tmp_path, "appendages.antenna", f'appendages."{name}"', count=-1)
+    line = _line_of(text, r'^\[appendages\."[^"]+"\]$')
+    assert _one_error(p) == (f"{p}:{line}: key 'appendages.{name}': the name {name!r} is not a safe file name: an "
+                             f"appendage name holds only letters, digits, '_' and '-' (got {name!r})")
+
+
+def test_a_scenario_whose_file_name_holds_dots_loads(tmp_path):
+    p = tmp_path / "my.case.toml"
+    p.write_text(DIRECT.read_text(encoding="utf-8"), encoding="utf-8")
+    s = load_scenario(p)
+    assert s.source == str(p)
+    assert build_spacecraft(s).name == s.name

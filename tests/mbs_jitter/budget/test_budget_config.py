@@ -61,3 +61,39 @@ def test_control_rate_must_divide_the_structure_rate():
     assert control_every(AocsConfig(control_rate_hz=100.0), 2e-4) == 50  # 0.01 s / 0.2 ms
     with pytest.raises(ValueError, match="control_rate_hz"):
         control_every(AocsConfig(control_rate_hz=300.0), 1e-3)
+
+
+# ----------------------------------------------------------------------------- repeated entries, sizes, window
+
+
+def test_a_repeated_sweep_entry_or_a_boolean_is_refused_by_the_table_and_the_options():
+    from pydantic import ValidationError
+
+    from mbs_jitter.config.budget import BudgetConfig
+    from mbs_jitter.jobs._base import OptionError
+    from mbs_jitter.jobs.budget import BudgetOptions
+
+    for changes, text in (({"mu": (1, 4, 4)}, "repeats 4: give each entry once"),
+                          ({"n_red": (160.0, 160.0)}, "repeats 160: give each entry once"),
+                          ({"fsm_delays_ms": (1.0, 1.0)}, "repeats 1: give each entry once"),
+                          ({"mu": tuple(range(1, 66))}, "at most 64 items"),
+                          ({"window_s": True}, "Input should be a valid number")):
+        with pytest.raises(ValidationError, match=text):
+            BudgetConfig(**changes)
+    with pytest.raises(OptionError) as info:
+        BudgetOptions(mu=(4, 4)).table(BudgetConfig())
+    assert str(info.value) == "--mu = [4, 4]: must be a comma-separated list that gives each entry once"
+    with pytest.raises(OptionError) as info:
+        BudgetOptions(mu=tuple(range(1, 66))).table(BudgetConfig())
+    assert str(info.value).endswith(": must be a comma-separated list of at most 64 entries")
+
+
+def test_the_rpe_window_needs_two_structure_steps():
+    from pydantic import ValidationError
+
+    from mbs_jitter.config.budget import BudgetConfig
+
+    with pytest.raises(ValidationError, match=r"window_s = 1e-09 s is 5e-06 structure step\(s\) of structure_dt_s = "
+                                              r"0\.0002 s: the RPE window needs at least 2 steps \(window_s >= 0\.0004 s\)"):
+        BudgetConfig(window_s=1e-9)
+    assert BudgetConfig(window_s=4e-4).window_s == 4e-4

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -90,3 +92,18 @@ def test_csv_missing_or_short_file(tmp_path):
 def test_io_data_shapes_checked():
     with pytest.raises(CsvFormatError, match="one length"):
         IoData(t_s=np.arange(3.0), u=np.arange(2.0), y=np.arange(3.0), source="test")
+
+
+@pytest.mark.parametrize("kind", ["fifo", "/dev/zero", "/dev/urandom"])
+def test_a_fifo_or_a_device_is_refused_unread(tmp_path, kind):
+    import os
+
+    if kind == "fifo":
+        path = tmp_path / "io.csv"
+        os.mkfifo(path)
+        reason = "is a FIFO (named pipe): reading it could wait forever, not a file"
+    else:
+        path, reason = Path(kind), "is a character device, not a file"
+    with pytest.raises(CsvFormatError) as info:
+        read_io_csv(path)
+    assert str(info.value) == f"{path}: cannot be read: {reason}"
