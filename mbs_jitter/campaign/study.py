@@ -111,6 +111,8 @@ class CampaignRun(ResultPart):
         again in the time domain (:class:`~mbs_jitter.campaign.screen.ScreenCheck`; stored in
         ``OUT/time_check``). Without it (interrupted, every check failed) the probabilities are
         withheld (None).
+    store_problems : one line per store file not used (a sample that did not verify, of another plan,
+        beyond the campaign's count, a copy of another: naming the file and why; its sample is run again).
     """
 
     statistics: CampaignStatistics
@@ -127,6 +129,7 @@ class CampaignRun(ResultPart):
     cluster: str
     assumptions: Mapping[str, str]
     time_check: ScreenCheck | None = None
+    store_problems: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         """The statistics' keys and this run's (``computed_now``, ``interrupted``, ...), as JSON data."""
@@ -189,7 +192,8 @@ def run_campaign(scenario, cfg: CampaignConfig, out_dir: str | Path, *, schedule
     _, _, budget = scenario.tables()
     duration_s, settle_s = cfg.time_window(budget)
     preflight = node_check(scenario) if scheduler is not None else None
-    store = CampaignStore(out_dir, definition(scenario, cfg))
+    store = CampaignStore(out_dir, definition(scenario, cfg), n_samples=cfg.samples)
+    problems = list(store.problems)
     res = run_tasks(task or _task(scenario, cfg), cfg.samples, store, scheduler=scheduler, workers=workers,
                     threads=threads, retries=retries, on_done=on_sample, preflight=preflight)
     req = requirements_of(scenario)
@@ -201,7 +205,8 @@ def run_campaign(scenario, cfg: CampaignConfig, out_dir: str | Path, *, schedule
     if cfg.metric == "fast" and not interrupted and stats.n_ok:
         tcfg = cfg.with_updates(metric="time")
         indices = check_indices(records, req, cfg.check_samples)
-        cstore = CampaignStore(Path(out_dir) / CHECK_FOLDER, definition(scenario, tcfg))
+        cstore = CampaignStore(Path(out_dir) / CHECK_FOLDER, definition(scenario, tcfg), n_samples=cfg.samples)
+        problems += cstore.problems
         cres = run_tasks(check_task or _task(scenario, tcfg), cfg.samples, cstore, scheduler=scheduler,
                          workers=workers, threads=threads, retries=retries, indices=indices, preflight=preflight)
         interrupted = cres.interrupted
@@ -213,7 +218,8 @@ def run_campaign(scenario, cfg: CampaignConfig, out_dir: str | Path, *, schedule
         stats = replace(stats, prob_ape_ok=None, prob_rpe_ok=None)  # never from the screen alone
     return CampaignRun(stats, cfg.plan, cfg.seed, cfg.metric, parameter_names(cfg), len(res.computed), res.skipped,
                        interrupted, n_workers, time.perf_counter() - t0, str(out_dir), scheduler or "local",
-                       _assumptions(cfg, budget, duration_s, settle_s, sample_convention(scenario)), check)
+                       _assumptions(cfg, budget, duration_s, settle_s, sample_convention(scenario)), check,
+                       tuple(problems))
 
 
 @dataclass(frozen=True)

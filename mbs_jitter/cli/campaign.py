@@ -12,6 +12,8 @@ from mbs_jitter.config.limits import MAX_CHECK_SAMPLES
 
 __all__ = ["command"]
 
+_MAX_PROBLEM_LINES = 20
+
 
 def _table(d: dict, out: Path) -> str:
     lines = [f"campaign: {d['n_done']}/{d['n_samples']} samples ({d['n_failed']} failed), "
@@ -69,6 +71,8 @@ def _rerun_table(d: dict) -> str:
     if f:
         lines.append(f"  with the mirror ({f['delay_ms']:.4g} ms delay, {f['frame_rate_hz']:g} frames/s): RPE [nrad] "
                      + ", ".join(f"{a} {v * 1e9:.4g}" for a, v in f["rpe_max_rad"].items()))
+    if d.get("stored_problem"):
+        lines.append(f"  stored sample not compared: {d['stored_problem']}")
     if d["same_as_stored"] is not None:
         lines.append(f"  same as the stored sample: {'yes' if d['same_as_stored'] else 'no'}")
     return "\n".join(lines)
@@ -106,6 +110,8 @@ def command(
     rerun: Optional[int] = typer.Option(
         None, "--rerun", help="Run sample ID of this campaign again (in this process) and print its parameters "
                               "and figures; nothing is written."),
+    overwrite: bool = typer.Option(False, "--overwrite", help="Replace an --out folder that holds another command's "
+                                   "report (this campaign's store is resumed without it)."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """Run or resume a campaign; print its summary (samples done and failed, metrics, P(RPE met)
@@ -117,7 +123,8 @@ def command(
     options = run_job(CampaignOptions, samples=samples, plan=plan, seed=seed, metric=metric,
                       check_samples=check_samples, workers=workers,
                       scheduler=scheduler, threads=threads, out=out, verify_worst=verify_worst,
-                      verify_lft=verify_lft, plot=plot, interval_width=interval_width, rerun=rerun)
+                      verify_lft=verify_lft, plot=plot, interval_width=interval_width, rerun=rerun,
+                      overwrite=overwrite)
     scen = load_scenario_or_fail(scenario)
     table = None
     if campaign_file is not None:
@@ -152,6 +159,12 @@ def command(
     except ParallelError as exc:
         fail(str(exc), code=1)
     d = summary.to_dict()
+    problems = d.get("store_problems") or []
+    for line in problems[:_MAX_PROBLEM_LINES]:  # a store file not used: its sample ran again
+        typer.echo(f"warning: {line}", err=True)
+    if len(problems) > _MAX_PROBLEM_LINES:
+        typer.echo(f"warning: {len(problems) - _MAX_PROBLEM_LINES} more store files not used (every one is in "
+                   f"{out}/summary.json, store_problems)", err=True)
     if as_json:
         print_json(d)
     else:

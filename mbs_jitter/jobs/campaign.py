@@ -54,6 +54,9 @@ class CampaignOptions:
     plot : write ``histograms.png`` and ``rpe_scatter.png`` into ``out``.
     interval_width : the width of the probabilities' interval the ``samples_needed`` figure aims at, (0, 1).
     rerun : run this one sample again in this process (:func:`rerun_sample_job`) instead of the campaign.
+    overwrite : an ``out`` folder holding another command's report is replaced (only the files its
+        manifest lists); without it such a folder is refused. A folder holding files that no
+        command wrote is refused either way.
     """
 
     samples: int | None = None
@@ -70,6 +73,7 @@ class CampaignOptions:
     plot: bool = True
     interval_width: float = 0.05
     rerun: int | None = None
+    overwrite: bool = False
 
     def __post_init__(self) -> None:
         if self.samples is not None:
@@ -196,16 +200,19 @@ def run_campaign_job(scenario, campaign_table=None, options: CampaignOptions | N
     Raises
     ------
     mbs_io.OutputPathError
-        ``--out`` cannot be a results folder (checked before any work).
+        ``--out`` cannot be a results folder (checked before any work); ``FolderInUseError``: it holds
+        files that are neither this campaign's store nor a campaign report (the user's, another
+        command's report without ``overwrite``), named, and nothing is touched.
     mbs_jitter.errors.InputError
         A table that is not valid with the overrides, the scenario (``ScenarioError``), a folder
-        holding another campaign (``StoreError``), ``--verify-lft`` without an ``[uncertainty]`` table.
+        holding another campaign or a broken ``campaign.json`` (``StoreError``), ``--verify-lft``
+        without an ``[uncertainty]`` table.
     mbs_jitter.parallel.ParallelError
         The cluster could not be started or reached.
     """
-    from mbs_io import check_output, write_json
-    from mbs_jitter.campaign.store import CampaignStore
-    from mbs_jitter.campaign.study import definition, run_campaign, verify_worst, with_overrides
+    from mbs_io import check_output, claim_folder, seal_folder
+    from mbs_jitter.campaign.store import check_definition, is_store_file
+    from mbs_jitter.campaign.study import definition, with_overrides
     from mbs_jitter.campaign.tables import select_table
     from mbs_jitter.errors import ScenarioError
 
@@ -226,6 +233,21 @@ def run_campaign_job(scenario, campaign_table=None, options: CampaignOptions | N
             "`mbs-jitter budget` (every source) or `mbs-jitter wheels` on this scenario")
     if options.verify_lft and scenario.uncertainty is None:  # refused before the samples, not after
         raise ScenarioError(f"{scenario.source}: --verify-lft needs an [uncertainty] table (the LFT's parameters)")
+    # the folder, before any work: this campaign's store (resumed) and its report, nothing else
+    check_definition(out, definition(scenario, cfg))
+    claim_folder(out, command="campaign", overwrite=options.overwrite, keep=is_store_file)
+    try:
+        return _run_into(scenario, table, cfg, options, out, duration_s, settle_s, on_sample, on_start)
+    finally:  # whatever stopped the run, the folder holds what it wrote (and the store) alone
+        seal_folder(out, command="campaign")
+
+
+def _run_into(scenario, table, cfg, options, out, duration_s, settle_s, on_sample, on_start) -> CampaignSummary:
+    """The campaign into its claimed folder: the samples, ``summary.json``, the extras asked for."""
+    from mbs_io import write_json
+    from mbs_jitter.campaign.store import CampaignStore
+    from mbs_jitter.campaign.study import definition, run_campaign, verify_worst
+
     if on_start is not None:
         on_start(cfg.samples)
     run = run_campaign(scenario, cfg, out, scheduler=options.scheduler, workers=options.workers,
@@ -244,7 +266,8 @@ def run_campaign_job(scenario, campaign_table=None, options: CampaignOptions | N
     if options.plot:
         from mbs_jitter.campaign.plots import write_figures
 
-        figures = write_figures(CampaignStore(out, definition(scenario, cfg)).records(), run.statistics, out)
+        store = CampaignStore(out, definition(scenario, cfg), n_samples=cfg.samples)
+        figures = write_figures(store.records(), run.statistics, out)
     summary = CampaignSummary(run, table.source, worst, lft, figures)
     if worst is not None or lft is not None or figures is not None:
         write_json(summary, out / "summary.json")
@@ -264,6 +287,8 @@ class SampleRerun(JobResult):
     stored : the figures stored for it in ``out`` (None when not stored there).
     same_as_stored : the rerun's figures (with the mirror's) equal the stored ones (None when not stored).
     wall_s : wall time of the rerun [s].
+    stored_problem : why the sample stored in ``out`` is not compared (it did not verify, ``out``
+        holds another campaign or a broken ``campaign.json``: one line naming the file), or None.
     """
 
     index: int
@@ -275,6 +300,7 @@ class SampleRerun(JobResult):
     stored: dict | None
     same_as_stored: bool | None
     wall_s: float
+    stored_problem: str | None = None
 
 
 def rerun_sample_job(scenario, campaign_table=None, options: CampaignOptions | None = None) -> SampleRerun:
@@ -291,9 +317,9 @@ def rerun_sample_job(scenario, campaign_table=None, options: CampaignOptions | N
         ``--rerun`` beyond the campaign's samples.
     mbs_jitter.errors.ScenarioError
         A table that is not valid with the overrides.
-    """
-    import json
 
+    """
+    from mbs_jitter.campaign.store import StoreError, check_definition, plan_identity, read_sample
     from mbs_jitter.campaign.study import definition, with_overrides
     from mbs_jitter.campaign.tables import select_table
     from mbs_jitter.campaign.task import evaluate_sample
@@ -308,13 +334,20 @@ def rerun_sample_job(scenario, campaign_table=None, options: CampaignOptions | N
     if options.rerun >= cfg.samples:
         raise OptionError("--rerun", options.rerun, f"a sample of this campaign, 0 .. {cfg.samples - 1}")
     rec = evaluate_sample(scenario, cfg, options.rerun)
-    stored = None
-    path = Path(options.out) / "samples" / f"sample_{options.rerun:07d}.json"
-    dpath = Path(options.out) / "campaign.json"
-    if path.is_file() and dpath.is_file():
-        same_campaign = json.loads(dpath.read_text(encoding="utf-8")).get("digest") == definition(scenario, cfg)["digest"]
-        old = json.loads(path.read_text(encoding="utf-8"))
-        if same_campaign and old.get("status") == "ok":
+    stored = stored_problem = None
+    out = Path(options.out)
+    path = out / "samples" / f"sample_{options.rerun:07d}.json"
+    defn = definition(scenario, cfg)
+    if path.is_file() and (out / "campaign.json").is_file():
+        old = None
+        try:
+            check_definition(out, defn)   # a broken campaign.json or another campaign's: said, not used
+        except StoreError as exc:
+            stored_problem = str(exc)
+        else:
+            old, why = read_sample(path, plan_identity(defn), options.rerun, cfg.samples)
+            stored_problem = None if why is None else f"{path}: {why}"
+        if old is not None and old.get("status") == "ok":
             stored = {"ape_rad": old["ape_rad"], "rpe_rad": old["rpe_rad"]}
             if "fsm" in old:
                 stored["fsm"] = {k: old["fsm"][k] for k in ("ape_max_rad", "rpe_max_rad")}
@@ -323,4 +356,5 @@ def rerun_sample_job(scenario, campaign_table=None, options: CampaignOptions | N
                                                                                                "rpe_max_rad")}
                                                                   if "fsm" in rec else None))
     return SampleRerun(options.rerun, dict(rec["parameters"]), cfg.metric, dict(rec["ape_rad"]), dict(rec["rpe_rad"]),
-                       {k: v for k, v in rec.items() if k != "wall_s"}, stored, same, float(rec["wall_s"]))
+                       {k: v for k, v in rec.items() if k != "wall_s"}, stored, same, float(rec["wall_s"]),
+                       stored_problem)
