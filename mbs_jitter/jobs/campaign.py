@@ -30,7 +30,9 @@ MAX_SAMPLES = 100_000
 MAX_WORKERS = 64
 MAX_VERIFY = 100
 # protocol://host:port (host a name, an IPv4 address or a bracketed IPv6 one), e.g. tcp://10.0.0.5:8786
-_ADDRESS = re.compile(r"([a-z]+://)?(\[[0-9A-Fa-f:.]+\]|[^\s:/\[\]]+)(:\d{1,5})?(/\S*)?")
+#: a Dask scheduler address: [protocol://]host:port (the port is needed: without one Dask waits,
+#: then fails), or an in-process address
+_ADDRESS = re.compile(r"([a-z]+://)?(\[[0-9A-Fa-f:.]+\]|[^\s:/\[\]]+):\d{1,5}(/\S*)?|inproc://\S+")
 _WHY_MAX = ("a campaign stores one file per sample and its statistics read them all; split a larger "
             "study into campaigns of other seeds")
 
@@ -94,7 +96,8 @@ class CampaignOptions:
         if self.rerun is not None:
             check_number("--rerun", self.rerun, low=0, high=MAX_SAMPLES - 1, integer=True)
         if self.scheduler is not None and not _ADDRESS.fullmatch(self.scheduler):
-            raise OptionError("--scheduler", self.scheduler, "a scheduler address such as tcp://HOST:8786")
+            raise OptionError("--scheduler", self.scheduler, "a scheduler address with its port, such as "
+                              "tcp://HOST:8786")
         object.__setattr__(self, "out", Path(self.out))
 
 

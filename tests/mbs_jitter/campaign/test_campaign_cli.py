@@ -112,6 +112,9 @@ def test_campaign_cli_bad_option(tmp_path):
     (["--rerun", "-1"], "--rerun = -1: must be a whole number in [0, 99999]"),
     (["--check-samples", "0"], "--check-samples = 0: must be a whole number in [1, 1000]"),
     (["--scheduler", "not an address"], "--scheduler = 'not an address': must be a scheduler address"),
+    # without a port Dask would wait, then fail: refused at once
+    (["--scheduler", "garbage"], "--scheduler = 'garbage': must be a scheduler address with its port"),
+    (["--scheduler", "tcp://10.0.0.5"], "--scheduler = 'tcp://10.0.0.5': must be a scheduler address with its port"),
 ])
 def test_bad_options_are_one_line_and_exit_2(tmp_path, args, msg):
     out = tmp_path / "out"
