@@ -66,7 +66,9 @@ def named_ss(A, B, C, D, inputs: Sequence[str], outputs: Sequence[str], states: 
     B = np.asarray(B, float).reshape(len(states), len(inputs))
     C = np.asarray(C, float).reshape(len(outputs), len(states))
     D = np.asarray(D, float).reshape(len(outputs), len(inputs))
-    kw = {"name": name} if name else {}
+    # python-control reserves '.' in a system's name (signal paths): a scenario named "my.case" keeps
+    # its name everywhere else and gives its systems "my_case"
+    kw = {"name": name.replace(".", "_")} if name else {}
     return ct.ss(A, B, C, D, inputs=list(inputs), outputs=list(outputs), states=list(states), **kw)
 
 

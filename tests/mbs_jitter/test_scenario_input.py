@@ -385,3 +385,18 @@ def test_a_scenario_whose_file_name_holds_dots_loads(tmp_path):
     s = load_scenario(p)
     assert s.source == str(p)
     assert build_spacecraft(s).name == s.name
+
+
+def test_a_scenario_named_with_a_dot_builds_its_model(tmp_path):
+    # python-control reserves '.' in system names: a scenario named "my.case" was refused by the
+    # linear model (then exit 1 with a traceback); its systems are named "my_case", the scenario keeps its name
+    from mbs_jitter import linear
+    from mbs_jitter.scenario import build_spacecraft, load_scenario
+
+    src = Path(__file__).resolve().parents[2] / "examples" / "direct_entry.toml"
+    path = tmp_path / "dotted.toml"
+    path.write_text(src.read_text().replace('name = "reference-direct-entry"', 'name = "my.case"', 1))
+    sc = build_spacecraft(load_scenario(path))
+    assert sc.name == "my.case"
+    g = linear.inverse_model(sc)
+    assert "my_case" in g.name and g.nstates > 0
