@@ -99,6 +99,8 @@ def _series(ds, name: str) -> np.ndarray:
     da = ds[name]
     if da.dims != ("time",):
         raise ViewerError(f"result variable {name!r} has dimensions {da.dims}, expected ('time',)")
+    if da.dtype.kind not in "iuf":
+        raise ViewerError(f"result variable {name!r} holds {da.dtype} values, not numbers")
     v = np.asarray(da.values, float)
     if not np.all(np.isfinite(v)):
         raise ViewerError(f"result variable {name!r} has non-finite values")

@@ -93,6 +93,8 @@ def test_resampled_to_max_frames():
     ({"theta_boom": ("time", np.zeros(5))}, "not a revolute joint"),
     ({"att_x": ("time", np.zeros(5), {"units": "deg"})}, "units 'deg', expected 'rad'"),
     ({"other": ("time", np.zeros(5))}, "none of the variables"),
+    # a variable of strings: named, not a bare conversion error (a bug's exit 1)
+    ({"att_x": ("time", np.array(["a", "b", "c", "d", "e"]), {"units": "rad"})}, r"'att_x' holds <U1 values, not numbers"),
 ])
 def test_bad_results_are_named(bad, match):
     ds = xr.Dataset(bad, coords={"time": np.linspace(0, 1, 5)})
