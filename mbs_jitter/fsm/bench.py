@@ -180,13 +180,14 @@ def read_io_csv(path: str | os.PathLike) -> IoData:
     dt = np.diff(data[:, 0])
     if np.any(dt <= 0):
         i = int(np.nonzero(dt <= 0)[0][0]) + 1
-        raise CsvFormatError(f"{p}:{lines[i]}: time {data[i, 0]!r} does not increase (previous {data[i - 1, 0]!r})")
+        raise CsvFormatError(f"{p}:{lines[i]}: time {float(data[i, 0]):.9g} s does not increase (previous "
+                             f"{float(data[i - 1, 0]):.9g} s)")
     mean = float(np.median(dt))
     off = np.abs(dt - mean) > 1e-6 * mean + 1e-12
     if np.any(off):
         i = int(np.nonzero(off)[0][0]) + 1
         raise CsvFormatError(
-            f"{p}:{lines[i]}: non-uniform time step {dt[i - 1]!r} s (the file's step is {mean!r} s)"
+            f"{p}:{lines[i]}: non-uniform time step {float(dt[i - 1]):.9g} s (the file's step is {mean:.9g} s)"
         )
     # the text holds rounded times: rebuild the uniform grid from the first time and the step
     t = data[0, 0] + mean * np.arange(data.shape[0])

@@ -79,6 +79,7 @@ def test_malformed_csv_names_file_and_line(tmp_path, lines, line_no, match):
     with pytest.raises(CsvFormatError, match=match) as err:
         read_io_csv(p)
     assert f"{p}:{line_no}:" in str(err.value)
+    assert "np.float64" not in str(err.value)          # plain numbers, as the file prints them
 
 
 def test_csv_missing_or_short_file(tmp_path):
