@@ -24,6 +24,8 @@ every value bounded and every error naming the CSV file and its line.
 
 from __future__ import annotations
 
+import re
+
 import csv
 import io
 import math
@@ -35,7 +37,8 @@ from pydantic import Field, model_validator
 
 from mbs_jitter.config._table import ASSUMPTION, Table
 from mbs_jitter.config._table import field as _f
-from mbs_jitter.config.limits import MAX_ANGLE_DEG, MAX_CSV_BYTES, MAX_HARMONICS, MAX_SOURCE_FREQUENCY_HZ, RPM_TO_RAD_S
+from mbs_jitter.config.limits import (MAX_ANGLE_DEG, MAX_CSV_BYTES, MAX_HARMONICS, MAX_SOURCE_FREQUENCY_HZ,
+                                      NAME_CHARACTERS, NAME_PATTERN, RPM_TO_RAD_S)
 from mbs_jitter.errors import ScenarioError
 
 __all__ = ["HarmonicSeries", "RockingMode", "TranslationMode", "WheelModelConfig", "SpeedProfileConfig",
@@ -308,6 +311,11 @@ class SourcesConfig(Table):
                 raise ValueError(f"wheels.{name}.model = {w.model!r}: no such [sources.wheel_models] table "
                                  f"(known: {known})")
         names = list(self.names)
+        for kind in ("wheel_models", "wheels", "harmonic", "broadband"):
+            for name in getattr(self, kind):
+                if not re.fullmatch(NAME_PATTERN, name):
+                    # names become signal, variable and report names (as appendage names do)
+                    raise ValueError(f"{kind}.{name!r}: a source name holds only {NAME_CHARACTERS}")
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
             raise ValueError(f"source names must be unique across wheels, harmonic and broadband: {', '.join(dup)}")

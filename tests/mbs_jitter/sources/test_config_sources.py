@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -104,3 +105,16 @@ def test_example_scenario():
     # pyramid: every wheel axis 54.74 deg from z_b
     for w in s.sources.wheels.values():
         assert np.degrees(np.arccos(w.unit_axis()[2])) == pytest.approx(54.7356, abs=1e-3)
+
+
+def test_source_names_are_safe_names():
+    # a source name becomes signal, variable and report names, as an appendage's does: a name with
+    # a slash or a dot is refused naming the table and the allowed set
+    from mbs_jitter.config.sources import SourcesConfig
+
+    good = {"harmonic": {"cryo_1": {"kind": "force", "direction": [0.0, 0.0, 1.0], "fundamental_hz": 40.0,
+                                    "harmonics": [1.0], "amplitudes": [0.1]}}}
+    assert SourcesConfig.model_validate(good).names == ("cryo_1",)
+    for bad in ("cry/o", "cryo.1", "cryo 1"):
+        with pytest.raises(ValueError, match=rf"harmonic\.'{re.escape(bad)}': a source name holds only letters, digits"):
+            SourcesConfig.model_validate({"harmonic": {bad: good["harmonic"]["cryo_1"]}})
