@@ -250,7 +250,17 @@ class OutputWriteError(OutputPathError):
 
 
 class InputFileError(PathError):
-    """An input path that is not a readable regular file of a stated size: names the path and why."""
+    """An input path that is not a readable regular file of a stated size: names the path and why.
+
+    ``path`` and ``reason`` (e.g. ``"is a character device, not a file"``) are kept apart, so a
+    reader can word the error its own way without parsing the message."""
+
+    def __init__(self, what: str, path: Any, reason: str) -> None:
+        self.what, self.path, self.reason = what, str(path), reason
+        super().__init__(f"{what} {path}: {reason}".lstrip())
+
+    def __reduce__(self):  # the three-part signature survives pickling (a worker's error)
+        return (type(self), (self.what, self.path, self.reason))
 
 
 #: the largest input file read by default, bytes (an f06 of a large model is a few GB at most)
@@ -276,16 +286,16 @@ def check_input_file(path: str | Path, *, what: str = "input", max_bytes: int = 
     try:
         st = os.stat(p)
     except FileNotFoundError:
-        raise InputFileError(f"{what} {path}: no such file") from None
+        raise InputFileError(what, path, "no such file") from None
     except OSError as exc:
-        raise InputFileError(f"{what} {path}: cannot be read ({exc.strerror or exc})") from None
+        raise InputFileError(what, path, f"cannot be read ({exc.strerror or exc})") from None
     for test, kind in _KINDS:
         if test(st.st_mode):
-            raise InputFileError(f"{what} {path}: is {kind}, not a file")
+            raise InputFileError(what, path, f"is {kind}, not a file")
     if not stat.S_ISREG(st.st_mode):
-        raise InputFileError(f"{what} {path}: is not a regular file")
+        raise InputFileError(what, path, "is not a regular file")
     if st.st_size > max_bytes:
-        raise InputFileError(f"{what} {path}: {st.st_size} bytes, more than the {max_bytes} bytes read at most")
+        raise InputFileError(what, path, f"{st.st_size} bytes, more than the {max_bytes} bytes read at most")
     return p
 
 

@@ -295,11 +295,10 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
 
     path = reference_scenario_path() if path is None else Path(path)
     try:  # a FIFO, a device or a folder is refused without being opened (a FIFO would wait, a device never end)
-        check_input_file(path, what="", max_bytes=MAX_SCENARIO_BYTES)
+        check_input_file(path, what="scenario", max_bytes=MAX_SCENARIO_BYTES)
         raw = path.read_bytes()
     except InputFileError as exc:
-        why = str(exc).removeprefix(f" {path}: ")
-        raise ScenarioError(f"{path}: cannot read the scenario file: {why}") from None
+        raise ScenarioError(f"{path}: cannot read the scenario file: {exc.reason}") from None
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read the scenario file: {exc.strerror or exc}") from None
     try:

@@ -61,5 +61,4 @@ def checked_input(path, block: str):
     try:
         return check_input_file(path, what="file")
     except InputFileError as exc:
-        msg = str(exc).split(": ", 1)[1] if ": " in str(exc) else str(exc)
-        raise NastranParseError(msg, file=str(path), line=0, block=block) from None
+        raise NastranParseError(exc.reason, file=str(path), line=0, block=block) from None

@@ -338,11 +338,10 @@ def _read_csv_text(path: Path, what: str, where: str) -> str:
     from mbs_io import InputFileError, check_input_file
 
     try:
-        check_input_file(path, what="", max_bytes=MAX_CSV_BYTES)
+        check_input_file(path, what="CSV", max_bytes=MAX_CSV_BYTES)
         return path.read_text(encoding="utf-8")
     except InputFileError as exc:
-        why = str(exc).removeprefix(f" {path}: ")
-        raise ScenarioError(f"{where}: cannot read the {what} file {path}: {why}") from None
+        raise ScenarioError(f"{where}: cannot read the {what} file {path}: {exc.reason}") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise ScenarioError(f"{where}: cannot read the {what} file {path}: {exc}") from None
 

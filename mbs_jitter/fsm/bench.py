@@ -143,11 +143,11 @@ def read_io_csv(path: str | os.PathLike) -> IoData:
 
     p = Path(path)
     try:  # a FIFO, a device or a folder is refused without being opened
-        check_input_file(p, what="")
+        check_input_file(p, what="CSV")
         text = p.read_text(encoding="utf-8")
     except InputFileError as exc:
-        why = str(exc).removeprefix(f" {p}: ")
-        raise CsvFormatError(f"{p}: file not found" if why == "no such file" else f"{p}: cannot be read: {why}") from None
+        raise CsvFormatError(f"{p}: file not found" if exc.reason == "no such file" else
+                             f"{p}: cannot be read: {exc.reason}") from None
     except FileNotFoundError:
         raise CsvFormatError(f"{p}: file not found") from None
     except (OSError, UnicodeDecodeError) as exc:

@@ -259,3 +259,17 @@ def test_check_output_allows_the_tmpfs_dev_shm_but_not_the_rest_of_dev():
         with pytest.raises(mbs_io.OutputPathError) as info:
             mbs_io.check_output(path, kind="file", option="--plot")
         assert str(info.value) == f"--plot {path}: cannot write under /dev"
+
+
+def test_an_input_file_error_keeps_its_reason_apart_and_pickles():
+    # readers word the error their own way from .reason (no parsing of the message); a worker's
+    # error crosses the process boundary whole
+    import pickle
+
+    with pytest.raises(mbs_io.InputFileError) as info:
+        mbs_io.check_input_file("/dev/zero", what="scenario")
+    exc = info.value
+    assert (exc.path, exc.reason) == ("/dev/zero", "is a character device, not a file")
+    back = pickle.loads(pickle.dumps(exc))
+    assert str(back) == str(exc) == "scenario /dev/zero: is a character device, not a file"
+    assert back.reason == exc.reason
