@@ -25,14 +25,12 @@ from typing import Mapping
 
 import control as ct
 import numpy as np
-from pydantic import ValidationError
 from scipy.linalg import expm
 
 from mbs_io import read_only
 from mbs_jitter import linear
 from mbs_jitter import signals as sg
 from mbs_jitter.aocs import PDAttitudeControl
-from mbs_jitter.config._table import validation_messages
 from mbs_jitter.config.budget import AocsConfig, BudgetConfig, control_every
 from mbs_jitter.budget.core import ControlArrays, OutputArrays, SadmArrays, StructureArrays, run_closed_loop
 from mbs_jitter.errors import InputError
@@ -548,11 +546,8 @@ def simulate_case(
                                f"{budget.settle_s + budget.window_s} s")
     try:
         cfg = sadm.with_updates(mu=int(mu), n_red=float(n_red), duration_s=duration_s)
-    except SadmConfigError as exc:   # the table's bounds, in its one-line words
+    except SadmConfigError as exc:   # the table's bounds, in its one-line words (SadmConfig.with_updates)
         raise BudgetInputError(f"case mu = {mu!r}, n_red = {n_red!r}: {exc}") from None
-    except ValidationError as exc:
-        raise BudgetInputError(f"case mu = {mu!r}, n_red = {n_red!r}: "
-                               + "; ".join(validation_messages(exc, where="the case", prefix=("sadm",)))) from None
     n_ctrl, n_store = case_steps(cfg, aocs, budget, step_s)
     if structure is None:
         structure = discretise_structure(with_gear_inertia(sc, cfg.j_gear_kg_m2), step_s)

@@ -153,7 +153,10 @@ class BudgetOptions:
             raise OptionError("--duration-s", duration,
                               f"above settle_s + window_s = {settle + budget.window_s:g} s of the [budget] table "
                               "(or give a shorter --settle-s)")
-        raise OptionError("the [budget] table", "; ".join(messages), "values the table accepts")
+        # any other refusal of the table: its own lines, each naming the key and the value
+        from mbs_jitter.errors import InputError
+
+        raise InputError("; ".join(messages))
 
 
 def _allowed(table: type[BaseModel], key: str, kind: str) -> str:
