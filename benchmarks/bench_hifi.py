@@ -31,7 +31,7 @@ def _sadm_kernel_us(sc, sadm, model) -> float:
     import numpy as np
 
     from mbs_jitter.hifi.linearize import linearize
-    from mbs_jitter.sadm import kernel as K
+    from mbs_jitter._kernels import sadm as K
     from mbs_jitter.sadm.cosim import SadmStepper
 
     st = SadmStepper(sadm, DT_S, scheme="local", joint_inertia_kg_m2=np.array(linearize(model).joint_inertia_kg_m2))

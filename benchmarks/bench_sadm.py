@@ -32,7 +32,7 @@ def _probe(cache_dir: str) -> dict:
 def _plain_python_steps_per_s(duration_s: float) -> float:
     import numpy as np
 
-    from mbs_jitter.sadm import kernel as K
+    from mbs_jitter._kernels import sadm as K
     from mbs_jitter.config.sadm import SadmConfig
     from mbs_jitter.sadm.simulate import KernelArrays, pack_parameters, speed_schedule_arrays
 

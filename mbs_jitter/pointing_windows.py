@@ -5,7 +5,8 @@ Plain arrays in, arrays out; the checks and the labelled results are in
 trapezoidal cumulative integral at the samples (:func:`cumulative`). The window integral treats
 the error as piecewise linear between samples and is exact at fractional window edges; every
 algorithm is O(n) per column (cumulative sums, and for ``"all"`` the sliding maximum and minimum
-of the window means by monotone queues in a numba kernel), with no per-sample Python loop.
+of the window means by monotone queues in a numba kernel, :mod:`mbs_jitter._kernels.windows`), with no
+per-sample Python loop.
 
 Each function returns the sample indices ``idx`` of the instants that enter the statistics and
 the MPE (and, for ``"all"``, the RPE) at those instants; ``i0`` is the first sample at or after
@@ -15,7 +16,8 @@ the settling time.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from mbs_jitter._kernels.windows import sliding_extremes
 
 __all__ = ["cumulative", "cum_at", "cum_slice", "snap", "centred", "trailing", "disjoint", "every_window"]
 
@@ -110,44 +112,6 @@ def disjoint(c: np.ndarray, e: np.ndarray, dt: float, window: float, settle: flo
     return idx, means[win], win
 
 
-@njit(cache=True)
-def _sliding_extremes(e_j: np.ndarray, means: np.ndarray, s_first: int, s_last: int, i0: int, span: int,
-                      out_mpe: np.ndarray, out_rpe: np.ndarray) -> None:
-    """Per instant j = i0 .. i0 + len(e_j) - 1: the largest and smallest mean of the windows starting at
-    ``max(s_first, j - span) .. min(j, s_last)`` (monotone queues: O(n) whatever the window), then the
-    signed RPE and MPE of :func:`every_window`. ``means[i - s_first]`` is the mean of the window starting at i."""
-    m = means.shape[0]
-    qmax = np.empty(m, np.int64)
-    qmin = np.empty(m, np.int64)
-    hmax = tmax = hmin = tmin = 0
-    nxt = s_first
-    for r in range(e_j.shape[0]):
-        j = i0 + r
-        top = j if j < s_last else s_last
-        while nxt <= top:  # the windows starting at nxt enter
-            v = means[nxt - s_first]
-            while tmax > hmax and means[qmax[tmax - 1]] <= v:
-                tmax -= 1
-            qmax[tmax] = nxt - s_first
-            tmax += 1
-            while tmin > hmin and means[qmin[tmin - 1]] >= v:
-                tmin -= 1
-            qmin[tmin] = nxt - s_first
-            tmin += 1
-            nxt += 1
-        lo = j - span - s_first  # the windows starting before j - span have ended
-        while qmax[hmax] < lo:
-            hmax += 1
-        while qmin[hmin] < lo:
-            hmin += 1
-        m_hi = means[qmax[hmax]]
-        m_lo = means[qmin[hmin]]
-        up = e_j[r] - m_lo
-        down = m_hi - e_j[r]
-        out_rpe[r] = up if up >= down else -down
-        out_mpe[r] = m_hi if abs(m_hi) >= abs(m_lo) else m_lo
-
-
 def every_window(c: np.ndarray, e: np.ndarray, dt: float, window: float, i0: int
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """Every window ``[t_i, t_i + Delta t]`` starting at a sample, every sample instant in it.
@@ -186,5 +150,5 @@ def every_window(c: np.ndarray, e: np.ndarray, dt: float, window: float, i0: int
     out_mpe = np.empty((k, j_last - i0 + 1))
     out_rpe = np.empty((k, j_last - i0 + 1))
     for col in range(k):
-        _sliding_extremes(e_t[col], means[col], s_first, s_last, i0, span, out_mpe[col], out_rpe[col])
+        sliding_extremes(e_t[col], means[col], s_first, s_last, i0, span, out_mpe[col], out_rpe[col])
     return np.arange(i0, j_last + 1), out_mpe.T, out_rpe.T

@@ -22,9 +22,10 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("mbs_jitter", "structures", "nastran_io", "mbs_io")
 
-#: the compiled kernels (pyproject.toml's kernel contract lists the same modules)
-KERNELS = ("mbs_jitter/sadm/kernel.py", "mbs_jitter/budget/core.py", "mbs_jitter/fsm/_kernel.py",
-           "mbs_jitter/hifi/_kernel.py")
+#: the compiled kernels: every module of the package mbs_jitter._kernels (pyproject.toml's kernel contract is on it)
+KERNELS = tuple(sorted(p.relative_to(ROOT).as_posix() for p in (ROOT / "mbs_jitter" / "_kernels").glob("*.py")))
+#: numba outside the kernel package: the modal response of budget/sources.py, until it moves there
+NUMBA_OUTSIDE_KERNELS = {"mbs_jitter/budget/sources.py"}
 #: what a kernel may import: numpy, numba, math, other kernels; ``__future__`` and ``typing`` are language features
 KERNEL_ALLOWED = {"__future__", "typing", "math", "numpy", "numba"}
 #: what a command module may import at module level besides the standard library (all else inside the command):
@@ -83,6 +84,15 @@ def test_kernels_import_only_numpy_numba_math_and_other_kernels(kernel):
     imported = _imports(ROOT / kernel)
     stray = sorted(m for m in imported if m.split(".")[0] not in KERNEL_ALLOWED and m not in kernel_modules)
     assert not stray, f"{kernel} imports {stray}: a kernel imports only {sorted(KERNEL_ALLOWED)} and other kernels"
+
+
+def test_numba_is_imported_by_the_kernel_package_only():
+    # the compiled tier is the package: a numba function elsewhere would escape the kernel contract
+    users = {_rel(p) for p in _modules() if any(m.split(".")[0] == "numba" for m in _imports(p))}
+    outside = sorted(users - set(KERNELS) - NUMBA_OUTSIDE_KERNELS)
+    assert not outside, f"{outside} import numba: compiled code belongs in mbs_jitter/_kernels/"
+    not_compiled = sorted(set(KERNELS) - users - {"mbs_jitter/_kernels/__init__.py"})
+    assert not not_compiled, f"{not_compiled} import no numba: the kernel package holds compiled code only"
 
 
 def test_command_modules_import_nothing_heavy_at_module_level():

@@ -2,8 +2,8 @@
 
 Modules
 -------
-core        the compiled multi-rate closed loop (numba; numpy and the SADM kernel only)
-closed_loop the user tier: discretised structure, one case -> :class:`CaseResult` and its row
+closed_loop the user tier: discretised structure, one case -> :class:`CaseResult` and its row; the
+            compiled multi-rate loop it drives is :mod:`mbs_jitter._kernels.closed_loop`
 study       sweeps over micro-step ratio and reduction (on :mod:`mbs_jitter.parallel`), results files
 frequency   the frequency-domain budget (stationary line spectra), the SADM harmonics
 calibrate   the search of assumed gearbox values for the paper's findings

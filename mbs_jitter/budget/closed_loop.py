@@ -6,7 +6,7 @@ The structure is the linear inverse model of :func:`mbs_jitter.linear.inverse_mo
 structure to carry it), discretised exactly with a zero-order hold at the structure step. The
 SADM kernel runs at its fine step inside each structure step (``local`` co-simulation scheme of
 :mod:`mbs_jitter.sadm.cosim`); the PD of Eq. (14) runs at its own rate. The compiled loop is
-:func:`mbs_jitter.budget.core.run_closed_loop`.
+:func:`mbs_jitter._kernels.closed_loop.run_closed_loop`.
 
 Sense of the drives: one driver feeds every wing, and the wings turn the same way about the
 first driven wing's axis in the hub frame (sun tracking, no differential tilt). A wing whose
@@ -32,11 +32,11 @@ from mbs_jitter import linear
 from mbs_jitter import signals as sg
 from mbs_jitter.aocs import PDAttitudeControl
 from mbs_jitter.config.budget import AocsConfig, BudgetConfig, control_every
-from mbs_jitter.budget.core import ControlArrays, OutputArrays, SadmArrays, StructureArrays, run_closed_loop
+from mbs_jitter._kernels import sadm as K
+from mbs_jitter._kernels.closed_loop import ControlArrays, OutputArrays, SadmArrays, StructureArrays, run_closed_loop
 from mbs_jitter.errors import InputError
 from mbs_jitter.pointing import (CONVENTIONS, DEFAULT_CONVENTION, MetricHistories, MetricStatistics, PointingMetrics,
                                  metric_histories, pointing_metrics, rpe_by_convention)
-from mbs_jitter.sadm import kernel as K
 from mbs_jitter.sadm.cosim import SadmStepper
 from mbs_jitter.config.sadm import SadmConfig, SadmConfigError
 from mbs_jitter.sadm.simulate import raise_divergence
@@ -149,7 +149,7 @@ class DiscreteStructure:
         return np.ascontiguousarray(self.c_dd @ self.bd)
 
     def kernel_arrays(self) -> StructureArrays:
-        """The matrices the compiled loop reads (:class:`mbs_jitter.budget.core.StructureArrays`)."""
+        """The matrices the compiled loop reads (:class:`mbs_jitter._kernels.closed_loop.StructureArrays`)."""
         return StructureArrays(self.block_starts, self.ad_blocks, self.bd, self.c_out, self.c_dd, self.d_dd,
                                self.c_dd_ad, self.c_dd_bd, self.jloc_kg_m2, self.sense, self.axis_b)
 

@@ -20,7 +20,7 @@ from scipy.signal import cont2discrete
 
 from mbs_io import atomic_path, read_only
 from mbs_jitter.errors import InputError
-from mbs_jitter.fsm._kernel import dlsim_kernel
+from mbs_jitter._kernels.fsm import dlsim_kernel
 from mbs_jitter.fsm.model import FsmParameterError, FsmParameters, check_positive, fsm_state_space
 
 __all__ = ["CsvFormatError", "IoData", "simulate_bench", "read_io_csv", "write_io_csv"]

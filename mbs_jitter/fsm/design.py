@@ -33,7 +33,7 @@ import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
 from mbs_io import read_only
-from mbs_jitter.fsm._kernel import fsm_loop_kernel, sampled_loop_kernel
+from mbs_jitter._kernels.fsm import fsm_loop_kernel, sampled_loop_kernel
 from mbs_jitter.fsm.loop import (DEFAULT_CAMERA_MODEL, DEFAULT_FRAME_RATE_HZ, CcdParameters, FsmLoop, PiGains,
                                  mirror_matrices, open_loop_response, plant_matrices, rational_part, zoh_discretise)
 from mbs_jitter.fsm.model import FsmParameterError, FsmParameters

@@ -35,7 +35,7 @@ from scipy.signal import cont2discrete
 
 from mbs_io import read_only
 from mbs_jitter.errors import InputError
-from mbs_jitter.fsm._kernel import dlsim_kernel
+from mbs_jitter._kernels.fsm import dlsim_kernel
 from mbs_jitter.fsm.model import FsmParameters
 
 __all__ = [

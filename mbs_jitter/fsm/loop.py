@@ -43,7 +43,7 @@ from scipy.linalg import expm
 
 from mbs_io import read_only
 from mbs_jitter.config.limits import CAMERA_MODELS, DEFAULT_CAMERA_MODEL, MAX_FSM_FRAME_RATE_HZ
-from mbs_jitter.fsm._kernel import fsm_loop_kernel, sampled_loop_kernel
+from mbs_jitter._kernels.fsm import fsm_loop_kernel, sampled_loop_kernel
 from mbs_jitter.fsm.model import FsmParameterError, FsmParameters, check_positive
 
 __all__ = [

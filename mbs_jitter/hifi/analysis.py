@@ -192,7 +192,7 @@ def replay_reference(sc: Spacecraft, dataset, pd: PDAttitudeControl, pd_every: i
     pd : the run's attitude law; pd_every : its sampling in steps (>= 1).
     gains_from : the spacecraft whose total static inertia gave the run's PD gains (default ``sc``).
     """
-    from mbs_jitter.hifi._kernel import replay_loop
+    from mbs_jitter._kernels.hifi import replay_loop
 
     A, B, C, axes_b = _linear_io(sc)
     t = np.asarray(dataset["time"].values, float)

@@ -42,12 +42,12 @@ import numpy as np
 
 from mbs_jitter.aocs import PDAttitudeControl, REFERENCE_PD
 from mbs_jitter.errors import ModelError
-from mbs_jitter.hifi import _exchange as X
-from mbs_jitter.hifi._kernel import read_state
+from mbs_jitter._kernels import exchange as X
+from mbs_jitter._kernels import sadm as K
+from mbs_jitter._kernels.hifi import read_state
 from mbs_jitter.hifi.analysis import with_gear_inertia
 from mbs_jitter.hifi.exudyn_adapter import HifiModel, build_model, exudyn_version
 from mbs_jitter.hifi.linearize import linearize
-from mbs_jitter.sadm import kernel as K
 from mbs_jitter.sadm.cosim import SadmStepper
 from mbs_jitter.config.sadm import SadmConfig
 from mbs_jitter.sadm.simulate import raise_divergence
@@ -220,7 +220,7 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
     every = max(1, n // 100)
     set_load = model.load_setter()
     # the readings from the coordinates, in three calls, and the whole exchange in one compiled call
-    # (mbs_jitter.hifi._exchange: readings, PD, rest torque, SADM macro step, torque loads, records)
+    # (mbs_jitter._kernels.exchange: readings, PD, rest torque, SADM macro step, torque loads, records)
     get_q, get_qd, get_qdd = model.coordinate_readers()
     qref = model.reference_coordinates()
     R0s = np.ascontiguousarray(np.array([j.frame_hub for j in joints], float).reshape(nj, 3, 3))

@@ -1,7 +1,7 @@
 """The solar array drive mechanism (SADM): driver, stepper motor, gearbox, load.
 
 Sanfedino et al. (2017), section 2. A compiled fixed-step kernel
-(:mod:`~mbs_jitter.sadm.kernel`), its validated parameters
+(:mod:`~mbs_jitter._kernels.sadm`), its validated parameters
 (:mod:`~mbs_jitter.config.sadm`), the rigid-load simulation
 (:mod:`~mbs_jitter.sadm.simulate`), the co-simulation stepper for an external
 structure (:mod:`~mbs_jitter.sadm.cosim`), spectra (:mod:`~mbs_jitter.sadm.spectra`)

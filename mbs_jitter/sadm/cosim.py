@@ -49,7 +49,7 @@ over the step. The stepper also returns its end joint state.
 
 The stepper owns its kernel arrays; :meth:`SadmStepper.snapshot` and
 :meth:`SadmStepper.restore` give immutable copies for iterated couplings.
-A structure loop compiled with numba can call :func:`mbs_jitter.sadm.kernel.cosim_macro`
+A structure loop compiled with numba can call :func:`mbs_jitter._kernels.sadm.cosim_macro`
 directly and skip the Python call per macro step.
 """
 
@@ -63,7 +63,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mbs_io import read_only
-from mbs_jitter.sadm import kernel as K
+from mbs_jitter._kernels import sadm as K
 from mbs_jitter.config.sadm import SadmConfig
 from mbs_jitter.sadm.simulate import (
     ENERGY_CHANNELS,
@@ -233,7 +233,7 @@ class SadmStepper:
         return self._step * self._cfg.dt_s
 
     def kernel_args(self) -> CosimKernelArgs:
-        """The kernel arrays of this stepper, for calling :func:`~mbs_jitter.sadm.kernel.cosim_macro` from numba."""
+        """The kernel arrays of this stepper, for calling :func:`~mbs_jitter._kernels.sadm.cosim_macro` from numba."""
         st, sw, sth = self._sched
         a = self._arrays
         return CosimKernelArgs(

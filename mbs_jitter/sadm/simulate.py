@@ -1,6 +1,6 @@
 """Rigid-load simulation of the SADM: validated config in, labelled result out.
 
-The user tier over :mod:`mbs_jitter.sadm.kernel`: packs a :class:`SadmConfig`
+The user tier over :mod:`mbs_jitter._kernels.sadm`: packs a :class:`SadmConfig`
 into the kernel's plain arrays, runs it in chunks (bounded memory, an optional
 progress callback, Ctrl-C returns what was computed), turns a divergence into a
 :class:`SadmDivergenceError` with the time and the state, and returns a frozen
@@ -20,7 +20,7 @@ import numpy as np
 
 from mbs_io import read_only
 from mbs_jitter.errors import SimulationError
-from mbs_jitter.sadm import kernel as K
+from mbs_jitter._kernels import sadm as K
 from mbs_jitter.config.sadm import SadmConfig
 
 __all__ = [

@@ -70,7 +70,7 @@ def test_second_order_with_a_zero():
     # within 1e-3 relative.
     import control
 
-    from mbs_jitter.fsm._kernel import dlsim_kernel
+    from mbs_jitter._kernels.fsm import dlsim_kernel
     from scipy.signal import cont2discrete
 
     g = control.ss(control.tf([2.0, 30.0], [1.0, 4.0, 100.0]))

@@ -68,5 +68,5 @@ def test_public_api_documented():
 
 def test_compiled_reads_import_no_engine():
     # the fast tier: numba functions on arrays, no engine, plotting or configuration imports
-    mods = _top_imports(ROOT / "mbs_jitter" / "hifi" / "_kernel.py")
+    mods = _top_imports(ROOT / "mbs_jitter" / "_kernels" / "hifi.py")
     assert mods <= {"__future__", "math", "numpy", "numba"}, mods

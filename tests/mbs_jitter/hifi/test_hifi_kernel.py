@@ -7,7 +7,7 @@ from helpers_models import asymmetric_spacecraft
 
 import exudyn as exu
 
-from mbs_jitter.hifi._kernel import read_state
+from mbs_jitter._kernels.hifi import read_state
 from mbs_jitter.hifi.exudyn_adapter import build_model
 from mbs_jitter.hifi.simulate import torque_response
 
@@ -52,8 +52,8 @@ def test_exchange_is_the_coupling_of_the_docstring():
     # step, the loads C a_A on the arrays and PD + sum C_hub a_B on the hub), written out here in Python
     # on a second stepper, against the compiled exchange, over two steps with nonzero joint motion
     from mbs_jitter.config.sadm import SadmConfig
-    from mbs_jitter.hifi import _exchange as X
-    from mbs_jitter.sadm import kernel as K
+    from mbs_jitter._kernels import exchange as X
+    from mbs_jitter._kernels import sadm as K
     from mbs_jitter.sadm.cosim import SadmStepper
 
     sc = asymmetric_spacecraft()
@@ -125,7 +125,7 @@ def test_exchange_torque_lead():
     # reference: the definition of HifiRunConfig.torque_lead, loads set = (1 + lead) L_k - lead L_{k-1} of the
     # step's loads L (those of lead 0), on two steppers fed the same states
     from mbs_jitter.config.sadm import SadmConfig
-    from mbs_jitter.hifi import _exchange as X
+    from mbs_jitter._kernels import exchange as X
     from mbs_jitter.sadm.cosim import SadmStepper
 
     sc = asymmetric_spacecraft()

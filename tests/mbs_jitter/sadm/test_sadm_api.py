@@ -12,7 +12,7 @@ from api_docs import undocumented
 
 MODULES = [
     "mbs_jitter.sadm",
-    "mbs_jitter.sadm.kernel",
+    "mbs_jitter._kernels.sadm",
     "mbs_jitter.config.sadm",
     "mbs_jitter.sadm.simulate",
     "mbs_jitter.sadm.cosim",
@@ -42,7 +42,7 @@ def _imports(path: Path) -> set[str]:
 
 def test_kernel_imports_numpy_and_numba_only():
     # the boundary of fast code (docs/architecture.md): no plotting, engine or configuration imports
-    path = Path(importlib.import_module("mbs_jitter.sadm.kernel").__file__)
+    path = Path(importlib.import_module("mbs_jitter._kernels.sadm").__file__)
     assert _imports(path) <= {"__future__", "math", "numpy", "numba"}
 
 

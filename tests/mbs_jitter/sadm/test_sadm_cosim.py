@@ -137,7 +137,7 @@ def test_compiled_structure_loop_calls_the_macro_step_directly():
     # torques as the stepper driven from Python (same scheme, same arithmetic)
     from numba import njit
 
-    from mbs_jitter.sadm import kernel as K
+    from mbs_jitter._kernels import sadm as K
 
     @njit
     def loop(a_fp, a_ip, st, sw, sth, traj, state, bridge, energy, step0, nsub, om, os_, oe, on, fail, joint, res, n, j, h):

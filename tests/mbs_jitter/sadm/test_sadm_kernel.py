@@ -1,4 +1,4 @@
-"""Tests of the SADM kernel and its driver (mbs_jitter.sadm.kernel, mbs_jitter.sadm.simulate)."""
+"""Tests of the SADM kernel and its driver (mbs_jitter._kernels.sadm, mbs_jitter.sadm.simulate)."""
 
 import math
 
@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mbs_jitter.sadm import kernel as K
+from mbs_jitter._kernels import sadm as K
 from mbs_jitter.config.sadm import SadmConfig
 from mbs_jitter.errors import SimulationError
 from mbs_jitter.sadm.simulate import (

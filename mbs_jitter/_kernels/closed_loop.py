@@ -33,7 +33,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from mbs_jitter.sadm import kernel as K
+from mbs_jitter._kernels import sadm as K
 
 __all__ = ["StructureArrays", "ControlArrays", "SadmArrays", "OutputArrays", "run_closed_loop"]
 

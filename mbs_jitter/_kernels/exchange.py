@@ -3,12 +3,12 @@
 :func:`exchange` does in one numba call what the pre-step function of :func:`mbs_jitter.hifi.simulate.simulate`
 needs between reading the engine's coordinates and setting its torque loads:
 
-1. the readings (:func:`mbs_jitter.hifi._kernel.read_state`): hub attitude and rate, joint angles,
+1. the readings (:func:`mbs_jitter._kernels.hifi.read_state`): hub attitude and rate, joint angles,
    rates and accelerations, and the modal coordinates, recorded at step ``k``;
 2. the PD of Eq. (14), saturated per axis, sampled every ``pd_every`` steps and held;
 3. the rest torque on each joint ``T_k = J_loc alpha_k - Cbar_{k-1}``, held over the step at its
    predicted mean ``1.5 T_k - 0.5 T_{k-1}``, and the joint inputs of the SADM kernel (drive sense applied);
-4. the SADM macro step (:func:`mbs_jitter.sadm.kernel.cosim_macro`, the stepper's own arrays, see
+4. the SADM macro step (:func:`mbs_jitter._kernels.sadm.cosim_macro`, the stepper's own arrays, see
    :class:`mbs_jitter.sadm.cosim.CosimKernelArgs`);
 5. the torque loads: the mean SADM torque on each array about its axis (in the array frame), and the hub's
    body-fixed torque (PD, drive reactions, rotor reactions), recorded at step ``k``.
@@ -25,8 +25,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from mbs_jitter.hifi._kernel import read_state
-from mbs_jitter.sadm.kernel import C_HUB, C_MEAN, cosim_macro
+from mbs_jitter._kernels.hifi import read_state
+from mbs_jitter._kernels.sadm import C_HUB, C_MEAN, cosim_macro
 
 __all__ = ["exchange", "ExchangeBuffers", "PD_KP", "PD_KV", "PD_TMAX", "PD_EVERY", "N_PD"]
 
@@ -94,11 +94,11 @@ class ExchangeBuffers:
 def exchange(q, qd, qdd, qref, idx, R0s, Rjs, par, wk, rec, k,
              fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy, step0, nsub, out_mean, out_state,
              out_energy, out_nmicro, fail, joint, res):
-    """One multibody step's exchange; returns the SADM kernel's status (``kernel.ST_OK`` when it went well).
+    """One multibody step's exchange; returns the SADM kernel's status (``sadm.ST_OK`` when it went well).
 
     Parameters
     ----------
-    q, qd, qdd, qref : as :func:`mbs_jitter.hifi._kernel.read_state`.
+    q, qd, qdd, qref : as :func:`mbs_jitter._kernels.hifi.read_state`.
     idx, par, wk, rec : the packed buffers of :class:`ExchangeBuffers` (indices, parameters, work, records).
     R0s, Rjs : (n_j, 3, 3) the joints' frames in the hub and array frames.
     k : step index (row of the records).

@@ -3,7 +3,7 @@
 Plain functions on floats and arrays, compiled with numba (``cache=True``, so a
 second process loads the machine code instead of recompiling). This module
 imports nothing but numpy and numba: the validated parameter sets, the result
-objects, the co-simulation stepper and the plots live in the modules around it.
+objects, the co-simulation stepper and the plots live in :mod:`mbs_jitter.sadm`.
 
 The model (Sanfedino et al. 2017, section 2)
 -------------------------------------------
@@ -687,3 +687,4 @@ def cosim_macro(
         res[w, C_IA] = state[w, S_IA]
         res[w, C_IB] = state[w, S_IB]
     return ST_OK
+
