@@ -34,8 +34,9 @@ import numpy as np
 from numba import njit
 
 from mbs_jitter._kernels import sadm as K
+from mbs_jitter._kernels.sadm import CosimKernelArgs
 
-__all__ = ["StructureArrays", "ControlArrays", "SadmArrays", "OutputArrays", "run_closed_loop"]
+__all__ = ["StructureArrays", "ControlArrays", "OutputArrays", "run_closed_loop"]
 
 
 class StructureArrays(NamedTuple):
@@ -86,28 +87,6 @@ class ControlArrays(NamedTuple):
     n_ctrl: int
 
 
-class SadmArrays(NamedTuple):
-    """The SADM stepper's kernel arrays (:class:`mbs_jitter.sadm.cosim.CosimKernelArgs` without ``step0``)."""
-
-    fp: np.ndarray
-    ip: np.ndarray
-    sched_t: np.ndarray
-    sched_w: np.ndarray
-    sched_th: np.ndarray
-    traj: np.ndarray
-    state: np.ndarray
-    bridge: np.ndarray
-    energy: np.ndarray
-    nsub: int
-    out_mean: np.ndarray
-    out_state: np.ndarray
-    out_energy: np.ndarray
-    out_nmicro: np.ndarray
-    fail: np.ndarray
-    joint: np.ndarray
-    res: np.ndarray
-
-
 class OutputArrays(NamedTuple):
     """Where one call writes (slices of the case's histories).
 
@@ -128,7 +107,7 @@ class OutputArrays(NamedTuple):
 
 @njit(cache=True)
 def run_closed_loop(
-    structure: StructureArrays, control: ControlArrays, sadm: SadmArrays, x: np.ndarray, carry: np.ndarray,
+    structure: StructureArrays, control: ControlArrays, sadm: CosimKernelArgs, x: np.ndarray, carry: np.ndarray,
     step0: int, n_steps: int, n_store: int, out: OutputArrays,
 ) -> int:
     """Run ``n_steps`` structure steps; returns the SADM status (``K.ST_OK`` when all went well).
@@ -137,7 +116,8 @@ def run_closed_loop(
     ----------
     structure : the discretised structure (:class:`StructureArrays`).
     control : the digital PD (:class:`ControlArrays`).
-    sadm : the SADM stepper's kernel arrays (:class:`SadmArrays`), advanced in place.
+    sadm : the SADM stepper's kernel arrays (:class:`mbs_jitter._kernels.sadm.CosimKernelArgs`), advanced in
+        place; its ``step0`` is not read (the fine step of the call is the argument ``step0``).
     x : (n,) structure state, advanced in place.
     carry : (6 + n_w,) held values between calls, in place: wheel torque (3), rotor reaction (3) and
         joint torques (n_w) of the last step. A run may be split into calls of whole storage
@@ -149,7 +129,7 @@ def run_closed_loop(
     """
     starts, ad_blocks, bd, c_out, c_dd, d_dd, c_dd_ad, c_dd_bd, jloc, sgn, axis_b = structure
     kp, kv, t_max, att_ref, n_ctrl = control
-    (fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy, nsub,
+    (fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy, nsub, _,
      out_mean, out_state, out_energy, out_nmicro, fail, joint, res) = sadm
     att_full, store_y, store_u, progress = out
     n = x.shape[0]

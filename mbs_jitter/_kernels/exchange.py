@@ -9,15 +9,18 @@ needs between reading the engine's coordinates and setting its torque loads:
 3. the rest torque on each joint ``T_k = J_loc alpha_k - Cbar_{k-1}``, held over the step at its
    predicted mean ``1.5 T_k - 0.5 T_{k-1}``, and the joint inputs of the SADM kernel (drive sense applied);
 4. the SADM macro step (:func:`mbs_jitter._kernels.sadm.cosim_macro`, the stepper's own arrays, see
-   :class:`mbs_jitter.sadm.cosim.CosimKernelArgs`);
+   :class:`mbs_jitter._kernels.sadm.CosimKernelArgs`);
 5. the torque loads: the mean SADM torque on each array about its axis (in the array frame), and the hub's
    body-fixed torque (PD, drive reactions, rotor reactions), recorded at step ``k``.
 
 The run's own arrays travel in four packed buffers (:class:`ExchangeBuffers`: parameters, work, indices,
 records) because numba's dispatch costs about 0.2 us an array argument (measured on a loaded machine: 46
 arguments, 40 of them arrays, 10 us a call; one argument 0.8 us); 29 arguments remain, 16 of them the SADM
-stepper's own arrays. Plain numba on arrays: no engine, plotting or configuration imports. The Python side
-of a step is then three coordinate reads, this call and one load write per body.
+stepper's own arrays. These go one by one, not as the stepper's :class:`~mbs_jitter._kernels.sadm.CosimKernelArgs`
+record: numba types a named-tuple argument on a slower path (measured on a loaded machine, the same 17 arrays
+and a step: 5.8 us a call as one record, 2.5 us one by one), and this call is made every multibody step.
+Plain numba on arrays: no engine, plotting or configuration imports. The Python side of a step is then three
+coordinate reads, this call and one load write per body.
 """
 
 from __future__ import annotations
@@ -102,7 +105,7 @@ def exchange(q, qd, qdd, qref, idx, R0s, Rjs, par, wk, rec, k,
     idx, par, wk, rec : the packed buffers of :class:`ExchangeBuffers` (indices, parameters, work, records).
     R0s, Rjs : (n_j, 3, 3) the joints' frames in the hub and array frames.
     k : step index (row of the records).
-    fp ... res : the SADM stepper's kernel arrays and step (:class:`mbs_jitter.sadm.cosim.CosimKernelArgs`).
+    fp ... res : the SADM stepper's kernel arrays and step (:class:`mbs_jitter._kernels.sadm.CosimKernelArgs`).
     """
     nj = idx[I_NJ]
     nm = idx[I_NM]

@@ -76,6 +76,7 @@ identically for each), which keeps the state in registers.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -688,3 +689,39 @@ def cosim_macro(
         res[w, C_IB] = state[w, S_IB]
     return ST_OK
 
+
+class CosimKernelArgs(NamedTuple):
+    """A co-simulation stepper's kernel arrays (:meth:`mbs_jitter.sadm.cosim.SadmStepper.kernel_args`), for a
+    structure loop compiled with numba (numba compiles the record as a tuple; the closed loop of
+    :mod:`mbs_jitter._kernels.closed_loop` takes it whole).
+
+    Call, inside the compiled loop, once per macro step ``k`` (``step = step0 + k nsub``)::
+
+        status = cosim_macro(a.fp, a.ip, a.sched_t, a.sched_w, a.sched_th, a.traj, a.state, a.bridge,
+                             a.energy, step, a.nsub, a.out_mean, a.out_state, a.out_energy,
+                             a.out_nmicro, a.fail, a.joint, has_end, a.res)
+
+    after writing the joint inputs into ``joint`` (n_wings, 4) (angle, rate; then end angle and
+    rate with ``has_end``, or rest torque in column 2 for the ``"local"`` scheme, column 3 holding
+    the local inertia), and read ``res`` (n_wings, N_C), columns ``C_*``. The arrays are the
+    stepper's own: the stepper's time is not advanced by such calls (see ``step0``).
+    """
+
+    fp: np.ndarray
+    ip: np.ndarray
+    sched_t: np.ndarray
+    sched_w: np.ndarray
+    sched_th: np.ndarray
+    traj: np.ndarray
+    state: np.ndarray
+    bridge: np.ndarray
+    energy: np.ndarray
+    nsub: int
+    step0: int
+    out_mean: np.ndarray
+    out_state: np.ndarray
+    out_energy: np.ndarray
+    out_nmicro: np.ndarray
+    fail: np.ndarray
+    joint: np.ndarray
+    res: np.ndarray

@@ -33,7 +33,7 @@ from mbs_jitter import signals as sg
 from mbs_jitter.aocs import PDAttitudeControl
 from mbs_jitter.config.budget import AocsConfig, BudgetConfig, control_every
 from mbs_jitter._kernels import sadm as K
-from mbs_jitter._kernels.closed_loop import ControlArrays, OutputArrays, SadmArrays, StructureArrays, run_closed_loop
+from mbs_jitter._kernels.closed_loop import ControlArrays, OutputArrays, StructureArrays, run_closed_loop
 from mbs_jitter.errors import InputError
 from mbs_jitter.pointing import (CONVENTIONS, DEFAULT_CONVENTION, MetricHistories, MetricStatistics, PointingMetrics,
                                  metric_histories, pointing_metrics, rpe_by_convention)
@@ -561,8 +561,6 @@ def simulate_case(
     except ValueError as exc:
         raise BudgetInputError(f"SADM co-simulation at the structure step {step_s} s: {exc}") from None
     a = stepper.kernel_args()
-    sadm_arrays = SadmArrays(a.fp, a.ip, a.sched_t, a.sched_w, a.sched_th, a.traj, a.state, a.bridge, a.energy,
-                             a.nsub, a.out_mean, a.out_state, a.out_energy, a.out_nmicro, a.fail, a.joint, a.res)
     pd = PDAttitudeControl.from_config(aocs)
     kp, kv = pd.gains(np.diag(sc.mass_properties().inertia_com_kg_m2))
     control = ControlArrays(np.asarray(kp, float), np.asarray(kv, float), float(aocs.torque_limit_N_m),
@@ -592,7 +590,7 @@ def simulate_case(
         r0 = done // n_store
         out = OutputArrays(att[done:done + n + 1], store_y[r0:r0 + n // n_store + 1], store_u[r0:r0 + n // n_store],
                            prog)
-        status = run_closed_loop(structure_arrays, control, sadm_arrays, x, carry, step0, n, n_store, out)
+        status = run_closed_loop(structure_arrays, control, a, x, carry, step0, n, n_store, out)
         if status != K.ST_OK:
             raise_divergence(status, a.fail, cfg, a.state)
         done += n

@@ -50,7 +50,8 @@ over the step. The stepper also returns its end joint state.
 The stepper owns its kernel arrays; :meth:`SadmStepper.snapshot` and
 :meth:`SadmStepper.restore` give immutable copies for iterated couplings.
 A structure loop compiled with numba can call :func:`mbs_jitter._kernels.sadm.cosim_macro`
-directly and skip the Python call per macro step.
+directly on the arrays of :meth:`SadmStepper.kernel_args` (a
+:class:`~mbs_jitter._kernels.sadm.CosimKernelArgs`) and skip the Python call per macro step.
 """
 
 from __future__ import annotations
@@ -64,6 +65,7 @@ from numpy.typing import ArrayLike
 
 from mbs_io import read_only
 from mbs_jitter._kernels import sadm as K
+from mbs_jitter._kernels.sadm import CosimKernelArgs
 from mbs_jitter.config.sadm import SadmConfig
 from mbs_jitter.sadm.simulate import (
     ENERGY_CHANNELS,
@@ -74,7 +76,7 @@ from mbs_jitter.sadm.simulate import (
     warm_up,
 )
 
-__all__ = ["SadmStepper", "CosimOutput", "StepperSnapshot", "CosimRun", "CosimKernelArgs", "couple_rigid_inertia"]
+__all__ = ["SadmStepper", "CosimOutput", "StepperSnapshot", "CosimRun", "couple_rigid_inertia"]
 
 
 @dataclass(frozen=True)
@@ -117,42 +119,6 @@ class StepperSnapshot:
     state: np.ndarray
     bridge: np.ndarray
     energy: np.ndarray
-
-
-@dataclass(frozen=True)
-class CosimKernelArgs:
-    """The stepper's kernel arrays, for a structure loop compiled with numba.
-
-    Call, inside the compiled loop, once per macro step ``k`` (``step = step0 + k nsub``)::
-
-        status = cosim_macro(a.fp, a.ip, a.sched_t, a.sched_w, a.sched_th, a.traj, a.state, a.bridge,
-                             a.energy, step, a.nsub, a.out_mean, a.out_state, a.out_energy,
-                             a.out_nmicro, a.fail, a.joint, has_end, a.res)
-
-    after writing the joint inputs into ``joint`` (n_wings, 4) (angle, rate; then end angle and
-    rate with ``has_end``, or rest torque in column 2 for the ``"local"`` scheme, column 3 holding
-    the local inertia), and read ``res`` (n_wings, N_C), columns ``kernel.C_*``. The arrays are the
-    stepper's own: the stepper's time is not advanced by such calls (see ``step0``).
-    """
-
-    fp: np.ndarray
-    ip: np.ndarray
-    sched_t: np.ndarray
-    sched_w: np.ndarray
-    sched_th: np.ndarray
-    traj: np.ndarray
-    state: np.ndarray
-    bridge: np.ndarray
-    energy: np.ndarray
-    nsub: int
-    step0: int
-    out_mean: np.ndarray
-    out_state: np.ndarray
-    out_energy: np.ndarray
-    out_nmicro: np.ndarray
-    fail: np.ndarray
-    joint: np.ndarray
-    res: np.ndarray
 
 
 class SadmStepper:

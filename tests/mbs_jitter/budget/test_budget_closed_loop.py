@@ -147,3 +147,56 @@ def test_convention_figures(short_case):
 
     with pytest.raises(ValueError, match="per convention"):
         plots.conventions_bar_figure(dataclasses.replace(row, rpe_max_rad_by_convention=None), 25e-9)
+
+
+def test_compiled_loop_advances_the_steppers_own_record():
+    # The closed-loop kernel takes SadmStepper.kernel_args() whole (one CosimKernelArgs record, no copy):
+    # it must advance the stepper's own arrays. Reference: the same loop in Python, one drive on a rigid
+    # inertia J on a fixed hub (x = [theta, thetad]; its exact zero-order hold over H,
+    # theta += H thetad + H^2 Cm / (2 J), thetad += H Cm / J, with the step's mean torque Cm), driven by
+    # SadmStepper.advance on a second stepper with the "local" scheme, J_loc = J and no rest torque (the
+    # compiled loop's rest torque is zero here: no joint-acceleration row of the state, D_ii = 1 / J).
+    from mbs_jitter._kernels import sadm as K
+    from mbs_jitter._kernels.closed_loop import ControlArrays, OutputArrays, StructureArrays, run_closed_loop
+    from mbs_jitter.config.sadm import SadmConfig
+    from mbs_jitter.sadm.cosim import SadmStepper
+
+    cfg = SadmConfig(mu=4, n_wings=1)
+    h, n = 1e-3, 1500
+    j = cfg.j_load_kg_m2
+    ad = np.array([[1.0, h], [0.0, 1.0]])
+    bd = np.zeros((2, 4))
+    bd[:, 3] = [0.5 * h * h / j, h / j]
+    c_out = np.zeros((8, 2))
+    c_out[6, 0] = c_out[7, 1] = 1.0
+    d_dd = np.zeros((1, 4))
+    d_dd[0, 3] = 1.0 / j
+    structure = StructureArrays(np.array([0, 2], np.int64), ad[None], bd, c_out, np.zeros((1, 2)), d_dd,
+                                np.zeros((1, 2)), np.zeros((1, 4)), np.array([j]), np.array([1.0]),
+                                np.array([[0.0, 0.0, 1.0]]))
+    control = ControlArrays(np.zeros(3), np.zeros(3), 1.0, np.zeros(3), 1)
+    stepper = SadmStepper(cfg, h, "local", j)
+    record = stepper.kernel_args()
+    assert isinstance(record, K.CosimKernelArgs)
+    x, carry = np.zeros(2), np.zeros(7)
+    out = OutputArrays(np.zeros((n + 1, 3)), np.zeros((n + 1, 8)), np.zeros((n, 7)), np.zeros(1, np.int64))
+    assert run_closed_loop(structure, control, record, x, carry, record.step0, n, 1, out) == K.ST_OK
+
+    ref = SadmStepper(cfg, h, "local", j)
+    xr = np.zeros(2)
+    cm, theta = np.zeros(n), np.zeros(n + 1)
+    b0, b1 = bd[0, 3], bd[1, 3]
+    for k in range(n):
+        cm[k] = ref.advance(xr[0], xr[1], rest_torque_N_m=0.0).torque_mean_N_m[0]
+        xr = np.array([xr[0] + h * xr[1] + b0 * cm[k], xr[1] + b1 * cm[k]])  # the kernel's order of the sums
+        theta[k + 1] = xr[0]
+    # the same arithmetic on the same arrays: equal to the last bit (the switched drive would amplify any
+    # rounding difference over the run)
+    np.testing.assert_array_equal(out.store_u[:, 6], cm)
+    np.testing.assert_array_equal(x, xr)
+    np.testing.assert_array_equal(out.store_y[:, 6], theta)
+    # the stepper's own state and energies moved with the compiled run, as the reference stepper's did
+    np.testing.assert_array_equal(stepper.snapshot().state, ref.snapshot().state)
+    for name, e in ref.energies_J().items():
+        np.testing.assert_array_equal(stepper.energies_J()[name], e, err_msg=name)
+    assert abs(xr[0]) > 5e-5 and np.max(np.abs(cm)) > 1e-3  # the drive did turn the load

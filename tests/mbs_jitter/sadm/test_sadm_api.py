@@ -43,7 +43,7 @@ def _imports(path: Path) -> set[str]:
 def test_kernel_imports_numpy_and_numba_only():
     # the boundary of fast code (docs/architecture.md): no plotting, engine or configuration imports
     path = Path(importlib.import_module("mbs_jitter._kernels.sadm").__file__)
-    assert _imports(path) <= {"__future__", "math", "numpy", "numba"}
+    assert _imports(path) <= {"__future__", "math", "typing", "numpy", "numba"}
 
 
 def test_matplotlib_is_not_imported_by_the_compute_modules():
