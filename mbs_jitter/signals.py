@@ -19,11 +19,18 @@ __all__ = [
     "HUB_ACCEL",
     "ATTITUDE",
     "RATE",
+    "WHEEL_TORQUE",
+    "ROTOR_REACTION",
+    "DRIVE_ANGLE",
+    "DRIVE_TORQUE",
+    "DRIVE_REACTION",
     "modal_states",
     "joint_torque",
     "joint_accel",
     "joint_angle",
     "joint_rate",
+    "joint_outputs",
+    "cosim_inputs",
     "named_ss",
     "partial_inverse",
     "add_position_outputs",
@@ -38,6 +45,17 @@ HUB_ACCEL = MOTION
 #: small-angle hub attitude (rad) and rates (rad/s) about the hub axes
 ATTITUDE = ("att_x", "att_y", "att_z")
 RATE = ("rate_x", "rate_y", "rate_z")
+#: torque of the reaction wheels on the hub (N m), the PD's command after its saturation
+WHEEL_TORQUE = ("T_wheel_x", "T_wheel_y", "T_wheel_z")
+#: reaction of the SADM rotors on the hub (N m), about the hub axes
+ROTOR_REACTION = ("T_rotor_x", "T_rotor_y", "T_rotor_z")
+#: the drives' commanded output-side angle ``u = theta_rotor / N_red`` (rad), the same for every drive:
+#: the gearbox spring pulls joint ``i`` towards ``s_i u`` (``s_i`` the drive's sense about its axis)
+DRIVE_ANGLE = "u_drive"
+#: one torque (N m) applied by every drive on its joint in its sense: ``Cm_i = s_i C``
+DRIVE_TORQUE = "Cm_drive"
+#: one torque (N m) of the drives' rotors on the hub, about ``sum_i s_i a_i`` (``a_i`` the joint axes, hub frame)
+DRIVE_REACTION = "T_rotor_drive"
 
 
 def modal_states(name: str, n: int) -> list[str]:
@@ -58,6 +76,16 @@ def joint_angle(name: str) -> str:
 
 def joint_rate(name: str) -> str:
     return f"thetad_{name}"
+
+
+def joint_outputs(names: Sequence[str]) -> tuple[str, ...]:
+    """Angle and rate of each joint, joint after joint: ``theta_j1, thetad_j1, theta_j2, ...``."""
+    return tuple(x for j in names for x in (joint_angle(j), joint_rate(j)))
+
+
+def cosim_inputs(joints: Sequence[str]) -> tuple[str, ...]:
+    """Inputs recorded by the budget's co-simulation: wheel torque, rotor reaction, then each joint's torque."""
+    return WHEEL_TORQUE + ROTOR_REACTION + tuple(joint_torque(j) for j in joints)
 
 
 def named_ss(A, B, C, D, inputs: Sequence[str], outputs: Sequence[str], states: Sequence[str], name: str | None = None):

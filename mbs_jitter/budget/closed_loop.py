@@ -55,6 +55,7 @@ __all__ = [
     "simulate_case",
     "case_steps",
     "case_metrics",
+    "settle_time",
     "CHUNK_S",
 ]
 
@@ -497,11 +498,6 @@ def case_steps(sadm: SadmConfig, aocs: AocsConfig, budget: BudgetConfig, step_s:
     return n_ctrl, n_store
 
 
-def _input_names(joints: tuple[str, ...]) -> tuple[str, ...]:
-    return ("T_wheel_x", "T_wheel_y", "T_wheel_z", "T_rotor_x", "T_rotor_y", "T_rotor_z") + tuple(
-        sg.joint_torque(j) for j in joints)
-
-
 def simulate_case(
     sc: Spacecraft,
     sadm: SadmConfig,
@@ -633,11 +629,29 @@ def simulate_case(
     return CaseResult(
         mu=int(mu), n_red=float(n_red), t_s=t, att_rad=att, t_store_s=budget.store_dt_s * np.arange(ns + 1),
         outputs=store_y[: ns + 1], input_means=store_u[:ns], output_names=structure.outputs,
-        input_names=_input_names(structure.joints), joints=structure.joints, metrics=metrics,
+        input_names=sg.cosim_inputs(structure.joints), joints=structure.joints, metrics=metrics,
         requirements={"ape_rad": budget.ape_requirement_rad, "rpe_rad": budget.rpe_requirement_rad},
         wall_s=wall, complete=complete and done == n_total, assumptions=assumptions,
         rpe_by_convention=rpe_by_convention,
     )
+
+
+def settle_time(budget: BudgetConfig, t_end_s: float) -> float:
+    """The settling time the metrics of a record ending at ``t_end_s`` skip [s].
+
+    The table's ``settle_s``, shortened so that one window ``window_s`` is left after it (a record
+    stopped early, ``stop``), and never negative.
+
+    Parameters
+    ----------
+    budget : the ``[budget]`` table (``settle_s``, ``window_s``).
+    t_end_s : the record's last instant, s (the record starts at 0).
+
+    Returns
+    -------
+    float, s.
+    """
+    return min(budget.settle_s, max(0.0, t_end_s - budget.window_s))
 
 
 def case_metrics(t_s: np.ndarray, att_rad: np.ndarray, budget: BudgetConfig
@@ -656,8 +670,7 @@ def case_metrics(t_s: np.ndarray, att_rad: np.ndarray, budget: BudgetConfig
     (metrics, rpe_by_convention) : the budget convention's :class:`~mbs_jitter.pointing.PointingMetrics`
         and convention -> RPE statistics (max and RMS) for each of :data:`~mbs_jitter.pointing.CONVENTIONS`.
     """
-    settle = min(budget.settle_s, max(0.0, float(t_s[-1]) - budget.window_s))
-    kw = {"window_s": budget.window_s, "settle_s": settle}
+    kw = {"window_s": budget.window_s, "settle_s": settle_time(budget, float(t_s[-1]))}
     metrics = pointing_metrics(t_s, att_rad, convention=budget.convention, **kw)
     others = rpe_by_convention(t_s, att_rad, conventions=[c for c in CONVENTIONS if c != budget.convention], **kw)
     return metrics, {c: metrics.rpe if c == budget.convention else others[c] for c in CONVENTIONS}
