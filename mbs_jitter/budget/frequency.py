@@ -9,7 +9,8 @@ about 56 N m/rad), so ``u`` from a rigid-load SADM run is a displacement source:
 sight's PSD is ``|H(j w)|^2 S_u(w)``, and the metrics follow with the exact weights
 (Welch PSD, :func:`mbs_jitter.pointing.metric_variances_from_psd`). Valid when the array slides (fine
 micro-steps); at full step the array sticks between steps and the linear drive train is an
-approximation.
+approximation. The loop is :func:`mbs_jitter.budget.loop.close_loop` on the discretised
+structure's continuous model.
 """
 
 from __future__ import annotations
@@ -18,7 +19,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mbs_jitter import signals as sg
 from mbs_jitter.budget.closed_loop import DiscreteStructure
+from mbs_jitter.budget.loop import (DriveAxes, DriveTrain, close_loop, drive_slope_N_m_s_per_rad, loop_inputs,
+                                    loop_outputs)
 from mbs_jitter.pointing import DEFAULT_CONVENTION, FrequencyDomainMetrics, metric_variances_from_psd
 from mbs_jitter.config.sadm import SadmConfig
 
@@ -54,25 +58,10 @@ def harmonics_hz(mu: int, n_red: float, omega_sa_deg_s: float, alpha_full_deg: f
     return k * f_mu
 
 
-def drive_slope_N_m_s_per_rad(cfg: SadmConfig) -> float:
-    """Viscous slope of the gearbox friction at the nominal output speed [N m s/rad].
-
-    Parameters
-    ----------
-    cfg : the ``[sadm]`` table (friction, regularisation, commanded speed).
-
-    Returns
-    -------
-    float, N m s/rad.
-    """
-    w = np.deg2rad(cfg.omega_sa_deg_s)
-    e2 = cfg.gear_friction_eps_rad_s ** 2
-    return float(cfg.b_dyn_gear_N_m_s_per_rad + cfg.b_st_gear_N_m * e2 / (w * w + e2) ** 1.5)
-
-
-def _continuous(structure: DiscreteStructure):
-    G = structure.continuous
-    return (np.asarray(G.A, float), np.asarray(G.B, float), np.asarray(G.C, float)[: structure.c_out.shape[0]])
+def _loop(structure: DiscreteStructure, kp, kv, drive: DriveTrain | None, inputs, outputs):
+    """The closed loop (:func:`mbs_jitter.budget.loop.close_loop`) of the structure's continuous model."""
+    axes = DriveAxes(structure.joints, structure.axis_b, structure.sense)
+    return close_loop(structure.continuous, axes, gains=(kp, kv), drive=drive, inputs=inputs, outputs=outputs)
 
 
 def closed_loop_matrices(structure: DiscreteStructure, kp, kv, k_gear: float | None, c_drive: float):
@@ -91,17 +80,9 @@ def closed_loop_matrices(structure: DiscreteStructure, kp, kv, k_gear: float | N
     -------
     (A_cl, B, C) : closed-loop state matrix, input matrix, output rows (attitude, rate, joints).
     """
-    A, B, C = _continuous(structure)
-    nw = len(structure.joints)
-    F = np.zeros((B.shape[1], C.shape[0]))
-    for i in range(3):
-        F[i, i] = -kv[i] * kp[i]
-        F[i, 3 + i] = -kv[i]
-    if k_gear is not None:
-        for w in range(nw):
-            F[3 + w, 6 + 2 * w] = -k_gear
-            F[3 + w, 7 + 2 * w] = -c_drive
-    return A + B @ F @ C, B, C
+    drive = None if k_gear is None else DriveTrain(float(k_gear), float(c_drive))
+    g = _loop(structure, kp, kv, drive, loop_inputs(structure.joints), loop_outputs(structure.joints))
+    return np.asarray(g.A, float), np.asarray(g.B, float), np.asarray(g.C, float)
 
 
 def _solve(A, B, C, s):
@@ -143,9 +124,9 @@ def torque_to_los_response(structure: DiscreteStructure, kp, kv, freq_hz) -> dic
     -------
     dict axis -> (nf,) magnitude, rad/(N m).
     """
-    A, B, C = closed_loop_matrices(structure, kp, kv, None, 0.0)
-    b = B[:, 3:] @ structure.sense
-    H = _solve(A, b[:, None], C[:3], 2j * np.pi * np.asarray(freq_hz, float))[:, :, 0]
+    g = _loop(structure, kp, kv, None, [sg.DRIVE_TORQUE], sg.ATTITUDE)
+    H = _solve(np.asarray(g.A, float), np.asarray(g.B, float), np.asarray(g.C, float),
+               2j * np.pi * np.asarray(freq_hz, float))[:, :, 0]
     return {a: np.abs(H[:, i]) for i, a in enumerate("xyz")}
 
 
@@ -166,12 +147,9 @@ def los_response(structure: DiscreteStructure, kp, kv, cfg: SadmConfig, freq_hz)
     -------
     (nf, 3) complex ndarray, rad/rad.
     """
-    kg = cfg.k_gear_N_m_per_rad
-    A, B, C = closed_loop_matrices(structure, kp, kv, kg, drive_slope_N_m_s_per_rad(cfg))
+    g = _loop(structure, kp, kv, DriveTrain.of(cfg, "spring"), [sg.DRIVE_ANGLE, sg.DRIVE_REACTION], sg.ATTITUDE)
     s = 2j * np.pi * np.asarray(freq_hz, float)
-    hub_dir = (structure.sense[:, None] * structure.axis_b).sum(axis=0)  # sum_i s_i a_i, hub axes
-    b = np.column_stack([kg * (B[:, 3:] @ structure.sense), B[:, :3] @ hub_dir])
-    H = _solve(A, b, C[:3], s)
+    H = _solve(np.asarray(g.A, float), np.asarray(g.B, float), np.asarray(g.C, float), s)
     return H[:, :, 0] + H[:, :, 1] * (-cfg.j_rotor_kg_m2 * cfg.n_red * s * s)[:, None]
 
 

@@ -8,7 +8,8 @@ field (its own mode, ``sqrt(p K_t I_peak / J)``, is two orders above the lines t
 the gearbox output is driven by the commanded angle ``u(t) / N_red`` through the stiffness
 ``K_Gear`` and the viscous friction ``B_dynGear``:
 ``C_m = K_Gear (s_i u - theta_i) - B_dynGear thetad_i``, closed on the linear inverse model of
-:mod:`mbs_jitter.linear` (``J_Gear`` on each joint axis). ``drive_response`` is the transfer
+:mod:`mbs_jitter.linear` (``J_Gear`` on each joint axis) by :func:`mbs_jitter.budget.loop.closed_loop`
+(drive ``"spring_b_dyn"``, no attitude control, input ``u_drive``). ``drive_response`` is the transfer
 from ``u`` (output side, rad) to the hub attitude (rad/rad), per axis. The lines of ``u``:
 
 - the micro-step staircase, steps of ``alpha_full / (mu N_red)`` at the micro-step frequency
@@ -31,7 +32,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mbs_jitter import linear
 from mbs_jitter import signals as sg
 from mbs_jitter.config.sadm import SadmConfig
 from mbs_jitter.spacecraft import Spacecraft
@@ -72,27 +72,13 @@ def drive_model(sc: Spacecraft, sadm: SadmConfig) -> DriveModel:
     ValueError
         The spacecraft has no revolute joint.
     """
-    from mbs_jitter.budget.closed_loop import BudgetInputError, with_gear_inertia
+    from mbs_jitter.budget.closed_loop import BudgetInputError
+    from mbs_jitter.budget.loop import closed_loop
 
-    s = with_gear_inertia(sc, sadm.j_gear_kg_m2)
-    joints = [a.name for a in s.joints]
-    if not joints:
+    if not sc.gimbals_locked().joints:
         raise BudgetInputError(f"spacecraft {sc.name!r} has no revolute joint: no drive to screen")
-    g = linear.inverse_model(s)
-    a = np.array(g.A, dtype=float)
-    b_all = np.asarray(g.B, dtype=float)
-    c_all = np.asarray(g.C, dtype=float)
-    outs, ins = list(g.output_labels), list(g.input_labels)
-    axes = np.array([j.frame_rotation() @ j.connection.axis for j in s.joints])
-    sense = np.where(axes @ axes[0] >= 0.0, 1.0, -1.0)
-    b = np.zeros(a.shape[0])
-    k, d = sadm.k_gear_N_m_per_rad, sadm.b_dyn_gear_N_m_s_per_rad
-    for name, sgn in zip(joints, sense):
-        bc = b_all[:, ins.index(sg.joint_torque(name))]
-        a -= np.outer(bc, k * c_all[outs.index(sg.joint_angle(name))] + d * c_all[outs.index(sg.joint_rate(name))])
-        b += bc * k * sgn
-    c = c_all[[outs.index(n) for n in sg.ATTITUDE]]
-    return DriveModel(a, b, c)
+    g = closed_loop(sc, sadm, None, drive="spring_b_dyn", inputs=[sg.DRIVE_ANGLE], outputs=sg.ATTITUDE)
+    return DriveModel(np.array(g.A, dtype=float), np.array(g.B, dtype=float)[:, 0], np.array(g.C, dtype=float))
 
 
 def drive_response(model: DriveModel, freqs_hz) -> np.ndarray:
