@@ -60,7 +60,8 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
 
     Parameters
     ----------
-    path : the target file.
+    path : str or Path
+        the target file.
 
     Yields
     ------

@@ -27,9 +27,12 @@ class PDAttitudeControl:
 
     Attributes
     ----------
-    w_des_rad_s : desired closed-loop pulsation, rad/s (> 0).
-    zeta : desired closed-loop damping ratio (> 0).
-    torque_limit_N_m : wheel torque saturation, N m (> 0).
+    w_des_rad_s : float
+        desired closed-loop pulsation, rad/s (> 0).
+    zeta : float
+        desired closed-loop damping ratio (> 0).
+    torque_limit_N_m : float
+        wheel torque saturation, N m (> 0).
     """
 
     w_des_rad_s: float = 0.06

@@ -59,14 +59,21 @@ class TaskOutcome:
 
     Attributes
     ----------
-    index : the item's index (its position in a sequence, its key in a mapping).
-    ok : the function returned.
-    value : what it returned (None when failed).
-    error : ``"<ExceptionType>: <message>"`` when failed.
-    traceback : the last frames of the error (None when ok or lost).
-    lost : the task could not run at all (its workers lost beyond the retries, or it could not
+    index : int
+        the item's index (its position in a sequence, its key in a mapping).
+    ok : bool
+        the function returned.
+    value : object
+        what it returned (None when failed).
+    error : str or None
+        ``"<ExceptionType>: <message>"`` when failed.
+    traceback : str or None
+        the last frames of the error (None when ok or lost).
+    lost : bool
+        the task could not run at all (its workers lost beyond the retries, or it could not
         be sent to or read back from a worker).
-    wall_s : the function's own wall time [s] on its worker (0 when lost).
+    wall_s : float
+        the function's own wall time [s] on its worker (0 when lost).
     """
 
     index: int
@@ -84,12 +91,18 @@ class ParallelResult:
 
     Attributes
     ----------
-    results : index -> value of the tasks that returned, in completion order.
-    failed : index -> :class:`TaskOutcome` of the tasks that raised or were lost, in completion order.
-    order : every finished index in completion order.
-    interrupted : stopped early (Ctrl-C, the callback's ``KeyboardInterrupt``, ``stop_after``).
-    wall_s : wall time of the call [s], the cluster's start and stop included.
-    workers : workers the cluster had when the tasks were submitted (0 when there was nothing to do).
+    results : mapping[int, object]
+        index -> value of the tasks that returned, in completion order.
+    failed : mapping[int, TaskOutcome]
+        index -> :class:`TaskOutcome` of the tasks that raised or were lost, in completion order.
+    order : tuple of int
+        every finished index in completion order.
+    interrupted : bool
+        stopped early (Ctrl-C, the callback's ``KeyboardInterrupt``, ``stop_after``).
+    wall_s : float
+        wall time of the call [s], the cluster's start and stop included.
+    workers : int
+        workers the cluster had when the tasks were submitted (0 when there was nothing to do).
     """
 
     results: Mapping[int, Any]
@@ -208,8 +221,10 @@ def local_cluster(workers: int, *, threads: bool = False):
 
     Parameters
     ----------
-    workers : number of workers (>= 1).
-    threads : workers as threads of this process over the in-process transport (no socket);
+    workers : int
+        number of workers (>= 1).
+    threads : bool, optional
+        workers as threads of this process over the in-process transport (no socket);
         default: worker processes over TCP on 127.0.0.1, ports chosen by the system.
 
     Returns
@@ -347,21 +362,32 @@ def run_parallel(
 
     Parameters
     ----------
-    fn : pure function of one item (picklable with its bound data unless ``threads``).
-    items : the items: a sequence (index = position) or a mapping index -> item.
-    workers : workers of the local cluster (ignored with ``scheduler``).
-    scheduler : address of an existing cluster's scheduler (e.g. ``tcp://10.0.0.5:8786``); None
+    fn : callable
+        pure function of one item (picklable with its bound data unless ``threads``).
+    items : sequence[object] or mapping[int, object]
+        the items: a sequence (index = position) or a mapping index -> item.
+    workers : int, optional
+        workers of the local cluster (ignored with ``scheduler``).
+    scheduler : str or None, optional
+        address of an existing cluster's scheduler (e.g. ``tcp://10.0.0.5:8786``); None
         starts a local cluster for this call and closes it at the end.
-    threads : local workers as threads of this process (default: processes; numerical code that
+    threads : bool, optional
+        local workers as threads of this process (default: processes; numerical code that
         holds the GIL gains nothing from threads).
-    on_result : called in this process with each :class:`TaskOutcome`, in completion order; it
+    on_result : callable or None, optional
+        called in this process with each :class:`TaskOutcome`, in completion order; it
         may raise ``KeyboardInterrupt`` to stop (as Ctrl-C does).
-    retries : resubmissions of a task whose error escaped :func:`safe_call` (e.g. it could not
+    retries : int, optional
+        resubmissions of a task whose error escaped :func:`safe_call` (e.g. it could not
         be unpickled on the worker); lost workers are the scheduler's ``allowed-failures``.
-    stop_after : stop (as on Ctrl-C) once this many tasks have finished (tests of resuming).
-    key_prefix : prefix of the Dask task keys (``<prefix>-<index>``), seen on a shared cluster.
-    connect_timeout_s : how long to wait for an existing scheduler [s].
-    preflight : run once on every worker before any task (``Client.run``); it returns None when
+    stop_after : int or None, optional
+        stop (as on Ctrl-C) once this many tasks have finished (tests of resuming).
+    key_prefix : str, optional
+        prefix of the Dask task keys (``<prefix>-<index>``), seen on a shared cluster.
+    connect_timeout_s : float, optional
+        how long to wait for an existing scheduler [s].
+    preflight : callable or None, optional
+        run once on every worker before any task (``Client.run``); it returns None when
         the node can run the tasks, else one sentence naming what the node lacks. A message, or a
         preflight that cannot even be loaded on a worker (the project not installed there), stops
         the call with :class:`ParallelError` naming the worker (workers that join later are not
@@ -370,6 +396,7 @@ def run_parallel(
     Returns
     -------
     ParallelResult
+        ParallelResult
 
     Raises
     ------

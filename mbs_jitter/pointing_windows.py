@@ -166,7 +166,8 @@ def every_window(c: np.ndarray, e: np.ndarray, dt: float, window: float, i0: int
 
     Returns
     -------
-    ``idx, mpe, rpe`` or None when no window fits.
+    tuple[ndarray, ndarray, ndarray] or None
+        ``idx, mpe, rpe`` or None when no window fits.
     """
     n = e.shape[0]
     w_pos = snap(window / dt)

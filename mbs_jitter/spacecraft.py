@@ -76,11 +76,15 @@ class RigidHub:
 
     Parameters
     ----------
-    mass_kg : hub mass, kg, > 0.
-    inertia_kg_m2 : (3, 3) inertia about the hub's centre of mass, in Rb, kg m^2
+    mass_kg : float
+        hub mass, kg, > 0.
+    inertia_kg_m2 : ndarray, shape (3, 3)
+        inertia about the hub's centre of mass, in Rb, kg m^2
         (symmetric positive definite, satisfying the triangle inequalities).
-    com_m : (3,) hub centre of mass in Rb, m (the reference case puts B at it: zeros).
-    angular_momentum_N_m_s : (3,) constant angular momentum of rotors fixed in the hub
+    com_m : ndarray, shape (3,), optional
+        hub centre of mass in Rb, m (the reference case puts B at it: zeros).
+    angular_momentum_N_m_s : ndarray, shape (3,), optional
+        constant angular momentum of rotors fixed in the hub
         (wheels at their bias speeds), in Rb, N m s; zero: none.
     """
 
@@ -151,11 +155,16 @@ class Appendage:
 
     Parameters
     ----------
-    modal : the cantilever hybrid model at P, in Ra.
-    attachment_m : (3,) the interface point P in Rb, m.
-    rotation_ba : (3, 3) mounting rotation at zero tilt, Ra coordinates to Rb coordinates.
-    connection : :class:`RigidConnection` or :class:`RevoluteJoint`.
-    rotor_momentum_N_m_s : (3,) constant angular momentum of a rotor carried by the appendage's
+    modal : CantileverHybridModel
+        the cantilever hybrid model at P, in Ra.
+    attachment_m : ndarray, shape (3,)
+        the interface point P in Rb, m.
+    rotation_ba : ndarray, shape (3, 3), optional
+        mounting rotation at zero tilt, Ra coordinates to Rb coordinates.
+    connection : RigidConnection or RevoluteJoint, optional
+        :class:`RigidConnection` or :class:`RevoluteJoint`.
+    rotor_momentum_N_m_s : ndarray, shape (3,), optional
+        constant angular momentum of a rotor carried by the appendage's
         interface frame, in Ra (so it turns with the joint), N m s; zero: none. On a revolute
         joint with the momentum perpendicular to the axis the appendage is a control moment
         gyro (the joint axis is its gimbal axis). The rotor is carried by the rigid frame at P:
@@ -242,10 +251,14 @@ class Spacecraft:
 
     Parameters
     ----------
-    hub : the rigid hub.
-    appendages : the appendages (unique names).
-    name : a label for reports.
-    assumptions : statements the model rests on, carried into every result.
+    hub : RigidHub
+        the rigid hub.
+    appendages : tuple of Appendage, optional
+        the appendages (unique names).
+    name : str, optional
+        a label for reports.
+    assumptions : tuple of str, optional
+        statements the model rests on, carried into every result.
     """
 
     hub: RigidHub

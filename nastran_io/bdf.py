@@ -168,19 +168,29 @@ class BdfModel:
 
     Attributes
     ----------
-    path : the deck file (or a label).
+    path : str
+        the deck file (or a label).
     grids, coords, elements, masses, materials, properties : by id.
-    constraints : SPC, SPC1 and SUPORT entries.
-    rbe2 : RBE2 elements by id.
-    spoints : scalar point ids.
-    params : PARAM name -> value fields (text).
-    unsupported : card name -> count of the cards that were skipped (``PBARL T``: a section
+    constraints : tuple of Constraint
+        SPC, SPC1 and SUPORT entries.
+    rbe2 : mapping[int, Rbe2]
+        RBE2 elements by id.
+    spoints : tuple of int
+        scalar point ids.
+    params : mapping[str, tuple of str]
+        PARAM name -> value fields (text).
+    unsupported : mapping[str, int]
+        card name -> count of the cards that were skipped (``PBARL T``: a section
         type not read).
-    unread_properties : property id -> what it is, for properties read but not understood
+    unread_properties : mapping[int, str]
+        property id -> what it is, for properties read but not understood
         (a PBARL / PBEAML section other than ROD, TUBE, BAR); :meth:`property_of` names them.
-    card_counts : card name -> count of every card read.
-    includes : files read through INCLUDE.
-    case_control : the case-control lines (between CEND and BEGIN BULK).
+    card_counts : mapping[str, int]
+        card name -> count of every card read.
+    includes : tuple of str
+        files read through INCLUDE.
+    case_control : tuple of str
+        the case-control lines (between CEND and BEGIN BULK).
     """
 
     path: str

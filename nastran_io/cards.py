@@ -36,11 +36,15 @@ class Card:
 
     Attributes
     ----------
-    name : card name, upper case, without the large-field ``*``.
-    fields : the data fields (field 2 onwards of the first line, then 8 per logical
+    name : str
+        card name, upper case, without the large-field ``*``.
+    fields : tuple of str
+        the data fields (field 2 onwards of the first line, then 8 per logical
         continuation line), stripped strings, ``""`` for blank.
-    file : file it was read from.
-    line : 1-based line number of the card's first line.
+    file : str
+        file it was read from.
+    line : int
+        1-based line number of the card's first line.
     """
 
     name: str
@@ -110,7 +114,8 @@ def split_cards(lines, file: str, first_line: int = 1):
     Parameters
     ----------
     lines : iterable of (line_number, text) pairs, text without the line ending.
-    file : file name used in cards and errors.
+    file : str
+        file name used in cards and errors.
 
     Raises
     ------

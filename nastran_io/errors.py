@@ -25,11 +25,16 @@ class NastranParseError(NastranError):
 
     Parameters
     ----------
-    message : what is wrong.
-    file : the file name (or a label for in-memory text).
-    line : 1-based line number of the offending line (0 when not tied to a line).
-    block : the block or card being read (e.g. ``"REAL EIGENVECTOR"``, ``"GRID"``).
-    partial : optionally, the result read before the error.
+    message : str
+        what is wrong.
+    file : str
+        the file name (or a label for in-memory text).
+    line : int
+        1-based line number of the offending line (0 when not tied to a line).
+    block : str
+        the block or card being read (e.g. ``"REAL EIGENVECTOR"``, ``"GRID"``).
+    partial : object, optional
+        optionally, the result read before the error.
     """
 
     def __init__(self, message: str, *, file: str, line: int, block: str, partial: Any = None) -> None:

@@ -119,12 +119,14 @@ def lumped_mass_matrix(model: BdfModel, grid_ids=None) -> tuple[np.ndarray, np.n
 
     Parameters
     ----------
-    model : the deck.
+    model : BdfModel
+        the deck.
     grid_ids : grids to include, in order (default: every grid, sorted).
 
     Returns
     -------
-    (grid_ids (n,), M (6n, 6n)). Multiply M by WTMASS for the run's mass units.
+    tuple[ndarray, ndarray]
+        (grid_ids (n,), M (6n, 6n)). Multiply M by WTMASS for the run's mass units.
 
     Raises
     ------

@@ -26,11 +26,15 @@ class DmigMatrix:
 
     Attributes
     ----------
-    name : matrix name (``MAAX``, ``KAAX``, ...).
-    form : IFO (1 square, 2 or 9 rectangular, 6 symmetric).
-    row_dofs, col_dofs : (n, 2) int arrays of (grid or scalar point id, component),
+    name : str
+        matrix name (``MAAX``, ``KAAX``, ...).
+    form : int
+        IFO (1 square, 2 or 9 rectangular, 6 symmetric).
+    row_dofs, col_dofs : ndarray, shape (n, 2)
+        int arrays of (grid or scalar point id, component),
         component 0 for scalar points, sorted.
-    values : (n_rows, n_cols) matrix in the run's units (mass matrices include WTMASS).
+    values : ndarray, shape (n_rows, n_cols)
+        matrix in the run's units (mass matrices include WTMASS).
     file, line : where its header card is.
     """
 
@@ -55,7 +59,8 @@ def read_dmig_punch(path) -> dict[str, DmigMatrix]:
 
     Returns
     -------
-    dict name -> :class:`DmigMatrix`. Other cards are ignored.
+    dict[str, DmigMatrix]
+        dict name -> :class:`DmigMatrix`. Other cards are ignored.
 
     Raises
     ------

@@ -33,15 +33,22 @@ class EigenvalueTable:
 
     Attributes
     ----------
-    superelement, subcase : the page-header context (0 and 1 when not printed).
-    augmentation : ``"before"`` / ``"after"`` augmentation of residual vectors, or ``""``.
-    subtitle : the parenthesised line under the title, its words (``"BEFORE AUGMENTATION OF
+    superelement, subcase : int
+        the page-header context (0 and 1 when not printed).
+    augmentation : str
+        ``"before"`` / ``"after"`` augmentation of residual vectors, or ``""``.
+    subtitle : str
+        the parenthesised line under the title, its words (``"BEFORE AUGMENTATION OF
         RESIDUAL VECTORS"``, ``"ACTUAL MODES USED IN THE DYNAMIC ANALYSIS"`` in SOL 145/146:
         the modes kept of those computed), or ``""``.
-    mode, extraction_order : (N,) int.
-    eigenvalue : (N,) (rad/s)^2; radians : (N,) rad/s; cycles : (N,) Hz.
-    generalized_mass, generalized_stiffness : (N,), run units (0.0 for modes without vectors).
-    line : line of the table title.
+    mode, extraction_order : ndarray, shape (N,)
+        int.
+    eigenvalue : ndarray, shape (N,)
+        (rad/s)^2; radians : (N,) rad/s; cycles : (N,) Hz.
+    generalized_mass, generalized_stiffness : ndarray
+        (N,), run units (0.0 for modes without vectors).
+    line : int
+        line of the table title.
     """
 
     superelement: int
@@ -79,20 +86,29 @@ class Eigenvectors:
 
     Attributes
     ----------
-    superelement, subcase : page-header context.
-    mode : (N,) mode numbers, in the order printed.
-    eigenvalue, cycles : (N,) as printed above each vector.
-    grid_ids : (n,) grid ids (in the order of the first vector).
-    values : (N, n, 6) T1 T2 T3 R1 R2 R3 in each grid's displacement frame (NaN where a
+    superelement, subcase : int
+        page-header context.
+    mode : ndarray, shape (N,)
+        mode numbers, in the order printed.
+    eigenvalue, cycles : ndarray, shape (N,)
+        as printed above each vector.
+    grid_ids : ndarray, shape (n,)
+        grid ids (in the order of the first vector).
+    values : ndarray, shape (N, n, 6)
+        T1 T2 T3 R1 R2 R3 in each grid's displacement frame (NaN where a
         vector does not list a grid).
-    scalar_ids : (s,) scalar/extra point ids (the values of one printed line are taken
+    scalar_ids : ndarray, shape (s,)
+        scalar/extra point ids (the values of one printed line are taken
         as consecutive ids); scalar_values : (N, s).
-    grid_groups : how many times the subcase's vectors were printed for different grids
+    grid_groups : int
+        how many times the subcase's vectors were printed for different grids
         (MSC SOL 145 prints every mode's structural grids, then every mode's aerodynamic
         grids): the groups are joined, their grids in print order.
-    matched : how the vectors were matched to an eigenvalue table (the table's superelement,
+    matched : str
+        how the vectors were matched to an eigenvalue table (the table's superelement,
         subcase and line; said when it is not the vectors' own subcase's).
-    matched_table : (superelement, subcase, title line) of that table, or None (no table in the file).
+    matched_table : tuple[int, int, int] or None
+        (superelement, subcase, title line) of that table, or None (no table in the file).
     """
 
     superelement: int
@@ -133,19 +149,28 @@ class GridPointWeight:
 
     Attributes
     ----------
-    kind : ``"GRID POINT WEIGHT GENERATOR"`` or ``"WEIGHT CHECK"``.
-    reference_point : grid id of the reference point (0: basic origin).
-    M0 : (6, 6) rigid-body mass matrix about the reference point, basic frame, with
+    kind : str
+        ``"GRID POINT WEIGHT GENERATOR"`` or ``"WEIGHT CHECK"``.
+    reference_point : int
+        grid id of the reference point (0: basic origin).
+    M0 : ndarray, shape (6, 6)
+        rigid-body mass matrix about the reference point, basic frame, with
         WTMASS divided out (deck mass units).
-    S : (3, 3) transformation to the mass axis system (None for the N, F, A sets of a
+    S : ndarray, shape (3, 3), or None
+        transformation to the mass axis system (None for the N, F, A sets of a
         weight check, which print the percent change instead).
-    direction_mass : (3,) mass in directions X, Y, Z of S (None when not printed).
-    direction_cg : (3, 3) row k: the X-, Y-, Z-C.G. printed for direction k (or None).
-    I_S : (3, 3) inertia about the centre of gravity in S; I_Q : (3,) principal; Q : (3, 3)
+    direction_mass : ndarray, shape (3,), or None
+        mass in directions X, Y, Z of S (None when not printed).
+    direction_cg : ndarray, shape (3, 3), or None
+        row k: the X-, Y-, Z-C.G. printed for direction k (or None).
+    I_S : ndarray, shape (3, 3), or None
+        inertia about the centre of gravity in S; I_Q : (3,) principal; Q : (3, 3)
         (None when not printed).
-    dof_set : ``DEGREES OF FREEDOM SET = X`` of a weight check (``G``, ``N``, ``F``,
+    dof_set : str or None
+        ``DEGREES OF FREEDOM SET = X`` of a weight check (``G``, ``N``, ``F``,
         ``A``, ``V``, ``N+AUTO`` ...), None for the grid point weight generator.
-    percent_change : (6,) the diagonal of ``CHANGE WITH RESPECT TO G-SET RIGID BODY
+    percent_change : ndarray, shape (6,), or None
+        the diagonal of ``CHANGE WITH RESPECT TO G-SET RIGID BODY
         MASS/WEIGHT`` in percent (NaN where the run prints ``.... N/A ....``), or None.
     """
 
@@ -235,14 +260,20 @@ class ModalTable:
 
     Attributes
     ----------
-    title : ``MODAL PARTICIPATION FACTORS``, ``MODAL EFFECTIVE MASS``, ``MODAL EFFECTIVE
+    title : str
+        ``MODAL PARTICIPATION FACTORS``, ``MODAL EFFECTIVE MASS``, ``MODAL EFFECTIVE
         WEIGHT`` or ``MODAL EFFECTIVE MASS FRACTION``.
-    mode : (N,) mode numbers 1..N; frequency_hz : (N,) as printed.
-    values : (N, 6) T1 T2 T3 R1 R2 R3 (for the fractions: the FRACTION columns of the
+    mode : ndarray, shape (N,)
+        mode numbers 1..N; frequency_hz : (N,) as printed.
+    values : ndarray, shape (N, 6)
+        T1 T2 T3 R1 R2 R3 (for the fractions: the FRACTION columns of the
         translational and the rotational table side by side).
-    line : line of the (first) title.
-    total : (6,) the printed ``TOTAL`` row (effective mass and weight), else None.
-    sums : (N, 6) the printed SUM columns (fractions only), else None.
+    line : int
+        line of the (first) title.
+    total : ndarray, shape (6,), or None
+        the printed ``TOTAL`` row (effective mass and weight), else None.
+    sums : ndarray, shape (N, 6), or None
+        the printed SUM columns (fractions only), else None.
     """
 
     title: str
@@ -276,14 +307,18 @@ class MeffMass:
 
     Attributes
     ----------
-    superelement, subcase : page-header context.
+    superelement, subcase : int
+        page-header context.
     participation_factors, effective_mass, effective_weight, effective_mass_fraction :
         :class:`ModalTable` or None when not printed.
-    total_effective_mass_fraction : (6,) or None; effective_mass_matrix,
+    total_effective_mass_fraction : ndarray, shape (6,), or None
+        or None; effective_mass_matrix,
         a_set_rigid_body_mass_matrix : (6, 6) or None.
-    reference_point : the MEFFMASS reference point when printed: the grid of ``AT REFERENCE POINT n``, 0 for
+    reference_point : int or None
+        the MEFFMASS reference point when printed: the grid of ``AT REFERENCE POINT n``, 0 for
         ``REFERENCE POINT AT ORIGIN OF BASIC COORDINATE SYSTEM``; else None (PARAM GRDPNT says).
-    line : line of the first MEFFMASS table of the subcase.
+    line : int
+        line of the first MEFFMASS table of the subcase.
     """
 
     superelement: int
@@ -389,25 +424,38 @@ class F06Result:
 
     Attributes
     ----------
-    path : the file.
-    flavour : ``"MSC"``, ``"NX"`` (NX Nastran and Simcenter Nastran) or ``"unknown"``.
-    product : the product name as printed (``"Simcenter Nastran"``, ``"MSC/NASTRAN"``...).
-    version : version as printed in the banner, else the page-header date stamp.
+    path : str
+        the file.
+    flavour : str
+        ``"MSC"``, ``"NX"`` (NX Nastran and Simcenter Nastran) or ``"unknown"``.
+    product : str
+        the product name as printed (``"Simcenter Nastran"``, ``"MSC/NASTRAN"``...).
+    version : str
+        version as printed in the banner, else the page-header date stamp.
     eigenvalues, eigenvectors, gpwg, meffmass, complex_eigenvalues : the blocks read
         (``gpwg`` holds every grid point weight generator and weight check output, one
         entry per DOF set).
-    bulk_echo : lines of the SORTED BULK DATA ECHO (card text) of the residual structure
+    bulk_echo : tuple of str
+        lines of the SORTED BULK DATA ECHO (card text) of the residual structure
         (the echo printed without ``SUPER = n``), if printed.
-    bulk_echoes : ((superelement, lines), ...): every sorted bulk echo, one per superelement
+    bulk_echoes : tuple of tuple[int, tuple of str]
+        ((superelement, lines), ...): every sorted bulk echo, one per superelement
         (0 for the residual structure's), in print order.
-    blocks_seen : names of every titled block met, in order of first appearance.
-    blocks_read : the subset that was parsed.
-    blocks_skipped : (name, first line) of every block met and not read.
-    n_lines : lines read.
-    complete : False when this is the part read before a parse error (``error`` set).
-    end_of_job : True when the ``END OF JOB`` line was read (a run's last line: without
+    blocks_seen : tuple of str
+        names of every titled block met, in order of first appearance.
+    blocks_read : tuple of str
+        the subset that was parsed.
+    blocks_skipped : tuple of tuple[str, int]
+        (name, first line) of every block met and not read.
+    n_lines : int
+        lines read.
+    complete : bool
+        False when this is the part read before a parse error (``error`` set).
+    end_of_job : bool
+        True when the ``END OF JOB`` line was read (a run's last line: without
         it the file may be cut after the last block read).
-    case_control : the case-control echo lines (command text), if printed.
+    case_control : tuple of str
+        the case-control echo lines (command text), if printed.
     """
 
     path: str

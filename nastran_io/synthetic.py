@@ -199,12 +199,18 @@ class F06Writer:
 
     Parameters
     ----------
-    out : the text stream.
-    flavour : a key of :data:`FLAVOURS` (``MSC``, ``MSC2013``, ``NX``, ``SIMCENTER``).
-    title : the TITLE of the page headers.
-    subcase : the SUBCASE of the page headers (None: none printed).
-    superelement : printed as ``SUPERELEMENT n`` on the second header line (None: residual).
-    lines_per_page : page length for the blocks that break by lines.
+    out : TextIO
+        the text stream.
+    flavour : str, optional
+        a key of :data:`FLAVOURS` (``MSC``, ``MSC2013``, ``NX``, ``SIMCENTER``).
+    title : str, optional
+        the TITLE of the page headers.
+    subcase : int or None, optional
+        the SUBCASE of the page headers (None: none printed).
+    superelement : int or None, optional
+        printed as ``SUPERELEMENT n`` on the second header line (None: residual).
+    lines_per_page : int, optional
+        page length for the blocks that break by lines.
     """
 
     def __init__(self, out: TextIO, flavour: str = "MSC", title: str = "SYNTHETIC RUN", subcase: int | None = 1,
@@ -473,17 +479,27 @@ def write_run_f06(out: TextIO, model: ChainModel, *, flavour: str = "MSC", n_mod
 
     Parameters
     ----------
-    out : the text stream.
-    model : the model whose values are printed.
-    flavour : a key of :data:`FLAVOURS`.
-    n_modes : modes printed (default all).
-    reference_point : PARAM GRDPNT (0: basic origin), the reference of GPWG and MEFFMASS.
+    out : TextIO
+        the text stream.
+    model : ChainModel
+        the model whose values are printed.
+    flavour : str, optional
+        a key of :data:`FLAVOURS`.
+    n_modes : int or None, optional
+        modes printed (default all).
+    reference_point : int, optional
+        PARAM GRDPNT (0: basic origin), the reference of GPWG and MEFFMASS.
     meffmass : MEFFMASS parts printed (``summary``, ``fraction``, ``pf``, ``em``, ``ew``), () for none.
-    weight_check : NX ``WEIGHTCHECK(PRINT,SET=(ALL))`` (G, N, F, A sets) instead of the GPWG.
-    gpwg : print the grid point weight generator (when ``weight_check`` is False).
-    vectors : number of eigenvectors printed (the leading modes).
-    echo : ``full`` (GRID, SPC1, PARAM cards), ``params`` (PARAM cards only) or ``none``.
-    subcase : the subcase id.
+    weight_check : bool, optional
+        NX ``WEIGHTCHECK(PRINT,SET=(ALL))`` (G, N, F, A sets) instead of the GPWG.
+    gpwg : bool, optional
+        print the grid point weight generator (when ``weight_check`` is False).
+    vectors : int, optional
+        number of eigenvectors printed (the leading modes).
+    echo : str, optional
+        ``full`` (GRID, SPC1, PARAM cards), ``params`` (PARAM cards only) or ``none``.
+    subcase : int, optional
+        the subcase id.
     """
     N = model.n_modes if n_modes is None else int(n_modes)
     ref_xyz = np.zeros(3) if reference_point == 0 else model.xyz[list(model.grid_ids).index(reference_point)]
@@ -529,6 +545,7 @@ def chain_model(n_grids: int = 12, norm: str = "MASS", wtmass: float = 1.0) -> C
     Returns
     -------
     ChainModel
+        ChainModel
     """
     return ChainModel(n_grids=n_grids, norm=norm, wtmass=wtmass)
 
@@ -538,12 +555,14 @@ def run_text(model: ChainModel, **kw) -> str:
 
     Parameters
     ----------
-    model : the model printed.
+    model : ChainModel
+        the model printed.
     **kw : the keywords of :func:`write_run_f06`.
 
     Returns
     -------
-    str, the f06 text.
+    str
+        str, the f06 text.
     """
     import io
 
@@ -563,10 +582,14 @@ def write_superelement_f06(out: TextIO, component: ChainModel, system: ChainMode
 
     Parameters
     ----------
-    out : the text stream.
-    component, system : the models of superelement 100 and of the residual structure.
-    flavour : a key of :data:`FLAVOURS`.
-    n_before, n_residual, n_system : modes before augmentation, residual vectors, system modes.
+    out : TextIO
+        the text stream.
+    component, system : ChainModel
+        the models of superelement 100 and of the residual structure.
+    flavour : str, optional
+        a key of :data:`FLAVOURS`.
+    n_before, n_residual, n_system : int, optional
+        modes before augmentation, residual vectors, system modes.
     """
     wr = F06Writer(out, flavour=flavour, title="SUPERELEMENT RUN", subcase=1, superelement=100)
     wr.banner()
@@ -594,14 +617,18 @@ def write_modes_f06(out: TextIO, omega2, generalized_mass, grid_ids, vectors, M0
 
     Parameters
     ----------
-    out : the text stream.
+    out : TextIO
+        the text stream.
     omega2, generalized_mass : (N,) eigenvalues (rad/s)^2 and generalised masses.
     grid_ids : (n,) grid ids; vectors : (N, n, 6) eigenvectors.
     M0 : (6, 6) GPWG rigid-body mass (deck units), optional.
     participation, effective_mass : MEFFMASS tables, optional.
-    reference_point : GPWG reference point.
-    rows_per_page : eigenvector rows per page.
-    flavour : a key of :data:`FLAVOURS`.
+    reference_point : int, optional
+        GPWG reference point.
+    rows_per_page : int or None, optional
+        eigenvector rows per page.
+    flavour : str, optional
+        a key of :data:`FLAVOURS`.
     """
     wr = F06Writer(out, flavour=flavour)
     wr.banner()
@@ -626,13 +653,17 @@ def write_large_f06(path, target_mb: float = 100.0, n_grids: int = 2000, seed: i
     Parameters
     ----------
     path : the file (written atomically with :func:`mbs_io.atomic_path`).
-    target_mb : approximate size, MB.
-    n_grids : grids per vector.
-    seed : random seed of the values.
+    target_mb : float, optional
+        approximate size, MB.
+    n_grids : int, optional
+        grids per vector.
+    seed : int, optional
+        random seed of the values.
 
     Returns
     -------
-    dict with ``n_modes``, ``n_grids``, ``size_MB``.
+    dict
+        dict with ``n_modes``, ``n_grids``, ``size_MB``.
     """
     from pathlib import Path
 
@@ -663,7 +694,8 @@ def benchmark_large_f06(target_mb: float = 100.0, path=None) -> dict:
 
     Parameters
     ----------
-    target_mb : size of the file written (ignored when ``path`` exists).
+    target_mb : float, optional
+        size of the file written (ignored when ``path`` exists).
     path : an f06 to reuse (written there when missing); default a temporary file.
 
     Returns

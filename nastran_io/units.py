@@ -23,10 +23,14 @@ class NastranUnits:
 
     Attributes
     ----------
-    name : label, e.g. ``"mm-t-s"``.
-    length_m : one length unit in metres.
-    mass_kg : one consistent mass unit (deck mass x WTMASS) in kilograms.
-    time_s : one time unit in seconds.
+    name : str
+        label, e.g. ``"mm-t-s"``.
+    length_m : float
+        one length unit in metres.
+    mass_kg : float
+        one consistent mass unit (deck mass x WTMASS) in kilograms.
+    time_s : float
+        one time unit in seconds.
     """
 
     name: str

@@ -34,8 +34,10 @@ class RigidLink:
 
     Attributes
     ----------
-    master : index of a 6-DOF node.
-    slaves : (s,) node indices (3- or 6-DOF) whose translations are ``u_m + theta_m x (x_s - x_m)``
+    master : int
+        index of a 6-DOF node.
+    slaves : tuple of int
+        (s,) node indices (3- or 6-DOF) whose translations are ``u_m + theta_m x (x_s - x_m)``
         and, for 6-DOF slaves, whose rotations equal ``theta_m``.
     """
 
@@ -49,14 +51,22 @@ class FEModel:
 
     Attributes
     ----------
-    nodes_m : (n, 3) node coordinates, m.
-    node_ndof : (n,) 3 or 6 DOFs per node.
-    K : (ndof, ndof) csr stiffness, SI.
-    M : (ndof, ndof) csr mass, SI.
-    links : rigid links.
-    triangles : (t, 3) surface triangles (node indices) for display.
-    edges : (e, 2) line elements (node indices) for display.
-    description : what the model is (mesh, elements), reported with results.
+    nodes_m : ndarray, shape (n, 3)
+        node coordinates, m.
+    node_ndof : ndarray, shape (n,)
+        3 or 6 DOFs per node.
+    K : scipy.sparse.csr_matrix
+        (ndof, ndof) csr stiffness, SI.
+    M : scipy.sparse.csr_matrix
+        (ndof, ndof) csr mass, SI.
+    links : tuple of RigidLink
+        rigid links.
+    triangles : ndarray, shape (t, 3)
+        surface triangles (node indices) for display.
+    edges : ndarray, shape (e, 2)
+        line elements (node indices) for display.
+    description : str
+        what the model is (mesh, elements), reported with results.
     """
 
     nodes_m: np.ndarray
@@ -115,8 +125,10 @@ class FEModel:
 
         Returns
         -------
-        T : (ndof, n_ind) csr with ``u = T q``.
-        independent : (n_ind,) physical DOF index of each column of T.
+        T : scipy.sparse.csr_matrix
+            (ndof, n_ind) csr with ``u = T q``.
+        independent : ndarray, shape (n_ind,)
+            physical DOF index of each column of T.
         """
         nd = self.n_dof
         off = self.offsets

@@ -46,11 +46,15 @@ class ModeShapes:
 
     Attributes
     ----------
-    nodes_m : (n, 3) node coordinates in the appendage frame Ra, origin at P, m.
-    phi : (N, n, 3) translational mode shapes of the N cantilever modes, mass-normalised
+    nodes_m : ndarray, shape (n, 3)
+        node coordinates in the appendage frame Ra, origin at P, m.
+    phi : ndarray, shape (N, n, 3)
+        translational mode shapes of the N cantilever modes, mass-normalised
         (with the model's mass: phi_i^T M phi_i = 1, kg^-1/2).
-    triangles : (t, 3) int, surface triangles (node indices), may be empty.
-    edges : (e, 2) int, line elements (node indices), may be empty.
+    triangles : ndarray, shape (t, 3)
+        int, surface triangles (node indices), may be empty.
+    edges : ndarray, shape (e, 2)
+        int, line elements (node indices), may be empty.
     """
 
     nodes_m: np.ndarray
@@ -81,15 +85,23 @@ class CantileverHybridModel:
 
     Attributes
     ----------
-    name : appendage name, used in every error message.
-    D_P : (6, 6) rigid-body mass matrix of the appendage at P in Ra, [kg, kg m, kg m^2]:
+    name : str
+        appendage name, used in every error message.
+    D_P : ndarray, shape (6, 6)
+        rigid-body mass matrix of the appendage at P in Ra, [kg, kg m, kg m^2]:
         ``[[m I, -m skew(PG)], [m skew(PG), J_P]]``.
-    L_P : (6, N) modal participation factors at P (``Phi^T M R_P`` transposed), [kg^1/2, kg^1/2 m].
-    omega_rad_s : (N,) cantilever pulsations, rad/s, > 0.
-    zeta : (N,) modal damping ratios in [0, 1).
-    source : where the data came from (file, mesh, typed in).
-    assumptions : statements the model rests on (reported with results).
-    shapes : optional mode shapes on geometry.
+    L_P : ndarray, shape (6, N)
+        modal participation factors at P (``Phi^T M R_P`` transposed), [kg^1/2, kg^1/2 m].
+    omega_rad_s : ndarray, shape (N,)
+        cantilever pulsations, rad/s, > 0.
+    zeta : ndarray, shape (N,)
+        modal damping ratios in [0, 1).
+    source : str
+        where the data came from (file, mesh, typed in).
+    assumptions : tuple of str
+        statements the model rests on (reported with results).
+    shapes : ModeShapes or None
+        optional mode shapes on geometry.
     """
 
     name: str

@@ -103,7 +103,8 @@ def load_run(f06, bdf=None) -> NastranRun:
 
     Returns
     -------
-    NastranRun with ``deck`` None when there is neither a deck nor a bulk echo.
+    NastranRun
+        NastranRun with ``deck`` None when there is neither a deck nor a bulk echo.
     """
     result = read_f06(f06)
     if bdf is not None:
@@ -172,11 +173,13 @@ def run_constraints(run: NastranRun) -> tuple[dict[int, str], dict[int, str]] | 
 
     Parameters
     ----------
-    run : the parsed run (:func:`load_run`).
+    run : NastranRun
+        the parsed run (:func:`load_run`).
 
     Returns
     -------
-    (spc, suport) dicts of sorted component digits, or None.
+    tuple[dict[int, str], dict[int, str]] or None
+        (spc, suport) dicts of sorted component digits, or None.
     """
     if run.deck is None or run.params_only:
         return None
@@ -193,15 +196,21 @@ def check_interface(run: NastranRun, P: int, meff_ref: int | None, require: bool
 
     Parameters
     ----------
-    run : the parsed run (:func:`load_run`).
-    P : the interface grid (0: the basic origin).
-    meff_ref : the MEFFMASS reference point, or None.
-    require : refuse an interface the run does not clamp (else a ``WARNING:`` note).
-    notes : the list the statements are appended to.
+    run : NastranRun
+        the parsed run (:func:`load_run`).
+    P : int
+        the interface grid (0: the basic origin).
+    meff_ref : int or None
+        the MEFFMASS reference point, or None.
+    require : bool
+        refuse an interface the run does not clamp (else a ``WARNING:`` note).
+    notes : list[str]
+        the list the statements are appended to.
 
     Returns
     -------
-    None; what was found (clamped, constrained elsewhere, unknown) is appended to ``notes``.
+    None
+        None; what was found (clamped, constrained elsewhere, unknown) is appended to ``notes``.
 
     Raises
     ------
@@ -503,18 +512,26 @@ def hybrid_from_nastran(
     Parameters
     ----------
     f06 : the run's f06 file.
-    interface_grid : grid id of the interface point P (clamped in the run).
-    units : the run's unit system (:class:`NastranUnits` or a preset name, e.g. ``"mm-t-s"``).
+    interface_grid : int
+        grid id of the interface point P (clamped in the run).
+    units : NastranUnits or str
+        the run's unit system (:class:`NastranUnits` or a preset name, e.g. ``"mm-t-s"``).
     zeta : modal damping ratio, scalar or (N,).
     bdf : the deck (geometry, constraints, WTMASS, GRDPNT location, lumped mass); default the f06 echo.
     punch : a punch file with a DMIG mass matrix (``mass_matrix``, default MAAX) for L_P.
-    n_modes : number of modes kept (default: every MEFFMASS mode; without MEFFMASS the leading
+    n_modes : int or None, optional
+        number of modes kept (default: every MEFFMASS mode; without MEFFMASS the leading
         modes with printed eigenvectors, or all modes of the subcase when no eigenvector is printed).
-    subcase : subcase id (default: the last one of the residual structure).
-    wtmass : PARAM WTMASS when neither the deck nor the f06 echo gives it.
-    name : appendage name (default the f06 file stem).
-    with_shapes : attach mode shapes on the grid geometry when a deck and eigenvectors are available.
-    require_clamped_interface : refuse a run whose constraints do not clamp the interface grid
+    subcase : int or None, optional
+        subcase id (default: the last one of the residual structure).
+    wtmass : float or None, optional
+        PARAM WTMASS when neither the deck nor the f06 echo gives it.
+    name : str or None, optional
+        appendage name (default the f06 file stem).
+    with_shapes : bool, optional
+        attach mode shapes on the grid geometry when a deck and eigenvectors are available.
+    require_clamped_interface : bool, optional
+        refuse a run whose constraints do not clamp the interface grid
         (False: build it anyway, with a ``WARNING:`` assumption).
     interface_mass : (M, I11, I22, I33) in deck units (multiplied by WTMASS, like a CONM2): a
         mass and inertias about the interface grid along the basic axes added to D_P, as a
@@ -675,14 +692,19 @@ def mode_shapes_from_nastran(run: NastranRun, *, interface_grid: int, units: Nas
 
     Parameters
     ----------
-    run : the parsed run (:func:`load_run`), with a deck or a bulk echo.
-    interface_grid : grid id of the interface point P (origin of the node positions).
-    units : the run's unit system.
-    n_modes, subcase : as in :func:`hybrid_from_nastran`.
+    run : NastranRun
+        the parsed run (:func:`load_run`), with a deck or a bulk echo.
+    interface_grid : int
+        grid id of the interface point P (origin of the node positions).
+    units : NastranUnits or str
+        the run's unit system.
+    n_modes, subcase : int or None, optional
+        as in :func:`hybrid_from_nastran`.
 
     Returns
     -------
-    ModeShapes: nodes (n, 3) m from P, phi (N, n, 3), triangles, edges.
+    ModeShapes
+        ModeShapes: nodes (n, 3) m from P, phi (N, n, 3), triangles, edges.
     """
     u = NastranUnits.preset(units) if isinstance(units, str) else units
     if run.deck is None:
@@ -729,13 +751,16 @@ def hybrid_from_source(name: str, source: NastranAppendageSource | dict, base_di
 
     Parameters
     ----------
-    name : appendage name (the model's name).
-    source : the table, validated or as a dict (validated here; extra keys refused).
+    name : str
+        appendage name (the model's name).
+    source : NastranAppendageSource or dict
+        the table, validated or as a dict (validated here; extra keys refused).
     base_dir : directory of the scenario file (default: the working directory).
 
     Returns
     -------
-    CantileverHybridModel, as :func:`hybrid_from_nastran`.
+    CantileverHybridModel
+        CantileverHybridModel, as :func:`hybrid_from_nastran`.
     """
     src = source if isinstance(source, NastranAppendageSource) else NastranAppendageSource.model_validate(source)
     base = Path(base_dir) if base_dir is not None else Path.cwd()
@@ -769,12 +794,17 @@ class DeckRebuild:
 
     Attributes
     ----------
-    K, M : (d, d) csr stiffness (N/m, N, N m blocks) and mass on the kept DOFs.
-    dofs : (d, 2) int, what each kept DOF is: (grid id, component 1..6) for grid DOFs, and
+    K, M : scipy.sparse.csr_matrix
+        (d, d) csr stiffness (N/m, N, N m blocks) and mass on the kept DOFs.
+    dofs : ndarray, shape (d, 2)
+        int, what each kept DOF is: (grid id, component 1..6) for grid DOFs, and
         (-1 - node index, 1..3) for translations of solid nodes (:attr:`mesh`).
-    mesh : the solid mesh of a plate rebuild (``None`` for a frame).
-    expand : (3 n_nodes, d) csr, the kept DOFs to the solid's nodal DOFs (``None`` for a frame).
-    assumptions : how the deck was mapped (elements, mass model, constraints, units).
+    mesh : SolidMesh or None
+        the solid mesh of a plate rebuild (``None`` for a frame).
+    expand : scipy.sparse.csr_matrix or None
+        (3 n_nodes, d) csr, the kept DOFs to the solid's nodal DOFs (``None`` for a frame).
+    assumptions : tuple of str
+        how the deck was mapped (elements, mass model, constraints, units).
     """
 
     K: sp.csr_matrix
@@ -835,13 +865,16 @@ def spc_components(deck: BdfModel, spc_set: int | None = None) -> dict[int, str]
 
     Parameters
     ----------
-    deck : the deck.
-    spc_set : the SPC set id (default: the case control's ``SPC = n``; with no such line,
+    deck : BdfModel
+        the deck.
+    spc_set : int or None, optional
+        the SPC set id (default: the case control's ``SPC = n``; with no such line,
         the only set of the deck; several sets and no choice is an error).
 
     Returns
     -------
-    {grid id: sorted digits, e.g. "12345"}; grids without constraint are absent.
+    dict[int, str]
+        {grid id: sorted digits, e.g. "12345"}; grids without constraint are absent.
     """
     sets = sorted({c.sid for c in deck.constraints if c.type in ("SPC", "SPC1")})
     sid = spc_set if spc_set is not None else _case_spc_set(deck)
@@ -900,13 +933,17 @@ def frame_from_deck(deck: BdfModel, units: NastranUnits | str, *, spc_set: int |
 
     Parameters
     ----------
-    deck : the deck (``read_bdf``).
-    units : the deck's units (:class:`NastranUnits` or preset name).
-    spc_set : SPC set id (default: the case control's).
+    deck : BdfModel
+        the deck (``read_bdf``).
+    units : NastranUnits or str
+        the deck's units (:class:`NastranUnits` or preset name).
+    spc_set : int or None, optional
+        SPC set id (default: the case control's).
 
     Returns
     -------
-    DeckRebuild with 6 DOF a grid.
+    DeckRebuild
+        DeckRebuild with 6 DOF a grid.
 
     Raises
     ------
@@ -1009,10 +1046,14 @@ def plate_solid_from_deck(deck: BdfModel, units: NastranUnits | str, *, maxh_m: 
 
     Parameters
     ----------
-    deck : the deck (flat plate of CQUAD4 / CTRIA3 with PSHELL, MAT1).
-    units : the deck's units.
-    maxh_m : largest element size passed to netgen, m.
-    spc_set : SPC set id (default: the case control's).
+    deck : BdfModel
+        the deck (flat plate of CQUAD4 / CTRIA3 with PSHELL, MAT1).
+    units : NastranUnits or str
+        the deck's units.
+    maxh_m : float
+        largest element size passed to netgen, m.
+    spc_set : int or None, optional
+        SPC set id (default: the case control's).
 
     Returns
     -------

@@ -147,7 +147,8 @@ def parse_structure(table: dict) -> WingStructure | AntennaStructure:
 
     Parameters
     ----------
-    table : mapping with ``kind = "wing"`` or ``"antenna"`` and any fields of the parameter set.
+    table : dict
+        mapping with ``kind = "wing"`` or ``"antenna"`` and any fields of the parameter set.
 
     Returns
     -------
@@ -162,11 +163,13 @@ def default_structure(name: str) -> WingStructure | AntennaStructure:
 
     Parameters
     ----------
-    name : ``"north_wing"``, ``"south_wing"`` or ``"antenna"``.
+    name : str
+        ``"north_wing"``, ``"south_wing"`` or ``"antenna"``.
 
     Returns
     -------
-    WingStructure or AntennaStructure with the reference-case values.
+    WingStructure or AntennaStructure
+        WingStructure or AntennaStructure with the reference-case values.
     """
     if name not in APPENDAGE_NAMES:
         raise StructuresInputError(f"appendage name {name!r} is not a reference-case appendage {APPENDAGE_NAMES}")
@@ -179,10 +182,14 @@ class AppendageStructure:
 
     Attributes
     ----------
-    hybrid : the cantilever hybrid model at P (frame Ra).
-    n_nodes : number of FE nodes.
-    n_dof : number of physical FE DOFs (before rigid links and the clamp).
-    mesh : description of the mesh and elements.
+    hybrid : CantileverHybridModel
+        the cantilever hybrid model at P (frame Ra).
+    n_nodes : int
+        number of FE nodes.
+    n_dof : int
+        number of physical FE DOFs (before rigid links and the clamp).
+    mesh : str
+        description of the mesh and elements.
     """
 
     hybrid: CantileverHybridModel
@@ -227,13 +234,17 @@ def wing_fe_model(p: WingStructure, use_cache: bool = True) -> tuple[FEModel, in
 
     Parameters
     ----------
-    p : wing parameters.
-    use_cache : read/write meshes in the disk cache.
+    p : WingStructure
+        wing parameters.
+    use_cache : bool, optional
+        read/write meshes in the disk cache.
 
     Returns
     -------
-    model : FEModel (frame beams for the yoke; quadratic tetrahedra or beams for the panels).
-    interface_node : the 6-DOF node at P = (0, 0, 0).
+    model : FEModel
+        FEModel (frame beams for the yoke; quadratic tetrahedra or beams for the panels).
+    interface_node : int
+        the 6-DOF node at P = (0, 0, 0).
     """
     b = FEModelBuilder()
     ny = p.yoke_elements
@@ -309,8 +320,10 @@ def wing_solid_mesh(p: WingStructure, use_cache: bool = True):
 
     Parameters
     ----------
-    p : wing parameters (``mesh_size_m``, panel geometry and material are used).
-    use_cache : read/write the mesh in the disk cache.
+    p : WingStructure
+        wing parameters (``mesh_size_m``, panel geometry and material are used).
+    use_cache : bool, optional
+        read/write the mesh in the disk cache.
 
     Returns
     -------
@@ -325,12 +338,15 @@ def wing_panel_meshes(p: WingStructure, use_cache: bool = True) -> list:
 
     Parameters
     ----------
-    p : wing parameters.
-    use_cache : read/write the meshes in the disk cache.
+    p : WingStructure
+        wing parameters.
+    use_cache : bool, optional
+        read/write the meshes in the disk cache.
 
     Returns
     -------
-    list of structures.solid.SolidMesh, root panel first, in Ra.
+    list
+        list of structures.solid.SolidMesh, root panel first, in Ra.
     """
     ends = [p.yoke_length_m + k * p.panel_span_m for k in range(p.n_panels + 1)]
     return [_solid([bx], p.mesh_size_m, use_cache) for bx in _panel_boxes(p, ends)]
@@ -394,12 +410,15 @@ def antenna_fe_model(p: AntennaStructure) -> tuple[FEModel, int]:
 
     Parameters
     ----------
-    p : antenna parameters.
+    p : AntennaStructure
+        antenna parameters.
 
     Returns
     -------
-    model : FEModel (frame beams and the reflector's lumped mass).
-    interface_node : the 6-DOF node at P = (0, 0, 0).
+    model : FEModel
+        FEModel (frame beams and the reflector's lumped mass).
+    interface_node : int
+        the 6-DOF node at P = (0, 0, 0).
     """
     b = FEModelBuilder()
     n = p.boom_elements
@@ -440,13 +459,17 @@ def build_appendage(name: str, params: WingStructure | AntennaStructure | None =
 
     Parameters
     ----------
-    name : appendage name (any; ``"north_wing"``, ``"south_wing"``, ``"antenna"`` have defaults).
-    params : the parameter set (``None``: the reference case's values for ``name``).
-    use_cache : read and write the on-disk cache.
+    name : str
+        appendage name (any; ``"north_wing"``, ``"south_wing"``, ``"antenna"`` have defaults).
+    params : WingStructure or AntennaStructure or None, optional
+        the parameter set (``None``: the reference case's values for ``name``).
+    use_cache : bool, optional
+        read and write the on-disk cache.
 
     Returns
     -------
-    AppendageStructure with the cantilever hybrid model at P, in Ra.
+    AppendageStructure
+        AppendageStructure with the cantilever hybrid model at P, in Ra.
     """
     if params is None:
         params = default_structure(name)
@@ -512,9 +535,12 @@ def hybrid_from_table(name: str, table: dict, use_cache: bool = True) -> Cantile
 
     Parameters
     ----------
-    name : appendage name (carried into the model).
-    table : the ``[appendages.NAME.structure]`` mapping (``kind = "wing"`` or ``"antenna"``).
-    use_cache : read/write the disk cache.
+    name : str
+        appendage name (carried into the model).
+    table : dict
+        the ``[appendages.NAME.structure]`` mapping (``kind = "wing"`` or ``"antenna"``).
+    use_cache : bool, optional
+        read/write the disk cache.
 
     Returns
     -------
@@ -529,12 +555,15 @@ def north_wing(params: WingStructure | None = None, use_cache: bool = True) -> C
 
     Parameters
     ----------
-    params : wing parameters (``None``: the reference case).
-    use_cache : read/write the disk cache.
+    params : WingStructure or None, optional
+        wing parameters (``None``: the reference case).
+    use_cache : bool, optional
+        read/write the disk cache.
 
     Returns
     -------
-    CantileverHybridModel named ``"north_wing"``.
+    CantileverHybridModel
+        CantileverHybridModel named ``"north_wing"``.
     """
     return build_appendage("north_wing", params, use_cache).hybrid
 
@@ -544,12 +573,15 @@ def south_wing(params: WingStructure | None = None, use_cache: bool = True) -> C
 
     Parameters
     ----------
-    params : wing parameters (``None``: the reference case).
-    use_cache : read/write the disk cache.
+    params : WingStructure or None, optional
+        wing parameters (``None``: the reference case).
+    use_cache : bool, optional
+        read/write the disk cache.
 
     Returns
     -------
-    CantileverHybridModel named ``"south_wing"``.
+    CantileverHybridModel
+        CantileverHybridModel named ``"south_wing"``.
     """
     return build_appendage("south_wing", params, use_cache).hybrid
 
@@ -559,12 +591,15 @@ def antenna(params: AntennaStructure | None = None, use_cache: bool = True) -> C
 
     Parameters
     ----------
-    params : antenna parameters (``None``: the reference case).
-    use_cache : read/write the disk cache.
+    params : AntennaStructure or None, optional
+        antenna parameters (``None``: the reference case).
+    use_cache : bool, optional
+        read/write the disk cache.
 
     Returns
     -------
-    CantileverHybridModel named ``"antenna"``.
+    CantileverHybridModel
+        CantileverHybridModel named ``"antenna"``.
     """
     return build_appendage("antenna", params, use_cache).hybrid
 
@@ -575,13 +610,17 @@ def reference_appendages(wing: WingStructure | None = None, antenna_params: Ante
 
     Parameters
     ----------
-    wing : wing parameters for both wings (``None``: the reference case).
-    antenna_params : antenna parameters (``None``: the reference case).
-    use_cache : read/write the disk cache.
+    wing : WingStructure or None, optional
+        wing parameters for both wings (``None``: the reference case).
+    antenna_params : AntennaStructure or None, optional
+        antenna parameters (``None``: the reference case).
+    use_cache : bool, optional
+        read/write the disk cache.
 
     Returns
     -------
-    dict ``{"north_wing", "south_wing", "antenna"} -> CantileverHybridModel``.
+    dict[str, CantileverHybridModel]
+        dict ``{"north_wing", "south_wing", "antenna"} -> CantileverHybridModel``.
     """
     w = build_appendage("north_wing", wing, use_cache)
     south = CantileverHybridModel("south_wing", w.hybrid.D_P, w.hybrid.L_P, w.hybrid.omega_rad_s, w.hybrid.zeta,

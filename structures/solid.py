@@ -39,9 +39,12 @@ class SolidMaterial:
 
     Attributes
     ----------
-    e_pa : Young's modulus, Pa (> 0).
-    nu : Poisson's ratio, in [0, 0.5).
-    rho_kg_m3 : density, kg/m^3 (> 0).
+    e_pa : float
+        Young's modulus, Pa (> 0).
+    nu : float
+        Poisson's ratio, in [0, 0.5).
+    rho_kg_m3 : float
+        density, kg/m^3 (> 0).
     """
 
     e_pa: float
@@ -61,9 +64,12 @@ class BoxRegion:
 
     Attributes
     ----------
-    name : region name (letters, digits, underscores).
-    min_m, max_m : (3,) opposite corners, m.
-    material : the region's material.
+    name : str
+        region name (letters, digits, underscores).
+    min_m, max_m : tuple[float, float, float]
+        (3,) opposite corners, m.
+    material : SolidMaterial
+        the region's material.
     """
 
     name: str
@@ -92,15 +98,24 @@ class SolidMesh:
 
     Attributes
     ----------
-    nodes_m : (n, 3) node coordinates (vertices, then edge midpoints), m.
-    K : (3n, 3n) csr stiffness, N/m.
-    M : (3n, 3n) csr consistent mass, kg.
-    triangles : (t, 3) boundary triangles (vertex node indices).
-    n_elements : number of tetrahedra.
-    n_vertices : number of mesh vertices (the first nodes).
-    maxh_m : the mesh size requested from netgen, m.
-    regions : region names.
-    description : one line saying what mesh this is.
+    nodes_m : ndarray, shape (n, 3)
+        node coordinates (vertices, then edge midpoints), m.
+    K : scipy.sparse.csr_matrix
+        (3n, 3n) csr stiffness, N/m.
+    M : scipy.sparse.csr_matrix
+        (3n, 3n) csr consistent mass, kg.
+    triangles : ndarray, shape (t, 3)
+        boundary triangles (vertex node indices).
+    n_elements : int
+        number of tetrahedra.
+    n_vertices : int
+        number of mesh vertices (the first nodes).
+    maxh_m : float
+        the mesh size requested from netgen, m.
+    regions : tuple of str
+        region names.
+    description : str
+        one line saying what mesh this is.
     """
 
     nodes_m: np.ndarray
@@ -140,11 +155,13 @@ def mesh_boxes(boxes, maxh_m: float) -> SolidMesh:
     Parameters
     ----------
     boxes : sequence of :class:`BoxRegion` (touching boxes share a conforming interface).
-    maxh_m : largest element size passed to netgen, m.
+    maxh_m : float
+        largest element size passed to netgen, m.
 
     Returns
     -------
     SolidMesh
+        SolidMesh
     """
     boxes = list(boxes)
     if not boxes:
@@ -239,7 +256,8 @@ def cholesky_solver(A: sp.spmatrix):
 
     Parameters
     ----------
-    A : (n, n) symmetric positive definite sparse matrix.
+    A : scipy.sparse.spmatrix
+        (n, n) symmetric positive definite sparse matrix.
 
     Returns
     -------
@@ -295,12 +313,15 @@ def mesh_flat_plate(facets_m, thickness_m, material, maxh_m: float, name: str = 
     thickness_m : plate thickness, m (> 0): a scalar, or (F,) one per facet.
     material : one :class:`SolidMaterial`, or a sequence of F (one per facet; facets with equal
         materials and thicknesses share a region).
-    maxh_m : largest element size passed to netgen, m.
-    name : region name; with several (thickness, material) pairs, regions ``{name}_{k}``.
+    maxh_m : float
+        largest element size passed to netgen, m.
+    name : str, optional
+        region name; with several (thickness, material) pairs, regions ``{name}_{k}``.
 
     Returns
     -------
-    SolidMesh; its ``description`` states the thickness range and the normal.
+    SolidMesh
+        SolidMesh; its ``description`` states the thickness range and the normal.
 
     Raises
     ------

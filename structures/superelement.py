@@ -44,12 +44,16 @@ class TwoPortSuperElement:
 
     Attributes
     ----------
-    name : body name.
+    name : str
+        body name.
     parent_m, child_m : (3,) coordinates of the ports P and C, m (``child_m`` None: a one-port
         end body of a chain).
-    K, M : (6 n_ports + N) square reduced stiffness and mass on ``[u_P (6), u_C (6), eta (N)]``.
-    omega_rad_s : (N,) pulsations of the fixed-interface modes (both ports clamped), rad/s.
-    description : what was reduced.
+    K, M : ndarray
+        (6 n_ports + N) square reduced stiffness and mass on ``[u_P (6), u_C (6), eta (N)]``.
+    omega_rad_s : ndarray, shape (N,)
+        pulsations of the fixed-interface modes (both ports clamped), rad/s.
+    description : str
+        what was reduced.
     """
 
     name: str
@@ -82,15 +86,19 @@ def craig_bampton(model: FEModel, parent_node: int, child_node: int | None, n_mo
 
     Parameters
     ----------
-    model : the body's FE model (its rigid links are eliminated).
+    model : FEModel
+        the body's FE model (its rigid links are eliminated).
     parent_node, child_node : 6-DOF port nodes (rigid-link masters or beam nodes); ``child_node``
         None for the free end body of a chain (one port).
-    n_modes : number of fixed-interface modes kept (>= 1).
-    name : body name.
+    n_modes : int
+        number of fixed-interface modes kept (>= 1).
+    name : str
+        body name.
 
     Returns
     -------
     TwoPortSuperElement
+        TwoPortSuperElement
     """
     ports = (parent_node,) if child_node is None else (parent_node, child_node)
     nb = 6 * len(ports)
@@ -186,7 +194,8 @@ def assemble_chain(bodies, joints) -> tuple[np.ndarray, np.ndarray]:
 
     Returns
     -------
-    K, M : assembled stiffness and mass on the free DOFs (parent port of body 0 removed).
+    tuple[ndarray, ndarray]
+        K, M : assembled stiffness and mass on the free DOFs (parent port of body 0 removed).
     """
     K, M, _, _ = _assemble(bodies, joints)
     free = np.arange(6, K.shape[0])
@@ -204,14 +213,18 @@ def chain_hybrid(bodies, joints, name: str, zeta: float, n_modes: int,
     Parameters
     ----------
     bodies, joints : as in :func:`assemble_chain`.
-    name : appendage name.
-    zeta : modal damping ratio of every mode.
-    n_modes : number of cantilever modes kept.
+    name : str
+        appendage name.
+    zeta : float
+        modal damping ratio of every mode.
+    n_modes : int
+        number of cantilever modes kept.
     source, assumptions : carried into the model.
 
     Returns
     -------
-    CantileverHybridModel (no mode shapes), coordinates relative to P.
+    CantileverHybridModel
+        CantileverHybridModel (no mode shapes), coordinates relative to P.
     """
     K, M, maps, ports = _assemble(bodies, joints)
     P = np.asarray(bodies[0].parent_m, float)
@@ -238,11 +251,13 @@ def chain_modes(bodies, joints, n_modes: int) -> np.ndarray:
     Parameters
     ----------
     bodies, joints : as in :func:`assemble_chain`.
-    n_modes : number of pulsations.
+    n_modes : int
+        number of pulsations.
 
     Returns
     -------
-    (n_modes,) pulsations, rad/s (dense generalised eigen-solution).
+    ndarray, shape (n_modes,)
+        pulsations, rad/s (dense generalised eigen-solution).
     """
     K, M = assemble_chain(bodies, joints)
     w2 = la.eigh(K, M, eigvals_only=True, subset_by_index=[0, min(n_modes, K.shape[0]) - 1])
@@ -256,7 +271,8 @@ def wing_chain(p, n_modes_per_body: int = 20, use_cache: bool = True):
     ----------
     p : :class:`structures.reference.WingStructure` with ``hinge_stiffness_Nm_rad`` set and
         ``model = "solid"``.
-    n_modes_per_body : fixed-interface modes kept per body.
+    n_modes_per_body : int, optional
+        fixed-interface modes kept per body.
 
     Returns
     -------

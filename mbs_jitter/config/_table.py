@@ -196,10 +196,14 @@ def validation_messages(exc: ValidationError, *, where: str, text: str | None = 
 
     Parameters
     ----------
-    exc : the validation error.
-    where : the file (or ``"command line"``) the values came from.
-    text : the file's TOML text, to find each key's line (:func:`mbs_io.toml_key_line`).
-    prefix : the key path of the validated table in the file, e.g. ``("campaign",)``.
+    exc : ValidationError
+        the validation error.
+    where : str
+        the file (or ``"command line"``) the values came from.
+    text : str or None, optional
+        the file's TOML text, to find each key's line (:func:`mbs_io.toml_key_line`).
+    prefix : tuple of str, optional
+        the key path of the validated table in the file, e.g. ``("campaign",)``.
 
     Returns
     -------

@@ -235,8 +235,10 @@ def make_config(values: dict[str, Any], where: str = "parameters") -> SadmConfig
 
     Parameters
     ----------
-    values : field name -> value.
-    where : where the values come from, for the message (e.g. ``"command line"``).
+    values : dict[str, object]
+        field name -> value.
+    where : str, optional
+        where the values come from, for the message (e.g. ``"command line"``).
 
     Raises
     ------

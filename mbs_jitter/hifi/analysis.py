@@ -60,9 +60,11 @@ def budget_reference(sc: Spacecraft, sadm, aocs, budget, *, duration_s: float, s
 
     Parameters
     ----------
-    sc : the spacecraft of the run (same modes; without ``J_Gear``, the budget adds it).
+    sc : Spacecraft
+        the spacecraft of the run (same modes; without ``J_Gear``, the budget adds it).
     sadm, aocs, budget : the scenario's tables (:mod:`mbs_jitter.config.budget`).
-    duration_s, settle_s, dt_s : the run's length, settling time and structure step, s.
+    duration_s, settle_s, dt_s : float
+        the run's length, settling time and structure step, s.
     """
     t, los = budget_record(sc, sadm, aocs, budget, duration_s=duration_s, settle_s=settle_s, dt_s=dt_s)
     return pointing_summary(t, los, settle_s=settle_s, window_s=budget.window_s, convention=budget.convention,
@@ -75,10 +77,14 @@ class PointingSummary:
 
     Attributes
     ----------
-    ape_max_rad, rpe_max_rad : per axis, the largest absolute value, rad.
-    ape_rms_rad, rpe_rms_rad : per axis, RMS, rad.
-    settle_s, window_s : the metric parameters, s.
-    label : what line of sight this is.
+    ape_max_rad, rpe_max_rad : dict
+        per axis, the largest absolute value, rad.
+    ape_rms_rad, rpe_rms_rad : dict
+        per axis, RMS, rad.
+    settle_s, window_s : float
+        the metric parameters, s.
+    label : str
+        what line of sight this is.
     """
 
     ape_max_rad: dict
@@ -114,13 +120,16 @@ def linear_reference(sc: Spacecraft, dataset, pd: PDAttitudeControl = REFERENCE_
 
     Parameters
     ----------
-    sc : the spacecraft of the run, with ``J_Gear`` (see :func:`with_gear_inertia`).
+    sc : Spacecraft
+        the spacecraft of the run, with ``J_Gear`` (see :func:`with_gear_inertia`).
     dataset : the run's dataset (``time``, ``torque_sadm``, ``torque_sadm_hub``).
-    pd : the attitude law of the run.
+    pd : PDAttitudeControl, optional
+        the attitude law of the run.
 
     Returns
     -------
-    (n, 2) attitude about x_b and y_b of the linear model, rad, on the run's time grid.
+    ndarray, shape (n, 2)
+        attitude about x_b and y_b of the linear model, rad, on the run's time grid.
     """
     G = linear.inverse_model(sc)
     joints = [a.name for a in sc.joints]
@@ -187,10 +196,13 @@ def replay_reference(sc: Spacecraft, dataset, pd: PDAttitudeControl, pd_every: i
 
     Parameters
     ----------
-    sc : the spacecraft at the tilt of the replay, with ``J_Gear`` (see :func:`with_gear_inertia`).
+    sc : Spacecraft
+        the spacecraft at the tilt of the replay, with ``J_Gear`` (see :func:`with_gear_inertia`).
     dataset : the run's dataset (``time``, ``torque_sadm``, ``torque_sadm_hub``).
-    pd : the run's attitude law; pd_every : its sampling in steps (>= 1).
-    gains_from : the spacecraft whose total static inertia gave the run's PD gains (default ``sc``).
+    pd : PDAttitudeControl
+        the run's attitude law; pd_every : its sampling in steps (>= 1).
+    gains_from : Spacecraft or None, optional
+        the spacecraft whose total static inertia gave the run's PD gains (default ``sc``).
     """
     from mbs_jitter.hifi._kernel import replay_loop
 

@@ -53,17 +53,28 @@ class ComparisonRow:
 
     Attributes
     ----------
-    tilt_deg : joint tilt of every revolute joint, deg.
-    freq_hz_exudyn, freq_hz_lft : (n,) first flexible frequencies of both models, Hz.
-    max_rel_freq_err : max relative difference of those frequencies.
-    max_rel_frf_err : max pointwise relative FRF difference over the compared channels.
-    frf_channels : the (input, output) pairs compared.
-    frequency_hz : (m,) FRF grid, Hz.
-    frf_exudyn, frf_lft : (m, n_channels) complex responses.
-    excluded_points : number of (frequency, channel) points excluded near zeros.
-    bodies : which path built the Exudyn model's flexible bodies (``hybrid`` or ``mesh``) and how.
-    max_rel_frf_err_attitude : max relative FRF difference over the channels to the hub attitude.
-    max_rel_frf_err_attitude_off_resonance : the attitude channels' difference relative to their local
+    tilt_deg : float
+        joint tilt of every revolute joint, deg.
+    freq_hz_exudyn, freq_hz_lft : ndarray, shape (n,)
+        first flexible frequencies of both models, Hz.
+    max_rel_freq_err : float
+        max relative difference of those frequencies.
+    max_rel_frf_err : float
+        max pointwise relative FRF difference over the compared channels.
+    frf_channels : tuple of tuple[str, str]
+        the (input, output) pairs compared.
+    frequency_hz : ndarray, shape (m,)
+        FRF grid, Hz.
+    frf_exudyn, frf_lft : ndarray, shape (m, n_channels)
+        complex responses.
+    excluded_points : int
+        number of (frequency, channel) points excluded near zeros.
+    bodies : str
+        which path built the Exudyn model's flexible bodies (``hybrid`` or ``mesh``) and how.
+    max_rel_frf_err_attitude : float
+        max relative FRF difference over the channels to the hub attitude.
+    max_rel_frf_err_attitude_off_resonance : float
+        the attitude channels' difference relative to their local
         level (largest value within +-``BAND_DECADES``), outside ``RESONANCE_BAND`` of every flexible
         frequency of either model.
     """
@@ -129,18 +140,24 @@ def compare_at_tilt(sc: Spacecraft, tilt_deg: float, *, f_min_hz: float = 0.01, 
 
     Parameters
     ----------
-    sc : the spacecraft (already truncated to the modes to compare).
-    tilt_deg : tilt of every revolute joint, deg.
+    sc : Spacecraft
+        the spacecraft (already truncated to the modes to compare).
+    tilt_deg : float
+        tilt of every revolute joint, deg.
     f_min_hz, f_max_hz, n_points : the log frequency grid of the FRF comparison.
-    n_freq : number of flexible frequencies compared.
+    n_freq : int, optional
+        number of flexible frequencies compared.
     bodies : optional appendage name -> FFRF invariants for the Exudyn side (the mesh path); the
         linear side is always ``sc``'s linear model.
-    bodies_label : what built the Exudyn side's bodies (copied into the row).
-    hub_torques : compare the responses to the hub torques ``T_x..T_z`` as well as to the drive torques.
+    bodies_label : str, optional
+        what built the Exudyn side's bodies (copied into the row).
+    hub_torques : bool, optional
+        compare the responses to the hub torques ``T_x..T_z`` as well as to the drive torques.
 
     Returns
     -------
     ComparisonRow
+        ComparisonRow
     """
     from mbs_jitter.hifi.linearize import linearize
     from mbs_jitter.hifi.exudyn_adapter import build_model

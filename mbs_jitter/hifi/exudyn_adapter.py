@@ -65,18 +65,23 @@ def ffrf_body_from_mesh(name: str, nodes_m, M, K, interface_nodes, n_modes: int,
 
     Parameters
     ----------
-    name : body (appendage) name.
+    name : str
+        body (appendage) name.
     nodes_m : (n, 3) node positions in the body frame, origin at the interface point, m.
     M, K : (3n, 3n) scipy.sparse mass and stiffness, node-major, kg and N/m.
     interface_nodes : node indices of the interface (the joint at P).
-    n_modes : number of fixed-interface modes kept.
-    zeta : modal damping ratio of every mode.
+    n_modes : int
+        number of fixed-interface modes kept.
+    zeta : float
+        modal damping ratio of every mode.
     triangles : optional (t, 3) surface triangles (output only).
-    assumptions : statements the mesh rests on (carried into the body's).
+    assumptions : sequence[str], optional
+        statements the mesh rests on (carried into the body's).
 
     Returns
     -------
-    FfrfInvariants with ``second_order_exact = True`` (every invariant Exudyn's).
+    FfrfInvariants
+        FfrfInvariants with ``second_order_exact = True`` (every invariant Exudyn's).
     """
     import scipy.sparse as sp
     from exudyn.FEM import FEMinterface, HCBstaticModeSelection, ObjectFFRFreducedOrderInterface
@@ -159,15 +164,24 @@ class BodyItems:
 
     Attributes
     ----------
-    name : appendage name.
-    node_rigid, node_modal : the floating frame's Euler-parameter node and the modal node.
-    obj : the FFRF body; marker : the rigid-node marker on the frame (loads).
-    joint : the revolute (or clamping) joint object.
-    torque_load : the drive torque load on the array (revolute joints) or None.
-    axis_b : (3,) joint axis in the hub frame Rb (zeros for a clamped appendage).
-    frame_hub : (3, 3) joint frame in Rb (revolute) or the mounting rotation.
-    frame_body : (3, 3) joint frame in the appendage frame Ra (revolute) or the identity.
-    invariants : the FFRF invariants the body was built from.
+    name : str
+        appendage name.
+    node_rigid, node_modal : int
+        the floating frame's Euler-parameter node and the modal node.
+    obj : int
+        the FFRF body; marker : the rigid-node marker on the frame (loads).
+    joint : int
+        the revolute (or clamping) joint object.
+    torque_load : int or None
+        the drive torque load on the array (revolute joints) or None.
+    axis_b : ndarray, shape (3,)
+        joint axis in the hub frame Rb (zeros for a clamped appendage).
+    frame_hub : ndarray, shape (3, 3)
+        joint frame in Rb (revolute) or the mounting rotation.
+    frame_body : ndarray, shape (3, 3)
+        joint frame in the appendage frame Ra (revolute) or the identity.
+    invariants : FfrfInvariants
+        the FFRF invariants the body was built from.
     """
 
     name: str
@@ -307,7 +321,8 @@ class HifiModel:
 
         Returns
         -------
-        (M, K, D, N): (nq, nq) matrices and (nz, nq) nullspace rows (``q = N^T z``), SI units.
+        tuple[ndarray, ndarray, ndarray, ndarray]
+            (M, K, D, N): (nq, nq) matrices and (nz, nq) nullspace rows (``q = N^T z``), SI units.
         """
         ss = exu.SimulationSettings()
         M, K, D, _C, N = self._mbs.ComputeLinearizedSystem(
@@ -353,19 +368,27 @@ class HifiModel:
 
         Parameters
         ----------
-        n_steps : number of steps; dt_s : step, s.
-        pre_step : called with the time, s, at the start of every step.
-        spectral_radius : spectral radius at infinity (None: Exudyn's default).
-        newton_rtol : relative tolerance of the Newton iterations (None: Exudyn's default); the
+        n_steps : int
+            number of steps; dt_s : step, s.
+        pre_step : callable
+            called with the time, s, at the start of every step.
+        spectral_radius : float or None, optional
+            spectral radius at infinity (None: Exudyn's default).
+        newton_rtol : float or None, optional
+            relative tolerance of the Newton iterations (None: Exudyn's default); the
             modified Newton method (Jacobian kept over steps) is used either way.
-        max_modified_newton_iterations : iterations of a step with the kept Jacobian before it is updated
+        max_modified_newton_iterations : int, optional
+            iterations of a step with the kept Jacobian before it is updated
             (``newton.maxModifiedNewtonIterations``; 0: as soon as one iteration does not converge, so the
             Jacobian follows the configuration; Exudyn's default is 8).
-        counts : optional dict filled with ``newton_iterations`` and ``jacobians`` (Jacobians computed) of the run.
-        trapezoidal : the implicit trapezoidal rule (Newmark, beta = 1/4, gamma = 1/2: the equations of motion
+        counts : dict or None, optional
+            optional dict filled with ``newton_iterations`` and ``jacobians`` (Jacobians computed) of the run.
+        trapezoidal : bool, optional
+            the implicit trapezoidal rule (Newmark, beta = 1/4, gamma = 1/2: the equations of motion
             hold at the end of every step, so the accelerations read are those of the model) instead of
             generalised-alpha (``spectral_radius`` is then unused).
-        timings : optional dict filled with Exudyn's own solver timers, s (keys of :data:`SOLVER_TIMERS`:
+        timings : dict or None, optional
+            optional dict filled with Exudyn's own solver timers, s (keys of :data:`SOLVER_TIMERS`:
             the mass matrix, the ODE2 right-hand side, the constraint reaction forces, the Newton
             increments, the Jacobians, the Python pre-step function, ``total``).
 
@@ -375,7 +398,8 @@ class HifiModel:
 
         Returns
         -------
-        The number of Newton iterations of the whole integration.
+        float
+            The number of Newton iterations of the whole integration.
 
         Raises
         ------
@@ -424,13 +448,16 @@ def build_model(sc: Spacecraft, *, bodies: Mapping[str, FfrfInvariants] | None =
 
     Parameters
     ----------
-    sc : the spacecraft (appendage modal models, joints and tilts).
-    bodies : optional FFRF invariants per appendage name (e.g. :func:`~mbs_jitter.hifi.ffrf.invariants_from_mesh`
+    sc : Spacecraft
+        the spacecraft (appendage modal models, joints and tilts).
+    bodies : mapping[str, FfrfInvariants] or None, optional
+        optional FFRF invariants per appendage name (e.g. :func:`~mbs_jitter.hifi.ffrf.invariants_from_mesh`
         of a solid mesh); the others are built from the appendage's hybrid model.
 
     Returns
     -------
     HifiModel
+        HifiModel
 
     Raises
     ------

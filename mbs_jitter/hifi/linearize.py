@@ -35,15 +35,22 @@ class LinearizedHifi:
 
     Attributes
     ----------
-    system : python-control StateSpace; inputs ``T_x, T_y, T_z, Cm_<joint>``; outputs
+    system : object
+        python-control StateSpace; inputs ``T_x, T_y, T_z, Cm_<joint>``; outputs
         ``att_x..z`` [rad], ``rate_x..z`` [rad/s], ``theta_<joint>`` [rad], ``thetad_<joint>`` [rad/s].
-    M, D, K : (nz, nz) projected mass, damping and stiffness matrices.
-    frequencies_hz : ascending undamped eigenfrequencies above :data:`ZERO_FREQUENCY_HZ`, Hz.
-    n_zero : number of rigid-body / free-joint eigenvalues (below the threshold).
-    tilts_deg : joint name -> tilt of the linearisation point, deg.
-    joint_inertia_kg_m2 : (n_joints,) instantaneous inertia each joint sees, ``1 / (c M^-1 b)``
+    M, D, K : ndarray, shape (nz, nz)
+        projected mass, damping and stiffness matrices.
+    frequencies_hz : ndarray
+        ascending undamped eigenfrequencies above :data:`ZERO_FREQUENCY_HZ`, Hz.
+    n_zero : int
+        number of rigid-body / free-joint eigenvalues (below the threshold).
+    tilts_deg : dict
+        joint name -> tilt of the linearisation point, deg.
+    joint_inertia_kg_m2 : ndarray, shape (n_joints,)
+        instantaneous inertia each joint sees, ``1 / (c M^-1 b)``
         with ``b`` its torque's generalised force and ``c`` its angle's row (modes and hub free), kg m^2.
-    assumptions : statements the model rests on.
+    assumptions : tuple of str
+        statements the model rests on.
     """
 
     system: object
@@ -62,11 +69,13 @@ def linearize(model: HifiModel) -> LinearizedHifi:
 
     Parameters
     ----------
-    model : from :func:`mbs_jitter.hifi.exudyn_adapter.build_model`.
+    model : HifiModel
+        from :func:`mbs_jitter.hifi.exudyn_adapter.build_model`.
 
     Returns
     -------
     LinearizedHifi
+        LinearizedHifi
     """
     M, K, D, N = model.linearized_matrices(singular_values_tolerance=1e-12)
     nq = M.shape[0]

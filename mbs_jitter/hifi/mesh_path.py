@@ -51,10 +51,14 @@ class MeshBodies:
 
     Attributes
     ----------
-    bodies : appendage name -> FFRF invariants from the mesh (wings with a structure table).
-    hybrid : appendages that keep the hybrid-data body (no wing structure), with the reason.
-    n_modes : fixed-interface modes kept per mesh body.
-    description : per mesh body, the mesh it was reduced from.
+    bodies : dict
+        appendage name -> FFRF invariants from the mesh (wings with a structure table).
+    hybrid : dict
+        appendages that keep the hybrid-data body (no wing structure), with the reason.
+    n_modes : int
+        fixed-interface modes kept per mesh body.
+    description : dict
+        per mesh body, the mesh it was reduced from.
     """
 
     bodies: dict
@@ -85,15 +89,20 @@ def wing_body(name: str, params, n_modes: int, *, rod_maxh_m: float | None = Non
 
     Parameters
     ----------
-    name : appendage name.
+    name : str
+        appendage name.
     params : :class:`structures.reference.WingStructure`.
-    n_modes : fixed-interface modes kept.
-    rod_maxh_m : mesh size of the equivalent yoke rod, m (None: its side / ``ROD_ELEMENTS_ACROSS``).
-    use_cache : read and write the disk cache.
+    n_modes : int
+        fixed-interface modes kept.
+    rod_maxh_m : float or None, optional
+        mesh size of the equivalent yoke rod, m (None: its side / ``ROD_ELEMENTS_ACROSS``).
+    use_cache : bool, optional
+        read and write the disk cache.
 
     Returns
     -------
-    FfrfInvariants (every invariant Exudyn's, ``second_order_exact``).
+    FfrfInvariants
+        FfrfInvariants (every invariant Exudyn's, ``second_order_exact``).
     """
     from mbs_jitter.hifi.exudyn_adapter import exudyn_version, ffrf_body_from_mesh
 
@@ -143,13 +152,17 @@ def mesh_bodies(scenario, n_modes: int = 10, *, rod_maxh_m: float | None = None,
     Parameters
     ----------
     scenario : the validated :class:`~mbs_jitter.scenario.Scenario`.
-    n_modes : fixed-interface modes kept per wing.
-    rod_maxh_m : mesh size of the equivalent yoke rod, m (None: its side / ``ROD_ELEMENTS_ACROSS``).
-    use_cache : read and write the disk cache.
+    n_modes : int, optional
+        fixed-interface modes kept per wing.
+    rod_maxh_m : float or None, optional
+        mesh size of the equivalent yoke rod, m (None: its side / ``ROD_ELEMENTS_ACROSS``).
+    use_cache : bool, optional
+        read and write the disk cache.
 
     Returns
     -------
-    MeshBodies (an appendage with ``model_of`` shares its target's body, renamed).
+    MeshBodies
+        MeshBodies (an appendage with ``model_of`` shares its target's body, renamed).
     """
     from structures.reference import WingStructure
 
@@ -182,7 +195,8 @@ def run_model(sc, j_gear_kg_m2: float, bodies=None):
     Parameters
     ----------
     sc : the spacecraft (joints at the run's initial tilts).
-    j_gear_kg_m2 : gearbox output inertia about each drive axis, kg m^2 (``[sadm] j_gear_kg_m2``).
+    j_gear_kg_m2 : float
+        gearbox output inertia about each drive axis, kg m^2 (``[sadm] j_gear_kg_m2``).
     bodies : optional appendage name -> mesh-path FFRF invariants (None: the hybrid-data path).
 
     Returns

@@ -16,7 +16,8 @@ def plot_frf_overlay(row, max_channels: int = 4):
     Parameters
     ----------
     row : :class:`mbs_jitter.hifi.compare.ComparisonRow`.
-    max_channels : number of (input, output) channels drawn.
+    max_channels : int, optional
+        number of (input, output) channels drawn.
 
     Returns
     -------

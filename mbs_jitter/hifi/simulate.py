@@ -64,19 +64,28 @@ class HifiRunConfig:
 
     Attributes
     ----------
-    duration_s : simulated time, s (> 0).
-    dt_s : multibody step = SADM macro step, s (an integer multiple of the SADM fine step).
-    spectral_radius : generalised-alpha spectral radius at infinity (numerical damping), in [0, 1].
-    record_modes : record the modal coordinates of every appendage at every step.
-    pd_every : the PD is sampled every ``pd_every`` steps and held in between (digital PD at
+    duration_s : float
+        simulated time, s (> 0).
+    dt_s : float
+        multibody step = SADM macro step, s (an integer multiple of the SADM fine step).
+    spectral_radius : float
+        generalised-alpha spectral radius at infinity (numerical damping), in [0, 1].
+    record_modes : bool
+        record the modal coordinates of every appendage at every step.
+    pd_every : int
+        the PD is sampled every ``pd_every`` steps and held in between (digital PD at
         ``1 / (pd_every dt_s)``; 1: every step).
-    integrator : ``"generalized-alpha"`` (``spectral_radius``) or ``"trapezoidal"`` (Newmark 1/4, 1/2).
-    torque_lead : the torque loads set for step k are ``(1 + lead) L_k - lead L_{k-1}`` of the step's
+    integrator : str
+        ``"generalized-alpha"`` (``spectral_radius``) or ``"trapezoidal"`` (Newmark 1/4, 1/2).
+    torque_lead : float
+        the torque loads set for step k are ``(1 + lead) L_k - lead L_{k-1}`` of the step's
         loads ``L`` (SADM mean torques, reactions, PD); 0 (default): ``L_k`` held over the step.
-    newton_rtol : relative tolerance of the Newton iterations of each step. Default 1e-4 (Exudyn's
+    newton_rtol : float
+        relative tolerance of the Newton iterations of each step. Default 1e-4 (Exudyn's
         own default is 1e-8): measured on 12 s of the reference case, APE and RPE equal to those
         at 1e-10 within 0.05 % with 1.5 instead of 3 iterations a step (test).
-    max_modified_newton_iterations : modified Newton iterations of a step before Exudyn updates the Jacobian
+    max_modified_newton_iterations : int
+        modified Newton iterations of a step before Exudyn updates the Jacobian
         (``newton.maxModifiedNewtonIterations``). Default 0: the Jacobian is updated as soon as one iteration
         does not reach ``newton_rtol`` and then kept, so it follows the wings' rotation (measured on the
         reference case: 1.00 instead of 1.48 iterations a step over 20 s with 6 Jacobians, 1.05 instead of 2.55
@@ -120,16 +129,23 @@ class HifiRun:
 
     Attributes
     ----------
-    dataset : xarray.Dataset (see :func:`simulate`).
-    wall_s : wall-clock time of the integration loop, s.
-    wall_prestep_s : of which in the pre-step function (coordinate reads, the compiled exchange with the
+    dataset : object
+        xarray.Dataset (see :func:`simulate`).
+    wall_s : float
+        wall-clock time of the integration loop, s.
+    wall_prestep_s : float
+        of which in the pre-step function (coordinate reads, the compiled exchange with the
         SADM kernel, the torque loads), s: Exudyn's ``python`` timer.
-    cpu_s : the process's CPU time over the integration loop, s (what the run costs a core of its own;
+    cpu_s : float
+        the process's CPU time over the integration loop, s (what the run costs a core of its own;
         on a shared machine the wall time also counts the other jobs).
-    newton_per_step : mean number of Newton iterations per step.
-    solver_times_s : Exudyn's own solver timers over the run, s (``exudyn_adapter.SOLVER_TIMERS``: mass
+    newton_per_step : float
+        mean number of Newton iterations per step.
+    solver_times_s : dict
+        Exudyn's own solver timers over the run, s (``exudyn_adapter.SOLVER_TIMERS``: mass
         matrix, ODE2 right-hand side, reaction forces, ..., ``python`` the pre-step function, ``total``).
-    jacobians : number of Jacobians Exudyn computed and factorised over the run.
+    jacobians : int
+        number of Jacobians Exudyn computed and factorised over the run.
     """
 
     dataset: object
@@ -162,11 +178,16 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
 
     Parameters
     ----------
-    sc : the spacecraft (joints at their initial tilts).
-    cfg : run options.
-    sadm : the drive mechanism (``n_wings`` must equal the number of revolute joints).
-    pd : attitude control law (gains from the total static inertia, torque saturation).
-    model : an already built model of ``with_gear_inertia(sc, sadm.j_gear_kg_m2)`` (else built here).
+    sc : Spacecraft
+        the spacecraft (joints at their initial tilts).
+    cfg : HifiRunConfig
+        run options.
+    sadm : SadmConfig
+        the drive mechanism (``n_wings`` must equal the number of revolute joints).
+    pd : PDAttitudeControl, optional
+        attitude control law (gains from the total static inertia, torque saturation).
+    model : HifiModel or None, optional
+        an already built model of ``with_gear_inertia(sc, sadm.j_gear_kg_m2)`` (else built here).
     progress : optional callable ``progress(fraction)`` called about 100 times.
     stop : optional callable polled about 100 times; when it returns True the run ends there and
         the result holds what was computed (``dataset.attrs["complete"]`` = 0).
@@ -328,10 +349,13 @@ def torque_response(model: HifiModel, cm_N_m, duration_s: float, dt_s: float = 1
 
     Parameters
     ----------
-    model : the model (at rest at t = 0).
+    model : HifiModel
+        the model (at rest at t = 0).
     cm_N_m : (n_joints,) drive torque on each array, positive about its joint axis (reaction on the hub), N m.
-    duration_s : simulated time, s.
-    dt_s : step, s.
+    duration_s : float
+        simulated time, s.
+    dt_s : float, optional
+        step, s.
 
     Returns
     -------

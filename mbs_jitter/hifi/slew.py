@@ -51,31 +51,50 @@ class SlewRun:
 
     Attributes
     ----------
-    label : what run this is.
-    bodies : the path of the flexible bodies (``hybrid`` or ``mesh``).
-    omega_sa_deg_s : commanded output speed of the drives, deg/s.
-    duration_s, settle_s : run length and start of the metrics, s.
-    tilt_start_deg, tilt_end_deg : tilt of the first array at the start and end of the metrics, deg.
-    ape_max_rad, rpe_max_rad : the run's largest APE and RPE over x_b, y_b, rad.
-    budget_tilts_deg : tilts of the budget cases, deg.
-    ape_max_rad_budget, rpe_max_rad_budget : per budget tilt, rad.
-    ape_rel_diff_budget, rpe_rel_diff_budget : (run - envelope) / envelope, envelope = largest over the tilts.
-    real_time_factor : simulated over wall time of the Exudyn run.
-    dt_s : the run's multibody step, s.
-    convention : the RPE window convention of the figures above (the ``[budget]`` one,
+    label : str
+        what run this is.
+    bodies : str
+        the path of the flexible bodies (``hybrid`` or ``mesh``).
+    omega_sa_deg_s : float
+        commanded output speed of the drives, deg/s.
+    duration_s, settle_s : float
+        run length and start of the metrics, s.
+    tilt_start_deg, tilt_end_deg : float
+        tilt of the first array at the start and end of the metrics, deg.
+    ape_max_rad, rpe_max_rad : float
+        the run's largest APE and RPE over x_b, y_b, rad.
+    budget_tilts_deg : tuple of float
+        tilts of the budget cases, deg.
+    ape_max_rad_budget, rpe_max_rad_budget : tuple of float
+        per budget tilt, rad.
+    ape_rel_diff_budget, rpe_rel_diff_budget : float
+        (run - envelope) / envelope, envelope = largest over the tilts.
+    real_time_factor : float
+        simulated over wall time of the Exudyn run.
+    dt_s : float
+        the run's multibody step, s.
+    convention : str
+        the RPE window convention of the figures above (the ``[budget]`` one,
         :data:`mbs_jitter.pointing.DEFAULT_CONVENTION` by default).
-    rpe_max_rad_replay : per budget tilt, the RPE of the replay (:func:`~mbs_jitter.hifi.analysis.replay_reference`:
+    rpe_max_rad_replay : tuple of float
+        per budget tilt, the RPE of the replay (:func:`~mbs_jitter.hifi.analysis.replay_reference`:
         the budget's linear model at that fixed tilt driven by this run's own SADM torques, closed by the
         run's PD), rad.
-    rpe_rel_diff_replay : (run - replay envelope) / replay envelope: what the structure and the kinematics
+    rpe_rel_diff_replay : float
+        (run - replay envelope) / replay envelope: what the structure and the kinematics
         (the moving tilt, centripetal and Coriolis terms, second-order invariants) change.
-    rpe_rel_diff_coupling : (replay envelope - budget envelope) / budget envelope: what the SADM torques
+    rpe_rel_diff_coupling : float
+        (replay envelope - budget envelope) / budget envelope: what the SADM torques
         of the run differ by, i.e. the SADM coupling (co-simulation scheme and step).
-    rpe_by_convention : per convention (``convention`` and ``"centred"``, which cancels a linear drift),
+    rpe_by_convention : dict
+        per convention (``convention`` and ``"centred"``, which cancels a linear drift),
         the RPE of the run, the budget envelope and the replay envelope, rad.
-    explanation : the above in words, with the figures.
-    real_time_factor_cpu : simulated time over the process's CPU time of the Exudyn run.
-    torque_lead : the lead of the run's torque loads (``HifiRunConfig.torque_lead``).
+    explanation : str
+        the above in words, with the figures.
+    real_time_factor_cpu : float
+        simulated time over the process's CPU time of the Exudyn run.
+    torque_lead : float
+        the lead of the run's torque loads (``HifiRunConfig.torque_lead``).
     """
 
     label: str
@@ -117,18 +136,25 @@ def slew_run(sc, sadm, aocs, budget, *, omega_sa_deg_s: float, duration_s: float
     ----------
     sc : the spacecraft (already truncated to the modes kept), joints at the start tilt.
     sadm, aocs, budget : the scenario's tables.
-    omega_sa_deg_s : commanded output speed, deg/s (replaces ``sadm.omega_sa_deg_s``).
-    duration_s : run length, s.
+    omega_sa_deg_s : float
+        commanded output speed, deg/s (replaces ``sadm.omega_sa_deg_s``).
+    duration_s : float
+        run length, s.
     budget_tilts_deg : tilts of the linear budget cases (the tilts the run passes through), deg.
     bodies : mesh-path bodies (None: the hybrid-data path); bodies_label names the path.
-    settle_s : start of the metrics, s (None: half the run).
-    label : what run this is.
-    dt_s : multibody step of the Exudyn run, s (:data:`SLEW_DT_S`); the budget keeps its 1 ms.
-    torque_lead : lead of the run's torque loads (None: :func:`slew_torque_lead`; 0: held over the step).
+    settle_s : float or None, optional
+        start of the metrics, s (None: half the run).
+    label : str, optional
+        what run this is.
+    dt_s : float, optional
+        multibody step of the Exudyn run, s (:data:`SLEW_DT_S`); the budget keeps its 1 ms.
+    torque_lead : float or None, optional
+        lead of the run's torque loads (None: :func:`slew_torque_lead`; 0: held over the step).
 
     Returns
     -------
     SlewRun
+        SlewRun
     """
     from mbs_jitter.hifi.analysis import budget_record, pd_from_aocs, pointing_summary, replay_reference, with_gear_inertia
     from mbs_jitter.hifi.mesh_path import run_model

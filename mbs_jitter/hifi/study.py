@@ -44,16 +44,25 @@ class HifiStudy:
 
     Attributes
     ----------
-    comparison : one row per tilt.
-    run : the nonlinear run (None when ``duration_s`` is 0).
-    hifi, linear, fsm : pointing of the nonlinear line of sight, of the linear closed-loop
+    comparison : tuple of ComparisonRow
+        one row per tilt.
+    run : HifiRun or None
+        the nonlinear run (None when ``duration_s`` is 0).
+    hifi, linear, fsm : PointingSummary or None
+        pointing of the nonlinear line of sight, of the linear closed-loop
         reference (replayed SADM torques), and of the nonlinear line of sight corrected by the mirror.
-    budget : pointing of the linear jitter budget's closed loop for the same case.
-    linear_label : what the linear reference is.
-    fsm_los : (time (m,), corrected line of sight (m, 2)) or None.
-    assumptions : everything the figures rest on.
-    bodies : the path to the Exudyn model's flexible bodies (``hybrid`` or ``mesh``).
-    bodies_detail : which appendage took which body, and from what.
+    budget : PointingSummary or None
+        pointing of the linear jitter budget's closed loop for the same case.
+    linear_label : str
+        what the linear reference is.
+    fsm_los : tuple or None
+        (time (m,), corrected line of sight (m, 2)) or None.
+    assumptions : tuple of str
+        everything the figures rest on.
+    bodies : str
+        the path to the Exudyn model's flexible bodies (``hybrid`` or ``mesh``).
+    bodies_detail : str
+        which appendage took which body, and from what.
     """
 
     comparison: tuple[ComparisonRow, ...]
@@ -114,14 +123,19 @@ def hifi_study(sc: Spacecraft, sadm: SadmConfig, *, duration_s: float, tilts_deg
 
     Parameters
     ----------
-    sc : the scenario's spacecraft (joints at the run's initial tilt).
-    sadm : the drive mechanism.
-    duration_s : nonlinear run length, s (0: comparison only).
+    sc : Spacecraft
+        the scenario's spacecraft (joints at the run's initial tilt).
+    sadm : SadmConfig
+        the drive mechanism.
+    duration_s : float
+        nonlinear run length, s (0: comparison only).
     tilts_deg : tilts of the comparison, deg.
     aocs, budget : the scenario's ``[aocs]`` and ``[budget]`` tables (None: their reference values);
         the run's PD uses the ``[aocs]`` law, its metrics the ``[budget]`` window and convention.
-    n_wing_modes, n_fixed_modes : modes kept on revolute and on clamped appendages (None: all).
-    fsm_delay_s : camera delay of the mirror loop, s.
+    n_wing_modes, n_fixed_modes : int or None, optional
+        modes kept on revolute and on clamped appendages (None: all).
+    fsm_delay_s : float, optional
+        camera delay of the mirror loop, s.
     progress : optional callable(fraction) for the run.
     stop : optional callable polled during the run; True ends it early, and the figures are those
         of the part computed (its length sets the settling time and the budget case's length).

@@ -85,13 +85,20 @@ class Destabilising:
 
     Attributes
     ----------
-    scale : ``||delta||_inf`` of the perturbation (normalised parameters).
-    deltas : the normalised parameters.
-    values : the physical parameter values.
-    pole : the pole on (within ``pole_real_part`` of) the imaginary axis, rad/s.
-    frequency_hz : ``|Im(pole)| / 2 pi``.
-    pole_real_part : its real part (the check: ~0).
-    stable_inside : the system at ``(1 - 1e-6) scale`` in the same direction is stable.
+    scale : float
+        ``||delta||_inf`` of the perturbation (normalised parameters).
+    deltas : dict[str, float]
+        the normalised parameters.
+    values : dict[str, float]
+        the physical parameter values.
+    pole : complex
+        the pole on (within ``pole_real_part`` of) the imaginary axis, rad/s.
+    frequency_hz : float
+        ``|Im(pole)| / 2 pi``.
+    pole_real_part : float
+        its real part (the check: ~0).
+    stable_inside : bool
+        the system at ``(1 - 1e-6) scale`` in the same direction is stable.
     """
 
     scale: float
@@ -109,11 +116,16 @@ def smallest_destabilising(sys: UncertainSystem, *, fixed: Mapping[str, float] |
 
     Parameters
     ----------
-    sys : the uncertain closed loop (stable at the centre).
-    fixed : normalised values of parameters held fixed (e.g. the tilt); the others are searched.
-    max_scale : largest ``||delta||_inf`` searched.
-    n_random : random directions besides the vertices (all vertices when at most 6 parameters).
-    seed : random generator seed.
+    sys : UncertainSystem
+        the uncertain closed loop (stable at the centre).
+    fixed : mapping[str, float] or None, optional
+        normalised values of parameters held fixed (e.g. the tilt); the others are searched.
+    max_scale : float, optional
+        largest ``||delta||_inf`` searched.
+    n_random : int, optional
+        random directions besides the vertices (all vertices when at most 6 parameters).
+    seed : int, optional
+        random generator seed.
     """
     fixed = dict(fixed or {})
     names = [k for k in sorted(sys.parameters) if k not in fixed]
@@ -164,13 +176,20 @@ class AxisCheck:
 
     Attributes
     ----------
-    mu_lower : the lower bound (``1 / ||delta||_inf``).
-    frequency_hz : the frequency of the grid point, Hz.
-    deltas : the perturbation, normalised (``||delta||_inf = 1 / mu_lower``; may leave the box).
-    values : its physical parameter values.
-    pole : the system's pole nearest ``j w`` at those values, rad/s.
-    pole_real_part : its real part, rad/s (the check: ~0).
-    pole_frequency_error_hz : ``|Im(pole)| / 2 pi - frequency_hz``.
+    mu_lower : float
+        the lower bound (``1 / ||delta||_inf``).
+    frequency_hz : float
+        the frequency of the grid point, Hz.
+    deltas : dict[str, float]
+        the perturbation, normalised (``||delta||_inf = 1 / mu_lower``; may leave the box).
+    values : dict[str, float]
+        its physical parameter values.
+    pole : complex
+        the system's pole nearest ``j w`` at those values, rad/s.
+    pole_real_part : float
+        its real part, rad/s (the check: ~0).
+    pole_frequency_error_hz : float
+        ``|Im(pole)| / 2 pi - frequency_hz``.
     """
 
     mu_lower: float
@@ -301,32 +320,45 @@ def mu_sweep(sys: UncertainSystem, omega_rad_s, *, extra_omega_rad_s=(), target:
 
     Parameters
     ----------
-    sys : the uncertain closed loop.
+    sys : UncertainSystem
+        the uncertain closed loop.
     omega_rad_s : initial grid, rad/s (sorted here; 0 allowed). The frequencies of the nominal
         loop's poles with damping below 0.3 inside the grid's range are added (a real-mu peak
         sits where a pole can reach the axis), and ``extra_omega_rad_s`` (e.g. the frequency of
         a destabilising perturbation's pole on the axis).
-    target : the bound to prove (e.g. 1.15 x the lower bound's peak): the LMI is solved only where
+    target : float or None, optional
+        the bound to prove (e.g. 1.15 x the lower bound's peak): the LMI is solved only where
         the cheaper bounds are above it, at the largest such bound first (the candidate peak), and each
         new certificate is tried at every other point. None: the LMI at the largest bounds while the
         budget allows.
-    refine_levels : bisections of the grid around each local maximum of the upper bound.
-    lmi : use the LMI (False: the descent only).
-    max_lmi_solves : SDP solves allowed in the whole sweep.
-    solver : conic solver for the LMI.
-    seed : seed of the lower bound's random search.
-    lmi_max_unknowns : the LMI is solved only when ``sum n_k^2`` (half its real unknowns) is at most this.
-    bnb_max_boxes : at each point whose bound is still above the target after the descent, the
+    refine_levels : int, optional
+        bisections of the grid around each local maximum of the upper bound.
+    lmi : bool, optional
+        use the LMI (False: the descent only).
+    max_lmi_solves : int, optional
+        SDP solves allowed in the whole sweep.
+    solver : str, optional
+        conic solver for the LMI.
+    seed : int, optional
+        seed of the lower bound's random search.
+    lmi_max_unknowns : int, optional
+        the LMI is solved only when ``sum n_k^2`` (half its real unknowns) is at most this.
+    bnb_max_boxes : int, optional
+        at each point whose bound is still above the target after the descent, the
         certificates and the LMI, the branch and bound over the parameter box
         (:func:`mbs_jitter.lft.mu_bnb.mu_bnb`) tries to prove the target with at most this many
         sub-boxes (0: not run).
-    bnb_time_s : wall-time limit of the branch and bound at one point, s (None: the box budget only).
+    bnb_time_s : float or None, optional
+        wall-time limit of the branch and bound at one point, s (None: the box budget only).
         The points are taken in frequency order, each started from the sub-boxes proven at the
         previous one (their scalings tried first).
-    bnb_workers : processes for the branch and bound (the points cut into contiguous chains).
-    bnb_full_range : keep the tilts in [-1, 1] in the branch and bound where :func:`full_range_tilts`
+    bnb_workers : int, optional
+        processes for the branch and bound (the points cut into contiguous chains).
+    bnb_full_range : bool, optional
+        keep the tilts in [-1, 1] in the branch and bound where :func:`full_range_tilts`
         shows it is allowed.
-    progress : called with a short message after each stage.
+    progress : callable or None, optional
+        called with a short message after each stage.
     """
     say = progress or (lambda m: None)
     nd = sys.S.order
@@ -519,15 +551,23 @@ class WorstTilt:
 
     Attributes
     ----------
-    criterion : ``"stability margin"`` (smallest) or the weighted gain's name (largest).
-    worst_tilt_deg : the tilt theta = 4 atan(tau), deg.
-    value : the criterion there (margin: ``||delta||_inf`` of the smallest destabilising
+    criterion : str
+        ``"stability margin"`` (smallest) or the weighted gain's name (largest).
+    worst_tilt_deg : float
+        the tilt theta = 4 atan(tau), deg.
+    value : float
+        the criterion there (margin: ``||delta||_inf`` of the smallest destabilising
         perturbation, inf if none up to the search's limit; gain: its unit).
-    frequency_hz : frequency of the pole on the axis / of the gain's peak, Hz.
-    values : physical parameter values attaining it.
-    tilts_deg : the tilts searched, deg.
-    per_tilt : the criterion at each of them.
-    unit : the criterion's unit.
+    frequency_hz : float or None
+        frequency of the pole on the axis / of the gain's peak, Hz.
+    values : dict[str, float]
+        physical parameter values attaining it.
+    tilts_deg : tuple of float
+        the tilts searched, deg.
+    per_tilt : tuple of float
+        the criterion at each of them.
+    unit : str
+        the criterion's unit.
     """
 
     criterion: str
@@ -619,14 +659,21 @@ def worst_tilt_gain(sys: UncertainSystem, inputs: Sequence[str], outputs: Sequen
 
     Parameters
     ----------
-    sys : the uncertain system.
-    inputs, outputs : the channel.
+    sys : UncertainSystem
+        the uncertain system.
+    inputs, outputs : sequence[str]
+        the channel.
     omega_rad_s : frequency grid of the peak search, rad/s.
-    tilts_deg : the tilts of the grid, deg.
-    weight : ``|W(j w)|`` as a function of w (default 1).
-    name, unit : the criterion's name and unit, for the result.
-    refine : run the local search.
-    resonant : take the largest resonance (interior local maximum) instead of the global maximum.
+    tilts_deg : sequence[float]
+        the tilts of the grid, deg.
+    weight : callable or None, optional
+        ``|W(j w)|`` as a function of w (default 1).
+    name, unit : str, optional
+        the criterion's name and unit, for the result.
+    refine : bool, optional
+        run the local search.
+    resonant : bool, optional
+        take the largest resonance (interior local maximum) instead of the global maximum.
     """
     w = np.asarray(omega_rad_s, float)
     wt = np.ones_like if weight is None else weight

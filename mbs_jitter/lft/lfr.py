@@ -95,9 +95,12 @@ class LFR:
 
     Attributes
     ----------
-    a, b, c, d : the realisation, shapes (n, n), (n, m), (p, n), (p, m).
-    labels : (n,) parameter name of each internal channel, sorted (blocks contiguous).
-    parameters : name -> :class:`Parameter` of every parameter that may appear.
+    a, b, c, d : ndarray
+        the realisation, shapes (n, n), (n, m), (p, n), (p, m).
+    labels : tuple of str
+        (n,) parameter name of each internal channel, sorted (blocks contiguous).
+    parameters : mapping[str, Parameter]
+        name -> :class:`Parameter` of every parameter that may appear.
     """
 
     a: np.ndarray

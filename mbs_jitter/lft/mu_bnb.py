@@ -73,18 +73,29 @@ class BnBResult:
 
     Attributes
     ----------
-    beta : the bound tried.
-    proven : every sub-box of ``||delta||_inf <= 1 / beta`` was proven: ``mu(M) <= beta``.
-    lower : a lower bound of ``mu(M)`` found on the way (0: none): ``1 / ||delta||_inf`` of a
+    beta : float
+        the bound tried.
+    proven : bool
+        every sub-box of ``||delta||_inf <= 1 / beta`` was proven: ``mu(M) <= beta``.
+    lower : float
+        a lower bound of ``mu(M)`` found on the way (0: none): ``1 / ||delta||_inf`` of a
         point where ``I - M Delta`` is singular.
-    lower_deltas : that point, normalised parameters (None when ``lower`` is 0).
-    boxes : sub-boxes examined (bounds computed).
-    open_boxes : sub-boxes left undecided when the budget ran out.
-    smallest_half_width : the smallest half-width of a sub-box examined (normalised).
-    seconds : wall time.
-    reused : sub-boxes proven by scalings carried over from ``start`` (one eigenvalue problem each).
-    leaves : the proven sub-boxes with their scalings (``keep_leaves``; a start for another matrix).
-    root : the half-widths of the box proven (``1 / beta``, or 1 for a ``full_range`` parameter).
+    lower_deltas : dict[str, float] or None
+        that point, normalised parameters (None when ``lower`` is 0).
+    boxes : int
+        sub-boxes examined (bounds computed).
+    open_boxes : int
+        sub-boxes left undecided when the budget ran out.
+    smallest_half_width : float
+        the smallest half-width of a sub-box examined (normalised).
+    seconds : float
+        wall time.
+    reused : int
+        sub-boxes proven by scalings carried over from ``start`` (one eigenvalue problem each).
+    leaves : tuple
+        the proven sub-boxes with their scalings (``keep_leaves``; a start for another matrix).
+    root : tuple
+        the half-widths of the box proven (``1 / beta``, or 1 for a ``full_range`` parameter).
     """
 
     beta: float
@@ -131,22 +142,33 @@ def mu_bnb(M: np.ndarray, labels: Sequence[str], beta: float, *, max_boxes: int 
 
     Parameters
     ----------
-    M : (n, n) complex matrix seen by Delta.
-    labels : one label per channel; channels with the same label share one real scalar.
-    beta : the bound to prove (> 0).
-    max_boxes : at most this many sub-box bounds.
-    time_limit_s : stop (undecided) after this wall time, s (None: no limit).
-    descent_iters : iterations of the D-G descent on each sub-box.
-    lower_search : look for a singular point in each sub-box not proven (real eigenvalues at the
+    M : ndarray, shape (n, n)
+        complex matrix seen by Delta.
+    labels : sequence[str]
+        one label per channel; channels with the same label share one real scalar.
+    beta : float
+        the bound to prove (> 0).
+    max_boxes : int, optional
+        at most this many sub-box bounds.
+    time_limit_s : float or None, optional
+        stop (undecided) after this wall time, s (None: no limit).
+    descent_iters : int, optional
+        iterations of the D-G descent on each sub-box.
+    lower_search : bool, optional
+        look for a singular point in each sub-box not proven (real eigenvalues at the
         vertices; the power iteration on the root and on every 16th sub-box).
-    bound : the bound of each sub-box: ``"dg"`` the D-G descent (real scalars), ``"d"`` the
+    bound : str, optional
+        the bound of each sub-box: ``"dg"`` the D-G descent (real scalars), ``"d"`` the
         D-scaling bound alone (it treats the scalars as complex: valid, weaker, cheaper).
-    full_range : parameters whose values outside [-1, 1] give the same systems as inside (tilts
+    full_range : sequence[str], optional
+        parameters whose values outside [-1, 1] give the same systems as inside (tilts
         ``tau``; module notes): their box is [-1, 1]. The caller vouches for the property.
-    start : proven sub-boxes of another matrix (``leaves`` of an earlier result with the same
+    start : sequence[Leaf] or None, optional
+        proven sub-boxes of another matrix (``leaves`` of an earlier result with the same
         ``beta``, labels and ``full_range``): tried first with their scalings. Ignored unless
         they tile the box.
-    keep_leaves : return the proven sub-boxes with their scalings.
+    keep_leaves : bool, optional
+        return the proven sub-boxes with their scalings.
 
     Returns
     -------

@@ -83,11 +83,16 @@ def dg_lmi_feasible(M: np.ndarray, blocks: Sequence[np.ndarray], beta: float, *,
 
     Parameters
     ----------
-    M : (n, n) complex matrix seen by Delta.
-    blocks : channel indices of each repeated real scalar (:func:`block_indices`).
-    beta : the bound to prove.
-    solver : ``"SCS"`` or ``"CLARABEL"``.
-    eps : accuracy asked of the solver.
+    M : ndarray, shape (n, n)
+        complex matrix seen by Delta.
+    blocks : sequence[ndarray]
+        channel indices of each repeated real scalar (:func:`block_indices`).
+    beta : float
+        the bound to prove.
+    solver : str, optional
+        ``"SCS"`` or ``"CLARABEL"``.
+    eps : float, optional
+        accuracy asked of the solver.
     """
     import cvxpy as cp
 
@@ -146,17 +151,25 @@ def mu_upper_lmi(M: np.ndarray, labels: Sequence[str], *, low: float = 0.0, high
 
     Parameters
     ----------
-    M : (n, n) complex matrix seen by Delta.
-    labels : one label per channel (repeated real scalars share a label).
-    low : a value the bound cannot go below (a lower bound of mu, or 0).
-    high : a bound already proven (e.g. the descent's); default ``sigma_max(M)``.
-    rtol : bisection stops when the bracket is below ``rtol`` relative.
-    solver : conic solver (:func:`available_solver`).
-    max_solves : at most this many SDP solves.
+    M : ndarray, shape (n, n)
+        complex matrix seen by Delta.
+    labels : sequence[str]
+        one label per channel (repeated real scalars share a label).
+    low : float, optional
+        a value the bound cannot go below (a lower bound of mu, or 0).
+    high : float or None, optional
+        a bound already proven (e.g. the descent's); default ``sigma_max(M)``.
+    rtol : float, optional
+        bisection stops when the bracket is below ``rtol`` relative.
+    solver : str, optional
+        conic solver (:func:`available_solver`).
+    max_solves : int, optional
+        at most this many SDP solves.
 
     Returns
     -------
-    (bound, scalings)
+    tuple[float, DGScalings or None]
+        (bound, scalings)
         The smallest certified bound found (:func:`dg_certificate`) and its scalings (None if
         no solve improved on ``high``).
     """

@@ -39,10 +39,14 @@ class PowerLower:
 
     Attributes
     ----------
-    beta : the bound: a real eigenvalue of ``M Delta(deltas)`` (0 when none was found).
-    deltas : the normalised parameters in the unit box, one per distinct label.
-    iterations : power iterations run (all continuation steps).
-    x, y : the final right and left vectors (for a warm start at the next frequency).
+    beta : float
+        the bound: a real eigenvalue of ``M Delta(deltas)`` (0 when none was found).
+    deltas : dict[str, float]
+        the normalised parameters in the unit box, one per distinct label.
+    iterations : int
+        power iterations run (all continuation steps).
+    x, y : ndarray
+        the final right and left vectors (for a warm start at the next frequency).
     """
 
     beta: float
@@ -100,19 +104,31 @@ def mu_lower_power(M: np.ndarray, labels: Sequence[str], *, start: tuple[np.ndar
 
     Parameters
     ----------
-    M : (n, n) matrix seen by Delta.
-    labels : one label per channel; channels with the same label share one real scalar.
-    start : right and left vectors to start from (e.g. the previous frequency's ``x, y``).
-    eps_steps : the complex regularisation's continuation, ending at 0.
-    iters : power iterations per continuation step (stops earlier when Q no longer changes).
-    seed : seed of the random start vectors.
-    local : run the local search on the real parameters.
-    maxfev : eigenvalue problems allowed to the local search per start (5 x for the simplex search of a real ``M``).
-    n_random : random starts of the local search besides the iteration's (complex ``M``).
-    max_vertex_starts : with at most this many parameters, every vertex of the box is a start too.
-    extra_starts : more starts of the local search (normalised parameters, in the order of first
+    M : ndarray, shape (n, n)
+        matrix seen by Delta.
+    labels : sequence[str]
+        one label per channel; channels with the same label share one real scalar.
+    start : tuple[ndarray, ndarray] or None, optional
+        right and left vectors to start from (e.g. the previous frequency's ``x, y``).
+    eps_steps : sequence[float], optional
+        the complex regularisation's continuation, ending at 0.
+    iters : int, optional
+        power iterations per continuation step (stops earlier when Q no longer changes).
+    seed : int, optional
+        seed of the random start vectors.
+    local : bool, optional
+        run the local search on the real parameters.
+    maxfev : int, optional
+        eigenvalue problems allowed to the local search per start (5 x for the simplex search of a real ``M``).
+    n_random : int, optional
+        random starts of the local search besides the iteration's (complex ``M``).
+    max_vertex_starts : int, optional
+        with at most this many parameters, every vertex of the box is a start too.
+    extra_starts : sequence[ndarray], optional
+        more starts of the local search (normalised parameters, in the order of first
         appearance of the labels), e.g. the previous frequency's.
-    picks : which eigenvalues of ``M Delta`` (by decreasing modulus) each start of a complex ``M`` follows.
+    picks : sequence[int], optional
+        which eigenvalues of ``M Delta`` (by decreasing modulus) each start of a complex ``M`` follows.
     """
     M = np.asarray(M, dtype=complex)
     n = M.shape[0]

@@ -96,20 +96,33 @@ class LFTStudy:
 
     Attributes
     ----------
-    blocks_before, blocks_after : repetitions of each parameter before and after reduction.
-    parameters : each parameter's nominal, range, unit and description.
+    blocks_before, blocks_after : dict[str, int]
+        repetitions of each parameter before and after reduction.
+    parameters : dict[str, dict]
+        each parameter's nominal, range, unit and description.
     n_states, build_s : states of the LFT, and its build time, s.
-    max_eval_error : LFT against the direct builder (relative, see :func:`max_eval_error`).
-    mu : the mu sweep (bounds over the refined grid).
-    mu_modes_per_appendage : modes kept per appendage in the mu sweep.
-    destabilising : the smallest destabilising perturbation found (None: none up to the search limit).
-    max_scale : the search limit of the destabilising perturbation, ``||delta||_inf``.
-    worst_stability : the worst tilt for the stability margin.
-    worst_pointing : the worst tilt for the RPE-weighted drive torque -> att_y gain.
-    worst_case : the largest unweighted peak gain of the same channel over the box.
-    window_s : the RPE window of the weight, s.
-    assumptions : the spacecraft's assumptions.
-    lower_check : the sweep's largest lower bound (power iteration) built into the system: its pole on the axis.
+    max_eval_error : float
+        LFT against the direct builder (relative, see :func:`max_eval_error`).
+    mu : MuResult
+        the mu sweep (bounds over the refined grid).
+    mu_modes_per_appendage : int
+        modes kept per appendage in the mu sweep.
+    destabilising : Destabilising or None
+        the smallest destabilising perturbation found (None: none up to the search limit).
+    max_scale : float
+        the search limit of the destabilising perturbation, ``||delta||_inf``.
+    worst_stability : WorstTilt
+        the worst tilt for the stability margin.
+    worst_pointing : WorstTilt
+        the worst tilt for the RPE-weighted drive torque -> att_y gain.
+    worst_case : WorstCaseGain
+        the largest unweighted peak gain of the same channel over the box.
+    window_s : float
+        the RPE window of the weight, s.
+    assumptions : tuple of str
+        the spacecraft's assumptions.
+    lower_check : AxisCheck or None
+        the sweep's largest lower bound (power iteration) built into the system: its pole on the axis.
     """
 
     blocks_before: dict[str, int]
@@ -224,21 +237,34 @@ def run_lft_study(sc: Spacecraft, cfg: UncertaintyConfig, pd: PDAttitudeControl,
     Parameters
     ----------
     sc, cfg, pd : the spacecraft, its ``[uncertainty]`` table and the attitude control law.
-    n_freq : initial frequency points of the mu sweep (0 and a log grid 0.01 rad/s .. 100 Hz).
-    mu_modes : modes per appendage in the mu sweep.
-    n_check : random parameter sets of the check against the direct builder.
-    seed : random generator seed.
-    refine_levels : bisections of the grid around each local maximum of the upper bound.
-    max_lmi_solves : SDP solves allowed in the mu sweep.
-    target_ratio : the upper bound to prove is this times the lower bound's peak.
-    solver : SDP solver of the LMI.
-    lmi_max_unknowns : largest ``sum n_k^2`` of the repeated scalars for which the LMI is solved.
-    n_tilts : tilts of the worst-tilt searches, over [-180, 180] deg.
-    max_scale : search limit of the destabilising perturbation, ``||delta||_inf``.
-    window_s : RPE window of the pointing weight, s.
+    n_freq : int, optional
+        initial frequency points of the mu sweep (0 and a log grid 0.01 rad/s .. 100 Hz).
+    mu_modes : int, optional
+        modes per appendage in the mu sweep.
+    n_check : int, optional
+        random parameter sets of the check against the direct builder.
+    seed : int, optional
+        random generator seed.
+    refine_levels : int, optional
+        bisections of the grid around each local maximum of the upper bound.
+    max_lmi_solves : int, optional
+        SDP solves allowed in the mu sweep.
+    target_ratio : float, optional
+        the upper bound to prove is this times the lower bound's peak.
+    solver : str, optional
+        SDP solver of the LMI.
+    lmi_max_unknowns : int, optional
+        largest ``sum n_k^2`` of the repeated scalars for which the LMI is solved.
+    n_tilts : int, optional
+        tilts of the worst-tilt searches, over [-180, 180] deg.
+    max_scale : float, optional
+        search limit of the destabilising perturbation, ``||delta||_inf``.
+    window_s : float, optional
+        RPE window of the pointing weight, s.
     bnb_max_boxes, bnb_time_s : the branch and bound over the parameter box at the points still above
         the target (sub-boxes and wall time allowed per point; 0 boxes: not run).
-    bnb_workers : processes of the branch and bound.
+    bnb_workers : int, optional
+        processes of the branch and bound.
     progress : called with a short message after each stage.
     """
     step = progress or (lambda msg: None)

@@ -29,9 +29,12 @@ def plot_spectra(spectra: Mapping[int, Spectrum], drive_train_mode_hz: float | N
 
     Parameters
     ----------
-    spectra : mu -> amplitude spectrum [N m].
-    drive_train_mode_hz : marks the drive-train mode when given [Hz].
-    f_max_hz : upper frequency of the plots [Hz].
+    spectra : mapping[int, Spectrum]
+        mu -> amplitude spectrum [N m].
+    drive_train_mode_hz : float or None, optional
+        marks the drive-train mode when given [Hz].
+    f_max_hz : float, optional
+        upper frequency of the plots [Hz].
     """
     mus = sorted(spectra)
     fig, axes = _figure(len(mus), height=1.5)
@@ -54,8 +57,10 @@ def plot_torque_histories(runs: Mapping[str, SadmRun], t_window_s: tuple[float, 
 
     Parameters
     ----------
-    runs : label -> rigid-load run (e.g. ``{"full step": ..., "1/64": ...}``).
-    t_window_s : (start, end) time range shown [s] (default: the whole run).
+    runs : mapping[str, SadmRun]
+        label -> rigid-load run (e.g. ``{"full step": ..., "1/64": ...}``).
+    t_window_s : tuple[float, float] or None, optional
+        (start, end) time range shown [s] (default: the whole run).
     """
     labels = list(runs)
     fig, axes = _figure(3, len(labels))

@@ -23,10 +23,14 @@ class Spectrum:
 
     Attributes
     ----------
-    f_hz : (n,) frequencies [Hz].
-    amp : (n,) amplitudes in the signal's unit (a sine of amplitude A shows A).
-    unit : unit of the amplitudes.
-    label : what was analysed.
+    f_hz : ndarray, shape (n,)
+        frequencies [Hz].
+    amp : ndarray, shape (n,)
+        amplitudes in the signal's unit (a sine of amplitude A shows A).
+    unit : str
+        unit of the amplitudes.
+    label : str
+        what was analysed.
     """
 
     f_hz: np.ndarray
@@ -48,14 +52,19 @@ def periodic_window(n_samples: int, fs_hz: float, f0_hz: float, t_skip_s: float 
 
     Parameters
     ----------
-    n_samples : record length [-].
-    fs_hz : sampling rate [Hz].
-    f0_hz : fundamental [Hz] (> 0).
-    t_skip_s : start-up time excluded at the beginning [s].
+    n_samples : int
+        record length [-].
+    fs_hz : float
+        sampling rate [Hz].
+    f0_hz : float
+        fundamental [Hz] (> 0).
+    t_skip_s : float, optional
+        start-up time excluded at the beginning [s].
 
     Returns
     -------
     slice
+        slice
         Sample range covering ``k`` periods (``k`` as large as fits, at least 1).
     """
     if not f0_hz > 0.0:
@@ -73,9 +82,12 @@ def amplitude_spectrum(x: np.ndarray, fs_hz: float, f_max_hz: float | None = Non
 
     Parameters
     ----------
-    x : (n,) samples.
-    fs_hz : sampling rate [Hz].
-    f_max_hz : highest frequency kept [Hz] (default: Nyquist).
+    x : ndarray, shape (n,)
+        samples.
+    fs_hz : float
+        sampling rate [Hz].
+    f_max_hz : float or None, optional
+        highest frequency kept [Hz] (default: Nyquist).
     """
     x = np.asarray(x, dtype=float)
     if x.ndim != 1 or x.size < 2:

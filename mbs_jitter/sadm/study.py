@@ -43,17 +43,28 @@ class RigidLoadSummary:
 
     Attributes
     ----------
-    fundamental_hz : f_mu = mu w_SA N_red / alpha_full [Hz].
-    drive_train_mode_hz : sqrt(K_Gear / (J_SA + J_Gear)) / 2 pi [Hz].
-    micro_steps_per_s : micro-steps issued per second over the window, measured [1/s].
-    mean_output_speed_deg_s : mean array rate over the window [deg/s].
-    torque_peaks : largest peaks of the output torque spectrum 0-60 Hz (amp in N m), largest first.
-    spectrum : the output torque amplitude spectrum 0-60 Hz [N m].
-    current_rms_error_A : RMS of i - i_ref over the window, both phases [A].
-    energy_balance : see :func:`energy_balance` (over the window).
-    window_s : (start, end) of the analysis window [s].
-    steps_per_s, wall_s : kernel speed [1/s] and wall time [s].
-    assumptions : assumed parameter values the result rests on.
+    fundamental_hz : float
+        f_mu = mu w_SA N_red / alpha_full [Hz].
+    drive_train_mode_hz : float
+        sqrt(K_Gear / (J_SA + J_Gear)) / 2 pi [Hz].
+    micro_steps_per_s : float
+        micro-steps issued per second over the window, measured [1/s].
+    mean_output_speed_deg_s : float
+        mean array rate over the window [deg/s].
+    torque_peaks : list[Peak]
+        largest peaks of the output torque spectrum 0-60 Hz (amp in N m), largest first.
+    spectrum : Spectrum
+        the output torque amplitude spectrum 0-60 Hz [N m].
+    current_rms_error_A : float
+        RMS of i - i_ref over the window, both phases [A].
+    energy_balance : dict[str, float]
+        see :func:`energy_balance` (over the window).
+    window_s : tuple[float, float]
+        (start, end) of the analysis window [s].
+    steps_per_s, wall_s : float
+        kernel speed [1/s] and wall time [s].
+    assumptions : dict[str, object]
+        assumed parameter values the result rests on.
     """
 
     fundamental_hz: float

@@ -57,14 +57,21 @@ class SurfaceMesh:
 
     Attributes
     ----------
-    name : appendage name.
-    vertices_m : (n, 3) vertex positions, m.
-    triangles : (t, 3) int, vertex indices.
-    edges : (e, 2) int, line elements (vertex indices).
-    shapes : (N, n, 3) translational mode shapes at the vertices, kg^-1/2 (mass-normalised).
-    node_index : (n,) index of each vertex in the original ModeShapes nodes (-1 for a vertex
+    name : str
+        appendage name.
+    vertices_m : ndarray, shape (n, 3)
+        vertex positions, m.
+    triangles : ndarray, shape (t, 3)
+        int, vertex indices.
+    edges : ndarray, shape (e, 2)
+        int, line elements (vertex indices).
+    shapes : ndarray, shape (N, n, 3)
+        translational mode shapes at the vertices, kg^-1/2 (mass-normalised).
+    node_index : ndarray, shape (n,)
+        index of each vertex in the original ModeShapes nodes (-1 for a vertex
         merged by decimation).
-    notes : what was dropped or decimated.
+    notes : tuple of str
+        what was dropped or decimated.
     """
 
     name: str
@@ -145,14 +152,18 @@ def surface_from_shapes(name: str, shapes: ModeShapes, max_triangles: int = DEFA
 
     Parameters
     ----------
-    name : appendage name (for the notes and errors).
-    shapes : nodes (n, 3) m in Ra, mode shapes (N, n, 3), triangles and edges.
-    max_triangles : largest number of triangles kept (>= 1); above it the surface is
+    name : str
+        appendage name (for the notes and errors).
+    shapes : ModeShapes
+        nodes (n, 3) m in Ra, mode shapes (N, n, 3), triangles and edges.
+    max_triangles : int, optional
+        largest number of triangles kept (>= 1); above it the surface is
         decimated by vertex clustering (merged vertices take the mean position and shape).
 
     Returns
     -------
-    SurfaceMesh with only the nodes used by a triangle or an edge.
+    SurfaceMesh
+        SurfaceMesh with only the nodes used by a triangle or an edge.
     """
     if not isinstance(shapes, ModeShapes):
         raise ViewerError(f"appendage {name!r}: mode shapes must be a ModeShapes, got {type(shapes).__name__}")
@@ -224,9 +235,12 @@ class MeshReport:
 
     Attributes
     ----------
-    drawn : element type -> count of elements drawn.
-    skipped : element type -> count of elements on a grid without a printed eigenvector.
-    not_drawn : card name -> count of cards read but not drawn (lumped masses, rigid elements,
+    drawn : mapping[str, int]
+        element type -> count of elements drawn.
+    skipped : mapping[str, int]
+        element type -> count of elements on a grid without a printed eigenvector.
+    not_drawn : mapping[str, int]
+        card name -> count of cards read but not drawn (lumped masses, rigid elements,
         unsupported cards the deck reader skipped).
     """
 
@@ -262,7 +276,8 @@ def nastran_mesh_report(deck, grid_ids) -> MeshReport:
 
     Returns
     -------
-    MeshReport of the elements drawn, skipped and not drawn.
+    MeshReport
+        MeshReport of the elements drawn, skipped and not drawn.
     """
     have = {int(g) for g in np.asarray(grid_ids).reshape(-1)}
     drawn: dict[str, int] = {}

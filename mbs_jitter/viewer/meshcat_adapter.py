@@ -63,7 +63,8 @@ def viewer_script() -> str:
 
     Returns
     -------
-    The text of ``main.min.js`` of the installed meshcat package.
+    str
+        The text of ``main.min.js`` of the installed meshcat package.
     """
     return (_viewer_root() / "main.min.js").read_text(encoding="utf-8")
 
@@ -178,7 +179,8 @@ def scene_commands(scene: Scene) -> list[bytes]:
 
     Parameters
     ----------
-    scene : the scene.
+    scene : Scene
+        the scene.
 
     Returns
     -------
@@ -230,7 +232,8 @@ def html_page(scene: Scene) -> str:
 
     Parameters
     ----------
-    scene : the scene.
+    scene : Scene
+        the scene.
 
     Returns
     -------
@@ -279,13 +282,16 @@ def write_html(scene: Scene, path: str | os.PathLike) -> Path:
 
     Parameters
     ----------
-    scene : the scene.
-    path : the HTML file (its folder is created; written atomically by :func:`mbs_io.write_text`,
+    scene : Scene
+        the scene.
+    path : str or path-like
+        the HTML file (its folder is created; written atomically by :func:`mbs_io.write_text`,
         with the mode of an ordinary file, 0644 under umask 022).
 
     Returns
     -------
-    The path written.
+    Path
+        The path written.
     """
     from mbs_io import write_text
 
@@ -297,8 +303,10 @@ def make_server(scene: Scene, port: int = 7000):
 
     Parameters
     ----------
-    scene : the scene.
-    port : TCP port on 127.0.0.1; 0 picks a free port.
+    scene : Scene
+        the scene.
+    port : int, optional
+        TCP port on 127.0.0.1; 0 picks a free port.
 
     Returns
     -------
@@ -338,9 +346,12 @@ def serve(scene: Scene, port: int = 7000, on_ready: Callable[[str], None] | None
 
     Parameters
     ----------
-    scene : the scene.
-    port : TCP port on 127.0.0.1; 0 picks a free port.
-    on_ready : called with the page's address once the server listens.
+    scene : Scene
+        the scene.
+    port : int, optional
+        TCP port on 127.0.0.1; 0 picks a free port.
+    on_ready : callable or None, optional
+        called with the page's address once the server listens.
     """
     import tornado.ioloop
 

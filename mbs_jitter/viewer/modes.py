@@ -33,11 +33,16 @@ class AppendageModes:
 
     Attributes
     ----------
-    name : appendage name.
-    frequencies_hz : (N,) cantilever frequencies, Hz.
-    shapes : mode shapes on the nodes (frame Ra, origin P, SI; mass-normalised), or None.
-    source : where the modes came from.
-    notes : statements about the data (units, what is not drawn).
+    name : str
+        appendage name.
+    frequencies_hz : ndarray, shape (N,)
+        cantilever frequencies, Hz.
+    shapes : ModeShapes or None
+        mode shapes on the nodes (frame Ra, origin P, SI; mass-normalised), or None.
+    source : str
+        where the modes came from.
+    notes : tuple of str
+        statements about the data (units, what is not drawn).
     """
 
     name: str
@@ -68,11 +73,13 @@ def appendage_modes(model: CantileverHybridModel) -> AppendageModes:
 
     Parameters
     ----------
-    model : the appendage's cantilever hybrid model (its ``shapes`` may be None).
+    model : CantileverHybridModel
+        the appendage's cantilever hybrid model (its ``shapes`` may be None).
 
     Returns
     -------
-    AppendageModes with the frequencies ``omega_rad_s / 2 pi`` (Hz) and the model's shapes.
+    AppendageModes
+        AppendageModes with the frequencies ``omega_rad_s / 2 pi`` (Hz) and the model's shapes.
     """
     if not isinstance(model, CantileverHybridModel):
         raise ViewerError(f"expected a CantileverHybridModel, got {type(model).__name__}")
@@ -89,11 +96,14 @@ def nastran_appendage_modes(f06, deck=None, *, interface_grid: int, units, n_mod
     f06 : the run's f06 file (with printed eigenvectors).
     deck : the bulk-data deck (geometry and connectivity); None: the f06's sorted bulk data
         echo, when it prints the grids and elements.
-    interface_grid : grid id of the clamped interface P (origin of the frame Ra).
+    interface_grid : int
+        grid id of the clamped interface P (origin of the frame Ra).
     units : the run's unit system, a preset name (``"SI"``, ``"mm-t-s"``, ``"in-lbf-s"``...) or
         :class:`nastran_io.units.NastranUnits`.
-    n_modes, subcase : which modes (default: the leading ones with printed eigenvectors).
-    name : appendage name (default: the f06 file stem).
+    n_modes, subcase : int or None, optional
+        which modes (default: the leading ones with printed eigenvectors).
+    name : str or None, optional
+        appendage name (default: the f06 file stem).
 
     Returns
     -------
@@ -139,14 +149,20 @@ class CoupledModes:
 
     Attributes
     ----------
-    spacecraft : the model the modes belong to (joints locked when ``joints == "locked"``).
-    frequencies_hz : (n,) ascending, Hz.
-    vectors : (n_coord, n) mass-normalised eigenvectors (columns), units of each coordinate per
+    spacecraft : Spacecraft
+        the model the modes belong to (joints locked when ``joints == "locked"``).
+    frequencies_hz : ndarray, shape (n,)
+        ascending, Hz.
+    vectors : ndarray, shape (n_coord, n)
+        mass-normalised eigenvectors (columns), units of each coordinate per
         kg^1/2 m (translations m, rotations rad, modal coordinates kg^1/2 m).
-    coordinates : names of the hybrid coordinates (``x_tx`` ... ``x_rz``, ``theta_<joint>``,
+    coordinates : tuple of str
+        names of the hybrid coordinates (``x_tx`` ... ``x_rz``, ``theta_<joint>``,
         ``<appendage>_eta<i>``).
-    point_m : (3,) the point O of the hub coordinates (system centre of mass), Rb, m.
-    joints : "locked" or "free".
+    point_m : ndarray, shape (3,)
+        the point O of the hub coordinates (system centre of mass), Rb, m.
+    joints : str
+        "locked" or "free".
     """
 
     spacecraft: Spacecraft
@@ -182,8 +198,10 @@ def coupled_modes(sc: Spacecraft, joints: Literal["locked", "free"] = "locked") 
 
     Parameters
     ----------
-    sc : the spacecraft at its joint tilts.
-    joints : ``"locked"`` (revolute joints clamped at their tilt) or ``"free"``.
+    sc : Spacecraft
+        the spacecraft at its joint tilts.
+    joints : {'locked', 'free'}, optional
+        ``"locked"`` (revolute joints clamped at their tilt) or ``"free"``.
 
     Returns
     -------

@@ -203,12 +203,17 @@ def playback_scene(sc: Spacecraft, ds, *, time_scale: float = 1.0, magnification
 
     Parameters
     ----------
-    sc : the spacecraft the result belongs to (its tilts are the joints' zero).
+    sc : Spacecraft
+        the spacecraft the result belongs to (its tilts are the joints' zero).
     ds : xarray Dataset of the result.
-    time_scale : display seconds per simulated second, > 0.
-    magnification : factor on the deformations, > 0.
-    attitude_magnification : factor on the hub attitude and translation, > 0.
-    max_frames : largest number of animation frames (>= 2).
+    time_scale : float, optional
+        display seconds per simulated second, > 0.
+    magnification : float, optional
+        factor on the deformations, > 0.
+    attitude_magnification : float, optional
+        factor on the hub attitude and translation, > 0.
+    max_frames : int, optional
+        largest number of animation frames (>= 2).
     frames, drive_axes, max_triangles : as :func:`mbs_jitter.viewer.scene.spacecraft_scene`.
 
     Returns

@@ -122,15 +122,24 @@ class Scene:
 
     Attributes
     ----------
-    title : one line.
-    items : drawn items.
-    transforms : (path, (4, 4) matrix) fixed transforms of nodes (parent frame to node).
-    tracks : animations.
-    camera_m : (3,) camera position in the world frame, m (looking at the origin).
-    modes : (label, frequency Hz) list shown beside the scene.
-    notes : what was assumed, dropped or decimated.
-    duration_s : length of the animation in display seconds (0: static).
-    shown_mode : number (from 1) of the mode in ``modes`` that is animated, 0 for none.
+    title : str
+        one line.
+    items : tuple
+        drawn items.
+    transforms : tuple
+        (path, (4, 4) matrix) fixed transforms of nodes (parent frame to node).
+    tracks : tuple
+        animations.
+    camera_m : ndarray, shape (3,)
+        camera position in the world frame, m (looking at the origin).
+    modes : tuple
+        (label, frequency Hz) list shown beside the scene.
+    notes : tuple of str
+        what was assumed, dropped or decimated.
+    duration_s : float
+        length of the animation in display seconds (0: static).
+    shown_mode : int
+        number (from 1) of the mode in ``modes`` that is animated, 0 for none.
     """
 
     title: str
@@ -153,11 +162,13 @@ def quaternion_xyzw(R: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    R : (3, 3) proper rotation matrix.
+    R : ndarray, shape (3, 3)
+        proper rotation matrix.
 
     Returns
     -------
-    (4,) quaternion (x, y, z, w) with w >= 0 (three.js order).
+    ndarray, shape (4,)
+        quaternion (x, y, z, w) with w >= 0 (three.js order).
     """
     R = np.asarray(R, float)
     tr = np.trace(R)
@@ -189,7 +200,8 @@ def small_rotation(rot_rad) -> np.ndarray:
 
     Returns
     -------
-    (3, 3) rotation matrix.
+    ndarray, shape (3, 3)
+        rotation matrix.
     """
     r = np.asarray(rot_rad, float).reshape(3)
     a = float(np.linalg.norm(r))
@@ -341,14 +353,19 @@ def spacecraft_scene(sc: Spacecraft, *, frames: bool = False, drive_axes: bool =
 
     Parameters
     ----------
-    sc : the spacecraft (appendages with mode shapes are drawn as their surfaces).
-    frames : draw the axes of Rb and of every Ra.
-    drive_axes : draw the revolute joint axes.
-    max_triangles : limit of triangles per appendage (decimated above it).
+    sc : Spacecraft
+        the spacecraft (appendages with mode shapes are drawn as their surfaces).
+    frames : bool, optional
+        draw the axes of Rb and of every Ra.
+    drive_axes : bool, optional
+        draw the revolute joint axes.
+    max_triangles : int, optional
+        limit of triangles per appendage (decimated above it).
 
     Returns
     -------
-    Scene without animation.
+    Scene
+        Scene without animation.
     """
     meshes, notes = _meshes(sc, max_triangles)
     items, transforms, n2, (lo, hi) = _spacecraft_nodes(sc, meshes, frames=frames, drive_axes=drive_axes)
@@ -363,11 +380,16 @@ def appendage_mode_scene(modes: AppendageModes, k: int, *, scale: float = DEFAUL
 
     Parameters
     ----------
-    modes : the appendage's modes with their shapes.
-    k : mode number, from 1.
-    scale : largest displacement drawn as a fraction of the appendage's size, in (0, 1].
-    max_triangles : limit of triangles (decimated above it).
-    frames : draw the axes of Ra at P.
+    modes : AppendageModes
+        the appendage's modes with their shapes.
+    k : int
+        mode number, from 1.
+    scale : float, optional
+        largest displacement drawn as a fraction of the appendage's size, in (0, 1].
+    max_triangles : int, optional
+        limit of triangles (decimated above it).
+    frames : bool, optional
+        draw the axes of Ra at P.
 
     Returns
     -------
@@ -431,9 +453,12 @@ def coupled_mode_scene(modes: CoupledModes, k: int, *, scale: float = DEFAULT_SC
 
     Parameters
     ----------
-    modes : the spacecraft's coupled modes (:func:`mbs_jitter.viewer.modes.coupled_modes`).
-    k : mode number, from 1.
-    scale : largest displacement drawn as a fraction of the spacecraft's size, in (0, 1].
+    modes : CoupledModes
+        the spacecraft's coupled modes (:func:`mbs_jitter.viewer.modes.coupled_modes`).
+    k : int
+        mode number, from 1.
+    scale : float, optional
+        largest displacement drawn as a fraction of the spacecraft's size, in (0, 1].
     frames, drive_axes, max_triangles : as :func:`spacecraft_scene`.
 
     Returns

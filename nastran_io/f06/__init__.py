@@ -87,12 +87,14 @@ def read_f06(path, *, partial: bool = False) -> F06Result:
     Parameters
     ----------
     path : the f06 file (MSC or NX/Simcenter; ``.out`` files of the same layout too).
-    partial : when True, a parse error does not raise: the result read up to the error
+    partial : bool, optional
+        when True, a parse error does not raise: the result read up to the error
         is returned with ``complete=False`` and ``error`` set.
 
     Returns
     -------
     F06Result
+        F06Result
 
     Raises
     ------
@@ -117,13 +119,17 @@ def parse_f06_text(text: str, name: str = "<text>", *, partial: bool = False) ->
 
     Parameters
     ----------
-    text : the content (characters outside Latin-1 are read as ``?``).
-    name : the label used in error messages.
-    partial : as in :func:`read_f06`.
+    text : str
+        the content (characters outside Latin-1 are read as ``?``).
+    name : str, optional
+        the label used in error messages.
+    partial : bool, optional
+        as in :func:`read_f06`.
 
     Returns
     -------
     F06Result
+        F06Result
     """
     data = text.encode("latin-1", errors="replace")
     return _parse(io.BytesIO(data), name, partial)
