@@ -47,11 +47,35 @@ class PDAttitudeControl:
 
     @classmethod
     def from_config(cls, cfg) -> "PDAttitudeControl":
-        """The law of a scenario's ``[aocs]`` table (:class:`mbs_jitter.config.budget.AocsConfig`)."""
+        """The law of a scenario's ``[aocs]`` table (:class:`mbs_jitter.config.budget.AocsConfig`).
+
+        Parameters
+        ----------
+        cfg : AocsConfig
+            the ``[aocs]`` table.
+
+        Returns
+        -------
+        PDAttitudeControl
+            the law with the table's pulsation, damping and torque limit.
+        """
         return cls(w_des_rad_s=float(cfg.w_des_rad_s), zeta=float(cfg.zeta), torque_limit_N_m=float(cfg.torque_limit_N_m))
 
     def gains(self, inertia_diag_kg_m2) -> tuple[np.ndarray, np.ndarray]:
-        """(K_p, K_v) per axis, for the diagonal of the total static inertia."""
+        """(K_p, K_v) per axis, for the diagonal of the total static inertia.
+
+        Parameters
+        ----------
+        inertia_diag_kg_m2 : array_like, shape (3,)
+            the diagonal of the total static inertia, kg m^2.
+
+        Returns
+        -------
+        kp : ndarray, shape (3,)
+            K_p,i = w_des / (2 zeta), 1/s.
+        kv : ndarray, shape (3,)
+            K_v,i = 2 zeta w_des J_i, N m s.
+        """
         J = np.asarray(inertia_diag_kg_m2, float).reshape(3)
         kp = np.full(3, self.w_des_rad_s / (2 * self.zeta))
         kv = 2 * self.zeta * self.w_des_rad_s * J
@@ -62,6 +86,16 @@ class PDAttitudeControl:
 
         Tuned on the diagonal of the spacecraft's inertia about its centre of mass (joints at
         their tilt, flexible modes ignored: the "total static inertia" of the paper).
+
+        Parameters
+        ----------
+        sc : Spacecraft
+            the spacecraft whose inertia tunes the gains.
+
+        Returns
+        -------
+        control.StateSpace
+            the static gain, inputs ``att_*``, ``rate_*``, outputs ``T_x``, ``T_y``, ``T_z``.
         """
         kp, kv = self.gains(np.diag(sc.mass_properties().inertia_com_kg_m2))
         D = np.zeros((3, 6))

@@ -120,7 +120,22 @@ class ParallelResult:
 
 def safe_call(fn: Callable[[Any], Any], item: Any, index: int = -1) -> TaskOutcome:
     """``fn(item)`` as a :class:`TaskOutcome`: ok with the value, or failed with the error (never raises
-    an ``Exception``; ``KeyboardInterrupt`` and ``SystemExit`` pass)."""
+    an ``Exception``; ``KeyboardInterrupt`` and ``SystemExit`` pass).
+
+    Parameters
+    ----------
+    fn : callable
+        the function of one item.
+    item : object
+        its argument.
+    index : int, optional
+        the item's index, kept in the outcome.
+
+    Returns
+    -------
+    TaskOutcome
+        ok with the value, or failed with the error's type, message and traceback.
+    """
     t0 = time.perf_counter()
     try:
         value = fn(item)
@@ -229,7 +244,8 @@ def local_cluster(workers: int, *, threads: bool = False):
 
     Returns
     -------
-    distributed.SpecCluster, to be closed by the caller (a context manager).
+    distributed.SpecCluster
+        the cluster, to be closed by the caller (a context manager).
     """
     from distributed import Nanny, SpecCluster
 

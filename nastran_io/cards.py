@@ -53,7 +53,18 @@ class Card:
     line: int
 
     def get(self, index: int) -> str:
-        """Data field ``index`` (0 is the field right after the name), ``""`` when absent."""
+        """Data field ``index`` (0 is the field right after the name), ``""`` when absent.
+
+        Parameters
+        ----------
+        index : int
+            the field's position, 0 right after the name.
+
+        Returns
+        -------
+        str
+            the field's text, ``""`` when absent.
+        """
         return self.fields[index] if 0 <= index < len(self.fields) else ""
 
 
@@ -113,9 +124,17 @@ def split_cards(lines, file: str, first_line: int = 1):
 
     Parameters
     ----------
-    lines : iterable of (line_number, text) pairs, text without the line ending.
+    lines : iterable of tuple[int, str]
+        (line_number, text) pairs, text without the line ending.
     file : str
         file name used in cards and errors.
+    first_line : int, optional
+        not used: the line numbers come with ``lines``.
+
+    Yields
+    ------
+    Card
+        each card, with its file and first line.
 
     Raises
     ------

@@ -60,7 +60,25 @@ class NastranDataError(NastranError):
 def checked_input(path, block: str):
     """``path`` checked to be a regular file before it is opened (:func:`mbs_io.check_input_file`:
     no FIFO, device, socket or folder, at most ``mbs_io.MAX_INPUT_BYTES``), else a
-    :class:`NastranParseError` naming it (line 0, ``block``)."""
+    :class:`NastranParseError` naming it (line 0, ``block``).
+
+    Parameters
+    ----------
+    path : str or path-like
+        the file to be read.
+    block : str
+        what is being read, named in the error.
+
+    Returns
+    -------
+    Path
+        the checked path.
+
+    Raises
+    ------
+    NastranParseError
+        ``path`` is not a regular readable file or is too large.
+    """
     from mbs_io import InputFileError, check_input_file
 
     try:

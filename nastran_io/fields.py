@@ -18,6 +18,16 @@ def nastran_float(text: str) -> float:
 
     Raises ``ValueError`` (plain) if the text is not a number; callers turn it into a
     :class:`~nastran_io.errors.NastranParseError` with the file and line.
+
+    Parameters
+    ----------
+    text : str
+        a field's text.
+
+    Returns
+    -------
+    float
+        its value.
     """
     s = text.strip()
     m = _REAL.match(s)
@@ -30,7 +40,18 @@ def nastran_float(text: str) -> float:
 
 
 def nastran_int(text: str) -> int:
-    """Parse a Nastran integer field; ``ValueError`` if it is not an integer."""
+    """Parse a Nastran integer field; ``ValueError`` if it is not an integer.
+
+    Parameters
+    ----------
+    text : str
+        a field's text.
+
+    Returns
+    -------
+    int
+        its value.
+    """
     s = text.strip()
     if not _INT.match(s):
         raise ValueError(f"{text!r} is not an integer")
@@ -38,5 +59,16 @@ def nastran_int(text: str) -> int:
 
 
 def is_int_token(text: str) -> bool:
-    """True when ``text`` is an integer literal."""
+    """True when ``text`` is an integer literal.
+
+    Parameters
+    ----------
+    text : str
+        a field's text.
+
+    Returns
+    -------
+    bool
+        whether it is an integer literal.
+    """
     return bool(_INT.match(text))

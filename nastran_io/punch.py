@@ -35,7 +35,10 @@ class DmigMatrix:
         component 0 for scalar points, sorted.
     values : ndarray, shape (n_rows, n_cols)
         matrix in the run's units (mass matrices include WTMASS).
-    file, line : where its header card is.
+    file : str
+        the file of its header card.
+    line : int
+        the line of its header card.
     """
 
     name: str
@@ -47,7 +50,25 @@ class DmigMatrix:
     line: int
 
     def index_of(self, grid: int, component: int) -> int:
-        """Row index of DOF (grid, component); ``NastranDataError`` if absent."""
+        """Row index of DOF (grid, component); ``NastranDataError`` if absent.
+
+        Parameters
+        ----------
+        grid : int
+            grid or scalar point id.
+        component : int
+            component 1..6, 0 for a scalar point.
+
+        Returns
+        -------
+        int
+            the row index.
+
+        Raises
+        ------
+        NastranDataError
+            The DOF is not a row of the matrix.
+        """
         hit = np.flatnonzero((self.row_dofs[:, 0] == grid) & (self.row_dofs[:, 1] == component))
         if hit.size == 0:
             raise NastranDataError(f"{self.file}: DMIG {self.name} has no DOF ({grid}, {component})")
@@ -56,6 +77,11 @@ class DmigMatrix:
 
 def read_dmig_punch(path) -> dict[str, DmigMatrix]:
     """Read every DMIG matrix of a punch (or bulk-data) file.
+
+    Parameters
+    ----------
+    path : str or path-like
+        the punch file.
 
     Returns
     -------

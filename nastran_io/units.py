@@ -46,36 +46,108 @@ class NastranUnits:
 
     @classmethod
     def preset(cls, name: str) -> "NastranUnits":
-        """One of :data:`UNIT_PRESETS` by name (``ValueError`` listing them otherwise)."""
+        """One of :data:`UNIT_PRESETS` by name (``ValueError`` listing them otherwise).
+
+        Parameters
+        ----------
+        name : str
+            a key of :data:`UNIT_PRESETS`.
+
+        Returns
+        -------
+        NastranUnits
+            the preset's unit system.
+
+        Raises
+        ------
+        ValueError
+            ``name`` is not a preset (the presets are listed).
+        """
         try:
             return UNIT_PRESETS[name]
         except KeyError:
             raise ValueError(f"unit system {name!r} is not one of {sorted(UNIT_PRESETS)}") from None
 
     def rigid_scale(self) -> np.ndarray:
-        """(6,) s with D_SI = diag(s) D diag(s) and L_SI = diag(s) L (6x6 masses, 6xN factors)."""
+        """(6,) s with D_SI = diag(s) D diag(s) and L_SI = diag(s) L (6x6 masses, 6xN factors).
+
+        Returns
+        -------
+        ndarray, shape (6,)
+            the scale ``s``.
+        """
         r = np.sqrt(self.mass_kg)
         return np.array([r, r, r, r * self.length_m, r * self.length_m, r * self.length_m])
 
     def mass_matrix_to_si(self, D) -> np.ndarray:
-        """6x6 rigid mass matrix (mass, mass length, mass length^2 blocks) to SI."""
+        """6x6 rigid mass matrix (mass, mass length, mass length^2 blocks) to SI.
+
+        Parameters
+        ----------
+        D : array_like, shape (6, 6)
+            the matrix in the run's units.
+
+        Returns
+        -------
+        ndarray, shape (6, 6)
+            the matrix in SI.
+        """
         s = self.rigid_scale()
         return s[:, None] * np.asarray(D, float) * s[None, :]
 
     def factors_to_si(self, L) -> np.ndarray:
-        """(6, N) mass-normalised participation factors to SI (kg^1/2, kg^1/2 m)."""
+        """(6, N) mass-normalised participation factors to SI (kg^1/2, kg^1/2 m).
+
+        Parameters
+        ----------
+        L : array_like, shape (6, N)
+            the factors in the run's units.
+
+        Returns
+        -------
+        ndarray, shape (6, N)
+            the factors in SI.
+        """
         return self.rigid_scale()[:, None] * np.asarray(L, float)
 
     def omega_to_si(self, omega) -> np.ndarray:
-        """Pulsations (rad per time unit) to rad/s."""
+        """Pulsations (rad per time unit) to rad/s.
+
+        Parameters
+        ----------
+        omega : array_like
+            pulsations, rad per time unit of the run.
+
+        Returns
+        -------
+        ndarray
+            the pulsations, rad/s.
+        """
         return np.asarray(omega, float) / self.time_s
 
     def shapes_to_si(self, phi_translational) -> np.ndarray:
-        """Mass-normalised translational mode shapes to SI (kg^-1/2)."""
+        """Mass-normalised translational mode shapes to SI (kg^-1/2).
+
+        Parameters
+        ----------
+        phi_translational : array_like
+            the shapes in the run's units.
+
+        Returns
+        -------
+        ndarray
+            the shapes in SI, kg^-1/2.
+        """
         return np.asarray(phi_translational, float) / np.sqrt(self.mass_kg)
 
     def describe(self) -> str:
-        """One line stating the unit set (recorded in the models' assumptions)."""
+        """One line stating the unit set (recorded in the models' assumptions).
+
+        Returns
+        -------
+        str
+            the line.
+        """
         return (f"source units {self.name}: length unit = {self.length_m:g} m, consistent mass unit "
                 f"= {self.mass_kg:g} kg, time unit = {self.time_s:g} s")
 

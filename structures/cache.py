@@ -89,8 +89,9 @@ def cache_dir() -> Path:
 
     Returns
     -------
-    Path: ``$MBS_JITTER_CACHE_DIR/structures``, else ``$XDG_CACHE_HOME/mbs-jitter/structures``
-    (``~/.cache/mbs-jitter/structures``).
+    Path
+        ``$MBS_JITTER_CACHE_DIR/structures``, else ``$XDG_CACHE_HOME/mbs-jitter/structures``
+        (``~/.cache/mbs-jitter/structures``).
     """
     env = os.environ.get(CACHE_ENV)
     if env:

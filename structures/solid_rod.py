@@ -125,6 +125,18 @@ def rigid_fit_matrix(points_m: np.ndarray, center_m) -> np.ndarray:
     """(6, 3n) least-squares rigid motion ``(u_c, theta)`` about ``center_m`` of n points' displacements.
 
     ``W @ u`` minimises ``sum |u_i - u_c - theta x (x_i - c)|^2``; exact for rigid motions.
+
+    Parameters
+    ----------
+    points_m : ndarray, shape (n, 3)
+        the points, m.
+    center_m : array_like, shape (3,)
+        the centre c of the rigid motion, m.
+
+    Returns
+    -------
+    ndarray, shape (6, 3n)
+        the matrix ``W``.
     """
     x = np.asarray(points_m, float) - np.asarray(center_m, float)
     n = x.shape[0]
@@ -183,7 +195,24 @@ def penalty_rigid_link(nodes_m: np.ndarray, master: np.ndarray, slaves: np.ndarr
 
 
 def rod_mesh(rod: EquivalentRod, length_m: float, maxh_m: float, use_cache: bool = True) -> SolidMesh:
-    """The rod meshed in quadratic tetrahedra, from y = 0 to ``length_m`` (axis y, section centred on it)."""
+    """The rod meshed in quadratic tetrahedra, from y = 0 to ``length_m`` (axis y, section centred on it).
+
+    Parameters
+    ----------
+    rod : EquivalentRod
+        the rod's section.
+    length_m : float
+        its length, m.
+    maxh_m : float
+        the mesh size, m.
+    use_cache : bool, optional
+        read and write the mesh in the disk cache.
+
+    Returns
+    -------
+    SolidMesh
+        the rod's mesh.
+    """
     from structures.reference import _solid
     from structures.solid import BoxRegion
 
@@ -237,7 +266,8 @@ def wing_rod_mesh(p, rod_maxh_m: float | None = None, use_cache: bool = True) ->
 
     Parameters
     ----------
-    p : :class:`structures.reference.WingStructure` (solid panels, rigid hinges).
+    p : WingStructure
+        the wing (solid panels, rigid hinges).
     rod_maxh_m : float or None, optional
         mesh size of the rod, m (None: its side / :data:`ROD_ELEMENTS_ACROSS`).
     use_cache : bool, optional
@@ -246,7 +276,7 @@ def wing_rod_mesh(p, rod_maxh_m: float | None = None, use_cache: bool = True) ->
     Returns
     -------
     WingRodMesh
-        WingRodMesh
+        the rod and panel meshes and their link.
     """
     from structures.reference import wing_solid_mesh
 

@@ -94,7 +94,13 @@ class ComparisonRow:
     max_rel_frf_err_attitude_off_resonance: float = float("nan")
 
     def to_dict(self) -> dict:
-        """The CLI figures (JSON-ready)."""
+        """The CLI figures (JSON-ready).
+
+        Returns
+        -------
+        dict
+            the row's figures, JSON-ready.
+        """
         return {
             "tilt_deg": self.tilt_deg,
             "freq_hz_exudyn": self.freq_hz_exudyn.tolist(),
@@ -114,6 +120,20 @@ def truncate_modes(sc: Spacecraft, n_wing: int | None = 10, n_fixed: int | None 
     """The spacecraft with the first ``n_wing`` modes of each revolute appendage and ``n_fixed`` of the others.
 
     ``None`` keeps all modes; a count larger than the model's keeps all of them.
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        the spacecraft.
+    n_wing : int or None, optional
+        modes kept on each appendage on a revolute joint.
+    n_fixed : int or None, optional
+        modes kept on each other appendage.
+
+    Returns
+    -------
+    Spacecraft
+        a new spacecraft with the truncated appendage models.
     """
     apps = []
     for a in sc.appendages:
@@ -144,10 +164,14 @@ def compare_at_tilt(sc: Spacecraft, tilt_deg: float, *, f_min_hz: float = 0.01, 
         the spacecraft (already truncated to the modes to compare).
     tilt_deg : float
         tilt of every revolute joint, deg.
-    f_min_hz, f_max_hz, n_points : the log frequency grid of the FRF comparison.
+    f_min_hz, f_max_hz : float, optional
+        the bounds of the log frequency grid of the FRF comparison, Hz.
+    n_points : int, optional
+        the number of points of that grid.
     n_freq : int, optional
         number of flexible frequencies compared.
-    bodies : optional appendage name -> FFRF invariants for the Exudyn side (the mesh path); the
+    bodies : mapping[str, FfrfInvariants] or None, optional
+        appendage name -> FFRF invariants for the Exudyn side (the mesh path); the
         linear side is always ``sc``'s linear model.
     bodies_label : str, optional
         what built the Exudyn side's bodies (copied into the row).
@@ -157,7 +181,7 @@ def compare_at_tilt(sc: Spacecraft, tilt_deg: float, *, f_min_hz: float = 0.01, 
     Returns
     -------
     ComparisonRow
-        ComparisonRow
+        the frequencies and FRFs of both sides, and their differences.
     """
     from mbs_jitter.hifi.linearize import linearize
     from mbs_jitter.hifi.exudyn_adapter import build_model

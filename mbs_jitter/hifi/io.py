@@ -19,6 +19,18 @@ __all__ = ["save_dataset", "load_dataset"]
 def save_dataset(dataset, path: str | Path) -> Path:
     """Write an ``xarray.Dataset`` of a run to ``path`` (netCDF-4/HDF5), atomically.
 
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        the run's dataset: every data variable with ``units``, an ``assumptions`` attribute.
+    path : str or Path
+        the file written.
+
+    Returns
+    -------
+    Path
+        the path written.
+
     Raises
     ------
     ValueError
@@ -30,7 +42,18 @@ def save_dataset(dataset, path: str | Path) -> Path:
 
 
 def load_dataset(path: str | Path):
-    """Read a dataset written by :func:`save_dataset` (assumptions back as a list)."""
+    """Read a dataset written by :func:`save_dataset` (assumptions back as a list).
+
+    Parameters
+    ----------
+    path : str or Path
+        the netCDF file.
+
+    Returns
+    -------
+    xarray.Dataset
+        the dataset, loaded in memory.
+    """
     import xarray as xr
 
     with xr.open_dataset(path, engine=netcdf_engine()) as ds:

@@ -15,13 +15,15 @@ def plot_frf_overlay(row, max_channels: int = 4):
 
     Parameters
     ----------
-    row : :class:`mbs_jitter.hifi.compare.ComparisonRow`.
+    row : ComparisonRow
+        a row of :func:`mbs_jitter.hifi.compare.compare_at_tilt`.
     max_channels : int, optional
         number of (input, output) channels drawn.
 
     Returns
     -------
     matplotlib.figure.Figure
+        the figure, not saved.
     """
     from matplotlib.figure import Figure
 
@@ -46,9 +48,19 @@ def plot_frf_overlay(row, max_channels: int = 4):
 def plot_line_of_sight(t_s, series: dict, title: str = ""):
     """Line of sight about x_b and y_b of several runs (name -> (n, 2) array, rad) against time.
 
+    Parameters
+    ----------
+    t_s : ndarray, shape (n,)
+        the time grid, s.
+    series : dict[str, ndarray]
+        run name -> (n, 2) line of sight about x_b and y_b, rad.
+    title : str, optional
+        the figure's title.
+
     Returns
     -------
     matplotlib.figure.Figure
+        the figure, not saved.
     """
     from matplotlib.figure import Figure
 

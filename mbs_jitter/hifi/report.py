@@ -16,7 +16,18 @@ _DPI = 110
 
 
 def report_text(study) -> str:
-    """The Markdown report of a :class:`~mbs_jitter.hifi.study.HifiStudy`: comparison, pointing, assumptions."""
+    """The Markdown report of a :class:`~mbs_jitter.hifi.study.HifiStudy`: comparison, pointing, assumptions.
+
+    Parameters
+    ----------
+    study : HifiStudy
+        the study reported.
+
+    Returns
+    -------
+    str
+        the report's Markdown text.
+    """
     lines = ["# High-fidelity model: comparison and nonlinear run", "",
              f"Flexible bodies: **{study.bodies} path** ({study.bodies_detail}).", "",
              "| tilt [deg] | f1 Exudyn [Hz] | f1 linear [Hz] | max rel. freq. error (first 10) | max rel. FRF error | "
@@ -41,10 +52,18 @@ def report_text(study) -> str:
 def write_report(study, out_dir: str | Path) -> tuple[str, ...]:
     """Write the report folder of ``study`` into ``out_dir`` (created if needed).
 
+    Parameters
+    ----------
+    study : HifiStudy
+        the study reported.
+    out_dir : str or Path
+        the report folder.
+
     Returns
     -------
-    The paths written, in order: one ``hifi_frf_tilt<T>.png`` per tilt, then (with a run)
-    ``hifi_run.nc``, ``hifi_line_of_sight.png``, ``hifi_line_of_sight_fsm.png``, and ``hifi_report.md``.
+    tuple of str
+        The paths written, in order: one ``hifi_frf_tilt<T>.png`` per tilt, then (with a run)
+        ``hifi_run.nc``, ``hifi_line_of_sight.png``, ``hifi_line_of_sight_fsm.png``, and ``hifi_report.md``.
     """
     from mbs_jitter.hifi.io import save_dataset
     from mbs_jitter.hifi.plots import plot_frf_overlay, plot_line_of_sight

@@ -36,14 +36,33 @@ __all__ = ["DGScalings", "block_indices", "dg_certificate", "dg_lmi_feasible", "
 
 @dataclass(frozen=True)
 class DGScalings:
-    """Scalings ``D`` (Hermitian positive definite) and ``G`` (Hermitian), both ``(n, n)`` and block diagonal."""
+    """Scalings ``D`` (Hermitian positive definite) and ``G`` (Hermitian), both ``(n, n)`` and block diagonal.
+
+    Attributes
+    ----------
+    D : ndarray, shape (n, n)
+        the Hermitian positive definite scaling.
+    G : ndarray, shape (n, n)
+        the Hermitian scaling of the real parameters.
+    """
 
     D: np.ndarray
     G: np.ndarray
 
 
 def block_indices(labels: Sequence[str]) -> list[np.ndarray]:
-    """The channel indices of each repeated scalar, in order of first appearance of its label."""
+    """The channel indices of each repeated scalar, in order of first appearance of its label.
+
+    Parameters
+    ----------
+    labels : sequence[str]
+        one label per channel; channels with the same label share one scalar.
+
+    Returns
+    -------
+    list[ndarray]
+        the indices of the channels of each label.
+    """
     lab = np.asarray(list(labels))
     names = list(dict.fromkeys(lab.tolist()))
     return [np.flatnonzero(lab == nm) for nm in names]
@@ -53,6 +72,18 @@ def dg_certificate(M: np.ndarray, scalings: DGScalings) -> float:
     """The bound ``beta`` that given scalings prove: ``sqrt(max(0, lambda_max(M^H D M + j(GM - M^H G), D)))``.
 
     Returns ``inf`` when ``D`` is not positive definite (no proof).
+
+    Parameters
+    ----------
+    M : ndarray, shape (n, n)
+        complex matrix seen by Delta.
+    scalings : DGScalings
+        the scalings checked.
+
+    Returns
+    -------
+    float
+        the bound ``beta`` they prove, ``inf`` when none.
     """
     M = np.asarray(M, dtype=complex)
     D = 0.5 * (scalings.D + scalings.D.conj().T)
@@ -67,7 +98,18 @@ def dg_certificate(M: np.ndarray, scalings: DGScalings) -> float:
 
 
 def available_solver(preferred: str = "SCS") -> str:
-    """The conic solver cvxpy will use: ``preferred`` if installed, else SCS or Clarabel."""
+    """The conic solver cvxpy will use: ``preferred`` if installed, else SCS or Clarabel.
+
+    Parameters
+    ----------
+    preferred : str, optional
+        the solver asked for.
+
+    Returns
+    -------
+    str
+        the name of the solver used.
+    """
     import cvxpy as cp
 
     installed = set(cp.installed_solvers())
@@ -93,6 +135,11 @@ def dg_lmi_feasible(M: np.ndarray, blocks: Sequence[np.ndarray], beta: float, *,
         ``"SCS"`` or ``"CLARABEL"``.
     eps : float, optional
         accuracy asked of the solver.
+
+    Returns
+    -------
+    DGScalings or None
+        the scalings found, None when the solver finds none.
     """
     import cvxpy as cp
 

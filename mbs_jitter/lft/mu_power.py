@@ -62,7 +62,22 @@ class PowerLower:
 
 
 def largest_real_eigenvalue(M: np.ndarray, dvec: np.ndarray, tol: float = 1e-8) -> float:
-    """The largest positive real eigenvalue of ``M diag(dvec)`` (0 if none); ``tol``: |Im| <= tol |lambda|."""
+    """The largest positive real eigenvalue of ``M diag(dvec)`` (0 if none); ``tol``: |Im| <= tol |lambda|.
+
+    Parameters
+    ----------
+    M : ndarray, shape (n, n)
+        matrix seen by Delta.
+    dvec : ndarray, shape (n,)
+        the diagonal of Delta.
+    tol : float, optional
+        an eigenvalue is real when ``|Im| <= tol |lambda|``.
+
+    Returns
+    -------
+    float
+        the eigenvalue, 0 when none.
+    """
     lam = np.linalg.eigvals(np.asarray(M) * np.asarray(dvec)[None, :])
     real = lam[np.abs(lam.imag) <= tol * np.maximum(np.abs(lam), 1e-300)]
     real = real.real[real.real > 0]
@@ -75,7 +90,26 @@ def singular_at(M: np.ndarray, dvec: np.ndarray, lam: float, *, rtol: float = 1e
     ``rtol lam`` of it, and its first-order error bound ``eps ||M diag(dvec)|| kappa`` (``kappa =
     ||x|| ||y|| / |y^H x|``, right and left eigenvectors) below ``error_rtol lam``. On a badly scaled ``M`` (entries of
     1e8 and more) a nearly defective block gives computed eigenvalues that are rounding noise, with a
-    huge ``kappa``: such a value is no lower bound of mu."""
+    huge ``kappa``: such a value is no lower bound of mu.
+
+    Parameters
+    ----------
+    M : ndarray, shape (n, n)
+        matrix seen by Delta.
+    dvec : ndarray, shape (n,)
+        the diagonal of Delta.
+    lam : float
+        the candidate eigenvalue.
+    rtol : float, optional
+        the nearest computed eigenvalue must be within ``rtol lam`` of ``lam``.
+    error_rtol : float, optional
+        its first-order error bound must be below ``error_rtol lam``.
+
+    Returns
+    -------
+    bool
+        whether ``I - M diag(dvec) / lam`` is singular.
+    """
     if not lam > 0:
         return False
     A = np.asarray(M) * np.asarray(dvec, float)[None, :]
@@ -129,6 +163,11 @@ def mu_lower_power(M: np.ndarray, labels: Sequence[str], *, start: tuple[np.ndar
         appearance of the labels), e.g. the previous frequency's.
     picks : sequence[int], optional
         which eigenvalues of ``M Delta`` (by decreasing modulus) each start of a complex ``M`` follows.
+
+    Returns
+    -------
+    PowerLower
+        the bound, the perturbation that attains it and the final vectors.
     """
     M = np.asarray(M, dtype=complex)
     n = M.shape[0]

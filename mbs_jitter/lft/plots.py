@@ -10,7 +10,21 @@ __all__ = ["plot_envelope", "plot_mu"]
 
 
 def plot_envelope(env: dict, title: str | None = None):
-    """Largest singular value per tilt and the envelope over sampled parameters (paper Fig. 4 with a band)."""
+    """Largest singular value per tilt and the envelope over sampled parameters (paper Fig. 4 with a band).
+
+    Parameters
+    ----------
+    env : dict
+        an envelope of :func:`mbs_jitter.lft.study.envelope` (``omega_rad_s``, ``low``, ``high``,
+        ``per_tilt``, ``inputs``, ``outputs``).
+    title : str or None, optional
+        the axes' title; None: the inputs and outputs.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        the figure, not saved.
+    """
     fig, ax = new_figure()
     f = env["omega_rad_s"] / (2 * np.pi)
     ax.fill_between(f, 20 * np.log10(env["low"]), 20 * np.log10(env["high"]), color="0.8",
@@ -27,7 +41,20 @@ def plot_envelope(env: dict, title: str | None = None):
 
 
 def plot_mu(mu, title: str | None = None):
-    """mu upper and lower bounds over frequency."""
+    """mu upper and lower bounds over frequency.
+
+    Parameters
+    ----------
+    mu : MuResult
+        a result of :func:`mbs_jitter.lft.robustness.mu_analysis`.
+    title : str or None, optional
+        the axes' title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        the figure, not saved.
+    """
     fig, ax = new_figure()
     f = np.maximum(mu.frequency_hz, 1e-3)
     ax.loglog(f, np.maximum(mu.upper, 1e-12), label="upper bound")

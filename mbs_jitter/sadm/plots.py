@@ -35,6 +35,11 @@ def plot_spectra(spectra: Mapping[int, Spectrum], drive_train_mode_hz: float | N
         marks the drive-train mode when given [Hz].
     f_max_hz : float, optional
         upper frequency of the plots [Hz].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        the figure, not saved.
     """
     mus = sorted(spectra)
     fig, axes = _figure(len(mus), height=1.5)
@@ -61,6 +66,13 @@ def plot_torque_histories(runs: Mapping[str, SadmRun], t_window_s: tuple[float, 
         label -> rigid-load run (e.g. ``{"full step": ..., "1/64": ...}``).
     t_window_s : tuple[float, float] or None, optional
         (start, end) time range shown [s] (default: the whole run).
+    wing : int, optional
+        the index of the drive whose torques are drawn.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        the figure, not saved.
     """
     labels = list(runs)
     fig, axes = _figure(3, len(labels))
@@ -82,7 +94,22 @@ def plot_torque_histories(runs: Mapping[str, SadmRun], t_window_s: tuple[float, 
 
 
 def plot_position_rate(runs: Mapping[str, SadmRun], t_window_s: tuple[float, float] | None = None, wing: int = 0):
-    """Array (gearbox output) position and rate against time (paper Fig. 10), all runs overlaid."""
+    """Array (gearbox output) position and rate against time (paper Fig. 10), all runs overlaid.
+
+    Parameters
+    ----------
+    runs : mapping[str, SadmRun]
+        label -> run.
+    t_window_s : tuple[float, float] or None, optional
+        (start, end) time range shown [s] (default: the whole run).
+    wing : int, optional
+        the index of the drive whose array is drawn.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        the figure, not saved.
+    """
     fig, axes = _figure(2)
     for label, r in runs.items():
         t = r.time_s

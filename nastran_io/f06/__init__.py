@@ -86,7 +86,8 @@ def read_f06(path, *, partial: bool = False) -> F06Result:
 
     Parameters
     ----------
-    path : the f06 file (MSC or NX/Simcenter; ``.out`` files of the same layout too).
+    path : str or path-like
+        the f06 file (MSC or NX/Simcenter; ``.out`` files of the same layout too).
     partial : bool, optional
         when True, a parse error does not raise: the result read up to the error
         is returned with ``complete=False`` and ``error`` set.

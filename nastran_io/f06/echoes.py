@@ -18,7 +18,13 @@ class EchoBlocks:
         """A sorted bulk echo (one per superelement: ``... E C H O   SUPER = n``): numbered cards
         1, 2, ... up to ENDDATA and its TOTAL COUNT (a superelement's echo may end at TOTAL COUNT
         without ENDDATA), over pages that repeat its title; any other line inside it is damage,
-        the file ending inside it a cut. A second echo of the same superelement is refused."""
+        the file ending inside it a cut. A second echo of the same superelement is refused.
+
+        Parameters
+        ----------
+        title_line : int
+            the line number of the echo's title, named in an error.
+        """
         se = 0 if self.title_se is None else self.title_se
         if se in self.echo_done or se in self.echoes:
             raise self.error(f"a second sorted bulk data echo of superelement {se} (the first at line "
@@ -92,7 +98,13 @@ class EchoBlocks:
             self.push(nxt)
 
     def case_control_echo(self, title_line: int) -> None:
-        """The case-control echo: numbered command lines up to BEGIN BULK, over pages."""
+        """The case-control echo: numbered command lines up to BEGIN BULK, over pages.
+
+        Parameters
+        ----------
+        title_line : int
+            the line number of the echo's title, named in an error.
+        """
         while True:
             item = self.line()
             if item is None:

@@ -61,6 +61,14 @@ class EigenvalueBlocks:
         return subtitle
 
     def eigenvalues(self, title_line: int) -> None:
+        """The real eigenvalue table: its subtitle (before or after augmentation), the header,
+        one row per mode, over pages that repeat its title.
+
+        Parameters
+        ----------
+        title_line : int
+            the line number of the table's title, named in an error.
+        """
         subtitle = self._eig_header()
         aug = self._augmentation(subtitle)
 
@@ -117,6 +125,14 @@ class EigenvalueBlocks:
 
     # ---- complex eigenvalue summary
     def complex_summary(self, title_line: int) -> None:
+        """The complex eigenvalue summary: the ``ROOT EXTRACTION`` and ``NO. ORDER`` headers,
+        one row per root, over pages.
+
+        Parameters
+        ----------
+        title_line : int
+            the line number of the table's title, named in an error.
+        """
         item = self.next_content()
         if item is None or not ("ROOT" in item[1].upper() and "EXTRACTION" in item[1].upper()):
             raise self.error("expected the column header ROOT EXTRACTION ...", None if item is None else item[0])

@@ -87,6 +87,16 @@ class EigenvectorBlocks:
                              f"rows are missing", g.lines[-1])
 
     def eigenvector(self, lineno: int, text: str) -> None:
+        """A real eigenvector, or its continuation on a new page: the title's cycles and mode
+        number, then its grid and scalar-point rows.
+
+        Parameters
+        ----------
+        lineno : int
+            the line number of the title, named in an error.
+        text : str
+            the title line.
+        """
         m = _VEC_TITLE.match(text.replace(" ", ""))
         if m is None:
             raise self.error(f"eigenvector title not understood: {text.strip()[:80]!r}", lineno)

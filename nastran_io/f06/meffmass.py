@@ -39,6 +39,16 @@ class MeffmassBlocks:
         return (int(t[0]),) + tuple(_float(x) for x in t[1:])
 
     def meff_modal(self, title_line: int, name: str) -> None:
+        """A per-mode MEFFMASS table (participation factors, effective mass or weight): the
+        ``MODE FREQUENCY T1 .. R3`` header, one row per mode, over pages.
+
+        Parameters
+        ----------
+        title_line : int
+            the line number of the table's title, named in an error.
+        name : str
+            the table's title (a key of the parser's MEFFMASS table names).
+        """
         def header_ok(text: str) -> bool:
             k = text.replace(" ", "").upper()
             return k.startswith("MODEFREQUENCYT1T2T3R1R2R3")
@@ -79,6 +89,14 @@ class MeffmassBlocks:
         rec[part] = {"rows": rows, "lines": lines, "total": tot, "line": title_line}
 
     def meff_fraction(self, title_line: int) -> None:
+        """``MODAL EFFECTIVE MASS FRACTION``: an optional translational or rotational subtitle,
+        the header, one row per mode.
+
+        Parameters
+        ----------
+        title_line : int
+            the line number of the table's title, named in an error.
+        """
         item = self.next_content()
         if item is None:
             raise self.error("file ends after the title")
@@ -129,7 +147,13 @@ class MeffmassBlocks:
     def meff_total_fraction(self, title_line: int) -> None:
         """``TOTAL EFFECTIVE MASS FRACTION``: text lines (the reference point, as ``AT REFERENCE
         POINT n`` or ``REFERENCE POINT AT ORIGIN OF BASIC COORDINATE SYSTEM``, or a subtitle a
-        version adds), the ``T1 .. R3`` header, one row of six values."""
+        version adds), the ``T1 .. R3`` header, one row of six values.
+
+        Parameters
+        ----------
+        title_line : int
+            the line number of the table's title, named in an error.
+        """
         ref = None
         for _ in range(5):
             item = self.next_content()
@@ -170,6 +194,15 @@ class MeffmassBlocks:
             rec["ref"] = ref
 
     def meff_matrix(self, title_line: int, name: str) -> None:
+        """A 6 x 6 MEFFMASS matrix between ``***`` borders, refused when not symmetric.
+
+        Parameters
+        ----------
+        title_line : int
+            the line number of the matrix's title, named in an error.
+        name : str
+            ``"EFFECTIVE MASS MATRIX"`` or ``"A-SET RIGID BODY MASS MATRIX"``.
+        """
         item = self.next_content()
         if item is None or not item[1].strip().startswith("***"):
             raise self.error("expected the *** border of the matrix", None if item is None else item[0])

@@ -19,6 +19,16 @@ class WeightBlocks:
     }
 
     def weight(self, title_line: int, kind: str) -> None:
+        """A grid point weight generator output or a weight check: its reference point and
+        DOF set, then its matrices.
+
+        Parameters
+        ----------
+        title_line : int
+            the line number of the output's title, named in an error.
+        kind : str
+            ``"GRID POINT WEIGHT GENERATOR"`` or ``"WEIGHT CHECK"``.
+        """
         ref = None
         dof_set = None
         for _ in range(3):
