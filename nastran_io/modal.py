@@ -51,8 +51,9 @@ def shell_thickness_means(P, tc) -> tuple[float, float]:
 
     Returns
     -------
-    (mean t, mean t^3), exact for the interpolated field (3 x 3 Gauss points on the
-    quadrilateral, the degree-3 rule on the triangle).
+    tuple[float, float]
+        (mean t, mean t^3), exact for the interpolated field (3 x 3 Gauss points on the
+        quadrilateral, the degree-3 rule on the triangle).
     """
     P = np.asarray(P, float)
     tc = np.asarray(tc, float)

@@ -168,10 +168,11 @@ class ChainModel:
 
         Returns
         -------
-        dict with ``pf`` (N, 6) participation factors Gamma = m_gen^-1 phi^T M R, ``em`` =
-        Gamma^2 m_gen, ``ew`` = em / WTMASS, ``aset`` (6, 6) A-set rigid-body mass (grid 1
-        excluded), ``fraction`` = em / diag(aset), ``emm`` = sum m_gen Gamma Gamma^T and
-        ``total_fraction`` = diag(emm) / diag(aset).
+        dict
+            dict with ``pf`` (N, 6) participation factors Gamma = m_gen^-1 phi^T M R, ``em`` =
+            Gamma^2 m_gen, ``ew`` = em / WTMASS, ``aset`` (6, 6) A-set rigid-body mass (grid 1
+            excluded), ``fraction`` = em / diag(aset), ``emm`` = sum m_gen Gamma Gamma^T and
+            ``total_fraction`` = diag(emm) / diag(aset).
         """
         N = self.n_modes if n_modes is None else int(n_modes)
         R = self.rigid(reference)

@@ -401,8 +401,9 @@ def point_mass_matrix(mass_kg: float, offset_m=(0.0, 0.0, 0.0), inertia_kg_m2=No
 
     Returns
     -------
-    (6, 6) ``[[m I, -m skew(c)], [m skew(c), J_G - m skew(c)^2]]`` (the
-    :func:`structures.hybrid.rigid_mass_matrix` convention).
+    ndarray
+        (6, 6) ``[[m I, -m skew(c)], [m skew(c), J_G - m skew(c)^2]]`` (the
+        :func:`structures.hybrid.rigid_mass_matrix` convention).
     """
     from structures.hybrid import rigid_mass_matrix
 
@@ -426,8 +427,9 @@ def spring_matrix(stiffness6, axes=None) -> np.ndarray:
 
     Returns
     -------
-    (12, 12) ``[[k, -k], [-k, k]]`` with ``k = blockdiag(A^T diag(kt) A, A^T diag(kr) A)``.
-    The two nodes are assumed coincident (no moment arm).
+    ndarray
+        (12, 12) ``[[k, -k], [-k, k]]`` with ``k = blockdiag(A^T diag(kt) A, A^T diag(kr) A)``.
+        The two nodes are assumed coincident (no moment arm).
     """
     k6 = np.asarray(stiffness6, float).reshape(6)
     if np.any(~np.isfinite(k6)) or np.any(k6 < 0):

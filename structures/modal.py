@@ -86,8 +86,9 @@ def normalise_modes(phi: np.ndarray, M) -> np.ndarray:
 
     Returns
     -------
-    (n, N) copy with ``phi_i^T M phi_i = 1`` and each column's largest-magnitude entry
-    positive (the first one in index order on ties).
+    ndarray
+        (n, N) copy with ``phi_i^T M phi_i = 1`` and each column's largest-magnitude entry
+        positive (the first one in index order on ties).
     """
     phi = np.array(phi, dtype=float, copy=True)
     gm = np.einsum("ij,ij->j", phi, M @ phi)
@@ -322,8 +323,9 @@ def cantilever_hybrid(
 
     Returns
     -------
-    CantileverHybridModel; warns with :class:`EffectiveMassWarning` when a direction has
-    less than 90 % of its rigid mass in the kept modes.
+    CantileverHybridModel
+        CantileverHybridModel; warns with :class:`EffectiveMassWarning` when a direction has
+        less than 90 % of its rigid mass in the kept modes.
     """
     target = min_effective_mass_fraction
     extra = 0 if target is None else _EXTRA_MODES

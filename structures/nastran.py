@@ -293,8 +293,9 @@ def _rigid_mass_gaps(D) -> tuple[list[np.ndarray], list[np.ndarray], np.ndarray,
 
     Returns
     -------
-    (directions without mass, axes without inertia, centre of mass from P (3,) (NaN if undefined),
-    principal inertias about the centre of mass (3,)).
+    tuple[list[ndarray], list[ndarray], ndarray, ndarray]
+        (directions without mass, axes without inertia, centre of mass from P (3,) (NaN if undefined),
+        principal inertias about the centre of mass (3,)).
     """
     D = 0.5 * (np.asarray(D, float) + np.asarray(D, float).T)
     Dt, C, Dr = D[:3, :3], D[3:, :3], D[3:, 3:]
@@ -541,9 +542,10 @@ def hybrid_from_nastran(
 
     Returns
     -------
-    CantileverHybridModel in SI units, frame Ra = basic axes with origin at P; its
-    ``assumptions`` list the units, WTMASS, the constraints and where D_P and L_P came from
-    (warnings start with ``WARNING:``).
+    CantileverHybridModel
+        CantileverHybridModel in SI units, frame Ra = basic axes with origin at P; its
+        ``assumptions`` list the units, WTMASS, the constraints and where D_P and L_P came from
+        (warnings start with ``WARNING:``).
 
     Raises
     ------
@@ -1057,8 +1059,9 @@ def plate_solid_from_deck(deck: BdfModel, units: NastranUnits | str, *, maxh_m: 
 
     Returns
     -------
-    DeckRebuild with the solid nodes' translations and the edge grids' DOFs; its mass is
-    the consistent mass of the solid.
+    DeckRebuild
+        DeckRebuild with the solid nodes' translations and the edge grids' DOFs; its mass is
+        the consistent mass of the solid.
 
     Raises
     ------

@@ -152,8 +152,9 @@ def parse_structure(table: dict) -> WingStructure | AntennaStructure:
 
     Returns
     -------
-    WingStructure or AntennaStructure. Unknown keys and values out of range raise
-    :class:`pydantic.ValidationError` (a ValueError) naming the key.
+    WingStructure or AntennaStructure
+        WingStructure or AntennaStructure. Unknown keys and values out of range raise
+        :class:`pydantic.ValidationError` (a ValueError) naming the key.
     """
     return _STRUCTURE_ADAPTER.validate_python(table)
 
@@ -544,8 +545,9 @@ def hybrid_from_table(name: str, table: dict, use_cache: bool = True) -> Cantile
 
     Returns
     -------
-    CantileverHybridModel at P in the appendage frame Ra. Invalid tables raise
-    :class:`pydantic.ValidationError` (a ValueError) naming the key.
+    CantileverHybridModel
+        CantileverHybridModel at P in the appendage frame Ra. Invalid tables raise
+        :class:`pydantic.ValidationError` (a ValueError) naming the key.
     """
     return build_appendage(name, parse_structure(table), use_cache).hybrid
 

@@ -207,8 +207,9 @@ def validation_messages(exc: ValidationError, *, where: str, text: str | None = 
 
     Returns
     -------
-    list of ``"<where>:<line>: key 'a.b': <message> (got <value>)"`` lines; pydantic's own
-    text (type names, documentation links) never appears.
+    list[str]
+        list of ``"<where>:<line>: key 'a.b': <message> (got <value>)"`` lines; pydantic's own
+        text (type names, documentation links) never appears.
     """
     msgs = []
     for err in exc.errors():

@@ -193,8 +193,9 @@ def invariants_from_mesh(name: str, nodes_m, M, K, mode_basis, zeta, triangles=N
 
     Returns
     -------
-    FfrfInvariants with the second-order invariants of the mesh (the formulas of
-    ``exudyn.FEM.ObjectFFRFreducedOrderInterface``).
+    FfrfInvariants
+        FfrfInvariants with the second-order invariants of the mesh (the formulas of
+        ``exudyn.FEM.ObjectFFRFreducedOrderInterface``).
     """
     x = np.asarray(nodes_m, float)
     n = x.shape[0]

@@ -194,9 +194,10 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
 
     Returns
     -------
-    HifiRun with ``dataset`` variables ``att_x/y/z`` [rad], ``rate_x/y/z`` [rad/s],
-    ``torque_pd`` (time, axis) [N m], ``theta``/``thetad``/``torque_sadm`` (time, joint)
-    [rad, rad/s, N m] and, when recorded, ``eta`` (time, mode) [kg^1/2 m].
+    HifiRun
+        HifiRun with ``dataset`` variables ``att_x/y/z`` [rad], ``rate_x/y/z`` [rad/s],
+        ``torque_pd`` (time, axis) [N m], ``theta``/``thetad``/``torque_sadm`` (time, joint)
+        [rad, rad/s, N m] and, when recorded, ``eta`` (time, mode) [kg^1/2 m].
     """
     import xarray as xr
 

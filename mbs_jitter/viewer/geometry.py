@@ -218,8 +218,9 @@ def displacement_colours(magnitude) -> np.ndarray:
 
     Returns
     -------
-    (n, 3) RGB in [0, 1]: blue no displacement, red the largest; all blue when every
-    magnitude is zero.
+    ndarray
+        (n, 3) RGB in [0, 1]: blue no displacement, red the largest; all blue when every
+        magnitude is zero.
     """
     m = np.asarray(magnitude, float).reshape(-1)
     if not np.all(np.isfinite(m)) or np.any(m < 0.0):

@@ -184,8 +184,9 @@ def scene_commands(scene: Scene) -> list[bytes]:
 
     Returns
     -------
-    list of msgpack-encoded commands, in the order they must be replayed (objects, then
-    transforms, then the animation).
+    list[bytes]
+        list of msgpack-encoded commands, in the order they must be replayed (objects, then
+        transforms, then the animation).
     """
     _, g, umsgpack = _meshcat()
     cmds: list[dict] = [
@@ -237,8 +238,9 @@ def html_page(scene: Scene) -> str:
 
     Returns
     -------
-    The page's text: meshcat's viewer script inlined, the commands embedded and replayed in
-    order on load, the title, mode list and notes in an overlay; no network access.
+    str
+        The page's text: meshcat's viewer script inlined, the commands embedded and replayed in
+        order on load, the title, mode list and notes in an overlay; no network access.
     """
     cmds = [base64.b64encode(c).decode("ascii") for c in scene_commands(scene)]
     meta = {"title": scene.title, "paths": list(scene.paths()), "duration_s": scene.duration_s,

@@ -107,9 +107,10 @@ def nastran_appendage_modes(f06, deck=None, *, interface_grid: int, units, n_mod
 
     Returns
     -------
-    (AppendageModes in SI units, MeshReport of what of the deck is drawn). The notes say
-    where the geometry came from and whether the run's constraints clamp the interface grid
-    (a ``WARNING:`` note when they do not: the shapes are drawn all the same, relative to P).
+    tuple[AppendageModes, MeshReport]
+        (AppendageModes in SI units, MeshReport of what of the deck is drawn). The notes say
+        where the geometry came from and whether the run's constraints clamp the interface grid
+        (a ``WARNING:`` note when they do not: the shapes are drawn all the same, relative to P).
     """
     from nastran_io import NastranDataError
     from nastran_io.units import NastranUnits
@@ -205,8 +206,9 @@ def coupled_modes(sc: Spacecraft, joints: Literal["locked", "free"] = "locked") 
 
     Returns
     -------
-    CoupledModes, ascending in frequency, each eigenvector signed so that its largest modal
-    coordinate is positive.
+    CoupledModes
+        CoupledModes, ascending in frequency, each eigenvector signed so that its largest modal
+        coordinate is positive.
     """
     if joints not in ("locked", "free"):
         raise ViewerError(f"joints = {joints!r} must be 'locked' or 'free'")

@@ -218,8 +218,9 @@ def playback_scene(sc: Spacecraft, ds, *, time_scale: float = 1.0, magnification
 
     Returns
     -------
-    Scene with the hub, joint and deformation tracks; its notes list the variables played
-    back, the resampling and the share of the deformation the morph targets carry.
+    Scene
+        Scene with the hub, joint and deformation tracks; its notes list the variables played
+        back, the resampling and the share of the deformation the morph targets carry.
     """
     for label, val in (("time_scale", time_scale), ("magnification", magnification),
                        ("attitude_magnification", attitude_magnification)):

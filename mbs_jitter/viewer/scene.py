@@ -393,9 +393,10 @@ def appendage_mode_scene(modes: AppendageModes, k: int, *, scale: float = DEFAUL
 
     Returns
     -------
-    Scene of the appendage alone, centred on its bounding box. The colour is the
-    displacement magnitude of the mode (blue none, red the largest); the mode oscillates
-    with a display period of :data:`MODE_PERIOD_S` whatever its frequency.
+    Scene
+        Scene of the appendage alone, centred on its bounding box. The colour is the
+        displacement magnitude of the mode (blue none, red the largest); the mode oscillates
+        with a display period of :data:`MODE_PERIOD_S` whatever its frequency.
     """
     scale = _check_scale(scale)
     if modes.shapes is None:
@@ -463,8 +464,9 @@ def coupled_mode_scene(modes: CoupledModes, k: int, *, scale: float = DEFAULT_SC
 
     Returns
     -------
-    Scene with the hub, joint and morph tracks of one period; colour: the mode's linear
-    displacement magnitude, on one scale for the whole spacecraft.
+    Scene
+        Scene with the hub, joint and morph tracks of one period; colour: the mode's linear
+        displacement magnitude, on one scale for the whole spacecraft.
     """
     scale = _check_scale(scale)
     sc = modes.spacecraft
