@@ -133,7 +133,22 @@ class SolidMesh:
         return int(self.nodes_m.shape[0])
 
     def nodes_on_plane(self, axis: int, value_m: float, tol_m: float = 1e-9) -> np.ndarray:
-        """Indices of the nodes with coordinate ``axis`` equal to ``value_m`` (within ``tol_m``)."""
+        """Indices of the nodes with coordinate ``axis`` equal to ``value_m`` (within ``tol_m``).
+
+        Parameters
+        ----------
+        axis : int
+            the coordinate, 0 (x), 1 (y) or 2 (z).
+        value_m : float
+            the plane's coordinate, m.
+        tol_m : float, optional
+            the tolerance, m.
+
+        Returns
+        -------
+        ndarray
+            the node indices, ascending.
+        """
         return np.flatnonzero(np.abs(self.nodes_m[:, axis] - value_m) <= tol_m)
 
 
@@ -154,14 +169,15 @@ def mesh_boxes(boxes, maxh_m: float) -> SolidMesh:
 
     Parameters
     ----------
-    boxes : sequence of :class:`BoxRegion` (touching boxes share a conforming interface).
+    boxes : sequence of BoxRegion
+        the boxes (touching boxes share a conforming interface).
     maxh_m : float
         largest element size passed to netgen, m.
 
     Returns
     -------
     SolidMesh
-        SolidMesh
+        the mesh with its stiffness and mass matrices.
     """
     boxes = list(boxes)
     if not boxes:
@@ -261,7 +277,8 @@ def cholesky_solver(A: sp.spmatrix):
 
     Returns
     -------
-    solve : callable mapping a (n,) array b to the (n,) solution of A x = b.
+    solve : callable
+        maps a (n,) array b to the (n,) solution of A x = b.
     """
     import ngsolve as ngs
 
@@ -308,10 +325,13 @@ def mesh_flat_plate(facets_m, thickness_m, material, maxh_m: float, name: str = 
 
     Parameters
     ----------
-    facets_m : sequence of F (k, 3) arrays, k = 3 or 4, the corners of each facet in order, m.
+    facets_m : sequence of ndarray
+        F (k, 3) arrays, k = 3 or 4, the corners of each facet in order, m.
         All corners must lie in one plane (relative tolerance 1e-6 of the plate size).
-    thickness_m : plate thickness, m (> 0): a scalar, or (F,) one per facet.
-    material : one :class:`SolidMaterial`, or a sequence of F (one per facet; facets with equal
+    thickness_m : float or array_like, shape (F,)
+        plate thickness, m (> 0): a scalar, or (F,) one per facet.
+    material : SolidMaterial or sequence of SolidMaterial
+        one material, or a sequence of F (one per facet; facets with equal
         materials and thicknesses share a region).
     maxh_m : float
         largest element size passed to netgen, m.

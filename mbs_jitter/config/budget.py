@@ -132,6 +132,18 @@ class BudgetConfig(Table):
 def control_every(aocs: AocsConfig, structure_dt_s: float) -> int:
     """Structure steps per control update (the controller period over the structure step).
 
+    Parameters
+    ----------
+    aocs : AocsConfig
+        the ``[aocs]`` table (its control rate).
+    structure_dt_s : float
+        the structure's time step, s.
+
+    Returns
+    -------
+    int
+        the number of structure steps per control update.
+
     Raises
     ------
     ValueError

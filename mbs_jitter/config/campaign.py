@@ -67,7 +67,15 @@ class CampaignWindowError(InputError):
 
 
 class ParameterNameError(InputError):
-    """A campaign parameter the scenario cannot take (``parameter``: its name)."""
+    """A campaign parameter the scenario cannot take (``parameter``: its name).
+
+    Parameters
+    ----------
+    parameter : str
+        the parameter's name.
+    message : str
+        the error's text.
+    """
 
     def __init__(self, parameter: str, message: str):
         self.parameter = parameter
@@ -89,7 +97,18 @@ _ALLOWED = ("tilt_deg, tilt_deg.<appendage>, hub.mass_scale, hub.inertia_scale, 
 
 def appendage_parameter(name: str) -> tuple[str, str, tuple[int, int] | None] | None:
     """``(appendage, quantity, modes)`` of an ``appendages.<name>.<quantity>[.<i>-<j>]`` parameter
-    (``modes`` 1-based inclusive, None for all), None for other names; ValueError on a bad mode group."""
+    (``modes`` 1-based inclusive, None for all), None for other names; ValueError on a bad mode group.
+
+    Parameters
+    ----------
+    name : str
+        a campaign parameter's name.
+
+    Returns
+    -------
+    tuple[str, str, tuple[int, int] or None] or None
+        ``(appendage, quantity, modes)``, None when ``name`` is not an appendage's parameter.
+    """
     m = _APPENDAGE.fullmatch(name)
     if m is None:
         return None
@@ -105,7 +124,18 @@ def appendage_parameter(name: str) -> tuple[str, str, tuple[int, int] | None] | 
 
 
 def parameter_kind(name: str) -> str:
-    """``"tilt"``, ``"hub"``, ``"appendage"``, ``"sadm"``, ``"aocs"`` or ``"fsm"``; ValueError naming the allowed names."""
+    """``"tilt"``, ``"hub"``, ``"appendage"``, ``"sadm"``, ``"aocs"`` or ``"fsm"``; ValueError naming the allowed names.
+
+    Parameters
+    ----------
+    name : str
+        a campaign parameter's name.
+
+    Returns
+    -------
+    str
+        the kind of the parameter.
+    """
     from mbs_jitter.config.budget import AocsConfig
     from mbs_jitter.config.sadm import SadmConfig
 
@@ -125,7 +155,20 @@ def parameter_kind(name: str) -> str:
 
 
 def check_names(cfg: "CampaignConfig", scenario) -> None:
-    """:class:`ParameterNameError` naming a parameter whose appendage the scenario lacks (or a tilt of a rigid one)."""
+    """:class:`ParameterNameError` naming a parameter whose appendage the scenario lacks (or a tilt of a rigid one).
+
+    Parameters
+    ----------
+    cfg : CampaignConfig
+        the ``[campaign]`` table.
+    scenario : Scenario
+        the scenario the campaign varies.
+
+    Raises
+    ------
+    ParameterNameError
+        A parameter the scenario cannot take.
+    """
     revolute = [n for n, a in scenario.appendages.items() if getattr(a.joint, "tilt_deg", None) is not None]
     for name in sorted(cfg.parameters):
         if name.startswith("tilt_deg."):
@@ -143,7 +186,21 @@ def check_names(cfg: "CampaignConfig", scenario) -> None:
 class ParameterSpec(BaseModel):
     """One uncertain parameter: ``uniform`` (low, high), ``normal`` (mean, std), ``truncated_normal``
     (mean, std, low, high) or ``values`` (discrete); ``shared``: a name other parameters may give to
-    take the same quantile of the plan (fully rank-correlated)."""
+    take the same quantile of the plan (fully rank-correlated).
+
+    Attributes
+    ----------
+    distribution : {'uniform', 'normal', 'truncated_normal', 'discrete'} or None
+        the distribution.
+    low, high : float or None
+        the bounds (``uniform``, ``truncated_normal``).
+    mean : float or None
+        the mean (``normal``, ``truncated_normal``).
+    std : float or None
+        the standard deviation, > 0 (``normal``, ``truncated_normal``).
+    values : tuple of float or None
+        the discrete values (``discrete``).
+    """
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
 
@@ -313,6 +370,18 @@ class CampaignConfig(BaseModel):
     def time_window(self, budget) -> tuple[float, float]:
         """``(duration_s, settle_s)`` of a time-domain sample: the table's, else the ``[budget]`` table's.
 
+        Parameters
+        ----------
+        budget : BudgetConfig
+            the scenario's ``[budget]`` table.
+
+        Returns
+        -------
+        duration_s : float
+            the sample's simulated duration, s.
+        settle_s : float
+            the settling time discarded before its statistics, s.
+
         Raises
         ------
         ParameterNameError
@@ -327,7 +396,18 @@ class CampaignConfig(BaseModel):
         return duration, settle
 
     def with_updates(self, **changes) -> "CampaignConfig":
-        """A new validated table with ``changes`` applied."""
+        """A new validated table with ``changes`` applied.
+
+        Parameters
+        ----------
+        **changes : object
+            field name -> new value.
+
+        Returns
+        -------
+        CampaignConfig
+            the validated table.
+        """
         data = {**self.model_dump(), **changes}
         data["parameters"] = {k: (v.model_dump(exclude_none=True) if isinstance(v, ParameterSpec) else v)
                               for k, v in data["parameters"].items()}

@@ -221,12 +221,34 @@ class SadmConfig(Table):
 
     # --- provenance
     def assumptions(self) -> dict[str, Any]:
-        """The assumed (non-paper) physical and driver parameters with their values, units in the names."""
+        """The assumed (non-paper) physical and driver parameters with their values, units in the names.
+
+        Returns
+        -------
+        dict[str, object]
+            field name -> value of the physical and driver fields whose source is an assumption.
+        """
         skip = {"fidelity", "n_wings", "duration_s", "output_rate_hz", "current_bound_A", "speed_bound_rad_s", "speed_schedule"}
         return {k: getattr(self, k) for k, s in self.sources().items() if s == ASSUMPTION and k not in skip}
 
     def with_updates(self, **changes: Any) -> "SadmConfig":
-        """A new validated config with ``changes`` applied (raises :class:`SadmConfigError`)."""
+        """A new validated config with ``changes`` applied (raises :class:`SadmConfigError`).
+
+        Parameters
+        ----------
+        **changes : object
+            field name -> new value.
+
+        Returns
+        -------
+        SadmConfig
+            the validated config.
+
+        Raises
+        ------
+        SadmConfigError
+            A change that the table refuses, naming the key and the value.
+        """
         return make_config({**self.model_dump(), **changes})
 
 
@@ -239,6 +261,11 @@ def make_config(values: dict[str, Any], where: str = "parameters") -> SadmConfig
         field name -> value.
     where : str, optional
         where the values come from, for the message (e.g. ``"command line"``).
+
+    Returns
+    -------
+    SadmConfig
+        the validated config.
 
     Raises
     ------

@@ -19,7 +19,17 @@ class RangeConfig(_Strict):
     """A range about the nominal: ``relative`` (fraction of the nominal, scale factor in
     [1 - r, 1 + r]) or ``absolute`` (in the quantity's unit). ``parameter`` names the LFT
     parameter; appendages that give the same name share one parameter (e.g. both wings'
-    frequencies moving together)."""
+    frequencies moving together).
+
+    Attributes
+    ----------
+    relative : float or None
+        the relative half-width r, in ]0, 1[.
+    absolute : float or None
+        the absolute half-width, > 0, in the quantity's unit.
+    parameter : str or None
+        the LFT parameter's name (None: one of its own).
+    """
 
     relative: Annotated[float, Field(gt=0.0, lt=1.0)] | None = None
     absolute: Annotated[float, Field(gt=0.0)] | None = None
@@ -35,7 +45,19 @@ class RangeConfig(_Strict):
 class AppendageUncertainty(_Strict):
     """Uncertain quantities of one appendage: all its cantilever frequencies (one scale
     factor), damping ratios (one scale factor), mass (a scale of its mass distribution:
-    mass, inertia and participation consistently) and the attachment point (absolute, m)."""
+    mass, inertia and participation consistently) and the attachment point (absolute, m).
+
+    Attributes
+    ----------
+    frequency : RangeConfig or None
+        relative range of the scale factor of all its cantilever frequencies.
+    damping : RangeConfig or None
+        relative range of the scale factor of its damping ratios.
+    mass : RangeConfig or None
+        relative range of the scale factor of its mass distribution.
+    attachment_x, attachment_y, attachment_z : RangeConfig or None
+        absolute range of each coordinate of the attachment point, m.
+    """
 
     frequency: RangeConfig | None = None
     damping: RangeConfig | None = None
@@ -58,7 +80,15 @@ class AppendageUncertainty(_Strict):
 
 
 class HubUncertainty(_Strict):
-    """Hub mass and inertia (relative scale factors)."""
+    """Hub mass and inertia (relative scale factors).
+
+    Attributes
+    ----------
+    mass : RangeConfig or None
+        relative range of the hub's mass.
+    inertia : RangeConfig or None
+        relative range of the hub's inertia.
+    """
 
     mass: RangeConfig | None = None
     inertia: RangeConfig | None = None
@@ -75,7 +105,17 @@ class HubUncertainty(_Strict):
 class UncertaintyConfig(_Strict):
     """``tilt``: how the revolute joints enter the LFT through tau = tan(theta/4) in ]-1, 1]:
     ``synchronised`` (one tau for every joint, the drives turning together), ``independent``
-    (one tau per joint) or ``fixed`` (the scenario's tilts, no tilt parameter)."""
+    (one tau per joint) or ``fixed`` (the scenario's tilts, no tilt parameter).
+
+    Attributes
+    ----------
+    tilt : {'synchronised', 'independent', 'fixed'}
+        how the revolute joints enter the LFT.
+    hub : HubUncertainty or None
+        the hub's uncertain quantities.
+    appendages : dict[str, AppendageUncertainty]
+        appendage name -> its uncertain quantities.
+    """
 
     tilt: Literal["synchronised", "independent", "fixed"]
     hub: HubUncertainty | None = None

@@ -167,7 +167,15 @@ class HifiRun:
         return float(self.dataset.attrs["duration_s"]) / max(self.cpu_s, 1e-9)
 
     def line_of_sight(self) -> tuple[np.ndarray, np.ndarray]:
-        """(time (n,), s; line of sight (n, 2), rad): hub attitude about x_b and y_b."""
+        """(time (n,), s; line of sight (n, 2), rad): hub attitude about x_b and y_b.
+
+        Returns
+        -------
+        t_s : ndarray, shape (n,)
+            the time, s.
+        los_rad : ndarray, shape (n, 2)
+            the hub attitude about x_b and y_b, rad.
+        """
         ds = self.dataset
         return np.asarray(ds["time"].values), np.column_stack([ds["att_x"].values, ds["att_y"].values])
 
@@ -188,8 +196,10 @@ def simulate(sc: Spacecraft, cfg: HifiRunConfig, sadm: SadmConfig, pd: PDAttitud
         attitude control law (gains from the total static inertia, torque saturation).
     model : HifiModel or None, optional
         an already built model of ``with_gear_inertia(sc, sadm.j_gear_kg_m2)`` (else built here).
-    progress : optional callable ``progress(fraction)`` called about 100 times.
-    stop : optional callable polled about 100 times; when it returns True the run ends there and
+    progress : callable or None, optional
+        ``progress(fraction)``, called about 100 times.
+    stop : callable or None, optional
+        polled about 100 times; when it returns True the run ends there and
         the result holds what was computed (``dataset.attrs["complete"]`` = 0).
 
     Returns
@@ -352,7 +362,8 @@ def torque_response(model: HifiModel, cm_N_m, duration_s: float, dt_s: float = 1
     ----------
     model : HifiModel
         the model (at rest at t = 0).
-    cm_N_m : (n_joints,) drive torque on each array, positive about its joint axis (reaction on the hub), N m.
+    cm_N_m : array_like, shape (n_joints,)
+        drive torque on each array, positive about its joint axis (reaction on the hub), N m.
     duration_s : float
         simulated time, s.
     dt_s : float, optional
@@ -360,7 +371,12 @@ def torque_response(model: HifiModel, cm_N_m, duration_s: float, dt_s: float = 1
 
     Returns
     -------
-    (t (n,), s; theta (n, n_joints), rad; attitude (n, 3), rad) at the start of every step.
+    t_s : ndarray, shape (n,)
+        the start of every step, s.
+    theta_rad : ndarray, shape (n, n_joints)
+        the joint angles, rad.
+    attitude_rad : ndarray, shape (n, 3)
+        the hub attitude, rad.
     """
     joints = model.joint_items
     cm = np.broadcast_to(np.asarray(cm_N_m, float), (len(joints),))

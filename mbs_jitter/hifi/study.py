@@ -34,7 +34,18 @@ MESH_F_MAX_HZ = 100.0
 
 
 def settle_time_s(duration_s: float) -> float:
-    """The metrics' settling time: 100 s (pointing default) or half the run if it is shorter than 200 s."""
+    """The metrics' settling time: 100 s (pointing default) or half the run if it is shorter than 200 s.
+
+    Parameters
+    ----------
+    duration_s : float
+        the run's length, s.
+
+    Returns
+    -------
+    float
+        the settling time, s.
+    """
     return min(100.0, 0.5 * float(duration_s))
 
 
@@ -78,11 +89,23 @@ class HifiStudy:
     bodies_detail: str = ""
 
     def to_dict(self) -> dict[str, Any]:
-        """The figures of ``mbs-jitter hifi --json`` (JSON-ready): the same as :meth:`figures`."""
+        """The figures of ``mbs-jitter hifi --json`` (JSON-ready): the same as :meth:`figures`.
+
+        Returns
+        -------
+        dict[str, object]
+            the figures.
+        """
         return self.figures()
 
     def figures(self) -> dict:
-        """The CLI figures (JSON-ready)."""
+        """The CLI figures (JSON-ready).
+
+        Returns
+        -------
+        dict
+            the comparison rows, the run's pointing and the assumptions, JSON-ready.
+        """
         out = {"bodies": self.bodies, "bodies_detail": self.bodies_detail,
                "comparison": [r.to_dict() for r in self.comparison]}
         if self.run is not None:
@@ -129,19 +152,31 @@ def hifi_study(sc: Spacecraft, sadm: SadmConfig, *, duration_s: float, tilts_deg
         the drive mechanism.
     duration_s : float
         nonlinear run length, s (0: comparison only).
-    tilts_deg : tilts of the comparison, deg.
-    aocs, budget : the scenario's ``[aocs]`` and ``[budget]`` tables (None: their reference values);
-        the run's PD uses the ``[aocs]`` law, its metrics the ``[budget]`` window and convention.
+    tilts_deg : sequence[float], optional
+        tilts of the comparison, deg.
+    aocs : AocsConfig or None, optional
+        the scenario's ``[aocs]`` table (None: its reference values); the run's PD uses its law.
+    budget : BudgetConfig or None, optional
+        the scenario's ``[budget]`` table (None: its reference values); the run's metrics use
+        its window and convention.
     n_wing_modes, n_fixed_modes : int or None, optional
         modes kept on revolute and on clamped appendages (None: all).
     fsm_delay_s : float, optional
         camera delay of the mirror loop, s.
-    progress : optional callable(fraction) for the run.
-    stop : optional callable polled during the run; True ends it early, and the figures are those
+    progress : callable or None, optional
+        ``progress(fraction)`` called during the run.
+    stop : callable or None, optional
+        polled during the run; True ends it early, and the figures are those
         of the part computed (its length sets the settling time and the budget case's length).
-    mesh : optional :class:`~mbs_jitter.hifi.mesh_path.MeshBodies`: the Exudyn model's wings from their
+    mesh : MeshBodies or None, optional
+        the Exudyn model's wings from their
         mesh (the mesh path; its comparison includes the hub torques, up to 100 Hz); None: the
         hybrid-data path (the bodies fed the linear model's own modal data).
+
+    Returns
+    -------
+    HifiStudy
+        the comparison rows and, with ``duration_s > 0``, the run and its pointing.
     """
     from mbs_jitter.config.budget import AocsConfig, BudgetConfig
 

@@ -312,8 +312,11 @@ def make_server(scene: Scene, port: int = 7000):
 
     Returns
     -------
-    ``(tornado HTTPServer, url)``. The page is meshcat's viewer; the scene's commands are
-    sent to every browser that connects.
+    server : tornado.httpserver.HTTPServer
+        the server, not started. The page is meshcat's viewer; the scene's commands are
+        sent to every browser that connects.
+    url : str
+        the page's address.
     """
     import tornado.httpserver
     import tornado.netutil

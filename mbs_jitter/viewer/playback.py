@@ -57,11 +57,13 @@ def read_result(path):
 
     Parameters
     ----------
-    path : netCDF / HDF5 file.
+    path : str or Path
+        netCDF / HDF5 file.
 
     Returns
     -------
-    xarray.Dataset (the file is closed).
+    xarray.Dataset
+        the result (the file is closed).
     """
     import xarray as xr
 
@@ -205,7 +207,8 @@ def playback_scene(sc: Spacecraft, ds, *, time_scale: float = 1.0, magnification
     ----------
     sc : Spacecraft
         the spacecraft the result belongs to (its tilts are the joints' zero).
-    ds : xarray Dataset of the result.
+    ds : xarray.Dataset
+        the result.
     time_scale : float, optional
         display seconds per simulated second, > 0.
     magnification : float, optional
@@ -214,7 +217,10 @@ def playback_scene(sc: Spacecraft, ds, *, time_scale: float = 1.0, magnification
         factor on the hub attitude and translation, > 0.
     max_frames : int, optional
         largest number of animation frames (>= 2).
-    frames, drive_axes, max_triangles : as :func:`mbs_jitter.viewer.scene.spacecraft_scene`.
+    frames, drive_axes : bool, optional
+        as :func:`mbs_jitter.viewer.scene.spacecraft_scene`.
+    max_triangles : int, optional
+        as :func:`mbs_jitter.viewer.scene.spacecraft_scene`.
 
     Returns
     -------
