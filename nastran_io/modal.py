@@ -46,8 +46,10 @@ def shell_thickness_means(P, tc) -> tuple[float, float]:
 
     Parameters
     ----------
-    P : (k, 3) corner coordinates, k = 3 or 4.
-    tc : (k,) corner thicknesses.
+    P : array_like, shape (k, 3)
+        corner coordinates, k = 3 or 4.
+    tc : array_like, shape (k,)
+        corner thicknesses.
 
     Returns
     -------
@@ -240,9 +242,12 @@ def participation_factors(phi_flat, mass, rigid) -> np.ndarray:
 
     Parameters
     ----------
-    phi_flat : (N, d) mode shapes on d DOFs (mass-normalised for the hybrid model).
-    mass : (d, d) mass matrix on the same DOFs.
-    rigid : (d, 6) rigid-body motions on the same DOFs.
+    phi_flat : array_like, shape (N, d)
+        mode shapes on d DOFs (mass-normalised for the hybrid model).
+    mass : array_like, shape (d, d)
+        mass matrix on the same DOFs.
+    rigid : array_like, shape (d, 6)
+        rigid-body motions on the same DOFs.
     """
     phi = np.asarray(phi_flat, float)
     return (phi @ np.asarray(mass, float) @ np.asarray(rigid, float)).T

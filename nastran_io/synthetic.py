@@ -620,9 +620,12 @@ def write_modes_f06(out: TextIO, omega2, generalized_mass, grid_ids, vectors, M0
     ----------
     out : TextIO
         the text stream.
-    omega2, generalized_mass : (N,) eigenvalues (rad/s)^2 and generalised masses.
-    grid_ids : (n,) grid ids; vectors : (N, n, 6) eigenvectors.
-    M0 : (6, 6) GPWG rigid-body mass (deck units), optional.
+    omega2, generalized_mass : array_like, shape (N,)
+        eigenvalues (rad/s)^2 and generalised masses.
+    grid_ids : array_like, shape (n,)
+        grid ids; vectors : (N, n, 6) eigenvectors.
+    M0 : array_like, shape (6, 6)
+        GPWG rigid-body mass (deck units), optional.
     participation, effective_mass : MEFFMASS tables, optional.
     reference_point : int, optional
         GPWG reference point.

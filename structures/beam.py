@@ -156,8 +156,10 @@ def element_axes(xa, xb, v) -> tuple[float, np.ndarray]:
 
     Parameters
     ----------
-    xa, xb : (3,) end node coordinates, m.
-    v : (3,) orientation vector (in the x_e-y_e plane), any length.
+    xa, xb : array_like, shape (3,)
+        end node coordinates, m.
+    v : array_like, shape (3,)
+        orientation vector (in the x_e-y_e plane), any length.
 
     Returns
     -------
@@ -289,8 +291,10 @@ def element_matrices(xa, xb, v, section: BeamSection, lumped: bool = False) -> t
 
     Parameters
     ----------
-    xa, xb : (3,) end node coordinates, m.
-    v : (3,) orientation vector in the element's x_e-y_e plane.
+    xa, xb : array_like, shape (3,)
+        end node coordinates, m.
+    v : array_like, shape (3,)
+        orientation vector in the element's x_e-y_e plane.
     section : BeamSection
         the element's section and material.
     lumped : bool, optional
@@ -335,11 +339,14 @@ def assemble_frame(
 
     Parameters
     ----------
-    nodes_m : (n, 3) node coordinates, m.
-    elements : (e, 2) int, node indices (A, B) of each element.
+    nodes_m : array_like, shape (n, 3)
+        node coordinates, m.
+    elements : array_like, shape (e, 2)
+        int, node indices (A, B) of each element.
     sections : BeamSection or list[BeamSection] or tuple of BeamSection
         one section for all elements, or a sequence of e sections.
-    orientations : (3,) one orientation vector for all elements, or (e, 3), one per element.
+    orientations : array_like, shape (3,)
+        one orientation vector for all elements, or (e, 3), one per element.
     lumped : bool, optional
         lumped instead of consistent mass.
 
@@ -395,8 +402,10 @@ def point_mass_matrix(mass_kg: float, offset_m=(0.0, 0.0, 0.0), inertia_kg_m2=No
     ----------
     mass_kg : float
         mass, kg (>= 0).
-    offset_m : (3,) centre of mass relative to the node, global axes, m.
-    inertia_kg_m2 : (3, 3) inertia tensor about the centre of mass, global axes, kg m^2
+    offset_m : array_like, shape (3,)
+        centre of mass relative to the node, global axes, m.
+    inertia_kg_m2 : array_like, shape (3, 3)
+        inertia tensor about the centre of mass, global axes, kg m^2
         (``None``: zero, a point mass). Must be symmetric positive semi-definite.
 
     Returns
@@ -421,9 +430,11 @@ def spring_matrix(stiffness6, axes=None) -> np.ndarray:
 
     Parameters
     ----------
-    stiffness6 : (6,) stiffnesses along and about the spring axes: three translational, N/m,
+    stiffness6 : array_like, shape (6,)
+        stiffnesses along and about the spring axes: three translational, N/m,
         then three rotational, N m/rad (>= 0).
-    axes : (3, 3) rows are the spring axes in global components (orthonormal); ``None``: global.
+    axes : array_like, shape (3, 3)
+        rows are the spring axes in global components (orthonormal); ``None``: global.
 
     Returns
     -------

@@ -82,7 +82,8 @@ def normalise_modes(phi: np.ndarray, M) -> np.ndarray:
     ----------
     phi : ndarray, shape (n, N)
         mode shapes (columns).
-    M : (n, n) mass matrix (dense or sparse).
+    M : array_like, shape (n, n)
+        mass matrix (dense or sparse).
 
     Returns
     -------
@@ -372,7 +373,8 @@ def mode_shapes(model: FEModel, phi: np.ndarray, origin_m) -> ModeShapes:
         the finite-element model (its triangles and edges are carried over).
     phi : ndarray, shape (ndof, N)
         modes on the model's physical DOFs.
-    origin_m : (3,) origin of the returned coordinates (the interface point P), m.
+    origin_m : array_like, shape (3,)
+        origin of the returned coordinates (the interface point P), m.
 
     Returns
     -------

@@ -67,8 +67,10 @@ def ffrf_body_from_mesh(name: str, nodes_m, M, K, interface_nodes, n_modes: int,
     ----------
     name : str
         body (appendage) name.
-    nodes_m : (n, 3) node positions in the body frame, origin at the interface point, m.
-    M, K : (3n, 3n) scipy.sparse mass and stiffness, node-major, kg and N/m.
+    nodes_m : array_like, shape (n, 3)
+        node positions in the body frame, origin at the interface point, m.
+    M, K : array_like, shape (3n, 3n)
+        scipy.sparse mass and stiffness, node-major, kg and N/m.
     interface_nodes : node indices of the interface (the joint at P).
     n_modes : int
         number of fixed-interface modes kept.

@@ -183,10 +183,14 @@ def invariants_from_mesh(name: str, nodes_m, M, K, mode_basis, zeta, triangles=N
     ----------
     name : str
         body name.
-    nodes_m : (n, 3) node positions in Ra (origin P), m.
-    M, K : (3n, 3n) mass and stiffness matrices (node-major ux0, uy0, uz0, ux1, ...), kg and N/m.
-    mode_basis : (3n, N) fixed-interface modes, mass-normalised (``Psi^T M Psi = I``).
-    zeta : (N,) modal damping ratios.
+    nodes_m : array_like, shape (n, 3)
+        node positions in Ra (origin P), m.
+    M, K : array_like, shape (3n, 3n)
+        mass and stiffness matrices (node-major ux0, uy0, uz0, ux1, ...), kg and N/m.
+    mode_basis : array_like, shape (3n, N)
+        fixed-interface modes, mass-normalised (``Psi^T M Psi = I``).
+    zeta : array_like, shape (N,)
+        modal damping ratios.
     triangles : optional (t, 3) surface triangles.
     assumptions : tuple of str, optional
         statements the body rests on.

@@ -214,7 +214,8 @@ def displacement_colours(magnitude) -> np.ndarray:
 
     Parameters
     ----------
-    magnitude : (n,) displacement magnitudes, >= 0 (any length unit).
+    magnitude : array_like, shape (n,)
+        displacement magnitudes, >= 0 (any length unit).
 
     Returns
     -------

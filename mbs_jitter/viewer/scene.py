@@ -196,7 +196,8 @@ def small_rotation(rot_rad) -> np.ndarray:
 
     Parameters
     ----------
-    rot_rad : (3,) rotation vector (axis times angle), rad.
+    rot_rad : array_like, shape (3,)
+        rotation vector (axis times angle), rad.
 
     Returns
     -------
