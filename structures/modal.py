@@ -125,7 +125,8 @@ def solve_modes(
         the finite-element model (rigid links are eliminated first).
     n_modes : int or None, optional
         number of modes at least (>= 1); with ``max_frequency_hz`` the minimum kept.
-    clamped_nodes : node indices whose DOFs are held at zero.
+    clamped_nodes : sequence of int, optional
+        node indices whose DOFs are held at zero.
     max_frequency_hz : float or None, optional
         if given, return every mode up to this frequency (and at least ``n_modes``).
     shift_hz : float, optional
@@ -254,7 +255,12 @@ def cantilever_modes(model: FEModel, interface_node: int, n_modes: int | None = 
         the finite-element model.
     interface_node : int
         the 6-DOF node at the interface point P.
-    n_modes, max_frequency_hz, extra_modes : as in :func:`solve_modes`.
+    n_modes : int or None, optional
+        as in :func:`solve_modes`.
+    max_frequency_hz : float or None, optional
+        as in :func:`solve_modes`.
+    extra_modes : int, optional
+        as in :func:`solve_modes`.
 
     Returns
     -------
@@ -313,7 +319,10 @@ def cantilever_hybrid(
         number of modes (minimum if ``max_frequency_hz`` is given).
     max_frequency_hz : float or None, optional
         keep every cantilever mode up to this frequency.
-    source, assumptions : carried into the model.
+    source : str, optional
+        carried into the model.
+    assumptions : tuple of str, optional
+        carried into the model.
     with_shapes : bool, optional
         attach translational mode shapes on the nodes.
     min_effective_mass_fraction : float or None, optional

@@ -46,8 +46,10 @@ class TwoPortSuperElement:
     ----------
     name : str
         body name.
-    parent_m, child_m : (3,) coordinates of the ports P and C, m (``child_m`` None: a one-port
-        end body of a chain).
+    parent_m : ndarray, shape (3,)
+        coordinates of the port P, m.
+    child_m : ndarray, shape (3,), or None
+        coordinates of the port C, m (None: a one-port end body of a chain).
     K, M : ndarray
         (6 n_ports + N) square reduced stiffness and mass on ``[u_P (6), u_C (6), eta (N)]``.
     omega_rad_s : ndarray, shape (N,)
@@ -187,15 +189,18 @@ def assemble_chain(bodies, joints) -> tuple[np.ndarray, np.ndarray]:
 
     Parameters
     ----------
-    bodies : sequence of :class:`TwoPortSuperElement`, child port of body k facing the parent
-        port of body k+1 (coincident points).
-    joints : one per junction (len(bodies) - 1): a (6,) spring stiffness (N/m, N m/rad, global
+    bodies : sequence of TwoPortSuperElement
+        child port of body k facing the parent port of body k+1 (coincident points).
+    joints : sequence of array_like or None
+        one per junction (len(bodies) - 1): a (6,) spring stiffness (N/m, N m/rad, global
         axes) or ``None`` for a rigid junction.
 
     Returns
     -------
-    tuple[ndarray, ndarray]
-        K, M : assembled stiffness and mass on the free DOFs (parent port of body 0 removed).
+    K : ndarray
+        assembled stiffness on the free DOFs (parent port of body 0 removed).
+    M : ndarray
+        assembled mass on the same DOFs.
     """
     K, M, _, _ = _assemble(bodies, joints)
     free = np.arange(6, K.shape[0])
@@ -212,14 +217,20 @@ def chain_hybrid(bodies, joints, name: str, zeta: float, n_modes: int,
 
     Parameters
     ----------
-    bodies, joints : as in :func:`assemble_chain`.
+    bodies : sequence of TwoPortSuperElement
+        as in :func:`assemble_chain`.
+    joints : sequence of array_like or None
+        as in :func:`assemble_chain`.
     name : str
         appendage name.
     zeta : float
         modal damping ratio of every mode.
     n_modes : int
         number of cantilever modes kept.
-    source, assumptions : carried into the model.
+    source : str, optional
+        carried into the model.
+    assumptions : tuple of str, optional
+        carried into the model.
 
     Returns
     -------
@@ -250,7 +261,10 @@ def chain_modes(bodies, joints, n_modes: int) -> np.ndarray:
 
     Parameters
     ----------
-    bodies, joints : as in :func:`assemble_chain`.
+    bodies : sequence of TwoPortSuperElement
+        as in :func:`assemble_chain`.
+    joints : sequence of array_like or None
+        as in :func:`assemble_chain`.
     n_modes : int
         number of pulsations.
 
@@ -269,16 +283,19 @@ def wing_chain(p, n_modes_per_body: int = 20, use_cache: bool = True):
 
     Parameters
     ----------
-    p : :class:`structures.reference.WingStructure` with ``hinge_stiffness_Nm_rad`` set and
-        ``model = "solid"``.
+    p : WingStructure
+        the wing, with ``hinge_stiffness_Nm_rad`` set and ``model = "solid"``.
     n_modes_per_body : int, optional
         fixed-interface modes kept per body.
+    use_cache : bool, optional
+        read and write the meshes in the disk cache.
 
     Returns
     -------
-    bodies : list of TwoPortSuperElement (the last panel is a one-port body: its tip is free, as
-        in the one-piece model).
-    joints : the hinge springs (6,) between consecutive bodies (hinge about x_a, latched otherwise).
+    bodies : list of TwoPortSuperElement
+        the last panel is a one-port body: its tip is free, as in the one-piece model.
+    joints : list of ndarray
+        the hinge springs (6,) between consecutive bodies (hinge about x_a, latched otherwise).
     """
     from structures.reference import _HINGE_LATCH_ROTATION_NM_RAD, _HINGE_LATCH_TRANSLATION_N_M, wing_panel_meshes
 

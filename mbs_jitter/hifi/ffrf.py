@@ -111,13 +111,25 @@ class FfrfInvariants:
         return int(self.mode_mass.shape[0])
 
     def rigid_mass_matrix(self) -> np.ndarray:
-        """(6, 6) ``D_P`` rebuilt from mass, centre of mass and inertia about P."""
+        """(6, 6) ``D_P`` rebuilt from mass, centre of mass and inertia about P.
+
+        Returns
+        -------
+        ndarray, shape (6, 6)
+            the rigid mass matrix ``D_P``.
+        """
         S = skew(self.com_m)
         m = self.mass_kg
         return np.block([[m * np.eye(3), -m * S], [m * S, self.inertia_P_kg_m2]])
 
     def participation(self) -> np.ndarray:
-        """(6, N) ``L_P`` rebuilt from the first-order invariants."""
+        """(6, N) ``L_P`` rebuilt from the first-order invariants.
+
+        Returns
+        -------
+        ndarray, shape (6, N)
+            the participation factors ``L_P``.
+        """
         return np.vstack([self.m_phit_psi, -self.m_xref_tilde_psi])
 
 
@@ -191,7 +203,8 @@ def invariants_from_mesh(name: str, nodes_m, M, K, mode_basis, zeta, triangles=N
         fixed-interface modes, mass-normalised (``Psi^T M Psi = I``).
     zeta : array_like, shape (N,)
         modal damping ratios.
-    triangles : optional (t, 3) surface triangles.
+    triangles : array_like, shape (t, 3), or None, optional
+        surface triangles.
     assumptions : tuple of str, optional
         statements the body rests on.
 

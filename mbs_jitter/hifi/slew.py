@@ -41,7 +41,20 @@ SLEW_TORQUE_LEAD = 0.5
 def slew_torque_lead(drive, dt_s: float) -> float:
     """The lead of a slew run's torque loads: :data:`SLEW_TORQUE_LEAD` when the micro-step frequency of
     ``drive`` (``SadmConfig.fundamental_hz``) is above ``1 / (2 dt_s)``, else 0 (measured at two
-    speeds of the reference case, 3 Hz and 720 Hz at 1 ms: see :data:`SLEW_DT_S`)."""
+    speeds of the reference case, 3 Hz and 720 Hz at 1 ms: see :data:`SLEW_DT_S`).
+
+    Parameters
+    ----------
+    drive : SadmConfig
+        the drive mechanism of the run.
+    dt_s : float
+        the multibody step, s.
+
+    Returns
+    -------
+    float
+        the lead.
+    """
     return SLEW_TORQUE_LEAD if drive.fundamental_hz > 0.5 / float(dt_s) else 0.0
 
 
@@ -123,7 +136,13 @@ class SlewRun:
     torque_lead: float = 0.0
 
     def to_dict(self) -> dict:
-        """JSON-ready figures."""
+        """JSON-ready figures.
+
+        Returns
+        -------
+        dict
+            the run's figures, JSON-ready.
+        """
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
 
 
@@ -134,14 +153,24 @@ def slew_run(sc, sadm, aocs, budget, *, omega_sa_deg_s: float, duration_s: float
 
     Parameters
     ----------
-    sc : the spacecraft (already truncated to the modes kept), joints at the start tilt.
-    sadm, aocs, budget : the scenario's tables.
+    sc : Spacecraft
+        the spacecraft (already truncated to the modes kept), joints at the start tilt.
+    sadm : SadmConfig
+        the scenario's ``[sadm]`` table.
+    aocs : AocsConfig
+        the scenario's ``[aocs]`` table.
+    budget : BudgetConfig
+        the scenario's ``[budget]`` table.
     omega_sa_deg_s : float
         commanded output speed, deg/s (replaces ``sadm.omega_sa_deg_s``).
     duration_s : float
         run length, s.
-    budget_tilts_deg : tilts of the linear budget cases (the tilts the run passes through), deg.
-    bodies : mesh-path bodies (None: the hybrid-data path); bodies_label names the path.
+    budget_tilts_deg : sequence[float]
+        tilts of the linear budget cases (the tilts the run passes through), deg.
+    bodies : MeshBodies or None, optional
+        mesh-path bodies (None: the hybrid-data path).
+    bodies_label : str, optional
+        names the path.
     settle_s : float or None, optional
         start of the metrics, s (None: half the run).
     label : str, optional
@@ -154,7 +183,7 @@ def slew_run(sc, sadm, aocs, budget, *, omega_sa_deg_s: float, duration_s: float
     Returns
     -------
     SlewRun
-        SlewRun
+        the run's pointing and the budget's at the tilts it passes through.
     """
     from mbs_jitter.hifi.analysis import budget_record, pd_from_aocs, pointing_summary, replay_reference, with_gear_inertia
     from mbs_jitter.hifi.mesh_path import run_model

@@ -107,7 +107,18 @@ class SurfaceMesh:
         return int(self.shapes.shape[0])
 
     def deformation(self, eta) -> np.ndarray:
-        """(n, 3) displacement of the vertices for modal coordinates ``eta`` (N,), m."""
+        """(n, 3) displacement of the vertices for modal coordinates ``eta`` (N,), m.
+
+        Parameters
+        ----------
+        eta : array_like, shape (N,)
+            the modal coordinates.
+
+        Returns
+        -------
+        ndarray, shape (n, 3)
+            the displacement of the vertices, m.
+        """
         eta = np.asarray(eta, float).reshape(-1)
         if eta.shape != (self.n_modes,):
             raise ViewerError(f"mesh {self.name!r}: {eta.size} modal coordinates given for {self.n_modes} modes")
@@ -255,7 +266,13 @@ class MeshReport:
             object.__setattr__(self, k, MappingProxyType(dict(getattr(self, k))))
 
     def lines(self) -> tuple[str, ...]:
-        """Human-readable statements (empty parts left out)."""
+        """Human-readable statements (empty parts left out).
+
+        Returns
+        -------
+        tuple of str
+            one statement per line.
+        """
         out = []
         if self.drawn:
             out.append("drawn: " + ", ".join(f"{n} {t}" for t, n in sorted(self.drawn.items())))
@@ -273,8 +290,10 @@ def nastran_mesh_report(deck, grid_ids) -> MeshReport:
 
     Parameters
     ----------
-    deck : :class:`nastran_io.BdfModel`.
-    grid_ids : ids of the grids that carry mode shapes.
+    deck : BdfModel
+        the bulk-data deck.
+    grid_ids : array_like of int
+        ids of the grids that carry mode shapes.
 
     Returns
     -------

@@ -64,7 +64,13 @@ class AppendageModes:
         return int(self.frequencies_hz.size)
 
     def table(self) -> list[tuple[int, float]]:
-        """``[(mode number from 1, frequency Hz), ...]``."""
+        """``[(mode number from 1, frequency Hz), ...]``.
+
+        Returns
+        -------
+        list[tuple[int, float]]
+            (mode number from 1, frequency in Hz) of every mode.
+        """
         return [(i + 1, float(f)) for i, f in enumerate(self.frequencies_hz)]
 
 
@@ -93,12 +99,15 @@ def nastran_appendage_modes(f06, deck=None, *, interface_grid: int, units, n_mod
 
     Parameters
     ----------
-    f06 : the run's f06 file (with printed eigenvectors).
-    deck : the bulk-data deck (geometry and connectivity); None: the f06's sorted bulk data
+    f06 : str or path-like
+        the run's f06 file (with printed eigenvectors).
+    deck : str or path-like or None, optional
+        the bulk-data deck (geometry and connectivity); None: the f06's sorted bulk data
         echo, when it prints the grids and elements.
     interface_grid : int
         grid id of the clamped interface P (origin of the frame Ra).
-    units : the run's unit system, a preset name (``"SI"``, ``"mm-t-s"``, ``"in-lbf-s"``...) or
+    units : str or NastranUnits
+        the run's unit system, a preset name (``"SI"``, ``"mm-t-s"``, ``"in-lbf-s"``...) or
         :class:`nastran_io.units.NastranUnits`.
     n_modes, subcase : int or None, optional
         which modes (default: the leading ones with printed eigenvectors).
@@ -178,11 +187,28 @@ class CoupledModes:
         return int(self.frequencies_hz.size)
 
     def table(self) -> list[tuple[int, float]]:
-        """``[(mode number from 1, frequency Hz), ...]``."""
+        """``[(mode number from 1, frequency Hz), ...]``.
+
+        Returns
+        -------
+        list[tuple[int, float]]
+            (mode number from 1, frequency in Hz) of every mode.
+        """
         return [(i + 1, float(f)) for i, f in enumerate(self.frequencies_hz)]
 
     def mode(self, k: int) -> dict[str, np.ndarray]:
-        """Coordinates of mode ``k`` (from 1): ``hub`` (6,), ``theta`` {joint: angle}, ``eta`` {appendage: (N,)}."""
+        """Coordinates of mode ``k`` (from 1): ``hub`` (6,), ``theta`` {joint: angle}, ``eta`` {appendage: (N,)}.
+
+        Parameters
+        ----------
+        k : int
+            the mode number, from 1.
+
+        Returns
+        -------
+        dict[str, ndarray]
+            its ``hub``, ``theta`` and ``eta`` coordinates.
+        """
         if not 1 <= k <= self.n_modes:
             raise ViewerError(f"coupled mode {k} outside 1..{self.n_modes}")
         v = self.vectors[:, k - 1]
