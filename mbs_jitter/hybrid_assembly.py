@@ -39,6 +39,21 @@ class HybridMatrices:
     ``G`` is the gyroscopic matrix of the embedded angular momentum (zero without), and
     ``gyroscopic`` the indices of the coordinates whose velocities it couples (hub rotations and
     joints carrying a rotor; empty without momentum).
+
+    Attributes
+    ----------
+    M, C, K : ndarray
+        the mass, damping and stiffness matrices (n, n), SI units.
+    coordinates : tuple of str
+        the name of each coordinate.
+    n_rigid : int
+        the number of rigid coordinates (6 hub DOF + the revolute joints).
+    point_m : ndarray, shape (3,)
+        the point of the hub's coordinates, in Rb, m.
+    G : ndarray
+        the gyroscopic matrix (n, n).
+    gyroscopic : tuple of int
+        the indices of the coordinates whose velocities ``G`` couples.
     """
 
     M: np.ndarray
@@ -52,7 +67,20 @@ class HybridMatrices:
 
 
 def hybrid_matrices(sc: Spacecraft, point_m=None) -> HybridMatrices:
-    """Assemble M, C, K at ``point_m`` (Rb; default: the system centre of mass)."""
+    """Assemble M, C, K at ``point_m`` (Rb; default: the system centre of mass).
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        the spacecraft.
+    point_m : array_like, shape (3,), or None, optional
+        the point of the hub's coordinates, in Rb, m (None: the system centre of mass).
+
+    Returns
+    -------
+    HybridMatrices
+        the matrices and their labels.
+    """
     if point_m is None:
         point_m = sc.mass_properties().com_m
     point_m = np.asarray(point_m, float)
@@ -101,6 +129,18 @@ def inverse_model(sc: Spacecraft, *, positions: bool = True):
     Same signals as :func:`mbs_jitter.sdt.inverse_model` (``at_com=True``), and the same states:
     the modal coordinates, then (with embedded momentum) the velocities of the gyroscopic
     coordinates, named as the rates they are (``rate_*``, ``thetad_<joint>``).
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        the spacecraft.
+    positions : bool, optional
+        add the position outputs, as :func:`mbs_jitter.sdt.inverse_model` does.
+
+    Returns
+    -------
+    control.StateSpace
+        the inverse model, with the signals of :func:`mbs_jitter.sdt.inverse_model`.
     """
     H = hybrid_matrices(sc)
     nr = H.n_rigid
@@ -153,6 +193,18 @@ def flexible_frequencies_hz(sc: Spacecraft, *, locked: bool) -> np.ndarray:
     the flexible ones: the eigenvalues of the undamped gyroscopic system
     ``M q_ddot + G q_dot + K q = 0`` (purely imaginary, M > 0, K >= 0, G skew), without the
     ``dim ker`` zero ones of the rigid motions the momentum does not couple.
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        the spacecraft.
+    locked : bool
+        clamp every revolute joint (True) or leave them free (False).
+
+    Returns
+    -------
+    ndarray
+        the frequencies, Hz, ascending.
     """
     s = sc.locked() if locked else sc
     H = hybrid_matrices(s)

@@ -67,7 +67,13 @@ class MeshBodies:
     description: dict
 
     def label(self) -> str:
-        """One line saying which path each appendage took."""
+        """One line saying which path each appendage took.
+
+        Returns
+        -------
+        str
+            the line.
+        """
         parts = [f"{n}: mesh ({self.n_modes} Exudyn HCB modes)" for n in self.bodies]
         parts += [f"{n}: hybrid data ({why})" for n, why in self.hybrid.items()]
         return "; ".join(parts)
@@ -91,7 +97,8 @@ def wing_body(name: str, params, n_modes: int, *, rod_maxh_m: float | None = Non
     ----------
     name : str
         appendage name.
-    params : :class:`structures.reference.WingStructure`.
+    params : WingStructure
+        the wing's structure.
     n_modes : int
         fixed-interface modes kept.
     rod_maxh_m : float or None, optional
@@ -134,6 +141,20 @@ def with_gear_inertia_body(inv: FfrfInvariants, axis, j_gear_kg_m2: float) -> Ff
     """The body with a gearbox output inertia ``J a a^T`` about its joint axis ``a`` (in Ra) added at P.
 
     The counterpart for mesh bodies of :func:`mbs_jitter.hifi.analysis.with_gear_inertia`.
+
+    Parameters
+    ----------
+    inv : FfrfInvariants
+        the body.
+    axis : array_like, shape (3,)
+        the joint axis ``a`` in Ra.
+    j_gear_kg_m2 : float
+        the gearbox output inertia J, kg m^2.
+
+    Returns
+    -------
+    FfrfInvariants
+        the body with the inertia added.
     """
     if not (np.isfinite(j_gear_kg_m2) and j_gear_kg_m2 >= 0.0):
         raise ValueError(f"j_gear_kg_m2 = {j_gear_kg_m2!r} kg m^2 must be >= 0")
@@ -151,7 +172,8 @@ def mesh_bodies(scenario, n_modes: int = 10, *, rod_maxh_m: float | None = None,
 
     Parameters
     ----------
-    scenario : the validated :class:`~mbs_jitter.scenario.Scenario`.
+    scenario : Scenario
+        the validated scenario.
     n_modes : int, optional
         fixed-interface modes kept per wing.
     rod_maxh_m : float or None, optional
@@ -194,14 +216,17 @@ def run_model(sc, j_gear_kg_m2: float, bodies=None):
 
     Parameters
     ----------
-    sc : the spacecraft (joints at the run's initial tilts).
+    sc : Spacecraft
+        the spacecraft (joints at the run's initial tilts).
     j_gear_kg_m2 : float
         gearbox output inertia about each drive axis, kg m^2 (``[sadm] j_gear_kg_m2``).
-    bodies : optional appendage name -> mesh-path FFRF invariants (None: the hybrid-data path).
+    bodies : mapping[str, FfrfInvariants] or None, optional
+        appendage name -> mesh-path FFRF invariants (None: the hybrid-data path).
 
     Returns
     -------
-    :class:`~mbs_jitter.hifi.exudyn_adapter.HifiModel`, what :func:`~mbs_jitter.hifi.simulate.simulate` takes.
+    HifiModel
+        the model, what :func:`~mbs_jitter.hifi.simulate.simulate` takes.
     """
     from mbs_jitter.hifi.analysis import with_gear_inertia
     from mbs_jitter.hifi.exudyn_adapter import build_model

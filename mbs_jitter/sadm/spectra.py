@@ -41,7 +41,15 @@ class Spectrum:
 
 @dataclass(frozen=True)
 class Peak:
-    """One spectral peak: frequency [Hz] and amplitude (``amp`` in the spectrum's unit)."""
+    """One spectral peak: frequency [Hz] and amplitude (``amp`` in the spectrum's unit).
+
+    Attributes
+    ----------
+    f_hz : float
+        the frequency [Hz].
+    amp : float
+        the amplitude, in the spectrum's unit.
+    """
 
     f_hz: float
     amp: float
@@ -88,6 +96,15 @@ def amplitude_spectrum(x: np.ndarray, fs_hz: float, f_max_hz: float | None = Non
         sampling rate [Hz].
     f_max_hz : float or None, optional
         highest frequency kept [Hz] (default: Nyquist).
+    unit : str, optional
+        the unit of ``x``, kept in the spectrum.
+    label : str, optional
+        a label kept in the spectrum.
+
+    Returns
+    -------
+    Spectrum
+        the frequencies and single-sided amplitudes.
     """
     x = np.asarray(x, dtype=float)
     if x.ndim != 1 or x.size < 2:
@@ -108,6 +125,22 @@ def harmonic_amplitudes(x: np.ndarray, fs_hz: float, f0_hz: float, n_harmonics: 
     """Amplitudes (n_harmonics,) of ``x`` at ``k f0``, k = 1..n_harmonics (DFT at those exact frequencies).
 
     Exact for a record of a whole number of periods of ``f0_hz``.
+
+    Parameters
+    ----------
+    x : ndarray, shape (n,)
+        samples.
+    fs_hz : float
+        sampling rate [Hz].
+    f0_hz : float
+        the fundamental [Hz].
+    n_harmonics : int
+        the number of harmonics.
+
+    Returns
+    -------
+    ndarray, shape (n_harmonics,)
+        the amplitude at ``k f0``, k = 1..n_harmonics, in the unit of ``x``.
     """
     x = np.asarray(x, dtype=float)
     x = x - x.mean()
@@ -123,6 +156,22 @@ def find_peaks(spec: Spectrum, n: int = 10, f_min_hz: float = 0.0, f_max_hz: flo
     The maxima are :func:`scipy.signal.find_peaks`'s (strict local maxima; a flat top counts
     once, at its middle); those below ``rel_floor`` times the largest one in the band are
     dropped. Each peak is the spectrum's bin (frequency and amplitude of that bin).
+
+    Parameters
+    ----------
+    spec : Spectrum
+        the spectrum.
+    n : int, optional
+        the number of peaks kept.
+    f_min_hz, f_max_hz : float, optional
+        the band searched [Hz].
+    rel_floor : float, optional
+        peaks below this fraction of the band's largest are dropped.
+
+    Returns
+    -------
+    list[Peak]
+        the peaks, largest first.
     """
     a = np.asarray(spec.amp, dtype=float)
     f = np.asarray(spec.f_hz, dtype=float)
