@@ -55,6 +55,16 @@ def direct_model(modal: CantileverHybridModel):
 
     Inputs ``a_x ... wd_z`` (motion of P), outputs ``F_x ... T_z`` (wrench applied by the hub
     on the appendage, at P). ``M_P(0) = D_P`` and ``M_P(inf) = D_P - L_P L_P^T``.
+
+    Parameters
+    ----------
+    modal : CantileverHybridModel
+        the appendage's model at P.
+
+    Returns
+    -------
+    control.StateSpace
+        the direct model.
     """
     A, Bu, Cx, Dr = _modal_blocks(modal)
     return sg.named_ss(A, Bu, Cx, Dr, sg.MOTION, sg.WRENCH, sg.modal_states(modal.name, modal.n_modes),
@@ -66,6 +76,18 @@ def revolute_model(modal: CantileverHybridModel, axis) -> object:
 
     Inputs ``[a_P ; w_dot ; C_m]``, outputs ``[F ; T_P ; theta_ddot]``. The appendage moves
     with ``[a_P ; w_dot + theta_ddot r_a]`` and the joint transmits ``r_a^T T_P = C_m``.
+
+    Parameters
+    ----------
+    modal : CantileverHybridModel
+        the appendage's model at P.
+    axis : array_like, shape (3,)
+        the joint axis ``r_a`` in Ra.
+
+    Returns
+    -------
+    control.StateSpace
+        the augmented model.
     """
     A, Bu, Cx, Dr = _modal_blocks(modal)
     R = np.concatenate([np.zeros(3), np.asarray(axis, float)])
@@ -115,6 +137,18 @@ def assembly_model(sc: Spacecraft, point_m=(0.0, 0.0, 0.0)):
     Inputs: the hub motion at the point (``a_x ... wd_z``) and one ``Cm_<name>`` per revolute
     joint; outputs: the external wrench the hub needs (``F_x ... T_z``, about the point) and one
     ``thetadd_<name>`` per joint.
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        the spacecraft.
+    point_m : array_like, shape (3,), optional
+        the point, in Rb, m.
+
+    Returns
+    -------
+    control.StateSpace
+        the direct assembly model.
     """
     joints = [a.name for a in sc.joints]
     k = len(joints)
@@ -160,7 +194,18 @@ def _move(sys, tau):
 
 
 def position_pairs(sc: Spacecraft) -> list[tuple[str, str, str]]:
-    """The acceleration outputs integrated into attitude/joint angles, with their names."""
+    """The acceleration outputs integrated into attitude/joint angles, with their names.
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        the spacecraft.
+
+    Returns
+    -------
+    list[tuple[str, str, str]]
+        (acceleration, angle, rate) names: the hub's three, then one per joint.
+    """
     pairs = [(acc, att, rate) for acc, att, rate in zip(sg.MOTION[3:], sg.ATTITUDE, sg.RATE)]
     pairs += [(sg.joint_accel(a.name), sg.joint_angle(a.name), sg.joint_rate(a.name)) for a in sc.joints]
     return pairs
@@ -168,7 +213,18 @@ def position_pairs(sc: Spacecraft) -> list[tuple[str, str, str]]:
 
 def gyroscopic_rates(sc: Spacecraft) -> list[str]:
     """The rate states a spacecraft with embedded momentum needs: ``rate_x .. rate_z`` (hub angular
-    velocity) and ``thetad_<joint>`` of each joint carrying a rotor; empty without momentum."""
+    velocity) and ``thetad_<joint>`` of each joint carrying a rotor; empty without momentum.
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        the spacecraft.
+
+    Returns
+    -------
+    list[str]
+        the names of the rate states.
+    """
     if not sc.has_momentum:
         return []
     return list(sg.RATE) + [sg.joint_rate(a.name) for a in sc.momentum_joints]
@@ -182,6 +238,18 @@ def gyroscopic_feedback(sc: Spacecraft, point_m=(0.0, 0.0, 0.0)) -> np.ndarray:
     ``T += h_B x w``; for an appendage with a rotor ``h_a`` (Ra), the torque ``tau_a = h_a x Omega_a``
     on the appendage, with ``Omega_a = T_ab w + r_a thetad`` its angular velocity, goes to the hub
     through the appendage's motion map (transposed) and to its joint as ``r_a^T tau_a``.
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        the spacecraft.
+    point_m : array_like, shape (3,), optional
+        the point the torques are about, in Rb, m.
+
+    Returns
+    -------
+    ndarray
+        the (6 + joints, len(gyroscopic_rates)) matrix.
     """
     rates = gyroscopic_rates(sc)
     joints = [a.name for a in sc.joints]
@@ -231,6 +299,22 @@ def add_positions(sys, sc: Spacecraft, pairs=None, name: str | None = None):
     per pair). With it, the rates already are states (:func:`gyroscopic_rates`): their
     positions get one integrator each, the other pairs two; the outputs are the same, in the
     same order, in both cases.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        the acceleration-level inverse model.
+    sc : Spacecraft
+        the spacecraft it models.
+    pairs : sequence of tuple[str, str, str] or None, optional
+        (acceleration, position, rate) names (None: :func:`position_pairs`).
+    name : str or None, optional
+        the name of the system returned.
+
+    Returns
+    -------
+    control.StateSpace
+        the model with the position and rate outputs added.
     """
     pairs = position_pairs(sc) if pairs is None else list(pairs)
     states = list(sys.state_labels)
@@ -281,6 +365,15 @@ def inverse_model(sc: Spacecraft, *, at_com: bool = True, positions: bool = True
 
     The assembly is written at B (the origin of Rb) and moved to the system's centre of mass
     (``at_com=True``), then inverted on its hub channels.
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        the spacecraft.
+    at_com : bool, optional
+        at the system's centre of mass (True) or at B (False).
+    positions : bool, optional
+        add the attitude and joint-angle outputs (:func:`add_positions`).
 
     Returns
     -------
