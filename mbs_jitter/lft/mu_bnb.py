@@ -59,7 +59,19 @@ __all__ = ["BnBResult", "Leaf", "bnb_chain", "bnb_chains", "mu_bnb", "root_half_
 class Leaf:
     """A proven sub-box: centre ``c`` and half-widths ``r`` (normalised, one per parameter in the
     order of first appearance of the labels), and the D-G scalings that proved it (``D`` blocks and
-    ``G`` of :func:`mbs_jitter.lft.robustness.mu_upper_dg`)."""
+    ``G`` of :func:`mbs_jitter.lft.robustness.mu_upper_dg`).
+
+    Attributes
+    ----------
+    c : ndarray
+        the centre of the sub-box (normalised parameters).
+    r : ndarray
+        its half-widths.
+    D : tuple
+        the ``D`` blocks that proved it.
+    G : ndarray
+        the ``G`` scaling that proved it.
+    """
 
     c: np.ndarray
     r: np.ndarray
@@ -117,7 +129,22 @@ def _vertices(k: int) -> np.ndarray:
 
 def root_half_widths(names: Sequence[str], beta: float, full_range: Sequence[str] = ()) -> np.ndarray:
     """Half-widths of the box to prove for ``mu <= beta``: ``1 / beta``, capped at 1 for the
-    ``full_range`` parameters (whose values outside [-1, 1] repeat those inside)."""
+    ``full_range`` parameters (whose values outside [-1, 1] repeat those inside).
+
+    Parameters
+    ----------
+    names : sequence[str]
+        the parameters, in order.
+    beta : float
+        the bound to prove.
+    full_range : sequence[str], optional
+        the parameters capped at 1.
+
+    Returns
+    -------
+    ndarray
+        one half-width per parameter.
+    """
     return np.array([min(1.0 / beta, 1.0) if nm in full_range else 1.0 / beta for nm in names])
 
 
@@ -278,7 +305,28 @@ def mu_bnb(M: np.ndarray, labels: Sequence[str], beta: float, *, max_boxes: int 
 def bnb_chain(mats: Sequence[np.ndarray], labels: Sequence[str], beta: float, *, max_boxes: int,
               time_limit_s: float | None = None, full_range: Sequence[str] = ()) -> list[BnBResult]:
     """:func:`mu_bnb` at a sequence of matrices (grid points in frequency order), each started from
-    the proven sub-boxes of the last point proven before it. The results keep no leaves."""
+    the proven sub-boxes of the last point proven before it. The results keep no leaves.
+
+    Parameters
+    ----------
+    mats : sequence[ndarray]
+        the matrices seen by Delta, in frequency order.
+    labels : sequence[str]
+        one label per channel; channels with the same label share one real scalar.
+    beta : float
+        the bound to prove.
+    max_boxes : int
+        at most this many sub-box bounds at one matrix (as :func:`mu_bnb`).
+    time_limit_s : float or None, optional
+        stop (undecided) after this wall time at one matrix, s (None: no limit).
+    full_range : sequence[str], optional
+        parameters whose box is capped at [-1, 1] (:func:`root_half_widths`).
+
+    Returns
+    -------
+    list[BnBResult]
+        one result per matrix.
+    """
     out, prev = [], None
     for M in mats:
         r = mu_bnb(M, labels, beta, max_boxes=max_boxes, time_limit_s=time_limit_s, full_range=full_range,
@@ -297,7 +345,26 @@ def _chain_worker(args):  # module level: picklable for a process pool
 def bnb_chains(mats: Sequence[np.ndarray], labels: Sequence[str], beta: float, *, workers: int = 1,
                **kw) -> list[BnBResult]:
     """:func:`bnb_chain` over ``mats`` cut into ``workers`` contiguous chains run in parallel
-    processes (spawned, one BLAS thread each); ``workers <= 1`` runs one chain here."""
+    processes (spawned, one BLAS thread each); ``workers <= 1`` runs one chain here.
+
+    Parameters
+    ----------
+    mats : sequence[ndarray]
+        the matrices seen by Delta, in frequency order.
+    labels : sequence[str]
+        one label per channel.
+    beta : float
+        the bound to prove.
+    workers : int, optional
+        the number of chains run in parallel.
+    **kw : object
+        the keyword arguments of :func:`bnb_chain`.
+
+    Returns
+    -------
+    list[BnBResult]
+        one result per matrix, in the order of ``mats``.
+    """
     mats = list(mats)
     workers = max(1, min(int(workers), len(mats)))
     if workers == 1:

@@ -47,7 +47,18 @@ __all__ = ["SpacecraftLFT", "spacecraft_lft", "lfr_skew", "rotation_lfr", "add_p
 
 # ---------------------------------------------------------------------------- LFR building blocks
 def lfr_skew(v: LFR) -> LFR:
-    """``skew(v)`` of a 3x1 LFR vector (so that skew(v) w = v x w)."""
+    """``skew(v)`` of a 3x1 LFR vector (so that skew(v) w = v x w).
+
+    Parameters
+    ----------
+    v : LFR
+        a 3x1 vector.
+
+    Returns
+    -------
+    LFR
+        the 3x3 ``skew(v)``.
+    """
     z = LFR.constant(np.zeros((1, 1)))
     x, y, w = v[0, 0], v[1, 0], v[2, 0]
     return LFR.block([[z, -w, y], [w, z, -x], [-y, x, z]])
@@ -56,7 +67,20 @@ def lfr_skew(v: LFR) -> LFR:
 def rotation_lfr(axis, tau: LFR) -> LFR:
     """R(axis, theta) with theta = 4 atan(tau), rational in tau (Eq. 6):
     ``R = I + sin(theta) K + (1 - cos(theta)) K^2`` with
-    ``sin = 4 tau (1 - tau^2) / (1 + tau^2)^2`` and ``1 - cos = 8 tau^2 / (1 + tau^2)^2``."""
+    ``sin = 4 tau (1 - tau^2) / (1 + tau^2)^2`` and ``1 - cos = 8 tau^2 / (1 + tau^2)^2``.
+
+    Parameters
+    ----------
+    axis : array_like, shape (3,)
+        the unit rotation axis.
+    tau : LFR
+        ``tan(theta / 4)``, a 1x1 LFR.
+
+    Returns
+    -------
+    LFR
+        the 3x3 rotation.
+    """
     K = skew(axis)
     t2 = tau @ tau
     den = (1.0 + t2) @ (1.0 + t2)
@@ -79,6 +103,18 @@ def add_position_outputs_lfr(sys: UncertainSystem, pairs) -> UncertainSystem:
     """Double integrators on acceleration outputs (as :func:`mbs_jitter.signals.add_position_outputs`).
 
     The integrators are certain: they are appended and wired, so no parameter gains repetitions.
+
+    Parameters
+    ----------
+    sys : UncertainSystem
+        the acceleration-level system.
+    pairs : sequence of tuple[str, str, str]
+        (acceleration, position, rate) output names.
+
+    Returns
+    -------
+    UncertainSystem
+        the system with the position and rate outputs.
     """
     k = len(pairs)
     J = np.zeros((2 * k, 2 * k))
@@ -149,6 +185,19 @@ class SpacecraftLFT:
 
     ``build(values)`` returns the :class:`Spacecraft` at given physical parameter values, so
     that the LFT can be checked against the direct builder.
+
+    Attributes
+    ----------
+    system : UncertainSystem
+        the inverse model as one reduced LFT.
+    spacecraft : Spacecraft
+        the nominal spacecraft.
+    config : UncertaintyConfig
+        the ``[uncertainty]`` table it was built from.
+    repetitions_before : dict[str, int]
+        parameter -> its repetitions before the reduction.
+    repetitions_after : dict[str, int]
+        parameter -> its repetitions after it.
     """
 
     system: UncertainSystem
@@ -162,7 +211,18 @@ class SpacecraftLFT:
         return self.system.parameters
 
     def build(self, values: Mapping[str, float]) -> Spacecraft:
-        """The spacecraft at the given physical parameter values (nominal for the others)."""
+        """The spacecraft at the given physical parameter values (nominal for the others).
+
+        Parameters
+        ----------
+        values : mapping[str, float]
+            parameter -> physical value.
+
+        Returns
+        -------
+        Spacecraft
+            the spacecraft at those values.
+        """
         vals = {k: p.nominal for k, p in self.parameters.items()}
         unknown = set(values) - set(vals)
         if unknown:
@@ -199,7 +259,20 @@ class SpacecraftLFT:
         return replace(sc, hub=hub, appendages=tuple(apps))
 
     def direct_inverse_model(self, values: Mapping[str, float], positions: bool = True):
-        """The inverse model built directly (block-diagram method) at the given values."""
+        """The inverse model built directly (block-diagram method) at the given values.
+
+        Parameters
+        ----------
+        values : mapping[str, float]
+            parameter -> physical value.
+        positions : bool, optional
+            add the attitude and joint-angle outputs.
+
+        Returns
+        -------
+        control.StateSpace
+            the inverse model of :meth:`build`'s spacecraft.
+        """
         return sdt.inverse_model(self.build(values), at_com=True, positions=positions)
 
 
@@ -221,6 +294,22 @@ def spacecraft_lft(sc: Spacecraft, cfg: UncertaintyConfig, *, positions: str = "
     :func:`mbs_jitter.sdt.inverse_model` does; ``"attitude"`` only the hub attitude and rates
     (for closing attitude loops with free drives, whose angles would be uncontrolled
     integrators); ``"none"`` the acceleration-level model.
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        the nominal spacecraft.
+    cfg : UncertaintyConfig
+        the ``[uncertainty]`` table.
+    positions : {'all', 'attitude', 'none'}, optional
+        which position outputs are added.
+    rtol : float, optional
+        the relative tolerance of the reductions (:meth:`LFR.reduce`).
+
+    Returns
+    -------
+    SpacecraftLFT
+        the LFT and what it was built from.
     """
     if positions not in ("all", "attitude", "none"):
         raise ModelError(f"positions = {positions!r}: expected 'all', 'attitude' or 'none'")
