@@ -28,12 +28,34 @@ PAPER_MUS = (1, 2, 4, 8, 16, 32, 64)
 
 
 def electrical_hz(cfg: SadmConfig) -> float:
-    """Electrical frequency of the phase currents, a quarter of the full-step frequency [Hz]."""
+    """Electrical frequency of the phase currents, a quarter of the full-step frequency [Hz].
+
+    Parameters
+    ----------
+    cfg : SadmConfig
+        the drive mechanism.
+
+    Returns
+    -------
+    float
+        the electrical frequency [Hz].
+    """
     return 0.25 * cfg.full_step_hz
 
 
 def default_skip_s(cfg: SadmConfig) -> float:
-    """Start-up time excluded from the analysis: 20 % of the run [s]."""
+    """Start-up time excluded from the analysis: 20 % of the run [s].
+
+    Parameters
+    ----------
+    cfg : SadmConfig
+        the drive mechanism and its run.
+
+    Returns
+    -------
+    float
+        the start-up time [s].
+    """
     return 0.2 * cfg.duration_s
 
 
@@ -81,7 +103,13 @@ class RigidLoadSummary:
     assumptions: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain JSON-able dictionary (the CLI's ``--json``)."""
+        """Plain JSON-able dictionary (the CLI's ``--json``).
+
+        Returns
+        -------
+        dict[str, object]
+            the summary's figures, JSON-ready.
+        """
         return {
             "fundamental_hz": self.fundamental_hz,
             "drive_train_mode_hz": self.drive_train_mode_hz,
@@ -105,6 +133,20 @@ def energy_balance(run: SadmRun, i0: int, i1: int, wing: int = 0) -> dict[str, f
     Mechanical: work of the electromagnetic torque = friction + change of the
     mechanical stored energy. ``total_residual_rel`` is relative to the
     electrical input, ``mechanical_residual_rel`` to the electromagnetic work.
+
+    Parameters
+    ----------
+    run : SadmRun
+        the run.
+    i0, i1 : int
+        the first and last output samples of the balance.
+    wing : int, optional
+        the index of the drive.
+
+    Returns
+    -------
+    dict[str, float]
+        the energies [J], the changes of stored energy (``delta_*``) and the two relative residuals.
     """
     e = {k: float(run.signal(k, wing)[i1] - run.signal(k, wing)[i0]) for k in ("electrical_in_J", "copper_loss_J", "em_work_J", "motor_friction_J", "gear_friction_J")}
     stored = run.stored_energy_J(wing)
@@ -123,6 +165,22 @@ def energy_balance(run: SadmRun, i0: int, i1: int, wing: int = 0) -> dict[str, f
 
 def summarize(run: SadmRun, t_skip_s: float | None = None, n_peaks: int = 10, f_max_hz: float = 60.0) -> RigidLoadSummary:
     """Figures of merit of a rigid-load run over the last whole number of electrical periods after ``t_skip_s``.
+
+    Parameters
+    ----------
+    run : SadmRun
+        the run.
+    t_skip_s : float or None, optional
+        start-up time excluded [s] (None: :func:`default_skip_s`).
+    n_peaks : int, optional
+        the number of spectral peaks listed.
+    f_max_hz : float, optional
+        the highest frequency of the spectrum [Hz].
+
+    Returns
+    -------
+    RigidLoadSummary
+        the figures of merit.
 
     Raises
     ------
@@ -171,7 +229,22 @@ def summarize(run: SadmRun, t_skip_s: float | None = None, n_peaks: int = 10, f_
 
 
 def spectra_by_mu(cfg: SadmConfig, mus: Sequence[int] = PAPER_MUS, t_skip_s: float | None = None) -> dict[int, RigidLoadSummary]:
-    """Rigid-load runs of ``cfg`` for each micro-step ratio (paper Fig. 8): mu -> summary."""
+    """Rigid-load runs of ``cfg`` for each micro-step ratio (paper Fig. 8): mu -> summary.
+
+    Parameters
+    ----------
+    cfg : SadmConfig
+        the drive mechanism and its run.
+    mus : sequence[int], optional
+        the micro-step ratios.
+    t_skip_s : float or None, optional
+        start-up time excluded [s] (None: :func:`default_skip_s`).
+
+    Returns
+    -------
+    dict[int, RigidLoadSummary]
+        mu -> summary of its run.
+    """
     out: dict[int, RigidLoadSummary] = {}
     for mu in mus:
         c = cfg.with_updates(mu=int(mu))
@@ -180,7 +253,24 @@ def spectra_by_mu(cfg: SadmConfig, mus: Sequence[int] = PAPER_MUS, t_skip_s: flo
 
 
 def harmonic_table(run: SadmRun, n_harmonics: int, t_skip_s: float | None = None, signal: str = "torque_output_N_m") -> np.ndarray:
-    """Amplitudes (n_harmonics,) of a signal at k f_mu over the summary window."""
+    """Amplitudes (n_harmonics,) of a signal at k f_mu over the summary window.
+
+    Parameters
+    ----------
+    run : SadmRun
+        the run.
+    n_harmonics : int
+        the number of harmonics.
+    t_skip_s : float or None, optional
+        start-up time excluded [s] (None: :func:`default_skip_s`).
+    signal : str, optional
+        the signal's name.
+
+    Returns
+    -------
+    ndarray, shape (n_harmonics,)
+        the amplitudes, in the signal's unit.
+    """
     from mbs_jitter.sadm.spectra import harmonic_amplitudes
 
     cfg = run.config

@@ -60,6 +60,23 @@ class MeshItem:
 
     vertices_m (n, 3); triangles (t, 3); edges (e, 2); colours (n, 3) RGB in [0, 1] or None
     (then ``colour``, 0xRRGGBB); morphs (k, n, 3) displacement fields in m.
+
+    Attributes
+    ----------
+    path : tuple of str
+        the item's path in the scene tree.
+    vertices_m : ndarray, shape (n, 3)
+        the vertices, m.
+    triangles : ndarray, shape (t, 3)
+        vertex indices of each triangle.
+    edges : ndarray, shape (e, 2)
+        vertex indices of each line element.
+    colours : ndarray, shape (n, 3), or None
+        RGB in [0, 1] of each vertex (None: ``colour``).
+    colour : int
+        0xRRGGBB of the whole mesh when ``colours`` is None.
+    morphs : ndarray, shape (k, n, 3)
+        morph targets, displacement fields in m.
     """
 
     path: tuple[str, ...]
@@ -87,7 +104,19 @@ class MeshItem:
 
 @dataclass(frozen=True)
 class BoxItem:
-    """A box of ``size_m`` (3,) centred at ``centre_m`` (3,) in its node's frame."""
+    """A box of ``size_m`` (3,) centred at ``centre_m`` (3,) in its node's frame.
+
+    Attributes
+    ----------
+    path : tuple of str
+        the item's path in the scene tree.
+    size_m : ndarray, shape (3,)
+        the box's size, m.
+    centre_m : ndarray, shape (3,)
+        its centre in its node's frame, m.
+    colour : int
+        0xRRGGBB.
+    """
 
     path: tuple[str, ...]
     size_m: np.ndarray
@@ -97,7 +126,17 @@ class BoxItem:
 
 @dataclass(frozen=True)
 class LinesItem:
-    """Line segments: ``points_m`` (2k, 3), consecutive pairs; ``colours`` (2k, 3) in [0, 1]."""
+    """Line segments: ``points_m`` (2k, 3), consecutive pairs; ``colours`` (2k, 3) in [0, 1].
+
+    Attributes
+    ----------
+    path : tuple of str
+        the item's path in the scene tree.
+    points_m : ndarray, shape (2k, 3)
+        the segments' ends, consecutive pairs, m.
+    colours : ndarray, shape (2k, 3)
+        RGB in [0, 1] of each point.
+    """
 
     path: tuple[str, ...]
     points_m: np.ndarray
@@ -107,7 +146,21 @@ class LinesItem:
 @dataclass(frozen=True)
 class Track:
     """Animation of a node (position (T, 3) m, quaternion (T, 4) x, y, z, w) or of a mesh's
-    morph influences (``influences`` (k, T)), at ``times_s`` (T,) display seconds."""
+    morph influences (``influences`` (k, T)), at ``times_s`` (T,) display seconds.
+
+    Attributes
+    ----------
+    path : tuple of str
+        the animated node's or mesh's path.
+    times_s : ndarray, shape (T,)
+        the key times, display seconds.
+    positions_m : ndarray, shape (T, 3), or None
+        the node's position, m.
+    quaternions : ndarray, shape (T, 4), or None
+        the node's orientation (x, y, z, w).
+    influences : ndarray, shape (k, T), or None
+        the mesh's morph influences.
+    """
 
     path: tuple[str, ...]
     times_s: np.ndarray
@@ -153,7 +206,13 @@ class Scene:
     shown_mode: int = 0
 
     def paths(self) -> tuple[str, ...]:
-        """The item paths, joined by '/' (e.g. ``spacecraft/north_wing/joint/body``)."""
+        """The item paths, joined by '/' (e.g. ``spacecraft/north_wing/joint/body``).
+
+        Returns
+        -------
+        tuple of str
+            one path per item.
+        """
         return tuple("/".join(i.path) for i in self.items)
 
 
@@ -461,7 +520,10 @@ def coupled_mode_scene(modes: CoupledModes, k: int, *, scale: float = DEFAULT_SC
         mode number, from 1.
     scale : float, optional
         largest displacement drawn as a fraction of the spacecraft's size, in (0, 1].
-    frames, drive_axes, max_triangles : as :func:`spacecraft_scene`.
+    frames, drive_axes : bool, optional
+        as :func:`spacecraft_scene`.
+    max_triangles : int, optional
+        as :func:`spacecraft_scene`.
 
     Returns
     -------
