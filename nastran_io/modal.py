@@ -30,7 +30,25 @@ _TRI3 = (np.array([[1 / 3, 1 / 3, 1 / 3], [0.6, 0.2, 0.2], [0.2, 0.6, 0.2], [0.2
 
 def shell_corner_thickness(model: BdfModel, e) -> np.ndarray:
     """Corner thicknesses (k,) of a CQUAD4 / CTRIA3: T1..Tk of the card (relative to the PSHELL
-    T when TFLAG = 1), the PSHELL T where blank. Deck length units."""
+    T when TFLAG = 1), the PSHELL T where blank. Deck length units.
+
+    Parameters
+    ----------
+    model : BdfModel
+        the deck.
+    e : Element
+        the shell element.
+
+    Returns
+    -------
+    ndarray, shape (k,)
+        the corner thicknesses, deck length units.
+
+    Raises
+    ------
+    NastranDataError
+        The element's property is not a PSHELL.
+    """
     prop = model.properties.get(e.pid)
     if prop is None or prop.type != "PSHELL":
         raise NastranDataError(f"{model.path}: shell {e.id}: property {e.pid} is not a PSHELL")
@@ -76,13 +94,35 @@ def shell_thickness_means(P, tc) -> tuple[float, float]:
 
 
 def skew3(v) -> np.ndarray:
-    """Skew matrix with ``skew3(a) @ b == cross(a, b)``."""
+    """Skew matrix with ``skew3(a) @ b == cross(a, b)``.
+
+    Parameters
+    ----------
+    v : array_like, shape (3,)
+        the vector.
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        its cross-product matrix.
+    """
     x, y, z = np.asarray(v, float).reshape(3)
     return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
 def rigid_transform(r) -> np.ndarray:
-    """6x6 T with [v_Q; w] = T [v_P; w] for a point Q at ``r = Q - P`` (rigid motion)."""
+    """6x6 T with [v_Q; w] = T [v_P; w] for a point Q at ``r = Q - P`` (rigid motion).
+
+    Parameters
+    ----------
+    r : array_like, shape (3,)
+        ``Q - P``.
+
+    Returns
+    -------
+    ndarray, shape (6, 6)
+        the transform T.
+    """
     T = np.eye(6)
     T[:3, 3:] = -skew3(r)
     return T
@@ -93,6 +133,18 @@ def rigid_body_modes(xyz, reference) -> np.ndarray:
 
     Column k is the unit translation (k < 3) or unit rotation (k >= 3) about the reference;
     rows are T1 T2 T3 R1 R2 R3 of each grid in turn.
+
+    Parameters
+    ----------
+    xyz : array_like, shape (n, 3)
+        the grids' positions, basic frame.
+    reference : array_like, shape (3,)
+        the reference point, basic frame.
+
+    Returns
+    -------
+    ndarray, shape (6n, 6)
+        the rigid-body motions.
     """
     xyz = np.asarray(xyz, float).reshape(-1, 3)
     ref = np.asarray(reference, float).reshape(3)
@@ -124,12 +176,15 @@ def lumped_mass_matrix(model: BdfModel, grid_ids=None) -> tuple[np.ndarray, np.n
     ----------
     model : BdfModel
         the deck.
-    grid_ids : grids to include, in order (default: every grid, sorted).
+    grid_ids : sequence of int or None, optional
+        grids to include, in order (default: every grid, sorted).
 
     Returns
     -------
-    tuple[ndarray, ndarray]
-        (grid_ids (n,), M (6n, 6n)). Multiply M by WTMASS for the run's mass units.
+    grid_ids : ndarray, shape (n,)
+        the grids, in the order of the matrix.
+    M : ndarray, shape (6n, 6n)
+        the mass matrix. Multiply M by WTMASS for the run's mass units.
 
     Raises
     ------
@@ -223,6 +278,18 @@ def vectors_in_basic(vectors: Eigenvectors, model: BdfModel | None) -> np.ndarra
     """Eigenvector values (N, n, 6) rotated from each grid's displacement frame to basic.
 
     Without a deck the values are returned as printed (displacement frames taken as basic).
+
+    Parameters
+    ----------
+    vectors : Eigenvectors
+        the eigenvectors of an f06.
+    model : BdfModel or None
+        the deck that defines the grids' displacement frames.
+
+    Returns
+    -------
+    ndarray, shape (N, n, 6)
+        the values in the basic frame.
     """
     vals = np.array(vectors.values, dtype=float)
     if model is None:
@@ -248,6 +315,11 @@ def participation_factors(phi_flat, mass, rigid) -> np.ndarray:
         mass matrix on the same DOFs.
     rigid : array_like, shape (d, 6)
         rigid-body motions on the same DOFs.
+
+    Returns
+    -------
+    ndarray, shape (6, N)
+        the participation factors ``L``.
     """
     phi = np.asarray(phi_flat, float)
     return (phi @ np.asarray(mass, float) @ np.asarray(rigid, float)).T

@@ -624,7 +624,7 @@ def write_modes_f06(out: TextIO, omega2, generalized_mass, grid_ids, vectors, M0
         eigenvalues (rad/s)^2 and generalised masses.
     grid_ids : array_like, shape (n,)
         grid ids; vectors : (N, n, 6) eigenvectors.
-    M0 : array_like, shape (6, 6)
+    M0 : array_like, shape (6, 6), optional
         GPWG rigid-body mass (deck units), optional.
     participation, effective_mass : MEFFMASS tables, optional.
     reference_point : int, optional

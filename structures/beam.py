@@ -345,7 +345,7 @@ def assemble_frame(
         int, node indices (A, B) of each element.
     sections : BeamSection or list[BeamSection] or tuple of BeamSection
         one section for all elements, or a sequence of e sections.
-    orientations : array_like, shape (3,)
+    orientations : array_like, shape (3,) or (e, 3)
         one orientation vector for all elements, or (e, 3), one per element.
     lumped : bool, optional
         lumped instead of consistent mass.
@@ -402,9 +402,9 @@ def point_mass_matrix(mass_kg: float, offset_m=(0.0, 0.0, 0.0), inertia_kg_m2=No
     ----------
     mass_kg : float
         mass, kg (>= 0).
-    offset_m : array_like, shape (3,)
+    offset_m : array_like, shape (3,), optional
         centre of mass relative to the node, global axes, m.
-    inertia_kg_m2 : array_like, shape (3, 3)
+    inertia_kg_m2 : array_like, shape (3, 3), optional
         inertia tensor about the centre of mass, global axes, kg m^2
         (``None``: zero, a point mass). Must be symmetric positive semi-definite.
 
@@ -433,7 +433,7 @@ def spring_matrix(stiffness6, axes=None) -> np.ndarray:
     stiffness6 : array_like, shape (6,)
         stiffnesses along and about the spring axes: three translational, N/m,
         then three rotational, N m/rad (>= 0).
-    axes : array_like, shape (3, 3)
+    axes : array_like, shape (3, 3), optional
         rows are the spring axes in global components (orthonormal); ``None``: global.
 
     Returns

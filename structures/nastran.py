@@ -534,7 +534,7 @@ def hybrid_from_nastran(
     require_clamped_interface : bool, optional
         refuse a run whose constraints do not clamp the interface grid
         (False: build it anyway, with a ``WARNING:`` assumption).
-    interface_mass : tuple[float, float, float, float]
+    interface_mass : tuple[float, float, float, float], optional
         (M, I11, I22, I33) in deck units (multiplied by WTMASS, like a CONM2): a
         mass and inertias about the interface grid along the basic axes added to D_P, as a
         CONM2 on the clamped interface grid would be (it moves with the interface: the
