@@ -1,0 +1,200 @@
+"""The numpydoc rule, checked per parameter on every public function, method and class.
+
+A name is public when it is in its module's ``__all__`` or does not start with ``_``; it is
+checked in the module that defines it, when no component of that module's name starts with
+``_``, in the four packages ``mbs_jitter``, ``structures``, ``nastran_io`` and ``mbs_io``.
+The rule, as :func:`api_docs.numpydoc_problems` checks it with ``numpydoc.docscrape``:
+
+1. It has a docstring, and numpydoc parses it without a warning.
+2. Every parameter of its signature (``self`` and ``cls`` aside; ``*args`` and ``**kwargs``
+   only if the docstring lists them, as ``*args`` and ``**kwargs``) is listed under
+   Parameters or Other Parameters; for a class, in the class's docstring or in its
+   ``__init__``'s. A class that inherits its constructor is checked where it is defined.
+3. Every field of a dataclass, a NamedTuple or a pydantic model is listed under Parameters
+   or Attributes; a pydantic field whose ``Field`` carries a ``description`` counts as listed
+   (the scenario's tables state each field's text, unit and source there, once, and
+   ``docs/reference-case.md`` is generated from it).
+4. Nothing is listed under Parameters or Other Parameters that the signature (or, for a
+   class, the constructor and the fields) lacks.
+5. Every entry of Parameters, Other Parameters and Attributes has the form ``name : type``
+   with its description indented below; every entry of Returns and Yields is ``name : type``
+   or ``type``, its description indented below. A type is not a sentence: it does not end
+   with a period and has at most :data:`api_docs.MAX_TYPE_WORDS` words, a bracketed group
+   (``[...]``, ``(...)``, ``{...}``) counting as one word.
+6. A function or method that returns a value (an annotation other than ``None``, or,
+   unannotated, a ``return <value>`` in its own body) has a Returns section; a generator has
+   a Yields section. Properties are not checked for it (their docstring is the attribute's).
+
+Modules in :data:`NOT_YET_CONVERTED` are skipped, and the test fails for one of them that
+already keeps the rule: the set only shrinks.
+"""
+
+from __future__ import annotations
+
+import textwrap
+
+import pytest
+from api_docs import MAX_TYPE_WORDS, numpydoc_problems, public_modules
+
+PACKAGES = ("mbs_jitter", "structures", "nastran_io", "mbs_io")
+
+#: modules whose docstrings are not yet in the numpydoc form of the rule above
+NOT_YET_CONVERTED = frozenset({
+    # rewritten on other branches at the time of the conversion; converted once they land
+    "mbs_jitter.budget.calibrate", "mbs_jitter.budget.closed_loop", "mbs_jitter.budget.core",
+    "mbs_jitter.budget.frequency", "mbs_jitter.budget.plots", "mbs_jitter.budget.report",
+    "mbs_jitter.budget.screen", "mbs_jitter.budget.source_plots", "mbs_jitter.budget.sources",
+    "mbs_jitter.budget.study",
+    "mbs_jitter.jobs.budget", "mbs_jitter.jobs.calibrate", "mbs_jitter.jobs.campaign",
+    "mbs_jitter.jobs.demo", "mbs_jitter.jobs.fsm", "mbs_jitter.jobs.hifi", "mbs_jitter.jobs.lft",
+    "mbs_jitter.jobs.model", "mbs_jitter.jobs.nastran", "mbs_jitter.jobs.sadm",
+    "mbs_jitter.jobs.structure", "mbs_jitter.jobs.view", "mbs_jitter.jobs.wheels",
+    "mbs_jitter.cli.budget", "mbs_jitter.cli.calibrate", "mbs_jitter.cli.campaign",
+    "mbs_jitter.cli.demo", "mbs_jitter.cli.fsm", "mbs_jitter.cli.hifi", "mbs_jitter.cli.lft",
+    "mbs_jitter.cli.model", "mbs_jitter.cli.nastran", "mbs_jitter.cli.sadm",
+    "mbs_jitter.cli.structure", "mbs_jitter.cli.view", "mbs_jitter.cli.wheels",
+    "mbs_jitter.fsm.bench", "mbs_jitter.fsm.correction", "mbs_jitter.fsm.design",
+    "mbs_jitter.fsm.ident", "mbs_jitter.fsm.loop", "mbs_jitter.fsm.model", "mbs_jitter.fsm.plots",
+    "mbs_jitter.fsm.sampled",
+    "mbs_jitter.sources.generic", "mbs_jitter.sources.model", "mbs_jitter.sources.sources",
+    "mbs_jitter.sources.wheel",
+    "mbs_jitter.campaign.engine", "mbs_jitter.campaign.lft_worst", "mbs_jitter.campaign.mirror",
+    "mbs_jitter.campaign.nodes", "mbs_jitter.campaign.plan", "mbs_jitter.campaign.plots",
+    "mbs_jitter.campaign.screen", "mbs_jitter.campaign.store", "mbs_jitter.campaign.study",
+    "mbs_jitter.campaign.summary", "mbs_jitter.campaign.tables", "mbs_jitter.campaign.task",
+    "mbs_jitter.pointing", "mbs_jitter.signals", "mbs_jitter.plotting", "mbs_jitter.config.sources",
+    "mbs_jitter.sadm.cosim", "mbs_jitter.sadm.simulate",
+    # in the format, but parameters, fields or Returns sections still to be written
+    "mbs_io", "nastran_io.bdf", "nastran_io.results", "nastran_io.synthetic",
+    "structures.beam", "structures.nastran", "structures.reference",
+    "mbs_jitter.hifi.analysis", "mbs_jitter.hifi.exudyn_adapter",
+    "mbs_jitter.lft.analysis", "mbs_jitter.lft.lfr", "mbs_jitter.lft.robustness", "mbs_jitter.lft.study",
+    "mbs_jitter.lft.uss",
+    "mbs_jitter.linear", "mbs_jitter.pointing_windows", "mbs_jitter.scenario", "mbs_jitter.spacecraft",
+})
+
+MODULES = public_modules(PACKAGES)
+
+
+@pytest.mark.parametrize("module_name", MODULES)
+def test_numpydoc_rule(module_name):
+    problems = numpydoc_problems(module_name)
+    if module_name in NOT_YET_CONVERTED:
+        assert problems, f"{module_name} keeps the numpydoc rule now: remove it from NOT_YET_CONVERTED"
+        pytest.skip(f"{module_name}: not yet converted ({len(problems)} problems)")
+    assert not problems, f"{len(problems)} problems:\n" + "\n".join(problems)
+
+
+def test_not_yet_converted_names_modules():
+    """A name in the set that is not a checked module would skip nothing and hide a typo."""
+    assert NOT_YET_CONVERTED <= set(MODULES), sorted(NOT_YET_CONVERTED - set(MODULES))
+
+
+_SAMPLE = '''
+"""A sample module."""
+from dataclasses import dataclass
+
+__all__ = ["good", "sentence_type", "missing", "extra", "no_returns", "Table"]
+
+
+def good(x: float, *args, flag: bool = False) -> float:
+    """Twice ``x``.
+
+    Parameters
+    ----------
+    x : float
+        the value.
+    flag : bool, optional
+        a flag.
+
+    Returns
+    -------
+    float
+        ``2 x``.
+    """
+    return 2 * x
+
+
+def sentence_type(x):
+    """A sentence as the type.
+
+    Parameters
+    ----------
+    x : the value, in m.
+    """
+
+
+def missing(x, y):
+    """One parameter left out.
+
+    Parameters
+    ----------
+    x : float
+        the value.
+    """
+
+
+def extra(x):
+    """A parameter the signature lacks.
+
+    Parameters
+    ----------
+    x : float
+        the value.
+    z : float
+        not a parameter.
+    """
+
+
+def no_returns(x):
+    """A value returned, no Returns section.
+
+    Parameters
+    ----------
+    x : float
+        the value.
+    """
+    return x
+
+
+@dataclass
+class Table:
+    """A dataclass with one field undocumented.
+
+    Attributes
+    ----------
+    a : float
+        the first field.
+    """
+
+    a: float
+    b: float
+'''
+
+
+def test_rule_refuses_each_breach(tmp_path, monkeypatch):
+    """Each breach of the rule in a sample module is reported, and only those."""
+    (tmp_path / "docstring_rule_sample.py").write_text(textwrap.dedent(_SAMPLE))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    problems = numpydoc_problems("docstring_rule_sample")
+    assert not [p for p in problems if ".good:" in p]
+    assert any(".sentence_type: Parameters entry 'x'" in p and "ends with a period" in p for p in problems)
+    assert any(".sentence_type: Parameters entry 'x'" in p and "no description" in p for p in problems)
+    assert ["docstring_rule_sample.missing: parameter 'y' not under Parameters"] == \
+        [p for p in problems if ".missing:" in p]
+    assert ["docstring_rule_sample.extra: documents 'z', which the signature lacks"] == \
+        [p for p in problems if ".extra:" in p]
+    assert ["docstring_rule_sample.no_returns: returns a value but has no Returns section"] == \
+        [p for p in problems if ".no_returns:" in p]
+    assert ["docstring_rule_sample.Table: field 'b' under neither Parameters nor Attributes"] == \
+        [p for p in problems if ".Table:" in p]
+
+
+def test_type_word_count():
+    """A bracketed group is one word: ``ndarray, shape (n, 3), optional`` has four words; a
+    sentence of seven words is refused."""
+    from api_docs import _type_words
+
+    assert _type_words("ndarray, shape (n, 3), optional") == 4
+    assert _type_words("dict[str, tuple[float, float]] or None") == 3
+    assert _type_words("the angle of the joint about z") == 7 > MAX_TYPE_WORDS
