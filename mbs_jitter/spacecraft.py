@@ -49,7 +49,17 @@ def _vector(owner: str, name: str, value, n: int = 3) -> np.ndarray:
 
 @dataclass(frozen=True)
 class MassProperties:
-    """Rigid mass properties: mass (kg), centre of mass (m) and inertia about it (kg m^2)."""
+    """Rigid mass properties: mass (kg), centre of mass (m) and inertia about it (kg m^2).
+
+    Attributes
+    ----------
+    mass_kg : float
+        the mass, kg.
+    com_m : ndarray, shape (3,)
+        the centre of mass, m.
+    inertia_com_kg_m2 : ndarray, shape (3, 3)
+        the inertia about the centre of mass, kg m^2.
+    """
 
     mass_kg: float
     com_m: np.ndarray
@@ -61,6 +71,18 @@ def mass_properties_from_matrix(D: np.ndarray, origin_m=(0.0, 0.0, 0.0)) -> Mass
 
     Inverts :func:`structures.hybrid.rigid_mass_matrix`: ``D[3:, :3] = m skew(c)`` gives the
     centre of mass ``c`` relative to the origin, and ``J_G = D[3:, 3:] + m skew(c)^2``.
+
+    Parameters
+    ----------
+    D : ndarray, shape (6, 6)
+        the rigid mass matrix.
+    origin_m : array_like, shape (3,), optional
+        the point it is written at, m.
+
+    Returns
+    -------
+    MassProperties
+        the mass properties.
     """
     D = np.asarray(D, float)
     m = float(D[0, 0])
@@ -114,7 +136,18 @@ class RigidHub:
                            _vector("hub", "angular_momentum_N_m_s", self.angular_momentum_N_m_s))
 
     def mass_matrix(self, point_m=(0.0, 0.0, 0.0)) -> np.ndarray:
-        """6x6 rigid mass matrix of the hub at ``point_m`` (Rb)."""
+        """6x6 rigid mass matrix of the hub at ``point_m`` (Rb).
+
+        Parameters
+        ----------
+        point_m : array_like, shape (3,), optional
+            the point, in Rb, m.
+
+        Returns
+        -------
+        ndarray, shape (6, 6)
+            the rigid mass matrix, SI units.
+        """
         return rigid_mass_matrix(self.mass_kg, self.com_m - np.asarray(point_m, float), self.inertia_kg_m2)
 
 
@@ -131,6 +164,13 @@ class RevoluteJoint:
 
     ``angle_rad`` is the tilt at which the model is linearised: the appendage frame is
     rotated by it about the axis, ``T_ba(theta) = T_ba(0) R(axis, theta)``.
+
+    Attributes
+    ----------
+    axis : ndarray, shape (3,)
+        the unit joint axis in Ra.
+    angle_rad : float
+        the tilt of the linearisation, rad.
     """
 
     axis: np.ndarray
@@ -210,11 +250,23 @@ class Appendage:
         return self.is_revolute and self.has_momentum
 
     def momentum_in_hub(self) -> np.ndarray:
-        """(3,) the rotor's angular momentum in Rb at the joint's angle, N m s."""
+        """(3,) the rotor's angular momentum in Rb at the joint's angle, N m s.
+
+        Returns
+        -------
+        ndarray, shape (3,)
+            the momentum, N m s.
+        """
         return self.frame_rotation() @ self.rotor_momentum_N_m_s
 
     def frame_rotation(self) -> np.ndarray:
-        """``T_ba`` at the joint's tilt (Ra coordinates to Rb coordinates)."""
+        """``T_ba`` at the joint's tilt (Ra coordinates to Rb coordinates).
+
+        Returns
+        -------
+        ndarray, shape (3, 3)
+            ``T_ba``.
+        """
         if self.is_revolute:
             return self.rotation_ba @ axis_angle_matrix(self.connection.axis, self.connection.angle_rad)
         return np.array(self.rotation_ba)
@@ -224,23 +276,61 @@ class Appendage:
 
         ``[a_P ; w_dot]_Ra = rotation6(T_ba)^T tau_{P,point} [a ; w_dot]_Rb``; its transpose moves
         the appendage's wrench at P in Ra to the wrench at ``point_m`` in Rb.
+
+        Parameters
+        ----------
+        point_m : array_like, shape (3,)
+            the hub's point, in Rb, m.
+
+        Returns
+        -------
+        ndarray, shape (6, 6)
+            the map.
         """
         return rotation6(self.frame_rotation()).T @ transport(point_m, self.attachment_m)
 
     def joint_direction(self) -> np.ndarray:
-        """(6,) motion direction of a unit joint acceleration in Ra: ``[0 ; r_a]``."""
+        """(6,) motion direction of a unit joint acceleration in Ra: ``[0 ; r_a]``.
+
+        Returns
+        -------
+        ndarray, shape (6,)
+            ``[0 ; r_a]``.
+        """
         if not self.is_revolute:
             raise ModelError(f"appendage {self.name!r} has no revolute joint")
         return np.concatenate([np.zeros(3), self.connection.axis])
 
     def with_tilt(self, angle_rad: float) -> "Appendage":
-        """A copy with the revolute joint at ``angle_rad``."""
+        """A copy with the revolute joint at ``angle_rad``.
+
+        Parameters
+        ----------
+        angle_rad : float
+            the joint's tilt, rad.
+
+        Returns
+        -------
+        Appendage
+            the copy.
+        """
         if not self.is_revolute:
             raise ModelError(f"appendage {self.name!r}: a tilt needs a revolute joint, it is rigidly connected")
         return replace(self, connection=replace(self.connection, angle_rad=float(angle_rad)))
 
     def rigid_mass_matrix(self, point_m) -> np.ndarray:
-        """6x6 rigid mass matrix of the appendage at ``point_m`` in Rb."""
+        """6x6 rigid mass matrix of the appendage at ``point_m`` in Rb.
+
+        Parameters
+        ----------
+        point_m : array_like, shape (3,)
+            the point, in Rb, m.
+
+        Returns
+        -------
+        ndarray, shape (6, 6)
+            the rigid mass matrix, SI units.
+        """
         G = self.motion_map(point_m)
         return G.T @ self.modal.D_P @ G
 
@@ -284,6 +374,23 @@ class Spacecraft:
         return tuple(a for a in self.appendages if a.is_revolute)
 
     def appendage(self, name: str) -> Appendage:
+        """The appendage named ``name``.
+
+        Parameters
+        ----------
+        name : str
+            the appendage's name.
+
+        Returns
+        -------
+        Appendage
+            the appendage.
+
+        Raises
+        ------
+        ModelError
+            No appendage has that name (the names are listed).
+        """
         for a in self.appendages:
             if a.name == name:
                 return a
@@ -295,6 +402,16 @@ class Spacecraft:
         ``tilts_rad`` is one angle for every drive (the revolute joints that carry no rotor:
         synchronised drives; control moment gyros keep their gimbal angles) or a mapping from
         appendage name to angle, gimbals included (the others keep theirs).
+
+        Parameters
+        ----------
+        tilts_rad : mapping[str, float] or float
+            one angle for every drive, or appendage name -> angle, rad.
+
+        Returns
+        -------
+        Spacecraft
+            the copy.
         """
         if isinstance(tilts_rad, Mapping):
             unknown = set(tilts_rad) - {a.name for a in self.joints}
@@ -313,6 +430,11 @@ class Spacecraft:
         """A copy with every revolute joint replaced by a rigid connection at its current tilt.
 
         A rotor keeps its momentum: a locked control moment gyro is a wheel of the hub.
+
+        Returns
+        -------
+        Spacecraft
+            the copy.
         """
         new = tuple(
             replace(a, rotation_ba=a.frame_rotation(), connection=RigidConnection()) if a.is_revolute else a
@@ -331,7 +453,13 @@ class Spacecraft:
         return tuple(a for a in self.joints if a.has_momentum)
 
     def angular_momentum_N_m_s(self) -> np.ndarray:
-        """(3,) total embedded angular momentum in Rb (hub and rotors at their joint angles), N m s."""
+        """(3,) total embedded angular momentum in Rb (hub and rotors at their joint angles), N m s.
+
+        Returns
+        -------
+        ndarray, shape (3,)
+            the momentum, N m s.
+        """
         h = np.array(self.hub.angular_momentum_N_m_s)
         for a in self.appendages:
             h = h + a.momentum_in_hub()
@@ -343,6 +471,11 @@ class Spacecraft:
 
         For studies whose revolute joints are all drives (the jitter budget's SADMs), a CMG held
         by a stiff gimbal servo.
+
+        Returns
+        -------
+        Spacecraft
+            the copy.
         """
         new = tuple(
             replace(a, rotation_ba=a.frame_rotation(), connection=RigidConnection()) if a.is_cmg else a
@@ -351,14 +484,31 @@ class Spacecraft:
         return replace(self, appendages=new)
 
     def rigid_mass_matrix(self, point_m=(0.0, 0.0, 0.0)) -> np.ndarray:
-        """6x6 rigid mass matrix of the whole spacecraft at ``point_m`` (Rb), joints locked."""
+        """6x6 rigid mass matrix of the whole spacecraft at ``point_m`` (Rb), joints locked.
+
+        Parameters
+        ----------
+        point_m : array_like, shape (3,), optional
+            the point, in Rb, m.
+
+        Returns
+        -------
+        ndarray, shape (6, 6)
+            the rigid mass matrix, SI units.
+        """
         D = self.hub.mass_matrix(point_m)
         for a in self.appendages:
             D = D + a.rigid_mass_matrix(point_m)
         return D
 
     def mass_properties(self) -> MassProperties:
-        """Total mass, centre of mass (Rb) and inertia about it (Rb axes)."""
+        """Total mass, centre of mass (Rb) and inertia about it (Rb axes).
+
+        Returns
+        -------
+        MassProperties
+            the spacecraft's rigid mass properties, joints at their tilts.
+        """
         return mass_properties_from_matrix(self.rigid_mass_matrix(), origin_m=np.zeros(3))
 
     @property
@@ -366,10 +516,24 @@ class Spacecraft:
         return sum(a.modal.n_modes for a in self.appendages)
 
     def all_assumptions(self) -> tuple[str, ...]:
+        """The spacecraft's assumptions, then each appendage model's (prefixed by its name), once each.
+
+        Returns
+        -------
+        tuple of str
+            the assumptions, in that order, without repeats.
+        """
         out = list(self.assumptions)
         for a in self.appendages:
             out.extend(f"{a.name}: {s}" for s in a.modal.assumptions)
         return tuple(dict.fromkeys(out))
 
     def tilts_rad(self) -> Mapping[str, float]:
+        """The tilt of every revolute joint.
+
+        Returns
+        -------
+        mapping[str, float]
+            appendage name -> joint angle, rad (read-only).
+        """
         return MappingProxyType({a.name: a.connection.angle_rad for a in self.joints})

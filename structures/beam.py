@@ -126,7 +126,31 @@ class BeamSection:
     def tube(
         cls, outer_diameter_m: float, wall_m: float, e_pa: float, g_pa: float, rho_kg_m3: float
     ) -> "BeamSection":
-        """Circular tube of outer diameter ``outer_diameter_m`` and wall ``wall_m`` (exact formulas)."""
+        """Circular tube of outer diameter ``outer_diameter_m`` and wall ``wall_m`` (exact formulas).
+
+        Parameters
+        ----------
+        outer_diameter_m : float
+            the outer diameter, m (> 0).
+        wall_m : float
+            the wall thickness, m (> 0).
+        e_pa : float
+            Young's modulus, Pa (> 0).
+        g_pa : float
+            shear modulus, Pa (> 0).
+        rho_kg_m3 : float
+            density, kg/m^3 (>= 0).
+
+        Returns
+        -------
+        BeamSection
+            the section.
+
+        Raises
+        ------
+        BeamError
+            A dimension or material constant that is not > 0, or a wall of half the outer diameter or more.
+        """
         do = _positive("outer_diameter_m", outer_diameter_m)
         t = _positive("wall_m", wall_m)
         if not t < do / 2.0:
@@ -142,7 +166,31 @@ class BeamSection:
     def rectangle(
         cls, width_y_m: float, height_z_m: float, e_pa: float, g_pa: float, rho_kg_m3: float
     ) -> "BeamSection":
-        """Solid rectangle b (along y_e) x h (along z_e); J from Roark's series approximation."""
+        """Solid rectangle b (along y_e) x h (along z_e); J from Roark's series approximation.
+
+        Parameters
+        ----------
+        width_y_m : float
+            b, along y_e, m (> 0).
+        height_z_m : float
+            h, along z_e, m (> 0).
+        e_pa : float
+            Young's modulus, Pa (> 0).
+        g_pa : float
+            shear modulus, Pa (> 0).
+        rho_kg_m3 : float
+            density, kg/m^3 (>= 0).
+
+        Returns
+        -------
+        BeamSection
+            the section.
+
+        Raises
+        ------
+        BeamError
+            A dimension or material constant that is not > 0.
+        """
         b = _positive("width_y_m", width_y_m)
         h = _positive("height_z_m", height_z_m)
         a, c = max(b, h), min(b, h)
@@ -164,6 +212,7 @@ def element_axes(xa, xb, v) -> tuple[float, np.ndarray]:
     Returns
     -------
     length_m : float
+        the element's length, m.
     axes : ndarray, shape (3, 3)
         rows are x_e, y_e, z_e in global components.
     """
@@ -343,7 +392,7 @@ def assemble_frame(
         node coordinates, m.
     elements : array_like, shape (e, 2)
         int, node indices (A, B) of each element.
-    sections : BeamSection or list[BeamSection] or tuple of BeamSection
+    sections : BeamSection or sequence of BeamSection
         one section for all elements, or a sequence of e sections.
     orientations : array_like, shape (3,) or (e, 3)
         one orientation vector for all elements, or (e, 3), one per element.

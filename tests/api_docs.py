@@ -52,7 +52,6 @@ import enum
 import pkgutil
 import re
 import textwrap
-import typing
 import warnings
 
 #: the sections whose entries are ``name : type`` with the description indented below
