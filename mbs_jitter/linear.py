@@ -26,13 +26,57 @@ __all__ = [
 
 
 def inverse_model(sc: Spacecraft, *, positions: bool = True):
-    """The inverse model at the system centre of mass (see :func:`mbs_jitter.sdt.inverse_model`)."""
+    """The inverse model at the system centre of mass (see :func:`mbs_jitter.sdt.inverse_model`).
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        the spacecraft.
+    positions : bool, optional
+        add the attitude and joint-angle outputs.
+
+    Returns
+    -------
+    control.StateSpace
+        the inverse model.
+    """
     return sdt.inverse_model(sc, at_com=True, positions=positions)
 
 
 @dataclass(frozen=True)
 class ModelSummary:
-    """What ``mbs-jitter model`` reports about a spacecraft at one set of tilts (SI units)."""
+    """What ``mbs-jitter model`` reports about a spacecraft at one set of tilts (SI units).
+
+    Attributes
+    ----------
+    name : str
+        the spacecraft's name.
+    tilts_deg : dict[str, float]
+        appendage name -> joint tilt, deg.
+    total_mass_kg : float
+        the total mass, kg.
+    com_m : ndarray, shape (3,)
+        the centre of mass in Rb, m.
+    inertia_com_kg_m2 : ndarray, shape (3, 3)
+        the inertia about it, kg m^2.
+    frequencies_locked_hz : ndarray
+        the flexible frequencies with the joints locked, Hz.
+    frequencies_free_hz : ndarray
+        the flexible frequencies with the joints free, Hz.
+    n_states : int
+        the number of states of the inverse model.
+    inputs, outputs : tuple of str
+        the inverse model's signals.
+    appendages : tuple of dict
+        per appendage: name, connection, modes, mass, cantilever frequencies, effective mass
+        fractions, source (and the rotor's momentum).
+    assumptions : tuple of str
+        the statements the model rests on.
+    angular_momentum_N_m_s : ndarray, shape (3,)
+        the total embedded angular momentum in Rb, N m s.
+    hub_angular_momentum_N_m_s : ndarray, shape (3,)
+        the hub's own, N m s.
+    """
 
     name: str
     tilts_deg: dict[str, float]
@@ -50,6 +94,13 @@ class ModelSummary:
     hub_angular_momentum_N_m_s: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     def to_dict(self) -> dict:
+        """The summary as JSON-ready values (the ``--json`` of ``mbs-jitter model``).
+
+        Returns
+        -------
+        dict
+            the fields (arrays as lists), their units and notes.
+        """
         return {
             "name": self.name,
             "tilts_deg": dict(self.tilts_deg),
@@ -80,7 +131,18 @@ class ModelSummary:
 
 
 def summarise(sc: Spacecraft) -> ModelSummary:
-    """Mass properties, locked and free frequencies and the inverse model's signals."""
+    """Mass properties, locked and free frequencies and the inverse model's signals.
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        the spacecraft.
+
+    Returns
+    -------
+    ModelSummary
+        what ``mbs-jitter model`` reports.
+    """
     mp = sc.mass_properties()
     inv = inverse_model(sc)
     apps = tuple(
@@ -121,6 +183,20 @@ def frequency_response(sys, omega_rad_s, inputs: Sequence[str] | None = None,
     Evaluated by a dense solve per frequency on the system's own matrices (exact to rounding,
     independent of any balancing). Pure-integrator states (e.g. attitude angles) make the
     response ill-conditioned at very low frequency; compare acceleration-level models there.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        the system, with named signals.
+    omega_rad_s : array_like
+        the pulsations, rad/s.
+    inputs, outputs : sequence[str] or None, optional
+        the channel's signals (None: all).
+
+    Returns
+    -------
+    ndarray, shape (n_omega, n_out, n_in)
+        the complex response.
     """
     ins = list(sys.input_labels) if inputs is None else list(inputs)
     outs = list(sys.output_labels) if outputs is None else list(outputs)
@@ -141,7 +217,19 @@ def frequency_response(sys, omega_rad_s, inputs: Sequence[str] | None = None,
 
 @dataclass(frozen=True)
 class SingularValueResponse:
-    """Singular values of a MIMO channel over frequency, one curve set per label."""
+    """Singular values of a MIMO channel over frequency, one curve set per label.
+
+    Attributes
+    ----------
+    omega_rad_s : ndarray, shape (n_omega,)
+        the pulsations, rad/s.
+    singular_values : dict[str, ndarray]
+        label -> (n_omega, n_sv) singular values.
+    inputs, outputs : tuple of str
+        the channel's signals.
+    units : str
+        the unit of the singular values.
+    """
 
     omega_rad_s: np.ndarray
     singular_values: dict[str, np.ndarray]  # label -> (n_omega, n_sv)
@@ -156,7 +244,24 @@ class SingularValueResponse:
 
 def singular_value_response(models: dict[str, object], inputs: Sequence[str], outputs: Sequence[str],
                             omega_rad_s, units: str) -> SingularValueResponse:
-    """Singular values of the ``inputs -> outputs`` channel of each labelled model."""
+    """Singular values of the ``inputs -> outputs`` channel of each labelled model.
+
+    Parameters
+    ----------
+    models : dict[str, object]
+        label -> system with named signals.
+    inputs, outputs : sequence[str]
+        the channel's signals.
+    omega_rad_s : array_like
+        the pulsations, rad/s.
+    units : str
+        the unit of the singular values, kept in the result.
+
+    Returns
+    -------
+    SingularValueResponse
+        the singular values of each model.
+    """
     w = np.asarray(omega_rad_s, float)
     svs = {label: np.linalg.svd(frequency_response(m, w, inputs, outputs), compute_uv=False)
            for label, m in models.items()}

@@ -21,7 +21,20 @@ __all__ = ["cumulative", "cum_at", "cum_slice", "snap", "centred", "trailing", "
 
 
 def cumulative(e: np.ndarray, dt: float) -> np.ndarray:
-    """Trapezoidal cumulative integral of ``e`` (n, k) at the samples, (n, k) [rad s]."""
+    """Trapezoidal cumulative integral of ``e`` (n, k) at the samples, (n, k) [rad s].
+
+    Parameters
+    ----------
+    e : ndarray, shape (n, k)
+        the sampled error, rad.
+    dt : float
+        the step, s.
+
+    Returns
+    -------
+    ndarray, shape (n, k)
+        the integral from t[0] at each sample, rad s.
+    """
     c = np.zeros_like(e)
     np.cumsum(0.5 * dt * (e[1:] + e[:-1]), axis=0, out=c[1:])
     return c
@@ -31,6 +44,22 @@ def cum_at(c: np.ndarray, e: np.ndarray, dt: float, pos: np.ndarray) -> np.ndarr
     """Exact integral of the piecewise-linear error from t[0] to t[0] + pos * dt.
 
     ``pos`` (m,) are fractional sample positions in [0, n - 1].
+
+    Parameters
+    ----------
+    c : ndarray, shape (n, k)
+        the cumulative integral of ``e`` (:func:`cumulative`), rad s.
+    e : ndarray, shape (n, k)
+        the sampled error, rad.
+    dt : float
+        the step, s.
+    pos : ndarray, shape (m,)
+        fractional sample positions in [0, n - 1].
+
+    Returns
+    -------
+    ndarray, shape (m, k)
+        the integral at each position, rad s.
     """
     n = e.shape[0]
     j = np.floor(pos).astype(np.int64)
@@ -41,7 +70,28 @@ def cum_at(c: np.ndarray, e: np.ndarray, dt: float, pos: np.ndarray) -> np.ndarr
 
 
 def cum_slice(c: np.ndarray, e: np.ndarray, dt: float, j0: int, m: int, frac: float) -> np.ndarray:
-    """As :func:`cum_at` at positions ``j0 + i + frac`` for i in range(m) (contiguous, 0 <= frac < 1)."""
+    """As :func:`cum_at` at positions ``j0 + i + frac`` for i in range(m) (contiguous, 0 <= frac < 1).
+
+    Parameters
+    ----------
+    c : ndarray, shape (n, k)
+        the cumulative integral of ``e`` (:func:`cumulative`), rad s.
+    e : ndarray, shape (n, k)
+        the sampled error, rad.
+    dt : float
+        the step, s.
+    j0 : int
+        the first whole position.
+    m : int
+        the number of positions.
+    frac : float
+        the fractional part of every position, in [0, 1[.
+
+    Returns
+    -------
+    ndarray, shape (m, k)
+        the integral at each position, rad s.
+    """
     base = c[j0 : j0 + m]
     if frac == 0.0:
         return base
@@ -50,7 +100,18 @@ def cum_slice(c: np.ndarray, e: np.ndarray, dt: float, j0: int, m: int, frac: fl
 
 
 def snap(x: float) -> float:
-    """Round to the nearest integer when within floating-point noise of it."""
+    """Round to the nearest integer when within floating-point noise of it.
+
+    Parameters
+    ----------
+    x : float
+        the value.
+
+    Returns
+    -------
+    float
+        the nearest integer when ``x`` is within noise of it, else ``x``.
+    """
     r = round(x)
     return float(r) if abs(x - r) < 1e-9 * max(1.0, abs(x)) else x
 
@@ -68,7 +129,26 @@ def _lagged_mean(c: np.ndarray, e: np.ndarray, dt: float, window: float, first: 
 
 
 def centred(c: np.ndarray, e: np.ndarray, dt: float, window: float, i0: int) -> tuple[np.ndarray, np.ndarray] | None:
-    """Window ``[t - Delta t / 2, t + Delta t / 2]`` of each sample ``t``; None when no window fits."""
+    """Window ``[t - Delta t / 2, t + Delta t / 2]`` of each sample ``t``; None when no window fits.
+
+    Parameters
+    ----------
+    c : ndarray, shape (n, k)
+        the cumulative integral of ``e`` (:func:`cumulative`), rad s.
+    e : ndarray, shape (n, k)
+        the sampled error, rad.
+    dt : float
+        the step, s.
+    window : float
+        the window Delta t, s.
+    i0 : int
+        the first sample at or after the settling time.
+
+    Returns
+    -------
+    tuple[ndarray, ndarray] or None
+        ``idx`` (m,) and the MPE (m, k) at those instants, rad; None when no window fits.
+    """
     n = e.shape[0]
     h = snap(0.5 * window / dt)
     lo_off, hi_off = int(np.ceil(h)), int(np.floor(h))
@@ -81,7 +161,26 @@ def centred(c: np.ndarray, e: np.ndarray, dt: float, window: float, i0: int) -> 
 
 
 def trailing(c: np.ndarray, e: np.ndarray, dt: float, window: float, i0: int) -> tuple[np.ndarray, np.ndarray] | None:
-    """Window ``[t - Delta t, t]`` ending at each sample ``t`` (an on-board moving average); None when none fits."""
+    """Window ``[t - Delta t, t]`` ending at each sample ``t`` (an on-board moving average); None when none fits.
+
+    Parameters
+    ----------
+    c : ndarray, shape (n, k)
+        the cumulative integral of ``e`` (:func:`cumulative`), rad s.
+    e : ndarray, shape (n, k)
+        the sampled error, rad.
+    dt : float
+        the step, s.
+    window : float
+        the window Delta t, s.
+    i0 : int
+        the first sample at or after the settling time.
+
+    Returns
+    -------
+    tuple[ndarray, ndarray] or None
+        ``idx`` (m,) and the MPE (m, k) at those instants, rad; None when no window fits.
+    """
     n = e.shape[0]
     first = max(i0, int(np.ceil(snap(window / dt))))
     if n - 1 < first:
@@ -92,7 +191,27 @@ def trailing(c: np.ndarray, e: np.ndarray, dt: float, window: float, i0: int) ->
 
 def disjoint(c: np.ndarray, e: np.ndarray, dt: float, window: float, settle: float
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-    """Consecutive windows from the settling time ``settle`` [s after t[0]]; returns ``idx, mpe, window_index``."""
+    """Consecutive windows from the settling time ``settle`` [s after t[0]]; returns ``idx, mpe, window_index``.
+
+    Parameters
+    ----------
+    c : ndarray, shape (n, k)
+        the cumulative integral of ``e`` (:func:`cumulative`), rad s.
+    e : ndarray, shape (n, k)
+        the sampled error, rad.
+    dt : float
+        the step, s.
+    window : float
+        the window Delta t, s.
+    settle : float
+        the settling time, s after t[0].
+
+    Returns
+    -------
+    tuple[ndarray, ndarray, ndarray] or None
+        ``idx`` (m,), the MPE (m, k) (the mean of each instant's window, rad) and the window
+        index (m,) of each instant; None when no whole window fits.
+    """
     n = e.shape[0]
     duration = (n - 1) * dt
     w_pos = window / dt
@@ -163,6 +282,19 @@ def every_window(c: np.ndarray, e: np.ndarray, dt: float, window: float, i0: int
     ``max_j |RPE(t_j)|`` is then the maximum over every window and every sample in it of
     ``|e - window mean|`` (the two maxima commute). The sliding maximum and minimum of the
     window means (monotone queues, compiled) make it O(n) per column.
+
+    Parameters
+    ----------
+    c : ndarray, shape (n, k)
+        the cumulative integral of ``e`` (:func:`cumulative`), rad s.
+    e : ndarray, shape (n, k)
+        the sampled error, rad.
+    dt : float
+        the step, s.
+    window : float
+        the window Delta t, s.
+    i0 : int
+        the first sample at or after the settling time.
 
     Returns
     -------
