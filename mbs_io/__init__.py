@@ -44,7 +44,13 @@ __all__ = [
 
 
 def file_mode() -> int:
-    """The mode a new file gets from ``open`` under the process's umask (``0o666 & ~umask``)."""
+    """The mode a new file gets from ``open`` under the process's umask (``0o666 & ~umask``).
+
+    Returns
+    -------
+    int
+        the mode bits.
+    """
     umask = os.umask(0)
     os.umask(umask)
     return 0o666 & ~umask
@@ -65,7 +71,8 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
 
     Yields
     ------
-    Path of the temporary file to write.
+    Path
+        the temporary file to write.
     """
     path = Path(path)
     try:
@@ -93,19 +100,60 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
 
 
 def write_bytes(path: str | Path, data: bytes) -> Path:
-    """Write ``data`` to ``path`` atomically (:func:`atomic_path`); returns ``path``."""
+    """Write ``data`` to ``path`` atomically (:func:`atomic_path`); returns ``path``.
+
+    Parameters
+    ----------
+    path : str or Path
+        the file.
+    data : bytes
+        its content.
+
+    Returns
+    -------
+    Path
+        the path written.
+    """
     with atomic_path(path) as tmp:
         tmp.write_bytes(data)
     return Path(path)
 
 
 def write_text(path: str | Path, text: str) -> Path:
-    """Write ``text`` (UTF-8) to ``path`` atomically (:func:`atomic_path`); returns ``path``."""
+    """Write ``text`` (UTF-8) to ``path`` atomically (:func:`atomic_path`); returns ``path``.
+
+    Parameters
+    ----------
+    path : str or Path
+        the file.
+    text : str
+        its content.
+
+    Returns
+    -------
+    Path
+        the path written.
+    """
     return write_bytes(path, text.encode("utf-8"))
 
 
 def save_figure(fig: Any, path: str | Path, *, dpi: int = 120) -> Path:
-    """Save a matplotlib figure as PNG to ``path`` atomically (:func:`atomic_path`); returns ``path``."""
+    """Save a matplotlib figure as PNG to ``path`` atomically (:func:`atomic_path`); returns ``path``.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        the figure.
+    path : str or Path
+        the PNG file.
+    dpi : int, optional
+        the resolution, dots per inch.
+
+    Returns
+    -------
+    Path
+        the path written.
+    """
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=dpi, format="png")
     return Path(path)
@@ -113,6 +161,16 @@ def save_figure(fig: Any, path: str | Path, *, dpi: int = 120) -> Path:
 
 def to_jsonable(obj: Any) -> Any:
     """``json`` fallback: numpy arrays and scalars, paths, tuples of sets, objects with ``to_dict()``.
+
+    Parameters
+    ----------
+    obj : object
+        a value ``json`` cannot write.
+
+    Returns
+    -------
+    object
+        a value it can: a list, a number, a string or a dict.
 
     Raises
     ------
@@ -134,17 +192,49 @@ def to_jsonable(obj: Any) -> Any:
 
 
 def dumps(obj: Any, *, indent: int | None = 2) -> str:
-    """JSON text of ``obj`` with :func:`to_jsonable` as fallback. NaN and infinities are refused."""
+    """JSON text of ``obj`` with :func:`to_jsonable` as fallback. NaN and infinities are refused.
+
+    Parameters
+    ----------
+    obj : object
+        the value.
+    indent : int or None, optional
+        the indentation (None: one line).
+
+    Returns
+    -------
+    str
+        the JSON text.
+    """
     return json.dumps(obj, default=to_jsonable, indent=indent, allow_nan=False)
 
 
 def write_json(obj: Any, path: str | Path) -> Path:
-    """Write ``obj`` as JSON (:func:`dumps`, newline-terminated) to ``path`` atomically."""
+    """Write ``obj`` as JSON (:func:`dumps`, newline-terminated) to ``path`` atomically.
+
+    Parameters
+    ----------
+    obj : object
+        the value.
+    path : str or Path
+        the JSON file.
+
+    Returns
+    -------
+    Path
+        the path written.
+    """
     return write_text(path, dumps(obj) + "\n")
 
 
 def netcdf_engine() -> str:
-    """The xarray engine for netCDF-4/HDF5: ``h5netcdf`` when h5py is installed, else ``netcdf4``."""
+    """The xarray engine for netCDF-4/HDF5: ``h5netcdf`` when h5py is installed, else ``netcdf4``.
+
+    Returns
+    -------
+    str
+        the engine's name.
+    """
     import importlib.util
 
     return "h5netcdf" if importlib.util.find_spec("h5py") is not None else "netcdf4"
@@ -155,6 +245,20 @@ def write_netcdf(ds: Any, path: str | Path, *, compress: bool = True) -> Path:
 
     Every data variable must carry a ``units`` attribute and the dataset an ``assumptions``
     attribute: results carry their units and what they rest on.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        the dataset.
+    path : str or Path
+        the netCDF file.
+    compress : bool, optional
+        compress the data variables.
+
+    Returns
+    -------
+    Path
+        the path written.
 
     Raises
     ------
@@ -205,6 +309,18 @@ def toml_key_line(text: str, loc: tuple) -> int | None:
     arrays of tables (``[[a]]``), dotted keys and inline keys are found; when the key itself
     is absent, the line of its nearest enclosing table or key is returned (an error about a
     missing key then points at the table that lacks it).
+
+    Parameters
+    ----------
+    text : str
+        the TOML text.
+    loc : tuple
+        the key path.
+
+    Returns
+    -------
+    int or None
+        the line number, 1-based; None when not even an enclosing table is found.
     """
     keys = [str(k) for k in loc if not isinstance(k, int)]
     if not keys:
@@ -235,6 +351,20 @@ def read_only(a: Any, dtype: Any = float, *, copy: bool = True) -> np.ndarray:
 
     With ``copy=False`` an array that already has the dtype is frozen in place (large result
     arrays of a reader are not copied); anything else is converted first.
+
+    Parameters
+    ----------
+    a : array_like
+        the values.
+    dtype : data-type or None, optional
+        the array's dtype (None: kept).
+    copy : bool, optional
+        copy an array that already has the dtype (False: freeze it in place).
+
+    Returns
+    -------
+    ndarray
+        the read-only array.
     """
     arr = np.array(a, dtype=dtype, copy=True) if copy else np.asarray(a, dtype=dtype)
     arr.setflags(write=False)
@@ -254,7 +384,17 @@ class InputFileError(PathError):
     """An input path that is not a readable regular file of a stated size: names the path and why.
 
     ``path`` and ``reason`` (e.g. ``"is a character device, not a file"``) are kept apart, so a
-    reader can word the error its own way without parsing the message."""
+    reader can word the error its own way without parsing the message.
+
+    Parameters
+    ----------
+    what : str
+        what the file is (e.g. ``"f06 file"``), first in the message.
+    path : str or path-like
+        the path.
+    reason : str
+        why it cannot be read.
+    """
 
     def __init__(self, what: str, path: Any, reason: str) -> None:
         self.what, self.path, self.reason = what, str(path), reason
@@ -277,6 +417,20 @@ def check_input_file(path: str | Path, *, what: str = "input", max_bytes: int = 
     A FIFO, a device (``/dev/zero``, ``/dev/urandom``), a socket or a folder is refused without
     being opened (reading a FIFO waits for a writer; a device never ends); so is a file larger
     than ``max_bytes``.
+
+    Parameters
+    ----------
+    path : str or Path
+        the input file.
+    what : str, optional
+        what the file is, named in the error.
+    max_bytes : int, optional
+        the largest size accepted, bytes.
+
+    Returns
+    -------
+    Path
+        the path.
 
     Raises
     ------
@@ -315,6 +469,20 @@ def check_output(path: str | Path, *, kind: str = "file", option: str = "output"
     A file target must not be an existing folder; a folder target must not be an existing file;
     neither may lie under /proc, /sys or /dev (but for the tmpfs /dev/shm); the nearest existing parent must be
     a writable folder. Nothing is created.
+
+    Parameters
+    ----------
+    path : str or Path
+        the output.
+    kind : {'file', 'dir'}, optional
+        what is written there.
+    option : str, optional
+        the option that gave the path, named in the error.
+
+    Returns
+    -------
+    Path
+        the path.
 
     Raises
     ------
@@ -392,7 +560,13 @@ def _lock(folder: Path, option: str, path: Any) -> None:
 
 def release_folder(path: str | Path) -> None:
     """Release this process's lock on a report folder (:func:`seal_folder` does; a run that
-    stops without sealing may call it, or let the process's end release it)."""
+    stops without sealing may call it, or let the process's end release it).
+
+    Parameters
+    ----------
+    path : str or Path
+        the report folder.
+    """
     import fcntl
 
     fd = _HELD.pop(str(Path(path).resolve()), None)
@@ -517,6 +691,25 @@ def claim_folder(path: str | Path, *, command: str, overwrite: bool = False, opt
     store the run resumes (e.g. a campaign's samples): in a folder of ``command`` (or without a
     manifest) they are neither refused nor removed; every other file follows the rule above.
 
+    Parameters
+    ----------
+    path : str or Path
+        the report folder.
+    command : str
+        the command whose run claims it.
+    overwrite : bool, optional
+        take a folder another command wrote (only its manifest's files are removed).
+    option : str, optional
+        the option that gave the folder, named in an error.
+    keep : callable or None, optional
+        a predicate on a file's ``/``-separated path inside the folder: the files of a store
+        the run resumes.
+
+    Returns
+    -------
+    Path
+        the folder.
+
     Raises
     ------
     FolderInUseError
@@ -537,7 +730,20 @@ def claim_folder(path: str | Path, *, command: str, overwrite: bool = False, opt
 
 
 def seal_folder(path: str | Path, *, command: str) -> Path:
-    """Write the manifest of a report folder claimed by :func:`claim_folder`: every file it now holds."""
+    """Write the manifest of a report folder claimed by :func:`claim_folder`: every file it now holds.
+
+    Parameters
+    ----------
+    path : str or Path
+        the report folder.
+    command : str
+        the command that claimed it.
+
+    Returns
+    -------
+    Path
+        the manifest written (the folder's lock is then released).
+    """
     p = Path(path)
     files = [f.relative_to(p).as_posix() for f in _entries(p)]
     out = write_json({"command": command, "complete": True, "files": files}, p / MANIFEST_NAME)

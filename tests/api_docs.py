@@ -174,7 +174,8 @@ def _returns_value(func) -> bool:
 
 
 def _is_generator(func) -> bool:
-    return inspect.isgeneratorfunction(func)
+    """A generator function, or one wrapped by a decorator (``contextlib.contextmanager``)."""
+    return inspect.isgeneratorfunction(inspect.unwrap(func))
 
 
 def _class_fields(cls) -> list[str] | None:
