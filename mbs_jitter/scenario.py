@@ -105,7 +105,15 @@ class _Strict(NoBoolFields):
 
 
 class HubConfig(_Strict):
-    """The rigid hub: mass (kg), inertia about its centre of mass in Rb (kg m^2), centre of mass (m)."""
+    """The rigid hub: mass (kg), inertia about its centre of mass in Rb (kg m^2), centre of mass (m).
+
+    Attributes
+    ----------
+    mass_kg : float
+        the hub's mass, kg.
+    inertia_kg_m2 : list of list of float
+        3 x 3 inertia about its centre of mass, in Rb, kg m^2.
+    """
 
     mass_kg: Mass
     inertia_kg_m2: Mat3
@@ -117,22 +125,55 @@ class HubConfig(_Strict):
 
 
 class RotationConfig(_Strict):
-    """A rotation by ``angle_deg`` about ``axis`` (Ra coordinates to Rb coordinates)."""
+    """A rotation by ``angle_deg`` about ``axis`` (Ra coordinates to Rb coordinates).
+
+    Attributes
+    ----------
+    axis : list of float
+        the rotation axis (3 components, any length but zero).
+    angle_deg : float
+        the angle, deg.
+    """
 
     axis: Axis
     angle_deg: float = Field(ge=-MAX_ANGLE_DEG, le=MAX_ANGLE_DEG, allow_inf_nan=False)
 
     def matrix(self) -> np.ndarray:
+        """The rotation matrix (Ra coordinates to Rb coordinates).
+
+        Returns
+        -------
+        ndarray, shape (3, 3)
+            the matrix.
+        """
         a = np.asarray(self.axis, float)
         return axis_angle_matrix(a / np.linalg.norm(a), np.deg2rad(self.angle_deg))
 
 
 class RigidJointConfig(_Strict):
+    """A rigid connection at P.
+
+    Attributes
+    ----------
+    type : {'rigid'}
+        the joint's kind.
+    """
+
     type: Literal["rigid"]
 
 
 class RevoluteJointConfig(_Strict):
-    """Revolute joint about ``axis`` (in Ra, normalised), at the tilt ``tilt_deg``."""
+    """Revolute joint about ``axis`` (in Ra, normalised), at the tilt ``tilt_deg``.
+
+    Attributes
+    ----------
+    type : {'revolute'}
+        the joint's kind.
+    axis : list of float
+        the joint axis in Ra (3 components, normalised).
+    tilt_deg : float
+        the tilt of the linearisation, deg.
+    """
 
     type: Literal["revolute"]
     axis: Axis
@@ -145,6 +186,19 @@ class CmgJointConfig(_Strict):
     The rotor's momentum ``rotor_momentum_N_m_s`` (N m s, > 0) lies along ``momentum_axis``
     (Ra at zero gimbal angle, perpendicular to ``axis``) and turns with the gimbal; the
     model is linearised at ``gimbal_deg``.
+
+    Attributes
+    ----------
+    type : {'cmg'}
+        the joint's kind.
+    axis : list of float
+        the gimbal axis in Ra (3 components).
+    rotor_momentum_N_m_s : float
+        the rotor's momentum, N m s (> 0).
+    momentum_axis : list of float
+        its direction in Ra at zero gimbal angle, perpendicular to ``axis``.
+    gimbal_deg : float
+        the gimbal angle of the linearisation, deg.
     """
 
     type: Literal["cmg"]
@@ -164,14 +218,30 @@ class CmgJointConfig(_Strict):
         return self
 
     def rotor_momentum(self) -> np.ndarray:
-        """(3,) the rotor's momentum in Ra at zero gimbal angle, N m s."""
+        """(3,) the rotor's momentum in Ra at zero gimbal angle, N m s.
+
+        Returns
+        -------
+        ndarray, shape (3,)
+            the momentum, N m s.
+        """
         m = np.asarray(self.momentum_axis, float)
         return self.rotor_momentum_N_m_s * m / np.linalg.norm(m)
 
 
 class RigidBodyConfig(_Strict):
     """A rigid appendage without flexible modes: mass (kg), centre of mass in Ra from P (m), inertia
-    about its centre of mass in Ra (kg m^2)."""
+    about its centre of mass in Ra (kg m^2).
+
+    Attributes
+    ----------
+    mass_kg : float
+        the mass, kg.
+    com_m : list of float
+        the centre of mass in Ra from P (3 components), m.
+    inertia_com_kg_m2 : list of list of float
+        3 x 3 inertia about the centre of mass, in Ra, kg m^2.
+    """
 
     mass_kg: Mass
     com_m: Vec3
@@ -183,6 +253,21 @@ class ModalConfig(_Strict):
 
     ``participation`` has one row per mode: the 6 participation factors l_i of Eq. (3)
     (kg^1/2 for the forces, kg^1/2 m for the torques about P).
+
+    Attributes
+    ----------
+    mass_kg : float
+        the appendage's mass, kg.
+    com_m : list of float
+        its centre of mass in Ra from P (3 components), m.
+    inertia_com_kg_m2 : list of list of float
+        3 x 3 inertia about the centre of mass, in Ra, kg m^2.
+    frequencies_hz : list of float
+        the cantilever frequencies, Hz.
+    zeta : float or list of float
+        the damping ratio of every mode, or one per mode.
+    participation : list of list of float
+        one row of 6 participation factors per mode.
     """
 
     mass_kg: Mass
@@ -219,7 +304,27 @@ AppendageName = Annotated[str, AfterValidator(_safe_name)]
 
 
 class AppendageConfig(_Strict):
-    """An appendage: where it is, how it is connected, and where its modal data come from."""
+    """An appendage: where it is, how it is connected, and where its modal data come from.
+
+    Exactly one of ``modal``, ``rigid``, ``structure``, ``nastran`` and ``model_of`` is given.
+
+    Attributes
+    ----------
+    attachment_m : list of float
+        the interface point P in Rb (3 components), m.
+    joint : RigidJointConfig or RevoluteJointConfig or CmgJointConfig
+        the connection at P, by its ``type``.
+    modal : ModalConfig or None
+        modal data entered directly.
+    rigid : RigidBodyConfig or None
+        a rigid body.
+    structure : StructureParams or None
+        a finite-element structure built by :mod:`structures.reference`.
+    nastran : NastranAppendageSource or None
+        a Nastran normal-modes run.
+    model_of : str or None
+        the name of another appendage whose model this one shares.
+    """
 
     attachment_m: Vec3
     rotation: RotationConfig | None = Field(
@@ -241,7 +346,23 @@ class AppendageConfig(_Strict):
 
 
 class Scenario(_Strict):
-    """A whole scenario file."""
+    """A whole scenario file.
+
+    Attributes
+    ----------
+    name : str
+        the scenario's name.
+    description : str
+        what it models.
+    hub : HubConfig
+        the rigid hub.
+    appendages : dict[str, AppendageConfig]
+        appendage name -> appendage.
+    assumptions : list[str]
+        the statements the scenario rests on.
+    source : str
+        where the file was read from (set by :func:`load_scenario`).
+    """
 
     name: str
     description: str = ""
@@ -274,23 +395,57 @@ class Scenario(_Strict):
 
         The reference values are the paper's and this project's stated assumptions;
         :meth:`absent_tables` says which were taken, for the results' assumptions.
+
+        Returns
+        -------
+        tuple[SadmConfig, AocsConfig, BudgetConfig]
+            the three tables.
         """
         return (self.sadm if self.sadm is not None else SadmConfig(),
                 self.aocs if self.aocs is not None else AocsConfig(),
                 self.budget if self.budget is not None else BudgetConfig())
 
     def absent_tables(self) -> list[str]:
-        """Names of the tables among ``sadm``, ``aocs`` and ``budget`` that the file does not give."""
+        """Names of the tables among ``sadm``, ``aocs`` and ``budget`` that the file does not give.
+
+        Returns
+        -------
+        list[str]
+            the names, in that order.
+        """
         return [n for n in ("sadm", "aocs", "budget") if getattr(self, n) is None]
 
 
 def reference_scenario_path() -> Path:
-    """The built-in reference case's scenario file."""
+    """The built-in reference case's scenario file.
+
+    Returns
+    -------
+    Path
+        its path.
+    """
     return Path(str(resources.files("mbs_jitter") / "data" / "reference.toml"))
 
 
 def load_scenario(path: str | Path | None = None) -> Scenario:
-    """Read and validate a scenario file (the built-in reference case when ``path`` is None)."""
+    """Read and validate a scenario file (the built-in reference case when ``path`` is None).
+
+    Parameters
+    ----------
+    path : str or Path or None, optional
+        the scenario file.
+
+    Returns
+    -------
+    Scenario
+        the validated scenario.
+
+    Raises
+    ------
+    ScenarioError
+        A file that cannot be read, is not TOML, or holds a bad value (naming the file, the
+        key and its line).
+    """
     from mbs_io import InputFileError, check_input_file
 
     path = reference_scenario_path() if path is None else Path(path)
@@ -359,6 +514,25 @@ def build_spacecraft(scenario: Scenario, *, tilt_deg: float | dict[str, float] |
 
     Raises :class:`ScenarioError` naming the file and the appendage when the data are
     physically inconsistent (e.g. a residual mass that is indefinite).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        the validated scenario.
+    tilt_deg : float or dict[str, float] or None, optional
+        one tilt for every drive, or appendage name -> tilt, deg (None: the scenario's).
+    use_cache : bool, optional
+        read and write the finite-element models in the disk cache.
+
+    Returns
+    -------
+    Spacecraft
+        the spacecraft.
+
+    Raises
+    ------
+    ScenarioError
+        Data that are physically inconsistent, naming the file and the appendage.
     """
     where = scenario.source
     modal: dict[str, CantileverHybridModel] = {}
