@@ -40,7 +40,24 @@ def _rel_err(g1, g2) -> float:
 def max_eval_error(L: SpacecraftLFT, n: int = 10, seed: int = 0, omega_rad_s=None) -> float:
     """Largest relative difference between the LFT evaluated at ``n`` random parameter sets and the
     direct builder at the same values (acceleration-level inverse model responses, relative to
-    sqrt(row scale x column scale), on 1e-3 .. 1e3 rad/s)."""
+    sqrt(row scale x column scale), on 1e-3 .. 1e3 rad/s).
+
+    Parameters
+    ----------
+    L : SpacecraftLFT
+        the spacecraft's LFT.
+    n : int, optional
+        the number of random parameter sets.
+    seed : int, optional
+        random generator seed.
+    omega_rad_s : array_like or None, optional
+        the pulsations, rad/s (None: a log grid on 1e-3 .. 1e3 rad/s).
+
+    Returns
+    -------
+    float
+        the largest relative difference.
+    """
     w = np.logspace(-3, 3, 61) if omega_rad_s is None else omega_rad_s
     acc = list(sg.MOTION) + [sg.joint_accel(a.name) for a in L.spacecraft.joints]
     worst = 0.0
@@ -53,14 +70,49 @@ def max_eval_error(L: SpacecraftLFT, n: int = 10, seed: int = 0, omega_rad_s=Non
 
 
 def closed_loop(L: SpacecraftLFT, pd: PDAttitudeControl) -> UncertainSystem:
-    """The PD attitude loop closed on the LFT (gains on the nominal spacecraft's static inertia)."""
+    """The PD attitude loop closed on the LFT (gains on the nominal spacecraft's static inertia).
+
+    Parameters
+    ----------
+    L : SpacecraftLFT
+        the spacecraft's LFT.
+    pd : PDAttitudeControl
+        the attitude control law.
+
+    Returns
+    -------
+    UncertainSystem
+        the closed loop.
+    """
     K = UncertainSystem.from_ss(pd.controller(L.spacecraft))
     return L.system.feedback(K, sign=1.0)
 
 
 def envelope(L: SpacecraftLFT, inputs, outputs, omega_rad_s, n_samples: int = 24, seed: int = 0,
              tilts_deg=(0.0, 45.0, 90.0, 135.0, 180.0)):
-    """Largest singular value of a channel: per tilt (others nominal) and the envelope over random samples."""
+    """Largest singular value of a channel: per tilt (others nominal) and the envelope over random samples.
+
+    Parameters
+    ----------
+    L : SpacecraftLFT
+        the spacecraft's LFT.
+    inputs, outputs : sequence[str]
+        the channel's signals.
+    omega_rad_s : array_like
+        the pulsations, rad/s.
+    n_samples : int, optional
+        random parameter sets of the envelope.
+    seed : int, optional
+        random generator seed.
+    tilts_deg : sequence[float], optional
+        the tilts of the per-tilt curves, deg.
+
+    Returns
+    -------
+    dict
+        ``omega_rad_s``, ``per_tilt`` (tilt -> curve), ``low`` and ``high`` (the envelope),
+        ``inputs``, ``outputs``.
+    """
     w = np.asarray(omega_rad_s, float)
 
     def smax(sys):
@@ -79,7 +131,20 @@ def envelope(L: SpacecraftLFT, inputs, outputs, omega_rad_s, n_samples: int = 24
 
 
 def truncated(sc: Spacecraft, n: int) -> Spacecraft:
-    """The spacecraft with each appendage's modal model truncated to its first ``n`` modes."""
+    """The spacecraft with each appendage's modal model truncated to its first ``n`` modes.
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        the spacecraft.
+    n : int
+        the modes kept per appendage.
+
+    Returns
+    -------
+    Spacecraft
+        the truncated spacecraft.
+    """
     apps = tuple(replace(a, modal=a.modal.truncated(min(n, a.modal.n_modes))) for a in sc.appendages)
     return replace(sc, appendages=apps)
 
@@ -100,7 +165,10 @@ class LFTStudy:
         repetitions of each parameter before and after reduction.
     parameters : dict[str, dict]
         each parameter's nominal, range, unit and description.
-    n_states, build_s : states of the LFT, and its build time, s.
+    n_states : int
+        states of the LFT.
+    build_s : float
+        its build time, s.
     max_eval_error : float
         LFT against the direct builder (relative, see :func:`max_eval_error`).
     mu : MuResult
@@ -111,6 +179,8 @@ class LFTStudy:
         the smallest destabilising perturbation found (None: none up to the search limit).
     max_scale : float
         the search limit of the destabilising perturbation, ``||delta||_inf``.
+    centre_stable : bool
+        the closed loop at the centre of the box (the nominal parameters) is stable.
     worst_stability : WorstTilt
         the worst tilt for the stability margin.
     worst_pointing : WorstTilt
@@ -150,7 +220,13 @@ class LFTStudy:
         return max(self.mu.peak_lower, 1.0 / d.scale if d is not None else 0.0)
 
     def to_dict(self) -> dict:
-        """The JSON of ``mbs-jitter lft --json``."""
+        """The JSON of ``mbs-jitter lft --json``.
+
+        Returns
+        -------
+        dict
+            the study's figures, JSON-ready.
+        """
         d = self.destabilising
         mu = self.mu
         from_destab = d is not None and 1.0 / d.scale >= mu.peak_lower
@@ -236,7 +312,12 @@ def run_lft_study(sc: Spacecraft, cfg: UncertaintyConfig, pd: PDAttitudeControl,
 
     Parameters
     ----------
-    sc, cfg, pd : the spacecraft, its ``[uncertainty]`` table and the attitude control law.
+    sc : Spacecraft
+        the spacecraft.
+    cfg : UncertaintyConfig
+        its ``[uncertainty]`` table.
+    pd : PDAttitudeControl
+        the attitude control law.
     n_freq : int, optional
         initial frequency points of the mu sweep (0 and a log grid 0.01 rad/s .. 100 Hz).
     mu_modes : int, optional
@@ -261,11 +342,22 @@ def run_lft_study(sc: Spacecraft, cfg: UncertaintyConfig, pd: PDAttitudeControl,
         search limit of the destabilising perturbation, ``||delta||_inf``.
     window_s : float, optional
         RPE window of the pointing weight, s.
-    bnb_max_boxes, bnb_time_s : the branch and bound over the parameter box at the points still above
-        the target (sub-boxes and wall time allowed per point; 0 boxes: not run).
+    bnb_max_boxes : int, optional
+        the branch and bound over the parameter box at the points still above
+        the target: sub-boxes allowed per point (0: not run).
+    bnb_time_s : float or None, optional
+        its wall time allowed per point, s.
     bnb_workers : int, optional
         processes of the branch and bound.
-    progress : called with a short message after each stage.
+    progress : callable or None, optional
+        called with a short message after each stage.
+
+    Returns
+    -------
+    study : LFTStudy
+        the verdict and its figures.
+    lft : SpacecraftLFT
+        the LFT it was computed on.
     """
     step = progress or (lambda msg: None)
     t0 = time.perf_counter()
