@@ -36,7 +36,18 @@ REPLAY_LABEL = ("linear model at a fixed tilt, the run's own SADM torques, the r
 
 
 def pd_from_aocs(aocs) -> PDAttitudeControl:
-    """The PD law of a budget ``[aocs]`` table (same w_des, zeta and saturation)."""
+    """The PD law of a budget ``[aocs]`` table (same w_des, zeta and saturation).
+
+    Parameters
+    ----------
+    aocs : AocsConfig
+        the ``[aocs]`` table.
+
+    Returns
+    -------
+    PDAttitudeControl
+        the law.
+    """
     return PDAttitudeControl(aocs.w_des_rad_s, aocs.zeta, aocs.torque_limit_N_m)
 
 
@@ -45,6 +56,28 @@ def budget_record(sc: Spacecraft, sadm, aocs, budget, *, duration_s: float, sett
     """The line of sight of the linear jitter budget's closed loop for the same case (mu, N_red, duration, step).
 
     Parameters are those of :func:`budget_reference`. Returns (t (n,), s; line of sight (n, 2), rad).
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        as in :func:`budget_reference`.
+    sadm : SadmConfig
+        the scenario's ``[sadm]`` table.
+    aocs : AocsConfig
+        its ``[aocs]`` table.
+    budget : BudgetConfig
+        its ``[budget]`` table.
+    duration_s, settle_s : float
+        the run's length and settling time, s.
+    dt_s : float, optional
+        the structure step, s.
+
+    Returns
+    -------
+    t_s : ndarray, shape (n,)
+        the time, s.
+    los_rad : ndarray, shape (n, 2)
+        the line of sight about x_b and y_b, rad.
     """
     from mbs_jitter.budget.closed_loop import simulate_case
 
@@ -62,9 +95,21 @@ def budget_reference(sc: Spacecraft, sadm, aocs, budget, *, duration_s: float, s
     ----------
     sc : Spacecraft
         the spacecraft of the run (same modes; without ``J_Gear``, the budget adds it).
-    sadm, aocs, budget : the scenario's tables (:mod:`mbs_jitter.config.budget`).
-    duration_s, settle_s, dt_s : float
-        the run's length, settling time and structure step, s.
+    sadm : SadmConfig
+        the scenario's ``[sadm]`` table.
+    aocs : AocsConfig
+        its ``[aocs]`` table (:mod:`mbs_jitter.config.budget`).
+    budget : BudgetConfig
+        its ``[budget]`` table.
+    duration_s, settle_s : float
+        the run's length and settling time, s.
+    dt_s : float, optional
+        the structure step, s.
+
+    Returns
+    -------
+    PointingSummary
+        the budget's APE and RPE of the case.
     """
     t, los = budget_record(sc, sadm, aocs, budget, duration_s=duration_s, settle_s=settle_s, dt_s=dt_s)
     return pointing_summary(t, los, settle_s=settle_s, window_s=budget.window_s, convention=budget.convention,
@@ -96,7 +141,13 @@ class PointingSummary:
     label: str
 
     def to_dict(self) -> dict:
-        """JSON-ready figures."""
+        """JSON-ready figures.
+
+        Returns
+        -------
+        dict
+            the summary's figures, JSON-ready.
+        """
         return {"label": self.label, "ape_max_rad": self.ape_max_rad, "rpe_max_rad": self.rpe_max_rad,
                 "ape_rms_rad": self.ape_rms_rad, "rpe_rms_rad": self.rpe_rms_rad,
                 "settle_s": self.settle_s, "window_s": self.window_s}
@@ -104,13 +155,51 @@ class PointingSummary:
 
 def pointing_summary(t_s, los_rad, *, settle_s: float, window_s: float = DEFAULT_WINDOW_S,
                      convention: str = DEFAULT_CONVENTION, label: str = "") -> PointingSummary:
-    """APE/RPE (:func:`mbs_jitter.pointing.pointing_metrics`) of a (n, 2) line of sight about x_b, y_b."""
+    """APE/RPE (:func:`mbs_jitter.pointing.pointing_metrics`) of a (n, 2) line of sight about x_b, y_b.
+
+    Parameters
+    ----------
+    t_s : array_like, shape (n,)
+        the time, s.
+    los_rad : array_like, shape (n, 2)
+        the line of sight about x_b and y_b, rad.
+    settle_s : float
+        the settling time, s.
+    window_s : float, optional
+        the RPE window, s.
+    convention : str, optional
+        the RPE convention (:data:`mbs_jitter.config.limits.CONVENTIONS`).
+    label : str, optional
+        what the line of sight is.
+
+    Returns
+    -------
+    PointingSummary
+        its APE and RPE.
+    """
     pm = pointing_metrics(t_s, los_rad, settle_s=settle_s, window_s=window_s, convention=convention, axes=("x", "y"))
     return summary_of_metrics(pm, settle_s=settle_s, window_s=window_s, label=label)
 
 
 def summary_of_metrics(metrics, *, settle_s: float, window_s: float, label: str = "") -> PointingSummary:
-    """The :class:`PointingSummary` of metrics already computed (:class:`mbs_jitter.pointing.PointingMetrics`)."""
+    """The :class:`PointingSummary` of metrics already computed (:class:`mbs_jitter.pointing.PointingMetrics`).
+
+    Parameters
+    ----------
+    metrics : PointingMetrics
+        the metrics.
+    settle_s : float
+        the settling time they used, s.
+    window_s : float
+        their RPE window, s.
+    label : str, optional
+        what they are of.
+
+    Returns
+    -------
+    PointingSummary
+        the summary.
+    """
     return PointingSummary(metrics.ape.max_rad(), metrics.rpe.max_rad(), metrics.ape.rms_rad(), metrics.rpe.rms_rad(),
                            float(settle_s), float(window_s), label)
 
@@ -122,7 +211,8 @@ def linear_reference(sc: Spacecraft, dataset, pd: PDAttitudeControl = REFERENCE_
     ----------
     sc : Spacecraft
         the spacecraft of the run, with ``J_Gear`` (see :func:`with_gear_inertia`).
-    dataset : the run's dataset (``time``, ``torque_sadm``, ``torque_sadm_hub``).
+    dataset : xarray.Dataset
+        the run's dataset (``time``, ``torque_sadm``, ``torque_sadm_hub``).
     pd : PDAttitudeControl, optional
         the attitude law of the run.
 
@@ -198,11 +288,19 @@ def replay_reference(sc: Spacecraft, dataset, pd: PDAttitudeControl, pd_every: i
     ----------
     sc : Spacecraft
         the spacecraft at the tilt of the replay, with ``J_Gear`` (see :func:`with_gear_inertia`).
-    dataset : the run's dataset (``time``, ``torque_sadm``, ``torque_sadm_hub``).
+    dataset : xarray.Dataset
+        the run's dataset (``time``, ``torque_sadm``, ``torque_sadm_hub``).
     pd : PDAttitudeControl
-        the run's attitude law; pd_every : its sampling in steps (>= 1).
+        the run's attitude law.
+    pd_every : int
+        its sampling in steps (>= 1).
     gains_from : Spacecraft or None, optional
         the spacecraft whose total static inertia gave the run's PD gains (default ``sc``).
+
+    Returns
+    -------
+    ndarray, shape (n, 2)
+        the line of sight about x_b and y_b, rad, on the run's time grid.
     """
     from mbs_jitter.hifi._kernel import replay_loop
 
