@@ -38,6 +38,19 @@ class Parameter:
 
     ``lower <= nominal <= upper``; the normalised ``delta`` in [-1, 1] maps to
     ``center + half_range * delta``. ``unit`` and ``description`` are reported with results.
+
+    Attributes
+    ----------
+    name : str
+        the parameter's name.
+    nominal : float
+        its nominal value.
+    lower, upper : float
+        its range.
+    unit : str
+        its unit.
+    description : str
+        what it is.
     """
 
     name: str
@@ -70,9 +83,33 @@ class Parameter:
         return 0.5 * (self.upper - self.lower)
 
     def to_delta(self, value: float) -> float:
+        """The normalised delta of a physical value (inverse of :meth:`from_delta`).
+
+        Parameters
+        ----------
+        value : float
+            the physical value.
+
+        Returns
+        -------
+        float
+            ``(value - center) / half_range``.
+        """
         return (float(value) - self.center) / self.half_range
 
     def from_delta(self, delta: float) -> float:
+        """The physical value of a normalised ``delta``.
+
+        Parameters
+        ----------
+        delta : float
+            the normalised value, -1 at ``lower``, 1 at ``upper``.
+
+        Returns
+        -------
+        float
+            ``center + half_range * delta``.
+        """
         return self.center + self.half_range * float(delta)
 
     @property
@@ -127,18 +164,53 @@ class LFR:
     # ---------------------------------------------------------------- construction
     @staticmethod
     def constant(m) -> "LFR":
+        """The LFR of a constant matrix (no Delta).
+
+        Parameters
+        ----------
+        m : array_like
+            the matrix (a scalar or a vector is made a matrix).
+
+        Returns
+        -------
+        LFR
+            the constant LFR.
+        """
         d = _asmat(m)
         p, q = d.shape
         return LFR(np.zeros((0, 0)), np.zeros((0, q)), np.zeros((p, 0)), d.copy(), (), {})
 
     @staticmethod
     def parameter(param: Parameter) -> "LFR":
-        """The scalar LFR of a parameter's physical value, ``center + half_range * delta``."""
+        """The scalar LFR of a parameter's physical value, ``center + half_range * delta``.
+
+        Parameters
+        ----------
+        param : Parameter
+            the parameter.
+
+        Returns
+        -------
+        LFR
+            the 1x1 LFR with one repetition of the parameter.
+        """
         return LFR(np.zeros((1, 1)), np.ones((1, 1)), np.full((1, 1), param.half_range),
                    np.full((1, 1), param.center), (param.name,), {param.name: param})
 
     @staticmethod
     def coerce(x) -> "LFR":
+        """``x`` as an LFR: itself, or a constant one.
+
+        Parameters
+        ----------
+        x : LFR or array_like
+            an LFR or a constant matrix.
+
+        Returns
+        -------
+        LFR
+            the LFR.
+        """
         return x if isinstance(x, LFR) else LFR.constant(x)
 
     # ---------------------------------------------------------------- properties
@@ -152,7 +224,13 @@ class LFR:
         return len(self.labels)
 
     def repetitions(self) -> dict[str, int]:
-        """Parameter name -> number of repetitions in Delta (only parameters that appear)."""
+        """Parameter name -> number of repetitions in Delta (only parameters that appear).
+
+        Returns
+        -------
+        dict[str, int]
+            the repetitions.
+        """
         out: dict[str, int] = {}
         for lab in self.labels:
             out[lab] = out.get(lab, 0) + 1
@@ -164,7 +242,20 @@ class LFR:
 
     # ---------------------------------------------------------------- evaluation
     def delta_vector(self, values: Mapping[str, float] | None = None, *, normalised: bool = False) -> np.ndarray:
-        """The diagonal of Delta for the given parameter values (nominal for those not given)."""
+        """The diagonal of Delta for the given parameter values (nominal for those not given).
+
+        Parameters
+        ----------
+        values : mapping[str, float] or None, optional
+            parameter -> value.
+        normalised : bool, optional
+            the values are normalised deltas (else physical values).
+
+        Returns
+        -------
+        ndarray
+            the diagonal of Delta, one entry per repetition.
+        """
         values = {} if values is None else dict(values)
         unknown = set(values) - set(self.parameters)
         if unknown:
@@ -179,7 +270,20 @@ class LFR:
         return np.array([deltas[lab] for lab in self.labels], dtype=float)
 
     def evaluate(self, values: Mapping[str, float] | None = None, *, normalised: bool = False) -> np.ndarray:
-        """The numeric matrix at the given values (physical units, or normalised deltas)."""
+        """The numeric matrix at the given values (physical units, or normalised deltas).
+
+        Parameters
+        ----------
+        values : mapping[str, float] or None, optional
+            parameter -> value (nominal for those not given).
+        normalised : bool, optional
+            the values are normalised deltas (else physical values).
+
+        Returns
+        -------
+        ndarray
+            the matrix M(delta).
+        """
         if self.order == 0:
             return self.d.copy()
         dv = self.delta_vector(values, normalised=normalised)
@@ -276,7 +380,13 @@ class LFR:
         return LFR(self.a.T.copy(), self.c.T.copy(), self.b.T.copy(), self.d.T.copy(), self.labels, self.parameters)
 
     def inv(self) -> "LFR":
-        """The inverse matrix function (needs ``d``, the value at delta = 0, invertible)."""
+        """The inverse matrix function (needs ``d``, the value at delta = 0, invertible).
+
+        Returns
+        -------
+        LFR
+            the LFR of ``M(delta)^-1``.
+        """
         if self.shape[0] != self.shape[1]:
             raise LFRError(f"cannot invert a non-square LFR of shape {self.shape}")
         cond = np.linalg.cond(self.d)
@@ -286,7 +396,18 @@ class LFR:
         return LFR(self.a - self.b @ di @ self.c, self.b @ di, -di @ self.c, di, self.labels, self.parameters)
 
     def kron_eye(self, n: int) -> "LFR":
-        """``M (x) I_n`` (each entry times an n x n identity); blocks stay contiguous."""
+        """``M (x) I_n`` (each entry times an n x n identity); blocks stay contiguous.
+
+        Parameters
+        ----------
+        n : int
+            the identity's size.
+
+        Returns
+        -------
+        LFR
+            ``M (x) I_n``.
+        """
         E = np.eye(n)
         return LFR(np.kron(self.a, E), np.kron(self.b, E), np.kron(self.c, E), np.kron(self.d, E),
                    tuple(lab for lab in self.labels for _ in range(n)), self.parameters)
@@ -301,6 +422,18 @@ class LFR:
 
     @staticmethod
     def blockdiag(items: Sequence) -> "LFR":
+        """The block-diagonal LFR of ``items`` (LFRs or arrays), their Deltas side by side.
+
+        Parameters
+        ----------
+        items : sequence
+            LFRs or arrays.
+
+        Returns
+        -------
+        LFR
+            the block-diagonal LFR.
+        """
         items = [LFR.coerce(x) for x in items]
         n = sum(x.order for x in items)
         p = sum(x.shape[0] for x in items)
@@ -323,6 +456,23 @@ class LFR:
 
     @staticmethod
     def hstack(items: Sequence) -> "LFR":
+        """``[M_1, M_2, ...]`` of LFRs or arrays with equal row counts.
+
+        Parameters
+        ----------
+        items : sequence
+            LFRs or arrays.
+
+        Returns
+        -------
+        LFR
+            the stacked LFR.
+
+        Raises
+        ------
+        LFRError
+            Row counts that differ.
+        """
         items = [LFR.coerce(x) for x in items]
         p = items[0].shape[0]
         if any(x.shape[0] != p for x in items):
@@ -334,11 +484,34 @@ class LFR:
 
     @staticmethod
     def vstack(items: Sequence) -> "LFR":
+        """``[M_1 ; M_2 ; ...]`` of LFRs or arrays with equal column counts.
+
+        Parameters
+        ----------
+        items : sequence
+            LFRs or arrays.
+
+        Returns
+        -------
+        LFR
+            the stacked LFR.
+        """
         return LFR.hstack([LFR.coerce(x).T for x in items]).T
 
     @staticmethod
     def block(rows: Sequence[Sequence]) -> "LFR":
-        """Assemble from a nested list of LFRs / arrays (like ``np.block``)."""
+        """Assemble from a nested list of LFRs / arrays (like ``np.block``).
+
+        Parameters
+        ----------
+        rows : sequence of sequence
+            the block rows, each a sequence of LFRs or arrays.
+
+        Returns
+        -------
+        LFR
+            the assembled LFR.
+        """
         return LFR.vstack([LFR.hstack(r) for r in rows])
 
     def star_constant(self, P11, P12, P21, P22) -> "LFR":
@@ -347,6 +520,16 @@ class LFR:
         With ``y = M(delta) v`` and the wiring ``[z ; v] = [[P11, P12], [P21, P22]] [w ; y]``,
         returns the map ``w -> z = P11 + P12 M (I - P22 M)^-1 P21``. Needs the loop well posed at
         delta = 0 (``I - d P22`` invertible).
+
+        Parameters
+        ----------
+        P11, P12, P21, P22 : array_like
+            the constant interconnection's blocks.
+
+        Returns
+        -------
+        LFR
+            the closed map ``w -> z``.
         """
         P11, P12, P21, P22 = (np.asarray(x, float) for x in (P11, P12, P21, P22))
         p, m = self.shape
@@ -371,6 +554,16 @@ class LFR:
         Finds the smallest block-structured subspaces that contain the reachable (then
         observable) internal signals; restricting to them with a block-diagonal orthonormal
         basis leaves M(delta) unchanged, because Delta commutes with block-diagonal maps.
+
+        Parameters
+        ----------
+        rtol : float, optional
+            relative tolerance of the rank decisions.
+
+        Returns
+        -------
+        LFR
+            the reduced LFR.
         """
         bal = self.balanced()
         red = bal._restrict(bal.a, bal.b, bal.c, rtol)
@@ -382,6 +575,16 @@ class LFR:
 
         A diagonal scaling commutes with the diagonal Delta, so M(delta) is unchanged; it makes
         the rank decisions of :meth:`reduce` independent of the units of each parameter's channels.
+
+        Parameters
+        ----------
+        sweeps : int, optional
+            the number of scaling sweeps.
+
+        Returns
+        -------
+        LFR
+            the scaled LFR.
         """
         if self.order == 0:
             return self
@@ -454,7 +657,18 @@ class LFR:
         return LFR(T.T @ self.a @ T, T.T @ self.b, self.c @ T, self.d, lab, self.parameters)._sorted()
 
     def with_parameters(self, params: Iterable[Parameter]) -> "LFR":
-        """Declare more parameters (e.g. to keep a parameter that reduced away)."""
+        """Declare more parameters (e.g. to keep a parameter that reduced away).
+
+        Parameters
+        ----------
+        params : iterable of Parameter
+            the parameters.
+
+        Returns
+        -------
+        LFR
+            the same LFR with them declared.
+        """
         p = dict(self.parameters)
         for q in params:
             p[q.name] = q
