@@ -22,7 +22,19 @@ __all__ = ["UncertainSystem"]
 
 @dataclass(frozen=True, eq=False)
 class UncertainSystem:
-    """A continuous-time state-space system with real parametric uncertainty and named signals."""
+    """A continuous-time state-space system with real parametric uncertainty and named signals.
+
+    Attributes
+    ----------
+    S : LFR
+        the LFR of ``[[A, B], [C, D]]``.
+    n_states : int
+        the number of states.
+    inputs, outputs, states : tuple of str
+        the signal and state names.
+    name : str
+        the system's name.
+    """
 
     S: LFR
     n_states: int
@@ -44,11 +56,41 @@ class UncertainSystem:
     # ------------------------------------------------------------- construction
     @staticmethod
     def from_matrices(A, B, C, D, inputs, outputs, states, name="uncertain") -> "UncertainSystem":
+        """The system of state-space matrices, each an LFR or an array.
+
+        Parameters
+        ----------
+        A, B, C, D : LFR or array_like
+            the state-space matrices.
+        inputs, outputs, states : sequence[str]
+            the signal and state names.
+        name : str, optional
+            the system's name.
+
+        Returns
+        -------
+        UncertainSystem
+            the system.
+        """
         S = LFR.block([[LFR.coerce(A), LFR.coerce(B)], [LFR.coerce(C), LFR.coerce(D)]])
         return UncertainSystem(S, len(states), tuple(inputs), tuple(outputs), tuple(states), name)
 
     @staticmethod
     def from_ss(sys, name: str | None = None) -> "UncertainSystem":
+        """A certain python-control system as an uncertain one (no parameters).
+
+        Parameters
+        ----------
+        sys : control.StateSpace
+            the system, with named signals.
+        name : str or None, optional
+            the name (None: the system's).
+
+        Returns
+        -------
+        UncertainSystem
+            the system.
+        """
         return UncertainSystem.from_matrices(np.asarray(sys.A, float), np.asarray(sys.B, float),
                                              np.asarray(sys.C, float), np.asarray(sys.D, float),
                                              sys.input_labels, sys.output_labels, sys.state_labels,
@@ -60,6 +102,13 @@ class UncertainSystem:
         return self.S.parameters
 
     def repetitions(self) -> dict[str, int]:
+        """Parameter name -> number of repetitions in Delta.
+
+        Returns
+        -------
+        dict[str, int]
+            the repetitions.
+        """
         return self.S.repetitions()
 
     def _part(self, which: str) -> LFR:
@@ -89,17 +138,57 @@ class UncertainSystem:
 
     # ------------------------------------------------------------- evaluation
     def evaluate(self, values: Mapping[str, float] | None = None, *, normalised: bool = False):
-        """The python-control system at the given parameter values (nominal for the others)."""
+        """The python-control system at the given parameter values (nominal for the others).
+
+        Parameters
+        ----------
+        values : mapping[str, float] or None, optional
+            parameter -> value.
+        normalised : bool, optional
+            the values are normalised deltas (else physical values).
+
+        Returns
+        -------
+        control.StateSpace
+            the system at those values.
+        """
         M = self.S.evaluate(values, normalised=normalised)
         n = self.n_states
         return ct.ss(M[:n, :n], M[:n, n:], M[n:, :n], M[n:, n:], inputs=list(self.inputs),
                      outputs=list(self.outputs), states=list(self.states), name=self.name)
 
     def nominal(self):
+        """The python-control system at the nominal parameter values.
+
+        Returns
+        -------
+        control.StateSpace
+            the nominal system.
+        """
         return self.evaluate({})
 
     def sample(self, n: int, seed: int | None = None, *, method: str = "random") -> list[dict[str, float]]:
-        """Parameter sets (physical values): ``random`` (uniform in the ranges) or ``vertices``/``grid``."""
+        """Parameter sets (physical values): ``random`` (uniform in the ranges) or ``grid``.
+
+        Parameters
+        ----------
+        n : int
+            ``random``: the number of sets; ``grid``: the number of points per parameter.
+        seed : int or None, optional
+            random generator seed.
+        method : {'random', 'grid'}, optional
+            how the sets are drawn.
+
+        Returns
+        -------
+        list[dict[str, float]]
+            parameter -> physical value, one dict per set.
+
+        Raises
+        ------
+        LFRError
+            An unknown ``method``.
+        """
         rng = np.random.default_rng(seed)
         names = sorted(self.parameters)
         if method == "random":
@@ -113,7 +202,18 @@ class UncertainSystem:
         raise LFRError(f"unknown sampling method {method!r} (random, grid)")
 
     def reduce(self, rtol: float = 1e-10) -> "UncertainSystem":
-        """Remove redundant repetitions of every parameter (the states are kept)."""
+        """Remove redundant repetitions of every parameter (the states are kept).
+
+        Parameters
+        ----------
+        rtol : float, optional
+            relative tolerance of the rank decisions (:meth:`LFR.reduce`).
+
+        Returns
+        -------
+        UncertainSystem
+            the reduced system.
+        """
         return self._new(self.S.reduce(rtol), self.n_states, self.inputs, self.outputs, self.states)
 
     def delta_channel_response(self, omega_rad_s: float) -> np.ndarray:
@@ -125,6 +225,16 @@ class UncertainSystem:
             M(j w) = [[a, b_u], [c_y, D0]] + [[b_x], [C0]] (j w I - A0)^-1 [c_x, B0]
 
         where ``b = [b_x, b_u]`` and ``c = [c_x ; c_y]`` split by state and signal channels.
+
+        Parameters
+        ----------
+        omega_rad_s : float
+            the pulsation, rad/s.
+
+        Returns
+        -------
+        ndarray
+            the complex matrix ``M(j omega)``.
         """
         n = self.n_states
         S = self.S
@@ -152,7 +262,18 @@ class UncertainSystem:
         return self._new(self.S[rows, cols], n, ins, outs, self.states)
 
     def append(self, other: "UncertainSystem") -> "UncertainSystem":
-        """Block-diagonal concatenation: states, inputs and outputs side by side."""
+        """Block-diagonal concatenation: states, inputs and outputs side by side.
+
+        Parameters
+        ----------
+        other : UncertainSystem
+            the system appended.
+
+        Returns
+        -------
+        UncertainSystem
+            the concatenation.
+        """
         n1, n2 = self.n_states, other.n_states
         m1, m2 = len(self.inputs), len(other.inputs)
         p1, p2 = len(self.outputs), len(other.outputs)
@@ -174,6 +295,26 @@ class UncertainSystem:
         ``u_int = input_map r + feedback y_int``; ``y_ext = output_map y_int + direct r``, with
         ``r`` the new inputs (names ``inputs``) and ``y_ext`` the new outputs (names ``outputs``).
         The states are kept.
+
+        Parameters
+        ----------
+        inputs, outputs : sequence[str]
+            the names of the new inputs ``r`` and outputs ``y_ext``.
+        feedback : ndarray or None, optional
+            ``u_int`` from ``y_int`` (None: zero).
+        input_map : ndarray or None, optional
+            ``u_int`` from ``r`` (None: zero).
+        output_map : ndarray or None, optional
+            ``y_ext`` from ``y_int`` (None: zero).
+        direct : ndarray or None, optional
+            ``y_ext`` from ``r`` (None: zero).
+        name : str or None, optional
+            the name of the new system.
+
+        Returns
+        -------
+        UncertainSystem
+            the interconnection.
         """
         n, m, p = self.n_states, len(self.inputs), len(self.outputs)
         q, r = len(inputs), len(outputs)
@@ -204,7 +345,18 @@ class UncertainSystem:
         return E
 
     def series(self, other: "UncertainSystem") -> "UncertainSystem":
-        """``other`` after ``self``: each input of ``other`` is the output of ``self`` of the same name."""
+        """``other`` after ``self``: each input of ``other`` is the output of ``self`` of the same name.
+
+        Parameters
+        ----------
+        other : UncertainSystem
+            the system after ``self``.
+
+        Returns
+        -------
+        UncertainSystem
+            the series system.
+        """
         big = self.append(other)
         m1, p1 = len(self.inputs), len(self.outputs)
         F = np.zeros((len(big.inputs), len(big.outputs)))
@@ -216,7 +368,18 @@ class UncertainSystem:
         return big.wire(self.inputs, other.outputs, F, Gi, Go, name=f"{other.name}*{self.name}")
 
     def parallel(self, other: "UncertainSystem") -> "UncertainSystem":
-        """``self + other`` (same inputs and outputs, by name)."""
+        """``self + other`` (same inputs and outputs, by name).
+
+        Parameters
+        ----------
+        other : UncertainSystem
+            the system added.
+
+        Returns
+        -------
+        UncertainSystem
+            the sum.
+        """
         big = self.append(other)
         m, p = len(self.inputs), len(self.outputs)
         Gi = np.vstack([np.eye(m), self._sel(self.inputs, other.inputs)])
@@ -224,7 +387,18 @@ class UncertainSystem:
         return big.wire(self.inputs, self.outputs, None, Gi, Go, name=f"{self.name}+{other.name}")
 
     def scaled(self, k: float) -> "UncertainSystem":
-        """``k`` times the system (outputs scaled)."""
+        """``k`` times the system (outputs scaled).
+
+        Parameters
+        ----------
+        k : float
+            the factor.
+
+        Returns
+        -------
+        UncertainSystem
+            the scaled system.
+        """
         p = len(self.outputs)
         return self.wire(self.inputs, self.outputs, None, np.eye(len(self.inputs)), k * np.eye(p))
 
@@ -236,6 +410,22 @@ class UncertainSystem:
 
         With ``keep_inputs`` the closed inputs stay as additive references ``u = r + K y`` and every
         output stays; otherwise the closed inputs and outputs are removed.
+
+        Parameters
+        ----------
+        K : UncertainSystem
+            the system closing the loop.
+        u_names : sequence[str]
+            inputs of ``self`` driven by ``K``.
+        y_names : sequence[str]
+            outputs of ``self`` feeding ``K``.
+        keep_inputs : bool, optional
+            keep the closed inputs as references, and every output.
+
+        Returns
+        -------
+        UncertainSystem
+            the closed system.
         """
         u_names, y_names = list(u_names), list(y_names)
         if len(K.outputs) != len(u_names) or len(K.inputs) != len(y_names):
@@ -260,7 +450,20 @@ class UncertainSystem:
 
     def feedback(self, K: "UncertainSystem", sign: float = -1.0) -> "UncertainSystem":
         """Closed loop ``u = r + sign * K(y)``, wired by name: K's inputs are outputs of ``self``,
-        K's outputs are inputs of ``self``. Every input stays (as the reference r) and every output."""
+        K's outputs are inputs of ``self``. Every input stays (as the reference r) and every output.
+
+        Parameters
+        ----------
+        K : UncertainSystem
+            the feedback system.
+        sign : float, optional
+            the sign of the feedback.
+
+        Returns
+        -------
+        UncertainSystem
+            the closed loop.
+        """
         return self.lower_star(K.scaled(sign), list(K.outputs), list(K.inputs), keep_inputs=True)
 
     def upper_star(self, K: "UncertainSystem", u_names: Sequence[str], y_names: Sequence[str]) -> "UncertainSystem":
@@ -268,11 +471,31 @@ class UncertainSystem:
 
         ``u_names`` are inputs of ``K`` driven by ``self``, ``y_names`` outputs of ``K`` feeding
         ``self``; the remaining channels of ``K`` stay open.
+
+        Parameters
+        ----------
+        K : UncertainSystem
+            the system closed.
+        u_names : sequence[str]
+            inputs of ``K`` driven by ``self``.
+        y_names : sequence[str]
+            outputs of ``K`` feeding ``self``.
+
+        Returns
+        -------
+        UncertainSystem
+            ``F_u(K, self)``.
         """
         return K.lower_star(self, u_names, y_names)
 
     def inverse(self) -> "UncertainSystem":
-        """The inverse system (square, D invertible at delta = 0): inputs and outputs swap."""
+        """The inverse system (square, D invertible at delta = 0): inputs and outputs swap.
+
+        Returns
+        -------
+        UncertainSystem
+            the inverse.
+        """
         Di = self.D.inv()
         A = self.A - self.B @ Di @ self.C
         return UncertainSystem.from_matrices(A, self.B @ Di, -(Di @ self.C), Di, self.outputs, self.inputs,
