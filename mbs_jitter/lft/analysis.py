@@ -40,12 +40,34 @@ __all__ = ["AxisCheck", "axis_check", "Destabilising", "smallest_destabilising",
 
 
 def tilt_parameters(sys: UncertainSystem) -> list[str]:
-    """Names of the tilt parameters (``tau`` or ``tau_<joint>``) of ``sys``."""
+    """Names of the tilt parameters (``tau`` or ``tau_<joint>``) of ``sys``.
+
+    Parameters
+    ----------
+    sys : UncertainSystem
+        the uncertain system.
+
+    Returns
+    -------
+    list[str]
+        the names.
+    """
     return sorted(k for k in sys.parameters if k == "tau" or k.startswith("tau_"))
 
 
 def tilt_deg_from_tau(tau: float) -> float:
-    """The tilt angle theta = 4 atan(tau), deg."""
+    """The tilt angle theta = 4 atan(tau), deg.
+
+    Parameters
+    ----------
+    tau : float
+        ``tan(theta / 4)``.
+
+    Returns
+    -------
+    float
+        theta, deg.
+    """
     return float(np.rad2deg(4.0 * np.arctan(tau)))
 
 
@@ -60,7 +82,24 @@ def pole_on_axis(sys: UncertainSystem, deltas: Mapping[str, float], omega_rad_s:
     ``max(1, omega, |pole|)``: the check that a singular point of ``I - M Delta`` found from ``M``'s
     eigenvalues is one of the loop (on a badly scaled ``M`` rounding noise can look like one). A
     perturbation where the LFR cannot be evaluated (``I - a Delta`` singular) counts: it makes
-    ``I - M Delta`` singular at every frequency."""
+    ``I - M Delta`` singular at every frequency.
+
+    Parameters
+    ----------
+    sys : UncertainSystem
+        the uncertain closed loop.
+    deltas : mapping[str, float]
+        the normalised perturbation.
+    omega_rad_s : float
+        the pulsation, rad/s.
+    rtol : float, optional
+        the relative tolerance.
+
+    Returns
+    -------
+    bool
+        whether the loop has a pole at ``j omega``.
+    """
     if not deltas:
         return False
     try:
@@ -126,6 +165,11 @@ def smallest_destabilising(sys: UncertainSystem, *, fixed: Mapping[str, float] |
         random directions besides the vertices (all vertices when at most 6 parameters).
     seed : int, optional
         random generator seed.
+
+    Returns
+    -------
+    Destabilising or None
+        the perturbation and its scale, None when none up to ``max_scale``.
     """
     fixed = dict(fixed or {})
     names = [k for k in sorted(sys.parameters) if k not in fixed]
@@ -205,6 +249,18 @@ def axis_check(sys: UncertainSystem, mu: rb.MuResult) -> AxisCheck | None:
     """Build the system at the perturbation of the sweep's largest lower bound and find its pole on the axis.
 
     None when the sweep carries no perturbation or its lower bound is 0.
+
+    Parameters
+    ----------
+    sys : UncertainSystem
+        the uncertain closed loop of the sweep.
+    mu : MuResult
+        the sweep.
+
+    Returns
+    -------
+    AxisCheck or None
+        the perturbation, its scale and the pole found on the axis.
     """
     if not mu.lower_deltas or mu.peak_lower <= 0:
         return None
@@ -280,6 +336,26 @@ def full_range_tilts(sys: UncertainSystem, beta: float, *, n_checks: int = 8, se
     ``||delta||_inf <= 1 / beta``: ``det(I - a Delta) != 0``, proven by the branch and bound on its
     constant feedthrough ``a``. Returns the names and a sentence saying what was checked (empty
     names, and why, when a condition fails or ``beta > 1``).
+
+    Parameters
+    ----------
+    sys : UncertainSystem
+        the uncertain closed loop.
+    beta : float
+        the bound to prove.
+    n_checks : int, optional
+        random points of the symmetry check.
+    seed : int, optional
+        random generator seed.
+    rtol : float, optional
+        tolerance of the symmetry check, relative to the largest entry.
+
+    Returns
+    -------
+    names : list[str]
+        the tilt parameters kept in [-1, 1].
+    note : str
+        what was checked.
     """
     taus = tilt_parameters(sys)
     if not taus:
@@ -322,10 +398,13 @@ def mu_sweep(sys: UncertainSystem, omega_rad_s, *, extra_omega_rad_s=(), target:
     ----------
     sys : UncertainSystem
         the uncertain closed loop.
-    omega_rad_s : initial grid, rad/s (sorted here; 0 allowed). The frequencies of the nominal
+    omega_rad_s : array_like
+        initial grid, rad/s (sorted here; 0 allowed). The frequencies of the nominal
         loop's poles with damping below 0.3 inside the grid's range are added (a real-mu peak
-        sits where a pole can reach the axis), and ``extra_omega_rad_s`` (e.g. the frequency of
-        a destabilising perturbation's pole on the axis).
+        sits where a pole can reach the axis), and ``extra_omega_rad_s``.
+    extra_omega_rad_s : sequence[float], optional
+        frequencies added to the grid, rad/s (e.g. the frequency of a destabilising
+        perturbation's pole on the axis).
     target : float or None, optional
         the bound to prove (e.g. 1.15 x the lower bound's peak): the LMI is solved only where
         the cheaper bounds are above it, at the largest such bound first (the candidate peak), and each
@@ -359,6 +438,11 @@ def mu_sweep(sys: UncertainSystem, omega_rad_s, *, extra_omega_rad_s=(), target:
         shows it is allowed.
     progress : callable or None, optional
         called with a short message after each stage.
+
+    Returns
+    -------
+    MuResult
+        the bounds over the refined grid.
     """
     say = progress or (lambda m: None)
     nd = sys.S.order
@@ -591,6 +675,22 @@ def worst_tilt_stability(sys: UncertainSystem, tilts_deg: Sequence[float], *, ma
 
     Ties of the margin (e.g. when no tilt destabilises) are broken by the largest real part of
     the poles over the vertices of the other parameters (the least damped loop).
+
+    Parameters
+    ----------
+    sys : UncertainSystem
+        the uncertain closed loop.
+    tilts_deg : sequence[float]
+        the tilts, deg.
+    max_scale : float, optional
+        search limit of the destabilising perturbation, ``||delta||_inf``.
+    seed : int, optional
+        random generator seed.
+
+    Returns
+    -------
+    WorstTilt
+        the tilt of the smallest margin.
     """
     taus = tilt_parameters(sys)
     others = [k for k in sorted(sys.parameters) if k not in taus]
@@ -663,7 +763,8 @@ def worst_tilt_gain(sys: UncertainSystem, inputs: Sequence[str], outputs: Sequen
         the uncertain system.
     inputs, outputs : sequence[str]
         the channel.
-    omega_rad_s : frequency grid of the peak search, rad/s.
+    omega_rad_s : array_like
+        frequency grid of the peak search, rad/s.
     tilts_deg : sequence[float]
         the tilts of the grid, deg.
     weight : callable or None, optional
@@ -674,6 +775,11 @@ def worst_tilt_gain(sys: UncertainSystem, inputs: Sequence[str], outputs: Sequen
         run the local search.
     resonant : bool, optional
         take the largest resonance (interior local maximum) instead of the global maximum.
+
+    Returns
+    -------
+    WorstTilt
+        the worst tilt, its parameters and its gain.
     """
     w = np.asarray(omega_rad_s, float)
     wt = np.ones_like if weight is None else weight
@@ -720,7 +826,18 @@ def worst_tilt_gain(sys: UncertainSystem, inputs: Sequence[str], outputs: Sequen
 
 
 def rpe_weight(window_s: float) -> Callable[[np.ndarray], np.ndarray]:
-    """``|W_RPE(j w)|`` of the rational RPE filter of window ``window_s``, s (:func:`mbs_jitter.pointing.rational_weight`)."""
+    """``|W_RPE(j w)|`` of the rational RPE filter of window ``window_s``, s (:func:`mbs_jitter.pointing.rational_weight`).
+
+    Parameters
+    ----------
+    window_s : float
+        the RPE window, s.
+
+    Returns
+    -------
+    callable
+        w (rad/s, array) -> ``|W_RPE(j w)|``.
+    """
     from mbs_jitter.pointing import rational_weight
 
     return lambda w: np.sqrt(rational_weight("RPE", w, window_s))
@@ -734,6 +851,20 @@ def pointing_band(sys: UncertainSystem, *, f_max_hz: float = 100.0, n: int = 300
     whatever the tilt and the parameters, so a peak taken there would say nothing of them. The
     flexible frequency is the smallest ``|Im p|`` of the nominal poles with damping below 0.3
     (0.1 Hz when there is none).
+
+    Parameters
+    ----------
+    sys : UncertainSystem
+        the uncertain closed loop.
+    f_max_hz : float, optional
+        the top of the grid, Hz.
+    n : int, optional
+        the number of points.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        the grid, rad/s.
     """
     p = _poles(sys, {})
     light = (np.abs(p.imag) > 0) & (-p.real < 0.3 * np.abs(p))
@@ -749,6 +880,26 @@ def worst_pointing_case(sys: UncertainSystem, torque_input: str, window_s: float
     :func:`worst_tilt_gain` over ``n_tilts`` tilts in [-180, 180] deg and the other parameters, on
     :func:`pointing_band` by default, its largest resonance; returned as a :class:`~mbs_jitter.lft.robustness.WorstCaseGain`
     (gain in rad/(N m) weighted by ``|W_RPE|``, the nominal's weighted gain beside it).
+
+    Parameters
+    ----------
+    sys : UncertainSystem
+        the uncertain closed loop.
+    torque_input : str
+        the drive torque input.
+    window_s : float
+        the RPE window, s.
+    output : str, optional
+        the line-of-sight output.
+    omega_rad_s : array_like or None, optional
+        the frequency grid, rad/s (None: :func:`pointing_band`).
+    n_tilts : int, optional
+        the number of tilts.
+
+    Returns
+    -------
+    WorstCaseGain
+        the worst weighted gain and the nominal's.
     """
     w = pointing_band(sys) if omega_rad_s is None else np.asarray(omega_rad_s, float)
     wt = rpe_weight(window_s)
