@@ -53,6 +53,16 @@ def mu_upper_ab13md(M: np.ndarray) -> float:
 
     AB13MD's cost grows fast with the size (tens of seconds at 60 channels on the reference
     machine): :func:`mu_upper` uses it only for small problems.
+
+    Parameters
+    ----------
+    M : ndarray, shape (n, n)
+        complex matrix seen by Delta.
+
+    Returns
+    -------
+    float
+        the upper bound.
     """
     try:
         from slycot import ab13md
@@ -78,7 +88,26 @@ def mu_upper_dscaling(M: np.ndarray, labels: Sequence[str], *, D0: dict | None =
     """Upper bound ``min_D sigma_max(D M D^-1)`` with a full Hermitian positive D_k per repeated
     scalar block (D commutes with delta_k I). Valid for real and complex repeated scalars
     (it ignores that the scalars are real, so it may be conservative). Any D gives a valid bound:
-    the descent only tightens it. Returns the bound and the scalings (for a warm start)."""
+    the descent only tightens it. Returns the bound and the scalings (for a warm start).
+
+    Parameters
+    ----------
+    M : ndarray, shape (n, n)
+        complex matrix seen by Delta.
+    labels : sequence[str]
+        one label per channel; channels with the same label share one scalar.
+    D0 : dict or None, optional
+        D scalings to start from (a warm start).
+    iters : int, optional
+        iterations of the descent.
+
+    Returns
+    -------
+    bound : float
+        the upper bound.
+    scalings : dict
+        the D scalings.
+    """
     M = np.asarray(M, dtype=complex)
     n = M.shape[0]
     if n == 0:
@@ -143,6 +172,28 @@ def mu_upper_dg(M: np.ndarray, labels: Sequence[str], *, D0: dict | None = None,
     ``return_g`` also the G found (of ``Mt``'s coordinates; :func:`dg_bound_with` recomputes the
     bound these scalings give for another matrix). ``G0`` starts the G descent (e.g. a parent
     box's G in :mod:`mbs_jitter.lft.mu_bnb`).
+
+    Parameters
+    ----------
+    M : ndarray, shape (n, n)
+        complex matrix seen by Delta.
+    labels : sequence[str]
+        one label per channel; channels with the same label share one real scalar.
+    D0 : dict or None, optional
+        D scalings to start from (a warm start).
+    iters : int, optional
+        iterations of the G descent.
+    d_iters : int, optional
+        iterations of the D-scaling descent.
+    G0 : ndarray or None, optional
+        G to start the descent from.
+    return_g : bool, optional
+        return the G found too.
+
+    Returns
+    -------
+    tuple
+        ``(bound, D scalings)``, with ``return_g`` ``(bound, D scalings, G)``.
     """
     M = np.asarray(M, dtype=complex)
     n = M.shape[0]
@@ -198,7 +249,24 @@ def dg_bound_with(M: np.ndarray, blocks: Sequence[np.ndarray], Ds: Sequence[np.n
     """The bound that the scalings of :func:`mu_upper_dg` (``D`` blocks and ``G`` of ``Mt = D M D^-1``)
     give for a matrix ``M``: the certificate :func:`mbs_jitter.lft.mu_lmi.dg_certificate` of the LMI
     scalings ``(D^H D, D^H G D)``, which equals ``sqrt(max(0, lambda_max(Mt^H Mt + j (G Mt - Mt^H G))))``.
-    Any scalings give a valid bound (one eigenvalue problem)."""
+    Any scalings give a valid bound (one eigenvalue problem).
+
+    Parameters
+    ----------
+    M : ndarray, shape (n, n)
+        complex matrix seen by Delta.
+    blocks : sequence[ndarray]
+        channel indices of each repeated scalar.
+    Ds : sequence[ndarray]
+        the ``D`` block of each.
+    G : ndarray
+        the ``G`` scaling (of ``Mt``'s coordinates).
+
+    Returns
+    -------
+    float
+        the bound.
+    """
     n = np.asarray(M).shape[0]
     if n == 0:
         return 0.0
@@ -212,7 +280,22 @@ def dg_bound_with(M: np.ndarray, blocks: Sequence[np.ndarray], Ds: Sequence[np.n
 def mu_upper(M: np.ndarray, labels: Sequence[str] | None = None, *, ab13md_max: int = 12) -> float:
     """Upper bound of mu for the repeated real scalar structure given by ``labels``
     (one label per channel; None: every channel its own scalar). The smaller of the
-    D-scaling bound and, for at most ``ab13md_max`` channels, AB13MD's mixed real bound."""
+    D-scaling bound and, for at most ``ab13md_max`` channels, AB13MD's mixed real bound.
+
+    Parameters
+    ----------
+    M : ndarray, shape (n, n)
+        complex matrix seen by Delta.
+    labels : sequence[str] or None, optional
+        one label per channel.
+    ab13md_max : int, optional
+        the most channels for which AB13MD is run.
+
+    Returns
+    -------
+    float
+        the upper bound.
+    """
     M = np.asarray(M, dtype=complex)
     n = M.shape[0]
     labels = [str(i) for i in range(n)] if labels is None else list(labels)
@@ -234,6 +317,26 @@ def mu_lower(M: np.ndarray, labels: Sequence[str], *, n_random: int = 64, seed: 
     """Lower bound of mu for repeated real scalars (one delta per distinct label).
 
     Returns the bound and the normalised deltas that attain it.
+
+    Parameters
+    ----------
+    M : ndarray, shape (n, n)
+        complex matrix seen by Delta.
+    labels : sequence[str]
+        one label per channel; channels with the same label share one real scalar.
+    n_random : int, optional
+        random points of the box searched besides the vertices (all vertices up to 8 scalars).
+    seed : int, optional
+        random generator seed.
+    refine : bool, optional
+        refine the best point by a local search.
+
+    Returns
+    -------
+    beta : float
+        the lower bound.
+    deltas : dict[str, float]
+        label -> normalised delta attaining it.
     """
     labels = list(labels)
     names = list(dict.fromkeys(labels))
@@ -265,7 +368,31 @@ def mu_lower(M: np.ndarray, labels: Sequence[str], *, n_random: int = 64, seed: 
 
 @dataclass(frozen=True)
 class MuResult:
-    """mu bounds over frequency for the Delta channel of an uncertain system."""
+    """mu bounds over frequency for the Delta channel of an uncertain system.
+
+    Attributes
+    ----------
+    omega_rad_s : ndarray
+        the grid, rad/s.
+    upper, lower : ndarray
+        the upper and lower bounds at each point.
+    blocks : dict[str, int]
+        parameter -> its repetitions in Delta.
+    notes : tuple of str
+        what the sweep did.
+    methods : tuple of str
+        how each point's upper bound was proven.
+    initial_points : int
+        points of the grid before its refinement around the peaks.
+    solver : str
+        SDP solver of the LMI, if used.
+    lower_deltas : tuple of dict[str, float]
+        per point: the Delta attaining the lower bound.
+    timing : dict[str, float]
+        seconds per stage of the sweep.
+    bnb : dict[str, float]
+        the branch and bound's figures (points, boxes), if run.
+    """
 
     omega_rad_s: np.ndarray
     upper: np.ndarray
@@ -308,7 +435,24 @@ class MuResult:
 
 
 def mu_analysis(sys: UncertainSystem, omega_rad_s, *, lower: bool = True, seed: int = 0) -> MuResult:
-    """mu bounds of the Delta channel of ``sys`` (robust stability of the centre-nominal system)."""
+    """mu bounds of the Delta channel of ``sys`` (robust stability of the centre-nominal system).
+
+    Parameters
+    ----------
+    sys : UncertainSystem
+        the uncertain closed loop.
+    omega_rad_s : array_like
+        the frequency grid, rad/s.
+    lower : bool, optional
+        compute the lower bound too.
+    seed : int, optional
+        random generator seed of the lower bound.
+
+    Returns
+    -------
+    MuResult
+        the bounds over the grid.
+    """
     w = np.atleast_1d(np.asarray(omega_rad_s, float))
     nd = sys.S.order
     up = np.zeros(w.size)
@@ -335,6 +479,21 @@ class StabilityMargin:
 
     ``lower`` (guaranteed, from the mu upper bound on the grid) <= k <= ``upper`` (a destabilising
     perturbation was found at that size; inf when none was found).
+
+    Attributes
+    ----------
+    lower : float
+        the guaranteed margin.
+    upper : float
+        the size of the destabilising perturbation found (inf: none).
+    destabilising : dict[str, float] or None
+        that perturbation, normalised.
+    crossing_frequency_hz : float or None
+        the frequency of its pole on the axis, Hz.
+    centre_stable : bool
+        the loop at the centre of the box is stable.
+    mu : MuResult
+        the mu sweep of the guaranteed margin.
     """
 
     lower: float
@@ -356,6 +515,22 @@ def robust_stability_margin(sys: UncertainSystem, omega_rad_s, *, n_directions: 
     """Bracket the robust stability margin of ``sys`` (a closed loop) over its parameter box.
 
     Rigid-body poles exactly at zero are not expected here: close the loops first.
+
+    Parameters
+    ----------
+    sys : UncertainSystem
+        the uncertain closed loop.
+    omega_rad_s : array_like
+        the frequency grid of the mu sweep, rad/s.
+    n_directions : int, optional
+        random directions of the box searched for a destabilising perturbation.
+    seed : int, optional
+        random generator seed.
+
+    Returns
+    -------
+    StabilityMargin
+        the bracket of the margin.
     """
     names = sorted(sys.parameters)
     centre = {k: 0.0 for k in names}
@@ -395,7 +570,21 @@ def robust_stability_margin(sys: UncertainSystem, omega_rad_s, *, n_directions: 
 
 @dataclass(frozen=True)
 class WorstCaseGain:
-    """Largest peak gain (max singular value over the frequency grid) of a channel over the box."""
+    """Largest peak gain (max singular value over the frequency grid) of a channel over the box.
+
+    Attributes
+    ----------
+    gain : float
+        the largest peak gain found.
+    frequency_hz : float
+        the frequency of that peak, Hz.
+    values : dict[str, float]
+        the physical parameter values that attain it.
+    nominal_gain : float
+        the nominal system's peak gain.
+    inputs, outputs : tuple of str
+        the channel.
+    """
 
     gain: float
     frequency_hz: float
@@ -420,6 +609,26 @@ def worst_case_gain(sys: UncertainSystem, inputs: Sequence[str], outputs: Sequen
 
     Vertices (when few parameters), random samples, then a bounded local refinement from the
     best sample. The result is a lower bound of the true worst case, attained at ``values``.
+
+    Parameters
+    ----------
+    sys : UncertainSystem
+        the uncertain system.
+    inputs, outputs : sequence[str]
+        the channel.
+    omega_rad_s : array_like
+        the frequency grid, rad/s.
+    n_samples : int, optional
+        random samples of the box.
+    seed : int, optional
+        random generator seed.
+    refine : bool, optional
+        run the local refinement.
+
+    Returns
+    -------
+    WorstCaseGain
+        the largest peak gain found and where.
     """
     names = sorted(sys.parameters)
     k = len(names)
