@@ -77,12 +77,16 @@ RIGID_MODE_RTOL = 1e-12
 class NastranRun:
     """A parsed run: the f06 result and, when available, the deck (given or f06 echo).
 
-    Attributes
+    Parameters
     ----------
-    f06 : the :class:`nastran_io.F06Result`.
-    deck : the deck, or None.
-    deck_source : where the deck came from (``deck <path>``, ``f06 sorted bulk data echo``, ``none``).
-    params_only : True when the deck is an f06 echo of PARAM cards only (no grids, no constraints).
+    f06 : F06Result
+        the f06 result (kept as the attribute of the same name, as are the others).
+    deck : BdfModel or None
+        the deck, or None.
+    deck_source : str
+        where the deck came from (``deck <path>``, ``f06 sorted bulk data echo``, ``none``).
+    params_only : bool, optional
+        True when the deck is an f06 echo of PARAM cards only (no grids, no constraints).
     """
 
     def __init__(self, f06: F06Result, deck: BdfModel | None, deck_source: str, params_only: bool = False) -> None:
@@ -98,8 +102,10 @@ def load_run(f06, bdf=None) -> NastranRun:
 
     Parameters
     ----------
-    f06 : path of the f06 file.
-    bdf : path of the deck (optional).
+    f06 : str or path-like
+        path of the f06 file.
+    bdf : str or path-like or None, optional
+        path of the deck.
 
     Returns
     -------
@@ -512,14 +518,20 @@ def hybrid_from_nastran(
 
     Parameters
     ----------
-    f06 : the run's f06 file.
+    f06 : str or path-like
+        the run's f06 file.
     interface_grid : int
         grid id of the interface point P (clamped in the run).
     units : NastranUnits or str
         the run's unit system (:class:`NastranUnits` or a preset name, e.g. ``"mm-t-s"``).
-    zeta : modal damping ratio, scalar or (N,).
-    bdf : the deck (geometry, constraints, WTMASS, GRDPNT location, lumped mass); default the f06 echo.
-    punch : a punch file with a DMIG mass matrix (``mass_matrix``, default MAAX) for L_P.
+    zeta : float or array_like
+        modal damping ratio, scalar or (N,).
+    bdf : str or path-like or None, optional
+        the deck (geometry, constraints, WTMASS, GRDPNT location, lumped mass); default the f06 echo.
+    punch : str or path-like or None, optional
+        a punch file with a DMIG mass matrix (``mass_matrix``, default MAAX) for L_P.
+    mass_matrix : str, optional
+        the name of that DMIG matrix.
     n_modes : int or None, optional
         number of modes kept (default: every MEFFMASS mode; without MEFFMASS the leading
         modes with printed eigenvectors, or all modes of the subcase when no eigenvector is printed).
@@ -730,6 +742,34 @@ class NastranAppendageSource(BaseModel):
     not state its units): a preset name (``SI``, ``mm-t-s``, ``mm-kg-s``, ``in-lbf-s``...)
     or ``{length_m, mass_kg, time_s}``. ``interface_mass = [M, I11, I22, I33]`` (deck units)
     adds a mass and inertias at the interface grid (see :func:`hybrid_from_nastran`).
+    The fields are the parameters of :func:`hybrid_from_nastran` of the same names.
+
+    Attributes
+    ----------
+    f06 : str
+        the run's f06 file.
+    bdf : str or None
+        its deck (None: the f06's echo).
+    punch : str or None
+        a punch file with a DMIG mass matrix.
+    mass_matrix : str
+        the DMIG matrix's name.
+    interface_grid : int
+        grid id of the interface point P.
+    n_modes : int or None
+        number of modes kept.
+    zeta : float
+        modal damping ratio of every mode.
+    units : str or dict[str, float]
+        a preset name or ``{length_m, mass_kg, time_s}``.
+    subcase : int or None
+        subcase id.
+    wtmass : float or None
+        PARAM WTMASS when neither the deck nor the f06 echo gives it.
+    require_clamped_interface : bool
+        refuse a run whose constraints do not clamp the interface grid.
+    interface_mass : tuple[float, float, float, float] or None
+        (M, I11, I22, I33) added at the interface grid, deck units.
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -758,7 +798,8 @@ def hybrid_from_source(name: str, source: NastranAppendageSource | dict, base_di
         appendage name (the model's name).
     source : NastranAppendageSource or dict
         the table, validated or as a dict (validated here; extra keys refused).
-    base_dir : directory of the scenario file (default: the working directory).
+    base_dir : str or path-like or None, optional
+        directory of the scenario file (default: the working directory).
 
     Returns
     -------
@@ -828,6 +869,16 @@ class DeckRebuild:
         A singular mass (lumped bar masses carry no bending rotary inertia, as Nastran's)
         is handled: up to 3000 DOFs the dense problem ``M x = (1 / omega^2) K x`` is solved;
         above, NGSolve's sparse Cholesky of K drives shift-invert Lanczos about 0.
+
+        Parameters
+        ----------
+        n_modes : int
+            the number of frequencies.
+
+        Returns
+        -------
+        ndarray, shape (n_modes,)
+            the frequencies, Hz, ascending.
         """
         if not 1 <= int(n_modes) <= self.n_dof:
             raise StructuresInputError(f"n_modes = {n_modes!r} outside 1..{self.n_dof}")
