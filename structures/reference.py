@@ -68,7 +68,49 @@ class _Strict(BaseModel):
 
 
 class WingStructure(_Strict):
-    """Geometry, materials and discretisation of a solar array wing (reference-case values)."""
+    """Geometry, materials and discretisation of a solar array wing (reference-case values).
+
+    Attributes
+    ----------
+    kind : {'wing'}
+        the structure's kind.
+    yoke_length_m : float
+        length of the yoke tube along y_a, m.
+    yoke_outer_diameter_m, yoke_wall_m : float
+        its outer diameter and wall thickness, m.
+    yoke_e_pa, yoke_g_pa : float
+        its Young's and shear moduli, Pa.
+    yoke_rho_kg_m3 : float
+        its density, kg/m^3.
+    n_panels : int
+        the number of panels.
+    panel_span_m, panel_chord_m, panel_thickness_m : float
+        a panel's span (along y_a), chord (along x_a) and thickness, m.
+    panel_e_pa : float
+        Young's modulus of the equivalent homogeneous plate, Pa.
+    panel_nu : float
+        its Poisson ratio.
+    panel_rho_kg_m3 : float
+        its density, kg/m^3.
+    hinge_stiffness_Nm_rad : float or None
+        stiffness of the hinge springs about x_a, N m/rad (None: rigid hinges, one solid).
+    zeta : float
+        modal damping ratio of every mode.
+    max_frequency_hz : float
+        every cantilever mode up to this frequency is kept, Hz.
+    min_modes : int
+        at least this many modes are kept.
+    min_effective_mass_fraction : float or None
+        modes are added until every direction reaches this effective-mass fraction.
+    model : {'solid', 'beam'}
+        panels as a solid (the reference) or as equivalent frame beams.
+    mesh_size_m : float
+        the solid's mesh size, m.
+    yoke_elements : int
+        frame beams of the yoke.
+    beam_elements_per_panel : int
+        frame beams of a panel (``model = "beam"``).
+    """
 
     kind: Literal["wing"] = "wing"
     yoke_length_m: float = Field(1.0, gt=0.0, le=10.0)
@@ -104,7 +146,39 @@ class WingStructure(_Strict):
 
 
 class AntennaStructure(_Strict):
-    """Geometry, materials and discretisation of the antenna (reference-case values)."""
+    """Geometry, materials and discretisation of the antenna (reference-case values).
+
+    Attributes
+    ----------
+    kind : {'antenna'}
+        the structure's kind.
+    boom_length_m : float
+        length of the boom tube along x_a, m.
+    boom_outer_diameter_m, boom_wall_m : float
+        its outer diameter and wall thickness, m.
+    boom_e_pa, boom_g_pa : float
+        its Young's and shear moduli, Pa.
+    boom_rho_kg_m3 : float
+        its density, kg/m^3.
+    reflector_mass_kg : float
+        the rigid reflector's mass, kg.
+    reflector_inertia_axis_kg_m2 : float
+        its inertia about its axis (z_a), kg m^2.
+    reflector_inertia_diameter_kg_m2 : float
+        its inertia about a diameter, kg m^2.
+    reflector_offset_m : tuple[float, float, float]
+        its centre of mass relative to the boom tip, m.
+    zeta : float
+        modal damping ratio of every mode.
+    max_frequency_hz : float
+        every cantilever mode up to this frequency is kept, Hz.
+    min_modes : int
+        at least this many modes are kept.
+    min_effective_mass_fraction : float or None
+        modes are added until every direction reaches this effective-mass fraction.
+    boom_elements : int
+        frame beams of the boom.
+    """
 
     kind: Literal["antenna"] = "antenna"
     boom_length_m: float = Field(1.5, gt=0.0, le=20.0)
@@ -199,7 +273,13 @@ class AppendageStructure:
     mesh: str
 
     def summary(self) -> dict:
-        """JSON-ready figures: mass, centre of mass, inertia at P, frequencies, effective mass."""
+        """JSON-ready figures: mass, centre of mass, inertia at P, frequencies, effective mass.
+
+        Returns
+        -------
+        dict
+            the figures, SI units.
+        """
         h = self.hybrid
         m = h.mass_kg
         D = h.D_P
@@ -328,7 +408,8 @@ def wing_solid_mesh(p: WingStructure, use_cache: bool = True):
 
     Returns
     -------
-    structures.solid.SolidMesh in Ra (the hinged variant uses :func:`wing_panel_meshes`).
+    SolidMesh
+        the mesh in Ra (the hinged variant uses :func:`wing_panel_meshes`).
     """
     ends = [p.yoke_length_m + k * p.panel_span_m for k in range(p.n_panels + 1)]
     return _solid(_panel_boxes(p, ends), p.mesh_size_m, use_cache)
