@@ -44,11 +44,17 @@ class EigenvalueTable:
     mode, extraction_order : ndarray, shape (N,)
         int.
     eigenvalue : ndarray, shape (N,)
-        (rad/s)^2; radians : (N,) rad/s; cycles : (N,) Hz.
+        (rad/s)^2.
+    radians : ndarray, shape (N,)
+        rad/s.
+    cycles : ndarray, shape (N,)
+        Hz.
     generalized_mass, generalized_stiffness : ndarray
         (N,), run units (0.0 for modes without vectors).
     line : int
         line of the table title.
+    units : str
+        the units of the columns.
     """
 
     superelement: int
@@ -99,7 +105,13 @@ class Eigenvectors:
         vector does not list a grid).
     scalar_ids : ndarray, shape (s,)
         scalar/extra point ids (the values of one printed line are taken
-        as consecutive ids); scalar_values : (N, s).
+        as consecutive ids).
+    scalar_values : ndarray, shape (N, s)
+        their values.
+    line : int
+        line of the first vector's title.
+    units : str
+        the normalisation of the values.
     grid_groups : int
         how many times the subcase's vectors were printed for different grids
         (MSC SOL 145 prints every mode's structural grids, then every mode's aerodynamic
@@ -136,7 +148,23 @@ class Eigenvectors:
         return int(self.mode.size)
 
     def grid_index(self, grid: int) -> int:
-        """Column of ``grid`` in ``values``; ``NastranDataError`` when it is not printed."""
+        """Column of ``grid`` in ``values``; ``NastranDataError`` when it is not printed.
+
+        Parameters
+        ----------
+        grid : int
+            the grid id.
+
+        Returns
+        -------
+        int
+            its index on the second axis of ``values``.
+
+        Raises
+        ------
+        NastranDataError
+            The grid is not printed.
+        """
         hit = np.flatnonzero(self.grid_ids == grid)
         if hit.size == 0:
             raise NastranDataError(f"grid {grid} is not in the eigenvectors of subcase {self.subcase}")
@@ -164,8 +192,17 @@ class GridPointWeight:
     direction_cg : ndarray, shape (3, 3), or None
         row k: the X-, Y-, Z-C.G. printed for direction k (or None).
     I_S : ndarray, shape (3, 3), or None
-        inertia about the centre of gravity in S; I_Q : (3,) principal; Q : (3, 3)
-        (None when not printed).
+        inertia about the centre of gravity in S (None when not printed).
+    I_Q : ndarray, shape (3,), or None
+        the principal inertias (None when not printed).
+    Q : ndarray, shape (3, 3), or None
+        the principal axes (None when not printed).
+    superelement, subcase : int
+        page-header context.
+    line : int
+        line of the output's title.
+    units : str
+        the units of the values.
     dof_set : str or None
         ``DEGREES OF FREEDOM SET = X`` of a weight check (``G``, ``N``, ``F``,
         ``A``, ``V``, ``N+AUTO`` ...), None for the grid point weight generator.
@@ -201,7 +238,13 @@ class GridPointWeight:
 
     def to_dict(self) -> dict:
         """JSON-ready dict: set, reference point, M O, and the mass, C.G. and percent change
-        where printed."""
+        where printed.
+
+        Returns
+        -------
+        dict
+            the output, JSON-ready.
+        """
         out: dict = {"kind": self.kind, "set": self.dof_set or "G", "superelement": self.superelement,
                      "subcase": self.subcase, "reference_point": self.reference_point,
                      "mass_matrix": [[float(x) for x in r] for r in self.M0], "units": self.units}
@@ -264,7 +307,9 @@ class ModalTable:
         ``MODAL PARTICIPATION FACTORS``, ``MODAL EFFECTIVE MASS``, ``MODAL EFFECTIVE
         WEIGHT`` or ``MODAL EFFECTIVE MASS FRACTION``.
     mode : ndarray, shape (N,)
-        mode numbers 1..N; frequency_hz : (N,) as printed.
+        mode numbers 1..N.
+    frequency_hz : ndarray, shape (N,)
+        frequencies, Hz, as printed.
     values : ndarray, shape (N, 6)
         T1 T2 T3 R1 R2 R3 (for the fractions: the FRACTION columns of the
         translational and the rotational table side by side).
@@ -309,11 +354,12 @@ class MeffMass:
     ----------
     superelement, subcase : int
         page-header context.
-    participation_factors, effective_mass, effective_weight, effective_mass_fraction :
-        :class:`ModalTable` or None when not printed.
+    participation_factors, effective_mass, effective_weight, effective_mass_fraction : ModalTable or None
+        the tables, None when not printed.
     total_effective_mass_fraction : ndarray, shape (6,), or None
-        or None; effective_mass_matrix,
-        a_set_rigid_body_mass_matrix : (6, 6) or None.
+        the total effective mass fraction, or None.
+    effective_mass_matrix, a_set_rigid_body_mass_matrix : ndarray, shape (6, 6), or None
+        the two matrices, or None.
     reference_point : int or None
         the MEFFMASS reference point when printed: the grid of ``AT REFERENCE POINT n``, 0 for
         ``REFERENCE POINT AT ORIGIN OF BASIC COORDINATE SYSTEM``; else None (PARAM GRDPNT says).
@@ -373,7 +419,13 @@ class MeffMass:
         return float(np.median(w[ok] / m[ok]))
 
     def to_dict(self) -> dict:
-        """JSON-ready dict: n_modes, modes, frequencies_hz and every table printed (lists)."""
+        """JSON-ready dict: n_modes, modes, frequencies_hz and every table printed (lists).
+
+        Returns
+        -------
+        dict
+            the output, JSON-ready.
+        """
         def mat(a):
             return None if a is None else [[float(x) for x in r] for r in np.atleast_2d(a)]
 
@@ -402,7 +454,23 @@ class MeffMass:
 
 @dataclass(frozen=True)
 class ComplexEigenvalues:
-    """A ``C O M P L E X   E I G E N V A L U E   S U M M A R Y`` table."""
+    """A ``C O M P L E X   E I G E N V A L U E   S U M M A R Y`` table.
+
+    Attributes
+    ----------
+    superelement, subcase : int
+        page-header context.
+    root, extraction_order : ndarray, shape (N,)
+        root numbers and extraction order, int.
+    real, imag : ndarray, shape (N,)
+        real and imaginary parts of the eigenvalues, as printed.
+    cycles : ndarray, shape (N,)
+        frequencies, Hz.
+    damping : ndarray, shape (N,)
+        damping, as printed.
+    line : int
+        line of the table title.
+    """
 
     superelement: int
     subcase: int
@@ -432,9 +500,16 @@ class F06Result:
         the product name as printed (``"Simcenter Nastran"``, ``"MSC/NASTRAN"``...).
     version : str
         version as printed in the banner, else the page-header date stamp.
-    eigenvalues, eigenvectors, gpwg, meffmass, complex_eigenvalues : the blocks read
-        (``gpwg`` holds every grid point weight generator and weight check output, one
-        entry per DOF set).
+    eigenvalues : tuple of EigenvalueTable
+        the real eigenvalue tables read.
+    eigenvectors : tuple of Eigenvectors
+        the real eigenvectors read.
+    gpwg : tuple of GridPointWeight
+        every grid point weight generator and weight check output, one entry per DOF set.
+    meffmass : tuple of MeffMass
+        the MEFFMASS outputs read.
+    complex_eigenvalues : tuple of ComplexEigenvalues
+        the complex eigenvalue summaries read.
     bulk_echo : tuple of str
         lines of the SORTED BULK DATA ECHO (card text) of the residual structure
         (the echo printed without ``SUPER = n``), if printed.
@@ -451,6 +526,8 @@ class F06Result:
         lines read.
     complete : bool
         False when this is the part read before a parse error (``error`` set).
+    error : Exception or None
+        that parse error.
     end_of_job : bool
         True when the ``END OF JOB`` line was read (a run's last line: without
         it the file may be cut after the last block read).
@@ -497,7 +574,13 @@ class F06Result:
         return bool(cards) and all(line.lstrip()[:5].upper() == "PARAM" for line in cards)
 
     def subcase_ids(self) -> list[tuple[int, int]]:
-        """(superelement, subcase) pairs with real eigenvalues, in order of appearance."""
+        """(superelement, subcase) pairs with real eigenvalues, in order of appearance.
+
+        Returns
+        -------
+        list[tuple[int, int]]
+            the pairs.
+        """
         out: list[tuple[int, int]] = []
         for t in self.eigenvalues:
             if (t.superelement, t.subcase) not in out:
@@ -510,6 +593,18 @@ class F06Result:
         With several tables for the subcase (residual-vector augmentation), the last one
         printed (after augmentation) is returned. Defaults: the last subcase of the
         residual structure (superelement 0) when present, else the last table.
+
+        Parameters
+        ----------
+        subcase : int or None, optional
+            the subcase id.
+        superelement : int or None, optional
+            the superelement id.
+
+        Returns
+        -------
+        EigenvalueTable
+            the table.
         """
         tables = [t for t in self.eigenvalues
                   if (subcase is None or t.subcase == subcase)
@@ -524,7 +619,20 @@ class F06Result:
         return tables[-1]
 
     def vectors(self, subcase: int | None = None, superelement: int | None = None) -> Eigenvectors:
-        """The real eigenvectors of a subcase (same defaults as :meth:`modes`)."""
+        """The real eigenvectors of a subcase (same defaults as :meth:`modes`).
+
+        Parameters
+        ----------
+        subcase : int or None, optional
+            the subcase id.
+        superelement : int or None, optional
+            the superelement id.
+
+        Returns
+        -------
+        Eigenvectors
+            the vectors.
+        """
         vecs = [v for v in self.eigenvectors
                 if (subcase is None or v.subcase == subcase)
                 and (superelement is None or v.superelement == superelement)]
@@ -537,7 +645,18 @@ class F06Result:
 
     def weight(self, superelement: int | None = None) -> GridPointWeight:
         """The last whole-model weight output: grid point weight generator, or the G set of a
-        weight check (the N, F, A sets are in :meth:`weight_checks`)."""
+        weight check (the N, F, A sets are in :meth:`weight_checks`).
+
+        Parameters
+        ----------
+        superelement : int or None, optional
+            the superelement id.
+
+        Returns
+        -------
+        GridPointWeight
+            the output.
+        """
         hits = [w for w in self.gpwg if w.is_g_set and (superelement is None or w.superelement == superelement)]
         if superelement is None:
             hits = [w for w in hits if w.superelement == 0] or hits
@@ -546,12 +665,31 @@ class F06Result:
         return hits[-1]
 
     def weight_checks(self) -> tuple[GridPointWeight, ...]:
-        """Every weight output, one entry per DOF set, in print order."""
+        """Every weight output, one entry per DOF set, in print order.
+
+        Returns
+        -------
+        tuple of GridPointWeight
+            the outputs.
+        """
         return self.gpwg
 
     def meff(self, subcase: int | None = None, superelement: int | None = None) -> MeffMass | None:
         """MEFFMASS output for a subcase (default: the last one, of the residual structure
-        when it has any), or None when absent."""
+        when it has any), or None when absent.
+
+        Parameters
+        ----------
+        subcase : int or None, optional
+            the subcase id.
+        superelement : int or None, optional
+            the superelement id.
+
+        Returns
+        -------
+        MeffMass or None
+            the output.
+        """
         hits = [m for m in self.meffmass if (subcase is None or m.subcase == subcase)
                 and (superelement is None or m.superelement == superelement)]
         if superelement is None:
@@ -560,7 +698,13 @@ class F06Result:
 
     def summary(self) -> dict:
         """A JSON-ready summary (used by the command line): per subcase the eigenvalue table
-        and its MEFFMASS output (or null), the weight checks, blocks read and skipped."""
+        and its MEFFMASS output (or null), the weight checks, blocks read and skipped.
+
+        Returns
+        -------
+        dict
+            the summary, JSON-ready.
+        """
         last_table = {}
         for k, t in enumerate(self.eigenvalues):
             last_table[(t.superelement, t.subcase)] = k
