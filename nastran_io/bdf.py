@@ -48,7 +48,21 @@ PBARL_SHEAR_FACTORS = {"ROD": 0.9, "TUBE": 0.5, "BAR": 5.0 / 6.0}
 @dataclass(frozen=True)
 class Grid:
     """GRID: id, definition frame ``cp``, position ``xyz`` in cp, displacement frame ``cd``,
-    permanent single-point constraints ``ps`` (digits string)."""
+    permanent single-point constraints ``ps`` (digits string).
+
+    Attributes
+    ----------
+    id : int
+        the grid id.
+    cp : int
+        its definition frame.
+    xyz : tuple[float, float, float]
+        its position in ``cp``.
+    cd : int
+        its displacement frame.
+    ps : str
+        its permanent single-point constraints (digits).
+    """
 
     id: int
     cp: int
@@ -59,7 +73,17 @@ class Grid:
 
 @dataclass(frozen=True)
 class CoordSystem:
-    """A rectangular frame: ``origin`` in basic, ``axes`` (3x3, columns = unit axes in basic)."""
+    """A rectangular frame: ``origin`` in basic, ``axes`` (3x3, columns = unit axes in basic).
+
+    Attributes
+    ----------
+    id : int
+        the coordinate system id.
+    origin : ndarray, shape (3,)
+        the origin in basic.
+    axes : ndarray, shape (3, 3)
+        columns = unit axes in basic.
+    """
 
     id: int
     origin: np.ndarray
@@ -71,7 +95,27 @@ class Element:
     """An element: id, type (card name), property id, node ids, and for bars and beams the
     orientation vector (``orientation``, in the frame of end A's cd) or node ``g0``; for
     CQUAD4 / CTRIA3 the corner thicknesses ``thickness`` as given (``None`` where blank:
-    the PSHELL T) and ``tflag`` (1: the corner values are multiples of the PSHELL T)."""
+    the PSHELL T) and ``tflag`` (1: the corner values are multiples of the PSHELL T).
+
+    Attributes
+    ----------
+    id : int
+        the element id.
+    type : str
+        the card name.
+    pid : int
+        the property id.
+    nodes : tuple of int
+        the node ids.
+    orientation : tuple[float, float, float] or None
+        the orientation vector of a bar or beam, in the frame of end A's cd.
+    g0 : int or None
+        the orientation node of a bar or beam.
+    thickness : tuple or None
+        the corner thicknesses of a CQUAD4 / CTRIA3, floats or None where blank.
+    tflag : int
+        1: the corner values are multiples of the PSHELL T.
+    """
 
     id: int
     type: str
@@ -87,7 +131,23 @@ class Element:
 class ConcentratedMass:
     """CONM2: mass at a grid, offset of its centre ``offset`` and inertia about its centre
     ``inertia`` (3x3, with the CONM2 sign convention applied), in frame ``cid``
-    (``cid = -1``: offset holds the basic coordinates of the centre of mass)."""
+    (``cid = -1``: offset holds the basic coordinates of the centre of mass).
+
+    Attributes
+    ----------
+    id : int
+        the CONM2 id.
+    grid : int
+        the grid it is at.
+    cid : int
+        the frame of ``offset`` and ``inertia``.
+    mass : float
+        the mass, deck units.
+    offset : tuple[float, float, float]
+        the centre of mass's offset from the grid.
+    inertia : ndarray, shape (3, 3)
+        the inertia about the centre of mass.
+    """
 
     id: int
     grid: int
@@ -99,7 +159,19 @@ class ConcentratedMass:
 
 @dataclass(frozen=True)
 class Material:
-    """MAT1: Young's modulus, shear modulus, Poisson ratio, density (deck units)."""
+    """MAT1: Young's modulus, shear modulus, Poisson ratio, density (deck units).
+
+    Attributes
+    ----------
+    id : int
+        the material id.
+    E, G : float
+        Young's and shear moduli.
+    nu : float
+        Poisson ratio.
+    rho : float
+        density.
+    """
 
     id: int
     E: float
@@ -122,6 +194,31 @@ class Property:
     or 0.0: "infinite"). PBEAM blank fields take the PBEAM default 1.0; PBARL/PBEAML take
     :data:`PBARL_SHEAR_FACTORS` of their section type. ``mid2`` and ``bending_ratio``
     (12 I / T^3) are the PSHELL bending material and ratio (``mid2 = 0``: no bending).
+
+    Attributes
+    ----------
+    id : int
+        the property id.
+    type : str
+        the card name.
+    mid : int
+        the material id.
+    A, I1, I2, I12, J : float
+        section area and moments (bars, beams, rods).
+    t : float
+        shell thickness.
+    nsm : float
+        non-structural mass (per length or per area).
+    section : str
+        the PBARL/PBEAML section type.
+    dims : tuple of float
+        its dimensions.
+    k1, k2 : float or None
+        the shear stiffness factors (None: no transverse shear flexibility).
+    mid2 : int
+        the PSHELL bending material (0: no bending).
+    bending_ratio : float
+        the PSHELL 12 I / T^3.
     """
 
     id: int
@@ -144,7 +241,19 @@ class Property:
 
 @dataclass(frozen=True)
 class Constraint:
-    """SPC / SPC1 / SUPORT entry: set id (0 for SUPORT), grid, components (digits)."""
+    """SPC / SPC1 / SUPORT entry: set id (0 for SUPORT), grid, components (digits).
+
+    Attributes
+    ----------
+    type : str
+        the card name.
+    sid : int
+        the set id (0 for SUPORT).
+    grid : int
+        the grid.
+    components : str
+        the constrained components (digits).
+    """
 
     type: str
     sid: int
@@ -154,7 +263,19 @@ class Constraint:
 
 @dataclass(frozen=True)
 class Rbe2:
-    """RBE2: independent grid, dependent components, dependent grids."""
+    """RBE2: independent grid, dependent components, dependent grids.
+
+    Attributes
+    ----------
+    id : int
+        the element id.
+    independent : int
+        the independent grid.
+    components : str
+        the dependent components (digits).
+    dependent : tuple of int
+        the dependent grids.
+    """
 
     id: int
     independent: int
@@ -170,7 +291,18 @@ class BdfModel:
     ----------
     path : str
         the deck file (or a label).
-    grids, coords, elements, masses, materials, properties : by id.
+    grids : mapping[int, Grid]
+        GRID cards by id.
+    coords : mapping[int, CoordSystem]
+        coordinate systems by id.
+    elements : mapping[int, Element]
+        elements by id.
+    masses : mapping[int, ConcentratedMass]
+        CONM2 cards by id.
+    materials : mapping[int, Material]
+        MAT1 cards by id.
+    properties : mapping[int, Property]
+        properties by id.
     constraints : tuple of Constraint
         SPC, SPC1 and SUPORT entries.
     rbe2 : mapping[int, Rbe2]
@@ -212,7 +344,25 @@ class BdfModel:
 
     def property_of(self, eid: int, pid: int) -> Property:
         """The property ``pid`` of element ``eid``; ``NastranDataError`` naming why when it is
-        not there (undefined, or a section type the reader does not read)."""
+        not there (undefined, or a section type the reader does not read).
+
+        Parameters
+        ----------
+        eid : int
+            the element id, named in the error.
+        pid : int
+            the property id.
+
+        Returns
+        -------
+        Property
+            the property.
+
+        Raises
+        ------
+        NastranDataError
+            The property is undefined or of a section type the reader does not read.
+        """
         prop = self.properties.get(pid)
         if prop is None:
             why = self.unread_properties.get(pid)
@@ -249,12 +399,34 @@ class BdfModel:
             raise NastranDataError(f"{self.path}: PARAM GRDPNT value {values[0]!r} is not an integer") from None
 
     def count(self, card: str) -> int:
-        """Number of cards of the given name read (supported or not)."""
+        """Number of cards of the given name read (supported or not).
+
+        Parameters
+        ----------
+        card : str
+            the card name.
+
+        Returns
+        -------
+        int
+            the count.
+        """
         return int(self.card_counts.get(card.upper(), 0))
 
     # ---- geometry
     def coord(self, cid: int) -> CoordSystem:
-        """The frame ``cid`` (0 is basic)."""
+        """The frame ``cid`` (0 is basic).
+
+        Parameters
+        ----------
+        cid : int
+            the coordinate system id.
+
+        Returns
+        -------
+        CoordSystem
+            the frame.
+        """
         if cid == 0:
             return CoordSystem(0, np.zeros(3), np.eye(3))
         try:
@@ -265,7 +437,18 @@ class BdfModel:
             ) from None
 
     def grid_basic(self, gid: int) -> np.ndarray:
-        """Position of grid ``gid`` in the basic frame (3,)."""
+        """Position of grid ``gid`` in the basic frame (3,).
+
+        Parameters
+        ----------
+        gid : int
+            the grid id.
+
+        Returns
+        -------
+        ndarray, shape (3,)
+            the position in basic.
+        """
         try:
             g = self.grids[gid]
         except KeyError:
@@ -274,13 +457,37 @@ class BdfModel:
         return c.origin + c.axes @ np.asarray(g.xyz, float)
 
     def grids_basic(self, ids=None) -> tuple[np.ndarray, np.ndarray]:
-        """(ids (n,), positions in basic (n, 3)) of the given grids (default: all, sorted)."""
+        """(ids (n,), positions in basic (n, 3)) of the given grids (default: all, sorted).
+
+        Parameters
+        ----------
+        ids : sequence of int or None, optional
+            the grids (None: all, sorted).
+
+        Returns
+        -------
+        ids : ndarray, shape (n,)
+            the grid ids.
+        positions : ndarray, shape (n, 3)
+            their positions in basic.
+        """
         ids = np.array(sorted(self.grids) if ids is None else list(ids), dtype=int)
         xyz = np.array([self.grid_basic(int(i)) for i in ids]).reshape(-1, 3)
         return ids, xyz
 
     def displacement_axes(self, gid: int) -> np.ndarray:
-        """Axes (3x3, columns in basic) of grid ``gid``'s displacement frame cd."""
+        """Axes (3x3, columns in basic) of grid ``gid``'s displacement frame cd.
+
+        Parameters
+        ----------
+        gid : int
+            the grid id.
+
+        Returns
+        -------
+        ndarray, shape (3, 3)
+            the axes, columns in basic.
+        """
         try:
             g = self.grids[gid]
         except KeyError:
@@ -647,6 +854,18 @@ def section_properties(section: str, dims: tuple[float, ...]) -> tuple[float, fl
     ROD: radius r. TUBE: outer radius, inner radius. BAR: width (along the element y
     axis), height (along z); I1 = w h^3 / 12 (bending in plane 1), J from the
     rectangular-section torsion series (Roark, Table 10.7, case 4).
+
+    Parameters
+    ----------
+    section : str
+        ``"ROD"``, ``"TUBE"`` or ``"BAR"``.
+    dims : tuple of float
+        its dimensions, deck units.
+
+    Returns
+    -------
+    tuple[float, float, float, float]
+        (A, I1, I2, J), deck units.
     """
     if section == "ROD":
         (r,) = dims
@@ -748,6 +967,16 @@ def read_bdf(path) -> BdfModel:
     Executive and case control are skipped up to ``BEGIN BULK`` (the case-control lines
     are kept); a file with neither ``CEND`` nor ``BEGIN BULK`` is read as bulk data.
 
+    Parameters
+    ----------
+    path : str or path-like
+        the deck.
+
+    Returns
+    -------
+    BdfModel
+        the deck.
+
     Raises
     ------
     NastranParseError
@@ -763,7 +992,20 @@ def read_bdf(path) -> BdfModel:
 
 
 def parse_bdf_lines(lines, label: str = "<text>") -> BdfModel:
-    """Parse bulk-data lines (strings, no executive/case control), e.g. a sorted echo."""
+    """Parse bulk-data lines (strings, no executive/case control), e.g. a sorted echo.
+
+    Parameters
+    ----------
+    lines : iterable of str
+        the bulk-data lines.
+    label : str, optional
+        the deck's label, named in errors.
+
+    Returns
+    -------
+    BdfModel
+        the deck.
+    """
     builder = _Builder(label)
     _feed(builder, ((k, t, label) for k, t in enumerate(lines, start=1)))
     return builder.model()
