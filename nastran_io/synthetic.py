@@ -86,6 +86,32 @@ class ChainModel:
     Attributes computed (run units, WTMASS applied unless said):
     omega2 (N,), phi (N, n, 6) eigenvectors (normalisation ``norm``: ``MASS`` or ``MAX``),
     generalized_mass (N,), and by :meth:`meffmass` the participation factors and the rest.
+
+    Parameters
+    ----------
+    n_grids : int, optional
+        the number of grids.
+    length : float, optional
+        the chain's length.
+    mass : float, optional
+        the lumped mass at every grid, deck units.
+    rotary : float, optional
+        the lumped rotary inertia at every grid, deck units.
+    EA, EI, GJ : float, optional
+        the frame elements' stiffnesses, run units.
+    wtmass : float, optional
+        PARAM WTMASS.
+    norm : str, optional
+        the eigenvectors' normalisation, ``MASS`` or ``MAX``.
+
+    Attributes
+    ----------
+    grid_ids : ndarray, shape (n,)
+        the grid ids (computed).
+    xyz : ndarray, shape (n, 3)
+        their positions (computed).
+    K, M : ndarray
+        the stiffness and mass matrices on every DOF (computed).
     """
 
     n_grids: int = 12
@@ -148,7 +174,18 @@ class ChainModel:
         return int(self.omega2.size)
 
     def rigid(self, reference) -> np.ndarray:
-        """(6n, 6) rigid-body motions of every grid about ``reference`` (basic frame)."""
+        """(6n, 6) rigid-body motions of every grid about ``reference`` (basic frame).
+
+        Parameters
+        ----------
+        reference : array_like, shape (3,)
+            the reference point, basic frame.
+
+        Returns
+        -------
+        ndarray, shape (6n, 6)
+            the rigid-body motions.
+        """
         out = np.zeros((6 * self.n_grids, 6))
         for i, p in enumerate(self.xyz):
             T = np.eye(6)
@@ -158,13 +195,33 @@ class ChainModel:
         return out
 
     def rigid_mass(self, reference, dofs=None) -> np.ndarray:
-        """Rigid-body mass (6, 6) of the DOFs ``dofs`` (default all) about ``reference``, deck units."""
+        """Rigid-body mass (6, 6) of the DOFs ``dofs`` (default all) about ``reference``, deck units.
+
+        Parameters
+        ----------
+        reference : array_like, shape (3,)
+            the reference point, basic frame.
+        dofs : array_like of int or None, optional
+            the DOFs (None: all).
+
+        Returns
+        -------
+        ndarray, shape (6, 6)
+            the rigid-body mass, deck units.
+        """
         R = self.rigid(reference)
         dofs = np.arange(6 * self.n_grids) if dofs is None else np.asarray(dofs)
         return R[dofs].T @ self.M[np.ix_(dofs, dofs)] @ R[dofs]
 
     def meffmass(self, reference, n_modes: int | None = None) -> dict:
         """MEFFMASS quantities of the first ``n_modes`` modes about ``reference`` (run units).
+
+        Parameters
+        ----------
+        reference : array_like, shape (3,)
+            the reference point, basic frame.
+        n_modes : int or None, optional
+            the modes (None: all).
 
         Returns
         -------
@@ -189,7 +246,18 @@ class ChainModel:
 
     def weight_sets(self, reference) -> dict[str, np.ndarray]:
         """M O of the G, N, F and A sets about ``reference`` (deck units): G = N (no MPC),
-        F = A = G without the clamped grid 1 (no ASET / OMIT)."""
+        F = A = G without the clamped grid 1 (no ASET / OMIT).
+
+        Parameters
+        ----------
+        reference : array_like, shape (3,)
+            the reference point, basic frame.
+
+        Returns
+        -------
+        dict[str, ndarray]
+            set name -> its (6, 6) M O, deck units.
+        """
         g = self.rigid_mass(reference)
         f = self.rigid_mass(reference, np.r_[6:6 * self.n_grids])
         return {"G": g, "N": g.copy(), "F": f, "A": f.copy()}
@@ -212,6 +280,8 @@ class F06Writer:
         printed as ``SUPERELEMENT n`` on the second header line (None: residual).
     lines_per_page : int, optional
         page length for the blocks that break by lines.
+    stamp : str or None, optional
+        the date stamp of the page headers (None: the flavour's).
     """
 
     def __init__(self, out: TextIO, flavour: str = "MSC", title: str = "SYNTHETIC RUN", subcase: int | None = 1,
@@ -252,7 +322,13 @@ class F06Writer:
             w(f"                                              * *        {version}         * *\n")
 
     def case_control(self, lines) -> None:
-        """The case-control echo (numbered command lines)."""
+        """The case-control echo (numbered command lines).
+
+        Parameters
+        ----------
+        lines : sequence of str
+            the command lines.
+        """
         self.header()
         w = self.out.write
         w("0                                        C A S E    C O N T R O L    E C H O\n")
@@ -261,7 +337,13 @@ class F06Writer:
             w(f"                {k:3d}      {text}\n")
 
     def bulk_echo(self, cards) -> None:
-        """The sorted bulk data echo (small-field cards, numbered), ENDDATA and TOTAL COUNT."""
+        """The sorted bulk data echo (small-field cards, numbered), ENDDATA and TOTAL COUNT.
+
+        Parameters
+        ----------
+        cards : sequence of str
+            the card lines.
+        """
         self.header()
         w = self.out.write
         w("0                                                 S O R T E D   B U L K   D A T A   E C H O\n")
@@ -272,7 +354,13 @@ class F06Writer:
         w(f"0                       TOTAL COUNT= {len(cards) + 1:8d}\n")
 
     def eigenvalue_summary(self, n_roots: int) -> None:
-        """The Lanczos ``EIGENVALUE ANALYSIS SUMMARY`` with NUMBER OF ROOTS FOUND."""
+        """The Lanczos ``EIGENVALUE ANALYSIS SUMMARY`` with NUMBER OF ROOTS FOUND.
+
+        Parameters
+        ----------
+        n_roots : int
+            the number of roots found.
+        """
         self.header()
         w = self.out.write
         w("0\n\n\n                          E I G E N V A L U E  A N A L Y S I S   S U M M A R Y   (READ MODULE)\n\n\n\n")
@@ -281,7 +369,21 @@ class F06Writer:
 
     def eigenvalues(self, omega2, generalized_mass, order=None, augmentation: str = "",
                     rows_per_page: int = 50) -> None:
-        """REAL EIGENVALUES over pages of ``rows_per_page`` rows, title (and subtitle) repeated."""
+        """REAL EIGENVALUES over pages of ``rows_per_page`` rows, title (and subtitle) repeated.
+
+        Parameters
+        ----------
+        omega2 : array_like, shape (N,)
+            the eigenvalues, (rad/s)^2.
+        generalized_mass : array_like, shape (N,)
+            the generalised masses.
+        order : array_like of int or None, optional
+            the extraction order (None: the mode numbers).
+        augmentation : str, optional
+            ``"before"``, ``"after"`` or ``""``: the subtitle printed.
+        rows_per_page : int, optional
+            rows per page.
+        """
         omega2 = np.asarray(omega2, float)
         gm = np.asarray(generalized_mass, float)
         order = np.arange(1, omega2.size + 1) if order is None else np.asarray(order)
@@ -301,7 +403,21 @@ class F06Writer:
                 w(row.rstrip() + "\n")
 
     def eigenvector(self, mode: int, omega2: float, grid_ids, values, rows_per_page: int | None = None) -> None:
-        """One REAL EIGENVECTOR block, values (n, 6), split over pages of ``rows_per_page`` rows."""
+        """One REAL EIGENVECTOR block, values (n, 6), split over pages of ``rows_per_page`` rows.
+
+        Parameters
+        ----------
+        mode : int
+            the mode number.
+        omega2 : float
+            its eigenvalue, (rad/s)^2.
+        grid_ids : array_like, shape (n,)
+            the grid ids.
+        values : array_like, shape (n, 6)
+            T1 T2 T3 R1 R2 R3 of each grid.
+        rows_per_page : int or None, optional
+            rows per page (None: as many as a page of the writer holds).
+        """
         values = np.asarray(values, float)
         rows = rows_per_page or (self.lines_per_page - 9)
         w = self.out.write
@@ -327,7 +443,19 @@ class F06Writer:
 
     def gpwg(self, M0, reference_point: int = 0, kind: str = "GRID POINT WEIGHT GENERATOR",
              dof_set: str | None = None) -> None:
-        """GRID POINT WEIGHT GENERATOR (or the G set of a WEIGHT CHECK) for a given M0 (S = identity)."""
+        """GRID POINT WEIGHT GENERATOR (or the G set of a WEIGHT CHECK) for a given M0 (S = identity).
+
+        Parameters
+        ----------
+        M0 : array_like, shape (6, 6)
+            the rigid-body mass about the reference point, deck units.
+        reference_point : int, optional
+            the reference grid (0: basic origin).
+        kind : str, optional
+            ``"GRID POINT WEIGHT GENERATOR"`` or ``"WEIGHT CHECK"``.
+        dof_set : str or None, optional
+            the DOF set of a weight check.
+        """
         M0 = np.asarray(M0, float)
         m = M0[0, 0]
         cg = np.array([M0[1, 5], -M0[0, 5], M0[0, 4]]) / m
@@ -364,7 +492,19 @@ class F06Writer:
 
     def weight_check_set(self, M0, M0_g, dof_set: str, reference_point: int = 0) -> None:
         """An N, F or A set of ``WEIGHTCHECK(PRINT,SET=(ALL))``: M O and the percent change
-        on the diagonal with respect to the G set ``M0_g``."""
+        on the diagonal with respect to the G set ``M0_g``.
+
+        Parameters
+        ----------
+        M0 : array_like, shape (6, 6)
+            the set's rigid-body mass, deck units.
+        M0_g : array_like, shape (6, 6)
+            the G set's.
+        dof_set : str
+            ``"N"``, ``"F"`` or ``"A"``.
+        reference_point : int, optional
+            the reference grid (0: basic origin).
+        """
         M0 = np.asarray(M0, float)
         base = np.diag(np.asarray(M0_g, float))
         pc = np.where(base != 0, np.rint(100.0 * (np.diag(M0) / np.where(base != 0, base, 1.0) - 1.0)), 0.0)
@@ -382,7 +522,19 @@ class F06Writer:
 
     # ---- MEFFMASS
     def meff_summary(self, total_fraction, emm, aset, reference_point: int | None = 0) -> None:
-        """The MODAL EFFECTIVE MASS SUMMARY: total fraction, effective mass matrix, A-set matrix."""
+        """The MODAL EFFECTIVE MASS SUMMARY: total fraction, effective mass matrix, A-set matrix.
+
+        Parameters
+        ----------
+        total_fraction : array_like, shape (6,)
+            the total effective mass fraction.
+        emm : array_like, shape (6, 6)
+            the effective mass matrix.
+        aset : array_like, shape (6, 6)
+            the A-set rigid body mass matrix.
+        reference_point : int or None, optional
+            the reference point printed (None: none printed).
+        """
         w = self.out.write
         self.header()
         w("                    M O D A L   E F F E C T I V E   M A S S   S U M M A R Y\n\n\n\n")
@@ -402,7 +554,17 @@ class F06Writer:
     def meff_fraction(self, freq_hz, fraction, rows_per_page: int = 50) -> None:
         """Both MODAL EFFECTIVE MASS FRACTION tables (translational, rotational), FRACTION and
         running SUM, 50 modes a page; continuation pages repeat the column header, no title.
-        ``fraction`` is (N, 6) T1..R3."""
+        ``fraction`` is (N, 6) T1..R3.
+
+        Parameters
+        ----------
+        freq_hz : array_like, shape (N,)
+            the frequencies, Hz.
+        fraction : array_like, shape (N, 6)
+            the fractions, T1..R3.
+        rows_per_page : int, optional
+            modes per page.
+        """
         fraction = np.asarray(fraction, float)
         sums = np.cumsum(fraction, axis=0)
         w = self.out.write
@@ -427,7 +589,21 @@ class F06Writer:
 
     def meff_table(self, title: str, freq_hz, values, total=None, rows_per_page: int = 50) -> None:
         """MODAL PARTICIPATION FACTORS / MODAL EFFECTIVE MASS / MODAL EFFECTIVE WEIGHT, 50 modes a
-        page (continuation pages: the column header only), and the TOTAL row when given."""
+        page (continuation pages: the column header only), and the TOTAL row when given.
+
+        Parameters
+        ----------
+        title : str
+            the table's title.
+        freq_hz : array_like, shape (N,)
+            the frequencies, Hz.
+        values : array_like, shape (N, 6)
+            the values, T1..R3.
+        total : array_like, shape (6,), or None, optional
+            the TOTAL row.
+        rows_per_page : int, optional
+            modes per page.
+        """
         values = np.asarray(values, float)
         w = self.out.write
         for start in range(0, values.shape[0], rows_per_page):
@@ -444,7 +620,19 @@ class F06Writer:
 
     def meffmass(self, freq_hz, q: dict, reference_point: int | None = 0,
                  parts=("summary", "fraction", "pf", "em", "ew")) -> None:
-        """Every MEFFMASS table of ``q`` (:meth:`ChainModel.meffmass`), in the order MSC and NX print them."""
+        """Every MEFFMASS table of ``q`` (:meth:`ChainModel.meffmass`), in the order MSC and NX print them.
+
+        Parameters
+        ----------
+        freq_hz : array_like, shape (N,)
+            the frequencies, Hz.
+        q : dict
+            the quantities of :meth:`ChainModel.meffmass`.
+        reference_point : int or None, optional
+            the reference point printed (None: none printed).
+        parts : sequence of str, optional
+            the tables printed (``summary``, ``fraction``, ``pf``, ``em``, ``ew``).
+        """
         if "summary" in parts:
             self.meff_summary(q["total_fraction"], q["emm"], q["aset"], reference_point)
         if "fraction" in parts:
@@ -490,7 +678,8 @@ def write_run_f06(out: TextIO, model: ChainModel, *, flavour: str = "MSC", n_mod
         modes printed (default all).
     reference_point : int, optional
         PARAM GRDPNT (0: basic origin), the reference of GPWG and MEFFMASS.
-    meffmass : MEFFMASS parts printed (``summary``, ``fraction``, ``pf``, ``em``, ``ew``), () for none.
+    meffmass : sequence of str, optional
+        MEFFMASS parts printed (``summary``, ``fraction``, ``pf``, ``em``, ``ew``), () for none.
     weight_check : bool, optional
         NX ``WEIGHTCHECK(PRINT,SET=(ALL))`` (G, N, F, A sets) instead of the GPWG.
     gpwg : bool, optional
@@ -558,12 +747,13 @@ def run_text(model: ChainModel, **kw) -> str:
     ----------
     model : ChainModel
         the model printed.
-    **kw : the keywords of :func:`write_run_f06`.
+    **kw : object
+        the keywords of :func:`write_run_f06`.
 
     Returns
     -------
     str
-        str, the f06 text.
+        the f06 text.
     """
     import io
 
@@ -623,10 +813,13 @@ def write_modes_f06(out: TextIO, omega2, generalized_mass, grid_ids, vectors, M0
     omega2, generalized_mass : array_like, shape (N,)
         eigenvalues (rad/s)^2 and generalised masses.
     grid_ids : array_like, shape (n,)
-        grid ids; vectors : (N, n, 6) eigenvectors.
+        grid ids.
+    vectors : array_like, shape (N, n, 6)
+        eigenvectors.
     M0 : array_like, shape (6, 6), optional
         GPWG rigid-body mass (deck units), optional.
-    participation, effective_mass : MEFFMASS tables, optional.
+    participation, effective_mass : array_like, shape (N, 6), optional
+        MEFFMASS tables.
     reference_point : int, optional
         GPWG reference point.
     rows_per_page : int or None, optional
@@ -656,7 +849,8 @@ def write_large_f06(path, target_mb: float = 100.0, n_grids: int = 2000, seed: i
 
     Parameters
     ----------
-    path : the file (written atomically with :func:`mbs_io.atomic_path`).
+    path : str or path-like
+        the file (written atomically with :func:`mbs_io.atomic_path`).
     target_mb : float, optional
         approximate size, MB.
     n_grids : int, optional
@@ -700,13 +894,15 @@ def benchmark_large_f06(target_mb: float = 100.0, path=None) -> dict:
     ----------
     target_mb : float, optional
         size of the file written (ignored when ``path`` exists).
-    path : an f06 to reuse (written there when missing); default a temporary file.
+    path : str or path-like or None, optional
+        an f06 to reuse (written there when missing); default a temporary file.
 
     Returns
     -------
-    dict: file size, modes, grids, parse time (s, wall clock and CPU), parse rate (MB/s), the
-    time to read the file's lines once (s), result array size (MB), peak memory above the
-    start of the parse (MB, tracemalloc: every numpy and Python allocation).
+    dict
+        file size, modes, grids, parse time (s, wall clock and CPU), parse rate (MB/s), the
+        time to read the file's lines once (s), result array size (MB), peak memory above the
+        start of the parse (MB, tracemalloc: every numpy and Python allocation).
     """
     import tempfile
     import time
