@@ -412,7 +412,7 @@ def run_parallel(
     Returns
     -------
     ParallelResult
-        ParallelResult
+        the values and failures of the tasks, and how the call ended.
 
     Raises
     ------

@@ -735,7 +735,7 @@ def chain_model(n_grids: int = 12, norm: str = "MASS", wtmass: float = 1.0) -> C
     Returns
     -------
     ChainModel
-        ChainModel
+        the cached model.
     """
     return ChainModel(n_grids=n_grids, norm=norm, wtmass=wtmass)
 

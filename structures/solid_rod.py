@@ -92,7 +92,7 @@ def equivalent_square_rod(section: BeamSection) -> EquivalentRod:
     Returns
     -------
     EquivalentRod
-        EquivalentRod
+        the equivalent rod.
 
     Raises
     ------

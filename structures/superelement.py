@@ -100,7 +100,7 @@ def craig_bampton(model: FEModel, parent_node: int, child_node: int | None, n_mo
     Returns
     -------
     TwoPortSuperElement
-        TwoPortSuperElement
+        the super-element.
     """
     ports = (parent_node,) if child_node is None else (parent_node, child_node)
     nb = 6 * len(ports)

@@ -584,7 +584,7 @@ def build_model(sc: Spacecraft, *, bodies: Mapping[str, FfrfInvariants] | None =
     Returns
     -------
     HifiModel
-        HifiModel
+        the Exudyn system of the spacecraft at its tilts.
 
     Raises
     ------

@@ -75,7 +75,7 @@ def linearize(model: HifiModel) -> LinearizedHifi:
     Returns
     -------
     LinearizedHifi
-        LinearizedHifi
+        the linearised model.
     """
     M, K, D, N = model.linearized_matrices(singular_values_tolerance=1e-12)
     nq = M.shape[0]

@@ -72,7 +72,6 @@ def periodic_window(n_samples: int, fs_hz: float, f0_hz: float, t_skip_s: float 
     Returns
     -------
     slice
-        slice
         Sample range covering ``k`` periods (``k`` as large as fits, at least 1).
     """
     if not f0_hz > 0.0:

@@ -95,7 +95,7 @@ def read_f06(path, *, partial: bool = False) -> F06Result:
     Returns
     -------
     F06Result
-        F06Result
+        everything read from the file.
 
     Raises
     ------
@@ -130,7 +130,7 @@ def parse_f06_text(text: str, name: str = "<text>", *, partial: bool = False) ->
     Returns
     -------
     F06Result
-        F06Result
+        everything read from the file.
     """
     data = text.encode("latin-1", errors="replace")
     return _parse(io.BytesIO(data), name, partial)
