@@ -40,7 +40,10 @@ PACKAGES = ("mbs_jitter", "structures", "nastran_io", "mbs_io")
 
 #: modules whose docstrings are not yet in the numpydoc form of the rule above
 NOT_YET_CONVERTED = frozenset({
-    # rewritten on other branches at the time of the conversion; converted once they land
+    # rewritten on other branches at the time of the conversion (the budget, the jobs, the command
+    # line, the mirror, the sources, the campaign, and the pointing, signals, plotting, sources-table
+    # and SADM co-simulation modules); to be converted once those rewrites land. Their packages'
+    # __init__, mbs_jitter.config.limits and mbs_jitter.sadm.kernel keep the rule already and are checked
     "mbs_jitter.budget.calibrate", "mbs_jitter.budget.closed_loop", "mbs_jitter.budget.core",
     "mbs_jitter.budget.frequency", "mbs_jitter.budget.plots", "mbs_jitter.budget.report",
     "mbs_jitter.budget.screen", "mbs_jitter.budget.source_plots", "mbs_jitter.budget.sources",
@@ -64,13 +67,6 @@ NOT_YET_CONVERTED = frozenset({
     "mbs_jitter.campaign.summary", "mbs_jitter.campaign.tables", "mbs_jitter.campaign.task",
     "mbs_jitter.pointing", "mbs_jitter.signals", "mbs_jitter.plotting", "mbs_jitter.config.sources",
     "mbs_jitter.sadm.cosim", "mbs_jitter.sadm.simulate",
-    # in the format, but parameters, fields or Returns sections still to be written
-    "mbs_io", "nastran_io.bdf", "nastran_io.results", "nastran_io.synthetic",
-    "structures.beam", "structures.nastran", "structures.reference",
-    "mbs_jitter.hifi.analysis", "mbs_jitter.hifi.exudyn_adapter",
-    "mbs_jitter.lft.analysis", "mbs_jitter.lft.lfr", "mbs_jitter.lft.robustness", "mbs_jitter.lft.study",
-    "mbs_jitter.lft.uss",
-    "mbs_jitter.linear", "mbs_jitter.pointing_windows", "mbs_jitter.scenario", "mbs_jitter.spacecraft",
 })
 
 MODULES = public_modules(PACKAGES)
