@@ -68,49 +68,7 @@ class _Strict(BaseModel):
 
 
 class WingStructure(_Strict):
-    """Geometry, materials and discretisation of a solar array wing (reference-case values).
-
-    Attributes
-    ----------
-    kind : {'wing'}
-        the structure's kind.
-    yoke_length_m : float
-        length of the yoke tube along y_a, m.
-    yoke_outer_diameter_m, yoke_wall_m : float
-        its outer diameter and wall thickness, m.
-    yoke_e_pa, yoke_g_pa : float
-        its Young's and shear moduli, Pa.
-    yoke_rho_kg_m3 : float
-        its density, kg/m^3.
-    n_panels : int
-        the number of panels.
-    panel_span_m, panel_chord_m, panel_thickness_m : float
-        a panel's span (along y_a), chord (along x_a) and thickness, m.
-    panel_e_pa : float
-        Young's modulus of the equivalent homogeneous plate, Pa.
-    panel_nu : float
-        its Poisson ratio.
-    panel_rho_kg_m3 : float
-        its density, kg/m^3.
-    hinge_stiffness_Nm_rad : float or None
-        stiffness of the hinge springs about x_a, N m/rad (None: rigid hinges, one solid).
-    zeta : float
-        modal damping ratio of every mode.
-    max_frequency_hz : float
-        every cantilever mode up to this frequency is kept, Hz.
-    min_modes : int
-        at least this many modes are kept.
-    min_effective_mass_fraction : float or None
-        modes are added until every direction reaches this effective-mass fraction.
-    model : {'solid', 'beam'}
-        panels as a solid (the reference) or as equivalent frame beams.
-    mesh_size_m : float
-        the solid's mesh size, m.
-    yoke_elements : int
-        frame beams of the yoke.
-    beam_elements_per_panel : int
-        frame beams of a panel (``model = "beam"``).
-    """
+    """Geometry, materials and discretisation of a solar array wing (reference-case values)."""
 
     kind: Literal["wing"] = "wing"
     yoke_length_m: float = Field(1.0, gt=0.0, le=10.0)
@@ -146,39 +104,7 @@ class WingStructure(_Strict):
 
 
 class AntennaStructure(_Strict):
-    """Geometry, materials and discretisation of the antenna (reference-case values).
-
-    Attributes
-    ----------
-    kind : {'antenna'}
-        the structure's kind.
-    boom_length_m : float
-        length of the boom tube along x_a, m.
-    boom_outer_diameter_m, boom_wall_m : float
-        its outer diameter and wall thickness, m.
-    boom_e_pa, boom_g_pa : float
-        its Young's and shear moduli, Pa.
-    boom_rho_kg_m3 : float
-        its density, kg/m^3.
-    reflector_mass_kg : float
-        the rigid reflector's mass, kg.
-    reflector_inertia_axis_kg_m2 : float
-        its inertia about its axis (z_a), kg m^2.
-    reflector_inertia_diameter_kg_m2 : float
-        its inertia about a diameter, kg m^2.
-    reflector_offset_m : tuple[float, float, float]
-        its centre of mass relative to the boom tip, m.
-    zeta : float
-        modal damping ratio of every mode.
-    max_frequency_hz : float
-        every cantilever mode up to this frequency is kept, Hz.
-    min_modes : int
-        at least this many modes are kept.
-    min_effective_mass_fraction : float or None
-        modes are added until every direction reaches this effective-mass fraction.
-    boom_elements : int
-        frame beams of the boom.
-    """
+    """Geometry, materials and discretisation of the antenna (reference-case values)."""
 
     kind: Literal["antenna"] = "antenna"
     boom_length_m: float = Field(1.5, gt=0.0, le=20.0)
@@ -221,14 +147,12 @@ def parse_structure(table: dict) -> WingStructure | AntennaStructure:
 
     Parameters
     ----------
-    table : dict
-        mapping with ``kind = "wing"`` or ``"antenna"`` and any fields of the parameter set.
+    table : mapping with ``kind = "wing"`` or ``"antenna"`` and any fields of the parameter set.
 
     Returns
     -------
-    WingStructure or AntennaStructure
-        WingStructure or AntennaStructure. Unknown keys and values out of range raise
-        :class:`pydantic.ValidationError` (a ValueError) naming the key.
+    WingStructure or AntennaStructure. Unknown keys and values out of range raise
+    :class:`pydantic.ValidationError` (a ValueError) naming the key.
     """
     return _STRUCTURE_ADAPTER.validate_python(table)
 
@@ -238,13 +162,11 @@ def default_structure(name: str) -> WingStructure | AntennaStructure:
 
     Parameters
     ----------
-    name : str
-        ``"north_wing"``, ``"south_wing"`` or ``"antenna"``.
+    name : ``"north_wing"``, ``"south_wing"`` or ``"antenna"``.
 
     Returns
     -------
-    WingStructure or AntennaStructure
-        WingStructure or AntennaStructure with the reference-case values.
+    WingStructure or AntennaStructure with the reference-case values.
     """
     if name not in APPENDAGE_NAMES:
         raise StructuresInputError(f"appendage name {name!r} is not a reference-case appendage {APPENDAGE_NAMES}")
@@ -257,14 +179,10 @@ class AppendageStructure:
 
     Attributes
     ----------
-    hybrid : CantileverHybridModel
-        the cantilever hybrid model at P (frame Ra).
-    n_nodes : int
-        number of FE nodes.
-    n_dof : int
-        number of physical FE DOFs (before rigid links and the clamp).
-    mesh : str
-        description of the mesh and elements.
+    hybrid : the cantilever hybrid model at P (frame Ra).
+    n_nodes : number of FE nodes.
+    n_dof : number of physical FE DOFs (before rigid links and the clamp).
+    mesh : description of the mesh and elements.
     """
 
     hybrid: CantileverHybridModel
@@ -273,13 +191,7 @@ class AppendageStructure:
     mesh: str
 
     def summary(self) -> dict:
-        """JSON-ready figures: mass, centre of mass, inertia at P, frequencies, effective mass.
-
-        Returns
-        -------
-        dict
-            the figures, SI units.
-        """
+        """JSON-ready figures: mass, centre of mass, inertia at P, frequencies, effective mass."""
         h = self.hybrid
         m = h.mass_kg
         D = h.D_P
@@ -315,17 +227,13 @@ def wing_fe_model(p: WingStructure, use_cache: bool = True) -> tuple[FEModel, in
 
     Parameters
     ----------
-    p : WingStructure
-        wing parameters.
-    use_cache : bool, optional
-        read/write meshes in the disk cache.
+    p : wing parameters.
+    use_cache : read/write meshes in the disk cache.
 
     Returns
     -------
-    model : FEModel
-        FEModel (frame beams for the yoke; quadratic tetrahedra or beams for the panels).
-    interface_node : int
-        the 6-DOF node at P = (0, 0, 0).
+    model : FEModel (frame beams for the yoke; quadratic tetrahedra or beams for the panels).
+    interface_node : the 6-DOF node at P = (0, 0, 0).
     """
     b = FEModelBuilder()
     ny = p.yoke_elements
@@ -401,15 +309,12 @@ def wing_solid_mesh(p: WingStructure, use_cache: bool = True):
 
     Parameters
     ----------
-    p : WingStructure
-        wing parameters (``mesh_size_m``, panel geometry and material are used).
-    use_cache : bool, optional
-        read/write the mesh in the disk cache.
+    p : wing parameters (``mesh_size_m``, panel geometry and material are used).
+    use_cache : read/write the mesh in the disk cache.
 
     Returns
     -------
-    SolidMesh
-        the mesh in Ra (the hinged variant uses :func:`wing_panel_meshes`).
+    structures.solid.SolidMesh in Ra (the hinged variant uses :func:`wing_panel_meshes`).
     """
     ends = [p.yoke_length_m + k * p.panel_span_m for k in range(p.n_panels + 1)]
     return _solid(_panel_boxes(p, ends), p.mesh_size_m, use_cache)
@@ -420,15 +325,12 @@ def wing_panel_meshes(p: WingStructure, use_cache: bool = True) -> list:
 
     Parameters
     ----------
-    p : WingStructure
-        wing parameters.
-    use_cache : bool, optional
-        read/write the meshes in the disk cache.
+    p : wing parameters.
+    use_cache : read/write the meshes in the disk cache.
 
     Returns
     -------
-    list
-        list of structures.solid.SolidMesh, root panel first, in Ra.
+    list of structures.solid.SolidMesh, root panel first, in Ra.
     """
     ends = [p.yoke_length_m + k * p.panel_span_m for k in range(p.n_panels + 1)]
     return [_solid([bx], p.mesh_size_m, use_cache) for bx in _panel_boxes(p, ends)]
@@ -492,15 +394,12 @@ def antenna_fe_model(p: AntennaStructure) -> tuple[FEModel, int]:
 
     Parameters
     ----------
-    p : AntennaStructure
-        antenna parameters.
+    p : antenna parameters.
 
     Returns
     -------
-    model : FEModel
-        FEModel (frame beams and the reflector's lumped mass).
-    interface_node : int
-        the 6-DOF node at P = (0, 0, 0).
+    model : FEModel (frame beams and the reflector's lumped mass).
+    interface_node : the 6-DOF node at P = (0, 0, 0).
     """
     b = FEModelBuilder()
     n = p.boom_elements
@@ -541,17 +440,13 @@ def build_appendage(name: str, params: WingStructure | AntennaStructure | None =
 
     Parameters
     ----------
-    name : str
-        appendage name (any; ``"north_wing"``, ``"south_wing"``, ``"antenna"`` have defaults).
-    params : WingStructure or AntennaStructure or None, optional
-        the parameter set (``None``: the reference case's values for ``name``).
-    use_cache : bool, optional
-        read and write the on-disk cache.
+    name : appendage name (any; ``"north_wing"``, ``"south_wing"``, ``"antenna"`` have defaults).
+    params : the parameter set (``None``: the reference case's values for ``name``).
+    use_cache : read and write the on-disk cache.
 
     Returns
     -------
-    AppendageStructure
-        AppendageStructure with the cantilever hybrid model at P, in Ra.
+    AppendageStructure with the cantilever hybrid model at P, in Ra.
     """
     if params is None:
         params = default_structure(name)
@@ -617,18 +512,14 @@ def hybrid_from_table(name: str, table: dict, use_cache: bool = True) -> Cantile
 
     Parameters
     ----------
-    name : str
-        appendage name (carried into the model).
-    table : dict
-        the ``[appendages.NAME.structure]`` mapping (``kind = "wing"`` or ``"antenna"``).
-    use_cache : bool, optional
-        read/write the disk cache.
+    name : appendage name (carried into the model).
+    table : the ``[appendages.NAME.structure]`` mapping (``kind = "wing"`` or ``"antenna"``).
+    use_cache : read/write the disk cache.
 
     Returns
     -------
-    CantileverHybridModel
-        CantileverHybridModel at P in the appendage frame Ra. Invalid tables raise
-        :class:`pydantic.ValidationError` (a ValueError) naming the key.
+    CantileverHybridModel at P in the appendage frame Ra. Invalid tables raise
+    :class:`pydantic.ValidationError` (a ValueError) naming the key.
     """
     return build_appendage(name, parse_structure(table), use_cache).hybrid
 
@@ -638,15 +529,12 @@ def north_wing(params: WingStructure | None = None, use_cache: bool = True) -> C
 
     Parameters
     ----------
-    params : WingStructure or None, optional
-        wing parameters (``None``: the reference case).
-    use_cache : bool, optional
-        read/write the disk cache.
+    params : wing parameters (``None``: the reference case).
+    use_cache : read/write the disk cache.
 
     Returns
     -------
-    CantileverHybridModel
-        CantileverHybridModel named ``"north_wing"``.
+    CantileverHybridModel named ``"north_wing"``.
     """
     return build_appendage("north_wing", params, use_cache).hybrid
 
@@ -656,15 +544,12 @@ def south_wing(params: WingStructure | None = None, use_cache: bool = True) -> C
 
     Parameters
     ----------
-    params : WingStructure or None, optional
-        wing parameters (``None``: the reference case).
-    use_cache : bool, optional
-        read/write the disk cache.
+    params : wing parameters (``None``: the reference case).
+    use_cache : read/write the disk cache.
 
     Returns
     -------
-    CantileverHybridModel
-        CantileverHybridModel named ``"south_wing"``.
+    CantileverHybridModel named ``"south_wing"``.
     """
     return build_appendage("south_wing", params, use_cache).hybrid
 
@@ -674,15 +559,12 @@ def antenna(params: AntennaStructure | None = None, use_cache: bool = True) -> C
 
     Parameters
     ----------
-    params : AntennaStructure or None, optional
-        antenna parameters (``None``: the reference case).
-    use_cache : bool, optional
-        read/write the disk cache.
+    params : antenna parameters (``None``: the reference case).
+    use_cache : read/write the disk cache.
 
     Returns
     -------
-    CantileverHybridModel
-        CantileverHybridModel named ``"antenna"``.
+    CantileverHybridModel named ``"antenna"``.
     """
     return build_appendage("antenna", params, use_cache).hybrid
 
@@ -693,17 +575,13 @@ def reference_appendages(wing: WingStructure | None = None, antenna_params: Ante
 
     Parameters
     ----------
-    wing : WingStructure or None, optional
-        wing parameters for both wings (``None``: the reference case).
-    antenna_params : AntennaStructure or None, optional
-        antenna parameters (``None``: the reference case).
-    use_cache : bool, optional
-        read/write the disk cache.
+    wing : wing parameters for both wings (``None``: the reference case).
+    antenna_params : antenna parameters (``None``: the reference case).
+    use_cache : read/write the disk cache.
 
     Returns
     -------
-    dict[str, CantileverHybridModel]
-        dict ``{"north_wing", "south_wing", "antenna"} -> CantileverHybridModel``.
+    dict ``{"north_wing", "south_wing", "antenna"} -> CantileverHybridModel``.
     """
     w = build_appendage("north_wing", wing, use_cache)
     south = CantileverHybridModel("south_wing", w.hybrid.D_P, w.hybrid.L_P, w.hybrid.omega_rad_s, w.hybrid.zeta,
