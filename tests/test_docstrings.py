@@ -45,7 +45,7 @@ NOT_YET_CONVERTED = frozenset({
     # and SADM co-simulation modules); to be converted once those rewrites land. Their packages'
     # __init__, mbs_jitter.config.limits and mbs_jitter.sadm.kernel keep the rule already and are checked
     "mbs_jitter.budget.calibrate", "mbs_jitter.budget.closed_loop", "mbs_jitter.budget.core",
-    "mbs_jitter.budget.frequency", "mbs_jitter.budget.plots", "mbs_jitter.budget.report",
+    "mbs_jitter.budget.frequency", "mbs_jitter.budget.loop", "mbs_jitter.budget.plots", "mbs_jitter.budget.report",
     "mbs_jitter.budget.screen", "mbs_jitter.budget.source_plots", "mbs_jitter.budget.sources",
     "mbs_jitter.budget.study",
     "mbs_jitter.jobs.budget", "mbs_jitter.jobs.calibrate", "mbs_jitter.jobs.campaign",
