@@ -2,8 +2,15 @@
 
 from __future__ import annotations
 
+import ast
+import dataclasses
+import enum
 import importlib
 import inspect
+import pkgutil
+import re
+import textwrap
+import warnings
 
 
 def undocumented(name: str) -> list[str]:
@@ -45,14 +52,6 @@ def missing_numpydoc(name: str, classes_and_functions_only: bool = False) -> lis
 
 # ---------------------------------------------------------------------------------------------
 # The numpydoc rule, per parameter (tests/test_docstrings.py states it in full)
-
-import ast
-import dataclasses
-import enum
-import pkgutil
-import re
-import textwrap
-import warnings
 
 #: the sections whose entries are ``name : type`` with the description indented below
 NAMED_SECTIONS = ("Parameters", "Other Parameters", "Attributes")
