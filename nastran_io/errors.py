@@ -33,7 +33,7 @@ class NastranParseError(NastranError):
         1-based line number of the offending line (0 when not tied to a line).
     block : str
         the block or card being read (e.g. ``"REAL EIGENVECTOR"``, ``"GRID"``).
-    partial : object, optional
+    partial : F06Result or None, optional
         optionally, the result read before the error.
     """
 

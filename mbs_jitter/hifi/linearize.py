@@ -35,7 +35,7 @@ class LinearizedHifi:
 
     Attributes
     ----------
-    system : object
+    system : control.StateSpace
         python-control StateSpace; inputs ``T_x, T_y, T_z, Cm_<joint>``; outputs
         ``att_x..z`` [rad], ``rate_x..z`` [rad/s], ``theta_<joint>`` [rad], ``thetad_<joint>`` [rad/s].
     M, D, K : ndarray, shape (nz, nz)

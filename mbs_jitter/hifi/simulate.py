@@ -129,8 +129,8 @@ class HifiRun:
 
     Attributes
     ----------
-    dataset : object
-        xarray.Dataset (see :func:`simulate`).
+    dataset : xarray.Dataset
+        the run's variables (see :func:`simulate`).
     wall_s : float
         wall-clock time of the integration loop, s.
     wall_prestep_s : float
