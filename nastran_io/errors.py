@@ -25,11 +25,16 @@ class NastranParseError(NastranError):
 
     Parameters
     ----------
-    message : what is wrong.
-    file : the file name (or a label for in-memory text).
-    line : 1-based line number of the offending line (0 when not tied to a line).
-    block : the block or card being read (e.g. ``"REAL EIGENVECTOR"``, ``"GRID"``).
-    partial : optionally, the result read before the error.
+    message : str
+        what is wrong.
+    file : str
+        the file name (or a label for in-memory text).
+    line : int
+        1-based line number of the offending line (0 when not tied to a line).
+    block : str
+        the block or card being read (e.g. ``"REAL EIGENVECTOR"``, ``"GRID"``).
+    partial : F06Result or None, optional
+        optionally, the result read before the error.
     """
 
     def __init__(self, message: str, *, file: str, line: int, block: str, partial: Any = None) -> None:
@@ -55,7 +60,25 @@ class NastranDataError(NastranError):
 def checked_input(path, block: str):
     """``path`` checked to be a regular file before it is opened (:func:`mbs_io.check_input_file`:
     no FIFO, device, socket or folder, at most ``mbs_io.MAX_INPUT_BYTES``), else a
-    :class:`NastranParseError` naming it (line 0, ``block``)."""
+    :class:`NastranParseError` naming it (line 0, ``block``).
+
+    Parameters
+    ----------
+    path : str or path-like
+        the file to be read.
+    block : str
+        what is being read, named in the error.
+
+    Returns
+    -------
+    Path
+        the checked path.
+
+    Raises
+    ------
+    NastranParseError
+        ``path`` is not a regular readable file or is too large.
+    """
     from mbs_io import InputFileError, check_input_file
 
     try:

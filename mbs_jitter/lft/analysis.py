@@ -40,12 +40,34 @@ __all__ = ["AxisCheck", "axis_check", "Destabilising", "smallest_destabilising",
 
 
 def tilt_parameters(sys: UncertainSystem) -> list[str]:
-    """Names of the tilt parameters (``tau`` or ``tau_<joint>``) of ``sys``."""
+    """Names of the tilt parameters (``tau`` or ``tau_<joint>``) of ``sys``.
+
+    Parameters
+    ----------
+    sys : UncertainSystem
+        the uncertain system.
+
+    Returns
+    -------
+    list[str]
+        the names.
+    """
     return sorted(k for k in sys.parameters if k == "tau" or k.startswith("tau_"))
 
 
 def tilt_deg_from_tau(tau: float) -> float:
-    """The tilt angle theta = 4 atan(tau), deg."""
+    """The tilt angle theta = 4 atan(tau), deg.
+
+    Parameters
+    ----------
+    tau : float
+        ``tan(theta / 4)``.
+
+    Returns
+    -------
+    float
+        theta, deg.
+    """
     return float(np.rad2deg(4.0 * np.arctan(tau)))
 
 
@@ -60,7 +82,24 @@ def pole_on_axis(sys: UncertainSystem, deltas: Mapping[str, float], omega_rad_s:
     ``max(1, omega, |pole|)``: the check that a singular point of ``I - M Delta`` found from ``M``'s
     eigenvalues is one of the loop (on a badly scaled ``M`` rounding noise can look like one). A
     perturbation where the LFR cannot be evaluated (``I - a Delta`` singular) counts: it makes
-    ``I - M Delta`` singular at every frequency."""
+    ``I - M Delta`` singular at every frequency.
+
+    Parameters
+    ----------
+    sys : UncertainSystem
+        the uncertain closed loop.
+    deltas : mapping[str, float]
+        the normalised perturbation.
+    omega_rad_s : float
+        the pulsation, rad/s.
+    rtol : float, optional
+        the relative tolerance.
+
+    Returns
+    -------
+    bool
+        whether the loop has a pole at ``j omega``.
+    """
     if not deltas:
         return False
     try:
@@ -85,13 +124,20 @@ class Destabilising:
 
     Attributes
     ----------
-    scale : ``||delta||_inf`` of the perturbation (normalised parameters).
-    deltas : the normalised parameters.
-    values : the physical parameter values.
-    pole : the pole on (within ``pole_real_part`` of) the imaginary axis, rad/s.
-    frequency_hz : ``|Im(pole)| / 2 pi``.
-    pole_real_part : its real part (the check: ~0).
-    stable_inside : the system at ``(1 - 1e-6) scale`` in the same direction is stable.
+    scale : float
+        ``||delta||_inf`` of the perturbation (normalised parameters).
+    deltas : dict[str, float]
+        the normalised parameters.
+    values : dict[str, float]
+        the physical parameter values.
+    pole : complex
+        the pole on (within ``pole_real_part`` of) the imaginary axis, rad/s.
+    frequency_hz : float
+        ``|Im(pole)| / 2 pi``.
+    pole_real_part : float
+        its real part (the check: ~0).
+    stable_inside : bool
+        the system at ``(1 - 1e-6) scale`` in the same direction is stable.
     """
 
     scale: float
@@ -109,11 +155,21 @@ def smallest_destabilising(sys: UncertainSystem, *, fixed: Mapping[str, float] |
 
     Parameters
     ----------
-    sys : the uncertain closed loop (stable at the centre).
-    fixed : normalised values of parameters held fixed (e.g. the tilt); the others are searched.
-    max_scale : largest ``||delta||_inf`` searched.
-    n_random : random directions besides the vertices (all vertices when at most 6 parameters).
-    seed : random generator seed.
+    sys : UncertainSystem
+        the uncertain closed loop (stable at the centre).
+    fixed : mapping[str, float] or None, optional
+        normalised values of parameters held fixed (e.g. the tilt); the others are searched.
+    max_scale : float, optional
+        largest ``||delta||_inf`` searched.
+    n_random : int, optional
+        random directions besides the vertices (all vertices when at most 6 parameters).
+    seed : int, optional
+        random generator seed.
+
+    Returns
+    -------
+    Destabilising or None
+        the perturbation and its scale, None when none up to ``max_scale``.
     """
     fixed = dict(fixed or {})
     names = [k for k in sorted(sys.parameters) if k not in fixed]
@@ -164,13 +220,20 @@ class AxisCheck:
 
     Attributes
     ----------
-    mu_lower : the lower bound (``1 / ||delta||_inf``).
-    frequency_hz : the frequency of the grid point, Hz.
-    deltas : the perturbation, normalised (``||delta||_inf = 1 / mu_lower``; may leave the box).
-    values : its physical parameter values.
-    pole : the system's pole nearest ``j w`` at those values, rad/s.
-    pole_real_part : its real part, rad/s (the check: ~0).
-    pole_frequency_error_hz : ``|Im(pole)| / 2 pi - frequency_hz``.
+    mu_lower : float
+        the lower bound (``1 / ||delta||_inf``).
+    frequency_hz : float
+        the frequency of the grid point, Hz.
+    deltas : dict[str, float]
+        the perturbation, normalised (``||delta||_inf = 1 / mu_lower``; may leave the box).
+    values : dict[str, float]
+        its physical parameter values.
+    pole : complex
+        the system's pole nearest ``j w`` at those values, rad/s.
+    pole_real_part : float
+        its real part, rad/s (the check: ~0).
+    pole_frequency_error_hz : float
+        ``|Im(pole)| / 2 pi - frequency_hz``.
     """
 
     mu_lower: float
@@ -186,6 +249,18 @@ def axis_check(sys: UncertainSystem, mu: rb.MuResult) -> AxisCheck | None:
     """Build the system at the perturbation of the sweep's largest lower bound and find its pole on the axis.
 
     None when the sweep carries no perturbation or its lower bound is 0.
+
+    Parameters
+    ----------
+    sys : UncertainSystem
+        the uncertain closed loop of the sweep.
+    mu : MuResult
+        the sweep.
+
+    Returns
+    -------
+    AxisCheck or None
+        the perturbation, its scale and the pole found on the axis.
     """
     if not mu.lower_deltas or mu.peak_lower <= 0:
         return None
@@ -261,6 +336,26 @@ def full_range_tilts(sys: UncertainSystem, beta: float, *, n_checks: int = 8, se
     ``||delta||_inf <= 1 / beta``: ``det(I - a Delta) != 0``, proven by the branch and bound on its
     constant feedthrough ``a``. Returns the names and a sentence saying what was checked (empty
     names, and why, when a condition fails or ``beta > 1``).
+
+    Parameters
+    ----------
+    sys : UncertainSystem
+        the uncertain closed loop.
+    beta : float
+        the bound to prove.
+    n_checks : int, optional
+        random points of the symmetry check.
+    seed : int, optional
+        random generator seed.
+    rtol : float, optional
+        tolerance of the symmetry check, relative to the largest entry.
+
+    Returns
+    -------
+    names : list[str]
+        the tilt parameters kept in [-1, 1].
+    note : str
+        what was checked.
     """
     taus = tilt_parameters(sys)
     if not taus:
@@ -301,32 +396,53 @@ def mu_sweep(sys: UncertainSystem, omega_rad_s, *, extra_omega_rad_s=(), target:
 
     Parameters
     ----------
-    sys : the uncertain closed loop.
-    omega_rad_s : initial grid, rad/s (sorted here; 0 allowed). The frequencies of the nominal
+    sys : UncertainSystem
+        the uncertain closed loop.
+    omega_rad_s : array_like
+        initial grid, rad/s (sorted here; 0 allowed). The frequencies of the nominal
         loop's poles with damping below 0.3 inside the grid's range are added (a real-mu peak
-        sits where a pole can reach the axis), and ``extra_omega_rad_s`` (e.g. the frequency of
-        a destabilising perturbation's pole on the axis).
-    target : the bound to prove (e.g. 1.15 x the lower bound's peak): the LMI is solved only where
+        sits where a pole can reach the axis), and ``extra_omega_rad_s``.
+    extra_omega_rad_s : sequence[float], optional
+        frequencies added to the grid, rad/s (e.g. the frequency of a destabilising
+        perturbation's pole on the axis).
+    target : float or None, optional
+        the bound to prove (e.g. 1.15 x the lower bound's peak): the LMI is solved only where
         the cheaper bounds are above it, at the largest such bound first (the candidate peak), and each
         new certificate is tried at every other point. None: the LMI at the largest bounds while the
         budget allows.
-    refine_levels : bisections of the grid around each local maximum of the upper bound.
-    lmi : use the LMI (False: the descent only).
-    max_lmi_solves : SDP solves allowed in the whole sweep.
-    solver : conic solver for the LMI.
-    seed : seed of the lower bound's random search.
-    lmi_max_unknowns : the LMI is solved only when ``sum n_k^2`` (half its real unknowns) is at most this.
-    bnb_max_boxes : at each point whose bound is still above the target after the descent, the
+    refine_levels : int, optional
+        bisections of the grid around each local maximum of the upper bound.
+    lmi : bool, optional
+        use the LMI (False: the descent only).
+    max_lmi_solves : int, optional
+        SDP solves allowed in the whole sweep.
+    solver : str, optional
+        conic solver for the LMI.
+    seed : int, optional
+        seed of the lower bound's random search.
+    lmi_max_unknowns : int, optional
+        the LMI is solved only when ``sum n_k^2`` (half its real unknowns) is at most this.
+    bnb_max_boxes : int, optional
+        at each point whose bound is still above the target after the descent, the
         certificates and the LMI, the branch and bound over the parameter box
         (:func:`mbs_jitter.lft.mu_bnb.mu_bnb`) tries to prove the target with at most this many
         sub-boxes (0: not run).
-    bnb_time_s : wall-time limit of the branch and bound at one point, s (None: the box budget only).
+    bnb_time_s : float or None, optional
+        wall-time limit of the branch and bound at one point, s (None: the box budget only).
         The points are taken in frequency order, each started from the sub-boxes proven at the
         previous one (their scalings tried first).
-    bnb_workers : processes for the branch and bound (the points cut into contiguous chains).
-    bnb_full_range : keep the tilts in [-1, 1] in the branch and bound where :func:`full_range_tilts`
+    bnb_workers : int, optional
+        processes for the branch and bound (the points cut into contiguous chains).
+    bnb_full_range : bool, optional
+        keep the tilts in [-1, 1] in the branch and bound where :func:`full_range_tilts`
         shows it is allowed.
-    progress : called with a short message after each stage.
+    progress : callable or None, optional
+        called with a short message after each stage.
+
+    Returns
+    -------
+    MuResult
+        the bounds over the refined grid.
     """
     say = progress or (lambda m: None)
     nd = sys.S.order
@@ -519,15 +635,23 @@ class WorstTilt:
 
     Attributes
     ----------
-    criterion : ``"stability margin"`` (smallest) or the weighted gain's name (largest).
-    worst_tilt_deg : the tilt theta = 4 atan(tau), deg.
-    value : the criterion there (margin: ``||delta||_inf`` of the smallest destabilising
+    criterion : str
+        ``"stability margin"`` (smallest) or the weighted gain's name (largest).
+    worst_tilt_deg : float
+        the tilt theta = 4 atan(tau), deg.
+    value : float
+        the criterion there (margin: ``||delta||_inf`` of the smallest destabilising
         perturbation, inf if none up to the search's limit; gain: its unit).
-    frequency_hz : frequency of the pole on the axis / of the gain's peak, Hz.
-    values : physical parameter values attaining it.
-    tilts_deg : the tilts searched, deg.
-    per_tilt : the criterion at each of them.
-    unit : the criterion's unit.
+    frequency_hz : float or None
+        frequency of the pole on the axis / of the gain's peak, Hz.
+    values : dict[str, float]
+        physical parameter values attaining it.
+    tilts_deg : tuple of float
+        the tilts searched, deg.
+    per_tilt : tuple of float
+        the criterion at each of them.
+    unit : str
+        the criterion's unit.
     """
 
     criterion: str
@@ -551,6 +675,22 @@ def worst_tilt_stability(sys: UncertainSystem, tilts_deg: Sequence[float], *, ma
 
     Ties of the margin (e.g. when no tilt destabilises) are broken by the largest real part of
     the poles over the vertices of the other parameters (the least damped loop).
+
+    Parameters
+    ----------
+    sys : UncertainSystem
+        the uncertain closed loop.
+    tilts_deg : sequence[float]
+        the tilts, deg.
+    max_scale : float, optional
+        search limit of the destabilising perturbation, ``||delta||_inf``.
+    seed : int, optional
+        random generator seed.
+
+    Returns
+    -------
+    WorstTilt
+        the tilt of the smallest margin.
     """
     taus = tilt_parameters(sys)
     others = [k for k in sorted(sys.parameters) if k not in taus]
@@ -619,14 +759,27 @@ def worst_tilt_gain(sys: UncertainSystem, inputs: Sequence[str], outputs: Sequen
 
     Parameters
     ----------
-    sys : the uncertain system.
-    inputs, outputs : the channel.
-    omega_rad_s : frequency grid of the peak search, rad/s.
-    tilts_deg : the tilts of the grid, deg.
-    weight : ``|W(j w)|`` as a function of w (default 1).
-    name, unit : the criterion's name and unit, for the result.
-    refine : run the local search.
-    resonant : take the largest resonance (interior local maximum) instead of the global maximum.
+    sys : UncertainSystem
+        the uncertain system.
+    inputs, outputs : sequence[str]
+        the channel.
+    omega_rad_s : array_like
+        frequency grid of the peak search, rad/s.
+    tilts_deg : sequence[float]
+        the tilts of the grid, deg.
+    weight : callable or None, optional
+        ``|W(j w)|`` as a function of w (default 1).
+    name, unit : str, optional
+        the criterion's name and unit, for the result.
+    refine : bool, optional
+        run the local search.
+    resonant : bool, optional
+        take the largest resonance (interior local maximum) instead of the global maximum.
+
+    Returns
+    -------
+    WorstTilt
+        the worst tilt, its parameters and its gain.
     """
     w = np.asarray(omega_rad_s, float)
     wt = np.ones_like if weight is None else weight
@@ -673,7 +826,18 @@ def worst_tilt_gain(sys: UncertainSystem, inputs: Sequence[str], outputs: Sequen
 
 
 def rpe_weight(window_s: float) -> Callable[[np.ndarray], np.ndarray]:
-    """``|W_RPE(j w)|`` of the rational RPE filter of window ``window_s``, s (:func:`mbs_jitter.pointing.rational_weight`)."""
+    """``|W_RPE(j w)|`` of the rational RPE filter of window ``window_s``, s (:func:`mbs_jitter.pointing.rational_weight`).
+
+    Parameters
+    ----------
+    window_s : float
+        the RPE window, s.
+
+    Returns
+    -------
+    callable
+        w (rad/s, array) -> ``|W_RPE(j w)|``.
+    """
     from mbs_jitter.pointing import rational_weight
 
     return lambda w: np.sqrt(rational_weight("RPE", w, window_s))
@@ -687,6 +851,20 @@ def pointing_band(sys: UncertainSystem, *, f_max_hz: float = 100.0, n: int = 300
     whatever the tilt and the parameters, so a peak taken there would say nothing of them. The
     flexible frequency is the smallest ``|Im p|`` of the nominal poles with damping below 0.3
     (0.1 Hz when there is none).
+
+    Parameters
+    ----------
+    sys : UncertainSystem
+        the uncertain closed loop.
+    f_max_hz : float, optional
+        the top of the grid, Hz.
+    n : int, optional
+        the number of points.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        the grid, rad/s.
     """
     p = _poles(sys, {})
     light = (np.abs(p.imag) > 0) & (-p.real < 0.3 * np.abs(p))
@@ -702,6 +880,26 @@ def worst_pointing_case(sys: UncertainSystem, torque_input: str, window_s: float
     :func:`worst_tilt_gain` over ``n_tilts`` tilts in [-180, 180] deg and the other parameters, on
     :func:`pointing_band` by default, its largest resonance; returned as a :class:`~mbs_jitter.lft.robustness.WorstCaseGain`
     (gain in rad/(N m) weighted by ``|W_RPE|``, the nominal's weighted gain beside it).
+
+    Parameters
+    ----------
+    sys : UncertainSystem
+        the uncertain closed loop.
+    torque_input : str
+        the drive torque input.
+    window_s : float
+        the RPE window, s.
+    output : str, optional
+        the line-of-sight output.
+    omega_rad_s : array_like or None, optional
+        the frequency grid, rad/s (None: :func:`pointing_band`).
+    n_tilts : int, optional
+        the number of tilts.
+
+    Returns
+    -------
+    WorstCaseGain
+        the worst weighted gain and the nominal's.
     """
     w = pointing_band(sys) if omega_rad_s is None else np.asarray(omega_rad_s, float)
     wt = rpe_weight(window_s)

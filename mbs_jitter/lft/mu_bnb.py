@@ -59,7 +59,19 @@ __all__ = ["BnBResult", "Leaf", "bnb_chain", "bnb_chains", "mu_bnb", "root_half_
 class Leaf:
     """A proven sub-box: centre ``c`` and half-widths ``r`` (normalised, one per parameter in the
     order of first appearance of the labels), and the D-G scalings that proved it (``D`` blocks and
-    ``G`` of :func:`mbs_jitter.lft.robustness.mu_upper_dg`)."""
+    ``G`` of :func:`mbs_jitter.lft.robustness.mu_upper_dg`).
+
+    Attributes
+    ----------
+    c : ndarray
+        the centre of the sub-box (normalised parameters).
+    r : ndarray
+        its half-widths.
+    D : tuple
+        the ``D`` blocks that proved it.
+    G : ndarray
+        the ``G`` scaling that proved it.
+    """
 
     c: np.ndarray
     r: np.ndarray
@@ -73,18 +85,29 @@ class BnBResult:
 
     Attributes
     ----------
-    beta : the bound tried.
-    proven : every sub-box of ``||delta||_inf <= 1 / beta`` was proven: ``mu(M) <= beta``.
-    lower : a lower bound of ``mu(M)`` found on the way (0: none): ``1 / ||delta||_inf`` of a
+    beta : float
+        the bound tried.
+    proven : bool
+        every sub-box of ``||delta||_inf <= 1 / beta`` was proven: ``mu(M) <= beta``.
+    lower : float
+        a lower bound of ``mu(M)`` found on the way (0: none): ``1 / ||delta||_inf`` of a
         point where ``I - M Delta`` is singular.
-    lower_deltas : that point, normalised parameters (None when ``lower`` is 0).
-    boxes : sub-boxes examined (bounds computed).
-    open_boxes : sub-boxes left undecided when the budget ran out.
-    smallest_half_width : the smallest half-width of a sub-box examined (normalised).
-    seconds : wall time.
-    reused : sub-boxes proven by scalings carried over from ``start`` (one eigenvalue problem each).
-    leaves : the proven sub-boxes with their scalings (``keep_leaves``; a start for another matrix).
-    root : the half-widths of the box proven (``1 / beta``, or 1 for a ``full_range`` parameter).
+    lower_deltas : dict[str, float] or None
+        that point, normalised parameters (None when ``lower`` is 0).
+    boxes : int
+        sub-boxes examined (bounds computed).
+    open_boxes : int
+        sub-boxes left undecided when the budget ran out.
+    smallest_half_width : float
+        the smallest half-width of a sub-box examined (normalised).
+    seconds : float
+        wall time.
+    reused : int
+        sub-boxes proven by scalings carried over from ``start`` (one eigenvalue problem each).
+    leaves : tuple
+        the proven sub-boxes with their scalings (``keep_leaves``; a start for another matrix).
+    root : tuple
+        the half-widths of the box proven (``1 / beta``, or 1 for a ``full_range`` parameter).
     """
 
     beta: float
@@ -106,7 +129,22 @@ def _vertices(k: int) -> np.ndarray:
 
 def root_half_widths(names: Sequence[str], beta: float, full_range: Sequence[str] = ()) -> np.ndarray:
     """Half-widths of the box to prove for ``mu <= beta``: ``1 / beta``, capped at 1 for the
-    ``full_range`` parameters (whose values outside [-1, 1] repeat those inside)."""
+    ``full_range`` parameters (whose values outside [-1, 1] repeat those inside).
+
+    Parameters
+    ----------
+    names : sequence[str]
+        the parameters, in order.
+    beta : float
+        the bound to prove.
+    full_range : sequence[str], optional
+        the parameters capped at 1.
+
+    Returns
+    -------
+    ndarray
+        one half-width per parameter.
+    """
     return np.array([min(1.0 / beta, 1.0) if nm in full_range else 1.0 / beta for nm in names])
 
 
@@ -131,22 +169,33 @@ def mu_bnb(M: np.ndarray, labels: Sequence[str], beta: float, *, max_boxes: int 
 
     Parameters
     ----------
-    M : (n, n) complex matrix seen by Delta.
-    labels : one label per channel; channels with the same label share one real scalar.
-    beta : the bound to prove (> 0).
-    max_boxes : at most this many sub-box bounds.
-    time_limit_s : stop (undecided) after this wall time, s (None: no limit).
-    descent_iters : iterations of the D-G descent on each sub-box.
-    lower_search : look for a singular point in each sub-box not proven (real eigenvalues at the
+    M : ndarray, shape (n, n)
+        complex matrix seen by Delta.
+    labels : sequence[str]
+        one label per channel; channels with the same label share one real scalar.
+    beta : float
+        the bound to prove (> 0).
+    max_boxes : int, optional
+        at most this many sub-box bounds.
+    time_limit_s : float or None, optional
+        stop (undecided) after this wall time, s (None: no limit).
+    descent_iters : int, optional
+        iterations of the D-G descent on each sub-box.
+    lower_search : bool, optional
+        look for a singular point in each sub-box not proven (real eigenvalues at the
         vertices; the power iteration on the root and on every 16th sub-box).
-    bound : the bound of each sub-box: ``"dg"`` the D-G descent (real scalars), ``"d"`` the
+    bound : str, optional
+        the bound of each sub-box: ``"dg"`` the D-G descent (real scalars), ``"d"`` the
         D-scaling bound alone (it treats the scalars as complex: valid, weaker, cheaper).
-    full_range : parameters whose values outside [-1, 1] give the same systems as inside (tilts
+    full_range : sequence[str], optional
+        parameters whose values outside [-1, 1] give the same systems as inside (tilts
         ``tau``; module notes): their box is [-1, 1]. The caller vouches for the property.
-    start : proven sub-boxes of another matrix (``leaves`` of an earlier result with the same
+    start : sequence[Leaf] or None, optional
+        proven sub-boxes of another matrix (``leaves`` of an earlier result with the same
         ``beta``, labels and ``full_range``): tried first with their scalings. Ignored unless
         they tile the box.
-    keep_leaves : return the proven sub-boxes with their scalings.
+    keep_leaves : bool, optional
+        return the proven sub-boxes with their scalings.
 
     Returns
     -------
@@ -256,7 +305,28 @@ def mu_bnb(M: np.ndarray, labels: Sequence[str], beta: float, *, max_boxes: int 
 def bnb_chain(mats: Sequence[np.ndarray], labels: Sequence[str], beta: float, *, max_boxes: int,
               time_limit_s: float | None = None, full_range: Sequence[str] = ()) -> list[BnBResult]:
     """:func:`mu_bnb` at a sequence of matrices (grid points in frequency order), each started from
-    the proven sub-boxes of the last point proven before it. The results keep no leaves."""
+    the proven sub-boxes of the last point proven before it. The results keep no leaves.
+
+    Parameters
+    ----------
+    mats : sequence[ndarray]
+        the matrices seen by Delta, in frequency order.
+    labels : sequence[str]
+        one label per channel; channels with the same label share one real scalar.
+    beta : float
+        the bound to prove.
+    max_boxes : int
+        at most this many sub-box bounds at one matrix (as :func:`mu_bnb`).
+    time_limit_s : float or None, optional
+        stop (undecided) after this wall time at one matrix, s (None: no limit).
+    full_range : sequence[str], optional
+        parameters whose box is capped at [-1, 1] (:func:`root_half_widths`).
+
+    Returns
+    -------
+    list[BnBResult]
+        one result per matrix.
+    """
     out, prev = [], None
     for M in mats:
         r = mu_bnb(M, labels, beta, max_boxes=max_boxes, time_limit_s=time_limit_s, full_range=full_range,
@@ -275,7 +345,26 @@ def _chain_worker(args):  # module level: picklable for a process pool
 def bnb_chains(mats: Sequence[np.ndarray], labels: Sequence[str], beta: float, *, workers: int = 1,
                **kw) -> list[BnBResult]:
     """:func:`bnb_chain` over ``mats`` cut into ``workers`` contiguous chains run in parallel
-    processes (spawned, one BLAS thread each); ``workers <= 1`` runs one chain here."""
+    processes (spawned, one BLAS thread each); ``workers <= 1`` runs one chain here.
+
+    Parameters
+    ----------
+    mats : sequence[ndarray]
+        the matrices seen by Delta, in frequency order.
+    labels : sequence[str]
+        one label per channel.
+    beta : float
+        the bound to prove.
+    workers : int, optional
+        the number of chains run in parallel.
+    **kw : object
+        the keyword arguments of :func:`bnb_chain`.
+
+    Returns
+    -------
+    list[BnBResult]
+        one result per matrix, in the order of ``mats``.
+    """
     mats = list(mats)
     workers = max(1, min(int(workers), len(mats)))
     if workers == 1:

@@ -36,14 +36,33 @@ __all__ = ["DGScalings", "block_indices", "dg_certificate", "dg_lmi_feasible", "
 
 @dataclass(frozen=True)
 class DGScalings:
-    """Scalings ``D`` (Hermitian positive definite) and ``G`` (Hermitian), both ``(n, n)`` and block diagonal."""
+    """Scalings ``D`` (Hermitian positive definite) and ``G`` (Hermitian), both ``(n, n)`` and block diagonal.
+
+    Attributes
+    ----------
+    D : ndarray, shape (n, n)
+        the Hermitian positive definite scaling.
+    G : ndarray, shape (n, n)
+        the Hermitian scaling of the real parameters.
+    """
 
     D: np.ndarray
     G: np.ndarray
 
 
 def block_indices(labels: Sequence[str]) -> list[np.ndarray]:
-    """The channel indices of each repeated scalar, in order of first appearance of its label."""
+    """The channel indices of each repeated scalar, in order of first appearance of its label.
+
+    Parameters
+    ----------
+    labels : sequence[str]
+        one label per channel; channels with the same label share one scalar.
+
+    Returns
+    -------
+    list[ndarray]
+        the indices of the channels of each label.
+    """
     lab = np.asarray(list(labels))
     names = list(dict.fromkeys(lab.tolist()))
     return [np.flatnonzero(lab == nm) for nm in names]
@@ -53,6 +72,18 @@ def dg_certificate(M: np.ndarray, scalings: DGScalings) -> float:
     """The bound ``beta`` that given scalings prove: ``sqrt(max(0, lambda_max(M^H D M + j(GM - M^H G), D)))``.
 
     Returns ``inf`` when ``D`` is not positive definite (no proof).
+
+    Parameters
+    ----------
+    M : ndarray, shape (n, n)
+        complex matrix seen by Delta.
+    scalings : DGScalings
+        the scalings checked.
+
+    Returns
+    -------
+    float
+        the bound ``beta`` they prove, ``inf`` when none.
     """
     M = np.asarray(M, dtype=complex)
     D = 0.5 * (scalings.D + scalings.D.conj().T)
@@ -67,7 +98,18 @@ def dg_certificate(M: np.ndarray, scalings: DGScalings) -> float:
 
 
 def available_solver(preferred: str = "SCS") -> str:
-    """The conic solver cvxpy will use: ``preferred`` if installed, else SCS or Clarabel."""
+    """The conic solver cvxpy will use: ``preferred`` if installed, else SCS or Clarabel.
+
+    Parameters
+    ----------
+    preferred : str, optional
+        the solver asked for.
+
+    Returns
+    -------
+    str
+        the name of the solver used.
+    """
     import cvxpy as cp
 
     installed = set(cp.installed_solvers())
@@ -83,11 +125,21 @@ def dg_lmi_feasible(M: np.ndarray, blocks: Sequence[np.ndarray], beta: float, *,
 
     Parameters
     ----------
-    M : (n, n) complex matrix seen by Delta.
-    blocks : channel indices of each repeated real scalar (:func:`block_indices`).
-    beta : the bound to prove.
-    solver : ``"SCS"`` or ``"CLARABEL"``.
-    eps : accuracy asked of the solver.
+    M : ndarray, shape (n, n)
+        complex matrix seen by Delta.
+    blocks : sequence[ndarray]
+        channel indices of each repeated real scalar (:func:`block_indices`).
+    beta : float
+        the bound to prove.
+    solver : str, optional
+        ``"SCS"`` or ``"CLARABEL"``.
+    eps : float, optional
+        accuracy asked of the solver.
+
+    Returns
+    -------
+    DGScalings or None
+        the scalings found, None when the solver finds none.
     """
     import cvxpy as cp
 
@@ -146,17 +198,25 @@ def mu_upper_lmi(M: np.ndarray, labels: Sequence[str], *, low: float = 0.0, high
 
     Parameters
     ----------
-    M : (n, n) complex matrix seen by Delta.
-    labels : one label per channel (repeated real scalars share a label).
-    low : a value the bound cannot go below (a lower bound of mu, or 0).
-    high : a bound already proven (e.g. the descent's); default ``sigma_max(M)``.
-    rtol : bisection stops when the bracket is below ``rtol`` relative.
-    solver : conic solver (:func:`available_solver`).
-    max_solves : at most this many SDP solves.
+    M : ndarray, shape (n, n)
+        complex matrix seen by Delta.
+    labels : sequence[str]
+        one label per channel (repeated real scalars share a label).
+    low : float, optional
+        a value the bound cannot go below (a lower bound of mu, or 0).
+    high : float or None, optional
+        a bound already proven (e.g. the descent's); default ``sigma_max(M)``.
+    rtol : float, optional
+        bisection stops when the bracket is below ``rtol`` relative.
+    solver : str, optional
+        conic solver (:func:`available_solver`).
+    max_solves : int, optional
+        at most this many SDP solves.
 
     Returns
     -------
-    (bound, scalings)
+    tuple[float, DGScalings or None]
+        (bound, scalings)
         The smallest certified bound found (:func:`dg_certificate`) and its scalings (None if
         no solve improved on ``high``).
     """

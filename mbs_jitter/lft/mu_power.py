@@ -39,10 +39,14 @@ class PowerLower:
 
     Attributes
     ----------
-    beta : the bound: a real eigenvalue of ``M Delta(deltas)`` (0 when none was found).
-    deltas : the normalised parameters in the unit box, one per distinct label.
-    iterations : power iterations run (all continuation steps).
-    x, y : the final right and left vectors (for a warm start at the next frequency).
+    beta : float
+        the bound: a real eigenvalue of ``M Delta(deltas)`` (0 when none was found).
+    deltas : dict[str, float]
+        the normalised parameters in the unit box, one per distinct label.
+    iterations : int
+        power iterations run (all continuation steps).
+    x, y : ndarray
+        the final right and left vectors (for a warm start at the next frequency).
     """
 
     beta: float
@@ -58,7 +62,22 @@ class PowerLower:
 
 
 def largest_real_eigenvalue(M: np.ndarray, dvec: np.ndarray, tol: float = 1e-8) -> float:
-    """The largest positive real eigenvalue of ``M diag(dvec)`` (0 if none); ``tol``: |Im| <= tol |lambda|."""
+    """The largest positive real eigenvalue of ``M diag(dvec)`` (0 if none); ``tol``: |Im| <= tol |lambda|.
+
+    Parameters
+    ----------
+    M : ndarray, shape (n, n)
+        matrix seen by Delta.
+    dvec : ndarray, shape (n,)
+        the diagonal of Delta.
+    tol : float, optional
+        an eigenvalue is real when ``|Im| <= tol |lambda|``.
+
+    Returns
+    -------
+    float
+        the eigenvalue, 0 when none.
+    """
     lam = np.linalg.eigvals(np.asarray(M) * np.asarray(dvec)[None, :])
     real = lam[np.abs(lam.imag) <= tol * np.maximum(np.abs(lam), 1e-300)]
     real = real.real[real.real > 0]
@@ -71,7 +90,26 @@ def singular_at(M: np.ndarray, dvec: np.ndarray, lam: float, *, rtol: float = 1e
     ``rtol lam`` of it, and its first-order error bound ``eps ||M diag(dvec)|| kappa`` (``kappa =
     ||x|| ||y|| / |y^H x|``, right and left eigenvectors) below ``error_rtol lam``. On a badly scaled ``M`` (entries of
     1e8 and more) a nearly defective block gives computed eigenvalues that are rounding noise, with a
-    huge ``kappa``: such a value is no lower bound of mu."""
+    huge ``kappa``: such a value is no lower bound of mu.
+
+    Parameters
+    ----------
+    M : ndarray, shape (n, n)
+        matrix seen by Delta.
+    dvec : ndarray, shape (n,)
+        the diagonal of Delta.
+    lam : float
+        the candidate eigenvalue.
+    rtol : float, optional
+        the nearest computed eigenvalue must be within ``rtol lam`` of ``lam``.
+    error_rtol : float, optional
+        its first-order error bound must be below ``error_rtol lam``.
+
+    Returns
+    -------
+    bool
+        whether ``I - M diag(dvec) / lam`` is singular.
+    """
     if not lam > 0:
         return False
     A = np.asarray(M) * np.asarray(dvec, float)[None, :]
@@ -100,19 +138,36 @@ def mu_lower_power(M: np.ndarray, labels: Sequence[str], *, start: tuple[np.ndar
 
     Parameters
     ----------
-    M : (n, n) matrix seen by Delta.
-    labels : one label per channel; channels with the same label share one real scalar.
-    start : right and left vectors to start from (e.g. the previous frequency's ``x, y``).
-    eps_steps : the complex regularisation's continuation, ending at 0.
-    iters : power iterations per continuation step (stops earlier when Q no longer changes).
-    seed : seed of the random start vectors.
-    local : run the local search on the real parameters.
-    maxfev : eigenvalue problems allowed to the local search per start (5 x for the simplex search of a real ``M``).
-    n_random : random starts of the local search besides the iteration's (complex ``M``).
-    max_vertex_starts : with at most this many parameters, every vertex of the box is a start too.
-    extra_starts : more starts of the local search (normalised parameters, in the order of first
+    M : ndarray, shape (n, n)
+        matrix seen by Delta.
+    labels : sequence[str]
+        one label per channel; channels with the same label share one real scalar.
+    start : tuple[ndarray, ndarray] or None, optional
+        right and left vectors to start from (e.g. the previous frequency's ``x, y``).
+    eps_steps : sequence[float], optional
+        the complex regularisation's continuation, ending at 0.
+    iters : int, optional
+        power iterations per continuation step (stops earlier when Q no longer changes).
+    seed : int, optional
+        seed of the random start vectors.
+    local : bool, optional
+        run the local search on the real parameters.
+    maxfev : int, optional
+        eigenvalue problems allowed to the local search per start (5 x for the simplex search of a real ``M``).
+    n_random : int, optional
+        random starts of the local search besides the iteration's (complex ``M``).
+    max_vertex_starts : int, optional
+        with at most this many parameters, every vertex of the box is a start too.
+    extra_starts : sequence[ndarray], optional
+        more starts of the local search (normalised parameters, in the order of first
         appearance of the labels), e.g. the previous frequency's.
-    picks : which eigenvalues of ``M Delta`` (by decreasing modulus) each start of a complex ``M`` follows.
+    picks : sequence[int], optional
+        which eigenvalues of ``M Delta`` (by decreasing modulus) each start of a complex ``M`` follows.
+
+    Returns
+    -------
+    PowerLower
+        the bound, the perturbation that attains it and the final vectors.
     """
     M = np.asarray(M, dtype=complex)
     n = M.shape[0]
