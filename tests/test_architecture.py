@@ -24,7 +24,7 @@ PACKAGES = ("mbs_jitter", "structures", "nastran_io", "mbs_io")
 
 #: the compiled kernels (pyproject.toml's kernel contract lists the same modules)
 KERNELS = ("mbs_jitter/sadm/kernel.py", "mbs_jitter/budget/core.py", "mbs_jitter/fsm/_kernel.py",
-           "mbs_jitter/hifi/_kernel.py")
+           "mbs_jitter/hifi/_kernel.py", "mbs_jitter/_kernels/modal.py")
 #: what a kernel may import: numpy, numba, math, other kernels; ``__future__`` and ``typing`` are language features
 KERNEL_ALLOWED = {"__future__", "typing", "math", "numpy", "numba"}
 #: what a command module may import at module level besides the standard library (all else inside the command):

@@ -455,7 +455,7 @@ SPELLED = re.compile(r"\b256\b|\[-360, 360\]|\(0, 360\]|\(0, 1000\]|\[0, 100\] m
 MEMBERS = {frozenset(m) for m in (L.CONVENTIONS, L.CAMERA_MODELS, L.FIDELITIES, L.CAMPAIGN_PLANS, L.CAMPAIGN_METRICS)}
 #: copies left in the budget package, to be replaced by the limits: file -> what the scan finds there
 LEFT_IN_BUDGET_PACKAGE = {
-    "mbs_jitter/budget/sources.py": {"rpm factor"},  # the wheel speeds' rpm -> rad/s (RPM_TO_RAD_S)
+    "mbs_jitter/budget/sources/sweep.py": {"rpm factor"},  # the wheel speeds' rpm -> rad/s (RPM_TO_RAD_S)
 }
 
 

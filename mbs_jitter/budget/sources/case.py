@@ -1,0 +1,272 @@
+"""The budget's time-domain cases with the sources: the SADM case and every other source added.
+
+Every source's wrench history through the budget's closed loop
+(:func:`mbs_jitter.budget.sources.time_domain.disturbance_responses`), added to the SADM case of
+:func:`mbs_jitter.budget.closed_loop.simulate_case` (superposition: the structure and the
+disturbance path are linear; the SADM and the PD saturation do not see the sources' motion).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+from typing import Sequence
+
+import numpy as np
+
+from mbs_jitter.budget.closed_loop import BudgetInputError, CaseResult, CaseSummary, simulate_case
+from mbs_jitter.budget.sources.response import AXES as _AXES
+from mbs_jitter.budget.sources.response import wrench_response
+from mbs_jitter.budget.sources.time_domain import disturbance_responses
+from mbs_jitter.config.budget import AocsConfig, BudgetConfig
+from mbs_jitter.config.sadm import SadmConfig
+from mbs_jitter.pointing import pointing_metrics
+from mbs_jitter.sources import SourceSet
+from mbs_jitter.spacecraft import Spacecraft
+
+__all__ = ["with_wheel_momentum", "SourcesCaseSummary", "SourcesCaseResult", "CaseSources", "case_sources",
+           "simulate_case_with_sources", "source_selection"]
+
+
+def _figures(t, att, budget: BudgetConfig, settle_s: float) -> dict:
+    m = pointing_metrics(t, att, window_s=budget.window_s, settle_s=settle_s, convention=budget.convention,
+                         axes=_AXES)
+    return {"ape_max_rad": m.ape.max_rad(), "ape_rms_rad": m.ape.rms_rad(), "rpe_max_rad": m.rpe.max_rad(),
+            "rpe_rms_rad": m.rpe.rms_rad()}
+
+
+
+def with_wheel_momentum(scenario, sc: Spacecraft, sources: SourceSet) -> tuple[Spacecraft, np.ndarray, str]:
+    """The spacecraft with the wheels' angular momentum on the hub, unless the scenario's ``[hub]`` gives one.
+
+    Parameters
+    ----------
+    scenario : the validated scenario (its ``[hub] angular_momentum_N_m_s``, None when absent).
+    sc : its spacecraft.
+    sources : its sources (the wheels at their speeds at t = 0).
+
+    Returns
+    -------
+    (spacecraft, h, note) : the spacecraft used, its hub momentum (3,) N m s, and where that comes from.
+    """
+    from dataclasses import replace
+
+    given = getattr(scenario.hub, "angular_momentum_N_m_s", None)
+    h_wheels = sources.angular_momentum_N_m_s()
+    if given is not None:
+        h = np.asarray(given, float)
+        note = ("[hub] angular_momentum_N_m_s of the scenario" +
+                ("" if np.allclose(h, h_wheels, rtol=1e-6, atol=1e-9) else
+                 f" (the wheels at their speeds hold {np.round(h_wheels, 6).tolist()} N m s)"))
+        return sc, h, note
+    if not sources.wheels:
+        return sc, np.asarray(sc.hub.angular_momentum_N_m_s, float), "no wheel: the hub's own momentum"
+    note = "the wheels at their speeds of the file: sum of I_p Omega a"
+    # the scenario's "no embedded angular momentum" no longer holds: say where the hub's comes from
+    kept = tuple(a for a in sc.assumptions if not a.startswith("no embedded angular momentum in the hub"))
+    stated = kept + (f"hub angular momentum {[round(float(v), 6) for v in h_wheels]} N m s: {note}",)
+    return (replace(sc, hub=replace(sc.hub, angular_momentum_N_m_s=h_wheels), assumptions=stated), h_wheels, note)
+
+
+@dataclass(frozen=True)
+class SourcesCaseSummary(CaseSummary):
+    """A budget row with the per-source figures of its case (``contributions``, each source alone)."""
+
+    contributions: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        """The row of :class:`~mbs_jitter.budget.closed_loop.CaseSummary` plus ``contributions`` per source."""
+        return {**super().to_dict(), "contributions": self.contributions}
+
+
+@dataclass(frozen=True)
+class SourcesCaseResult(CaseResult):
+    """A budget case with the sources' attitude added to the SADM's (superposition), and each source's figures."""
+
+    contributions: dict = field(default_factory=dict)
+
+    def summary(self, los_axes: tuple[str, ...] = ("x", "y")) -> SourcesCaseSummary:
+        """The case's row of the budget, with ``contributions``."""
+        base = CaseResult.summary(self, los_axes)
+        return SourcesCaseSummary(**{f.name: getattr(base, f.name) for f in fields(CaseSummary)},
+                                  contributions=self.contributions)
+
+
+@dataclass(frozen=True)
+class CaseSources:
+    """The disturbance sources of a budget's cases, resolved once from the scenario and the selection.
+
+    Built by :func:`case_sources` in the process that starts a sweep and sent whole with its task
+    (:class:`mbs_jitter.budget.study.SweepTables`): the workers do not read ``[sources]`` again.
+
+    Attributes
+    ----------
+    sadm : the SADM drives are simulated (``"sadm"`` selected).
+    selected : the other sources selected (``"wheels"`` expanded to every wheel), in the file's order.
+    every : every source of the scenario: the wheels spin, their momentum on the hub, whether or not
+        their disturbance is selected.
+    """
+
+    sadm: bool
+    selected: SourceSet
+    every: SourceSet
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The sources the cases add up: ``"sadm"`` when selected, then the others' names."""
+        return ("sadm",) * self.sadm + self.selected.names
+
+    def disturbances(self) -> str:
+        """What disturbs the line of sight, in words (``"disturbances"`` of the cases' assumptions)."""
+        return "selected sources: " + ", ".join(self.names)
+
+
+def case_sources(scenario, select: Sequence[str]) -> CaseSources:
+    """The sources named in ``select``, resolved against the scenario's ``[sources]``.
+
+    Parameters
+    ----------
+    scenario : the validated scenario.
+    select : source names, ``"sadm"`` for the drives and ``"wheels"`` for every wheel (e.g. the
+        names of :func:`source_selection`).
+
+    Returns
+    -------
+    CaseSources
+
+    Raises
+    ------
+    BudgetInputError
+        An unknown source name.
+    """
+    from mbs_jitter.sources import source_set
+
+    every = source_set(getattr(scenario, "sources", None))
+    try:
+        selected = every.select([n for n in select if n != "sadm"])
+    except ValueError as exc:
+        raise BudgetInputError(f"{exc} or 'sadm'") from None
+    return CaseSources(sadm="sadm" in select, selected=selected, every=every)
+
+
+def simulate_case_with_sources(scenario, sadm: SadmConfig, aocs: AocsConfig, budget: BudgetConfig, *, mu: int,
+                               n_red: float, select: Sequence[str] | CaseSources, structure_dt_s: float | None = None,
+                               progress=None, stop=None) -> SourcesCaseResult:
+    """One case of the budget with the selected sources: the SADM case and every other source added.
+
+    Parameters
+    ----------
+    scenario : the validated scenario (its spacecraft and ``[sources]``).
+    sadm, aocs, budget : the tables of the case (``budget`` with the case's duration and settling).
+    mu, n_red : the SADM case.
+    select : the sources resolved (:func:`case_sources`), or their names: ``"sadm"`` for the drives
+        and ``"wheels"`` for every wheel.
+    structure_dt_s : overrides the budget table's structure step, s.
+    progress, stop : passed to the SADM case.
+
+    Returns
+    -------
+    SourcesCaseResult
+        Histories, metrics (the budget's convention and the RPE under each convention) of the total;
+        ``contributions``: each source alone (``sadm`` included), APE/RPE maxima and RMS per axis.
+        Without ``"sadm"`` the drives are not simulated: the joints' and rates' records are zero.
+
+    Raises
+    ------
+    BudgetInputError
+        An unknown source name.
+    """
+    import time as _time
+
+    from mbs_jitter import signals as sg
+    from mbs_jitter.budget.closed_loop import case_metrics
+    from mbs_jitter.scenario import build_spacecraft
+
+    t0 = _time.perf_counter()
+    sources = select if isinstance(select, CaseSources) else case_sources(scenario, select)
+    chosen = sources.selected
+    # the wheels spin whether or not their disturbance is selected: the momentum of every wheel
+    sc, h, h_note = with_wheel_momentum(scenario, build_spacecraft(scenario), sources.every)
+    step = float(budget.structure_dt_s if structure_dt_s is None else structure_dt_s)
+    budget = budget.with_updates(structure_dt_s=step)
+    assumptions: dict = {}
+    if sources.sadm:
+        case = simulate_case(sc, sadm, aocs, budget, mu=mu, n_red=n_red, progress=progress, stop=stop)
+        t, att_sadm = np.asarray(case.t_s), np.asarray(case.att_rad)
+        outputs, input_means = np.array(case.outputs), np.asarray(case.input_means)
+        out_names, in_names, joints = case.output_names, case.input_names, case.joints
+        assumptions.update(case.assumptions)
+        complete = case.complete
+    else:
+        n = int(math.floor(budget.duration_s / step + 1e-9))
+        t = step * np.arange(n + 1)
+        att_sadm = np.zeros((n + 1, 3))
+        joints = tuple(a.name for a in sc.joints)
+        out_names = tuple(sg.ATTITUDE + sg.RATE) + tuple(x for j in joints for x in (sg.joint_angle(j),
+                                                                                     sg.joint_rate(j)))
+        in_names = ("T_wheel_x", "T_wheel_y", "T_wheel_z", "T_rotor_x", "T_rotor_y", "T_rotor_z") + tuple(
+            sg.joint_torque(j) for j in joints)
+        n_store = int(round(budget.store_dt_s / step))
+        ns = n // n_store
+        outputs, input_means = np.zeros((ns + 1, len(out_names))), np.zeros((ns, len(in_names)))
+        assumptions["sadm"] = "not simulated (--sources without sadm): joint, rate and torque records are zero"
+        complete = True
+    settle = min(budget.settle_s, max(0.0, t[-1] - budget.window_s))
+    contributions = {}
+    if sources.sadm:
+        contributions["sadm"] = _figures(t, att_sadm, budget, settle)
+    total = att_sadm.copy()
+    if len(chosen):
+        resp = wrench_response(sc, sadm, aocs)
+        for name, y in disturbance_responses(resp, chosen, step, t.size - 1).items():
+            contributions[name] = _figures(t, y, budget, settle)
+            total += y
+        assumptions["sources"] = list(resp.assumptions) + list(chosen.assumptions()) + [
+            "superposition: the sources' motion does not feed back on the SADM co-simulation or the PD's saturation"]
+    assumptions["hub_angular_momentum_N_m_s"] = f"{np.round(h, 6).tolist()}: {h_note}"
+    assumptions["disturbances"] = sources.disturbances()
+    # the stored attitude columns follow the total (point values at the storage instants)
+    n_store = int(round(budget.store_dt_s / step))
+    rows = np.arange(outputs.shape[0]) * n_store
+    for i in range(3):
+        outputs[:, i] = total[rows, i]
+    metrics, rpe_by = case_metrics(t, total, budget)
+    return SourcesCaseResult(
+        mu=int(mu), n_red=float(n_red), t_s=t, att_rad=total, t_store_s=budget.store_dt_s * np.arange(outputs.shape[0]),
+        outputs=outputs, input_means=input_means, output_names=out_names, input_names=in_names, joints=joints,
+        metrics=metrics, requirements={"ape_rad": budget.ape_requirement_rad, "rpe_rad": budget.rpe_requirement_rad},
+        wall_s=_time.perf_counter() - t0, complete=complete, assumptions=assumptions, rpe_by_convention=rpe_by,
+        contributions=contributions)
+
+
+def source_selection(scenario, requested: Sequence[str] | None) -> tuple[str, ...] | None:
+    """The sources a budget runs with: ``--sources`` checked against the scenario, or every source.
+
+    Parameters
+    ----------
+    scenario : the validated scenario.
+    requested : names given (``"sadm"``, ``"wheels"``, a source of ``[sources]``), or None.
+
+    Returns
+    -------
+    tuple or None
+        None when nothing is asked and the scenario has no source beside the SADM (the budget
+        as before); else the names, ``("sadm", <every source>)`` when nothing is asked.
+
+    Raises
+    ------
+    BudgetInputError
+        An empty selection or an unknown name (the message names ``--sources`` and the known names).
+    """
+    from mbs_jitter.sources import source_set
+
+    everything = source_set(getattr(scenario, "sources", None))
+    if requested is None:
+        return None if len(everything) == 0 else ("sadm",) + everything.names
+    names = tuple(str(n).strip() for n in requested)
+    known = ("sadm", "wheels") + everything.names
+    bad = [n for n in names if n not in known]
+    if not names or bad:
+        raise BudgetInputError(f"--sources = {','.join(names)!r}: " + (f"no source named {', '.join(map(repr, bad))}; "
+                               if bad else "empty; ") + f"known: {', '.join(known)}")
+    return tuple(dict.fromkeys(names))

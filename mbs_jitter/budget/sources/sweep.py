@@ -1,0 +1,183 @@
+"""Speed sweep: every wheel at each speed, the line-of-sight RPE against the speed and the lines' response
+against speed and frequency (Campbell / waterfall data)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mbs_io import read_only
+from mbs_jitter.budget.closed_loop import BudgetInputError
+from mbs_jitter.budget.sources.frequency import FREQUENCY_WEIGHT_CONVENTION, frequency_source_budget
+from mbs_jitter.budget.sources.response import AXES as _AXES
+from mbs_jitter.budget.sources.response import WrenchResponse
+from mbs_jitter.config.limits import RPM_TO_RAD_S
+from mbs_jitter.pointing import exact_weight
+from mbs_jitter.sources import LineSpectrum, SourceSet
+
+__all__ = ["SpeedSweep", "speed_sweep", "crossing_speeds_rpm", "WATCH_FRACTION"]
+
+#: a speed is to watch when its bound of the RPE maximum exceeds this fraction of the requirement
+WATCH_FRACTION = 0.5
+
+
+@dataclass(frozen=True)
+class SpeedSweep:
+    """Every wheel at each speed of a sweep: line-of-sight RPE and the lines' response (SI units, rpm).
+
+    Attributes
+    ----------
+    speeds_rpm : (ns,) wheel speeds.
+    rpe_rms_rad, ape_rms_rad : (ns, 3) RMS RPE and APE of the wheels per axis (RPE weight ``1 - sinc^2(x/2)``).
+    rpe_rms_total_rad : (ns, 3) the same with the scenario's other sources (constant) added.
+    rpe_peak_bound_rad : (ns, 3) the bound of the wheels' ``all`` maximum.
+    line_freq_hz : (ns, nl) frequencies of the wheels' lines.
+    line_los_rpe_rad : (ns, nl) RPE-weighted line-of-sight amplitude of each line (``sqrt(sum_los |a|^2 w)``).
+    line_labels : (nl,) wheel, series and harmonic of each line.
+    modes_hz : the closed loop's lightly damped modes, Hz.
+    wheel_modes_hz : the wheels' own modes over the sweep (per wheel model: name -> (ns,) Hz).
+    los_axes : the line-of-sight axes.
+    requirement_rad : the RPE requirement.
+    speeds_to_avoid_rpm : speeds whose bound of the ``all`` maximum exceeds the requirement on a line-of-sight axis.
+    speeds_to_watch_rpm : speeds whose bound exceeds :data:`WATCH_FRACTION` of the requirement (margin below 2).
+    worst : the speed of the largest line-of-sight RMS RPE, its value and the line that dominates it.
+    """
+
+    speeds_rpm: np.ndarray
+    rpe_rms_rad: np.ndarray
+    ape_rms_rad: np.ndarray
+    rpe_rms_total_rad: np.ndarray
+    rpe_peak_bound_rad: np.ndarray
+    line_freq_hz: np.ndarray
+    line_los_rpe_rad: np.ndarray
+    line_labels: tuple[str, ...]
+    modes_hz: np.ndarray
+    wheel_modes_hz: dict
+    los_axes: tuple[str, ...]
+    requirement_rad: float
+    speeds_to_avoid_rpm: np.ndarray
+    speeds_to_watch_rpm: np.ndarray
+    worst: dict
+
+    def los_index(self) -> list[int]:
+        """Column indices of the line-of-sight axes."""
+        return [_AXES.index(a) for a in self.los_axes]
+
+    def largest_bound_rad(self) -> float:
+        """The largest bound of the RPE maximum on the line-of-sight axes over the sweep, rad."""
+        return float(np.max(self.rpe_peak_bound_rad[:, self.los_index()]))
+
+    def to_dict(self) -> dict:
+        """JSON data (the line arrays included)."""
+        return {"speeds_rpm": self.speeds_rpm.tolist(),
+                "rpe_rms_rad": {a: self.rpe_rms_rad[:, i].tolist() for i, a in enumerate(_AXES)},
+                "ape_rms_rad": {a: self.ape_rms_rad[:, i].tolist() for i, a in enumerate(_AXES)},
+                "rpe_rms_with_other_sources_rad": {a: self.rpe_rms_total_rad[:, i].tolist() for i, a in enumerate(_AXES)},
+                "rpe_peak_bound_rad": {a: self.rpe_peak_bound_rad[:, i].tolist() for i, a in enumerate(_AXES)},
+                "los_axes": list(self.los_axes), "rpe_requirement_rad": self.requirement_rad,
+                "speeds_to_avoid_rpm": self.speeds_to_avoid_rpm.tolist(),
+                "speeds_to_watch_rpm": self.speeds_to_watch_rpm.tolist(), "watch_fraction": WATCH_FRACTION,
+                "worst": dict(self.worst),
+                "modes_hz": self.modes_hz.tolist(),
+                "wheel_modes_hz": {k: np.asarray(v).tolist() for k, v in self.wheel_modes_hz.items()},
+                "lines": {"labels": list(self.line_labels), "freq_hz": self.line_freq_hz.tolist(),
+                          "los_rpe_amplitude_rad": self.line_los_rpe_rad.tolist()}}
+
+
+def crossing_speeds_rpm(resp: WrenchResponse, sources: SourceSet, lo_rpm: float, hi_rpm: float) -> np.ndarray:
+    """Speeds where a wheel harmonic ``h_i Omega`` meets a lightly damped mode of the loop, rpm.
+
+    Parameters
+    ----------
+    resp : the closed-loop response (its ``modes_hz``).
+    sources : the sources (every harmonic number of every wheel model).
+    lo_rpm, hi_rpm : the range kept, rpm.
+
+    Returns
+    -------
+    ndarray, the sorted crossing speeds in ``[lo_rpm, hi_rpm]``, rpm.
+    """
+    hs = np.unique(np.concatenate([s.h for w in sources.wheels for s in w.model.series]))
+    rpm = (60.0 * np.asarray(resp.modes_hz)[:, None] / hs[None, :]).ravel()
+    return np.unique(rpm[(rpm >= lo_rpm) & (rpm <= hi_rpm)])
+
+
+def speed_sweep(resp: WrenchResponse, sources: SourceSet, speeds_rpm, *, window_s: float, requirement_rad: float,
+                los_axes: tuple[str, ...] = ("x", "y"), crossings: bool = True) -> SpeedSweep:
+    """Every wheel at each of ``speeds_rpm`` (the other sources as they are): RPE against speed, Campbell data.
+
+    With ``crossings`` the speeds where a harmonic meets a lightly damped mode of the loop
+    (:func:`crossing_speeds_rpm`, within the sweep's range) are added: the resonances of modes
+    with ``zeta = 0.005`` are 1 % wide, narrower than a sweep's step.
+
+    Parameters
+    ----------
+    resp : the closed-loop response.
+    sources : the sources (at least one wheel).
+    speeds_rpm : the sweep's speeds, rpm (> 0).
+    window_s : the RPE window, s.
+    requirement_rad : the RPE requirement, rad.
+    los_axes : the line-of-sight axes.
+    crossings : add the mode-crossing speeds.
+
+    Returns
+    -------
+    SpeedSweep
+
+    Raises
+    ------
+    BudgetInputError
+        No wheel, or a speed that is not finite and > 0 rpm.
+    """
+    sp = np.asarray(speeds_rpm, float).reshape(-1)
+    if not sources.wheels:
+        raise BudgetInputError("the scenario has no wheel ([sources.wheels]): nothing to sweep")
+    if sp.size == 0 or np.any(~np.isfinite(sp)) or np.any(sp <= 0.0):
+        raise BudgetInputError(f"wheel speeds must be finite and > 0 rpm (got {sp.tolist()})")
+    if crossings and sp.size > 1:
+        sp = np.unique(np.concatenate([sp, crossing_speeds_rpm(resp, sources, float(sp.min()), float(sp.max()))]))
+    wheel_names = [w.name for w in sources.wheels]
+    others = [n for n in sources.names if n not in wheel_names]
+    other_var = np.zeros(3)
+    if others:
+        ob = frequency_source_budget(resp, sources.select(others), window_s=window_s)
+        other_var = np.array([ob.total_variance_rad2("RPE")[a] for a in _AXES])
+    li = [_AXES.index(a) for a in los_axes]
+    rpe, ape, tot, bnd, lf, la = [], [], [], [], [], []
+    labels: tuple[str, ...] = ()
+    for v in sp:
+        ws = sources.select(wheel_names).with_wheel_speeds(float(v))
+        lines = LineSpectrum.empty()
+        for w in ws.wheels:
+            lines = lines + w.lines(resp.com_m)
+        labels = lines.labels
+        a = resp.los(lines)
+        b = frequency_source_budget(resp, ws, window_s=window_s)
+        r = np.array([b.total_variance_rad2("RPE")[ax] for ax in _AXES])
+        rpe.append(np.sqrt(r))
+        ape.append(np.sqrt([b.total_variance_rad2("APE")[ax] for ax in _AXES]))
+        tot.append(np.sqrt(r + other_var))
+        bnd.append([b.rpe_peak_bound_rad[ax] for ax in _AXES])
+        wgt = exact_weight("RPE", 2 * np.pi * lines.freq_hz, window_s, FREQUENCY_WEIGHT_CONVENTION)
+        lf.append(lines.freq_hz)
+        la.append(np.sqrt(np.sum(np.abs(a[:, li]) ** 2, axis=1) * wgt))
+    rpe, bnd = np.array(rpe), np.array(bnd)
+    avoid = sp[np.any(bnd[:, li] > requirement_rad, axis=1)]
+    watch = sp[np.any(bnd[:, li] > WATCH_FRACTION * requirement_rad, axis=1) & ~np.any(bnd[:, li] > requirement_rad, axis=1)]
+    los_rms = np.sqrt(np.sum(rpe[:, li] ** 2, axis=1))
+    iw = int(np.argmax(los_rms))
+    il = int(np.argmax(la[iw]))
+    worst = {"speed_rpm": float(sp[iw]), "rpe_rms_los_rad": float(los_rms[iw]),
+             "dominant_line": labels[il], "dominant_line_hz": float(lf[iw][il])}
+    wm: dict = {}
+    seen = set()
+    for w in sources.wheels:
+        if w.model.name in seen:
+            continue
+        seen.add(w.model.name)
+        for k, f in w.model.internal_modes_hz(sp * RPM_TO_RAD_S).items():
+            wm[f"{w.model.name}: {k}"] = read_only(f)
+    return SpeedSweep(read_only(sp), read_only(rpe), read_only(np.array(ape)), read_only(np.array(tot)), read_only(bnd),
+                      read_only(np.array(lf)), read_only(np.array(la)), labels, resp.modes_hz, wm, tuple(los_axes),
+                      float(requirement_rad), read_only(avoid), read_only(watch), worst)
