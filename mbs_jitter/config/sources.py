@@ -24,16 +24,16 @@ every value bounded and every error naming the CSV file and its line.
 
 from __future__ import annotations
 
-import re
-
 import csv
 import io
 import math
+import re
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field, model_serializer, model_validator
 
 from mbs_jitter.config._table import ASSUMPTION, Table
 from mbs_jitter.config._table import field as _f
@@ -43,6 +43,7 @@ from mbs_jitter.errors import ScenarioError
 
 __all__ = ["HarmonicSeries", "RockingMode", "TranslationMode", "WheelModelConfig", "SpeedProfileConfig",
            "WheelConfig", "HarmonicSourceConfig", "BroadbandSourceConfig", "SourcesConfig", "read_source_files",
+           "SourceTable", "SOURCE_TABLES", "register_source_table", "unregister_source_table",
            "MAX_HARMONIC", "MAX_SPEED_RPM", "MAX_FORCE_COEFF_KG_M", "MAX_TORQUE_COEFF_KG_M2",
            "SERIES_KINDS"]
 
@@ -293,15 +294,124 @@ class BroadbandSourceConfig(_PointSource):
         return self
 
 
+@dataclass(frozen=True)
+class SourceTable:
+    """One kind's sub-table of ``[sources]``: ``[sources.<table>.<name>]`` validated by ``config``.
+
+    Attributes
+    ----------
+    table : str
+        The sub-table's key in the file (``"wheels"``, ``"harmonic"``, ``"broadband"``, ...).
+    kind : str
+        The kind of the sources it declares (``"wheel"``, ``"harmonic"``, ...), the key of the
+        model's registry (:data:`mbs_jitter.sources.registry.KINDS`).
+    config : type
+        The table of one source (a :class:`~mbs_jitter.config._table.Table`).
+    """
+
+    table: str
+    kind: str
+    config: type
+
+
+#: the kinds' sub-tables of ``[sources]``, in the order their sources are listed (table -> its entry)
+SOURCE_TABLES: dict[str, SourceTable] = {}
+#: keys of ``[sources]`` that are not a kind's sub-table
+_OWN_KEYS = ("seed", "wheel_models")
+
+
+def register_source_table(entry: SourceTable, *, replace: bool = False) -> SourceTable:
+    """Add a kind's sub-table to ``[sources]`` (:data:`SOURCE_TABLES`).
+
+    Parameters
+    ----------
+    entry : the sub-table, its kind and its table class.
+    replace : replace an entry of the same table (else a second, different registration is refused).
+
+    Returns
+    -------
+    SourceTable
+        ``entry``.
+
+    Raises
+    ------
+    ValueError
+        A table or kind already registered (without ``replace``), a table name that is not a
+        safe name, or one of the keys ``seed``, ``wheel_models``, ``kind_tables``.
+    """
+    if entry.table in _OWN_KEYS + ("kind_tables",) or not re.fullmatch(NAME_PATTERN, entry.table):
+        raise ValueError(f"source table {entry.table!r}: not a free key of [sources] (a safe name other than "
+                         f"{', '.join(_OWN_KEYS + ('kind_tables',))})")
+    if SOURCE_TABLES.get(entry.table) == entry:
+        return entry  # the same entry again (the model's registry confirms a built-in table)
+    if not replace:
+        if entry.table in SOURCE_TABLES:
+            raise ValueError(f"source table {entry.table!r} is already registered (kind {SOURCE_TABLES[entry.table].kind!r})")
+        if any(e.kind == entry.kind for e in SOURCE_TABLES.values()):
+            raise ValueError(f"source kind {entry.kind!r} is already registered")
+    SOURCE_TABLES[entry.table] = entry
+    return entry
+
+
+def unregister_source_table(table: str) -> None:
+    """Remove a sub-table from :data:`SOURCE_TABLES` (a kind registered for a while, e.g. by a test).
+
+    Parameters
+    ----------
+    table : the sub-table's key; an unknown key is ignored.
+    """
+    SOURCE_TABLES.pop(table, None)
+
+
+def _and(words: list[str]) -> str:
+    return ", ".join(words[:-1]) + " and " + words[-1] if len(words) > 1 else "".join(words)
+
+
 class SourcesConfig(Table):
-    """The ``[sources]`` table: wheel models, wheels, harmonic and broadband sources."""
+    """The ``[sources]`` table: ``seed``, the wheel models and one sub-table per registered kind.
+
+    The kinds' sub-tables (:data:`SOURCE_TABLES`: ``wheels``, ``harmonic``, ``broadband`` and any
+    kind registered since) are validated by their own table classes, each error located at
+    ``<table>.<name>.<key>`` as a field's is; :attr:`kind_tables` holds them (table -> name ->
+    validated table), :meth:`table` reads one.
+    """
 
     seed: int = _f(0, ASSUMPTION, "-", "seed of the phases drawn for the wheel harmonics without phases_deg",
                    ge=0, le=2 ** 32 - 1)
     wheel_models: dict[str, WheelModelConfig] = Field(default_factory=dict)
-    wheels: dict[str, WheelConfig] = Field(default_factory=dict)
-    harmonic: dict[str, HarmonicSourceConfig] = Field(default_factory=dict)
-    broadband: dict[str, BroadbandSourceConfig] = Field(default_factory=dict)
+    kind_tables: dict[str, dict[str, Any]] = Field(default_factory=dict)
+
+    @model_serializer(mode="wrap")
+    def _file_form(self, handler):
+        # dumped as the file gives it: each kind's sub-table under its own key (model_dump -> model_validate)
+        out = handler(self)
+        tables = out.pop("kind_tables", {})
+        return {**out, **{t: v for t, v in tables.items() if v}}
+
+    @model_validator(mode="before")
+    @classmethod
+    def _kinds(cls, data: Any) -> Any:
+        from pydantic import TypeAdapter, ValidationError
+
+        if not isinstance(data, dict):
+            return data
+        if "kind_tables" in data:
+            # not a key of the file: the validated sub-tables are built here
+            raise ValidationError.from_exception_data(cls.__name__, [
+                {"type": "extra_forbidden", "loc": ("kind_tables",), "input": data["kind_tables"]}])
+        rest = {k: v for k, v in data.items() if k not in SOURCE_TABLES}
+        tables: dict[str, dict[str, Any]] = {}
+        errors: list = []
+        for table, entry in SOURCE_TABLES.items():
+            raw = data.get(table, {})
+            try:
+                tables[table] = dict(TypeAdapter(dict[str, entry.config]).validate_python(raw))
+            except ValidationError as exc:
+                errors += [{"type": e["type"], "loc": (table, *e["loc"]), "input": e["input"],
+                            **({"ctx": e["ctx"]} if "ctx" in e else {})} for e in exc.errors()]
+        if errors:
+            raise ValidationError.from_exception_data(cls.__name__, errors)
+        return {**rest, "kind_tables": tables}
 
     @model_validator(mode="after")
     def _refs(self):
@@ -311,22 +421,47 @@ class SourcesConfig(Table):
                 raise ValueError(f"wheels.{name}.model = {w.model!r}: no such [sources.wheel_models] table "
                                  f"(known: {known})")
         names = list(self.names)
-        for kind in ("wheel_models", "wheels", "harmonic", "broadband"):
-            for name in getattr(self, kind):
+        for kind in ("wheel_models", *SOURCE_TABLES):
+            for name in (self.wheel_models if kind == "wheel_models" else self.table(kind)):
                 if not re.fullmatch(NAME_PATTERN, name):
                     # names become signal, variable and report names (as appendage names do)
                     raise ValueError(f"{kind}.{name!r}: a source name holds only {NAME_CHARACTERS}")
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
-            raise ValueError(f"source names must be unique across wheels, harmonic and broadband: {', '.join(dup)}")
+            raise ValueError(f"source names must be unique across {_and(list(SOURCE_TABLES))}: {', '.join(dup)}")
         if "sadm" in names:
             raise ValueError("'sadm' names the drive mechanisms' source: give another name")
         return self
 
+    def table(self, table: str) -> dict[str, Any]:
+        """The validated sources of the sub-table ``table`` (name -> table), empty when the file has none."""
+        return self.kind_tables.get(table, {})
+
+    @property
+    def wheels(self) -> dict[str, WheelConfig]:
+        """``[sources.wheels]``: name -> :class:`WheelConfig`."""
+        return self.table("wheels")
+
+    @property
+    def harmonic(self) -> dict[str, HarmonicSourceConfig]:
+        """``[sources.harmonic]``: name -> :class:`HarmonicSourceConfig`."""
+        return self.table("harmonic")
+
+    @property
+    def broadband(self) -> dict[str, BroadbandSourceConfig]:
+        """``[sources.broadband]``: name -> :class:`BroadbandSourceConfig`."""
+        return self.table("broadband")
+
     @property
     def names(self) -> tuple[str, ...]:
-        """Every declared source (wheels, harmonic, broadband), in that order; empty: no source."""
-        return (*self.wheels, *self.harmonic, *self.broadband)
+        """Every declared source, sub-table by sub-table in :data:`SOURCE_TABLES`' order (wheels, harmonic,
+        broadband, then the kinds registered since); empty: no source."""
+        return tuple(n for table in SOURCE_TABLES for n in self.table(table))
+
+
+register_source_table(SourceTable("wheels", "wheel", WheelConfig))
+register_source_table(SourceTable("harmonic", "harmonic", HarmonicSourceConfig))
+register_source_table(SourceTable("broadband", "broadband", BroadbandSourceConfig))
 
 
 # ----------------------------------------------------------------------------- CSV files

@@ -7,8 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mbs_jitter.config.sources import BroadbandSourceConfig, HarmonicSourceConfig
-from mbs_jitter.sources.model import LineSpectrum, SourceInputError, wrench_direction
+from mbs_jitter.config.sources import BroadbandSourceConfig, HarmonicSourceConfig, SourcesConfig
+from mbs_jitter.sources.model import LineSpectrum, SourceInputError, Spectrum, wrench_direction
+from mbs_jitter.sources.registry import SourceKind, register
 
 __all__ = ["HarmonicSource", "BroadbandSource"]
 
@@ -19,14 +20,14 @@ class HarmonicSource:
 
     Attributes
     ----------
-    name, kind : the source's name; ``"force"`` (N) or ``"torque"`` (N m).
+    name, load : the source's name; ``"force"`` (N) or ``"torque"`` (N m).
     direction, position_m : unit direction and point of application, hub frame (m).
     fundamental_hz, harmonics, amplitudes, phases_rad : the drive frequency (Hz), harmonic numbers,
         amplitudes (N or N m) and phases (rad).
     """
 
     name: str
-    kind: str
+    load: str
     direction: np.ndarray
     position_m: np.ndarray
     fundamental_hz: float
@@ -45,14 +46,16 @@ class HarmonicSource:
         return cls(name, cfg.kind, cfg.unit_direction(), np.asarray(cfg.position_m, float), cfg.fundamental_hz,
                    np.asarray(cfg.harmonics, float), np.asarray(cfg.amplitudes, float), ph, cfg.description)
 
+    kind = "harmonic"
+
     @property
-    def source_kind(self) -> str:
-        """``"harmonic"``."""
-        return "harmonic"
+    def spectrum(self) -> Spectrum:
+        """``"lines"``."""
+        return "lines"
 
     def lines(self, com_m) -> LineSpectrum:
         """The lines ``A_k exp(i phi_k) g`` at ``h_k f_0``, ``g`` the unit wrench at the centre of mass."""
-        g = wrench_direction(self.kind, self.direction, self.position_m, com_m)
+        g = wrench_direction(self.load, self.direction, self.position_m, com_m)
         p = (self.amplitudes * np.exp(1j * self.phases_rad))[:, None] * g[None, :]
         return LineSpectrum(self.harmonics * self.fundamental_hz, p,
                             tuple(f"{self.name} h={h:g}" for h in self.harmonics))
@@ -63,14 +66,14 @@ class HarmonicSource:
         s = np.zeros(t.size)
         for h, a, ph in zip(self.harmonics, self.amplitudes, self.phases_rad):
             s += a * np.sin(2.0 * math.pi * h * self.fundamental_hz * t + ph)
-        return s[:, None] * wrench_direction(self.kind, self.direction, self.position_m, com_m)[None, :]
+        return s[:, None] * wrench_direction(self.load, self.direction, self.position_m, com_m)[None, :]
 
     def assumptions(self) -> tuple[str, ...]:
         """What the source rests on."""
-        unit = "N" if self.kind == "force" else "N m"
+        unit = "N" if self.load == "force" else "N m"
         desc = f" ({self.description})" if self.description else ""
-        return (f"{self.name}{desc}: harmonic {self.kind} along {np.round(self.direction, 6).tolist()}"
-                + (f" at {self.position_m.tolist()} m" if self.kind == "force" else "")
+        return (f"{self.name}{desc}: harmonic {self.load} along {np.round(self.direction, 6).tolist()}"
+                + (f" at {self.position_m.tolist()} m" if self.load == "force" else "")
                 + f", {self.fundamental_hz:g} Hz x {self.harmonics.tolist()}, amplitudes {self.amplitudes.tolist()} {unit}",)
 
 
@@ -85,7 +88,7 @@ class BroadbandSource:
     """
 
     name: str
-    kind: str
+    load: str
     direction: np.ndarray
     position_m: np.ndarray
     freq_hz: np.ndarray
@@ -101,14 +104,21 @@ class BroadbandSource:
         return cls(name, cfg.kind, cfg.unit_direction(), np.asarray(cfg.position_m, float),
                    np.asarray(cfg.freq_hz, float), np.asarray(cfg.psd, float), int(seed), cfg.description)
 
+    kind = "broadband"
+
     @property
-    def source_kind(self) -> str:
-        """``"broadband"``."""
-        return "broadband"
+    def spectrum(self) -> Spectrum:
+        """``"psd"``."""
+        return "psd"
+
+    @property
+    def band_hz(self) -> tuple[float, float]:
+        """``(f_lo, f_hi)``: the PSD table's first and last frequency, Hz (zero outside)."""
+        return float(self.freq_hz[0]), float(self.freq_hz[-1])
 
     def direction_wrench(self, com_m) -> np.ndarray:
         """(6,) the unit wrench at the centre of mass."""
-        return wrench_direction(self.kind, self.direction, self.position_m, com_m)
+        return wrench_direction(self.load, self.direction, self.position_m, com_m)
 
     def psd(self, freq_hz) -> np.ndarray:
         """One-sided PSD at ``freq_hz`` (N^2/Hz or (N m)^2/Hz); zero outside the table."""
@@ -173,8 +183,22 @@ class BroadbandSource:
 
     def assumptions(self) -> tuple[str, ...]:
         """What the source rests on."""
-        unit = "N" if self.kind == "force" else "N m"
+        unit = "N" if self.load == "force" else "N m"
         desc = f" ({self.description})" if self.description else ""
-        return (f"{self.name}{desc}: broadband {self.kind} along {np.round(self.direction, 6).tolist()}, one-sided PSD "
+        return (f"{self.name}{desc}: broadband {self.load} along {np.round(self.direction, 6).tolist()}, one-sided PSD "
                 f"{self.freq_hz[0]:g} .. {self.freq_hz[-1]:g} Hz (log-log), RMS {math.sqrt(self.variance()):.3g} {unit}; "
                 f"time realisations with random phases, seed {self.seed}",)
+
+
+def _build_harmonic(name: str, cfg: HarmonicSourceConfig, sources: SourcesConfig, index: int) -> HarmonicSource:
+    """A source of ``[sources.harmonic]``."""
+    return HarmonicSource.from_config(name, cfg)
+
+
+def _build_broadband(name: str, cfg: BroadbandSourceConfig, sources: SourcesConfig, index: int) -> BroadbandSource:
+    """A source of ``[sources.broadband]``: its realisations seeded with ``seed + 1000 + index``."""
+    return BroadbandSource.from_config(name, cfg, seed=sources.seed + 1000 + index)
+
+
+register(SourceKind("harmonic", "harmonic", HarmonicSourceConfig, _build_harmonic))
+register(SourceKind("broadband", "broadband", BroadbandSourceConfig, _build_broadband))

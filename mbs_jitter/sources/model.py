@@ -7,20 +7,31 @@ from the origin B) gives the torque ``(p - c) x F`` about the centre of mass ``c
 
 Phasor convention: a line of frequency ``f`` and complex amplitude ``P`` (6-vector) is the
 wrench ``Im(P exp(i 2 pi f t))``: ``|P_j|`` is the amplitude of component ``j``.
+
+Every source model implements :class:`Source`; its ``spectrum`` says which of
+:class:`LineSource` (discrete lines, a deterministic time history) or :class:`PsdSource` (a
+one-sided PSD along a fixed wrench, time histories as seeded realisations) it also is. The
+budget (:mod:`mbs_jitter.budget.sources`) reads a source through these members only.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal, Protocol
 
 import numpy as np
 
 from mbs_io import read_only
 from mbs_jitter.errors import InputError
 
-__all__ = ["SourceInputError", "LineSpectrum", "wrench_direction", "WRENCH_NAMES"]
+__all__ = ["SourceInputError", "LineSpectrum", "wrench_direction", "WRENCH_NAMES", "Spectrum", "SPECTRA", "Source",
+           "LineSource", "PsdSource"]
 
 WRENCH_NAMES = ("F_x", "F_y", "F_z", "T_x", "T_y", "T_z")
+
+#: what a source's spectrum is: discrete lines, or a one-sided power spectral density
+Spectrum = Literal["lines", "psd"]
+SPECTRA: tuple[str, ...] = ("lines", "psd")
 
 
 class SourceInputError(InputError):
@@ -117,3 +128,140 @@ class LineSpectrum:
             e = np.exp(2j * np.pi * self.freq_hz[k] * t)
             out += np.imag(e[:, None] * self.phasor[k][None, :])
         return out
+
+
+class Source(Protocol):
+    """A disturbance source on the hub, as the budget reads it.
+
+    Its members are read-only: a frozen dataclass's fields, class attributes or properties
+    all implement them.
+    """
+
+    @property
+    def name(self) -> str:
+        """The source's name in the scenario (a safe name, unique across the ``[sources]`` tables)."""
+        ...
+
+    @property
+    def kind(self) -> str:
+        """Its kind, a key of :data:`mbs_jitter.sources.registry.KINDS` (``"wheel"``, ``"harmonic"``, ...)."""
+        ...
+
+    @property
+    def spectrum(self) -> Spectrum:
+        """``"lines"``: the source is a :class:`LineSource`; ``"psd"``: a :class:`PsdSource`."""
+        ...
+
+    @property
+    def stationary(self) -> bool:
+        """True when its statistics do not change over time (the frequency-domain budget takes these only)."""
+        ...
+
+    def assumptions(self) -> tuple[str, ...]:
+        """What the source's model rests on, in words (one item per statement).
+
+        Returns
+        -------
+        tuple of str
+        """
+        ...
+
+
+class LineSource(Source, Protocol):
+    """A source of discrete lines (``spectrum == "lines"``): its lines and its deterministic time history."""
+
+    def lines(self, com_m) -> LineSpectrum:
+        """The wrench's lines at the centre of mass, while the source is stationary.
+
+        Parameters
+        ----------
+        com_m : (3,) the system's centre of mass in the hub frame, m.
+
+        Returns
+        -------
+        LineSpectrum
+            Frequencies (Hz) and wrench phasors (N, N m) at the centre of mass.
+        """
+        ...
+
+    def wrench_history(self, t_s, com_m) -> np.ndarray:
+        """The wrench at the centre of mass at the instants ``t_s``.
+
+        Parameters
+        ----------
+        t_s : (nt,) instants, s.
+        com_m : (3,) the system's centre of mass in the hub frame, m.
+
+        Returns
+        -------
+        ndarray
+            (nt, 6): ``F_x .. T_z`` in N and N m.
+        """
+        ...
+
+
+class PsdSource(Source, Protocol):
+    """A random source (``spectrum == "psd"``): a scalar one-sided PSD along a fixed unit wrench."""
+
+    @property
+    def band_hz(self) -> tuple[float, float]:
+        """``(f_lo, f_hi)``: the band outside which the PSD is zero, Hz."""
+        ...
+
+    def psd(self, freq_hz) -> np.ndarray:
+        """The one-sided PSD of the scalar amplitude at ``freq_hz``.
+
+        Parameters
+        ----------
+        freq_hz : frequencies, Hz (any shape).
+
+        Returns
+        -------
+        ndarray
+            N^2/Hz or (N m)^2/Hz, the shape of ``freq_hz``; zero outside :attr:`band_hz`.
+        """
+        ...
+
+    def direction_wrench(self, com_m) -> np.ndarray:
+        """The unit wrench at the centre of mass along which the scalar amplitude acts.
+
+        Parameters
+        ----------
+        com_m : (3,) the system's centre of mass in the hub frame, m.
+
+        Returns
+        -------
+        ndarray
+            (6,) per N (a force) or per N m (a torque).
+        """
+        ...
+
+    def realisation_lines(self, dt_s: float, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """The lines of a seeded realisation periodic over ``n dt_s``: ``s(t) = Im(sum_l c_l exp(i 2 pi f_l t))``.
+
+        Parameters
+        ----------
+        dt_s : the step, s.
+        n : the number of samples of the record.
+
+        Returns
+        -------
+        (freq_hz, c) : (nl,) Hz and (nl,) complex amplitudes, N or N m.
+        """
+        ...
+
+    def realisation(self, dt_s: float, n: int, t0_s: float = 0.0) -> np.ndarray:
+        """The samples ``s(t0 + k dt)``, k = 0 .. n - 1, of the lines of :meth:`realisation_lines`.
+
+        Parameters
+        ----------
+        dt_s : the step, s.
+        n : the number of samples.
+        t0_s : the first instant, s.
+
+        Returns
+        -------
+        ndarray
+            (n,) N or N m.
+        """
+        ...

@@ -3,34 +3,27 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Union
 
 import numpy as np
 
-from mbs_jitter.config.sources import SourcesConfig
-from mbs_jitter.sources.generic import BroadbandSource, HarmonicSource
-from mbs_jitter.sources.model import SourceInputError
-from mbs_jitter.sources.wheel import SpeedProfile, Wheel, WheelModel
+import mbs_jitter.sources.generic  # noqa: F401  (registers the harmonic and broadband kinds)
+from mbs_jitter.config.sources import SOURCE_TABLES, SourcesConfig
+from mbs_jitter.sources.model import Source, SourceInputError
+from mbs_jitter.sources.registry import kind_of_table
+from mbs_jitter.sources.wheel import SpeedProfile, Wheel
 
 __all__ = ["Source", "SourceSet", "source_set"]
 
-Source = Union[Wheel, HarmonicSource, BroadbandSource]
-
-
-def _kind(s: Source) -> str:
-    return "wheel" if isinstance(s, Wheel) else s.source_kind
-
-
 @dataclass(frozen=True)
 class SourceSet:
-    """The disturbance sources of a scenario (wheels, harmonic and broadband sources), by name."""
+    """The disturbance sources of a scenario (every registered kind: wheels, harmonic, broadband, ...), by name."""
 
     sources: tuple[Source, ...]
     seed: int = 0
 
     @property
     def names(self) -> tuple[str, ...]:
-        """Source names, in the file's order (wheels, harmonic, broadband)."""
+        """Source names, sub-table by sub-table (wheels, harmonic, broadband, then the kinds registered since)."""
         return tuple(s.name for s in self.sources)
 
     @property
@@ -39,8 +32,8 @@ class SourceSet:
         return tuple(s for s in self.sources if isinstance(s, Wheel))
 
     def kind(self, name: str) -> str:
-        """``"wheel"``, ``"harmonic"`` or ``"broadband"``."""
-        return _kind(self[name])
+        """The kind of the source ``name`` (``"wheel"``, ``"harmonic"``, ``"broadband"`` or a registered one)."""
+        return self[name].kind
 
     def __getitem__(self, name: str) -> Source:
         for s in self.sources:
@@ -109,17 +102,16 @@ def source_set(cfg: SourcesConfig | None) -> SourceSet:
     Returns
     -------
     SourceSet
-        Wheels (phases drawn from ``(seed, index)`` where the model gives none), harmonic and
-        broadband sources (seeds ``seed + 1000 + index``), in the table's order.
+        Every sub-table's sources built by its registered kind
+        (:data:`mbs_jitter.sources.registry.KINDS`), sub-table by sub-table: wheels (phases drawn
+        from ``(seed, index)`` where the model gives none), harmonic and broadband sources (seeds
+        ``seed + 1000 + index``), then the kinds registered since.
     """
     if cfg is None:
         return SourceSet(())
-    models = {n: WheelModel.from_config(n, m) for n, m in cfg.wheel_models.items()}
     out: list[Source] = []
-    for i, (name, w) in enumerate(cfg.wheels.items()):
-        out.append(Wheel.build(name, w, models[w.model], seed=cfg.seed, index=i))
-    for name, h in cfg.harmonic.items():
-        out.append(HarmonicSource.from_config(name, h))
-    for j, (name, b) in enumerate(cfg.broadband.items()):
-        out.append(BroadbandSource.from_config(name, b, seed=cfg.seed + 1000 + j))
+    for table in SOURCE_TABLES:
+        kind = kind_of_table(table)
+        for i, (name, c) in enumerate(cfg.table(table).items()):
+            out.append(kind.build(name, c, cfg, i))
     return SourceSet(tuple(out), cfg.seed)

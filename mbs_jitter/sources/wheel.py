@@ -39,8 +39,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from mbs_jitter.config.limits import RPM_TO_RAD_S
-from mbs_jitter.config.sources import SERIES_KINDS, SpeedProfileConfig, WheelConfig, WheelModelConfig
-from mbs_jitter.sources.model import LineSpectrum, SourceInputError
+from mbs_jitter.config.sources import SERIES_KINDS, SourcesConfig, SpeedProfileConfig, WheelConfig, WheelModelConfig
+from mbs_jitter.sources.model import LineSpectrum, SourceInputError, Spectrum
+from mbs_jitter.sources.registry import SourceKind, register
 
 __all__ = ["SpeedProfile", "Series", "Rocking", "Translation", "WheelModel", "Wheel", "radial_basis",
            "whirl_frequencies_hz"]
@@ -260,6 +261,11 @@ class Wheel:
 
     kind = "wheel"
 
+    @property
+    def spectrum(self) -> Spectrum:
+        """``"lines"``: harmonics of the speed (at a constant speed, :meth:`lines`)."""
+        return "lines"
+
     @classmethod
     def build(cls, name: str, cfg: WheelConfig, model: WheelModel, *, seed: int, index: int,
               speed: SpeedProfile | None = None) -> "Wheel":
@@ -385,3 +391,12 @@ class Wheel:
         out += [f"{self.name}: {a}" for a in m.assumptions]
         out += [f"{self.name}: {s.kind} coefficients: {s.source}" for s in m.series]
         return tuple(out)
+
+
+def _build_wheel(name: str, cfg: WheelConfig, sources: SourcesConfig, index: int) -> Wheel:
+    """A wheel of ``[sources.wheels]``: its model from ``[sources.wheel_models]``, phases from ``(seed, index)``."""
+    return Wheel.build(name, cfg, WheelModel.from_config(cfg.model, sources.wheel_models[cfg.model]),
+                       seed=sources.seed, index=index)
+
+
+register(SourceKind("wheel", "wheels", WheelConfig, _build_wheel))

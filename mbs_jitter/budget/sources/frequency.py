@@ -13,8 +13,8 @@ placement ``p(x) = max_delta |1 - sinc(x/2) e^{i delta}|``, ``|delta| <= min(x/2
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Sequence
+from dataclasses import dataclass, field
+from typing import Sequence, cast
 
 import numpy as np
 
@@ -24,16 +24,18 @@ from mbs_jitter.budget.closed_loop import BudgetInputError, PerAxis, with_gear_i
 from mbs_jitter.budget.sources.response import AXES as _AXES
 from mbs_jitter.budget.sources.response import WrenchResponse
 from mbs_jitter.config.budget import AocsConfig, BudgetConfig
+from mbs_jitter.config.limits import Convention
 from mbs_jitter.config.sadm import SadmConfig
 from mbs_jitter.pointing import FrequencyDomainMetrics, metric_variances_from_lines, metric_variances_from_psd
-from mbs_jitter.sources import BroadbandSource, SourceSet, Wheel
+from mbs_jitter.sources import SourceSet
+from mbs_jitter.sources.model import SPECTRA, LineSource, PsdSource
 from mbs_jitter.spacecraft import Spacecraft
 
 __all__ = ["rpe_peak_factor", "SourceContribution", "FrequencySourceBudget", "frequency_source_budget",
            "sadm_contribution", "FREQUENCY_WEIGHT_CONVENTION"]
 
 #: convention of the exact frequency weights: the RPE's 1 - sinc^2(x/2) (t uniform in the window)
-FREQUENCY_WEIGHT_CONVENTION = "disjoint"
+FREQUENCY_WEIGHT_CONVENTION: Convention = "disjoint"
 
 
 def rpe_peak_factor(omega_rad_s, window_s: float) -> np.ndarray:
@@ -80,11 +82,14 @@ class SourceContribution:
 
     Attributes
     ----------
-    name, kind : the source's name; ``wheel``, ``harmonic`` or ``broadband``.
+    name, kind : the source's name; its kind (``wheel``, ``harmonic``, ``broadband``, a registered one, ``sadm``).
     metrics : its APE/MPE/RPE variances per axis (exact weights, RPE ``1 - sinc^2(x/2)``).
     rpe_peak_bound_rad : per axis, the bound of the ``all`` maximum of its lines (``sum |a_k| p(x_k)``);
-        for a broadband source or the SADMs three times its RPE RMS (Gaussian, 99.73 %).
+        for a random source (a PSD) or the SADMs three times its RPE RMS (Gaussian, 99.73 %).
     line_freq_hz, line_los_rad : its lines at the line of sight: frequencies and (n, 3) attitude amplitudes.
+    random : its bound is three times its RMS (a PSD source, the SADMs), not the sum of its lines' peaks.
+    line_labels : what each line is (source, series, harmonic).
+    line_wrench : (n, 6) amplitudes ``|P_j|`` of each line's wrench at the centre of mass, N and N m.
     """
 
     name: str
@@ -93,6 +98,9 @@ class SourceContribution:
     rpe_peak_bound_rad: PerAxis
     line_freq_hz: np.ndarray
     line_los_rad: np.ndarray
+    random: bool = False
+    line_labels: tuple[str, ...] = ()
+    line_wrench: np.ndarray = field(default_factory=lambda: read_only(np.zeros((0, 6))))
 
     def variance_rad2(self, metric: str) -> PerAxis:
         """Variance of ``metric`` (``APE``, ``MPE``, ``RPE``) per axis, rad^2."""
@@ -105,7 +113,11 @@ class SourceContribution:
                 "ape_variance_rad2": self.variance_rad2("APE").to_dict(),
                 "rpe_variance_rad2": self.variance_rad2("RPE").to_dict(),
                 "ape_rms_rad": self.metrics.ape.rms_exact(), "rpe_rms_rad": self.metrics.rpe.rms_exact(),
-                "rpe_peak_bound_rad": self.rpe_peak_bound_rad.to_dict(), "n_lines": int(self.line_freq_hz.size)}
+                "rpe_peak_bound_rad": self.rpe_peak_bound_rad.to_dict(), "n_lines": int(self.line_freq_hz.size),
+                "lines": {"labels": list(self.line_labels), "freq_hz": self.line_freq_hz.tolist(),
+                          "force_amplitude_N": self.line_wrench[:, :3].tolist(),
+                          "torque_amplitude_N_m": self.line_wrench[:, 3:].tolist(),
+                          "los_amplitude_rad": self.line_los_rad.tolist()}}
 
 
 @dataclass(frozen=True)
@@ -141,6 +153,9 @@ class FrequencySourceBudget:
                 "note": "RMS figures: no frequency weighting gives the maximum over every window ('all'); "
                         "rpe_peak_bound_rad bounds it for the lines (coherent worst case), plus 3 sigma of the broadband and "
                         "SADM parts (treated as random)",
+                "line_wrench": "each contribution's lines: amplitudes |F_x|, |F_y|, |F_z| (N) and |T_x|, |T_y|, |T_z| "
+                               "(N m) of the line's wrench at the system's centre of mass, hub axes (a force's moment "
+                               "about the centre of mass included), and |att_x|, |att_y|, |att_z| (rad) at the line of sight",
                 "contributions": [c.to_dict() for c in self.contributions],
                 "total": {"ape_variance_rad2": self.total_variance_rad2("APE").to_dict(),
                           "rpe_variance_rad2": self.total_variance_rad2("RPE").to_dict(),
@@ -186,7 +201,7 @@ def sadm_contribution(sc: Spacecraft, sadm: SadmConfig, aocs: AocsConfig, budget
     fb = frequency_budget(st, kp, kv, cfg, run.time_s[keep], run.signal("rotor_angle_rad")[keep],
                           window_s=budget.window_s, convention=FREQUENCY_WEIGHT_CONVENTION)
     bound = PerAxis.of({a: 3.0 * v for a, v in fb.metrics.rpe.rms_exact().items()})
-    return SourceContribution("sadm", "sadm", fb.metrics, bound, np.zeros(0), np.zeros((0, 3)))
+    return SourceContribution("sadm", "sadm", fb.metrics, bound, np.zeros(0), np.zeros((0, 3)), random=True)
 
 
 def frequency_source_budget(resp: WrenchResponse, sources: SourceSet, *, window_s: float,
@@ -219,25 +234,30 @@ def frequency_source_budget(resp: WrenchResponse, sources: SourceSet, *, window_
                                "change speed (use the time-domain budget)")
     contribs = []
     all_f, all_p = [], []
-    bb_sources = [s for s in sources.sources if isinstance(s, BroadbandSource)]
-    if bb_sources:
-        f_lo = min(s.freq_hz[0] for s in bb_sources)
-        f_hi = max(s.freq_hz[-1] for s in bb_sources)
+    unknown = [f"{s.name} ({s.spectrum!r})" for s in sources.sources if s.spectrum not in SPECTRA]
+    if unknown:
+        raise BudgetInputError(f"sources {', '.join(unknown)}: a source's spectrum is one of {', '.join(SPECTRA)}")
+    psd_sources = [cast(PsdSource, s) for s in sources.sources if s.spectrum == "psd"]
+    if psd_sources:
+        f_lo = min(s.band_hz[0] for s in psd_sources)
+        f_hi = max(s.band_hz[1] for s in psd_sources)
         grid = _psd_grid(resp, f_lo, f_hi, psd_points)
         H = resp.at(grid)
     total_psd = None
-    for s in sources.sources:
-        kind = "wheel" if isinstance(s, Wheel) else s.source_kind
-        if isinstance(s, BroadbandSource):
+    for src in sources.sources:
+        kind = src.kind
+        if src.spectrum == "psd":
+            s = cast(PsdSource, src)
             g = s.direction_wrench(resp.com_m)
             psd = np.abs(H @ g) ** 2 * s.psd(grid)[:, None]
             m = metric_variances_from_psd(grid, psd, window_s=window_s, convention=FREQUENCY_WEIGHT_CONVENTION,
                                           axes=_AXES)
             total_psd = psd if total_psd is None else total_psd + psd
             bound = PerAxis.of({a: 3.0 * v for a, v in m.rpe.rms_exact().items()})
-            contribs.append(SourceContribution(s.name, kind, m, bound, np.zeros(0), np.zeros((0, 3))))
+            contribs.append(SourceContribution(s.name, kind, m, bound, np.zeros(0), np.zeros((0, 3)), random=True))
             continue
-        lines = s.lines(resp.com_m).merged()
+        ls = cast(LineSource, src)
+        lines = ls.lines(resp.com_m).merged()
         a = np.abs(resp.los(lines))
         if lines.n == 0:
             m = _line_metrics(np.array([1.0]), np.zeros((1, 3)), window_s)
@@ -245,7 +265,8 @@ def frequency_source_budget(resp: WrenchResponse, sources: SourceSet, *, window_
             m = _line_metrics(lines.freq_hz, a, window_s)
         pk = rpe_peak_factor(2 * np.pi * lines.freq_hz, window_s)
         bound = PerAxis.of({ax: float(np.sum(a[:, i] * pk)) for i, ax in enumerate(_AXES)})
-        contribs.append(SourceContribution(s.name, kind, m, bound, read_only(lines.freq_hz), read_only(a)))
+        contribs.append(SourceContribution(ls.name, kind, m, bound, read_only(lines.freq_hz), read_only(a),
+                                           line_labels=lines.labels, line_wrench=read_only(np.abs(lines.phasor))))
         all_f.append(lines.freq_hz)
         all_p.append(a * a)
     parts = []
@@ -266,9 +287,8 @@ def frequency_source_budget(resp: WrenchResponse, sources: SourceSet, *, window_
     contribs += list(extra)
     parts += [c.metrics for c in extra]
     total = _sum_metrics(parts, window_s)
-    random_kinds = ("broadband", "sadm")
-    line_bound = {ax: sum(c.rpe_peak_bound_rad[ax] for c in contribs if c.kind not in random_kinds) for ax in _AXES}
-    bb_var = {ax: sum(c.variance_rad2("RPE")[ax] for c in contribs if c.kind in random_kinds) for ax in _AXES}
+    line_bound = {ax: sum(c.rpe_peak_bound_rad[ax] for c in contribs if not c.random) for ax in _AXES}
+    bb_var = {ax: sum(c.variance_rad2("RPE")[ax] for c in contribs if c.random) for ax in _AXES}
     bound = PerAxis.of({ax: line_bound[ax] + 3.0 * math.sqrt(bb_var[ax]) for ax in _AXES})
     assumptions = tuple(resp.assumptions) + tuple(sources.assumptions()) + (
         "sources independent: their variances add (random relative phases); the lines of one wheel are coherent",

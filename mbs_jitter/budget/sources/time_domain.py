@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
@@ -18,7 +19,8 @@ from mbs_jitter.budget.sources.frequency import FrequencySourceBudget
 from mbs_jitter.budget.sources.response import AXES as _AXES
 from mbs_jitter.budget.sources.response import WrenchResponse
 from mbs_jitter.pointing import pointing_metrics
-from mbs_jitter.sources import BroadbandSource, SourceSet
+from mbs_jitter.sources import SourceSet
+from mbs_jitter.sources.model import LineSource, PsdSource
 
 __all__ = ["disturbance_responses", "TimeCheck", "time_domain_check"]
 
@@ -85,31 +87,40 @@ def disturbance_responses(resp: WrenchResponse, sources: SourceSet, dt_s: float,
     cv = np.ascontiguousarray(resp.cv[:, keep] * weight[None, :])
     t = dt_s * np.arange(n_steps + 1)
     out = {}
-    for s in sources.sources:
+    for src in sources.sources:
         y = np.zeros((n_steps + 1, 3))
-        broadband = isinstance(s, BroadbandSource)
         z = np.zeros(lam_k.size, complex)
         bb = g = None
-        if broadband:
+        ls = cast(LineSource, src)
+        if src.spectrum == "psd":
+            s = cast(PsdSource, src)
             g = s.direction_wrench(resp.com_m)
             bb = s.realisation(dt_s, n_steps, 0.5 * dt_s)  # the mid-step values
             if steady_start:
                 f, c = s.realisation_lines(dt_s, n_steps)
                 vg = vb @ g
                 z = _steady_state(a, f, vg[:, None] * c[None, :], vg[:, None] * np.conj(c)[None, :], dt_s)
-        elif steady_start and s.stationary:
-            lines = s.lines(resp.com_m)
+        elif steady_start and ls.stationary:
+            lines = ls.lines(resp.com_m)
             z = _steady_state(a, lines.freq_hz, vb @ lines.phasor.T, vb @ np.conj(lines.phasor).T, dt_s)
         for k0 in range(0, n_steps, chunk):
             k1 = min(n_steps, k0 + chunk)
-            if bb is not None:
+            if bb is not None and g is not None:
                 w = bb[k0:k1, None] * g[None, :]
             else:
-                w = s.wrench_history(t[k0:k1] + 0.5 * dt_s, resp.com_m)
+                w = ls.wrench_history(t[k0:k1] + 0.5 * dt_s, resp.com_m)
             z = _modal_response(a, vb, cv, np.ascontiguousarray(w), z, y[k0:k1])
         y[n_steps] = np.real(cv @ z)
-        out[s.name] = y
+        out[src.name] = y
     return out
+
+
+def _ratio(a: float, b: float) -> float:
+    return a / b if b != 0.0 else math.nan
+
+
+def _finite(p: PerAxis) -> dict:
+    return {a: (v if math.isfinite(v) else None) for a, v in p.to_dict().items()}
 
 
 @dataclass(frozen=True)
@@ -120,7 +131,7 @@ class TimeCheck:
     ----------
     record_s, settle_s, dt_s : the record after the settling time, the settling time, the step, s.
     ape_rms_time_rad, ape_rms_frequency_rad, rpe_rms_time_rad, rpe_rms_frequency_rad : per axis.
-    ratio_rpe, ratio_ape : frequency / time per axis.
+    ratio_rpe, ratio_ape : frequency / time per axis (NaN on an axis the sources do not move, ``null`` in JSON).
     wall_s : time taken, s.
     """
 
@@ -135,13 +146,13 @@ class TimeCheck:
 
     @property
     def ratio_rpe(self) -> PerAxis:
-        """Frequency-domain / time-domain RMS RPE per axis."""
-        return PerAxis.of({a: self.rpe_rms_frequency_rad[a] / self.rpe_rms_time_rad[a] for a in _AXES})
+        """Frequency-domain / time-domain RMS RPE per axis (NaN where the time domain's is 0)."""
+        return PerAxis.of({a: _ratio(self.rpe_rms_frequency_rad[a], self.rpe_rms_time_rad[a]) for a in _AXES})
 
     @property
     def ratio_ape(self) -> PerAxis:
-        """Frequency-domain / time-domain RMS APE per axis."""
-        return PerAxis.of({a: self.ape_rms_frequency_rad[a] / self.ape_rms_time_rad[a] for a in _AXES})
+        """Frequency-domain / time-domain RMS APE per axis (NaN where the time domain's is 0)."""
+        return PerAxis.of({a: _ratio(self.ape_rms_frequency_rad[a], self.ape_rms_time_rad[a]) for a in _AXES})
 
     def to_dict(self) -> dict:
         """JSON data."""
@@ -150,8 +161,8 @@ class TimeCheck:
                 "ape_rms_frequency_rad": self.ape_rms_frequency_rad.to_dict(),
                 "rpe_rms_time_rad": self.rpe_rms_time_rad.to_dict(),
                 "rpe_rms_frequency_rad": self.rpe_rms_frequency_rad.to_dict(),
-                "ratio_rpe_frequency_to_time": self.ratio_rpe.to_dict(),
-                "ratio_ape_frequency_to_time": self.ratio_ape.to_dict(),
+                "ratio_rpe_frequency_to_time": _finite(self.ratio_rpe),
+                "ratio_ape_frequency_to_time": _finite(self.ratio_ape),
                 "time_domain_convention": "disjoint windows (t uniform in the window: the 1 - sinc^2 weight's)",
                 "wall_s": self.wall_s}
 
