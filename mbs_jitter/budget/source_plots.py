@@ -1,25 +1,19 @@
 """Figures of the sources' budget: RPE against wheel speed, Campbell diagram, per-source contributions.
 
-Each function takes the data objects of :mod:`mbs_jitter.budget.sources` and returns a
-matplotlib figure (matplotlib imported here, lazily); nothing is shown or written.
+Each ``plot_*`` function takes the data objects of :mod:`mbs_jitter.budget.sources` and returns a
+matplotlib figure built without pyplot (:func:`mbs_jitter.plotting.new_figure`: no global state,
+no window); nothing is shown. :func:`write_report` writes the figures of a ``sources`` result.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_speed_sweep", "plot_campbell", "plot_contributions"]
+__all__ = ["plot_speed_sweep", "plot_campbell", "plot_contributions", "write_report", "FIGURES"]
 
 _NRAD = 1e9
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+#: the files of :func:`write_report`: the speed sweep, the Campbell diagram (with wheels), the contributions
+FIGURES = ("wheels_speed_sweep.png", "wheels_campbell.png", "sources_contributions.png")
 
 
 def plot_speed_sweep(sweep, title: str = ""):
@@ -34,8 +28,9 @@ def plot_speed_sweep(sweep, title: str = ""):
     -------
     matplotlib.figure.Figure
     """
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(8.0, 4.2))
+    from mbs_jitter.plotting import new_figure
+
+    fig, ax = new_figure(figsize=(8.0, 4.2))
     sp = np.asarray(sweep.speeds_rpm)
     for i, a in enumerate("xyz"):
         if a not in sweep.los_axes:
@@ -62,7 +57,6 @@ def plot_speed_sweep(sweep, title: str = ""):
                  fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, loc="lower right")
-    fig.tight_layout()
     return fig
 
 
@@ -82,10 +76,11 @@ def plot_campbell(sweep, f_max_hz: float | None = None, title: str = ""):
     -------
     matplotlib.figure.Figure
     """
-    plt = _plt()
     from matplotlib.colors import LogNorm
 
-    fig, ax = plt.subplots(figsize=(8.0, 5.0))
+    from mbs_jitter.plotting import new_figure
+
+    fig, ax = new_figure(figsize=(8.0, 5.0))
     sp = np.asarray(sweep.speeds_rpm)
     f = np.asarray(sweep.line_freq_hz)
     a = np.asarray(sweep.line_los_rpe_rad) * _NRAD
@@ -114,7 +109,6 @@ def plot_campbell(sweep, f_max_hz: float | None = None, title: str = ""):
                  fontsize=9)
     if sweep.wheel_modes_hz:
         ax.legend(fontsize=7, loc="upper left")
-    fig.tight_layout()
     return fig
 
 
@@ -130,8 +124,11 @@ def plot_contributions(budget, title: str = ""):
     -------
     matplotlib.figure.Figure
     """
-    plt = _plt()
-    fig, axes = plt.subplots(1, 2, figsize=(9.0, 4.0))
+    from mbs_jitter.plotting import new_figure
+
+    fig, _ = new_figure(figsize=(9.0, 4.0))
+    fig.clear()
+    axes = fig.subplots(1, 2)
     x = np.arange(3)
     for ax, metric in zip(axes, ("RPE", "APE")):
         bottom = np.zeros(3)
@@ -148,5 +145,36 @@ def plot_contributions(budget, title: str = ""):
         ax.grid(True, axis="y", alpha=0.3)
     axes[0].legend(fontsize=7)
     fig.suptitle(title or "Per-source contributions, frequency domain (RPE weight 1 - sinc^2)", fontsize=9)
-    fig.tight_layout()
     return fig
+
+
+def write_report(result, out_dir) -> list[str]:
+    """Write the figures of a ``sources`` result into ``out_dir`` (:data:`FIGURES`).
+
+    Parameters
+    ----------
+    result : :class:`mbs_jitter.jobs.sources.SourcesResult`.
+    out_dir : the folder (checked by the caller, e.g. :func:`mbs_io.check_output`).
+
+    Returns
+    -------
+    list of str
+        The files written: the speed sweep and the Campbell diagram when the scenario has wheels,
+        the contributions when there is a frequency-domain budget.
+
+    Raises
+    ------
+    OSError
+        A file that cannot be written.
+    """
+    from pathlib import Path
+
+    from mbs_io import save_figure
+
+    out = Path(out_dir)
+    figs = []
+    if result.sweep is not None:
+        figs += [(FIGURES[0], plot_speed_sweep(result.sweep)), (FIGURES[1], plot_campbell(result.sweep))]
+    if result.budget is not None:
+        figs.append((FIGURES[2], plot_contributions(result.budget)))
+    return [str(save_figure(fig, out / name)) for name, fig in figs]

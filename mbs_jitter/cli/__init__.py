@@ -22,7 +22,7 @@ app = typer.Typer(
 )
 
 from mbs_jitter.cli import (budget, calibrate, campaign, demo, fsm, hifi, lft, model, nastran,  # noqa: E402
-                            sadm, structure, view, wheels)
+                            sadm, sources, structure, view)
 
 # in the order `mbs-jitter --help` lists them: the model, its parts, the drive, the budget and beyond
 app.command("model")(model.command)
@@ -36,7 +36,8 @@ app.command("fsm-identify")(fsm.identify_command)
 app.command("lft")(lft.command)
 app.command("hifi")(hifi.command)
 app.command("campaign")(campaign.command)
-app.command("wheels")(wheels.command)
+app.command("sources")(sources.command)
+app.command("wheels", help=sources.WHEELS_HELP)(sources.command)
 app.command("view")(view.command)
 app.command("demo")(demo.command)
 

@@ -217,7 +217,7 @@ from mbs_jitter.jobs.model import ModelOptions
 from mbs_jitter.jobs.nastran import NastranOptions
 from mbs_jitter.jobs.sadm import SadmOptions
 from mbs_jitter.jobs.view import ViewOptions
-from mbs_jitter.jobs.wheels import WheelsOptions
+from mbs_jitter.jobs.sources import SourcesOptions
 from nastran_io.units import UNIT_PRESETS
 
 bounded("--mu", lambda m: SadmOptions(mu=m), L.MAX_MU, L.MAX_MU + 1, f"{L.MAX_MU:g}]")
@@ -231,7 +231,7 @@ bounded("--skip-s", lambda d: SadmOptions(skip_s=d), L.MAX_SADM_DURATION_S, 2.0 
         f"{L.MAX_SADM_DURATION_S:g}] s")
 for f in L.FIDELITIES:
     check(f"--fidelity {f}", refusal(lambda: SadmOptions(fidelity=f)), None)
-bounded("--sadm-mu", lambda m: WheelsOptions(sadm_mu=m), L.MAX_MU, L.MAX_MU + 1, f"{L.MAX_MU:g}]")
+bounded("--sadm-mu", lambda m: SourcesOptions(sadm_mu=m), L.MAX_MU, L.MAX_MU + 1, f"{L.MAX_MU:g}]")
 bounded("--delays-ms", lambda d: FsmOptions(delays_ms=(d,)), L.MAX_FSM_DELAY_MS, L.MAX_FSM_DELAY_MS + 1.0,
         f"{L.MAX_FSM_DELAY_MS:g}] ms")
 bounded("--frame-rate-hz", lambda f: FsmOptions(frame_rate_hz=f), L.MAX_FSM_FRAME_RATE_HZ,

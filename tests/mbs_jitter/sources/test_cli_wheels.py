@@ -90,10 +90,10 @@ def test_bad_options(scenario, args, text):
     assert text in r.output
 
 
-def test_scenario_without_wheels():
+def test_scenario_without_sources():
     r = runner.invoke(app, ["wheels", str(EXAMPLES / "direct_entry.toml")])
     assert r.exit_code == 2
-    assert "no [sources.wheels] table" in r.output and len(r.output.strip().splitlines()) == 1
+    assert "no [sources] table" in r.output and len(r.output.strip().splitlines()) == 1
 
 
 def test_ramp_has_no_frequency_budget(tmp_path):

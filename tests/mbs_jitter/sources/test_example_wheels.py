@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from mbs_jitter.jobs.wheels import WheelsOptions, run_wheels
+from mbs_jitter.jobs.sources import SourcesOptions, run_sources
 from mbs_jitter.scenario import load_scenario
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
@@ -14,7 +14,7 @@ EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 
 @pytest.mark.slow
 def test_example_budget_adds_up_and_matches_the_time_domain():
-    r = run_wheels(load_scenario(EXAMPLES / "wheels.toml"), WheelsOptions(speeds_rpm=(1000.0, 2000.0)))
+    r = run_sources(load_scenario(EXAMPLES / "wheels.toml"), SourcesOptions(speeds_rpm=(1000.0, 2000.0)))
     b = r.budget
     assert {c.name for c in b.contributions} == {"rw1", "rw2", "rw3", "rw4", "cryocooler", "mechanisms", "sadm"}
     for metric in ("APE", "RPE"):

@@ -1,14 +1,16 @@
-"""The ``wheels`` job: the disturbance sources' budget and the wheel-speed sweep.
+"""The ``sources`` job (the command ``sources``, also named ``wheels``): the per-source budget and the wheel-speed sweep.
 
-:func:`run_wheels` takes the scenario's ``[sources]`` table (:mod:`mbs_jitter.config.sources`),
-builds the budget's closed loop (:func:`mbs_jitter.budget.sources.wrench_response`) and gives:
+:func:`run_sources` takes the scenario's ``[sources]`` table (:mod:`mbs_jitter.config.sources`),
+any kind of source (wheels, harmonic, broadband, a registered kind), builds the budget's closed
+loop (:func:`mbs_jitter.budget.sources.wrench_response`) and gives:
 
 - the frequency-domain budget per source at the wheels' speeds of the file (APE and RPE
-  variances per axis, which add up to the total's), when every source is stationary;
+  variances per axis, which add up to the total's; each line's wrench), when every source is
+  stationary;
 - the time-domain check of that budget: the sources simulated together through the same loop,
   RMS APE and RPE against the frequency domain;
-- the speed sweep: every wheel at each speed, the line-of-sight RPE and the Campbell data,
-  the speeds whose bound of the RPE maximum exceeds the requirement.
+- when the scenario has wheels, the speed sweep: every wheel at each speed, the line-of-sight
+  RPE and the Campbell data, the speeds whose bound of the RPE maximum exceeds the requirement.
 
 The hub carries the wheels' angular momentum at their speeds of the file (``sum I_p Omega a``)
 unless the scenario's ``[hub] angular_momentum_N_m_s`` gives one; the sweep keeps that momentum
@@ -26,7 +28,7 @@ import numpy as np
 from mbs_jitter.config.limits import MAX_MU, MIN_MU
 from mbs_jitter.jobs._base import JobResult, OptionError, check_number, jsonable
 
-__all__ = ["WheelsOptions", "WheelsResult", "run_wheels", "DEFAULT_SPEEDS_RPM", "MAX_SPEEDS"]
+__all__ = ["SourcesOptions", "SourcesResult", "run_sources", "DEFAULT_SPEEDS_RPM", "MAX_SPEEDS"]
 
 #: the sweep when no speed is given: 100 to 4000 rpm by 25 rpm (plus the mode crossings)
 DEFAULT_SPEEDS_RPM = tuple(float(v) for v in np.arange(100.0, 4000.0 + 1e-9, 25.0))
@@ -35,8 +37,8 @@ MAX_SPEEDS = 5000
 
 
 @dataclass(frozen=True)
-class WheelsOptions:
-    """Options of :func:`run_wheels`.
+class SourcesOptions:
+    """Options of :func:`run_sources`.
 
     Attributes
     ----------
@@ -77,8 +79,8 @@ class WheelsOptions:
 
 
 @dataclass(frozen=True)
-class WheelsResult(JobResult):
-    """The sources' budget and the wheel-speed sweep of a scenario (SI units; speeds in rpm).
+class SourcesResult(JobResult):
+    """The per-source budget and the wheel-speed sweep of a scenario (SI units; speeds in rpm).
 
     Attributes
     ----------
@@ -87,8 +89,9 @@ class WheelsResult(JobResult):
     angular_momentum_N_m_s : the hub's embedded momentum used (3,), and where it comes from.
     budget : the per-source frequency-domain budget at the file's speeds, or None (a speed ramp).
     time_check : the time-domain check of ``budget``, or None.
-    sweep : the speed sweep.
+    sweep : the speed sweep, or None (no wheel).
     requirements : ``rpe_rad`` and ``ape_rad`` of the scenario's ``[budget]``.
+    los_axes : the line-of-sight axes of the scenario's ``[budget]``.
     wall_s : time taken, s.
     assumptions : what the results rest on.
     """
@@ -102,43 +105,44 @@ class WheelsResult(JobResult):
     requirements: dict
     wall_s: float
     assumptions: tuple[str, ...]
+    los_axes: tuple[str, ...] = ("x", "y")
 
     def rpe_met(self) -> bool | None:
         """Whether the total's bound of the RPE maximum meets the requirement on the line of sight (None without budget)."""
         if self.budget is None:
             return None
-        return all(self.budget.rpe_peak_bound_rad[a] <= self.requirements["rpe_rad"] for a in self.sweep.los_axes)
+        return all(self.budget.rpe_peak_bound_rad[a] <= self.requirements["rpe_rad"] for a in self.los_axes)
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON of ``mbs-jitter wheels --json``."""
+        """The JSON of ``mbs-jitter sources --json`` (and of ``wheels --json``, its other name)."""
         return jsonable({
             "scenario": self.scenario, "sources": self.sources, "angular_momentum_N_m_s": self.angular_momentum_N_m_s,
             "requirements": self.requirements,
             "budget": None if self.budget is None else self.budget.to_dict(),
             "rpe_requirement_met_by_bound": self.rpe_met(),
             "time_check": None if self.time_check is None else self.time_check.to_dict(),
-            "sweep": self.sweep.to_dict(),
+            "sweep": None if self.sweep is None else self.sweep.to_dict(),
             "units": {"angle": "rad", "variance": "rad^2", "speed": "rpm", "frequency": "Hz", "time": "s",
                       "angular_momentum": "N m s"},
             "wall_s": self.wall_s, "assumptions": list(self.assumptions)})
 
 
-def run_wheels(scenario, options: WheelsOptions | None = None) -> WheelsResult:
-    """The sources' budget and the speed sweep of ``scenario``.
+def run_sources(scenario, options: SourcesOptions | None = None) -> SourcesResult:
+    """The per-source budget of ``scenario`` and, when it has wheels, the speed sweep.
 
     Parameters
     ----------
-    scenario : the validated scenario (with a ``[sources]`` table holding at least one wheel).
-    options : the job's options (default :class:`WheelsOptions`).
+    scenario : the validated scenario (with a ``[sources]`` table).
+    options : the job's options (default :class:`SourcesOptions`).
 
     Returns
     -------
-    WheelsResult
+    SourcesResult
 
     Raises
     ------
     mbs_jitter.budget.closed_loop.BudgetInputError
-        No ``[sources]`` table, no wheel to sweep, or an unstable loop.
+        No ``[sources]`` table, no source to budget, or an unstable loop.
     """
     from mbs_jitter.budget.closed_loop import BudgetInputError
     from mbs_jitter.budget.sources import (frequency_source_budget, sadm_contribution, speed_sweep, time_domain_check,
@@ -146,12 +150,12 @@ def run_wheels(scenario, options: WheelsOptions | None = None) -> WheelsResult:
     from mbs_jitter.scenario import build_spacecraft
     from mbs_jitter.sources import source_set
 
-    options = options or WheelsOptions()
+    options = options or SourcesOptions()
     t0 = time.perf_counter()
     cfg = getattr(scenario, "sources", None)
-    if cfg is None or not cfg.wheels:
-        raise BudgetInputError(f"{scenario.source}: no [sources.wheels] table: the wheels command needs at least "
-                               "one wheel (see examples/wheels.toml)")
+    if cfg is None:
+        raise BudgetInputError(f"{scenario.source}: no [sources] table: the sources command budgets the disturbance "
+                               "sources a scenario declares there (wheels, harmonic, broadband; see examples/wheels.toml)")
     sources = source_set(cfg)
     sadm, aocs, bcfg = scenario.tables()
     sc, h, h_note = with_wheel_momentum(scenario, build_spacecraft(scenario), sources)
@@ -171,23 +175,29 @@ def run_wheels(scenario, options: WheelsOptions | None = None) -> WheelsResult:
             check = time_domain_check(resp, sources, budget, window_s=bcfg.window_s, settle_s=options.check_settle_s,
                                       record_s=options.check_record_s, dt_s=bcfg.structure_dt_s)
     speeds = DEFAULT_SPEEDS_RPM if options.speeds_rpm is None else options.speeds_rpm
-    sweep = speed_sweep(resp, sources, speeds, window_s=bcfg.window_s, requirement_rad=bcfg.rpe_requirement_rad,
-                        los_axes=tuple(bcfg.los_axes), crossings=options.crossings)
-    assumptions = list(resp.assumptions) + list(sources.assumptions()) + [
-        f"hub angular momentum {np.round(h, 6).tolist()} N m s: {h_note}; kept over the sweep",
-        sadm_note,
-        "speed sweep: every wheel at the same speed (signs of the file kept), the other sources as in the file "
-        "(the SADM not included)",
-        "speeds to avoid: the bound of the RPE maximum over every window (sum of the lines' peaks) above the "
-        "requirement on a line-of-sight axis",
-    ] + [f"[{t}] table absent: the reference case's values" for t in scenario.absent_tables()]
+    sweep = None
+    if sources.wheels:
+        sweep = speed_sweep(resp, sources, speeds, window_s=bcfg.window_s, requirement_rad=bcfg.rpe_requirement_rad,
+                            los_axes=tuple(bcfg.los_axes), crossings=options.crossings)
+        sweep_notes = [
+            f"hub angular momentum {np.round(h, 6).tolist()} N m s: {h_note}; kept over the sweep",
+            sadm_note,
+            "speed sweep: every wheel at the same speed (signs of the file kept), the other sources as in the file "
+            "(the SADM not included)",
+            "speeds to avoid: the bound of the RPE maximum over every window (sum of the lines' peaks) above the "
+            "requirement on a line-of-sight axis"]
+    else:
+        sweep_notes = [f"hub angular momentum {np.round(h, 6).tolist()} N m s: {h_note}", sadm_note,
+                       "no wheel: no speed sweep"]
+    assumptions = list(resp.assumptions) + list(sources.assumptions()) + sweep_notes + [
+        f"[{t}] table absent: the reference case's values" for t in scenario.absent_tables()]
     if budget is None:
         assumptions.append("no frequency-domain budget at the file's speeds: a wheel's speed is not constant")
-    return WheelsResult(
+    return SourcesResult(
         scenario={"name": scenario.name, "file": scenario.source},
         sources={**{n: sources.kind(n) for n in sources.names}, **({"sadm": "sadm"} if extra else {})},
         angular_momentum_N_m_s={"value": h.tolist(), "from": h_note},
         budget=budget, time_check=check, sweep=sweep,
         requirements={"rpe_rad": bcfg.rpe_requirement_rad, "ape_rad": bcfg.ape_requirement_rad,
                       "window_s": bcfg.window_s},
-        wall_s=time.perf_counter() - t0, assumptions=tuple(assumptions))
+        wall_s=time.perf_counter() - t0, assumptions=tuple(assumptions), los_axes=tuple(bcfg.los_axes))

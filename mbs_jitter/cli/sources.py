@@ -1,4 +1,4 @@
-"""``mbs-jitter wheels [SCENARIO]``: the disturbance sources' budget and the wheel-speed sweep."""
+"""``mbs-jitter sources [SCENARIO]`` (also ``wheels``): the per-source budget and the wheel-speed sweep."""
 
 from __future__ import annotations
 
@@ -9,26 +9,11 @@ import typer
 
 from mbs_jitter.cli._common import fail, load_scenario_or_fail, parse_list, print_json, run_job
 
-__all__ = ["command"]
+__all__ = ["command", "WHEELS_HELP"]
 
-_FIGURES = ("wheels_speed_sweep.png", "wheels_campbell.png", "sources_contributions.png")
-
-
-def _write_figures(result, out_dir: Path) -> list[str]:
-    import matplotlib.pyplot as plt
-
-    from mbs_io import save_figure
-    from mbs_jitter.budget.source_plots import plot_campbell, plot_contributions, plot_speed_sweep
-
-    figs = [(_FIGURES[0], plot_speed_sweep(result.sweep)), (_FIGURES[1], plot_campbell(result.sweep))]
-    if result.budget is not None:
-        figs.append((_FIGURES[2], plot_contributions(result.budget)))
-    out = []
-    for name, fig in figs:
-        out.append(str(save_figure(fig, out_dir / name)))
-        plt.close(fig)
-    return out
-
+#: the help of ``wheels``, the other name of the command
+WHEELS_HELP = ("Another name of the sources command (same options, same output): the budget of the disturbance "
+               "sources per source, and the wheel-speed sweep (RPE against speed, Campbell).")
 
 def _n(x: float) -> str:
     return f"{x * 1e9:9.4g}"
@@ -67,6 +52,12 @@ def _table(r, figures: list[str]) -> str:
                      "frequency / time RMS RPE " + ", ".join(f"{a} {c.ratio_rpe[a]:.4f}" for a in "xyz")
                      + "; APE " + ", ".join(f"{a} {c.ratio_ape[a]:.4f}" for a in "xyz"))
     s = r.sweep
+    if s is None:
+        lines.append("speed sweep: none (the scenario has no wheel)")
+        lines += [f"wrote {f}" for f in figures]
+        lines.append("assumptions:")
+        lines += [f"  {a}" for a in r.assumptions]
+        return "\n".join(lines)
     w = s.worst
     lines.append(f"speed sweep: {len(s.speeds_rpm)} speeds {s.speeds_rpm.min():g} .. {s.speeds_rpm.max():g} rpm; worst "
                  f"{w['speed_rpm']:.1f} rpm, line-of-sight RMS RPE {w['rpe_rms_los_rad'] * 1e9:.4g} nrad "
@@ -91,30 +82,32 @@ def command(
     scenario: Optional[Path] = typer.Argument(
         None, metavar="SCENARIO", help="scenario TOML file with a [sources] table (e.g. examples/wheels.toml)"),
     speeds_rpm: Optional[str] = typer.Option(
-        None, "--speeds-rpm", help="comma-separated wheel speeds of the sweep [rpm] (default 100 to 4000 by 25)"),
+        None, "--speeds-rpm", help="comma-separated wheel speeds of the sweep [rpm] (default 100 to 4000 by 25; with wheels only)"),
     no_crossings: bool = typer.Option(
-        False, "--no-crossings", help="do not add the speeds where a harmonic meets a mode of the loop"),
+        False, "--no-crossings", help="do not add the speeds where a harmonic meets a mode of the loop or of the wheel"),
     no_time_check: bool = typer.Option(False, "--no-time-check", help="skip the time-domain check of the budget"),
     no_sadm: bool = typer.Option(False, "--no-sadm", help="leave the SADMs out of the frequency-domain budget"),
     sadm_mu: Optional[int] = typer.Option(
         None, "--sadm-mu", help="micro-step ratio of the SADMs in the budget (default 16, or the [budget] sweep's finest)"),
     as_json: bool = typer.Option(False, "--json", help="machine-readable output"),
     plot: Optional[Path] = typer.Option(
-        None, "--plot", help="folder for the PNG figures (RPE against speed, Campbell diagram, contributions)"),
+        None, "--plot", help="folder for the PNG figures (contributions; with wheels, RPE against speed and the Campbell diagram)"),
 ) -> None:
-    """Budget of the disturbance sources per source, and the wheel-speed sweep (RPE against speed, Campbell)."""
+    """Budget of the disturbance sources per source (any kind: wheels, cryocoolers, broadband sources), and the
+    wheel-speed sweep (RPE against speed, Campbell) when the scenario has wheels. Also named wheels."""
     from mbs_io import check_output
-    from mbs_jitter.jobs.wheels import WheelsOptions, run_wheels
+    from mbs_jitter.budget.source_plots import write_report
+    from mbs_jitter.jobs.sources import SourcesOptions, run_sources
 
     speeds = parse_list(speeds_rpm, float, "--speeds-rpm")
-    options = run_job(WheelsOptions, speeds_rpm=None if speeds is None else tuple(speeds),
+    options = run_job(SourcesOptions, speeds_rpm=None if speeds is None else tuple(speeds),
                       crossings=not no_crossings, time_check=not no_time_check, sadm=not no_sadm, sadm_mu=sadm_mu)
     if plot is not None:
         run_job(check_output, plot, kind="dir", option="--plot")
     sc = load_scenario_or_fail(scenario)
-    result = run_job(run_wheels, sc, options)
+    result = run_job(run_sources, sc, options)
     try:
-        figures = _write_figures(result, plot) if plot is not None else []
+        figures = write_report(result, plot) if plot is not None else []
     except OSError as exc:
         fail(f"--plot {plot}: cannot write: {exc.strerror or exc}")
     if as_json:
