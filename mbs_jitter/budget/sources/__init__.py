@@ -17,11 +17,12 @@ from mbs_jitter.budget.sources.frequency import (FREQUENCY_WEIGHT_CONVENTION, Fr
                                                  SourceContribution, frequency_source_budget, rpe_peak_factor,
                                                  sadm_contribution)
 from mbs_jitter.budget.sources.response import WrenchResponse, wrench_response
-from mbs_jitter.budget.sources.sweep import WATCH_FRACTION, SpeedSweep, crossing_speeds_rpm, speed_sweep
+from mbs_jitter.budget.sources.sweep import (WATCH_FRACTION, SpeedSweep, crossing_speeds_rpm, speed_sweep,
+                                             wheel_mode_crossings)
 from mbs_jitter.budget.sources.time_domain import TimeCheck, disturbance_responses, time_domain_check
 
 __all__ = ["WrenchResponse", "wrench_response", "rpe_peak_factor", "SourceContribution", "FrequencySourceBudget",
            "frequency_source_budget", "sadm_contribution", "crossing_speeds_rpm", "disturbance_responses", "TimeCheck",
-           "time_domain_check", "SpeedSweep", "speed_sweep", "WATCH_FRACTION", "FREQUENCY_WEIGHT_CONVENTION",
+           "time_domain_check", "SpeedSweep", "speed_sweep", "wheel_mode_crossings", "WATCH_FRACTION", "FREQUENCY_WEIGHT_CONVENTION",
            "with_wheel_momentum", "SourcesCaseSummary", "SourcesCaseResult", "simulate_case_with_sources",
            "source_selection", "CaseSources", "case_sources"]

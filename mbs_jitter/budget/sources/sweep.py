@@ -4,6 +4,7 @@ against speed and frequency (Campbell / waterfall data)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -16,7 +17,7 @@ from mbs_jitter.config.limits import RPM_TO_RAD_S
 from mbs_jitter.pointing import exact_weight
 from mbs_jitter.sources import LineSpectrum, SourceSet
 
-__all__ = ["SpeedSweep", "speed_sweep", "crossing_speeds_rpm", "WATCH_FRACTION"]
+__all__ = ["SpeedSweep", "speed_sweep", "crossing_speeds_rpm", "wheel_mode_crossings", "WATCH_FRACTION"]
 
 #: a speed is to watch when its bound of the RPE maximum exceeds this fraction of the requirement
 WATCH_FRACTION = 0.5
@@ -42,6 +43,7 @@ class SpeedSweep:
     speeds_to_avoid_rpm : speeds whose bound of the ``all`` maximum exceeds the requirement on a line-of-sight axis.
     speeds_to_watch_rpm : speeds whose bound exceeds :data:`WATCH_FRACTION` of the requirement (margin below 2).
     worst : the speed of the largest line-of-sight RMS RPE, its value and the line that dominates it.
+    wheel_mode_crossings : the speeds added where a harmonic meets a wheel's own mode (:func:`wheel_mode_crossings`).
     """
 
     speeds_rpm: np.ndarray
@@ -59,6 +61,7 @@ class SpeedSweep:
     speeds_to_avoid_rpm: np.ndarray
     speeds_to_watch_rpm: np.ndarray
     worst: dict
+    wheel_mode_crossings: tuple[dict, ...] = ()
 
     def los_index(self) -> list[int]:
         """Column indices of the line-of-sight axes."""
@@ -81,6 +84,7 @@ class SpeedSweep:
                 "worst": dict(self.worst),
                 "modes_hz": self.modes_hz.tolist(),
                 "wheel_modes_hz": {k: np.asarray(v).tolist() for k, v in self.wheel_modes_hz.items()},
+                "wheel_mode_crossings": [dict(c) for c in self.wheel_mode_crossings],
                 "lines": {"labels": list(self.line_labels), "freq_hz": self.line_freq_hz.tolist(),
                           "los_rpe_amplitude_rad": self.line_los_rpe_rad.tolist()}}
 
@@ -103,12 +107,62 @@ def crossing_speeds_rpm(resp: WrenchResponse, sources: SourceSet, lo_rpm: float,
     return np.unique(rpm[(rpm >= lo_rpm) & (rpm <= hi_rpm)])
 
 
+def wheel_mode_crossings(sources: SourceSet, lo_rpm: float, hi_rpm: float) -> tuple[dict, ...]:
+    """Speeds where a wheel harmonic ``h_i Omega`` meets one of the wheel's own modes that filters it, rpm.
+
+    The rocking mode filters the radial torque lines, which whirl forward: the undamped forward
+    whirl ``w`` is a root of ``I_t w^2 - I_p Omega w - k = 0`` (``k = I_t (2 pi f_0)^2``,
+    :func:`mbs_jitter.sources.wheel.whirl_frequencies_hz`), so ``w = h Omega`` where
+    ``Omega^2 = k / (h (I_t h - I_p))`` (a crossing only when ``I_t h > I_p``). The radial and
+    axial translation modes (``f_0``, fixed) filter the radial and axial force lines: ``Omega =
+    2 pi f_0 / h``.
+
+    Parameters
+    ----------
+    sources : the sources (every wheel model once).
+    lo_rpm, hi_rpm : the range kept, rpm.
+
+    Returns
+    -------
+    tuple of dict
+        ``{"speed_rpm", "frequency_hz", "wheel_model", "mode", "series", "h"}`` per crossing in
+        ``[lo_rpm, hi_rpm]``, sorted by speed.
+    """
+    out: list[dict] = []
+    seen = set()
+    for w in sources.wheels:
+        m = w.model
+        if m.name in seen:
+            continue
+        seen.add(m.name)
+        for s in m.series:
+            for h in np.asarray(s.h, float):
+                omega = None
+                if s.kind == "radial_torque" and m.rocking is not None:
+                    it = m.rocking.it_kg_m2
+                    k = it * (2.0 * np.pi * m.rocking.f0_hz) ** 2
+                    if it * h > m.ip_kg_m2:
+                        omega, mode = float(np.sqrt(k / (h * (it * h - m.ip_kg_m2)))), "rocking forward whirl"
+                elif s.kind == "radial_force" and m.radial_translation is not None:
+                    omega, mode = 2.0 * np.pi * m.radial_translation.f0_hz / h, "radial translation"
+                elif s.kind == "axial_force" and m.axial_translation is not None:
+                    omega, mode = 2.0 * np.pi * m.axial_translation.f0_hz / h, "axial translation"
+                if omega is None:
+                    continue
+                rpm = omega / RPM_TO_RAD_S
+                if lo_rpm <= rpm <= hi_rpm:
+                    out.append({"speed_rpm": float(rpm), "frequency_hz": float(h * omega / (2.0 * np.pi)),
+                                "wheel_model": m.name, "mode": mode, "series": s.kind, "h": float(h)})
+    return tuple(sorted(out, key=lambda c: c["speed_rpm"]))
+
+
 def speed_sweep(resp: WrenchResponse, sources: SourceSet, speeds_rpm, *, window_s: float, requirement_rad: float,
                 los_axes: tuple[str, ...] = ("x", "y"), crossings: bool = True) -> SpeedSweep:
     """Every wheel at each of ``speeds_rpm`` (the other sources as they are): RPE against speed, Campbell data.
 
     With ``crossings`` the speeds where a harmonic meets a lightly damped mode of the loop
-    (:func:`crossing_speeds_rpm`, within the sweep's range) are added: the resonances of modes
+    (:func:`crossing_speeds_rpm`) or one of the wheel's own modes that filters it
+    (:func:`wheel_mode_crossings`), within the sweep's range, are added: the resonances of modes
     with ``zeta = 0.005`` are 1 % wide, narrower than a sweep's step.
 
     Parameters
@@ -119,7 +173,7 @@ def speed_sweep(resp: WrenchResponse, sources: SourceSet, speeds_rpm, *, window_
     window_s : the RPE window, s.
     requirement_rad : the RPE requirement, rad.
     los_axes : the line-of-sight axes.
-    crossings : add the mode-crossing speeds.
+    crossings : add the mode-crossing speeds (the loop's and the wheels' own modes).
 
     Returns
     -------
@@ -135,8 +189,12 @@ def speed_sweep(resp: WrenchResponse, sources: SourceSet, speeds_rpm, *, window_
         raise BudgetInputError("the scenario has no wheel ([sources.wheels]): nothing to sweep")
     if sp.size == 0 or np.any(~np.isfinite(sp)) or np.any(sp <= 0.0):
         raise BudgetInputError(f"wheel speeds must be finite and > 0 rpm (got {sp.tolist()})")
+    wheel_crossings: tuple[dict, ...] = ()
     if crossings and sp.size > 1:
-        sp = np.unique(np.concatenate([sp, crossing_speeds_rpm(resp, sources, float(sp.min()), float(sp.max()))]))
+        lo, hi = float(sp.min()), float(sp.max())
+        wheel_crossings = wheel_mode_crossings(sources, lo, hi)
+        sp = np.unique(np.concatenate([sp, crossing_speeds_rpm(resp, sources, lo, hi),
+                                       [c["speed_rpm"] for c in wheel_crossings]]))
     wheel_names = [w.name for w in sources.wheels]
     others = [n for n in sources.names if n not in wheel_names]
     other_var = np.zeros(3)
@@ -144,6 +202,8 @@ def speed_sweep(resp: WrenchResponse, sources: SourceSet, speeds_rpm, *, window_
         ob = frequency_source_budget(resp, sources.select(others), window_s=window_s)
         other_var = np.array([ob.total_variance_rad2("RPE")[a] for a in _AXES])
     li = [_AXES.index(a) for a in los_axes]
+    rpe: Any
+    bnd: Any
     rpe, ape, tot, bnd, lf, la = [], [], [], [], [], []
     labels: tuple[str, ...] = ()
     for v in sp:
@@ -180,4 +240,4 @@ def speed_sweep(resp: WrenchResponse, sources: SourceSet, speeds_rpm, *, window_
             wm[f"{w.model.name}: {k}"] = read_only(f)
     return SpeedSweep(read_only(sp), read_only(rpe), read_only(np.array(ape)), read_only(np.array(tot)), read_only(bnd),
                       read_only(np.array(lf)), read_only(np.array(la)), labels, resp.modes_hz, wm, tuple(los_axes),
-                      float(requirement_rad), read_only(avoid), read_only(watch), worst)
+                      float(requirement_rad), read_only(avoid), read_only(watch), worst, wheel_crossings)
