@@ -86,7 +86,7 @@ def command(
     workers: int = typer.Option(2, "--workers", help="Worker processes."),
     sources: Optional[str] = typer.Option(
         None, "--sources", help="Disturbance sources, comma-separated: sadm, wheels or names of the scenario's "
-        "[sources] (default: every source; the per-case contributions are in --json)."),
+        "[sources] (default: every source; the per-case contributions, each source alone under the deciding convention, which do not add up to the total, are in --json)."),
     as_json: bool = typer.Option(False, "--json", help="Machine-readable output."),
     out: Optional[Path] = typer.Option(None, "--out", help="Report folder (table, figures, results files, summary)."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace a --out folder that holds other files whole "

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields
-from typing import Sequence
+from typing import Sequence, cast
 
 import numpy as np
 
@@ -75,8 +75,23 @@ class SourcesCaseSummary(CaseSummary):
     contributions: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
-        """The row of :class:`~mbs_jitter.budget.closed_loop.CaseSummary` plus ``contributions`` per source."""
-        return {**super().to_dict(), "contributions": self.contributions}
+        """The row of :class:`~mbs_jitter.budget.closed_loop.CaseSummary` plus ``contributions`` per source.
+
+        ``contributions_convention`` names the windows of the contributions' RPE (the case's
+        ``convention``); ``contributions_rpe_rms_sum_of_squares_ratio`` is, per axis, the sum of the
+        contributions' squared RPE RMS over the total's squared: the contributions do not add in
+        variance (overlapping windows, a finite record, lines of different sources at one frequency),
+        so it is not 1 in general.
+        """
+        row = super().to_dict()
+        total = row["rpe_rms_rad"]
+        ratio = {a: (sum(c["rpe_rms_rad"][a] ** 2 for c in self.contributions.values()) / total[a] ** 2
+                     if total[a] > 0.0 else None) for a in total}
+        return {**row, "contributions": self.contributions, "contributions_convention": self.convention,
+                "contributions_add_in_variance": False, "contributions_rpe_rms_sum_of_squares_ratio": ratio,
+                "contributions_note": "each source alone on the case's record: APE and RPE maxima and RMS per axis "
+                                      "under contributions_convention; they do not add up to the total's (the "
+                                      "frequency-domain shares of the sources command do, in variance)"}
 
 
 @dataclass(frozen=True)
@@ -188,7 +203,7 @@ def simulate_case_with_sources(scenario, sadm: SadmConfig, aocs: AocsConfig, bud
     # the wheels spin whether or not their disturbance is selected: the momentum of every wheel
     sc, h, h_note = with_wheel_momentum(scenario, build_spacecraft(scenario), sources.every)
     step = float(budget.structure_dt_s if structure_dt_s is None else structure_dt_s)
-    budget = budget.with_updates(structure_dt_s=step)
+    budget = cast(BudgetConfig, budget.with_updates(structure_dt_s=step))
     assumptions: dict = {}
     if sources.sadm:
         case = simulate_case(sc, sadm, aocs, budget, mu=mu, n_red=n_red, progress=progress, stop=stop)

@@ -58,6 +58,19 @@ def test_sources_alone(scenario):
     np.testing.assert_allclose(case.outputs[:, :3], case.att_rad[::k][: case.outputs.shape[0]], rtol=1e-12)
     row = case.summary().to_dict()
     assert row["contributions"]["cryo"]["rpe_max_rad"]["y"] > 0.0 and "rpe_max_rad_by_convention" in row
+    # the contributions are each source alone under the case's convention; they do not add in variance, and the
+    # ratio reported is the sum of their squared RPE RMS over the total's, recomputed here from the histories
+    from mbs_jitter.pointing import pointing_metrics
+
+    assert row["contributions_convention"] == budget.convention == row["convention"]
+    assert row["contributions_add_in_variance"] is False
+    settle = min(budget.settle_s, max(0.0, case.t_s[-1] - budget.window_s))
+    alone = {n: pointing_metrics(case.t_s, ys[n], window_s=budget.window_s, settle_s=settle,
+                                 convention=budget.convention, axes=("x", "y", "z")).rpe.rms_rad() for n in ys}
+    for a in "xyz":
+        s = sum(alone[n][a] ** 2 for n in ys)
+        assert row["contributions_rpe_rms_sum_of_squares_ratio"][a] == pytest.approx(s / row["rpe_rms_rad"][a] ** 2,
+                                                                                    rel=1e-9)
     ds = case_dataset(case)
     assert "contributions" in ds.attrs["summary_json"]
 
