@@ -6,12 +6,16 @@ core        the compiled multi-rate closed loop (numba; numpy and the SADM kerne
 closed_loop the user tier: discretised structure, one case -> :class:`CaseResult` and its row
 study       sweeps over micro-step ratio and reduction (on :mod:`mbs_jitter.parallel`), results files
 frequency   the frequency-domain budget (stationary line spectra), the SADM harmonics
+sources     budgets over every disturbance source (a package: response, frequency, time_domain,
+            sweep, case): per source in the frequency domain, the cases with the SADM, the speed sweep
 calibrate   the search of assumed gearbox values for the paper's findings
+screen      the calibration's frequency-domain screen of the drive's lines
 plots       figures (matplotlib imported lazily)
+source_plots the sources' figures (without pyplot) and their report (``write_report``)
 report      the report folder of a budget result
 
 The ``[aocs]`` and ``[budget]`` tables are :mod:`mbs_jitter.config.budget` (re-exported here);
-the jobs that run all this are :mod:`mbs_jitter.jobs.budget`, ``jobs.calibrate`` and ``jobs.demo``.
+the jobs that run all this are :mod:`mbs_jitter.jobs.budget`, ``jobs.calibrate``, ``jobs.sources`` and ``jobs.demo``.
 """
 
 from mbs_jitter.config.budget import AocsConfig, BudgetConfig
