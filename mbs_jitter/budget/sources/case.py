@@ -14,7 +14,7 @@ from typing import Sequence, cast
 
 import numpy as np
 
-from mbs_jitter.budget.closed_loop import BudgetInputError, CaseResult, CaseSummary, simulate_case
+from mbs_jitter.budget.closed_loop import BudgetInputError, CaseResult, CaseSummary, _input_names, simulate_case
 from mbs_jitter.budget.sources.response import AXES as _AXES
 from mbs_jitter.budget.sources.response import wrench_response
 from mbs_jitter.budget.sources.time_domain import disturbance_responses
@@ -219,8 +219,7 @@ def simulate_case_with_sources(scenario, sadm: SadmConfig, aocs: AocsConfig, bud
         joints = tuple(a.name for a in sc.joints)
         out_names = tuple(sg.ATTITUDE + sg.RATE) + tuple(x for j in joints for x in (sg.joint_angle(j),
                                                                                      sg.joint_rate(j)))
-        in_names = ("T_wheel_x", "T_wheel_y", "T_wheel_z", "T_rotor_x", "T_rotor_y", "T_rotor_z") + tuple(
-            sg.joint_torque(j) for j in joints)
+        in_names = _input_names(joints)  # the SADM case's inputs, named as it names them
         n_store = int(round(budget.store_dt_s / step))
         ns = n // n_store
         outputs, input_means = np.zeros((ns + 1, len(out_names))), np.zeros((ns, len(in_names)))
