@@ -166,3 +166,77 @@ def test_every_built_in_model_implements_the_protocol():
         need = members(LineSource if s.spectrum == "lines" else PsdSource)
         assert all(hasattr(s, n) for n in need), (s.name, sorted(n for n in need if not hasattr(s, n)))
         assert s.kind in KINDS and KINDS[s.kind].build is not None
+
+
+class HissConfig(Table):
+    """``[sources.hiss.<name>]``: a flat one-sided PSD of a torque about an axis, on a band."""
+
+    psd_N2m2_per_hz: float = Field(..., gt=0.0)
+    band_hz: tuple[float, float]
+    axis: tuple[float, float, float] = (1.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Hiss:
+    """A random torque of flat PSD ``S0`` on ``[f1, f2]`` (a cryocooler's broadband residual)."""
+
+    name: str
+    s0: float
+    band_hz: tuple[float, float]
+    axis: np.ndarray
+
+    kind = "hiss"
+    stationary = True
+
+    @property
+    def spectrum(self) -> Spectrum:
+        return "psd"
+
+    def psd(self, freq_hz) -> np.ndarray:
+        f = np.asarray(freq_hz, float)
+        return np.where((f >= self.band_hz[0]) & (f <= self.band_hz[1]), self.s0, 0.0)
+
+    def direction_wrench(self, com_m) -> np.ndarray:
+        return np.concatenate([np.zeros(3), self.axis])
+
+    def realisation_lines(self, dt_s: float, n: int):
+        f = np.fft.rfftfreq(n, dt_s)[1:-1]
+        amp = np.sqrt(2.0 * self.psd(f) / (n * dt_s))
+        ph = np.random.default_rng(5).uniform(0.0, 2.0 * math.pi, f.size)
+        keep = amp > 0.0
+        return f[keep], 1j * amp[keep] * np.exp(1j * ph[keep])
+
+    def realisation(self, dt_s: float, n: int, t0_s: float = 0.0) -> np.ndarray:
+        f, c = self.realisation_lines(dt_s, n)
+        t = t0_s + dt_s * np.arange(n)
+        return np.imag(np.exp(2j * math.pi * t[:, None] * f[None, :]) @ c)
+
+    def assumptions(self) -> tuple[str, ...]:
+        return (f"{self.name}: flat torque PSD {self.s0:g} (N m)^2/Hz on {self.band_hz} Hz",)
+
+
+def test_a_registered_psd_kind_takes_the_psd_path(tmp_path):
+    from scipy.integrate import quad
+
+    register(SourceKind("hiss", "hiss", HissConfig,
+                        lambda n, c, s, i: Hiss(n, c.psd_N2m2_per_hz, tuple(c.band_hz), np.asarray(c.axis, float))))
+    try:
+        s0, f1, f2 = 1e-6, 2.0, 20.0
+        sc = _scenario(tmp_path, f"[sources.hiss.h1]\npsd_N2m2_per_hz = {s0}\nband_hz = [{f1}, {f2}]\n")
+        r = run_sources(sc, SourcesOptions(check_settle_s=0.0, check_record_s=10.0))
+    finally:
+        unregister("hiss")
+    c = r.budget["h1"]
+    assert c.random and c.line_freq_hz.size == 0  # a PSD, not lines: its bound is 3 sigma
+    aocs = sc.tables()[1]
+    w, zeta = aocs.w_des_rad_s, aocs.zeta
+
+    def h2(f):  # |theta / T|^2 of the rigid hub under the PD, about x
+        big_w = 2 * math.pi * f
+        return 1.0 / (4500.0 * abs(w * w - big_w ** 2 + 2j * zeta * w * big_w)) ** 2
+
+    var = quad(lambda f: s0 * h2(f), f1, f2, epsabs=0.0, epsrel=1e-12)[0]
+    assert c.variance_rad2("APE")["x"] == pytest.approx(var, rel=1e-4)
+    assert c.rpe_peak_bound_rad["x"] == pytest.approx(3.0 * c.metrics.rpe.rms_exact()["x"], rel=1e-12)
+    # its seeded record through the loop: the RMS of 10 s within 5 % of the frequency domain's
+    assert r.time_check.ratio_ape["x"] == pytest.approx(1.0, abs=0.05)
