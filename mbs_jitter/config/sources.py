@@ -1,7 +1,10 @@
 """The ``[sources]`` table of a scenario: disturbance sources beside the SADM.
 
-Three kinds, each in its own named sub-table, every value in SI with its unit in the key name
-(speeds in rpm and angles in degrees at this edge only):
+One sub-table per kind of source, registered in :data:`SOURCE_TABLES` (sub-table -> kind -> table
+class; :func:`register_source_table`), every value in SI with its unit in the key name (speeds
+in rpm and angles in degrees at this edge only). The built-in kinds' tables are registered here,
+since a scenario is read before the source models are imported; a kind registered later
+(:func:`mbs_jitter.sources.registry.register`) joins them before its scenario is read:
 
 - ``[sources.wheel_models.<name>]``: a reaction wheel's empirical harmonic model (Masterson,
   Miller and Grogan, J. Sound Vib. 249(3), 2002): the radial force, radial torque and axial
