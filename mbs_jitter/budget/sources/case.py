@@ -14,7 +14,7 @@ from typing import Sequence, cast
 
 import numpy as np
 
-from mbs_jitter.budget.closed_loop import BudgetInputError, CaseResult, CaseSummary, _input_names, simulate_case
+from mbs_jitter.budget.closed_loop import BudgetInputError, CaseResult, CaseSummary, settle_time, simulate_case
 from mbs_jitter.budget.sources.response import AXES as _AXES
 from mbs_jitter.budget.sources.response import wrench_response
 from mbs_jitter.budget.sources.time_domain import disturbance_responses
@@ -217,15 +217,14 @@ def simulate_case_with_sources(scenario, sadm: SadmConfig, aocs: AocsConfig, bud
         t = step * np.arange(n + 1)
         att_sadm = np.zeros((n + 1, 3))
         joints = tuple(a.name for a in sc.joints)
-        out_names = tuple(sg.ATTITUDE + sg.RATE) + tuple(x for j in joints for x in (sg.joint_angle(j),
-                                                                                     sg.joint_rate(j)))
-        in_names = _input_names(joints)  # the SADM case's inputs, named as it names them
+        out_names = tuple(sg.ATTITUDE + sg.RATE) + sg.joint_outputs(joints)
+        in_names = sg.cosim_inputs(joints)  # the SADM case's inputs, named as it names them
         n_store = int(round(budget.store_dt_s / step))
         ns = n // n_store
         outputs, input_means = np.zeros((ns + 1, len(out_names))), np.zeros((ns, len(in_names)))
         assumptions["sadm"] = "not simulated (--sources without sadm): joint, rate and torque records are zero"
         complete = True
-    settle = min(budget.settle_s, max(0.0, t[-1] - budget.window_s))
+    settle = settle_time(budget, float(t[-1]))
     contributions = {}
     if sources.sadm:
         contributions["sadm"] = _figures(t, att_sadm, budget, settle)
