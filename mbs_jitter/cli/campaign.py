@@ -8,7 +8,7 @@ from typing import Optional
 import typer
 
 from mbs_jitter.cli._common import fail, load_scenario_or_fail, print_json, run_job
-from mbs_jitter.config.limits import MAX_CHECK_SAMPLES
+from mbs_jitter.config.limits import MAX_CHECK_SAMPLES, MAX_SAMPLES
 
 __all__ = ["command"]
 
@@ -82,7 +82,7 @@ def command(
     scenario: Optional[Path] = typer.Argument(None, help="Scenario TOML (default: the reference case)."),
     campaign_file: Optional[Path] = typer.Option(
         None, "--campaign", help="TOML file with a [campaign] table (default: the scenario's, else the built-in one)."),
-    samples: Optional[int] = typer.Option(None, "--samples", help="Number of samples (1 .. 100000)."),
+    samples: Optional[int] = typer.Option(None, "--samples", help=f"Number of samples (1 .. {MAX_SAMPLES})."),
     plan: Optional[str] = typer.Option(None, "--plan", help="Sample plan: random, lhs or grid."),
     seed: Optional[int] = typer.Option(None, "--seed", help="Seed of the plan (>= 0)."),
     metric: Optional[str] = typer.Option(

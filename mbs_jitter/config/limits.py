@@ -27,6 +27,7 @@ __all__ = [
     "MAX_CASE_DURATION_S", "MAX_FSM_DELAY_MS", "MAX_FSM_FRAME_RATE_HZ", "MAX_CHECK_SAMPLES",
     "MAX_ANGLE_DEG", "MAX_MODE_FREQUENCY_HZ", "MAX_SOURCE_FREQUENCY_HZ", "MAX_GRID_ID",
     "MAX_LIST_ENTRIES", "MAX_HARMONICS", "MAX_MODES", "MAX_TOML_DEPTH", "MAX_SCENARIO_BYTES", "MAX_CSV_BYTES",
+    "MAX_PSD_POINTS", "MAX_SCHEDULE_ENTRIES", "MAX_SAMPLES",
     "MIN_WINDOW_STEPS", "NAME_PATTERN", "NAME_CHARACTERS",
     "RPM_TO_RAD_S",
 ]
@@ -138,6 +139,18 @@ MIN_WINDOW_STEPS = 2
 MAX_SCENARIO_BYTES = 64 * 1024 ** 2
 #: largest CSV file of a scenario's sources read [bytes]: a table of a few hundred rows is a few kB
 MAX_CSV_BYTES = 64 * 1024 ** 2
+#: most rows of a broadband source's PSD table (``freq_hz`` and ``psd``, typed in or read from its CSV
+#: file) [-]: a measured spectrum on a logarithmic grid has a few hundred to a few thousand points
+#: (1000 points per decade over four decades is 4000); every point is a line of the
+#: frequency-domain budget at every speed of a sweep
+MAX_PSD_POINTS = 10_000
+#: most speed changes of the drive mechanism's ``[sadm] speed_schedule`` [-]: a mission's slews and
+#: speed steps over a record are tens; each entry is a segment of the commanded profile the
+#: simulation looks up at every fine step
+MAX_SCHEDULE_ENTRIES = 1000
+#: most samples of a campaign [-]: the campaign stores one file per sample and its statistics
+#: read every one of them; a larger study is split into campaigns of other seeds
+MAX_SAMPLES = 100_000
 #: what an appendage or joint name may hold: it becomes the name of files and of the model's signals
 NAME_PATTERN = r"[A-Za-z0-9_-]+"
 #: the same, in words, for the messages

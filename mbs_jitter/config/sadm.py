@@ -24,8 +24,8 @@ from pydantic import ConfigDict, ValidationError, field_validator, model_validat
 
 from mbs_jitter.config._table import ASSUMPTION, DERIVED, PAPER, Table, validation_messages
 from mbs_jitter.config._table import field as _f
-from mbs_jitter.config.limits import (FIDELITIES, MAX_MU, MAX_N_RED, MAX_N_WINGS, MAX_SADM_DURATION_S, MIN_MU,
-                                      MIN_N_RED, Fidelity)
+from mbs_jitter.config.limits import (FIDELITIES, MAX_MU, MAX_N_RED, MAX_N_WINGS, MAX_SADM_DURATION_S,
+                                      MAX_SCHEDULE_ENTRIES, MIN_MU, MIN_N_RED, Fidelity)
 from mbs_jitter.errors import InputError
 
 __all__ = ["SadmConfig", "SadmConfigError", "make_config", "FIDELITIES"]
@@ -92,6 +92,7 @@ class SadmConfig(Table):
         "s, deg/s",
         "optional speed changes: ((t_s, omega_sa_deg_s), ...), strictly increasing t_s > 0; "
         "omega_sa_deg_s holds from t = 0 to the first change",
+        max_length=MAX_SCHEDULE_ENTRIES,
     )
     # --- simulation
     mu: int = _f(4, PAPER, "-", "micro-steps per full step (1 = full step; the paper retains 4)", ge=MIN_MU,

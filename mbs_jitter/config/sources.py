@@ -37,8 +37,8 @@ from pydantic import Field, model_validator
 
 from mbs_jitter.config._table import ASSUMPTION, Table
 from mbs_jitter.config._table import field as _f
-from mbs_jitter.config.limits import (MAX_ANGLE_DEG, MAX_CSV_BYTES, MAX_HARMONICS, MAX_SOURCE_FREQUENCY_HZ,
-                                      NAME_CHARACTERS, NAME_PATTERN, RPM_TO_RAD_S)
+from mbs_jitter.config.limits import (MAX_ANGLE_DEG, MAX_CSV_BYTES, MAX_HARMONICS, MAX_PSD_POINTS,
+                                      MAX_SOURCE_FREQUENCY_HZ, NAME_CHARACTERS, NAME_PATTERN, RPM_TO_RAD_S)
 from mbs_jitter.errors import ScenarioError
 
 __all__ = ["HarmonicSeries", "RockingMode", "TranslationMode", "WheelModelConfig", "SpeedProfileConfig",
@@ -280,9 +280,10 @@ class BroadbandSourceConfig(_PointSource):
     """A broadband source: a one-sided PSD ``psd`` [N^2/Hz or (N m)^2/Hz] at ``freq_hz`` (log-log in between)."""
 
     freq_hz: tuple[Annotated[float, Field(gt=0.0, le=MAX_SOURCE_FREQUENCY_HZ, allow_inf_nan=False)], ...] = _f(
-        ..., ASSUMPTION, "Hz", "frequencies of the PSD table (increasing)", min_length=2)
+        ..., ASSUMPTION, "Hz", "frequencies of the PSD table (increasing)", min_length=2, max_length=MAX_PSD_POINTS)
     psd: tuple[Annotated[float, Field(ge=0.0, le=MAX_PSD, allow_inf_nan=False)], ...] = _f(
-        ..., ASSUMPTION, "N^2/Hz or (N m)^2/Hz", "one-sided PSD at each frequency", min_length=2)
+        ..., ASSUMPTION, "N^2/Hz or (N m)^2/Hz", "one-sided PSD at each frequency", min_length=2,
+        max_length=MAX_PSD_POINTS)
 
     @model_validator(mode="after")
     def _table(self):
@@ -401,6 +402,8 @@ def _read_psd_csv(path: Path, where: str) -> dict[str, Any]:
     if not rows or [h.lower() for h in rows[0][1]] != ["freq_hz", "psd"]:
         line = rows[0][0] if rows else 1
         raise ScenarioError(f"{path}:{line}: the header must be 'freq_hz,psd'")
+    if len(rows) - 1 > MAX_PSD_POINTS:
+        raise ScenarioError(f"{path}: {len(rows) - 1} rows: at most {MAX_PSD_POINTS} in a PSD table")
     f, s = [], []
     for line, row in rows[1:]:
         try:

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
 
-from mbs_jitter.config.limits import CAMPAIGN_METRICS, CAMPAIGN_PLANS, MAX_CHECK_SAMPLES
+from mbs_jitter.config.limits import CAMPAIGN_METRICS, CAMPAIGN_PLANS, MAX_CHECK_SAMPLES, MAX_SAMPLES
 from mbs_jitter.jobs._base import JobResult, OptionError, check_choice, check_number
 
 if TYPE_CHECKING:
@@ -25,8 +25,6 @@ if TYPE_CHECKING:
 __all__ = ["CampaignOptions", "CampaignSummary", "SampleRerun", "run_campaign_job", "rerun_sample_job",
            "MAX_SAMPLES", "MAX_WORKERS"]
 
-#: Largest campaign: one file per sample in OUT/samples, and the statistics read every one of them
-MAX_SAMPLES = 100_000
 MAX_WORKERS = 64
 MAX_VERIFY = 100
 # protocol://host:port (host a name, an IPv4 address or a bracketed IPv6 one), e.g. tcp://10.0.0.5:8786

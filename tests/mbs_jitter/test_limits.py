@@ -42,6 +42,7 @@ PERTURBED = {
     "MAX_GRID_ID": 12_345_678, "RPM_TO_RAD_S": 0.2,
     "MAX_LIST_ENTRIES": 50, "MAX_HARMONICS": 150, "MAX_MODES": 1500, "MAX_TOML_DEPTH": 20, "MIN_WINDOW_STEPS": 3,
     "MAX_SCENARIO_BYTES": 32 * 1024 ** 2, "MAX_CSV_BYTES": 16 * 1024 ** 2,
+    "MAX_PSD_POINTS": 5000, "MAX_SCHEDULE_ENTRIES": 500, "MAX_SAMPLES": 50_000,
 }
 
 #: the probe: checks every user of a limit against the module's current values; prints the failures
@@ -319,6 +320,23 @@ with tempfile.TemporaryDirectory() as tmp:
                      'radial_force = { file = "rf.csv", unit = "kg m" }\n')
     check("CSV bytes", f"the {L.MAX_CSV_BYTES} bytes" in (refusal(lambda: scn.load_scenario(table)) or ""), True)
 
+bounded("PSD table points", lambda n: S.BroadbandSourceConfig(
+            kind="torque", direction=(0.0, 1.0, 0.0), freq_hz=tuple(1.0 + 0.1 * i for i in range(n)), psd=(1e-9,) * n),
+        L.MAX_PSD_POINTS, L.MAX_PSD_POINTS + 1, f"at most {L.MAX_PSD_POINTS} item")
+bounded("[sadm] speed_schedule entries", lambda n: SadmConfig(speed_schedule=tuple((1.0 + i, 0.004) for i in range(n))),
+        L.MAX_SCHEDULE_ENTRIES, L.MAX_SCHEDULE_ENTRIES + 1, f"at most {L.MAX_SCHEDULE_ENTRIES} item")
+bounded("--samples", lambda n: CampaignOptions(samples=n), L.MAX_SAMPLES, L.MAX_SAMPLES + 1, f"at most {L.MAX_SAMPLES}")
+
+with tempfile.TemporaryDirectory() as tmp:
+    psd = Path(tmp) / "psd.csv"
+    table = Path(tmp) / "s.toml"
+    table.write_text('name = "w"\n[hub]\nmass_kg = 1.0\ninertia_kg_m2 = [[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]]\n'
+                     '[sources.broadband.b]\nkind = "torque"\ndirection = [0.0, 1.0, 0.0]\nfile = "psd.csv"\n')
+    for n, refused in ((L.MAX_PSD_POINTS, False), (L.MAX_PSD_POINTS + 1, True)):
+        psd.write_text("freq_hz,psd\n" + "".join(f"{1.0 + 0.1 * i!r},1e-9\n" for i in range(n)))
+        message = refusal(lambda: scn.load_scenario(table)) or ""
+        check(f"PSD CSV rows {n}", f"at most {L.MAX_PSD_POINTS} in a PSD table" in message, refused)
+
 # ---------------------------------------------------------------- the command line's help texts
 import inspect
 import mbs_jitter.cli.campaign
@@ -338,7 +356,8 @@ for module, parameter, words in (
         (mbs_jitter.cli.fsm, "frame_rate_hz", f"in (0, {L.MAX_FSM_FRAME_RATE_HZ:g}]"),
         (mbs_jitter.cli.model, "tilt_deg", f"in [{-A:g}, {A:g}]"),
         (mbs_jitter.cli.hifi, "slew_deg", f"in (0, {A:g}]"),
-        (mbs_jitter.cli.campaign, "check_samples", f"(1 .. {L.MAX_CHECK_SAMPLES})")):
+        (mbs_jitter.cli.campaign, "check_samples", f"(1 .. {L.MAX_CHECK_SAMPLES})"),
+        (mbs_jitter.cli.campaign, "samples", f"(1 .. {L.MAX_SAMPLES})")):
     check(f"help of {module.__name__} {parameter}", words in help_of(module, parameter), True)
 
 print(json.dumps(failures))
