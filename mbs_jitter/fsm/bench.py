@@ -19,6 +19,7 @@ import numpy as np
 from scipy.signal import cont2discrete
 
 from mbs_io import atomic_path, read_only
+from mbs_jitter.config.limits import MAX_BENCH_VALUE, MIN_BENCH_STEP_S
 from mbs_jitter.errors import InputError
 from mbs_jitter.fsm._kernel import dlsim_kernel
 from mbs_jitter.fsm.model import FsmParameterError, FsmParameters, check_positive, fsm_state_space
@@ -137,7 +138,9 @@ def read_io_csv(path: str | os.PathLike) -> IoData:
     ------
     CsvFormatError
         Naming the file and the line: missing file, wrong number of columns, a value that is
-        not a finite number, non-increasing or non-uniform time, fewer than 10 rows.
+        not a finite number or beyond ``MAX_BENCH_VALUE`` in magnitude, non-increasing or
+        non-uniform time (or times too large for a double to hold their step), a step below
+        ``MIN_BENCH_STEP_S``, fewer than 10 rows.
     """
     from mbs_io import InputFileError, check_input_file
 
@@ -172,6 +175,10 @@ def read_io_csv(path: str | os.PathLike) -> IoData:
             raise CsvFormatError(f"{p}:{lineno}: value {bad!r} is not a number") from None
         if not all(np.isfinite(vals)):
             raise CsvFormatError(f"{p}:{lineno}: non-finite value in {fields}")
+        if any(abs(v) > MAX_BENCH_VALUE for v in vals):
+            k = next(k for k, v in enumerate(vals) if abs(v) > MAX_BENCH_VALUE)
+            raise CsvFormatError(f"{p}:{lineno}: {_COLUMNS[k]} = {fields[k]} is beyond {MAX_BENCH_VALUE:g} in magnitude "
+                                 "(the fit squares and sums the values, which must stay within a double)")
         rows.append(vals)  # type: ignore[arg-type]
         lines.append(lineno)
     if len(rows) < 10:
@@ -183,15 +190,30 @@ def read_io_csv(path: str | os.PathLike) -> IoData:
         raise CsvFormatError(f"{p}:{lines[i]}: time {float(data[i, 0]):.9g} s does not increase (previous "
                              f"{float(data[i - 1, 0]):.9g} s)")
     mean = float(np.median(dt))
+    if mean < MIN_BENCH_STEP_S:
+        raise CsvFormatError(f"{p}: time step {mean:.9g} s: at least {MIN_BENCH_STEP_S:g} s (a 1 MHz sampler) is "
+                             "read, the time column in seconds")
     off = np.abs(dt - mean) > 1e-6 * mean + 1e-12
     if np.any(off):
         i = int(np.nonzero(off)[0][0]) + 1
+        t_max = float(np.max(np.abs(data[:, 0])))
+        resolution = float(np.spacing(t_max))
+        if 2.0 * resolution > 1e-6 * mean + 1e-12:
+            # the step is uniform as far as a double holds the times: the offset hides it
+            raise CsvFormatError(
+                f"{p}:{lines[i]}: times up to {t_max:.9g} s are held to {resolution:.3g} s in a double, too coarse "
+                f"to check the step {mean:.9g} s to 1e-6 of it; give the time from the first sample (subtract "
+                f"{float(data[0, 0]):.9g} s)")
         raise CsvFormatError(
             f"{p}:{lines[i]}: non-uniform time step {float(dt[i - 1]):.9g} s (the file's step is {mean:.9g} s)"
         )
     # the text holds rounded times: rebuild the uniform grid from the first time and the step
     t = data[0, 0] + mean * np.arange(data.shape[0])
     return IoData(t_s=t, u=data[:, 1], y=data[:, 2], source=str(p))
+
+
+#: the columns of an identification file, for the messages
+_COLUMNS = ("time", "input", "output")
 
 
 def _is_number(s: str) -> bool:

@@ -285,6 +285,8 @@ def srivc(
         raise IdentificationError(f"svf_cutoff_rad_s must be finite and > 0, got {svf_cutoff_rad_s!r}")
     if np.std(uu) == 0:
         raise IdentificationError("the input u is constant: nothing to identify")
+    if np.std(yy) == 0:
+        raise IdentificationError("the output y is constant: nothing to identify (a sensor not connected?)")
     dt_n = dt * w_s
 
     def run(delay: float):

@@ -394,8 +394,11 @@ def run_identify(data: Path, options: IdentifyOptions) -> IdentifyResult:
     from mbs_jitter.fsm.ident import IdentificationError, fsm_parameters_from_estimate, srivc
 
     io = read_io_csv(data)
-    est = srivc(io.t_s, io.u, io.y, options.poles, options.zeros, delay_s=options.delay_s,
-                estimate_delay=options.estimate_delay, intersample=options.intersample)
+    try:
+        est = srivc(io.t_s, io.u, io.y, options.poles, options.zeros, delay_s=options.delay_s,
+                    estimate_delay=options.estimate_delay, intersample=options.intersample)
+    except IdentificationError as exc:   # the data's fault: the message names the file
+        raise IdentificationError(f"{data}: {exc}") from None
     phys: Any = None
     if options.poles == 3 and options.zeros == 0:
         try:

@@ -43,6 +43,7 @@ PERTURBED = {
     "MAX_LIST_ENTRIES": 50, "MAX_HARMONICS": 150, "MAX_MODES": 1500, "MAX_TOML_DEPTH": 20, "MIN_WINDOW_STEPS": 3,
     "MAX_SCENARIO_BYTES": 32 * 1024 ** 2, "MAX_CSV_BYTES": 16 * 1024 ** 2,
     "MAX_PSD_POINTS": 5000, "MAX_SCHEDULE_ENTRIES": 500, "MAX_SAMPLES": 50_000,
+    "MIN_BENCH_STEP_S": 2.0e-6, "MAX_BENCH_VALUE": 1.0e90,
 }
 
 #: the probe: checks every user of a limit against the module's current values; prints the failures
@@ -336,6 +337,19 @@ with tempfile.TemporaryDirectory() as tmp:
         psd.write_text("freq_hz,psd\n" + "".join(f"{1.0 + 0.1 * i!r},1e-9\n" for i in range(n)))
         message = refusal(lambda: scn.load_scenario(table)) or ""
         check(f"PSD CSV rows {n}", f"at most {L.MAX_PSD_POINTS} in a PSD table" in message, refused)
+
+    from mbs_jitter.fsm.bench import read_io_csv
+
+    def bench(step_s, value):
+        data = Path(tmp) / "bench.csv"
+        data.write_text("".join(f"{k * step_s!r},{value if k == 3 else float(k % 2)!r},{float(k % 3)!r}\n"
+                                for k in range(20)))
+        return lambda: read_io_csv(data)
+
+    bounded("bench time step", lambda dt: bench(dt, 1.0)(), L.MIN_BENCH_STEP_S, 0.5 * L.MIN_BENCH_STEP_S,
+            f"at least {L.MIN_BENCH_STEP_S:g} s")
+    bounded("bench value", lambda v: bench(1e-3, v)(), L.MAX_BENCH_VALUE, 2.0 * L.MAX_BENCH_VALUE,
+            f"beyond {L.MAX_BENCH_VALUE:g} in magnitude")
 
 # ---------------------------------------------------------------- the command line's help texts
 import inspect

@@ -108,3 +108,38 @@ def test_a_fifo_or_a_device_is_refused_unread(tmp_path, kind):
     with pytest.raises(CsvFormatError) as info:
         read_io_csv(path)
     assert str(info.value) == f"{path}: cannot be read: {reason}"
+
+
+def test_a_time_step_too_small_to_check_is_refused_naming_the_file(tmp_path):
+    # at a 1e-12 s step the uniformity check's 1e-12 s rounding allowance is the whole step: a
+    # missing sample passed unseen (rows at 0, 1, 2, 4, ... ps read as uniform)
+    lines = [f"{i * 1e-12!r},{float(np.sin(i))!r},{float(np.cos(i))!r}" for i in (0, 1, 2, 4, 5, 6, 7, 8, 9, 10, 11)]
+    p = _write(tmp_path, "\n".join(lines) + "\n")
+    with pytest.raises(CsvFormatError, match=r"time step 1e-12 s: at least 1e-06 s") as err:
+        read_io_csv(p)
+    assert str(err.value).startswith(f"{p}: ")
+
+
+def test_times_with_a_large_offset_are_refused_saying_why(tmp_path):
+    # times from 1e9 s (an epoch in seconds) are held to 1.2e-7 s in a double: their 1 ms step
+    # varies by that much, and the file was refused as non-uniform, which it is not
+    lines = [f"{1e9 + i * 1e-3!r},{float(np.sin(i))!r},{float(np.cos(i))!r}" for i in range(50)]
+    p = _write(tmp_path, "\n".join(lines) + "\n")
+    with pytest.raises(CsvFormatError) as err:
+        read_io_csv(p)
+    message = str(err.value)
+    assert message.startswith(f"{p}:") and "held to 1.19e-07 s in a double" in message
+    assert "subtract 1e+09 s" in message and "non-uniform" not in message
+    # the same file with the time from its first sample is read, at the step of the file
+    lines = [f"{i * 1e-3!r},{float(np.sin(i))!r},{float(np.cos(i))!r}" for i in range(50)]
+    assert read_io_csv(_write(tmp_path, "\n".join(lines) + "\n")).t_s[1] == pytest.approx(1e-3, rel=1e-12)
+
+
+def test_a_value_a_double_cannot_square_is_refused_naming_line_and_column(tmp_path):
+    # 1e300 squared overflows: the fit ended in numpy's LinAlgError, a traceback (exit 1)
+    lines = _rows(12)
+    lines[4] = "0.004000,1e300,0.5"
+    p = _write(tmp_path, "\n".join(lines) + "\n")
+    with pytest.raises(CsvFormatError, match=r"input = 1e300 is beyond 1e\+100 in magnitude") as err:
+        read_io_csv(p)
+    assert str(err.value).startswith(f"{p}:5: ")

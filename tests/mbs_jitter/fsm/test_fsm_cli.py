@@ -265,3 +265,12 @@ def test_budget_camera_keys_are_the_fsm_defaults(tmp_path):
     out = json.loads(res.output)
     assert (out["camera_model"], out["frame_rate_hz"]) == ("sampled", 100.0)
     assert out["exposure_s"] == pytest.approx(0.005, rel=1e-12)
+
+
+def test_fsm_identify_a_constant_output_is_refused_naming_the_file(tmp_path):
+    # a disconnected sensor (y = 0 throughout) was identified: poles at -6e-4 rad/s, "fit: nan %"
+    data = simulate_bench(identified_parameters(), duration_s=0.05, seed=3)
+    path = write_io_csv(tmp_path / "bench.csv", type(data)(t_s=data.t_s, u=data.u, y=0.0 * data.y, source="test"))
+    res = runner.invoke(app, ["fsm-identify", str(path), "--poles", "3", "--zeros", "0"])
+    assert res.exit_code == 2, res.output
+    assert res.output.strip() == f"error: {path}: the output y is constant: nothing to identify (a sensor not connected?)"
