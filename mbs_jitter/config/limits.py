@@ -27,7 +27,8 @@ __all__ = [
     "MAX_CASE_DURATION_S", "MAX_FSM_DELAY_MS", "MAX_FSM_FRAME_RATE_HZ", "MAX_CHECK_SAMPLES",
     "MAX_ANGLE_DEG", "MAX_MODE_FREQUENCY_HZ", "MAX_SOURCE_FREQUENCY_HZ", "MAX_GRID_ID",
     "MAX_LIST_ENTRIES", "MAX_HARMONICS", "MAX_MODES", "MAX_TOML_DEPTH", "MAX_SCENARIO_BYTES", "MAX_CSV_BYTES",
-    "MAX_PSD_POINTS", "MAX_SCHEDULE_ENTRIES", "MAX_SAMPLES", "MIN_BENCH_STEP_S", "MAX_BENCH_VALUE",
+    "MAX_PSD_POINTS", "MAX_SCHEDULE_ENTRIES", "MAX_SAMPLES", "MAX_RESULT_BYTES", "MIN_BENCH_STEP_S",
+    "MAX_BENCH_VALUE",
     "MIN_WINDOW_STEPS", "NAME_PATTERN", "NAME_CHARACTERS",
     "RPM_TO_RAD_S",
 ]
@@ -151,12 +152,18 @@ MAX_SCHEDULE_ENTRIES = 1000
 #: most samples of a campaign [-]: the campaign stores one file per sample and its statistics
 #: read every one of them; a larger study is split into campaigns of other seeds
 MAX_SAMPLES = 100_000
+#: largest result read by the viewer's playback (``view --result``), the sum of its variables
+#: decoded in memory [bytes]: a budget case of the longest record (1e5 s at the 100 Hz output,
+#: 18 variables) is 1.4 GB; a file's variables are sized before any is read, so a small
+#: compressed file cannot unpack to more than the memory holds
+MAX_RESULT_BYTES = 4 * 1024 ** 3
 #: smallest time step of identification data (``fsm-identify``) [s]: a 1 MHz sampler, ten times
 #: the fastest mirror benches; below it the file's uniformity check (to 1e-6 of the step, and
 #: 1e-12 s for the rounding of the written times) can no longer tell a missing sample
 MIN_BENCH_STEP_S = 1.0e-6
-#: largest magnitude of a value of identification data (time, input, output), in the file's
-#: units [-]: the fit squares and sums the values, which must stay within a double (1.8e308)
+#: largest magnitude of a value of identification data (time, input, output) or of a result's
+#: variable played back, in the file's units [-]: the fit and the playback square and sum the
+#: values, which must stay within a double (1.8e308)
 MAX_BENCH_VALUE = 1.0e100
 #: what an appendage or joint name may hold: it becomes the name of files and of the model's signals
 NAME_PATTERN = r"[A-Za-z0-9_-]+"

@@ -38,6 +38,7 @@ import re
 
 import numpy as np
 
+from mbs_jitter.config.limits import MAX_BENCH_VALUE, MAX_RESULT_BYTES
 from mbs_jitter.kinematics import axis_angle_matrix
 from mbs_jitter.spacecraft import Spacecraft
 from mbs_jitter.viewer.geometry import DEFAULT_MAX_TRIANGLES, ViewerError, displacement_colours
@@ -74,8 +75,13 @@ def read_result(path):
     try:
         # times as written: a "seconds since <date>" axis stays numbers with its units, so it is
         # refused below instead of being decoded to dates and played as nanoseconds
+        # sized before anything is read: no index either (an index coordinate is read at opening)
+        with xr.open_dataset(path, decode_times=False, decode_timedelta=False, create_default_indexes=False) as lazy:
+            _check_size(path, lazy)
         with xr.open_dataset(path, decode_times=False, decode_timedelta=False) as ds:
             ds = ds.load()
+    except ViewerError:
+        raise
     except (OSError, ValueError) as exc:
         raise ViewerError(f"{path}: cannot read the result: {exc}") from None
     # the project's own result files carry what they rest on and every variable's units (mbs_io.write_netcdf)
@@ -87,6 +93,17 @@ def read_result(path):
         raise ViewerError(f"{path}: not a result file of mbs-jitter (variables without units: "
                           f"{', '.join(no_units[:8])})")
     return ds
+
+
+def _check_size(path, ds) -> None:
+    """Refuse a result whose variables, decoded, exceed :data:`MAX_RESULT_BYTES`, before reading
+    any (a compressed file of a few kB can hold a variable of many GB)."""
+    sizes = {str(k): int(v.nbytes) for k, v in ds.variables.items()}
+    total = sum(sizes.values())
+    if total > MAX_RESULT_BYTES:
+        big = max(sizes, key=lambda k: sizes[k])
+        raise ViewerError(f"{path}: the result's variables hold {total} bytes decoded (the largest, {big!r}, "
+                          f"{sizes[big]} bytes on {ds[big].dims}): at most {MAX_RESULT_BYTES} bytes are played back")
 
 
 def _units_ok(ds, name: str, want: str) -> None:
@@ -104,6 +121,10 @@ def _series(ds, name: str) -> np.ndarray:
     v = np.asarray(da.values, float)
     if not np.all(np.isfinite(v)):
         raise ViewerError(f"result variable {name!r} has non-finite values")
+    if np.any(np.abs(v) > MAX_BENCH_VALUE):
+        k = int(np.argmax(np.abs(v)))
+        raise ViewerError(f"result variable {name!r} holds {float(v[k]):g} at time index {k}: beyond "
+                          f"{MAX_BENCH_VALUE:g} in magnitude (the scene squares and sums the values)")
     return v
 
 
@@ -119,6 +140,17 @@ def _flatten(ds):
 
 
 def _history(sc: Spacecraft, ds):
+    """The played-back histories of a result; an error names the result's file."""
+    try:
+        return _read_history(sc, ds)
+    except ViewerError as exc:
+        source = ds.encoding.get("source")
+        if source:
+            raise ViewerError(f"{source}: {exc}") from None
+        raise
+
+
+def _read_history(sc: Spacecraft, ds):
     ds = _flatten(ds)
     if "time" not in ds.coords and "time" not in ds:
         raise ViewerError("the result has no 'time' coordinate")

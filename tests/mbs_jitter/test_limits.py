@@ -42,7 +42,7 @@ PERTURBED = {
     "MAX_GRID_ID": 12_345_678, "RPM_TO_RAD_S": 0.2,
     "MAX_LIST_ENTRIES": 50, "MAX_HARMONICS": 150, "MAX_MODES": 1500, "MAX_TOML_DEPTH": 20, "MIN_WINDOW_STEPS": 3,
     "MAX_SCENARIO_BYTES": 32 * 1024 ** 2, "MAX_CSV_BYTES": 16 * 1024 ** 2,
-    "MAX_PSD_POINTS": 5000, "MAX_SCHEDULE_ENTRIES": 500, "MAX_SAMPLES": 50_000,
+    "MAX_PSD_POINTS": 5000, "MAX_SCHEDULE_ENTRIES": 500, "MAX_SAMPLES": 50_000, "MAX_RESULT_BYTES": 2 * 1024 ** 3,
     "MIN_BENCH_STEP_S": 2.0e-6, "MAX_BENCH_VALUE": 1.0e90,
 }
 
@@ -350,6 +350,33 @@ with tempfile.TemporaryDirectory() as tmp:
             f"at least {L.MIN_BENCH_STEP_S:g} s")
     bounded("bench value", lambda v: bench(1e-3, v)(), L.MAX_BENCH_VALUE, 2.0 * L.MAX_BENCH_VALUE,
             f"beyond {L.MAX_BENCH_VALUE:g} in magnitude")
+
+    import numpy as np
+    import xarray as xr
+    from mbs_jitter.viewer.playback import _check_size, _series
+
+    def _probe_size(path):
+        # the check read_result makes before reading anything (a variable at the limit is not loaded here)
+        with xr.open_dataset(path, decode_times=False, create_default_indexes=False) as lazy:
+            _check_size(path, lazy)
+
+    def result_of(n_bytes):
+        """A result whose one variable holds ``n_bytes`` decoded (its time axis declared, not written)."""
+        import h5netcdf
+
+        path = Path(tmp) / f"r{n_bytes}.nc"
+        with h5netcdf.File(path, "w") as f:
+            f.dimensions = {"time": n_bytes // 8}
+            v = f.create_variable("att_x", ("time",), "f8", chunks=(1024,))
+            v.attrs["units"] = "rad"
+            f.attrs["assumptions_json"] = "{}"
+        return path
+
+    bounded("result bytes", lambda n: _probe_size(result_of(n)), L.MAX_RESULT_BYTES, L.MAX_RESULT_BYTES + 8,
+            f"at most {L.MAX_RESULT_BYTES} bytes")
+    ds = xr.Dataset({"att_x": ("time", np.zeros(2), {"units": "rad"})})
+    bounded("result value", lambda v: _series(ds.assign(att_x=("time", np.array([0.0, v]))), "att_x"),
+            L.MAX_BENCH_VALUE, 2.0 * L.MAX_BENCH_VALUE, f"beyond {L.MAX_BENCH_VALUE:g} in magnitude")
 
 # ---------------------------------------------------------------- the command line's help texts
 import inspect

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 import xarray as xr
@@ -159,3 +161,53 @@ def test_stacked_layout_of_the_exudyn_runs():
     ma = next(i for i in a.items if i.path == ("spacecraft", "north_wing", "joint", "body"))
     mb = next(i for i in b.items if i.path == ("spacecraft", "north_wing", "joint", "body"))
     np.testing.assert_allclose(mb.morphs, ma.morphs, rtol=0, atol=1e-15)
+
+
+def _engine():
+    import importlib.util
+
+    return "h5netcdf" if importlib.util.find_spec("h5py") else "netcdf4"
+
+
+def test_a_result_too_large_is_refused_before_being_read(tmp_path, monkeypatch):
+    # a compressed file of a few kB can declare variables of many GB: the file was loaded whole
+    # (its time index is read at opening), and the process ran out of memory. The sizes are
+    # checked before anything is read; the limit is lowered here so that the old reading would
+    # only take 4 MB
+    h5netcdf = pytest.importorskip("h5netcdf")
+    import mbs_jitter.viewer.playback as playback
+
+    monkeypatch.setattr(playback, "MAX_RESULT_BYTES", 1024 ** 2)
+    path = tmp_path / "huge.nc"
+    n = 2 * 1024 ** 2 // 8
+    with h5netcdf.File(path, "w") as f:
+        f.dimensions = {"time": n}
+        for name, units, dtype in (("time", "s", "f4"), ("att_x", "rad", "f8")):
+            v = f.create_variable(name, ("time",), dtype, compression="gzip", chunks=(4096,))
+            v.attrs["units"] = units
+        f.attrs["assumptions_json"] = "{}"
+    assert path.stat().st_size < 100_000
+    with pytest.raises(ViewerError) as err:
+        read_result(path)
+    assert str(err.value) == (f"{path}: the result's variables hold {12 * n} bytes decoded (the largest, 'att_x', "
+                              f"{8 * n} bytes on ('time',)): at most {1024 ** 2} bytes are played back")
+
+
+def test_a_bad_variable_of_a_result_file_names_the_file(tmp_path):
+    # the playback's refusals named the variable but not the file it came from
+    ds = _result(n=11).assign_attrs(assumptions="a test history")
+    strings = ds.assign(att_y=("time", np.array(["a"] * 11, dtype=object), {"units": "rad"}))
+    path = tmp_path / "strings.nc"
+    strings.to_netcdf(path, engine=_engine())
+    with pytest.raises(ViewerError) as err:
+        playback_scene(small_spacecraft(), read_result(path))
+    assert re.fullmatch(rf"{re.escape(str(path))}: result variable 'att_y' holds \S+ values, not numbers", str(err.value))
+
+
+def test_a_value_beyond_a_double_squared_is_refused_naming_variable_and_instant():
+    # an attitude of 1e300 rad overflowed in the scene's rotation: a bare ValueError, exit 1
+    ds = _result(n=11)
+    att = ds.att_x.values.copy()
+    att[5] = 1e300
+    with pytest.raises(ViewerError, match=r"^result variable 'att_x' holds 1e\+300 at time index 5: beyond 1e\+100"):
+        playback_scene(small_spacecraft(), ds.assign(att_x=("time", att, {"units": "rad"})))
