@@ -96,10 +96,10 @@ def command(
         from mbs_jitter.lft.plots import plot_envelope, plot_mu
 
         if plot is not None:
-            save_figure(plot_envelope(report.envelope, title=f"{report.name}: hub torque -> attitude over tilt and uncertainty"), plot)
+            run_job(save_figure, plot_envelope(report.envelope, title=f"{report.name}: hub torque -> attitude over tilt and uncertainty"), plot)
         if mu_plot is not None:
-            save_figure(plot_mu(report.study.mu, title=f"{report.name}: mu of the PD attitude loop "
-                                f"({options.mu_modes} modes per appendage)"), mu_plot)
+            run_job(save_figure, plot_mu(report.study.mu, title=f"{report.name}: mu of the PD attitude loop "
+                                         f"({options.mu_modes} modes per appendage)"), mu_plot)
     d = report.to_dict()
     if as_json:
         print_json(d)

@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from mbs_jitter.cli._common import fail, load_scenario_or_fail, print_json, run_job
+from mbs_jitter.cli._common import load_scenario_or_fail, print_json, run_job
 from mbs_jitter.config.limits import MAX_ANGLE_DEG
 
 __all__ = ["command"]
@@ -58,10 +58,7 @@ def command(
         from mbs_jitter.plotting import plot_singular_values
 
         fig = plot_singular_values(report.singular_values, title=f"{report.name}: hub torque -> attitude (inverse model)")
-        try:
-            save_figure(fig, plot)
-        except OSError as exc:
-            fail(f"--plot {plot}: cannot write: {exc.strerror or exc}")
+        run_job(save_figure, fig, plot)      # a full disk: one line naming the file, exit 2
     if as_json:
         print_json({**report.to_dict(), **({"plot": str(plot)} if plot is not None else {})})
     else:

@@ -93,7 +93,7 @@ def command(
     if report.interrupted_at_s is not None:
         typer.echo(f"interrupted at t = {report.interrupted_at_s:.3f} s: analysing what was computed", err=True)
     try:
-        figures = _write_figures(report.figure_data, plot) if report.figure_data is not None else []
+        figures = run_job(_write_figures, report.figure_data, plot) if report.figure_data is not None else []
     except OSError as exc:
         fail(f"--plot {plot}: cannot write: {exc.strerror or exc}")
     if as_json:

@@ -114,7 +114,7 @@ def command(
     sc = load_scenario_or_fail(scenario)
     result = run_job(run_wheels, sc, options)
     try:
-        figures = _write_figures(result, plot) if plot is not None else []
+        figures = run_job(_write_figures, result, plot) if plot is not None else []
     except OSError as exc:
         fail(f"--plot {plot}: cannot write: {exc.strerror or exc}")
     if as_json:

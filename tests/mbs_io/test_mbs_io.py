@@ -273,3 +273,51 @@ def test_an_input_file_error_keeps_its_reason_apart_and_pickles():
     back = pickle.loads(pickle.dumps(exc))
     assert str(back) == str(exc) == "scenario /dev/zero: is a character device, not a file"
     assert back.reason == exc.reason
+
+
+def run_on_a_small_disk(script: str, disk: Path, size: str = "64k") -> subprocess.CompletedProcess:
+    """``script`` (sh) run with a tmpfs of ``size`` mounted on ``disk``, in a mount namespace of its
+    own (the mount goes with the process however it ends); skips when the machine does not allow it
+    (mounting needs root, and ``unshare``)."""
+    import shlex
+    import shutil
+
+    if shutil.which("unshare") is None:
+        pytest.skip("no 'unshare' command: a small file system cannot be mounted for the full-disk case")
+    disk.mkdir(exist_ok=True)
+    res = subprocess.run(["unshare", "-m", "sh", "-c",
+                          f"mount -t tmpfs -o size={size} tmpfs {shlex.quote(str(disk))} || exit 97\n"
+                          f"echo mounted\n{script}"], capture_output=True, text=True, timeout=300)
+    if not res.stdout.startswith("mounted"):
+        pytest.skip(f"a small tmpfs cannot be mounted here (needs root): {res.stderr.strip()[:200]}")
+    return res
+
+
+def test_a_full_disk_is_one_error_naming_the_file_and_keeps_what_was_there(tmp_path):
+    # a real full file system (ENOSPC, where the file-size limit above gives EFBIG): the error
+    # names the file, the bytes written and what is kept; no partial or temporary file is left
+    disk = tmp_path / "disk"
+    code = ("import os, sys\n"
+            "import numpy as np, xarray as xr\n"
+            "import mbs_io\n"
+            "out = sys.argv[1]\n"
+            "mbs_io.write_text(out + '/old.json', 'previous')\n"
+            "for name, write in (('old.json', lambda p: mbs_io.write_text(p, 'x' * 200000)),\n"
+            "                    ('case.nc', lambda p: mbs_io.write_netcdf(xr.Dataset({'a': ('t', np.random.rand(40000), {'units': 'rad'})}, attrs={'assumptions': 'test'}), p, compress=False))):\n"
+            "    try:\n"
+            "        write(out + '/' + name)\n"
+            "    except mbs_io.OutputWriteError as exc:\n"
+            "        print(exc)\n"
+            "print(sorted(os.listdir(out)), open(out + '/old.json').read())\n")
+    import shlex
+
+    res = run_on_a_small_disk(f"exec {shlex.quote(sys.executable)} -c {shlex.quote(code)} {shlex.quote(str(disk))}",
+                              disk)
+    assert res.returncode == 0, res.stderr
+    lines = res.stdout.strip().splitlines()[1:]
+    assert len(lines) == 3, res.stdout
+    assert lines[0].startswith(f"{disk}/old.json: could not be written (No space left on device, after ")
+    assert lines[0].endswith("the partial file was removed, its previous content is kept")
+    assert lines[1].startswith(f"{disk}/case.nc: could not be written (No space left on device, after ")
+    assert lines[1].endswith("the partial file was removed, it does not exist")
+    assert lines[2] == "['old.json'] previous"

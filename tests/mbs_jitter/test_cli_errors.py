@@ -126,3 +126,29 @@ def test_a_time_domain_window_the_table_refuses_is_an_option_error_before_the_lf
     assert res.exit_code == 2, (res.output, res.exception)
     assert _error_lines(res) == ["error: --settle-s = 100.0: must be below --duration-s less the RPE window, 99.95 s "
                                  "([budget] window_s = 0.1 s)"]
+
+
+def test_a_figure_on_a_full_disk_exits_2_with_one_line_naming_the_file(tmp_path):
+    # "model --plot" onto a full file system ended in the write error's traceback (exit 1): the
+    # figure was written outside the command's error handling
+    import os
+    import shlex
+    import shutil
+
+    if shutil.which("unshare") is None:
+        pytest.skip("no 'unshare' command: a small file system cannot be mounted for the full-disk case")
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    root = Path(__file__).resolve().parents[2]
+    cmd = [sys.executable, "-m", "mbs_jitter", "model", str(root / "examples" / "direct_entry.toml"),
+           "--plot", str(disk / "fig4.png")]
+    res = subprocess.run(["unshare", "-m", "sh", "-c",
+                          f"mount -t tmpfs -o size=16k tmpfs {shlex.quote(str(disk))} || exit 97\n"
+                          f"echo mounted\nexec {shlex.join(cmd)}"], capture_output=True, text=True, timeout=300,
+                         env={**os.environ, "PYTHONPATH": str(root)})
+    if not res.stdout.startswith("mounted"):
+        pytest.skip(f"a small tmpfs cannot be mounted here (needs root): {res.stderr.strip()[:200]}")
+    assert res.returncode == 2, res.stderr
+    assert res.stderr.count("\n") == 1, res.stderr
+    assert res.stderr.startswith(f"error: {disk}/fig4.png: could not be written (No space left on device, after ")
+    assert res.stderr.strip().endswith("the partial file was removed, it does not exist")
