@@ -69,3 +69,36 @@ def test_sigterm_to_budget_keeps_the_finished_cases_and_writes_the_report(tmp_pa
     assert len(report["cases"]) == len(done)
     after = set(os.listdir("/dev/shm")) if os.path.isdir("/dev/shm") else set()
     assert not {n for n in after - before if n.startswith("sem.")}, "semaphores left in /dev/shm"
+
+
+def test_a_run_killed_leaves_no_semaphore_in_dev_shm(tmp_path):
+    # every budget run ended by SIGKILL (or by SIGTERM, or by ``timeout``) was reported to leave
+    # the 12 named semaphores of its worker processes in /dev/shm. The run is killed while its
+    # local cluster of two worker processes is up, in a /dev/shm of its own (a tmpfs in a mount
+    # namespace of its own: other runs of the machine do not count), which must then be empty.
+    import shlex
+    import shutil
+
+    if shutil.which("unshare") is None:
+        pytest.skip("no 'unshare' command: /dev/shm cannot be given to the run alone")
+    code = ("import time\n"
+            "from mbs_jitter.parallel import run_parallel\n"
+            "def wait(x):\n"
+            "    time.sleep(120)\n"
+            "    return x\n"
+            "run_parallel(wait, [1, 2], workers=2)\n")
+    script = (f"mount -t tmpfs -o size=1m tmpfs /dev/shm || exit 97\necho mounted\n"
+              f"{shlex.quote(sys.executable)} -c {shlex.quote(code)} &\nrun=$!\n"
+              # the cluster is up when its workers' semaphores are there
+              "for i in $(seq 240); do [ \"$(ls /dev/shm | grep -c '^sem\\.')\" -ge 2 ] && break; sleep 0.5; done\n"
+              "echo during: $(ls /dev/shm | grep -c '^sem\\.')\n"
+              "kill -KILL $run; wait $run\n"
+              "for i in $(seq 60); do [ -z \"$(ls /dev/shm)\" ] && break; sleep 0.5; done\n"
+              "echo left: $(ls /dev/shm)\n")
+    res = subprocess.run(["unshare", "-m", "sh", "-c", script], capture_output=True, text=True, timeout=300,
+                         env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])})
+    if not res.stdout.startswith("mounted"):
+        pytest.skip(f"a /dev/shm of its own cannot be mounted here (needs root): {res.stderr.strip()[:200]}")
+    lines = res.stdout.strip().splitlines()
+    assert int(lines[1].split()[1]) >= 2, res.stdout + res.stderr       # the cluster was up when killed
+    assert lines[2] == "left:", res.stdout
