@@ -57,14 +57,21 @@ class SurfaceMesh:
 
     Attributes
     ----------
-    name : appendage name.
-    vertices_m : (n, 3) vertex positions, m.
-    triangles : (t, 3) int, vertex indices.
-    edges : (e, 2) int, line elements (vertex indices).
-    shapes : (N, n, 3) translational mode shapes at the vertices, kg^-1/2 (mass-normalised).
-    node_index : (n,) index of each vertex in the original ModeShapes nodes (-1 for a vertex
+    name : str
+        appendage name.
+    vertices_m : ndarray, shape (n, 3)
+        vertex positions, m.
+    triangles : ndarray, shape (t, 3)
+        int, vertex indices.
+    edges : ndarray, shape (e, 2)
+        int, line elements (vertex indices).
+    shapes : ndarray, shape (N, n, 3)
+        translational mode shapes at the vertices, kg^-1/2 (mass-normalised).
+    node_index : ndarray, shape (n,)
+        index of each vertex in the original ModeShapes nodes (-1 for a vertex
         merged by decimation).
-    notes : what was dropped or decimated.
+    notes : tuple of str
+        what was dropped or decimated.
     """
 
     name: str
@@ -100,7 +107,18 @@ class SurfaceMesh:
         return int(self.shapes.shape[0])
 
     def deformation(self, eta) -> np.ndarray:
-        """(n, 3) displacement of the vertices for modal coordinates ``eta`` (N,), m."""
+        """(n, 3) displacement of the vertices for modal coordinates ``eta`` (N,), m.
+
+        Parameters
+        ----------
+        eta : array_like, shape (N,)
+            the modal coordinates.
+
+        Returns
+        -------
+        ndarray, shape (n, 3)
+            the displacement of the vertices, m.
+        """
         eta = np.asarray(eta, float).reshape(-1)
         if eta.shape != (self.n_modes,):
             raise ViewerError(f"mesh {self.name!r}: {eta.size} modal coordinates given for {self.n_modes} modes")
@@ -145,14 +163,18 @@ def surface_from_shapes(name: str, shapes: ModeShapes, max_triangles: int = DEFA
 
     Parameters
     ----------
-    name : appendage name (for the notes and errors).
-    shapes : nodes (n, 3) m in Ra, mode shapes (N, n, 3), triangles and edges.
-    max_triangles : largest number of triangles kept (>= 1); above it the surface is
+    name : str
+        appendage name (for the notes and errors).
+    shapes : ModeShapes
+        nodes (n, 3) m in Ra, mode shapes (N, n, 3), triangles and edges.
+    max_triangles : int, optional
+        largest number of triangles kept (>= 1); above it the surface is
         decimated by vertex clustering (merged vertices take the mean position and shape).
 
     Returns
     -------
-    SurfaceMesh with only the nodes used by a triangle or an edge.
+    SurfaceMesh
+        SurfaceMesh with only the nodes used by a triangle or an edge.
     """
     if not isinstance(shapes, ModeShapes):
         raise ViewerError(f"appendage {name!r}: mode shapes must be a ModeShapes, got {type(shapes).__name__}")
@@ -203,12 +225,14 @@ def displacement_colours(magnitude) -> np.ndarray:
 
     Parameters
     ----------
-    magnitude : (n,) displacement magnitudes, >= 0 (any length unit).
+    magnitude : array_like, shape (n,)
+        displacement magnitudes, >= 0 (any length unit).
 
     Returns
     -------
-    (n, 3) RGB in [0, 1]: blue no displacement, red the largest; all blue when every
-    magnitude is zero.
+    ndarray
+        (n, 3) RGB in [0, 1]: blue no displacement, red the largest; all blue when every
+        magnitude is zero.
     """
     m = np.asarray(magnitude, float).reshape(-1)
     if not np.all(np.isfinite(m)) or np.any(m < 0.0):
@@ -224,9 +248,12 @@ class MeshReport:
 
     Attributes
     ----------
-    drawn : element type -> count of elements drawn.
-    skipped : element type -> count of elements on a grid without a printed eigenvector.
-    not_drawn : card name -> count of cards read but not drawn (lumped masses, rigid elements,
+    drawn : mapping[str, int]
+        element type -> count of elements drawn.
+    skipped : mapping[str, int]
+        element type -> count of elements on a grid without a printed eigenvector.
+    not_drawn : mapping[str, int]
+        card name -> count of cards read but not drawn (lumped masses, rigid elements,
         unsupported cards the deck reader skipped).
     """
 
@@ -239,7 +266,13 @@ class MeshReport:
             object.__setattr__(self, k, MappingProxyType(dict(getattr(self, k))))
 
     def lines(self) -> tuple[str, ...]:
-        """Human-readable statements (empty parts left out)."""
+        """Human-readable statements (empty parts left out).
+
+        Returns
+        -------
+        tuple of str
+            one statement per line.
+        """
         out = []
         if self.drawn:
             out.append("drawn: " + ", ".join(f"{n} {t}" for t, n in sorted(self.drawn.items())))
@@ -257,12 +290,15 @@ def nastran_mesh_report(deck, grid_ids) -> MeshReport:
 
     Parameters
     ----------
-    deck : :class:`nastran_io.BdfModel`.
-    grid_ids : ids of the grids that carry mode shapes.
+    deck : BdfModel
+        the bulk-data deck.
+    grid_ids : array_like of int
+        ids of the grids that carry mode shapes.
 
     Returns
     -------
-    MeshReport of the elements drawn, skipped and not drawn.
+    MeshReport
+        MeshReport of the elements drawn, skipped and not drawn.
     """
     have = {int(g) for g in np.asarray(grid_ids).reshape(-1)}
     drawn: dict[str, int] = {}

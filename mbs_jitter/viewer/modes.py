@@ -33,11 +33,16 @@ class AppendageModes:
 
     Attributes
     ----------
-    name : appendage name.
-    frequencies_hz : (N,) cantilever frequencies, Hz.
-    shapes : mode shapes on the nodes (frame Ra, origin P, SI; mass-normalised), or None.
-    source : where the modes came from.
-    notes : statements about the data (units, what is not drawn).
+    name : str
+        appendage name.
+    frequencies_hz : ndarray, shape (N,)
+        cantilever frequencies, Hz.
+    shapes : ModeShapes or None
+        mode shapes on the nodes (frame Ra, origin P, SI; mass-normalised), or None.
+    source : str
+        where the modes came from.
+    notes : tuple of str
+        statements about the data (units, what is not drawn).
     """
 
     name: str
@@ -59,7 +64,13 @@ class AppendageModes:
         return int(self.frequencies_hz.size)
 
     def table(self) -> list[tuple[int, float]]:
-        """``[(mode number from 1, frequency Hz), ...]``."""
+        """``[(mode number from 1, frequency Hz), ...]``.
+
+        Returns
+        -------
+        list[tuple[int, float]]
+            (mode number from 1, frequency in Hz) of every mode.
+        """
         return [(i + 1, float(f)) for i, f in enumerate(self.frequencies_hz)]
 
 
@@ -68,11 +79,13 @@ def appendage_modes(model: CantileverHybridModel) -> AppendageModes:
 
     Parameters
     ----------
-    model : the appendage's cantilever hybrid model (its ``shapes`` may be None).
+    model : CantileverHybridModel
+        the appendage's cantilever hybrid model (its ``shapes`` may be None).
 
     Returns
     -------
-    AppendageModes with the frequencies ``omega_rad_s / 2 pi`` (Hz) and the model's shapes.
+    AppendageModes
+        AppendageModes with the frequencies ``omega_rad_s / 2 pi`` (Hz) and the model's shapes.
     """
     if not isinstance(model, CantileverHybridModel):
         raise ViewerError(f"expected a CantileverHybridModel, got {type(model).__name__}")
@@ -86,20 +99,27 @@ def nastran_appendage_modes(f06, deck=None, *, interface_grid: int, units, n_mod
 
     Parameters
     ----------
-    f06 : the run's f06 file (with printed eigenvectors).
-    deck : the bulk-data deck (geometry and connectivity); None: the f06's sorted bulk data
+    f06 : str or path-like
+        the run's f06 file (with printed eigenvectors).
+    deck : str or path-like or None, optional
+        the bulk-data deck (geometry and connectivity); None: the f06's sorted bulk data
         echo, when it prints the grids and elements.
-    interface_grid : grid id of the clamped interface P (origin of the frame Ra).
-    units : the run's unit system, a preset name (``"SI"``, ``"mm-t-s"``, ``"in-lbf-s"``...) or
+    interface_grid : int
+        grid id of the clamped interface P (origin of the frame Ra).
+    units : str or NastranUnits
+        the run's unit system, a preset name (``"SI"``, ``"mm-t-s"``, ``"in-lbf-s"``...) or
         :class:`nastran_io.units.NastranUnits`.
-    n_modes, subcase : which modes (default: the leading ones with printed eigenvectors).
-    name : appendage name (default: the f06 file stem).
+    n_modes, subcase : int or None, optional
+        which modes (default: the leading ones with printed eigenvectors).
+    name : str or None, optional
+        appendage name (default: the f06 file stem).
 
     Returns
     -------
-    (AppendageModes in SI units, MeshReport of what of the deck is drawn). The notes say
-    where the geometry came from and whether the run's constraints clamp the interface grid
-    (a ``WARNING:`` note when they do not: the shapes are drawn all the same, relative to P).
+    tuple[AppendageModes, MeshReport]
+        (AppendageModes in SI units, MeshReport of what of the deck is drawn). The notes say
+        where the geometry came from and whether the run's constraints clamp the interface grid
+        (a ``WARNING:`` note when they do not: the shapes are drawn all the same, relative to P).
     """
     from nastran_io import NastranDataError
     from nastran_io.units import NastranUnits
@@ -139,14 +159,20 @@ class CoupledModes:
 
     Attributes
     ----------
-    spacecraft : the model the modes belong to (joints locked when ``joints == "locked"``).
-    frequencies_hz : (n,) ascending, Hz.
-    vectors : (n_coord, n) mass-normalised eigenvectors (columns), units of each coordinate per
+    spacecraft : Spacecraft
+        the model the modes belong to (joints locked when ``joints == "locked"``).
+    frequencies_hz : ndarray, shape (n,)
+        ascending, Hz.
+    vectors : ndarray, shape (n_coord, n)
+        mass-normalised eigenvectors (columns), units of each coordinate per
         kg^1/2 m (translations m, rotations rad, modal coordinates kg^1/2 m).
-    coordinates : names of the hybrid coordinates (``x_tx`` ... ``x_rz``, ``theta_<joint>``,
+    coordinates : tuple of str
+        names of the hybrid coordinates (``x_tx`` ... ``x_rz``, ``theta_<joint>``,
         ``<appendage>_eta<i>``).
-    point_m : (3,) the point O of the hub coordinates (system centre of mass), Rb, m.
-    joints : "locked" or "free".
+    point_m : ndarray, shape (3,)
+        the point O of the hub coordinates (system centre of mass), Rb, m.
+    joints : str
+        "locked" or "free".
     """
 
     spacecraft: Spacecraft
@@ -161,11 +187,28 @@ class CoupledModes:
         return int(self.frequencies_hz.size)
 
     def table(self) -> list[tuple[int, float]]:
-        """``[(mode number from 1, frequency Hz), ...]``."""
+        """``[(mode number from 1, frequency Hz), ...]``.
+
+        Returns
+        -------
+        list[tuple[int, float]]
+            (mode number from 1, frequency in Hz) of every mode.
+        """
         return [(i + 1, float(f)) for i, f in enumerate(self.frequencies_hz)]
 
     def mode(self, k: int) -> dict[str, np.ndarray]:
-        """Coordinates of mode ``k`` (from 1): ``hub`` (6,), ``theta`` {joint: angle}, ``eta`` {appendage: (N,)}."""
+        """Coordinates of mode ``k`` (from 1): ``hub`` (6,), ``theta`` {joint: angle}, ``eta`` {appendage: (N,)}.
+
+        Parameters
+        ----------
+        k : int
+            the mode number, from 1.
+
+        Returns
+        -------
+        dict[str, ndarray]
+            its ``hub``, ``theta`` and ``eta`` coordinates.
+        """
         if not 1 <= k <= self.n_modes:
             raise ViewerError(f"coupled mode {k} outside 1..{self.n_modes}")
         v = self.vectors[:, k - 1]
@@ -182,13 +225,16 @@ def coupled_modes(sc: Spacecraft, joints: Literal["locked", "free"] = "locked") 
 
     Parameters
     ----------
-    sc : the spacecraft at its joint tilts.
-    joints : ``"locked"`` (revolute joints clamped at their tilt) or ``"free"``.
+    sc : Spacecraft
+        the spacecraft at its joint tilts.
+    joints : {'locked', 'free'}, optional
+        ``"locked"`` (revolute joints clamped at their tilt) or ``"free"``.
 
     Returns
     -------
-    CoupledModes, ascending in frequency, each eigenvector signed so that its largest modal
-    coordinate is positive.
+    CoupledModes
+        CoupledModes, ascending in frequency, each eigenvector signed so that its largest modal
+        coordinate is positive.
     """
     if joints not in ("locked", "free"):
         raise ViewerError(f"joints = {joints!r} must be 'locked' or 'free'")

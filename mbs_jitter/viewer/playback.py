@@ -58,11 +58,13 @@ def read_result(path):
 
     Parameters
     ----------
-    path : netCDF / HDF5 file.
+    path : str or Path
+        netCDF / HDF5 file.
 
     Returns
     -------
-    xarray.Dataset (the file is closed).
+    xarray.Dataset
+        the result (the file is closed).
     """
     import xarray as xr
 
@@ -235,18 +237,28 @@ def playback_scene(sc: Spacecraft, ds, *, time_scale: float = 1.0, magnification
 
     Parameters
     ----------
-    sc : the spacecraft the result belongs to (its tilts are the joints' zero).
-    ds : xarray Dataset of the result.
-    time_scale : display seconds per simulated second, > 0.
-    magnification : factor on the deformations, > 0.
-    attitude_magnification : factor on the hub attitude and translation, > 0.
-    max_frames : largest number of animation frames (>= 2).
-    frames, drive_axes, max_triangles : as :func:`mbs_jitter.viewer.scene.spacecraft_scene`.
+    sc : Spacecraft
+        the spacecraft the result belongs to (its tilts are the joints' zero).
+    ds : xarray.Dataset
+        the result.
+    time_scale : float, optional
+        display seconds per simulated second, > 0.
+    magnification : float, optional
+        factor on the deformations, > 0.
+    attitude_magnification : float, optional
+        factor on the hub attitude and translation, > 0.
+    max_frames : int, optional
+        largest number of animation frames (>= 2).
+    frames, drive_axes : bool, optional
+        as :func:`mbs_jitter.viewer.scene.spacecraft_scene`.
+    max_triangles : int, optional
+        as :func:`mbs_jitter.viewer.scene.spacecraft_scene`.
 
     Returns
     -------
-    Scene with the hub, joint and deformation tracks; its notes list the variables played
-    back, the resampling and the share of the deformation the morph targets carry.
+    Scene
+        Scene with the hub, joint and deformation tracks; its notes list the variables played
+        back, the resampling and the share of the deformation the morph targets carry.
     """
     for label, val in (("time_scale", time_scale), ("magnification", magnification),
                        ("attitude_magnification", attitude_magnification)):
