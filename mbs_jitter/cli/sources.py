@@ -107,7 +107,7 @@ def command(
     sc = load_scenario_or_fail(scenario)
     result = run_job(run_sources, sc, options)
     try:
-        figures = write_report(result, plot) if plot is not None else []
+        figures = run_job(write_report, result, plot) if plot is not None else []
     except OSError as exc:
         fail(f"--plot {plot}: cannot write: {exc.strerror or exc}")
     if as_json:
