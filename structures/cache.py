@@ -6,15 +6,18 @@ subfolder. Every entry is one ``.npz`` file written atomically (:func:`mbs_io.wr
 temporary file and rename), so a reader never sees a half-written entry. A corrupt or
 unreadable entry is treated as absent (and rebuilt).
 
-The key of an entry is a hash of its inputs and of the code that builds it: the bytes of
-the source files of :data:`CODE_MODULES` and the versions of numpy, scipy and NGSolve
-(:func:`code_fingerprint`). Any change of an element formulation, a reduction or the stored
-layout therefore gives new keys: nothing is ever read from a model built by other code,
-and there is no version number to remember to bump.
+The key of an entry is a hash of its inputs and of the code that builds it: the syntax
+trees of the source files of :data:`CODE_MODULES` without their docstrings, the Python
+version and the versions of numpy, scipy and NGSolve (:func:`code_fingerprint`). Any change
+of an element formulation, a reduction or the stored layout therefore gives new keys:
+nothing is ever read from a model built by other code, and there is no version number to
+remember to bump. A docstring, a comment or the layout of a line is not code: editing one
+keeps the keys, so it does not rebuild the models (a rebuild is not bitwise reproducible).
 """
 
 from __future__ import annotations
 
+import ast
 import functools
 import hashlib
 import importlib.metadata
@@ -22,6 +25,7 @@ import importlib.util
 import io
 import json
 import os
+import sys
 import zipfile
 from collections.abc import Iterable
 from pathlib import Path
@@ -33,7 +37,7 @@ from mbs_io import OutputPathError, write_bytes
 __all__ = ["CACHE_ENV", "CODE_MODULES", "cache_dir", "cache_key", "code_fingerprint", "load", "store"]
 
 CACHE_ENV = "MBS_JITTER_CACHE_DIR"
-#: the modules whose source builds the cached meshes and models (their bytes are in every key)
+#: the modules whose source builds the cached meshes and models (their code is in every key)
 CODE_MODULES = ("structures.beam", "structures.fem", "structures.solid", "structures.modal", "structures.hybrid",
                 "structures.reference", "structures.cache")
 #: the libraries whose versions are in every key (numerics may change between releases)
@@ -48,7 +52,13 @@ def _version(dist: str) -> str:
 
 
 def code_fingerprint(files: Iterable[str | Path] | None = None, libraries: Iterable[str] = LIBRARIES) -> str:
-    """SHA-256 of the bytes of the code files and of the library versions.
+    """SHA-256 of the code of the source files, of the Python version and of the library versions.
+
+    The code of a file is :func:`ast.dump` of its syntax tree without docstrings
+    (:func:`_code_text`): comments, blank lines, line breaks and docstrings are not in it, so
+    editing them keeps the fingerprint; any change of a statement, a constant or a name changes
+    it. The dump of a tree may change between Python releases (the format of :mod:`ast` is the
+    interpreter's), so the Python version (major.minor) is hashed too.
 
     Parameters
     ----------
@@ -58,16 +68,48 @@ def code_fingerprint(files: Iterable[str | Path] | None = None, libraries: Itera
     Returns
     -------
     str, 64 hex digits.
+
+    Raises
+    ------
+    ValueError
+        A file that does not parse as Python (named, with the line).
     """
     if files is None:
         return _default_fingerprint()
     h = hashlib.sha256()
     for f in files:
-        data = Path(f).read_bytes()
+        data = _code_text(Path(f)).encode()
         h.update(Path(f).name.encode() + b"\0" + len(data).to_bytes(8, "little") + data)
+    h.update(f"python=={sys.version_info.major}.{sys.version_info.minor}\n".encode())
     for lib in libraries:
         h.update(f"{lib}=={_version(lib)}\n".encode())
     return h.hexdigest()
+
+
+def _code_text(path: Path) -> str:
+    """:func:`ast.dump` of the module in ``path`` with every string-literal statement removed.
+
+    A string literal standing alone as a statement does nothing when run; it is the docstring of
+    a module, class or function when it comes first in its body, else an attribute docstring.
+    Removing them all leaves the code. Positions (line, column) are not in the dump.
+
+    A file that does not parse raises (no fallback to its bytes): it cannot be imported, so no
+    model is built from it, and a key on its text would again move with its docstrings.
+    """
+    try:
+        tree = ast.parse(path.read_bytes(), filename=str(path))
+    except (SyntaxError, ValueError) as exc:  # ValueError: null bytes, undecodable text
+        where = f", line {exc.lineno}" if isinstance(exc, SyntaxError) and exc.lineno else ""
+        msg = exc.msg if isinstance(exc, SyntaxError) else str(exc)
+        raise ValueError(f"structures.cache: {path} does not parse as Python ({msg}{where}); the cache key "
+                         "is the code's syntax tree, so every file of the key must be valid Python source") from exc
+    for node in ast.walk(tree):
+        for field in ("body", "orelse", "finalbody"):
+            block = getattr(node, field, None)
+            if isinstance(block, list):
+                block[:] = [s for s in block if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant)
+                                                     and isinstance(s.value.value, str))]
+    return ast.dump(tree)
 
 
 @functools.lru_cache(maxsize=1)

@@ -1,11 +1,14 @@
 """The finite-element cache (structures.cache): keys follow the inputs and the code, atomic entries,
 and a test session that never touches the user's cache."""
 
+import ast
+import hashlib
 import os
 import shutil
 import subprocess
 import sys
 import tempfile
+import types
 from pathlib import Path
 
 import numpy as np
@@ -15,19 +18,93 @@ from mbs_io import file_mode
 from structures import cache
 
 
-def test_a_changed_byte_of_the_code_changes_the_key(tmp_path):
-    src = Path(cache.__file__).parent / "beam.py"
+def _offsets(data: bytes) -> list[int]:
+    """Byte offset of the start of each line (ast positions are 1-based lines, byte columns)."""
+    starts = [0]
+    for line in data.splitlines(keepends=True):
+        starts.append(starts[-1] + len(line))
+    return starts
+
+
+def _replace_nodes(data: bytes, nodes, text_of) -> bytes:
+    """``data`` with the source of each node replaced by ``text_of(node)`` (from the end backwards)."""
+    starts = _offsets(data)
+    spans = sorted(((starts[n.lineno - 1] + n.col_offset, starts[n.end_lineno - 1] + n.end_col_offset, n)
+                    for n in nodes), key=lambda t: t[0], reverse=True)
+    for a, b, n in spans:
+        data = data[:a] + text_of(n).encode() + data[b:]
+    return data
+
+
+def _docstring_nodes(tree):
+    """The string constants that are docstrings of the module, its classes and its functions."""
+    owners = [tree] + [n for n in ast.walk(tree) if isinstance(n, (ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef))]
+    return [o.body[0].value for o in owners if ast.get_docstring(o, clean=False) is not None]
+
+
+@pytest.fixture
+def beam_copy(tmp_path):
+    """A temporary copy of structures/beam.py (the real file is never written)."""
     copy = tmp_path / "beam.py"
-    shutil.copyfile(src, copy)
-    before = cache.code_fingerprint([copy])
-    assert cache.code_fingerprint([copy]) == before  # deterministic
-    data = bytearray(copy.read_bytes())
-    data[len(data) // 2] ^= 0x01  # one bit of one byte
-    copy.write_bytes(bytes(data))
-    after = cache.code_fingerprint([copy])
-    assert after != before
+    shutil.copyfile(Path(cache.__file__).parent / "beam.py", copy)
+    return copy
+
+
+def test_docstring_and_comment_edits_keep_the_key(beam_copy):
+    before = cache.code_fingerprint([beam_copy])
+    assert cache.code_fingerprint([beam_copy]) == before  # deterministic
+    data = beam_copy.read_bytes()
+    docs = _docstring_nodes(ast.parse(data))
+    assert len(docs) >= 10  # module, classes and functions of beam.py
+    edited = _replace_nodes(data, docs, lambda n: '"""Another docstring.\n\n    Parameters\n    ----------\n"""')
+    edited = b"# a comment line\n\n\n" + edited.replace(b"import numpy as np\n", b"import numpy as np  # numpy\n\n")
+    assert edited != data and edited.count(b"Another docstring") == len(docs)
+    beam_copy.write_bytes(edited)
+    assert cache.code_fingerprint([beam_copy]) == before
+
+
+def test_a_changed_constant_or_an_added_statement_changes_the_key(beam_copy, tmp_path):
+    data = beam_copy.read_bytes()
+    before = cache.code_fingerprint([beam_copy])
+    tree = ast.parse(data)
+    docs = {id(n) for n in _docstring_nodes(tree)}
+    number = next(n for n in ast.walk(tree) if isinstance(n, ast.Constant) and id(n) not in docs
+                  and type(n.value) in (int, float))
+    beam_copy.write_bytes(_replace_nodes(data, [number], lambda n: repr(n.value + 1)))
+    changed = cache.code_fingerprint([beam_copy])
+    assert changed != before
+    beam_copy.write_bytes(data + b"\n_EXTRA = None\n")
+    added = cache.code_fingerprint([beam_copy])
+    assert added not in (before, changed)
     inputs = {"maxh": 0.05}
-    assert cache.cache_key("solid", inputs, code=before) != cache.cache_key("solid", inputs, code=after)
+    assert cache.cache_key("solid", inputs, code=before) != cache.cache_key("solid", inputs, code=added)
+    # a string that is a value, not a statement, is code
+    f = tmp_path / "m.py"
+    f.write_text('NAME = "a"\n', encoding="utf-8")
+    a = cache.code_fingerprint([f])
+    f.write_text('NAME = "b"\n', encoding="utf-8")
+    assert cache.code_fingerprint([f]) != a
+
+
+def test_the_key_is_the_syntax_tree_without_docstrings_and_the_python_version(tmp_path, monkeypatch):
+    # the hash written out by hand from the definition (cache.code_fingerprint's docstring)
+    f = tmp_path / "m.py"
+    f.write_text('"""Module."""\nX = 1  # one\n\n\ndef g():\n    """G."""\n    return X\n', encoding="utf-8")
+    dump = ast.dump(ast.parse("X = 1\ndef g():\n    return X\n"))
+    h = hashlib.sha256()
+    h.update(b"m.py\0" + len(dump).to_bytes(8, "little") + dump.encode())
+    h.update(f"python=={sys.version_info.major}.{sys.version_info.minor}\n".encode())
+    assert cache.code_fingerprint([f], libraries=()) == h.hexdigest()
+    other = types.SimpleNamespace(version_info=types.SimpleNamespace(major=3, minor=sys.version_info.minor + 1))
+    monkeypatch.setattr(cache, "sys", other)
+    assert cache.code_fingerprint([f], libraries=()) != h.hexdigest()
+
+
+def test_a_file_that_does_not_parse_is_named(tmp_path):
+    f = tmp_path / "broken.py"
+    f.write_text("X = 1\ndef g(:\n    return X\n", encoding="utf-8")
+    with pytest.raises(ValueError, match=r"broken\.py does not parse as Python \(.*line 2\).*valid Python source"):
+        cache.code_fingerprint([f])
 
 
 def test_the_key_holds_the_library_versions(tmp_path):
