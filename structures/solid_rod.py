@@ -62,10 +62,14 @@ class EquivalentRod:
 
     Attributes
     ----------
-    side_m : side of the square section, m.
-    material : the equivalent isotropic material.
-    ea_N, ei_N_m2, gj_N_m2, mass_per_length_kg_m : what it reproduces (of the beam section).
-    description : one line saying what it is.
+    side_m : float
+        side of the square section, m.
+    material : SolidMaterial
+        the equivalent isotropic material.
+    ea_N, ei_N_m2, gj_N_m2, mass_per_length_kg_m : float
+        what it reproduces (of the beam section).
+    description : str
+        one line saying what it is.
     """
 
     side_m: float
@@ -82,11 +86,13 @@ def equivalent_square_rod(section: BeamSection) -> EquivalentRod:
 
     Parameters
     ----------
-    section : a section with ``iy_m4 == iz_m4`` (a tube, a square, ...), no non-structural mass.
+    section : BeamSection
+        a section with ``iy_m4 == iz_m4`` (a tube, a square, ...), no non-structural mass.
 
     Returns
     -------
     EquivalentRod
+        the equivalent rod.
 
     Raises
     ------
@@ -119,6 +125,18 @@ def rigid_fit_matrix(points_m: np.ndarray, center_m) -> np.ndarray:
     """(6, 3n) least-squares rigid motion ``(u_c, theta)`` about ``center_m`` of n points' displacements.
 
     ``W @ u`` minimises ``sum |u_i - u_c - theta x (x_i - c)|^2``; exact for rigid motions.
+
+    Parameters
+    ----------
+    points_m : ndarray, shape (n, 3)
+        the points, m.
+    center_m : array_like, shape (3,)
+        the centre c of the rigid motion, m.
+
+    Returns
+    -------
+    ndarray, shape (6, 3n)
+        the matrix ``W``.
     """
     x = np.asarray(points_m, float) - np.asarray(center_m, float)
     n = x.shape[0]
@@ -139,14 +157,19 @@ def penalty_rigid_link(nodes_m: np.ndarray, master: np.ndarray, slaves: np.ndarr
 
     Parameters
     ----------
-    nodes_m : (n, 3) all node positions, m.
-    master : node indices whose least-squares rigid motion (about their centroid) drives the link.
-    slaves : node indices that follow that rigid motion.
-    stiffness_N_m : penalty stiffness per slave DOF, N/m.
+    nodes_m : ndarray, shape (n, 3)
+        all node positions, m.
+    master : ndarray
+        node indices whose least-squares rigid motion (about their centroid) drives the link.
+    slaves : ndarray
+        node indices that follow that rigid motion.
+    stiffness_N_m : float
+        penalty stiffness per slave DOF, N/m.
 
     Returns
     -------
-    scipy.sparse csr ``k C^T C`` (symmetric, positive semi-definite, zero on rigid motions).
+    scipy.sparse.csr_matrix
+        scipy.sparse csr ``k C^T C`` (symmetric, positive semi-definite, zero on rigid motions).
     """
     x = np.asarray(nodes_m, float)
     master = np.asarray(master, int)
@@ -172,7 +195,24 @@ def penalty_rigid_link(nodes_m: np.ndarray, master: np.ndarray, slaves: np.ndarr
 
 
 def rod_mesh(rod: EquivalentRod, length_m: float, maxh_m: float, use_cache: bool = True) -> SolidMesh:
-    """The rod meshed in quadratic tetrahedra, from y = 0 to ``length_m`` (axis y, section centred on it)."""
+    """The rod meshed in quadratic tetrahedra, from y = 0 to ``length_m`` (axis y, section centred on it).
+
+    Parameters
+    ----------
+    rod : EquivalentRod
+        the rod's section.
+    length_m : float
+        its length, m.
+    maxh_m : float
+        the mesh size, m.
+    use_cache : bool, optional
+        read and write the mesh in the disk cache.
+
+    Returns
+    -------
+    SolidMesh
+        the rod's mesh.
+    """
     from structures.reference import _solid
     from structures.solid import BoxRegion
 
@@ -187,14 +227,22 @@ class WingRodMesh:
 
     Attributes
     ----------
-    nodes_m : (n, 3) node positions in Ra (origin P at the centre of the rod's root face), m.
-    K, M : (3n, 3n) csr stiffness (with the link) and consistent mass, node-major.
-    triangles : (t, 3) surface triangles (rod, then panels).
-    root_nodes : indices of the rod's root-face nodes (the interface at P).
-    n_rod_nodes : the first nodes are the rod's.
-    rod : the equivalent rod.
-    description : what mesh this is.
-    assumptions : statements the mesh rests on.
+    nodes_m : ndarray, shape (n, 3)
+        node positions in Ra (origin P at the centre of the rod's root face), m.
+    K, M : scipy.sparse.csr_matrix
+        (3n, 3n) csr stiffness (with the link) and consistent mass, node-major.
+    triangles : ndarray, shape (t, 3)
+        surface triangles (rod, then panels).
+    root_nodes : ndarray
+        indices of the rod's root-face nodes (the interface at P).
+    n_rod_nodes : int
+        the first nodes are the rod's.
+    rod : EquivalentRod
+        the equivalent rod.
+    description : str
+        what mesh this is.
+    assumptions : tuple of str
+        statements the mesh rests on.
     """
 
     nodes_m: np.ndarray
@@ -218,13 +266,17 @@ def wing_rod_mesh(p, rod_maxh_m: float | None = None, use_cache: bool = True) ->
 
     Parameters
     ----------
-    p : :class:`structures.reference.WingStructure` (solid panels, rigid hinges).
-    rod_maxh_m : mesh size of the rod, m (None: its side / :data:`ROD_ELEMENTS_ACROSS`).
-    use_cache : read and write the meshes in the disk cache.
+    p : WingStructure
+        the wing (solid panels, rigid hinges).
+    rod_maxh_m : float or None, optional
+        mesh size of the rod, m (None: its side / :data:`ROD_ELEMENTS_ACROSS`).
+    use_cache : bool, optional
+        read and write the meshes in the disk cache.
 
     Returns
     -------
     WingRodMesh
+        the rod and panel meshes and their link.
     """
     from structures.reference import wing_solid_mesh
 

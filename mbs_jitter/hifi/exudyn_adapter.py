@@ -47,7 +47,13 @@ SOLVER_TIMERS = ("total", "massMatrix", "ODE2RHS", "reactionForces", "AERHS", "n
 
 
 def exudyn_version() -> str:
-    """The version of the Exudyn engine in use."""
+    """The version of the Exudyn engine in use.
+
+    Returns
+    -------
+    str
+        the version.
+    """
     return str(exu.__version__)
 
 
@@ -65,18 +71,27 @@ def ffrf_body_from_mesh(name: str, nodes_m, M, K, interface_nodes, n_modes: int,
 
     Parameters
     ----------
-    name : body (appendage) name.
-    nodes_m : (n, 3) node positions in the body frame, origin at the interface point, m.
-    M, K : (3n, 3n) scipy.sparse mass and stiffness, node-major, kg and N/m.
-    interface_nodes : node indices of the interface (the joint at P).
-    n_modes : number of fixed-interface modes kept.
-    zeta : modal damping ratio of every mode.
-    triangles : optional (t, 3) surface triangles (output only).
-    assumptions : statements the mesh rests on (carried into the body's).
+    name : str
+        body (appendage) name.
+    nodes_m : array_like, shape (n, 3)
+        node positions in the body frame, origin at the interface point, m.
+    M, K : array_like, shape (3n, 3n)
+        scipy.sparse mass and stiffness, node-major, kg and N/m.
+    interface_nodes : sequence of int
+        node indices of the interface (the joint at P).
+    n_modes : int
+        number of fixed-interface modes kept.
+    zeta : float
+        modal damping ratio of every mode.
+    triangles : array_like, shape (t, 3), or None, optional
+        surface triangles (output only).
+    assumptions : sequence[str], optional
+        statements the mesh rests on (carried into the body's).
 
     Returns
     -------
-    FfrfInvariants with ``second_order_exact = True`` (every invariant Exudyn's).
+    FfrfInvariants
+        FfrfInvariants with ``second_order_exact = True`` (every invariant Exudyn's).
     """
     import scipy.sparse as sp
     from exudyn.FEM import FEMinterface, HCBstaticModeSelection, ObjectFFRFreducedOrderInterface
@@ -139,7 +154,18 @@ def ffrf_body_from_mesh(name: str, nodes_m, M, K, interface_nodes, n_modes: int,
 
 
 def joint_frame(axis) -> np.ndarray:
-    """(3, 3) a rotation whose third column is the unit ``axis`` (the joint's z axis)."""
+    """(3, 3) a rotation whose third column is the unit ``axis`` (the joint's z axis).
+
+    Parameters
+    ----------
+    axis : array_like, shape (3,)
+        the joint axis.
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        the rotation.
+    """
     a = np.asarray(axis, float) / np.linalg.norm(axis)
     t = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     x = t - a * (t @ a)
@@ -159,15 +185,26 @@ class BodyItems:
 
     Attributes
     ----------
-    name : appendage name.
-    node_rigid, node_modal : the floating frame's Euler-parameter node and the modal node.
-    obj : the FFRF body; marker : the rigid-node marker on the frame (loads).
-    joint : the revolute (or clamping) joint object.
-    torque_load : the drive torque load on the array (revolute joints) or None.
-    axis_b : (3,) joint axis in the hub frame Rb (zeros for a clamped appendage).
-    frame_hub : (3, 3) joint frame in Rb (revolute) or the mounting rotation.
-    frame_body : (3, 3) joint frame in the appendage frame Ra (revolute) or the identity.
-    invariants : the FFRF invariants the body was built from.
+    name : str
+        appendage name.
+    node_rigid, node_modal : int
+        the floating frame's Euler-parameter node and the modal node.
+    obj : int
+        the FFRF body.
+    marker : int
+        the rigid-node marker on the frame (loads).
+    joint : int
+        the revolute (or clamping) joint object.
+    torque_load : int or None
+        the drive torque load on the array (revolute joints) or None.
+    axis_b : ndarray, shape (3,)
+        joint axis in the hub frame Rb (zeros for a clamped appendage).
+    frame_hub : ndarray, shape (3, 3)
+        joint frame in Rb (revolute) or the mounting rotation.
+    frame_body : ndarray, shape (3, 3)
+        joint frame in the appendage frame Ra (revolute) or the identity.
+    invariants : FfrfInvariants
+        the FFRF invariants the body was built from.
     """
 
     name: str
@@ -190,15 +227,29 @@ class HifiModel:
     engine objects are private (``_mbs``, ``_sc``) and only the methods of this class touch
     them.
 
+    Parameters
+    ----------
+    sc : Spacecraft
+        the spacecraft (kept as ``spacecraft``).
+    bodies : mapping[str, FfrfInvariants]
+        name -> FFRF invariants of each appendage (kept as ``bodies``).
+
     Attributes
     ----------
-    spacecraft : the spacecraft it was built from.
-    bodies : name -> FFRF invariants used for each appendage.
-    items : the appendages' engine items (:class:`BodyItems`), in the order of ``spacecraft.appendages``.
-    joint_names : the revolute appendages, in the order of ``spacecraft.joints``.
-    hub_node : the hub's Euler-parameter node.
-    hub_torque_load : the body-fixed torque load on the hub (attitude control and drive reactions).
-    assumptions : statements the model rests on.
+    spacecraft : Spacecraft
+        the spacecraft it was built from.
+    bodies : dict[str, FfrfInvariants]
+        name -> FFRF invariants used for each appendage.
+    items : tuple of BodyItems
+        the appendages' engine items, in the order of ``spacecraft.appendages``.
+    joint_names : tuple of str
+        the revolute appendages, in the order of ``spacecraft.joints``.
+    hub_node : int
+        the hub's Euler-parameter node.
+    hub_torque_load : int
+        the body-fixed torque load on the hub (attitude control and drive reactions).
+    assumptions : tuple of str
+        statements the model rests on.
     """
 
     def __init__(self, sc: Spacecraft, bodies: Mapping[str, FfrfInvariants]):
@@ -272,7 +323,18 @@ class HifiModel:
 
     # --- read-only views used by the linearisation and the simulation
     def item(self, name: str) -> BodyItems:
-        """The engine items of appendage ``name``."""
+        """The engine items of appendage ``name``.
+
+        Parameters
+        ----------
+        name : str
+            the appendage's name.
+
+        Returns
+        -------
+        BodyItems
+            its engine items.
+        """
         for it in self.items:
             if it.name == name:
                 return it
@@ -284,15 +346,45 @@ class HifiModel:
         return tuple(self.item(n) for n in self.joint_names)
 
     def ode2_index(self, node: int) -> int:
-        """Index of a node's first second-order coordinate in the system vector."""
+        """Index of a node's first second-order coordinate in the system vector.
+
+        Parameters
+        ----------
+        node : int
+            the node.
+
+        Returns
+        -------
+        int
+            the index.
+        """
         return int(self._mbs.GetNodeODE2Index(node))
 
     def n_ode2(self) -> int:
-        """Number of second-order coordinates of the system."""
+        """Number of second-order coordinates of the system.
+
+        Returns
+        -------
+        int
+            nq.
+        """
         return int(self._mbs.systemData.GetODE2Coordinates().size)
 
     def rotation_jacobian(self, node: int) -> tuple[int, np.ndarray]:
-        """(first EP coordinate index, (3, 4) G) so that a small global rotation is ``G dp``."""
+        """(first EP coordinate index, (3, 4) G) so that a small global rotation is ``G dp``.
+
+        Parameters
+        ----------
+        node : int
+            the Euler-parameter node.
+
+        Returns
+        -------
+        index : int
+            its first Euler-parameter coordinate in the system vector.
+        G : ndarray, shape (3, 4)
+            the map of Euler-parameter increments to a small global rotation.
+        """
         mbs = self._mbs
         i0 = int(mbs.GetNodeODE2Index(node)) + 3
         ep = np.asarray(mbs.GetNodeOutput(node, _OVT.Coordinates, exu.ConfigurationType.Reference))[3:7]
@@ -305,9 +397,15 @@ class HifiModel:
 
         Exudyn's ``ComputeLinearizedSystem`` at the current (initial) state, not projected.
 
+        Parameters
+        ----------
+        singular_values_tolerance : float, optional
+            the tolerance of the nullspace's singular values.
+
         Returns
         -------
-        (M, K, D, N): (nq, nq) matrices and (nz, nq) nullspace rows (``q = N^T z``), SI units.
+        tuple[ndarray, ndarray, ndarray, ndarray]
+            (M, K, D, N): (nq, nq) matrices and (nz, nq) nullspace rows (``q = N^T z``), SI units.
         """
         ss = exu.SimulationSettings()
         M, K, D, _C, N = self._mbs.ComputeLinearizedSystem(
@@ -316,31 +414,73 @@ class HifiModel:
         return tuple(np.asarray(x, float) for x in (M, K, D, N))  # type: ignore[return-value]
 
     def reference_coordinates(self) -> np.ndarray:
-        """(nq,) the second-order coordinates of the reference configuration."""
+        """(nq,) the second-order coordinates of the reference configuration.
+
+        Returns
+        -------
+        ndarray, shape (nq,)
+            the coordinates.
+        """
         return np.asarray(self._mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Reference), float)
 
     def coordinate_readers(self) -> tuple[Callable[[], np.ndarray], Callable[[], np.ndarray], Callable[[], np.ndarray]]:
         """Functions returning the current second-order coordinates and their first and second time derivatives.
 
         Bound engine calls (one call each, for the pre-step function of a run).
+
+        Returns
+        -------
+        tuple of callable
+            the readers of q, q_dot and q_ddot, each returning an (nq,) array.
         """
         sd = self._mbs.systemData
         return sd.GetODE2Coordinates, sd.GetODE2Coordinates_t, sd.GetODE2Coordinates_tt
 
     def load_setter(self) -> Callable[[int, str, Sequence[float]], None]:
-        """The engine's ``SetLoadParameter(load, "loadVector", vector)``, bound (for the pre-step function)."""
+        """The engine's ``SetLoadParameter(load, "loadVector", vector)``, bound (for the pre-step function).
+
+        Returns
+        -------
+        callable
+            ``setter(load, "loadVector", vector)``.
+        """
         return self._mbs.SetLoadParameter
 
     def set_torque(self, load: int, torque_N_m: Sequence[float]) -> None:
-        """Set the (3,) body-fixed vector of a torque load, N m."""
+        """Set the (3,) body-fixed vector of a torque load, N m.
+
+        Parameters
+        ----------
+        load : int
+            the torque load.
+        torque_N_m : sequence[float]
+            the (3,) torque, N m.
+        """
         self._mbs.SetLoadParameter(load, "loadVector", [float(v) for v in torque_N_m])
 
     def hub_attitude(self) -> np.ndarray:
-        """(3,) the hub's current Tait-Bryan xyz angles, rad (Exudyn's ``Rotation`` output)."""
+        """(3,) the hub's current Tait-Bryan xyz angles, rad (Exudyn's ``Rotation`` output).
+
+        Returns
+        -------
+        ndarray, shape (3,)
+            the angles, rad.
+        """
         return np.asarray(self._mbs.GetNodeOutput(self.hub_node, _OVT.Rotation), float)
 
     def joint_angle(self, item: BodyItems) -> float:
-        """The current relative angle of a revolute joint about its axis, rad."""
+        """The current relative angle of a revolute joint about its axis, rad.
+
+        Parameters
+        ----------
+        item : BodyItems
+            the appendage's engine items.
+
+        Returns
+        -------
+        float
+            the angle, rad.
+        """
         return float(self._mbs.GetObjectOutput(item.joint, _OVT.Rotation)[2])
 
     def integrate(self, n_steps: int, dt_s: float, pre_step: Callable[[float], bool], *,
@@ -351,31 +491,42 @@ class HifiModel:
 
         ``pre_step`` returns False to end the integration at that step (what was computed is kept).
 
-        Parameters
-        ----------
-        n_steps : number of steps; dt_s : step, s.
-        pre_step : called with the time, s, at the start of every step.
-        spectral_radius : spectral radius at infinity (None: Exudyn's default).
-        newton_rtol : relative tolerance of the Newton iterations (None: Exudyn's default); the
-            modified Newton method (Jacobian kept over steps) is used either way.
-        max_modified_newton_iterations : iterations of a step with the kept Jacobian before it is updated
-            (``newton.maxModifiedNewtonIterations``; 0: as soon as one iteration does not converge, so the
-            Jacobian follows the configuration; Exudyn's default is 8).
-        counts : optional dict filled with ``newton_iterations`` and ``jacobians`` (Jacobians computed) of the run.
-        trapezoidal : the implicit trapezoidal rule (Newmark, beta = 1/4, gamma = 1/2: the equations of motion
-            hold at the end of every step, so the accelerations read are those of the model) instead of
-            generalised-alpha (``spectral_radius`` is then unused).
-        timings : optional dict filled with Exudyn's own solver timers, s (keys of :data:`SOLVER_TIMERS`:
-            the mass matrix, the ODE2 right-hand side, the constraint reaction forces, the Newton
-            increments, the Jacobians, the Python pre-step function, ``total``).
-
         The step is fixed (``adaptiveStep = False``): a step Exudyn rejected would be redone from its start and
         call ``pre_step`` a second time (a co-simulated partner would advance twice); a step whose Newton
         iterations do not converge ends the integration with a SimulationError instead.
 
+        Parameters
+        ----------
+        n_steps : int
+            number of steps.
+        dt_s : float
+            the step, s.
+        pre_step : callable
+            called with the time, s, at the start of every step.
+        spectral_radius : float or None, optional
+            spectral radius at infinity (None: Exudyn's default).
+        newton_rtol : float or None, optional
+            relative tolerance of the Newton iterations (None: Exudyn's default); the
+            modified Newton method (Jacobian kept over steps) is used either way.
+        max_modified_newton_iterations : int, optional
+            iterations of a step with the kept Jacobian before it is updated
+            (``newton.maxModifiedNewtonIterations``; 0: as soon as one iteration does not converge, so the
+            Jacobian follows the configuration; Exudyn's default is 8).
+        counts : dict or None, optional
+            optional dict filled with ``newton_iterations`` and ``jacobians`` (Jacobians computed) of the run.
+        trapezoidal : bool, optional
+            the implicit trapezoidal rule (Newmark, beta = 1/4, gamma = 1/2: the equations of motion
+            hold at the end of every step, so the accelerations read are those of the model) instead of
+            generalised-alpha (``spectral_radius`` is then unused).
+        timings : dict or None, optional
+            optional dict filled with Exudyn's own solver timers, s (keys of :data:`SOLVER_TIMERS`:
+            the mass matrix, the ODE2 right-hand side, the constraint reaction forces, the Newton
+            increments, the Jacobians, the Python pre-step function, ``total``).
+
         Returns
         -------
-        The number of Newton iterations of the whole integration.
+        float
+            The number of Newton iterations of the whole integration.
 
         Raises
         ------
@@ -424,13 +575,16 @@ def build_model(sc: Spacecraft, *, bodies: Mapping[str, FfrfInvariants] | None =
 
     Parameters
     ----------
-    sc : the spacecraft (appendage modal models, joints and tilts).
-    bodies : optional FFRF invariants per appendage name (e.g. :func:`~mbs_jitter.hifi.ffrf.invariants_from_mesh`
+    sc : Spacecraft
+        the spacecraft (appendage modal models, joints and tilts).
+    bodies : mapping[str, FfrfInvariants] or None, optional
+        optional FFRF invariants per appendage name (e.g. :func:`~mbs_jitter.hifi.ffrf.invariants_from_mesh`
         of a solid mesh); the others are built from the appendage's hybrid model.
 
     Returns
     -------
     HifiModel
+        the Exudyn system of the spacecraft at its tilts.
 
     Raises
     ------

@@ -48,24 +48,42 @@ class FfrfInvariants:
 
     Attributes
     ----------
-    name : appendage name.
-    mass_kg : total mass, kg.
-    com_m : (3,) centre of mass relative to P, m.
-    inertia_P_kg_m2 : (3, 3) inertia about P, kg m^2.
-    mode_mass : (N, N) reduced mass matrix (identity for mass-normalised modes), kg.
-    mode_stiffness : (N, N) reduced stiffness, N/m (diag omega^2).
-    mode_damping : (N, N) reduced damping, N s/m (diag 2 zeta omega).
-    m_phit_psi : (3, N) translational invariant ``Phi_t^T M Psi``.
-    m_xref_tilde_psi : (3, N) rotational invariant ``xRefTilde^T M Psi``.
-    m_psi_tilde_psi : (3N, N) second-order invariant.
-    m_psi_tilde_psi_tilde : (3N, 3N) second-order invariant.
-    m_phit_psi_tilde : (3, 3N) second-order invariant.
-    m_xref_tilde_psi_tilde : (3, 3N) second-order invariant.
-    nodes_m : (n, 3) output node positions in Ra, m.
-    mode_basis : (3n, N) translational mode shapes at the output nodes (node-major).
-    triangles : (t, 3) surface triangles of the output nodes (may be empty).
-    second_order_exact : True when the second-order invariants come from a mass matrix.
-    assumptions : statements the body rests on.
+    name : str
+        appendage name.
+    mass_kg : float
+        total mass, kg.
+    com_m : ndarray, shape (3,)
+        centre of mass relative to P, m.
+    inertia_P_kg_m2 : ndarray, shape (3, 3)
+        inertia about P, kg m^2.
+    mode_mass : ndarray, shape (N, N)
+        reduced mass matrix (identity for mass-normalised modes), kg.
+    mode_stiffness : ndarray, shape (N, N)
+        reduced stiffness, N/m (diag omega^2).
+    mode_damping : ndarray, shape (N, N)
+        reduced damping, N s/m (diag 2 zeta omega).
+    m_phit_psi : ndarray, shape (3, N)
+        translational invariant ``Phi_t^T M Psi``.
+    m_xref_tilde_psi : ndarray, shape (3, N)
+        rotational invariant ``xRefTilde^T M Psi``.
+    m_psi_tilde_psi : ndarray, shape (3N, N)
+        second-order invariant.
+    m_psi_tilde_psi_tilde : ndarray, shape (3N, 3N)
+        second-order invariant.
+    m_phit_psi_tilde : ndarray, shape (3, 3N)
+        second-order invariant.
+    m_xref_tilde_psi_tilde : ndarray, shape (3, 3N)
+        second-order invariant.
+    nodes_m : ndarray, shape (n, 3)
+        output node positions in Ra, m.
+    mode_basis : ndarray, shape (3n, N)
+        translational mode shapes at the output nodes (node-major).
+    triangles : ndarray, shape (t, 3)
+        surface triangles of the output nodes (may be empty).
+    second_order_exact : bool
+        True when the second-order invariants come from a mass matrix.
+    assumptions : tuple of str
+        statements the body rests on.
     """
 
     name: str
@@ -93,13 +111,25 @@ class FfrfInvariants:
         return int(self.mode_mass.shape[0])
 
     def rigid_mass_matrix(self) -> np.ndarray:
-        """(6, 6) ``D_P`` rebuilt from mass, centre of mass and inertia about P."""
+        """(6, 6) ``D_P`` rebuilt from mass, centre of mass and inertia about P.
+
+        Returns
+        -------
+        ndarray, shape (6, 6)
+            the rigid mass matrix ``D_P``.
+        """
         S = skew(self.com_m)
         m = self.mass_kg
         return np.block([[m * np.eye(3), -m * S], [m * S, self.inertia_P_kg_m2]])
 
     def participation(self) -> np.ndarray:
-        """(6, N) ``L_P`` rebuilt from the first-order invariants."""
+        """(6, N) ``L_P`` rebuilt from the first-order invariants.
+
+        Returns
+        -------
+        ndarray, shape (6, N)
+            the participation factors ``L_P``.
+        """
         return np.vstack([self.m_phit_psi, -self.m_xref_tilde_psi])
 
 
@@ -108,11 +138,13 @@ def invariants_from_hybrid(model: CantileverHybridModel) -> FfrfInvariants:
 
     Parameters
     ----------
-    model : the cantilever hybrid model at P in Ra.
+    model : CantileverHybridModel
+        the cantilever hybrid model at P in Ra.
 
     Returns
     -------
-    FfrfInvariants (mode shapes of ``model.shapes`` as output nodes, or one node at P).
+    FfrfInvariants
+        FfrfInvariants (mode shapes of ``model.shapes`` as output nodes, or one node at P).
     """
     D = np.asarray(model.D_P, float)
     m = float(D[0, 0])
@@ -161,18 +193,26 @@ def invariants_from_mesh(name: str, nodes_m, M, K, mode_basis, zeta, triangles=N
 
     Parameters
     ----------
-    name : body name.
-    nodes_m : (n, 3) node positions in Ra (origin P), m.
-    M, K : (3n, 3n) mass and stiffness matrices (node-major ux0, uy0, uz0, ux1, ...), kg and N/m.
-    mode_basis : (3n, N) fixed-interface modes, mass-normalised (``Psi^T M Psi = I``).
-    zeta : (N,) modal damping ratios.
-    triangles : optional (t, 3) surface triangles.
-    assumptions : statements the body rests on.
+    name : str
+        body name.
+    nodes_m : array_like, shape (n, 3)
+        node positions in Ra (origin P), m.
+    M, K : array_like, shape (3n, 3n)
+        mass and stiffness matrices (node-major ux0, uy0, uz0, ux1, ...), kg and N/m.
+    mode_basis : array_like, shape (3n, N)
+        fixed-interface modes, mass-normalised (``Psi^T M Psi = I``).
+    zeta : array_like, shape (N,)
+        modal damping ratios.
+    triangles : array_like, shape (t, 3), or None, optional
+        surface triangles.
+    assumptions : tuple of str, optional
+        statements the body rests on.
 
     Returns
     -------
-    FfrfInvariants with the second-order invariants of the mesh (the formulas of
-    ``exudyn.FEM.ObjectFFRFreducedOrderInterface``).
+    FfrfInvariants
+        FfrfInvariants with the second-order invariants of the mesh (the formulas of
+        ``exudyn.FEM.ObjectFFRFreducedOrderInterface``).
     """
     x = np.asarray(nodes_m, float)
     n = x.shape[0]

@@ -51,10 +51,14 @@ class MeshBodies:
 
     Attributes
     ----------
-    bodies : appendage name -> FFRF invariants from the mesh (wings with a structure table).
-    hybrid : appendages that keep the hybrid-data body (no wing structure), with the reason.
-    n_modes : fixed-interface modes kept per mesh body.
-    description : per mesh body, the mesh it was reduced from.
+    bodies : dict
+        appendage name -> FFRF invariants from the mesh (wings with a structure table).
+    hybrid : dict
+        appendages that keep the hybrid-data body (no wing structure), with the reason.
+    n_modes : int
+        fixed-interface modes kept per mesh body.
+    description : dict
+        per mesh body, the mesh it was reduced from.
     """
 
     bodies: dict
@@ -63,7 +67,13 @@ class MeshBodies:
     description: dict
 
     def label(self) -> str:
-        """One line saying which path each appendage took."""
+        """One line saying which path each appendage took.
+
+        Returns
+        -------
+        str
+            the line.
+        """
         parts = [f"{n}: mesh ({self.n_modes} Exudyn HCB modes)" for n in self.bodies]
         parts += [f"{n}: hybrid data ({why})" for n, why in self.hybrid.items()]
         return "; ".join(parts)
@@ -85,15 +95,21 @@ def wing_body(name: str, params, n_modes: int, *, rod_maxh_m: float | None = Non
 
     Parameters
     ----------
-    name : appendage name.
-    params : :class:`structures.reference.WingStructure`.
-    n_modes : fixed-interface modes kept.
-    rod_maxh_m : mesh size of the equivalent yoke rod, m (None: its side / ``ROD_ELEMENTS_ACROSS``).
-    use_cache : read and write the disk cache.
+    name : str
+        appendage name.
+    params : WingStructure
+        the wing's structure.
+    n_modes : int
+        fixed-interface modes kept.
+    rod_maxh_m : float or None, optional
+        mesh size of the equivalent yoke rod, m (None: its side / ``ROD_ELEMENTS_ACROSS``).
+    use_cache : bool, optional
+        read and write the disk cache.
 
     Returns
     -------
-    FfrfInvariants (every invariant Exudyn's, ``second_order_exact``).
+    FfrfInvariants
+        FfrfInvariants (every invariant Exudyn's, ``second_order_exact``).
     """
     from mbs_jitter.hifi.exudyn_adapter import exudyn_version, ffrf_body_from_mesh
 
@@ -125,6 +141,20 @@ def with_gear_inertia_body(inv: FfrfInvariants, axis, j_gear_kg_m2: float) -> Ff
     """The body with a gearbox output inertia ``J a a^T`` about its joint axis ``a`` (in Ra) added at P.
 
     The counterpart for mesh bodies of :func:`mbs_jitter.hifi.analysis.with_gear_inertia`.
+
+    Parameters
+    ----------
+    inv : FfrfInvariants
+        the body.
+    axis : array_like, shape (3,)
+        the joint axis ``a`` in Ra.
+    j_gear_kg_m2 : float
+        the gearbox output inertia J, kg m^2.
+
+    Returns
+    -------
+    FfrfInvariants
+        the body with the inertia added.
     """
     if not (np.isfinite(j_gear_kg_m2) and j_gear_kg_m2 >= 0.0):
         raise ValueError(f"j_gear_kg_m2 = {j_gear_kg_m2!r} kg m^2 must be >= 0")
@@ -142,14 +172,19 @@ def mesh_bodies(scenario, n_modes: int = 10, *, rod_maxh_m: float | None = None,
 
     Parameters
     ----------
-    scenario : the validated :class:`~mbs_jitter.scenario.Scenario`.
-    n_modes : fixed-interface modes kept per wing.
-    rod_maxh_m : mesh size of the equivalent yoke rod, m (None: its side / ``ROD_ELEMENTS_ACROSS``).
-    use_cache : read and write the disk cache.
+    scenario : Scenario
+        the validated scenario.
+    n_modes : int, optional
+        fixed-interface modes kept per wing.
+    rod_maxh_m : float or None, optional
+        mesh size of the equivalent yoke rod, m (None: its side / ``ROD_ELEMENTS_ACROSS``).
+    use_cache : bool, optional
+        read and write the disk cache.
 
     Returns
     -------
-    MeshBodies (an appendage with ``model_of`` shares its target's body, renamed).
+    MeshBodies
+        MeshBodies (an appendage with ``model_of`` shares its target's body, renamed).
     """
     from structures.reference import WingStructure
 
@@ -181,13 +216,17 @@ def run_model(sc, j_gear_kg_m2: float, bodies=None):
 
     Parameters
     ----------
-    sc : the spacecraft (joints at the run's initial tilts).
-    j_gear_kg_m2 : gearbox output inertia about each drive axis, kg m^2 (``[sadm] j_gear_kg_m2``).
-    bodies : optional appendage name -> mesh-path FFRF invariants (None: the hybrid-data path).
+    sc : Spacecraft
+        the spacecraft (joints at the run's initial tilts).
+    j_gear_kg_m2 : float
+        gearbox output inertia about each drive axis, kg m^2 (``[sadm] j_gear_kg_m2``).
+    bodies : mapping[str, FfrfInvariants] or None, optional
+        appendage name -> mesh-path FFRF invariants (None: the hybrid-data path).
 
     Returns
     -------
-    :class:`~mbs_jitter.hifi.exudyn_adapter.HifiModel`, what :func:`~mbs_jitter.hifi.simulate.simulate` takes.
+    HifiModel
+        the model, what :func:`~mbs_jitter.hifi.simulate.simulate` takes.
     """
     from mbs_jitter.hifi.analysis import with_gear_inertia
     from mbs_jitter.hifi.exudyn_adapter import build_model
