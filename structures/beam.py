@@ -62,17 +62,27 @@ class BeamSection:
 
     Attributes
     ----------
-    area_m2 : cross-section area A, m^2.
-    iy_m4 : second moment about the local y_e axis (bending in the x_e-z_e plane; Nastran I2), m^4.
-    iz_m4 : second moment about the local z_e axis (bending in the x_e-y_e plane; Nastran I1), m^4.
-    j_m4 : torsion constant J, m^4.
-    e_pa : Young's modulus E, Pa.
-    g_pa : shear modulus G, Pa.
-    rho_kg_m3 : density, kg/m^3 (may be 0 for a massless beam).
-    nsm_kg_m : non-structural mass per unit length, kg/m (translational only).
-    ip_m4 : polar second moment for the torsional mass inertia rho*Ip, m^4; ``None`` means
+    area_m2 : float
+        cross-section area A, m^2.
+    iy_m4 : float
+        second moment about the local y_e axis (bending in the x_e-z_e plane; Nastran I2), m^4.
+    iz_m4 : float
+        second moment about the local z_e axis (bending in the x_e-y_e plane; Nastran I1), m^4.
+    j_m4 : float
+        torsion constant J, m^4.
+    e_pa : float
+        Young's modulus E, Pa.
+    g_pa : float
+        shear modulus G, Pa.
+    rho_kg_m3 : float
+        density, kg/m^3 (may be 0 for a massless beam).
+    nsm_kg_m : float
+        non-structural mass per unit length, kg/m (translational only).
+    ip_m4 : float or None
+        polar second moment for the torsional mass inertia rho*Ip, m^4; ``None`` means
         ``iy_m4 + iz_m4`` (exact for any section).
-    shear_area_y_m2, shear_area_z_m2 : effective shear areas for shear along y_e (bending in the
+    shear_area_y_m2, shear_area_z_m2 : float or None
+        effective shear areas for shear along y_e (bending in the
         x_e-y_e plane, with ``iz_m4``) and along z_e (with ``iy_m4``), m^2 (Nastran K1 A, K2 A);
         ``None``: no shear deformation (Euler-Bernoulli). With a shear area the stiffness is
         Przemieniecki's shear-deformable (Timoshenko) beam, Eq. 5.116 with
@@ -116,7 +126,31 @@ class BeamSection:
     def tube(
         cls, outer_diameter_m: float, wall_m: float, e_pa: float, g_pa: float, rho_kg_m3: float
     ) -> "BeamSection":
-        """Circular tube of outer diameter ``outer_diameter_m`` and wall ``wall_m`` (exact formulas)."""
+        """Circular tube of outer diameter ``outer_diameter_m`` and wall ``wall_m`` (exact formulas).
+
+        Parameters
+        ----------
+        outer_diameter_m : float
+            the outer diameter, m (> 0).
+        wall_m : float
+            the wall thickness, m (> 0).
+        e_pa : float
+            Young's modulus, Pa (> 0).
+        g_pa : float
+            shear modulus, Pa (> 0).
+        rho_kg_m3 : float
+            density, kg/m^3 (>= 0).
+
+        Returns
+        -------
+        BeamSection
+            the section.
+
+        Raises
+        ------
+        BeamError
+            A dimension or material constant that is not > 0, or a wall of half the outer diameter or more.
+        """
         do = _positive("outer_diameter_m", outer_diameter_m)
         t = _positive("wall_m", wall_m)
         if not t < do / 2.0:
@@ -132,7 +166,31 @@ class BeamSection:
     def rectangle(
         cls, width_y_m: float, height_z_m: float, e_pa: float, g_pa: float, rho_kg_m3: float
     ) -> "BeamSection":
-        """Solid rectangle b (along y_e) x h (along z_e); J from Roark's series approximation."""
+        """Solid rectangle b (along y_e) x h (along z_e); J from Roark's series approximation.
+
+        Parameters
+        ----------
+        width_y_m : float
+            b, along y_e, m (> 0).
+        height_z_m : float
+            h, along z_e, m (> 0).
+        e_pa : float
+            Young's modulus, Pa (> 0).
+        g_pa : float
+            shear modulus, Pa (> 0).
+        rho_kg_m3 : float
+            density, kg/m^3 (>= 0).
+
+        Returns
+        -------
+        BeamSection
+            the section.
+
+        Raises
+        ------
+        BeamError
+            A dimension or material constant that is not > 0.
+        """
         b = _positive("width_y_m", width_y_m)
         h = _positive("height_z_m", height_z_m)
         a, c = max(b, h), min(b, h)
@@ -146,13 +204,17 @@ def element_axes(xa, xb, v) -> tuple[float, np.ndarray]:
 
     Parameters
     ----------
-    xa, xb : (3,) end node coordinates, m.
-    v : (3,) orientation vector (in the x_e-y_e plane), any length.
+    xa, xb : array_like, shape (3,)
+        end node coordinates, m.
+    v : array_like, shape (3,)
+        orientation vector (in the x_e-y_e plane), any length.
 
     Returns
     -------
     length_m : float
-    axes : (3, 3) rows are x_e, y_e, z_e in global components.
+        the element's length, m.
+    axes : ndarray, shape (3, 3)
+        rows are x_e, y_e, z_e in global components.
     """
     xa = np.asarray(xa, float).reshape(3)
     xb = np.asarray(xb, float).reshape(3)
@@ -181,12 +243,15 @@ def local_stiffness(length_m: float, s: BeamSection) -> np.ndarray:
 
     Parameters
     ----------
-    length_m : element length, m.
-    s : section and material.
+    length_m : float
+        element length, m.
+    s : BeamSection
+        section and material.
 
     Returns
     -------
-    (12, 12) array, local DOF order ``[u, v, w, theta_x, theta_y, theta_z]`` at A then B.
+    ndarray, shape (12, 12)
+        array, local DOF order ``[u, v, w, theta_x, theta_y, theta_z]`` at A then B.
     """
     L = float(length_m)
     k = np.zeros((12, 12))
@@ -225,13 +290,17 @@ def local_mass(length_m: float, s: BeamSection, lumped: bool = False) -> np.ndar
 
     Parameters
     ----------
-    length_m : element length, m.
-    s : section and material.
-    lumped : lumped instead of consistent.
+    length_m : float
+        element length, m.
+    s : BeamSection
+        section and material.
+    lumped : bool, optional
+        lumped instead of consistent.
 
     Returns
     -------
-    (12, 12) array in local axes, kg, kg m, kg m^2 blocks.
+    ndarray, shape (12, 12)
+        array in local axes, kg, kg m, kg m^2 blocks.
     """
     L = float(length_m)
     m = s.mass_per_length_kg_m * L
@@ -271,15 +340,21 @@ def element_matrices(xa, xb, v, section: BeamSection, lumped: bool = False) -> t
 
     Parameters
     ----------
-    xa, xb : (3,) end node coordinates, m.
-    v : (3,) orientation vector in the element's x_e-y_e plane.
-    section : the element's section and material.
-    lumped : lumped instead of consistent mass.
+    xa, xb : array_like, shape (3,)
+        end node coordinates, m.
+    v : array_like, shape (3,)
+        orientation vector in the element's x_e-y_e plane.
+    section : BeamSection
+        the element's section and material.
+    lumped : bool, optional
+        lumped instead of consistent mass.
 
     Returns
     -------
-    K : (12, 12) N/m, N, N m blocks.
-    M : (12, 12) kg, kg m, kg m^2 blocks.
+    K : ndarray, shape (12, 12)
+        N/m, N, N m blocks.
+    M : ndarray, shape (12, 12)
+        kg, kg m, kg m^2 blocks.
     """
     length, axes = element_axes(xa, xb, v)
     T = _rotation12(axes)
@@ -292,8 +367,10 @@ class FrameMatrices:
 
     Attributes
     ----------
-    K : (6n, 6n) scipy.sparse.csr_matrix stiffness.
-    M : (6n, 6n) scipy.sparse.csr_matrix mass.
+    K : scipy.sparse.csr_matrix
+        (6n, 6n) scipy.sparse.csr_matrix stiffness.
+    M : scipy.sparse.csr_matrix
+        (6n, 6n) scipy.sparse.csr_matrix mass.
     """
 
     K: sp.csr_matrix
@@ -311,15 +388,21 @@ def assemble_frame(
 
     Parameters
     ----------
-    nodes_m : (n, 3) node coordinates, m.
-    elements : (e, 2) int, node indices (A, B) of each element.
-    sections : one section for all elements, or a sequence of e sections.
-    orientations : (3,) one orientation vector for all elements, or (e, 3), one per element.
-    lumped : lumped instead of consistent mass.
+    nodes_m : array_like, shape (n, 3)
+        node coordinates, m.
+    elements : array_like, shape (e, 2)
+        int, node indices (A, B) of each element.
+    sections : BeamSection or sequence of BeamSection
+        one section for all elements, or a sequence of e sections.
+    orientations : array_like, shape (3,) or (e, 3)
+        one orientation vector for all elements, or (e, 3), one per element.
+    lumped : bool, optional
+        lumped instead of consistent mass.
 
     Returns
     -------
-    FrameMatrices with K, M of shape (6n, 6n); node i owns DOFs 6i..6i+5.
+    FrameMatrices
+        FrameMatrices with K, M of shape (6n, 6n); node i owns DOFs 6i..6i+5.
     """
     nodes = np.asarray(nodes_m, float)
     if nodes.ndim != 2 or nodes.shape[1] != 3:
@@ -366,15 +449,19 @@ def point_mass_matrix(mass_kg: float, offset_m=(0.0, 0.0, 0.0), inertia_kg_m2=No
 
     Parameters
     ----------
-    mass_kg : mass, kg (>= 0).
-    offset_m : (3,) centre of mass relative to the node, global axes, m.
-    inertia_kg_m2 : (3, 3) inertia tensor about the centre of mass, global axes, kg m^2
+    mass_kg : float
+        mass, kg (>= 0).
+    offset_m : array_like, shape (3,), optional
+        centre of mass relative to the node, global axes, m.
+    inertia_kg_m2 : array_like, shape (3, 3), optional
+        inertia tensor about the centre of mass, global axes, kg m^2
         (``None``: zero, a point mass). Must be symmetric positive semi-definite.
 
     Returns
     -------
-    (6, 6) ``[[m I, -m skew(c)], [m skew(c), J_G - m skew(c)^2]]`` (the
-    :func:`structures.hybrid.rigid_mass_matrix` convention).
+    ndarray
+        (6, 6) ``[[m I, -m skew(c)], [m skew(c), J_G - m skew(c)^2]]`` (the
+        :func:`structures.hybrid.rigid_mass_matrix` convention).
     """
     from structures.hybrid import rigid_mass_matrix
 
@@ -392,14 +479,17 @@ def spring_matrix(stiffness6, axes=None) -> np.ndarray:
 
     Parameters
     ----------
-    stiffness6 : (6,) stiffnesses along and about the spring axes: three translational, N/m,
+    stiffness6 : array_like, shape (6,)
+        stiffnesses along and about the spring axes: three translational, N/m,
         then three rotational, N m/rad (>= 0).
-    axes : (3, 3) rows are the spring axes in global components (orthonormal); ``None``: global.
+    axes : array_like, shape (3, 3), optional
+        rows are the spring axes in global components (orthonormal); ``None``: global.
 
     Returns
     -------
-    (12, 12) ``[[k, -k], [-k, k]]`` with ``k = blockdiag(A^T diag(kt) A, A^T diag(kr) A)``.
-    The two nodes are assumed coincident (no moment arm).
+    ndarray
+        (12, 12) ``[[k, -k], [-k, k]]`` with ``k = blockdiag(A^T diag(kt) A, A^T diag(kr) A)``.
+        The two nodes are assumed coincident (no moment arm).
     """
     k6 = np.asarray(stiffness6, float).reshape(6)
     if np.any(~np.isfinite(k6)) or np.any(k6 < 0):

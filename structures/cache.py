@@ -62,12 +62,15 @@ def code_fingerprint(files: Iterable[str | Path] | None = None, libraries: Itera
 
     Parameters
     ----------
-    files : source files (default: those of :data:`CODE_MODULES`, found without importing them).
-    libraries : distributions whose installed versions count.
+    files : iterable[str or Path] or None, optional
+        source files (default: those of :data:`CODE_MODULES`, found without importing them).
+    libraries : iterable[str], optional
+        distributions whose installed versions count.
 
     Returns
     -------
-    str, 64 hex digits.
+    str
+        64 hex digits.
 
     Raises
     ------
@@ -128,8 +131,9 @@ def cache_dir() -> Path:
 
     Returns
     -------
-    Path: ``$MBS_JITTER_CACHE_DIR/structures``, else ``$XDG_CACHE_HOME/mbs-jitter/structures``
-    (``~/.cache/mbs-jitter/structures``).
+    Path
+        ``$MBS_JITTER_CACHE_DIR/structures``, else ``$XDG_CACHE_HOME/mbs-jitter/structures``
+        (``~/.cache/mbs-jitter/structures``).
     """
     env = os.environ.get(CACHE_ENV)
     if env:
@@ -145,13 +149,17 @@ def cache_key(kind: str, inputs: dict, code: str | None = None) -> str:
 
     Parameters
     ----------
-    kind : entry kind (a file-name prefix), e.g. ``"solid"``.
-    inputs : JSON-serialisable inputs (sorted keys; non-JSON values by ``repr``).
-    code : fingerprint of the code (default :func:`code_fingerprint` of :data:`CODE_MODULES`).
+    kind : str
+        entry kind (a file-name prefix), e.g. ``"solid"``.
+    inputs : dict
+        JSON-serialisable inputs (sorted keys; non-JSON values by ``repr``).
+    code : str or None, optional
+        fingerprint of the code (default :func:`code_fingerprint` of :data:`CODE_MODULES`).
 
     Returns
     -------
-    str, ``"<kind>-<24 hex digits of SHA-256>"``.
+    str
+        ``"<kind>-<24 hex digits of SHA-256>"``.
     """
     code = code_fingerprint() if code is None else code
     text = json.dumps({"kind": kind, "code": code, "inputs": inputs}, sort_keys=True, default=repr)
@@ -163,11 +171,13 @@ def load(key: str) -> dict[str, np.ndarray] | None:
 
     Parameters
     ----------
-    key : from :func:`cache_key`.
+    key : str
+        from :func:`cache_key`.
 
     Returns
     -------
-    dict of the stored arrays, or ``None`` if absent or unreadable.
+    dict[str, ndarray] or None
+        dict of the stored arrays, or ``None`` if absent or unreadable.
     """
     path = cache_dir() / f"{key}.npz"
     if _FALLBACK and not path.is_file():
@@ -189,12 +199,15 @@ def store(key: str, arrays: dict[str, np.ndarray]) -> Path:
 
     Parameters
     ----------
-    key : from :func:`cache_key`.
-    arrays : arrays to store (numpy ``.npz``, no pickles).
+    key : str
+        from :func:`cache_key`.
+    arrays : dict[str, ndarray]
+        arrays to store (numpy ``.npz``, no pickles).
 
     Returns
     -------
-    Path of the entry.
+    Path
+        Path of the entry.
     """
     buf = io.BytesIO()
     np.savez(buf, **arrays)

@@ -34,8 +34,10 @@ class RigidLink:
 
     Attributes
     ----------
-    master : index of a 6-DOF node.
-    slaves : (s,) node indices (3- or 6-DOF) whose translations are ``u_m + theta_m x (x_s - x_m)``
+    master : int
+        index of a 6-DOF node.
+    slaves : tuple of int
+        (s,) node indices (3- or 6-DOF) whose translations are ``u_m + theta_m x (x_s - x_m)``
         and, for 6-DOF slaves, whose rotations equal ``theta_m``.
     """
 
@@ -49,14 +51,22 @@ class FEModel:
 
     Attributes
     ----------
-    nodes_m : (n, 3) node coordinates, m.
-    node_ndof : (n,) 3 or 6 DOFs per node.
-    K : (ndof, ndof) csr stiffness, SI.
-    M : (ndof, ndof) csr mass, SI.
-    links : rigid links.
-    triangles : (t, 3) surface triangles (node indices) for display.
-    edges : (e, 2) line elements (node indices) for display.
-    description : what the model is (mesh, elements), reported with results.
+    nodes_m : ndarray, shape (n, 3)
+        node coordinates, m.
+    node_ndof : ndarray, shape (n,)
+        3 or 6 DOFs per node.
+    K : scipy.sparse.csr_matrix
+        (ndof, ndof) csr stiffness, SI.
+    M : scipy.sparse.csr_matrix
+        (ndof, ndof) csr mass, SI.
+    links : tuple of RigidLink
+        rigid links.
+    triangles : ndarray, shape (t, 3)
+        surface triangles (node indices) for display.
+    edges : ndarray, shape (e, 2)
+        line elements (node indices) for display.
+    description : str
+        what the model is (mesh, elements), reported with results.
     """
 
     nodes_m: np.ndarray
@@ -90,7 +100,18 @@ class FEModel:
         return np.r_[0, np.cumsum(self.node_ndof)]
 
     def node_dofs(self, node: int) -> np.ndarray:
-        """Global DOF indices of one node."""
+        """Global DOF indices of one node.
+
+        Parameters
+        ----------
+        node : int
+            the node's index.
+
+        Returns
+        -------
+        ndarray
+            its global DOF indices.
+        """
         off = self.offsets
         return np.arange(off[node], off[node + 1])
 
@@ -98,6 +119,16 @@ class FEModel:
         """(ndof, 6) rigid-body motions about ``point_m``: unit translations, then unit rotations.
 
         Translations of a node at x are ``t + theta x (x - point)``; rotations are ``theta``.
+
+        Parameters
+        ----------
+        point_m : array_like, shape (3,)
+            the point of the rotations, m.
+
+        Returns
+        -------
+        ndarray, shape (ndof, 6)
+            the rigid-body motions.
         """
         p = np.asarray(point_m, float).reshape(3)
         R = np.zeros((self.n_dof, 6))
@@ -115,8 +146,10 @@ class FEModel:
 
         Returns
         -------
-        T : (ndof, n_ind) csr with ``u = T q``.
-        independent : (n_ind,) physical DOF index of each column of T.
+        T : scipy.sparse.csr_matrix
+            (ndof, n_ind) csr with ``u = T q``.
+        independent : ndarray, shape (n_ind,)
+            physical DOF index of each column of T.
         """
         nd = self.n_dof
         off = self.offsets
@@ -178,7 +211,20 @@ class FEModelBuilder:
         return np.r_[0, np.cumsum(ndof)], ndof
 
     def add_nodes(self, coords_m, ndof: int) -> np.ndarray:
-        """Add nodes with 3 or 6 DOFs; returns their indices."""
+        """Add nodes with 3 or 6 DOFs; returns their indices.
+
+        Parameters
+        ----------
+        coords_m : array_like, shape (n, 3)
+            the nodes' coordinates, m.
+        ndof : int
+            3 or 6.
+
+        Returns
+        -------
+        ndarray
+            the indices of the new nodes.
+        """
         c = np.asarray(coords_m, float).reshape(-1, 3)
         if ndof not in (3, 6):
             raise FEModelError(f"FE model: ndof = {ndof!r} must be 3 or 6")
@@ -198,7 +244,20 @@ class FEModelBuilder:
         return np.concatenate([np.arange(off[i], off[i + 1]) for i in nodes]) if nodes.size else nodes
 
     def add_block(self, nodes, K=None, M=None) -> None:
-        """Add stiffness and/or mass on the DOFs of ``nodes`` (in their node-major order)."""
+        """Add stiffness and/or mass on the DOFs of ``nodes`` (in their node-major order).
+
+        Parameters
+        ----------
+        nodes : sequence of int
+            the nodes.
+        K, M : ndarray or None, optional
+            stiffness and mass on their DOFs, square.
+
+        Raises
+        ------
+        FEModelError
+            A block whose shape is not the number of the nodes' DOFs, square.
+        """
         dofs = self._dofs(nodes)
         for name, mat in (("K", K), ("M", M)):
             if mat is not None and mat.shape != (dofs.size, dofs.size):
@@ -206,7 +265,26 @@ class FEModelBuilder:
         self._blocks.append((dofs, K, M))
 
     def add_frame(self, nodes, elements, sections, orientations, lumped: bool = False) -> None:
-        """Add beam elements between 6-DOF ``nodes`` (element connectivity local to ``nodes``)."""
+        """Add beam elements between 6-DOF ``nodes`` (element connectivity local to ``nodes``).
+
+        Parameters
+        ----------
+        nodes : sequence of int
+            the 6-DOF nodes of the frame.
+        elements : array_like, shape (e, 2)
+            node positions in ``nodes`` (A, B) of each element.
+        sections : BeamSection or sequence of BeamSection
+            as in :func:`structures.beam.assemble_frame`.
+        orientations : array_like, shape (3,) or (e, 3)
+            as in :func:`structures.beam.assemble_frame`.
+        lumped : bool, optional
+            lumped instead of consistent mass.
+
+        Raises
+        ------
+        FEModelError
+            A node of the frame without 6 DOFs.
+        """
         nodes = np.asarray(nodes, dtype=int).reshape(-1)
         _, ndof = self._offsets()
         if np.any(ndof[nodes] != 6):
@@ -217,21 +295,66 @@ class FEModelBuilder:
         self._edges.append(nodes[np.asarray(elements, dtype=int).reshape(-1, 2)])
 
     def add_point_mass(self, node: int, mass_kg: float, offset_m=(0.0, 0.0, 0.0), inertia_kg_m2=None) -> None:
-        """Add a rigid mass (CONM2-like) at a 6-DOF node; inertia about its centre of mass."""
+        """Add a rigid mass (CONM2-like) at a 6-DOF node; inertia about its centre of mass.
+
+        Parameters
+        ----------
+        node : int
+            the 6-DOF node.
+        mass_kg : float
+            the mass, kg.
+        offset_m : array_like, shape (3,), optional
+            the centre of mass relative to the node, m.
+        inertia_kg_m2 : array_like, shape (3, 3), optional
+            inertia about the centre of mass, kg m^2 (None: a point mass).
+
+        Raises
+        ------
+        FEModelError
+            The node has not 6 DOFs.
+        """
         _, ndof = self._offsets()
         if ndof[node] != 6:
             raise FEModelError(f"FE model: point mass needs a 6-DOF node, node {node} has {ndof[node]}")
         self.add_block([node], None, point_mass_matrix(mass_kg, offset_m, inertia_kg_m2))
 
     def add_spring(self, node_a: int, node_b: int, stiffness6, axes=None) -> None:
-        """Add a six-component spring between two coincident 6-DOF nodes."""
+        """Add a six-component spring between two coincident 6-DOF nodes.
+
+        Parameters
+        ----------
+        node_a, node_b : int
+            the two 6-DOF nodes.
+        stiffness6 : array_like, shape (6,)
+            as in :func:`structures.beam.spring_matrix`.
+        axes : array_like, shape (3, 3), optional
+            the spring axes (None: global).
+
+        Raises
+        ------
+        FEModelError
+            A node without 6 DOFs.
+        """
         _, ndof = self._offsets()
         if ndof[node_a] != 6 or ndof[node_b] != 6:
             raise FEModelError("FE model: springs need 6-DOF nodes")
         self.add_block([node_a, node_b], spring_matrix(stiffness6, axes), None)
 
     def add_rigid_link(self, master: int, slaves) -> None:
-        """Add an RBE2-like rigid link from a 6-DOF master node to slave nodes."""
+        """Add an RBE2-like rigid link from a 6-DOF master node to slave nodes.
+
+        Parameters
+        ----------
+        master : int
+            the 6-DOF master node.
+        slaves : sequence of int
+            the slave nodes, not the master.
+
+        Raises
+        ------
+        FEModelError
+            A master without 6 DOFs, or no slave other than the master.
+        """
         _, ndof = self._offsets()
         slaves = tuple(int(s) for s in np.asarray(slaves, dtype=int).reshape(-1))
         if ndof[master] != 6:
@@ -241,11 +364,28 @@ class FEModelBuilder:
         self._links.append(RigidLink(int(master), slaves))
 
     def add_triangles(self, triangles) -> None:
-        """Add surface triangles (global node indices) for display."""
+        """Add surface triangles (global node indices) for display.
+
+        Parameters
+        ----------
+        triangles : array_like, shape (t, 3)
+            global node indices of each triangle.
+        """
         self._tri.append(np.asarray(triangles, dtype=int).reshape(-1, 3))
 
     def build(self, description: str) -> FEModel:
-        """Assemble the global sparse matrices."""
+        """Assemble the global sparse matrices.
+
+        Parameters
+        ----------
+        description : str
+            what the model is, kept in it.
+
+        Returns
+        -------
+        FEModel
+            the model with its global sparse matrices.
+        """
         off, ndof = self._offsets()
         nd = int(off[-1])
         parts: dict[str, list] = {"K": [], "M": []}

@@ -46,11 +46,15 @@ class ModeShapes:
 
     Attributes
     ----------
-    nodes_m : (n, 3) node coordinates in the appendage frame Ra, origin at P, m.
-    phi : (N, n, 3) translational mode shapes of the N cantilever modes, mass-normalised
+    nodes_m : ndarray, shape (n, 3)
+        node coordinates in the appendage frame Ra, origin at P, m.
+    phi : ndarray, shape (N, n, 3)
+        translational mode shapes of the N cantilever modes, mass-normalised
         (with the model's mass: phi_i^T M phi_i = 1, kg^-1/2).
-    triangles : (t, 3) int, surface triangles (node indices), may be empty.
-    edges : (e, 2) int, line elements (node indices), may be empty.
+    triangles : ndarray, shape (t, 3)
+        int, surface triangles (node indices), may be empty.
+    edges : ndarray, shape (e, 2)
+        int, line elements (node indices), may be empty.
     """
 
     nodes_m: np.ndarray
@@ -81,15 +85,23 @@ class CantileverHybridModel:
 
     Attributes
     ----------
-    name : appendage name, used in every error message.
-    D_P : (6, 6) rigid-body mass matrix of the appendage at P in Ra, [kg, kg m, kg m^2]:
+    name : str
+        appendage name, used in every error message.
+    D_P : ndarray, shape (6, 6)
+        rigid-body mass matrix of the appendage at P in Ra, [kg, kg m, kg m^2]:
         ``[[m I, -m skew(PG)], [m skew(PG), J_P]]``.
-    L_P : (6, N) modal participation factors at P (``Phi^T M R_P`` transposed), [kg^1/2, kg^1/2 m].
-    omega_rad_s : (N,) cantilever pulsations, rad/s, > 0.
-    zeta : (N,) modal damping ratios in [0, 1).
-    source : where the data came from (file, mesh, typed in).
-    assumptions : statements the model rests on (reported with results).
-    shapes : optional mode shapes on geometry.
+    L_P : ndarray, shape (6, N)
+        modal participation factors at P (``Phi^T M R_P`` transposed), [kg^1/2, kg^1/2 m].
+    omega_rad_s : ndarray, shape (N,)
+        cantilever pulsations, rad/s, > 0.
+    zeta : ndarray, shape (N,)
+        modal damping ratios in [0, 1).
+    source : str
+        where the data came from (file, mesh, typed in).
+    assumptions : tuple of str
+        statements the model rests on (reported with results).
+    shapes : ModeShapes or None
+        optional mode shapes on geometry.
     """
 
     name: str
@@ -165,11 +177,28 @@ class CantileverHybridModel:
         return self.D_P - self.L_P @ self.L_P.T
 
     def effective_mass_fraction(self) -> np.ndarray:
-        """Per rigid direction (6,), the fraction of diag(D_P) captured by the kept modes."""
+        """Per rigid direction (6,), the fraction of diag(D_P) captured by the kept modes.
+
+        Returns
+        -------
+        ndarray, shape (6,)
+            the captured fraction of each diagonal term of D_P.
+        """
         return np.einsum("ij,ij->i", self.L_P, self.L_P) / np.diag(self.D_P)
 
     def truncated(self, n_modes: int) -> "CantileverHybridModel":
-        """A new model keeping the first ``n_modes`` modes."""
+        """A new model keeping the first ``n_modes`` modes.
+
+        Parameters
+        ----------
+        n_modes : int
+            the number of modes kept.
+
+        Returns
+        -------
+        CantileverHybridModel
+            the truncated model.
+        """
         if not 0 <= n_modes <= self.n_modes:
             raise HybridModelError(
                 f"appendage {self.name!r}: n_modes = {n_modes} outside 0..{self.n_modes}"
@@ -189,6 +218,20 @@ def rigid_mass_matrix(mass_kg: float, com_m, inertia_com_kg_m2) -> np.ndarray:
     ``com_m`` is the centre of mass G relative to O; the inertia is about G.
     Returns ``[[m I, -m skew(OG)], [m skew(OG), J_G - m skew(OG)^2]]`` (force/torque at O
     for acceleration/angular acceleration at O).
+
+    Parameters
+    ----------
+    mass_kg : float
+        the body's mass, kg.
+    com_m : array_like, shape (3,)
+        the centre of mass G relative to O, m.
+    inertia_com_kg_m2 : array_like, shape (3, 3)
+        the inertia about G, kg m^2.
+
+    Returns
+    -------
+    ndarray, shape (6, 6)
+        the rigid-body mass matrix at O.
     """
     c = np.asarray(com_m, float).reshape(3)
     J = np.asarray(inertia_com_kg_m2, float).reshape(3, 3)
@@ -202,6 +245,17 @@ def rigid_mass_matrix(mass_kg: float, com_m, inertia_com_kg_m2) -> np.ndarray:
 
 
 def skew(v) -> np.ndarray:
-    """Skew-symmetric matrix with ``skew(v) @ w == cross(v, w)``."""
+    """Skew-symmetric matrix with ``skew(v) @ w == cross(v, w)``.
+
+    Parameters
+    ----------
+    v : array_like, shape (3,)
+        the vector.
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        its cross-product matrix.
+    """
     x, y, z = np.asarray(v, float).reshape(3)
     return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])

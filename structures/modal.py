@@ -58,9 +58,12 @@ class ModalResult:
 
     Attributes
     ----------
-    omega_rad_s : (N,) pulsations, rad/s (rigid-body modes clipped at 0).
-    phi : (ndof, N) mass-normalised mode shapes on all physical DOFs of the model.
-    clamped_dofs : physical DOFs held at zero.
+    omega_rad_s : ndarray, shape (N,)
+        pulsations, rad/s (rigid-body modes clipped at 0).
+    phi : ndarray, shape (ndof, N)
+        mass-normalised mode shapes on all physical DOFs of the model.
+    clamped_dofs : tuple of int
+        physical DOFs held at zero.
     """
 
     omega_rad_s: np.ndarray
@@ -77,13 +80,16 @@ def normalise_modes(phi: np.ndarray, M) -> np.ndarray:
 
     Parameters
     ----------
-    phi : (n, N) mode shapes (columns).
-    M : (n, n) mass matrix (dense or sparse).
+    phi : ndarray, shape (n, N)
+        mode shapes (columns).
+    M : array_like, shape (n, n)
+        mass matrix (dense or sparse).
 
     Returns
     -------
-    (n, N) copy with ``phi_i^T M phi_i = 1`` and each column's largest-magnitude entry
-    positive (the first one in index order on ties).
+    ndarray
+        (n, N) copy with ``phi_i^T M phi_i = 1`` and each column's largest-magnitude entry
+        positive (the first one in index order on ties).
     """
     phi = np.array(phi, dtype=float, copy=True)
     gm = np.einsum("ij,ij->j", phi, M @ phi)
@@ -115,16 +121,23 @@ def solve_modes(
 
     Parameters
     ----------
-    model : the finite-element model (rigid links are eliminated first).
-    n_modes : number of modes at least (>= 1); with ``max_frequency_hz`` the minimum kept.
-    clamped_nodes : node indices whose DOFs are held at zero.
-    max_frequency_hz : if given, return every mode up to this frequency (and at least ``n_modes``).
-    shift_hz : the shift is ``sigma = -(2 pi shift_hz)^2`` (below the rigid-body modes).
-    extra_modes : this many modes more than asked (same factorisation).
+    model : FEModel
+        the finite-element model (rigid links are eliminated first).
+    n_modes : int or None, optional
+        number of modes at least (>= 1); with ``max_frequency_hz`` the minimum kept.
+    clamped_nodes : sequence of int, optional
+        node indices whose DOFs are held at zero.
+    max_frequency_hz : float or None, optional
+        if given, return every mode up to this frequency (and at least ``n_modes``).
+    shift_hz : float, optional
+        the shift is ``sigma = -(2 pi shift_hz)^2`` (below the rigid-body modes).
+    extra_modes : int, optional
+        this many modes more than asked (same factorisation).
 
     Returns
     -------
-    ModalResult with modes on all physical DOFs.
+    ModalResult
+        ModalResult with modes on all physical DOFs.
     """
     if n_modes is None and max_frequency_hz is None:
         raise ModalError("solve_modes: give n_modes or max_frequency_hz")
@@ -238,13 +251,21 @@ def cantilever_modes(model: FEModel, interface_node: int, n_modes: int | None = 
 
     Parameters
     ----------
-    model : the finite-element model.
-    interface_node : the 6-DOF node at the interface point P.
-    n_modes, max_frequency_hz, extra_modes : as in :func:`solve_modes`.
+    model : FEModel
+        the finite-element model.
+    interface_node : int
+        the 6-DOF node at the interface point P.
+    n_modes : int or None, optional
+        as in :func:`solve_modes`.
+    max_frequency_hz : float or None, optional
+        as in :func:`solve_modes`.
+    extra_modes : int, optional
+        as in :func:`solve_modes`.
 
     Returns
     -------
-    ModalResult (zero at the interface DOFs).
+    ModalResult
+        ModalResult (zero at the interface DOFs).
     """
     if model.node_ndof[interface_node] != 6:
         raise ModalError(f"cantilever_modes: interface node {interface_node} must have 6 DOFs")
@@ -256,12 +277,15 @@ def effective_mass_fraction(D_P: np.ndarray, L_P: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    D_P : (6, 6) rigid mass matrix at P.
-    L_P : (6, N) participation factors at P.
+    D_P : ndarray, shape (6, 6)
+        rigid mass matrix at P.
+    L_P : ndarray, shape (6, N)
+        participation factors at P.
 
     Returns
     -------
-    (6,) ``diag(L_P L_P^T) / diag(D_P)`` for x, y, z, rx, ry, rz.
+    ndarray, shape (6,)
+        ``diag(L_P L_P^T) / diag(D_P)`` for x, y, z, rx, ry, rz.
     """
     return np.einsum("ij,ij->i", L_P, L_P) / np.diag(D_P)
 
@@ -283,22 +307,35 @@ def cantilever_hybrid(
 
     Parameters
     ----------
-    model : finite-element model, coordinates in the appendage frame Ra.
-    interface_node : 6-DOF node at the interface point P (clamped for the modes).
-    name : appendage name.
-    zeta : modal damping ratio, one for all modes or (N,).
-    n_modes : number of modes (minimum if ``max_frequency_hz`` is given).
-    max_frequency_hz : keep every cantilever mode up to this frequency.
-    source, assumptions : carried into the model.
-    with_shapes : attach translational mode shapes on the nodes.
-    min_effective_mass_fraction : if given, add modes above ``max_frequency_hz`` (up to
+    model : FEModel
+        finite-element model, coordinates in the appendage frame Ra.
+    interface_node : int
+        6-DOF node at the interface point P (clamped for the modes).
+    name : str
+        appendage name.
+    zeta : float or ndarray
+        modal damping ratio, one for all modes or (N,).
+    n_modes : int or None, optional
+        number of modes (minimum if ``max_frequency_hz`` is given).
+    max_frequency_hz : float or None, optional
+        keep every cantilever mode up to this frequency.
+    source : str, optional
+        carried into the model.
+    assumptions : tuple of str, optional
+        carried into the model.
+    with_shapes : bool, optional
+        attach translational mode shapes on the nodes.
+    min_effective_mass_fraction : float or None, optional
+        if given, add modes above ``max_frequency_hz`` (up to
         ``max_modes`` in all) until every direction reaches this effective-mass fraction.
-    max_modes : cap on the number of modes when completing the effective mass.
+    max_modes : int, optional
+        cap on the number of modes when completing the effective mass.
 
     Returns
     -------
-    CantileverHybridModel; warns with :class:`EffectiveMassWarning` when a direction has
-    less than 90 % of its rigid mass in the kept modes.
+    CantileverHybridModel
+        CantileverHybridModel; warns with :class:`EffectiveMassWarning` when a direction has
+        less than 90 % of its rigid mass in the kept modes.
     """
     target = min_effective_mass_fraction
     extra = 0 if target is None else _EXTRA_MODES
@@ -341,13 +378,17 @@ def mode_shapes(model: FEModel, phi: np.ndarray, origin_m) -> ModeShapes:
 
     Parameters
     ----------
-    model : the finite-element model (its triangles and edges are carried over).
-    phi : (ndof, N) modes on the model's physical DOFs.
-    origin_m : (3,) origin of the returned coordinates (the interface point P), m.
+    model : FEModel
+        the finite-element model (its triangles and edges are carried over).
+    phi : ndarray, shape (ndof, N)
+        modes on the model's physical DOFs.
+    origin_m : array_like, shape (3,)
+        origin of the returned coordinates (the interface point P), m.
 
     Returns
     -------
-    ModeShapes with nodes relative to ``origin_m`` and phi of shape (N, n, 3).
+    ModeShapes
+        ModeShapes with nodes relative to ``origin_m`` and phi of shape (N, n, 3).
     """
     off = model.offsets[:-1]
     trans = off[:, None] + np.arange(3)[None, :]

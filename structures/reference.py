@@ -68,7 +68,49 @@ class _Strict(BaseModel):
 
 
 class WingStructure(_Strict):
-    """Geometry, materials and discretisation of a solar array wing (reference-case values)."""
+    """Geometry, materials and discretisation of a solar array wing (reference-case values).
+
+    Attributes
+    ----------
+    kind : {'wing'}
+        the structure's kind.
+    yoke_length_m : float
+        length of the yoke tube along y_a, m.
+    yoke_outer_diameter_m, yoke_wall_m : float
+        its outer diameter and wall thickness, m.
+    yoke_e_pa, yoke_g_pa : float
+        its Young's and shear moduli, Pa.
+    yoke_rho_kg_m3 : float
+        its density, kg/m^3.
+    n_panels : int
+        the number of panels.
+    panel_span_m, panel_chord_m, panel_thickness_m : float
+        a panel's span (along y_a), chord (along x_a) and thickness, m.
+    panel_e_pa : float
+        Young's modulus of the equivalent homogeneous plate, Pa.
+    panel_nu : float
+        its Poisson ratio.
+    panel_rho_kg_m3 : float
+        its density, kg/m^3.
+    hinge_stiffness_Nm_rad : float or None
+        stiffness of the hinge springs about x_a, N m/rad (None: rigid hinges, one solid).
+    zeta : float
+        modal damping ratio of every mode.
+    max_frequency_hz : float
+        every cantilever mode up to this frequency is kept, Hz.
+    min_modes : int
+        at least this many modes are kept.
+    min_effective_mass_fraction : float or None
+        modes are added until every direction reaches this effective-mass fraction.
+    model : {'solid', 'beam'}
+        panels as a solid (the reference) or as equivalent frame beams.
+    mesh_size_m : float
+        the solid's mesh size, m.
+    yoke_elements : int
+        frame beams of the yoke.
+    beam_elements_per_panel : int
+        frame beams of a panel (``model = "beam"``).
+    """
 
     kind: Literal["wing"] = "wing"
     yoke_length_m: float = Field(1.0, gt=0.0, le=10.0)
@@ -104,7 +146,39 @@ class WingStructure(_Strict):
 
 
 class AntennaStructure(_Strict):
-    """Geometry, materials and discretisation of the antenna (reference-case values)."""
+    """Geometry, materials and discretisation of the antenna (reference-case values).
+
+    Attributes
+    ----------
+    kind : {'antenna'}
+        the structure's kind.
+    boom_length_m : float
+        length of the boom tube along x_a, m.
+    boom_outer_diameter_m, boom_wall_m : float
+        its outer diameter and wall thickness, m.
+    boom_e_pa, boom_g_pa : float
+        its Young's and shear moduli, Pa.
+    boom_rho_kg_m3 : float
+        its density, kg/m^3.
+    reflector_mass_kg : float
+        the rigid reflector's mass, kg.
+    reflector_inertia_axis_kg_m2 : float
+        its inertia about its axis (z_a), kg m^2.
+    reflector_inertia_diameter_kg_m2 : float
+        its inertia about a diameter, kg m^2.
+    reflector_offset_m : tuple[float, float, float]
+        its centre of mass relative to the boom tip, m.
+    zeta : float
+        modal damping ratio of every mode.
+    max_frequency_hz : float
+        every cantilever mode up to this frequency is kept, Hz.
+    min_modes : int
+        at least this many modes are kept.
+    min_effective_mass_fraction : float or None
+        modes are added until every direction reaches this effective-mass fraction.
+    boom_elements : int
+        frame beams of the boom.
+    """
 
     kind: Literal["antenna"] = "antenna"
     boom_length_m: float = Field(1.5, gt=0.0, le=20.0)
@@ -147,12 +221,14 @@ def parse_structure(table: dict) -> WingStructure | AntennaStructure:
 
     Parameters
     ----------
-    table : mapping with ``kind = "wing"`` or ``"antenna"`` and any fields of the parameter set.
+    table : dict
+        mapping with ``kind = "wing"`` or ``"antenna"`` and any fields of the parameter set.
 
     Returns
     -------
-    WingStructure or AntennaStructure. Unknown keys and values out of range raise
-    :class:`pydantic.ValidationError` (a ValueError) naming the key.
+    WingStructure or AntennaStructure
+        WingStructure or AntennaStructure. Unknown keys and values out of range raise
+        :class:`pydantic.ValidationError` (a ValueError) naming the key.
     """
     return _STRUCTURE_ADAPTER.validate_python(table)
 
@@ -162,11 +238,13 @@ def default_structure(name: str) -> WingStructure | AntennaStructure:
 
     Parameters
     ----------
-    name : ``"north_wing"``, ``"south_wing"`` or ``"antenna"``.
+    name : str
+        ``"north_wing"``, ``"south_wing"`` or ``"antenna"``.
 
     Returns
     -------
-    WingStructure or AntennaStructure with the reference-case values.
+    WingStructure or AntennaStructure
+        WingStructure or AntennaStructure with the reference-case values.
     """
     if name not in APPENDAGE_NAMES:
         raise StructuresInputError(f"appendage name {name!r} is not a reference-case appendage {APPENDAGE_NAMES}")
@@ -179,10 +257,14 @@ class AppendageStructure:
 
     Attributes
     ----------
-    hybrid : the cantilever hybrid model at P (frame Ra).
-    n_nodes : number of FE nodes.
-    n_dof : number of physical FE DOFs (before rigid links and the clamp).
-    mesh : description of the mesh and elements.
+    hybrid : CantileverHybridModel
+        the cantilever hybrid model at P (frame Ra).
+    n_nodes : int
+        number of FE nodes.
+    n_dof : int
+        number of physical FE DOFs (before rigid links and the clamp).
+    mesh : str
+        description of the mesh and elements.
     """
 
     hybrid: CantileverHybridModel
@@ -191,7 +273,13 @@ class AppendageStructure:
     mesh: str
 
     def summary(self) -> dict:
-        """JSON-ready figures: mass, centre of mass, inertia at P, frequencies, effective mass."""
+        """JSON-ready figures: mass, centre of mass, inertia at P, frequencies, effective mass.
+
+        Returns
+        -------
+        dict
+            the figures, SI units.
+        """
         h = self.hybrid
         m = h.mass_kg
         D = h.D_P
@@ -227,13 +315,17 @@ def wing_fe_model(p: WingStructure, use_cache: bool = True) -> tuple[FEModel, in
 
     Parameters
     ----------
-    p : wing parameters.
-    use_cache : read/write meshes in the disk cache.
+    p : WingStructure
+        wing parameters.
+    use_cache : bool, optional
+        read/write meshes in the disk cache.
 
     Returns
     -------
-    model : FEModel (frame beams for the yoke; quadratic tetrahedra or beams for the panels).
-    interface_node : the 6-DOF node at P = (0, 0, 0).
+    model : FEModel
+        FEModel (frame beams for the yoke; quadratic tetrahedra or beams for the panels).
+    interface_node : int
+        the 6-DOF node at P = (0, 0, 0).
     """
     b = FEModelBuilder()
     ny = p.yoke_elements
@@ -309,12 +401,15 @@ def wing_solid_mesh(p: WingStructure, use_cache: bool = True):
 
     Parameters
     ----------
-    p : wing parameters (``mesh_size_m``, panel geometry and material are used).
-    use_cache : read/write the mesh in the disk cache.
+    p : WingStructure
+        wing parameters (``mesh_size_m``, panel geometry and material are used).
+    use_cache : bool, optional
+        read/write the mesh in the disk cache.
 
     Returns
     -------
-    structures.solid.SolidMesh in Ra (the hinged variant uses :func:`wing_panel_meshes`).
+    SolidMesh
+        the mesh in Ra (the hinged variant uses :func:`wing_panel_meshes`).
     """
     ends = [p.yoke_length_m + k * p.panel_span_m for k in range(p.n_panels + 1)]
     return _solid(_panel_boxes(p, ends), p.mesh_size_m, use_cache)
@@ -325,12 +420,15 @@ def wing_panel_meshes(p: WingStructure, use_cache: bool = True) -> list:
 
     Parameters
     ----------
-    p : wing parameters.
-    use_cache : read/write the meshes in the disk cache.
+    p : WingStructure
+        wing parameters.
+    use_cache : bool, optional
+        read/write the meshes in the disk cache.
 
     Returns
     -------
-    list of structures.solid.SolidMesh, root panel first, in Ra.
+    list
+        list of structures.solid.SolidMesh, root panel first, in Ra.
     """
     ends = [p.yoke_length_m + k * p.panel_span_m for k in range(p.n_panels + 1)]
     return [_solid([bx], p.mesh_size_m, use_cache) for bx in _panel_boxes(p, ends)]
@@ -394,12 +492,15 @@ def antenna_fe_model(p: AntennaStructure) -> tuple[FEModel, int]:
 
     Parameters
     ----------
-    p : antenna parameters.
+    p : AntennaStructure
+        antenna parameters.
 
     Returns
     -------
-    model : FEModel (frame beams and the reflector's lumped mass).
-    interface_node : the 6-DOF node at P = (0, 0, 0).
+    model : FEModel
+        FEModel (frame beams and the reflector's lumped mass).
+    interface_node : int
+        the 6-DOF node at P = (0, 0, 0).
     """
     b = FEModelBuilder()
     n = p.boom_elements
@@ -440,13 +541,17 @@ def build_appendage(name: str, params: WingStructure | AntennaStructure | None =
 
     Parameters
     ----------
-    name : appendage name (any; ``"north_wing"``, ``"south_wing"``, ``"antenna"`` have defaults).
-    params : the parameter set (``None``: the reference case's values for ``name``).
-    use_cache : read and write the on-disk cache.
+    name : str
+        appendage name (any; ``"north_wing"``, ``"south_wing"``, ``"antenna"`` have defaults).
+    params : WingStructure or AntennaStructure or None, optional
+        the parameter set (``None``: the reference case's values for ``name``).
+    use_cache : bool, optional
+        read and write the on-disk cache.
 
     Returns
     -------
-    AppendageStructure with the cantilever hybrid model at P, in Ra.
+    AppendageStructure
+        AppendageStructure with the cantilever hybrid model at P, in Ra.
     """
     if params is None:
         params = default_structure(name)
@@ -512,14 +617,18 @@ def hybrid_from_table(name: str, table: dict, use_cache: bool = True) -> Cantile
 
     Parameters
     ----------
-    name : appendage name (carried into the model).
-    table : the ``[appendages.NAME.structure]`` mapping (``kind = "wing"`` or ``"antenna"``).
-    use_cache : read/write the disk cache.
+    name : str
+        appendage name (carried into the model).
+    table : dict
+        the ``[appendages.NAME.structure]`` mapping (``kind = "wing"`` or ``"antenna"``).
+    use_cache : bool, optional
+        read/write the disk cache.
 
     Returns
     -------
-    CantileverHybridModel at P in the appendage frame Ra. Invalid tables raise
-    :class:`pydantic.ValidationError` (a ValueError) naming the key.
+    CantileverHybridModel
+        CantileverHybridModel at P in the appendage frame Ra. Invalid tables raise
+        :class:`pydantic.ValidationError` (a ValueError) naming the key.
     """
     return build_appendage(name, parse_structure(table), use_cache).hybrid
 
@@ -529,12 +638,15 @@ def north_wing(params: WingStructure | None = None, use_cache: bool = True) -> C
 
     Parameters
     ----------
-    params : wing parameters (``None``: the reference case).
-    use_cache : read/write the disk cache.
+    params : WingStructure or None, optional
+        wing parameters (``None``: the reference case).
+    use_cache : bool, optional
+        read/write the disk cache.
 
     Returns
     -------
-    CantileverHybridModel named ``"north_wing"``.
+    CantileverHybridModel
+        CantileverHybridModel named ``"north_wing"``.
     """
     return build_appendage("north_wing", params, use_cache).hybrid
 
@@ -544,12 +656,15 @@ def south_wing(params: WingStructure | None = None, use_cache: bool = True) -> C
 
     Parameters
     ----------
-    params : wing parameters (``None``: the reference case).
-    use_cache : read/write the disk cache.
+    params : WingStructure or None, optional
+        wing parameters (``None``: the reference case).
+    use_cache : bool, optional
+        read/write the disk cache.
 
     Returns
     -------
-    CantileverHybridModel named ``"south_wing"``.
+    CantileverHybridModel
+        CantileverHybridModel named ``"south_wing"``.
     """
     return build_appendage("south_wing", params, use_cache).hybrid
 
@@ -559,12 +674,15 @@ def antenna(params: AntennaStructure | None = None, use_cache: bool = True) -> C
 
     Parameters
     ----------
-    params : antenna parameters (``None``: the reference case).
-    use_cache : read/write the disk cache.
+    params : AntennaStructure or None, optional
+        antenna parameters (``None``: the reference case).
+    use_cache : bool, optional
+        read/write the disk cache.
 
     Returns
     -------
-    CantileverHybridModel named ``"antenna"``.
+    CantileverHybridModel
+        CantileverHybridModel named ``"antenna"``.
     """
     return build_appendage("antenna", params, use_cache).hybrid
 
@@ -575,13 +693,17 @@ def reference_appendages(wing: WingStructure | None = None, antenna_params: Ante
 
     Parameters
     ----------
-    wing : wing parameters for both wings (``None``: the reference case).
-    antenna_params : antenna parameters (``None``: the reference case).
-    use_cache : read/write the disk cache.
+    wing : WingStructure or None, optional
+        wing parameters for both wings (``None``: the reference case).
+    antenna_params : AntennaStructure or None, optional
+        antenna parameters (``None``: the reference case).
+    use_cache : bool, optional
+        read/write the disk cache.
 
     Returns
     -------
-    dict ``{"north_wing", "south_wing", "antenna"} -> CantileverHybridModel``.
+    dict[str, CantileverHybridModel]
+        dict ``{"north_wing", "south_wing", "antenna"} -> CantileverHybridModel``.
     """
     w = build_appendage("north_wing", wing, use_cache)
     south = CantileverHybridModel("south_wing", w.hybrid.D_P, w.hybrid.L_P, w.hybrid.omega_rad_s, w.hybrid.zeta,

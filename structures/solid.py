@@ -39,9 +39,12 @@ class SolidMaterial:
 
     Attributes
     ----------
-    e_pa : Young's modulus, Pa (> 0).
-    nu : Poisson's ratio, in [0, 0.5).
-    rho_kg_m3 : density, kg/m^3 (> 0).
+    e_pa : float
+        Young's modulus, Pa (> 0).
+    nu : float
+        Poisson's ratio, in [0, 0.5).
+    rho_kg_m3 : float
+        density, kg/m^3 (> 0).
     """
 
     e_pa: float
@@ -61,9 +64,12 @@ class BoxRegion:
 
     Attributes
     ----------
-    name : region name (letters, digits, underscores).
-    min_m, max_m : (3,) opposite corners, m.
-    material : the region's material.
+    name : str
+        region name (letters, digits, underscores).
+    min_m, max_m : tuple[float, float, float]
+        (3,) opposite corners, m.
+    material : SolidMaterial
+        the region's material.
     """
 
     name: str
@@ -92,15 +98,24 @@ class SolidMesh:
 
     Attributes
     ----------
-    nodes_m : (n, 3) node coordinates (vertices, then edge midpoints), m.
-    K : (3n, 3n) csr stiffness, N/m.
-    M : (3n, 3n) csr consistent mass, kg.
-    triangles : (t, 3) boundary triangles (vertex node indices).
-    n_elements : number of tetrahedra.
-    n_vertices : number of mesh vertices (the first nodes).
-    maxh_m : the mesh size requested from netgen, m.
-    regions : region names.
-    description : one line saying what mesh this is.
+    nodes_m : ndarray, shape (n, 3)
+        node coordinates (vertices, then edge midpoints), m.
+    K : scipy.sparse.csr_matrix
+        (3n, 3n) csr stiffness, N/m.
+    M : scipy.sparse.csr_matrix
+        (3n, 3n) csr consistent mass, kg.
+    triangles : ndarray, shape (t, 3)
+        boundary triangles (vertex node indices).
+    n_elements : int
+        number of tetrahedra.
+    n_vertices : int
+        number of mesh vertices (the first nodes).
+    maxh_m : float
+        the mesh size requested from netgen, m.
+    regions : tuple of str
+        region names.
+    description : str
+        one line saying what mesh this is.
     """
 
     nodes_m: np.ndarray
@@ -118,7 +133,22 @@ class SolidMesh:
         return int(self.nodes_m.shape[0])
 
     def nodes_on_plane(self, axis: int, value_m: float, tol_m: float = 1e-9) -> np.ndarray:
-        """Indices of the nodes with coordinate ``axis`` equal to ``value_m`` (within ``tol_m``)."""
+        """Indices of the nodes with coordinate ``axis`` equal to ``value_m`` (within ``tol_m``).
+
+        Parameters
+        ----------
+        axis : int
+            the coordinate, 0 (x), 1 (y) or 2 (z).
+        value_m : float
+            the plane's coordinate, m.
+        tol_m : float, optional
+            the tolerance, m.
+
+        Returns
+        -------
+        ndarray
+            the node indices, ascending.
+        """
         return np.flatnonzero(np.abs(self.nodes_m[:, axis] - value_m) <= tol_m)
 
 
@@ -139,12 +169,15 @@ def mesh_boxes(boxes, maxh_m: float) -> SolidMesh:
 
     Parameters
     ----------
-    boxes : sequence of :class:`BoxRegion` (touching boxes share a conforming interface).
-    maxh_m : largest element size passed to netgen, m.
+    boxes : sequence of BoxRegion
+        the boxes (touching boxes share a conforming interface).
+    maxh_m : float
+        largest element size passed to netgen, m.
 
     Returns
     -------
     SolidMesh
+        the mesh with its stiffness and mass matrices.
     """
     boxes = list(boxes)
     if not boxes:
@@ -239,11 +272,13 @@ def cholesky_solver(A: sp.spmatrix):
 
     Parameters
     ----------
-    A : (n, n) symmetric positive definite sparse matrix.
+    A : scipy.sparse.spmatrix
+        (n, n) symmetric positive definite sparse matrix.
 
     Returns
     -------
-    solve : callable mapping a (n,) array b to the (n,) solution of A x = b.
+    solve : callable
+        maps a (n,) array b to the (n,) solution of A x = b.
     """
     import ngsolve as ngs
 
@@ -290,17 +325,23 @@ def mesh_flat_plate(facets_m, thickness_m, material, maxh_m: float, name: str = 
 
     Parameters
     ----------
-    facets_m : sequence of F (k, 3) arrays, k = 3 or 4, the corners of each facet in order, m.
+    facets_m : sequence of ndarray
+        F (k, 3) arrays, k = 3 or 4, the corners of each facet in order, m.
         All corners must lie in one plane (relative tolerance 1e-6 of the plate size).
-    thickness_m : plate thickness, m (> 0): a scalar, or (F,) one per facet.
-    material : one :class:`SolidMaterial`, or a sequence of F (one per facet; facets with equal
+    thickness_m : float or array_like, shape (F,)
+        plate thickness, m (> 0): a scalar, or (F,) one per facet.
+    material : SolidMaterial or sequence of SolidMaterial
+        one material, or a sequence of F (one per facet; facets with equal
         materials and thicknesses share a region).
-    maxh_m : largest element size passed to netgen, m.
-    name : region name; with several (thickness, material) pairs, regions ``{name}_{k}``.
+    maxh_m : float
+        largest element size passed to netgen, m.
+    name : str, optional
+        region name; with several (thickness, material) pairs, regions ``{name}_{k}``.
 
     Returns
     -------
-    SolidMesh; its ``description`` states the thickness range and the normal.
+    SolidMesh
+        SolidMesh; its ``description`` states the thickness range and the normal.
 
     Raises
     ------

@@ -67,12 +67,6 @@ NOT_YET_CONVERTED = frozenset({
     "mbs_jitter.campaign.summary", "mbs_jitter.campaign.tables", "mbs_jitter.campaign.task",
     "mbs_jitter.pointing", "mbs_jitter.signals", "mbs_jitter.plotting", "mbs_jitter.config.sources",
     "mbs_jitter.sadm.cosim", "mbs_jitter.sadm.simulate",
-    # the source bytes of structures.cache.CODE_MODULES are in every key of the model cache: a
-    # docstring change there rebuilds every cached finite-element model, and a rebuild is not
-    # bitwise reproducible (docs/architecture.md, the note on bit-identity); converted together
-    # with a change that is allowed to rebuild them
-    "structures.beam", "structures.fem", "structures.solid", "structures.modal", "structures.hybrid",
-    "structures.reference", "structures.cache",
 })
 
 MODULES = public_modules(PACKAGES)
