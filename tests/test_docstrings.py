@@ -47,20 +47,22 @@ NOT_YET_CONVERTED = frozenset({
     # mbs_jitter._kernels, are private by the naming rule above)
     "mbs_jitter.budget.calibrate", "mbs_jitter.budget.closed_loop",
     "mbs_jitter.budget.frequency", "mbs_jitter.budget.loop", "mbs_jitter.budget.plots", "mbs_jitter.budget.report",
-    "mbs_jitter.budget.screen", "mbs_jitter.budget.source_plots", "mbs_jitter.budget.sources",
+    "mbs_jitter.budget.screen", "mbs_jitter.budget.source_plots",
+    "mbs_jitter.budget.sources.case", "mbs_jitter.budget.sources.frequency", "mbs_jitter.budget.sources.response",
+    "mbs_jitter.budget.sources.sweep", "mbs_jitter.budget.sources.time_domain",
     "mbs_jitter.budget.study",
     "mbs_jitter.jobs.budget", "mbs_jitter.jobs.calibrate", "mbs_jitter.jobs.campaign",
     "mbs_jitter.jobs.demo", "mbs_jitter.jobs.fsm", "mbs_jitter.jobs.hifi", "mbs_jitter.jobs.lft",
     "mbs_jitter.jobs.model", "mbs_jitter.jobs.nastran", "mbs_jitter.jobs.sadm",
-    "mbs_jitter.jobs.structure", "mbs_jitter.jobs.view", "mbs_jitter.jobs.wheels",
+    "mbs_jitter.jobs.sources", "mbs_jitter.jobs.structure", "mbs_jitter.jobs.view",
     "mbs_jitter.cli.budget", "mbs_jitter.cli.calibrate", "mbs_jitter.cli.campaign",
     "mbs_jitter.cli.demo", "mbs_jitter.cli.fsm", "mbs_jitter.cli.hifi", "mbs_jitter.cli.lft",
     "mbs_jitter.cli.model", "mbs_jitter.cli.nastran", "mbs_jitter.cli.sadm",
-    "mbs_jitter.cli.structure", "mbs_jitter.cli.view", "mbs_jitter.cli.wheels",
+    "mbs_jitter.cli.sources", "mbs_jitter.cli.structure", "mbs_jitter.cli.view",
     "mbs_jitter.fsm.bench", "mbs_jitter.fsm.correction", "mbs_jitter.fsm.design",
     "mbs_jitter.fsm.ident", "mbs_jitter.fsm.loop", "mbs_jitter.fsm.model", "mbs_jitter.fsm.plots",
     "mbs_jitter.fsm.sampled",
-    "mbs_jitter.sources.generic", "mbs_jitter.sources.model", "mbs_jitter.sources.sources",
+    "mbs_jitter.sources.generic", "mbs_jitter.sources.model", "mbs_jitter.sources.registry", "mbs_jitter.sources.sources",
     "mbs_jitter.sources.wheel",
     "mbs_jitter.campaign.engine", "mbs_jitter.campaign.lft_worst", "mbs_jitter.campaign.mirror",
     "mbs_jitter.campaign.nodes", "mbs_jitter.campaign.plan", "mbs_jitter.campaign.plots",
@@ -68,14 +70,6 @@ NOT_YET_CONVERTED = frozenset({
     "mbs_jitter.campaign.summary", "mbs_jitter.campaign.tables", "mbs_jitter.campaign.task",
     "mbs_jitter.pointing", "mbs_jitter.signals", "mbs_jitter.plotting", "mbs_jitter.config.sources",
     "mbs_jitter.sadm.cosim", "mbs_jitter.sadm.simulate",
-    # the source bytes of structures.cache.CODE_MODULES are in every key of the model cache, and
-    # those of mbs_jitter.hifi.mesh_path._code_fingerprint's files in every key of the mesh-body
-    # cache: a docstring change there rebuilds the cached models, and a rebuild is not bitwise
-    # reproducible (docs/architecture.md, the note on bit-identity); converted together with a
-    # change that is allowed to rebuild them
-    "structures.beam", "structures.fem", "structures.solid", "structures.modal", "structures.hybrid",
-    "structures.reference", "structures.cache", "structures.solid_rod",
-    "mbs_jitter.hifi.mesh_path", "mbs_jitter.hifi.exudyn_adapter", "mbs_jitter.hifi.ffrf",
 })
 
 MODULES = public_modules(PACKAGES)
