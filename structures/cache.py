@@ -234,7 +234,14 @@ def _fallback(target: Path, exc: Exception) -> Path:
     folder = Path(tempfile.mkdtemp(prefix="mbs-jitter-cache-")) / "structures"
     folder.mkdir()
     _FALLBACK.append(folder)
-    why = str(exc).split(": ", 1)[-1] if isinstance(exc, OutputPathError) else (exc.strerror or str(exc))
+    why = str(exc)
+    if isinstance(exc, OSError):
+        why = exc.strerror or why
+    else:  # "<path>: cannot be written (<reason>): ...": the reason alone, not the sentence around it
+        import re
+
+        found = re.search(r"cannot be written \((.+?)\)", why)
+        why = found.group(1) if found else why.split(": ", 1)[-1]
     sys.stderr.write(f"warning: the finite-element cache {target} cannot be written ({why}): this run caches in "
                      f"{folder} (set {CACHE_ENV} to a writable folder to keep the models)\n")
     return folder

@@ -180,6 +180,7 @@ def test_an_unusable_cache_folder_falls_back_to_a_temporary_one(tmp_path, monkey
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(f"warning: the finite-element cache {bad}/structures cannot be written")
     assert str(path.parent) in err[0] and path.is_file()
+    assert err[0].count("cannot be written") == 1          # the reason alone in the brackets, said once
     np.testing.assert_array_equal(cache.load(key)["a"], np.arange(3.0))
     cache.store(cache.cache_key("test", {"n": 2}, code="c"), {"a": np.zeros(2)})
     assert capsys.readouterr().err == ""                  # one warning a run
