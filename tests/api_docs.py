@@ -214,10 +214,68 @@ def _signature_params(obj) -> tuple[list[str], set[str]]:
     return required, allowed
 
 
+def _typer_parameter_info(default) -> bool:
+    try:
+        from typer.models import ArgumentInfo, OptionInfo
+    except ImportError:
+        return False
+    return isinstance(default, (OptionInfo, ArgumentInfo))
+
+
+def registered_commands(module_name: str) -> set[int]:
+    """``id`` of every function registered as a command on a ``typer.Typer`` app held by module
+    ``module_name`` or by one of the packages above it (``mbs_jitter.cli`` holds the app)."""
+    try:
+        import typer
+    except ImportError:
+        return set()
+    parts = module_name.split(".")
+    ids: set[int] = set()
+    for i in range(1, len(parts) + 1):
+        mod = importlib.import_module(".".join(parts[:i]))
+        for value in vars(mod).values():
+            if isinstance(value, typer.Typer):
+                ids |= {id(info.callback) for info in value.registered_commands if info.callback is not None}
+    return ids
+
+
+def is_typer_command(func, commands: set[int] = frozenset()) -> bool:
+    """Whether ``func`` is a typer command: registered on an app (its ``id`` in ``commands``), or
+    with a parameter whose default is a ``typer.Option(...)`` or ``typer.Argument(...)``."""
+    if id(func) in commands:
+        return True
+    try:
+        params = inspect.signature(func).parameters.values()
+    except (TypeError, ValueError):
+        return False
+    return any(_typer_parameter_info(par.default) for par in params)
+
+
+def _typer_command_problems(func, where: str, doc) -> list[str]:
+    """The rule for a typer command: its docstring is the ``--help`` text (summary line first),
+    each parameter's ``typer.Option``/``typer.Argument`` carries a non-empty ``help``, and there
+    is no Parameters section (``--help`` would print it after the options' own lines)."""
+    problems = []
+    for section in ("Parameters", "Other Parameters"):
+        if doc[section]:
+            problems.append(f"{where}: a typer command with a {section} section (--help would print it; "
+                            "each option's help= documents it)")
+    for pname, par in inspect.signature(func).parameters.items():
+        if par.annotation in ("typer.Context", "Context") or getattr(par.annotation, "__name__", "") == "Context":
+            continue
+        if not _typer_parameter_info(par.default):
+            problems.append(f"{where}: parameter {pname!r} is not a typer.Option or typer.Argument "
+                            "(its help= is the documentation of a command's parameter)")
+        elif not (par.default.help or "").strip():
+            problems.append(f"{where}: parameter {pname!r}: its typer option has no help")
+    return problems
+
+
 def numpydoc_problems(module_name: str) -> list[str]:
     """Where the public functions, methods and classes of module ``module_name`` break the
     numpydoc rule of ``tests/test_docstrings.py``; empty when none does."""
     problems: list[str] = []
+    commands = registered_commands(module_name)
     for qualname, obj in public_objects(module_name):
         where = f"{module_name}.{qualname}"
         if not (inspect.getdoc(obj) or "").strip():
@@ -226,6 +284,9 @@ def numpydoc_problems(module_name: str) -> list[str]:
         doc, found = _parse(obj, where)
         problems += found
         if doc is None:
+            continue
+        if inspect.isfunction(obj) and is_typer_command(obj, commands):
+            problems += _typer_command_problems(obj, where, doc)
             continue
         for section in NAMED_SECTIONS:
             for entry in doc[section]:

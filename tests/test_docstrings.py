@@ -24,6 +24,14 @@ The rule, as :func:`api_docs.numpydoc_problems` checks it with ``numpydoc.docscr
 6. A function or method that returns a value (an annotation other than ``None``, or,
    unannotated, a ``return <value>`` in its own body) has a Returns section; a generator has
    a Yields section. Properties are not checked for it (their docstring is the attribute's).
+7. A typer command (a function registered on a ``typer.Typer`` app of its module or of a
+   package above it, or one with a parameter whose default is a ``typer.Option(...)`` or
+   ``typer.Argument(...)``) is checked by this rule instead of 2, 4 and 6: typer prints its
+   docstring as the command's ``--help`` (the summary line first, also the line of the
+   command's listing) and each parameter's ``help=`` as that option's line. It has a
+   docstring; every parameter (a ``typer.Context`` aside) has a ``typer.Option`` or
+   ``typer.Argument`` default with a non-empty ``help``; and it has no Parameters or Other
+   Parameters section, which ``--help`` would print after the options' own lines.
 
 Modules in :data:`NOT_YET_CONVERTED` are skipped, and the test fails for one of them that
 already keeps the rule: the set only shrinks.
@@ -54,10 +62,7 @@ NOT_YET_CONVERTED = frozenset({
     "mbs_jitter.jobs.demo", "mbs_jitter.jobs.fsm", "mbs_jitter.jobs.hifi", "mbs_jitter.jobs.lft",
     "mbs_jitter.jobs.model", "mbs_jitter.jobs.nastran", "mbs_jitter.jobs.sadm",
     "mbs_jitter.jobs.sources", "mbs_jitter.jobs.structure", "mbs_jitter.jobs.view",
-    "mbs_jitter.cli.budget", "mbs_jitter.cli.calibrate", "mbs_jitter.cli.campaign",
-    "mbs_jitter.cli.demo", "mbs_jitter.cli.fsm", "mbs_jitter.cli.hifi", "mbs_jitter.cli.lft",
-    "mbs_jitter.cli.model", "mbs_jitter.cli.nastran", "mbs_jitter.cli.sadm",
-    "mbs_jitter.cli.sources", "mbs_jitter.cli.structure", "mbs_jitter.cli.view",
+    "mbs_jitter.cli.budget",
     "mbs_jitter.fsm.bench", "mbs_jitter.fsm.correction", "mbs_jitter.fsm.design",
     "mbs_jitter.fsm.ident", "mbs_jitter.fsm.loop", "mbs_jitter.fsm.model", "mbs_jitter.fsm.plots",
     "mbs_jitter.fsm.sampled",
@@ -186,6 +191,74 @@ def test_rule_refuses_each_breach(tmp_path, monkeypatch):
         [p for p in problems if ".no_returns:" in p]
     assert ["docstring_rule_sample.Table: field 'b' under neither Parameters nor Attributes"] == \
         [p for p in problems if ".Table:" in p]
+
+
+_COMMAND_SAMPLE = '''
+"""A sample command-line module."""
+import typer
+
+__all__ = ["app", "good", "no_help", "no_docstring", "with_parameters", "plain"]
+
+app = typer.Typer()
+
+
+def good(
+    path: str = typer.Argument(..., help="the input file"),
+    quiet: bool = typer.Option(False, "--quiet", help="print nothing"),
+) -> None:
+    """Read PATH and print what it holds.
+
+    The summary line above is the command's line in the listing.
+    """
+
+
+def no_help(
+    path: str = typer.Argument(..., help="the input file"),
+    quiet: bool = typer.Option(False, "--quiet"),
+) -> None:
+    """An option without its help."""
+
+
+def no_docstring(path: str = typer.Argument(..., help="the input file")) -> None:
+    pass
+
+
+def with_parameters(quiet: bool = typer.Option(False, "--quiet", help="print nothing")) -> None:
+    """A Parameters section that --help would print.
+
+    Parameters
+    ----------
+    quiet : bool
+        print nothing.
+    """
+
+
+def plain(count):
+    """Registered on the app, a parameter with no typer default."""
+
+
+app.command("plain")(plain)
+'''
+
+
+def test_command_rule_refuses_each_breach(tmp_path, monkeypatch):
+    """A typer command is documented by its docstring and its options' help, with no Parameters
+    section: each breach in a sample module is reported, and only those."""
+    (tmp_path / "docstring_command_sample.py").write_text(textwrap.dedent(_COMMAND_SAMPLE))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    problems = numpydoc_problems("docstring_command_sample")
+    assert not [p for p in problems if ".good:" in p], problems
+    assert ["docstring_command_sample.no_help: parameter 'quiet': its typer option has no help"] == \
+        [p for p in problems if ".no_help:" in p]
+    assert ["docstring_command_sample.no_docstring: no docstring"] == \
+        [p for p in problems if ".no_docstring:" in p]
+    assert [p for p in problems if ".with_parameters:" in p] == [
+        "docstring_command_sample.with_parameters: a typer command with a Parameters section "
+        "(--help would print it; each option's help= documents it)"]
+    assert [p for p in problems if ".plain:" in p] == [
+        "docstring_command_sample.plain: parameter 'count' is not a typer.Option or typer.Argument "
+        "(its help= is the documentation of a command's parameter)"]
+    assert len(problems) == 4, problems
 
 
 def test_type_word_count():
