@@ -42,13 +42,19 @@ class SourcesOptions:
 
     Attributes
     ----------
-    speeds_rpm : wheel speeds of the sweep, each in (0, 20000] rpm (default :data:`DEFAULT_SPEEDS_RPM`).
-    crossings : add the speeds where a harmonic meets a lightly damped mode of the loop.
-    time_check : simulate the stationary sources and compare with the frequency domain.
-    check_settle_s, check_record_s : settling time and record of that check, s.
-    sadm : add the SADMs to the frequency-domain budget (a rigid-load SADM run, when the
+    speeds_rpm : tuple[float, ...] or None
+        wheel speeds of the sweep, each in (0, 20000] rpm (default :data:`DEFAULT_SPEEDS_RPM`).
+    crossings : bool
+        add the speeds where a harmonic meets a lightly damped mode of the loop.
+    time_check : bool
+        simulate the stationary sources and compare with the frequency domain.
+    check_settle_s, check_record_s : float
+        settling time and record of that check, s.
+    sadm : bool
+        add the SADMs to the frequency-domain budget (a rigid-load SADM run, when the
         spacecraft has revolute joints).
-    sadm_mu : the SADM's micro-step ratio there (default 16 when the ``[budget]`` sweep has it,
+    sadm_mu : int or None
+        the SADM's micro-step ratio there (default 16 when the ``[budget]`` sweep has it,
         else the sweep's finest), at the sweep's first reduction.
     """
 
@@ -84,16 +90,26 @@ class SourcesResult(JobResult):
 
     Attributes
     ----------
-    scenario : the scenario's name and file.
-    sources : name -> kind of every source.
-    angular_momentum_N_m_s : the hub's embedded momentum used (3,), and where it comes from.
-    budget : the per-source frequency-domain budget at the file's speeds, or None (a speed ramp).
-    time_check : the time-domain check of ``budget``, or None.
-    sweep : the speed sweep, or None (no wheel).
-    requirements : ``rpe_rad`` and ``ape_rad`` of the scenario's ``[budget]``.
-    los_axes : the line-of-sight axes of the scenario's ``[budget]``.
-    wall_s : time taken, s.
-    assumptions : what the results rest on.
+    scenario : dict
+        the scenario's name and file.
+    sources : dict
+        name -> kind of every source.
+    angular_momentum_N_m_s : dict
+        the hub's embedded momentum used (3,), and where it comes from.
+    budget : FrequencySourceBudget or None
+        the per-source frequency-domain budget at the file's speeds, or None (a speed ramp).
+    time_check : TimeCheck or None
+        the time-domain check of ``budget``, or None.
+    sweep : SpeedSweep or None
+        the speed sweep, or None (no wheel).
+    requirements : dict
+        ``rpe_rad`` and ``ape_rad`` of the scenario's ``[budget]``.
+    los_axes : tuple of str
+        the line-of-sight axes of the scenario's ``[budget]``.
+    wall_s : float
+        time taken, s.
+    assumptions : tuple of str
+        what the results rest on.
     """
 
     scenario: dict
@@ -108,13 +124,25 @@ class SourcesResult(JobResult):
     los_axes: tuple[str, ...] = ("x", "y")
 
     def rpe_met(self) -> bool | None:
-        """Whether the total's bound of the RPE maximum meets the requirement on the line of sight (None without budget)."""
+        """Whether the total's bound of the RPE maximum meets the requirement on the line of sight (None without budget).
+
+        Returns
+        -------
+        bool or None
+            True when the bound meets ``requirements["rpe_rad"]`` on every axis of ``los_axes``.
+        """
         if self.budget is None:
             return None
         return all(self.budget.rpe_peak_bound_rad[a] <= self.requirements["rpe_rad"] for a in self.los_axes)
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON of ``mbs-jitter sources --json`` (and of ``wheels --json``, its other name)."""
+        """The JSON of ``mbs-jitter sources --json`` (and of ``wheels --json``, its other name).
+
+        Returns
+        -------
+        dict[str, Any]
+            the result, JSON-ready, with its units.
+        """
         return jsonable({
             "scenario": self.scenario, "sources": self.sources, "angular_momentum_N_m_s": self.angular_momentum_N_m_s,
             "requirements": self.requirements,
@@ -132,12 +160,15 @@ def run_sources(scenario, options: SourcesOptions | None = None) -> SourcesResul
 
     Parameters
     ----------
-    scenario : the validated scenario (with a ``[sources]`` table).
-    options : the job's options (default :class:`SourcesOptions`).
+    scenario : Scenario
+        the validated scenario (with a ``[sources]`` table).
+    options : SourcesOptions or None, optional
+        the job's options (default :class:`SourcesOptions`).
 
     Returns
     -------
     SourcesResult
+        the budget, its time-domain check and the speed sweep.
 
     Raises
     ------

@@ -43,14 +43,19 @@ def wrench_direction(kind: str, direction, position_m, com_m) -> np.ndarray:
 
     Parameters
     ----------
-    kind : ``"force"`` or ``"torque"``.
-    direction : (3,) unit vector, hub frame.
-    position_m : (3,) point of application of a force, hub frame, m.
-    com_m : (3,) the system's centre of mass, hub frame, m.
+    kind : str
+        ``"force"`` or ``"torque"``.
+    direction : array_like, shape (3,)
+        unit vector, hub frame.
+    position_m : array_like, shape (3,)
+        point of application of a force, hub frame, m.
+    com_m : array_like, shape (3,)
+        the system's centre of mass, hub frame, m.
 
     Returns
     -------
-    (6,) ndarray: ``[d, (p - c) x d]`` (per N) for a force, ``[0, d]`` for a torque.
+    ndarray, shape (6,)
+        ``[d, (p - c) x d]`` (per N) for a force, ``[0, d]`` for a torque.
     """
     d = np.asarray(direction, float)
     if kind == "force":
@@ -66,9 +71,12 @@ class LineSpectrum:
 
     Attributes
     ----------
-    freq_hz : (n,) line frequencies, Hz (> 0).
-    phasor : (n, 6) complex amplitudes of ``F_x .. T_z`` (N, N m).
-    labels : (n,) what each line is (source, series, harmonic).
+    freq_hz : ndarray, shape (n,)
+        line frequencies, Hz (> 0).
+    phasor : ndarray, shape (n, 6)
+        complex amplitudes of ``F_x .. T_z`` (N, N m).
+    labels : tuple[str, ...]
+        (n,) what each line is (source, series, harmonic).
     """
 
     freq_hz: np.ndarray
@@ -88,7 +96,13 @@ class LineSpectrum:
 
     @classmethod
     def empty(cls) -> "LineSpectrum":
-        """No line."""
+        """No line.
+
+        Returns
+        -------
+        LineSpectrum
+            a spectrum of zero lines.
+        """
         return cls(np.zeros(0), np.zeros((0, 6), complex), ())
 
     @property
@@ -102,7 +116,18 @@ class LineSpectrum:
                             np.concatenate([self.phasor, other.phasor]), self.labels + other.labels)
 
     def merged(self, rtol: float = 1e-12) -> "LineSpectrum":
-        """Lines at the same frequency (within ``rtol``) summed coherently into one, sorted by frequency."""
+        """Lines at the same frequency (within ``rtol``) summed coherently into one, sorted by frequency.
+
+        Parameters
+        ----------
+        rtol : float, optional
+            the relative tolerance on the frequency of two lines taken as one.
+
+        Returns
+        -------
+        LineSpectrum
+            the merged lines, their labels joined with ``" + "``.
+        """
         if self.n == 0:
             return self
         order = np.argsort(self.freq_hz, kind="stable")
@@ -121,7 +146,18 @@ class LineSpectrum:
         return LineSpectrum(np.array(out_f), np.array(out_p), tuple(out_l))
 
     def history(self, t_s) -> np.ndarray:
-        """The wrench ``Im(sum_k P_k exp(i 2 pi f_k t))`` at the instants ``t_s``: (nt, 6), N and N m."""
+        """The wrench ``Im(sum_k P_k exp(i 2 pi f_k t))`` at the instants ``t_s``.
+
+        Parameters
+        ----------
+        t_s : array_like, shape (nt,)
+            instants, s.
+
+        Returns
+        -------
+        ndarray, shape (nt, 6)
+            ``F_x .. T_z``, N and N m.
+        """
         t = np.asarray(t_s, float).reshape(-1)
         out = np.zeros((t.size, 6))
         for k in range(self.n):
@@ -163,6 +199,7 @@ class Source(Protocol):
         Returns
         -------
         tuple of str
+            the statements.
         """
         ...
 
@@ -175,7 +212,8 @@ class LineSource(Source, Protocol):
 
         Parameters
         ----------
-        com_m : (3,) the system's centre of mass in the hub frame, m.
+        com_m : array_like, shape (3,)
+            the system's centre of mass in the hub frame, m.
 
         Returns
         -------
@@ -189,8 +227,10 @@ class LineSource(Source, Protocol):
 
         Parameters
         ----------
-        t_s : (nt,) instants, s.
-        com_m : (3,) the system's centre of mass in the hub frame, m.
+        t_s : array_like, shape (nt,)
+            instants, s.
+        com_m : array_like, shape (3,)
+            the system's centre of mass in the hub frame, m.
 
         Returns
         -------
@@ -213,7 +253,8 @@ class PsdSource(Source, Protocol):
 
         Parameters
         ----------
-        freq_hz : frequencies, Hz (any shape).
+        freq_hz : array_like
+            frequencies, Hz (any shape).
 
         Returns
         -------
@@ -227,7 +268,8 @@ class PsdSource(Source, Protocol):
 
         Parameters
         ----------
-        com_m : (3,) the system's centre of mass in the hub frame, m.
+        com_m : array_like, shape (3,)
+            the system's centre of mass in the hub frame, m.
 
         Returns
         -------
@@ -241,12 +283,17 @@ class PsdSource(Source, Protocol):
 
         Parameters
         ----------
-        dt_s : the step, s.
-        n : the number of samples of the record.
+        dt_s : float
+            the step, s.
+        n : int
+            the number of samples of the record.
 
         Returns
         -------
-        (freq_hz, c) : (nl,) Hz and (nl,) complex amplitudes, N or N m.
+        freq_hz : ndarray, shape (nl,)
+            the lines' frequencies, Hz.
+        c : ndarray of complex, shape (nl,)
+            their complex amplitudes, N or N m.
         """
         ...
 
@@ -255,9 +302,12 @@ class PsdSource(Source, Protocol):
 
         Parameters
         ----------
-        dt_s : the step, s.
-        n : the number of samples.
-        t0_s : the first instant, s.
+        dt_s : float
+            the step, s.
+        n : int
+            the number of samples.
+        t0_s : float, optional
+            the first instant, s.
 
         Returns
         -------

@@ -56,8 +56,10 @@ def register(kind: SourceKind, *, replace: bool = False) -> SourceKind:
 
     Parameters
     ----------
-    kind : the kind, its sub-table, its table class and its builder.
-    replace : replace a kind of the same name (else a second registration is refused).
+    kind : SourceKind
+        the kind, its sub-table, its table class and its builder.
+    replace : bool, optional
+        replace a kind of the same name (else a second registration is refused).
 
     Returns
     -------
@@ -84,7 +86,8 @@ def unregister(kind: str) -> None:
 
     Parameters
     ----------
-    kind : the kind's name; an unknown name is ignored.
+    kind : str
+        the kind's name; an unknown name is ignored.
     """
     entry = KINDS.pop(kind, None)
     if entry is not None:
@@ -96,11 +99,13 @@ def kind_of_table(table: str) -> SourceKind:
 
     Parameters
     ----------
-    table : a key of :data:`~mbs_jitter.config.sources.SOURCE_TABLES`.
+    table : str
+        a key of :data:`~mbs_jitter.config.sources.SOURCE_TABLES`.
 
     Returns
     -------
     SourceKind
+        the kind whose sub-table is ``table``.
 
     Raises
     ------

@@ -16,7 +16,15 @@ __all__ = ["Source", "SourceSet", "source_set"]
 
 @dataclass(frozen=True)
 class SourceSet:
-    """The disturbance sources of a scenario (every registered kind: wheels, harmonic, broadband, ...), by name."""
+    """The disturbance sources of a scenario (every registered kind: wheels, harmonic, broadband, ...), by name.
+
+    Attributes
+    ----------
+    sources : tuple of Source
+        the sources, sub-table by sub-table.
+    seed : int
+        the seed of the ``[sources]`` table.
+    """
 
     sources: tuple[Source, ...]
     seed: int = 0
@@ -32,7 +40,18 @@ class SourceSet:
         return tuple(s for s in self.sources if isinstance(s, Wheel))
 
     def kind(self, name: str) -> str:
-        """The kind of the source ``name`` (``"wheel"``, ``"harmonic"``, ``"broadband"`` or a registered one)."""
+        """The kind of the source ``name`` (``"wheel"``, ``"harmonic"``, ``"broadband"`` or a registered one).
+
+        Parameters
+        ----------
+        name : str
+            the source's name.
+
+        Returns
+        -------
+        str
+            its kind.
+        """
         return self[name].kind
 
     def __getitem__(self, name: str) -> Source:
@@ -52,6 +71,16 @@ class SourceSet:
     def select(self, names) -> "SourceSet":
         """The sources named (``"wheels"`` selects every wheel).
 
+        Parameters
+        ----------
+        names : iterable of str
+            source names, or ``"wheels"``.
+
+        Returns
+        -------
+        SourceSet
+            the sources named, in the set's order.
+
         Raises
         ------
         SourceInputError
@@ -68,7 +97,18 @@ class SourceSet:
         return replace(self, sources=tuple(s for s in self.sources if s.name in want))
 
     def with_wheel_speeds(self, rpm: float) -> "SourceSet":
-        """Every wheel at the constant speed ``rpm`` (its sign kept: a wheel turning backwards stays so)."""
+        """Every wheel at the constant speed ``rpm`` (its sign kept: a wheel turning backwards stays so).
+
+        Parameters
+        ----------
+        rpm : float
+            the speed, rpm.
+
+        Returns
+        -------
+        SourceSet
+            the set with its wheels at that speed, the other sources unchanged.
+        """
         out = []
         for s in self.sources:
             if isinstance(s, Wheel):
@@ -78,14 +118,31 @@ class SourceSet:
         return replace(self, sources=tuple(out))
 
     def angular_momentum_N_m_s(self, t_s: float = 0.0) -> np.ndarray:
-        """Sum of the wheels' angular momenta ``I_p Omega a`` at ``t_s`` (hub frame), N m s."""
+        """Sum of the wheels' angular momenta ``I_p Omega a`` at ``t_s`` (hub frame), N m s.
+
+        Parameters
+        ----------
+        t_s : float, optional
+            the instant, s.
+
+        Returns
+        -------
+        ndarray, shape (3,)
+            the angular momentum, N m s.
+        """
         h = np.zeros(3)
         for w in self.wheels:
             h += w.angular_momentum_N_m_s(t_s)
         return h
 
     def assumptions(self) -> tuple[str, ...]:
-        """Every source's assumptions."""
+        """Every source's assumptions.
+
+        Returns
+        -------
+        tuple of str
+            the sources' statements, source by source.
+        """
         out: list[str] = []
         for s in self.sources:
             out += list(s.assumptions())
@@ -97,7 +154,8 @@ def source_set(cfg: SourcesConfig | None) -> SourceSet:
 
     Parameters
     ----------
-    cfg : the validated table, or None (no source).
+    cfg : SourcesConfig or None
+        the validated table, or None (no source).
 
     Returns
     -------
