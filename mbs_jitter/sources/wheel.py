@@ -52,11 +52,13 @@ def radial_basis(axis) -> tuple[np.ndarray, np.ndarray]:
 
     Parameters
     ----------
-    axis : (3,) spin axis (normalised here).
+    axis : array_like, shape (3,)
+        spin axis (normalised here).
 
     Returns
     -------
-    (r1, r2) : two (3,) unit vectors perpendicular to the axis and to each other.
+    r1, r2 : ndarray, shape (3,)
+        two unit vectors perpendicular to the axis and to each other.
     """
     a = np.asarray(axis, float)
     a = a / np.linalg.norm(a)
@@ -71,6 +73,15 @@ class SpeedProfile:
     """Speed over time: constant, or a linear ramp from ``w0`` to ``w1`` on ``[t0, t1]`` (rad/s, s).
 
     A constant profile has ``w0 == w1``; a zero crossing is a ramp with ``w0 w1 < 0``.
+
+    Attributes
+    ----------
+    kind : str
+        ``"constant"``, ``"ramp"`` or ``"zero_crossing"``.
+    w0_rad_s, w1_rad_s : float
+        the speeds at the ramp's start and end, rad/s.
+    t0_s, t1_s : float
+        the ramp's start and end, s.
     """
 
     kind: str
@@ -81,7 +92,18 @@ class SpeedProfile:
 
     @classmethod
     def from_config(cls, cfg: SpeedProfileConfig) -> "SpeedProfile":
-        """From a ``speed`` table (rpm converted to rad/s)."""
+        """From a ``speed`` table (rpm converted to rad/s).
+
+        Parameters
+        ----------
+        cfg : SpeedProfileConfig
+            the validated ``speed`` table.
+
+        Returns
+        -------
+        SpeedProfile
+            the profile.
+        """
         if cfg.profile == "constant":
             w = cfg.rpm * RPM_TO_RAD_S
             return cls("constant", w, w)
@@ -89,7 +111,18 @@ class SpeedProfile:
 
     @classmethod
     def constant(cls, rpm: float) -> "SpeedProfile":
-        """A constant speed of ``rpm``."""
+        """A constant speed of ``rpm``.
+
+        Parameters
+        ----------
+        rpm : float
+            the speed, rpm.
+
+        Returns
+        -------
+        SpeedProfile
+            the constant profile.
+        """
         return cls("constant", rpm * RPM_TO_RAD_S, rpm * RPM_TO_RAD_S)
 
     @property
@@ -98,7 +131,18 @@ class SpeedProfile:
         return self.kind == "constant"
 
     def omega_rad_s(self, t_s) -> np.ndarray:
-        """Speed at ``t_s``, rad/s."""
+        """Speed at ``t_s``, rad/s.
+
+        Parameters
+        ----------
+        t_s : array_like
+            instants, s (any shape).
+
+        Returns
+        -------
+        ndarray
+            the speed, rad/s, of the shape of ``t_s``.
+        """
         t = np.asarray(t_s, float)
         if self.stationary:
             return np.full(t.shape, self.w0_rad_s)
@@ -106,7 +150,18 @@ class SpeedProfile:
         return self.w0_rad_s + (self.w1_rad_s - self.w0_rad_s) * frac
 
     def angle_rad(self, t_s) -> np.ndarray:
-        """Flywheel angle ``psi(t) = integral_0^t Omega``, rad (``psi(0) = 0``)."""
+        """Flywheel angle ``psi(t) = integral_0^t Omega``, rad (``psi(0) = 0``).
+
+        Parameters
+        ----------
+        t_s : array_like
+            instants, s (any shape).
+
+        Returns
+        -------
+        ndarray
+            the angle, rad, of the shape of ``t_s``.
+        """
         t = np.asarray(t_s, float)
         if self.stationary:
             return self.w0_rad_s * t
@@ -116,7 +171,13 @@ class SpeedProfile:
         return w0 * np.minimum(t, t0) + w0 * (tc - t0) + 0.5 * slope * (tc - t0) ** 2 + w1 * np.maximum(t - t1, 0.0)
 
     def describe(self) -> str:
-        """The profile in words (rpm, s)."""
+        """The profile in words (rpm, s).
+
+        Returns
+        -------
+        str
+            e.g. ``"constant 1500 rpm"``.
+        """
         if self.stationary:
             return f"constant {self.w0_rad_s / RPM_TO_RAD_S:g} rpm"
         return (f"{self.kind} {self.w0_rad_s / RPM_TO_RAD_S:g} -> {self.w1_rad_s / RPM_TO_RAD_S:g} rpm "
@@ -125,7 +186,21 @@ class SpeedProfile:
 
 @dataclass(frozen=True)
 class Series:
-    """One harmonic series: harmonic numbers ``h``, coefficients ``c_si`` (kg m or kg m^2), given phases (rad) or None."""
+    """One harmonic series: harmonic numbers ``h``, coefficients ``c_si`` (kg m or kg m^2), given phases (rad) or None.
+
+    Attributes
+    ----------
+    kind : str
+        ``"radial_force"``, ``"radial_torque"`` or ``"axial_force"``.
+    h : ndarray
+        harmonic numbers.
+    c_si : ndarray
+        coefficients, kg m (forces) or kg m^2 (torques).
+    phases_rad : ndarray or None
+        the phases given by the model, rad, or None (drawn).
+    source : str
+        where the coefficients come from.
+    """
 
     kind: str
     h: np.ndarray
@@ -136,14 +211,39 @@ class Series:
 
 @dataclass(frozen=True)
 class Rocking:
-    """Rocking mode: zero-speed frequency ``f0_hz``, damping ``zeta``, transverse inertia ``it_kg_m2``."""
+    """Rocking mode: zero-speed frequency ``f0_hz``, damping ``zeta``, transverse inertia ``it_kg_m2``.
+
+    Attributes
+    ----------
+    f0_hz : float
+        the zero-speed frequency, Hz.
+    zeta : float
+        the damping ratio.
+    it_kg_m2 : float
+        the transverse inertia, kg m^2.
+    """
 
     f0_hz: float
     zeta: float
     it_kg_m2: float
 
     def transmissibility(self, w_rad_s, omega_rad_s: float, ip_kg_m2: float) -> np.ndarray:
-        """Moment transmitted to the housing per moment on the rotor, forward whirl at ``w`` (spin ``|Omega|``)."""
+        """Moment transmitted to the housing per moment on the rotor, forward whirl at ``w`` (spin ``|Omega|``).
+
+        Parameters
+        ----------
+        w_rad_s : array_like
+            pulsations of the lines, rad/s.
+        omega_rad_s : float
+            the spin speed, rad/s (the sign is ignored).
+        ip_kg_m2 : float
+            the flywheel's polar inertia, kg m^2.
+
+        Returns
+        -------
+        ndarray of complex
+            the transmissibility, of the shape of ``w_rad_s``.
+        """
         w = np.asarray(w_rad_s, float)
         w0 = 2.0 * math.pi * self.f0_hz
         k = self.it_kg_m2 * w0 * w0
@@ -153,13 +253,32 @@ class Rocking:
 
 @dataclass(frozen=True)
 class Translation:
-    """Translation mode of the wheel on its bearings: ``f0_hz``, ``zeta``."""
+    """Translation mode of the wheel on its bearings: ``f0_hz``, ``zeta``.
+
+    Attributes
+    ----------
+    f0_hz : float
+        the mode's frequency, Hz.
+    zeta : float
+        the damping ratio.
+    """
 
     f0_hz: float
     zeta: float
 
     def transmissibility(self, w_rad_s) -> np.ndarray:
-        """Force transmitted to the housing per force on the rotor at ``w``."""
+        """Force transmitted to the housing per force on the rotor at ``w``.
+
+        Parameters
+        ----------
+        w_rad_s : array_like
+            pulsations of the lines, rad/s.
+
+        Returns
+        -------
+        ndarray of complex
+            the transmissibility, of the shape of ``w_rad_s``.
+        """
         r = np.asarray(w_rad_s, float) / (2.0 * math.pi * self.f0_hz)
         return (1.0 + 2j * self.zeta * r) / (1.0 - r * r + 2j * self.zeta * r)
 
@@ -171,13 +290,17 @@ def whirl_frequencies_hz(rocking: Rocking, ip_kg_m2: float, omega_rad_s) -> tupl
 
     Parameters
     ----------
-    rocking : the rocking mode (zero-speed frequency, transverse inertia).
-    ip_kg_m2 : the flywheel's polar inertia, kg m^2.
-    omega_rad_s : spin speeds, rad/s (any shape; the sign is ignored).
+    rocking : Rocking
+        the rocking mode (zero-speed frequency, transverse inertia).
+    ip_kg_m2 : float
+        the flywheel's polar inertia, kg m^2.
+    omega_rad_s : array_like
+        spin speeds, rad/s (any shape; the sign is ignored).
 
     Returns
     -------
-    (forward_hz, backward_hz) : arrays of the shape of ``omega_rad_s``, Hz.
+    forward_hz, backward_hz : ndarray
+        the whirl frequencies, Hz, of the shape of ``omega_rad_s``.
     """
     om = np.abs(np.asarray(omega_rad_s, float))
     w0 = 2.0 * math.pi * rocking.f0_hz
@@ -188,7 +311,25 @@ def whirl_frequencies_hz(rocking: Rocking, ip_kg_m2: float, omega_rad_s) -> tupl
 
 @dataclass(frozen=True)
 class WheelModel:
-    """A wheel type: its series, polar inertia and optional modes."""
+    """A wheel type: its series, polar inertia and optional modes.
+
+    Attributes
+    ----------
+    name : str
+        the model's name in ``[sources.wheel_models]``.
+    ip_kg_m2 : float
+        the flywheel's polar inertia, kg m^2.
+    series : tuple of Series
+        the harmonic series.
+    rocking : Rocking or None
+        the rocking mode, or None.
+    radial_translation, axial_translation : Translation or None
+        the translation modes, or None.
+    description : str
+        what the model is, in words (may be empty).
+    assumptions : tuple of str
+        the table's notes.
+    """
 
     name: str
     ip_kg_m2: float
@@ -201,7 +342,20 @@ class WheelModel:
 
     @classmethod
     def from_config(cls, name: str, cfg: WheelModelConfig) -> "WheelModel":
-        """From a ``[sources.wheel_models.<name>]`` table."""
+        """From a ``[sources.wheel_models.<name>]`` table.
+
+        Parameters
+        ----------
+        name : str
+            the model's name.
+        cfg : WheelModelConfig
+            its validated table.
+
+        Returns
+        -------
+        WheelModel
+            the model.
+        """
         series = []
         for kind in SERIES_KINDS:
             s = getattr(cfg, kind)
@@ -218,7 +372,22 @@ class WheelModel:
         return cls(name, cfg.polar_inertia_kg_m2, tuple(series), rock, rt, at, cfg.description, tuple(cfg.notes))
 
     def gain(self, kind: str, w_rad_s, omega_rad_s: float) -> np.ndarray:
-        """Transmissibility of the wheel's modes for a line of series ``kind`` at ``w`` (spin ``|Omega|``); 1 without modes."""
+        """Transmissibility of the wheel's modes for a line of series ``kind`` at ``w`` (spin ``|Omega|``); 1 without modes.
+
+        Parameters
+        ----------
+        kind : str
+            the series' kind (``"radial_force"``, ``"radial_torque"``, ``"axial_force"``).
+        w_rad_s : array_like
+            pulsations of the lines, rad/s.
+        omega_rad_s : float
+            the spin speed, rad/s.
+
+        Returns
+        -------
+        ndarray of complex
+            the transmissibility, of the shape of ``w_rad_s``.
+        """
         w = np.asarray(w_rad_s, float)
         if kind == "radial_torque" and self.rocking is not None:
             return self.rocking.transmissibility(w, omega_rad_s, self.ip_kg_m2)
@@ -229,7 +398,18 @@ class WheelModel:
         return np.ones(w.shape, complex)
 
     def internal_modes_hz(self, omega_rad_s) -> dict[str, np.ndarray]:
-        """The wheel's own mode frequencies at the speeds ``omega_rad_s`` (Hz), for the Campbell plot."""
+        """The wheel's own mode frequencies at the speeds ``omega_rad_s`` (Hz), for the Campbell plot.
+
+        Parameters
+        ----------
+        omega_rad_s : array_like
+            spin speeds, rad/s.
+
+        Returns
+        -------
+        dict[str, ndarray]
+            mode name -> its frequencies, Hz, of the shape of ``omega_rad_s``.
+        """
         om = np.asarray(omega_rad_s, float)
         out = {}
         if self.rocking is not None:
@@ -249,6 +429,23 @@ class Wheel:
 
     ``phases`` holds the phase ``phi_i`` (rad) of every harmonic of every series: the model's
     when it gives them, else drawn uniformly in [0, 2 pi) from ``(seed, index)``.
+
+    Attributes
+    ----------
+    name : str
+        the wheel's name.
+    model : WheelModel
+        its model.
+    position_m : ndarray, shape (3,)
+        its centre, hub frame, m.
+    axis : ndarray, shape (3,)
+        its unit spin axis, hub frame.
+    speed : SpeedProfile
+        its speed profile.
+    phases : tuple of ndarray
+        one array of phases per series, rad.
+    phase_origin : str
+        where the phases come from, in words.
     """
 
     name: str
@@ -269,7 +466,26 @@ class Wheel:
     @classmethod
     def build(cls, name: str, cfg: WheelConfig, model: WheelModel, *, seed: int, index: int,
               speed: SpeedProfile | None = None) -> "Wheel":
-        """A wheel from its table; ``speed`` replaces the table's profile (a speed sweep)."""
+        """A wheel from its table; ``speed`` replaces the table's profile (a speed sweep).
+
+        Parameters
+        ----------
+        name : str
+            the wheel's name.
+        cfg : WheelConfig
+            its validated table.
+        model : WheelModel
+            its model.
+        seed, index : int
+            the phases not given by the model are drawn from ``(seed, index)``.
+        speed : SpeedProfile or None, optional
+            a profile in place of the table's.
+
+        Returns
+        -------
+        Wheel
+            the wheel.
+        """
         rng = np.random.default_rng([int(seed), int(index)])
         phases = []
         drawn = False
@@ -285,7 +501,18 @@ class Wheel:
                    SpeedProfile.from_config(cfg.speed) if speed is None else speed, tuple(phases), origin)
 
     def with_speed(self, speed: SpeedProfile) -> "Wheel":
-        """The same wheel (phases kept) at another speed profile."""
+        """The same wheel (phases kept) at another speed profile.
+
+        Parameters
+        ----------
+        speed : SpeedProfile
+            the new profile.
+
+        Returns
+        -------
+        Wheel
+            the wheel at ``speed``.
+        """
         return Wheel(self.name, self.model, self.position_m, self.axis, speed, self.phases, self.phase_origin)
 
     @property
@@ -294,7 +521,18 @@ class Wheel:
         return self.speed.stationary
 
     def angular_momentum_N_m_s(self, t_s: float = 0.0) -> np.ndarray:
-        """Flywheel angular momentum ``I_p Omega a`` at ``t_s`` (hub frame), N m s."""
+        """Flywheel angular momentum ``I_p Omega a`` at ``t_s`` (hub frame), N m s.
+
+        Parameters
+        ----------
+        t_s : float, optional
+            the instant, s.
+
+        Returns
+        -------
+        ndarray, shape (3,)
+            the angular momentum, N m s.
+        """
         return self.model.ip_kg_m2 * float(self.speed.omega_rad_s(t_s)) * self.axis
 
     def _vectors(self, kind: str, z: np.ndarray, e: np.ndarray, r1, r2) -> np.ndarray:
@@ -306,6 +544,16 @@ class Wheel:
 
     def lines(self, com_m) -> LineSpectrum:
         """The wheel's lines at its constant speed: wrench phasors at the centre of mass ``com_m``.
+
+        Parameters
+        ----------
+        com_m : array_like, shape (3,)
+            the system's centre of mass in the hub frame, m.
+
+        Returns
+        -------
+        LineSpectrum
+            one line per harmonic of every series (none at zero speed).
 
         Raises
         ------
@@ -346,10 +594,22 @@ class Wheel:
         return LineSpectrum(np.concatenate(freqs), np.vstack(phasors), tuple(labels))
 
     def wrench_history(self, t_s, com_m) -> np.ndarray:
-        """The wheel's wrench at the centre of mass at the instants ``t_s``: (nt, 6), N and N m.
+        """The wheel's wrench at the centre of mass at the instants ``t_s``, N and N m.
 
         Amplitudes ``C_i Omega(t)^2`` and the modes' transmissibility at the instantaneous speed,
         phases ``h_i psi(t) + phi_i``.
+
+        Parameters
+        ----------
+        t_s : array_like, shape (nt,)
+            instants, s.
+        com_m : array_like, shape (3,)
+            the system's centre of mass in the hub frame, m.
+
+        Returns
+        -------
+        ndarray, shape (nt, 6)
+            ``F_x .. T_z``, N and N m.
         """
         t = np.asarray(t_s, float).reshape(-1)
         om = self.speed.omega_rad_s(t)
@@ -377,7 +637,13 @@ class Wheel:
         return out
 
     def assumptions(self) -> tuple[str, ...]:
-        """What the wheel's disturbance rests on."""
+        """What the wheel's disturbance rests on.
+
+        Returns
+        -------
+        tuple of str
+            the statements: the model, its modes, its notes and the coefficients' sources.
+        """
         m = self.model
         out = [f"{self.name}: empirical harmonic model (Masterson, Miller and Grogan 2002), wheel model {m.name!r}, "
                f"{self.speed.describe()}, {self.phase_origin}",
