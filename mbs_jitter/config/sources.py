@@ -115,7 +115,13 @@ class HarmonicSeries(Table):
         return self
 
     def coefficients_si(self) -> np.ndarray:
-        """``C_i`` in kg m (forces) or kg m^2 (torques): amplitude ``C_i Omega^2`` with Omega in rad/s."""
+        """``C_i`` in kg m (forces) or kg m^2 (torques): amplitude ``C_i Omega^2`` with Omega in rad/s.
+
+        Returns
+        -------
+        ndarray
+            the coefficients converted from ``unit``.
+        """
         factor = {"kg m": 1.0, "kg m^2": 1.0}.get(self.unit, 1.0 / RPM_TO_RAD_S ** 2)
         return np.asarray(self.coefficients, float) * factor
 
@@ -143,7 +149,19 @@ class TranslationMode(Table):
 
 
 class WheelModelConfig(Table):
-    """A reaction wheel type: its harmonic series, polar inertia and optional internal modes."""
+    """A reaction wheel type: its harmonic series, polar inertia and optional internal modes.
+
+    Attributes
+    ----------
+    description : str
+        what the model is, in words (may be empty).
+    radial_force, radial_torque, axial_force : HarmonicSeries or None
+        the harmonic series (at least one given).
+    rocking : RockingMode or None
+        the rocking mode, or None.
+    radial_translation, axial_translation : TranslationMode or None
+        the translation modes, or None.
+    """
 
     description: str = ""
     polar_inertia_kg_m2: float = _f(..., ASSUMPTION, "kg m^2", "flywheel inertia about its spin axis I_p",
@@ -217,7 +235,13 @@ class SpeedProfileConfig(Table):
 
 
 class WheelConfig(Table):
-    """One reaction wheel of the spacecraft: model, place, spin axis (hub frame) and speed profile."""
+    """One reaction wheel of the spacecraft: model, place, spin axis (hub frame) and speed profile.
+
+    Attributes
+    ----------
+    speed : SpeedProfileConfig
+        the speed profile.
+    """
 
     model: str = _f(..., ASSUMPTION, "-", "name of a [sources.wheel_models] table")
     position_m: Vec3 = _f(..., ASSUMPTION, "m", "wheel centre in the hub frame Rb (from the origin B)")
@@ -230,7 +254,13 @@ class WheelConfig(Table):
         return self
 
     def unit_axis(self) -> np.ndarray:
-        """The spin axis, normalised."""
+        """The spin axis, normalised.
+
+        Returns
+        -------
+        ndarray, shape (3,)
+            the unit spin axis, hub frame.
+        """
         return np.asarray(_unit_vector(self.axis, "axis"))
 
 
@@ -255,6 +285,11 @@ class HarmonicSourceConfig(_PointSource):
     """A harmonic source (a cryocooler's compressor: drive frequency and harmonics).
 
     ``amplitudes`` [N or N m] of the sinusoids at ``harmonics`` times ``fundamental_hz``.
+
+    Attributes
+    ----------
+    description : str
+        what the source is, in words (may be empty).
     """
 
     fundamental_hz: float = _f(..., ASSUMPTION, "Hz", "drive frequency", gt=0.0, le=MAX_SOURCE_FREQUENCY_HZ)
@@ -281,7 +316,13 @@ class HarmonicSourceConfig(_PointSource):
 
 
 class BroadbandSourceConfig(_PointSource):
-    """A broadband source: a one-sided PSD ``psd`` [N^2/Hz or (N m)^2/Hz] at ``freq_hz`` (log-log in between)."""
+    """A broadband source: a one-sided PSD ``psd`` [N^2/Hz or (N m)^2/Hz] at ``freq_hz`` (log-log in between).
+
+    Attributes
+    ----------
+    description : str
+        what the source is, in words (may be empty).
+    """
 
     freq_hz: tuple[Annotated[float, Field(gt=0.0, le=MAX_SOURCE_FREQUENCY_HZ, allow_inf_nan=False)], ...] = _f(
         ..., ASSUMPTION, "Hz", "frequencies of the PSD table (increasing)", min_length=2, max_length=MAX_PSD_POINTS)
@@ -329,8 +370,10 @@ def register_source_table(entry: SourceTable, *, replace: bool = False) -> Sourc
 
     Parameters
     ----------
-    entry : the sub-table, its kind and its table class.
-    replace : replace an entry of the same table (else a second, different registration is refused).
+    entry : SourceTable
+        the sub-table, its kind and its table class.
+    replace : bool, optional
+        replace an entry of the same table (else a second, different registration is refused).
 
     Returns
     -------
@@ -362,7 +405,8 @@ def unregister_source_table(table: str) -> None:
 
     Parameters
     ----------
-    table : the sub-table's key; an unknown key is ignored.
+    table : str
+        the sub-table's key; an unknown key is ignored.
     """
     SOURCE_TABLES.pop(table, None)
 
@@ -378,6 +422,13 @@ class SourcesConfig(Table):
     kind registered since) are validated by their own table classes, each error located at
     ``<table>.<name>.<key>`` as a field's is; :attr:`kind_tables` holds them (table -> name ->
     validated table), :meth:`table` reads one.
+
+    Attributes
+    ----------
+    wheel_models : dict[str, WheelModelConfig]
+        ``[sources.wheel_models]``: name -> wheel model.
+    kind_tables : dict[str, dict[str, Any]]
+        sub-table -> name -> validated table (built from the file's sub-tables, not a key of it).
     """
 
     seed: int = _f(0, ASSUMPTION, "-", "seed of the phases drawn for the wheel harmonics without phases_deg",
@@ -438,7 +489,18 @@ class SourcesConfig(Table):
         return self
 
     def table(self, table: str) -> dict[str, Any]:
-        """The validated sources of the sub-table ``table`` (name -> table), empty when the file has none."""
+        """The validated sources of the sub-table ``table`` (name -> table), empty when the file has none.
+
+        Parameters
+        ----------
+        table : str
+            a key of :data:`SOURCE_TABLES`.
+
+        Returns
+        -------
+        dict[str, Any]
+            name -> validated table.
+        """
         return self.kind_tables.get(table, {})
 
     @property
@@ -570,8 +632,10 @@ def read_source_files(data: dict, path: str | Path) -> dict:
 
     Parameters
     ----------
-    data : the parsed TOML of the scenario (not modified).
-    path : the scenario file.
+    data : dict
+        the parsed TOML of the scenario (not modified).
+    path : str or Path
+        the scenario file.
 
     Returns
     -------
