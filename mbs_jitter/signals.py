@@ -59,37 +59,138 @@ DRIVE_REACTION = "T_rotor_drive"
 
 
 def modal_states(name: str, n: int) -> list[str]:
+    """State names of the ``n`` modal coordinates of body ``name``, then of their rates.
+
+    ``<name>_eta1 .. <name>_eta<n>``, then ``<name>_etad1 .. <name>_etad<n>``.
+
+    Parameters
+    ----------
+    name : str
+        the body's name.
+    n : int
+        the number of modes.
+
+    Returns
+    -------
+    list[str]
+        ``2 n`` state names, coordinates first.
+    """
     return [f"{name}_eta{i + 1}" for i in range(n)] + [f"{name}_etad{i + 1}" for i in range(n)]
 
 
 def joint_torque(name: str) -> str:
+    """Input name of the torque (N m) applied on joint ``name``: ``Cm_<name>``.
+
+    Parameters
+    ----------
+    name : str
+        the joint's name.
+
+    Returns
+    -------
+    str
+        the signal name.
+    """
     return f"Cm_{name}"
 
 
 def joint_accel(name: str) -> str:
+    """Output name of the angular acceleration (rad/s^2) of joint ``name``: ``thetadd_<name>``.
+
+    Parameters
+    ----------
+    name : str
+        the joint's name.
+
+    Returns
+    -------
+    str
+        the signal name.
+    """
     return f"thetadd_{name}"
 
 
 def joint_angle(name: str) -> str:
+    """Name of the angle (rad) of joint ``name``: ``theta_<name>``.
+
+    Parameters
+    ----------
+    name : str
+        the joint's name.
+
+    Returns
+    -------
+    str
+        the signal name.
+    """
     return f"theta_{name}"
 
 
 def joint_rate(name: str) -> str:
+    """Name of the angular rate (rad/s) of joint ``name``: ``thetad_<name>``.
+
+    Parameters
+    ----------
+    name : str
+        the joint's name.
+
+    Returns
+    -------
+    str
+        the signal name.
+    """
     return f"thetad_{name}"
 
 
 def joint_outputs(names: Sequence[str]) -> tuple[str, ...]:
-    """Angle and rate of each joint, joint after joint: ``theta_j1, thetad_j1, theta_j2, ...``."""
+    """Angle and rate of each joint, joint after joint: ``theta_j1, thetad_j1, theta_j2, ...``.
+
+    Parameters
+    ----------
+    names : sequence of str
+        the joints' names.
+
+    Returns
+    -------
+    tuple of str
+        two signal names per joint.
+    """
     return tuple(x for j in names for x in (joint_angle(j), joint_rate(j)))
 
 
 def cosim_inputs(joints: Sequence[str]) -> tuple[str, ...]:
-    """Inputs recorded by the budget's co-simulation: wheel torque, rotor reaction, then each joint's torque."""
+    """Inputs recorded by the budget's co-simulation: wheel torque, rotor reaction, then each joint's torque.
+
+    Parameters
+    ----------
+    joints : sequence of str
+        the joints' names.
+
+    Returns
+    -------
+    tuple of str
+        the input names, in that order.
+    """
     return WHEEL_TORQUE + ROTOR_REACTION + tuple(joint_torque(j) for j in joints)
 
 
 def named_ss(A, B, C, D, inputs: Sequence[str], outputs: Sequence[str], states: Sequence[str], name: str | None = None):
-    """A continuous-time state-space system with the given signal names (empty state allowed)."""
+    """A continuous-time state-space system with the given signal names (empty state allowed).
+
+    Parameters
+    ----------
+    A, B, C, D : array_like
+        the state-space matrices, reshaped to ``(ns, ns)``, ``(ns, ni)``, ``(no, ns)``, ``(no, ni)``.
+    inputs, outputs, states : sequence of str
+        the signal names (``ni``, ``no`` and ``ns`` of them).
+    name : str or None, optional
+        the system's name (a ``.`` becomes ``_``: python-control reserves it).
+
+    Returns
+    -------
+    StateSpace
+        the named system.
+    """
     A = np.atleast_2d(np.asarray(A, float)).reshape(len(states), len(states))
     B = np.asarray(B, float).reshape(len(states), len(inputs))
     C = np.asarray(C, float).reshape(len(outputs), len(states))
@@ -111,6 +212,27 @@ def partial_inverse(sys, inputs: Sequence[str], outputs: Sequence[str], name: st
     ``inputs``, ``y1`` the given ``outputs``), returns the system with inputs ``(y1, u2)``
     and outputs ``(u1, y2)``, same states. Signal order: the new inputs are ``outputs`` then
     the remaining inputs; the new outputs are ``inputs`` then the remaining outputs.
+
+    Parameters
+    ----------
+    sys : StateSpace
+        the named system.
+    inputs : sequence of str
+        the inputs ``u1`` that become outputs.
+    outputs : sequence of str
+        the outputs ``y1`` that become inputs (as many as ``inputs``).
+    name : str or None, optional
+        the new system's name.
+
+    Returns
+    -------
+    StateSpace
+        the partially inverted system.
+
+    Raises
+    ------
+    ValueError
+        When ``inputs`` and ``outputs`` differ in number or ``D11`` is singular.
     """
     A, B, C, D = _mats(sys)
     in_names = list(sys.input_labels)
@@ -144,6 +266,20 @@ def add_position_outputs(sys, pairs: Sequence[tuple[str, str, str]], name: str |
 
     ``pairs`` lists ``(acceleration_output, position_name, rate_name)``: two states per
     pair are added (position then rate), and the position and rate are appended as outputs.
+
+    Parameters
+    ----------
+    sys : StateSpace
+        the named system.
+    pairs : sequence of tuple[str, str, str]
+        ``(acceleration_output, position_name, rate_name)`` per double integrator.
+    name : str or None, optional
+        the new system's name.
+
+    Returns
+    -------
+    StateSpace
+        ``sys`` with the integrators' states and outputs appended.
     """
     A, B, C, D = _mats(sys)
     n, m = A.shape[0], B.shape[1]

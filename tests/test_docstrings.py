@@ -70,7 +70,7 @@ NOT_YET_CONVERTED = frozenset({
     "mbs_jitter.campaign.nodes", "mbs_jitter.campaign.plan", "mbs_jitter.campaign.plots",
     "mbs_jitter.campaign.screen", "mbs_jitter.campaign.store", "mbs_jitter.campaign.study",
     "mbs_jitter.campaign.summary", "mbs_jitter.campaign.tables", "mbs_jitter.campaign.task",
-    "mbs_jitter.pointing", "mbs_jitter.signals", "mbs_jitter.plotting",
+    "mbs_jitter.pointing", "mbs_jitter.plotting",
     "mbs_jitter.sadm.cosim", "mbs_jitter.sadm.simulate",
 })
 
