@@ -93,8 +93,11 @@ def command(
     plot: Optional[Path] = typer.Option(
         None, "--plot", help="folder for the PNG figures (contributions; with wheels, RPE against speed and the Campbell diagram)"),
 ) -> None:
-    """Budget of the disturbance sources per source (any kind: wheels, cryocoolers, broadband sources), and the
-    wheel-speed sweep (RPE against speed, Campbell) when the scenario has wheels. Also named wheels."""
+    """Budget of the disturbance sources per source, and the wheel-speed sweep.
+
+    Sources of any kind: wheels, cryocoolers, broadband sources; the wheel-speed sweep (RPE against
+    speed, Campbell) when the scenario has wheels. Also named wheels.
+    """
     from mbs_io import check_output
     from mbs_jitter.budget.source_plots import write_report
     from mbs_jitter.jobs.sources import SourcesOptions, run_sources
