@@ -222,7 +222,7 @@ class MetricAssumptions:
     n_samples: int
     integration: str = "trapezoidal (error piecewise linear between samples), exact fractional window edges"
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
         """Plain-dict view (JSON-ready)."""
         return {
             "window_s": self.window_s,
@@ -284,7 +284,7 @@ class MetricStatistics:
         """RMS per axis, rad."""
         return {a: s.rms_rad for a, s in zip(self.axes, self.per_axis)}
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
         """Plain-dict view (JSON-ready)."""
         return {
             "metric": self.metric,
@@ -343,14 +343,14 @@ class PointingMetrics:
     def __getitem__(self, metric: str) -> MetricStatistics:
         return {"APE": self.ape, "MPE": self.mpe, "RPE": self.rpe}[_check_metric(metric)]
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
         """Plain-dict view (JSON-ready)."""
         return {
             "units": self.units,
-            "ape": self.ape.as_dict(),
-            "mpe": self.mpe.as_dict(),
-            "rpe": self.rpe.as_dict(),
-            "assumptions": self.assumptions.as_dict(),
+            "ape": self.ape.to_dict(),
+            "mpe": self.mpe.to_dict(),
+            "rpe": self.rpe.to_dict(),
+            "assumptions": self.assumptions.to_dict(),
         }
 
 
@@ -731,7 +731,7 @@ class FrequencyDomainMetrics:
     def __getitem__(self, metric: str) -> FrequencyMetric:
         return {"APE": self.ape, "MPE": self.mpe, "RPE": self.rpe}[_check_metric(metric)]
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
         """Plain-dict view (JSON-ready)."""
         return {
             "window_s": self.window_s,

@@ -1114,7 +1114,7 @@ def probe_paper(scenario: Scenario, probes: tuple[Probe, ...] = PAPER_PROBES, *,
         designs = synthesize_pi_per_delay(identified_parameters(), list(delays_s), frame_rate_hz=float(fr_hz),
                                           camera_model="sampled", exposure_fraction=1.0)
         for d in designs:
-            dd = d.as_dict()
+            dd = d.to_dict()
             mirror.append({"frame_rate_hz": float(fr_hz), "delay_ms": dd["delay_ms"], "pm_deg": dd["pm_deg"],
                            "gm_db": dd["gm_db"], "crossover_hz": dd["crossover_hz"],
                            "residual_ratio": {f"{r['frequency_hz']:g}": r["residual_ratio"]

@@ -625,7 +625,7 @@ def simulate_case(
         "kv_N_m_s": kv.tolist(),
         "disturbances": "SADM torques (joint torque and rotor reaction on the hub) only",
         "line_of_sight": "hub attitude about x_b and y_b (payload rigid on the hub); z_b reported",
-        "metrics": metrics.assumptions.as_dict(),
+        "metrics": metrics.assumptions.to_dict(),
         "metrics_record": f"attitude at every structure step ({step_s:g} s), before any decimation to store_dt_s",
         "sadm_assumptions": cfg.assumptions(),
         "spacecraft_assumptions": list(sc.all_assumptions()),

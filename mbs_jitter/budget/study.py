@@ -166,7 +166,7 @@ def case_dataset(case: CaseResult):
         "n_red": case.n_red,
         "complete": int(case.complete),
         "wall_s": case.wall_s,
-        "metrics_json": json.dumps(case.metrics.as_dict(), default=float),
+        "metrics_json": json.dumps(case.metrics.to_dict(), default=float),
         "summary_json": json.dumps(case.summary().to_dict(), default=float),
         "requirements_json": json.dumps(dict(case.requirements)),
         "assumptions_json": json.dumps(dict(case.assumptions), default=str),

@@ -127,7 +127,7 @@ def mirror_stage(cfg: CampaignConfig, budget, values: dict[str, float], t_s, att
                                  rpe_requirement_rad=budget.rpe_requirement_rad, window_s=budget.window_s,
                                  convention=convention, switch_on_s=on, switch_on_name="campaign.fsm_switch_on_s")[0]
     return {"delay_ms": 1e3 * delay_s, "delay_asked_ms": s["delay_ms"], "frame_rate_hz": s["frame_rate_hz"],
-            "camera": s["camera"], "exposure_fraction": s["exposure_fraction"], "switch_on_s": on, "statistics_from_s": on + LOOP_SETTLE_S, "design": design.as_dict(),
+            "camera": s["camera"], "exposure_fraction": s["exposure_fraction"], "switch_on_s": on, "statistics_from_s": on + LOOP_SETTLE_S, "design": design.to_dict(),
             "ape_max_rad": {a: float(corr.ape_max_rad[a]) for a in LOS_AXES},
             "rpe_max_rad": {a: float(corr.rpe_max_rad[a]) for a in LOS_AXES},
             "rpe_open_max_rad": {a: float(corr.rpe_open_max_rad[a]) for a in LOS_AXES}}

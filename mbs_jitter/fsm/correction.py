@@ -153,9 +153,9 @@ class FsmCorrection:
         return all(v <= self.requirements["ape_rad"] for v in self.ape_max_rad.values())
 
     def to_dict(self) -> dict[str, Any]:
-        """The design row (:meth:`PiDesign.as_dict`) with the corrected pointing figures (JSON-ready)."""
+        """The design row (:meth:`PiDesign.to_dict`) with the corrected pointing figures (JSON-ready)."""
         return {
-            **self.design.as_dict(),
+            **self.design.to_dict(),
             "rpe_max_rad": self.rpe_max_rad,
             "ape_max_rad": self.ape_max_rad,
             "rpe_ok": self.rpe_ok,
@@ -247,6 +247,6 @@ def correct_line_of_sight(
             assumptions={"switch_on_s": on, "statistics_from_s": on + loop_settle_s,
                          "loop": design.loop.assumptions(), "line_of_sight": "hub attitude x_b, y_b",
                          "delay": "exact delay line at the loop step",
-                         "camera": design.loop.ccd.as_dict()},
+                         "camera": design.loop.ccd.to_dict()},
         ))
     return tuple(out)

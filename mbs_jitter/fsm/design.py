@@ -353,12 +353,12 @@ class PiDesign:
         """What the camera allows (JSON-ready): model, frame rate, exposure; for the sampled camera
         the Nyquist frequency and the crossover as a fraction of it."""
         ccd = self.loop.ccd
-        out = {k: v for k, v in ccd.as_dict().items() if k != "ccd_delay_s"}
+        out = {k: v for k, v in ccd.to_dict().items() if k != "ccd_delay_s"}
         if ccd.sampled:
             out["crossover_over_nyquist"] = self.margins.crossover_rad_s / (2 * np.pi) / ccd.nyquist_hz
         return out
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
         """The design summary printed by the command line (JSON-ready)."""
         return {
             "delay_ms": 1e3 * self.delay_s,

@@ -111,7 +111,7 @@ class TfEstimate:
         s = 1j * np.asarray(omega_rad_s, dtype=float)
         return np.polyval(self.num, s) / np.polyval(self.den, s) * np.exp(-s * self.delay_s)
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
         """Plain-dict view (JSON-ready)."""
         return {
             "num": self.num.tolist(),
@@ -429,9 +429,9 @@ class FsmParameterEstimate:
         """Standard deviation of parameter ``name``."""
         return dict(self.std)[name]
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
         """Plain-dict view (JSON-ready)."""
-        return {"parameters": self.parameters.as_dict(), "std": dict(self.std)}
+        return {"parameters": self.parameters.to_dict(), "std": dict(self.std)}
 
 
 _FSM_NAMES = ("g_pz_rad_per_V", "tau_amp_s", "zeta_pz", "omega_pz_rad_s")

@@ -145,7 +145,7 @@ class CcdParameters:
         """Nyquist frequency of the frame rate, Hz: no sampled loop crosses over above it."""
         return 0.5 * self.frame_rate_hz
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
         """The camera's values (JSON-ready)."""
         out = {"camera_model": self.model, "frame_rate_hz": self.frame_rate_hz, "ccd_delay_s": self.delay_s}
         if self.sampled:
@@ -206,8 +206,8 @@ class FsmLoop:
     def assumptions(self) -> dict:
         """The values the loop rests on (JSON-ready)."""
         return {
-            "mirror": self.mirror.as_dict(),
-            **self.ccd.as_dict(),
+            "mirror": self.mirror.to_dict(),
+            **self.ccd.to_dict(),
             "kp_V_per_rad": self.gains.kp_V_per_rad,
             "ki_V_per_rad_s": self.gains.ki_V_per_rad_s,
             "optical_gain": self.optical_gain,

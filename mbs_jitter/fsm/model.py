@@ -73,7 +73,7 @@ class FsmParameters:
             raise FsmParameterError(f"{owner}: zeta_pz must lie in (0, 1.5], got {self.zeta_pz!r}")
         object.__setattr__(self, "assumptions", tuple(str(a) for a in self.assumptions))
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
         """Plain-dict view (JSON-ready)."""
         return {
             "g_pz_rad_per_V": self.g_pz_rad_per_V,

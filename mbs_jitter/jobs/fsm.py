@@ -164,7 +164,7 @@ class FsmResult(JobResult):
         if self.corrections:
             rows = [c.to_dict() for c in self.corrections]
         else:
-            rows = [{**d.as_dict(), "rpe_max_rad": None, "ape_max_rad": None, "rpe_ok": None, "rpe_open_max_rad": None}
+            rows = [{**d.to_dict(), "rpe_max_rad": None, "ape_max_rad": None, "rpe_ok": None, "rpe_open_max_rad": None}
                     for d in self.designs]
         for r, rej in zip(rows, self.line_rejection):
             r["line_rejection"] = list(rej)
@@ -176,7 +176,7 @@ class FsmResult(JobResult):
         ccd = self.designs[0].loop.ccd if self.designs else None
         camera = None
         if ccd is not None:
-            camera = {k: v for k, v in ccd.as_dict().items() if k not in ("ccd_delay_s", "delay_frames")}
+            camera = {k: v for k, v in ccd.to_dict().items() if k not in ("ccd_delay_s", "delay_frames")}
         from mbs_jitter.budget.report import mirror_findings
 
         rows = self.rows()
@@ -186,7 +186,7 @@ class FsmResult(JobResult):
         return jsonable({
             "designs": rows,
             "paper_findings": findings,
-            "mirror": self.mirror.as_dict(),
+            "mirror": self.mirror.to_dict(),
             "camera": camera,
             "camera_model": ccd.model if ccd else None,
             "frame_rate_hz": ccd.frame_rate_hz if ccd else None,
@@ -373,10 +373,10 @@ class IdentifyResult(JobResult):
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON of ``mbs-jitter fsm-identify --json``."""
-        out: dict[str, Any] = {"file": self.file, "samples": self.samples, "estimate": self.estimate.as_dict()}
+        out: dict[str, Any] = {"file": self.file, "samples": self.samples, "estimate": self.estimate.to_dict()}
         if self.fsm_parameters is not None:
             fp = self.fsm_parameters
-            out["fsm_parameters"] = fp if isinstance(fp, str) else fp.as_dict()
+            out["fsm_parameters"] = fp if isinstance(fp, str) else fp.to_dict()
         return jsonable(out)
 
 

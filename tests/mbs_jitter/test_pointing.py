@@ -162,7 +162,7 @@ def test_line_spectrum_closed_forms_exact_weights(f_hz):
     assert tr.mpe.variance_exact_rad2[0] == pytest.approx(amp**2 / 2 * s * s, rel=1e-12)
     al = metric_variances_from_lines([f_hz], [amp], window_s=W, convention="all")
     assert al.rpe.variance_exact_rad2[0] == pytest.approx(d.rpe.variance_exact_rad2[0], rel=1e-12)
-    assert al.as_dict()["convention"] == "all"
+    assert al.to_dict()["convention"] == "all"
 
 
 def test_time_domain_variance_of_sinusoid_matches_exact_weight_within_1e6():
@@ -264,7 +264,7 @@ def test_rational_vs_exact_variance_reported_side_by_side():
     fd = metric_variances_from_lines([10.0], [1e-6], window_s=W)
     assert fd.mpe.variance_exact_rad2[0] == pytest.approx(0.0, abs=1e-30)
     assert fd.mpe.variance_rational_rad2[0] > 1e-15
-    assert fd.as_dict()["convention"] == "disjoint"
+    assert fd.to_dict()["convention"] == "disjoint"
 
 
 def test_results_frozen_and_carry_assumptions():
@@ -280,7 +280,7 @@ def test_results_frozen_and_carry_assumptions():
     h = metric_histories(t, e, window_s=W, settle_s=1.0)
     with pytest.raises(ValueError):
         h.rpe_rad[0, 0] = 1.0
-    d = m.as_dict()
+    d = m.to_dict()
     assert set(d) == {"units", "ape", "mpe", "rpe", "assumptions"}
     assert d["rpe"]["percentiles_rad"]["x"]["99.73"] == pytest.approx(m.rpe["x"].percentile(99.73), rel=0, abs=0)
 

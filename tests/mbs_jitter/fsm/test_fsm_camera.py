@@ -190,7 +190,7 @@ def test_sampled_designs_meet_the_requirements_below_the_nyquist_frequency(desig
         assert d.margins.pm_deg >= 45.0 - 1e-6 and d.margins.gm_db >= 6.0 - 1e-6
         assert d.damping == pytest.approx(0.7, abs=5e-3)
         assert d.margins.crossover_rad_s / (2 * np.pi) < 50.0
-        row = d.as_dict()
+        row = d.to_dict()
         assert row["camera_model"] == "sampled" and row["nyquist_hz"] == 50.0
         assert row["crossover_over_nyquist"] == pytest.approx(row["crossover_hz"] / 50.0, rel=1e-12)
     wc = [d.margins.crossover_rad_s for d in designs_100]

@@ -30,7 +30,7 @@ def designs():
 def test_paper_lowpass_gives_the_former_designs(designs):
     # the designs of the paper-lowpass camera are those the README quoted before the sampled camera:
     # 1 ms: crossover 53.9 Hz, PM 47.2 deg, GM 10.2 dB; 10 ms: 7.8 Hz; 20 ms: 3.9 Hz
-    d1, d10, d20 = (d.as_dict() for d in designs)
+    d1, d10, d20 = (d.to_dict() for d in designs)
     assert d1["camera_model"] == "paper-lowpass" and d1["ccd_bandwidth_hz"] == 10.0
     assert d1["crossover_hz"] == pytest.approx(53.9, abs=0.05)
     assert d1["pm_deg"] == pytest.approx(47.2, abs=0.05) and d1["gm_db"] == pytest.approx(10.2, abs=0.05)
@@ -116,7 +116,7 @@ def test_frequency_response_for_plots(designs):
     i = int(np.argmin(np.abs(r.omega_rad_s - designs[0].margins.crossover_rad_s)))
     assert r.magnitude_db[i] == pytest.approx(0.0, abs=0.1)
     assert r.phase_deg[i] == pytest.approx(-180 + designs[0].margins.pm_deg, abs=0.5)
-    row = designs[0].as_dict()
+    row = designs[0].to_dict()
     assert {"delay_ms", "kp", "ki", "pm_deg", "gm_db", "crossover_hz"} <= set(row)
     assert row["delay_ms"] == pytest.approx(1.0, rel=1e-12)
 
