@@ -6,8 +6,8 @@ Every file the project writes goes through here:
   target's folder, renamed onto the target only when it is complete (nothing half-written is
   ever seen), with the mode an ordinary ``open`` would give under the user's umask (0644 under
   umask 022), so a colleague can read the report;
-- :func:`write_json`, :func:`to_jsonable`, :func:`dumps`: JSON with numpy values, paths and
-  frozen result objects (anything with ``to_dict()``);
+- :func:`write_json`, :func:`to_jsonable`, :func:`dumps`: JSON with numpy values, paths, mappings,
+  dataclasses and frozen result objects (anything with ``to_dict()``), the project's one converter;
 - :func:`write_netcdf`, :func:`netcdf_engine`: netCDF-4/HDF5 files of xarray datasets, whose
   variables carry their ``units`` and the dataset its ``assumptions`` (checked here);
 - :func:`toml_key_line`: the line of a key in a TOML text, for errors naming file, key and line;
@@ -23,10 +23,13 @@ Every file the project writes goes through here:
 
 from __future__ import annotations
 
+import dataclasses
+import enum
 import json
 import os
 import stat
 import tempfile
+from collections.abc import Mapping
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Iterator
@@ -36,7 +39,7 @@ import numpy as np
 from mbs_io.errors import PathError
 
 __all__ = [
-    "atomic_path", "write_text", "write_bytes", "save_figure", "write_json", "to_jsonable", "dumps", "file_mode",
+    "atomic_path", "write_text", "write_bytes", "save_figure", "write_json", "to_jsonable", "fields_to_jsonable", "dumps", "file_mode",
     "write_netcdf", "netcdf_engine", "toml_key_line", "read_only", "check_output", "OutputPathError",
     "claim_folder", "seal_folder", "FolderInUseError", "MANIFEST_NAME", "check_input_file", "InputFileError", "OutputWriteError", "release_folder", "LOCK_NAME",
     "MAX_INPUT_BYTES",
@@ -111,25 +114,55 @@ def save_figure(fig: Any, path: str | Path, *, dpi: int = 120) -> Path:
 
 
 def to_jsonable(obj: Any) -> Any:
-    """``json`` fallback: numpy arrays and scalars, paths, tuples of sets, objects with ``to_dict()``.
+    """``obj`` as plain JSON data (dicts, lists, str, int, float, bool, None), recursively.
+
+    - an object with ``to_dict()`` (a result; not a class): its ``to_dict()``, converted in turn;
+    - a dataclass without one: its fields by name (:func:`fields_to_jsonable`);
+    - a mapping (``dict``, ``MappingProxyType``, ...): a ``dict``, keys as ``str`` (a ``str`` key kept);
+    - a list or tuple: a list; a set or frozenset: a sorted list;
+    - a numpy array: nested lists (``tolist``); a numpy scalar: the Python scalar (``item``);
+    - an enum member: its value, converted in turn;
+    - a path (``os.PathLike``): its ``str``;
+    - ``str``, ``int``, ``float``, ``bool``, ``None``: unchanged. NaN and infinities are kept as floats
+      here; :func:`dumps` and :func:`write_json` refuse them (no invalid JSON is written).
+
+    It is also the ``default`` of :func:`dumps` (``json`` calls it on what it cannot encode).
 
     Raises
     ------
     TypeError
-        For anything else (never a silent ``str``).
+        For anything else, naming its type (never a silent ``str``).
     """
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
     if isinstance(obj, (np.floating, np.integer, np.bool_)):
         return obj.item()
-    if isinstance(obj, Path):
-        return str(obj)
-    if isinstance(obj, (set, frozenset)):
-        return sorted(obj)
+    if obj is None or isinstance(obj, (str, bool, int, float)):
+        return obj
+    if isinstance(obj, enum.Enum):
+        return to_jsonable(obj.value)
     to_dict = getattr(obj, "to_dict", None)
-    if callable(to_dict):
-        return to_dict()
+    if callable(to_dict) and not isinstance(obj, type):
+        return to_jsonable(to_dict())
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return fields_to_jsonable(obj)
+    if isinstance(obj, Mapping):
+        return {k if isinstance(k, str) else str(k): to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, (list, tuple)):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, (set, frozenset)):
+        return [to_jsonable(v) for v in sorted(obj)]
+    if isinstance(obj, os.PathLike):
+        return str(obj)
     raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def fields_to_jsonable(obj: Any) -> dict[str, Any]:
+    """The fields of the dataclass instance ``obj`` by name, each through :func:`to_jsonable`.
+
+    The ``to_dict()`` of a frozen result whose JSON is its fields.
+    """
+    return {f.name: to_jsonable(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
 
 
 def dumps(obj: Any, *, indent: int | None = 2) -> str:

@@ -8,12 +8,13 @@ keys of its ``to_dict()`` (the ``--json`` output and ``summary.json``). Values i
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
 import numpy as np
+
+from mbs_io import fields_to_jsonable
 
 __all__ = ["wilson_interval", "wilson_width", "samples_for_width", "bootstrap_spearman", "summarise",
            "spearman_ranking", "AXES", "ResultPart", "PerAxis", "Distribution",
@@ -83,17 +84,7 @@ class ResultPart:
 
     def to_dict(self) -> dict[str, Any]:
         """The fields by name as JSON data."""
-        return _plain(self)
-
-
-def _plain(value: Any) -> Any:
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
-    if isinstance(value, Mapping):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    return value
+        return fields_to_jsonable(self)
 
 
 @dataclass(frozen=True)
@@ -253,7 +244,7 @@ class CampaignStatistics(ResultPart):
 
     def to_dict(self) -> dict[str, Any]:
         """The fields by name as JSON data (``metrics`` ``{}`` when no sample is ok)."""
-        out = _plain(self)
+        out = fields_to_jsonable(self)
         if self.metrics is None:
             out["metrics"] = {}
         if self.mirror is None:

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
+from mbs_io import fields_to_jsonable
 from mbs_jitter.errors import InputError
 
-__all__ = ["JobResult", "OptionError", "check_number", "check_choice", "jsonable"]
+__all__ = ["JobResult", "OptionError", "check_number", "check_choice"]
 
 
 class OptionError(InputError):
@@ -63,26 +63,6 @@ def check_choice(option: str, value: Any, choices: tuple) -> None:
         raise OptionError(option, value, "one of " + ", ".join(repr(c) for c in choices))
 
 
-def jsonable(value: Any) -> Any:
-    """``value`` as plain JSON data: results (``to_dict()``), dataclasses, mappings, sequences, numpy values."""
-    to_dict = getattr(value, "to_dict", None)
-    if callable(to_dict) and not isinstance(value, type):
-        return to_dict()
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: jsonable(getattr(value, f.name)) for f in dataclasses.fields(value)}
-    if isinstance(value, Mapping):
-        return {str(k): jsonable(v) for k, v in value.items()}
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, (np.floating, np.integer, np.bool_)):
-        return value.item()
-    if isinstance(value, (list, tuple)):
-        return [jsonable(v) for v in value]
-    if hasattr(value, "__fspath__"):
-        return str(value)
-    return value
-
-
 @dataclasses.dataclass(frozen=True)
 class JobResult:
     """Base of the jobs' results: frozen, every field plain data or a result, SI units in the names.
@@ -93,4 +73,4 @@ class JobResult:
 
     def to_dict(self) -> dict[str, Any]:
         """The result as plain JSON data (numpy values converted, nested results expanded)."""
-        return {f.name: jsonable(getattr(self, f.name)) for f in dataclasses.fields(self)}
+        return fields_to_jsonable(self)

@@ -28,7 +28,8 @@ from typing import TYPE_CHECKING, Annotated, Any, Literal, cast, get_args, get_o
 
 import numpy as np
 
-from mbs_jitter.jobs._base import JobResult, OptionError, check_number, jsonable
+from mbs_io import to_jsonable
+from mbs_jitter.jobs._base import JobResult, OptionError, check_number
 
 if TYPE_CHECKING:   # the seams' types, without importing the library when the command starts
     from pydantic import BaseModel
@@ -234,7 +235,7 @@ class MirrorCase:
     def to_dict(self) -> dict[str, Any]:
         """``{"mu", "n_red", "switch_on_s", "designs"}`` (the corrections' histories are not included)."""
         return {"mu": self.mu, "n_red": self.n_red, "switch_on_s": self.switch_on_s,
-                "designs": [jsonable(dict(d)) for d in self.designs]}
+                "designs": [to_jsonable(dict(d)) for d in self.designs]}
 
 
 @dataclass(frozen=True)
@@ -269,7 +270,7 @@ class FrequencyCheck:
                 "ratio_frequency_to_time": self.ratio_frequency_to_time,
                 "frequency_domain_wall_s": self.frequency_domain_wall_s,
                 "frequency_domain_record_s": self.frequency_domain_record_s,
-                "assumptions": jsonable(dict(self.assumptions))}
+                "assumptions": to_jsonable(dict(self.assumptions))}
 
 
 @dataclass(frozen=True)
@@ -329,7 +330,7 @@ class BudgetResult(JobResult):
             "settle_s": self.settle_s,
             "duration_s": self.duration_s,
             "convention": self.convention,
-            "assumptions": jsonable(dict(self.assumptions)),
+            "assumptions": to_jsonable(dict(self.assumptions)),
             "interrupted": self.interrupted,
             "missing": list(self.missing),
         }

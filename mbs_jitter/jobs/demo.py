@@ -17,8 +17,9 @@ from typing import Any
 
 import numpy as np
 
+from mbs_io import to_jsonable
 from mbs_jitter.config.limits import MAX_CASE_DURATION_S
-from mbs_jitter.jobs._base import JobResult, jsonable
+from mbs_jitter.jobs._base import JobResult
 
 __all__ = ["DemoResult", "run_demo"]
 
@@ -54,7 +55,7 @@ class DemoResult(JobResult):
 
     def to_dict(self) -> dict[str, Any]:
         """``{"out_dir", "model", "budget", "files", "wall_s"}``."""
-        return {"out_dir": self.out_dir, "model": jsonable(dict(self.model)), "budget": self.budget.to_dict(),
+        return {"out_dir": self.out_dir, "model": to_jsonable(dict(self.model)), "budget": self.budget.to_dict(),
                 "files": list(self.files), "wall_s": self.wall_s}
 
 

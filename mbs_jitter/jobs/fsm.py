@@ -16,8 +16,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from mbs_io import to_jsonable
 from mbs_jitter.config.limits import CAMERA_MODELS, MAX_CASE_DURATION_S, MAX_FSM_DELAY_MS, MAX_FSM_FRAME_RATE_HZ
-from mbs_jitter.jobs._base import JobResult, OptionError, check_choice, check_number, jsonable
+from mbs_jitter.jobs._base import JobResult, OptionError, check_choice, check_number
 
 __all__ = ["FsmOptions", "FsmCase", "FsmResult", "run_fsm", "IdentifyOptions", "IdentifyResult", "run_identify",
            "MIRRORS", "DESIGNS_ONLY", "LINE_HARMONICS"]
@@ -183,7 +184,7 @@ class FsmResult(JobResult):
         # the paper's finding (and any delay where the mirror adds jitter), on the corrected cases only
         findings = [] if not self.corrections else [
             {"finding": text, "reproduced": ok, "detail": detail} for text, ok, detail in mirror_findings(rows)]
-        return jsonable({
+        return to_jsonable({
             "designs": rows,
             "paper_findings": findings,
             "mirror": self.mirror.to_dict(),
@@ -377,7 +378,7 @@ class IdentifyResult(JobResult):
         if self.fsm_parameters is not None:
             fp = self.fsm_parameters
             out["fsm_parameters"] = fp if isinstance(fp, str) else fp.to_dict()
-        return jsonable(out)
+        return to_jsonable(out)
 
 
 def run_identify(data: Path, options: IdentifyOptions) -> IdentifyResult:

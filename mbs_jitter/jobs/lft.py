@@ -15,8 +15,9 @@ import time
 from dataclasses import dataclass
 from typing import Any, Callable
 
+from mbs_io import to_jsonable
 from mbs_jitter.config.limits import MAX_CASE_DURATION_S
-from mbs_jitter.jobs._base import JobResult, OptionError, check_choice, check_number, jsonable
+from mbs_jitter.jobs._base import JobResult, OptionError, check_choice, check_number
 
 __all__ = ["LftOptions", "LftReport", "TimeDomainCheck", "run_lft"]
 
@@ -134,7 +135,7 @@ class LftReport(JobResult):
         out = self.study.to_dict()
         out["name"] = self.name
         out["time_domain"] = self.time_domain.to_dict() if self.time_domain is not None else None
-        return jsonable(out)
+        return to_jsonable(out)
 
 
 def run_lft(scenario, options: LftOptions = LftOptions(), *,

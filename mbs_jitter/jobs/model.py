@@ -13,8 +13,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from mbs_io import to_jsonable
 from mbs_jitter.config.limits import MAX_ANGLE_DEG
-from mbs_jitter.jobs._base import JobResult, check_number, jsonable
+from mbs_jitter.jobs._base import JobResult, check_number
 
 __all__ = ["ModelOptions", "ModelReport", "run_model", "model_spacecraft", "attitude_singular_values", "DEFAULT_PLOT_TILTS_DEG"]
 
@@ -70,7 +71,7 @@ class ModelReport(JobResult):
         out = self.summary.to_dict()
         if self.other_tilts:
             out["other_tilts"] = [o.to_dict() for o in self.other_tilts]
-        return jsonable(out)
+        return to_jsonable(out)
 
 
 def attitude_singular_values(scenario, tilts_deg: Sequence[float], omega_rad_s=None):

@@ -6,8 +6,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from mbs_io import to_jsonable
 from mbs_jitter.config.limits import MAX_GRID_ID
-from mbs_jitter.jobs._base import JobResult, OptionError, check_number, jsonable
+from mbs_jitter.jobs._base import JobResult, OptionError, check_number
 
 __all__ = ["NastranOptions", "NastranReport", "run_nastran", "MAX_WTMASS", "MAX_GRID_ID"]
 
@@ -112,7 +113,7 @@ class NastranReport(JobResult):
         if self.hybrid is not None:
             out["hybrid"] = self.hybrid
         out["warnings"] = list(self.warnings)
-        return jsonable(out)
+        return to_jsonable(out)
 
 
 def run_nastran(path: str | Path, options: NastranOptions = NastranOptions()) -> NastranReport:

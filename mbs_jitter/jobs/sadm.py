@@ -15,8 +15,9 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from mbs_io import to_jsonable
 from mbs_jitter.config.limits import FIDELITIES, MAX_MU, MAX_N_RED, MAX_N_WINGS, MAX_SADM_DURATION_S, MIN_MU, MIN_N_RED
-from mbs_jitter.jobs._base import JobResult, OptionError, check_choice, check_number, jsonable
+from mbs_jitter.jobs._base import JobResult, OptionError, check_choice, check_number
 
 __all__ = ["SadmOptions", "SadmFigureData", "SadmReport", "run_sadm", "shortest_duration_s"]
 
@@ -119,7 +120,7 @@ class SadmReport(JobResult):
             out["interrupted_at_s"] = self.interrupted_at_s
         if self.tables_from_reference:
             out["tables_from_reference"] = list(self.tables_from_reference)
-        return jsonable(out)
+        return to_jsonable(out)
 
 
 def _tidy_up(x: float) -> float:

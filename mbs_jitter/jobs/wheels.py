@@ -23,8 +23,9 @@ from typing import Any
 
 import numpy as np
 
+from mbs_io import to_jsonable
 from mbs_jitter.config.limits import MAX_MU, MIN_MU
-from mbs_jitter.jobs._base import JobResult, OptionError, check_number, jsonable
+from mbs_jitter.jobs._base import JobResult, OptionError, check_number
 
 __all__ = ["WheelsOptions", "WheelsResult", "run_wheels", "DEFAULT_SPEEDS_RPM", "MAX_SPEEDS"]
 
@@ -111,7 +112,7 @@ class WheelsResult(JobResult):
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON of ``mbs-jitter wheels --json``."""
-        return jsonable({
+        return to_jsonable({
             "scenario": self.scenario, "sources": self.sources, "angular_momentum_N_m_s": self.angular_momentum_N_m_s,
             "requirements": self.requirements,
             "budget": None if self.budget is None else self.budget.to_dict(),

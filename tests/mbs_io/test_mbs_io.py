@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+import dataclasses
+import enum
 import json
+import math
 import os
 import stat
 import subprocess
 import sys
 from pathlib import Path
+from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 import pytest
@@ -273,3 +278,76 @@ def test_an_input_file_error_keeps_its_reason_apart_and_pickles():
     back = pickle.loads(pickle.dumps(exc))
     assert str(back) == str(exc) == "scenario /dev/zero: is a character device, not a file"
     assert back.reason == exc.reason
+
+
+# ----------------------------------------------------------------------------- the one JSON converter
+
+
+class _Colour(enum.Enum):
+    RED = "red"
+    DEEP = np.int64(3)
+
+
+@dataclasses.dataclass(frozen=True)
+class _Part:
+    value: Any
+    when_s: tuple = (1.0, 2.0)
+
+
+class _Result:
+    def to_dict(self):
+        return {"a": np.float32(0.5), "nested": _Part(np.arange(2))}
+
+
+@pytest.mark.parametrize("value,expected", [
+    (np.float64(0.1), 0.1), (np.float32(0.5), 0.5), (np.int64(7), 7), (np.bool_(True), True),
+    (np.array([[1.0, 2.0], [3.0, 4.0]]), [[1.0, 2.0], [3.0, 4.0]]),
+    (np.array([1, 2], dtype=np.int32), [1, 2]),
+    ((1, (2, 3)), [1, [2, 3]]),
+    ({3, 1, 2}, [1, 2, 3]), (frozenset({"b", "a"}), ["a", "b"]),
+    (Path("/tmp/x.json"), "/tmp/x.json"),
+    (_Colour.RED, "red"), (_Colour.DEEP, 3),
+    ("text", "text"), (None, None), (True, True), (3, 3),
+])
+def test_to_jsonable_turns_each_kind_into_plain_json_data(value, expected):
+    out = mbs_io.to_jsonable(value)
+    assert out == expected
+    # the plain Python types json writes without a fallback, not numpy ones
+    assert type(out) is type(expected)
+
+
+def test_to_jsonable_expands_mappings_dataclasses_and_results_recursively():
+    proxy = MappingProxyType({"x": np.float64(1.5), 2: (np.int64(4),)})
+    assert mbs_io.to_jsonable(proxy) == {"x": 1.5, "2": [4]}  # keys as str, the mapping a dict
+    assert type(mbs_io.to_jsonable(proxy)) is dict
+    assert mbs_io.to_jsonable(_Part(np.float64(2.0))) == {"value": 2.0, "when_s": [1.0, 2.0]}
+    # an object with to_dict(): its to_dict(), whose values are converted in turn
+    out = mbs_io.to_jsonable(_Result())
+    assert out == {"a": 0.5, "nested": {"value": [0, 1], "when_s": [1.0, 2.0]}}
+    assert type(out["a"]) is float
+    # a class is not a result (its to_dict is not bound)
+    with pytest.raises(TypeError, match="type"):
+        mbs_io.to_jsonable(_Result)
+
+
+def test_to_jsonable_refuses_what_it_does_not_know_naming_the_type():
+    with pytest.raises(TypeError, match="not JSON serialisable: complex"):
+        mbs_io.to_jsonable(1 + 2j)
+    with pytest.raises(TypeError, match="not JSON serialisable: object"):
+        mbs_io.dumps({"a": [object()]})
+
+
+def test_nan_and_infinities_are_kept_by_the_converter_and_refused_by_the_writer():
+    # the converter keeps the float (a result may hold NaN: a statistic not computed); the JSON
+    # writers refuse it rather than write the invalid token NaN (json.dumps' allow_nan=False)
+    assert math.isnan(mbs_io.to_jsonable(np.float64("nan")))
+    assert mbs_io.to_jsonable([np.inf]) == [math.inf]
+    for bad in (float("nan"), np.float64("inf"), np.array([1.0, -np.inf]), MappingProxyType({"v": math.nan})):
+        with pytest.raises(ValueError, match="JSON compliant"):
+            mbs_io.dumps({"x": bad})
+
+
+def test_dumps_uses_the_converter_for_results_and_numpy_values():
+    text = mbs_io.dumps({"r": _Result(), "p": MappingProxyType({"k": np.int64(1)})}, indent=None)
+    assert text == '{"r": {"a": 0.5, "nested": {"value": [0, 1], "when_s": [1.0, 2.0]}}, "p": {"k": 1}}'
+
