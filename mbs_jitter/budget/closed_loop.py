@@ -34,6 +34,7 @@ from mbs_jitter.aocs import PDAttitudeControl
 from mbs_jitter.config.budget import AocsConfig, BudgetConfig, control_every
 from mbs_jitter.budget.core import ControlArrays, OutputArrays, SadmArrays, StructureArrays, run_closed_loop
 from mbs_jitter.errors import InputError
+from mbs_jitter.results import PerAxis
 from mbs_jitter.pointing import (CONVENTIONS, DEFAULT_CONVENTION, MetricHistories, MetricStatistics, PointingMetrics,
                                  metric_histories, pointing_metrics, rpe_by_convention)
 from mbs_jitter.sadm import kernel as K
@@ -46,7 +47,6 @@ from structures.hybrid import CantileverHybridModel
 __all__ = [
     "BudgetInputError",
     "DiscreteStructure",
-    "PerAxis",
     "ByConvention",
     "CaseSummary",
     "CaseResult",
@@ -240,36 +240,6 @@ def discretise_structure(sc: Spacecraft, dt_s: float) -> DiscreteStructure:
 
 
 @dataclass(frozen=True)
-class PerAxis:
-    """One figure per hub axis x_b, y_b, z_b (the unit is in the name of the field that holds it).
-
-    ``p["y"]`` reads an axis; :meth:`to_dict` gives ``{"x": .., "y": .., "z": ..}``.
-    """
-
-    x: float
-    y: float
-    z: float
-
-    @classmethod
-    def of(cls, values: Mapping[str, float]) -> "PerAxis":
-        """From a mapping with the keys ``x``, ``y``, ``z``."""
-        return cls(float(values["x"]), float(values["y"]), float(values["z"]))
-
-    def __getitem__(self, axis: str) -> float:
-        if axis not in ("x", "y", "z"):
-            raise KeyError(axis)
-        return getattr(self, axis)
-
-    def max(self, axes: tuple[str, ...] = ("x", "y", "z")) -> float:
-        """The largest value over ``axes``."""
-        return max(self[a] for a in axes)
-
-    def to_dict(self) -> dict[str, float]:
-        """``{"x": .., "y": .., "z": ..}``."""
-        return {"x": self.x, "y": self.y, "z": self.z}
-
-
-@dataclass(frozen=True)
 class ByConvention:
     """One :class:`PerAxis` figure per window convention of :mod:`mbs_jitter.pointing` (``all``, ``centred``,
     ``trailing``, ``disjoint``); ``b["trailing"]`` reads one, :meth:`to_dict` gives them all."""
@@ -405,14 +375,14 @@ class CaseResult:
         object.__setattr__(self, "assumptions", MappingProxyType(dict(self.assumptions)))
 
     @property
-    def ape_max_rad(self) -> dict[str, float]:
+    def ape_max_rad(self) -> PerAxis[float]:
         """Largest APE per axis after settling, rad."""
-        return self.metrics.ape.max_rad()
+        return PerAxis.of(self.metrics.ape.max_rad())
 
     @property
-    def rpe_max_rad(self) -> dict[str, float]:
+    def rpe_max_rad(self) -> PerAxis[float]:
         """Largest RPE per axis after settling, rad."""
-        return self.metrics.rpe.max_rad()
+        return PerAxis.of(self.metrics.rpe.max_rad())
 
     def ok(self, metric: str, los_axes: tuple[str, ...] = ("x", "y")) -> bool:
         """Whether the maximum of ``metric`` ("ape" or "rpe") meets its requirement on the line-of-sight axes."""
@@ -423,8 +393,8 @@ class CaseResult:
     def summary(self, los_axes: tuple[str, ...] = ("x", "y")) -> CaseSummary:
         """The case's row of the budget."""
         return CaseSummary(
-            mu=self.mu, n_red=self.n_red, ape_max_rad=PerAxis.of(self.ape_max_rad),
-            rpe_max_rad=PerAxis.of(self.rpe_max_rad), ape_ok=self.ok("ape", los_axes),
+            mu=self.mu, n_red=self.n_red, ape_max_rad=self.ape_max_rad,
+            rpe_max_rad=self.rpe_max_rad, ape_ok=self.ok("ape", los_axes),
             rpe_ok=self.ok("rpe", los_axes), rpe_rms_rad=PerAxis.of(self.metrics.rpe.rms_rad()),
             complete=self.complete, simulated_s=float(self.t_s[-1]), wall_s=self.wall_s,
             convention=self.metrics.assumptions.convention,

@@ -16,7 +16,8 @@ from typing import Mapping
 
 import numpy as np
 
-from mbs_jitter.campaign.summary import PerAxis, ResultPart
+from mbs_jitter.campaign.summary import ResultPart
+from mbs_jitter.results import PerAxis
 
 __all__ = ["verify_lft_worst_case", "LftWorstCase", "WorstCaseGainResult", "TimeDomainMaxima", "LftCase",
            "TimeDomainPair"]

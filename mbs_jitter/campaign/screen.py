@@ -19,7 +19,8 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from mbs_jitter.campaign.summary import AXES, PerAxis, Requirements, ResultPart
+from mbs_jitter.campaign.summary import ResultPart
+from mbs_jitter.results import AXES, PerAxis, Requirements
 
 __all__ = ["BORDER_FACTOR", "check_indices", "screen_check", "ScreenCheck", "CheckedSample", "Ratio"]
 

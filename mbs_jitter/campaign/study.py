@@ -16,9 +16,10 @@ from mbs_jitter.campaign.engine import run_tasks
 from mbs_jitter.campaign.plan import parameter_names
 from mbs_jitter.campaign.store import CampaignStore
 from mbs_jitter.campaign.screen import ScreenCheck, check_indices, screen_check
-from mbs_jitter.campaign.summary import CampaignStatistics, PerAxis, Requirements, ResultPart, summarise
+from mbs_jitter.campaign.summary import CampaignStatistics, ResultPart, summarise
 from mbs_jitter.campaign.task import GAUSSIAN_FACTOR, SampleTask
 from mbs_jitter.config.campaign import CampaignConfig
+from mbs_jitter.results import PerAxis, Requirements
 
 __all__ = ["with_overrides", "run_campaign", "definition", "content_digest", "verify_worst", "CampaignRun",
            "WorstTimeDomain", "requirements_of", "CHECK_FOLDER"]

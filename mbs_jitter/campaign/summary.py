@@ -2,7 +2,7 @@
 its Wilson interval, the worst samples and a sensitivity ranking (Spearman rank correlation).
 
 :func:`summarise` returns a frozen :class:`CampaignStatistics` made of frozen parts
-(:class:`PerAxis`, :class:`Distribution`, :class:`Probability`, ...) whose field names are the
+(:class:`~mbs_jitter.results.PerAxis`, :class:`Distribution`, :class:`Probability`, ...) whose field names are the
 keys of its ``to_dict()`` (the ``--json`` output and ``summary.json``). Values in rad.
 """
 
@@ -15,13 +15,13 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from mbs_io import fields_to_jsonable
+from mbs_jitter.results import AXES, PerAxis, Requirements
 
 __all__ = ["wilson_interval", "wilson_width", "samples_for_width", "bootstrap_spearman", "summarise",
-           "spearman_ranking", "AXES", "ResultPart", "PerAxis", "Distribution",
-           "Metrics", "Probability", "WorstSample", "Sensitivity", "FailedSample", "Requirements", "CampaignStatistics",
+           "spearman_ranking", "ResultPart", "Distribution",
+           "Metrics", "Probability", "WorstSample", "Sensitivity", "FailedSample", "CampaignStatistics",
            "LosAxes", "MirrorStatistics", "summarise_mirror", "LOS_AXES"]
 
-AXES = ("x", "y", "z")
 #: the axes the mirror corrects (the line of sight)
 LOS_AXES = ("x", "y")
 PERCENTILES = (5.0, 50.0, 95.0, 99.0, 100.0)
@@ -85,33 +85,6 @@ class ResultPart:
     def to_dict(self) -> dict[str, Any]:
         """The fields by name as JSON data."""
         return fields_to_jsonable(self)
-
-
-@dataclass(frozen=True)
-class PerAxis(ResultPart):
-    """One value per axis of the line of sight (``x``, ``y``, ``z``; rad for pointing errors)."""
-
-    x: Any
-    y: Any
-    z: Any
-
-    @classmethod
-    def of(cls, values: Mapping[str, Any], convert=float) -> "PerAxis":
-        """From a mapping ``{"x": .., "y": .., "z": ..}`` (values passed through ``convert``)."""
-        return cls(*(convert(values[a]) for a in AXES))
-
-    def __getitem__(self, axis: str) -> Any:
-        if axis not in AXES:
-            raise KeyError(axis)
-        return getattr(self, axis)
-
-    def max(self) -> float:
-        """The largest value over the axes (the worst axis)."""
-        return max(self.x, self.y, self.z)
-
-    def worst_axis(self) -> str:
-        """The axis of the largest value (the first on ties)."""
-        return max(AXES, key=self.__getitem__)
 
 
 @dataclass(frozen=True)
@@ -180,14 +153,6 @@ class FailedSample(ResultPart):
 
     index: int
     error: str | None
-
-
-@dataclass(frozen=True)
-class Requirements(ResultPart):
-    """The pointing requirements a sample is checked against (rad, every axis)."""
-
-    ape_rad: float
-    rpe_rad: float
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,7 @@ import numpy as np
 
 from mbs_io import to_jsonable
 from mbs_jitter.jobs._base import JobResult, OptionError, check_number
+from mbs_jitter.results import Requirements
 
 if TYPE_CHECKING:   # the seams' types, without importing the library when the command starts
     from pydantic import BaseModel
@@ -40,7 +41,7 @@ if TYPE_CHECKING:   # the seams' types, without importing the library when the c
     from mbs_jitter.fsm.correction import FsmCorrection
     from mbs_jitter.scenario import Scenario
 
-__all__ = ["BudgetOptions", "Requirements", "MirrorCase", "FrequencyCheck", "BudgetResult", "run_budget",
+__all__ = ["BudgetOptions", "MirrorCase", "FrequencyCheck", "BudgetResult", "run_budget",
            "main_reduction", "TABLE_OPTIONS"]
 
 #: micro-step ratio of the case whose histories are plotted (the paper's first mode meeting the RPE)
@@ -193,19 +194,6 @@ def _allowed(table: type[BaseModel], key: str, kind: str) -> str:
     schema = info.json_schema_extra if isinstance(info.json_schema_extra, dict) else {}
     unit = str(schema.get("unit", "-"))
     return f"{'a whole number' if of is int else 'a number'} in {span}{'' if unit == '-' else ' ' + unit}"
-
-
-@dataclass(frozen=True)
-class Requirements:
-    """The budget's requirements: APE and RPE [rad] on the line-of-sight axes."""
-
-    ape_rad: float
-    rpe_rad: float
-    axes: tuple[str, ...]
-
-    def to_dict(self) -> dict[str, Any]:
-        """``{"ape_rad", "rpe_rad", "axes"}``."""
-        return {"ape_rad": self.ape_rad, "rpe_rad": self.rpe_rad, "axes": list(self.axes)}
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,8 @@ import pytest
 import xarray as xr
 
 from mbs_io import dumps, netcdf_engine, write_netcdf
-from mbs_jitter.budget.closed_loop import ByConvention, CaseSummary, PerAxis, simulate_case
+from mbs_jitter.budget.closed_loop import ByConvention, CaseSummary, simulate_case
+from mbs_jitter.results import PerAxis
 from mbs_jitter.budget.report import findings
 from mbs_jitter.budget.study import CaseSpec, SweepTables, case_dataset, case_file_name, run_sweep
 from mbs_jitter.config.budget import BudgetConfig
@@ -48,6 +49,15 @@ def test_dataset_carries_units_and_assumptions_and_round_trips(case, tmp_path):
         np.testing.assert_array_equal(back["att_y"].values, ds["att_y"].values)  # lossless compression
         assert back.attrs["mu"] == 8
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.nc"]
+
+
+def test_case_maxima_are_per_axis_records_of_its_metrics(case):
+    # the maxima are the metrics' own per-axis statistics, as a PerAxis record (the summary's type)
+    assert isinstance(case.ape_max_rad, PerAxis) and isinstance(case.rpe_max_rad, PerAxis)
+    assert case.ape_max_rad.to_dict() == case.metrics.ape.max_rad()
+    assert dict(case.rpe_max_rad) == case.metrics.rpe.max_rad()
+    row = case.summary()
+    assert row.ape_max_rad == case.ape_max_rad and row.rpe_max_rad == case.rpe_max_rad
 
 
 def test_failed_write_leaves_nothing(case, tmp_path):
@@ -125,7 +135,8 @@ def test_interrupted_sweep_keeps_the_finished_cases(tmp_path):
 
 
 def test_budget_result_json_keys_are_the_documented_ones():
-    from mbs_jitter.jobs.budget import BudgetResult, FrequencyCheck, MirrorCase, Requirements
+    from mbs_jitter.jobs.budget import BudgetResult, FrequencyCheck, MirrorCase
+    from mbs_jitter.results import Requirements
 
     cases = (_row(1, 180.0, 80e-9), _row(4, 180.0, 20e-9))
     result = BudgetResult(scenario="s", cases=cases, requirements=Requirements(180e-6, 25e-9, ("x", "y")),
@@ -248,7 +259,8 @@ def test_a_case_failing_on_its_worker_keeps_the_traceback(reference, tmp_path):
     """A case that raises on its worker: its error and the worker's traceback in the sweep and the JSON."""
     import dataclasses
 
-    from mbs_jitter.jobs.budget import BudgetResult, Requirements
+    from mbs_jitter.jobs.budget import BudgetResult
+    from mbs_jitter.results import Requirements
 
     scen, sc, sadm, aocs, budget = reference
     # every field of the tables travels: a window of 50 ms, which no option sets

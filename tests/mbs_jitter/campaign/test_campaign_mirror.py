@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from mbs_jitter.campaign.summary import Requirements, summarise, wilson_interval
+from mbs_jitter.campaign.summary import summarise, wilson_interval
+from mbs_jitter.results import Requirements
 from mbs_jitter.config.campaign import CampaignConfig
 from mbs_jitter.errors import ScenarioError
 from mbs_jitter.scenario import load_scenario, reference_scenario_path

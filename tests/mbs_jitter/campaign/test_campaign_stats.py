@@ -176,7 +176,7 @@ def test_truncated_normal_and_shared_quantiles():
 
 def test_check_indices_take_the_worst_and_the_borderline():
     from mbs_jitter.campaign.screen import check_indices
-    from mbs_jitter.campaign.summary import Requirements
+    from mbs_jitter.results import Requirements
 
     req = Requirements(1.0, 1.0)
     rpe = [100.0, 50.0, 2.0, 0.5, 0.34, 0.01, 1.5, 0.2]  # borderline: within a factor 3 of 1
