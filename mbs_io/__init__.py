@@ -11,7 +11,8 @@ Every file the project writes goes through here:
 - :func:`write_netcdf`, :func:`netcdf_engine`: netCDF-4/HDF5 files of xarray datasets, whose
   variables carry their ``units`` and the dataset its ``assumptions`` (checked here);
 - :func:`toml_key_line`: the line of a key in a TOML text, for errors naming file, key and line;
-- :func:`read_only`: a read-only numpy array (immutable result and model objects);
+- :func:`read_only`, :func:`freeze_fields`: a read-only numpy array, and the read-only arrays and
+  mappings of a frozen result or model object;
 - :func:`check_output`: an output path checked before any work starts;
 - :func:`check_input_file`: an input path checked before it is opened (a regular file of a stated size:
   no FIFO, device, socket or folder);
@@ -32,7 +33,8 @@ import tempfile
 from collections.abc import Mapping
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Iterator
+from types import MappingProxyType
+from typing import Any, Iterable, Iterator
 
 import numpy as np
 
@@ -40,7 +42,7 @@ from mbs_io.errors import PathError
 
 __all__ = [
     "atomic_path", "write_text", "write_bytes", "save_figure", "write_json", "to_jsonable", "fields_to_jsonable", "dumps", "file_mode",
-    "write_netcdf", "netcdf_engine", "toml_key_line", "read_only", "check_output", "OutputPathError",
+    "write_netcdf", "netcdf_engine", "toml_key_line", "read_only", "freeze_fields", "check_output", "OutputPathError",
     "claim_folder", "seal_folder", "FolderInUseError", "MANIFEST_NAME", "check_input_file", "InputFileError", "OutputWriteError", "release_folder", "LOCK_NAME",
     "MAX_INPUT_BYTES",
 ]
@@ -271,6 +273,22 @@ def read_only(a: Any, dtype: Any = float, *, copy: bool = True) -> np.ndarray:
     arr = np.array(a, dtype=dtype, copy=True) if copy else np.asarray(a, dtype=dtype)
     arr.setflags(write=False)
     return arr
+
+
+def freeze_fields(obj: Any, arrays: Iterable[str] = (), *, mappings: Iterable[str] = (), dtype: Any = float,
+                  copy: bool = True) -> None:
+    """Freeze fields of the frozen dataclass instance ``obj`` in place (its ``__post_init__``).
+
+    Each field named in ``arrays`` becomes :func:`read_only` of its value (``dtype`` and ``copy`` as
+    there; a field holding None stays None); each named in ``mappings`` a ``MappingProxyType`` of a
+    ``dict`` copy of its value (later changes to the mapping given do not reach the object).
+    """
+    for name in arrays:
+        value = getattr(obj, name)
+        if value is not None:
+            object.__setattr__(obj, name, read_only(value, dtype, copy=copy))
+    for name in mappings:
+        object.__setattr__(obj, name, MappingProxyType(dict(getattr(obj, name))))
 
 
 class OutputPathError(PathError):

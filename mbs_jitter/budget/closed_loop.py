@@ -20,14 +20,13 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from types import MappingProxyType
 from typing import Mapping
 
 import control as ct
 import numpy as np
 from scipy.linalg import expm
 
-from mbs_io import read_only
+from mbs_io import freeze_fields
 from mbs_jitter import linear
 from mbs_jitter import signals as sg
 from mbs_jitter.aocs import PDAttitudeControl
@@ -368,11 +367,8 @@ class CaseResult:
     rpe_by_convention: Mapping[str, MetricStatistics] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        for f in ("t_s", "att_rad", "t_store_s", "outputs", "input_means"):
-            object.__setattr__(self, f, read_only(getattr(self, f), copy=False))
-        object.__setattr__(self, "rpe_by_convention", MappingProxyType(dict(self.rpe_by_convention)))
-        object.__setattr__(self, "requirements", MappingProxyType(dict(self.requirements)))
-        object.__setattr__(self, "assumptions", MappingProxyType(dict(self.assumptions)))
+        freeze_fields(self, ("t_s", "att_rad", "t_store_s", "outputs", "input_means"), copy=False,
+                      mappings=("rpe_by_convention", "requirements", "assumptions"))
 
     @property
     def ape_max_rad(self) -> PerAxis[float]:

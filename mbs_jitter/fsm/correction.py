@@ -18,11 +18,11 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from types import MappingProxyType
 from typing import Any, Mapping
 
 import numpy as np
 
+from mbs_io import freeze_fields
 from mbs_jitter.fsm.design import PiDesign, synthesize_pi_per_delay
 from mbs_jitter.fsm.loop import DEFAULT_CAMERA_MODEL, DEFAULT_FRAME_RATE_HZ, FsmLoopResult, simulate_fsm_loop
 from mbs_jitter.fsm.model import FsmParameterError, FsmParameters, identified_parameters
@@ -124,8 +124,7 @@ class FsmCorrection:
     assumptions: Mapping[str, object]
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "requirements", MappingProxyType(dict(self.requirements)))
-        object.__setattr__(self, "assumptions", MappingProxyType(dict(self.assumptions)))
+        freeze_fields(self, mappings=("requirements", "assumptions"))
 
     @property
     def rpe_max_rad(self) -> dict[str, float]:

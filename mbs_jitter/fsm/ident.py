@@ -33,7 +33,7 @@ import numpy as np
 from scipy.optimize import least_squares, minimize_scalar
 from scipy.signal import cont2discrete
 
-from mbs_io import read_only
+from mbs_io import freeze_fields
 from mbs_jitter.errors import InputError
 from mbs_jitter.fsm._kernel import dlsim_kernel
 from mbs_jitter.fsm.model import FsmParameters
@@ -85,8 +85,7 @@ class TfEstimate:
     intersample: str
 
     def __post_init__(self) -> None:
-        for name in ("num", "den", "num_std", "den_std", "covariance"):
-            object.__setattr__(self, name, read_only(getattr(self, name)))
+        freeze_fields(self, ("num", "den", "num_std", "den_std", "covariance"))
 
     @property
     def n_poles(self) -> int:

@@ -36,12 +36,11 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
-from types import MappingProxyType
 
 import numpy as np
 from scipy.linalg import expm
 
-from mbs_io import read_only
+from mbs_io import freeze_fields
 from mbs_jitter.config.limits import CAMERA_MODELS, DEFAULT_CAMERA_MODEL, MAX_FSM_FRAME_RATE_HZ
 from mbs_jitter.fsm._kernel import fsm_loop_kernel, sampled_loop_kernel
 from mbs_jitter.fsm.model import FsmParameterError, FsmParameters, check_positive
@@ -353,11 +352,8 @@ class FsmLoopResult:
     measured_rad: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        for name in ("t_s", "los_open_rad", "los_rad", "mirror_angle_rad", "voltage_V"):
-            object.__setattr__(self, name, read_only(getattr(self, name)))
-        if self.measured_rad is not None:
-            object.__setattr__(self, "measured_rad", read_only(self.measured_rad))
-        object.__setattr__(self, "assumptions", MappingProxyType(dict(self.assumptions)))
+        freeze_fields(self, ("t_s", "los_open_rad", "los_rad", "mirror_angle_rad", "voltage_V", "measured_rad"),
+                      mappings=("assumptions",))
 
 
 def _whole_steps(what: str, value_s: float, dt: float, hint: str) -> int:

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from mbs_io import read_only
+from mbs_io import freeze_fields
 from mbs_jitter.errors import SimulationError
 from mbs_jitter.sadm import kernel as K
 from mbs_jitter.config.sadm import SadmConfig
@@ -209,8 +209,7 @@ class SadmRun:
     assumptions: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        for name in ("time_s", "means", "states", "energies", "n_micro"):
-            object.__setattr__(self, name, read_only(getattr(self, name), dtype=None))
+        freeze_fields(self, ("time_s", "means", "states", "energies", "n_micro"), dtype=None)
 
     @property
     def steps_per_s(self) -> float:

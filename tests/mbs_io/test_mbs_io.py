@@ -351,3 +351,36 @@ def test_dumps_uses_the_converter_for_results_and_numpy_values():
     text = mbs_io.dumps({"r": _Result(), "p": MappingProxyType({"k": np.int64(1)})}, indent=None)
     assert text == '{"r": {"a": 0.5, "nested": {"value": [0, 1], "when_s": [1.0, 2.0]}}, "p": {"k": 1}}'
 
+
+# ----------------------------------------------------------------------------- frozen fields
+
+
+@dataclasses.dataclass(frozen=True)
+class _Frozen:
+    t_s: Any
+    counts: Any
+    optional: Any
+    table: Any
+
+    def __post_init__(self):
+        mbs_io.freeze_fields(self, ("t_s", "optional"), mappings=("table",))
+        mbs_io.freeze_fields(self, ("counts",), dtype=None, copy=False)
+
+
+def test_freeze_fields_makes_arrays_read_only_and_mappings_proxies():
+    t = np.array([0.0, 1.0])
+    counts = np.array([1, 2], dtype=np.int64)
+    table = {"a": 1}
+    f = _Frozen([0, 1], counts, None, table)
+    assert f.t_s.dtype == np.float64 and not f.t_s.flags.writeable
+    np.testing.assert_array_equal(f.t_s, t)
+    with pytest.raises(ValueError, match="read-only"):
+        f.t_s[0] = 5.0
+    # copy=False with the dtype kept: the caller's array itself, frozen in place (no copy of a large record)
+    assert f.counts is counts and f.counts.dtype == np.int64 and not counts.flags.writeable
+    assert f.optional is None
+    assert isinstance(f.table, MappingProxyType)
+    table["a"] = 2  # a copy: the object does not see the caller's later change
+    assert f.table == {"a": 1}
+    with pytest.raises(TypeError):
+        f.table["a"] = 3  # type: ignore[index]
