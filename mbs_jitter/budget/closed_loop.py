@@ -16,6 +16,7 @@ is driven negatively about its own axis: ``s_i = sign(a_i . a_1)``.
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Callable
@@ -424,6 +425,56 @@ class CaseResult:
     def units() -> dict[str, str]:
         """Unit of each kind of stored signal, by the prefix of its name (``att``, ``rate``, ``theta``, ...)."""
         return {"att": "rad", "rate": "rad/s", "theta": "rad", "thetad": "rad/s", "T": "N m", "Cm": "N m"}
+
+    def to_dataset(self):
+        """The case as an ``xarray.Dataset``: stored histories with units, metrics and assumptions as attributes.
+
+        Variables on ``time`` (storage instants): ``att_*`` [rad], ``rate_*`` [rad/s], ``theta_<joint>``
+        [rad], ``thetad_<joint>`` [rad/s] (point values); on ``interval`` (storage intervals, time at
+        their end): the means of ``T_wheel_*``, ``T_rotor_*`` (hub axes) and ``Cm_<joint>`` [N m].
+
+        Returns
+        -------
+        xarray.Dataset
+            Every variable with its ``units``; ``assumptions_json`` among the attributes.
+        """
+        import xarray as xr
+
+        units = self.units()
+        data = {}
+        for j, name in enumerate(self.output_names):
+            data[name] = (("time",), np.array(self.outputs[:, j]), {"units": units[name.split("_")[0]],
+                                                                     "long_name": f"{name} (value at the instant)"})
+        for j, name in enumerate(self.input_names):
+            data[name] = (("interval",), np.array(self.input_means[:, j]), {"units": "N m",
+                                                                          "long_name": f"{name} (mean over the interval)"})
+        coords = {
+            "time": ("time", np.array(self.t_store_s), {"units": "s"}),
+            "interval": ("interval", np.array(self.t_store_s[1:]), {"units": "s", "long_name": "end of the interval"}),
+        }
+        attrs = {
+            "title": f"jitter budget case: mu = {self.mu}, N_red = {self.n_red:g}",
+            "source": "mbs_jitter.budget (Sanfedino et al. 2017, sections 3-4.2)",
+            "mu": self.mu,
+            "n_red": self.n_red,
+            "complete": int(self.complete),
+            "wall_s": self.wall_s,
+            "metrics_json": json.dumps(self.metrics.to_dict(), default=float),
+            "summary_json": json.dumps(self.summary().to_dict(), default=float),
+            "requirements_json": json.dumps(dict(self.requirements)),
+            "assumptions_json": json.dumps(dict(self.assumptions), default=str),
+        }
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
+    def plot(self):
+        """Histories of the case: attitude, joint angles, SADM and wheel torques (a matplotlib Figure).
+
+        Delegates to :func:`mbs_jitter.budget.plots.case_histories_figure` on :meth:`to_dataset`;
+        nothing is shown or saved, no backend is chosen.
+        """
+        from mbs_jitter.budget.plots import case_histories_figure
+
+        return case_histories_figure(self.to_dataset(), self.joints)
 
 
 def case_steps(sadm: SadmConfig, aocs: AocsConfig, budget: BudgetConfig, step_s: float) -> tuple[int, int]:

@@ -93,7 +93,7 @@ def case_histories_figure(ds, joints: Sequence[str]):
 
     Parameters
     ----------
-    ds : the case's ``xarray.Dataset`` (:func:`mbs_jitter.budget.study.case_dataset`).
+    ds : the case's ``xarray.Dataset`` (:meth:`mbs_jitter.budget.closed_loop.CaseResult.to_dataset`).
     joints : the joints' names.
 
     Returns

@@ -9,13 +9,12 @@ tables as they are (it reads no table of the scenario again), and the parent pro
 finished case at once to its own results file (``cases/case_nred<N>_mu<mu>.nc``, netCDF-4/HDF5
 through :func:`mbs_io.write_netcdf`), so an interrupted sweep keeps the cases already done. A
 case that raises on its worker is kept as a :class:`CaseFailure`, with the worker's traceback.
-:func:`case_dataset` turns a :class:`CaseResult` into the labelled ``xarray.Dataset`` (units
+:meth:`CaseResult.to_dataset` turns a case into the labelled ``xarray.Dataset`` (units
 and assumptions in the attributes).
 """
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
@@ -35,7 +34,7 @@ if TYPE_CHECKING:
 
     from mbs_jitter.budget.sources import CaseSources, SourcesCaseResult
 
-__all__ = ["CaseSpec", "SweepTables", "CaseRun", "CaseTask", "CaseFailure", "case_dataset", "case_file_name",
+__all__ = ["CaseSpec", "SweepTables", "CaseRun", "CaseTask", "CaseFailure", "case_file_name",
            "run_case", "run_sweep", "SweepResult", "SADM_ONLY"]
 
 #: the disturbances of a budget without other sources (the paper's)
@@ -129,51 +128,6 @@ def case_file_name(mu: int, n_red: float) -> str:
     return f"case_nred{n_red:g}_mu{int(mu)}.nc"
 
 
-def case_dataset(case: CaseResult):
-    """The case as an ``xarray.Dataset``: stored histories with units, metrics and assumptions as attributes.
-
-    Variables on ``time`` (storage instants): ``att_*`` [rad], ``rate_*`` [rad/s], ``theta_<joint>``
-    [rad], ``thetad_<joint>`` [rad/s] (point values); on ``interval`` (storage intervals, time at
-    their end): the means of ``T_wheel_*``, ``T_rotor_*`` (hub axes) and ``Cm_<joint>`` [N m].
-
-    Parameters
-    ----------
-    case : the simulated case.
-
-    Returns
-    -------
-    xarray.Dataset
-        Every variable with its ``units``; ``assumptions_json`` among the attributes.
-    """
-    import xarray as xr
-
-    units = CaseResult.units()
-    data = {}
-    for j, name in enumerate(case.output_names):
-        data[name] = (("time",), np.array(case.outputs[:, j]), {"units": units[name.split("_")[0]],
-                                                                 "long_name": f"{name} (value at the instant)"})
-    for j, name in enumerate(case.input_names):
-        data[name] = (("interval",), np.array(case.input_means[:, j]), {"units": "N m",
-                                                                      "long_name": f"{name} (mean over the interval)"})
-    coords = {
-        "time": ("time", np.array(case.t_store_s), {"units": "s"}),
-        "interval": ("interval", np.array(case.t_store_s[1:]), {"units": "s", "long_name": "end of the interval"}),
-    }
-    attrs = {
-        "title": f"jitter budget case: mu = {case.mu}, N_red = {case.n_red:g}",
-        "source": "mbs_jitter.budget (Sanfedino et al. 2017, sections 3-4.2)",
-        "mu": case.mu,
-        "n_red": case.n_red,
-        "complete": int(case.complete),
-        "wall_s": case.wall_s,
-        "metrics_json": json.dumps(case.metrics.to_dict(), default=float),
-        "summary_json": json.dumps(case.summary().to_dict(), default=float),
-        "requirements_json": json.dumps(dict(case.requirements)),
-        "assumptions_json": json.dumps(dict(case.assumptions), default=str),
-    }
-    return xr.Dataset(data, coords=coords, attrs=attrs)
-
-
 @dataclass(frozen=True)
 class CaseRun:
     """What one case's task gives back to the parent process.
@@ -182,7 +136,7 @@ class CaseRun:
     ----------
     spec : the case asked.
     summary : its row of the budget.
-    dataset : its results (:func:`case_dataset`), for the parent to write.
+    dataset : its results (:meth:`CaseResult.to_dataset`), for the parent to write.
     t_s, att_rad : the line of sight at every structure step when ``spec.keep_history`` (else None).
     """
 
@@ -219,7 +173,7 @@ def run_case(scenario: Scenario, tables: SweepTables, spec: CaseSpec) -> CaseRun
         case = simulate_case(build_spacecraft(scenario), tables.sadm, tables.aocs, budget, mu=spec.mu,
                              n_red=spec.n_red)
     los = (case.t_s, case.att_rad) if spec.keep_history else (None, None)
-    return CaseRun(spec, case.summary(budget.los_axes), case_dataset(case), *los)
+    return CaseRun(spec, case.summary(budget.los_axes), case.to_dataset(), *los)
 
 
 @dataclass(frozen=True)

@@ -355,6 +355,42 @@ class FsmLoopResult:
         freeze_fields(self, ("t_s", "los_open_rad", "los_rad", "mirror_angle_rad", "voltage_V", "measured_rad"),
                       mappings=("assumptions",))
 
+    def to_dataset(self):
+        """The loop's histories as an ``xarray.Dataset`` (dims ``time``, ``axis``), units in the attributes.
+
+        Variables ``los_open_rad``, ``los_rad``, ``mirror_angle_rad`` [rad], ``voltage_V`` [V] and, for
+        the sampled camera, ``measured_rad`` [rad] (NaN where no frame arrives); ``switch_on_s``,
+        ``loop_dt_s``, ``delay_steps`` and ``assumptions_json`` among the attributes.
+        """
+        import json
+
+        import xarray as xr
+
+        dims = ("time", "axis")
+        data = {
+            "los_open_rad": (dims, np.array(self.los_open_rad), {"units": "rad", "long_name": "line of sight without the mirror"}),
+            "los_rad": (dims, np.array(self.los_rad), {"units": "rad", "long_name": "line of sight with the mirror"}),
+            "mirror_angle_rad": (dims, np.array(self.mirror_angle_rad), {"units": "rad", "long_name": "mechanical mirror tilt"}),
+            "voltage_V": (dims, np.array(self.voltage_V), {"units": "V", "long_name": "mirror input voltage"}),
+        }
+        if self.measured_rad is not None:
+            data["measured_rad"] = (dims, np.array(self.measured_rad),
+                                    {"units": "rad", "long_name": "camera frame value at the controller (NaN: none)"})
+        coords = {"time": ("time", np.array(self.t_s), {"units": "s"}), "axis": list(self.axes)}
+        attrs = {"title": "fast steering mirror loop", "switch_on_s": self.switch_on_s, "loop_dt_s": self.loop_dt_s,
+                 "delay_steps": self.delay_steps, "assumptions_json": json.dumps(dict(self.assumptions), default=str)}
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
+    def plot(self):
+        """Line of sight without and with the mirror, one panel per axis (a matplotlib Figure).
+
+        Delegates to :func:`mbs_jitter.fsm.plots.los_correction_figure`; nothing is shown or saved,
+        no backend is chosen.
+        """
+        from mbs_jitter.fsm.plots import los_correction_figure
+
+        return los_correction_figure(self)
+
 
 def _whole_steps(what: str, value_s: float, dt: float, hint: str) -> int:
     n = value_s / dt

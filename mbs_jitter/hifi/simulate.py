@@ -150,6 +150,10 @@ class HifiRun:
         """Simulated time over the process's CPU time of the integration loop."""
         return float(self.dataset.attrs["duration_s"]) / max(self.cpu_s, 1e-9)
 
+    def to_dataset(self):
+        """The run's labelled histories (``xarray.Dataset``, the ``dataset`` field; see :func:`simulate`)."""
+        return self.dataset
+
     def line_of_sight(self) -> tuple[np.ndarray, np.ndarray]:
         """(time (n,), s; line of sight (n, 2), rad): hub attitude about x_b and y_b."""
         ds = self.dataset

@@ -272,6 +272,26 @@ class SadmRun:
                   "wing": ("wing", np.arange(self.means.shape[1]))}  # fmt: skip
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
+    def plot(self, kind: str = "torques", *, t_window_s: tuple[float, float] | None = None, wing: int = 0,
+             label: str = "run"):
+        """The run's figure (a matplotlib Figure; nothing shown or saved, no backend chosen).
+
+        Parameters
+        ----------
+        kind : ``"torques"``: electromagnetic, detent and motor torques (paper Fig. 9,
+            :func:`mbs_jitter.sadm.plots.plot_torque_histories`); ``"position"``: array angle and rate
+            (paper Fig. 10, :func:`mbs_jitter.sadm.plots.plot_position_rate`).
+        t_window_s : (start, end) time range shown [s] (default: the whole run).
+        wing : the wing shown.
+        label : the run's name in the titles and the legend.
+        """
+        from mbs_jitter.sadm import plots
+
+        figures = {"torques": plots.plot_torque_histories, "position": plots.plot_position_rate}
+        if kind not in figures:
+            raise ValueError(f"kind = {kind!r}: must be one of {', '.join(repr(k) for k in figures)}")
+        return figures[kind]({label: self}, t_window_s, wing)
+
     def stored_energy_J(self, wing: int = 0) -> dict[str, np.ndarray]:
         """Stored energies (n_out,) [J] from the end-of-interval states: magnetic, kinetic, spring, detent."""
         c = self.config

@@ -12,7 +12,7 @@ from mbs_io import dumps, netcdf_engine, write_netcdf
 from mbs_jitter.budget.closed_loop import ByConvention, CaseSummary, simulate_case
 from mbs_jitter.results import PerAxis
 from mbs_jitter.budget.report import findings
-from mbs_jitter.budget.study import CaseSpec, SweepTables, case_dataset, case_file_name, run_sweep
+from mbs_jitter.budget.study import CaseSpec, SweepTables, case_file_name, run_sweep
 from mbs_jitter.config.budget import BudgetConfig
 from mbs_jitter.scenario import load_scenario
 
@@ -36,7 +36,7 @@ def case(reference):
 
 
 def test_dataset_carries_units_and_assumptions_and_round_trips(case, tmp_path):
-    ds = case_dataset(case)
+    ds = case.to_dataset()
     for v in ds.data_vars:
         assert ds[v].attrs["units"] in ("rad", "rad/s", "N m"), v
     assert ds["time"].attrs["units"] == "s"
@@ -60,8 +60,31 @@ def test_case_maxima_are_per_axis_records_of_its_metrics(case):
     assert row.ape_max_rad == case.ape_max_rad and row.rpe_max_rad == case.rpe_max_rad
 
 
+def test_case_plot_draws_the_histories_of_the_case(case):
+    from matplotlib.figure import Figure
+
+    fig = case.plot()
+    assert isinstance(fig, Figure)
+    assert type(fig.canvas).__name__ == "FigureCanvasBase"  # no backend chosen, no window: a bare canvas
+    att, angle, sadm, wheel = fig.axes
+    col = {n: j for j, n in enumerate(case.output_names)}
+    inp = {n: j for j, n in enumerate(case.input_names)}
+    lines = {ln.get_label(): ln for ln in att.get_lines()}
+    for a in "xyz":
+        np.testing.assert_array_equal(lines[f"att_{a}"].get_xdata(), case.t_store_s)
+        np.testing.assert_array_equal(lines[f"att_{a}"].get_ydata(), 1e6 * case.outputs[:, col[f"att_{a}"]])
+    for j, ln in zip(case.joints, angle.get_lines()):
+        np.testing.assert_array_equal(ln.get_ydata(), np.rad2deg(case.outputs[:, col[f"theta_{j}"]]))
+    for j, ln in zip(case.joints, sadm.get_lines()):
+        # interval means, at the end of each storage interval
+        np.testing.assert_array_equal(ln.get_xdata(), case.t_store_s[1:])
+        np.testing.assert_array_equal(ln.get_ydata(), case.input_means[:, inp[f"Cm_{j}"]])
+    assert len(sadm.get_lines()) == len(case.joints) >= 1
+    np.testing.assert_array_equal(wheel.get_lines()[1].get_ydata(), case.input_means[:, inp["T_wheel_y"]])
+
+
 def test_failed_write_leaves_nothing(case, tmp_path):
-    ds = case_dataset(case)
+    ds = case.to_dataset()
     ds.attrs["bad"] = {"not": "storable"}  # netCDF attributes cannot be dictionaries
     with pytest.raises((TypeError, ValueError)):
         write_netcdf(ds, tmp_path / "c.nc")

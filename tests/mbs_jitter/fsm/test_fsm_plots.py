@@ -34,6 +34,45 @@ def test_los_correction_figure_one_panel_per_axis():
     np.testing.assert_allclose(fig.axes[0].get_lines()[1].get_ydata(), 1e6 * res.los_rad[:, 0], rtol=1e-12)
 
 
+def _loop_result(model: str = "paper-lowpass"):
+    d = synthesize_pi(identified_parameters(), CcdParameters(10e-3, model=model), omega_z_rad_s=[60.0])
+    t = np.arange(0.0, 1.0, 1e-3)
+    return simulate_fsm_loop(d.loop, t, np.column_stack([np.sin(t), np.cos(t)]) * 1e-6, switch_on_s=0.5)
+
+
+def test_loop_result_plot_draws_both_lines_of_sight():
+    from matplotlib.figure import Figure
+
+    res = _loop_result()
+    fig = res.plot()
+    assert isinstance(fig, Figure) and type(fig.canvas).__name__ == "FigureCanvasBase"  # nothing shown
+    assert len(fig.axes) == len(res.axes) == 2
+    for j, ax in enumerate(fig.axes):
+        open_line, corrected = ax.get_lines()[:2]
+        np.testing.assert_array_equal(open_line.get_xdata(), res.t_s)
+        np.testing.assert_array_equal(open_line.get_ydata(), 1e6 * res.los_open_rad[:, j])
+        np.testing.assert_array_equal(corrected.get_ydata(), 1e6 * res.los_rad[:, j])
+        assert ax.get_ylabel() == f"LOS {res.axes[j]} (urad)"
+
+
+@pytest.mark.parametrize("model", ["paper-lowpass", "sampled"])
+def test_loop_result_dataset_holds_the_histories_with_units(model):
+    import json
+
+    res = _loop_result(model)
+    ds = res.to_dataset()
+    assert list(ds["axis"].values) == list(res.axes)
+    np.testing.assert_array_equal(ds["time"].values, res.t_s)
+    for name, unit in (("los_open_rad", "rad"), ("los_rad", "rad"), ("mirror_angle_rad", "rad"), ("voltage_V", "V")):
+        np.testing.assert_array_equal(ds[name].values, getattr(res, name))
+        assert ds[name].attrs["units"] == unit
+    assert ("measured_rad" in ds) == (res.measured_rad is not None) == (model == "sampled")
+    if res.measured_rad is not None:
+        np.testing.assert_array_equal(ds["measured_rad"].values, res.measured_rad)  # NaN where no frame: equal
+    assert ds.attrs["switch_on_s"] == res.switch_on_s and ds.attrs["delay_steps"] == res.delay_steps
+    assert json.loads(ds.attrs["assumptions_json"]) == json.loads(json.dumps(dict(res.assumptions), default=str))
+
+
 def test_envelope_keeps_every_blocks_peak():
     t = np.arange(10.0)
     v = np.array([[1.0, -5.0], [-3.0, 0.0], [2.0, 1.0], [0.0, 4.0], [9.0, 0.0], [0.0, -7.0],

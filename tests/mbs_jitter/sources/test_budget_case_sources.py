@@ -9,7 +9,6 @@ import pytest
 
 from mbs_jitter.budget.sources import (disturbance_responses, simulate_case_with_sources, with_wheel_momentum,
                                        wrench_response)
-from mbs_jitter.budget.study import case_dataset
 from mbs_jitter.config import BudgetConfig
 from mbs_jitter.scenario import build_spacecraft, load_scenario
 from mbs_jitter.sources import source_set
@@ -58,7 +57,7 @@ def test_sources_alone(scenario):
     np.testing.assert_allclose(case.outputs[:, :3], case.att_rad[::k][: case.outputs.shape[0]], rtol=1e-12)
     row = case.summary().to_dict()
     assert row["contributions"]["cryo"]["rpe_max_rad"]["y"] > 0.0 and "rpe_max_rad_by_convention" in row
-    ds = case_dataset(case)
+    ds = case.to_dataset()
     assert "contributions" in ds.attrs["summary_json"]
 
 
