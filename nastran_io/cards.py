@@ -36,11 +36,15 @@ class Card:
 
     Attributes
     ----------
-    name : card name, upper case, without the large-field ``*``.
-    fields : the data fields (field 2 onwards of the first line, then 8 per logical
+    name : str
+        card name, upper case, without the large-field ``*``.
+    fields : tuple of str
+        the data fields (field 2 onwards of the first line, then 8 per logical
         continuation line), stripped strings, ``""`` for blank.
-    file : file it was read from.
-    line : 1-based line number of the card's first line.
+    file : str
+        file it was read from.
+    line : int
+        1-based line number of the card's first line.
     """
 
     name: str
@@ -49,7 +53,18 @@ class Card:
     line: int
 
     def get(self, index: int) -> str:
-        """Data field ``index`` (0 is the field right after the name), ``""`` when absent."""
+        """Data field ``index`` (0 is the field right after the name), ``""`` when absent.
+
+        Parameters
+        ----------
+        index : int
+            the field's position, 0 right after the name.
+
+        Returns
+        -------
+        str
+            the field's text, ``""`` when absent.
+        """
         return self.fields[index] if 0 <= index < len(self.fields) else ""
 
 
@@ -109,8 +124,17 @@ def split_cards(lines, file: str, first_line: int = 1):
 
     Parameters
     ----------
-    lines : iterable of (line_number, text) pairs, text without the line ending.
-    file : file name used in cards and errors.
+    lines : iterable of tuple[int, str]
+        (line_number, text) pairs, text without the line ending.
+    file : str
+        file name used in cards and errors.
+    first_line : int, optional
+        not used: the line numbers come with ``lines``.
+
+    Yields
+    ------
+    Card
+        each card, with its file and first line.
 
     Raises
     ------

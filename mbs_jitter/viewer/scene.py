@@ -60,6 +60,23 @@ class MeshItem:
 
     vertices_m (n, 3); triangles (t, 3); edges (e, 2); colours (n, 3) RGB in [0, 1] or None
     (then ``colour``, 0xRRGGBB); morphs (k, n, 3) displacement fields in m.
+
+    Attributes
+    ----------
+    path : tuple of str
+        the item's path in the scene tree.
+    vertices_m : ndarray, shape (n, 3)
+        the vertices, m.
+    triangles : ndarray, shape (t, 3)
+        vertex indices of each triangle.
+    edges : ndarray, shape (e, 2)
+        vertex indices of each line element.
+    colours : ndarray, shape (n, 3), or None
+        RGB in [0, 1] of each vertex (None: ``colour``).
+    colour : int
+        0xRRGGBB of the whole mesh when ``colours`` is None.
+    morphs : ndarray, shape (k, n, 3)
+        morph targets, displacement fields in m.
     """
 
     path: tuple[str, ...]
@@ -87,7 +104,19 @@ class MeshItem:
 
 @dataclass(frozen=True)
 class BoxItem:
-    """A box of ``size_m`` (3,) centred at ``centre_m`` (3,) in its node's frame."""
+    """A box of ``size_m`` (3,) centred at ``centre_m`` (3,) in its node's frame.
+
+    Attributes
+    ----------
+    path : tuple of str
+        the item's path in the scene tree.
+    size_m : ndarray, shape (3,)
+        the box's size, m.
+    centre_m : ndarray, shape (3,)
+        its centre in its node's frame, m.
+    colour : int
+        0xRRGGBB.
+    """
 
     path: tuple[str, ...]
     size_m: np.ndarray
@@ -97,7 +126,17 @@ class BoxItem:
 
 @dataclass(frozen=True)
 class LinesItem:
-    """Line segments: ``points_m`` (2k, 3), consecutive pairs; ``colours`` (2k, 3) in [0, 1]."""
+    """Line segments: ``points_m`` (2k, 3), consecutive pairs; ``colours`` (2k, 3) in [0, 1].
+
+    Attributes
+    ----------
+    path : tuple of str
+        the item's path in the scene tree.
+    points_m : ndarray, shape (2k, 3)
+        the segments' ends, consecutive pairs, m.
+    colours : ndarray, shape (2k, 3)
+        RGB in [0, 1] of each point.
+    """
 
     path: tuple[str, ...]
     points_m: np.ndarray
@@ -107,7 +146,21 @@ class LinesItem:
 @dataclass(frozen=True)
 class Track:
     """Animation of a node (position (T, 3) m, quaternion (T, 4) x, y, z, w) or of a mesh's
-    morph influences (``influences`` (k, T)), at ``times_s`` (T,) display seconds."""
+    morph influences (``influences`` (k, T)), at ``times_s`` (T,) display seconds.
+
+    Attributes
+    ----------
+    path : tuple of str
+        the animated node's or mesh's path.
+    times_s : ndarray, shape (T,)
+        the key times, display seconds.
+    positions_m : ndarray, shape (T, 3), or None
+        the node's position, m.
+    quaternions : ndarray, shape (T, 4), or None
+        the node's orientation (x, y, z, w).
+    influences : ndarray, shape (k, T), or None
+        the mesh's morph influences.
+    """
 
     path: tuple[str, ...]
     times_s: np.ndarray
@@ -122,15 +175,24 @@ class Scene:
 
     Attributes
     ----------
-    title : one line.
-    items : drawn items.
-    transforms : (path, (4, 4) matrix) fixed transforms of nodes (parent frame to node).
-    tracks : animations.
-    camera_m : (3,) camera position in the world frame, m (looking at the origin).
-    modes : (label, frequency Hz) list shown beside the scene.
-    notes : what was assumed, dropped or decimated.
-    duration_s : length of the animation in display seconds (0: static).
-    shown_mode : number (from 1) of the mode in ``modes`` that is animated, 0 for none.
+    title : str
+        one line.
+    items : tuple
+        drawn items.
+    transforms : tuple
+        (path, (4, 4) matrix) fixed transforms of nodes (parent frame to node).
+    tracks : tuple
+        animations.
+    camera_m : ndarray, shape (3,)
+        camera position in the world frame, m (looking at the origin).
+    modes : tuple
+        (label, frequency Hz) list shown beside the scene.
+    notes : tuple of str
+        what was assumed, dropped or decimated.
+    duration_s : float
+        length of the animation in display seconds (0: static).
+    shown_mode : int
+        number (from 1) of the mode in ``modes`` that is animated, 0 for none.
     """
 
     title: str
@@ -144,7 +206,13 @@ class Scene:
     shown_mode: int = 0
 
     def paths(self) -> tuple[str, ...]:
-        """The item paths, joined by '/' (e.g. ``spacecraft/north_wing/joint/body``)."""
+        """The item paths, joined by '/' (e.g. ``spacecraft/north_wing/joint/body``).
+
+        Returns
+        -------
+        tuple of str
+            one path per item.
+        """
         return tuple("/".join(i.path) for i in self.items)
 
 
@@ -153,11 +221,13 @@ def quaternion_xyzw(R: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    R : (3, 3) proper rotation matrix.
+    R : ndarray, shape (3, 3)
+        proper rotation matrix.
 
     Returns
     -------
-    (4,) quaternion (x, y, z, w) with w >= 0 (three.js order).
+    ndarray, shape (4,)
+        quaternion (x, y, z, w) with w >= 0 (three.js order).
     """
     R = np.asarray(R, float)
     tr = np.trace(R)
@@ -185,11 +255,13 @@ def small_rotation(rot_rad) -> np.ndarray:
 
     Parameters
     ----------
-    rot_rad : (3,) rotation vector (axis times angle), rad.
+    rot_rad : array_like, shape (3,)
+        rotation vector (axis times angle), rad.
 
     Returns
     -------
-    (3, 3) rotation matrix.
+    ndarray, shape (3, 3)
+        rotation matrix.
     """
     r = np.asarray(rot_rad, float).reshape(3)
     a = float(np.linalg.norm(r))
@@ -341,14 +413,19 @@ def spacecraft_scene(sc: Spacecraft, *, frames: bool = False, drive_axes: bool =
 
     Parameters
     ----------
-    sc : the spacecraft (appendages with mode shapes are drawn as their surfaces).
-    frames : draw the axes of Rb and of every Ra.
-    drive_axes : draw the revolute joint axes.
-    max_triangles : limit of triangles per appendage (decimated above it).
+    sc : Spacecraft
+        the spacecraft (appendages with mode shapes are drawn as their surfaces).
+    frames : bool, optional
+        draw the axes of Rb and of every Ra.
+    drive_axes : bool, optional
+        draw the revolute joint axes.
+    max_triangles : int, optional
+        limit of triangles per appendage (decimated above it).
 
     Returns
     -------
-    Scene without animation.
+    Scene
+        Scene without animation.
     """
     meshes, notes = _meshes(sc, max_triangles)
     items, transforms, n2, (lo, hi) = _spacecraft_nodes(sc, meshes, frames=frames, drive_axes=drive_axes)
@@ -363,17 +440,23 @@ def appendage_mode_scene(modes: AppendageModes, k: int, *, scale: float = DEFAUL
 
     Parameters
     ----------
-    modes : the appendage's modes with their shapes.
-    k : mode number, from 1.
-    scale : largest displacement drawn as a fraction of the appendage's size, in (0, 1].
-    max_triangles : limit of triangles (decimated above it).
-    frames : draw the axes of Ra at P.
+    modes : AppendageModes
+        the appendage's modes with their shapes.
+    k : int
+        mode number, from 1.
+    scale : float, optional
+        largest displacement drawn as a fraction of the appendage's size, in (0, 1].
+    max_triangles : int, optional
+        limit of triangles (decimated above it).
+    frames : bool, optional
+        draw the axes of Ra at P.
 
     Returns
     -------
-    Scene of the appendage alone, centred on its bounding box. The colour is the
-    displacement magnitude of the mode (blue none, red the largest); the mode oscillates
-    with a display period of :data:`MODE_PERIOD_S` whatever its frequency.
+    Scene
+        Scene of the appendage alone, centred on its bounding box. The colour is the
+        displacement magnitude of the mode (blue none, red the largest); the mode oscillates
+        with a display period of :data:`MODE_PERIOD_S` whatever its frequency.
     """
     scale = _check_scale(scale)
     if modes.shapes is None:
@@ -431,15 +514,22 @@ def coupled_mode_scene(modes: CoupledModes, k: int, *, scale: float = DEFAULT_SC
 
     Parameters
     ----------
-    modes : the spacecraft's coupled modes (:func:`mbs_jitter.viewer.modes.coupled_modes`).
-    k : mode number, from 1.
-    scale : largest displacement drawn as a fraction of the spacecraft's size, in (0, 1].
-    frames, drive_axes, max_triangles : as :func:`spacecraft_scene`.
+    modes : CoupledModes
+        the spacecraft's coupled modes (:func:`mbs_jitter.viewer.modes.coupled_modes`).
+    k : int
+        mode number, from 1.
+    scale : float, optional
+        largest displacement drawn as a fraction of the spacecraft's size, in (0, 1].
+    frames, drive_axes : bool, optional
+        as :func:`spacecraft_scene`.
+    max_triangles : int, optional
+        as :func:`spacecraft_scene`.
 
     Returns
     -------
-    Scene with the hub, joint and morph tracks of one period; colour: the mode's linear
-    displacement magnitude, on one scale for the whole spacecraft.
+    Scene
+        Scene with the hub, joint and morph tracks of one period; colour: the mode's linear
+        displacement magnitude, on one scale for the whole spacecraft.
     """
     scale = _check_scale(scale)
     sc = modes.spacecraft
