@@ -182,12 +182,12 @@ def to_jsonable(obj: Any) -> Any:
     Parameters
     ----------
     obj : object
-        a value ``json`` cannot write.
+        the value: a result, a container of values, a numpy value, a path, ...
 
     Returns
     -------
     object
-        a value it can: a list, a number, a string or a dict.
+        plain JSON data: a dict, a list, a str, an int, a float, a bool or None.
 
     Raises
     ------
@@ -222,6 +222,16 @@ def fields_to_jsonable(obj: Any) -> dict[str, Any]:
     """The fields of the dataclass instance ``obj`` by name, each through :func:`to_jsonable`.
 
     The ``to_dict()`` of a frozen result whose JSON is its fields.
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        the result.
+
+    Returns
+    -------
+    dict
+        field name -> the field's value as plain JSON data.
     """
     return {f.name: to_jsonable(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
 
@@ -413,6 +423,19 @@ def freeze_fields(obj: Any, arrays: Iterable[str] = (), *, mappings: Iterable[st
     Each field named in ``arrays`` becomes :func:`read_only` of its value (``dtype`` and ``copy`` as
     there; a field holding None stays None); each named in ``mappings`` a ``MappingProxyType`` of a
     ``dict`` copy of its value (later changes to the mapping given do not reach the object).
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        the frozen object, from its ``__post_init__``.
+    arrays : iterable of str, optional
+        the names of the fields made read-only arrays.
+    mappings : iterable of str, optional
+        the names of the fields made read-only mappings.
+    dtype : data-type or None, optional
+        the arrays' dtype (None: each keeps its own), as in :func:`read_only`.
+    copy : bool, optional
+        copy an array that already has the dtype (False: freeze it in place), as in :func:`read_only`.
     """
     for name in arrays:
         value = getattr(obj, name)

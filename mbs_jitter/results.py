@@ -33,6 +33,11 @@ class PerAxis(Generic[T]):
     ``p["y"]`` reads an axis and ``keys()``, ``values()``, ``items()`` and ``dict(p)`` read it as
     the mapping ``{"x": .., "y": .., "z": ..}``; :meth:`to_dict` gives that mapping as JSON data
     (nested parts expanded).
+
+    Attributes
+    ----------
+    x, y, z : float or result part
+        the value about x_b, y_b, z_b.
     """
 
     x: T
@@ -41,7 +46,20 @@ class PerAxis(Generic[T]):
 
     @classmethod
     def of(cls, values: Mapping[str, Any], convert: Callable[[Any], Any] = float) -> "PerAxis[Any]":
-        """From a mapping with the keys ``x``, ``y``, ``z``, each value passed through ``convert``."""
+        """From a mapping with the keys ``x``, ``y``, ``z``, each value passed through ``convert``.
+
+        Parameters
+        ----------
+        values : mapping
+            axis -> value; other keys are ignored, a missing axis is a ``KeyError``.
+        convert : callable, optional
+            applied to each value (default ``float``).
+
+        Returns
+        -------
+        PerAxis
+            the three converted values.
+        """
         return cls(*(convert(values[a]) for a in AXES))
 
     def __getitem__(self, axis: str) -> T:
@@ -51,27 +69,73 @@ class PerAxis(Generic[T]):
         return value
 
     def keys(self) -> tuple[str, str, str]:
-        """The axes ``("x", "y", "z")``."""
+        """The axes.
+
+        Returns
+        -------
+        tuple of str
+            ``("x", "y", "z")``.
+        """
         return AXES
 
     def values(self) -> tuple[T, T, T]:
-        """The values in axis order."""
+        """The values in axis order.
+
+        Returns
+        -------
+        tuple
+            ``(x, y, z)``.
+        """
         return self.x, self.y, self.z
 
     def items(self) -> tuple[tuple[str, T], ...]:
-        """``(axis, value)`` pairs in axis order."""
+        """The ``(axis, value)`` pairs in axis order.
+
+        Returns
+        -------
+        tuple of (str, value)
+            ``(("x", x), ("y", y), ("z", z))``.
+        """
         return tuple(zip(AXES, self.values()))
 
     def max(self, axes: tuple[str, ...] = AXES) -> Any:
-        """The largest value over ``axes`` (default every axis: the worst axis's value)."""
+        """The largest value over ``axes``.
+
+        Parameters
+        ----------
+        axes : tuple of str, optional
+            the axes compared (default every axis; the line of sight: ``("x", "y")``).
+
+        Returns
+        -------
+        float
+            the worst axis's value.
+        """
         return max(self[a] for a in axes)  # type: ignore[type-var]
 
     def worst_axis(self, axes: tuple[str, ...] = AXES) -> str:
-        """The axis of the largest value over ``axes`` (the first on ties)."""
+        """The axis of the largest value over ``axes`` (the first on ties).
+
+        Parameters
+        ----------
+        axes : tuple of str, optional
+            the axes compared (default every axis).
+
+        Returns
+        -------
+        str
+            the worst axis.
+        """
         return max(axes, key=self.__getitem__)  # type: ignore[arg-type]
 
     def to_dict(self) -> dict[str, Any]:
-        """``{"x": .., "y": .., "z": ..}`` as JSON data."""
+        """The values by axis as JSON data.
+
+        Returns
+        -------
+        dict
+            ``{"x": .., "y": .., "z": ..}``, a part expanded by its own ``to_dict()``.
+        """
         return {a: to_jsonable(getattr(self, a)) for a in AXES}
 
 
@@ -79,8 +143,15 @@ class PerAxis(Generic[T]):
 class Requirements:
     """The pointing requirements: APE and RPE [rad], met when every axis of ``axes`` is at or below them.
 
-    ``axes``: the axes checked (the budget's line of sight, e.g. ``("x", "y")``); None: every axis
-    of the figure (the campaign's rule), and then absent from :meth:`to_dict`.
+    Attributes
+    ----------
+    ape_rad : float
+        the APE requirement, rad.
+    rpe_rad : float
+        the RPE requirement, rad.
+    axes : tuple of str or None
+        the axes checked (the budget's line of sight, e.g. ``("x", "y")``); None: every axis of the
+        figure (the campaign's rule), and then absent from :meth:`to_dict`.
     """
 
     ape_rad: float
@@ -88,7 +159,13 @@ class Requirements:
     axes: tuple[str, ...] | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        """``{"ape_rad", "rpe_rad"}``, and ``"axes"`` (a list) when they are named."""
+        """The requirements as JSON data.
+
+        Returns
+        -------
+        dict
+            ``{"ape_rad", "rpe_rad"}``, and ``"axes"`` (a list) when they are named.
+        """
         out: dict[str, Any] = {"ape_rad": self.ape_rad, "rpe_rad": self.rpe_rad}
         if self.axes is not None:
             out["axes"] = list(self.axes)

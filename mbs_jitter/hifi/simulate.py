@@ -167,7 +167,13 @@ class HifiRun:
         return float(self.dataset.attrs["duration_s"]) / max(self.cpu_s, 1e-9)
 
     def to_dataset(self):
-        """The run's labelled histories (``xarray.Dataset``, the ``dataset`` field; see :func:`simulate`)."""
+        """The run's labelled histories (the ``dataset`` field; see :func:`simulate`).
+
+        Returns
+        -------
+        xarray.Dataset
+            the run's record, every variable with its ``units``.
+        """
         return self.dataset
 
     def line_of_sight(self) -> tuple[np.ndarray, np.ndarray]:
