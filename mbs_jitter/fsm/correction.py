@@ -18,11 +18,11 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from types import MappingProxyType
 from typing import Any, Mapping
 
 import numpy as np
 
+from mbs_io import freeze_fields
 from mbs_jitter.fsm.design import PiDesign, synthesize_pi_per_delay
 from mbs_jitter.fsm.loop import DEFAULT_CAMERA_MODEL, DEFAULT_FRAME_RATE_HZ, FsmLoopResult, simulate_fsm_loop
 from mbs_jitter.fsm.model import FsmParameterError, FsmParameters, identified_parameters
@@ -124,8 +124,7 @@ class FsmCorrection:
     assumptions: Mapping[str, object]
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "requirements", MappingProxyType(dict(self.requirements)))
-        object.__setattr__(self, "assumptions", MappingProxyType(dict(self.assumptions)))
+        freeze_fields(self, mappings=("requirements", "assumptions"))
 
     @property
     def rpe_max_rad(self) -> dict[str, float]:
@@ -153,9 +152,9 @@ class FsmCorrection:
         return all(v <= self.requirements["ape_rad"] for v in self.ape_max_rad.values())
 
     def to_dict(self) -> dict[str, Any]:
-        """The design row (:meth:`PiDesign.as_dict`) with the corrected pointing figures (JSON-ready)."""
+        """The design row (:meth:`PiDesign.to_dict`) with the corrected pointing figures (JSON-ready)."""
         return {
-            **self.design.as_dict(),
+            **self.design.to_dict(),
             "rpe_max_rad": self.rpe_max_rad,
             "ape_max_rad": self.ape_max_rad,
             "rpe_ok": self.rpe_ok,
@@ -247,6 +246,6 @@ def correct_line_of_sight(
             assumptions={"switch_on_s": on, "statistics_from_s": on + loop_settle_s,
                          "loop": design.loop.assumptions(), "line_of_sight": "hub attitude x_b, y_b",
                          "delay": "exact delay line at the loop step",
-                         "camera": design.loop.ccd.as_dict()},
+                         "camera": design.loop.ccd.to_dict()},
         ))
     return tuple(out)
