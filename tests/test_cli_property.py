@@ -40,7 +40,7 @@ INPUT_OPTIONS = {"--campaign", "--deck", "--punch", "--result", "--nastran"}
 LIST_OPTIONS = {"--mu", "--n-red", "--delays-ms", "--compare-tilts", "--tilts"}
 #: options whose value names something of the scenario or a choice: an unknown name must be refused
 NAME_OPTIONS = {"--appendage", "--units", "--mirror", "--fidelity", "--plan", "--metric", "--solver", "--bodies",
-                "--joints", "--intersample", "--rerun"}
+                "--joints", "--intersample", "--rerun", "--only"}
 #: options left out, with the reason
 SKIPPED = {
     "--scheduler": "an address: refusing a bad one means trying to connect (tested in the campaign's tests)",

@@ -22,7 +22,7 @@ app = typer.Typer(
 )
 
 from mbs_jitter.cli import (budget, calibrate, campaign, demo, fsm, hifi, lft, model, nastran,  # noqa: E402
-                            sadm, sources, structure, view)
+                            sadm, sources, structure, validate, view)
 
 # in the order `mbs-jitter --help` lists them: the model, its parts, the drive, the budget and beyond
 app.command("model")(model.command)
@@ -39,6 +39,7 @@ app.command("campaign")(campaign.command)
 app.command("sources")(sources.command)
 app.command("wheels", help=sources.WHEELS_HELP)(sources.command)
 app.command("view")(view.command)
+app.command("validate")(validate.command)
 app.command("demo")(demo.command)
 
 

@@ -1,6 +1,6 @@
 """A report folder belongs to one run: a folder holding other files is refused before any work.
 
-``budget --out``, ``hifi --out`` and ``demo --out`` claim their folder through
+``budget --out``, ``hifi --out``, ``demo --out`` and ``validate --out`` claim their folder through
 :func:`mbs_io.claim_folder` (the mechanics, replacing an earlier run of the same command, are
 tested in ``tests/mbs_io``); here: the commands refuse, with exit 2 and one line, a folder of
 files they did not write and remove nothing, with or without ``--overwrite`` (which replaces
@@ -20,6 +20,7 @@ from mbs_jitter.cli import app
     ["budget", "--mu", "4", "--duration-s", "0.6", "--settle-s", "0.1"],
     ["hifi", "--duration-s", "0", "--compare-tilts", "0"],
     ["demo", "--budget-duration-s", "1"],
+    ["validate", "--only", "beam"],
 ])
 def test_a_folder_of_other_files_is_refused_before_any_work(tmp_path, args):
     out = tmp_path / "report"

@@ -1,0 +1,218 @@
+"""``mbs-jitter validate``: the rows' figures against their references, the exit rule, the tests they name.
+
+The quick areas (the paper's findings, beam, plate, Nastran, wheels, mirror: about fifteen
+seconds) run once through the command; each asserted reference is computed here again from its
+source (Blevins' and Leissa's tables, Masterson's Eq. 1, the rigid-body nutation, the printed
+f06 files, the calibration record), the tool's figures against it with the row's tolerance. The
+whole ``--quick`` report (about four minutes on two busy cores) is the slow test.
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+import math
+import re
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from mbs_jitter.cli import app
+
+ROOT = Path(__file__).resolve().parents[2]
+CASES = ROOT / "mbs_jitter" / "validation" / "cases.py"
+RECORD = ROOT / "mbs_jitter" / "data" / "calibration" / "paper.json"
+REAL_RUNS = ROOT / "tests" / "data" / "nastran" / "real_runs"
+HELD = re.compile(r'"(tests/[^"]+?\.py::\w+)"')
+QUICK_AREAS = "paper,beam,plate,nastran,wheels,mirror"
+
+
+def _named_tests() -> set[str]:
+    """Every ``path::name`` the cases' module names as holding a comparison."""
+    return set(HELD.findall(CASES.read_text(encoding="utf-8")))
+
+
+def _collected(test_id: str) -> bool:
+    """pytest collects ``path::name``: a test module under tests/ defining a top-level function ``test_*``."""
+    path, name = test_id.split("::")
+    file = ROOT / path
+    if not (file.is_file() and file.name.startswith("test_") and name.startswith("test_")):
+        return False
+    tree = ast.parse(file.read_text(encoding="utf-8"))
+    return any(isinstance(n, ast.FunctionDef) and n.name == name for n in tree.body)
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("validate") / "report"
+    r = CliRunner().invoke(app, ["validate", "--only", QUICK_AREAS, "--out", str(out), "--json"])
+    assert r.exit_code == 0, r.output
+    return json.loads(r.stdout), out
+
+
+def _rows(report, area):
+    return {row["compared"]: row for a in report["areas"] if a["area"] == area for row in a["rows"]}
+
+
+def test_every_named_test_exists_and_is_collected():
+    names = _named_tests()
+    assert len(names) >= 15
+    missing = sorted(t for t in names if not _collected(t))
+    assert not missing, f"the report names tests that do not exist: {missing}"
+
+
+def test_every_row_names_a_listed_test(quick_run):
+    report, _ = quick_run
+    names = _named_tests()
+    for a in report["areas"]:
+        for row in a["rows"]:
+            assert row["held_by"] and set(row["held_by"]) <= names, row
+
+
+def test_beam_rows_against_blevins(quick_run):
+    # Blevins table 8-1: f_n = (beta_n L)^2 sqrt(E I / (rho A L^4)) / (2 pi), L = 2 m, E 70 GPa, rho 2700, A 1e-3
+    rows = _rows(quick_run[0], "finite elements against closed forms")
+    for plane, inertia in (("y", 2e-7), ("z", 5e-7)):
+        for n, bl in enumerate((1.8751, 4.6941, 7.8548), start=1):
+            ref = bl**2 * math.sqrt(70e9 * inertia / (2700.0 * 1e-3 * 2.0**4)) / (2 * math.pi)
+            row = rows[f"cantilever beam, bending about {plane}, mode {n}"]
+            assert row["reference"] == pytest.approx(ref, rel=1e-12) and row["unit"] == "Hz"
+            assert row["tool"] == pytest.approx(ref, rel=5e-3) and row["status"] == "pass"
+    # torsion: pi/2 sqrt(G J / (rho I_p L^2)), I_p = Iy + Iz = 7e-7, J = 3e-7, G = 26 GPa
+    ref_t = math.pi / 2 * math.sqrt(26e9 * 3e-7 / (2700.0 * 7e-7 * 4.0)) / (2 * math.pi)
+    assert rows["cantilever beam, first torsion mode"]["reference"] == pytest.approx(ref_t, rel=1e-12)
+
+
+def test_plate_rows_against_leissa(quick_run):
+    rows = _rows(quick_run[0], "finite elements against closed forms")
+    for n, ref in enumerate((3.492, 8.525, 21.43), start=1):  # Leissa (1969), C-F-F-F square plate, nu = 0.3
+        row = rows[f"cantilever square plate (solid), lambda_{n}"]
+        assert row["reference"] == ref
+        assert row["tool"] == pytest.approx(ref, rel=0.03) and row["tool"] != ref
+
+
+def test_wheel_and_nutation_rows_against_hand_formulas(quick_run):
+    rows = _rows(quick_run[0], "wheel lines and nutation against hand formulas")
+    om = 1800.0 * 2 * math.pi / 60
+    for h, c in ((1, 1.0e-5), (2, 1.0e-6), (5.3, 4.0e-7)):  # Masterson et al. (2002) Eq. 1: C_i Omega^2 at h_i Omega
+        amp = rows[f"wheel at 1800 rpm, radial force line h = {h:g}: amplitude on r1"]
+        assert amp["reference"] == pytest.approx(c * om**2, rel=1e-14)
+        assert amp["tool"] == pytest.approx(c * om**2, rel=1e-12)
+        freq = rows[f"wheel at 1800 rpm, radial force line h = {h:g}: frequency"]
+        assert freq["tool"] == pytest.approx(h * 30.0, rel=1e-12)
+    # Wie: h / sqrt(Jx Jy) for h along the principal axis z
+    nut = rows["rigid spacecraft with h = [0.0, 0.0, 50.0] N m s: nutation"]
+    assert nut["tool"] == pytest.approx(50.0 / math.sqrt(4500.0 * 4000.0) / (2 * math.pi), rel=1e-10)
+
+
+def test_nastran_rows_cover_every_shipped_run(quick_run):
+    rows = _rows(quick_run[0], "Nastran reads against the printed values")
+    runs = sorted(p.name for p in REAL_RUNS.glob("*") if p.suffix in (".f06", ".out"))
+    assert len(runs) == 7 and sorted(k.split(":")[0] for k in rows) == runs
+    # the runs' README: the CoFE beam prints 10 modes, fict_mass 35, the cla2020 run 57 + 9 + 66
+    assert "cofe__svanberg_beam_modes.f06: 10 eigenvalue rows in 1 tables" in " ".join(rows)
+    assert "pynastran__fict_mass.f06: 35 eigenvalue rows" in " ".join(rows)
+    assert "pyyeti__cla2020_residual.out: 132 eigenvalue rows in 3 tables" in " ".join(rows)
+    assert all(r["status"] == "pass" and r["tool"] <= 1e-6 for r in rows.values())
+
+
+def test_mirror_rows_against_the_quoted_designs(quick_run):
+    rows = _rows(quick_run[0], "mirror margins against their definitions")
+    assert len(rows) == 12
+    # the paper's low-pass camera, 1 ms: PM 47.2 deg, GM 10.2 dB (tests/mbs_jitter/fsm/test_fsm_design.py)
+    assert rows["delay 1 ms: phase margin"]["tool"] == pytest.approx(47.2, abs=0.05)
+    assert rows["delay 1 ms: gain margin (exact delay vs Pade)"]["tool"] == pytest.approx(10.2, abs=0.05)
+    assert rows["delay 1 ms: |L(j w_c)| at the crossover"]["reference"] == 1.0
+    assert all(r["status"] == "pass" for r in rows.values())
+
+
+def test_paper_rows_follow_the_calibration_record(quick_run):
+    rec = json.loads(RECORD.read_text(encoding="utf-8"))
+    rows = _rows(quick_run[0], "the paper's findings")
+    for name in rec["met"]:
+        assert rows[name]["status"] == "pass"
+    for name in rec["not_met"]:
+        assert rows[name]["status"] == "not reproduced" and rows[name]["reason"] == rec["why_not"][name]
+    # the record's full-stage case N_red = 160, mu = 64: RPE y 11.2 nrad against the paper's 37.42
+    case = next(c for c in rec["verification"]["cases"] if (c["mu"], c["n_red"]) == (64, 160.0))
+    assert f"RPE y {1e9 * case['rpe_rad']['y']:.4g} nrad (paper 37.42)" == rows["rpe_y_n160_mu64"]["tool"]
+    assert rows["mirror_corrects_n160_mu64"]["reason"] == rec["mirror_why_not"]
+
+
+def test_report_files(quick_run):
+    report, out = quick_run
+    assert report["passed"] and report["counts"]["fail"] == 0 and report["counts"]["not reproduced"] == 2
+    assert json.loads((out / "validation.json").read_text())["areas"] == report["areas"]
+    text = (out / "report.md").read_text()
+    n_rows = sum(len(a["rows"]) for a in report["areas"])
+    table_lines = [line for line in text.splitlines() if line.startswith("| ") and not line.startswith("| compared")]
+    assert len(table_lines) == n_rows
+    assert "Verdict: PASS." in text and "![finite elements against closed forms](fe_against_closed_forms.png)" in text
+    assert (out / "fe_against_closed_forms.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    from mbs_io import MANIFEST_NAME
+
+    manifest = json.loads((out / MANIFEST_NAME).read_text())
+    assert manifest["command"] == "validate" and manifest["complete"] is True
+    assert sorted(manifest["files"]) == sorted(["fe_against_closed_forms.png", "report.md", "validation.json"])
+
+
+def test_a_failing_row_fails_the_report(tmp_path, monkeypatch):
+    from mbs_jitter.validation import cases
+    from mbs_jitter.validation.cases import Case
+    from mbs_jitter.validation.rows import Row
+
+    def wrong(quick):
+        return Case("a wrong area", (Row("a wrong area", "one against two", 1.0, 2.0, "-", "relative 1e-3", "fail",
+                                          ("tests/structures/test_beam.py::test_cantilever_euler_bernoulli",), "two"),))
+
+    monkeypatch.setattr(cases, "AREAS", (("beam", wrong),))
+    r = CliRunner().invoke(app, ["validate", "--out", str(tmp_path / "r")])
+    assert r.exit_code == 1, r.output
+    assert "verdict: FAIL" in r.stdout
+    assert "Verdict: FAIL." in (tmp_path / "r" / "report.md").read_text()
+
+
+def test_an_explained_row_needs_its_reason():
+    from mbs_jitter.validation.rows import Row
+
+    with pytest.raises(ValueError, match="needs its reason"):
+        Row("a", "b", "x", "y", "-", "-", "not reproduced", (), "s")
+    with pytest.raises(ValueError, match="status 'ok' is not one of"):
+        Row("a", "b", 1.0, 1.0, "-", "-", "ok", (), "s")
+
+
+def test_bad_input_is_one_line_before_any_work(tmp_path):
+    f = tmp_path / "a_file"
+    f.write_text("x")
+    r = CliRunner().invoke(app, ["validate", "--out", str(f)])
+    assert r.exit_code == 2
+    assert r.output.startswith("error: --out") and str(f) in r.output and len(r.output.strip().splitlines()) == 1
+    r = CliRunner().invoke(app, ["validate", "--only", "beam,plates", "--out", str(tmp_path / "r")])
+    assert r.exit_code == 2
+    assert r.output.strip() == ("error: --only = 'plates': must be one of paper, beam, plate, assembly, lft, mu, "
+                                "nastran, exudyn, sadm, wheels, mirror")
+    assert not (tmp_path / "r").exists()
+
+
+def test_area_names_are_the_cases():
+    from mbs_jitter.jobs.validate import AREA_NAMES
+    from mbs_jitter.validation.cases import AREAS
+
+    assert AREA_NAMES == tuple(name for name, _ in AREAS)
+
+
+@pytest.mark.slow
+def test_the_quick_report_passes_every_row(tmp_path):
+    r = CliRunner().invoke(app, ["validate", "--quick", "--json", "--out", str(tmp_path / "r")])
+    assert r.exit_code == 0, r.output
+    report = json.loads(r.stdout)
+    names = _named_tests()
+    rows = [row for a in report["areas"] for row in a["rows"]]
+    assert {a["area"] for a in report["areas"]} >= {"LFT against the direct model", "mu bounds against brute force",
+                                                     "Exudyn mesh path against the linear model",
+                                                     "SADM lines against their closed forms"}
+    assert all(row["status"] in ("pass", "not reproduced") for row in rows)
+    assert all(set(row["held_by"]) <= names for row in rows)
+    lft = next(row for row in rows if row["compared"].startswith("inverse model responses at 9 tilts"))
+    assert lft["tool"] < 1e-8
