@@ -49,19 +49,6 @@ def command(
     Exit status 0 when every row passes or is explained (a paper finding not reproduced, with
     the calibration record's reason; a comparison whose data are absent), 1 when a row fails,
     2 for bad input.
-
-    Parameters
-    ----------
-    out : Path
-        the report folder.
-    quick : bool
-        the quick form.
-    only : str or None
-        the areas to run, comma-separated.
-    overwrite : bool
-        take a folder holding another command's report.
-    as_json : bool
-        print the report's JSON instead of the table.
     """
     from mbs_io import check_output
     from mbs_jitter.jobs.validate import ValidateOptions, run_validate
