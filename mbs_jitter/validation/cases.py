@@ -62,7 +62,7 @@ def _row(area: str, compared: str, tool: float, reference: float, unit: str, *, 
         bound, tol = rtol * abs(float(reference)), f"relative {rtol:g}"
     else:
         assert atol is not None
-        bound, tol = atol, f"absolute {atol:g} {unit}"
+        bound, tol = atol, f"absolute {atol:g}" + ("" if unit == "-" else f" {unit}")
     return Row(area, compared, float(tool), float(reference), unit, tol, within(d, bound), held_by, source)
 
 

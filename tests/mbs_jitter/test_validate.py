@@ -1,7 +1,7 @@
 """``mbs-jitter validate``: the rows' figures against their references, the exit rule, the tests they name.
 
-The quick areas (the paper's findings, beam, plate, Nastran, wheels, mirror: about fifteen
-seconds) run once through the command; each asserted reference is computed here again from its
+The quick areas (the paper's findings, beam, plate, Nastran, SADM, wheels, mirror: about
+twenty seconds) run once through the command; each asserted reference is computed here again from its
 source (Blevins' and Leissa's tables, Masterson's Eq. 1, the rigid-body nutation, the printed
 f06 files, the calibration record), the tool's figures against it with the row's tolerance. The
 whole ``--quick`` report (about four minutes on two busy cores) is the slow test.
@@ -25,7 +25,7 @@ CASES = ROOT / "mbs_jitter" / "validation" / "cases.py"
 RECORD = ROOT / "mbs_jitter" / "data" / "calibration" / "paper.json"
 REAL_RUNS = ROOT / "tests" / "data" / "nastran" / "real_runs"
 HELD = re.compile(r'"(tests/[^"]+?\.py::\w+)"')
-QUICK_AREAS = "paper,beam,plate,nastran,wheels,mirror"
+QUICK_AREAS = "paper,beam,plate,nastran,sadm,wheels,mirror"
 
 
 def _named_tests() -> set[str]:
@@ -115,6 +115,18 @@ def test_nastran_rows_cover_every_shipped_run(quick_run):
     assert "pynastran__fict_mass.f06: 35 eigenvalue rows" in " ".join(rows)
     assert "pyyeti__cla2020_residual.out: 132 eigenvalue rows in 3 tables" in " ".join(rows)
     assert all(r["status"] == "pass" and r["tool"] <= 1e-6 for r in rows.values())
+
+
+def test_sadm_rows_against_the_closed_forms(quick_run):
+    rows = _rows(quick_run[0], "SADM lines against their closed forms")
+    # f_mu = mu w_SA N_red / alpha_full with the paper's w_SA 0.0042 deg/s, N_red 180, alpha_full 1 deg:
+    # 0.756 Hz at full step, 3.024 Hz at mu = 4 (paper section 2)
+    for mu, f in ((1, 0.756), (4, 3.024)):
+        row = next(r for k, r in rows.items() if k.startswith(f"mu = {mu}: micro-steps per second"))
+        assert row["reference"] == pytest.approx(f, rel=1e-12)
+        assert abs(row["tool"] - f) <= 1.0 / 30.0 and row["status"] == "pass"  # one step over a window > 30 s
+        speed = rows[f"mu = {mu}: mean output speed over whole periods"]
+        assert speed["reference"] == 0.0042 and speed["tool"] == pytest.approx(0.0042, rel=1e-3)
 
 
 def test_mirror_rows_against_the_quoted_designs(quick_run):
