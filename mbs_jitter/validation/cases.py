@@ -708,13 +708,17 @@ def paper_findings(quick: bool = True, record: Path | None = None) -> Case:
     table: Any = load_scenario().tables()[2]
     results = evaluate_findings(figs, rpe_req_rad=table.rpe_requirement_rad, ape_req_rad=table.ape_requirement_rad)
     held = ("tests/mbs_jitter/budget/test_calibrate_paper.py::test_the_record_findings_follow_from_its_cases",)
+    rpe_nrad, ape_urad = 1e9 * table.rpe_requirement_rad, 1e6 * table.ape_requirement_rad
+    thresholds = {"rpe_fails": f"largest RPE of x, y >= {rpe_nrad:g} nrad", "rpe_met": f"largest RPE of x, y <= {rpe_nrad:g} nrad",
+                  "ape_met": f"largest APE of x, y <= {ape_urad:g} urad", "y_worst": "RPE y > RPE x, z",
+                  "rpe_y_value": "RPE y within 10 % of 37.42 nrad"}
     rows = []
     for fd, r in zip(FINDINGS, results):
+        tol = thresholds.get(fd.kind, fd.kind)
         if r.met:
-            rows.append(Row(area, fd.name, r.detail, fd.text, "-", "the finding's threshold", "pass", held,
-                            "the paper, section 3 / Fig. 13"))
+            rows.append(Row(area, fd.name, r.detail, fd.text, "-", tol, "pass", held, "the paper, section 3 / Fig. 13"))
         else:
-            rows.append(Row(area, fd.name, r.detail, fd.text, "-", "the finding's threshold", "not reproduced", held,
+            rows.append(Row(area, fd.name, r.detail, fd.text, "-", tol, "not reproduced", held,
                             "the paper, section 3 / Fig. 13", reason=rec["why_not"][fd.name]))
     rpe = figs[(64, 160.0)].rpe_rad["y"]
     verdict = "meets" if rpe <= table.rpe_requirement_rad else "fails"
@@ -722,7 +726,7 @@ def paper_findings(quick: bool = True, record: Path | None = None) -> Case:
                     f"the case {verdict} the requirement uncorrected ({1e9 * rpe:.3g} nrad against "
                     f"{1e9 * table.rpe_requirement_rad:g})",
                     "the mirror corrects N_red = 160, mu = 64, failing uncorrected (37.42 nrad)", "-",
-                    "-", "not reproduced",
+                    f"uncorrected RPE y >= {rpe_nrad:g} nrad", "not reproduced",
                     ("tests/mbs_jitter/budget/test_budget_mirror_findings.py::test_the_reasons_cited_exist_in_the_record",),
                     "the paper, section 4.3", reason=rec["mirror_why_not"]))
     return Case(area, tuple(rows), notes=(

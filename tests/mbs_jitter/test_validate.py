@@ -150,6 +150,9 @@ def test_paper_rows_follow_the_calibration_record(quick_run):
     case = next(c for c in rec["verification"]["cases"] if (c["mu"], c["n_red"]) == (64, 160.0))
     assert f"RPE y {1e9 * case['rpe_rad']['y']:.4g} nrad (paper 37.42)" == rows["rpe_y_n160_mu64"]["tool"]
     assert rows["mirror_corrects_n160_mu64"]["reason"] == rec["mirror_why_not"]
+    # the thresholds are the paper's requirements: RPE 25 nrad, APE 180 urad (paper section 3)
+    assert rows["rpe_met_from_quarter"]["tolerance"] == "largest RPE of x, y <= 25 nrad"
+    assert rows["ape_met_every_mode"]["tolerance"] == "largest APE of x, y <= 180 urad"
 
 
 def test_report_files(quick_run):
