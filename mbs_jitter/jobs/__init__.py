@@ -8,5 +8,6 @@ never reads a path the caller has already parsed and never prints; the command l
 
 Modules (one per capability; imported only by the command that needs it):
 ``model``, ``structure``, ``nastran``, ``sadm``, ``budget``, ``calibrate``, ``fsm``,
-``lft``, ``hifi``, ``campaign``, ``sources`` (the commands ``sources`` and ``wheels``), ``view``, ``demo``.
+``lft``, ``hifi``, ``campaign``, ``sources`` (the commands ``sources`` and ``wheels``), ``view``, ``demo``,
+``validate``.
 """
