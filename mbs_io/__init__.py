@@ -6,12 +6,13 @@ Every file the project writes goes through here:
   target's folder, renamed onto the target only when it is complete (nothing half-written is
   ever seen), with the mode an ordinary ``open`` would give under the user's umask (0644 under
   umask 022), so a colleague can read the report;
-- :func:`write_json`, :func:`to_jsonable`, :func:`dumps`: JSON with numpy values, paths and
-  frozen result objects (anything with ``to_dict()``);
+- :func:`write_json`, :func:`to_jsonable`, :func:`dumps`: JSON with numpy values, paths, mappings,
+  dataclasses and frozen result objects (anything with ``to_dict()``), the project's one converter;
 - :func:`write_netcdf`, :func:`netcdf_engine`: netCDF-4/HDF5 files of xarray datasets, whose
   variables carry their ``units`` and the dataset its ``assumptions`` (checked here);
 - :func:`toml_key_line`: the line of a key in a TOML text, for errors naming file, key and line;
-- :func:`read_only`: a read-only numpy array (immutable result and model objects);
+- :func:`read_only`, :func:`freeze_fields`: a read-only numpy array, and the read-only arrays and
+  mappings of a frozen result or model object;
 - :func:`check_output`: an output path checked before any work starts;
 - :func:`check_input_file`: an input path checked before it is opened (a regular file of a stated size:
   no FIFO, device, socket or folder);
@@ -23,21 +24,25 @@ Every file the project writes goes through here:
 
 from __future__ import annotations
 
+import dataclasses
+import enum
 import json
 import os
 import stat
 import tempfile
+from collections.abc import Mapping
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Iterator
+from types import MappingProxyType
+from typing import Any, Iterable, Iterator
 
 import numpy as np
 
 from mbs_io.errors import PathError
 
 __all__ = [
-    "atomic_path", "write_text", "write_bytes", "save_figure", "write_json", "to_jsonable", "dumps", "file_mode",
-    "write_netcdf", "netcdf_engine", "toml_key_line", "read_only", "check_output", "OutputPathError",
+    "atomic_path", "write_text", "write_bytes", "save_figure", "write_json", "to_jsonable", "fields_to_jsonable", "dumps", "file_mode",
+    "write_netcdf", "netcdf_engine", "toml_key_line", "read_only", "freeze_fields", "check_output", "OutputPathError",
     "claim_folder", "seal_folder", "FolderInUseError", "MANIFEST_NAME", "check_input_file", "InputFileError", "OutputWriteError", "release_folder", "LOCK_NAME",
     "MAX_INPUT_BYTES",
 ]
@@ -160,35 +165,75 @@ def save_figure(fig: Any, path: str | Path, *, dpi: int = 120) -> Path:
 
 
 def to_jsonable(obj: Any) -> Any:
-    """``json`` fallback: numpy arrays and scalars, paths, tuples of sets, objects with ``to_dict()``.
+    """``obj`` as plain JSON data (dicts, lists, str, int, float, bool, None), recursively.
+
+    - an object with ``to_dict()`` (a result; not a class): its ``to_dict()``, converted in turn;
+    - a dataclass without one: its fields by name (:func:`fields_to_jsonable`);
+    - a mapping (``dict``, ``MappingProxyType``, ...): a ``dict``, keys as ``str`` (a ``str`` key kept);
+    - a list or tuple: a list; a set or frozenset: a sorted list;
+    - a numpy array: nested lists (``tolist``); a numpy scalar: the Python scalar (``item``);
+    - an enum member: its value, converted in turn;
+    - a path (``os.PathLike``): its ``str``;
+    - ``str``, ``int``, ``float``, ``bool``, ``None``: unchanged. NaN and infinities are kept as floats
+      here; :func:`dumps` and :func:`write_json` refuse them (no invalid JSON is written).
+
+    It is also the ``default`` of :func:`dumps` (``json`` calls it on what it cannot encode).
 
     Parameters
     ----------
     obj : object
-        a value ``json`` cannot write.
+        the value: a result, a container of values, a numpy value, a path, ...
 
     Returns
     -------
     object
-        a value it can: a list, a number, a string or a dict.
+        plain JSON data: a dict, a list, a str, an int, a float, a bool or None.
 
     Raises
     ------
     TypeError
-        For anything else (never a silent ``str``).
+        For anything else, naming its type (never a silent ``str``).
     """
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
     if isinstance(obj, (np.floating, np.integer, np.bool_)):
         return obj.item()
-    if isinstance(obj, Path):
-        return str(obj)
-    if isinstance(obj, (set, frozenset)):
-        return sorted(obj)
+    if obj is None or isinstance(obj, (str, bool, int, float)):
+        return obj
+    if isinstance(obj, enum.Enum):
+        return to_jsonable(obj.value)
     to_dict = getattr(obj, "to_dict", None)
-    if callable(to_dict):
-        return to_dict()
+    if callable(to_dict) and not isinstance(obj, type):
+        return to_jsonable(to_dict())
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return fields_to_jsonable(obj)
+    if isinstance(obj, Mapping):
+        return {k if isinstance(k, str) else str(k): to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, (list, tuple)):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, (set, frozenset)):
+        return [to_jsonable(v) for v in sorted(obj)]
+    if isinstance(obj, os.PathLike):
+        return str(obj)
     raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def fields_to_jsonable(obj: Any) -> dict[str, Any]:
+    """The fields of the dataclass instance ``obj`` by name, each through :func:`to_jsonable`.
+
+    The ``to_dict()`` of a frozen result whose JSON is its fields.
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        the result.
+
+    Returns
+    -------
+    dict
+        field name -> the field's value as plain JSON data.
+    """
+    return {f.name: to_jsonable(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
 
 
 def dumps(obj: Any, *, indent: int | None = 2) -> str:
@@ -369,6 +414,35 @@ def read_only(a: Any, dtype: Any = float, *, copy: bool = True) -> np.ndarray:
     arr = np.array(a, dtype=dtype, copy=True) if copy else np.asarray(a, dtype=dtype)
     arr.setflags(write=False)
     return arr
+
+
+def freeze_fields(obj: Any, arrays: Iterable[str] = (), *, mappings: Iterable[str] = (), dtype: Any = float,
+                  copy: bool = True) -> None:
+    """Freeze fields of the frozen dataclass instance ``obj`` in place (its ``__post_init__``).
+
+    Each field named in ``arrays`` becomes :func:`read_only` of its value (``dtype`` and ``copy`` as
+    there; a field holding None stays None); each named in ``mappings`` a ``MappingProxyType`` of a
+    ``dict`` copy of its value (later changes to the mapping given do not reach the object).
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        the frozen object, from its ``__post_init__``.
+    arrays : iterable of str, optional
+        the names of the fields made read-only arrays.
+    mappings : iterable of str, optional
+        the names of the fields made read-only mappings.
+    dtype : data-type or None, optional
+        the arrays' dtype (None: each keeps its own), as in :func:`read_only`.
+    copy : bool, optional
+        copy an array that already has the dtype (False: freeze it in place), as in :func:`read_only`.
+    """
+    for name in arrays:
+        value = getattr(obj, name)
+        if value is not None:
+            object.__setattr__(obj, name, read_only(value, dtype, copy=copy))
+    for name in mappings:
+        object.__setattr__(obj, name, MappingProxyType(dict(getattr(obj, name))))
 
 
 class OutputPathError(PathError):

@@ -16,24 +16,25 @@ is driven negatively about its own axis: ``s_i = sign(a_i . a_1)``.
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from types import MappingProxyType
 from typing import Mapping
 
 import control as ct
 import numpy as np
 from scipy.linalg import expm
 
-from mbs_io import read_only
+from mbs_io import freeze_fields
 from mbs_jitter import linear
 from mbs_jitter import signals as sg
 from mbs_jitter.aocs import PDAttitudeControl
 from mbs_jitter.config.budget import AocsConfig, BudgetConfig, control_every
 from mbs_jitter.budget.core import ControlArrays, OutputArrays, SadmArrays, StructureArrays, run_closed_loop
 from mbs_jitter.errors import InputError
+from mbs_jitter.results import PerAxis
 from mbs_jitter.pointing import (CONVENTIONS, DEFAULT_CONVENTION, MetricHistories, MetricStatistics, PointingMetrics,
                                  metric_histories, pointing_metrics, rpe_by_convention)
 from mbs_jitter.sadm import kernel as K
@@ -46,7 +47,6 @@ from structures.hybrid import CantileverHybridModel
 __all__ = [
     "BudgetInputError",
     "DiscreteStructure",
-    "PerAxis",
     "ByConvention",
     "CaseSummary",
     "CaseResult",
@@ -241,36 +241,6 @@ def discretise_structure(sc: Spacecraft, dt_s: float) -> DiscreteStructure:
 
 
 @dataclass(frozen=True)
-class PerAxis:
-    """One figure per hub axis x_b, y_b, z_b (the unit is in the name of the field that holds it).
-
-    ``p["y"]`` reads an axis; :meth:`to_dict` gives ``{"x": .., "y": .., "z": ..}``.
-    """
-
-    x: float
-    y: float
-    z: float
-
-    @classmethod
-    def of(cls, values: Mapping[str, float]) -> "PerAxis":
-        """From a mapping with the keys ``x``, ``y``, ``z``."""
-        return cls(float(values["x"]), float(values["y"]), float(values["z"]))
-
-    def __getitem__(self, axis: str) -> float:
-        if axis not in ("x", "y", "z"):
-            raise KeyError(axis)
-        return getattr(self, axis)
-
-    def max(self, axes: tuple[str, ...] = ("x", "y", "z")) -> float:
-        """The largest value over ``axes``."""
-        return max(self[a] for a in axes)
-
-    def to_dict(self) -> dict[str, float]:
-        """``{"x": .., "y": .., "z": ..}``."""
-        return {"x": self.x, "y": self.y, "z": self.z}
-
-
-@dataclass(frozen=True)
 class ByConvention:
     """One :class:`PerAxis` figure per window convention of :mod:`mbs_jitter.pointing` (``all``, ``centred``,
     ``trailing``, ``disjoint``); ``b["trailing"]`` reads one, :meth:`to_dict` gives them all."""
@@ -399,21 +369,18 @@ class CaseResult:
     rpe_by_convention: Mapping[str, MetricStatistics] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        for f in ("t_s", "att_rad", "t_store_s", "outputs", "input_means"):
-            object.__setattr__(self, f, read_only(getattr(self, f), copy=False))
-        object.__setattr__(self, "rpe_by_convention", MappingProxyType(dict(self.rpe_by_convention)))
-        object.__setattr__(self, "requirements", MappingProxyType(dict(self.requirements)))
-        object.__setattr__(self, "assumptions", MappingProxyType(dict(self.assumptions)))
+        freeze_fields(self, ("t_s", "att_rad", "t_store_s", "outputs", "input_means"), copy=False,
+                      mappings=("rpe_by_convention", "requirements", "assumptions"))
 
     @property
-    def ape_max_rad(self) -> dict[str, float]:
+    def ape_max_rad(self) -> PerAxis[float]:
         """Largest APE per axis after settling, rad."""
-        return self.metrics.ape.max_rad()
+        return PerAxis.of(self.metrics.ape.max_rad())
 
     @property
-    def rpe_max_rad(self) -> dict[str, float]:
+    def rpe_max_rad(self) -> PerAxis[float]:
         """Largest RPE per axis after settling, rad."""
-        return self.metrics.rpe.max_rad()
+        return PerAxis.of(self.metrics.rpe.max_rad())
 
     def ok(self, metric: str, los_axes: tuple[str, ...] = ("x", "y")) -> bool:
         """Whether the maximum of ``metric`` ("ape" or "rpe") meets its requirement on the line-of-sight axes."""
@@ -424,8 +391,8 @@ class CaseResult:
     def summary(self, los_axes: tuple[str, ...] = ("x", "y")) -> CaseSummary:
         """The case's row of the budget."""
         return CaseSummary(
-            mu=self.mu, n_red=self.n_red, ape_max_rad=PerAxis.of(self.ape_max_rad),
-            rpe_max_rad=PerAxis.of(self.rpe_max_rad), ape_ok=self.ok("ape", los_axes),
+            mu=self.mu, n_red=self.n_red, ape_max_rad=self.ape_max_rad,
+            rpe_max_rad=self.rpe_max_rad, ape_ok=self.ok("ape", los_axes),
             rpe_ok=self.ok("rpe", los_axes), rpe_rms_rad=PerAxis.of(self.metrics.rpe.rms_rad()),
             complete=self.complete, simulated_s=float(self.t_s[-1]), wall_s=self.wall_s,
             convention=self.metrics.assumptions.convention,
@@ -459,6 +426,56 @@ class CaseResult:
     def units() -> dict[str, str]:
         """Unit of each kind of stored signal, by the prefix of its name (``att``, ``rate``, ``theta``, ...)."""
         return {"att": "rad", "rate": "rad/s", "theta": "rad", "thetad": "rad/s", "T": "N m", "Cm": "N m"}
+
+    def to_dataset(self):
+        """The case as an ``xarray.Dataset``: stored histories with units, metrics and assumptions as attributes.
+
+        Variables on ``time`` (storage instants): ``att_*`` [rad], ``rate_*`` [rad/s], ``theta_<joint>``
+        [rad], ``thetad_<joint>`` [rad/s] (point values); on ``interval`` (storage intervals, time at
+        their end): the means of ``T_wheel_*``, ``T_rotor_*`` (hub axes) and ``Cm_<joint>`` [N m].
+
+        Returns
+        -------
+        xarray.Dataset
+            Every variable with its ``units``; ``assumptions_json`` among the attributes.
+        """
+        import xarray as xr
+
+        units = self.units()
+        data = {}
+        for j, name in enumerate(self.output_names):
+            data[name] = (("time",), np.array(self.outputs[:, j]), {"units": units[name.split("_")[0]],
+                                                                     "long_name": f"{name} (value at the instant)"})
+        for j, name in enumerate(self.input_names):
+            data[name] = (("interval",), np.array(self.input_means[:, j]), {"units": "N m",
+                                                                          "long_name": f"{name} (mean over the interval)"})
+        coords = {
+            "time": ("time", np.array(self.t_store_s), {"units": "s"}),
+            "interval": ("interval", np.array(self.t_store_s[1:]), {"units": "s", "long_name": "end of the interval"}),
+        }
+        attrs = {
+            "title": f"jitter budget case: mu = {self.mu}, N_red = {self.n_red:g}",
+            "source": "mbs_jitter.budget (Sanfedino et al. 2017, sections 3-4.2)",
+            "mu": self.mu,
+            "n_red": self.n_red,
+            "complete": int(self.complete),
+            "wall_s": self.wall_s,
+            "metrics_json": json.dumps(self.metrics.to_dict(), default=float),
+            "summary_json": json.dumps(self.summary().to_dict(), default=float),
+            "requirements_json": json.dumps(dict(self.requirements)),
+            "assumptions_json": json.dumps(dict(self.assumptions), default=str),
+        }
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
+    def plot(self):
+        """Histories of the case: attitude, joint angles, SADM and wheel torques (a matplotlib Figure).
+
+        Delegates to :func:`mbs_jitter.budget.plots.case_histories_figure` on :meth:`to_dataset`;
+        nothing is shown or saved, no backend is chosen.
+        """
+        from mbs_jitter.budget.plots import case_histories_figure
+
+        return case_histories_figure(self.to_dataset(), self.joints)
 
 
 def case_steps(sadm: SadmConfig, aocs: AocsConfig, budget: BudgetConfig, step_s: float) -> tuple[int, int]:
@@ -621,7 +638,7 @@ def simulate_case(
         "kv_N_m_s": kv.tolist(),
         "disturbances": "SADM torques (joint torque and rotor reaction on the hub) only",
         "line_of_sight": "hub attitude about x_b and y_b (payload rigid on the hub); z_b reported",
-        "metrics": metrics.assumptions.as_dict(),
+        "metrics": metrics.assumptions.to_dict(),
         "metrics_record": f"attitude at every structure step ({step_s:g} s), before any decimation to store_dt_s",
         "sadm_assumptions": cfg.assumptions(),
         "spacecraft_assumptions": list(sc.all_assumptions()),

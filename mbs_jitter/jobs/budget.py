@@ -28,7 +28,9 @@ from typing import TYPE_CHECKING, Annotated, Any, Literal, cast, get_args, get_o
 
 import numpy as np
 
-from mbs_jitter.jobs._base import JobResult, OptionError, check_number, jsonable
+from mbs_io import to_jsonable
+from mbs_jitter.jobs._base import JobResult, OptionError, check_number
+from mbs_jitter.results import Requirements
 
 if TYPE_CHECKING:   # the seams' types, without importing the library when the command starts
     from pydantic import BaseModel
@@ -39,7 +41,7 @@ if TYPE_CHECKING:   # the seams' types, without importing the library when the c
     from mbs_jitter.fsm.correction import FsmCorrection
     from mbs_jitter.scenario import Scenario
 
-__all__ = ["BudgetOptions", "Requirements", "MirrorCase", "FrequencyCheck", "BudgetResult", "run_budget",
+__all__ = ["BudgetOptions", "MirrorCase", "FrequencyCheck", "BudgetResult", "run_budget",
            "main_reduction", "TABLE_OPTIONS"]
 
 #: micro-step ratio of the case whose histories are plotted (the paper's first mode meeting the RPE)
@@ -195,19 +197,6 @@ def _allowed(table: type[BaseModel], key: str, kind: str) -> str:
 
 
 @dataclass(frozen=True)
-class Requirements:
-    """The budget's requirements: APE and RPE [rad] on the line-of-sight axes."""
-
-    ape_rad: float
-    rpe_rad: float
-    axes: tuple[str, ...]
-
-    def to_dict(self) -> dict[str, Any]:
-        """``{"ape_rad", "rpe_rad", "axes"}``."""
-        return {"ape_rad": self.ape_rad, "rpe_rad": self.rpe_rad, "axes": list(self.axes)}
-
-
-@dataclass(frozen=True)
 class MirrorCase:
     """The mirror on the line of sight of its case (paper section 4.3).
 
@@ -234,7 +223,7 @@ class MirrorCase:
     def to_dict(self) -> dict[str, Any]:
         """``{"mu", "n_red", "switch_on_s", "designs"}`` (the corrections' histories are not included)."""
         return {"mu": self.mu, "n_red": self.n_red, "switch_on_s": self.switch_on_s,
-                "designs": [jsonable(dict(d)) for d in self.designs]}
+                "designs": [to_jsonable(dict(d)) for d in self.designs]}
 
 
 @dataclass(frozen=True)
@@ -269,7 +258,7 @@ class FrequencyCheck:
                 "ratio_frequency_to_time": self.ratio_frequency_to_time,
                 "frequency_domain_wall_s": self.frequency_domain_wall_s,
                 "frequency_domain_record_s": self.frequency_domain_record_s,
-                "assumptions": jsonable(dict(self.assumptions))}
+                "assumptions": to_jsonable(dict(self.assumptions))}
 
 
 @dataclass(frozen=True)
@@ -329,7 +318,7 @@ class BudgetResult(JobResult):
             "settle_s": self.settle_s,
             "duration_s": self.duration_s,
             "convention": self.convention,
-            "assumptions": jsonable(dict(self.assumptions)),
+            "assumptions": to_jsonable(dict(self.assumptions)),
             "interrupted": self.interrupted,
             "missing": list(self.missing),
         }

@@ -16,8 +16,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from mbs_io import to_jsonable
 from mbs_jitter.config.limits import CAMERA_MODELS, MAX_CASE_DURATION_S, MAX_FSM_DELAY_MS, MAX_FSM_FRAME_RATE_HZ
-from mbs_jitter.jobs._base import JobResult, OptionError, check_choice, check_number, jsonable
+from mbs_jitter.jobs._base import JobResult, OptionError, check_choice, check_number
 
 __all__ = ["FsmOptions", "FsmCase", "FsmResult", "run_fsm", "IdentifyOptions", "IdentifyResult", "run_identify",
            "MIRRORS", "DESIGNS_ONLY", "LINE_HARMONICS"]
@@ -164,7 +165,7 @@ class FsmResult(JobResult):
         if self.corrections:
             rows = [c.to_dict() for c in self.corrections]
         else:
-            rows = [{**d.as_dict(), "rpe_max_rad": None, "ape_max_rad": None, "rpe_ok": None, "rpe_open_max_rad": None}
+            rows = [{**d.to_dict(), "rpe_max_rad": None, "ape_max_rad": None, "rpe_ok": None, "rpe_open_max_rad": None}
                     for d in self.designs]
         for r, rej in zip(rows, self.line_rejection):
             r["line_rejection"] = list(rej)
@@ -176,17 +177,17 @@ class FsmResult(JobResult):
         ccd = self.designs[0].loop.ccd if self.designs else None
         camera = None
         if ccd is not None:
-            camera = {k: v for k, v in ccd.as_dict().items() if k not in ("ccd_delay_s", "delay_frames")}
+            camera = {k: v for k, v in ccd.to_dict().items() if k not in ("ccd_delay_s", "delay_frames")}
         from mbs_jitter.budget.report import mirror_findings
 
         rows = self.rows()
         # the paper's finding (and any delay where the mirror adds jitter), on the corrected cases only
         findings = [] if not self.corrections else [
             {"finding": text, "reproduced": ok, "detail": detail} for text, ok, detail in mirror_findings(rows)]
-        return jsonable({
+        return to_jsonable({
             "designs": rows,
             "paper_findings": findings,
-            "mirror": self.mirror.as_dict(),
+            "mirror": self.mirror.to_dict(),
             "camera": camera,
             "camera_model": ccd.model if ccd else None,
             "frame_rate_hz": ccd.frame_rate_hz if ccd else None,
@@ -373,11 +374,11 @@ class IdentifyResult(JobResult):
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON of ``mbs-jitter fsm-identify --json``."""
-        out: dict[str, Any] = {"file": self.file, "samples": self.samples, "estimate": self.estimate.as_dict()}
+        out: dict[str, Any] = {"file": self.file, "samples": self.samples, "estimate": self.estimate.to_dict()}
         if self.fsm_parameters is not None:
             fp = self.fsm_parameters
-            out["fsm_parameters"] = fp if isinstance(fp, str) else fp.as_dict()
-        return jsonable(out)
+            out["fsm_parameters"] = fp if isinstance(fp, str) else fp.to_dict()
+        return to_jsonable(out)
 
 
 def run_identify(data: Path, options: IdentifyOptions) -> IdentifyResult:

@@ -15,7 +15,8 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-from mbs_jitter.jobs._base import JobResult, OptionError, jsonable
+from mbs_io import to_jsonable
+from mbs_jitter.jobs._base import JobResult, OptionError
 
 __all__ = ["ValidateOptions", "ValidateResult", "run_validate", "AREA_NAMES"]
 
@@ -107,7 +108,7 @@ class ValidateResult(JobResult):
         from mbs_jitter import __version__
         from mbs_jitter.validation.report import RULE, counts
 
-        return jsonable({
+        return to_jsonable({
             "version": __version__, "quick": self.quick, "passed": not self.failed, "rule": RULE,
             "counts": counts(self.rows), "wall_s": self.wall_s,
             "areas": [{"area": c.area, "wall_s": self.area_s.get(c.area, 0.0), "notes": list(c.notes),
