@@ -15,10 +15,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from mbs_io import read_only
-from mbs_jitter import linear
+from mbs_jitter import signals as sg
 from mbs_jitter.aocs import PDAttitudeControl
-from mbs_jitter.budget.closed_loop import BudgetInputError, with_gear_inertia
-from mbs_jitter.budget.frequency import drive_slope_N_m_s_per_rad
+from mbs_jitter.budget import loop
+from mbs_jitter.budget.closed_loop import BudgetInputError
+from mbs_jitter.budget.loop import drive_slope_N_m_s_per_rad
 from mbs_jitter.config.budget import AocsConfig
 from mbs_jitter.config.sadm import SadmConfig
 from mbs_jitter.sources import LineSpectrum
@@ -88,33 +89,15 @@ def wrench_response(sc: Spacecraft, sadm: SadmConfig, aocs: AocsConfig) -> Wrenc
     BudgetInputError
         When the closed loop is not asymptotically stable.
     """
-    scg = with_gear_inertia(sc, sadm.j_gear_kg_m2) if sc.joints else sc
-    G = linear.inverse_model(scg)
-    ins, outs = list(G.input_labels), list(G.output_labels)
-    A, B, C = (np.asarray(M, float) for M in (G.A, G.B, G.C))
-    D = np.asarray(G.D, float)
-    mp = sc.mass_properties()
-    kp, kv = PDAttitudeControl.from_config(aocs).gains(np.diag(mp.inertia_com_kg_m2))
-    joints = [a.name for a in scg.joints]
-    c_drive = drive_slope_N_m_s_per_rad(sadm) if joints else 0.0
-    F = np.zeros((B.shape[1], C.shape[0]))
-    for i, ax in enumerate(_AXES):
-        F[ins.index(f"T_{ax}"), outs.index(f"att_{ax}")] = -kv[i] * kp[i]
-        F[ins.index(f"T_{ax}"), outs.index(f"rate_{ax}")] = -kv[i]
-    for j in joints:
-        F[ins.index(f"Cm_{j}"), outs.index(f"theta_{j}")] = -sadm.k_gear_N_m_per_rad
-        F[ins.index(f"Cm_{j}"), outs.index(f"thetad_{j}")] = -c_drive
-    used = np.flatnonzero(np.any(F != 0.0, axis=0))
-    if np.any(D[used] != 0.0):
-        raise BudgetInputError("the attitude, rate and joint rows of the inverse model must have no feedthrough")
-    Acl = A + B @ F @ C
-    lam, V = np.linalg.eig(Acl)
+    g = loop.closed_loop(sc, sadm, aocs, drive="spring", inputs=sg.WRENCH, outputs=sg.ATTITUDE)
+    lam, V = np.linalg.eig(np.asarray(g.A, float))
     if np.max(lam.real) >= 0.0:
         raise BudgetInputError(f"the closed loop of the budget is not stable (pole {lam[np.argmax(lam.real)]:.4g} rad/s)")
-    iw = [ins.index(n) for n in ("F_x", "F_y", "F_z", "T_x", "T_y", "T_z")]
-    ia = [outs.index(f"att_{a}") for a in _AXES]
-    vb = np.linalg.solve(V, B[:, iw].astype(complex))
-    cv = C[ia].astype(complex) @ V
+    vb = np.linalg.solve(V, np.asarray(g.B, float).astype(complex))
+    cv = np.asarray(g.C, float).astype(complex) @ V
+    mp = sc.mass_properties()
+    kp, kv = PDAttitudeControl.from_config(aocs).gains(np.diag(mp.inertia_com_kg_m2))
+    c_drive = drive_slope_N_m_s_per_rad(sadm) if sc.joints else 0.0
     wn = np.abs(lam)
     zeta = -lam.real / np.where(wn > 0, wn, 1.0)
     keep = (lam.imag > 0) & (zeta < 0.2) & (wn / (2 * np.pi) > 0.05)
