@@ -6,6 +6,8 @@ structure (inverse model at the scenario's tilts, ``J_Gear`` on each joint), the
 linear drive train (the gearbox spring ``K_Gear`` and the friction slope at the nominal speed
 between the joint and the motor, which holds: :mod:`mbs_jitter.budget.frequency`). A source's
 wrench enters as the hub wrench at the system's centre of mass (inputs ``F_x .. T_z``).
+The loop is the budget's one builder, :func:`mbs_jitter.budget.loop.closed_loop` (drive
+``"spring"``, inputs ``F_x .. T_z``, outputs the attitude); its eigen-decomposition gives the modal form.
 """
 
 from __future__ import annotations
