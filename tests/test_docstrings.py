@@ -44,7 +44,9 @@ NOT_YET_CONVERTED = frozenset({
     # line, the mirror, the sources, the campaign, and the pointing, signals, plotting, sources-table
     # and SADM co-simulation modules); to be converted once those rewrites land. Their packages'
     # __init__, mbs_jitter.config.limits and mbs_jitter.sadm.kernel keep the rule already and are checked
-    "mbs_jitter.budget.calibrate", "mbs_jitter.budget.closed_loop", "mbs_jitter.budget.core",
+    "mbs_jitter.budget.calibrate.findings", "mbs_jitter.budget.calibrate.gearbox",
+    "mbs_jitter.budget.calibrate.paper", "mbs_jitter.budget.calibrate.parameters", "mbs_jitter.budget.calibrate.probe",
+    "mbs_jitter.budget.closed_loop", "mbs_jitter.budget.core",
     "mbs_jitter.budget.frequency", "mbs_jitter.budget.loop", "mbs_jitter.budget.plots", "mbs_jitter.budget.report",
     "mbs_jitter.budget.screen", "mbs_jitter.budget.source_plots",
     "mbs_jitter.budget.sources.case", "mbs_jitter.budget.sources.frequency", "mbs_jitter.budget.sources.response",

@@ -8,7 +8,8 @@ study       sweeps over micro-step ratio and reduction (on :mod:`mbs_jitter.para
 frequency   the frequency-domain budget (stationary line spectra), the SADM harmonics
 sources     budgets over every disturbance source (a package: response, frequency, time_domain,
             sweep, case): per source in the frequency domain, the cases with the SADM, the speed sweep
-calibrate   the search of assumed gearbox values for the paper's findings
+calibrate   the calibration of the assumed values to the paper's findings (a package: parameters,
+            findings, paper, probe, gearbox): the ranges, the objective, the searches and their record
 screen      the calibration's frequency-domain screen of the drive's lines
 plots       figures (matplotlib imported lazily)
 source_plots the sources' figures (without pyplot) and their report (``write_report``)

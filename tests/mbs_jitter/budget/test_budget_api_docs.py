@@ -7,7 +7,9 @@ import pytest
 from api_docs import missing_numpydoc, undocumented
 
 MODULES = ["mbs_jitter.budget", "mbs_jitter.budget.core", "mbs_jitter.budget.closed_loop", "mbs_jitter.budget.study",
-           "mbs_jitter.budget.report", "mbs_jitter.budget.calibrate", "mbs_jitter.budget.frequency",
+           "mbs_jitter.budget.report", "mbs_jitter.budget.calibrate", "mbs_jitter.budget.calibrate.gearbox",
+           "mbs_jitter.budget.calibrate.parameters", "mbs_jitter.budget.calibrate.findings", "mbs_jitter.budget.calibrate.paper",
+           "mbs_jitter.budget.calibrate.probe", "mbs_jitter.budget.frequency",
            "mbs_jitter.budget.plots", "mbs_jitter.budget.loop", "mbs_jitter.jobs.budget", "mbs_jitter.jobs.calibrate", "mbs_jitter.jobs.demo"]
 
 

@@ -13,7 +13,7 @@ from mbs_jitter.budget import calibrate as cal
 from mbs_jitter.budget.calibrate import CaseFigures, evaluate_findings, objective
 
 RPE, APE = 25e-9, 180e-6
-RECORD = Path(cal.__file__).resolve().parents[1] / "data" / "calibration" / "paper.json"
+RECORD = Path(cal.__file__).resolve().parents[2] / "data" / "calibration" / "paper.json"
 
 
 def _figs(rpe_y_nrad: dict, ape_y_urad: float = 1.0, x_share: float = 0.01):
