@@ -154,6 +154,32 @@ def test_builder_reproduces_the_sources_wrench_response(reference):
     assert _rel_error(_response(g, FREQ_HZ), ref) < 1e-10
 
 
+def test_sources_loop_is_the_former_name_built_one_bit_for_bit(reference):
+    # the sources' wrench response built its loop itself, by f-string names on the inverse model
+    # (A + B F C with F the PD and the drive-train spring with the friction slope); the one builder
+    # it uses now gives the same matrices, so its poles and modal form are unchanged
+    from mbs_jitter.budget.sources import wrench_response
+
+    _, sc, sadm, aocs, _ = reference
+    G = linear.inverse_model(with_gear_inertia(sc, sadm.j_gear_kg_m2))
+    ins, outs = list(G.input_labels), list(G.output_labels)
+    A, B, C = (np.asarray(M, float) for M in (G.A, G.B, G.C))
+    kp, kv = PDAttitudeControl.from_config(aocs).gains(np.diag(sc.mass_properties().inertia_com_kg_m2))
+    F = np.zeros((B.shape[1], C.shape[0]))
+    for i, ax in enumerate("xyz"):
+        F[ins.index(f"T_{ax}"), outs.index(f"att_{ax}")] = -kv[i] * kp[i]
+        F[ins.index(f"T_{ax}"), outs.index(f"rate_{ax}")] = -kv[i]
+    for j in (a.name for a in sc.joints):
+        F[ins.index(f"Cm_{j}"), outs.index(f"theta_{j}")] = -sadm.k_gear_N_m_per_rad
+        F[ins.index(f"Cm_{j}"), outs.index(f"thetad_{j}")] = -drive_slope_N_m_s_per_rad(sadm)
+    g = closed_loop(sc, sadm, aocs, drive="spring", inputs=sg.WRENCH, outputs=sg.ATTITUDE)
+    np.testing.assert_array_equal(np.asarray(g.A, float), A + B @ F @ C)
+    np.testing.assert_array_equal(np.asarray(g.B, float), B[:, [ins.index(n) for n in sg.WRENCH]])
+    np.testing.assert_array_equal(np.asarray(g.C, float), C[[outs.index(n) for n in sg.ATTITUDE]])
+    lam = wrench_response(sc, sadm, aocs).eigenvalues
+    np.testing.assert_array_equal(lam, np.linalg.eig(A + B @ F @ C)[0])
+
+
 def test_builder_agrees_with_python_control_interconnect(reference):
     # an independent wiring: python-control's interconnect joins the inverse model, the PD law of
     # mbs_jitter.aocs (its own named system) and a named gearbox block by their signal names
