@@ -6,9 +6,11 @@ core        the compiled multi-rate closed loop (numba; numpy and the SADM kerne
 closed_loop the user tier: discretised structure, one case -> :class:`CaseResult` and its row
 study       sweeps over micro-step ratio and reduction (on :mod:`mbs_jitter.parallel`), results files
 frequency   the frequency-domain budget (stationary line spectra), the SADM harmonics
+frequency_check the report's closed loop built once, its torque response and harmonics, the
+            frequency check of the stationary case
 calibrate   the search of assumed gearbox values for the paper's findings
 plots       figures (matplotlib imported lazily)
-report      the report folder of a budget result
+report      the report folder of a budget result (``write_report``), the table's text
 
 The ``[aocs]`` and ``[budget]`` tables are :mod:`mbs_jitter.config.budget` (re-exported here);
 the jobs that run all this are :mod:`mbs_jitter.jobs.budget`, ``jobs.calibrate`` and ``jobs.demo``.

@@ -51,14 +51,12 @@ def progress_bar(label: str, unit: str, *, quiet: bool = False) -> Iterator:
 
 def table(result) -> str:
     """The plain-text report of a :class:`~mbs_jitter.jobs.budget.BudgetResult`."""
-    from mbs_jitter.budget.report import convention_table_lines, table_lines
-
     r = result.requirements
     lines = [f"{result.scenario}: APE <= {r.ape_rad:.3g} rad, RPE <= {r.rpe_rad:.3g} rad over "
              f"{result.window_s:g} s; {result.duration_s:g} s per case, settling {result.settle_s:g} s; "
              f"RPE met on the {result.convention!r} window convention"]
-    lines += table_lines(result.cases)
-    conv = convention_table_lines(result.cases, tuple(r.axes))
+    lines += result.table_lines()
+    conv = result.convention_table_lines()
     if len(conv) > 2:
         lines += ["RPE max [nrad] by window convention:"] + conv
     if result.fsm is not None:
@@ -96,15 +94,12 @@ def command(
 
     Bad input exits with status 2 and one line; Ctrl-C keeps the finished cases (exit 130).
     """
-    from mbs_io import check_output
     from mbs_jitter.jobs.budget import BudgetOptions, run_budget
 
     options = run_job(BudgetOptions, mu=parse_list(mu, int, "--mu"), n_red=parse_list(n_red, float, "--n-red"),
                       duration_s=duration_s, settle_s=settle_s, convention=convention, with_fsm=fsm, workers=workers,
                       out_dir=out, overwrite=overwrite,
                       sources=None if sources is None else tuple(parse_list(sources, str, "--sources")))
-    if out is not None:
-        run_job(check_output, out, kind="dir", option="--out")
     scen = load_scenario_or_fail(scenario)
     with progress_bar("budget", "cases", quiet=as_json) as on_case_done:
         result = run_job(run_budget, scen, options, on_case_done=on_case_done)

@@ -6,9 +6,11 @@
 on the project's parallel engine (:func:`mbs_jitter.budget.study.run_sweep`: the tables travel
 whole with the task, each case written to its results file as soon as it finishes), applies the
 mirror to its case's line of sight when asked, and returns a frozen :class:`BudgetResult`
-labelled with the same tables; with an output folder it also writes the report
-(:func:`mbs_jitter.budget.report.write_report`). Ctrl-C keeps the finished cases and writes the
-report of those (``interrupted`` set).
+labelled with the same tables; with an output folder (claimed once, before the first case, by
+:func:`mbs_io.claim_folder`) it also builds the closed loop once in this process for the report's
+torque response and the frequency check (:mod:`mbs_jitter.budget.frequency_check`) and writes
+the report (:func:`mbs_jitter.budget.report.write_report`). Ctrl-C keeps the finished cases and
+writes the report of those (``interrupted`` set).
 
 An option that overrides a ``[budget]`` key is a field of :class:`BudgetOptions` named as the
 key, its entry in :data:`TABLE_OPTIONS` and the command's option: the table validates it (its
@@ -18,7 +20,6 @@ with the table as applied.
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -26,28 +27,21 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Annotated, Any, Literal, cast, get_args, get_origin
 
-import numpy as np
-
 from mbs_jitter.jobs._base import JobResult, OptionError, check_number, jsonable
 
 if TYPE_CHECKING:   # the seams' types, without importing the library when the command starts
     from pydantic import BaseModel
 
     from mbs_jitter.budget.closed_loop import CaseSummary
+    from mbs_jitter.budget.frequency_check import FrequencyCheck
     from mbs_jitter.budget.study import CaseFailure
     from mbs_jitter.config.budget import BudgetConfig
     from mbs_jitter.fsm.correction import FsmCorrection
     from mbs_jitter.scenario import Scenario
 
-__all__ = ["BudgetOptions", "Requirements", "MirrorCase", "FrequencyCheck", "BudgetResult", "run_budget",
+__all__ = ["BudgetOptions", "Requirements", "MirrorCase", "BudgetResult", "run_budget",
            "main_reduction", "TABLE_OPTIONS"]
 
-#: micro-step ratio of the case whose histories are plotted (the paper's first mode meeting the RPE)
-HISTORY_MU = 4
-#: micro-step ratio of the frequency-domain check (a stationary case: the array slides)
-FREQUENCY_CHECK_MU = 16
-#: recorded time of the frequency-domain check's SADM run after its settling, s
-FREQUENCY_CHECK_RECORD_S = 60.0
 #: the ``[budget]`` keys that options override, each with its option (the field of
 #: :class:`BudgetOptions` of the same name holds the value)
 TABLE_OPTIONS = MappingProxyType({"mu": "--mu", "n_red": "--n-red", "duration_s": "--duration-s",
@@ -238,41 +232,6 @@ class MirrorCase:
 
 
 @dataclass(frozen=True)
-class FrequencyCheck:
-    """The frequency-domain RMS RPE of a stationary case against its time domain (y axis).
-
-    Attributes
-    ----------
-    case : the case, in words.
-    rms_rpe_y_time_domain_rad, rms_rpe_y_frequency_domain_rad : the two RMS RPE, rad.
-    ratio_frequency_to_time : their ratio (None when the time domain's is 0).
-    frequency_domain_wall_s : wall time of the frequency-domain budget, s.
-    frequency_domain_record_s : recorded time of its SADM run, s.
-    assumptions : what the frequency-domain budget rests on.
-    """
-
-    case: str
-    rms_rpe_y_time_domain_rad: float
-    rms_rpe_y_frequency_domain_rad: float
-    ratio_frequency_to_time: float | None
-    frequency_domain_wall_s: float
-    frequency_domain_record_s: float
-    assumptions: Mapping[str, Any]
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "assumptions", MappingProxyType(dict(self.assumptions)))
-
-    def to_dict(self) -> dict[str, Any]:
-        """The check as JSON data (keys as the fields)."""
-        return {"case": self.case, "rms_rpe_y_time_domain_rad": self.rms_rpe_y_time_domain_rad,
-                "rms_rpe_y_frequency_domain_rad": self.rms_rpe_y_frequency_domain_rad,
-                "ratio_frequency_to_time": self.ratio_frequency_to_time,
-                "frequency_domain_wall_s": self.frequency_domain_wall_s,
-                "frequency_domain_record_s": self.frequency_domain_record_s,
-                "assumptions": jsonable(dict(self.assumptions))}
-
-
-@dataclass(frozen=True)
 class BudgetResult(JobResult):
     """The jitter budget of a scenario (SI units).
 
@@ -318,6 +277,29 @@ class BudgetResult(JobResult):
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "assumptions", MappingProxyType(dict(self.assumptions)))
+
+    def table_lines(self) -> list[str]:
+        """The sweep's table as text, one line per case (:func:`mbs_jitter.budget.report.table_lines`).
+
+        Returns
+        -------
+        list of str
+        """
+        from mbs_jitter.budget.report import table_lines
+
+        return table_lines(self.cases)
+
+    def convention_table_lines(self) -> list[str]:
+        """The RPE maxima of every case under each window convention, as text, on the line-of-sight axes
+        (:func:`mbs_jitter.budget.report.convention_table_lines`; two lines when no case has them).
+
+        Returns
+        -------
+        list of str
+        """
+        from mbs_jitter.budget.report import convention_table_lines
+
+        return convention_table_lines(self.cases, tuple(self.requirements.axes))
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON of ``mbs-jitter budget --json`` and of ``budget.json`` (keys as documented in the README)."""
@@ -374,7 +356,8 @@ def run_budget(scenario: Scenario, options: BudgetOptions | None = None, *,
     Raises
     ------
     mbs_io.OutputPathError
-        The report folder cannot be written (checked before any work).
+        The report folder cannot be written or is not this command's to take (:func:`mbs_io.claim_folder`,
+        once, after the options and before the first case).
     OptionError
         Options inconsistent with the scenario's ``[budget]`` table.
     mbs_jitter.budget.closed_loop.BudgetInputError, mbs_jitter.fsm.correction.SwitchOnError
@@ -384,15 +367,13 @@ def run_budget(scenario: Scenario, options: BudgetOptions | None = None, *,
     -------
     BudgetResult
     """
-    from mbs_io import check_output, claim_folder
+    from mbs_io import claim_folder
     from mbs_jitter.budget.closed_loop import case_steps
     from mbs_jitter.budget.sources import case_sources, source_selection
     from mbs_jitter.budget.study import CaseSpec, SweepTables, run_sweep
 
     t0 = time.perf_counter()
     options = BudgetOptions() if options is None else options
-    if options.out_dir is not None:
-        check_output(options.out_dir, kind="dir", option="--out")
     sadm, aocs, budget = scenario.tables()
     budget = options.table(budget)
     case_steps(sadm, aocs, budget, budget.structure_dt_s)
@@ -417,7 +398,7 @@ def run_budget(scenario: Scenario, options: BudgetOptions | None = None, *,
         if on_case_done is not None:
             on_case_done(case, counter[0], n_total)
 
-    if options.out_dir is not None:  # the folder is this run's (nothing of an earlier run beside it)
+    if options.out_dir is not None:  # the one check of the folder: this run's, nothing of an earlier run beside it
         claim_folder(options.out_dir, command="budget", overwrite=options.overwrite)
     if on_case_done is not None:
         on_case_done(None, 0, n_total)
@@ -437,7 +418,7 @@ def run_budget(scenario: Scenario, options: BudgetOptions | None = None, *,
         wall_s=time.perf_counter() - t0)
     if options.out_dir is None:
         return result
-    return _with_report(result, scenario, sadm, aocs, budget, options, t0)
+    return _with_report(result, scenario, tables, options, t0)
 
 
 def _assumptions(scenario, tables) -> dict[str, Any]:
@@ -472,80 +453,24 @@ def _mirror_case(los, budget) -> MirrorCase:
                       designs=tuple(c.to_dict() for c in corrections), corrections=corrections)
 
 
-def _harmonic_lines(result: BudgetResult, sadm, budget, f_max_hz: float) -> dict[str, np.ndarray]:
-    """The SADM harmonics drawn on the torque response: the sweep's coarsest, middle and finest
-    micro-step ratios at its main reduction, and the mirror case."""
-    from mbs_jitter.budget.frequency import harmonics_hz
-
-    main = result.reference_n_red
-    mus = sorted(budget.mu)
-    middle = min(mus, key=lambda m: abs(m - HISTORY_MU))
-    lines = [(mus[0], main, 8), (middle, main, 6), (mus[-1], main, 4), (budget.fsm_mu, budget.fsm_n_red, 4)]
-    seen: set = set()
-    out = {}
-    for m, n, k in lines:
-        if (m, n) in seen:
-            continue
-        seen.add((m, n))
-        out[f"mu={m}, N_red={n:g}, harmonics 1-{k}"] = harmonics_hz(m, n, sadm.omega_sa_deg_s, sadm.alpha_full_deg,
-                                                                    f_max_hz)[:k]
-    return out
-
-
-def _with_report(result: BudgetResult, scenario, sadm, aocs, budget, options: BudgetOptions, t0: float) -> BudgetResult:
-    """Build the structure once for the torque response and the frequency check, write the report."""
+def _with_report(result: BudgetResult, scenario, tables, options: BudgetOptions, t0: float) -> BudgetResult:
+    """Build the closed loop once (torque response and frequency check), write the report, seal the folder."""
     import dataclasses
 
     from mbs_io import seal_folder
-    from mbs_jitter.aocs import PDAttitudeControl
+    from mbs_jitter.budget import frequency_check as fc
     from mbs_jitter.budget import report
-    from mbs_jitter.budget.closed_loop import discretise_structure, with_gear_inertia
-    from mbs_jitter.budget.frequency import torque_to_los_response
-    from mbs_jitter.scenario import build_spacecraft
 
-    sc = build_spacecraft(scenario)
-    st = discretise_structure(with_gear_inertia(sc, sadm.j_gear_kg_m2), budget.structure_dt_s)
-    kp, kv = PDAttitudeControl.from_config(aocs).gains(np.diag(sc.mass_properties().inertia_com_kg_m2))
-    f_max_hz = 200.0
-    freq_hz = np.logspace(-1, math.log10(f_max_hz), 1500)
-    mag = torque_to_los_response(st, kp, kv, freq_hz)
+    sadm, budget = tables.sadm, tables.budget
+    model = fc.loop_model(scenario, sadm, tables.aocs, budget)
+    torque_to_los = fc.torque_response(model)
     # after Ctrl-C the report of the finished cases is written at once, without the check's SADM run
-    check = None if result.interrupted else _frequency_check(result, st, kp, kv, sadm, budget)
+    check = None if result.interrupted else fc.frequency_check(result.cases, result.reference_n_red, model, sadm, budget)
     result = dataclasses.replace(result, frequency_check=check, report_dir=str(options.out_dir),
                                  wall_s=time.perf_counter() - t0)
     assert options.out_dir is not None    # this function writes the report of a run given --out
-    report.write_report(result, options.out_dir, torque_to_los=(freq_hz, {a: mag[a] for a in "xy"}),
-                        harmonics=_harmonic_lines(result, sadm, budget, f_max_hz), notes=options.notes)
+    report.write_report(result, options.out_dir, torque_to_los=torque_to_los,
+                        harmonics=fc.harmonic_lines(budget.mu, result.reference_n_red, sadm, budget),
+                        notes=options.notes)
     seal_folder(options.out_dir, command="budget")
     return dataclasses.replace(result, wall_s=time.perf_counter() - t0)
-
-
-def _frequency_check(result: BudgetResult, st, kp, kv, sadm, budget) -> FrequencyCheck | None:
-    """Frequency-domain RMS RPE of the stationary case (mu = 16 at the main reduction) against its time domain."""
-    from mbs_jitter.budget.frequency import frequency_budget
-    from mbs_jitter.sadm.simulate import simulate_rigid
-
-    n_red = result.reference_n_red
-    mu = FREQUENCY_CHECK_MU
-    case = next((c for c in result.cases if c.mu == mu and abs(c.n_red - n_red) < 1e-9), None)
-    if case is None:
-        return None
-    t0 = time.perf_counter()
-    settle = min(60.0, budget.settle_s)
-    cfg = sadm.with_updates(mu=mu, n_red=n_red, duration_s=settle + FREQUENCY_CHECK_RECORD_S, n_wings=1)
-    run = simulate_rigid(cfg)
-    keep = run.time_s >= settle
-    # an RMS compares like with like: the "all" maximum has no frequency weighting, and its RMS is the
-    # statistical one (t uniform in the window, 1 - sinc^2(x/2)), that of disjoint windows in the time domain
-    conv = "disjoint" if budget.convention == "all" else budget.convention
-    fb = frequency_budget(st, kp, kv, cfg, run.time_s[keep], run.signal("rotor_angle_rad")[keep],
-                          window_s=budget.window_s, convention=conv)
-    f = float(fb.metrics.rpe.rms_exact()["y"])
-    by_conv = case.rpe_rms_rad_by_convention
-    t = by_conv[conv].y if by_conv is not None else case.rpe_rms_rad.y
-    return FrequencyCheck(
-        case=f"mu = {mu}, N_red = {n_red:g} (stationary: the array slides); RMS RPE on {conv} windows "
-             f"(time domain) against the {conv} weight (frequency domain)",
-        rms_rpe_y_time_domain_rad=t, rms_rpe_y_frequency_domain_rad=f,
-        ratio_frequency_to_time=f / t if t > 0 else None, frequency_domain_wall_s=time.perf_counter() - t0,
-        frequency_domain_record_s=FREQUENCY_CHECK_RECORD_S, assumptions=fb.assumptions)

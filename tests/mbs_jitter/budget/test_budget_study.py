@@ -125,7 +125,8 @@ def test_interrupted_sweep_keeps_the_finished_cases(tmp_path):
 
 
 def test_budget_result_json_keys_are_the_documented_ones():
-    from mbs_jitter.jobs.budget import BudgetResult, FrequencyCheck, MirrorCase, Requirements
+    from mbs_jitter.budget.frequency_check import FrequencyCheck
+    from mbs_jitter.jobs.budget import BudgetResult, MirrorCase, Requirements
 
     cases = (_row(1, 180.0, 80e-9), _row(4, 180.0, 20e-9))
     result = BudgetResult(scenario="s", cases=cases, requirements=Requirements(180e-6, 25e-9, ("x", "y")),
