@@ -77,34 +77,18 @@ def command(
     """Build the LFT, check it against the direct builder, and give the robustness verdict of the
     PD attitude loop: mu bounds, robust stability margin, worst tilts, worst case in the time
     domain. Bad input exits with status 2."""
-    from mbs_io import check_output
-
     from mbs_jitter.jobs.lft import LftOptions, run_lft
 
     options = run_job(LftOptions, n_freq=n_freq, mu_modes=mu_modes, refine_levels=refine, max_lmi_solves=lmi_solves,
                       solver=solver.upper(), lmi_max_unknowns=lmi_max_size, bnb_boxes=bnb_boxes, bnb_time_s=bnb_time_s, bnb_workers=bnb_workers, n_tilts=tilts, time_domain=time_domain,
-                      duration_s=duration_s, settle_s=settle_s, envelope=plot is not None, seed=seed)
-    for path, opt in ((plot, "--plot"), (mu_plot, "--mu-plot")):
-        if path is not None:
-            run_job(check_output, path, kind="file", option=opt)
+                      duration_s=duration_s, settle_s=settle_s, seed=seed, plot=plot, mu_plot=mu_plot)
     scen = load_scenario_or_fail(scenario)
     say = (lambda m: None) if as_json else (lambda m: typer.echo(f"  {m}", err=True))
     report = run_job(run_lft, scen, options, progress=say)
-    if plot is not None or mu_plot is not None:
-        from mbs_io import save_figure
-
-        from mbs_jitter.lft.plots import plot_envelope, plot_mu
-
-        if plot is not None:
-            save_figure(plot_envelope(report.envelope, title=f"{report.name}: hub torque -> attitude over tilt and uncertainty"), plot)
-        if mu_plot is not None:
-            save_figure(plot_mu(report.study.mu, title=f"{report.name}: mu of the PD attitude loop "
-                                f"({options.mu_modes} modes per appendage)"), mu_plot)
     d = report.to_dict()
     if as_json:
         print_json(d)
         return
     typer.echo(_table(d))
-    for p in (plot, mu_plot):
-        if p is not None:
-            typer.echo(f"wrote {p}")
+    for p in report.figures:
+        typer.echo(f"wrote {p}")

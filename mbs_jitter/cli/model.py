@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from mbs_jitter.cli._common import fail, load_scenario_or_fail, print_json, run_job
+from mbs_jitter.cli._common import load_scenario_or_fail, print_json, run_job
 from mbs_jitter.config.limits import MAX_ANGLE_DEG
 
 __all__ = ["command"]
@@ -46,25 +46,13 @@ def command(
         None, "--plot", help="write the hub torque -> attitude singular values at the tilts (PNG, paper Fig. 4)"),
 ) -> None:
     """The linear model: mass properties, frequencies, the inverse model's signals."""
-    from mbs_io import check_output
     from mbs_jitter.jobs.model import ModelOptions, run_model
 
-    options = run_job(ModelOptions, tilts_deg=tuple(tilt_deg or ()), singular_values=plot is not None)
-    if plot is not None:
-        run_job(check_output, plot, kind="file", option="--plot")
+    options = run_job(ModelOptions, tilts_deg=tuple(tilt_deg or ()), plot=plot)
     report = run_job(run_model, load_scenario_or_fail(scenario), options)
-    if plot is not None:
-        from mbs_io import save_figure
-        from mbs_jitter.plotting import plot_singular_values
-
-        fig = plot_singular_values(report.singular_values, title=f"{report.name}: hub torque -> attitude (inverse model)")
-        try:
-            save_figure(fig, plot)
-        except OSError as exc:
-            fail(f"--plot {plot}: cannot write: {exc.strerror or exc}")
     if as_json:
-        print_json({**report.to_dict(), **({"plot": str(plot)} if plot is not None else {})})
+        print_json(report)
     else:
         typer.echo(_table(report))
-        if plot is not None:
-            typer.echo(f"wrote {plot}")
+        if report.plot is not None:
+            typer.echo(f"wrote {report.plot}")

@@ -7,12 +7,10 @@ from typing import Optional
 
 import typer
 
-from mbs_jitter.cli._common import fail, load_scenario_or_fail, print_json, run_job
+from mbs_jitter.cli._common import load_scenario_or_fail, print_json, run_job
 from mbs_jitter.config.limits import MAX_MU, MIN_MU
 
 __all__ = ["command"]
-
-_FIGURES = ("sadm_spectra.png", "sadm_torques.png", "sadm_position_rate.png")
 
 
 def _with_progress(job, scenario, options, duration_s: float):
@@ -28,17 +26,7 @@ def _with_progress(job, scenario, options, duration_s: float):
         return run_job(job, scenario, options, progress=lambda t: bar.update(task, completed=t))
 
 
-def _write_figures(data, out_dir: Path) -> list[str]:
-    from mbs_io import save_figure
-    from mbs_jitter.sadm.plots import plot_position_rate, plot_spectra, plot_torque_histories
-
-    figs = (plot_spectra(data.spectra, data.drive_train_mode_hz),
-            plot_torque_histories(data.runs, data.window_s),
-            plot_position_rate(data.runs, data.window_s))
-    return [str(save_figure(fig, out_dir / name)) for name, fig in zip(_FIGURES, figs)]
-
-
-def _table(report, figures: list[str]) -> str:
+def _table(report) -> str:
     s = report.summary
     eb = s.energy_balance
     rows = [
@@ -62,7 +50,7 @@ def _table(report, figures: list[str]) -> str:
     lines += [f"  {k} = {v}" for k, v in s.assumptions.items()]
     if report.tables_from_reference:
         lines.append("  the scenario has no [sadm] table: the reference case's values")
-    lines += [f"wrote {f}" for f in figures]
+    lines += [f"wrote {f}" for f in report.figures]
     return "\n".join(lines)
 
 
@@ -81,22 +69,15 @@ def command(
         None, "--plot", help="folder for the PNG figures (spectra mu = 1..64, torques, position and rate)"),
 ) -> None:
     """Simulate the SADM on its rigid load and print its figures of merit."""
-    from mbs_io import check_output
     from mbs_jitter.jobs.sadm import SadmOptions, run_sadm
 
     options = run_job(SadmOptions, mu=mu, n_red=n_red, duration_s=duration_s, fidelity=fidelity, n_wings=n_wings,
-                      skip_s=skip_s, figures=plot is not None)
-    if plot is not None:
-        run_job(check_output, plot, kind="dir", option="--plot")
+                      skip_s=skip_s, plot_dir=plot)
     sc = load_scenario_or_fail(scenario)
     report = _with_progress(run_sadm, sc, options, duration_s or sc.tables()[0].duration_s)
     if report.interrupted_at_s is not None:
         typer.echo(f"interrupted at t = {report.interrupted_at_s:.3f} s: analysing what was computed", err=True)
-    try:
-        figures = _write_figures(report.figure_data, plot) if report.figure_data is not None else []
-    except OSError as exc:
-        fail(f"--plot {plot}: cannot write: {exc.strerror or exc}")
     if as_json:
-        print_json({**report.to_dict(), "figures": figures})
+        print_json(report)
     else:
-        typer.echo(_table(report, figures))
+        typer.echo(_table(report))

@@ -43,17 +43,14 @@ def command(
     Without --html the view is served on 127.0.0.1 until Ctrl-C."""
     import sys
 
-    from mbs_io import check_output
     from mbs_jitter.jobs.view import ViewOptions, run_view
 
     options = run_job(ViewOptions, appendage=appendage, mode=mode, coupled=coupled, result=result, nastran=nastran,
                       deck=deck, interface_grid=interface_grid, units=units, tilt_deg=tilt_deg, fe=fe, scale=scale,
                       joints=joints, frames=frames, drive_axes=drive_axes, time_scale=time_scale,
                       magnification=magnification, attitude_magnification=attitude_magnification,
-                      max_triangles=max_triangles)
-    if html is not None:
-        run_job(check_output, html, kind="file", option="--html")
-    elif not 0 <= port <= 65535:
+                      max_triangles=max_triangles, html=html)
+    if html is None and not 0 <= port <= 65535:
         fail(f"--port = {port}: must be a whole number in [0, 65535]")
     sc = load_scenario_or_fail(scenario) if nastran is None or scenario is not None else None
     try:
@@ -68,16 +65,12 @@ def command(
             typer.echo(f"  {'>' if i == report.shown_mode else ' '} {label:>8}  {f:12.6g} Hz")
         for n in report.notes:
             typer.echo(f"  - {n}")
+    if report.html is not None:
+        if not as_json:
+            typer.echo(f"wrote {report.html}")
+        return
     from mbs_jitter.viewer import meshcat_adapter as mc
 
-    if html is not None:
-        try:
-            out = mc.write_html(report.scene, html)
-        except OSError as exc:
-            fail(f"--html {html}: cannot write: {exc.strerror or exc}")
-        if not as_json:
-            typer.echo(f"wrote {out}")
-        return
     try:
         mc.serve(report.scene, port,
                  on_ready=lambda url: (typer.echo(f"serving {url} (Ctrl-C to stop)"), sys.stdout.flush()))

@@ -21,6 +21,8 @@ bench
     The simulated identification bench and (time, input, output) CSV files.
 plots
     Bode and Nichols plots of a design, Fig. 17 (matplotlib, imported lazily).
+report
+    The figure files of ``fsm --plot DIR`` (through :mod:`mbs_io`).
 
 Stable entry points: :func:`correct_line_of_sight` (the one mirror-on-line-of-sight function,
 with ``frame_rate_hz``, ``camera_model`` and ``exposure_fraction``), :func:`synthesize_pi_per_delay`

@@ -302,28 +302,11 @@ def run_fsm(scenario, options: FsmOptions = FsmOptions(), *,
     figures: tuple[str, ...] = ()
     if options.plot_dir is not None:
         stage("figures")
-        figures = _write_figures(options.plot_dir, designs, corrections, budget)
+        from mbs_jitter.fsm.report import write_report
+
+        figures = write_report(options.plot_dir, designs, corrections, budget)
     return FsmResult(designs=tuple(designs), corrections=tuple(corrections), mirror=params, requirements=req,
                      case=case_info, figures=figures, line_frequencies_hz=lines, line_rejection=rejection)
-
-
-def _write_figures(plot_dir: Path, designs, corrections, budget) -> tuple[str, ...]:
-    """The Bode/Nichols figure of the designs and, with corrections, Fig. 17 (:func:`mbs_jitter.fsm.plots.fig17_figure`)."""
-    from mbs_io import save_figure
-    from mbs_jitter.fsm.design import open_loop_frequency_response
-    from mbs_jitter.fsm.plots import bode_nichols_figure
-
-    plot_dir = Path(plot_dir)
-    out = [save_figure(bode_nichols_figure([open_loop_frequency_response(d) for d in designs]),
-                       plot_dir / "fsm_open_loop_bode_nichols.png")]
-    if corrections:
-        from mbs_jitter.fsm.plots import fig17_figure
-
-        out.append(save_figure(fig17_figure(corrections, window_s=budget.window_s, convention=budget.convention,
-                                            ape_requirement_rad=budget.ape_requirement_rad,
-                                            rpe_requirement_rad=budget.rpe_requirement_rad),
-                               plot_dir / "fsm_fig17.png"))
-    return tuple(str(p) for p in out)
 
 
 @dataclass(frozen=True)

@@ -5,7 +5,9 @@ builder, bounds mu of the PD attitude loop (lower bound from a destabilising per
 checked on the system, upper bound from the D-G scalings, the LMI where needed, on a grid
 refined around the peaks), finds the worst tilt for the stability margin and for the
 RPE-weighted drive torque -> line-of-sight gain, and simulates that worst case in the time
-domain with the budget beside the nominal spacecraft.
+domain with the budget beside the nominal spacecraft. The figure files asked for (``plot``,
+``mu_plot``: checked when the options are made, before the LFT's minutes) are written at the end
+(:func:`mbs_jitter.lft.report.write_report`).
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from __future__ import annotations
 import os
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable
 
 from mbs_jitter.config.limits import MAX_CASE_DURATION_S
@@ -45,6 +48,8 @@ class LftOptions:
         (``--duration-s``, ``--settle-s``).
     envelope : compute the singular-value envelope over tilt and uncertainty (for ``--plot``).
     seed : random generator seed (``--seed``).
+    plot : PNG file of that envelope (``--plot``; implies ``envelope``), or None.
+    mu_plot : PNG file of the mu bounds over frequency (``--mu-plot``), or None.
     """
 
     n_freq: int = 60
@@ -62,6 +67,8 @@ class LftOptions:
     settle_s: float = 100.0
     envelope: bool = False
     seed: int = 0
+    plot: Path | None = None
+    mu_plot: Path | None = None
 
     def __post_init__(self) -> None:
         # a coarse grid misses the narrow peaks of lightly damped modes: its bound is no guarantee
@@ -80,6 +87,14 @@ class LftOptions:
         check_number("--seed", self.seed, low=0, integer=True)
         if self.time_domain and self.settle_s >= self.duration_s:
             raise OptionError("--settle-s", self.settle_s, f"below --duration-s ({self.duration_s:g} s)")
+        from mbs_io import check_output
+
+        for name, option in (("plot", "--plot"), ("mu_plot", "--mu-plot")):
+            if getattr(self, name) is not None:   # the files checked before the LFT's minutes
+                check_output(getattr(self, name), kind="file", option=option)
+                object.__setattr__(self, name, Path(getattr(self, name)))
+        if self.plot is not None:
+            object.__setattr__(self, "envelope", True)
 
 
 @dataclass(frozen=True)
@@ -122,12 +137,14 @@ class LftReport(JobResult):
         bounds, margins, worst tilts.
     time_domain : the worst case in the time domain, or None when not asked.
     envelope : the singular-value envelope (when asked), for the figure.
+    figures : the PNG files written (``options.plot``, ``options.mu_plot``); not in :meth:`to_dict`.
     """
 
     name: str
     study: Any
     time_domain: TimeDomainCheck | None = None
     envelope: dict | None = None
+    figures: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         """Today's ``lft --json`` keys, and ``time_domain``."""
@@ -141,12 +158,24 @@ def run_lft(scenario, options: LftOptions = LftOptions(), *,
             progress: Callable[[str], None] | None = None) -> LftReport:
     """Build, check and analyse the LFT of ``scenario`` (a :class:`mbs_jitter.scenario.Scenario`).
 
+    Parameters
+    ----------
+    scenario : the validated scenario, with an ``[uncertainty]`` table.
+    options : :class:`LftOptions` (the figure files to write among them).
+    progress : called with a line of text as each stage ends, or None.
+
+    Returns
+    -------
+    LftReport
+
     Raises
     ------
     mbs_jitter.errors.ScenarioError
         The scenario has no ``[uncertainty]`` table (which parameters the LFT carries).
     OptionError
         ``--settle-s`` plus the ``[budget]`` RPE window not below ``--duration-s`` (with the time domain).
+    mbs_io.OutputWriteError
+        A figure file that cannot be written.
     """
     import numpy as np
 
@@ -194,4 +223,12 @@ def run_lft(scenario, options: LftOptions = LftOptions(), *,
                              float(budget.rpe_requirement_rad),
                              {k: max(v.values()) <= budget.rpe_requirement_rad for k, v in rpe.items()},
                              time.perf_counter() - t0)
-    return LftReport(sc.name, study, td, env)
+    report = LftReport(sc.name, study, td, env)
+    if options.plot is None and options.mu_plot is None:
+        return report
+    from dataclasses import replace
+
+    from mbs_jitter.lft.report import write_report
+
+    written = write_report(report, plot=options.plot, mu_plot=options.mu_plot, mu_modes=options.mu_modes)
+    return replace(report, figures=tuple(written))

@@ -3,14 +3,16 @@
 :func:`run_model` builds the spacecraft at each asked tilt, summarises it (mass properties,
 flexible frequencies with the drives locked and free, with the gyroscopic modes of any embedded
 angular momentum, the momentum itself, the inverse model's signals) and, when
-asked, computes the singular values of hub torque -> attitude at the tilts (Fig. 4) for the
-caller to draw (:func:`mbs_jitter.plotting.plot_singular_values`).
+asked, computes the singular values of hub torque -> attitude at the tilts (Fig. 4); given a
+``plot`` file (checked when the options are made, before any model is built) it draws them there
+(:func:`mbs_jitter.plotting.write_singular_values`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from mbs_jitter.config.limits import MAX_ANGLE_DEG
@@ -33,15 +35,23 @@ class ModelOptions:
         model, the others are summarised too; empty: the scenario's tilts.
     singular_values : also compute hub torque -> attitude singular values at the tilts (Fig. 4;
         at 0, 45 and 90 deg when no tilt is given).
+    plot : PNG file of those singular values (``--plot``; implies ``singular_values``), or None.
     """
 
     tilts_deg: tuple[float, ...] = ()
     singular_values: bool = False
+    plot: Path | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "tilts_deg", tuple(self.tilts_deg))
         for t in self.tilts_deg:
             check_number("--tilt-deg", t, low=-MAX_ANGLE_DEG, high=MAX_ANGLE_DEG, unit="deg")
+        if self.plot is not None:  # the file checked before any model is built
+            from mbs_io import check_output
+
+            check_output(self.plot, kind="file", option="--plot")
+            object.__setattr__(self, "plot", Path(self.plot))
+            object.__setattr__(self, "singular_values", True)
 
 
 @dataclass(frozen=True)
@@ -54,11 +64,13 @@ class ModelReport(JobResult):
     other_tilts : summaries at the further tilts.
     singular_values : :class:`mbs_jitter.linear.SingularValueResponse` of hub torque -> attitude
         [rad/(N m)] per tilt, or None (the plot data; not in :meth:`to_dict`).
+    plot : the PNG file written (``options.plot``), or None.
     """
 
     summary: Any
     other_tilts: tuple[Any, ...] = ()
     singular_values: Any = None
+    plot: str | None = None
 
     @property
     def name(self) -> str:
@@ -66,10 +78,13 @@ class ModelReport(JobResult):
         return self.summary.name
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON of ``mbs-jitter model --json``: the summary, and ``other_tilts`` when more tilts were given."""
+        """The JSON of ``mbs-jitter model --json``: the summary, ``other_tilts`` when more tilts were given,
+        ``plot`` when the figure was written."""
         out = self.summary.to_dict()
         if self.other_tilts:
             out["other_tilts"] = [o.to_dict() for o in self.other_tilts]
+        if self.plot is not None:
+            out["plot"] = self.plot
         return jsonable(out)
 
 
@@ -141,6 +156,8 @@ def run_model(scenario, options: ModelOptions = ModelOptions()) -> ModelReport:
     ------
     mbs_jitter.errors.ScenarioError
         The scenario's data are physically inconsistent (names the file and the appendage).
+    mbs_io.OutputWriteError
+        The ``plot`` file cannot be written.
     """
     from mbs_jitter import linear
 
@@ -148,4 +165,12 @@ def run_model(scenario, options: ModelOptions = ModelOptions()) -> ModelReport:
     summary = linear.summarise(model_spacecraft(scenario, tilts[0] if tilts else None))
     others = tuple(linear.summarise(model_spacecraft(scenario, t)) for t in tilts[1:])
     svs = attitude_singular_values(scenario, tilts or DEFAULT_PLOT_TILTS_DEG) if options.singular_values else None
-    return ModelReport(summary=summary, other_tilts=others, singular_values=svs)
+    report = ModelReport(summary=summary, other_tilts=others, singular_values=svs)
+    if options.plot is None:
+        return report
+    from dataclasses import replace
+
+    from mbs_jitter.plotting import write_singular_values
+
+    written = write_singular_values(svs, options.plot, title=f"{report.name}: hub torque -> attitude (inverse model)")
+    return replace(report, plot=str(written))

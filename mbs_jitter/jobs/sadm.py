@@ -3,9 +3,10 @@
 :func:`run_sadm` takes the scenario's ``[sadm]`` table (the reference case's when the file
 has none), applies the options, checks that the run will hold one whole electrical period
 after the start-up time (before any simulation), simulates and reduces the run to its
-figures of merit. With ``figures=True`` it also runs the micro-step sweep of Fig. 8 and the
-two short runs of Fig. 9-10, and returns their data for the caller to draw
-(:mod:`mbs_jitter.sadm.plots`).
+figures of merit. With ``figures=True`` (or a ``plot_dir``) it also runs the micro-step sweep of
+Fig. 8 and the two short runs of Fig. 9-10 and returns their data; with a ``plot_dir`` (checked
+when the options are made, before any simulation) it writes the figures there
+(:func:`mbs_jitter.sadm.report.write_report`).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from mbs_jitter.config.limits import FIDELITIES, MAX_MU, MAX_N_RED, MAX_N_WINGS, MAX_SADM_DURATION_S, MIN_MU, MIN_N_RED
@@ -34,6 +36,7 @@ class SadmOptions:
     n_wings : motors fed by the driver, 1 or 2.
     skip_s : start-up time excluded from the analysis [s] (default: 20 % of the run).
     figures : also compute the data of Fig. 8-10 (the micro-step sweep and two short runs).
+    plot_dir : folder of the PNG figures of Fig. 8-10 (``--plot``; implies ``figures``), or None.
     """
 
     mu: int | None = None
@@ -43,6 +46,7 @@ class SadmOptions:
     n_wings: int | None = None
     skip_s: float | None = None
     figures: bool = False
+    plot_dir: Path | None = None
 
     def __post_init__(self) -> None:
         if self.mu is not None:
@@ -57,6 +61,12 @@ class SadmOptions:
             check_number("--n-wings", self.n_wings, low=1, high=MAX_N_WINGS, integer=True)
         if self.skip_s is not None:
             check_number("--skip-s", self.skip_s, low=0.0, high=MAX_SADM_DURATION_S, unit="s")
+        if self.plot_dir is not None:  # the folder checked before any simulation
+            from mbs_io import check_output
+
+            check_output(self.plot_dir, kind="dir", option="--plot")
+            object.__setattr__(self, "plot_dir", Path(self.plot_dir))
+            object.__setattr__(self, "figures", True)
 
     def overrides(self) -> dict[str, Any]:
         """The ``[sadm]`` fields the options replace."""
@@ -98,6 +108,7 @@ class SadmReport(JobResult):
     interrupted_at_s : simulated time at which Ctrl-C stopped the run [s], or None (ran to the end).
     tables_from_reference : ``["sadm"]`` when the scenario has no ``[sadm]`` table (the reference values).
     figure_data : the data of Fig. 8-10 when asked for (not in :meth:`to_dict`).
+    figures : the PNG files written (``plot_dir``), in :meth:`to_dict` as ``figures``.
     """
 
     summary: Any
@@ -109,9 +120,10 @@ class SadmReport(JobResult):
     interrupted_at_s: float | None = None
     tables_from_reference: tuple[str, ...] = ()
     figure_data: SadmFigureData | None = None
+    figures: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON of ``mbs-jitter sadm --json`` (without the ``figures`` the command writes)."""
+        """The JSON of ``mbs-jitter sadm --json`` (``figures``: the files written, last)."""
         out = self.summary.to_dict()
         out.update(mu=self.mu, n_red=self.n_red, fidelity=self.fidelity, duration_s=self.duration_s,
                    commanded_output_speed_deg_s=self.commanded_output_speed_deg_s)
@@ -119,6 +131,7 @@ class SadmReport(JobResult):
             out["interrupted_at_s"] = self.interrupted_at_s
         if self.tables_from_reference:
             out["tables_from_reference"] = list(self.tables_from_reference)
+        out["figures"] = list(self.figures)
         return jsonable(out)
 
 
@@ -194,6 +207,8 @@ def run_sadm(scenario, options: SadmOptions = SadmOptions(), *,
     ------
     OptionError
         A duration too short for the analysis window (says the shortest that works).
+    mbs_io.OutputWriteError
+        A figure of ``options.plot_dir`` that cannot be written.
     mbs_jitter.config.sadm.SadmConfigError
         The options make the ``[sadm]`` table inconsistent, or its speed command (a schedule, zero)
         leaves nothing to analyse.
@@ -224,7 +239,12 @@ def run_sadm(scenario, options: SadmOptions = SadmOptions(), *,
         window = (0.0, min(short, 4.0 / cfg.full_step_hz)) if cfg.full_step_hz > 0 else None
         figure_data = SadmFigureData({mu: s.spectrum for mu, s in sweep.items()}, cfg.drive_train_mode_hz, runs,
                                      window)
+    figures: list[str] = []
+    if options.plot_dir is not None and figure_data is not None:
+        from mbs_jitter.sadm.report import write_report
+
+        figures = write_report(figure_data, options.plot_dir)
     return SadmReport(summary=summary, mu=cfg.mu, n_red=cfg.n_red, fidelity=cfg.fidelity, duration_s=cfg.duration_s,
                       commanded_output_speed_deg_s=cfg.omega_sa_deg_s, interrupted_at_s=interrupted_at,
                       tables_from_reference=tuple(t for t in scenario.absent_tables() if t == "sadm"),
-                      figure_data=figure_data)
+                      figure_data=figure_data, figures=tuple(figures))

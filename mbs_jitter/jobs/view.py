@@ -51,6 +51,8 @@ class ViewOptions:
     magnification : playback: factor on the deformations, > 0.
     attitude_magnification : playback: factor on the hub attitude, > 0.
     max_triangles : triangles per appendage (decimated above), >= 1.
+    html : the self-contained page to write (``--html``; checked when the options are made), or None:
+        the caller serves the scene.
     """
 
     appendage: str | None = None
@@ -71,6 +73,7 @@ class ViewOptions:
     magnification: float = 1.0
     attitude_magnification: float = 1.0
     max_triangles: int = 20000
+    html: Path | None = None
 
     def __post_init__(self) -> None:
         chosen = [n for n, x in (("--mode", self.mode), ("--coupled", self.coupled), ("--result", self.result))
@@ -119,6 +122,11 @@ class ViewOptions:
         check_number("--attitude-magnification", self.attitude_magnification, low=0.0, low_open=True,
                      high=MAX_MAGNIFICATION)
         check_number("--max-triangles", self.max_triangles, low=1, high=MAX_TRIANGLES, integer=True)
+        if self.html is not None:  # the page checked before the scene is built
+            from mbs_io import check_output
+
+            check_output(self.html, kind="file", option="--html")
+            object.__setattr__(self, "html", Path(self.html))
 
 
 @dataclass(frozen=True)
@@ -133,6 +141,7 @@ class ViewReport(JobResult):
     notes : what was drawn and how (decimation, sticks for typed-in data, ...).
     objects : the scene's object paths.
     scene : the :class:`mbs_jitter.viewer.Scene` to write or serve (not in :meth:`to_dict`).
+    html : the page written (``options.html``), or None (not in :meth:`to_dict`).
     """
 
     title: str
@@ -141,6 +150,7 @@ class ViewReport(JobResult):
     notes: tuple[str, ...]
     objects: tuple[str, ...]
     scene: Any = None
+    html: str | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON of ``mbs-jitter view --json``."""
@@ -220,8 +230,15 @@ def run_view(scenario, options: ViewOptions = ViewOptions()) -> ViewReport:
         A combination of requests that does not go together.
     mbs_jitter.viewer.ViewerError, ValueError, OSError
         A mode or appendage that does not exist, a result file that cannot be read.
+    mbs_io.OutputWriteError
+        The ``html`` page cannot be written.
     """
     scene = _scene(scenario, options)
+    html = None
+    if options.html is not None:
+        from mbs_jitter.viewer.meshcat_adapter import write_html
+
+        html = str(write_html(scene, options.html))
     return ViewReport(title=scene.title, modes=tuple((str(a), float(f)) for a, f in scene.modes),
                       shown_mode=scene.shown_mode, notes=tuple(scene.notes), objects=tuple(scene.paths()),
-                      scene=scene)
+                      scene=scene, html=html)

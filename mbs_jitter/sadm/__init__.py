@@ -4,8 +4,9 @@ Sanfedino et al. (2017), section 2. A compiled fixed-step kernel
 (:mod:`~mbs_jitter.sadm.kernel`), its validated parameters
 (:mod:`~mbs_jitter.config.sadm`), the rigid-load simulation
 (:mod:`~mbs_jitter.sadm.simulate`), the co-simulation stepper for an external
-structure (:mod:`~mbs_jitter.sadm.cosim`), spectra (:mod:`~mbs_jitter.sadm.spectra`)
-and figures (:mod:`~mbs_jitter.sadm.plots`, matplotlib imported there only).
+structure (:mod:`~mbs_jitter.sadm.cosim`), spectra (:mod:`~mbs_jitter.sadm.spectra`),
+figures (:mod:`~mbs_jitter.sadm.plots`, matplotlib imported there only) and their files
+(:mod:`~mbs_jitter.sadm.report`).
 """
 
 from mbs_jitter.sadm.cosim import CosimOutput, SadmStepper, couple_rigid_inertia
