@@ -24,8 +24,8 @@ from pydantic import ConfigDict, ValidationError, field_validator, model_validat
 
 from mbs_jitter.config._table import ASSUMPTION, DERIVED, PAPER, Table, validation_messages
 from mbs_jitter.config._table import field as _f
-from mbs_jitter.config.limits import (FIDELITIES, MAX_MU, MAX_N_RED, MAX_N_WINGS, MAX_SADM_DURATION_S, MIN_MU,
-                                      MIN_N_RED, Fidelity)
+from mbs_jitter.config.limits import (FIDELITIES, MAX_MU, MAX_N_RED, MAX_N_WINGS, MAX_SADM_DURATION_S,
+                                      MAX_SCHEDULE_ENTRIES, MIN_MU, MIN_N_RED, Fidelity)
 from mbs_jitter.errors import InputError
 
 __all__ = ["SadmConfig", "SadmConfigError", "make_config", "FIDELITIES"]
@@ -92,6 +92,7 @@ class SadmConfig(Table):
         "s, deg/s",
         "optional speed changes: ((t_s, omega_sa_deg_s), ...), strictly increasing t_s > 0; "
         "omega_sa_deg_s holds from t = 0 to the first change",
+        max_length=MAX_SCHEDULE_ENTRIES,
     )
     # --- simulation
     mu: int = _f(4, PAPER, "-", "micro-steps per full step (1 = full step; the paper retains 4)", ge=MIN_MU,
@@ -221,12 +222,34 @@ class SadmConfig(Table):
 
     # --- provenance
     def assumptions(self) -> dict[str, Any]:
-        """The assumed (non-paper) physical and driver parameters with their values, units in the names."""
+        """The assumed (non-paper) physical and driver parameters with their values, units in the names.
+
+        Returns
+        -------
+        dict[str, object]
+            field name -> value of the physical and driver fields whose source is an assumption.
+        """
         skip = {"fidelity", "n_wings", "duration_s", "output_rate_hz", "current_bound_A", "speed_bound_rad_s", "speed_schedule"}
         return {k: getattr(self, k) for k, s in self.sources().items() if s == ASSUMPTION and k not in skip}
 
     def with_updates(self, **changes: Any) -> "SadmConfig":
-        """A new validated config with ``changes`` applied (raises :class:`SadmConfigError`)."""
+        """A new validated config with ``changes`` applied (raises :class:`SadmConfigError`).
+
+        Parameters
+        ----------
+        **changes : object
+            field name -> new value.
+
+        Returns
+        -------
+        SadmConfig
+            the validated config.
+
+        Raises
+        ------
+        SadmConfigError
+            A change that the table refuses, naming the key and the value.
+        """
         return make_config({**self.model_dump(), **changes})
 
 
@@ -235,8 +258,15 @@ def make_config(values: dict[str, Any], where: str = "parameters") -> SadmConfig
 
     Parameters
     ----------
-    values : field name -> value.
-    where : where the values come from, for the message (e.g. ``"command line"``).
+    values : dict[str, object]
+        field name -> value.
+    where : str, optional
+        where the values come from, for the message (e.g. ``"command line"``).
+
+    Returns
+    -------
+    SadmConfig
+        the validated config.
 
     Raises
     ------

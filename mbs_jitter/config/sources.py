@@ -1,7 +1,10 @@
 """The ``[sources]`` table of a scenario: disturbance sources beside the SADM.
 
-Three kinds, each in its own named sub-table, every value in SI with its unit in the key name
-(speeds in rpm and angles in degrees at this edge only):
+One sub-table per kind of source, registered in :data:`SOURCE_TABLES` (sub-table -> kind -> table
+class; :func:`register_source_table`), every value in SI with its unit in the key name (speeds
+in rpm and angles in degrees at this edge only). The built-in kinds' tables are registered here,
+since a scenario is read before the source models are imported; a kind registered later
+(:func:`mbs_jitter.sources.registry.register`) joins them before its scenario is read:
 
 - ``[sources.wheel_models.<name>]``: a reaction wheel's empirical harmonic model (Masterson,
   Miller and Grogan, J. Sound Vib. 249(3), 2002): the radial force, radial torque and axial
@@ -24,25 +27,26 @@ every value bounded and every error naming the CSV file and its line.
 
 from __future__ import annotations
 
-import re
-
 import csv
 import io
 import math
+import re
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field, model_serializer, model_validator
 
 from mbs_jitter.config._table import ASSUMPTION, Table
 from mbs_jitter.config._table import field as _f
-from mbs_jitter.config.limits import (MAX_ANGLE_DEG, MAX_CSV_BYTES, MAX_HARMONICS, MAX_SOURCE_FREQUENCY_HZ,
-                                      NAME_CHARACTERS, NAME_PATTERN, RPM_TO_RAD_S)
+from mbs_jitter.config.limits import (MAX_ANGLE_DEG, MAX_CSV_BYTES, MAX_HARMONICS, MAX_PSD_POINTS,
+                                      MAX_SOURCE_FREQUENCY_HZ, NAME_CHARACTERS, NAME_PATTERN, RPM_TO_RAD_S)
 from mbs_jitter.errors import ScenarioError
 
 __all__ = ["HarmonicSeries", "RockingMode", "TranslationMode", "WheelModelConfig", "SpeedProfileConfig",
            "WheelConfig", "HarmonicSourceConfig", "BroadbandSourceConfig", "SourcesConfig", "read_source_files",
+           "SourceTable", "SOURCE_TABLES", "register_source_table", "unregister_source_table",
            "MAX_HARMONIC", "MAX_SPEED_RPM", "MAX_FORCE_COEFF_KG_M", "MAX_TORQUE_COEFF_KG_M2",
            "SERIES_KINDS"]
 
@@ -111,7 +115,13 @@ class HarmonicSeries(Table):
         return self
 
     def coefficients_si(self) -> np.ndarray:
-        """``C_i`` in kg m (forces) or kg m^2 (torques): amplitude ``C_i Omega^2`` with Omega in rad/s."""
+        """``C_i`` in kg m (forces) or kg m^2 (torques): amplitude ``C_i Omega^2`` with Omega in rad/s.
+
+        Returns
+        -------
+        ndarray
+            the coefficients converted from ``unit``.
+        """
         factor = {"kg m": 1.0, "kg m^2": 1.0}.get(self.unit, 1.0 / RPM_TO_RAD_S ** 2)
         return np.asarray(self.coefficients, float) * factor
 
@@ -139,7 +149,19 @@ class TranslationMode(Table):
 
 
 class WheelModelConfig(Table):
-    """A reaction wheel type: its harmonic series, polar inertia and optional internal modes."""
+    """A reaction wheel type: its harmonic series, polar inertia and optional internal modes.
+
+    Attributes
+    ----------
+    description : str
+        what the model is, in words (may be empty).
+    radial_force, radial_torque, axial_force : HarmonicSeries or None
+        the harmonic series (at least one given).
+    rocking : RockingMode or None
+        the rocking mode, or None.
+    radial_translation, axial_translation : TranslationMode or None
+        the translation modes, or None.
+    """
 
     description: str = ""
     polar_inertia_kg_m2: float = _f(..., ASSUMPTION, "kg m^2", "flywheel inertia about its spin axis I_p",
@@ -213,7 +235,13 @@ class SpeedProfileConfig(Table):
 
 
 class WheelConfig(Table):
-    """One reaction wheel of the spacecraft: model, place, spin axis (hub frame) and speed profile."""
+    """One reaction wheel of the spacecraft: model, place, spin axis (hub frame) and speed profile.
+
+    Attributes
+    ----------
+    speed : SpeedProfileConfig
+        the speed profile.
+    """
 
     model: str = _f(..., ASSUMPTION, "-", "name of a [sources.wheel_models] table")
     position_m: Vec3 = _f(..., ASSUMPTION, "m", "wheel centre in the hub frame Rb (from the origin B)")
@@ -226,7 +254,13 @@ class WheelConfig(Table):
         return self
 
     def unit_axis(self) -> np.ndarray:
-        """The spin axis, normalised."""
+        """The spin axis, normalised.
+
+        Returns
+        -------
+        ndarray, shape (3,)
+            the unit spin axis, hub frame.
+        """
         return np.asarray(_unit_vector(self.axis, "axis"))
 
 
@@ -251,6 +285,11 @@ class HarmonicSourceConfig(_PointSource):
     """A harmonic source (a cryocooler's compressor: drive frequency and harmonics).
 
     ``amplitudes`` [N or N m] of the sinusoids at ``harmonics`` times ``fundamental_hz``.
+
+    Attributes
+    ----------
+    description : str
+        what the source is, in words (may be empty).
     """
 
     fundamental_hz: float = _f(..., ASSUMPTION, "Hz", "drive frequency", gt=0.0, le=MAX_SOURCE_FREQUENCY_HZ)
@@ -277,12 +316,19 @@ class HarmonicSourceConfig(_PointSource):
 
 
 class BroadbandSourceConfig(_PointSource):
-    """A broadband source: a one-sided PSD ``psd`` [N^2/Hz or (N m)^2/Hz] at ``freq_hz`` (log-log in between)."""
+    """A broadband source: a one-sided PSD ``psd`` [N^2/Hz or (N m)^2/Hz] at ``freq_hz`` (log-log in between).
+
+    Attributes
+    ----------
+    description : str
+        what the source is, in words (may be empty).
+    """
 
     freq_hz: tuple[Annotated[float, Field(gt=0.0, le=MAX_SOURCE_FREQUENCY_HZ, allow_inf_nan=False)], ...] = _f(
-        ..., ASSUMPTION, "Hz", "frequencies of the PSD table (increasing)", min_length=2)
+        ..., ASSUMPTION, "Hz", "frequencies of the PSD table (increasing)", min_length=2, max_length=MAX_PSD_POINTS)
     psd: tuple[Annotated[float, Field(ge=0.0, le=MAX_PSD, allow_inf_nan=False)], ...] = _f(
-        ..., ASSUMPTION, "N^2/Hz or (N m)^2/Hz", "one-sided PSD at each frequency", min_length=2)
+        ..., ASSUMPTION, "N^2/Hz or (N m)^2/Hz", "one-sided PSD at each frequency", min_length=2,
+        max_length=MAX_PSD_POINTS)
 
     @model_validator(mode="after")
     def _table(self):
@@ -293,15 +339,134 @@ class BroadbandSourceConfig(_PointSource):
         return self
 
 
+@dataclass(frozen=True)
+class SourceTable:
+    """One kind's sub-table of ``[sources]``: ``[sources.<table>.<name>]`` validated by ``config``.
+
+    Attributes
+    ----------
+    table : str
+        The sub-table's key in the file (``"wheels"``, ``"harmonic"``, ``"broadband"``, ...).
+    kind : str
+        The kind of the sources it declares (``"wheel"``, ``"harmonic"``, ...), the key of the
+        model's registry (:data:`mbs_jitter.sources.registry.KINDS`).
+    config : type
+        The table of one source (a :class:`~mbs_jitter.config._table.Table`).
+    """
+
+    table: str
+    kind: str
+    config: type
+
+
+#: the kinds' sub-tables of ``[sources]``, in the order their sources are listed (table -> its entry)
+SOURCE_TABLES: dict[str, SourceTable] = {}
+#: keys of ``[sources]`` that are not a kind's sub-table
+_OWN_KEYS = ("seed", "wheel_models")
+
+
+def register_source_table(entry: SourceTable, *, replace: bool = False) -> SourceTable:
+    """Add a kind's sub-table to ``[sources]`` (:data:`SOURCE_TABLES`).
+
+    Parameters
+    ----------
+    entry : SourceTable
+        the sub-table, its kind and its table class.
+    replace : bool, optional
+        replace an entry of the same table (else a second, different registration is refused).
+
+    Returns
+    -------
+    SourceTable
+        ``entry``.
+
+    Raises
+    ------
+    ValueError
+        A table or kind already registered (without ``replace``), a table name that is not a
+        safe name, or one of the keys ``seed``, ``wheel_models``, ``kind_tables``.
+    """
+    if entry.table in _OWN_KEYS + ("kind_tables",) or not re.fullmatch(NAME_PATTERN, entry.table):
+        raise ValueError(f"source table {entry.table!r}: not a free key of [sources] (a safe name other than "
+                         f"{', '.join(_OWN_KEYS + ('kind_tables',))})")
+    if SOURCE_TABLES.get(entry.table) == entry:
+        return entry  # the same entry again (the model's registry confirms a built-in table)
+    if not replace:
+        if entry.table in SOURCE_TABLES:
+            raise ValueError(f"source table {entry.table!r} is already registered (kind {SOURCE_TABLES[entry.table].kind!r})")
+        if any(e.kind == entry.kind for e in SOURCE_TABLES.values()):
+            raise ValueError(f"source kind {entry.kind!r} is already registered")
+    SOURCE_TABLES[entry.table] = entry
+    return entry
+
+
+def unregister_source_table(table: str) -> None:
+    """Remove a sub-table from :data:`SOURCE_TABLES` (a kind registered for a while, e.g. by a test).
+
+    Parameters
+    ----------
+    table : str
+        the sub-table's key; an unknown key is ignored.
+    """
+    SOURCE_TABLES.pop(table, None)
+
+
+def _and(words: list[str]) -> str:
+    return ", ".join(words[:-1]) + " and " + words[-1] if len(words) > 1 else "".join(words)
+
+
 class SourcesConfig(Table):
-    """The ``[sources]`` table: wheel models, wheels, harmonic and broadband sources."""
+    """The ``[sources]`` table: ``seed``, the wheel models and one sub-table per registered kind.
+
+    The kinds' sub-tables (:data:`SOURCE_TABLES`: ``wheels``, ``harmonic``, ``broadband`` and any
+    kind registered since) are validated by their own table classes, each error located at
+    ``<table>.<name>.<key>`` as a field's is; :attr:`kind_tables` holds them (table -> name ->
+    validated table), :meth:`table` reads one.
+
+    Attributes
+    ----------
+    wheel_models : dict[str, WheelModelConfig]
+        ``[sources.wheel_models]``: name -> wheel model.
+    kind_tables : dict[str, dict[str, Any]]
+        sub-table -> name -> validated table (built from the file's sub-tables, not a key of it).
+    """
 
     seed: int = _f(0, ASSUMPTION, "-", "seed of the phases drawn for the wheel harmonics without phases_deg",
                    ge=0, le=2 ** 32 - 1)
     wheel_models: dict[str, WheelModelConfig] = Field(default_factory=dict)
-    wheels: dict[str, WheelConfig] = Field(default_factory=dict)
-    harmonic: dict[str, HarmonicSourceConfig] = Field(default_factory=dict)
-    broadband: dict[str, BroadbandSourceConfig] = Field(default_factory=dict)
+    kind_tables: dict[str, dict[str, Any]] = Field(default_factory=dict)
+
+    @model_serializer(mode="wrap")
+    def _file_form(self, handler):
+        # dumped as the file gives it: each kind's sub-table under its own key (model_dump -> model_validate)
+        out = handler(self)
+        tables = out.pop("kind_tables", {})
+        return {**out, **{t: v for t, v in tables.items() if v}}
+
+    @model_validator(mode="before")
+    @classmethod
+    def _kinds(cls, data: Any) -> Any:
+        from pydantic import TypeAdapter, ValidationError
+
+        if not isinstance(data, dict):
+            return data
+        if "kind_tables" in data:
+            # not a key of the file: the validated sub-tables are built here
+            raise ValidationError.from_exception_data(cls.__name__, [
+                {"type": "extra_forbidden", "loc": ("kind_tables",), "input": data["kind_tables"]}])
+        rest = {k: v for k, v in data.items() if k not in SOURCE_TABLES}
+        tables: dict[str, dict[str, Any]] = {}
+        errors: list = []
+        for table, entry in SOURCE_TABLES.items():
+            raw = data.get(table, {})
+            try:
+                tables[table] = dict(TypeAdapter(dict[str, entry.config]).validate_python(raw))
+            except ValidationError as exc:
+                errors += [{"type": e["type"], "loc": (table, *e["loc"]), "input": e["input"],
+                            **({"ctx": e["ctx"]} if "ctx" in e else {})} for e in exc.errors()]
+        if errors:
+            raise ValidationError.from_exception_data(cls.__name__, errors)
+        return {**rest, "kind_tables": tables}
 
     @model_validator(mode="after")
     def _refs(self):
@@ -311,22 +476,58 @@ class SourcesConfig(Table):
                 raise ValueError(f"wheels.{name}.model = {w.model!r}: no such [sources.wheel_models] table "
                                  f"(known: {known})")
         names = list(self.names)
-        for kind in ("wheel_models", "wheels", "harmonic", "broadband"):
-            for name in getattr(self, kind):
+        for kind in ("wheel_models", *SOURCE_TABLES):
+            for name in (self.wheel_models if kind == "wheel_models" else self.table(kind)):
                 if not re.fullmatch(NAME_PATTERN, name):
                     # names become signal, variable and report names (as appendage names do)
                     raise ValueError(f"{kind}.{name!r}: a source name holds only {NAME_CHARACTERS}")
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
-            raise ValueError(f"source names must be unique across wheels, harmonic and broadband: {', '.join(dup)}")
+            raise ValueError(f"source names must be unique across {_and(list(SOURCE_TABLES))}: {', '.join(dup)}")
         if "sadm" in names:
             raise ValueError("'sadm' names the drive mechanisms' source: give another name")
         return self
 
+    def table(self, table: str) -> dict[str, Any]:
+        """The validated sources of the sub-table ``table`` (name -> table), empty when the file has none.
+
+        Parameters
+        ----------
+        table : str
+            a key of :data:`SOURCE_TABLES`.
+
+        Returns
+        -------
+        dict[str, Any]
+            name -> validated table.
+        """
+        return self.kind_tables.get(table, {})
+
+    @property
+    def wheels(self) -> dict[str, WheelConfig]:
+        """``[sources.wheels]``: name -> :class:`WheelConfig`."""
+        return self.table("wheels")
+
+    @property
+    def harmonic(self) -> dict[str, HarmonicSourceConfig]:
+        """``[sources.harmonic]``: name -> :class:`HarmonicSourceConfig`."""
+        return self.table("harmonic")
+
+    @property
+    def broadband(self) -> dict[str, BroadbandSourceConfig]:
+        """``[sources.broadband]``: name -> :class:`BroadbandSourceConfig`."""
+        return self.table("broadband")
+
     @property
     def names(self) -> tuple[str, ...]:
-        """Every declared source (wheels, harmonic, broadband), in that order; empty: no source."""
-        return (*self.wheels, *self.harmonic, *self.broadband)
+        """Every declared source, sub-table by sub-table in :data:`SOURCE_TABLES`' order (wheels, harmonic,
+        broadband, then the kinds registered since); empty: no source."""
+        return tuple(n for table in SOURCE_TABLES for n in self.table(table))
+
+
+register_source_table(SourceTable("wheels", "wheel", WheelConfig))
+register_source_table(SourceTable("harmonic", "harmonic", HarmonicSourceConfig))
+register_source_table(SourceTable("broadband", "broadband", BroadbandSourceConfig))
 
 
 # ----------------------------------------------------------------------------- CSV files
@@ -401,6 +602,8 @@ def _read_psd_csv(path: Path, where: str) -> dict[str, Any]:
     if not rows or [h.lower() for h in rows[0][1]] != ["freq_hz", "psd"]:
         line = rows[0][0] if rows else 1
         raise ScenarioError(f"{path}:{line}: the header must be 'freq_hz,psd'")
+    if len(rows) - 1 > MAX_PSD_POINTS:
+        raise ScenarioError(f"{path}: {len(rows) - 1} rows: at most {MAX_PSD_POINTS} in a PSD table")
     f, s = [], []
     for line, row in rows[1:]:
         try:
@@ -429,8 +632,10 @@ def read_source_files(data: dict, path: str | Path) -> dict:
 
     Parameters
     ----------
-    data : the parsed TOML of the scenario (not modified).
-    path : the scenario file.
+    data : dict
+        the parsed TOML of the scenario (not modified).
+    path : str or Path
+        the scenario file.
 
     Returns
     -------

@@ -24,6 +24,6 @@ lft         one LFT over every tilt and the uncertain parameters, its robustness
 hifi        the Exudyn model against the linear model, and a nonlinear run with the SADM
 campaign    Monte Carlo / Latin hypercube / grid campaigns of the budget on Dask
 view        the 3D scene a request asks for
-wheels      the disturbance sources' budget and the wheel-speed sweep
+sources     the per-source budget and the wheel-speed sweep (the commands ``sources`` and ``wheels``)
 demo        the main job on the built-in reference case (``make demo``)
 """

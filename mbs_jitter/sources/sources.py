@@ -3,34 +3,35 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Union
 
 import numpy as np
 
-from mbs_jitter.config.sources import SourcesConfig
-from mbs_jitter.sources.generic import BroadbandSource, HarmonicSource
-from mbs_jitter.sources.model import SourceInputError
-from mbs_jitter.sources.wheel import SpeedProfile, Wheel, WheelModel
+import mbs_jitter.sources.generic  # noqa: F401  (registers the harmonic and broadband kinds)
+from mbs_jitter.config.sources import SOURCE_TABLES, SourcesConfig
+from mbs_jitter.sources.model import Source, SourceInputError
+from mbs_jitter.sources.registry import kind_of_table
+from mbs_jitter.sources.wheel import SpeedProfile, Wheel
 
 __all__ = ["Source", "SourceSet", "source_set"]
 
-Source = Union[Wheel, HarmonicSource, BroadbandSource]
-
-
-def _kind(s: Source) -> str:
-    return "wheel" if isinstance(s, Wheel) else s.source_kind
-
-
 @dataclass(frozen=True)
 class SourceSet:
-    """The disturbance sources of a scenario (wheels, harmonic and broadband sources), by name."""
+    """The disturbance sources of a scenario (every registered kind: wheels, harmonic, broadband, ...), by name.
+
+    Attributes
+    ----------
+    sources : tuple of Source
+        the sources, sub-table by sub-table.
+    seed : int
+        the seed of the ``[sources]`` table.
+    """
 
     sources: tuple[Source, ...]
     seed: int = 0
 
     @property
     def names(self) -> tuple[str, ...]:
-        """Source names, in the file's order (wheels, harmonic, broadband)."""
+        """Source names, sub-table by sub-table (wheels, harmonic, broadband, then the kinds registered since)."""
         return tuple(s.name for s in self.sources)
 
     @property
@@ -39,8 +40,19 @@ class SourceSet:
         return tuple(s for s in self.sources if isinstance(s, Wheel))
 
     def kind(self, name: str) -> str:
-        """``"wheel"``, ``"harmonic"`` or ``"broadband"``."""
-        return _kind(self[name])
+        """The kind of the source ``name`` (``"wheel"``, ``"harmonic"``, ``"broadband"`` or a registered one).
+
+        Parameters
+        ----------
+        name : str
+            the source's name.
+
+        Returns
+        -------
+        str
+            its kind.
+        """
+        return self[name].kind
 
     def __getitem__(self, name: str) -> Source:
         for s in self.sources:
@@ -59,6 +71,16 @@ class SourceSet:
     def select(self, names) -> "SourceSet":
         """The sources named (``"wheels"`` selects every wheel).
 
+        Parameters
+        ----------
+        names : iterable of str
+            source names, or ``"wheels"``.
+
+        Returns
+        -------
+        SourceSet
+            the sources named, in the set's order.
+
         Raises
         ------
         SourceInputError
@@ -75,7 +97,18 @@ class SourceSet:
         return replace(self, sources=tuple(s for s in self.sources if s.name in want))
 
     def with_wheel_speeds(self, rpm: float) -> "SourceSet":
-        """Every wheel at the constant speed ``rpm`` (its sign kept: a wheel turning backwards stays so)."""
+        """Every wheel at the constant speed ``rpm`` (its sign kept: a wheel turning backwards stays so).
+
+        Parameters
+        ----------
+        rpm : float
+            the speed, rpm.
+
+        Returns
+        -------
+        SourceSet
+            the set with its wheels at that speed, the other sources unchanged.
+        """
         out = []
         for s in self.sources:
             if isinstance(s, Wheel):
@@ -85,14 +118,31 @@ class SourceSet:
         return replace(self, sources=tuple(out))
 
     def angular_momentum_N_m_s(self, t_s: float = 0.0) -> np.ndarray:
-        """Sum of the wheels' angular momenta ``I_p Omega a`` at ``t_s`` (hub frame), N m s."""
+        """Sum of the wheels' angular momenta ``I_p Omega a`` at ``t_s`` (hub frame), N m s.
+
+        Parameters
+        ----------
+        t_s : float, optional
+            the instant, s.
+
+        Returns
+        -------
+        ndarray, shape (3,)
+            the angular momentum, N m s.
+        """
         h = np.zeros(3)
         for w in self.wheels:
             h += w.angular_momentum_N_m_s(t_s)
         return h
 
     def assumptions(self) -> tuple[str, ...]:
-        """Every source's assumptions."""
+        """Every source's assumptions.
+
+        Returns
+        -------
+        tuple of str
+            the sources' statements, source by source.
+        """
         out: list[str] = []
         for s in self.sources:
             out += list(s.assumptions())
@@ -104,22 +154,22 @@ def source_set(cfg: SourcesConfig | None) -> SourceSet:
 
     Parameters
     ----------
-    cfg : the validated table, or None (no source).
+    cfg : SourcesConfig or None
+        the validated table, or None (no source).
 
     Returns
     -------
     SourceSet
-        Wheels (phases drawn from ``(seed, index)`` where the model gives none), harmonic and
-        broadband sources (seeds ``seed + 1000 + index``), in the table's order.
+        Every sub-table's sources built by its registered kind
+        (:data:`mbs_jitter.sources.registry.KINDS`), sub-table by sub-table: wheels (phases drawn
+        from ``(seed, index)`` where the model gives none), harmonic and broadband sources (seeds
+        ``seed + 1000 + index``), then the kinds registered since.
     """
     if cfg is None:
         return SourceSet(())
-    models = {n: WheelModel.from_config(n, m) for n, m in cfg.wheel_models.items()}
     out: list[Source] = []
-    for i, (name, w) in enumerate(cfg.wheels.items()):
-        out.append(Wheel.build(name, w, models[w.model], seed=cfg.seed, index=i))
-    for name, h in cfg.harmonic.items():
-        out.append(HarmonicSource.from_config(name, h))
-    for j, (name, b) in enumerate(cfg.broadband.items()):
-        out.append(BroadbandSource.from_config(name, b, seed=cfg.seed + 1000 + j))
+    for table in SOURCE_TABLES:
+        kind = kind_of_table(table)
+        for i, (name, c) in enumerate(cfg.table(table).items()):
+            out.append(kind.build(name, c, cfg, i))
     return SourceSet(tuple(out), cfg.seed)

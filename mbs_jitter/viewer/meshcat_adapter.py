@@ -63,7 +63,8 @@ def viewer_script() -> str:
 
     Returns
     -------
-    The text of ``main.min.js`` of the installed meshcat package.
+    str
+        The text of ``main.min.js`` of the installed meshcat package.
     """
     return (_viewer_root() / "main.min.js").read_text(encoding="utf-8")
 
@@ -178,12 +179,14 @@ def scene_commands(scene: Scene) -> list[bytes]:
 
     Parameters
     ----------
-    scene : the scene.
+    scene : Scene
+        the scene.
 
     Returns
     -------
-    list of msgpack-encoded commands, in the order they must be replayed (objects, then
-    transforms, then the animation).
+    list[bytes]
+        list of msgpack-encoded commands, in the order they must be replayed (objects, then
+        transforms, then the animation).
     """
     _, g, umsgpack = _meshcat()
     cmds: list[dict] = [
@@ -230,12 +233,14 @@ def html_page(scene: Scene) -> str:
 
     Parameters
     ----------
-    scene : the scene.
+    scene : Scene
+        the scene.
 
     Returns
     -------
-    The page's text: meshcat's viewer script inlined, the commands embedded and replayed in
-    order on load, the title, mode list and notes in an overlay; no network access.
+    str
+        The page's text: meshcat's viewer script inlined, the commands embedded and replayed in
+        order on load, the title, mode list and notes in an overlay; no network access.
     """
     cmds = [base64.b64encode(c).decode("ascii") for c in scene_commands(scene)]
     meta = {"title": scene.title, "paths": list(scene.paths()), "duration_s": scene.duration_s,
@@ -279,13 +284,16 @@ def write_html(scene: Scene, path: str | os.PathLike) -> Path:
 
     Parameters
     ----------
-    scene : the scene.
-    path : the HTML file (its folder is created; written atomically by :func:`mbs_io.write_text`,
+    scene : Scene
+        the scene.
+    path : str or path-like
+        the HTML file (its folder is created; written atomically by :func:`mbs_io.write_text`,
         with the mode of an ordinary file, 0644 under umask 022).
 
     Returns
     -------
-    The path written.
+    Path
+        The path written.
     """
     from mbs_io import write_text
 
@@ -297,13 +305,18 @@ def make_server(scene: Scene, port: int = 7000):
 
     Parameters
     ----------
-    scene : the scene.
-    port : TCP port on 127.0.0.1; 0 picks a free port.
+    scene : Scene
+        the scene.
+    port : int, optional
+        TCP port on 127.0.0.1; 0 picks a free port.
 
     Returns
     -------
-    ``(tornado HTTPServer, url)``. The page is meshcat's viewer; the scene's commands are
-    sent to every browser that connects.
+    server : tornado.httpserver.HTTPServer
+        the server, not started. The page is meshcat's viewer; the scene's commands are
+        sent to every browser that connects.
+    url : str
+        the page's address.
     """
     import tornado.httpserver
     import tornado.netutil
@@ -338,9 +351,12 @@ def serve(scene: Scene, port: int = 7000, on_ready: Callable[[str], None] | None
 
     Parameters
     ----------
-    scene : the scene.
-    port : TCP port on 127.0.0.1; 0 picks a free port.
-    on_ready : called with the page's address once the server listens.
+    scene : Scene
+        the scene.
+    port : int, optional
+        TCP port on 127.0.0.1; 0 picks a free port.
+    on_ready : callable or None, optional
+        called with the page's address once the server listens.
     """
     import tornado.ioloop
 

@@ -19,8 +19,6 @@ from mbs_io import OutputPathError
 
 ROOT = Path(mbs_jitter.__file__).resolve().parent.parent
 CLI = ROOT / "mbs_jitter" / "cli"
-#: the wheels command writes its own figures until it becomes the sources command (its own change)
-NOT_YET = {"wheels.py"}
 #: writers of files: a command line module that calls one writes a file itself
 WRITERS = {"save_figure", "savefig", "write_html", "write_text", "write_json", "write_netcdf", "write_bytes"}
 
@@ -75,7 +73,7 @@ def _calls_and_imports(path: Path) -> tuple[set[str], set[str]]:
     return names, modules
 
 
-@pytest.mark.parametrize("name", sorted(p.name for p in CLI.glob("*.py") if p.name not in NOT_YET))
+@pytest.mark.parametrize("name", sorted(p.name for p in CLI.glob("*.py")))
 def test_the_command_line_writes_no_file(name):
     names, _ = _calls_and_imports(CLI / name)
     assert not names & WRITERS, f"cli/{name} writes a file itself: {sorted(names & WRITERS)}"
@@ -88,12 +86,9 @@ def test_the_budget_command_formats_through_its_result():
 
 
 def test_no_pyplot_and_no_backend_in_the_library():
-    exempt = {ROOT / "mbs_jitter" / "budget" / "source_plots.py", CLI / "wheels.py"}   # the sources command's change
     found = []
     for package in ("mbs_jitter", "structures", "nastran_io", "mbs_io"):
         for path in sorted((ROOT / package).rglob("*.py")):
-            if path in exempt:
-                continue
             _, modules = _calls_and_imports(path)
             text = path.read_text(encoding="utf-8")
             if "matplotlib.pyplot" in modules or "from matplotlib import pyplot" in text or "matplotlib.use(" in text:
