@@ -58,9 +58,13 @@ class LoopModel:
 
     Attributes
     ----------
-    structure : the structure with ``J_Gear``, discretised at the budget's structure step
+    structure : DiscreteStructure
+        The structure with ``J_Gear``, discretised at the budget's structure step
         (:class:`mbs_jitter.budget.closed_loop.DiscreteStructure`).
-    kp, kv : (3,) PD gains of the ``[aocs]`` table for the spacecraft's inertia.
+    kp : ndarray
+        (3,) proportional gains of the ``[aocs]`` PD design for the spacecraft's inertia.
+    kv : ndarray
+        (3,) rate gains of the same design.
     """
 
     structure: DiscreteStructure
@@ -73,12 +77,19 @@ def loop_model(scenario: Scenario, sadm: SadmConfig, aocs: AocsConfig, budget: B
 
     Parameters
     ----------
-    scenario : the validated scenario (its spacecraft).
-    sadm, aocs, budget : the sweep's tables (``J_Gear``, the PD design, the structure step).
+    scenario : Scenario
+        The validated scenario (its spacecraft).
+    sadm : SadmConfig
+        The sweep's ``[sadm]`` table (``J_Gear``).
+    aocs : AocsConfig
+        The ``[aocs]`` table (the PD design).
+    budget : BudgetConfig
+        The sweep's ``[budget]`` table (the structure step).
 
     Returns
     -------
     LoopModel
+        The discretised structure and the PD gains.
     """
     from mbs_jitter.aocs import PDAttitudeControl
     from mbs_jitter.budget.closed_loop import discretise_structure, with_gear_inertia
@@ -98,11 +109,12 @@ def torque_response(model: LoopModel) -> tuple[np.ndarray, dict[str, np.ndarray]
 
     Parameters
     ----------
-    model : the closed loop (:func:`loop_model`).
+    model : LoopModel
+        The closed loop (:func:`loop_model`).
 
     Returns
     -------
-    tuple
+    tuple of ndarray and dict
         ``(freq_hz, {"x": |LOS_x / C|, "y": |LOS_y / C|})``, Hz and rad/(N m).
     """
     from mbs_jitter.budget.frequency import torque_to_los_response
@@ -120,15 +132,20 @@ def harmonic_lines(mus: Sequence[int], n_red: float, sadm: SadmConfig, budget: B
 
     Parameters
     ----------
-    mus : the sweep's micro-step ratios.
-    n_red : the sweep's main reduction (:func:`mbs_jitter.jobs.budget.main_reduction`).
-    sadm : the ``[sadm]`` table (the array's speed, the motor's full step).
-    budget : the ``[budget]`` table (the mirror case, ``fsm_mu`` and ``fsm_n_red``).
-    f_max_hz : highest harmonic, Hz.
+    mus : sequence of int
+        The sweep's micro-step ratios.
+    n_red : float
+        The sweep's main reduction (:func:`mbs_jitter.jobs.budget.main_reduction`).
+    sadm : SadmConfig
+        The ``[sadm]`` table (the array's speed, the motor's full step).
+    budget : BudgetConfig
+        The ``[budget]`` table (the mirror case, ``fsm_mu`` and ``fsm_n_red``).
+    f_max_hz : float
+        Highest harmonic, Hz.
 
     Returns
     -------
-    dict
+    dict of str to ndarray
         Label (``"mu=<mu>, N_red=<N>, harmonics 1-<k>"``) -> line frequencies, Hz.
     """
     from mbs_jitter.budget.frequency import harmonics_hz
@@ -153,12 +170,20 @@ class FrequencyCheck:
 
     Attributes
     ----------
-    case : the case, in words.
-    rms_rpe_y_time_domain_rad, rms_rpe_y_frequency_domain_rad : the two RMS RPE, rad.
-    ratio_frequency_to_time : their ratio (None when the time domain's is 0).
-    frequency_domain_wall_s : wall time of the frequency-domain budget, s.
-    frequency_domain_record_s : recorded time of its SADM run, s.
-    assumptions : what the frequency-domain budget rests on.
+    case : str
+        The case, in words.
+    rms_rpe_y_time_domain_rad : float
+        RMS RPE on y of the sweep's case (time domain), rad.
+    rms_rpe_y_frequency_domain_rad : float
+        RMS RPE on y of the frequency-domain budget, rad.
+    ratio_frequency_to_time : float or None
+        Their ratio (None when the time domain's is 0).
+    frequency_domain_wall_s : float
+        Wall time of the frequency-domain budget, s.
+    frequency_domain_record_s : float
+        Recorded time of its SADM run, s.
+    assumptions : mapping
+        What the frequency-domain budget rests on (read-only).
     """
 
     case: str
@@ -178,6 +203,7 @@ class FrequencyCheck:
         Returns
         -------
         dict
+            The fields, ``assumptions`` as a plain dict.
         """
         return {"case": self.case, "rms_rpe_y_time_domain_rad": self.rms_rpe_y_time_domain_rad,
                 "rms_rpe_y_frequency_domain_rad": self.rms_rpe_y_frequency_domain_rad,
@@ -201,10 +227,16 @@ def frequency_check(cases: Sequence[CaseSummary], n_red: float, model: LoopModel
 
     Parameters
     ----------
-    cases : the sweep's finished cases.
-    n_red : the sweep's main reduction.
-    model : the closed loop (:func:`loop_model`).
-    sadm, budget : the sweep's ``[sadm]`` and ``[budget]`` tables.
+    cases : sequence of CaseSummary
+        The sweep's finished cases.
+    n_red : float
+        The sweep's main reduction.
+    model : LoopModel
+        The closed loop (:func:`loop_model`).
+    sadm : SadmConfig
+        The sweep's ``[sadm]`` table.
+    budget : BudgetConfig
+        The sweep's ``[budget]`` table (settling, window, convention).
 
     Returns
     -------

@@ -21,10 +21,14 @@ def write_report(plot_dir: str | Path, designs: Sequence[Any], corrections: Sequ
 
     Parameters
     ----------
-    plot_dir : the folder (created when absent).
-    designs : the mirror's PI designs (:class:`mbs_jitter.fsm.design.PiDesign`).
-    corrections : the corrected lines of sight (:class:`mbs_jitter.fsm.correction.FsmCorrection`), or empty.
-    budget : the ``[budget]`` table (window, convention and requirements of Fig. 17).
+    plot_dir : str or Path
+        The folder (created when absent).
+    designs : sequence of PiDesign
+        The mirror's PI designs (:class:`mbs_jitter.fsm.design.PiDesign`).
+    corrections : sequence of FsmCorrection
+        The corrected lines of sight (:class:`mbs_jitter.fsm.correction.FsmCorrection`), or empty.
+    budget : BudgetConfig
+        The ``[budget]`` table (window, convention and requirements of Fig. 17).
 
     Returns
     -------

@@ -20,11 +20,15 @@ def write_report(report: Any, *, plot: str | Path | None = None, mu_plot: str | 
 
     Parameters
     ----------
-    report : the job's :class:`~mbs_jitter.jobs.lft.LftReport` (its ``envelope`` computed when
-        ``plot`` is given).
-    plot : PNG file of the singular-value envelope over tilt and uncertainty, or None.
-    mu_plot : PNG file of the mu bounds over frequency, or None.
-    mu_modes : modes per appendage of the mu analysis (in the title of the mu figure).
+    report : LftReport
+        The job's :class:`~mbs_jitter.jobs.lft.LftReport` (its ``envelope`` computed when ``plot``
+        is given).
+    plot : str, Path or None
+        PNG file of the singular-value envelope over tilt and uncertainty, or None.
+    mu_plot : str, Path or None
+        PNG file of the mu bounds over frequency, or None.
+    mu_modes : int
+        Modes per appendage of the mu analysis (in the title of the mu figure).
 
     Returns
     -------

@@ -26,9 +26,11 @@ def write_report(figure_data: Any, out_dir: str | Path) -> list[str]:
 
     Parameters
     ----------
-    figure_data : the job's :class:`~mbs_jitter.jobs.sadm.SadmFigureData` (spectra by micro-step
-        ratio, the drive-train mode, the two short runs and their time window).
-    out_dir : the folder.
+    figure_data : SadmFigureData
+        The job's :class:`~mbs_jitter.jobs.sadm.SadmFigureData` (spectra by micro-step ratio, the
+        drive-train mode, the two short runs and their time window).
+    out_dir : str or Path
+        The folder.
 
     Returns
     -------
