@@ -2,25 +2,26 @@
 its Wilson interval, the worst samples and a sensitivity ranking (Spearman rank correlation).
 
 :func:`summarise` returns a frozen :class:`CampaignStatistics` made of frozen parts
-(:class:`PerAxis`, :class:`Distribution`, :class:`Probability`, ...) whose field names are the
+(:class:`~mbs_jitter.results.PerAxis`, :class:`Distribution`, :class:`Probability`, ...) whose field names are the
 keys of its ``to_dict()`` (the ``--json`` output and ``summary.json``). Values in rad.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from mbs_io import fields_to_jsonable
+from mbs_jitter.results import AXES, PerAxis, Requirements
+
 __all__ = ["wilson_interval", "wilson_width", "samples_for_width", "bootstrap_spearman", "summarise",
-           "spearman_ranking", "AXES", "ResultPart", "PerAxis", "Distribution",
-           "Metrics", "Probability", "WorstSample", "Sensitivity", "FailedSample", "Requirements", "CampaignStatistics",
+           "spearman_ranking", "ResultPart", "Distribution",
+           "Metrics", "Probability", "WorstSample", "Sensitivity", "FailedSample", "CampaignStatistics",
            "LosAxes", "MirrorStatistics", "summarise_mirror", "LOS_AXES"]
 
-AXES = ("x", "y", "z")
 #: the axes the mirror corrects (the line of sight)
 LOS_AXES = ("x", "y")
 PERCENTILES = (5.0, 50.0, 95.0, 99.0, 100.0)
@@ -83,44 +84,7 @@ class ResultPart:
 
     def to_dict(self) -> dict[str, Any]:
         """The fields by name as JSON data."""
-        return _plain(self)
-
-
-def _plain(value: Any) -> Any:
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
-    if isinstance(value, Mapping):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    return value
-
-
-@dataclass(frozen=True)
-class PerAxis(ResultPart):
-    """One value per axis of the line of sight (``x``, ``y``, ``z``; rad for pointing errors)."""
-
-    x: Any
-    y: Any
-    z: Any
-
-    @classmethod
-    def of(cls, values: Mapping[str, Any], convert=float) -> "PerAxis":
-        """From a mapping ``{"x": .., "y": .., "z": ..}`` (values passed through ``convert``)."""
-        return cls(*(convert(values[a]) for a in AXES))
-
-    def __getitem__(self, axis: str) -> Any:
-        if axis not in AXES:
-            raise KeyError(axis)
-        return getattr(self, axis)
-
-    def max(self) -> float:
-        """The largest value over the axes (the worst axis)."""
-        return max(self.x, self.y, self.z)
-
-    def worst_axis(self) -> str:
-        """The axis of the largest value (the first on ties)."""
-        return max(AXES, key=self.__getitem__)
+        return fields_to_jsonable(self)
 
 
 @dataclass(frozen=True)
@@ -192,14 +156,6 @@ class FailedSample(ResultPart):
 
 
 @dataclass(frozen=True)
-class Requirements(ResultPart):
-    """The pointing requirements a sample is checked against (rad, every axis)."""
-
-    ape_rad: float
-    rpe_rad: float
-
-
-@dataclass(frozen=True)
 class LosAxes(ResultPart):
     """One value per line-of-sight axis the mirror corrects (``x``, ``y``; rad for pointing errors)."""
 
@@ -253,7 +209,7 @@ class CampaignStatistics(ResultPart):
 
     def to_dict(self) -> dict[str, Any]:
         """The fields by name as JSON data (``metrics`` ``{}`` when no sample is ok)."""
-        out = _plain(self)
+        out = fields_to_jsonable(self)
         if self.metrics is None:
             out["metrics"] = {}
         if self.mirror is None:

@@ -33,7 +33,7 @@ import numpy as np
 from scipy.optimize import least_squares, minimize_scalar
 from scipy.signal import cont2discrete
 
-from mbs_io import read_only
+from mbs_io import freeze_fields
 from mbs_jitter.errors import InputError
 from mbs_jitter.fsm._kernel import dlsim_kernel
 from mbs_jitter.fsm.model import FsmParameters
@@ -85,8 +85,7 @@ class TfEstimate:
     intersample: str
 
     def __post_init__(self) -> None:
-        for name in ("num", "den", "num_std", "den_std", "covariance"):
-            object.__setattr__(self, name, read_only(getattr(self, name)))
+        freeze_fields(self, ("num", "den", "num_std", "den_std", "covariance"))
 
     @property
     def n_poles(self) -> int:
@@ -111,7 +110,7 @@ class TfEstimate:
         s = 1j * np.asarray(omega_rad_s, dtype=float)
         return np.polyval(self.num, s) / np.polyval(self.den, s) * np.exp(-s * self.delay_s)
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
         """Plain-dict view (JSON-ready)."""
         return {
             "num": self.num.tolist(),
@@ -431,9 +430,9 @@ class FsmParameterEstimate:
         """Standard deviation of parameter ``name``."""
         return dict(self.std)[name]
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
         """Plain-dict view (JSON-ready)."""
-        return {"parameters": self.parameters.as_dict(), "std": dict(self.std)}
+        return {"parameters": self.parameters.to_dict(), "std": dict(self.std)}
 
 
 _FSM_NAMES = ("g_pz_rad_per_V", "tau_amp_s", "zeta_pz", "omega_pz_rad_s")

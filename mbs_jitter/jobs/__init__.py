@@ -26,4 +26,5 @@ campaign    Monte Carlo / Latin hypercube / grid campaigns of the budget on Dask
 view        the 3D scene a request asks for
 sources     the per-source budget and the wheel-speed sweep (the commands ``sources`` and ``wheels``)
 demo        the main job on the built-in reference case (``make demo``)
+validate    the verification cases of :mod:`mbs_jitter.validation` and their report
 """

@@ -27,7 +27,9 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Annotated, Any, Literal, cast, get_args, get_origin
 
-from mbs_jitter.jobs._base import JobResult, OptionError, check_number, jsonable
+from mbs_io import to_jsonable
+from mbs_jitter.jobs._base import JobResult, OptionError, check_number
+from mbs_jitter.results import Requirements
 
 if TYPE_CHECKING:   # the seams' types, without importing the library when the command starts
     from pydantic import BaseModel
@@ -39,7 +41,7 @@ if TYPE_CHECKING:   # the seams' types, without importing the library when the c
     from mbs_jitter.fsm.correction import FsmCorrection
     from mbs_jitter.scenario import Scenario
 
-__all__ = ["BudgetOptions", "Requirements", "MirrorCase", "BudgetResult", "run_budget",
+__all__ = ["BudgetOptions", "MirrorCase", "BudgetResult", "run_budget",
            "main_reduction", "TABLE_OPTIONS"]
 
 #: the ``[budget]`` keys that options override, each with its option (the field of
@@ -189,19 +191,6 @@ def _allowed(table: type[BaseModel], key: str, kind: str) -> str:
 
 
 @dataclass(frozen=True)
-class Requirements:
-    """The budget's requirements: APE and RPE [rad] on the line-of-sight axes."""
-
-    ape_rad: float
-    rpe_rad: float
-    axes: tuple[str, ...]
-
-    def to_dict(self) -> dict[str, Any]:
-        """``{"ape_rad", "rpe_rad", "axes"}``."""
-        return {"ape_rad": self.ape_rad, "rpe_rad": self.rpe_rad, "axes": list(self.axes)}
-
-
-@dataclass(frozen=True)
 class MirrorCase:
     """The mirror on the line of sight of its case (paper section 4.3).
 
@@ -228,7 +217,7 @@ class MirrorCase:
     def to_dict(self) -> dict[str, Any]:
         """``{"mu", "n_red", "switch_on_s", "designs"}`` (the corrections' histories are not included)."""
         return {"mu": self.mu, "n_red": self.n_red, "switch_on_s": self.switch_on_s,
-                "designs": [jsonable(dict(d)) for d in self.designs]}
+                "designs": [to_jsonable(dict(d)) for d in self.designs]}
 
 
 @dataclass(frozen=True)
@@ -311,7 +300,7 @@ class BudgetResult(JobResult):
             "settle_s": self.settle_s,
             "duration_s": self.duration_s,
             "convention": self.convention,
-            "assumptions": jsonable(dict(self.assumptions)),
+            "assumptions": to_jsonable(dict(self.assumptions)),
             "interrupted": self.interrupted,
             "missing": list(self.missing),
         }

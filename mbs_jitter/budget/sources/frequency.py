@@ -20,7 +20,8 @@ import numpy as np
 
 from mbs_io import read_only
 from mbs_jitter.aocs import PDAttitudeControl
-from mbs_jitter.budget.closed_loop import BudgetInputError, PerAxis, with_gear_inertia
+from mbs_jitter.budget.closed_loop import BudgetInputError, with_gear_inertia
+from mbs_jitter.results import PerAxis
 from mbs_jitter.budget.sources.response import AXES as _AXES
 from mbs_jitter.budget.sources.response import WrenchResponse
 from mbs_jitter.config.budget import AocsConfig, BudgetConfig
