@@ -288,7 +288,8 @@ class BudgetResult(JobResult):
         """
         from mbs_jitter.budget.report import convention_table_lines
 
-        return convention_table_lines(self.cases, tuple(self.requirements.axes))
+        axes = self.requirements.axes   # the budget's line of sight; None would mean every axis
+        return convention_table_lines(self.cases, tuple(axes) if axes is not None else ("x", "y", "z"))
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON of ``mbs-jitter budget --json`` and of ``budget.json`` (keys as documented in the README)."""
