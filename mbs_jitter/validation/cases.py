@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from mbs_jitter.config.limits import RPM_TO_RAD_S
 from mbs_jitter.validation.rows import Row, relative_difference, within
 
 __all__ = ["Case", "AREAS", "REAL_RUNS_DIR", "beam_blevins", "plate_leissa", "assembly_agreement",
@@ -598,7 +599,7 @@ def wheel_lines_and_nutation(quick: bool = True) -> Case:
                           "speed": {"profile": "constant", "rpm": rpm}}}})).wheels[0]
     lines = wheel.lines(np.zeros(3))
     r1, _ = radial_basis(wheel.axis)
-    om = rpm * 2 * math.pi / 60
+    om = rpm * RPM_TO_RAD_S
     rows = []
     idx = [i for i, lab in enumerate(lines.labels) if " radial_force " in lab]
     wheel_test = "tests/mbs_jitter/sources/test_wheel.py::test_lines_are_c_omega_squared_at_h_omega"
