@@ -22,8 +22,11 @@ BIN = Path(sys.executable).parent / "mbs-jitter"
 
 @pytest.mark.parametrize("name", ["SIGTERM", "SIGHUP"])
 def test_a_stop_signal_is_delivered_as_ctrl_c(name):
-    saved = {s: signal.getsignal(getattr(signal, s)) for s in ("SIGTERM", "SIGHUP", "SIGXFSZ")}
+    saved = {s: signal.getsignal(getattr(signal, s)) for s in ("SIGTERM", "SIGHUP", "SIGXFSZ", "SIGINT")}
     try:
+        # the stop signal goes to the SIGINT handler in force: Python's own, as in a fresh process
+        # (an earlier test of the session may have left another one, e.g. pytest's or a runner's)
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         received = _install_stop_signals()
         with pytest.raises(KeyboardInterrupt):
             os.kill(os.getpid(), getattr(signal, name))
