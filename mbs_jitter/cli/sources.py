@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from mbs_jitter.cli._common import fail, load_scenario_or_fail, parse_list, print_json, run_job
+from mbs_jitter.cli._common import load_scenario_or_fail, parse_list, print_json, run_job
 
 __all__ = ["command", "WHEELS_HELP"]
 
@@ -98,22 +98,16 @@ def command(
     Sources of any kind: wheels, cryocoolers, broadband sources; the wheel-speed sweep (RPE against
     speed, Campbell) when the scenario has wheels. Also named wheels.
     """
-    from mbs_io import check_output
-    from mbs_jitter.budget.source_plots import write_report
     from mbs_jitter.jobs.sources import SourcesOptions, run_sources
 
     speeds = parse_list(speeds_rpm, float, "--speeds-rpm")
     options = run_job(SourcesOptions, speeds_rpm=None if speeds is None else tuple(speeds),
-                      crossings=not no_crossings, time_check=not no_time_check, sadm=not no_sadm, sadm_mu=sadm_mu)
-    if plot is not None:
-        run_job(check_output, plot, kind="dir", option="--plot")
+                      crossings=not no_crossings, time_check=not no_time_check, sadm=not no_sadm, sadm_mu=sadm_mu,
+                      plot_dir=plot)
     sc = load_scenario_or_fail(scenario)
     result = run_job(run_sources, sc, options)
-    try:
-        figures = run_job(write_report, result, plot) if plot is not None else []
-    except OSError as exc:
-        fail(f"--plot {plot}: cannot write: {exc.strerror or exc}")
+    figures = list(result.figures)
     if as_json:
-        print_json({**result.to_dict(), "figures": figures})
+        print_json(result.to_dict())
     else:
         typer.echo(_table(result, figures))

@@ -20,7 +20,8 @@ unless the scenario's ``[hub] angular_momentum_N_m_s`` gives one; the sweep keep
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -57,6 +58,10 @@ class SourcesOptions:
     sadm_mu : int or None
         the SADM's micro-step ratio there (default 16 when the ``[budget]`` sweep has it,
         else the sweep's finest), at the sweep's first reduction.
+    plot_dir : Path or None
+        folder of the PNG figures (``--plot``), checked when the options are made, before any
+        computation; the job writes the figures there
+        (:func:`mbs_jitter.budget.source_plots.write_report`).
     """
 
     speeds_rpm: tuple[float, ...] | None = None
@@ -66,9 +71,16 @@ class SourcesOptions:
     check_record_s: float = 60.0
     sadm: bool = True
     sadm_mu: int | None = None
+    plot_dir: Path | None = None
 
     def __post_init__(self) -> None:
         from mbs_jitter.config.sources import MAX_SPEED_RPM
+
+        if self.plot_dir is not None:  # the folder checked before any computation
+            from mbs_io import check_output
+
+            check_output(self.plot_dir, kind="dir", option="--plot")
+            object.__setattr__(self, "plot_dir", Path(self.plot_dir))
 
         if self.speeds_rpm is not None:
             sp = tuple(self.speeds_rpm)
@@ -111,6 +123,8 @@ class SourcesResult(JobResult):
         time taken, s.
     assumptions : tuple of str
         what the results rest on.
+    figures : tuple of str
+        the PNG files written (``plot_dir``), in :meth:`to_dict` as ``figures``.
     """
 
     scenario: dict
@@ -123,6 +137,7 @@ class SourcesResult(JobResult):
     wall_s: float
     assumptions: tuple[str, ...]
     los_axes: tuple[str, ...] = ("x", "y")
+    figures: tuple[str, ...] = ()
 
     def rpe_met(self) -> bool | None:
         """Whether the total's bound of the RPE maximum meets the requirement on the line of sight (None without budget).
@@ -153,7 +168,7 @@ class SourcesResult(JobResult):
             "sweep": None if self.sweep is None else self.sweep.to_dict(),
             "units": {"angle": "rad", "variance": "rad^2", "speed": "rpm", "frequency": "Hz", "time": "s",
                       "angular_momentum": "N m s"},
-            "wall_s": self.wall_s, "assumptions": list(self.assumptions)})
+            "wall_s": self.wall_s, "assumptions": list(self.assumptions), "figures": list(self.figures)})
 
 
 def run_sources(scenario, options: SourcesOptions | None = None) -> SourcesResult:
@@ -175,6 +190,8 @@ def run_sources(scenario, options: SourcesOptions | None = None) -> SourcesResul
     ------
     mbs_jitter.budget.closed_loop.BudgetInputError
         No ``[sources]`` table, no source to budget, or an unstable loop.
+    mbs_io.OutputWriteError
+        A figure of ``options.plot_dir`` that cannot be written whole.
     """
     from mbs_jitter.budget.closed_loop import BudgetInputError
     from mbs_jitter.budget.sources import (frequency_source_budget, sadm_contribution, speed_sweep, time_domain_check,
@@ -225,7 +242,7 @@ def run_sources(scenario, options: SourcesOptions | None = None) -> SourcesResul
         f"[{t}] table absent: the reference case's values" for t in scenario.absent_tables()]
     if budget is None:
         assumptions.append("no frequency-domain budget at the file's speeds: a wheel's speed is not constant")
-    return SourcesResult(
+    result = SourcesResult(
         scenario={"name": scenario.name, "file": scenario.source},
         sources={**{n: sources.kind(n) for n in sources.names}, **({"sadm": "sadm"} if extra else {})},
         angular_momentum_N_m_s={"value": h.tolist(), "from": h_note},
@@ -233,3 +250,8 @@ def run_sources(scenario, options: SourcesOptions | None = None) -> SourcesResul
         requirements={"rpe_rad": bcfg.rpe_requirement_rad, "ape_rad": bcfg.ape_requirement_rad,
                       "window_s": bcfg.window_s},
         wall_s=time.perf_counter() - t0, assumptions=tuple(assumptions), los_axes=tuple(bcfg.los_axes))
+    if options.plot_dir is None:
+        return result
+    from mbs_jitter.budget.source_plots import write_report
+
+    return replace(result, figures=tuple(write_report(result, options.plot_dir)))

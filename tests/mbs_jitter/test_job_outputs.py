@@ -20,7 +20,7 @@ from mbs_io import OutputPathError
 ROOT = Path(mbs_jitter.__file__).resolve().parent.parent
 CLI = ROOT / "mbs_jitter" / "cli"
 #: writers of files: a command line module that calls one writes a file itself
-WRITERS = {"save_figure", "savefig", "write_html", "write_text", "write_json", "write_netcdf", "write_bytes"}
+WRITERS = {"write_report", "save_figure", "savefig", "write_html", "write_text", "write_json", "write_netcdf", "write_bytes"}
 
 
 def _options():
