@@ -21,7 +21,19 @@ __all__ = ["run_tasks", "record_of", "EngineResult"]
 
 
 def record_of(outcome: TaskOutcome) -> dict:
-    """The store record of one task's outcome."""
+    """The store record of one task's outcome.
+
+    Parameters
+    ----------
+    outcome : TaskOutcome
+        the outcome of one sample's task (:func:`mbs_jitter.parallel.run_parallel`).
+
+    Returns
+    -------
+    dict
+        ``status`` (``ok`` or ``failed``), the task's values or its error (with its traceback, or
+        ``lost``), and ``task_wall_s``.
+    """
     if outcome.ok:
         rec = {"status": "ok", **dict(outcome.value)}
     elif outcome.lost:
@@ -34,7 +46,21 @@ def record_of(outcome: TaskOutcome) -> dict:
 
 @dataclass(frozen=True)
 class EngineResult:
-    """What one run did: samples computed now, skipped (already stored), interrupted, wall time [s], workers."""
+    """What one run did: samples computed now, skipped (already stored), interrupted, wall time [s], workers.
+
+    Attributes
+    ----------
+    computed : tuple[int, ...]
+        the samples computed in this run, in the order they were stored.
+    skipped : int
+        number of samples already stored.
+    interrupted : bool
+        the run stopped before all samples were computed (Ctrl-C, ``stop_after``).
+    wall_s : float
+        wall time of the run [s].
+    workers : int
+        number of workers the samples ran on (0 when nothing was left to compute).
+    """
 
     computed: tuple[int, ...]
     skipped: int
@@ -61,18 +87,33 @@ def run_tasks(
 
     Parameters
     ----------
-    task : pure function of the sample index returning a JSON-able mapping (picklable unless
+    task : Callable[[int], Mapping[str, Any]]
+        pure function of the sample index returning a JSON-able mapping (picklable unless
         ``threads``; sent to the cluster once).
-    n : samples of the campaign.
-    store : where each record is written as it arrives (then the index, at the end of the run).
-    scheduler : address of an existing cluster's scheduler; None starts a local one.
-    workers, threads : the local cluster's workers and whether they are threads of this process.
-    retries : resubmissions of a task that errs outside the task wrapper.
-    on_done : called in the parent with (index, record) after each sample is stored; it may raise
+    n : int
+        samples of the campaign.
+    store : CampaignStore
+        where each record is written as it arrives (then the index, at the end of the run).
+    scheduler : str or None, optional
+        address of an existing cluster's scheduler; None starts a local one.
+    workers, threads : int and bool, optional
+        the local cluster's workers and whether they are threads of this process.
+    retries : int, optional
+        resubmissions of a task that errs outside the task wrapper.
+    on_done : Callable[[int, dict], None] or None, optional
+        called in the parent with (index, record) after each sample is stored; it may raise
         ``KeyboardInterrupt`` to stop.
-    stop_after : stop (as on Ctrl-C) after this many samples stored in this run (tests of resume).
-    indices : only these samples (e.g. the time-domain check of a fast campaign); default all ``n``.
-    preflight : run once on every worker before the samples (see :func:`mbs_jitter.parallel.run_parallel`).
+    stop_after : int or None, optional
+        stop (as on Ctrl-C) after this many samples stored in this run (tests of resume).
+    indices : sequence of int or None, optional
+        only these samples (e.g. the time-domain check of a fast campaign); default all ``n``.
+    preflight : Callable[[], str or None] or None, optional
+        run once on every worker before the samples (see :func:`mbs_jitter.parallel.run_parallel`).
+
+    Returns
+    -------
+    EngineResult
+        what the run did.
     """
     t0 = time.perf_counter()
     if indices is None:

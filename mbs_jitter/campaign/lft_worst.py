@@ -28,7 +28,21 @@ NOTE = ("worst case of the LFT: largest peak gain of the drive torque -> att_y c
 
 @dataclass(frozen=True)
 class WorstCaseGainResult(ResultPart):
-    """The LFT's worst case: its peak gain and the nominal one [rad/(N m)], frequency [Hz], parameters."""
+    """The LFT's worst case: its peak gain and the nominal one [rad/(N m)], frequency [Hz], parameters.
+
+    Attributes
+    ----------
+    gain_rad_per_N_m : float
+        peak gain of the worst case [rad/(N m)].
+    nominal_gain_rad_per_N_m : float
+        peak gain of the nominal spacecraft [rad/(N m)].
+    frequency_hz : float
+        frequency of the worst case's peak [Hz].
+    parameters : Mapping[str, float]
+        the LFT parameters' values of the worst case.
+    channel : tuple[tuple[str, ...], tuple[str, ...]]
+        the channel's input and output names.
+    """
 
     gain_rad_per_N_m: float
     nominal_gain_rad_per_N_m: float
@@ -39,7 +53,17 @@ class WorstCaseGainResult(ResultPart):
 
 @dataclass(frozen=True)
 class TimeDomainMaxima(ResultPart):
-    """Maxima of one spacecraft's time-domain budget (rad per axis) and whether the RPE is met."""
+    """Maxima of one spacecraft's time-domain budget (rad per axis) and whether the RPE is met.
+
+    Attributes
+    ----------
+    ape_max_rad : PerAxis
+        APE maximum per axis [rad].
+    rpe_max_rad : PerAxis
+        RPE maximum per axis [rad].
+    rpe_ok : bool
+        the largest RPE is within the ``[budget]`` table's RPE requirement.
+    """
 
     ape_max_rad: PerAxis
     rpe_max_rad: PerAxis
@@ -48,7 +72,15 @@ class TimeDomainMaxima(ResultPart):
 
 @dataclass(frozen=True)
 class TimeDomainPair(ResultPart):
-    """The nominal spacecraft's and the LFT worst case's time-domain budgets."""
+    """The nominal spacecraft's and the LFT worst case's time-domain budgets.
+
+    Attributes
+    ----------
+    nominal : TimeDomainMaxima
+        the nominal spacecraft's.
+    lft_worst_case : TimeDomainMaxima
+        the LFT worst case's.
+    """
 
     nominal: TimeDomainMaxima
     lft_worst_case: TimeDomainMaxima
@@ -56,7 +88,19 @@ class TimeDomainPair(ResultPart):
 
 @dataclass(frozen=True)
 class LftCase(ResultPart):
-    """The SADM case both spacecraft run: micro-step ratio, gear ratio, duration and settling [s]."""
+    """The SADM case both spacecraft run: micro-step ratio, gear ratio, duration and settling [s].
+
+    Attributes
+    ----------
+    mu : int
+        micro-step ratio.
+    n_red : float
+        gear ratio.
+    duration_s : float
+        duration of the time-domain budget [s].
+    settle_s : float
+        settling time before its statistics [s].
+    """
 
     mu: int
     n_red: float
@@ -66,7 +110,21 @@ class LftCase(ResultPart):
 
 @dataclass(frozen=True)
 class LftWorstCase(ResultPart):
-    """What :func:`verify_lft_worst_case` found (``wall_s``: its wall time [s])."""
+    """What :func:`verify_lft_worst_case` found (``wall_s``: its wall time [s]).
+
+    Attributes
+    ----------
+    worst_case_gain : WorstCaseGainResult
+        the LFT's worst case.
+    case : LftCase
+        the SADM case both spacecraft run.
+    time_domain : TimeDomainPair
+        both spacecraft's time-domain budgets.
+    wall_s : float
+        wall time of the verification [s].
+    notes : tuple[str, ...]
+        what the figures rest on.
+    """
 
     worst_case_gain: WorstCaseGainResult
     case: LftCase
@@ -81,10 +139,22 @@ def verify_lft_worst_case(scenario, *, mu: int | None = None, n_red: float | Non
 
     Parameters
     ----------
-    scenario : the validated :class:`~mbs_jitter.scenario.Scenario` (with an ``[uncertainty]`` table).
-    mu, n_red : the SADM case (default: the scenario's ``[sadm]``).
-    duration_s, settle_s : the time-domain budget's duration and settling [s].
-    seed : seed of the worst-case search's random samples.
+    scenario : Scenario
+        the validated :class:`~mbs_jitter.scenario.Scenario` (with an ``[uncertainty]`` table).
+    mu : int or None, optional
+        the SADM case's micro-step ratio (default: the scenario's ``[sadm]``).
+    n_red : float or None, optional
+        the SADM case's gear ratio (default: the scenario's ``[sadm]``).
+    duration_s, settle_s : float, optional
+        the time-domain budget's duration and settling [s].
+    seed : int, optional
+        not used: the worst-case search (:func:`~mbs_jitter.lft.analysis.worst_pointing_case`, a
+        grid of tilts and the parameters' box) draws no random samples.
+
+    Returns
+    -------
+    LftWorstCase
+        the worst case, the SADM case and both time-domain budgets.
 
     Raises
     ------

@@ -35,7 +35,20 @@ LOS_AXES = ("x", "y")
 
 def camera(cfg: CampaignConfig, budget) -> dict[str, Any]:
     """``{"camera", "frame_rate_hz", "exposure_fraction"}`` not varied: the campaign table's values,
-    else the ``[budget]`` table's ``fsm_camera``, ``fsm_frame_rate_hz``, ``fsm_exposure_fraction``."""
+    else the ``[budget]`` table's ``fsm_camera``, ``fsm_frame_rate_hz``, ``fsm_exposure_fraction``.
+
+    Parameters
+    ----------
+    cfg : CampaignConfig
+        the campaign table.
+    budget : BudgetConfig
+        the ``[budget]`` table.
+
+    Returns
+    -------
+    dict[str, Any]
+        the camera model (str), the frame rate [Hz] and the exposure fraction (float).
+    """
     def pick(own, theirs):
         return theirs if own is None else own
 
@@ -46,7 +59,22 @@ def camera(cfg: CampaignConfig, budget) -> dict[str, Any]:
 
 def mirror_settings(cfg: CampaignConfig, budget, values: dict[str, float]) -> dict[str, Any]:
     """``{"delay_ms", "frame_rate_hz", "camera", "exposure_fraction"}`` of a sample: its parameters,
-    else the fixed values (:func:`camera`; the delay: the table's ``fsm_delay_ms``)."""
+    else the fixed values (:func:`camera`; the delay: the table's ``fsm_delay_ms``).
+
+    Parameters
+    ----------
+    cfg : CampaignConfig
+        the campaign table.
+    budget : BudgetConfig
+        the ``[budget]`` table.
+    values : dict[str, float]
+        the sample's parameter values.
+
+    Returns
+    -------
+    dict[str, Any]
+        the four settings of the sample.
+    """
     out = camera(cfg, budget)
     out["delay_ms"] = float(values.get("fsm_delay_ms", cfg.fsm_delay_ms))
     if "fsm_frame_rate_hz" in values:
@@ -60,6 +88,13 @@ def _switch_on_s(cfg: CampaignConfig, settle_s: float) -> float:
 
 def check_mirror(cfg: CampaignConfig, budget) -> None:
     """Refuse a mirror stage whose switch-on leaves too little record, before any sample.
+
+    Parameters
+    ----------
+    cfg : CampaignConfig
+        the campaign table; nothing is checked when its mirror stage is off.
+    budget : BudgetConfig
+        the ``[budget]`` table (RPE window, time window).
 
     Raises
     ------
@@ -91,12 +126,18 @@ def mirror_stage(cfg: CampaignConfig, budget, values: dict[str, float], t_s, att
 
     Parameters
     ----------
-    cfg : the campaign table (the mirror stage on).
-    budget : the ``[budget]`` table (requirements, RPE window).
-    values : the sample's parameter values.
-    t_s, att_rad : the sample's structure-step times [s] and hub attitude [rad] (x, y, z).
-    settle_s : the sample's settling time [s] (the switch-on when the table gives none).
-    convention : the RPE window convention of the sample.
+    cfg : CampaignConfig
+        the campaign table (the mirror stage on).
+    budget : BudgetConfig
+        the ``[budget]`` table (requirements, RPE window).
+    values : dict[str, float]
+        the sample's parameter values.
+    t_s, att_rad : array_like, shape (n,) and (n, 3)
+        the sample's structure-step times [s] and hub attitude [rad] (x, y, z).
+    settle_s : float
+        the sample's settling time [s] (the switch-on when the table gives none).
+    convention : str
+        the RPE window convention of the sample.
 
     Returns
     -------
@@ -134,7 +175,20 @@ def mirror_stage(cfg: CampaignConfig, budget, values: dict[str, float], t_s, att
 
 
 def mirror_assumptions(cfg: CampaignConfig, budget) -> dict[str, str]:
-    """What the mirror figures rest on (for the campaign's ``assumptions``); empty without the mirror."""
+    """What the mirror figures rest on (for the campaign's ``assumptions``); empty without the mirror.
+
+    Parameters
+    ----------
+    cfg : CampaignConfig
+        the campaign table.
+    budget : BudgetConfig
+        the ``[budget]`` table (the camera's values when the table gives none).
+
+    Returns
+    -------
+    dict[str, str]
+        one sentence per assumption, by key.
+    """
     if not cfg.mirror_on:
         return {}
     from mbs_jitter.fsm.correction import LOOP_SETTLE_S

@@ -31,9 +31,12 @@ class NodeCheck:
 
     Attributes
     ----------
-    version : the command's ``mbs_jitter.__version__``.
-    fe_entries : ``(appendage, cache key)`` of each finite-element appendage.
-    nastran_files : ``(appendage, path)`` of each Nastran input file.
+    version : str
+        the command's ``mbs_jitter.__version__``.
+    fe_entries : tuple[tuple[str, str], ...]
+        ``(appendage, cache key)`` of each finite-element appendage.
+    nastran_files : tuple[tuple[str, str], ...]
+        ``(appendage, path)`` of each Nastran input file.
     """
 
     version: str
@@ -41,7 +44,13 @@ class NodeCheck:
     nastran_files: tuple[tuple[str, str], ...] = ()
 
     def __call__(self) -> str | None:
-        """None when this node can run the samples, else what it lacks (one sentence)."""
+        """None when this node can run the samples, else what it lacks (one sentence).
+
+        Returns
+        -------
+        str or None
+            None, else the first missing piece and how to supply it.
+        """
         import importlib.util
 
         import mbs_jitter
@@ -67,7 +76,18 @@ class NodeCheck:
 
 
 def node_check(scenario) -> NodeCheck:
-    """The :class:`NodeCheck` of a validated scenario (built on the command's machine)."""
+    """The :class:`NodeCheck` of a validated scenario (built on the command's machine).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        a validated scenario.
+
+    Returns
+    -------
+    NodeCheck
+        the check of its finite-element cache entries and Nastran input files.
+    """
     import mbs_jitter
 
     fe, files = [], []

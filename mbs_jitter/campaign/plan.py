@@ -18,12 +18,34 @@ __all__ = ["unit_plan", "plan_values", "sample_values", "parameter_names", "plan
 
 
 def parameter_names(cfg: CampaignConfig) -> tuple[str, ...]:
-    """The parameters in a fixed order (sorted by name: the plan's columns)."""
+    """The parameters in a fixed order (sorted by name: the plan's columns).
+
+    Parameters
+    ----------
+    cfg : CampaignConfig
+        the campaign table.
+
+    Returns
+    -------
+    tuple of str
+        the parameters' names, sorted.
+    """
     return tuple(sorted(cfg.parameters))
 
 
 def plan_columns(cfg: CampaignConfig) -> tuple[str, ...]:
-    """The axes of the unit cube: the correlation groups (``shared`` name, else the parameter's), sorted."""
+    """The axes of the unit cube: the correlation groups (``shared`` name, else the parameter's), sorted.
+
+    Parameters
+    ----------
+    cfg : CampaignConfig
+        the campaign table.
+
+    Returns
+    -------
+    tuple of str
+        the groups' names, sorted.
+    """
     return tuple(sorted({spec.shared or name for name, spec in cfg.parameters.items()}))
 
 
@@ -34,6 +56,27 @@ def unit_plan(plan: str, n: int, d: int, seed: int) -> np.ndarray:
     (one point per stratum of each axis) with that generator; ``grid``: the cell centres
     ``(j + 0.5) / k`` of a ``k^d`` grid, ``k = ceil(n^(1/d))``, in lexicographic order, the first
     ``n`` of them.
+
+    Parameters
+    ----------
+    plan : {'random', 'lhs', 'grid'}
+        the plan.
+    n : int
+        number of points, at least 1.
+    d : int
+        number of axes, at least 1.
+    seed : int
+        seed of the generator (``random`` and ``lhs``).
+
+    Returns
+    -------
+    ndarray, shape (n, d)
+        the points.
+
+    Raises
+    ------
+    ValueError
+        ``n < 1``, ``d < 1`` or an unknown plan.
     """
     if n < 1 or d < 1:
         raise ValueError(f"a plan needs n >= 1 samples and d >= 1 parameters, got n = {n}, d = {d}")
@@ -69,7 +112,18 @@ def _map(spec: ParameterSpec, u: np.ndarray) -> np.ndarray:
 
 
 def plan_values(cfg: CampaignConfig) -> np.ndarray:
-    """(samples, d) parameter values of the whole plan, columns in :func:`parameter_names` order."""
+    """Parameter values of the whole plan, columns in :func:`parameter_names` order.
+
+    Parameters
+    ----------
+    cfg : CampaignConfig
+        the campaign table.
+
+    Returns
+    -------
+    ndarray, shape (samples, d)
+        row ``i`` the values of sample ``i``.
+    """
     names = parameter_names(cfg)
     columns = plan_columns(cfg)
     u = unit_plan(cfg.plan, cfg.samples, len(columns), cfg.seed)
@@ -78,7 +132,25 @@ def plan_values(cfg: CampaignConfig) -> np.ndarray:
 
 
 def sample_values(cfg: CampaignConfig, index: int) -> dict[str, float]:
-    """Parameter values of sample ``index`` (0 <= index < samples)."""
+    """Parameter values of sample ``index`` (0 <= index < samples).
+
+    Parameters
+    ----------
+    cfg : CampaignConfig
+        the campaign table.
+    index : int
+        the sample, row ``index`` of the plan.
+
+    Returns
+    -------
+    dict of str to float
+        each parameter's value.
+
+    Raises
+    ------
+    ValueError
+        ``index`` outside ``0 .. samples - 1``.
+    """
     if not (0 <= int(index) < cfg.samples):
         raise ValueError(f"sample index {index} outside 0 .. {cfg.samples - 1}")
     row = plan_values(cfg)[int(index)]

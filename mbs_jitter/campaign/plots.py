@@ -18,7 +18,22 @@ def _ok(records: Sequence[Mapping]) -> list[Mapping]:
 
 
 def plot_histograms(records: Sequence[Mapping], requirements: Mapping[str, float], *, bins: int = 20):
-    """Histograms of APE and RPE (rad, log scale of the value) per axis with the requirement lines."""
+    """Histograms of APE and RPE (rad, log scale of the value) per axis with the requirement lines.
+
+    Parameters
+    ----------
+    records : sequence of mapping
+        the stored sample records; only those of status ``ok`` are drawn.
+    requirements : mapping of str to float
+        the ``ape_rad`` and ``rpe_rad`` requirements [rad].
+    bins : int, optional
+        number of bins of each histogram.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        the 2 x 3 histograms (APE, RPE by axis x, y, z).
+    """
     from matplotlib.figure import Figure
 
     ok = _ok(records)
@@ -41,7 +56,24 @@ def plot_histograms(records: Sequence[Mapping], requirements: Mapping[str, float
 
 
 def plot_rpe_scatter(records: Sequence[Mapping], parameter: str, requirement_rad: float, *, axis: str = "y"):
-    """RPE on ``axis`` (nrad) against one parameter, the requirement as a line."""
+    """RPE on ``axis`` (nrad) against one parameter, the requirement as a line.
+
+    Parameters
+    ----------
+    records : sequence of mapping
+        the stored sample records; only those of status ``ok`` are drawn.
+    parameter : str
+        the campaign parameter of the abscissa.
+    requirement_rad : float
+        the RPE requirement [rad].
+    axis : str, optional
+        the hub axis (``x``, ``y`` or ``z``) of the RPE.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        the scatter plot.
+    """
     from matplotlib.figure import Figure
 
     ok = _ok(records)
@@ -60,7 +92,18 @@ def plot_rpe_scatter(records: Sequence[Mapping], parameter: str, requirement_rad
 
 def scatter_parameter(statistics) -> str:
     """The parameter the RPE scatter is drawn against: the most influential one (the first of the
-    sensitivity ranking), the first by name when there are too few samples to rank."""
+    sensitivity ranking), the first by name when there are too few samples to rank.
+
+    Parameters
+    ----------
+    statistics : CampaignStatistics
+        the campaign's statistics (:func:`mbs_jitter.campaign.summary.summarise`).
+
+    Returns
+    -------
+    str
+        the parameter's name; ``""`` when there is no sample to take it from.
+    """
     ranked = [s.parameter for s in statistics.sensitivity]
     if ranked:
         return ranked[0]
@@ -70,7 +113,23 @@ def scatter_parameter(statistics) -> str:
 def write_figures(records: Sequence[Mapping], statistics, out_dir: str | Path, *, dpi: int = 110) -> tuple[str, ...]:
     """Write ``histograms.png`` and ``rpe_scatter.png`` into ``out_dir`` (:func:`mbs_io.save_figure`).
 
-    Nothing is written when no sample is ``ok``. Returns the names written.
+    Nothing is written when no sample is ``ok``.
+
+    Parameters
+    ----------
+    records : sequence of mapping
+        the stored sample records.
+    statistics : CampaignStatistics
+        the campaign's statistics (requirements, sensitivity ranking, ``n_ok``).
+    out_dir : str or Path
+        the folder the figures are written into.
+    dpi : int, optional
+        resolution of the PNG files.
+
+    Returns
+    -------
+    tuple of str
+        the names written.
     """
     from mbs_io import save_figure
 

@@ -38,7 +38,21 @@ def check_indices(records: Sequence[Mapping], requirements: Requirements, k: int
     Worst: largest worst-axis RPE over its requirement. Borderline: APE or RPE within a factor
     :data:`BORDER_FACTOR` of its requirement, taken evenly over their RPE ranks (so that the
     check covers the band). When there are fewer borderline samples, more worst ones are taken.
-    Deterministic (ties by index). Returns ascending indices.
+    Deterministic (ties by index).
+
+    Parameters
+    ----------
+    records : sequence of mapping
+        the stored records of the fast campaign; only those of status ``ok`` are candidates.
+    requirements : Requirements
+        the APE and RPE requirements [rad].
+    k : int
+        number of samples to check (fewer when fewer are ``ok``).
+
+    Returns
+    -------
+    tuple[int, ...]
+        the chosen samples' indices, ascending.
     """
     ok = sorted((r for r in records if r.get("status") == "ok"), key=lambda r: int(r["index"]))
     if k < 1 or not ok:
@@ -64,7 +78,21 @@ def check_indices(records: Sequence[Mapping], requirements: Requirements, k: int
 
 @dataclass(frozen=True)
 class CheckedSample(ResultPart):
-    """One checked sample: the fast figures and the time-domain maxima (rad per axis)."""
+    """One checked sample: the fast figures and the time-domain maxima (rad per axis).
+
+    Attributes
+    ----------
+    index : int
+        the sample.
+    borderline : bool
+        its fast APE or RPE lies within :data:`BORDER_FACTOR` of its requirement.
+    fast_ape_rad, fast_rpe_rad : PerAxis
+        the fast metric's APE and RPE [rad].
+    time_ape_max_rad, time_rpe_max_rad : PerAxis
+        the time domain's APE and RPE maxima [rad].
+    fast_rpe_ok, time_rpe_ok : bool
+        whether each meets the RPE requirement (worst axis).
+    """
 
     index: int
     borderline: bool
@@ -78,7 +106,13 @@ class CheckedSample(ResultPart):
 
 @dataclass(frozen=True)
 class Ratio(ResultPart):
-    """Fast figure over time-domain figure (worst axis) on the checked samples: min, median, max [-]."""
+    """Fast figure over time-domain figure (worst axis) on the checked samples: min, median, max [-].
+
+    Attributes
+    ----------
+    min, median, max : float
+        the smallest, the median and the largest ratio [-].
+    """
 
     min: float
     median: float
@@ -91,14 +125,24 @@ class ScreenCheck(ResultPart):
 
     Attributes
     ----------
-    n_checked : samples run in the time domain (ok); ``indices``: the samples chosen.
-    n_failed : checked samples whose time-domain run failed.
-    rpe_ratio, ape_ratio : fast / time on the worst axis (:class:`Ratio`; None when nothing checked).
-    verdicts_agree : checked samples where both figures give the same RPE verdict.
-    fast_optimistic : samples the fast metric passes and the time domain fails (RPE).
-    fast_pessimistic : samples the fast metric fails and the time domain passes (RPE).
-    duration_s, settle_s : the time-domain runs' [s].
-    samples : every checked sample.
+    indices : tuple[int, ...]
+        the samples chosen.
+    n_checked : int
+        samples run in the time domain (ok).
+    n_failed : int
+        checked samples whose time-domain run failed.
+    rpe_ratio, ape_ratio : Ratio or None
+        fast / time on the worst axis (:class:`Ratio`; None when nothing checked).
+    verdicts_agree : int
+        checked samples where both figures give the same RPE verdict.
+    fast_optimistic : tuple[int, ...]
+        samples the fast metric passes and the time domain fails (RPE).
+    fast_pessimistic : tuple[int, ...]
+        samples the fast metric fails and the time domain passes (RPE).
+    duration_s, settle_s : float
+        the time-domain runs' [s].
+    samples : tuple[CheckedSample, ...]
+        every checked sample.
     """
 
     indices: tuple[int, ...]
@@ -123,7 +167,26 @@ def _ratio(values: list[float]) -> Ratio | None:
 
 def screen_check(fast_records: Sequence[Mapping], time_records: Sequence[Mapping], indices: Sequence[int],
                  requirements: Requirements, *, duration_s: float, settle_s: float) -> ScreenCheck:
-    """Compare the fast figures of ``indices`` with their time-domain records (same sample indices)."""
+    """Compare the fast figures of ``indices`` with their time-domain records (same sample indices).
+
+    Parameters
+    ----------
+    fast_records : sequence of mapping
+        the fast campaign's stored records.
+    time_records : sequence of mapping
+        the time-domain records of the checked samples.
+    indices : sequence of int
+        the samples chosen (:func:`check_indices`).
+    requirements : Requirements
+        the APE and RPE requirements [rad].
+    duration_s, settle_s : float
+        the time-domain runs' duration and settling time [s].
+
+    Returns
+    -------
+    ScreenCheck
+        the fast metric's measured error on the checked samples.
+    """
     fast = {int(r["index"]): r for r in fast_records if r.get("status") == "ok"}
     timed = {int(r["index"]): r for r in time_records}
     samples, rpe_r, ape_r = [], [], []

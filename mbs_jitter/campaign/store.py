@@ -51,7 +51,18 @@ _UNHASHED = ("sha256", "wall_s", "task_wall_s")
 def content_hash(record: Mapping[str, Any]) -> str:
     """``sha256:`` and the SHA-256 of ``record``'s canonical JSON (sorted keys, no spaces), its own
     ``sha256`` and its wall times (``wall_s``, ``task_wall_s``) aside: two runs of a sample that give
-    the same results give the same hash."""
+    the same results give the same hash.
+
+    Parameters
+    ----------
+    record : Mapping[str, Any]
+        a JSON-able record.
+
+    Returns
+    -------
+    str
+        ``sha256:`` and the hexadecimal digest.
+    """
     body = {k: v for k, v in record.items() if k not in _UNHASHED}
     text = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=False, ensure_ascii=True)
     return "sha256:" + hashlib.sha256(text.encode("utf-8")).hexdigest()
@@ -59,14 +70,36 @@ def content_hash(record: Mapping[str, Any]) -> str:
 
 def plan_identity(definition: Mapping[str, Any]) -> str:
     """The identity of a campaign's plan: its definition's ``digest`` (the scenario's content and the
-    table: parameters, seed, sample count), else the :func:`content_hash` of the definition."""
+    table: parameters, seed, sample count), else the :func:`content_hash` of the definition.
+
+    Parameters
+    ----------
+    definition : Mapping[str, Any]
+        the campaign's definition.
+
+    Returns
+    -------
+    str
+        the plan's identity.
+    """
     digest = definition.get("digest")
     return str(digest) if digest else content_hash(definition)
 
 
 def is_store_file(relative: str) -> bool:
     """A path inside a campaign folder (``/``-separated) that is one of the store's own files
-    (``campaign.json``, ``index.json``, ``samples/sample_NNNNNNN.json``, the same under ``time_check/``)."""
+    (``campaign.json``, ``index.json``, ``samples/sample_NNNNNNN.json``, the same under ``time_check/``).
+
+    Parameters
+    ----------
+    relative : str
+        the path relative to the campaign folder, ``/``-separated.
+
+    Returns
+    -------
+    bool
+        whether it is one of the store's files.
+    """
     return _STORE_FILE.fullmatch(relative) is not None
 
 
@@ -103,6 +136,24 @@ def read_sample(path: str | Path, plan: str, index: int, n_samples: int | None =
     The file must hold a JSON object whose ``sha256`` matches its content (:func:`content_hash`),
     whose ``plan`` is ``plan``, whose ``index`` is ``index`` (within ``0 .. n_samples - 1`` when
     given) and whose ``status`` is ``ok`` or ``failed``.
+
+    Parameters
+    ----------
+    path : str or Path
+        the sample file.
+    plan : str
+        the campaign's plan identity (:func:`plan_identity`).
+    index : int
+        the sample the file stands for.
+    n_samples : int or None, optional
+        the campaign's samples; None: unbounded.
+
+    Returns
+    -------
+    record : dict or None
+        the record, None when it is not used.
+    why : str or None
+        why it is not used, None when it is.
     """
     rec, why = _read_object(Path(path))
     if rec is None:
@@ -132,9 +183,21 @@ _REMEDY = "remove the folder (its samples cannot be attributed to a campaign) or
 def check_definition(out_dir: str | Path, definition: Mapping[str, Any]) -> bool:
     """Check, writing nothing, that ``out_dir/campaign.json`` (when present) is this campaign's.
 
-    Returns whether the file is present. When ``definition`` has a ``digest`` (the content of the
-    validated scenario and table), the digest alone identifies the campaign (the other keys say
-    where it came from) and the error names both digests.
+    When ``definition`` has a ``digest`` (the content of the validated scenario and table), the
+    digest alone identifies the campaign (the other keys say where it came from) and the error
+    names both digests.
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        the campaign folder.
+    definition : Mapping[str, Any]
+        the JSON-able definition of the campaign.
+
+    Returns
+    -------
+    bool
+        whether the file is present.
 
     Raises
     ------
@@ -172,19 +235,25 @@ class CampaignStore:
 
     Parameters
     ----------
-    out_dir : the folder (created if absent).
-    definition : JSON-able definition of the campaign (scenario, table); a folder that holds
+    out_dir : str or Path
+        the folder (created if absent).
+    definition : Mapping[str, Any]
+        JSON-able definition of the campaign (scenario, table); a folder that holds
         another campaign's definition, or a broken ``campaign.json``, is refused with
         :class:`StoreError` (:func:`check_definition`).
-    index_interval_s : least time between two rewrites of ``index.json`` while samples arrive [s]
+    index_interval_s : float, optional
+        least time between two rewrites of ``index.json`` while samples arrive [s]
         (0: after every sample).
-    n_samples : the campaign's samples (None: the definition's ``campaign.samples`` when it has
+    n_samples : int or None, optional
+        the campaign's samples (None: the definition's ``campaign.samples`` when it has
         one, else unbounded); a stored sample beyond them is reported and not used.
 
     Attributes
     ----------
-    problems : one line per store file not used (naming the file and why), in file order.
-    plan : the plan's identity every sample carries (:func:`plan_identity`).
+    problems : list of str
+        one line per store file not used (naming the file and why), in file order.
+    plan : str
+        the plan's identity every sample carries (:func:`plan_identity`).
     """
 
     def __init__(self, out_dir: str | Path, definition: Mapping[str, Any], *, index_interval_s: float = 1.0,
@@ -225,20 +294,64 @@ class CampaignStore:
         self.flush()
 
     def sample_path(self, index: int) -> Path:
-        """The file of sample ``index``."""
+        """The file of sample ``index``.
+
+        Parameters
+        ----------
+        index : int
+            the sample.
+
+        Returns
+        -------
+        Path
+            ``samples/sample_<index>.json`` in the store's folder.
+        """
         return self.samples_dir / f"sample_{int(index):07d}.json"
 
     def done(self) -> set[int]:
-        """Indices of the stored (verified) samples, ok or failed."""
+        """Indices of the stored (verified) samples, ok or failed.
+
+        Returns
+        -------
+        set of int
+            the indices.
+        """
         return set(self._status)
 
     def missing(self, n: int) -> list[int]:
-        """Indices in ``0 .. n - 1`` not stored yet (or whose file did not verify), ascending."""
+        """Indices in ``0 .. n - 1`` not stored yet (or whose file did not verify), ascending.
+
+        Parameters
+        ----------
+        n : int
+            samples of the campaign.
+
+        Returns
+        -------
+        list of int
+            the indices.
+        """
         return [i for i in range(n) if i not in self._status]
 
     def write(self, index: int, record: Mapping[str, Any]) -> None:
         """Store sample ``index`` (its file with its plan and hash, then the index); a second write is
-        refused (a file that did not verify is written over)."""
+        refused (a file that did not verify is written over).
+
+        Parameters
+        ----------
+        index : int
+            the sample.
+        record : Mapping[str, Any]
+            its JSON-able record; ``index``, ``plan`` and ``sha256`` are added.
+
+        Raises
+        ------
+        StoreError
+            The sample is already stored, lies beyond the campaign's samples, or its ``status`` is
+            neither ``ok`` nor ``failed``.
+        ValueError
+            The record holds a NaN or an infinite value (not storable as JSON).
+        """
         index = int(index)
         if index in self._status or (self.sample_path(index).exists() and index not in self._rejected):
             raise StoreError(f"sample {index} is already stored in {self.samples_dir}")
@@ -261,5 +374,11 @@ class CampaignStore:
         self._index_written = time.monotonic()
 
     def records(self) -> list[dict]:
-        """Every stored (verified) sample record, by ascending index."""
+        """Every stored (verified) sample record, by ascending index.
+
+        Returns
+        -------
+        list of dict
+            copies of the records.
+        """
         return [dict(self._records[i]) for i in sorted(self._records)]

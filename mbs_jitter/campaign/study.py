@@ -31,6 +31,18 @@ CHECK_FOLDER = "time_check"
 def with_overrides(table: CampaignConfig, **overrides: Any) -> CampaignConfig:
     """``table`` with ``overrides`` (None values ignored), validated again.
 
+    Parameters
+    ----------
+    table : CampaignConfig
+        the campaign table.
+    **overrides : Any
+        the keys of the table to change (the command line's options).
+
+    Returns
+    -------
+    CampaignConfig
+        ``table`` itself when nothing is changed, else the validated new table.
+
     Raises
     ------
     mbs_jitter.errors.InputError
@@ -59,6 +71,18 @@ def content_digest(scenario, cfg: CampaignConfig) -> str:
     samples gives another (the RPE convention the samples use included, also when it is the
     project's default). The files a scenario only names (Nastran inputs, the finite-element
     cache) enter by their names and parameters, not by their bytes.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        the validated scenario.
+    cfg : CampaignConfig
+        the campaign table.
+
+    Returns
+    -------
+    str
+        ``sha256:`` and the hexadecimal digest.
     """
     import hashlib
 
@@ -76,6 +100,18 @@ def definition(scenario, cfg: CampaignConfig) -> dict:
 
     ``digest`` (:func:`content_digest`) identifies it; ``scenario`` (its file, resolved, or
     ``<reference>`` for the built-in case) and ``campaign`` (the table) say what it is.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        the validated scenario.
+    cfg : CampaignConfig
+        the campaign table.
+
+    Returns
+    -------
+    dict
+        ``scenario``, ``digest`` and ``campaign``, as JSON data.
     """
     from mbs_jitter.scenario import reference_scenario_path
 
@@ -90,7 +126,18 @@ def definition(scenario, cfg: CampaignConfig) -> dict:
 
 
 def requirements_of(scenario) -> Requirements:
-    """The scenario's ``[budget]`` APE and RPE requirements (rad)."""
+    """The scenario's ``[budget]`` APE and RPE requirements (rad).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        the validated scenario.
+
+    Returns
+    -------
+    Requirements
+        the APE and RPE requirements [rad].
+    """
     _, _, budget = scenario.tables()
     return Requirements(float(budget.ape_requirement_rad), float(budget.rpe_requirement_rad))
 
@@ -101,18 +148,31 @@ class CampaignRun(ResultPart):
 
     Attributes
     ----------
-    statistics : :class:`~mbs_jitter.campaign.summary.CampaignStatistics` of the stored samples.
-    plan, seed, metric, parameters : the table's.
-    computed_now, skipped_stored : samples computed by this run, and found already stored.
-    interrupted : stopped before every sample was stored (Ctrl-C).
-    workers : the cluster's workers; ``cluster``: ``local`` or the scheduler's address.
-    wall_s : wall time [s]; ``out``: the store's folder.
-    assumptions : what the figures of merit rest on.
-    time_check : ``fast`` metric: its measured error on the worst and borderline samples run
+    statistics : CampaignStatistics
+        :class:`~mbs_jitter.campaign.summary.CampaignStatistics` of the stored samples.
+    plan, seed, metric, parameters : int or str or tuple[str, ...]
+        the table's.
+    computed_now, skipped_stored : int
+        samples computed by this run, and found already stored.
+    interrupted : bool
+        stopped before every sample was stored (Ctrl-C).
+    workers : int
+        the cluster's workers.
+    cluster : str
+        ``local`` or the scheduler's address.
+    wall_s : float
+        wall time [s].
+    out : str
+        the store's folder.
+    assumptions : Mapping[str, str]
+        what the figures of merit rest on.
+    time_check : ScreenCheck or None
+        ``fast`` metric: its measured error on the worst and borderline samples run
         again in the time domain (:class:`~mbs_jitter.campaign.screen.ScreenCheck`; stored in
         ``OUT/time_check``). Without it (interrupted, every check failed) the probabilities are
         withheld (None).
-    store_problems : one line per store file not used (a sample that did not verify, of another plan,
+    store_problems : tuple[str, ...]
+        one line per store file not used (a sample that did not verify, of another plan,
         beyond the campaign's count, a copy of another: naming the file and why; its sample is run again).
     """
 
@@ -133,7 +193,13 @@ class CampaignRun(ResultPart):
     store_problems: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
-        """The statistics' keys and this run's (``computed_now``, ``interrupted``, ...), as JSON data."""
+        """The statistics' keys and this run's (``computed_now``, ``interrupted``, ...), as JSON data.
+
+        Returns
+        -------
+        dict[str, Any]
+            the keys of :meth:`CampaignStatistics.to_dict` and this run's fields.
+        """
         out = self.statistics.to_dict()
         out.update({k: v for k, v in super().to_dict().items() if k != "statistics"})
         return out
@@ -176,15 +242,34 @@ def run_campaign(scenario, cfg: CampaignConfig, out_dir: str | Path, *, schedule
 
     Parameters
     ----------
-    scenario : the validated scenario (bound into the sample task).
-    cfg : the campaign table.
-    out_dir : the store's folder (a folder of another campaign is refused: ``StoreError``).
-    scheduler, workers, threads, retries : see :func:`mbs_jitter.campaign.engine.run_tasks`.
-    on_sample : called in this process with (index, record) after each sample is stored.
-    task : replaces the budget task (:class:`~mbs_jitter.campaign.task.SampleTask`), e.g. by a
+    scenario : Scenario
+        the validated scenario (bound into the sample task).
+    cfg : CampaignConfig
+        the campaign table.
+    out_dir : str or Path
+        the store's folder (a folder of another campaign is refused: ``StoreError``).
+    scheduler : str or None, optional
+        see :func:`mbs_jitter.campaign.engine.run_tasks`.
+    workers : int, optional
+        see :func:`mbs_jitter.campaign.engine.run_tasks`.
+    threads : bool, optional
+        see :func:`mbs_jitter.campaign.engine.run_tasks`.
+    retries : int, optional
+        see :func:`mbs_jitter.campaign.engine.run_tasks`.
+    on_sample : Callable[[int, dict], None] or None, optional
+        called in this process with (index, record) after each sample is stored.
+    task : Callable[[int], dict] or None, optional
+        replaces the budget task (:class:`~mbs_jitter.campaign.task.SampleTask`), e.g. by a
         cheaper function of the sample index.
-    check_task : replaces the time-domain task of the fast metric's check.
-    interval_width : width of the probabilities' interval that ``samples_needed`` aims at.
+    check_task : Callable[[int], dict] or None, optional
+        replaces the time-domain task of the fast metric's check.
+    interval_width : float, optional
+        width of the probabilities' interval that ``samples_needed`` aims at.
+
+    Returns
+    -------
+    CampaignRun
+        the statistics of every stored sample and what this run did.
     """
     from mbs_jitter.campaign.nodes import node_check
     from mbs_jitter.campaign.task import sample_convention
@@ -230,6 +315,23 @@ class WorstTimeDomain(ResultPart):
     ``rpe_rad`` / ``ape_rad``: the campaign's figures of merit (its metric); ``time_rpe_max_rad`` /
     ``time_ape_max_rad``: the time-domain maxima over ``duration_s`` after ``settle_s`` [s];
     ``time_rpe_ok``: every axis meets the RPE requirement; ``wall_s``: the simulation's wall time [s].
+
+    Attributes
+    ----------
+    index : int
+        the sample.
+    parameters : Mapping[str, float]
+        its parameter values.
+    rpe_rad, ape_rad : PerAxis
+        the campaign's figures of merit [rad].
+    time_rpe_max_rad, time_ape_max_rad : PerAxis
+        the time-domain maxima [rad].
+    time_rpe_ok : bool
+        every axis meets the RPE requirement.
+    duration_s, settle_s : float
+        the time-domain run's duration and settling time [s].
+    wall_s : float
+        the simulation's wall time [s].
     """
 
     index: int
@@ -250,6 +352,24 @@ def verify_worst(scenario, cfg: CampaignConfig, statistics: CampaignStatistics, 
 
     ``duration_s`` / ``settle_s`` default to the table's ``time_duration_s`` / ``time_settle_s``
     (unset: the scenario's ``[budget]`` ones).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        the validated scenario.
+    cfg : CampaignConfig
+        the campaign table.
+    statistics : CampaignStatistics
+        the campaign's statistics (its ``worst`` samples, its requirements).
+    n_worst : int, optional
+        number of worst samples simulated.
+    duration_s, settle_s : float or None, optional
+        the time-domain budget's duration and settling time [s].
+
+    Returns
+    -------
+    tuple[WorstTimeDomain, ...]
+        one per simulated sample, worst first.
     """
     from mbs_jitter.campaign.task import evaluate_sample
 

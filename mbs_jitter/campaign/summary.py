@@ -32,6 +32,25 @@ def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[f
 
     ``(p + z^2/2n -+ z sqrt(p(1-p)/n + z^2/4n^2)) / (1 + z^2/n)`` with ``p = successes / n``
     and ``z`` the two-sided normal quantile of ``confidence``.
+
+    Parameters
+    ----------
+    successes : int
+        samples that succeed, ``0 <= successes <= n``.
+    n : int
+        samples, at least 1.
+    confidence : float, optional
+        the interval's confidence level, in (0, 1).
+
+    Returns
+    -------
+    low, high : float
+        the interval's bounds, clipped to [0, 1].
+
+    Raises
+    ------
+    ValueError
+        ``n < 1``, ``successes`` outside ``0 .. n``, or ``confidence`` outside (0, 1).
     """
     from scipy.stats import norm
 
@@ -50,7 +69,22 @@ def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[f
 
 
 def wilson_width(p: float, n: int, confidence: float = 0.95) -> float:
-    """Width of the Wilson score interval at proportion ``p`` on ``n`` samples (away from the 0 and 1 clips)."""
+    """Width of the Wilson score interval at proportion ``p`` on ``n`` samples (away from the 0 and 1 clips).
+
+    Parameters
+    ----------
+    p : float
+        the proportion.
+    n : int
+        samples.
+    confidence : float, optional
+        the interval's confidence level.
+
+    Returns
+    -------
+    float
+        the width.
+    """
     from scipy.stats import norm
 
     z = float(norm.ppf(0.5 + confidence / 2.0))
@@ -62,6 +96,27 @@ def samples_for_width(p: float, width: float, confidence: float = 0.95, n_max: i
 
     The width decreases with ``n``: found by bisection. ``p`` is the current estimate, so the
     figure is what a campaign of that size would give if the proportion stayed the same.
+
+    Parameters
+    ----------
+    p : float
+        the proportion (the current estimate).
+    width : float
+        the width asked for, in (0, 1).
+    confidence : float, optional
+        the interval's confidence level.
+    n_max : int, optional
+        the largest count searched; returned when even that many are not enough.
+
+    Returns
+    -------
+    int
+        the samples needed.
+
+    Raises
+    ------
+    ValueError
+        ``width`` outside (0, 1).
     """
     if not (0.0 < width < 1.0):
         raise ValueError(f"width = {width} must lie in (0, 1)")
@@ -83,13 +138,27 @@ class ResultPart:
     """``to_dict()`` of a frozen part: its fields by name, nested parts expanded (tuples as lists)."""
 
     def to_dict(self) -> dict[str, Any]:
-        """The fields by name as JSON data."""
+        """The fields by name as JSON data.
+
+        Returns
+        -------
+        dict[str, Any]
+            the fields, nested parts expanded.
+        """
         return fields_to_jsonable(self)
 
 
 @dataclass(frozen=True)
 class Distribution(ResultPart):
-    """Percentiles 5, 50, 95, 99, 100 and the mean of a metric over the ``ok`` samples."""
+    """Percentiles 5, 50, 95, 99, 100 and the mean of a metric over the ``ok`` samples.
+
+    Attributes
+    ----------
+    p5, p50, p95, p99, p100 : float
+        the percentiles.
+    mean : float
+        the mean.
+    """
 
     p5: float
     p50: float
@@ -101,7 +170,13 @@ class Distribution(ResultPart):
 
 @dataclass(frozen=True)
 class Metrics(ResultPart):
-    """The distributions of the two figures of merit per axis (rad)."""
+    """The distributions of the two figures of merit per axis (rad).
+
+    Attributes
+    ----------
+    ape_rad, rpe_rad : PerAxis
+        the :class:`Distribution` of the APE and of the RPE on each axis [rad].
+    """
 
     ape_rad: PerAxis
     rpe_rad: PerAxis
@@ -113,6 +188,23 @@ class Probability(ResultPart):
 
     ``target_width``: the interval width asked for; ``samples_needed``: the samples whose Wilson
     interval would be that narrow at this estimate (:func:`samples_for_width`).
+
+    Attributes
+    ----------
+    estimate : float
+        ``met / of``.
+    met : int
+        samples that meet the requirement.
+    of : int
+        samples counted.
+    interval : tuple[float, float]
+        the interval's bounds.
+    method : str
+        the interval's method and confidence level.
+    target_width : float
+        the interval width asked for.
+    samples_needed : int or None
+        the samples whose Wilson interval would be that narrow at this estimate.
     """
 
     estimate: float
@@ -126,7 +218,17 @@ class Probability(ResultPart):
 
 @dataclass(frozen=True)
 class WorstSample(ResultPart):
-    """One of the samples of largest worst-axis RPE: its parameters and figures of merit (rad)."""
+    """One of the samples of largest worst-axis RPE: its parameters and figures of merit (rad).
+
+    Attributes
+    ----------
+    index : int
+        the sample.
+    parameters : Mapping[str, float]
+        its parameter values.
+    rpe_rad, ape_rad : PerAxis
+        its figures of merit [rad].
+    """
 
     index: int
     parameters: Mapping[str, float]
@@ -138,7 +240,21 @@ class WorstSample(ResultPart):
 class Sensitivity(ResultPart):
     """Spearman rank correlation of one parameter with the worst-axis RPE (None: constant or too few),
     with its bootstrap percentile interval (``interval``, at the campaign's confidence, ``n_bootstrap``
-    resamples of the samples, seeded: reproducible)."""
+    resamples of the samples, seeded: reproducible).
+
+    Attributes
+    ----------
+    parameter : str
+        the parameter.
+    spearman_rho : float or None
+        the rank correlation (None: constant or too few).
+    p_value : float or None
+        its p-value.
+    interval : tuple[float, float] or None
+        the bootstrap percentile interval of rho.
+    n_bootstrap : int
+        number of resamples (0: no interval).
+    """
 
     parameter: str
     spearman_rho: float | None
@@ -149,7 +265,15 @@ class Sensitivity(ResultPart):
 
 @dataclass(frozen=True)
 class FailedSample(ResultPart):
-    """A sample recorded as failed, with its error."""
+    """A sample recorded as failed, with its error.
+
+    Attributes
+    ----------
+    index : int
+        the sample.
+    error : str or None
+        its error.
+    """
 
     index: int
     error: str | None
@@ -157,7 +281,13 @@ class FailedSample(ResultPart):
 
 @dataclass(frozen=True)
 class LosAxes(ResultPart):
-    """One value per line-of-sight axis the mirror corrects (``x``, ``y``; rad for pointing errors)."""
+    """One value per line-of-sight axis the mirror corrects (``x``, ``y``; rad for pointing errors).
+
+    Attributes
+    ----------
+    x, y : Distribution
+        the value of each axis (:func:`summarise_mirror`: the distribution of a corrected maximum).
+    """
 
     x: Any
     y: Any
@@ -174,6 +304,19 @@ class MirrorStatistics(ResultPart):
     the samples of the uncorrected / corrected worst-axis RPE (over the same record);
     ``sensitivity``: Spearman of each parameter with the corrected worst-axis RPE, with its
     bootstrap interval.
+
+    Attributes
+    ----------
+    n : int
+        the ``ok`` samples with a mirror record.
+    ape_rad, rpe_rad : LosAxes
+        the distributions of the corrected maxima per line-of-sight axis (rad).
+    prob_ape_ok, prob_rpe_ok : Probability
+        the probability that the corrected line of sight meets each requirement on both axes.
+    rpe_gain : float or None
+        the median uncorrected / corrected worst-axis RPE.
+    sensitivity : tuple[Sensitivity, ...]
+        Spearman of each parameter with the corrected worst-axis RPE.
     """
 
     n: int
@@ -191,6 +334,31 @@ class CampaignStatistics(ResultPart):
 
     ``metrics``, ``prob_ape_ok`` and ``prob_rpe_ok`` are None when no sample is ``ok``
     (``metrics`` is then ``{}`` in :meth:`to_dict`).
+
+    Attributes
+    ----------
+    n_samples : int
+        the campaign's samples.
+    n_done : int
+        samples stored (ok or failed).
+    n_ok, n_failed : int
+        samples stored ok, and failed.
+    failed : tuple[FailedSample, ...]
+        each failed sample with its error.
+    requirements : Requirements
+        the APE and RPE requirements [rad].
+    confidence : float
+        the confidence level of the intervals.
+    metrics : Metrics or None
+        the distributions of the figures of merit.
+    prob_ape_ok, prob_rpe_ok : Probability or None
+        the probability that a sample meets each requirement.
+    worst : tuple[WorstSample, ...]
+        the samples of largest worst-axis RPE, worst first.
+    sensitivity : tuple[Sensitivity, ...]
+        the parameters by decreasing absolute Spearman rho with the worst-axis RPE.
+    mirror : MirrorStatistics or None
+        the mirror stage's statistics (None without it).
     """
 
     n_samples: int
@@ -208,7 +376,13 @@ class CampaignStatistics(ResultPart):
     mirror: MirrorStatistics | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        """The fields by name as JSON data (``metrics`` ``{}`` when no sample is ok)."""
+        """The fields by name as JSON data (``metrics`` ``{}`` when no sample is ok).
+
+        Returns
+        -------
+        dict[str, Any]
+            the fields (``mirror`` left out when None).
+        """
         out = fields_to_jsonable(self)
         if self.metrics is None:
             out["metrics"] = {}
@@ -217,7 +391,22 @@ class CampaignStatistics(ResultPart):
         return out
 
 def spearman_ranking(params: np.ndarray, names: Sequence[str], y: np.ndarray) -> list[dict]:
-    """Parameters by decreasing |Spearman rho| with ``y``; a constant column has rho None."""
+    """Parameters by decreasing |Spearman rho| with ``y``; a constant column has rho None.
+
+    Parameters
+    ----------
+    params : ndarray, shape (n, d)
+        the samples' parameter values, one column per name.
+    names : sequence of str
+        the columns' names.
+    y : ndarray, shape (n,)
+        the figure correlated with (rho None for all when fewer than 3 samples).
+
+    Returns
+    -------
+    list of dict
+        ``parameter``, ``spearman_rho`` and ``p_value`` of each parameter.
+    """
     from scipy.stats import spearmanr
 
     out = []
@@ -238,6 +427,22 @@ def bootstrap_spearman(x: np.ndarray, y: np.ndarray, *, n_boot: int = 1000, conf
     ``n_boot`` resamples of the pairs with replacement (``numpy.random.default_rng(seed)``), rho of
     each from average ranks (ties), resamples where either side is constant dropped. None when
     fewer than 3 pairs or fewer than half the resamples give a rho.
+
+    Parameters
+    ----------
+    x, y : ndarray, shape (n,)
+        the pairs.
+    n_boot : int, optional
+        number of resamples.
+    confidence : float, optional
+        the interval's confidence level.
+    seed : int, optional
+        seed of the resampling.
+
+    Returns
+    -------
+    tuple[float, float] or None
+        the interval's bounds.
     """
     from scipy.stats import rankdata
 
@@ -271,6 +476,30 @@ def summarise(records: Sequence[Mapping], names: Sequence[str],
     largest RPE over the axes. Sensitivity on the worst-axis RPE, each rho with its bootstrap
     interval (:func:`bootstrap_spearman`, ``n_bootstrap`` resamples); each probability with the
     samples its Wilson interval needs to be ``interval_width`` wide (:func:`samples_for_width`).
+
+    Parameters
+    ----------
+    records : sequence of mapping
+        the stored records (``ok`` and ``failed``).
+    names : sequence of str
+        the campaign's parameters.
+    requirements : Requirements or Mapping[str, float]
+        the APE and RPE requirements [rad].
+    n_samples : int
+        the campaign's samples.
+    n_worst : int, optional
+        number of worst samples listed.
+    confidence : float, optional
+        the confidence level of the intervals.
+    interval_width : float, optional
+        the interval width ``samples_needed`` aims at.
+    n_bootstrap : int, optional
+        resamples of each bootstrap interval.
+
+    Returns
+    -------
+    CampaignStatistics
+        the statistics.
     """
     if not isinstance(requirements, Requirements):
         requirements = Requirements(float(requirements["ape_rad"]), float(requirements["rpe_rad"]))
@@ -326,6 +555,26 @@ def summarise_mirror(ok: Sequence[Mapping], names: Sequence[str], requirements: 
     A requirement is met with the mirror when both line-of-sight axes (x, y) of the corrected
     line of sight are at or below it; the probabilities follow the same rules as the campaign's
     (Wilson score interval, ``samples_needed``).
+
+    Parameters
+    ----------
+    ok : sequence of mapping
+        the ``ok`` records.
+    names : sequence of str
+        the campaign's parameters.
+    requirements : Requirements
+        the APE and RPE requirements [rad].
+    confidence : float, optional
+        the confidence level of the intervals.
+    interval_width : float, optional
+        the interval width ``samples_needed`` aims at.
+    n_bootstrap : int, optional
+        resamples of each bootstrap interval.
+
+    Returns
+    -------
+    MirrorStatistics or None
+        the statistics.
     """
     rows = [r for r in ok if r.get("fsm")]
     if not rows:

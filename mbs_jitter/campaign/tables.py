@@ -24,7 +24,23 @@ DEFAULT_CAMPAIGN = Path(__file__).with_name("default_campaign.toml")
 
 
 def load_campaign_table(path: str | Path) -> CampaignConfig:
-    """The ``[campaign]`` table of a TOML file; ScenarioError naming the file, key and line."""
+    """The ``[campaign]`` table of a TOML file; ScenarioError naming the file, key and line.
+
+    Parameters
+    ----------
+    path : str or Path
+        the TOML file.
+
+    Returns
+    -------
+    CampaignConfig
+        its validated ``[campaign]`` table.
+
+    Raises
+    ------
+    ScenarioError
+        The file cannot be read, is not TOML, has no ``[campaign]`` table or an invalid one.
+    """
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -44,14 +60,33 @@ def load_campaign_table(path: str | Path) -> CampaignConfig:
 
 @dataclass(frozen=True)
 class CampaignTable:
-    """A validated ``[campaign]`` table and where it comes from (for the results)."""
+    """A validated ``[campaign]`` table and where it comes from (for the results).
+
+    Attributes
+    ----------
+    config : CampaignConfig
+        the validated table.
+    source : str
+        where it comes from: a file, the scenario's ``[campaign]`` table or the built-in one.
+    """
 
     config: CampaignConfig
     source: str
 
 
 def read_campaign_file(path: str | Path) -> CampaignTable:
-    """The ``[campaign]`` table of a campaign file (:func:`load_campaign_table`), with its source."""
+    """The ``[campaign]`` table of a campaign file (:func:`load_campaign_table`), with its source.
+
+    Parameters
+    ----------
+    path : str or Path
+        the campaign file.
+
+    Returns
+    -------
+    CampaignTable
+        the table, its source the file's path.
+    """
     return CampaignTable(load_campaign_table(path), str(path))
 
 
@@ -64,6 +99,16 @@ def uncertainty_parameters(scenario) -> dict[str, dict]:
     range's LFT ``parameter`` name becomes the ``shared`` name (ranges that share an LFT parameter
     move together); ``tilt = "synchronised"`` -> ``tilt_deg`` over [0, 360], ``"independent"`` ->
     ``tilt_deg.<joint>`` for each revolute joint, ``"fixed"`` -> no tilt.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        a validated scenario.
+
+    Returns
+    -------
+    dict of str to dict
+        each campaign parameter's table (``low``, ``high``, optionally ``shared``).
 
     Raises
     ------
@@ -104,7 +149,25 @@ def select_table(scenario, given: CampaignTable | None = None) -> CampaignTable:
     """The table a campaign of ``scenario`` runs: ``given`` (a campaign file), else the scenario's
     ``[campaign]`` table, else the built-in one (its source then says so). A table with
     ``from_uncertainty = true`` gets the scenario's ``[uncertainty]`` box as parameters
-    (:func:`uncertainty_parameters`; the table's own parameters of the same names win)."""
+    (:func:`uncertainty_parameters`; the table's own parameters of the same names win).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        a validated scenario.
+    given : CampaignTable or None, optional
+        the table of a campaign file.
+
+    Returns
+    -------
+    CampaignTable
+        the table the campaign runs.
+
+    Raises
+    ------
+    ScenarioError
+        ``from_uncertainty`` without an ``[uncertainty]`` table, or parameters the table refuses.
+    """
     if given is not None:
         table = given
     elif scenario.campaign is not None:

@@ -39,7 +39,18 @@ GAUSSIAN_FACTOR = 3.0  # RMS -> 99.73 % level of a Gaussian error (assumption of
 
 def sample_convention(scenario) -> str:
     """The RPE window convention of the samples: the ``[budget]`` table's ``convention`` when the
-    scenario file gives it, else the project's default (:data:`mbs_jitter.pointing.DEFAULT_CONVENTION`)."""
+    scenario file gives it, else the project's default (:data:`mbs_jitter.pointing.DEFAULT_CONVENTION`).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        the validated scenario.
+
+    Returns
+    -------
+    str
+        the convention's name.
+    """
     from mbs_jitter.pointing import DEFAULT_CONVENTION
 
     if scenario.budget is not None and "convention" in scenario.budget.model_fields_set:
@@ -54,6 +65,20 @@ def apply_parameters(scenario, values: dict[str, float]):
     hold), else a mapping appendage -> tilt (deg) of the revolute joints the sample sets (``tilt_deg``
     for every one, ``tilt_deg.<appendage>`` overriding it). The appendages' parameters are applied
     to the built spacecraft by :func:`apply_structure`.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        the validated scenario.
+    values : dict[str, float]
+        the sample's parameter values.
+
+    Returns
+    -------
+    tuple
+        ``(scenario, sadm, aocs, budget, tilt_deg)``: the :class:`~mbs_jitter.scenario.Scenario`,
+        the ``SadmConfig``, ``AocsConfig`` and ``BudgetConfig`` tables, and the tilts
+        (dict of str to float, or None).
     """
 
     sadm, aocs, budget = scenario.tables()
@@ -99,6 +124,18 @@ def apply_structure(sc, values: dict[str, float]):
     distribution by k (D_P -> k D_P, L_P -> sqrt(k) L_P: the same shapes and frequencies on a denser
     body, as :meth:`mbs_jitter.lft.spacecraft_lft.SpacecraftLFT.build`), the interface point moved
     by the offsets (m, hub frame).
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        the spacecraft built from the sample's scenario.
+    values : dict[str, float]
+        the sample's parameter values; those not of an appendage are ignored.
+
+    Returns
+    -------
+    Spacecraft
+        ``sc`` itself when no appendage parameter is given, else a copy with them applied.
 
     Raises
     ------
@@ -177,10 +214,20 @@ def evaluate_sample(scenario, cfg: CampaignConfig, index: int, *, values: dict[s
 
     Parameters
     ----------
-    scenario : the validated :class:`~mbs_jitter.scenario.Scenario`.
-    cfg : the campaign table.
-    index : the sample (row of the plan).
-    values : the sample's parameter values when already known (row ``index`` of the plan).
+    scenario : Scenario
+        the validated :class:`~mbs_jitter.scenario.Scenario`.
+    cfg : CampaignConfig
+        the campaign table.
+    index : int
+        the sample (row of the plan).
+    values : dict[str, float] or None, optional
+        the sample's parameter values when already known (row ``index`` of the plan).
+
+    Returns
+    -------
+    dict
+        the sample's record: ``parameters``, ``metric``, ``ape_rad`` and ``rpe_rad`` per axis, the
+        ``fast`` and/or ``time`` details (and ``fsm`` with the mirror stage), ``wall_s``.
 
     Raises
     ------
@@ -229,6 +276,13 @@ class SampleTask:
 
     The plan is computed once per process that runs the task (not once per sample) and is not
     pickled with it.
+
+    Attributes
+    ----------
+    scenario : Scenario
+        the validated scenario.
+    cfg : CampaignConfig
+        the campaign table.
     """
 
     scenario: Any
