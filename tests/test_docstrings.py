@@ -65,9 +65,6 @@ NOT_YET_CONVERTED = frozenset({
     "mbs_jitter.jobs.model", "mbs_jitter.jobs.nastran", "mbs_jitter.jobs.sadm",
     "mbs_jitter.jobs.structure", "mbs_jitter.jobs.view",
     "mbs_jitter.cli.budget",
-    "mbs_jitter.fsm.bench", "mbs_jitter.fsm.correction", "mbs_jitter.fsm.design",
-    "mbs_jitter.fsm.ident", "mbs_jitter.fsm.loop", "mbs_jitter.fsm.model", "mbs_jitter.fsm.plots",
-    "mbs_jitter.fsm.sampled",
     "mbs_jitter.pointing", "mbs_jitter.plotting",
     "mbs_jitter.sadm.cosim", "mbs_jitter.sadm.simulate",
 })

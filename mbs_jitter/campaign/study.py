@@ -150,7 +150,11 @@ class CampaignRun(ResultPart):
     ----------
     statistics : CampaignStatistics
         :class:`~mbs_jitter.campaign.summary.CampaignStatistics` of the stored samples.
-    plan, seed, metric, parameters : int or str or tuple[str, ...]
+    plan, metric : str
+        the table's.
+    seed : int
+        the table's.
+    parameters : tuple[str, ...]
         the table's.
     computed_now, skipped_stored : int
         samples computed by this run, and found already stored.

@@ -37,12 +37,18 @@ class IoData:
 
     Attributes
     ----------
-    t_s : (N,) time, s.
-    u : (N,) input (V on the bench).
-    y : (N,) output (rad on the bench).
-    source : file name or a description of the simulation.
-    noise_std : standard deviation of the added output noise, when known (nan otherwise).
-    intersample : input behaviour between samples (``"zoh"``, ``"foh"`` or ``"unknown"``).
+    t_s : ndarray, shape (N,)
+        time, s.
+    u : ndarray, shape (N,)
+        input (V on the bench).
+    y : ndarray, shape (N,)
+        output (rad on the bench).
+    source : str
+        file name or a description of the simulation.
+    noise_std : float
+        standard deviation of the added output noise, when known (nan otherwise).
+    intersample : str
+        input behaviour between samples (``"zoh"``, ``"foh"`` or ``"unknown"``).
     """
 
     t_s: np.ndarray
@@ -75,14 +81,25 @@ def simulate_bench(
 
     Parameters
     ----------
-    params : the mirror being measured.
-    fs_hz : sample rate of the acquisition, Hz.
-    duration_s : record length, s.
-    excitation : ``"prbs"`` (random binary +-amplitude, held ``clock_samples`` samples) or ``"chirp"``
+    params : FsmParameters
+        the mirror being measured.
+    fs_hz : float, optional
+        sample rate of the acquisition, Hz.
+    duration_s : float, optional
+        record length, s.
+    excitation : {"prbs", "chirp"}, optional
+        ``"prbs"`` (random binary +-amplitude, held ``clock_samples`` samples) or ``"chirp"``
         (linear sweep over ``chirp_band_hz``).
-    amplitude_V : excitation amplitude, V.
-    snr_db : output signal-to-noise ratio, dB (noise: white, Gaussian).
-    seed : random seed of the PRBS and of the noise.
+    amplitude_V : float, optional
+        excitation amplitude, V.
+    snr_db : float, optional
+        output signal-to-noise ratio, dB (noise: white, Gaussian).
+    clock_samples : int, optional
+        samples each PRBS level is held.
+    chirp_band_hz : tuple[float, float], optional
+        start and end frequency of the chirp, Hz.
+    seed : int, optional
+        random seed of the PRBS and of the noise.
 
     Returns
     -------
@@ -141,6 +158,16 @@ def read_io_csv(path: str | os.PathLike) -> IoData:
         not a finite number or beyond ``MAX_BENCH_VALUE`` in magnitude, non-increasing or
         non-uniform time (or times too large for a double to hold their step), a step below
         ``MIN_BENCH_STEP_S``, fewer than 10 rows.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        the CSV file.
+
+    Returns
+    -------
+    IoData
+        its columns, ``source`` the file's path.
     """
     from mbs_io import InputFileError, check_input_file
 
@@ -225,7 +252,20 @@ def _is_number(s: str) -> bool:
 
 
 def write_io_csv(path: str | os.PathLike, data: IoData) -> Path:
-    """Write ``data`` as a (time, input, output) CSV with a header, atomically (:func:`mbs_io.atomic_path`)."""
+    """Write ``data`` as a (time, input, output) CSV with a header, atomically (:func:`mbs_io.atomic_path`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        the file written.
+    data : IoData
+        the record; its ``source`` is written as a comment line.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     p = Path(path)
     body = np.column_stack([data.t_s, data.u, data.y])
     with atomic_path(p) as tmp:

@@ -40,9 +40,23 @@ class SwitchOnError(FsmParameterError):
 
     Attributes
     ----------
-    name : the option or key as the user gives it (``--switch-on-s``, ``[budget] fsm_switch_on_s``).
-    value_s : the switch-on time given, s.
-    low_s, high_s : the allowed range, s.
+    name : str
+        the option or key as the user gives it (``--switch-on-s``, ``[budget] fsm_switch_on_s``).
+    value_s : float
+        the switch-on time given, s.
+    low_s, high_s : float
+        the allowed range, s.
+
+    Parameters
+    ----------
+    name : str
+        the option or key as the user gives it.
+    value_s : float
+        the switch-on time given, s.
+    low_s, high_s : float
+        the allowed range, s (``high_s < low_s``: no switch-on time fits).
+    why : str
+        what the range rests on, for the message.
     """
 
     def __init__(self, name: str, value_s: float, low_s: float, high_s: float, why: str):
@@ -61,9 +75,19 @@ def switch_on_range_s(t_start_s: float, t_end_s: float, *, window_s: float,
     The loop is switched on within the record, and after it the record holds ``loop_settle_s``
     of settling and at least one RPE window ``window_s`` of statistics.
 
+    Parameters
+    ----------
+    t_start_s, t_end_s : float
+        the first and last time of the record, s.
+    window_s : float
+        the RPE window, s.
+    loop_settle_s : float, optional
+        the loop's settling time before the statistics start, s.
+
     Returns
     -------
-    (earliest, latest) switch-on time, s (latest < earliest: the record is too short).
+    earliest, latest : float
+        switch-on time, s (latest < earliest: the record is too short).
     """
     return float(t_start_s), float(t_end_s) - float(loop_settle_s) - float(window_s)
 
@@ -74,15 +98,21 @@ def check_switch_on(switch_on_s: float, t_start_s: float, t_end_s: float, *, win
 
     Parameters
     ----------
-    switch_on_s : the switch-on time, s.
-    t_start_s, t_end_s : the first and last time of the record (or of the run to come), s.
-    window_s : the RPE window, s.
-    loop_settle_s : the loop's settling time before the statistics start, s.
-    name : the option or key named in the error.
+    switch_on_s : float
+        the switch-on time, s.
+    t_start_s, t_end_s : float
+        the first and last time of the record (or of the run to come), s.
+    window_s : float
+        the RPE window, s.
+    loop_settle_s : float, optional
+        the loop's settling time before the statistics start, s.
+    name : str, optional
+        the option or key named in the error.
 
     Returns
     -------
-    The switch-on time as a float, s.
+    float
+        The switch-on time as a float, s.
 
     Raises
     ------
@@ -108,12 +138,18 @@ class FsmCorrection:
 
     Attributes
     ----------
-    design : the PI design (gains, margins).
-    loop : the simulated loop (histories of the open and corrected line of sight).
-    metrics : APE/MPE/RPE of the corrected line of sight (axes x, y).
-    metrics_open : the same of the uncorrected line of sight over the same samples.
-    requirements : ``ape_rad`` and ``rpe_rad`` (read-only mapping).
-    assumptions : read-only mapping.
+    design : PiDesign
+        the PI design (gains, margins).
+    loop : FsmLoopResult
+        the simulated loop (histories of the open and corrected line of sight).
+    metrics : PointingMetrics
+        APE/MPE/RPE of the corrected line of sight (axes x, y).
+    metrics_open : PointingMetrics
+        the same of the uncorrected line of sight over the same samples.
+    requirements : Mapping[str, float]
+        ``ape_rad`` and ``rpe_rad`` (read-only mapping).
+    assumptions : Mapping[str, float | str | dict]
+        read-only mapping.
     """
 
     design: PiDesign
@@ -152,7 +188,14 @@ class FsmCorrection:
         return all(v <= self.requirements["ape_rad"] for v in self.ape_max_rad.values())
 
     def to_dict(self) -> dict[str, Any]:
-        """The design row (:meth:`PiDesign.to_dict`) with the corrected pointing figures (JSON-ready)."""
+        """The design row (:meth:`PiDesign.to_dict`) with the corrected pointing figures (JSON-ready).
+
+        Returns
+        -------
+        dict[str, Any]
+            the design's keys and ``rpe_max_rad``, ``ape_max_rad``, ``rpe_ok``, ``ape_ok``,
+            ``rpe_open_max_rad``.
+        """
         return {
             **self.design.to_dict(),
             "rpe_max_rad": self.rpe_max_rad,
@@ -163,7 +206,20 @@ class FsmCorrection:
         }
 
     def histories(self, window_s: float, convention: str = DEFAULT_CONVENTION):
-        """APE/RPE histories of the corrected and uncorrected line of sight (``metric_histories``)."""
+        """APE/RPE histories of the corrected and uncorrected line of sight (``metric_histories``).
+
+        Parameters
+        ----------
+        window_s : float
+            the RPE window, s.
+        convention : str, optional
+            the RPE window convention.
+
+        Returns
+        -------
+        corrected, uncorrected : MetricHistories
+            the histories of each line of sight (:func:`mbs_jitter.pointing.metric_histories`).
+        """
         settle = self.metrics.assumptions.settle_s
         return (metric_histories(self.loop.t_s, self.loop.los_rad, window_s=window_s, settle_s=settle,
                                  convention=convention, axes=self.loop.axes),
@@ -193,26 +249,41 @@ def correct_line_of_sight(
 
     Parameters
     ----------
-    t_s : (n,) uniform times of the line of sight, s.
-    att_rad : (n, 2 or 3) hub attitude, rad (the first two columns are the line of sight).
-    delays_s : CCD delays, s (whole multiples of the time step).
-    ape_requirement_rad, rpe_requirement_rad : requirements, rad.
-    window_s, convention : metric window and convention (default :data:`mbs_jitter.pointing.DEFAULT_CONVENTION`).
-    switch_on_s : mirror switched on, s (checked by :func:`check_switch_on`).
-    loop_settle_s : the statistics start this long after the switch-on, s.
-    mirror : mirror parameters (default: identified, Eq. 17).
-    designs : PI designs made before (then ``delays_s`` and ``mirror`` are not used).
-    switch_on_name : the option or key named when the switch-on time is refused.
-    frame_rate_hz : camera frames per second (paper: 10; a fine-guidance sensor: 100 to 1000); its
+    t_s : array_like, shape (n,)
+        uniform times of the line of sight, s.
+    att_rad : array_like, shape (n, 2 or 3)
+        hub attitude, rad (the first two columns are the line of sight).
+    delays_s : sequence of float, optional
+        CCD delays, s (whole multiples of the time step).
+    ape_requirement_rad, rpe_requirement_rad : float
+        requirements, rad.
+    window_s : float, optional
+        metric window, s.
+    convention : str, optional
+        metric convention (default :data:`mbs_jitter.pointing.DEFAULT_CONVENTION`).
+    switch_on_s : float, optional
+        mirror switched on, s (checked by :func:`check_switch_on`).
+    loop_settle_s : float, optional
+        the statistics start this long after the switch-on, s.
+    mirror : FsmParameters or None, optional
+        mirror parameters (default: identified, Eq. 17).
+    designs : sequence of PiDesign or None, optional
+        PI designs made before (then ``delays_s`` and ``mirror`` are not used).
+    switch_on_name : str, optional
+        the option or key named when the switch-on time is refused.
+    frame_rate_hz : float, optional
+        camera frames per second (paper: 10; a fine-guidance sensor: 100 to 1000); its
         period must be a whole number of steps of ``t_s``.
-    camera_model : ``"sampled"`` (default: exposure, frames, delay, discrete PI) or ``"paper-lowpass"``
+    camera_model : {"sampled", "paper-lowpass"}, optional
+        ``"sampled"`` (default: exposure, frames, delay, discrete PI) or ``"paper-lowpass"``
         (the paper's literal first-order low-pass at the frame rate and pure delay).
-    exposure_fraction : exposure over frame period, in (0, 1] (sampled camera).
-    The camera arguments are not used with ``designs`` (each design carries its camera).
+    exposure_fraction : float, optional
+        exposure over frame period, in (0, 1] (sampled camera).
 
     Returns
     -------
-    tuple of FsmCorrection, one per design.
+    tuple of FsmCorrection
+        one per design.
 
     Raises
     ------
@@ -221,6 +292,10 @@ def correct_line_of_sight(
     FsmParameterError
         A line of sight of the wrong shape, a delay (frame period, exposure) that is not a whole
         number of steps, a camera parameter out of its range, or no PI meeting the requirements.
+
+    Notes
+    -----
+    The camera arguments are not used with ``designs`` (each design carries its camera).
     """
     t = np.asarray(t_s, float)
     los = np.asarray(att_rad, float)

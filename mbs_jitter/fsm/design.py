@@ -65,7 +65,17 @@ _PADE_ORDER = 8
 
 @dataclass(frozen=True)
 class DesignRequirements:
-    """What a PI design must meet (paper, section 4.3; reference-case.md)."""
+    """What a PI design must meet (paper, section 4.3; reference-case.md).
+
+    Attributes
+    ----------
+    pm_min_deg : float
+        least phase margin, deg, in (0, 90).
+    gm_min_db : float
+        least gain margin, dB, in (0, 40).
+    damping_min : float
+        least closed-loop damping ratio, in (0, 1).
+    """
 
     pm_min_deg: float = 45.0
     gm_min_db: float = 6.0
@@ -86,11 +96,16 @@ class LoopMargins:
 
     Attributes
     ----------
-    pm_deg : phase margin (smallest over gain crossovers), deg.
-    gm_db : gain margin (smallest over phase crossovers), dB.
-    crossover_rad_s : gain crossover of the smallest phase margin, rad/s.
-    phase_crossover_rad_s : phase crossover of the smallest gain margin, rad/s.
-    delay_margin_s : extra delay the loop tolerates, s: pm / crossover (paper-lowpass); for the
+    pm_deg : float
+        phase margin (smallest over gain crossovers), deg.
+    gm_db : float
+        gain margin (smallest over phase crossovers), dB.
+    crossover_rad_s : float
+        gain crossover of the smallest phase margin, rad/s.
+    phase_crossover_rad_s : float
+        phase crossover of the smallest gain margin, rad/s.
+    delay_margin_s : float
+        extra delay the loop tolerates, s: pm / crossover (paper-lowpass); for the
         sampled camera the exact one, the smallest extra processing delay that puts a discrete
         closed-loop pole on the unit circle (the extra delay also turns the aliases' phases).
     """
@@ -116,7 +131,20 @@ def _nyquist_rad_s(loop: FsmLoop) -> float:
 def frequency_grid(loop: FsmLoop, n_log: int = 3000) -> np.ndarray:
     """Frequencies for the exact analysis, rad/s: a log grid to 20 w_pz (continuous) or to the
     Nyquist frequency (sampled), dense enough in linear steps that the delay turns the phase by
-    under 0.2 rad a step."""
+    under 0.2 rad a step.
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop.
+    n_log : int, optional
+        points of the log grid.
+
+    Returns
+    -------
+    ndarray
+        the frequencies, rad/s, increasing.
+    """
     if loop.ccd.sampled:
         w_max = _nyquist_rad_s(loop) * (1.0 - 1e-9)
         grid = np.logspace(np.log10(w_max) - 5.0, np.log10(w_max), n_log)
@@ -140,7 +168,20 @@ def _rat(loop: FsmLoop, omega) -> np.ndarray:
 
 def frequency_response(loop: FsmLoop, omega_rad_s) -> np.ndarray:
     """The open loop's frequency response at real ``omega_rad_s``: ``L(j w)`` (paper-lowpass) or
-    ``L(e^{j w T})`` (sampled)."""
+    ``L(e^{j w T})`` (sampled).
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop.
+    omega_rad_s : array_like
+        the frequencies, rad/s.
+
+    Returns
+    -------
+    ndarray
+        complex, the shape of ``omega_rad_s``.
+    """
     w = np.asarray(omega_rad_s, dtype=float)
     if loop.ccd.sampled:
         return discrete_open_loop(loop, w)
@@ -163,7 +204,20 @@ def _nyquist_gain_margin_db(loop: FsmLoop) -> float:
 
 
 def loop_margins(loop: FsmLoop, omega: np.ndarray | None = None) -> LoopMargins:
-    """Exact-delay phase and gain margins of ``loop`` (see the module docstring)."""
+    """Exact-delay phase and gain margins of ``loop`` (see the module docstring).
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop.
+    omega : ndarray or None, optional
+        the frequency grid of the crossings' search, rad/s (default :func:`frequency_grid`).
+
+    Returns
+    -------
+    LoopMargins
+        the margins.
+    """
     w = frequency_grid(loop) if omega is None else np.asarray(omega, dtype=float)
     delay = _linear_delay_s(loop)
     mag = np.abs(_rat(loop, w))
@@ -257,7 +311,20 @@ def closed_loop_poles(loop: FsmLoop, max_natural_rad_s: float) -> np.ndarray:
     """Closed-loop poles (roots of ``1 + L(s)`` with the exact delay) of natural frequency
     below ``max_natural_rad_s``, rad/s. For the sampled loop: ``s = ln(z) / T`` (principal branch)
     of the discrete poles ``z`` (:func:`mbs_jitter.fsm.sampled.discrete_closed_loop_poles`), poles
-    at ``z = 0`` left out."""
+    at ``z = 0`` left out.
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop.
+    max_natural_rad_s : float
+        the largest natural frequency kept, rad/s.
+
+    Returns
+    -------
+    ndarray
+        the poles, complex, rad/s.
+    """
     if loop.ccd.sampled:
         z = discrete_closed_loop_poles(loop)
         z = z[np.abs(z) > 0.0]
@@ -287,7 +354,20 @@ def closed_loop_poles(loop: FsmLoop, max_natural_rad_s: float) -> np.ndarray:
 
 def closed_loop_damping(loop: FsmLoop, crossover_rad_s: float) -> float:
     """Smallest damping ratio of the closed-loop poles with natural frequency below five
-    times the crossover (1 for real poles; negative for an unstable pole)."""
+    times the crossover (1 for real poles; negative for an unstable pole).
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop.
+    crossover_rad_s : float
+        the gain crossover, rad/s.
+
+    Returns
+    -------
+    float
+        the damping ratio.
+    """
     poles = closed_loop_poles(loop, 5.0 * crossover_rad_s)
     if poles.size == 0:
         return 1.0
@@ -296,7 +376,22 @@ def closed_loop_damping(loop: FsmLoop, crossover_rad_s: float) -> float:
 
 def closed_loop_bandwidth(loop: FsmLoop, omega: np.ndarray, response: np.ndarray | None = None) -> float:
     """-3 dB bandwidth of the complementary sensitivity ``L / (1 + L)``, rad/s (first crossing);
-    ``response``: ``L`` at ``omega`` when already computed."""
+    ``response``: ``L`` at ``omega`` when already computed.
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop.
+    omega : ndarray
+        the frequencies searched, rad/s.
+    response : ndarray or None, optional
+        ``L`` at ``omega`` when already computed.
+
+    Returns
+    -------
+    float
+        the bandwidth, rad/s.
+    """
     lw = frequency_response(loop, omega) if response is None else response
     t = np.abs(lw / (1.0 + lw))
     below = np.nonzero(t < 1.0 / np.sqrt(2.0))[0]
@@ -317,11 +412,16 @@ class PiDesign:
 
     Attributes
     ----------
-    loop : the loop with the designed gains.
-    margins : exact-delay margins.
-    damping : smallest closed-loop damping ratio (see :func:`closed_loop_damping`).
-    bandwidth_rad_s : closed-loop -3 dB bandwidth, rad/s.
-    requirements : what the design had to meet.
+    loop : FsmLoop
+        the loop with the designed gains.
+    margins : LoopMargins
+        exact-delay margins.
+    damping : float
+        smallest closed-loop damping ratio (see :func:`closed_loop_damping`).
+    bandwidth_rad_s : float
+        closed-loop -3 dB bandwidth, rad/s.
+    requirements : DesignRequirements
+        what the design had to meet.
     """
 
     loop: FsmLoop
@@ -341,7 +441,13 @@ class PiDesign:
         return self.loop.gains
 
     def meets_requirements(self) -> bool:
-        """True when every requirement is met (to 1e-6 relative)."""
+        """True when every requirement is met (to 1e-6 relative).
+
+        Returns
+        -------
+        bool
+            whether the margins and the damping meet :attr:`requirements`.
+        """
         r = self.requirements
         return (
             self.margins.pm_deg >= r.pm_min_deg * (1 - 1e-6)
@@ -351,7 +457,14 @@ class PiDesign:
 
     def camera_limits(self) -> dict:
         """What the camera allows (JSON-ready): model, frame rate, exposure; for the sampled camera
-        the Nyquist frequency and the crossover as a fraction of it."""
+        the Nyquist frequency and the crossover as a fraction of it.
+
+        Returns
+        -------
+        dict
+            the camera's values (:meth:`CcdParameters.to_dict`, its delay aside) and, sampled,
+            ``crossover_over_nyquist``.
+        """
         ccd = self.loop.ccd
         out = {k: v for k, v in ccd.to_dict().items() if k != "ccd_delay_s"}
         if ccd.sampled:
@@ -359,7 +472,13 @@ class PiDesign:
         return out
 
     def to_dict(self) -> dict:
-        """The design summary printed by the command line (JSON-ready)."""
+        """The design summary printed by the command line (JSON-ready).
+
+        Returns
+        -------
+        dict
+            delay, camera, gains, margins, bandwidth, damping, requirements and ``met``.
+        """
         return {
             "delay_ms": 1e3 * self.delay_s,
             **self.camera_limits(),
@@ -470,16 +589,21 @@ def synthesize_pi(
 
     Parameters
     ----------
-    mirror : mirror parameters (e.g. :func:`~mbs_jitter.fsm.model.identified_parameters`).
-    ccd : the camera (model, frame rate, exposure, delay).
-    requirements : phase margin, gain margin, damping (default 45 deg, 6 dB, 0.7).
-    omega_z_rad_s : grid of PI zeros ki / kp to search, rad/s (default: 41 points, 0.1 to 1000, for
+    mirror : FsmParameters
+        mirror parameters (e.g. :func:`~mbs_jitter.fsm.model.identified_parameters`).
+    ccd : CcdParameters
+        the camera (model, frame rate, exposure, delay).
+    requirements : DesignRequirements or None, optional
+        phase margin, gain margin, damping (default 45 deg, 6 dB, 0.7).
+    omega_z_rad_s : sequence of float or None, optional
+        grid of PI zeros ki / kp to search, rad/s (default: 41 points, 0.1 to 1000, for
         ``"paper-lowpass"``; 25 points, 1e-4 to 1 times the Nyquist frequency pi / T, for ``"sampled"``);
         the best zero is refined between its neighbours.
 
     Returns
     -------
     PiDesign
+        the design of the highest bandwidth.
 
     Raises
     ------
@@ -547,12 +671,23 @@ def synthesize_pi_per_delay(
 
     Parameters
     ----------
-    mirror : mirror parameters.
-    delays_s : CCD delays, s.
-    frame_rate_hz : frames per second (paper: 10; for ``"paper-lowpass"`` the low-pass corner, Hz).
-    camera_model : ``"sampled"`` (default) or ``"paper-lowpass"``.
-    exposure_fraction : exposure over frame period, in (0, 1] (sampled camera).
-    requirements : default 45 deg, 6 dB, 0.7.
+    mirror : FsmParameters
+        mirror parameters.
+    delays_s : sequence of float
+        CCD delays, s.
+    frame_rate_hz : float, optional
+        frames per second (paper: 10; for ``"paper-lowpass"`` the low-pass corner, Hz).
+    camera_model : {"sampled", "paper-lowpass"}, optional
+        ``"sampled"`` (default) or ``"paper-lowpass"``.
+    exposure_fraction : float, optional
+        exposure over frame period, in (0, 1] (sampled camera).
+    requirements : DesignRequirements or None, optional
+        default 45 deg, 6 dB, 0.7.
+
+    Returns
+    -------
+    tuple of PiDesign
+        one per delay, in the order of ``delays_s``.
     """
     return tuple(
         synthesize_pi(mirror, CcdParameters(d, frame_rate_hz, camera_model, exposure_fraction),
@@ -567,11 +702,16 @@ class OpenLoopFrequencyResponse:
 
     Attributes
     ----------
-    omega_rad_s : (nf,) frequencies, rad/s.
-    magnitude_db : (nf,) |L|, dB.
-    phase_deg : (nf,) unwrapped phase of L, deg.
-    margins : the loop's margins.
-    label : legend label.
+    omega_rad_s : ndarray, shape (nf,)
+        frequencies, rad/s.
+    magnitude_db : ndarray, shape (nf,)
+        |L|, dB.
+    phase_deg : ndarray, shape (nf,)
+        unwrapped phase of L, deg.
+    margins : LoopMargins
+        the loop's margins.
+    label : str
+        legend label.
     """
 
     omega_rad_s: np.ndarray
@@ -584,7 +724,20 @@ class OpenLoopFrequencyResponse:
 def open_loop_frequency_response(design: PiDesign, omega_rad_s: np.ndarray | None = None) -> OpenLoopFrequencyResponse:
     """Frequency response of a design's open loop, 2000 points (default: 0.1 rad/s to 2 w_pz for
     ``"paper-lowpass"``; 1e-4 to 1 times the Nyquist frequency for ``"sampled"``, the discrete
-    response ``L(e^{j w T})``)."""
+    response ``L(e^{j w T})``).
+
+    Parameters
+    ----------
+    design : PiDesign
+        the design.
+    omega_rad_s : ndarray or None, optional
+        the frequencies, rad/s.
+
+    Returns
+    -------
+    OpenLoopFrequencyResponse
+        the magnitude, the unwrapped phase and the margins, labelled by the delay.
+    """
     loop = design.loop
     if omega_rad_s is not None:
         w = np.asarray(omega_rad_s, float)
@@ -613,12 +766,16 @@ class TimeDomainMarginCheck:
 
     Attributes
     ----------
-    growth_gain_below, growth_gain_above : envelope ratio late/early with the gain scaled
+    growth_gain_below, growth_gain_above : float
+        envelope ratio late/early with the gain scaled
         by the gain margin times (1 - factor) and (1 + factor).
-    growth_delay_below, growth_delay_above : same with the delay increased by the delay
+    growth_delay_below, growth_delay_above : float
+        same with the delay increased by the delay
         margin times (1 - factor) and (1 + factor).
-    factor : relative distance to the margin.
-    dt_s : simulation step, s.
+    factor : float
+        relative distance to the margin.
+    dt_s : float
+        simulation step, s.
     """
 
     growth_gain_below: float
@@ -629,7 +786,13 @@ class TimeDomainMarginCheck:
     dt_s: float
 
     def consistent(self) -> bool:
-        """True when every 'below' case decays and every 'above' case grows."""
+        """True when every 'below' case decays and every 'above' case grows.
+
+        Returns
+        -------
+        bool
+            whether the time domain agrees with the margins.
+        """
         return (
             self.growth_gain_below < 1.0
             and self.growth_gain_above > 1.0
@@ -647,7 +810,22 @@ def _steps(what: str, value_s: float, dt: float) -> int:
 
 def jitter_step_response(loop: FsmLoop, dt_s: float, n_steps: int) -> np.ndarray:
     """Line of sight of the loop after a 1 urad step of jitter at t = 0, on the fine step ``dt_s``
-    (the simulation kernels of :func:`mbs_jitter.fsm.loop.simulate_fsm_loop`), ``(n_steps,)`` rad."""
+    (the simulation kernels of :func:`mbs_jitter.fsm.loop.simulate_fsm_loop`).
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop.
+    dt_s : float
+        the step, s.
+    n_steps : int
+        the steps simulated.
+
+    Returns
+    -------
+    ndarray, shape (n_steps,)
+        the line of sight, rad.
+    """
     jitter = np.full(int(n_steps), 1e-6)
     d = int(round(loop.ccd.delay_s / dt_s))
     if loop.ccd.sampled:
@@ -685,6 +863,22 @@ def check_margins_time_domain(
     envelope ratio of the last quarter to the second quarter of the run says whether it
     decays (< 1) or grows (> 1). Runs last ``n_periods`` periods of the oscillation
     expected at the margin (phase crossover for the gain, gain crossover for the delay).
+
+    Parameters
+    ----------
+    design : PiDesign
+        the design.
+    dt_s : float, optional
+        the simulation step, s.
+    factor : float, optional
+        relative distance to the margin, in (0, 1).
+    n_periods : float, optional
+        length of each run, in periods of the oscillation at the margin.
+
+    Returns
+    -------
+    TimeDomainMarginCheck
+        the four envelope ratios.
     """
     if not (0.0 < factor < 1.0):
         raise FsmParameterError(f"factor must lie in (0, 1), got {factor!r}")
@@ -715,10 +909,18 @@ def line_rejection(design: PiDesign, freqs_hz: Sequence[float]) -> list[dict]:
     also gives the frequency the frames see the line at (its alias below the Nyquist frequency),
     where the loop's correction also puts energy.
 
+    Parameters
+    ----------
+    design : PiDesign
+        the design.
+    freqs_hz : sequence of float
+        the lines' frequencies, Hz, finite and > 0.
+
     Returns
     -------
-    list of ``{"frequency_hz", "residual_ratio", "residual_db", "rejected"}`` (``rejected``: the
-    ratio is below 1) and, sampled, ``"alias_hz"`` and ``"above_nyquist"``.
+    list of dict
+        ``{"frequency_hz", "residual_ratio", "residual_db", "rejected"}`` (``rejected``: the
+        ratio is below 1) and, sampled, ``"alias_hz"`` and ``"above_nyquist"``.
     """
     f = np.asarray(freqs_hz, dtype=float).ravel()
     if f.size and (np.any(~np.isfinite(f)) or np.any(f <= 0)):

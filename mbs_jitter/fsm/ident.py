@@ -58,17 +58,28 @@ class TfEstimate:
 
     Attributes
     ----------
-    num : (m + 1,) numerator b_0 .. b_m, highest power first (units of output/input s^(m-n)).
-    den : (n + 1,) monic denominator 1, a_1 .. a_n, highest power first.
-    num_std, den_std : standard deviations of the coefficients (den_std[0] = 0).
-    covariance : (n + m + 1, n + m + 1) covariance of (a_1..a_n, b_0..b_m).
-    delay_s : input delay, s (estimated or given).
-    fit_percent : 100 (1 - ||y - y_hat|| / ||y - mean y||), time or frequency data.
-    noise_variance : variance of the residual (output units squared).
-    method : ``"SRIVC"`` or ``"SK + nonlinear LS (frequency response)"``.
-    iterations : iterations of the method.
-    converged : whether the iterations met their tolerance.
-    intersample : input intersample behaviour assumed (``"zoh"``, ``"foh"``, or ``"n/a"``).
+    num : ndarray, shape (m + 1,)
+        numerator b_0 .. b_m, highest power first (units of output/input s^(m-n)).
+    den : ndarray, shape (n + 1,)
+        monic denominator 1, a_1 .. a_n, highest power first.
+    num_std, den_std : ndarray
+        standard deviations of the coefficients (den_std[0] = 0).
+    covariance : ndarray, shape (n + m + 1, n + m + 1)
+        covariance of (a_1..a_n, b_0..b_m).
+    delay_s : float
+        input delay, s (estimated or given).
+    fit_percent : float
+        100 (1 - ||y - y_hat|| / ||y - mean y||), time or frequency data.
+    noise_variance : float
+        variance of the residual (output units squared).
+    method : str
+        ``"SRIVC"`` or ``"SK + nonlinear LS (frequency response)"``.
+    iterations : int
+        iterations of the method.
+    converged : bool
+        whether the iterations met their tolerance.
+    intersample : str
+        input intersample behaviour assumed (``"zoh"``, ``"foh"``, or ``"n/a"``).
     """
 
     num: np.ndarray
@@ -98,20 +109,49 @@ class TfEstimate:
         return self.num.size - 1
 
     def transfer_function(self) -> control.TransferFunction:
-        """The estimate (without its delay) as a python-control transfer function (input ``u``, output ``y``)."""
+        """The estimate (without its delay) as a python-control transfer function (input ``u``, output ``y``).
+
+        Returns
+        -------
+        control.TransferFunction
+            ``num / den``.
+        """
         return control.tf(self.num, self.den, inputs="u", outputs="y", name="estimate")
 
     def poles(self) -> np.ndarray:
-        """Poles, rad/s."""
+        """Poles, rad/s.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            the roots of ``den``, complex.
+        """
         return np.roots(self.den)
 
     def frequency_response(self, omega_rad_s) -> np.ndarray:
-        """Complex response with the delay at ``omega_rad_s``."""
+        """Complex response with the delay at ``omega_rad_s``.
+
+        Parameters
+        ----------
+        omega_rad_s : array_like
+            the frequencies, rad/s.
+
+        Returns
+        -------
+        ndarray
+            ``num(j w) / den(j w) e^{-j w delay_s}``, the shape of ``omega_rad_s``.
+        """
         s = 1j * np.asarray(omega_rad_s, dtype=float)
         return np.polyval(self.num, s) / np.polyval(self.den, s) * np.exp(-s * self.delay_s)
 
     def to_dict(self) -> dict:
-        """Plain-dict view (JSON-ready)."""
+        """Plain-dict view (JSON-ready).
+
+        Returns
+        -------
+        dict
+            the fields by name (arrays as lists) and ``poles_rad_s`` as (real, imaginary) pairs.
+        """
         return {
             "num": self.num.tolist(),
             "den": self.den.tolist(),
@@ -240,21 +280,32 @@ def srivc(
 
     Parameters
     ----------
-    t_s : (N,) uniformly increasing sample times, s.
-    u : (N,) input samples (e.g. volts).
-    y : (N,) output samples (e.g. rad).
-    n_poles, n_zeros : model orders (0 <= n_zeros <= n_poles <= 10).
-    delay_s : known input delay, s (used as the start value when ``estimate_delay``).
-    estimate_delay : estimate the delay in [0, max_delay_s] by minimising the output-error variance.
-    max_delay_s : upper bound of the delay search, s (default 20 samples).
-    intersample : input behaviour between samples: ``"zoh"`` (held, default) or ``"foh"`` (linear).
-    svf_cutoff_rad_s : cut-off lambda of the initialisation filter and time scale, rad/s
+    t_s : array_like, shape (N,)
+        uniformly increasing sample times, s.
+    u : array_like, shape (N,)
+        input samples (e.g. volts).
+    y : array_like, shape (N,)
+        output samples (e.g. rad).
+    n_poles, n_zeros : int
+        model orders (0 <= n_zeros <= n_poles <= 10).
+    delay_s : float, optional
+        known input delay, s (used as the start value when ``estimate_delay``).
+    estimate_delay : bool, optional
+        estimate the delay in [0, max_delay_s] by minimising the output-error variance.
+    max_delay_s : float or None, optional
+        upper bound of the delay search, s (default 20 samples).
+    intersample : str, optional
+        input behaviour between samples: ``"zoh"`` (held, default) or ``"foh"`` (linear).
+    svf_cutoff_rad_s : float or None, optional
+        cut-off lambda of the initialisation filter and time scale, rad/s
         (default 2 pi f_s / 10; choose it above the system's bandwidth).
-    max_iter, tol : iteration limit and relative parameter-change tolerance.
+    max_iter, tol : int and float, optional
+        iteration limit and relative parameter-change tolerance.
 
     Returns
     -------
     TfEstimate
+        the estimate, its coefficients' standard deviations and fit.
 
     Raises
     ------
@@ -336,12 +387,18 @@ def tf_from_frequency_response(
 
     Parameters
     ----------
-    omega_rad_s : (nf,) distinct positive frequencies, rad/s.
-    response : (nf,) complex response H(j omega).
-    n_poles, n_zeros : model orders.
-    delay_s : known delay, s: the fit is made on ``H e^{+j omega tau}``.
-    weights : (nf,) positive weights of the relative error (default 1).
-    sk_iterations : Sanathanan-Koerner iterations before the nonlinear refinement.
+    omega_rad_s : array_like, shape (nf,)
+        distinct positive frequencies, rad/s.
+    response : array_like, shape (nf,)
+        complex response H(j omega).
+    n_poles, n_zeros : int
+        model orders.
+    delay_s : float, optional
+        known delay, s: the fit is made on ``H e^{+j omega tau}``.
+    weights : array_like, shape (nf,), optional
+        positive weights of the relative error (default 1).
+    sk_iterations : int, optional
+        Sanathanan-Koerner iterations before the nonlinear refinement.
 
     Returns
     -------
@@ -416,10 +473,13 @@ class FsmParameterEstimate:
 
     Attributes
     ----------
-    parameters : the estimated :class:`FsmParameters`.
-    std : standard deviations, keyed as the fields (``g_pz_rad_per_V``, ``tau_amp_s``,
+    parameters : FsmParameters
+        the estimated :class:`FsmParameters`.
+    std : tuple[tuple[str, float], ...]
+        standard deviations, keyed as the fields (``g_pz_rad_per_V``, ``tau_amp_s``,
         ``zeta_pz``, ``omega_pz_rad_s``), by the delta method from the coefficient covariance.
-    estimate : the underlying transfer-function estimate.
+    estimate : TfEstimate
+        the underlying transfer-function estimate.
     """
 
     parameters: FsmParameters
@@ -427,11 +487,29 @@ class FsmParameterEstimate:
     estimate: TfEstimate
 
     def std_of(self, name: str) -> float:
-        """Standard deviation of parameter ``name``."""
+        """Standard deviation of parameter ``name``.
+
+        Parameters
+        ----------
+        name : str
+            a field of :class:`FsmParameters` (``g_pz_rad_per_V``, ``tau_amp_s``, ``zeta_pz``,
+            ``omega_pz_rad_s``).
+
+        Returns
+        -------
+        float
+            its standard deviation.
+        """
         return dict(self.std)[name]
 
     def to_dict(self) -> dict:
-        """Plain-dict view (JSON-ready)."""
+        """Plain-dict view (JSON-ready).
+
+        Returns
+        -------
+        dict
+            ``parameters`` and ``std`` (name -> standard deviation).
+        """
         return {"parameters": self.parameters.to_dict(), "std": dict(self.std)}
 
 
@@ -452,7 +530,25 @@ def _physical(theta: np.ndarray) -> np.ndarray:
 
 
 def fsm_parameters_from_estimate(estimate: TfEstimate, source: str = "identified (SRIVC)") -> FsmParameterEstimate:
-    """Map a 3-pole, 0-zero estimate to (G_pz, tau_Amp, zeta_pz, w_pz) of Eq. (15), with std."""
+    """Map a 3-pole, 0-zero estimate to (G_pz, tau_Amp, zeta_pz, w_pz) of Eq. (15), with std.
+
+    Parameters
+    ----------
+    estimate : TfEstimate
+        a 3-pole, 0-zero estimate.
+    source : str, optional
+        the ``source`` of the parameters.
+
+    Returns
+    -------
+    FsmParameterEstimate
+        the parameters and their standard deviations (linearised about the estimate).
+
+    Raises
+    ------
+    IdentificationError
+        An estimate of other orders, or poles that are not one real and a complex pair.
+    """
     if estimate.n_poles != 3 or estimate.n_zeros != 0:
         raise IdentificationError(
             f"Eq. (15) needs 3 poles and 0 zeros, the estimate has {estimate.n_poles} and {estimate.n_zeros}"

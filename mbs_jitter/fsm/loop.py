@@ -81,11 +81,15 @@ class CcdParameters:
 
     Attributes
     ----------
-    delay_s : processing delay tau_CCD from the end of a frame's exposure to the command, s, >= 0.
-    frame_rate_hz : frames per second, in (0, :data:`MAX_FSM_FRAME_RATE_HZ`] (paper: 10); for
+    delay_s : float
+        processing delay tau_CCD from the end of a frame's exposure to the command, s, >= 0.
+    frame_rate_hz : float
+        frames per second, in (0, :data:`MAX_FSM_FRAME_RATE_HZ`] (paper: 10); for
         ``"paper-lowpass"`` the low-pass corner, Hz.
-    model : ``"sampled"`` (default) or ``"paper-lowpass"`` (:data:`CAMERA_MODELS`).
-    exposure_fraction : exposure over frame period, in (0, 1] (``"sampled"``; 1: the whole frame).
+    model : str
+        ``"sampled"`` (default) or ``"paper-lowpass"`` (:data:`CAMERA_MODELS`).
+    exposure_fraction : float
+        exposure over frame period, in (0, 1] (``"sampled"``; 1: the whole frame).
     """
 
     delay_s: float
@@ -145,7 +149,14 @@ class CcdParameters:
         return 0.5 * self.frame_rate_hz
 
     def to_dict(self) -> dict:
-        """The camera's values (JSON-ready)."""
+        """The camera's values (JSON-ready).
+
+        Returns
+        -------
+        dict
+            ``camera_model``, ``frame_rate_hz``, ``ccd_delay_s`` and the model's own values (the
+            sampled camera's exposure, Nyquist frequency and delay in frames, or the low-pass corner).
+        """
         out = {"camera_model": self.model, "frame_rate_hz": self.frame_rate_hz, "ccd_delay_s": self.delay_s}
         if self.sampled:
             out.update({"exposure_s": self.exposure_s, "exposure_fraction": self.exposure_fraction,
@@ -161,8 +172,10 @@ class PiGains:
 
     Attributes
     ----------
-    kp_V_per_rad : proportional gain, V/rad.
-    ki_V_per_rad_s : integral gain, V/(rad s).
+    kp_V_per_rad : float
+        proportional gain, V/rad.
+    ki_V_per_rad_s : float
+        integral gain, V/(rad s).
     """
 
     kp_V_per_rad: float
@@ -181,7 +194,21 @@ class PiGains:
 
 @dataclass(frozen=True)
 class FsmLoop:
-    """One mirror axis in its optical loop: mirror, camera, controller and the optical factors."""
+    """One mirror axis in its optical loop: mirror, camera, controller and the optical factors.
+
+    Attributes
+    ----------
+    mirror : FsmParameters
+        the mirror axis.
+    ccd : CcdParameters
+        the camera.
+    gains : PiGains
+        the controller.
+    optical_gain : float
+        mechanical-to-optical reflection factor (:data:`OPTICAL_GAIN`).
+    command_gain : float
+        command-side factor (:data:`COMMAND_GAIN`).
+    """
 
     mirror: FsmParameters
     ccd: CcdParameters
@@ -194,16 +221,44 @@ class FsmLoop:
         object.__setattr__(self, "command_gain", check_positive("FSM loop", "command_gain", self.command_gain))
 
     def with_gains(self, gains: PiGains) -> "FsmLoop":
-        """The same loop with other controller gains."""
+        """The same loop with other controller gains.
+
+        Parameters
+        ----------
+        gains : PiGains
+            the new gains.
+
+        Returns
+        -------
+        FsmLoop
+            the new loop.
+        """
         return FsmLoop(self.mirror, self.ccd, gains, self.optical_gain, self.command_gain)
 
     def with_delay(self, delay_s: float) -> "FsmLoop":
-        """The same loop with another camera delay."""
+        """The same loop with another camera delay.
+
+        Parameters
+        ----------
+        delay_s : float
+            the new camera delay, s.
+
+        Returns
+        -------
+        FsmLoop
+            the new loop.
+        """
         return FsmLoop(self.mirror, replace(self.ccd, delay_s=delay_s), self.gains, self.optical_gain,
                        self.command_gain)
 
     def assumptions(self) -> dict:
-        """The values the loop rests on (JSON-ready)."""
+        """The values the loop rests on (JSON-ready).
+
+        Returns
+        -------
+        dict
+            ``mirror`` (:meth:`FsmParameters.to_dict`), the camera's values, the gains and the factors.
+        """
         return {
             "mirror": self.mirror.to_dict(),
             **self.ccd.to_dict(),
@@ -223,11 +278,23 @@ def _require_lowpass(loop: FsmLoop, what: str) -> None:
 def mirror_matrices(loop: FsmLoop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The mirror and amplifier of one axis, Eq. (15), with the command factor on the input.
 
+    States (amplifier voltage V, tilt rad, tilt rate rad/s); ``x' = a x + b u`` with ``u`` the
+    controller output (V/rad times rad: the command before the factor ``command_gain``, which
+    ``b`` includes).
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop (its mirror and command factor).
+
     Returns
     -------
-    (a (3, 3), b (3,), c_theta (3,)): states (amplifier voltage V, tilt rad, tilt rate rad/s);
-    ``x' = a x + b u`` with ``u`` the controller output (V/rad times rad: the command before
-    the factor ``command_gain``, which ``b`` includes); ``c_theta`` reads the mechanical tilt.
+    a : ndarray, shape (3, 3)
+        the state matrix.
+    b : ndarray, shape (3,)
+        the input vector.
+    c_theta : ndarray, shape (3,)
+        reads the mechanical tilt.
     """
     m = loop.mirror
     w, z, tau, g = m.omega_pz_rad_s, m.zeta_pz, m.tau_amp_s, m.g_pz_rad_per_V
@@ -241,13 +308,17 @@ def rational_part(loop: FsmLoop, s: np.ndarray, with_controller: bool = True) ->
 
     Parameters
     ----------
-    loop : mirror, camera and controller.
-    s : complex frequencies, rad/s (any shape).
-    with_controller : include the PI ``kp + ki / s`` (False: the plant ``1/2 F_pz(s) 2 / (T s + 1)`` only).
+    loop : FsmLoop
+        mirror, camera and controller.
+    s : ndarray
+        complex frequencies, rad/s (any shape).
+    with_controller : bool, optional
+        include the PI ``kp + ki / s`` (False: the plant ``1/2 F_pz(s) 2 / (T s + 1)`` only).
 
     Returns
     -------
-    complex array of the shape of ``s`` (rad/V times V/rad: dimensionless with the controller).
+    ndarray
+        complex, of the shape of ``s`` (rad/V times V/rad: dimensionless with the controller).
 
     Raises
     ------
@@ -270,6 +341,23 @@ def open_loop_response(loop: FsmLoop, s) -> np.ndarray:
 
     Pass ``s = 1j * omega`` for the frequency response. Any shape; returns complex, same shape.
     The ``"paper-lowpass"`` camera only (the sampled loop: :func:`mbs_jitter.fsm.sampled.discrete_open_loop`).
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        mirror, camera and controller.
+    s : array_like
+        complex frequencies, rad/s (any shape).
+
+    Returns
+    -------
+    ndarray
+        ``L(s)``, complex, of the shape of ``s``.
+
+    Raises
+    ------
+    FsmParameterError
+        For the sampled camera.
     """
     _require_lowpass(loop, "open_loop_response")
     s = np.asarray(s, dtype=complex)
@@ -279,12 +367,32 @@ def open_loop_response(loop: FsmLoop, s) -> np.ndarray:
 def plant_matrices(loop: FsmLoop) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The continuous plant of one axis (mirror and camera, no controller and no delay).
 
+    States (amplifier voltage V, mirror tilt rad, tilt rate rad/s, camera output rad); inputs
+    (jitter rad, command V). The ``"paper-lowpass"`` camera only (the sampled loop:
+    :func:`mirror_matrices`).
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop (its mirror, camera and optical factor).
+
     Returns
     -------
-    (a (4, 4), b (4, 2), c_theta (4,), c_ccd (4,), d (4,) zeros): states (amplifier voltage V,
-    mirror tilt rad, tilt rate rad/s, camera output rad); inputs (jitter rad, command V);
-    ``c_theta`` reads the mechanical tilt, ``c_ccd`` the camera's (undelayed) measurement.
-    The ``"paper-lowpass"`` camera only (the sampled loop: :func:`mirror_matrices`).
+    a : ndarray, shape (4, 4)
+        the state matrix.
+    b : ndarray, shape (4, 2)
+        the input matrix.
+    c_theta : ndarray, shape (4,)
+        reads the mechanical tilt.
+    c_ccd : ndarray, shape (4,)
+        reads the camera's (undelayed) measurement.
+    d : ndarray, shape (4,)
+        zeros.
+
+    Raises
+    ------
+    FsmParameterError
+        For the sampled camera.
     """
     _require_lowpass(loop, "plant_matrices")
     m = loop.mirror
@@ -307,9 +415,23 @@ def plant_matrices(loop: FsmLoop) -> tuple[np.ndarray, np.ndarray, np.ndarray, n
 def zoh_discretise(a: np.ndarray, b: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
     """Exact zero-order-hold discretisation of ``x' = a x + b u`` at the step ``dt_s`` (s).
 
+    ``x[k+1] = ad x[k] + bd u[k]`` (the matrix exponential of the augmented system).
+
+    Parameters
+    ----------
+    a : ndarray, shape (ns, ns)
+        the state matrix.
+    b : ndarray, shape (ns, nu)
+        the input matrix.
+    dt_s : float
+        the step, s.
+
     Returns
     -------
-    (ad, bd): ``x[k+1] = ad x[k] + bd u[k]`` (the matrix exponential of the augmented system).
+    ad : ndarray, shape (ns, ns)
+        the discrete state matrix.
+    bd : ndarray, shape (ns, nu)
+        the discrete input matrix.
     """
     ns, nu = b.shape
     blk = np.zeros((ns + nu, ns + nu))
@@ -325,17 +447,28 @@ class FsmLoopResult:
 
     Attributes
     ----------
-    t_s : (n,) time, s.
-    axes : axis names.
-    los_open_rad : (n, k) line of sight without correction (the input jitter), rad.
-    los_rad : (n, k) corrected line of sight, rad.
-    mirror_angle_rad : (n, k) mechanical mirror tilt, rad.
-    voltage_V : (n, k) mirror input voltage, V.
-    switch_on_s : time the loop is switched on, s.
-    loop_dt_s : loop step (and simulation step), s.
-    delay_steps : camera delay in loop steps.
-    assumptions : the loop's values and the simulation choices (read-only mapping).
-    measured_rad : (n, k) the sampled camera's frame value arriving at the controller at each
+    t_s : ndarray, shape (n,)
+        time, s.
+    axes : tuple[str, ...]
+        axis names.
+    los_open_rad : ndarray, shape (n, k)
+        line of sight without correction (the input jitter), rad.
+    los_rad : ndarray, shape (n, k)
+        corrected line of sight, rad.
+    mirror_angle_rad : ndarray, shape (n, k)
+        mechanical mirror tilt, rad.
+    voltage_V : ndarray, shape (n, k)
+        mirror input voltage, V.
+    switch_on_s : float
+        time the loop is switched on, s.
+    loop_dt_s : float
+        loop step (and simulation step), s.
+    delay_steps : int
+        camera delay in loop steps.
+    assumptions : Mapping[str, float | str | dict]
+        the loop's values and the simulation choices (read-only mapping).
+    measured_rad : ndarray, shape (n, k), or None
+        the sampled camera's frame value arriving at the controller at each
         step (NaN where none arrives), rad; None for ``"paper-lowpass"``.
     """
 
@@ -361,6 +494,11 @@ class FsmLoopResult:
         Variables ``los_open_rad``, ``los_rad``, ``mirror_angle_rad`` [rad], ``voltage_V`` [V] and, for
         the sampled camera, ``measured_rad`` [rad] (NaN where no frame arrives); ``switch_on_s``,
         ``loop_dt_s``, ``delay_steps`` and ``assumptions_json`` among the attributes.
+
+        Returns
+        -------
+        xarray.Dataset
+            the histories.
         """
         import json
 
@@ -386,6 +524,11 @@ class FsmLoopResult:
 
         Delegates to :func:`mbs_jitter.fsm.plots.los_correction_figure`; nothing is shown or saved,
         no backend is chosen.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            the figure.
         """
         from mbs_jitter.fsm.plots import los_correction_figure
 
@@ -413,21 +556,28 @@ def simulate_fsm_loop(
 
     Parameters
     ----------
-    loop : mirror, camera and controller of one axis.
-    t_s : (n,) uniformly increasing times of the history, s.
-    los_rad : (n,) or (n, k) uncorrected line of sight (jitter) per axis, rad.
-    switch_on_s : the controller acts from this time on (paper: 100 s); before, the mirror
+    loop : FsmLoop
+        mirror, camera and controller of one axis.
+    t_s : array_like, shape (n,)
+        uniformly increasing times of the history, s.
+    los_rad : array_like, shape (n,) or (n, k)
+        uncorrected line of sight (jitter) per axis, rad.
+    switch_on_s : float, optional
+        the controller acts from this time on (paper: 100 s); before, the mirror
         is at rest and the camera only records.
-    loop_dt_s : simulation step, s (default: the step of the history). The history is linearly
+    loop_dt_s : float or None, optional
+        simulation step, s (default: the step of the history). The history is linearly
         interpolated onto the loop grid when the two differ. The camera delay must be an
         integer number of loop steps; with the sampled camera so must be the frame period and
         the exposure (frames are taken at the steps ``i`` with ``i % (T / dt) == 0``, counted
         from the first sample).
-    axes : axis names (default ``x, y`` for two columns).
+    axes : sequence of str or None, optional
+        axis names (default ``x, y`` for two columns).
 
     Returns
     -------
     FsmLoopResult
+        the corrected line of sight, the mirror's tilt and voltage, on the loop grid.
 
     Raises
     ------

@@ -34,7 +34,27 @@ class FsmParameterError(InputError):
 
 
 def check_positive(owner: str, name: str, value: float) -> float:
-    """``value`` as a float, or :class:`FsmParameterError` naming ``owner`` and ``name`` unless finite and > 0."""
+    """``value`` as a float, or :class:`FsmParameterError` naming ``owner`` and ``name`` unless finite and > 0.
+
+    Parameters
+    ----------
+    owner : str
+        what the value belongs to, for the message.
+    name : str
+        the field's name, for the message.
+    value : float
+        the value checked.
+
+    Returns
+    -------
+    float
+        ``value``.
+
+    Raises
+    ------
+    FsmParameterError
+        ``value`` is not a real number, not finite, or not > 0.
+    """
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -50,12 +70,18 @@ class FsmParameters:
 
     Attributes
     ----------
-    g_pz_rad_per_V : static gain G_pz, mechanical tilt per input volt, rad/V.
-    tau_amp_s : amplifier time constant tau_Amp, s.
-    zeta_pz : damping ratio of the platform resonance, in (0, 1.5].
-    omega_pz_rad_s : platform resonance w_pz (with the mirror), rad/s.
-    source : where the values come from.
-    assumptions : values of the set that are assumptions of this project, not device data.
+    g_pz_rad_per_V : float
+        static gain G_pz, mechanical tilt per input volt, rad/V.
+    tau_amp_s : float
+        amplifier time constant tau_Amp, s.
+    zeta_pz : float
+        damping ratio of the platform resonance, in (0, 1.5].
+    omega_pz_rad_s : float
+        platform resonance w_pz (with the mirror), rad/s.
+    source : str
+        where the values come from.
+    assumptions : tuple[str, ...]
+        values of the set that are assumptions of this project, not device data.
     """
 
     g_pz_rad_per_V: float
@@ -74,7 +100,13 @@ class FsmParameters:
         object.__setattr__(self, "assumptions", tuple(str(a) for a in self.assumptions))
 
     def to_dict(self) -> dict:
-        """Plain-dict view (JSON-ready)."""
+        """Plain-dict view (JSON-ready).
+
+        Returns
+        -------
+        dict
+            the fields by name (``assumptions`` as a list).
+        """
         return {
             "g_pz_rad_per_V": self.g_pz_rad_per_V,
             "tau_amp_s": self.tau_amp_s,
@@ -89,6 +121,11 @@ def identified_parameters() -> FsmParameters:
     """The bench-identified parameters, Eq. (17) (paper; reference-case.md).
 
     G_pz = 1.99e-1 mrad/V, tau_Amp = 5.42e-1 ms, zeta_pz = 0.3044, w_pz = 8.26e3 rad/s.
+
+    Returns
+    -------
+    FsmParameters
+        the parameters of Eq. (17).
     """
     return FsmParameters(
         g_pz_rad_per_V=1.99e-4,
@@ -118,17 +155,30 @@ def theoretical_parameters(
 
     Parameters
     ----------
-    stroke_m : piezo stroke at v_in_max_V, m (paper: 15 um).
-    v_in_max_V : input voltage of the full stroke, V (paper: 10 V).
-    theta_max_rad : tilt at full stroke, rad (paper: 2.7 mrad); fixes the lever arm
+    stroke_m : float, optional
+        piezo stroke at v_in_max_V, m (paper: 15 um).
+    v_in_max_V : float, optional
+        input voltage of the full stroke, V (paper: 10 V).
+    theta_max_rad : float, optional
+        tilt at full stroke, rad (paper: 2.7 mrad); fixes the lever arm
         R_pz = stroke / tan(theta_max).
-    amplifier_cutoff_hz : amplifier bandwidth, Hz (paper: about 300 Hz).
-    omega_pz0_rad_s : unloaded platform resonance, rad/s (assumption: 3.3 kHz, the
+    amplifier_cutoff_hz : float, optional
+        amplifier bandwidth, Hz (paper: about 300 Hz).
+    omega_pz0_rad_s : float, optional
+        unloaded platform resonance, rad/s (assumption: 3.3 kHz, the
         order of the device's data-sheet value; the paper does not give it).
-    inertia_platform_kg_m2 : platform inertia about the tilt axis I_pz0 (assumption).
-    inertia_mirror_kg_m2 : mirror inertia about the tilt axis I_m (assumption: a fused-silica
+    inertia_platform_kg_m2 : float, optional
+        platform inertia about the tilt axis I_pz0 (assumption).
+    inertia_mirror_kg_m2 : float, optional
+        mirror inertia about the tilt axis I_m (assumption: a fused-silica
         disc of 50 mm diameter and 10 mm thickness, about a diameter).
-    zeta_pz : damping ratio (assumption: the device data give none; the identified value).
+    zeta_pz : float, optional
+        damping ratio (assumption: the device data give none; the identified value).
+
+    Returns
+    -------
+    FsmParameters
+        the parameters of Eq. (16), the assumptions listed.
     """
     owner = "theoretical FSM parameters"
     stroke = check_positive(owner, "stroke_m", stroke_m)
@@ -157,7 +207,18 @@ def theoretical_parameters(
 
 
 def fsm_transfer_function(params: FsmParameters) -> control.TransferFunction:
-    """Eq. (15) as a python-control transfer function, input ``v_in`` (V), output ``theta_pz`` (rad)."""
+    """Eq. (15) as a python-control transfer function, input ``v_in`` (V), output ``theta_pz`` (rad).
+
+    Parameters
+    ----------
+    params : FsmParameters
+        the mirror axis.
+
+    Returns
+    -------
+    control.TransferFunction
+        ``G_pz w_pz^2 / ((tau_Amp s + 1)(s^2 + 2 zeta_pz w_pz s + w_pz^2))``.
+    """
     w = params.omega_pz_rad_s
     den = np.polymul([params.tau_amp_s, 1.0], [1.0, 2.0 * params.zeta_pz * w, w * w])
     return control.tf([params.g_pz_rad_per_V * w * w], den, inputs="v_in", outputs="theta_pz", name="fsm")
@@ -167,6 +228,16 @@ def fsm_state_space(params: FsmParameters) -> control.StateSpace:
     """Eq. (15) in state space: states amplifier output (V), tilt (rad) and tilt rate (rad/s).
 
     Input ``v_in`` (V), output ``theta_pz`` (rad).
+
+    Parameters
+    ----------
+    params : FsmParameters
+        the mirror axis.
+
+    Returns
+    -------
+    control.StateSpace
+        states ``v_amp``, ``theta_pz``, ``theta_pz_dot``.
     """
     w, z, tau, g = params.omega_pz_rad_s, params.zeta_pz, params.tau_amp_s, params.g_pz_rad_per_V
     a = np.array([[-1.0 / tau, 0.0, 0.0], [0.0, 0.0, 1.0], [g * w * w, -w * w, -2.0 * z * w]])

@@ -32,7 +32,8 @@ def bode_nichols_figure(responses: Sequence[OpenLoopFrequencyResponse]) -> "Figu
 
     Parameters
     ----------
-    responses : one open-loop response per design (see
+    responses : sequence of OpenLoopFrequencyResponse
+        one open-loop response per design (see
         :func:`~mbs_jitter.fsm.design.open_loop_frequency_response`).
 
     Returns
@@ -88,7 +89,18 @@ def bode_nichols_figure(responses: Sequence[OpenLoopFrequencyResponse]) -> "Figu
 
 
 def los_correction_figure(result: FsmLoopResult) -> "Figure":
-    """Line of sight without and with the mirror loop, one panel per axis (urad against s)."""
+    """Line of sight without and with the mirror loop, one panel per axis (urad against s).
+
+    Parameters
+    ----------
+    result : FsmLoopResult
+        the loop's simulation (:func:`~mbs_jitter.fsm.loop.simulate_fsm_loop`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        one panel per line-of-sight axis, the switch-on time marked.
+    """
     k = len(result.axes)
     fig = _figure(figsize=(10, 2.8 * k), layout="constrained")
     axes = fig.subplots(k, 1, sharex=True, squeeze=False)[:, 0]
@@ -107,7 +119,24 @@ def los_correction_figure(result: FsmLoopResult) -> "Figure":
 def envelope(t_s: np.ndarray, values: np.ndarray, max_points: int = 20000) -> tuple[np.ndarray, np.ndarray]:
     """Thin a history for plotting without losing its peaks: per block of samples, the sample of
     largest magnitude (its time and value); ``values`` is (n,) or (n, k), blocks shared by the columns
-    (each column keeps its own peak). Returns (times (m, k), values (m, k))."""
+    (each column keeps its own peak).
+
+    Parameters
+    ----------
+    t_s : ndarray, shape (n,)
+        the times.
+    values : ndarray, shape (n,) or (n, k)
+        the history.
+    max_points : int, optional
+        the most points kept per column (blocks of ``ceil(n / max_points)`` samples).
+
+    Returns
+    -------
+    times : ndarray, shape (m, k)
+        the time of each block's peak, per column.
+    values : ndarray, shape (m, k)
+        each block's peak, per column.
+    """
     t = np.asarray(t_s, float)
     v = np.asarray(values, float)
     if v.ndim == 1:
@@ -138,13 +167,21 @@ def fig17_figure(corrections: Sequence, *, window_s: float, convention: str, ape
 
     Parameters
     ----------
-    corrections : :class:`mbs_jitter.fsm.correction.FsmCorrection` per delay (same line of sight).
-    window_s, convention : the RPE window (s) and convention.
-    ape_requirement_rad, rpe_requirement_rad : requirements, rad (drawn dashed, +-).
+    corrections : sequence of FsmCorrection
+        :class:`mbs_jitter.fsm.correction.FsmCorrection` per delay (same line of sight).
+    window_s : float
+        the RPE window (s).
+    convention : str
+        the RPE window convention.
+    ape_requirement_rad, rpe_requirement_rad : float
+        requirements, rad (drawn dashed, +-).
+    max_points : int, optional
+        the most points per curve (:func:`envelope`).
 
     Returns
     -------
     matplotlib.figure.Figure
+        the four panels.
     """
     from mbs_jitter.pointing import metric_histories
 

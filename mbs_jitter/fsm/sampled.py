@@ -54,12 +54,18 @@ class LiftedPlant:
 
     Attributes
     ----------
-    phi : (4, 4) state transition over one frame.
-    gamma_old, gamma_new : (4,) input vectors of ``u_{k-m-1}`` and ``u_{k-m}``.
-    h : (4,) output row, ``y_k = h z_k``.
-    delay_frames : ``m``, whole frames of the delay.
-    delay_fraction : ``f``, the fraction of a frame.
-    frame_period_s : ``T``, s.
+    phi : ndarray, shape (4, 4)
+        state transition over one frame.
+    gamma_old, gamma_new : ndarray, shape (4,)
+        input vectors of ``u_{k-m-1}`` and ``u_{k-m}``.
+    h : ndarray, shape (4,)
+        output row, ``y_k = h z_k``.
+    delay_frames : int
+        ``m``, whole frames of the delay.
+    delay_fraction : float
+        ``f``, the fraction of a frame.
+    frame_period_s : float
+        ``T``, s.
     """
 
     phi: np.ndarray
@@ -80,6 +86,16 @@ def lifted_plant(loop: FsmLoop) -> LiftedPlant:
     """The exact one-frame discretisation of mirror, exposure and delay (module docstring).
 
     It does not depend on the controller gains (cached per mirror, camera and optical factors).
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop, with the sampled camera.
+
+    Returns
+    -------
+    LiftedPlant
+        the one-frame transition, the input matrices of the old and new command, the read-out.
     """
     _require_sampled(loop, "lifted_plant")
     return _lifted(loop.mirror, loop.ccd, loop.optical_gain, loop.command_gain)
@@ -126,6 +142,20 @@ def discrete_plant_response(loop: FsmLoop, omega_rad_s, *, with_delay: bool = Tr
     """``G(e^{j w T})`` (rad of measurement per V/rad of controller output), any shape of ``omega_rad_s``.
 
     ``with_delay=False`` leaves out the whole-frame factor ``z^{-m}`` (its phase is ``-m w T``).
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop, with the sampled camera.
+    omega_rad_s : array_like
+        the frequencies, rad/s.
+    with_delay : bool, optional
+        include the whole-frame delay factor ``z^{-m}``.
+
+    Returns
+    -------
+    ndarray
+        complex, the shape of ``omega_rad_s``.
     """
     _require_sampled(loop, "discrete_plant_response")
     w = np.asarray(omega_rad_s, dtype=float)
@@ -144,7 +174,20 @@ def discrete_plant_response(loop: FsmLoop, omega_rad_s, *, with_delay: bool = Tr
 
 
 def discrete_controller(loop: FsmLoop, omega_rad_s) -> np.ndarray:
-    """The PI at the frame rate on the unit circle, ``kp + ki T / (e^{j w T} - 1)`` (V/rad)."""
+    """The PI at the frame rate on the unit circle, ``kp + ki T / (e^{j w T} - 1)`` (V/rad).
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop (its gains and frame period).
+    omega_rad_s : array_like
+        the frequencies, rad/s.
+
+    Returns
+    -------
+    ndarray
+        complex, the shape of ``omega_rad_s``.
+    """
     w = np.asarray(omega_rad_s, dtype=float)
     return _pi(loop, np.exp(1j * w * loop.ccd.frame_period_s))
 
@@ -155,14 +198,40 @@ def _pi(loop: FsmLoop, z: np.ndarray) -> np.ndarray:
 
 
 def discrete_rational_part(loop: FsmLoop, omega_rad_s) -> np.ndarray:
-    """``L(e^{j w T}) e^{j m w T}``: the open loop without its whole-frame delay (a smooth phase)."""
+    """``L(e^{j w T}) e^{j m w T}``: the open loop without its whole-frame delay (a smooth phase).
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop, with the sampled camera.
+    omega_rad_s : array_like
+        the frequencies, rad/s.
+
+    Returns
+    -------
+    ndarray
+        complex, the shape of ``omega_rad_s``.
+    """
     w = np.asarray(omega_rad_s, dtype=float)
     z = np.exp(1j * w * loop.ccd.frame_period_s)
     return _pi(loop, z) * discrete_plant_response(loop, w, with_delay=False)
 
 
 def discrete_open_loop(loop: FsmLoop, omega_rad_s) -> np.ndarray:
-    """The open loop ``L(e^{j w T}) = C(z) G(z)`` on the unit circle (dimensionless), shape of ``omega_rad_s``."""
+    """The open loop ``L(e^{j w T}) = C(z) G(z)`` on the unit circle (dimensionless), shape of ``omega_rad_s``.
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop, with the sampled camera.
+    omega_rad_s : array_like
+        the frequencies, rad/s.
+
+    Returns
+    -------
+    ndarray
+        complex, the shape of ``omega_rad_s``.
+    """
     w = np.asarray(omega_rad_s, dtype=float)
     m = lifted_plant(loop).delay_frames
     return discrete_rational_part(loop, w) * np.exp(-1j * m * w * loop.ccd.frame_period_s)
@@ -173,6 +242,16 @@ def closed_loop_matrix(loop: FsmLoop) -> np.ndarray:
 
     State ``(z_k (4), u_{k-1}, ..., u_{k-m-1}, I_k)`` with ``I`` the integral of the error; its
     eigenvalues are the closed-loop poles (in the z-plane).
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop, with the sampled camera.
+
+    Returns
+    -------
+    ndarray, shape (m + 6, m + 6)
+        the state matrix, ``m`` the whole frames of the delay.
     """
     p = lifted_plant(loop)
     m = p.delay_frames
@@ -210,6 +289,16 @@ def discrete_plant_ss(loop: FsmLoop):
     ``dt`` = the frame period; input ``u`` (controller output, V/rad times rad), output ``y_meas``
     (rad, the frame's mean line of sight); states the amplifier voltage, tilt, tilt rate, the
     exposure integral and the held commands ``u[k-1] ... u[k-m-1]`` of the delay.
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop, with the sampled camera.
+
+    Returns
+    -------
+    control.StateSpace
+        the discrete plant.
     """
     import control
 
@@ -237,7 +326,18 @@ def discrete_plant_ss(loop: FsmLoop):
 
 def discrete_controller_tf(loop: FsmLoop):
     """The PI at the frame rate, ``kp + ki T / (z - 1)``, as a python-control transfer function (input
-    ``e``, output ``u``, ``dt`` = the frame period)."""
+    ``e``, output ``u``, ``dt`` = the frame period).
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop (its gains and frame period).
+
+    Returns
+    -------
+    control.TransferFunction
+        the discrete PI.
+    """
     import control
 
     T = loop.ccd.frame_period_s
@@ -246,13 +346,37 @@ def discrete_controller_tf(loop: FsmLoop):
 
 
 def discrete_closed_loop_poles(loop: FsmLoop) -> np.ndarray:
-    """Every closed-loop pole of the sampled loop, z-plane (eigenvalues of :func:`closed_loop_matrix`)."""
+    """Every closed-loop pole of the sampled loop, z-plane (eigenvalues of :func:`closed_loop_matrix`).
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop, with the sampled camera.
+
+    Returns
+    -------
+    ndarray
+        the poles, complex.
+    """
     _require_sampled(loop, "discrete_closed_loop_poles")
     return np.linalg.eigvals(closed_loop_matrix(loop))
 
 
 def exposure_response(loop: FsmLoop, omega_rad_s) -> np.ndarray:
-    """The exposure average as a filter, ``(1 - e^{-j w T_exp}) / (j w T_exp)``: magnitude sinc(w T_exp / 2)."""
+    """The exposure average as a filter, ``(1 - e^{-j w T_exp}) / (j w T_exp)``: magnitude sinc(w T_exp / 2).
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop (its camera's exposure time).
+    omega_rad_s : array_like
+        the frequencies, rad/s (1 at 0).
+
+    Returns
+    -------
+    ndarray
+        complex, the shape of ``omega_rad_s``.
+    """
     w = np.asarray(omega_rad_s, dtype=float)
     te = loop.ccd.exposure_s
     x = 1j * w * te
@@ -267,6 +391,23 @@ def line_sensitivity(loop: FsmLoop, omega_rad_s) -> np.ndarray:
     Sampled-data response: ``1 - P(jw) Z(jw) e^{-jw tau} M(jw) C(e^{jwT}) / (T (1 + L(e^{jwT})))`` with
     ``P = optical_gain * command_gain * F_pz``, the hold ``Z = (1 - e^{-jwT}) / (jw)`` and the exposure
     ``M`` (:func:`exposure_response`); below the Nyquist frequency it tends to ``1 / (1 + L)``.
+
+    Parameters
+    ----------
+    loop : FsmLoop
+        the loop, with the sampled camera.
+    omega_rad_s : array_like
+        the frequencies, rad/s, all > 0.
+
+    Returns
+    -------
+    ndarray
+        complex, the shape of ``omega_rad_s``.
+
+    Raises
+    ------
+    FsmParameterError
+        A camera that is not sampled, or a frequency that is not > 0.
     """
     _require_sampled(loop, "line_sensitivity")
     w = np.asarray(omega_rad_s, dtype=float)
