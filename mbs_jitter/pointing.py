@@ -204,13 +204,20 @@ class MetricAssumptions:
 
     Attributes
     ----------
-    window_s : window length Delta t, s.
-    convention : ``"all"`` (every window and instant), ``"centred"``, ``"trailing"`` or ``"disjoint"``.
-    settle_s : settling time after the first sample; statistics use ``t >= t[0] + settle_s``, s.
-    dt_s : sample step of the history, s.
-    t_start_s, t_end_s : first and last sample times entering the statistics, s.
-    n_samples : number of samples entering the statistics (per axis).
-    integration : how the window integral is evaluated.
+    window_s : float
+        window length Delta t, s.
+    convention : str
+        ``"all"`` (every window and instant), ``"centred"``, ``"trailing"`` or ``"disjoint"``.
+    settle_s : float
+        settling time after the first sample; statistics use ``t >= t[0] + settle_s``, s.
+    dt_s : float
+        sample step of the history, s.
+    t_start_s, t_end_s : float
+        first and last sample times entering the statistics, s.
+    n_samples : int
+        number of samples entering the statistics (per axis).
+    integration : str
+        how the window integral is evaluated.
     """
 
     window_s: float
@@ -223,7 +230,13 @@ class MetricAssumptions:
     integration: str = "trapezoidal (error piecewise linear between samples), exact fractional window edges"
 
     def to_dict(self) -> dict:
-        """Plain-dict view (JSON-ready)."""
+        """Plain-dict view (JSON-ready).
+
+        Returns
+        -------
+        dict
+            the fields by name.
+        """
         return {
             "window_s": self.window_s,
             "convention": self.convention,
@@ -242,9 +255,12 @@ class AxisStatistics:
 
     Attributes
     ----------
-    max_abs_rad : maximum of the absolute value.
-    rms_rad : root mean square.
-    percentiles_rad : ``((percent, value), ...)`` percentiles of the absolute value.
+    max_abs_rad : float
+        maximum of the absolute value.
+    rms_rad : float
+        root mean square.
+    percentiles_rad : tuple[tuple[float, float], ...]
+        ``((percent, value), ...)`` percentiles of the absolute value.
     """
 
     max_abs_rad: float
@@ -252,7 +268,23 @@ class AxisStatistics:
     percentiles_rad: tuple[tuple[float, float], ...]
 
     def percentile(self, percent: float) -> float:
-        """Percentile of the absolute value at ``percent`` (one of those computed), rad."""
+        """Percentile of the absolute value at ``percent`` (one of those computed), rad.
+
+        Parameters
+        ----------
+        percent : float
+            the percentile, one of those computed.
+
+        Returns
+        -------
+        float
+            its value, rad.
+
+        Raises
+        ------
+        PointingInputError
+            A percentile that was not computed (the message lists those that were).
+        """
         for p, v in self.percentiles_rad:
             if np.isclose(p, percent, rtol=0.0, atol=1e-12):
                 return v
@@ -263,7 +295,19 @@ class AxisStatistics:
 
 @dataclass(frozen=True)
 class MetricStatistics:
-    """One metric (APE, MPE or RPE) on every axis; ``stats['y']`` gives an axis."""
+    """One metric (APE, MPE or RPE) on every axis; ``stats['y']`` gives an axis.
+
+    Attributes
+    ----------
+    metric : str
+        ``"APE"``, ``"MPE"`` or ``"RPE"``.
+    axes : tuple[str, ...]
+        axis names.
+    per_axis : tuple[AxisStatistics, ...]
+        the statistics of each axis, in the order of ``axes``.
+    units : str
+        ``"rad"``.
+    """
 
     metric: str
     axes: tuple[str, ...]
@@ -277,15 +321,33 @@ class MetricStatistics:
             raise KeyError(f"axis {axis!r} not in {self.axes}") from None
 
     def max_rad(self) -> dict[str, float]:
-        """Maximum absolute value per axis, rad."""
+        """Maximum absolute value per axis, rad.
+
+        Returns
+        -------
+        dict[str, float]
+            axis -> maximum, rad.
+        """
         return {a: s.max_abs_rad for a, s in zip(self.axes, self.per_axis)}
 
     def rms_rad(self) -> dict[str, float]:
-        """RMS per axis, rad."""
+        """RMS per axis, rad.
+
+        Returns
+        -------
+        dict[str, float]
+            axis -> RMS, rad.
+        """
         return {a: s.rms_rad for a, s in zip(self.axes, self.per_axis)}
 
     def to_dict(self) -> dict:
-        """Plain-dict view (JSON-ready)."""
+        """Plain-dict view (JSON-ready).
+
+        Returns
+        -------
+        dict
+            ``metric``, ``units``, ``max_rad``, ``rms_rad`` and ``percentiles_rad`` per axis.
+        """
         return {
             "metric": self.metric,
             "units": self.units,
@@ -303,11 +365,18 @@ class MetricHistories:
 
     Attributes
     ----------
-    t_s : (m,) sample times, s.
-    axes : axis names, one per column.
-    ape_rad, mpe_rad, rpe_rad : (m, k) metric histories, rad (read-only arrays).
-    assumptions : window, convention, settling.
-    window_index : (m,) index of the disjoint window of each sample (-1 for the other conventions).
+    t_s : ndarray, shape (m,)
+        sample times, s.
+    axes : tuple[str, ...]
+        axis names, one per column.
+    ape_rad, mpe_rad, rpe_rad : ndarray, shape (m, k)
+        metric histories, rad (read-only arrays).
+    assumptions : MetricAssumptions
+        window, convention, settling.
+    window_index : ndarray, shape (m,), or None
+        index of the disjoint window of each sample (-1 for the other conventions).
+    units : str
+        ``"rad"``.
     """
 
     t_s: np.ndarray
@@ -326,13 +395,34 @@ class MetricHistories:
         object.__setattr__(self, "window_index", read_only(np.ascontiguousarray(win, dtype=np.int64), np.int64))
 
     def history(self, metric: str) -> np.ndarray:
-        """The (m, k) history of ``metric`` (``"APE"``, ``"MPE"`` or ``"RPE"``), rad."""
+        """The (m, k) history of ``metric`` (``"APE"``, ``"MPE"`` or ``"RPE"``), rad.
+
+        Parameters
+        ----------
+        metric : {"APE", "MPE", "RPE"}
+            the metric.
+
+        Returns
+        -------
+        ndarray, shape (m, k)
+            its history, rad.
+        """
         return {"APE": self.ape_rad, "MPE": self.mpe_rad, "RPE": self.rpe_rad}[_check_metric(metric)]
 
 
 @dataclass(frozen=True)
 class PointingMetrics:
-    """Time-domain APE, MPE and RPE statistics, with the assumptions they rest on."""
+    """Time-domain APE, MPE and RPE statistics, with the assumptions they rest on.
+
+    Attributes
+    ----------
+    ape, mpe, rpe : MetricStatistics
+        the statistics of each metric.
+    assumptions : MetricAssumptions
+        window, convention, settling.
+    units : str
+        ``"rad"``.
+    """
 
     ape: MetricStatistics
     mpe: MetricStatistics
@@ -344,7 +434,13 @@ class PointingMetrics:
         return {"APE": self.ape, "MPE": self.mpe, "RPE": self.rpe}[_check_metric(metric)]
 
     def to_dict(self) -> dict:
-        """Plain-dict view (JSON-ready)."""
+        """Plain-dict view (JSON-ready).
+
+        Returns
+        -------
+        dict
+            ``units``, the three metrics' and the assumptions' views.
+        """
         return {
             "units": self.units,
             "ape": self.ape.to_dict(),
@@ -417,13 +513,19 @@ def metric_histories(
 
     Parameters
     ----------
-    t_s : (n,) uniformly increasing sample times, s.
-    error_rad : (n,) or (n, k) pointing error (commanded minus actual) per axis, rad.
-    window_s : window length Delta t, s (default 0.1 s).
-    settle_s : settling time counted from ``t_s[0]``; later samples only, s (default 100 s).
-    convention : ``"all"`` (default), ``"centred"``, ``"trailing"`` or ``"disjoint"``; see the
+    t_s : array_like, shape (n,)
+        uniformly increasing sample times, s.
+    error_rad : array_like, shape (n,) or (n, k)
+        pointing error (commanded minus actual) per axis, rad.
+    window_s : float, optional
+        window length Delta t, s (default 0.1 s).
+    settle_s : float, optional
+        settling time counted from ``t_s[0]``; later samples only, s (default 100 s).
+    convention : {"all", "centred", "trailing", "disjoint"}, optional
+        ``"all"`` (default), ``"centred"``, ``"trailing"`` or ``"disjoint"``; see the
         module docstring.
-    axes : axis names (default ``x, y, z`` for up to three columns).
+    axes : sequence of str or None, optional
+        axis names (default ``x, y, z`` for up to three columns).
 
     Returns
     -------
@@ -490,8 +592,22 @@ def pointing_metrics(
 ) -> PointingMetrics:
     """APE, MPE and RPE statistics (max, RMS, percentiles of the absolute value) per axis.
 
-    Parameters are those of :func:`metric_histories`, plus ``percentiles``
-    (values in [0, 100], default 50, 95, 99, 99.73).
+    Parameters
+    ----------
+    t_s : array_like, shape (n,)
+        uniformly increasing sample times, s.
+    error_rad : array_like, shape (n,) or (n, k)
+        pointing error (commanded minus actual) per axis, rad.
+    window_s : float, optional
+        window length Delta t, s (default 0.1 s).
+    settle_s : float, optional
+        settling time counted from ``t_s[0]``; later samples only, s (default 100 s).
+    convention : {"all", "centred", "trailing", "disjoint"}, optional
+        as :func:`metric_histories`.
+    percentiles : sequence of float, optional
+        values in [0, 100], default 50, 95, 99, 99.73.
+    axes : sequence of str or None, optional
+        axis names (default ``x, y, z`` for up to three columns).
 
     Returns
     -------
@@ -528,8 +644,16 @@ def rpe_by_convention(
 
     Parameters
     ----------
-    t_s, error_rad, window_s, settle_s, axes : as :func:`metric_histories`.
-    conventions : the conventions (default all four of :data:`CONVENTIONS`).
+    t_s : array_like, shape (n,)
+        as :func:`metric_histories`.
+    error_rad : array_like, shape (n,) or (n, k)
+        as :func:`metric_histories`.
+    window_s, settle_s : float, optional
+        as :func:`metric_histories`.
+    conventions : sequence of str, optional
+        the conventions (default all four of :data:`CONVENTIONS`).
+    axes : sequence of str or None, optional
+        as :func:`metric_histories`.
 
     Returns
     -------
@@ -554,13 +678,21 @@ class WindowStatistics:
 
     Attributes
     ----------
-    window_start_s : (K,) start time of each window, s.
-    axes : axis names.
-    max_deviation_rad : (K, k) per window, max |e - window mean|, rad.
-    std_rad : (K, k) per window, RMS of e - window mean (windowed standard deviation), rad.
-    across : ``{"max_deviation": MetricStatistics, "std": MetricStatistics}`` statistics across
-        windows (maximum, RMS and percentiles of the per-window values).
-    assumptions : window, settling, convention (``"disjoint"``).
+    window_start_s : ndarray, shape (K,)
+        start time of each window, s.
+    axes : tuple[str, ...]
+        axis names.
+    max_deviation_rad : ndarray, shape (K, k)
+        per window, max |e - window mean|, rad.
+    std_rad : ndarray, shape (K, k)
+        per window, RMS of e - window mean (windowed standard deviation), rad.
+    max_deviation, std : MetricStatistics
+        statistics across windows of ``max_deviation_rad`` and of ``std_rad`` (maximum, RMS and
+        percentiles of the per-window values).
+    assumptions : MetricAssumptions
+        window, settling, convention (``"disjoint"``).
+    units : str
+        ``"rad"``.
     """
 
     window_start_s: np.ndarray
@@ -589,7 +721,26 @@ def window_statistics(
     """Windowed statistics on disjoint windows: per window max |e - mean| and the windowed
     standard deviation, then their maximum and percentiles across windows.
 
-    Parameters are those of :func:`pointing_metrics` (the convention is ``"disjoint"``).
+    Parameters
+    ----------
+    t_s : array_like, shape (n,)
+        uniformly increasing sample times, s.
+    error_rad : array_like, shape (n,) or (n, k)
+        pointing error (commanded minus actual) per axis, rad.
+    window_s : float, optional
+        window length Delta t, s (default 0.1 s).
+    settle_s : float, optional
+        settling time counted from ``t_s[0]``; later samples only, s (default 100 s).
+    percentiles : sequence of float, optional
+        values in [0, 100], default 50, 95, 99, 99.73.
+    axes : sequence of str or None, optional
+        axis names (default ``x, y, z`` for up to three columns).
+
+    Returns
+    -------
+    WindowStatistics
+        the per-window values and their statistics across windows (the convention is
+        ``"disjoint"``).
     """
     pct = tuple(float(p) for p in percentiles)
     for p in pct:
@@ -623,10 +774,14 @@ def exact_weight(metric: Metric, omega_rad_s, window_s: float, convention: Conve
 
     Parameters
     ----------
-    metric : ``"APE"``, ``"MPE"`` or ``"RPE"``.
-    omega_rad_s : angular frequencies, rad/s (any shape).
-    window_s : window Delta t, s.
-    convention : ``"disjoint"`` (t uniform in the window, the spec's weights; default here),
+    metric : {"APE", "MPE", "RPE"}
+        ``"APE"``, ``"MPE"`` or ``"RPE"``.
+    omega_rad_s : array_like
+        angular frequencies, rad/s (any shape).
+    window_s : float
+        window Delta t, s.
+    convention : {"disjoint", "all", "centred", "trailing"}, optional
+        ``"disjoint"`` (t uniform in the window, the spec's weights; default here),
         ``"all"`` (the same statistical weight: no weighting gives the "all" maximum),
         ``"centred"`` or ``"trailing"``.
 
@@ -658,6 +813,13 @@ def rational_weight_filter(metric: Metric, window_s: float) -> control.TransferF
     with ``x = s Delta t``; ``W_APE = 1``. They approximate the disjoint-window
     (t uniform) weights.
 
+    Parameters
+    ----------
+    metric : {"APE", "MPE", "RPE"}
+        the metric.
+    window_s : float
+        window Delta t, s.
+
     Returns
     -------
     control.TransferFunction
@@ -676,7 +838,22 @@ def rational_weight_filter(metric: Metric, window_s: float) -> control.TransferF
 
 
 def rational_weight(metric: Metric, omega_rad_s, window_s: float) -> np.ndarray:
-    """``|W(j omega)|^2`` of the rational filter of ``metric`` (dimensionless)."""
+    """``|W(j omega)|^2`` of the rational filter of ``metric`` (dimensionless).
+
+    Parameters
+    ----------
+    metric : {"APE", "MPE", "RPE"}
+        the metric.
+    omega_rad_s : array_like
+        angular frequencies, rad/s (any shape).
+    window_s : float
+        window Delta t, s.
+
+    Returns
+    -------
+    ndarray
+        the weight, same shape as ``omega_rad_s``.
+    """
     w = np.asarray(omega_rad_s, dtype=float)
     resp = rational_weight_filter(metric, window_s)(1j * w.ravel())
     return (np.abs(np.asarray(resp).reshape(w.shape)) ** 2).astype(float)
@@ -684,7 +861,19 @@ def rational_weight(metric: Metric, omega_rad_s, window_s: float) -> np.ndarray:
 
 @dataclass(frozen=True)
 class FrequencyMetric:
-    """Variance of one metric per axis from a spectrum, with exact and rational weights (rad^2)."""
+    """Variance of one metric per axis from a spectrum, with exact and rational weights (rad^2).
+
+    Attributes
+    ----------
+    metric : str
+        ``"APE"``, ``"MPE"`` or ``"RPE"``.
+    axes : tuple[str, ...]
+        axis names.
+    variance_exact_rad2 : tuple[float, ...]
+        variance with the exact weight per axis, rad^2.
+    variance_rational_rad2 : tuple[float, ...]
+        variance with the rational filter per axis, rad^2.
+    """
 
     metric: str
     axes: tuple[str, ...]
@@ -692,15 +881,33 @@ class FrequencyMetric:
     variance_rational_rad2: tuple[float, ...]
 
     def rms_exact(self) -> dict[str, float]:
-        """RMS with the exact weight per axis, rad."""
+        """RMS with the exact weight per axis, rad.
+
+        Returns
+        -------
+        dict[str, float]
+            axis -> RMS, rad.
+        """
         return {a: float(np.sqrt(v)) for a, v in zip(self.axes, self.variance_exact_rad2)}
 
     def rms_rational(self) -> dict[str, float]:
-        """RMS with the rational filter per axis, rad."""
+        """RMS with the rational filter per axis, rad.
+
+        Returns
+        -------
+        dict[str, float]
+            axis -> RMS, rad.
+        """
         return {a: float(np.sqrt(v)) for a, v in zip(self.axes, self.variance_rational_rad2)}
 
     def rational_to_exact(self) -> dict[str, float]:
-        """RMS ratio rational / exact per axis (nan where the exact variance is 0)."""
+        """RMS ratio rational / exact per axis (nan where the exact variance is 0).
+
+        Returns
+        -------
+        dict[str, float]
+            axis -> ratio.
+        """
         out = {}
         for a, ve, vr in zip(self.axes, self.variance_exact_rad2, self.variance_rational_rad2):
             out[a] = float(np.sqrt(vr / ve)) if ve > 0 else float("nan")
@@ -713,11 +920,17 @@ class FrequencyDomainMetrics:
 
     Attributes
     ----------
-    ape, mpe, rpe : per-metric variances (exact and rational weights).
-    window_s : window Delta t, s.
-    convention : convention of the exact weights (the rational filters are always
+    ape, mpe, rpe : FrequencyMetric
+        per-metric variances (exact and rational weights).
+    window_s : float
+        window Delta t, s.
+    convention : str
+        convention of the exact weights (the rational filters are always
         those of the spec, which approximate the disjoint weights).
-    spectrum : ``"one-sided PSD, rad^2/Hz, trapezoidal integral"`` or ``"lines"``.
+    spectrum : str
+        ``"one-sided PSD, rad^2/Hz, trapezoidal integral"`` or ``"lines"``.
+    units : str
+        ``"rad^2"``.
     """
 
     ape: FrequencyMetric
@@ -732,7 +945,14 @@ class FrequencyDomainMetrics:
         return {"APE": self.ape, "MPE": self.mpe, "RPE": self.rpe}[_check_metric(metric)]
 
     def to_dict(self) -> dict:
-        """Plain-dict view (JSON-ready)."""
+        """Plain-dict view (JSON-ready).
+
+        Returns
+        -------
+        dict
+            ``window_s``, ``convention``, ``spectrum`` and the exact and rational RMS per metric and
+            axis, rad.
+        """
         return {
             "window_s": self.window_s,
             "convention": self.convention,
@@ -791,11 +1011,16 @@ def metric_variances_from_psd(
 
     Parameters
     ----------
-    freq_hz : (nf,) increasing frequencies >= 0, Hz.
-    psd_rad2_per_hz : (nf,) or (nf, k) one-sided PSD of the error (variance = integral over f >= 0), rad^2/Hz.
-    window_s : window Delta t, s.
-    convention : convention of the exact weights (default ``"disjoint"``, the spec's).
-    axes : axis names.
+    freq_hz : array_like, shape (nf,)
+        increasing frequencies >= 0, Hz.
+    psd_rad2_per_hz : array_like, shape (nf,) or (nf, k)
+        one-sided PSD of the error (variance = integral over f >= 0), rad^2/Hz.
+    window_s : float, optional
+        window Delta t, s.
+    convention : {"all", "centred", "trailing", "disjoint"}, optional
+        convention of the exact weights (default ``"disjoint"``, the spec's).
+    axes : sequence of str or None, optional
+        axis names.
 
     Returns
     -------
@@ -834,8 +1059,21 @@ def metric_variances_from_lines(
 
     Parameters
     ----------
-    freq_hz : (nf,) line frequencies, Hz (distinct).
-    amplitude_rad : (nf,) or (nf, k) amplitudes per axis, rad.
+    freq_hz : array_like, shape (nf,)
+        line frequencies, Hz (distinct).
+    amplitude_rad : array_like, shape (nf,) or (nf, k)
+        amplitudes per axis, rad.
+    window_s : float, optional
+        window Delta t, s.
+    convention : {"all", "centred", "trailing", "disjoint"}, optional
+        convention of the exact weights (default ``"disjoint"``).
+    axes : sequence of str or None, optional
+        axis names.
+
+    Returns
+    -------
+    FrequencyDomainMetrics
+        Exact-weight and rational-filter variances of the lines.
     """
     f, a, names = _spectral_input(freq_hz, amplitude_rad, axes, "amplitude_rad")
     if np.unique(f).size != f.size:
@@ -876,11 +1114,21 @@ def metric_variances_from_system(
 
     Parameters
     ----------
-    sys : stable, strictly proper python-control system (continuous time).
-    window_s : window Delta t, s.
-    convention : convention of the exact weights (default ``"disjoint"``).
-    axes : names of the outputs (default the system's output labels).
-    n_grid : points of the frequency grid.
+    sys : control.StateSpace or control.TransferFunction
+        stable, strictly proper python-control system (continuous time).
+    window_s : float, optional
+        window Delta t, s.
+    convention : {"all", "centred", "trailing", "disjoint"}, optional
+        convention of the exact weights (default ``"disjoint"``).
+    axes : sequence of str or None, optional
+        names of the outputs (default the system's output labels).
+    n_grid : int, optional
+        points of the frequency grid.
+
+    Returns
+    -------
+    FrequencyDomainMetrics
+        Exact-weight and rational-filter variances of the outputs.
 
     Raises
     ------

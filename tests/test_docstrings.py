@@ -65,7 +65,7 @@ NOT_YET_CONVERTED = frozenset({
     "mbs_jitter.jobs.model", "mbs_jitter.jobs.nastran", "mbs_jitter.jobs.sadm",
     "mbs_jitter.jobs.structure", "mbs_jitter.jobs.view",
     "mbs_jitter.cli.budget",
-    "mbs_jitter.pointing", "mbs_jitter.plotting",
+    "mbs_jitter.plotting",
     "mbs_jitter.sadm.cosim", "mbs_jitter.sadm.simulate",
 })
 
