@@ -55,7 +55,6 @@ NOT_YET_CONVERTED = frozenset({
     # mbs_jitter._kernels, are private by the naming rule above)
     "mbs_jitter.budget.calibrate.findings", "mbs_jitter.budget.calibrate.gearbox",
     "mbs_jitter.budget.calibrate.paper", "mbs_jitter.budget.calibrate.parameters", "mbs_jitter.budget.calibrate.probe",
-    "mbs_jitter.budget.closed_loop",
     "mbs_jitter.budget.frequency", "mbs_jitter.budget.loop", "mbs_jitter.budget.plots", "mbs_jitter.budget.report",
     "mbs_jitter.budget.screen", "mbs_jitter.budget.source_plots",
     "mbs_jitter.budget.sources.case", "mbs_jitter.budget.sources.frequency", "mbs_jitter.budget.sources.response",

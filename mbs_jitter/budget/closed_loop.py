@@ -78,8 +78,10 @@ def with_gear_inertia(sc: Spacecraft, j_gear_kg_m2: float) -> Spacecraft:
 
     Parameters
     ----------
-    sc : the spacecraft.
-    j_gear_kg_m2 : the gearbox output inertia, kg m^2 (>= 0).
+    sc : Spacecraft
+        the spacecraft.
+    j_gear_kg_m2 : float
+        the gearbox output inertia, kg m^2 (>= 0).
 
     Returns
     -------
@@ -110,18 +112,36 @@ class DiscreteStructure:
 
     Attributes
     ----------
-    dt_s : structure step, s.
-    ad, bd : (n, n), (n, 3 + n_w) discrete matrices in the block-diagonal coordinates ``z``
-        (``x = transform z``); inputs ``T_x, T_y, T_z, Cm_<joint>...``.
-    block_starts, ad_blocks : (n_b + 1,) first index of each diagonal block and (n_b, b, b) the blocks of ``ad``.
-    transform : (n, n) ``T`` with ``x = T z`` (x the inverse model's states).
-    c_out : (6 + 2 n_w, n) outputs ``att_x, att_y, att_z, rate_x, rate_y, rate_z, theta_j1, thetad_j1, ...``.
-    c_dd, d_dd : joint-acceleration rows ``thetadd_<joint>`` of the continuous model.
-    jloc_kg_m2 : (n_w,) local joint inertia ``1 / d_dd[i, 3 + i]``.
-    sense : (n_w,) +1 / -1, the SADM's positive sense about each joint axis.
-    axis_b : (n_w, 3) joint axes in the hub frame.
-    joints : joint (appendage) names.
-    continuous : the continuous model (python-control), inputs and outputs named as above.
+    dt_s : float
+        structure step, s.
+    ad : numpy.ndarray, shape (n, n)
+        discrete state matrix (one structure step) in the block-diagonal coordinates ``z``
+        (``x = transform z``; ``z`` carries the mixed units of the model's states).
+    bd : numpy.ndarray, shape (n, 3 + n_w)
+        discrete input matrix in the same coordinates; inputs ``T_x, T_y, T_z, Cm_<joint>...`` [N m].
+    block_starts : numpy.ndarray, shape (n_b + 1,)
+        first index of each diagonal block (int64; the last entry is ``n``).
+    ad_blocks : numpy.ndarray, shape (n_b, b, b)
+        the diagonal blocks of ``ad`` (zero-padded to the largest block size ``b``).
+    transform : numpy.ndarray, shape (n, n)
+        ``T`` with ``x = T z`` (x the inverse model's states).
+    c_out : numpy.ndarray, shape (6 + 2 n_w, n)
+        outputs ``att_x, att_y, att_z, rate_x, rate_y, rate_z, theta_j1, thetad_j1, ...``
+        [rad, rad/s] from ``z``.
+    c_dd : numpy.ndarray, shape (n_w, n)
+        joint-acceleration rows ``thetadd_<joint>`` of the continuous model from ``z`` [rad/s^2].
+    d_dd : numpy.ndarray, shape (n_w, 3 + n_w)
+        their feedthrough from the inputs, rad/s^2 per N m.
+    jloc_kg_m2 : numpy.ndarray, shape (n_w,)
+        local joint inertia ``1 / d_dd[i, 3 + i]``, kg m^2.
+    sense : numpy.ndarray, shape (n_w,)
+        +1 / -1, the SADM's positive sense about each joint axis.
+    axis_b : numpy.ndarray, shape (n_w, 3)
+        joint axes in the hub frame (unit vectors).
+    joints : tuple of str
+        joint (appendage) names.
+    continuous : control.StateSpace
+        the continuous model (python-control), inputs and outputs named as above.
     """
 
     dt_s: float
@@ -150,7 +170,13 @@ class DiscreteStructure:
         return np.ascontiguousarray(self.c_dd @ self.bd)
 
     def kernel_arrays(self) -> StructureArrays:
-        """The matrices the compiled loop reads (:class:`mbs_jitter._kernels.closed_loop.StructureArrays`)."""
+        """The matrices the compiled loop reads (:class:`mbs_jitter._kernels.closed_loop.StructureArrays`).
+
+        Returns
+        -------
+        StructureArrays
+            the blocks, input, output and joint-acceleration matrices, ``J_loc``, senses and axes.
+        """
         return StructureArrays(self.block_starts, self.ad_blocks, self.bd, self.c_out, self.c_dd, self.d_dd,
                                self.c_dd_ad, self.c_dd_bd, self.jloc_kg_m2, self.sense, self.axis_b)
 
@@ -168,12 +194,15 @@ def discretise_structure(sc: Spacecraft, dt_s: float) -> DiscreteStructure:
 
     Parameters
     ----------
-    sc : the spacecraft (with ``J_Gear`` already on its joints, :func:`with_gear_inertia`).
-    dt_s : the structure step, s.
+    sc : Spacecraft
+        the spacecraft (with ``J_Gear`` already on its joints, :func:`with_gear_inertia`).
+    dt_s : float
+        the structure step, s.
 
     Returns
     -------
     DiscreteStructure
+        the discrete matrices and what the compiled loop needs.
 
     Raises
     ------
@@ -243,7 +272,21 @@ def discretise_structure(sc: Spacecraft, dt_s: float) -> DiscreteStructure:
 @dataclass(frozen=True)
 class ByConvention:
     """One :class:`PerAxis` figure per window convention of :mod:`mbs_jitter.pointing` (``all``, ``centred``,
-    ``trailing``, ``disjoint``); ``b["trailing"]`` reads one, :meth:`to_dict` gives them all."""
+    ``trailing``, ``disjoint``); ``b["trailing"]`` reads one, :meth:`to_dict` gives them all.
+
+    The unit is the figure's (rad for the RPE maxima and RMS of :class:`CaseSummary`).
+
+    Attributes
+    ----------
+    all : PerAxis
+        the figure under the ``all`` convention, per axis x, y, z.
+    centred : PerAxis
+        the same under ``centred``.
+    trailing : PerAxis
+        the same under ``trailing``.
+    disjoint : PerAxis
+        the same under ``disjoint``.
+    """
 
     all: PerAxis
     centred: PerAxis
@@ -252,7 +295,23 @@ class ByConvention:
 
     @classmethod
     def of(cls, values: Mapping[str, PerAxis]) -> "ByConvention":
-        """From a mapping with a key per convention of :data:`mbs_jitter.pointing.CONVENTIONS`."""
+        """From a mapping with a key per convention of :data:`mbs_jitter.pointing.CONVENTIONS`.
+
+        Parameters
+        ----------
+        values : Mapping[str, PerAxis]
+            convention -> figure; keys beyond the conventions are ignored.
+
+        Returns
+        -------
+        ByConvention
+            the figures.
+
+        Raises
+        ------
+        BudgetInputError
+            If a convention is missing from ``values``.
+        """
         missing = [c for c in CONVENTIONS if c not in values]
         if missing:
             raise BudgetInputError(f"a figure per convention {CONVENTIONS} is needed; missing {missing}")
@@ -264,11 +323,28 @@ class ByConvention:
         return getattr(self, convention)
 
     def decides(self, axes: tuple[str, ...] = ("x", "y")) -> str:
-        """The convention with the largest value over ``axes``."""
+        """The convention with the largest value over ``axes``.
+
+        Parameters
+        ----------
+        axes : tuple of str, optional
+            the axes compared (``x``, ``y``, ``z``).
+
+        Returns
+        -------
+        str
+            the convention's name (the first of :data:`mbs_jitter.pointing.CONVENTIONS` on a tie).
+        """
         return max(CONVENTIONS, key=lambda c: self[c].max(axes))
 
     def to_dict(self) -> dict[str, dict[str, float]]:
-        """``{convention: {"x": .., "y": .., "z": ..}}``."""
+        """The figures as JSON data.
+
+        Returns
+        -------
+        dict[str, dict[str, float]]
+            ``{convention: {"x": .., "y": .., "z": ..}}``.
+        """
         return {c: self[c].to_dict() for c in CONVENTIONS}
 
 
@@ -278,17 +354,36 @@ class CaseSummary:
 
     Attributes
     ----------
-    mu, n_red : micro-step ratio and gearbox reduction.
-    ape_max_rad, rpe_max_rad, rpe_rms_rad : APE and RPE maxima and the RPE's RMS per axis, rad, the RPE
-        under the budget's window convention ``convention`` (the one that decides ``rpe_ok``).
-    ape_ok, rpe_ok : the maxima meet the requirements on the line-of-sight axes.
-    complete : the whole duration was simulated.
-    simulated_s : the simulated time, s.
-    wall_s : wall-clock time of the run, s.
-    file : the case's results file, once written (None before, or without a report folder).
-    convention : the window convention of ``rpe_max_rad`` and ``rpe_ok``.
-    rpe_max_rad_by_convention, rpe_rms_rad_by_convention : RPE maximum and RMS per axis [rad] under
-        each of :data:`mbs_jitter.pointing.CONVENTIONS` (:class:`ByConvention`; None when not computed).
+    mu : int
+        micro-step ratio (micro-steps per full step, dimensionless).
+    n_red : float
+        gearbox reduction (dimensionless).
+    ape_max_rad : PerAxis
+        APE maximum per axis, rad.
+    rpe_max_rad : PerAxis
+        RPE maximum per axis, rad, under the budget's window convention ``convention`` (the one that
+        decides ``rpe_ok``).
+    ape_ok : bool
+        the APE maximum meets its requirement on the line-of-sight axes.
+    rpe_ok : bool
+        the RPE maximum meets its requirement on the line-of-sight axes.
+    rpe_rms_rad : PerAxis
+        the RPE's RMS per axis, rad, under ``convention``.
+    complete : bool
+        the whole duration was simulated.
+    simulated_s : float
+        the simulated time, s.
+    wall_s : float
+        wall-clock time of the run, s.
+    file : str or None, optional
+        the case's results file, once written (None before, or without a report folder).
+    convention : str, optional
+        the window convention of ``rpe_max_rad`` and ``rpe_ok``.
+    rpe_max_rad_by_convention : ByConvention or None, optional
+        RPE maximum per axis [rad] under each of :data:`mbs_jitter.pointing.CONVENTIONS` (None when
+        not computed).
+    rpe_rms_rad_by_convention : ByConvention or None, optional
+        RPE RMS per axis [rad] under each convention (None when not computed).
     """
 
     mu: int
@@ -312,7 +407,13 @@ class CaseSummary:
         return f"mu={self.mu}, N_red={self.n_red:g}"
 
     def to_dict(self) -> dict:
-        """The row as JSON data (keys of ``mbs-jitter budget --json``'s ``cases``; ``file`` once written)."""
+        """The row as JSON data (keys of ``mbs-jitter budget --json``'s ``cases``; ``file`` once written).
+
+        Returns
+        -------
+        dict
+            the fields by name, the per-axis figures as ``{"x": .., "y": .., "z": ..}``.
+        """
         out = {"mu": self.mu, "n_red": self.n_red, "ape_max_rad": self.ape_max_rad.to_dict(),
                "rpe_max_rad": self.rpe_max_rad.to_dict(), "ape_ok": self.ape_ok, "rpe_ok": self.rpe_ok,
                "rpe_rms_rad": self.rpe_rms_rad.to_dict(), "convention": self.convention,
@@ -332,23 +433,45 @@ class CaseResult:
 
     Attributes
     ----------
-    mu, n_red : micro-step ratio and gearbox reduction.
-    t_s : (n + 1,) structure-step instants, s.
-    att_rad : (n + 1, 3) hub attitude (small angles about x_b, y_b, z_b), rad.
-    t_store_s : (n_s + 1,) storage instants, s.
-    outputs : (n_s + 1, 6 + 2 n_w) stored outputs (names ``output_names``).
-    input_means : (n_s, 6 + n_w) means over each storage interval (names ``input_names``).
-    output_names, input_names : column names; units in ``units``.
-    joints : joint names.
-    metrics : APE/MPE/RPE statistics of the line of sight under the budget's convention, from the
+    mu : int
+        micro-step ratio (dimensionless).
+    n_red : float
+        gearbox reduction (dimensionless).
+    t_s : numpy.ndarray, shape (n + 1,)
+        structure-step instants, s.
+    att_rad : numpy.ndarray, shape (n + 1, 3)
+        hub attitude (small angles about x_b, y_b, z_b), rad.
+    t_store_s : numpy.ndarray, shape (n_s + 1,)
+        storage instants, s.
+    outputs : numpy.ndarray, shape (n_s + 1, 6 + 2 n_w)
+        stored outputs (names ``output_names``): attitude [rad], rate [rad/s], each joint's angle
+        [rad] and rate [rad/s].
+    input_means : numpy.ndarray, shape (n_s, 6 + n_w)
+        means over each storage interval (names ``input_names``), N m.
+    output_names : tuple of str
+        column names of ``outputs``; units in ``units``.
+    input_names : tuple of str
+        column names of ``input_means``; units in ``units``.
+    joints : tuple of str
+        joint names.
+    metrics : PointingMetrics
+        APE/MPE/RPE statistics [rad] of the line of sight under the budget's convention, from the
         attitude at every structure step (not the stored record).
-    rpe_by_convention : convention -> RPE statistics (max, RMS; no percentiles) under each of
+    requirements : Mapping[str, float]
+        ``ape_rad`` and ``rpe_rad``, rad.
+    wall_s : float
+        wall-clock time of the run, s.
+    complete : bool
+        False when the run was interrupted (then the histories end at ``t_s[-1]``).
+    assumptions : Mapping[str, str | float | list | dict]
+        what the result rests on (read-only mapping).
+    rpe_by_convention : Mapping[str, MetricStatistics], optional
+        convention -> RPE statistics [rad] (max, RMS; no percentiles) under each of
         :data:`mbs_jitter.pointing.CONVENTIONS`, same record (read-only mapping).
-    requirements : ``ape_rad`` and ``rpe_rad``.
-    ape_max_rad, rpe_max_rad : per axis x, y, z.
-    wall_s : wall-clock time of the run, s.
-    complete : False when the run was interrupted (then the histories end at ``t_s[-1]``).
-    assumptions : what the result rests on (read-only mapping).
+    ape_max_rad : PerAxis
+        largest APE per axis x, y, z after settling, rad (a property, from ``metrics``).
+    rpe_max_rad : PerAxis
+        largest RPE per axis x, y, z after settling, rad (a property, from ``metrics``).
     """
 
     mu: int
@@ -383,13 +506,37 @@ class CaseResult:
         return PerAxis.of(self.metrics.rpe.max_rad())
 
     def ok(self, metric: str, los_axes: tuple[str, ...] = ("x", "y")) -> bool:
-        """Whether the maximum of ``metric`` ("ape" or "rpe") meets its requirement on the line-of-sight axes."""
+        """Whether the maximum of ``metric`` ("ape" or "rpe") meets its requirement on the line-of-sight axes.
+
+        Parameters
+        ----------
+        metric : str
+            ``"ape"`` or ``"rpe"``.
+        los_axes : tuple of str, optional
+            the line-of-sight axes (``x``, ``y``, ``z``).
+
+        Returns
+        -------
+        bool
+            the maximum [rad] is at most the requirement [rad] on every axis of ``los_axes``.
+        """
         req = self.requirements[f"{metric}_rad"]
         mx = self.ape_max_rad if metric == "ape" else self.rpe_max_rad
         return all(mx[a] <= req for a in los_axes)
 
     def summary(self, los_axes: tuple[str, ...] = ("x", "y")) -> CaseSummary:
-        """The case's row of the budget."""
+        """The case's row of the budget.
+
+        Parameters
+        ----------
+        los_axes : tuple of str, optional
+            the line-of-sight axes that decide ``ape_ok`` and ``rpe_ok``.
+
+        Returns
+        -------
+        CaseSummary
+            the row.
+        """
         return CaseSummary(
             mu=self.mu, n_red=self.n_red, ape_max_rad=self.ape_max_rad,
             rpe_max_rad=self.rpe_max_rad, ape_ok=self.ok("ape", los_axes),
@@ -406,11 +553,12 @@ class CaseResult:
 
         Parameters
         ----------
-        axes : the hub axes (columns of ``att_rad``: ``x``, ``y``, ``z``).
+        axes : tuple of str, optional
+            the hub axes (columns of ``att_rad``: ``x``, ``y``, ``z``).
 
         Returns
         -------
-        dict
+        dict[str, MetricHistories]
             convention -> :class:`~mbs_jitter.pointing.MetricHistories`, with the window and settling time
             of the case's metrics (for :func:`mbs_jitter.budget.plots.conventions_histories_figure`).
         """
@@ -424,7 +572,13 @@ class CaseResult:
 
     @staticmethod
     def units() -> dict[str, str]:
-        """Unit of each kind of stored signal, by the prefix of its name (``att``, ``rate``, ``theta``, ...)."""
+        """Unit of each kind of stored signal, by the prefix of its name (``att``, ``rate``, ``theta``, ...).
+
+        Returns
+        -------
+        dict[str, str]
+            prefix -> unit.
+        """
         return {"att": "rad", "rate": "rad/s", "theta": "rad", "thetad": "rad/s", "T": "N m", "Cm": "N m"}
 
     def to_dataset(self):
@@ -472,6 +626,11 @@ class CaseResult:
 
         Delegates to :func:`mbs_jitter.budget.plots.case_histories_figure` on :meth:`to_dataset`;
         nothing is shown or saved, no backend is chosen.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            the figure.
         """
         from mbs_jitter.budget.plots import case_histories_figure
 
@@ -485,12 +644,21 @@ def case_steps(sadm: SadmConfig, aocs: AocsConfig, budget: BudgetConfig, step_s:
 
     Parameters
     ----------
-    sadm, aocs, budget : the scenario's tables.
-    step_s : the structure step, s.
+    sadm : SadmConfig
+        the scenario's ``[sadm]`` table.
+    aocs : AocsConfig
+        the scenario's ``[aocs]`` table.
+    budget : BudgetConfig
+        the scenario's ``[budget]`` table.
+    step_s : float
+        the structure step, s.
 
     Returns
     -------
-    (n_ctrl, n_store) : structure steps per control update and per stored sample.
+    n_ctrl : int
+        structure steps per control update.
+    n_store : int
+        structure steps per stored sample.
 
     Raises
     ------
@@ -533,17 +701,33 @@ def simulate_case(
 
     Parameters
     ----------
-    sc : the spacecraft as built from the scenario (without ``J_Gear``: it is added here).
-    sadm, aocs, budget : the scenario's tables.
-    mu, n_red : micro-step ratio and gearbox reduction of the case.
-    duration_s, structure_dt_s : override the budget table's values, s.
-    structure : a discretisation made before for the same spacecraft, ``J_Gear`` and step (reuse).
-    progress : called with the simulated time [s] after every chunk of ``CHUNK_S``.
-    stop : polled after every chunk; when it returns True the run ends early (``complete`` False).
+    sc : Spacecraft
+        the spacecraft as built from the scenario (without ``J_Gear``: it is added here).
+    sadm : SadmConfig
+        the scenario's ``[sadm]`` table.
+    aocs : AocsConfig
+        the scenario's ``[aocs]`` table.
+    budget : BudgetConfig
+        the scenario's ``[budget]`` table.
+    mu : int
+        micro-step ratio of the case.
+    n_red : float
+        gearbox reduction of the case.
+    duration_s : float, optional
+        overrides the budget table's duration, s.
+    structure_dt_s : float, optional
+        overrides the budget table's structure step, s.
+    structure : DiscreteStructure, optional
+        a discretisation made before for the same spacecraft, ``J_Gear`` and step (reuse).
+    progress : Callable[[float], None], optional
+        called with the simulated time [s] after every chunk of ``CHUNK_S``.
+    stop : Callable[[], bool], optional
+        polled after every chunk; when it returns True the run ends early (``complete`` False).
 
     Returns
     -------
     CaseResult
+        the histories, metrics and assumptions of the case.
 
     Raises
     ------
@@ -659,12 +843,15 @@ def settle_time(budget: BudgetConfig, t_end_s: float) -> float:
 
     Parameters
     ----------
-    budget : the ``[budget]`` table (``settle_s``, ``window_s``).
-    t_end_s : the record's last instant, s (the record starts at 0).
+    budget : BudgetConfig
+        the ``[budget]`` table (``settle_s``, ``window_s``).
+    t_end_s : float
+        the record's last instant, s (the record starts at 0).
 
     Returns
     -------
-    float, s.
+    float
+        the settling time, s.
     """
     return min(budget.settle_s, max(0.0, t_end_s - budget.window_s))
 
@@ -675,15 +862,20 @@ def case_metrics(t_s: np.ndarray, att_rad: np.ndarray, budget: BudgetConfig
 
     Parameters
     ----------
-    t_s : (n,) the structure-step instants, s.
-    att_rad : (n, 3) the hub attitude at those instants, rad (the full-rate record: a 100 ms window
+    t_s : numpy.ndarray, shape (n,)
+        the structure-step instants, s.
+    att_rad : numpy.ndarray, shape (n, 3)
+        the hub attitude at those instants, rad (the full-rate record: a 100 ms window
         holds 500 samples at 0.2 ms, 10 at the 10 ms storage step).
-    budget : the ``[budget]`` table (window, settling time, convention).
+    budget : BudgetConfig
+        the ``[budget]`` table (window, settling time, convention).
 
     Returns
     -------
-    (metrics, rpe_by_convention) : the budget convention's :class:`~mbs_jitter.pointing.PointingMetrics`
-        and convention -> RPE statistics (max and RMS) for each of :data:`~mbs_jitter.pointing.CONVENTIONS`.
+    metrics : PointingMetrics
+        the budget convention's :class:`~mbs_jitter.pointing.PointingMetrics` [rad].
+    rpe_by_convention : dict[str, MetricStatistics]
+        convention -> RPE statistics (max and RMS) [rad] for each of :data:`~mbs_jitter.pointing.CONVENTIONS`.
     """
     kw = {"window_s": budget.window_s, "settle_s": settle_time(budget, float(t_s[-1]))}
     metrics = pointing_metrics(t_s, att_rad, convention=budget.convention, **kw)
