@@ -48,11 +48,11 @@ PACKAGES = ("mbs_jitter", "structures", "nastran_io", "mbs_io")
 
 #: modules whose docstrings are not yet in the numpydoc form of the rule above
 NOT_YET_CONVERTED = frozenset({
-    # rewritten on other branches at the time of the conversion (the budget, the jobs, the command
-    # line, the mirror, the sources, the campaign, and the pointing, signals, plotting, sources-table
-    # and SADM co-simulation modules); to be converted once those rewrites land. Their packages'
-    # __init__ and mbs_jitter.config.limits keep the rule already and are checked (the compiled kernels,
-    # mbs_jitter._kernels, are private by the naming rule above)
+    # what is left: the budget's calibration, frequency, loop, plots, report, screen, sources and study
+    # modules, the jobs, the budget command and the plotting module, whose conversion is under way on
+    # other branches; each leaves the set when its conversion lands. The packages' __init__ keep the
+    # rule already and are checked (the compiled kernels, mbs_jitter._kernels, are private by the
+    # naming rule above)
     "mbs_jitter.budget.calibrate.findings", "mbs_jitter.budget.calibrate.gearbox",
     "mbs_jitter.budget.calibrate.paper", "mbs_jitter.budget.calibrate.parameters", "mbs_jitter.budget.calibrate.probe",
     "mbs_jitter.budget.frequency", "mbs_jitter.budget.loop", "mbs_jitter.budget.plots", "mbs_jitter.budget.report",
@@ -66,7 +66,6 @@ NOT_YET_CONVERTED = frozenset({
     "mbs_jitter.jobs.structure", "mbs_jitter.jobs.view",
     "mbs_jitter.cli.budget",
     "mbs_jitter.plotting",
-    "mbs_jitter.sadm.cosim", "mbs_jitter.sadm.simulate",
 })
 
 MODULES = public_modules(PACKAGES)

@@ -85,17 +85,30 @@ class CosimOutput:
 
     Attributes
     ----------
-    t_end_s : time at the end of the macro step [s].
-    torque_mean_N_m : mean of C_m over the step, on the array, positive about the joint axis.
-    torque_end_N_m : C_m at the end of the step (with the end joint state used by the kernel).
-    dtorque_dangle_N_m_per_rad : dC_m/dtheta_j = -K_Gear.
-    dtorque_drate_N_m_s_per_rad : dC_m/domega_j at the end of the step (gearbox friction slope, <= 0).
-    hub_torque_mean_N_m : mean torque on the hub about the joint axis: -C_m - J d(omega)/dt (stator,
+    t_end_s : float
+        time at the end of the macro step [s].
+    torque_mean_N_m : numpy.ndarray, shape (n_wings,)
+        mean of C_m over the step [N m], on the array, positive about the joint axis.
+    torque_end_N_m : numpy.ndarray, shape (n_wings,)
+        C_m at the end of the step [N m] (with the end joint state used by the kernel).
+    dtorque_dangle_N_m_per_rad : numpy.ndarray, shape (n_wings,)
+        dC_m/dtheta_j = -K_Gear [N m/rad] (read-only, the same array every step).
+    dtorque_drate_N_m_s_per_rad : numpy.ndarray, shape (n_wings,)
+        dC_m/domega_j at the end of the step [N m s/rad] (gearbox friction slope, <= 0).
+    hub_torque_mean_N_m : numpy.ndarray, shape (n_wings,)
+        mean torque on the hub about the joint axis [N m]: -C_m - J d(omega)/dt (stator,
         gearbox housing and bearing reactions together; rotor axis parallel to the joint axis).
-    rotor_angle_rad, rotor_rate_rad_s : motor state at the end of the step.
-    currents_A : (n_wings, 2) phase currents A, B at the end of the step.
-    joint_angle_end_rad, joint_rate_end_rad_s : the joint state at the end of the step as the
-        kernel moved it (the extrapolated or Hermite motion, or the local-inertia motion).
+    rotor_angle_rad : numpy.ndarray, shape (n_wings,)
+        motor (rotor) angle at the end of the step [rad].
+    rotor_rate_rad_s : numpy.ndarray, shape (n_wings,)
+        motor (rotor) rate at the end of the step [rad/s].
+    currents_A : numpy.ndarray, shape (n_wings, 2)
+        phase currents A, B at the end of the step [A].
+    joint_angle_end_rad : numpy.ndarray, shape (n_wings,)
+        the joint angle at the end of the step [rad] as the kernel moved it (the extrapolated or
+        Hermite motion, or the local-inertia motion).
+    joint_rate_end_rad_s : numpy.ndarray, shape (n_wings,)
+        the joint rate at the end of the step [rad/s], likewise.
     """
 
     t_end_s: float
@@ -113,7 +126,21 @@ class CosimOutput:
 
 @dataclass(frozen=True)
 class StepperSnapshot:
-    """Immutable copy of a stepper's state (time and kernel arrays)."""
+    """Immutable copy of a stepper's state (time and kernel arrays).
+
+    Attributes
+    ----------
+    step : int
+        fine steps done since the start (the time is ``step * cfg.dt_s`` [s]).
+    state : numpy.ndarray, shape (n_wings, N_S)
+        the kernel state of every wing (read-only; channels and units of
+        :data:`mbs_jitter.sadm.simulate.STATE_CHANNELS`).
+    bridge : numpy.ndarray, shape (n_wings, N_B)
+        the bridge states, +1 / -1 per phase (int, read-only, dimensionless).
+    energy : numpy.ndarray, shape (n_wings, N_E)
+        the cumulative energies [J] (read-only; channels of
+        :data:`mbs_jitter.sadm.simulate.ENERGY_CHANNELS`).
+    """
 
     step: int
     state: np.ndarray
@@ -126,11 +153,14 @@ class SadmStepper:
 
     Parameters
     ----------
-    cfg : validated SADM parameters (``duration_s`` and ``output_rate_hz`` are not used).
-    macro_dt_s : macro step H [s]; an integer multiple of ``cfg.dt_s``.
-    scheme : ``"prescribed"`` or ``"local"`` (see the module docstring).
-    joint_inertia_kg_m2 : local inertia at the joint J_loc [kg m^2], scalar or (n_wings,);
-        required by (and only by) the ``"local"`` scheme.
+    cfg : SadmConfig
+        validated SADM parameters (``duration_s`` and ``output_rate_hz`` are not used).
+    macro_dt_s : float
+        macro step H [s]; an integer multiple of ``cfg.dt_s``.
+    scheme : {"prescribed", "local"}, optional
+        the coupling scheme (see the module docstring).
+    joint_inertia_kg_m2 : float or array_like, shape (n_wings,), optional
+        local inertia at the joint J_loc [kg m^2]; required by (and only by) the ``"local"`` scheme.
 
     Raises
     ------
@@ -199,7 +229,14 @@ class SadmStepper:
         return self._step * self._cfg.dt_s
 
     def kernel_args(self) -> CosimKernelArgs:
-        """The kernel arrays of this stepper, for calling :func:`~mbs_jitter._kernels.sadm.cosim_macro` from numba."""
+        """The kernel arrays of this stepper, for calling :func:`~mbs_jitter._kernels.sadm.cosim_macro` from numba.
+
+        Returns
+        -------
+        CosimKernelArgs
+            the parameters, schedule, state and output arrays (the stepper's own, not copies) and
+            the current fine step.
+        """
         st, sw, sth = self._sched
         a = self._arrays
         return CosimKernelArgs(
@@ -208,19 +245,37 @@ class SadmStepper:
         )  # fmt: skip
 
     def snapshot(self) -> StepperSnapshot:
-        """Immutable copy of the current state."""
+        """Immutable copy of the current state.
+
+        Returns
+        -------
+        StepperSnapshot
+            the fine-step count and read-only copies of the kernel arrays.
+        """
         a = self._arrays
         return StepperSnapshot(self._step, read_only(a.state, None), read_only(a.bridge, None), read_only(a.energy, None))
 
     def restore(self, snap: StepperSnapshot) -> None:
-        """Return to a state given by :meth:`snapshot` (e.g. to redo a macro step)."""
+        """Return to a state given by :meth:`snapshot` (e.g. to redo a macro step).
+
+        Parameters
+        ----------
+        snap : StepperSnapshot
+            a snapshot of this stepper (or of one with the same number of wings).
+        """
         self._step = snap.step
         self._arrays.state[:] = snap.state
         self._arrays.bridge[:] = snap.bridge
         self._arrays.energy[:] = snap.energy
 
     def energies_J(self) -> dict[str, np.ndarray]:
-        """Cumulative energies (n_wings,) [J] since the start (see ``simulate.ENERGY_CHANNELS``)."""
+        """Cumulative energies since the start (see ``simulate.ENERGY_CHANNELS``).
+
+        Returns
+        -------
+        dict[str, numpy.ndarray]
+            channel name -> energy of each wing, shape (n_wings,) [J] (copies).
+        """
         return {k: self._arrays.energy[:, i].copy() for k, i in ENERGY_CHANNELS.items()}
 
     def advance(
@@ -235,16 +290,24 @@ class SadmStepper:
 
         Parameters
         ----------
-        theta_j_rad, omega_j_rad_s : joint angle [rad] and rate [rad/s] at the start, scalar or (n_wings,).
-        theta_j_end_rad, omega_j_end_rad_s : ``"prescribed"`` scheme only, optional values at the
-            end (both or neither): cubic Hermite trajectory inside the step instead of the
-            linear extrapolation.
-        rest_torque_N_m : ``"local"`` scheme only, torque of the rest of the structure on the
+        theta_j_rad : float or array_like, shape (n_wings,)
+            joint angle [rad] at the start.
+        omega_j_rad_s : float or array_like, shape (n_wings,)
+            joint rate [rad/s] at the start.
+        theta_j_end_rad : float or array_like, shape (n_wings,), optional
+            ``"prescribed"`` scheme only, the joint angle [rad] at the end (with
+            ``omega_j_end_rad_s``, both or neither): cubic Hermite trajectory inside the step
+            instead of the linear extrapolation.
+        omega_j_end_rad_s : float or array_like, shape (n_wings,), optional
+            ``"prescribed"`` scheme only, the joint rate [rad/s] at the end.
+        rest_torque_N_m : float or array_like, shape (n_wings,), optional
+            ``"local"`` scheme only, torque of the rest of the structure on the
             joint degree of freedom, constant over the step [N m] (default 0).
 
         Returns
         -------
         CosimOutput
+            the torques, their slopes, the motor state and the end joint state.
 
         Raises
         ------
@@ -304,7 +367,23 @@ class SadmStepper:
 
 @dataclass(frozen=True)
 class CosimRun:
-    """Rigid inertia driven through the stepper: per macro step histories (n_macro, n_wings), SI units."""
+    """Rigid inertia driven through the stepper: per macro step histories (n_macro, n_wings), SI units.
+
+    Attributes
+    ----------
+    time_s : numpy.ndarray, shape (n_macro,)
+        end time of each macro step [s].
+    torque_mean_N_m : numpy.ndarray, shape (n_macro, n_wings)
+        mean SADM output torque C_m over each macro step [N m].
+    joint_angle_rad : numpy.ndarray, shape (n_macro, n_wings)
+        joint angle at the end of each macro step [rad].
+    joint_rate_rad_s : numpy.ndarray, shape (n_macro, n_wings)
+        joint rate at the end of each macro step [rad/s].
+    macro_dt_s : float
+        the macro step H [s].
+    wall_s : float
+        wall-clock time of the loop over the macro steps [s].
+    """
 
     time_s: np.ndarray
     torque_mean_N_m: np.ndarray
@@ -341,6 +420,31 @@ def couple_rigid_inertia(
 
     Both reproduce :func:`mbs_jitter.sadm.simulate.simulate_rigid` (the monolithic
     rigid-load run): the check of the coupling schemes.
+
+    Parameters
+    ----------
+    cfg : SadmConfig
+        validated SADM parameters (``duration_s`` sets the length of the run).
+    macro_dt_s : float
+        macro step H [s]; an integer multiple of ``cfg.dt_s``.
+    inertia_kg_m2 : float, optional
+        the external rigid inertia ``J`` [kg m^2] (> 0); default ``J_SA + J_Gear``
+        (``cfg.j_load_kg_m2``).
+    scheme : {"prescribed", "local"}, optional
+        the coupling scheme.
+    local_inertia_kg_m2 : float, optional
+        ``"local"`` scheme only, the stepper's ``J_loc`` [kg m^2]; default ``J``.
+
+    Returns
+    -------
+    CosimRun
+        the per macro step histories.
+
+    Raises
+    ------
+    ValueError
+        A non-positive ``inertia_kg_m2``, ``local_inertia_kg_m2`` without the ``"local"`` scheme, or
+        what :class:`SadmStepper` refuses.
     """
     j = cfg.j_load_kg_m2 if inertia_kg_m2 is None else float(inertia_kg_m2)
     if not j > 0.0:

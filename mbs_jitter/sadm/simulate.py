@@ -80,7 +80,19 @@ ENERGY_CHANNELS = {
 
 
 class SadmDivergenceError(SimulationError):
-    """The SADM simulation diverged (NaN, or a current or speed beyond its bound)."""
+    """The SADM simulation diverged (NaN, or a current or speed beyond its bound).
+
+    Parameters
+    ----------
+    message : str
+        the error's text (time, wing, bound and state).
+    time_s : float
+        the end of the failing fine step [s].
+    wing : int
+        the index of the wing that diverged.
+    state : dict[str, float]
+        that wing's state at ``time_s``, by the names of :data:`STATE_CHANNELS` (units in the names).
+    """
 
     def __init__(self, message: str, time_s: float, wing: int, state: dict[str, float]):
         super().__init__(message)
@@ -90,7 +102,24 @@ class SadmDivergenceError(SimulationError):
 
 
 def pack_parameters(cfg: SadmConfig, load_mode: int) -> tuple[np.ndarray, np.ndarray]:
-    """Kernel parameter vectors ``(fp (N_P,), ip (N_Q,))`` of a config, SI units."""
+    """Kernel parameter vectors ``(fp (N_P,), ip (N_Q,))`` of a config, SI units.
+
+    Parameters
+    ----------
+    cfg : SadmConfig
+        the validated parameters.
+    load_mode : int
+        the kernel's load model (``LOAD_RIGID``, ``LOAD_PRESCRIBED`` or ``LOAD_LOCAL`` of
+        :mod:`mbs_jitter._kernels.sadm`).
+
+    Returns
+    -------
+    fp : numpy.ndarray, shape (N_P,)
+        the float parameters, SI units.
+    ip : numpy.ndarray, shape (N_Q,)
+        the integer parameters (int64: fidelity, load mode, micro-step ratio, carrier half steps,
+        steps per output).
+    """
     fp = np.zeros(K.N_P)
     fp[K.P_H] = cfg.dt_s
     fp[K.P_P] = cfg.pole_pairs
@@ -131,6 +160,20 @@ def speed_schedule_arrays(cfg: SadmConfig) -> tuple[np.ndarray, np.ndarray, np.n
 
     The output speed command is multiplied by N_red (motor side); the commanded
     angle is continuous at each change of speed or direction.
+
+    Parameters
+    ----------
+    cfg : SadmConfig
+        the validated parameters (``omega_sa_deg_s``, ``speed_schedule``, ``n_red``).
+
+    Returns
+    -------
+    t_s : numpy.ndarray, shape (K,)
+        the start time of each speed segment [s] (the first is 0).
+    omega_rad_s : numpy.ndarray, shape (K,)
+        the rotor-side commanded speed of each segment [rad/s].
+    theta_cmd_rad : numpy.ndarray, shape (K,)
+        the rotor-side commanded angle at each segment's start [rad].
     """
     times = [0.0] + [t for t, _ in cfg.speed_schedule]
     speeds = [cfg.omega_sa_deg_s] + [w for _, w in cfg.speed_schedule]
@@ -144,7 +187,17 @@ def speed_schedule_arrays(cfg: SadmConfig) -> tuple[np.ndarray, np.ndarray, np.n
 
 @dataclass(frozen=True)
 class KernelArrays:
-    """Mutable working arrays of a kernel run (state of every wing), kept private to one run or stepper."""
+    """Mutable working arrays of a kernel run (state of every wing), kept private to one run or stepper.
+
+    Attributes
+    ----------
+    state : numpy.ndarray, shape (n_wings, N_S)
+        the kernel state of every wing (channels and units of :data:`STATE_CHANNELS`).
+    bridge : numpy.ndarray, shape (n_wings, N_B)
+        the bridge states, +1 / -1 per phase (int64, dimensionless).
+    energy : numpy.ndarray, shape (n_wings, N_E)
+        the cumulative energies [J] (channels of :data:`ENERGY_CHANNELS`).
+    """
 
     state: np.ndarray  # (n_wings, N_S)
     bridge: np.ndarray  # (n_wings, N_B) int
@@ -152,21 +205,67 @@ class KernelArrays:
 
     @classmethod
     def initial(cls, n_wings: int) -> "KernelArrays":
-        """Rotor aligned with the first reference (theta = 0), currents zero, bridges at +V_bus."""
+        """Rotor aligned with the first reference (theta = 0), currents zero, bridges at +V_bus.
+
+        Parameters
+        ----------
+        n_wings : int
+            the number of wings.
+
+        Returns
+        -------
+        KernelArrays
+            the initial arrays.
+        """
         return cls(np.zeros((n_wings, K.N_S)), np.ones((n_wings, K.N_B), dtype=np.int64), np.zeros((n_wings, K.N_E)))
 
     def copy(self) -> "KernelArrays":
-        """Independent copy of the arrays."""
+        """Independent copy of the arrays.
+
+        Returns
+        -------
+        KernelArrays
+            the copy.
+        """
         return KernelArrays(self.state.copy(), self.bridge.copy(), self.energy.copy())
 
 
 def state_dict(state_row: np.ndarray) -> dict[str, float]:
-    """Named state of one wing (SI units in the names)."""
+    """Named state of one wing (SI units in the names).
+
+    Parameters
+    ----------
+    state_row : numpy.ndarray, shape (N_S,)
+        one wing's row of the kernel state.
+
+    Returns
+    -------
+    dict[str, float]
+        name of :data:`STATE_CHANNELS` -> value.
+    """
     return {name: float(state_row[idx]) for name, (idx, _) in STATE_CHANNELS.items()}
 
 
 def raise_divergence(status: int, fail: np.ndarray, cfg: SadmConfig, state: np.ndarray) -> None:
-    """Raise :class:`SadmDivergenceError` for a kernel status other than ``ST_OK``."""
+    """Raise :class:`SadmDivergenceError` for a kernel status other than ``ST_OK``.
+
+    Parameters
+    ----------
+    status : int
+        the kernel's status (``ST_CURRENT`` for a current beyond its bound; any other: a
+        non-finite or excessive rotor speed).
+    fail : numpy.ndarray, shape (2,)
+        the kernel's failure record: the failing fine step and the wing (int64).
+    cfg : SadmConfig
+        the parameters of the run (fine step and bounds).
+    state : numpy.ndarray, shape (n_wings, N_S)
+        the kernel state at the end of the failing step.
+
+    Raises
+    ------
+    SadmDivergenceError
+        Always, with the time, the wing and its named state.
+    """
     t = float((fail[0] + 1) * cfg.dt_s)  # end of the failing step: the state shown
     wing = int(fail[1])
     st = state_dict(state[wing])
@@ -185,16 +284,27 @@ class SadmRun:
 
     Attributes
     ----------
-    config : the validated parameters used.
-    time_s : (n_out,) end time of each output interval [s].
-    means : (n_out, n_wings, N_M) means over each interval, channels :data:`MEAN_CHANNELS`.
-    states : (n_out, n_wings, N_S) state at the end of each interval, :data:`STATE_CHANNELS`.
-    energies : (n_out, n_wings, N_E) cumulative energies [J], :data:`ENERGY_CHANNELS`.
-    n_micro : (n_out,) micro-step index of the reference at the end of each interval.
-    wall_s : wall-clock time of the kernel (compile excluded) [s].
-    steps : fine steps computed.
-    interrupted : True when the run was stopped early (Ctrl-C); arrays hold what was computed.
-    assumptions : the assumed (non-paper) parameter values the result rests on.
+    config : SadmConfig
+        the validated parameters used.
+    time_s : numpy.ndarray, shape (n_out,)
+        end time of each output interval [s].
+    means : numpy.ndarray, shape (n_out, n_wings, N_M)
+        means over each interval, channels (and their units) :data:`MEAN_CHANNELS`.
+    states : numpy.ndarray, shape (n_out, n_wings, N_S)
+        state at the end of each interval, channels (and their units) :data:`STATE_CHANNELS`.
+    energies : numpy.ndarray, shape (n_out, n_wings, N_E)
+        cumulative energies [J], :data:`ENERGY_CHANNELS`.
+    n_micro : numpy.ndarray, shape (n_out,)
+        micro-step index of the reference at the end of each interval (int64, dimensionless).
+    wall_s : float
+        wall-clock time of the kernel (compile excluded) [s].
+    steps : int
+        fine steps computed (dimensionless).
+    interrupted : bool, optional
+        True when the run was stopped early (Ctrl-C); arrays hold what was computed.
+    assumptions : dict[str, float], optional
+        the assumed (non-paper) parameter values the result rests on, units in the names
+        (:meth:`SadmConfig.assumptions`).
     """
 
     config: SadmConfig
@@ -222,7 +332,25 @@ class SadmRun:
         return 1.0 / self.config.output_rate_hz
 
     def signal(self, name: str, wing: int = 0) -> np.ndarray:
-        """One named signal (n_out,) of one wing: a mean, a state snapshot or a cumulative energy."""
+        """One named signal (n_out,) of one wing: a mean, a state snapshot or a cumulative energy.
+
+        Parameters
+        ----------
+        name : str
+            a name of :data:`MEAN_CHANNELS`, :data:`STATE_CHANNELS` or :data:`ENERGY_CHANNELS`.
+        wing : int, optional
+            the wing's index.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_out,)
+            the signal, in the unit :meth:`unit` gives (a read-only view).
+
+        Raises
+        ------
+        ValueError
+            An unknown name (the known ones listed) or a wing out of range.
+        """
         if not 0 <= wing < self.means.shape[1]:
             raise ValueError(f"wing = {wing} outside [0, {self.means.shape[1] - 1}]")
         if name in MEAN_CHANNELS:
@@ -236,7 +364,23 @@ class SadmRun:
 
     @staticmethod
     def unit(name: str) -> str:
-        """Unit of a named signal."""
+        """Unit of a named signal.
+
+        Parameters
+        ----------
+        name : str
+            a name of :data:`MEAN_CHANNELS`, :data:`STATE_CHANNELS` or :data:`ENERGY_CHANNELS`.
+
+        Returns
+        -------
+        str
+            the unit (``"J"`` for an energy).
+
+        Raises
+        ------
+        ValueError
+            An unknown name.
+        """
         if name in MEAN_CHANNELS:
             return MEAN_CHANNELS[name][1]
         if name in STATE_CHANNELS:
@@ -250,6 +394,11 @@ class SadmRun:
 
         Every mean, state and cumulative-energy channel is a variable named as in
         :data:`MEAN_CHANNELS`, :data:`STATE_CHANNELS` and :data:`ENERGY_CHANNELS`.
+
+        Returns
+        -------
+        xarray.Dataset
+            every variable with its ``units``; ``config_json`` and ``assumptions_json`` among the attributes.
         """
         import xarray as xr
 
@@ -278,12 +427,26 @@ class SadmRun:
 
         Parameters
         ----------
-        kind : ``"torques"``: electromagnetic, detent and motor torques (paper Fig. 9,
+        kind : {"torques", "position"}, optional
+            ``"torques"``: electromagnetic, detent and motor torques (paper Fig. 9,
             :func:`mbs_jitter.sadm.plots.plot_torque_histories`); ``"position"``: array angle and rate
             (paper Fig. 10, :func:`mbs_jitter.sadm.plots.plot_position_rate`).
-        t_window_s : (start, end) time range shown [s] (default: the whole run).
-        wing : the wing shown.
-        label : the run's name in the titles and the legend.
+        t_window_s : tuple of float, optional
+            (start, end) time range shown [s] (default: the whole run).
+        wing : int, optional
+            the wing shown.
+        label : str, optional
+            the run's name in the titles and the legend.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            the figure.
+
+        Raises
+        ------
+        ValueError
+            An unknown ``kind``.
         """
         from mbs_jitter.sadm import plots
 
@@ -293,7 +456,18 @@ class SadmRun:
         return figures[kind]({label: self}, t_window_s, wing)
 
     def stored_energy_J(self, wing: int = 0) -> dict[str, np.ndarray]:
-        """Stored energies (n_out,) [J] from the end-of-interval states: magnetic, kinetic, spring, detent."""
+        """Stored energies (n_out,) [J] from the end-of-interval states: magnetic, kinetic, spring, detent.
+
+        Parameters
+        ----------
+        wing : int, optional
+            the wing's index.
+
+        Returns
+        -------
+        dict[str, numpy.ndarray]
+            ``magnetic_J``, ``kinetic_J``, ``spring_J``, ``detent_J`` -> shape (n_out,) [J].
+        """
         c = self.config
         s = self.states[:, wing, :]
         p = c.pole_pairs
@@ -309,7 +483,10 @@ class SadmRun:
 def warm_up() -> float:
     """Compile the kernels (rigid run and co-simulation step), or load them from numba's on-disk cache.
 
-    Returns the time taken [s].
+    Returns
+    -------
+    float
+        the time taken [s].
     """
     t0 = time.perf_counter()
     cfg = SadmConfig(duration_s=1e-3, n_wings=1)
@@ -339,14 +516,18 @@ def simulate_rigid(
 
     Parameters
     ----------
-    cfg : validated parameters (mu, fidelity, dt_s, duration_s, output_rate_hz, ...).
-    chunk_steps : fine steps per kernel call (rounded to output intervals); bounds
+    cfg : SadmConfig
+        validated parameters (mu, fidelity, dt_s, duration_s, output_rate_hz, ...).
+    chunk_steps : int, optional
+        fine steps per kernel call (rounded to output intervals); bounds
         the time between progress reports.
-    progress : optional callback receiving the simulated time [s] after each chunk.
+    progress : Callable[[float], None], optional
+        callback receiving the simulated time [s] after each chunk.
 
     Returns
     -------
     SadmRun
+        the labelled histories, the run's timing and the assumptions.
 
     Raises
     ------
