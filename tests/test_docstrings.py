@@ -53,12 +53,11 @@ NOT_YET_CONVERTED = frozenset({
     # and SADM co-simulation modules); to be converted once those rewrites land. Their packages'
     # __init__, mbs_jitter.config.limits and mbs_jitter.sadm.kernel keep the rule already and are checked
     "mbs_jitter.budget.calibrate.findings", "mbs_jitter.budget.calibrate.gearbox",
-    "mbs_jitter.budget.calibrate.paper", "mbs_jitter.budget.calibrate.parameters", "mbs_jitter.budget.calibrate.probe",
+    "mbs_jitter.budget.calibrate.paper",
     "mbs_jitter.budget.closed_loop", "mbs_jitter.budget.core",
-    "mbs_jitter.budget.frequency", "mbs_jitter.budget.loop", "mbs_jitter.budget.plots", "mbs_jitter.budget.report",
-    "mbs_jitter.budget.screen", "mbs_jitter.budget.source_plots",
-    "mbs_jitter.budget.sources.case", "mbs_jitter.budget.sources.frequency", "mbs_jitter.budget.sources.response",
-    "mbs_jitter.budget.sources.sweep", "mbs_jitter.budget.sources.time_domain",
+    "mbs_jitter.budget.frequency", "mbs_jitter.budget.loop", "mbs_jitter.budget.report",
+    "mbs_jitter.budget.screen",
+    "mbs_jitter.budget.sources.case", "mbs_jitter.budget.sources.frequency",
     "mbs_jitter.budget.study",
     "mbs_jitter.jobs.budget", "mbs_jitter.jobs.calibrate", "mbs_jitter.jobs.campaign",
     "mbs_jitter.jobs.demo", "mbs_jitter.jobs.fsm", "mbs_jitter.jobs.hifi", "mbs_jitter.jobs.lft",

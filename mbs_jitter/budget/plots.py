@@ -28,12 +28,15 @@ def figure13(cases: Sequence, ape_req_rad: float, rpe_req_rad: float, n_red: flo
     ----------
     cases : :class:`mbs_jitter.budget.closed_loop.CaseSummary` rows (``mu``, ``n_red``,
         ``ape_max_rad``, ``rpe_max_rad`` per axis).
-    ape_req_rad, rpe_req_rad : the requirements, rad.
-    n_red : keep only that reduction (None: all).
+    ape_req_rad, rpe_req_rad : float
+        the requirements, rad.
+    n_red : float or None, optional
+        keep only that reduction (None: all).
 
     Returns
     -------
     matplotlib.figure.Figure
+        the figure, not saved.
     """
     sel = [c for c in cases if n_red is None or abs(c.n_red - n_red) < 1e-9]
     sel = sorted(sel, key=lambda c: c.mu)
@@ -61,13 +64,17 @@ def torque_to_los_figure(freq_hz: np.ndarray, mag_rad_per_N_m: Mapping[str, np.n
 
     Parameters
     ----------
-    freq_hz : (nf,) frequencies, Hz.
-    mag_rad_per_N_m : axis name -> (nf,) magnitude, rad/(N m).
-    harmonics_hz : label -> SADM line frequencies, Hz.
+    freq_hz : ndarray, shape (nf,)
+        frequencies, Hz.
+    mag_rad_per_N_m : Mapping[str, ndarray]
+        axis name -> (nf,) magnitude, rad/(N m).
+    harmonics_hz : Mapping[str, ndarray]
+        label -> SADM line frequencies, Hz.
 
     Returns
     -------
     matplotlib.figure.Figure
+        the figure, not saved.
     """
     fig = _figure(figsize=(10, 4.5), layout="constrained")
     ax = fig.subplots()
@@ -93,12 +100,15 @@ def case_histories_figure(ds, joints: Sequence[str]):
 
     Parameters
     ----------
-    ds : the case's ``xarray.Dataset`` (:meth:`mbs_jitter.budget.closed_loop.CaseResult.to_dataset`).
-    joints : the joints' names.
+    ds : xarray.Dataset
+        the case's ``xarray.Dataset`` (:meth:`mbs_jitter.budget.closed_loop.CaseResult.to_dataset`).
+    joints : sequence of str
+        the joints' names.
 
     Returns
     -------
     matplotlib.figure.Figure
+        the figure, not saved.
     """
     fig = _figure(figsize=(10, 9), layout="constrained")
     axs = fig.subplots(4, 1, sharex=True)
@@ -135,12 +145,15 @@ def figure13_paper(cases: Sequence, ape_req_rad: float, rpe_req_rad: float, conv
     ----------
     cases : :class:`mbs_jitter.budget.closed_loop.CaseSummary` rows (``mu``, ``n_red``, ``ape_max_rad``,
         ``rpe_max_rad`` per axis, ``convention``).
-    ape_req_rad, rpe_req_rad : the requirements, rad.
-    convention : the RPE's window convention named in the title (None: that of the cases).
+    ape_req_rad, rpe_req_rad : float
+        the requirements, rad.
+    convention : str or None, optional
+        the RPE's window convention named in the title (None: that of the cases).
 
     Returns
     -------
     matplotlib.figure.Figure
+        the figure, not saved.
     """
     conv = convention if convention is not None else "/".join(sorted({c.convention for c in cases})) or "-"
     fig = _figure(figsize=(12, 6.5), layout="constrained")
@@ -176,12 +189,15 @@ def conventions_bar_figure(case, rpe_req_rad: float):
 
     Parameters
     ----------
-    case : a :class:`mbs_jitter.budget.closed_loop.CaseSummary` with ``rpe_max_rad_by_convention``.
-    rpe_req_rad : the RPE requirement, rad (dashed line).
+    case : CaseSummary
+        a :class:`mbs_jitter.budget.closed_loop.CaseSummary` with ``rpe_max_rad_by_convention``.
+    rpe_req_rad : float
+        the RPE requirement, rad (dashed line).
 
     Returns
     -------
     matplotlib.figure.Figure
+        the figure, not saved.
 
     Raises
     ------
@@ -221,14 +237,19 @@ def conventions_histories_figure(histories: Mapping[str, object], rpe_req_rad: f
 
     Parameters
     ----------
-    histories : convention -> :class:`mbs_jitter.pointing.MetricHistories` of the same record.
-    rpe_req_rad : the RPE requirement, rad (dashed lines).
-    axes : the axes to draw (names of the histories' columns).
-    zoom_s, block_s : length of the zoom and of the envelope's blocks, s.
+    histories : Mapping[str, MetricHistories]
+        convention -> :class:`mbs_jitter.pointing.MetricHistories` of the same record.
+    rpe_req_rad : float
+        the RPE requirement, rad (dashed lines).
+    axes : sequence of str, optional
+        the axes to draw (names of the histories' columns).
+    zoom_s, block_s : float, optional
+        length of the zoom and of the envelope's blocks, s.
 
     Returns
     -------
     matplotlib.figure.Figure
+        the figure, not saved.
     """
     fig = _figure(figsize=(12, 7), layout="constrained")
     axs = fig.subplots(2, len(axes), squeeze=False)

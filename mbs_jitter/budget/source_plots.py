@@ -21,12 +21,15 @@ def plot_speed_sweep(sweep, title: str = ""):
 
     Parameters
     ----------
-    sweep : :class:`mbs_jitter.budget.sources.SpeedSweep`.
-    title : figure title.
+    sweep : SpeedSweep
+        :class:`mbs_jitter.budget.sources.SpeedSweep`.
+    title : str, optional
+        figure title.
 
     Returns
     -------
     matplotlib.figure.Figure
+        the figure, not saved.
     """
     from mbs_jitter.plotting import new_figure
 
@@ -68,13 +71,17 @@ def plot_campbell(sweep, f_max_hz: float | None = None, title: str = ""):
 
     Parameters
     ----------
-    sweep : :class:`mbs_jitter.budget.sources.SpeedSweep`.
-    f_max_hz : top of the frequency axis, Hz (default: the highest line).
-    title : figure title.
+    sweep : SpeedSweep
+        :class:`mbs_jitter.budget.sources.SpeedSweep`.
+    f_max_hz : float or None, optional
+        top of the frequency axis, Hz (default: the highest line).
+    title : str, optional
+        figure title.
 
     Returns
     -------
     matplotlib.figure.Figure
+        the figure, not saved.
     """
     from matplotlib.colors import LogNorm
 
@@ -117,12 +124,15 @@ def plot_contributions(budget, title: str = ""):
 
     Parameters
     ----------
-    budget : :class:`mbs_jitter.budget.sources.FrequencySourceBudget`.
-    title : figure title.
+    budget : FrequencySourceBudget
+        :class:`mbs_jitter.budget.sources.FrequencySourceBudget`.
+    title : str, optional
+        figure title.
 
     Returns
     -------
     matplotlib.figure.Figure
+        the figure, not saved.
     """
     from mbs_jitter.plotting import new_figure
 
@@ -153,8 +163,10 @@ def write_report(result, out_dir) -> list[str]:
 
     Parameters
     ----------
-    result : :class:`mbs_jitter.jobs.sources.SourcesResult`.
-    out_dir : the folder (checked by the caller, e.g. :func:`mbs_io.check_output`).
+    result : SourcesResult
+        :class:`mbs_jitter.jobs.sources.SourcesResult`.
+    out_dir : str or pathlib.Path
+        the folder (checked by the caller, e.g. :func:`mbs_io.check_output`).
 
     Returns
     -------

@@ -24,16 +24,23 @@ class Parameter:
 
     Attributes
     ----------
-    name : ``"<where>.<key>"``: ``hub.``, ``sadm.``, ``antenna.``, ``wing.`` (the structure tables
+    name : str
+        ``"<where>.<key>"``: ``hub.``, ``sadm.``, ``antenna.``, ``wing.`` (the structure tables
         of the appendages), ``fsm.`` (the mirror's camera).
-    unit : SI unit.
-    prior : the value before this calibration (``reference-case.md``); None for an option absent
+    unit : str
+        SI unit.
+    prior : float or None
+        the value before this calibration (``reference-case.md``); None for an option absent
         from the reference case (rigid hinges).
-    low, high : the plausible range.
-    varied : searched by :func:`~mbs_jitter.budget.calibrate.paper.calibrate_paper` (its values:
+    low, high : float
+        the plausible range.
+    varied : bool
+        searched by :func:`~mbs_jitter.budget.calibrate.paper.calibrate_paper` (its values:
         :data:`~mbs_jitter.budget.calibrate.paper.PAPER_GRID`).
-    basis : the range's basis (catalogue or literature class).
-    why_fixed : for a parameter not varied, why.
+    basis : str
+        the range's basis (catalogue or literature class).
+    why_fixed : str
+        for a parameter not varied, why.
     """
 
     name: str
@@ -46,7 +53,13 @@ class Parameter:
     why_fixed: str = ""
 
     def to_dict(self) -> dict[str, Any]:
-        """The parameter as JSON data."""
+        """The parameter as JSON data.
+
+        Returns
+        -------
+        dict
+            its fields, JSON-ready.
+        """
         return {"name": self.name, "unit": self.unit, "prior": self.prior, "low": self.low, "high": self.high,
                 "varied": self.varied, "basis": self.basis, "why_fixed": self.why_fixed}
 
@@ -120,11 +133,13 @@ def parameter(name: str) -> Parameter:
 
     Parameters
     ----------
-    name : ``"<where>.<key>"``.
+    name : str
+        ``"<where>.<key>"``.
 
     Returns
     -------
     Parameter
+        the entry.
 
     Raises
     ------
@@ -147,8 +162,10 @@ def apply_values(scenario: Scenario, values: Mapping[str, float]) -> Scenario:
 
     Parameters
     ----------
-    scenario : the validated scenario.
-    values : parameter name -> value (SI units, :data:`PARAMETERS`).
+    scenario : Scenario
+        the validated scenario.
+    values : Mapping[str, float]
+        parameter name -> value (SI units, :data:`PARAMETERS`).
 
     Returns
     -------

@@ -38,8 +38,12 @@ class Probe:
 
     Attributes
     ----------
-    mechanism : what the point tests, in words; values : parameters of :data:`PARAMETERS` (each in
-    its range); cases : the (mu, N_red) simulated.
+    mechanism : str
+        what the point tests, in words.
+    values : Mapping[str, float]
+        parameters of :data:`PARAMETERS` (each in its range).
+    cases : tuple[tuple[int, float], ...]
+        the (mu, N_red) simulated.
     """
 
     mechanism: str
@@ -110,14 +114,23 @@ def probe_paper(scenario: Scenario, probes: tuple[Probe, ...] = PAPER_PROBES, *,
 
     Parameters
     ----------
-    scenario : the validated scenario (the reference point); probes : the points.
-    duration_s, settle_s : record and settling of the time-domain runs, s.
-    workers : worker processes; frame_rates_hz : the mirror's frame rates, frames/s.
-    on_progress : ``(part, n_done, n_total)`` after each time-domain run.
+    scenario : Scenario
+        the validated scenario (the reference point).
+    probes : tuple[Probe, ...], optional
+        the points.
+    duration_s, settle_s : float, optional
+        record and settling of the time-domain runs, s.
+    workers : int, optional
+        worker processes.
+    frame_rates_hz : tuple[float, ...], optional
+        the mirror's frame rates, frames/s.
+    on_progress : Callable[[str, int, int], None] or None, optional
+        ``(part, n_done, n_total)`` after each time-domain run.
 
     Returns
     -------
-    dict (JSON data): ``command``, ``duration_s``, ``settle_s``, ``lines``, ``trials``, ``mirror``, ``wall_s``.
+    dict
+        JSON data: ``command``, ``duration_s``, ``settle_s``, ``lines``, ``trials``, ``mirror``, ``wall_s``.
     """
     import numpy as np
 
@@ -197,11 +210,17 @@ def add_probe_stage(record_path, scenario: Scenario | None = None, **kwargs) -> 
 
     Parameters
     ----------
-    record_path : the record's JSON file; scenario : the scenario; kwargs : of :func:`probe_paper`.
+    record_path : str or pathlib.Path
+        the record's JSON file.
+    scenario : Scenario or None, optional
+        the scenario.
+    **kwargs : object
+        of :func:`probe_paper`.
 
     Returns
     -------
-    pathlib.Path of the record.
+    pathlib.Path
+        the record.
 
     Raises
     ------

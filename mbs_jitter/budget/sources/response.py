@@ -43,13 +43,20 @@ class WrenchResponse:
 
     Attributes
     ----------
-    eigenvalues : (n,) closed-loop poles, rad/s.
-    cv : (3, n) attitude rows in modal coordinates.
-    vb : (n, 6) wrench columns in modal coordinates.
-    com_m : (3,) the system's centre of mass in the hub frame, m.
-    inertia_com_kg_m2 : (3, 3) the system's inertia about it.
-    modes_hz, modes_zeta : the lightly damped closed-loop modes (zeta < 0.2, above 0.05 Hz): frequency and damping.
-    assumptions : what the response rests on.
+    eigenvalues : ndarray, shape (n,)
+        closed-loop poles, rad/s.
+    cv : ndarray, shape (3, n)
+        attitude rows in modal coordinates.
+    vb : ndarray, shape (n, 6)
+        wrench columns in modal coordinates.
+    com_m : ndarray, shape (3,)
+        the system's centre of mass in the hub frame, m.
+    inertia_com_kg_m2 : ndarray, shape (3, 3)
+        the system's inertia about it.
+    modes_hz, modes_zeta : ndarray
+        the lightly damped closed-loop modes (zeta < 0.2, above 0.05 Hz): frequency and damping.
+    assumptions : tuple[str, ...]
+        what the response rests on.
     """
 
     eigenvalues: np.ndarray
@@ -62,13 +69,35 @@ class WrenchResponse:
     assumptions: tuple[str, ...] = field(default=())
 
     def at(self, freq_hz) -> np.ndarray:
-        """``H`` at ``freq_hz``: (nf, 3, 6) complex."""
+        """``H`` at ``freq_hz``: (nf, 3, 6) complex.
+
+        Parameters
+        ----------
+        freq_hz : array_like
+            the frequencies, Hz (flattened to (nf,)).
+
+        Returns
+        -------
+        ndarray, shape (nf, 3, 6)
+            the complex response, rad per unit of the wrench.
+        """
         s = 2j * np.pi * np.asarray(freq_hz, float).reshape(-1)
         r = 1.0 / (s[:, None] - self.eigenvalues[None, :])
         return np.einsum("an,fn,nm->fam", self.cv, r, self.vb)
 
     def los(self, lines: LineSpectrum) -> np.ndarray:
-        """Attitude phasors of the lines: (n, 3) complex (rad), ``att = Im(a exp(i 2 pi f t))``."""
+        """Attitude phasors of the lines: (n, 3) complex (rad), ``att = Im(a exp(i 2 pi f t))``.
+
+        Parameters
+        ----------
+        lines : LineSpectrum
+            the wrench lines (their ``freq_hz`` and ``phasor``).
+
+        Returns
+        -------
+        ndarray, shape (n, 3)
+            the complex attitude phasors, rad.
+        """
         if lines.n == 0:
             return np.zeros((0, 3), complex)
         return np.einsum("fam,fm->fa", self.at(lines.freq_hz), lines.phasor)
@@ -79,12 +108,15 @@ def wrench_response(sc: Spacecraft, sadm: SadmConfig, aocs: AocsConfig) -> Wrenc
 
     Parameters
     ----------
-    sc : the spacecraft as built from the scenario (``J_Gear`` is added here, as the budget does).
-    sadm, aocs : the scenario's tables (``K_Gear``, the friction slope, ``J_Gear``; the PD).
+    sc : Spacecraft
+        the spacecraft as built from the scenario (``J_Gear`` is added here, as the budget does).
+    sadm, aocs : SadmConfig and AocsConfig
+        the scenario's tables (``K_Gear``, the friction slope, ``J_Gear``; the PD).
 
     Returns
     -------
     WrenchResponse
+        the response in modal form.
 
     Raises
     ------

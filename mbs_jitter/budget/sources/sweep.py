@@ -29,21 +29,36 @@ class SpeedSweep:
 
     Attributes
     ----------
-    speeds_rpm : (ns,) wheel speeds.
-    rpe_rms_rad, ape_rms_rad : (ns, 3) RMS RPE and APE of the wheels per axis (RPE weight ``1 - sinc^2(x/2)``).
-    rpe_rms_total_rad : (ns, 3) the same with the scenario's other sources (constant) added.
-    rpe_peak_bound_rad : (ns, 3) the bound of the wheels' ``all`` maximum.
-    line_freq_hz : (ns, nl) frequencies of the wheels' lines.
-    line_los_rpe_rad : (ns, nl) RPE-weighted line-of-sight amplitude of each line (``sqrt(sum_los |a|^2 w)``).
-    line_labels : (nl,) wheel, series and harmonic of each line.
-    modes_hz : the closed loop's lightly damped modes, Hz.
-    wheel_modes_hz : the wheels' own modes over the sweep (per wheel model: name -> (ns,) Hz).
-    los_axes : the line-of-sight axes.
-    requirement_rad : the RPE requirement.
-    speeds_to_avoid_rpm : speeds whose bound of the ``all`` maximum exceeds the requirement on a line-of-sight axis.
-    speeds_to_watch_rpm : speeds whose bound exceeds :data:`WATCH_FRACTION` of the requirement (margin below 2).
-    worst : the speed of the largest line-of-sight RMS RPE, its value and the line that dominates it.
-    wheel_mode_crossings : the speeds added where a harmonic meets a wheel's own mode (:func:`wheel_mode_crossings`).
+    speeds_rpm : ndarray, shape (ns,)
+        wheel speeds.
+    rpe_rms_rad, ape_rms_rad : ndarray, shape (ns, 3)
+        RMS RPE and APE of the wheels per axis (RPE weight ``1 - sinc^2(x/2)``).
+    rpe_rms_total_rad : ndarray, shape (ns, 3)
+        the same with the scenario's other sources (constant) added.
+    rpe_peak_bound_rad : ndarray, shape (ns, 3)
+        the bound of the wheels' ``all`` maximum.
+    line_freq_hz : ndarray, shape (ns, nl)
+        frequencies of the wheels' lines.
+    line_los_rpe_rad : ndarray, shape (ns, nl)
+        RPE-weighted line-of-sight amplitude of each line (``sqrt(sum_los |a|^2 w)``).
+    line_labels : tuple[str, ...]
+        (nl,) wheel, series and harmonic of each line.
+    modes_hz : ndarray
+        the closed loop's lightly damped modes, Hz.
+    wheel_modes_hz : dict[str, ndarray]
+        the wheels' own modes over the sweep (per wheel model: name -> (ns,) Hz).
+    los_axes : tuple[str, ...]
+        the line-of-sight axes.
+    requirement_rad : float
+        the RPE requirement.
+    speeds_to_avoid_rpm : ndarray
+        speeds whose bound of the ``all`` maximum exceeds the requirement on a line-of-sight axis.
+    speeds_to_watch_rpm : ndarray
+        speeds whose bound exceeds :data:`WATCH_FRACTION` of the requirement (margin below 2).
+    worst : dict
+        the speed of the largest line-of-sight RMS RPE, its value and the line that dominates it.
+    wheel_mode_crossings : tuple[dict, ...]
+        the speeds added where a harmonic meets a wheel's own mode (:func:`wheel_mode_crossings`).
     """
 
     speeds_rpm: np.ndarray
@@ -64,15 +79,33 @@ class SpeedSweep:
     wheel_mode_crossings: tuple[dict, ...] = ()
 
     def los_index(self) -> list[int]:
-        """Column indices of the line-of-sight axes."""
+        """Column indices of the line-of-sight axes.
+
+        Returns
+        -------
+        list of int
+            their indices in ``("x", "y", "z")``.
+        """
         return [_AXES.index(a) for a in self.los_axes]
 
     def largest_bound_rad(self) -> float:
-        """The largest bound of the RPE maximum on the line-of-sight axes over the sweep, rad."""
+        """The largest bound of the RPE maximum on the line-of-sight axes over the sweep, rad.
+
+        Returns
+        -------
+        float
+            the bound, rad.
+        """
         return float(np.max(self.rpe_peak_bound_rad[:, self.los_index()]))
 
     def to_dict(self) -> dict:
-        """JSON data (the line arrays included)."""
+        """JSON data (the line arrays included).
+
+        Returns
+        -------
+        dict
+            the sweep, JSON-ready.
+        """
         return {"speeds_rpm": self.speeds_rpm.tolist(),
                 "rpe_rms_rad": {a: self.rpe_rms_rad[:, i].tolist() for i, a in enumerate(_AXES)},
                 "ape_rms_rad": {a: self.ape_rms_rad[:, i].tolist() for i, a in enumerate(_AXES)},
@@ -94,13 +127,17 @@ def crossing_speeds_rpm(resp: WrenchResponse, sources: SourceSet, lo_rpm: float,
 
     Parameters
     ----------
-    resp : the closed-loop response (its ``modes_hz``).
-    sources : the sources (every harmonic number of every wheel model).
-    lo_rpm, hi_rpm : the range kept, rpm.
+    resp : WrenchResponse
+        the closed-loop response (its ``modes_hz``).
+    sources : SourceSet
+        the sources (every harmonic number of every wheel model).
+    lo_rpm, hi_rpm : float
+        the range kept, rpm.
 
     Returns
     -------
-    ndarray, the sorted crossing speeds in ``[lo_rpm, hi_rpm]``, rpm.
+    ndarray
+        the sorted crossing speeds in ``[lo_rpm, hi_rpm]``, rpm.
     """
     hs = np.unique(np.concatenate([s.h for w in sources.wheels for s in w.model.series]))
     rpm = (60.0 * np.asarray(resp.modes_hz)[:, None] / hs[None, :]).ravel()
@@ -119,8 +156,10 @@ def wheel_mode_crossings(sources: SourceSet, lo_rpm: float, hi_rpm: float) -> tu
 
     Parameters
     ----------
-    sources : the sources (every wheel model once).
-    lo_rpm, hi_rpm : the range kept, rpm.
+    sources : SourceSet
+        the sources (every wheel model once).
+    lo_rpm, hi_rpm : float
+        the range kept, rpm.
 
     Returns
     -------
@@ -167,17 +206,25 @@ def speed_sweep(resp: WrenchResponse, sources: SourceSet, speeds_rpm, *, window_
 
     Parameters
     ----------
-    resp : the closed-loop response.
-    sources : the sources (at least one wheel).
-    speeds_rpm : the sweep's speeds, rpm (> 0).
-    window_s : the RPE window, s.
-    requirement_rad : the RPE requirement, rad.
-    los_axes : the line-of-sight axes.
-    crossings : add the mode-crossing speeds (the loop's and the wheels' own modes).
+    resp : WrenchResponse
+        the closed-loop response.
+    sources : SourceSet
+        the sources (at least one wheel).
+    speeds_rpm : array_like
+        the sweep's speeds, rpm (> 0).
+    window_s : float
+        the RPE window, s.
+    requirement_rad : float
+        the RPE requirement, rad.
+    los_axes : tuple[str, ...], optional
+        the line-of-sight axes.
+    crossings : bool, optional
+        add the mode-crossing speeds (the loop's and the wheels' own modes).
 
     Returns
     -------
     SpeedSweep
+        the sweep.
 
     Raises
     ------

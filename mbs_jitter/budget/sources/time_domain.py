@@ -37,10 +37,14 @@ def _steady_state(a: np.ndarray, freq_hz: np.ndarray, bp: np.ndarray, bq: np.nda
 
     Parameters
     ----------
-    a : (n,) modal step factors ``e^{lambda dt}``.
-    freq_hz : (nl,) line frequencies, Hz.
-    bp, bq : (n, nl) the lines on the modes, ``vb P`` and ``vb conj(P)``.
-    dt_s : the step, s.
+    a : ndarray, shape (n,)
+        modal step factors ``e^{lambda dt}``.
+    freq_hz : ndarray, shape (nl,)
+        line frequencies, Hz.
+    bp, bq : ndarray, shape (n, nl)
+        the lines on the modes, ``vb P`` and ``vb conj(P)``.
+    dt_s : float
+        the step, s.
     """
     z = np.zeros(a.size, complex)
     if freq_hz.size == 0:
@@ -62,14 +66,20 @@ def disturbance_responses(resp: WrenchResponse, sources: SourceSet, dt_s: float,
 
     Parameters
     ----------
-    resp : the closed-loop response.
-    sources : the sources.
-    dt_s : the step, s.
-    n_steps : number of steps.
-    steady_start : a stationary source (a wheel at constant speed, a harmonic source, a broadband
+    resp : WrenchResponse
+        the closed-loop response.
+    sources : SourceSet
+        the sources.
+    dt_s : float
+        the step, s.
+    n_steps : int
+        number of steps.
+    steady_start : bool, optional
+        a stationary source (a wheel at constant speed, a harmonic source, a broadband
         source's record, periodic over ``n_steps dt_s``) starts in the periodic steady state of
         the stepped loop (it has been running before t = 0); a speed ramp starts at rest.
-    chunk : steps per block of work (memory).
+    chunk : int, optional
+        steps per block of work (memory).
 
     Returns
     -------
@@ -130,10 +140,14 @@ class TimeCheck:
 
     Attributes
     ----------
-    record_s, settle_s, dt_s : the record after the settling time, the settling time, the step, s.
-    ape_rms_time_rad, ape_rms_frequency_rad, rpe_rms_time_rad, rpe_rms_frequency_rad : per axis.
-    ratio_rpe, ratio_ape : frequency / time per axis (NaN on an axis the sources do not move, ``null`` in JSON).
-    wall_s : time taken, s.
+    record_s, settle_s, dt_s : float
+        the record after the settling time, the settling time, the step, s.
+    ape_rms_time_rad, ape_rms_frequency_rad, rpe_rms_time_rad, rpe_rms_frequency_rad : PerAxis
+        per axis.
+    ratio_rpe, ratio_ape : PerAxis
+        frequency / time per axis (NaN on an axis the sources do not move, ``null`` in JSON).
+    wall_s : float
+        time taken, s.
     """
 
     record_s: float
@@ -156,7 +170,13 @@ class TimeCheck:
         return PerAxis.of({a: _ratio(self.ape_rms_frequency_rad[a], self.ape_rms_time_rad[a]) for a in _AXES})
 
     def to_dict(self) -> dict:
-        """JSON data."""
+        """JSON data.
+
+        Returns
+        -------
+        dict
+            the check, JSON-ready (a NaN ratio as ``null``).
+        """
         return {"record_s": self.record_s, "settle_s": self.settle_s, "dt_s": self.dt_s,
                 "ape_rms_time_rad": self.ape_rms_time_rad.to_dict(),
                 "ape_rms_frequency_rad": self.ape_rms_frequency_rad.to_dict(),
@@ -177,12 +197,18 @@ def time_domain_check(resp: WrenchResponse, sources: SourceSet, budget: Frequenc
 
     Parameters
     ----------
-    resp : the closed-loop response.
-    sources : the stationary sources of ``budget``.
-    budget : their frequency-domain budget.
-    window_s : the RPE window, s.
-    settle_s, record_s : the time discarded and the record kept, s.
-    dt_s : the step, s.
+    resp : WrenchResponse
+        the closed-loop response.
+    sources : SourceSet
+        the stationary sources of ``budget``.
+    budget : FrequencySourceBudget
+        their frequency-domain budget.
+    window_s : float
+        the RPE window, s.
+    settle_s, record_s : float
+        the time discarded and the record kept, s.
+    dt_s : float
+        the step, s.
 
     Returns
     -------
