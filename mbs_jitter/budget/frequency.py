@@ -44,14 +44,19 @@ def harmonics_hz(mu: int, n_red: float, omega_sa_deg_s: float, alpha_full_deg: f
 
     Parameters
     ----------
-    mu, n_red : micro-step ratio and gearbox reduction.
-    omega_sa_deg_s : the array's commanded speed, deg/s.
-    alpha_full_deg : the motor's full step, deg.
-    f_max_hz : highest frequency, Hz.
+    mu, n_red : int and float
+        micro-step ratio and gearbox reduction.
+    omega_sa_deg_s : float
+        the array's commanded speed, deg/s.
+    alpha_full_deg : float
+        the motor's full step, deg.
+    f_max_hz : float
+        highest frequency, Hz.
 
     Returns
     -------
-    ndarray, the harmonics k f_mu <= f_max_hz, Hz.
+    ndarray
+        the harmonics k f_mu <= f_max_hz, Hz.
     """
     f_mu = mu * abs(omega_sa_deg_s) * n_red / alpha_full_deg
     k = np.arange(1, int(f_max_hz / f_mu) + 1) if f_mu > 0 else np.zeros(0)
@@ -71,14 +76,19 @@ def closed_loop_matrices(structure: DiscreteStructure, kp, kv, k_gear: float | N
 
     Parameters
     ----------
-    structure : the discretised structure (its continuous model is used).
-    kp, kv : (3,) PD gains.
-    k_gear : gearbox stiffness, N m/rad, or None (free joints).
-    c_drive : viscous slope of the drive train, N m s/rad.
+    structure : DiscreteStructure
+        the discretised structure (its continuous model is used).
+    kp, kv : array_like, shape (3,)
+        PD gains.
+    k_gear : float or None
+        gearbox stiffness, N m/rad, or None (free joints).
+    c_drive : float
+        viscous slope of the drive train, N m s/rad.
 
     Returns
     -------
-    (A_cl, B, C) : closed-loop state matrix, input matrix, output rows (attitude, rate, joints).
+    (A_cl, B, C) : tuple of ndarray
+        closed-loop state matrix, input matrix, output rows (attitude, rate, joints).
     """
     drive = None if k_gear is None else DriveTrain(float(k_gear), float(c_drive))
     g = _loop(structure, kp, kv, drive, loop_inputs(structure.joints), loop_outputs(structure.joints))
@@ -116,13 +126,17 @@ def torque_to_los_response(structure: DiscreteStructure, kp, kv, freq_hz) -> dic
 
     Parameters
     ----------
-    structure : the discretised structure.
-    kp, kv : (3,) PD gains.
-    freq_hz : (nf,) frequencies, Hz.
+    structure : DiscreteStructure
+        the discretised structure.
+    kp, kv : array_like, shape (3,)
+        PD gains.
+    freq_hz : array_like, shape (nf,)
+        frequencies, Hz.
 
     Returns
     -------
-    dict axis -> (nf,) magnitude, rad/(N m).
+    dict[str, ndarray]
+        axis -> (nf,) magnitude, rad/(N m).
     """
     g = _loop(structure, kp, kv, None, [sg.DRIVE_TORQUE], sg.ATTITUDE)
     H = _solve(np.asarray(g.A, float), np.asarray(g.B, float), np.asarray(g.C, float),
@@ -138,14 +152,19 @@ def los_response(structure: DiscreteStructure, kp, kv, cfg: SadmConfig, freq_hz)
 
     Parameters
     ----------
-    structure : the discretised structure.
-    kp, kv : (3,) PD gains.
-    cfg : the ``[sadm]`` table.
-    freq_hz : (nf,) frequencies, Hz.
+    structure : DiscreteStructure
+        the discretised structure.
+    kp, kv : array_like, shape (3,)
+        PD gains.
+    cfg : SadmConfig
+        the ``[sadm]`` table.
+    freq_hz : array_like, shape (nf,)
+        frequencies, Hz.
 
     Returns
     -------
-    (nf, 3) complex ndarray, rad/rad.
+    ndarray, shape (nf, 3)
+        complex, rad/rad.
     """
     g = _loop(structure, kp, kv, DriveTrain.of(cfg, "spring"), [sg.DRIVE_ANGLE, sg.DRIVE_REACTION], sg.ATTITUDE)
     s = 2j * np.pi * np.asarray(freq_hz, float)
@@ -157,7 +176,16 @@ def los_response(structure: DiscreteStructure, kp, kv, cfg: SadmConfig, freq_hz)
 class FrequencyBudget:
     """Frequency-domain metrics of the line of sight (RMS, rad) from the spectrum of ``u``.
 
-    ``los_asd`` (nf, 3): amplitude spectral density of the line of sight, rad/sqrt(Hz).
+    Attributes
+    ----------
+    metrics : FrequencyDomainMetrics
+        the RMS APE/MPE/RPE per axis, rad.
+    freq_hz : ndarray, shape (nf,)
+        the frequencies kept, Hz.
+    los_asd : ndarray, shape (nf, 3)
+        amplitude spectral density of the line of sight, rad/sqrt(Hz).
+    assumptions : dict
+        what the figures rest on (drive train, source, spectrum, record, convention).
     """
 
     metrics: FrequencyDomainMetrics
@@ -173,19 +201,29 @@ def frequency_budget(structure: DiscreteStructure, kp, kv, cfg: SadmConfig, t_s,
 
     Parameters
     ----------
-    t_s, rotor_angle_rad : (n,) uniform history of the rotor angle (motor side), s and rad; the
+    t_s, rotor_angle_rad : array_like, shape (n,)
+        uniform history of the rotor angle (motor side), s and rad; the
         linear trend (the commanded motion) is removed.
-    structure, kp, kv, cfg : the discretised structure, the PD gains, the ``[sadm]`` table.
-    window_s, convention : the metrics' window [s] and convention (the exact weights of
+    structure : DiscreteStructure
+        the discretised structure.
+    kp, kv : array_like, shape (3,)
+        the PD gains.
+    cfg : SadmConfig
+        the ``[sadm]`` table.
+    window_s, convention : float and str, optional
+        the metrics' window [s] and convention (the exact weights of
         :func:`mbs_jitter.pointing.exact_weight`; ``"all"`` takes the statistical weight
         ``1 - sinc^2(x/2)``, t uniform in the window: RMS figures only, no frequency weighting gives
         the maximum over every window).
-    f_max_hz : highest frequency kept, Hz.
-    segment_s : Welch segment length (rounded down to a power of two samples), s.
+    f_max_hz : float, optional
+        highest frequency kept, Hz.
+    segment_s : float, optional
+        Welch segment length (rounded down to a power of two samples), s.
 
     Returns
     -------
     FrequencyBudget
+        the metrics, the line-of-sight spectrum and what they rest on.
     """
     from scipy.signal import welch
 

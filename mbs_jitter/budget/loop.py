@@ -59,11 +59,13 @@ def drive_slope_N_m_s_per_rad(cfg: SadmConfig) -> float:
 
     Parameters
     ----------
-    cfg : the ``[sadm]`` table (friction, regularisation, commanded speed).
+    cfg : SadmConfig
+        the ``[sadm]`` table (friction, regularisation, commanded speed).
 
     Returns
     -------
-    float, N m s/rad.
+    float
+        the slope, N m s/rad.
     """
     w = np.deg2rad(cfg.omega_sa_deg_s)
     e2 = cfg.gear_friction_eps_rad_s ** 2
@@ -76,7 +78,10 @@ class DriveTrain:
 
     Attributes
     ----------
-    k_N_m_per_rad : the gearbox spring, N m/rad; c_N_m_s_per_rad : the viscous slope, N m s/rad.
+    k_N_m_per_rad : float
+        the gearbox spring, N m/rad.
+    c_N_m_s_per_rad : float
+        the viscous slope, N m s/rad.
     """
 
     k_N_m_per_rad: float
@@ -90,7 +95,25 @@ class DriveTrain:
 
     @classmethod
     def of(cls, sadm: SadmConfig, drive: str) -> DriveTrain | None:
-        """The drive train ``drive`` (one of :data:`DRIVES`) of the ``[sadm]`` table; None for ``"free"``."""
+        """The drive train ``drive`` (one of :data:`DRIVES`) of the ``[sadm]`` table; None for ``"free"``.
+
+        Parameters
+        ----------
+        sadm : SadmConfig
+            the ``[sadm]`` table (``K_Gear``, the friction).
+        drive : str
+            one of :data:`DRIVES`.
+
+        Returns
+        -------
+        DriveTrain or None
+            the drive train; None for ``"free"``.
+
+        Raises
+        ------
+        BudgetInputError
+            ``drive`` not one of :data:`DRIVES`.
+        """
         if drive == "spring":
             return cls(sadm.k_gear_N_m_per_rad, drive_slope_N_m_s_per_rad(sadm))
         if drive == "spring_b_dyn":
@@ -106,8 +129,12 @@ class DriveAxes:
 
     Attributes
     ----------
-    joints : joint (appendage) names; axis_b : (n, 3) joint axes in the hub frame;
-    sense : (n,) +1 / -1, ``sign(a_i . a_1)`` (one driver, every wing turning the same way).
+    joints : tuple[str, ...]
+        joint (appendage) names.
+    axis_b : ndarray, shape (n, 3)
+        joint axes in the hub frame.
+    sense : ndarray, shape (n,)
+        +1 / -1, ``sign(a_i . a_1)`` (one driver, every wing turning the same way).
     """
 
     joints: tuple[str, ...]
@@ -116,7 +143,18 @@ class DriveAxes:
 
     @classmethod
     def of(cls, sc: Spacecraft) -> DriveAxes:
-        """The revolute joints of ``sc`` (none: empty arrays)."""
+        """The revolute joints of ``sc`` (none: empty arrays).
+
+        Parameters
+        ----------
+        sc : Spacecraft
+            the spacecraft.
+
+        Returns
+        -------
+        DriveAxes
+            its joints, their axes in the hub frame and the drives' sense.
+        """
         joints = tuple(a.name for a in sc.joints)
         if not joints:
             return cls((), np.zeros((0, 3)), np.zeros(0))
@@ -135,11 +173,13 @@ def loop_inputs(joints: Sequence[str]) -> list[str]:
 
     Parameters
     ----------
-    joints : the driven joints' names.
+    joints : sequence of str
+        the driven joints' names.
 
     Returns
     -------
-    list of str, ``T_x, T_y, T_z, Cm_<joint>...``.
+    list of str
+        ``T_x, T_y, T_z, Cm_<joint>...``.
     """
     return list(sg.WRENCH[3:]) + [sg.joint_torque(j) for j in joints]
 
@@ -149,11 +189,13 @@ def loop_outputs(joints: Sequence[str]) -> list[str]:
 
     Parameters
     ----------
-    joints : the driven joints' names.
+    joints : sequence of str
+        the driven joints' names.
 
     Returns
     -------
-    list of str, ``att_x .. rate_z, theta_<joint>, thetad_<joint>...``.
+    list of str
+        ``att_x .. rate_z, theta_<joint>, thetad_<joint>...``.
     """
     return list(sg.ATTITUDE + sg.RATE + sg.joint_outputs(joints))
 
@@ -174,16 +216,23 @@ def close_loop(plant: ct.StateSpace, axes: DriveAxes, *, gains: tuple[np.ndarray
 
     Parameters
     ----------
-    plant : a named model of the structure (inputs ``T_x, T_y, T_z, Cm_<joint>`` at least; outputs
+    plant : control.StateSpace
+        a named model of the structure (inputs ``T_x, T_y, T_z, Cm_<joint>`` at least; outputs
         attitude, rate and each joint's angle and rate at least, without feedthrough).
-    axes : the driven joints (their names are the plant's).
-    gains : ``(kp, kv)``, (3,) each, of the PD, 1/s and N m s; None: no attitude control.
-    drive : the drive train on every joint; None: free joints.
-    inputs : the closed loop's inputs: names of the plant's inputs or of the drives'
+    axes : DriveAxes
+        the driven joints (their names are the plant's).
+    gains : tuple[ndarray, ndarray] or None
+        ``(kp, kv)``, (3,) each, of the PD, 1/s and N m s; None: no attitude control.
+    drive : DriveTrain or None
+        the drive train on every joint; None: free joints.
+    inputs : sequence of str
+        the closed loop's inputs: names of the plant's inputs or of the drives'
         (:data:`~mbs_jitter.signals.DRIVE_ANGLE`, needing a drive train, :data:`~mbs_jitter.signals.DRIVE_TORQUE`,
         :data:`~mbs_jitter.signals.DRIVE_REACTION`).
-    outputs : the closed loop's outputs, names of the plant's outputs.
-    name : the system's name.
+    outputs : sequence of str
+        the closed loop's outputs, names of the plant's outputs.
+    name : str or None, optional
+        the system's name.
 
     Returns
     -------
@@ -263,16 +312,23 @@ def closed_loop(sc: Spacecraft, sadm: SadmConfig, aocs: AocsConfig | None, *, dr
 
     Parameters
     ----------
-    sc : the spacecraft as built from the scenario (without ``J_Gear``).
-    sadm : the ``[sadm]`` table (``J_Gear``, ``K_Gear``, the friction).
-    aocs : the ``[aocs]`` table (the PD); None: no attitude control.
-    drive : one of :data:`DRIVES`.
-    inputs, outputs : the names of the closed loop's signals (:func:`close_loop`).
-    name : the system's name (default: the spacecraft's).
+    sc : Spacecraft
+        the spacecraft as built from the scenario (without ``J_Gear``).
+    sadm : SadmConfig
+        the ``[sadm]`` table (``J_Gear``, ``K_Gear``, the friction).
+    aocs : AocsConfig or None
+        the ``[aocs]`` table (the PD); None: no attitude control.
+    drive : str, optional
+        one of :data:`DRIVES`.
+    inputs, outputs : sequence of str, optional
+        the names of the closed loop's signals (:func:`close_loop`).
+    name : str or None, optional
+        the system's name (default: the spacecraft's).
 
     Returns
     -------
     control.StateSpace
+        the closed loop, named inputs and outputs as asked.
 
     Raises
     ------

@@ -49,12 +49,15 @@ def rpe_peak_factor(omega_rad_s, window_s: float) -> np.ndarray:
 
     Parameters
     ----------
-    omega_rad_s : angular frequencies, rad/s (any shape).
-    window_s : the window Delta t, s.
+    omega_rad_s : array_like
+        angular frequencies, rad/s (any shape).
+    window_s : float
+        the window Delta t, s.
 
     Returns
     -------
-    ndarray, the peak factor (dimensionless), shape of ``omega_rad_s``.
+    ndarray
+        the peak factor (dimensionless), shape of ``omega_rad_s``.
     """
     x = np.asarray(omega_rad_s, float) * float(window_s)
     s = np.sinc(x / (2.0 * np.pi))
@@ -83,14 +86,21 @@ class SourceContribution:
 
     Attributes
     ----------
-    name, kind : the source's name; its kind (``wheel``, ``harmonic``, ``broadband``, a registered one, ``sadm``).
-    metrics : its APE/MPE/RPE variances per axis (exact weights, RPE ``1 - sinc^2(x/2)``).
-    rpe_peak_bound_rad : per axis, the bound of the ``all`` maximum of its lines (``sum |a_k| p(x_k)``);
+    name, kind : str
+        the source's name; its kind (``wheel``, ``harmonic``, ``broadband``, a registered one, ``sadm``).
+    metrics : FrequencyDomainMetrics
+        its APE/MPE/RPE variances per axis (exact weights, RPE ``1 - sinc^2(x/2)``).
+    rpe_peak_bound_rad : PerAxis
+        per axis, the bound of the ``all`` maximum of its lines (``sum |a_k| p(x_k)``);
         for a random source (a PSD) or the SADMs three times its RPE RMS (Gaussian, 99.73 %).
-    line_freq_hz, line_los_rad : its lines at the line of sight: frequencies and (n, 3) attitude amplitudes.
-    random : its bound is three times its RMS (a PSD source, the SADMs), not the sum of its lines' peaks.
-    line_labels : what each line is (source, series, harmonic).
-    line_wrench : (n, 6) amplitudes ``|P_j|`` of each line's wrench at the centre of mass, N and N m.
+    line_freq_hz, line_los_rad : ndarray
+        its lines at the line of sight: frequencies and (n, 3) attitude amplitudes.
+    random : bool
+        its bound is three times its RMS (a PSD source, the SADMs), not the sum of its lines' peaks.
+    line_labels : tuple[str, ...]
+        what each line is (source, series, harmonic).
+    line_wrench : ndarray, shape (n, 6)
+        amplitudes ``|P_j|`` of each line's wrench at the centre of mass, N and N m.
     """
 
     name: str
@@ -104,12 +114,29 @@ class SourceContribution:
     line_wrench: np.ndarray = field(default_factory=lambda: read_only(np.zeros((0, 6))))
 
     def variance_rad2(self, metric: str) -> PerAxis:
-        """Variance of ``metric`` (``APE``, ``MPE``, ``RPE``) per axis, rad^2."""
+        """Variance of ``metric`` (``APE``, ``MPE``, ``RPE``) per axis, rad^2.
+
+        Parameters
+        ----------
+        metric : str
+            ``APE``, ``MPE`` or ``RPE``.
+
+        Returns
+        -------
+        PerAxis
+            the exact-weight variance per axis, rad^2.
+        """
         m = self.metrics[metric]
         return PerAxis.of(dict(zip(m.axes, m.variance_exact_rad2)))
 
     def to_dict(self) -> dict:
-        """JSON data (SI units)."""
+        """JSON data (SI units).
+
+        Returns
+        -------
+        dict
+            the contribution and its lines, JSON-ready.
+        """
         return {"name": self.name, "kind": self.kind,
                 "ape_variance_rad2": self.variance_rad2("APE").to_dict(),
                 "rpe_variance_rad2": self.variance_rad2("RPE").to_dict(),
@@ -128,6 +155,20 @@ class FrequencySourceBudget:
     ``total`` is computed from every source's lines (lines of different sources at one
     frequency add in power: independent sources) and their PSDs on one grid; its variances
     equal the sum of the contributions' (the weights are linear in the power).
+
+    Attributes
+    ----------
+    contributions : tuple[SourceContribution, ...]
+        one per source, then the ``extra`` ones (the SADMs').
+    total : FrequencyDomainMetrics
+        the variances of every source together (exact weights).
+    rpe_peak_bound_rad : PerAxis
+        per axis, the bound of the ``all`` maximum: the sum of the line sources' bounds plus three
+        times the RMS RPE of the random parts (broadband, SADMs).
+    window_s : float
+        the RPE window, s.
+    assumptions : tuple[str, ...]
+        what the budget rests on.
     """
 
     contributions: tuple[SourceContribution, ...]
@@ -143,12 +184,29 @@ class FrequencySourceBudget:
         raise KeyError(name)
 
     def total_variance_rad2(self, metric: str) -> PerAxis:
-        """The total's variance of ``metric`` per axis, rad^2."""
+        """The total's variance of ``metric`` per axis, rad^2.
+
+        Parameters
+        ----------
+        metric : str
+            ``APE``, ``MPE`` or ``RPE``.
+
+        Returns
+        -------
+        PerAxis
+            the exact-weight variance per axis, rad^2.
+        """
         m = self.total[metric]
         return PerAxis.of(dict(zip(m.axes, m.variance_exact_rad2)))
 
     def to_dict(self) -> dict:
-        """JSON data: per-source contributions, the total, the weights and assumptions (SI units)."""
+        """JSON data: per-source contributions, the total, the weights and assumptions (SI units).
+
+        Returns
+        -------
+        dict
+            the budget, JSON-ready.
+        """
         return {"window_s": self.window_s,
                 "weights": {"APE": "1", "RPE": "1 - sinc^2(x/2), x = omega window_s (t uniform in the window)"},
                 "note": "RMS figures: no frequency weighting gives the maximum over every window ('all'); "
@@ -175,10 +233,14 @@ def sadm_contribution(sc: Spacecraft, sadm: SadmConfig, aocs: AocsConfig, budget
 
     Parameters
     ----------
-    sc : the spacecraft (as the sources' loop has it).
-    sadm, aocs, budget : the scenario's tables.
-    mu, n_red : the SADM case.
-    settle_s, record_s : start-up discarded and record kept of the SADM run, s.
+    sc : Spacecraft
+        the spacecraft (as the sources' loop has it).
+    sadm, aocs, budget : SadmConfig, AocsConfig and BudgetConfig
+        the scenario's tables.
+    mu, n_red : int and float
+        the SADM case.
+    settle_s, record_s : float, optional
+        start-up discarded and record kept of the SADM run, s.
 
     Returns
     -------
@@ -211,16 +273,22 @@ def frequency_source_budget(resp: WrenchResponse, sources: SourceSet, *, window_
 
     Parameters
     ----------
-    resp : the closed-loop response (:func:`wrench_response`).
-    sources : the sources (every wheel at a constant speed).
-    window_s : the RPE window, s.
-    psd_points : points of the log grid of each broadband source (refined at the modes).
-    extra : contributions computed elsewhere, added as independent sources (the SADMs':
+    resp : WrenchResponse
+        the closed-loop response (:func:`wrench_response`).
+    sources : SourceSet
+        the sources (every wheel at a constant speed).
+    window_s : float
+        the RPE window, s.
+    psd_points : int, optional
+        points of the log grid of each broadband source (refined at the modes).
+    extra : sequence of SourceContribution, optional
+        contributions computed elsewhere, added as independent sources (the SADMs':
         :func:`sadm_contribution`).
 
     Returns
     -------
     FrequencySourceBudget
+        the contributions, their total and the bound of the RPE maximum.
 
     Raises
     ------
