@@ -54,11 +54,13 @@ def table_lines(cases: Sequence[CaseSummary]) -> list[str]:
 
     Parameters
     ----------
-    cases : the cases' rows.
+    cases : sequence of CaseSummary
+        the cases' rows.
 
     Returns
     -------
-    list of str, the table's lines (reductions falling, then micro-step ratios rising).
+    list of str
+        the table's lines (reductions falling, then micro-step ratios rising).
     """
     cv = _convention(cases)
     out = ["| N_red | mu | APE x [urad] | APE y [urad] | APE z [urad] "
@@ -77,13 +79,16 @@ def convention_table_lines(cases: Sequence[CaseSummary], los_axes: tuple[str, ..
 
     Parameters
     ----------
-    cases : the cases' rows (those without figures per convention are left out).
-    los_axes : the line-of-sight axes.
+    cases : sequence of CaseSummary
+        the cases' rows (those without figures per convention are left out).
+    los_axes : tuple[str, ...], optional
+        the line-of-sight axes.
 
     Returns
     -------
-    list of str, the table's lines; ``decides`` is the budget's convention, ``largest`` the
-    convention with the largest RPE (``all`` bounds the others from above).
+    list of str
+        the table's lines; ``decides`` is the budget's convention, ``largest`` the
+        convention with the largest RPE (``all`` bounds the others from above).
     """
     from mbs_jitter.pointing import CONVENTIONS
 
@@ -102,8 +107,10 @@ def write_table(cases: Sequence[CaseSummary], out: Path) -> None:
 
     Parameters
     ----------
-    cases : the cases' rows.
-    out : the report folder.
+    cases : sequence of CaseSummary
+        the cases' rows.
+    out : pathlib.Path
+        the report folder.
     """
     write_text(Path(out) / "budget_table.md", "\n".join(table_lines(cases)) + "\n")
     from mbs_jitter.pointing import CONVENTIONS
@@ -130,11 +137,13 @@ def findings(cases: Sequence[CaseSummary]) -> list[tuple[str, bool | None, str]]
 
     Parameters
     ----------
-    cases : the cases' rows.
+    cases : sequence of CaseSummary
+        the cases' rows.
 
     Returns
     -------
-    list of (statement, reproduced, detail).
+    list of tuple[str, bool or None, str]
+        ``(statement, reproduced, detail)`` per finding.
     """
     out: list[tuple[str, bool | None, str]] = []
     n0 = REFERENCE_N_RED
@@ -174,14 +183,16 @@ def mirror_findings(designs: Sequence[Mapping[str, Any]]) -> list[tuple[str, boo
 
     Parameters
     ----------
-    designs : the mirror case's design rows (``BudgetResult.fsm.designs``: ``delay_ms``,
+    designs : sequence of dict
+        the mirror case's design rows (``BudgetResult.fsm.designs``: ``delay_ms``,
         ``rpe_ok``, ``rpe_max_rad`` and ``rpe_open_max_rad`` per axis, the camera's model and rate).
 
     Returns
     -------
-    list of (statement, reproduced, detail): the paper's pattern (met at 1 and 10 ms, not at 20 ms)
-    when those delays ran; then, per delay, a line when the corrected RPE exceeds the uncorrected one
-    (the mirror adds jitter: e.g. a command held over a frame longer than a fraction of the window).
+    list of tuple[str, bool or None, str]
+        ``(statement, reproduced, detail)``: the paper's pattern (met at 1 and 10 ms, not at 20 ms)
+        when those delays ran; then, per delay, a line when the corrected RPE exceeds the uncorrected one
+        (the mirror adds jitter: e.g. a command held over a frame longer than a fraction of the window).
     """
     out: list[tuple[str, bool | None, str]] = []
     by_delay = {round(float(r["delay_ms"]), 9): r for r in designs}
@@ -205,13 +216,17 @@ def summary_markdown(result: Any, *, notes: Sequence[str] = (), level: int = 1) 
 
     Parameters
     ----------
-    result : the job's :class:`~mbs_jitter.jobs.budget.BudgetResult`.
-    notes : lines of the summary's notes.
-    level : heading level of its title (2 inside the demo's summary; its sections one deeper).
+    result : BudgetResult
+        the job's :class:`~mbs_jitter.jobs.budget.BudgetResult`.
+    notes : sequence of str, optional
+        lines of the summary's notes.
+    level : int, optional
+        heading level of its title (2 inside the demo's summary; its sections one deeper).
 
     Returns
     -------
     str
+        the Markdown text.
     """
     h1 = "#" * level
     h2 = "#" * (level + 1)
@@ -271,15 +286,21 @@ def write_report(result: Any, out_dir: str | Path, *, torque_to_los: tuple[np.nd
 
     Parameters
     ----------
-    result : the job's :class:`~mbs_jitter.jobs.budget.BudgetResult`.
-    out_dir : the folder.
-    torque_to_los : ``(freq_hz, {axis: |LOS / torque| [rad/(N m)]})`` of the closed loop.
-    harmonics : label -> SADM line frequencies [Hz] drawn on the torque response.
-    notes : lines of the summary's notes.
+    result : BudgetResult
+        the job's :class:`~mbs_jitter.jobs.budget.BudgetResult`.
+    out_dir : str or pathlib.Path
+        the folder.
+    torque_to_los : tuple[ndarray, Mapping[str, ndarray]]
+        ``(freq_hz, {axis: |LOS / torque| [rad/(N m)]})`` of the closed loop.
+    harmonics : Mapping[str, ndarray]
+        label -> SADM line frequencies [Hz] drawn on the torque response.
+    notes : sequence of str, optional
+        lines of the summary's notes.
 
     Returns
     -------
-    The files written.
+    list of pathlib.Path
+        The files written.
     """
     from mbs_io import netcdf_engine
     from mbs_jitter.budget import plots

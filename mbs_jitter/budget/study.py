@@ -48,9 +48,12 @@ class CaseSpec:
 
     Attributes
     ----------
-    mu : micro-step ratio (the ``[sadm]`` table's bounds apply: a value out of them fails the case).
-    n_red : gearbox reduction.
-    keep_history : the line of sight at every structure step goes back to the parent process (the
+    mu : int
+        micro-step ratio (the ``[sadm]`` table's bounds apply: a value out of them fails the case).
+    n_red : float
+        gearbox reduction.
+    keep_history : bool
+        the line of sight at every structure step goes back to the parent process (the
         mirror case).
     """
 
@@ -74,10 +77,14 @@ class SweepTables:
 
     Attributes
     ----------
-    sadm : the ``[sadm]`` table (each case applies its ``mu``, ``n_red`` and the duration).
-    aocs : the ``[aocs]`` table.
-    budget : the ``[budget]`` table with the options applied.
-    sources : the disturbance sources beside the SADM, resolved
+    sadm : SadmConfig
+        the ``[sadm]`` table (each case applies its ``mu``, ``n_red`` and the duration).
+    aocs : AocsConfig
+        the ``[aocs]`` table.
+    budget : BudgetConfig
+        the ``[budget]`` table with the options applied.
+    sources : CaseSources or None
+        the disturbance sources beside the SADM, resolved
         (:class:`mbs_jitter.budget.sources.CaseSources`), or None: the SADM alone.
     """
 
@@ -94,19 +101,29 @@ class SweepTables:
 
         Parameters
         ----------
-        scenario : the validated scenario.
-        budget : the ``[budget]`` table to use (e.g. with the options applied); None: the scenario's.
-        sources : the resolved sources (:func:`mbs_jitter.budget.sources.case_sources`); None: the SADM alone.
+        scenario : Scenario
+            the validated scenario.
+        budget : BudgetConfig or None, optional
+            the ``[budget]`` table to use (e.g. with the options applied); None: the scenario's.
+        sources : CaseSources or None, optional
+            the resolved sources (:func:`mbs_jitter.budget.sources.case_sources`); None: the SADM alone.
 
         Returns
         -------
         SweepTables
+            the tables.
         """
         sadm, aocs, table = scenario.tables()
         return cls(sadm, aocs, table if budget is None else budget, sources)
 
     def disturbances(self) -> str:
-        """What disturbs the line of sight in every case, in words (the budget's ``"disturbances"``)."""
+        """What disturbs the line of sight in every case, in words (the budget's ``"disturbances"``).
+
+        Returns
+        -------
+        str
+            the sentence.
+        """
         if self.sources is None or self.sources.names == ("sadm",):
             return SADM_ONLY
         how = ("the SADM in closed loop, the others' responses added by superposition" if self.sources.sadm
@@ -119,11 +136,13 @@ def case_file_name(mu: int, n_red: float) -> str:
 
     Parameters
     ----------
-    mu, n_red : micro-step ratio and gearbox reduction of the case.
+    mu, n_red : int and float
+        micro-step ratio and gearbox reduction of the case.
 
     Returns
     -------
     str
+        the file name.
     """
     return f"case_nred{n_red:g}_mu{int(mu)}.nc"
 
@@ -134,10 +153,14 @@ class CaseRun:
 
     Attributes
     ----------
-    spec : the case asked.
-    summary : its row of the budget.
-    dataset : its results (:meth:`CaseResult.to_dataset`), for the parent to write.
-    t_s, att_rad : the line of sight at every structure step when ``spec.keep_history`` (else None).
+    spec : CaseSpec
+        the case asked.
+    summary : CaseSummary
+        its row of the budget.
+    dataset : xarray.Dataset
+        its results (:meth:`CaseResult.to_dataset`), for the parent to write.
+    t_s, att_rad : ndarray or None
+        the line of sight at every structure step when ``spec.keep_history`` (else None).
     """
 
     spec: CaseSpec
@@ -152,13 +175,17 @@ def run_case(scenario: Scenario, tables: SweepTables, spec: CaseSpec) -> CaseRun
 
     Parameters
     ----------
-    scenario : the validated scenario (its spacecraft; its tables are not read: ``tables`` are).
-    tables : the sweep's resolved tables, used as they are.
-    spec : the case.
+    scenario : Scenario
+        the validated scenario (its spacecraft; its tables are not read: ``tables`` are).
+    tables : SweepTables
+        the sweep's resolved tables, used as they are.
+    spec : CaseSpec
+        the case.
 
     Returns
     -------
     CaseRun
+        the case's summary and results.
     """
     from mbs_jitter.scenario import build_spacecraft
 
@@ -179,7 +206,15 @@ def run_case(scenario: Scenario, tables: SweepTables, spec: CaseSpec) -> CaseRun
 @dataclass(frozen=True)
 class CaseTask:
     """The picklable task of a sweep: ``spec -> CaseRun`` with the scenario and the sweep's tables bound
-    (sent once)."""
+    (sent once).
+
+    Attributes
+    ----------
+    scenario : Scenario
+        the validated scenario.
+    tables : SweepTables
+        the tables every case runs with.
+    """
 
     scenario: Scenario
     tables: SweepTables
@@ -194,9 +229,12 @@ class CaseFailure:
 
     Attributes
     ----------
-    spec : the case.
-    error : ``"<ErrorType>: <message>"``.
-    traceback : the worker's traceback (its last frames; :class:`mbs_jitter.parallel.TaskOutcome`),
+    spec : CaseSpec
+        the case.
+    error : str
+        ``"<ErrorType>: <message>"``.
+    traceback : str or None, optional
+        the worker's traceback (its last frames; :class:`mbs_jitter.parallel.TaskOutcome`),
         None when the task was lost with its worker.
     """
 
@@ -208,7 +246,13 @@ class CaseFailure:
         return f"{self.spec.label}: {self.error}"
 
     def to_dict(self) -> dict[str, Any]:
-        """``{"case", "mu", "n_red", "error", "traceback"}`` (``case`` the label ``"mu=<mu>, N_red=<n_red>"``)."""
+        """``{"case", "mu", "n_red", "error", "traceback"}`` (``case`` the label ``"mu=<mu>, N_red=<n_red>"``).
+
+        Returns
+        -------
+        dict
+            the failure, JSON-ready.
+        """
         return {"case": self.spec.label, "mu": self.spec.mu, "n_red": self.spec.n_red, "error": self.error,
                 "traceback": self.traceback}
 
@@ -219,12 +263,18 @@ class SweepResult:
 
     Attributes
     ----------
-    cases : summaries of the finished cases, in the order asked (``file`` set when written).
-    missing : the cases not finished (interrupted, or failed).
-    failed : the cases whose simulation raised (:class:`CaseFailure`: the error and the worker's traceback).
-    los : ``(t_s, att_rad)`` of the case run with ``keep_history`` (None if not run or not finished).
-    wall_s : wall time, s.
-    interrupted : stopped early (Ctrl-C).
+    cases : tuple[CaseSummary, ...]
+        summaries of the finished cases, in the order asked (``file`` set when written).
+    missing : tuple[CaseSpec, ...]
+        the cases not finished (interrupted, or failed).
+    failed : tuple[CaseFailure, ...]
+        the cases whose simulation raised (:class:`CaseFailure`: the error and the worker's traceback).
+    los : tuple[ndarray, ndarray] or None
+        ``(t_s, att_rad)`` of the case run with ``keep_history`` (None if not run or not finished).
+    wall_s : float
+        wall time, s.
+    interrupted : bool
+        stopped early (Ctrl-C).
     """
 
     cases: tuple[CaseSummary, ...]
@@ -246,23 +296,35 @@ def run_sweep(
 ) -> SweepResult:
     """Run the cases on ``workers`` worker processes; each finished case is on disk before it is reported.
 
-    Parameters
-    ----------
-    scenario : the validated scenario (sent to the workers once).
-    specs : the cases.
-    out_dir : report folder: each case goes to ``out_dir/cases/<case_file_name>`` (None: nothing written).
-    tables : the tables of every case, sent with the scenario and used as they are (None: the
-        scenario's own, :meth:`SweepTables.of`, the SADM alone).
-    workers : worker processes.
-    on_done : called in this process with each finished case's summary (it may raise
-        ``KeyboardInterrupt`` to stop, as Ctrl-C does).
-
     An interruption (Ctrl-C) cancels the cases not finished and returns the finished ones
     (``interrupted`` True); no partial results file is left.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        the validated scenario (sent to the workers once).
+    specs : sequence of CaseSpec
+        the cases.
+    out_dir : str or pathlib.Path or None
+        report folder: each case goes to ``out_dir/cases/<case_file_name>`` (None: nothing written).
+    tables : SweepTables or None, optional
+        the tables of every case, sent with the scenario and used as they are (None: the
+        scenario's own, :meth:`SweepTables.of`, the SADM alone).
+    workers : int, optional
+        worker processes.
+    on_done : Callable[[CaseSummary], None] or None, optional
+        called in this process with each finished case's summary (it may raise
+        ``KeyboardInterrupt`` to stop, as Ctrl-C does).
 
     Returns
     -------
     SweepResult
+        the finished cases' summaries, the failures, and whether the sweep was interrupted.
+
+    Raises
+    ------
+    BudgetInputError
+        ``workers`` not a whole number >= 1.
     """
     from mbs_jitter.parallel import run_parallel
 
