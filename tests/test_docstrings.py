@@ -55,7 +55,6 @@ NOT_YET_CONVERTED = frozenset({
     "mbs_jitter.budget.calibrate.findings", "mbs_jitter.budget.calibrate.gearbox",
     "mbs_jitter.budget.calibrate.paper",
     "mbs_jitter.budget.closed_loop", "mbs_jitter.budget.core",
-    "mbs_jitter.budget.screen",
     "mbs_jitter.budget.sources.case",
     "mbs_jitter.jobs.budget", "mbs_jitter.jobs.calibrate", "mbs_jitter.jobs.campaign",
     "mbs_jitter.jobs.demo", "mbs_jitter.jobs.fsm", "mbs_jitter.jobs.hifi", "mbs_jitter.jobs.lft",

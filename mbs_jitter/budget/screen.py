@@ -46,8 +46,12 @@ class DriveModel:
 
     Attributes
     ----------
-    a : (n, n) state matrix; b : (n,) input of the commanded output angle ``u`` [rad];
-    c : (3, n) hub attitude about x_b, y_b, z_b [rad].
+    a : ndarray, shape (n, n)
+        state matrix.
+    b : ndarray, shape (n,)
+        input of the commanded output angle ``u`` [rad].
+    c : ndarray, shape (3, n)
+        hub attitude about x_b, y_b, z_b [rad].
     """
 
     a: np.ndarray
@@ -60,12 +64,15 @@ def drive_model(sc: Spacecraft, sadm: SadmConfig) -> DriveModel:
 
     Parameters
     ----------
-    sc : the spacecraft as built from the scenario.
-    sadm : the drive's table (``k_gear_N_m_per_rad``, ``b_dyn_gear_N_m_s_per_rad``, ``j_gear_kg_m2``).
+    sc : Spacecraft
+        the spacecraft as built from the scenario.
+    sadm : SadmConfig
+        the drive's table (``k_gear_N_m_per_rad``, ``b_dyn_gear_N_m_s_per_rad``, ``j_gear_kg_m2``).
 
     Returns
     -------
     DriveModel
+        the linear model, input ``u``, outputs the hub attitude.
 
     Raises
     ------
@@ -86,11 +93,15 @@ def drive_response(model: DriveModel, freqs_hz) -> np.ndarray:
 
     Parameters
     ----------
-    model : the drive model (:func:`drive_model`); freqs_hz : frequencies, Hz.
+    model : DriveModel
+        the drive model (:func:`drive_model`).
+    freqs_hz : array_like
+        frequencies, Hz.
 
     Returns
     -------
-    (n_f, 3) complex array, rad/rad, about x_b, y_b, z_b.
+    ndarray, shape (n_f, 3)
+        complex, rad/rad, about x_b, y_b, z_b.
     """
     f = np.atleast_1d(np.asarray(freqs_hz, dtype=float))
     n = model.a.shape[0]
@@ -103,11 +114,15 @@ def drive_modes(model: DriveModel, max_hz: float = 10.0) -> list[tuple[float, fl
 
     Parameters
     ----------
-    model : the drive model; max_hz : highest frequency kept, Hz.
+    model : DriveModel
+        the drive model.
+    max_hz : float, optional
+        highest frequency kept, Hz.
 
     Returns
     -------
-    list of (frequency [Hz], damping ratio), by frequency.
+    list of tuple[float, float]
+        (frequency [Hz], damping ratio), by frequency.
     """
     ev = np.linalg.eigvals(model.a)
     ev = ev[ev.imag > 0.0]
@@ -121,11 +136,17 @@ def command_lines(sadm: SadmConfig, mu: int, n_red: float, harmonics: int = 12) 
 
     Parameters
     ----------
-    sadm : the drive's table; mu, n_red : the case; harmonics : staircase harmonics kept.
+    sadm : SadmConfig
+        the drive's table.
+    mu, n_red : int and float
+        the case.
+    harmonics : int, optional
+        staircase harmonics kept.
 
     Returns
     -------
-    (freqs_hz, amplitudes_rad) : (harmonics + 1,) each; the last line is the detent's.
+    (freqs_hz, amplitudes_rad) : tuple of ndarray
+        (harmonics + 1,) each; the last line is the detent's.
     """
     cfg = sadm.with_updates(mu=int(mu), n_red=float(n_red))
     step = cfg.alpha_full_rad / (cfg.mu * cfg.n_red)
@@ -146,11 +167,17 @@ def rpe_all_weight(freqs_hz, window_s: float, n_phase: int = 181, n_time: int = 
 
     Parameters
     ----------
-    freqs_hz : frequencies, Hz; window_s : the RPE window, s; n_phase, n_time : grid sizes.
+    freqs_hz : array_like
+        frequencies, Hz.
+    window_s : float
+        the RPE window, s.
+    n_phase, n_time : int, optional
+        grid sizes.
 
     Returns
     -------
-    array of the weights, one a frequency (dimensionless).
+    ndarray
+        the weights, one a frequency (dimensionless).
     """
     f = np.atleast_1d(np.asarray(freqs_hz, dtype=float))
     phi = np.linspace(0.0, math.pi, n_phase)[:, None]
@@ -169,12 +196,21 @@ def screen_rpe(model: DriveModel, sadm: SadmConfig, mu: int, n_red: float, windo
 
     Parameters
     ----------
-    model : the drive model; sadm : the drive's table; mu, n_red : the case;
-    window_s : the RPE window, s; harmonics : staircase harmonics kept.
+    model : DriveModel
+        the drive model.
+    sadm : SadmConfig
+        the drive's table.
+    mu, n_red : int and float
+        the case.
+    window_s : float
+        the RPE window, s.
+    harmonics : int, optional
+        staircase harmonics kept.
 
     Returns
     -------
-    dict axis ("x", "y", "z") -> the bound, rad.
+    dict[str, float]
+        axis ("x", "y", "z") -> the bound, rad.
     """
     f, a = command_lines(sadm, mu, n_red, harmonics)
     h = np.abs(drive_response(model, f))
@@ -200,13 +236,19 @@ def drive_lines(sadm: SadmConfig, mu: int, n_red: float, *, record_s: float = 10
 
     Parameters
     ----------
-    sadm : the drive's table; mu, n_red : the case.
-    record_s, settle_s : record analysed and settling before it, s.
-    f_max_hz : highest harmonic kept, Hz.
+    sadm : SadmConfig
+        the drive's table.
+    mu, n_red : int and float
+        the case.
+    record_s, settle_s : float, optional
+        record analysed and settling before it, s.
+    f_max_hz : float, optional
+        highest harmonic kept, Hz.
 
     Returns
     -------
-    (freqs_hz, amplitudes_rad) : the harmonics ``k f_e`` (k = 1, 2, ...) and their amplitudes (rad, output side).
+    (freqs_hz, amplitudes_rad) : tuple of ndarray
+        the harmonics ``k f_e`` (k = 1, 2, ...) and their amplitudes (rad, output side).
 
     Raises
     ------
@@ -245,12 +287,23 @@ def line_contributions(structure, kp, kv, sadm: SadmConfig, mu: int, n_red: floa
 
     Parameters
     ----------
-    structure, kp, kv : the discretised structure and the PD gains; sadm : the drive's table;
-    mu, n_red : the case; freqs_hz, amps_rad : its lines (:func:`drive_lines`); window_s : the RPE window, s.
+    structure : DiscreteStructure
+        the discretised structure.
+    kp, kv : array_like, shape (3,)
+        the PD gains.
+    sadm : SadmConfig
+        the drive's table.
+    mu, n_red : int and float
+        the case.
+    freqs_hz, amps_rad : array_like
+        its lines (:func:`drive_lines`).
+    window_s : float
+        the RPE window, s.
 
     Returns
     -------
-    list of ``{"frequency_hz", "u_rad", "h_y_rad_per_rad", "weight", "rpe_y_rad"}``, by decreasing share.
+    list of dict[str, float]
+        ``{"frequency_hz", "u_rad", "h_y_rad_per_rad", "weight", "rpe_y_rad"}``, by decreasing share.
     """
     from mbs_jitter.budget.frequency import los_response
 
