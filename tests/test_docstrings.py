@@ -52,8 +52,6 @@ NOT_YET_CONVERTED = frozenset({
     # line, the mirror, the sources, the campaign, and the pointing, signals, plotting, sources-table
     # and SADM co-simulation modules); to be converted once those rewrites land. Their packages'
     # __init__, mbs_jitter.config.limits and mbs_jitter.sadm.kernel keep the rule already and are checked
-    "mbs_jitter.budget.calibrate.findings", "mbs_jitter.budget.calibrate.gearbox",
-    "mbs_jitter.budget.calibrate.paper",
     "mbs_jitter.budget.closed_loop", "mbs_jitter.budget.core",
     "mbs_jitter.budget.sources.case",
     "mbs_jitter.jobs.budget", "mbs_jitter.jobs.calibrate", "mbs_jitter.jobs.campaign",

@@ -32,8 +32,14 @@ class Finding:
 
     Attributes
     ----------
-    name : key; text : the finding in words; cases : the (mu, N_red) it is read on.
-    kind : ``"rpe_fails"``, ``"rpe_met"``, ``"ape_met"``, ``"y_worst"`` or ``"rpe_y_value"``.
+    name : str
+        key.
+    text : str
+        the finding in words.
+    cases : tuple[tuple[int, float], ...]
+        the (mu, N_red) it is read on.
+    kind : str
+        ``"rpe_fails"``, ``"rpe_met"``, ``"ape_met"``, ``"y_worst"`` or ``"rpe_y_value"``.
     """
 
     name: str
@@ -42,7 +48,13 @@ class Finding:
     kind: str
 
     def to_dict(self) -> dict[str, Any]:
-        """The finding as JSON data."""
+        """The finding as JSON data.
+
+        Returns
+        -------
+        dict
+            its fields, JSON-ready.
+        """
         return {"name": self.name, "text": self.text, "cases": [list(c) for c in self.cases], "kind": self.kind}
 
 
@@ -63,7 +75,22 @@ FINDINGS: tuple[Finding, ...] = (
 
 @dataclass(frozen=True)
 class CaseFigures:
-    """One case's figures for the objective: RPE and APE maxima per axis [rad] (APE None: not computed)."""
+    """One case's figures for the objective: RPE and APE maxima per axis [rad] (APE None: not computed).
+
+    Attributes
+    ----------
+    mu : int
+        the micro-step ratio.
+    n_red : float
+        the gearbox reduction.
+    rpe_rad : Mapping[str, float]
+        the RPE maximum per axis ``x``, ``y``, ``z``, rad.
+    ape_rad : Mapping[str, float] or None
+        the APE maximum per axis, rad; None: not computed.
+    source : str
+        where the figures come from: ``"screen"``, or ``"time domain, <record> s after <settling> s,
+        <convention>"``.
+    """
 
     mu: int
     n_red: float
@@ -77,7 +104,13 @@ class CaseFigures:
             object.__setattr__(self, "ape_rad", MappingProxyType({a: float(self.ape_rad[a]) for a in "xyz"}))
 
     def to_dict(self) -> dict[str, Any]:
-        """The case as JSON data."""
+        """The case as JSON data.
+
+        Returns
+        -------
+        dict
+            its fields, JSON-ready.
+        """
         return {"mu": self.mu, "n_red": self.n_red, "rpe_rad": dict(self.rpe_rad),
                 "ape_rad": None if self.ape_rad is None else dict(self.ape_rad), "source": self.source}
 
@@ -88,12 +121,21 @@ class FindingResult:
 
     Attributes
     ----------
-    name : the finding's key; evaluated : its cases (all or some) were there.
-    met : the finding holds on the cases there (with the margin asked).
-    residual : 0 when met; else by how much it is missed, sum over its cases of the log ratio
+    name : str
+        the finding's key.
+    evaluated : bool
+        its cases (all or some) were there.
+    met : bool
+        the finding holds on the cases there (with the margin asked).
+    residual : float
+        0 when met; else by how much it is missed, sum over its cases of the log ratio
         to the threshold (for the 37.42 nrad finding: beyond the 10 % band).
-    margin : for a met pass/fail finding, the smallest log ratio to the requirement; else None.
-    cases : the cases used; detail : the figures in words.
+    margin : float or None
+        for a met pass/fail finding, the smallest log ratio to the requirement; else None.
+    cases : tuple[tuple[int, float], ...]
+        the cases used.
+    detail : str
+        the figures in words.
     """
 
     name: str
@@ -105,7 +147,13 @@ class FindingResult:
     detail: str
 
     def to_dict(self) -> dict[str, Any]:
-        """The result as JSON data."""
+        """The result as JSON data.
+
+        Returns
+        -------
+        dict
+            its fields, JSON-ready.
+        """
         return {"name": self.name, "evaluated": self.evaluated, "met": self.met, "residual": self.residual,
                 "margin": self.margin, "cases": [list(c) for c in self.cases], "detail": self.detail}
 
@@ -117,15 +165,21 @@ def evaluate_findings(figures: Mapping[tuple[int, float], CaseFigures], *, rpe_r
 
     Parameters
     ----------
-    figures : (mu, N_red) -> the case's figures.
-    rpe_req_rad, ape_req_rad : the requirements, rad.
-    los_axes : the line-of-sight axes the requirements apply to.
-    margin : a pass needs ``value <= req / margin``, a fail ``value >= req * margin`` (1: the bare requirement).
-    findings : the findings (default :data:`FINDINGS`).
+    figures : Mapping[tuple[int, float], CaseFigures]
+        (mu, N_red) -> the case's figures.
+    rpe_req_rad, ape_req_rad : float
+        the requirements, rad.
+    los_axes : tuple[str, ...], optional
+        the line-of-sight axes the requirements apply to.
+    margin : float, optional
+        a pass needs ``value <= req / margin``, a fail ``value >= req * margin`` (1: the bare requirement).
+    findings : tuple[Finding, ...], optional
+        the findings (default :data:`FINDINGS`).
 
     Returns
     -------
-    tuple of FindingResult, in the order of ``findings``.
+    tuple of FindingResult
+        in the order of ``findings``.
     """
     if not margin >= 1.0:
         raise ValueError(f"margin = {margin!r} must be >= 1")
@@ -179,7 +233,19 @@ def evaluate_findings(figures: Mapping[tuple[int, float], CaseFigures], *, rpe_r
 
 @dataclass(frozen=True)
 class Objective:
-    """A trial's score: findings met (of those evaluated), total residual, smallest margin of the met ones."""
+    """A trial's score: findings met (of those evaluated), total residual, smallest margin of the met ones.
+
+    Attributes
+    ----------
+    met : int
+        the findings met.
+    evaluated : int
+        the findings evaluated.
+    residual : float
+        the sum of their residuals.
+    margin : float
+        the smallest margin of the met pass/fail findings (0 when there is none).
+    """
 
     met: int
     evaluated: int
@@ -187,11 +253,23 @@ class Objective:
     margin: float
 
     def key(self) -> tuple[float, float, float]:
-        """Sort key, larger is better: most findings met, then smallest residual, then largest margin."""
+        """Sort key, larger is better: most findings met, then smallest residual, then largest margin.
+
+        Returns
+        -------
+        tuple[float, float, float]
+            ``(met, -residual, margin)``.
+        """
         return (float(self.met), -self.residual, self.margin)
 
     def to_dict(self) -> dict[str, Any]:
-        """The objective as JSON data."""
+        """The objective as JSON data.
+
+        Returns
+        -------
+        dict
+            its fields, JSON-ready.
+        """
         return {"met": self.met, "evaluated": self.evaluated, "residual": self.residual, "margin": self.margin}
 
 
@@ -200,11 +278,13 @@ def objective(results: tuple[FindingResult, ...]) -> Objective:
 
     Parameters
     ----------
-    results : the findings evaluated (:func:`evaluate_findings`).
+    results : tuple[FindingResult, ...]
+        the findings evaluated (:func:`evaluate_findings`).
 
     Returns
     -------
     Objective
+        the score.
     """
     ev = [r for r in results if r.evaluated]
     margins = [r.margin for r in ev if r.margin is not None]

@@ -40,7 +40,19 @@ DECISIVE = ((2, 180.0, False), (4, 180.0, True), (64, 160.0, False))
 
 @dataclass(frozen=True)
 class TrialCase:
-    """One decisive case of a trial: its RPE maximum on y [rad] and whether the RPE is met."""
+    """One decisive case of a trial: its RPE maximum on y [rad] and whether the RPE is met.
+
+    Attributes
+    ----------
+    mu : int
+        the micro-step ratio.
+    n_red : float
+        the gearbox reduction.
+    rpe_y_rad : float
+        the RPE maximum on y, rad.
+    rpe_ok : bool
+        the RPE is met.
+    """
 
     mu: int
     n_red: float
@@ -48,13 +60,33 @@ class TrialCase:
     rpe_ok: bool
 
     def to_dict(self) -> dict[str, Any]:
-        """The case as JSON data."""
+        """The case as JSON data.
+
+        Returns
+        -------
+        dict
+            its fields, JSON-ready.
+        """
         return {"mu": self.mu, "n_red": self.n_red, "rpe_y_rad": self.rpe_y_rad, "rpe_ok": self.rpe_ok}
 
 
 @dataclass(frozen=True)
 class Trial:
-    """One combination of trial values and what it gave on the decisive cases."""
+    """One combination of trial values and what it gave on the decisive cases.
+
+    Attributes
+    ----------
+    values : Mapping[str, float]
+        the trial values, ``[sadm]`` key -> value.
+    findings_reproduced : int
+        the decisive cases whose RPE verdict is the paper's.
+    of : int
+        the number of decisive cases.
+    log_distance : float
+        ``sqrt(sum log(value / reference)^2)``, the distance to the reference values.
+    cases : tuple[TrialCase, ...]
+        the decisive cases, in the order of :data:`DECISIVE`.
+    """
 
     values: Mapping[str, float]
     findings_reproduced: int
@@ -66,7 +98,13 @@ class Trial:
         object.__setattr__(self, "values", MappingProxyType(dict(self.values)))
 
     def to_dict(self) -> dict[str, Any]:
-        """The trial as JSON data."""
+        """The trial as JSON data.
+
+        Returns
+        -------
+        dict
+            its fields and cases, JSON-ready.
+        """
         return {"values": dict(self.values), "findings_reproduced": self.findings_reproduced, "of": self.of,
                 "log_distance": self.log_distance, "cases": [c.to_dict() for c in self.cases]}
 
@@ -77,13 +115,24 @@ class Calibration:
 
     Attributes
     ----------
-    duration_s, settle_s : simulated time and settling per trial case, s.
-    trials : every combination whose decisive cases all finished.
-    chosen : the values kept; changed : parameter -> ``{"from", "to"}`` of those that differ from the reference.
-    why : the reason, in words; remaining_mismatch : the findings the chosen values miss.
-    failed : ``"<values> mu=.., N_red=..: <error>"`` of the trial cases that failed.
-    interrupted : stopped early (Ctrl-C): the record holds the trials finished.
-    wall_s : wall time, s.
+    duration_s, settle_s : float
+        simulated time and settling per trial case, s.
+    trials : tuple[Trial, ...]
+        every combination whose decisive cases all finished.
+    chosen : Mapping[str, float]
+        the values kept.
+    changed : Mapping[str, Mapping[str, float]]
+        parameter -> ``{"from", "to"}`` of those that differ from the reference.
+    why : str
+        the reason, in words.
+    remaining_mismatch : tuple[str, ...]
+        the findings the chosen values miss.
+    failed : tuple[str, ...]
+        ``"<values> mu=.., N_red=..: <error>"`` of the trial cases that failed.
+    interrupted : bool
+        stopped early (Ctrl-C): the record holds the trials finished.
+    wall_s : float
+        wall time, s.
     """
 
     duration_s: float
@@ -98,7 +147,13 @@ class Calibration:
     wall_s: float
 
     def to_dict(self) -> dict[str, Any]:
-        """The record as JSON data (keys of ``mbs-jitter calibrate --json``)."""
+        """The record as JSON data (keys of ``mbs-jitter calibrate --json``).
+
+        Returns
+        -------
+        dict
+            the record with the ranges and the decisive cases, JSON-ready.
+        """
         return {
             "ranges": {n: {"low": lo, "reference": r, "high": hi} for n, (lo, r, hi) in RANGES.items()},
             "decisive_cases": [{"mu": m, "n_red": n, "paper_rpe_met": w} for m, n, w in DECISIVE],
@@ -117,7 +172,15 @@ class Calibration:
 
 @dataclass(frozen=True)
 class TrialTask:
-    """The picklable task of the search: ``(values, mu, n_red) -> TrialCase`` with the scenario bound."""
+    """The picklable task of the search: ``(values, mu, n_red) -> TrialCase`` with the scenario bound.
+
+    Attributes
+    ----------
+    scenario : Scenario
+        the validated scenario (its ``[sadm]`` table is the reference).
+    duration_s, settle_s : float
+        simulated time and settling of each trial case, s.
+    """
 
     scenario: Scenario
     duration_s: float
@@ -140,11 +203,13 @@ def check_trials(trials: Mapping[str, tuple[float, ...]] | None) -> dict[str, tu
 
     Parameters
     ----------
-    trials : values per parameter, or None.
+    trials : Mapping[str, tuple[float, ...]] or None
+        values per parameter, or None.
 
     Returns
     -------
-    dict of parameter -> tuple of floats.
+    dict[str, tuple[float, ...]]
+        parameter -> its trial values.
 
     Raises
     ------
@@ -175,15 +240,21 @@ def calibrate(scenario: Scenario, *, duration_s: float = 300.0, settle_s: float 
 
     Parameters
     ----------
-    scenario : the validated scenario (its ``[sadm]`` table is the reference).
-    duration_s, settle_s : simulated time and settling of each trial case, s.
-    workers : worker processes.
-    trials : values per parameter of :data:`RANGES` (default :data:`TRIALS`), checked by :func:`check_trials`.
-    on_trial_done : progress, called ``(n_done, n_total)`` before the first trial case (0) and after each.
+    scenario : Scenario
+        the validated scenario (its ``[sadm]`` table is the reference).
+    duration_s, settle_s : float, optional
+        simulated time and settling of each trial case, s.
+    workers : int, optional
+        worker processes.
+    trials : Mapping[str, tuple[float, ...]] or None, optional
+        values per parameter of :data:`RANGES` (default :data:`TRIALS`), checked by :func:`check_trials`.
+    on_trial_done : Callable[[int, int], None] or None, optional
+        progress, called ``(n_done, n_total)`` before the first trial case (0) and after each.
 
     Returns
     -------
     Calibration
+        the record: every trial, the values chosen and why.
     """
     from mbs_jitter.parallel import run_parallel
 
@@ -246,12 +317,15 @@ def calibrated_scenario_text(text: str, changes: Mapping[str, Mapping[str, float
 
     Parameters
     ----------
-    text : the scenario file's text.
-    changes : parameter -> ``{"from": reference, "to": calibrated}``.
+    text : str
+        the scenario file's text.
+    changes : Mapping[str, Mapping[str, float]]
+        parameter -> ``{"from": reference, "to": calibrated}``.
 
     Returns
     -------
-    str, the calibrated file's text.
+    str
+        the calibrated file's text.
     """
     import tomlkit
 

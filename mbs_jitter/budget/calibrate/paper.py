@@ -58,12 +58,17 @@ def screen_point(scenario: Scenario, values: Mapping[str, float],
 
     Parameters
     ----------
-    scenario : the validated scenario; values : the parameters to apply (:func:`apply_values`).
-    cases : (mu, N_red) of the cases.
+    scenario : Scenario
+        the validated scenario.
+    values : Mapping[str, float]
+        the parameters to apply (:func:`apply_values`).
+    cases : tuple[tuple[int, float], ...], optional
+        (mu, N_red) of the cases.
 
     Returns
     -------
-    tuple of CaseFigures, one a case (``ape_rad`` None: the screen does not bound the APE).
+    tuple of CaseFigures
+        one a case (``ape_rad`` None: the screen does not bound the APE).
     """
     from mbs_jitter.budget.screen import drive_model, screen_rpe
     from mbs_jitter.scenario import build_spacecraft
@@ -76,7 +81,15 @@ def screen_point(scenario: Scenario, values: Mapping[str, float],
 
 @dataclass(frozen=True)
 class PaperCaseTask:
-    """Picklable task: ``(kind, values, mu, n_red)`` -> figures; kind ``"screen"`` (all cases) or ``"time"``."""
+    """Picklable task: ``(kind, values, mu, n_red)`` -> figures; kind ``"screen"`` (all cases) or ``"time"``.
+
+    Attributes
+    ----------
+    scenario : Scenario
+        the validated scenario the values are applied to.
+    duration_s, settle_s : float
+        record and settling of a time-domain case, s.
+    """
 
     scenario: Scenario
     duration_s: float
@@ -103,8 +116,16 @@ class PaperTrial:
 
     Attributes
     ----------
-    stage : ``"screen"``, ``"short"`` or ``"full"``; values : the varied parameters.
-    cases : the figures; findings : each finding on them; objective : the score.
+    stage : str
+        ``"screen"``, ``"short"`` or ``"full"``.
+    values : Mapping[str, float]
+        the varied parameters.
+    cases : tuple[CaseFigures, ...]
+        the figures.
+    findings : tuple[FindingResult, ...]
+        each finding on them.
+    objective : Objective
+        the score.
     """
 
     stage: str
@@ -117,7 +138,13 @@ class PaperTrial:
         object.__setattr__(self, "values", MappingProxyType(dict(self.values)))
 
     def to_dict(self) -> dict[str, Any]:
-        """The trial as JSON data."""
+        """The trial as JSON data.
+
+        Returns
+        -------
+        dict
+            its fields, JSON-ready.
+        """
         return {"stage": self.stage, "values": dict(self.values), "objective": self.objective.to_dict(),
                 "findings": [f.to_dict() for f in self.findings], "cases": [c.to_dict() for c in self.cases]}
 
@@ -179,13 +206,32 @@ class PaperCalibration:
 
     Attributes
     ----------
-    parameters : :data:`PARAMETERS`; grid : :data:`PAPER_GRID` as searched; findings : :data:`FINDINGS`.
-    short_s, settle_s, full_s : records of the short and full stages, s (settling the same).
-    trials : every trial of every stage; chosen : the varied parameters' chosen values.
-    verification : the full stage's trial (None if it did not run).
-    met, not_met : finding names at the chosen point (full stage); why_not : finding -> the reason.
-    convention : the RPE convention of the time-domain stages.
-    failed : ``"<stage> <values> <case>: <error>"``; interrupted : stopped early; wall_s : per stage and total, s.
+    parameters : tuple[Parameter, ...]
+        :data:`PARAMETERS`.
+    grid : Mapping[str, tuple[float, ...]]
+        :data:`PAPER_GRID` as searched.
+    findings : tuple[Finding, ...]
+        :data:`FINDINGS`.
+    short_s, settle_s, full_s : float
+        records of the short and full stages, s (settling the same).
+    trials : tuple[PaperTrial, ...]
+        every trial of every stage.
+    chosen : Mapping[str, float]
+        the varied parameters' chosen values.
+    verification : PaperTrial or None
+        the full stage's trial (None if it did not run).
+    met, not_met : tuple[str, ...]
+        finding names at the chosen point (full stage).
+    why_not : Mapping[str, str]
+        finding -> the reason.
+    convention : str
+        the RPE convention of the time-domain stages.
+    failed : tuple[str, ...]
+        ``"<stage> <values> <case>: <error>"``.
+    interrupted : bool
+        stopped early.
+    wall_s : Mapping[str, float]
+        per stage and total, s.
     """
 
     parameters: tuple[Parameter, ...]
@@ -206,7 +252,13 @@ class PaperCalibration:
     wall_s: Mapping[str, float]
 
     def to_dict(self) -> dict[str, Any]:
-        """The record as JSON data."""
+        """The record as JSON data.
+
+        Returns
+        -------
+        dict
+            the record, JSON-ready.
+        """
         return {
             "objective": ("the paper's findings (section 3, Fig. 13) on the budget's default convention: most "
                           "findings met, then smallest residual, then largest margin; screen and short stages "
@@ -245,17 +297,25 @@ def calibrate_paper(scenario: Scenario, *, grid: Mapping[str, tuple[float, ...]]
 
     Parameters
     ----------
-    scenario : the validated scenario the values are applied to (:func:`apply_values`).
-    grid : values per varied parameter (default :data:`PAPER_GRID`).
-    top : screened points simulated in the short stage.
-    short_s, settle_s : record and settling of the short stage, s (settling also of the full stage).
-    full_s : record of the full stage, s (default: the budget table's ``duration_s``).
-    workers : worker processes (:func:`mbs_jitter.parallel.run_parallel`).
-    on_progress : ``(stage, n_done, n_total)`` after each task.
+    scenario : Scenario
+        the validated scenario the values are applied to (:func:`apply_values`).
+    grid : Mapping[str, tuple[float, ...]] or None, optional
+        values per varied parameter (default :data:`PAPER_GRID`).
+    top : int, optional
+        screened points simulated in the short stage.
+    short_s, settle_s : float, optional
+        record and settling of the short stage, s (settling also of the full stage).
+    full_s : float or None, optional
+        record of the full stage, s (default: the budget table's ``duration_s``).
+    workers : int, optional
+        worker processes (:func:`mbs_jitter.parallel.run_parallel`).
+    on_progress : Callable[[str, int, int], None] or None, optional
+        ``(stage, n_done, n_total)`` after each task.
 
     Returns
     -------
     PaperCalibration
+        the record of the three stages.
     """
     from mbs_jitter.parallel import run_parallel
 
