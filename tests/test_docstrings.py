@@ -53,7 +53,6 @@ NOT_YET_CONVERTED = frozenset({
     # and SADM co-simulation modules); to be converted once those rewrites land. Their packages'
     # __init__, mbs_jitter.config.limits and mbs_jitter.sadm.kernel keep the rule already and are checked
     "mbs_jitter.budget.closed_loop", "mbs_jitter.budget.core",
-    "mbs_jitter.budget.sources.case",
     "mbs_jitter.jobs.budget", "mbs_jitter.jobs.calibrate", "mbs_jitter.jobs.campaign",
     "mbs_jitter.jobs.demo", "mbs_jitter.jobs.fsm", "mbs_jitter.jobs.hifi", "mbs_jitter.jobs.lft",
     "mbs_jitter.jobs.model", "mbs_jitter.jobs.nastran", "mbs_jitter.jobs.sadm",

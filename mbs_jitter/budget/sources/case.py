@@ -41,13 +41,17 @@ def with_wheel_momentum(scenario, sc: Spacecraft, sources: SourceSet) -> tuple[S
 
     Parameters
     ----------
-    scenario : the validated scenario (its ``[hub] angular_momentum_N_m_s``, None when absent).
-    sc : its spacecraft.
-    sources : its sources (the wheels at their speeds at t = 0).
+    scenario : Scenario
+        the validated scenario (its ``[hub] angular_momentum_N_m_s``, None when absent).
+    sc : Spacecraft
+        its spacecraft.
+    sources : SourceSet
+        its sources (the wheels at their speeds at t = 0).
 
     Returns
     -------
-    (spacecraft, h, note) : the spacecraft used, its hub momentum (3,) N m s, and where that comes from.
+    (spacecraft, h, note) : tuple[Spacecraft, ndarray, str]
+        the spacecraft used, its hub momentum (3,) N m s, and where that comes from.
     """
     from dataclasses import replace
 
@@ -70,7 +74,36 @@ def with_wheel_momentum(scenario, sc: Spacecraft, sources: SourceSet) -> tuple[S
 
 @dataclass(frozen=True)
 class SourcesCaseSummary(CaseSummary):
-    """A budget row with the per-source figures of its case (``contributions``, each source alone)."""
+    """A budget row with the per-source figures of its case (``contributions``, each source alone).
+
+    The fields of :class:`~mbs_jitter.budget.closed_loop.CaseSummary`, then ``contributions``.
+
+    Attributes
+    ----------
+    mu, n_red : int and float
+        micro-step ratio and gearbox reduction.
+    ape_max_rad, rpe_max_rad, rpe_rms_rad : PerAxis
+        APE and RPE maxima and the RPE's RMS per axis, rad, the RPE under the budget's window
+        convention ``convention`` (the one that decides ``rpe_ok``).
+    ape_ok, rpe_ok : bool
+        the maxima meet the requirements on the line-of-sight axes.
+    complete : bool
+        the whole duration was simulated.
+    simulated_s : float
+        the simulated time, s.
+    wall_s : float
+        wall-clock time of the run, s.
+    file : str or None
+        the case's results file, once written (None before, or without a report folder).
+    convention : str
+        the window convention of ``rpe_max_rad`` and ``rpe_ok``.
+    rpe_max_rad_by_convention, rpe_rms_rad_by_convention : ByConvention or None
+        RPE maximum and RMS per axis [rad] under each of :data:`mbs_jitter.pointing.CONVENTIONS`
+        (None when not computed).
+    contributions : dict[str, dict]
+        source name -> its figures alone (``ape_max_rad``, ``ape_rms_rad``, ``rpe_max_rad``,
+        ``rpe_rms_rad`` per axis, rad).
+    """
 
     contributions: dict = field(default_factory=dict)
 
@@ -82,6 +115,11 @@ class SourcesCaseSummary(CaseSummary):
         contributions' squared RPE RMS over the total's squared: the contributions do not add in
         variance (overlapping windows, a finite record, lines of different sources at one frequency),
         so it is not 1 in general.
+
+        Returns
+        -------
+        dict
+            the row, JSON-ready.
         """
         row = super().to_dict()
         total = row["rpe_rms_rad"]
@@ -96,12 +134,62 @@ class SourcesCaseSummary(CaseSummary):
 
 @dataclass(frozen=True)
 class SourcesCaseResult(CaseResult):
-    """A budget case with the sources' attitude added to the SADM's (superposition), and each source's figures."""
+    """A budget case with the sources' attitude added to the SADM's (superposition), and each source's figures.
+
+    The fields of :class:`~mbs_jitter.budget.closed_loop.CaseResult`, then ``contributions``.
+
+    Attributes
+    ----------
+    mu, n_red : int and float
+        micro-step ratio and gearbox reduction.
+    t_s : ndarray, shape (n + 1,)
+        structure-step instants, s.
+    att_rad : ndarray, shape (n + 1, 3)
+        hub attitude (small angles about x_b, y_b, z_b), rad.
+    t_store_s : ndarray, shape (n_s + 1,)
+        storage instants, s.
+    outputs : ndarray, shape (n_s + 1, 6 + 2 n_w)
+        stored outputs (names ``output_names``).
+    input_means : ndarray, shape (n_s, 6 + n_w)
+        means over each storage interval (names ``input_names``).
+    output_names, input_names : tuple[str, ...]
+        column names.
+    joints : tuple[str, ...]
+        joint names.
+    metrics : PointingMetrics
+        APE/MPE/RPE statistics of the line of sight under the budget's convention, from the
+        attitude at every structure step (not the stored record).
+    requirements : Mapping[str, float]
+        ``ape_rad`` and ``rpe_rad``.
+    wall_s : float
+        wall-clock time of the run, s.
+    complete : bool
+        False when the run was interrupted (then the histories end at ``t_s[-1]``).
+    assumptions : Mapping[str, str | float | list | dict]
+        what the result rests on (read-only mapping).
+    rpe_by_convention : Mapping[str, MetricStatistics]
+        convention -> RPE statistics (max, RMS; no percentiles) under each of
+        :data:`mbs_jitter.pointing.CONVENTIONS`, same record (read-only mapping).
+    contributions : dict[str, dict]
+        source name -> its figures alone (``ape_max_rad``, ``ape_rms_rad``, ``rpe_max_rad``,
+        ``rpe_rms_rad`` per axis, rad).
+    """
 
     contributions: dict = field(default_factory=dict)
 
     def summary(self, los_axes: tuple[str, ...] = ("x", "y")) -> SourcesCaseSummary:
-        """The case's row of the budget, with ``contributions``."""
+        """The case's row of the budget, with ``contributions``.
+
+        Parameters
+        ----------
+        los_axes : tuple[str, ...], optional
+            the line-of-sight axes the requirements apply to.
+
+        Returns
+        -------
+        SourcesCaseSummary
+            the row.
+        """
         base = CaseResult.summary(self, los_axes)
         return SourcesCaseSummary(**{f.name: getattr(base, f.name) for f in fields(CaseSummary)},
                                   contributions=self.contributions)
@@ -116,9 +204,12 @@ class CaseSources:
 
     Attributes
     ----------
-    sadm : the SADM drives are simulated (``"sadm"`` selected).
-    selected : the other sources selected (``"wheels"`` expanded to every wheel), in the file's order.
-    every : every source of the scenario: the wheels spin, their momentum on the hub, whether or not
+    sadm : bool
+        the SADM drives are simulated (``"sadm"`` selected).
+    selected : SourceSet
+        the other sources selected (``"wheels"`` expanded to every wheel), in the file's order.
+    every : SourceSet
+        every source of the scenario: the wheels spin, their momentum on the hub, whether or not
         their disturbance is selected.
     """
 
@@ -132,7 +223,13 @@ class CaseSources:
         return ("sadm",) * self.sadm + self.selected.names
 
     def disturbances(self) -> str:
-        """What disturbs the line of sight, in words (``"disturbances"`` of the cases' assumptions)."""
+        """What disturbs the line of sight, in words (``"disturbances"`` of the cases' assumptions).
+
+        Returns
+        -------
+        str
+            ``"selected sources: "`` and their names.
+        """
         return "selected sources: " + ", ".join(self.names)
 
 
@@ -141,13 +238,16 @@ def case_sources(scenario, select: Sequence[str]) -> CaseSources:
 
     Parameters
     ----------
-    scenario : the validated scenario.
-    select : source names, ``"sadm"`` for the drives and ``"wheels"`` for every wheel (e.g. the
+    scenario : Scenario
+        the validated scenario.
+    select : sequence of str
+        source names, ``"sadm"`` for the drives and ``"wheels"`` for every wheel (e.g. the
         names of :func:`source_selection`).
 
     Returns
     -------
     CaseSources
+        the selection and every source of the scenario.
 
     Raises
     ------
@@ -171,13 +271,19 @@ def simulate_case_with_sources(scenario, sadm: SadmConfig, aocs: AocsConfig, bud
 
     Parameters
     ----------
-    scenario : the validated scenario (its spacecraft and ``[sources]``).
-    sadm, aocs, budget : the tables of the case (``budget`` with the case's duration and settling).
-    mu, n_red : the SADM case.
-    select : the sources resolved (:func:`case_sources`), or their names: ``"sadm"`` for the drives
+    scenario : Scenario
+        the validated scenario (its spacecraft and ``[sources]``).
+    sadm, aocs, budget : SadmConfig, AocsConfig and BudgetConfig
+        the tables of the case (``budget`` with the case's duration and settling).
+    mu, n_red : int and float
+        the SADM case.
+    select : sequence of str or CaseSources
+        the sources resolved (:func:`case_sources`), or their names: ``"sadm"`` for the drives
         and ``"wheels"`` for every wheel.
-    structure_dt_s : overrides the budget table's structure step, s.
-    progress, stop : passed to the SADM case.
+    structure_dt_s : float or None, optional
+        overrides the budget table's structure step, s.
+    progress, stop : Callable[[float], None] and Callable[[], bool], or None, optional
+        passed to the SADM case.
 
     Returns
     -------
@@ -257,8 +363,10 @@ def source_selection(scenario, requested: Sequence[str] | None) -> tuple[str, ..
 
     Parameters
     ----------
-    scenario : the validated scenario.
-    requested : names given (``"sadm"``, ``"wheels"``, a source of ``[sources]``), or None.
+    scenario : Scenario
+        the validated scenario.
+    requested : sequence of str or None
+        names given (``"sadm"``, ``"wheels"``, a source of ``[sources]``), or None.
 
     Returns
     -------
