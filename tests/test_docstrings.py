@@ -51,21 +51,15 @@ NOT_YET_CONVERTED = frozenset({
     # rewritten on other branches at the time of the conversion (the budget, the jobs, the command
     # line, the mirror, the sources, the campaign, and the pointing, signals, plotting, sources-table
     # and SADM co-simulation modules); to be converted once those rewrites land. Their packages'
-    # __init__, mbs_jitter.config.limits and mbs_jitter.sadm.kernel keep the rule already and are checked
-    "mbs_jitter.budget.closed_loop", "mbs_jitter.budget.core",
+    # __init__ and mbs_jitter.config.limits keep the rule already and are checked (the compiled kernels,
+    # mbs_jitter._kernels, are private by the naming rule above)
+    "mbs_jitter.budget.closed_loop",
     "mbs_jitter.jobs.budget", "mbs_jitter.jobs.calibrate", "mbs_jitter.jobs.campaign",
     "mbs_jitter.jobs.demo", "mbs_jitter.jobs.fsm", "mbs_jitter.jobs.hifi", "mbs_jitter.jobs.lft",
     "mbs_jitter.jobs.model", "mbs_jitter.jobs.nastran", "mbs_jitter.jobs.sadm",
     "mbs_jitter.jobs.structure", "mbs_jitter.jobs.view",
     "mbs_jitter.cli.budget",
-    "mbs_jitter.fsm.bench", "mbs_jitter.fsm.correction", "mbs_jitter.fsm.design",
-    "mbs_jitter.fsm.ident", "mbs_jitter.fsm.loop", "mbs_jitter.fsm.model", "mbs_jitter.fsm.plots",
-    "mbs_jitter.fsm.sampled",
-    "mbs_jitter.campaign.engine", "mbs_jitter.campaign.lft_worst", "mbs_jitter.campaign.mirror",
-    "mbs_jitter.campaign.nodes", "mbs_jitter.campaign.plan", "mbs_jitter.campaign.plots",
-    "mbs_jitter.campaign.screen", "mbs_jitter.campaign.store", "mbs_jitter.campaign.study",
-    "mbs_jitter.campaign.summary", "mbs_jitter.campaign.tables", "mbs_jitter.campaign.task",
-    "mbs_jitter.pointing", "mbs_jitter.plotting",
+    "mbs_jitter.plotting",
     "mbs_jitter.sadm.cosim", "mbs_jitter.sadm.simulate",
 })
 

@@ -6,7 +6,7 @@ The structure is the linear inverse model of :func:`mbs_jitter.linear.inverse_mo
 structure to carry it), discretised exactly with a zero-order hold at the structure step. The
 SADM kernel runs at its fine step inside each structure step (``local`` co-simulation scheme of
 :mod:`mbs_jitter.sadm.cosim`); the PD of Eq. (14) runs at its own rate. The compiled loop is
-:func:`mbs_jitter.budget.core.run_closed_loop`.
+:func:`mbs_jitter._kernels.closed_loop.run_closed_loop`.
 
 Sense of the drives: one driver feeds every wing, and the wings turn the same way about the
 first driven wing's axis in the hub frame (sun tracking, no differential tilt). A wing whose
@@ -32,12 +32,12 @@ from mbs_jitter import linear
 from mbs_jitter import signals as sg
 from mbs_jitter.aocs import PDAttitudeControl
 from mbs_jitter.config.budget import AocsConfig, BudgetConfig, control_every
-from mbs_jitter.budget.core import ControlArrays, OutputArrays, SadmArrays, StructureArrays, run_closed_loop
+from mbs_jitter._kernels import sadm as K
+from mbs_jitter._kernels.closed_loop import ControlArrays, OutputArrays, StructureArrays, run_closed_loop
 from mbs_jitter.errors import InputError
 from mbs_jitter.results import PerAxis
 from mbs_jitter.pointing import (CONVENTIONS, DEFAULT_CONVENTION, MetricHistories, MetricStatistics, PointingMetrics,
                                  metric_histories, pointing_metrics, rpe_by_convention)
-from mbs_jitter.sadm import kernel as K
 from mbs_jitter.sadm.cosim import SadmStepper
 from mbs_jitter.config.sadm import SadmConfig, SadmConfigError
 from mbs_jitter.sadm.simulate import raise_divergence
@@ -150,7 +150,7 @@ class DiscreteStructure:
         return np.ascontiguousarray(self.c_dd @ self.bd)
 
     def kernel_arrays(self) -> StructureArrays:
-        """The matrices the compiled loop reads (:class:`mbs_jitter.budget.core.StructureArrays`)."""
+        """The matrices the compiled loop reads (:class:`mbs_jitter._kernels.closed_loop.StructureArrays`)."""
         return StructureArrays(self.block_starts, self.ad_blocks, self.bd, self.c_out, self.c_dd, self.d_dd,
                                self.c_dd_ad, self.c_dd_bd, self.jloc_kg_m2, self.sense, self.axis_b)
 
@@ -574,8 +574,6 @@ def simulate_case(
     except ValueError as exc:
         raise BudgetInputError(f"SADM co-simulation at the structure step {step_s} s: {exc}") from None
     a = stepper.kernel_args()
-    sadm_arrays = SadmArrays(a.fp, a.ip, a.sched_t, a.sched_w, a.sched_th, a.traj, a.state, a.bridge, a.energy,
-                             a.nsub, a.out_mean, a.out_state, a.out_energy, a.out_nmicro, a.fail, a.joint, a.res)
     pd = PDAttitudeControl.from_config(aocs)
     kp, kv = pd.gains(np.diag(sc.mass_properties().inertia_com_kg_m2))
     control = ControlArrays(np.asarray(kp, float), np.asarray(kv, float), float(aocs.torque_limit_N_m),
@@ -605,7 +603,7 @@ def simulate_case(
         r0 = done // n_store
         out = OutputArrays(att[done:done + n + 1], store_y[r0:r0 + n // n_store + 1], store_u[r0:r0 + n // n_store],
                            prog)
-        status = run_closed_loop(structure_arrays, control, sadm_arrays, x, carry, step0, n, n_store, out)
+        status = run_closed_loop(structure_arrays, control, a, x, carry, step0, n, n_store, out)
         if status != K.ST_OK:
             raise_divergence(status, a.fail, cfg, a.state)
         done += n

@@ -238,7 +238,7 @@ def test_loop_signal_names_come_from_the_signal_module():
     assert loop_inputs(("north", "south")) == ["T_x", "T_y", "T_z", "Cm_north", "Cm_south"]
     assert loop_outputs(("north",)) == ["att_x", "att_y", "att_z", "rate_x", "rate_y", "rate_z", "theta_north",
                                         "thetad_north"]
-    # the co-simulation's record: wheel torque, rotor reaction, joint torques (budget.core's input columns)
+    # the co-simulation's record: wheel torque, rotor reaction, joint torques (the input columns of _kernels/closed_loop.py)
     assert sg.cosim_inputs(("north", "south")) == ("T_wheel_x", "T_wheel_y", "T_wheel_z", "T_rotor_x", "T_rotor_y",
                                                    "T_rotor_z", "Cm_north", "Cm_south")
 
