@@ -48,18 +48,10 @@ PACKAGES = ("mbs_jitter", "structures", "nastran_io", "mbs_io")
 
 #: modules whose docstrings are not yet in the numpydoc form of the rule above
 NOT_YET_CONVERTED = frozenset({
-    # what is left: the budget's calibration, frequency, loop, plots, report, screen, sources and study
-    # modules, the jobs, the budget command and the plotting module, whose conversion is under way on
-    # other branches; each leaves the set when its conversion lands. The packages' __init__ keep the
+    # what is left: the jobs, the budget command and the plotting module, whose conversion is under way
+    # on another branch; each leaves the set when its conversion lands. The packages' __init__ keep the
     # rule already and are checked (the compiled kernels, mbs_jitter._kernels, are private by the
     # naming rule above)
-    "mbs_jitter.budget.calibrate.findings", "mbs_jitter.budget.calibrate.gearbox",
-    "mbs_jitter.budget.calibrate.paper", "mbs_jitter.budget.calibrate.parameters", "mbs_jitter.budget.calibrate.probe",
-    "mbs_jitter.budget.frequency", "mbs_jitter.budget.loop", "mbs_jitter.budget.plots", "mbs_jitter.budget.report",
-    "mbs_jitter.budget.screen", "mbs_jitter.budget.source_plots",
-    "mbs_jitter.budget.sources.case", "mbs_jitter.budget.sources.frequency", "mbs_jitter.budget.sources.response",
-    "mbs_jitter.budget.sources.sweep", "mbs_jitter.budget.sources.time_domain",
-    "mbs_jitter.budget.study",
     "mbs_jitter.jobs.budget", "mbs_jitter.jobs.calibrate", "mbs_jitter.jobs.campaign",
     "mbs_jitter.jobs.demo", "mbs_jitter.jobs.fsm", "mbs_jitter.jobs.hifi", "mbs_jitter.jobs.lft",
     "mbs_jitter.jobs.model", "mbs_jitter.jobs.nastran", "mbs_jitter.jobs.sadm",
