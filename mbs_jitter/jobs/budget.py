@@ -59,19 +59,30 @@ class BudgetOptions:
 
     Attributes
     ----------
-    mu : micro-step ratios of the sweep (``--mu``, ``[budget] mu``).
-    n_red : gearbox reductions of the sweep (``--n-red``, ``[budget] n_red``).
-    duration_s : simulated time per case, s (``--duration-s``, ``[budget] duration_s``).
-    settle_s : settling time discarded, s (``--settle-s``, ``[budget] settle_s``); with the RPE
+    mu : tuple[int, ...] or None
+        micro-step ratios of the sweep (``--mu``, ``[budget] mu``).
+    n_red : tuple[float, ...] or None
+        gearbox reductions of the sweep (``--n-red``, ``[budget] n_red``).
+    duration_s : float or None
+        simulated time per case, s (``--duration-s``, ``[budget] duration_s``).
+    settle_s : float or None
+        settling time discarded, s (``--settle-s``, ``[budget] settle_s``); with the RPE
         window it must stay below the duration.
-    convention : window convention of the MPE/RPE, the one that decides ``rpe_ok`` (``--convention``,
+    convention : str or None
+        window convention of the MPE/RPE, the one that decides ``rpe_ok`` (``--convention``,
         ``[budget] convention``: ``all``, ``centred``, ``trailing`` or ``disjoint``).
-    with_fsm : also run the mirror case of the table (``--fsm``).
-    workers : worker processes (``--workers``), >= 1.
-    out_dir : report folder (``--out``), or None.
-    notes : lines added to the summary's notes.
-    overwrite : replace an ``out_dir`` that holds other files whole (``--overwrite``).
-    sources : the disturbance sources (``--sources``): ``sadm``, ``wheels`` or names of the scenario's
+    with_fsm : bool
+        also run the mirror case of the table (``--fsm``).
+    workers : int
+        worker processes (``--workers``), >= 1.
+    out_dir : Path or None
+        report folder (``--out``), or None.
+    notes : tuple[str, ...]
+        lines added to the summary's notes.
+    overwrite : bool
+        replace an ``out_dir`` that holds other files whole (``--overwrite``).
+    sources : tuple[str, ...] or None
+        the disturbance sources (``--sources``): ``sadm``, ``wheels`` or names of the scenario's
         ``[sources]``; None: every source of the scenario with the SADM.
     """
 
@@ -101,7 +112,8 @@ class BudgetOptions:
 
         Parameters
         ----------
-        budget : the scenario's ``[budget]`` table (:class:`mbs_jitter.config.budget.BudgetConfig`).
+        budget : BudgetConfig
+            the scenario's ``[budget]`` table (:class:`mbs_jitter.config.budget.BudgetConfig`).
 
         Returns
         -------
@@ -196,12 +208,16 @@ class MirrorCase:
 
     Attributes
     ----------
-    mu, n_red : the case.
-    switch_on_s : the mirror switched on, s.
-    designs : one read-only row per CCD delay: the PI design (``delay_ms``, ``kp``, ``ki``,
+    mu, n_red : int, float
+        the case.
+    switch_on_s : float
+        the mirror switched on, s.
+    designs : tuple[Mapping, ...]
+        one read-only row per CCD delay: the PI design (``delay_ms``, ``kp``, ``ki``,
         ``pm_deg``, ``gm_db``, ...) and the corrected ``ape_max_rad`` / ``rpe_max_rad`` (x, y),
         ``ape_ok``, ``rpe_ok``, ``rpe_open_max_rad``.
-    corrections : the corrected lines of sight (:class:`mbs_jitter.fsm.correction.FsmCorrection`),
+    corrections : tuple[FsmCorrection, ...]
+        the corrected lines of sight (:class:`mbs_jitter.fsm.correction.FsmCorrection`),
         for the report's figure; not in :meth:`to_dict`.
     """
 
@@ -215,7 +231,13 @@ class MirrorCase:
         object.__setattr__(self, "designs", tuple(MappingProxyType(dict(d)) for d in self.designs))
 
     def to_dict(self) -> dict[str, Any]:
-        """``{"mu", "n_red", "switch_on_s", "designs"}`` (the corrections' histories are not included)."""
+        """``{"mu", "n_red", "switch_on_s", "designs"}`` (the corrections' histories are not included).
+
+        Returns
+        -------
+        dict
+            the mapping the summary line names.
+        """
         return {"mu": self.mu, "n_red": self.n_red, "switch_on_s": self.switch_on_s,
                 "designs": [to_jsonable(dict(d)) for d in self.designs]}
 
@@ -226,25 +248,39 @@ class BudgetResult(JobResult):
 
     Attributes
     ----------
-    scenario : the scenario's name.
-    cases : the finished cases (:class:`mbs_jitter.budget.closed_loop.CaseSummary`), reductions
+    scenario : str
+        the scenario's name.
+    cases : tuple[CaseSummary, ...]
+        the finished cases (:class:`mbs_jitter.budget.closed_loop.CaseSummary`), reductions
         then micro-step ratios in the order asked; ``file`` is the results file when written.
-    requirements : APE and RPE requirements and the line-of-sight axes.
-    window_s, settle_s, duration_s : RPE window, settling time and simulated time per case, s.
-    convention : window convention of the metrics, the one that decides ``rpe_ok`` (``[budget]``
+    requirements : Requirements
+        APE and RPE requirements and the line-of-sight axes.
+    window_s, settle_s, duration_s : float
+        RPE window, settling time and simulated time per case, s.
+    convention : str
+        window convention of the metrics, the one that decides ``rpe_ok`` (``[budget]``
         ``convention``, default ``"all"``: every window placement and every instant in it); each case
         also reports its RPE under every convention.
-    assumptions : what the results rest on (read-only).
-    interrupted : stopped early (Ctrl-C); the report holds the finished cases.
-    missing : the cases not finished, as ``"mu=<mu>, N_red=<N>"`` (a failed case adds its error).
-    failed : the failed cases (:class:`mbs_jitter.budget.study.CaseFailure`: the case, its error and the
+    assumptions : Mapping
+        what the results rest on (read-only).
+    interrupted : bool
+        stopped early (Ctrl-C); the report holds the finished cases.
+    missing : tuple[str, ...]
+        the cases not finished, as ``"mu=<mu>, N_red=<N>"`` (a failed case adds its error).
+    failed : tuple[CaseFailure, ...]
+        the failed cases (:class:`mbs_jitter.budget.study.CaseFailure`: the case, its error and the
         worker's traceback; also in ``missing``); in :meth:`to_dict` as ``failed`` when there is one.
-    reference_n_red : the sweep's main reduction (the paper's, 180, when in the sweep).
-    fsm : the mirror case when asked and run, else None.
-    frequency_check : the frequency-domain check when a report was written, its case run and the
+    reference_n_red : float
+        the sweep's main reduction (the paper's, 180, when in the sweep).
+    fsm : MirrorCase or None
+        the mirror case when asked and run, else None.
+    frequency_check : FrequencyCheck or None
+        the frequency-domain check when a report was written, its case run and the
         sweep not interrupted, else None.
-    report_dir : the report folder, or None.
-    wall_s : wall time, s.
+    report_dir : str or None
+        the report folder, or None.
+    wall_s : float
+        wall time, s.
     """
 
     scenario: str
@@ -273,6 +309,7 @@ class BudgetResult(JobResult):
         Returns
         -------
         list of str
+            one line per case.
         """
         from mbs_jitter.budget.report import table_lines
 
@@ -285,6 +322,7 @@ class BudgetResult(JobResult):
         Returns
         -------
         list of str
+            the table's lines.
         """
         from mbs_jitter.budget.report import convention_table_lines
 
@@ -292,7 +330,13 @@ class BudgetResult(JobResult):
         return convention_table_lines(self.cases, tuple(axes) if axes is not None else ("x", "y", "z"))
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON of ``mbs-jitter budget --json`` and of ``budget.json`` (keys as documented in the README)."""
+        """The JSON of ``mbs-jitter budget --json`` and of ``budget.json`` (keys as documented in the README).
+
+        Returns
+        -------
+        dict
+            the mapping the summary line names.
+        """
         out: dict[str, Any] = {
             "scenario": self.scenario,
             "cases": [c.to_dict() for c in self.cases],
@@ -321,11 +365,13 @@ def main_reduction(n_reds: Sequence[float]) -> float:
 
     Parameters
     ----------
-    n_reds : the sweep's reductions.
+    n_reds : sequence of float
+        the sweep's reductions.
 
     Returns
     -------
     float
+        the main reduction.
     """
     from mbs_jitter.config.budget import REFERENCE_N_RED
 
@@ -338,9 +384,12 @@ def run_budget(scenario: Scenario, options: BudgetOptions | None = None, *,
 
     Parameters
     ----------
-    scenario : the validated :class:`~mbs_jitter.scenario.Scenario`.
-    options : :class:`BudgetOptions` (None: the defaults, the scenario's table).
-    on_case_done : progress: called ``(None, 0, n_cases)`` before the first case, then
+    scenario : Scenario
+        the validated :class:`~mbs_jitter.scenario.Scenario`.
+    options : BudgetOptions or None, optional
+        :class:`BudgetOptions` (None: the defaults, the scenario's table).
+    on_case_done : Callable[[CaseSummary or None, int, int], None] or None, optional
+        progress: called ``(None, 0, n_cases)`` before the first case, then
         ``(case, n_done, n_cases)`` as each finishes (``case`` a :class:`CaseSummary`, already on disk).
 
     Raises
@@ -356,6 +405,7 @@ def run_budget(scenario: Scenario, options: BudgetOptions | None = None, *,
     Returns
     -------
     BudgetResult
+        the sweep's cases, the mirror case and the report's paths.
     """
     from mbs_io import claim_folder
     from mbs_jitter.budget.closed_loop import case_steps

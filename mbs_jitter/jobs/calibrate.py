@@ -29,15 +29,23 @@ class CalibrateOptions:
 
     Attributes
     ----------
-    duration_s : simulated time per trial case, s (``--duration-s``), in (1, 1e5].
-    settle_s : settling time, s (``--settle-s``), >= 0 and below the duration less 1 s.
-    workers : worker processes (``--workers``), >= 1.
-    out_dir : folder of ``calibration.json`` and ``calibrated.toml`` (``--out``), or None.
-    trials : values per parameter (default :data:`mbs_jitter.budget.calibrate.TRIALS`).
-    paper : the reference case's calibration (``--paper``) instead of the gearbox grid; then
+    duration_s : float
+        simulated time per trial case, s (``--duration-s``), in (1, 1e5].
+    settle_s : float
+        settling time, s (``--settle-s``), >= 0 and below the duration less 1 s.
+    workers : int
+        worker processes (``--workers``), >= 1.
+    out_dir : Path or None
+        folder of ``calibration.json`` and ``calibrated.toml`` (``--out``), or None.
+    trials : Mapping[str, tuple[float, ...]] or None
+        values per parameter (default :data:`mbs_jitter.budget.calibrate.TRIALS`).
+    paper : bool
+        the reference case's calibration (``--paper``) instead of the gearbox grid; then
         ``duration_s`` is the short stage's record and the full stage runs the budget table's.
-    record : with ``paper``, the record's JSON file (``--record``), or None.
-    top : with ``paper``, screened points simulated in the short stage (``--top``), >= 1.
+    record : Path or None
+        with ``paper``, the record's JSON file (``--record``), or None.
+    top : int
+        with ``paper``, screened points simulated in the short stage (``--top``), >= 1.
     """
 
     duration_s: float = 300.0
@@ -76,13 +84,19 @@ class CalibrateOptions:
 
 @dataclass(frozen=True)
 class CalibrationResult(JobResult):
-    """The calibration record (:class:`mbs_jitter.budget.calibrate.Calibration`) and the files written.
+    """The calibration record and the files written.
+
+    The record is a :class:`mbs_jitter.budget.calibrate.Calibration`, with ``paper`` a
+    :class:`mbs_jitter.budget.calibrate.PaperCalibration`.
 
     Attributes
     ----------
-    calibration : the record.
-    calibrated_scenario : ``calibrated.toml`` when written, else None.
-    record_file : ``calibration.json`` when written, else None.
+    calibration : Calibration or PaperCalibration
+        the record.
+    calibrated_scenario : str or None
+        ``calibrated.toml`` when written, else None.
+    record_file : str or None
+        ``calibration.json`` when written, else None.
     """
 
     calibration: Any
@@ -95,7 +109,13 @@ class CalibrationResult(JobResult):
         return self.calibration.interrupted
 
     def to_dict(self) -> dict[str, Any]:
-        """The record's JSON (:meth:`Calibration.to_dict`) and ``calibrated_scenario`` when written."""
+        """The record's JSON (:meth:`Calibration.to_dict`) and ``calibrated_scenario`` when written.
+
+        Returns
+        -------
+        dict
+            the mapping the summary line names.
+        """
         out = self.calibration.to_dict()
         if self.calibrated_scenario is not None:
             out["calibrated_scenario"] = self.calibrated_scenario
@@ -108,13 +128,17 @@ def run_calibration(scenario, options: CalibrateOptions | None = None, *,
 
     Parameters
     ----------
-    scenario : the scenario; its file (``scenario.source``) is the text the calibrated copy keeps.
-    options : :class:`CalibrateOptions` (None: the defaults).
-    on_trial_done : progress, ``(n_done, n_total)`` trial cases.
+    scenario : Scenario
+        the scenario; its file (``scenario.source``) is the text the calibrated copy keeps.
+    options : CalibrateOptions or None, optional
+        :class:`CalibrateOptions` (None: the defaults).
+    on_trial_done : Callable[[int, int], None] or None, optional
+        progress, ``(n_done, n_total)`` trial cases.
 
     Returns
     -------
     CalibrationResult
+        the record and the files written.
 
     Raises
     ------
@@ -161,6 +185,18 @@ def run_probe_stage(scenario, options: CalibrateOptions):
 
     :func:`mbs_jitter.budget.calibrate.add_probe_stage` on ``scenario`` and the existing record
     ``options.record``: the findings not reproduced probed again, stored as its ``probes``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        the scenario the probes run on.
+    options : CalibrateOptions
+        with ``paper`` and ``record``, the record's file.
+
+    Returns
+    -------
+    Path
+        the record's file (:func:`mbs_jitter.budget.calibrate.add_probe_stage`).
 
     Raises
     ------

@@ -41,20 +41,32 @@ class CampaignOptions:
 
     Attributes
     ----------
-    samples, plan, seed, metric : override the table's (None: the table's); ``metric`` is ``time``
+    samples, plan, seed, metric : int, str, int, str or None
+        override the table's (None: the table's); ``metric`` is ``time``
         (the time-domain budget, the default), ``fast`` (the frequency-domain screen, checked in the
         time domain on its worst and borderline samples) or ``both``.
-    check_samples : ``fast`` metric: samples run again in the time domain, 1 .. 1000 (None: the table's).
-    workers : workers of the local cluster, 1 .. 64.
-    scheduler : address of an existing Dask scheduler (e.g. ``tcp://HOST:8786``); None: a local cluster.
-    threads : local workers as threads of this process (default: processes).
-    out : the results folder (resumed when it holds this campaign).
-    verify_worst : the K worst samples simulated again in the time domain, 0 .. 100.
-    verify_lft : the LFT analysis' worst case simulated in the time domain (needs ``[uncertainty]``).
-    plot : write ``histograms.png`` and ``rpe_scatter.png`` into ``out``.
-    interval_width : the width of the probabilities' interval the ``samples_needed`` figure aims at, (0, 1).
-    rerun : run this one sample again in this process (:func:`rerun_sample_job`) instead of the campaign.
-    overwrite : an ``out`` folder holding another command's report is replaced (only the files its
+    check_samples : int or None
+        ``fast`` metric: samples run again in the time domain, 1 .. 1000 (None: the table's).
+    workers : int
+        workers of the local cluster, 1 .. 64.
+    scheduler : str or None
+        address of an existing Dask scheduler (e.g. ``tcp://HOST:8786``); None: a local cluster.
+    threads : bool
+        local workers as threads of this process (default: processes).
+    out : Path
+        the results folder (resumed when it holds this campaign).
+    verify_worst : int
+        the K worst samples simulated again in the time domain, 0 .. 100.
+    verify_lft : bool
+        the LFT analysis' worst case simulated in the time domain (needs ``[uncertainty]``).
+    plot : bool
+        write ``histograms.png`` and ``rpe_scatter.png`` into ``out``.
+    interval_width : float
+        the width of the probabilities' interval the ``samples_needed`` figure aims at, (0, 1).
+    rerun : int or None
+        run this one sample again in this process (:func:`rerun_sample_job`) instead of the campaign.
+    overwrite : bool
+        an ``out`` folder holding another command's report is replaced (only the files its
         manifest lists); without it such a folder is refused. A folder holding files that no
         command wrote is refused either way.
     """
@@ -106,11 +118,16 @@ class CampaignSummary(JobResult):
 
     Attributes
     ----------
-    run : the campaign run.
-    campaign_table : which table ran (a campaign file, the scenario's ``[campaign]``, the built-in one).
-    worst_time_domain : the worst samples in the time domain (``--verify-worst``), or None.
-    lft_worst_time_domain : the LFT's worst case in the time domain (``--verify-lft``), or None.
-    figures : the figures written into the results folder, or None (``--no-plot``, nothing ok).
+    run : CampaignRun
+        the campaign run.
+    campaign_table : str
+        which table ran (a campaign file, the scenario's ``[campaign]``, the built-in one).
+    worst_time_domain : tuple[WorstTimeDomain, ...] or None
+        the worst samples in the time domain (``--verify-worst``), or None.
+    lft_worst_time_domain : LftWorstCase or None
+        the LFT's worst case in the time domain (``--verify-lft``), or None.
+    figures : tuple[str, ...] or None
+        the figures written into the results folder, or None (``--no-plot``, nothing ok).
     """
 
     run: "CampaignRun"
@@ -136,7 +153,13 @@ class CampaignSummary(JobResult):
         return s.n_done > 0 and s.n_ok == 0
 
     def to_dict(self) -> dict[str, Any]:
-        """The ``--json`` object and ``summary.json``: the run's keys, ``campaign_table`` and the extras."""
+        """The ``--json`` object and ``summary.json``: the run's keys, ``campaign_table`` and the extras.
+
+        Returns
+        -------
+        dict
+            the mapping the summary line names.
+        """
         out = self.run.to_dict()
         out["campaign_table"] = self.campaign_table
         if self.worst_time_domain is not None:
@@ -186,12 +209,17 @@ def run_campaign_job(scenario, campaign_table=None, options: CampaignOptions | N
 
     Parameters
     ----------
-    scenario : the validated :class:`~mbs_jitter.scenario.Scenario`.
-    campaign_table : a :class:`~mbs_jitter.campaign.tables.CampaignTable` from a campaign file, or
+    scenario : Scenario
+        the validated :class:`~mbs_jitter.scenario.Scenario`.
+    campaign_table : CampaignTable or None, optional
+        a :class:`~mbs_jitter.campaign.tables.CampaignTable` from a campaign file, or
         None (the scenario's ``[campaign]`` table, else the built-in one).
-    options : :class:`CampaignOptions` (None: the defaults).
-    on_sample : progress: called with (index, record) after each sample is stored.
-    on_start : called with the number of samples of the campaign once the table is known.
+    options : CampaignOptions or None, optional
+        :class:`CampaignOptions` (None: the defaults).
+    on_sample : Callable[[int, dict], None] or None, optional
+        progress: called with (index, record) after each sample is stored.
+    on_start : Callable[[int], None] or None, optional
+        called with the number of samples of the campaign once the table is known.
 
     Returns
     -------
@@ -281,14 +309,24 @@ class SampleRerun(JobResult):
 
     Attributes
     ----------
-    index : the sample; ``parameters``: its values (every campaign parameter, in its unit).
-    metric : the campaign's metric the sample ran with.
-    ape_rad, rpe_rad : its figures of merit per axis [rad].
-    record : the sample's whole record (``time`` / ``fast`` / ``fsm`` details) as the store holds it.
-    stored : the figures stored for it in ``out`` (None when not stored there).
-    same_as_stored : the rerun's figures (with the mirror's) equal the stored ones (None when not stored).
-    wall_s : wall time of the rerun [s].
-    stored_problem : why the sample stored in ``out`` is not compared (it did not verify, ``out``
+    index : int
+        the sample.
+    parameters : dict[str, float]
+        its values (every campaign parameter, in its unit).
+    metric : str
+        the campaign's metric the sample ran with.
+    ape_rad, rpe_rad : dict
+        its figures of merit per axis [rad].
+    record : dict
+        the sample's whole record (``time`` / ``fast`` / ``fsm`` details) as the store holds it.
+    stored : dict or None
+        the figures stored for it in ``out`` (None when not stored there).
+    same_as_stored : bool or None
+        the rerun's figures (with the mirror's) equal the stored ones (None when not stored).
+    wall_s : float
+        wall time of the rerun [s].
+    stored_problem : str or None
+        why the sample stored in ``out`` is not compared (it did not verify, ``out``
         holds another campaign or a broken ``campaign.json``: one line naming the file), or None.
     """
 
@@ -311,6 +349,20 @@ def rerun_sample_job(scenario, campaign_table=None, options: CampaignOptions | N
     overrides); the sample is row ``rerun`` of its plan. When ``options.out`` holds that campaign's
     sample, its stored figures are read and compared (exact equality needs the same BLAS
     threading as the worker that computed it: Dask's worker processes run one BLAS thread).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        the validated :class:`~mbs_jitter.scenario.Scenario`.
+    campaign_table : CampaignTable or None, optional
+        the campaign's table, as for :func:`run_campaign_job`.
+    options : CampaignOptions or None, optional
+        :class:`CampaignOptions` with ``rerun``, the sample's index.
+
+    Returns
+    -------
+    SampleRerun
+        the sample's parameters and figures, and the stored ones when found.
 
     Raises
     ------

@@ -30,12 +30,18 @@ class DemoResult(JobResult):
 
     Attributes
     ----------
-    out_dir : the output folder.
-    model : the reference spacecraft's linear model summary (:meth:`mbs_jitter.linear.ModelSummary.to_dict`).
-    budget : the jitter budget (:class:`mbs_jitter.jobs.budget.BudgetResult`), its report in ``out_dir/budget``.
-    summary : the text of ``out_dir/summary.md``.
-    files : the files written at the top of ``out_dir`` (the budget's are in its report folder).
-    wall_s : wall time, s.
+    out_dir : str
+        the output folder.
+    model : Mapping
+        the reference spacecraft's linear model summary (:meth:`mbs_jitter.linear.ModelSummary.to_dict`).
+    budget : BudgetResult
+        the jitter budget (:class:`mbs_jitter.jobs.budget.BudgetResult`), its report in ``out_dir/budget``.
+    summary : str
+        the text of ``out_dir/summary.md``.
+    files : tuple[str, ...]
+        the files written at the top of ``out_dir`` (the budget's are in its report folder).
+    wall_s : float
+        wall time, s.
     """
 
     out_dir: str
@@ -54,7 +60,13 @@ class DemoResult(JobResult):
         return bool(self.budget.interrupted)
 
     def to_dict(self) -> dict[str, Any]:
-        """``{"out_dir", "model", "budget", "files", "wall_s"}``."""
+        """``{"out_dir", "model", "budget", "files", "wall_s"}``.
+
+        Returns
+        -------
+        dict
+            the mapping the summary line names.
+        """
         return {"out_dir": self.out_dir, "model": to_jsonable(dict(self.model)), "budget": self.budget.to_dict(),
                 "files": list(self.files), "wall_s": self.wall_s}
 
@@ -83,17 +95,23 @@ def run_demo(out_dir: str | Path, *, progress: Callable[[Any, int, int], None] |
 
     Parameters
     ----------
-    out_dir : output folder (checked before any work).
-    progress : the budget's progress callback (see :func:`mbs_jitter.jobs.budget.run_budget`).
-    budget_duration_s : simulated time per budget case, s (default: the ``[budget]`` table, 1000 s);
+    out_dir : str or Path
+        output folder (checked before any work).
+    progress : Callable[[CaseSummary or None, int, int], None] or None, optional
+        the budget's progress callback (see :func:`mbs_jitter.jobs.budget.run_budget`).
+    budget_duration_s : float or None, optional
+        simulated time per budget case, s (default: the ``[budget]`` table, 1000 s);
         a shorter run settles for a tenth of it (at most 100 s) and switches the mirror on then, as
         the summary's notes say.
-    workers : worker processes of the budget sweep.
-    overwrite : replace an ``out_dir`` that holds other files than an earlier demo's, whole.
+    workers : int, optional
+        worker processes of the budget sweep.
+    overwrite : bool, optional
+        replace an ``out_dir`` that holds other files than an earlier demo's, whole.
 
     Returns
     -------
     DemoResult
+        the model summary, the budget and the files written.
 
     Raises
     ------

@@ -49,17 +49,26 @@ class FsmOptions:
 
     Attributes
     ----------
-    delays_ms : CCD delays, ms, each in [0, :data:`~mbs_jitter.config.limits.MAX_FSM_DELAY_MS`] (default:
+    delays_ms : tuple[float, ...] or None
+        CCD delays, ms, each in [0, :data:`~mbs_jitter.config.limits.MAX_FSM_DELAY_MS`] (default:
         ``[budget] fsm_delays_ms``).
-    mirror : ``"identified"`` (Eq. 17) or ``"theoretical"`` (Eq. 16).
-    duration_s : simulated time of the mirror case, s, in (0, 1e5] (default: ``[budget] duration_s``).
-    switch_on_s : mirror switched on, s, >= 0 (default: ``[budget] fsm_switch_on_s``); it must leave the
+    mirror : str
+        ``"identified"`` (Eq. 17) or ``"theoretical"`` (Eq. 16).
+    duration_s : float or None
+        simulated time of the mirror case, s, in (0, 1e5] (default: ``[budget] duration_s``).
+    switch_on_s : float or None
+        mirror switched on, s, >= 0 (default: ``[budget] fsm_switch_on_s``); it must leave the
         loop's settling time plus one RPE window of the record after it (checked before the simulation).
-    designs_only : only the PI designs (the scenario is still loaded and validated by the caller).
-    plot_dir : folder for the Bode/Nichols and Fig. 17 figures (checked before any work).
-    frame_rate_hz : camera frames per second, in (0, 1000] (default: ``[budget] fsm_frame_rate_hz``).
-    camera : ``"sampled"`` or ``"paper-lowpass"`` (default: ``[budget] fsm_camera``).
-    exposure_fraction : exposure over frame period, in (0, 1] (default: ``[budget] fsm_exposure_fraction``).
+    designs_only : bool
+        only the PI designs (the scenario is still loaded and validated by the caller).
+    plot_dir : Path or None
+        folder for the Bode/Nichols and Fig. 17 figures (checked before any work).
+    frame_rate_hz : float or None
+        camera frames per second, in (0, 1000] (default: ``[budget] fsm_frame_rate_hz``).
+    camera : str or None
+        ``"sampled"`` or ``"paper-lowpass"`` (default: ``[budget] fsm_camera``).
+    exposure_fraction : float or None
+        exposure over frame period, in (0, 1] (default: ``[budget] fsm_exposure_fraction``).
     """
 
     delays_ms: tuple[float, ...] | None = None
@@ -99,16 +108,27 @@ class FsmCase(JobResult):
 
     Attributes
     ----------
-    scenario : the scenario's source; tables_absent_reference_used : tables taken from the reference case.
-    mu, n_red : micro-step ratio and gearbox reduction of the case.
-    duration_s, switch_on_s, statistics_from_s : the record's length, the switch-on time and the start
+    scenario : str
+        the scenario's source.
+    tables_absent_reference_used : tuple[str, ...]
+        tables taken from the reference case.
+    mu, n_red : int, float
+        micro-step ratio and gearbox reduction of the case.
+    duration_s, switch_on_s, statistics_from_s : float
+        the record's length, the switch-on time and the start
         of the corrected statistics, s.
-    window_s, convention : the RPE window (s) and convention.
-    ape_requirement_rad, rpe_requirement_rad : requirements, rad.
-    rpe_open_max_rad : RPE of the uncorrected line of sight over the corrected statistics' samples, per axis, rad.
-    case_rpe_max_rad : the case's own RPE (after its settling time), per axis, rad.
-    wall_s : wall-clock time of the case's simulation, s.
-    assumptions : what the case rests on.
+    window_s, convention : float, str
+        the RPE window (s) and convention.
+    ape_requirement_rad, rpe_requirement_rad : float
+        requirements, rad.
+    rpe_open_max_rad : dict[str, float] or None
+        RPE of the uncorrected line of sight over the corrected statistics' samples, per axis, rad.
+    case_rpe_max_rad : dict[str, float]
+        the case's own RPE (after its settling time), per axis, rad.
+    wall_s : float
+        wall-clock time of the case's simulation, s.
+    assumptions : dict
+        what the case rests on.
     """
 
     scenario: str
@@ -128,7 +148,13 @@ class FsmCase(JobResult):
     assumptions: dict[str, Any]
 
     def to_dict(self) -> dict[str, Any]:
-        """The ``budget`` entry of ``mbs-jitter fsm --json``."""
+        """The ``budget`` entry of ``mbs-jitter fsm --json``.
+
+        Returns
+        -------
+        dict
+            the mapping the summary line names.
+        """
         out = super().to_dict()
         out["requirements"] = {"ape_rad": out.pop("ape_requirement_rad"), "rpe_rad": out.pop("rpe_requirement_rad")}
         return out
@@ -140,14 +166,22 @@ class FsmResult(JobResult):
 
     Attributes
     ----------
-    designs : one :class:`~mbs_jitter.fsm.design.PiDesign` per delay.
-    corrections : one :class:`~mbs_jitter.fsm.correction.FsmCorrection` per design (empty with ``designs_only``).
-    mirror : the mirror parameters (:class:`~mbs_jitter.fsm.model.FsmParameters`).
-    requirements : the design requirements (:class:`~mbs_jitter.fsm.design.DesignRequirements`).
-    case : the jitter budget's mirror case, or None with ``designs_only``.
-    figures : the figure files written.
-    line_frequencies_hz : the mirror case's SADM line frequencies the rejection is given at, Hz.
-    line_rejection : per design, :func:`mbs_jitter.fsm.design.line_rejection` at those frequencies.
+    designs : tuple[PiDesign, ...]
+        one :class:`~mbs_jitter.fsm.design.PiDesign` per delay.
+    corrections : tuple[FsmCorrection, ...]
+        one :class:`~mbs_jitter.fsm.correction.FsmCorrection` per design (empty with ``designs_only``).
+    mirror : FsmParameters
+        the mirror parameters (:class:`~mbs_jitter.fsm.model.FsmParameters`).
+    requirements : DesignRequirements
+        the design requirements (:class:`~mbs_jitter.fsm.design.DesignRequirements`).
+    case : FsmCase or None
+        the jitter budget's mirror case, or None with ``designs_only``.
+    figures : tuple[str, ...]
+        the figure files written.
+    line_frequencies_hz : tuple[float, ...]
+        the mirror case's SADM line frequencies the rejection is given at, Hz.
+    line_rejection : tuple[tuple[dict, ...], ...]
+        per design, :func:`mbs_jitter.fsm.design.line_rejection` at those frequencies.
     """
 
     designs: tuple
@@ -161,7 +195,13 @@ class FsmResult(JobResult):
 
     def rows(self) -> list[dict[str, Any]]:
         """One row per design: camera, gains, margins, line rejection and (unless designs only) the
-        corrected pointing (RPE before/after, rpe_ok)."""
+        corrected pointing (RPE before/after, rpe_ok).
+
+        Returns
+        -------
+        list of dict
+            one JSON-ready row per design.
+        """
         if self.corrections:
             rows = [c.to_dict() for c in self.corrections]
         else:
@@ -172,7 +212,13 @@ class FsmResult(JobResult):
         return rows
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON of ``mbs-jitter fsm --json``."""
+        """The JSON of ``mbs-jitter fsm --json``.
+
+        Returns
+        -------
+        dict
+            the mapping the summary line names.
+        """
         req = self.requirements
         ccd = self.designs[0].loop.ccd if self.designs else None
         camera = None
@@ -210,9 +256,17 @@ def run_fsm(scenario, options: FsmOptions = FsmOptions(), *,
 
     Parameters
     ----------
-    scenario : the validated :class:`~mbs_jitter.scenario.Scenario`.
-    options : :class:`FsmOptions`.
-    progress : optional callable told the stage (``"designs"``, ``"budget case"``, ``"mirror loops"``, ``"figures"``).
+    scenario : Scenario
+        the validated :class:`~mbs_jitter.scenario.Scenario`.
+    options : FsmOptions, optional
+        :class:`FsmOptions`.
+    progress : Callable[[str], None] or None, optional
+        optional callable told the stage (``"designs"``, ``"budget case"``, ``"mirror loops"``, ``"figures"``).
+
+    Returns
+    -------
+    FsmResult
+        the designs, the mirror case's corrections and the figures written.
 
     Raises
     ------
@@ -316,10 +370,16 @@ class IdentifyOptions:
 
     Attributes
     ----------
-    poles : number of poles, 1 to 10; zeros : number of zeros, 0 to ``poles``.
-    delay_s : known input delay, s, >= 0.
-    estimate_delay : estimate the input delay.
-    intersample : input between samples, ``"zoh"`` or ``"foh"``.
+    poles : int
+        number of poles, 1 to 10.
+    zeros : int
+        number of zeros, 0 to ``poles``.
+    delay_s : float
+        known input delay, s, >= 0.
+    estimate_delay : bool
+        estimate the input delay.
+    intersample : str
+        input between samples, ``"zoh"`` or ``"foh"``.
     """
 
     poles: int
@@ -341,10 +401,16 @@ class IdentifyResult(JobResult):
 
     Attributes
     ----------
-    file : the CSV file read; samples : its number of rows.
-    poles, zeros : the model orders.
-    estimate : the SRIVC estimate (:class:`~mbs_jitter.fsm.ident.TfEstimate`).
-    fsm_parameters : with 3 poles and no zero, the Eq. (15) parameters
+    file : str
+        the CSV file read.
+    samples : int
+        its number of rows.
+    poles, zeros : int
+        the model orders.
+    estimate : TfEstimate
+        the SRIVC estimate (:class:`~mbs_jitter.fsm.ident.TfEstimate`).
+    fsm_parameters : FsmParameterEstimate or str or None
+        with 3 poles and no zero, the Eq. (15) parameters
         (:class:`~mbs_jitter.fsm.ident.FsmParameterEstimate`), or why not (str); else None.
     """
 
@@ -356,7 +422,13 @@ class IdentifyResult(JobResult):
     fsm_parameters: Any = None
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON of ``mbs-jitter fsm-identify --json``."""
+        """The JSON of ``mbs-jitter fsm-identify --json``.
+
+        Returns
+        -------
+        dict
+            the mapping the summary line names.
+        """
         out: dict[str, Any] = {"file": self.file, "samples": self.samples, "estimate": self.estimate.to_dict()}
         if self.fsm_parameters is not None:
             fp = self.fsm_parameters
@@ -366,6 +438,18 @@ class IdentifyResult(JobResult):
 
 def run_identify(data: Path, options: IdentifyOptions) -> IdentifyResult:
     """SRIVC estimate of a continuous-time transfer function from the (time, input, output) CSV ``data``.
+
+    Parameters
+    ----------
+    data : Path
+        the CSV file.
+    options : IdentifyOptions
+        :class:`IdentifyOptions`.
+
+    Returns
+    -------
+    IdentifyResult
+        the estimate and, with 3 poles and no zero, the mirror's parameters.
 
     Raises
     ------

@@ -37,15 +37,22 @@ class HifiOptions:
 
     Attributes
     ----------
-    duration_s : nonlinear run length, s, in [0, 3600] (0: comparison only; else longer than two RPE windows).
-    compare_tilts_deg : tilts of the comparison, deg, each in [-360, 360], at least one.
-    out_dir : folder of the report (table, PNG overlays, netCDF run), or None; checked at construction.
-    bodies : ``hybrid`` (the linear model's modal data, fast) or ``mesh`` (the wings from their mesh
+    duration_s : float
+        nonlinear run length, s, in [0, 3600] (0: comparison only; else longer than two RPE windows).
+    compare_tilts_deg : tuple[float, ...]
+        tilts of the comparison, deg, each in [-360, 360], at least one.
+    out_dir : Path or None
+        folder of the report (table, PNG overlays, netCDF run), or None; checked at construction.
+    bodies : str
+        ``hybrid`` (the linear model's modal data, fast) or ``mesh`` (the wings from their mesh
         through Exudyn's FEM module; about a minute the first time, then from the disk cache).
-    slew_rate_deg_s : output speed of a slew run of the arrays, deg/s, in [0, 10] (0: no slew run).
-    slew_deg : angle of the slew run, deg, in (0, 360]; the run lasts ``slew_deg / slew_rate_deg_s``
+    slew_rate_deg_s : float
+        output speed of a slew run of the arrays, deg/s, in [0, 10] (0: no slew run).
+    slew_deg : float
+        angle of the slew run, deg, in (0, 360]; the run lasts ``slew_deg / slew_rate_deg_s``
         (at most an hour).
-    overwrite : replace an ``out_dir`` that holds other files than an earlier hifi report, whole.
+    overwrite : bool
+        replace an ``out_dir`` that holds other files than an earlier hifi report, whole.
     """
 
     duration_s: float = 200.0
@@ -87,11 +94,16 @@ class HifiResult(JobResult):
 
     Attributes
     ----------
-    study : the :class:`~mbs_jitter.hifi.study.HifiStudy` (comparison rows, run, pointing, assumptions).
-    slew : the :class:`~mbs_jitter.hifi.slew.SlewRun` against the budget, or None.
-    sadm_table : where the drive mechanism's values came from.
-    written : the report files written (empty without ``out_dir``).
-    out_dir : the report folder, or None.
+    study : HifiStudy
+        the :class:`~mbs_jitter.hifi.study.HifiStudy` (comparison rows, run, pointing, assumptions).
+    slew : SlewRun or None
+        the :class:`~mbs_jitter.hifi.slew.SlewRun` against the budget, or None.
+    sadm_table : str
+        where the drive mechanism's values came from.
+    written : tuple[str, ...]
+        the report files written (empty without ``out_dir``).
+    out_dir : str or None
+        the report folder, or None.
     """
 
     study: Any
@@ -106,7 +118,13 @@ class HifiResult(JobResult):
         return self.study.run is None or bool(self.study.run.dataset.attrs["complete"])
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON of ``mbs-jitter hifi --json``: the study's figures, ``sadm_table`` and (with a folder) ``written``."""
+        """The JSON of ``mbs-jitter hifi --json``: the study's figures, ``sadm_table`` and (with a folder) ``written``.
+
+        Returns
+        -------
+        dict
+            the mapping the summary line names.
+        """
         out = self.study.to_dict()
         out["sadm_table"] = self.sadm_table
         out["slew"] = None if self.slew is None else self.slew.to_dict()
@@ -121,11 +139,20 @@ def run_hifi(scenario, options: HifiOptions = HifiOptions(), *, progress: Callab
 
     Parameters
     ----------
-    scenario : the validated :class:`~mbs_jitter.scenario.Scenario`.
-    options : :class:`HifiOptions`.
-    progress : optional callable(fraction of the run done).
-    stop : optional callable polled during the run; True ends it there, and the figures and files are
+    scenario : Scenario
+        the validated :class:`~mbs_jitter.scenario.Scenario`.
+    options : HifiOptions, optional
+        :class:`HifiOptions`.
+    progress : Callable[[float], None] or None, optional
+        optional callable(fraction of the run done).
+    stop : Callable[[], bool] or None, optional
+        optional callable polled during the run; True ends it there, and the figures and files are
         those of the part computed (Ctrl-C in the command line).
+
+    Returns
+    -------
+    HifiResult
+        the study, the slew run and the files written.
 
     Raises
     ------

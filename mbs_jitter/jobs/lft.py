@@ -31,26 +31,42 @@ class LftOptions:
 
     Attributes
     ----------
-    n_freq : initial points of the mu sweep's grid (``--n-freq``), refined around each peak.
-    mu_modes : modes per appendage in the mu sweep (``--mu-modes``).
-    refine_levels : bisections of the grid around each local maximum (``--refine``).
-    max_lmi_solves : SDP solves allowed in the sweep (``--lmi-solves``; 0: the descent only).
-    solver : SDP solver of the LMI (``--solver``): SCS or CLARABEL.
-    lmi_max_unknowns : the LMI is solved only when the sum of the squared repetitions is at most
+    n_freq : int
+        initial points of the mu sweep's grid (``--n-freq``), refined around each peak.
+    mu_modes : int
+        modes per appendage in the mu sweep (``--mu-modes``).
+    refine_levels : int
+        bisections of the grid around each local maximum (``--refine``).
+    max_lmi_solves : int
+        SDP solves allowed in the sweep (``--lmi-solves``; 0: the descent only).
+    solver : str
+        SDP solver of the LMI (``--solver``): SCS or CLARABEL.
+    lmi_max_unknowns : int
+        the LMI is solved only when the sum of the squared repetitions is at most
         this (``--lmi-max-size``; the reference loop's is 1280: minutes per solve).
-    bnb_boxes : sub-boxes allowed per grid point to the branch and bound over the parameter box, at
+    bnb_boxes : int
+        sub-boxes allowed per grid point to the branch and bound over the parameter box, at
         the points whose bound is still above the target (``--bnb-boxes``; 0: not run).
         On by default: it is what proves the upper bound on a loop of the reference case's size.
-    bnb_time_s : wall time allowed per grid point to the branch and bound, s (``--bnb-time-s``; 0: no limit).
-    bnb_workers : processes of the branch and bound (``--bnb-workers``; 0: one per core).
-    n_tilts : tilts of the worst-tilt searches over [-180, 180] deg (``--tilts``).
-    time_domain : simulate the worst pointing case with the budget (``--time-domain/--no-time-domain``).
-    duration_s, settle_s : length of that simulation and the transient left out, s
+    bnb_time_s : float
+        wall time allowed per grid point to the branch and bound, s (``--bnb-time-s``; 0: no limit).
+    bnb_workers : int
+        processes of the branch and bound (``--bnb-workers``; 0: one per core).
+    n_tilts : int
+        tilts of the worst-tilt searches over [-180, 180] deg (``--tilts``).
+    time_domain : bool
+        simulate the worst pointing case with the budget (``--time-domain/--no-time-domain``).
+    duration_s, settle_s : float
+        length of that simulation and the transient left out, s
         (``--duration-s``, ``--settle-s``).
-    envelope : compute the singular-value envelope over tilt and uncertainty (for ``--plot``).
-    seed : random generator seed (``--seed``).
-    plot : PNG file of that envelope (``--plot``; implies ``envelope``), or None.
-    mu_plot : PNG file of the mu bounds over frequency (``--mu-plot``), or None.
+    envelope : bool
+        compute the singular-value envelope over tilt and uncertainty (for ``--plot``).
+    seed : int
+        random generator seed (``--seed``).
+    plot : Path or None
+        PNG file of that envelope (``--plot``; implies ``envelope``), or None.
+    mu_plot : Path or None
+        PNG file of the mu bounds over frequency (``--mu-plot``), or None.
     """
 
     n_freq: int = 60
@@ -104,14 +120,22 @@ class TimeDomainCheck(JobResult):
 
     Attributes
     ----------
-    parameters : the physical parameter values of the worst case (tilt as ``tau``).
-    tilt_deg : the worst case's tilt, deg.
-    mu, n_red : the SADM case simulated.
-    duration_s, settle_s : simulation length and transient left out, s.
-    ape_max_rad, rpe_max_rad : per spacecraft (``nominal``, ``lft_worst_case``), per axis, rad.
-    rpe_requirement_rad : the budget's RPE requirement, rad.
-    rpe_ok : per spacecraft, the largest RPE within the requirement.
-    wall_s : time of the two runs, s.
+    parameters : dict[str, float]
+        the physical parameter values of the worst case (tilt as ``tau``).
+    tilt_deg : float
+        the worst case's tilt, deg.
+    mu, n_red : int, float
+        the SADM case simulated.
+    duration_s, settle_s : float
+        simulation length and transient left out, s.
+    ape_max_rad, rpe_max_rad : dict[str, dict[str, float]]
+        per spacecraft (``nominal``, ``lft_worst_case``), per axis, rad.
+    rpe_requirement_rad : float
+        the budget's RPE requirement, rad.
+    rpe_ok : dict[str, bool]
+        per spacecraft, the largest RPE within the requirement.
+    wall_s : float
+        time of the two runs, s.
     """
 
     parameters: dict[str, float]
@@ -133,12 +157,17 @@ class LftReport(JobResult):
 
     Attributes
     ----------
-    name : the spacecraft's name.
-    study : the LFT study (:class:`mbs_jitter.lft.study.LFTStudy`): repetitions, check, mu
+    name : str
+        the spacecraft's name.
+    study : LFTStudy
+        the LFT study (:class:`mbs_jitter.lft.study.LFTStudy`): repetitions, check, mu
         bounds, margins, worst tilts.
-    time_domain : the worst case in the time domain, or None when not asked.
-    envelope : the singular-value envelope (when asked), for the figure.
-    figures : the PNG files written (``options.plot``, ``options.mu_plot``); not in :meth:`to_dict`.
+    time_domain : TimeDomainCheck or None
+        the worst case in the time domain, or None when not asked.
+    envelope : dict or None
+        the singular-value envelope (when asked), for the figure.
+    figures : tuple[str, ...]
+        the PNG files written (``options.plot``, ``options.mu_plot``); not in :meth:`to_dict`.
     """
 
     name: str
@@ -148,7 +177,13 @@ class LftReport(JobResult):
     figures: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
-        """Today's ``lft --json`` keys, and ``time_domain``."""
+        """Today's ``lft --json`` keys, and ``time_domain``.
+
+        Returns
+        -------
+        dict
+            the mapping the summary line names.
+        """
         out = self.study.to_dict()
         out["name"] = self.name
         out["time_domain"] = self.time_domain.to_dict() if self.time_domain is not None else None
@@ -161,13 +196,17 @@ def run_lft(scenario, options: LftOptions = LftOptions(), *,
 
     Parameters
     ----------
-    scenario : the validated scenario, with an ``[uncertainty]`` table.
-    options : :class:`LftOptions` (the figure files to write among them).
-    progress : called with a line of text as each stage ends, or None.
+    scenario : Scenario
+        the validated scenario, with an ``[uncertainty]`` table.
+    options : LftOptions, optional
+        :class:`LftOptions` (the figure files to write among them).
+    progress : Callable[[str], None] or None, optional
+        called with a line of text as each stage ends, or None.
 
     Returns
     -------
     LftReport
+        the LFT study and its checks.
 
     Raises
     ------

@@ -31,12 +31,15 @@ class ModelOptions:
 
     Attributes
     ----------
-    tilts_deg : solar array tilts [deg] for every drive (revolute joint without a rotor; control
+    tilts_deg : tuple[float, ...]
+        solar array tilts [deg] for every drive (revolute joint without a rotor; control
         moment gyros keep their gimbal angles), each in [-360, 360]; the first is the reported
         model, the others are summarised too; empty: the scenario's tilts.
-    singular_values : also compute hub torque -> attitude singular values at the tilts (Fig. 4;
+    singular_values : bool
+        also compute hub torque -> attitude singular values at the tilts (Fig. 4;
         at 0, 45 and 90 deg when no tilt is given).
-    plot : PNG file of those singular values (``--plot``; implies ``singular_values``), or None.
+    plot : Path or None
+        PNG file of those singular values (``--plot``; implies ``singular_values``), or None.
     """
 
     tilts_deg: tuple[float, ...] = ()
@@ -61,11 +64,15 @@ class ModelReport(JobResult):
 
     Attributes
     ----------
-    summary : :class:`mbs_jitter.linear.ModelSummary` at the first tilt (or the scenario's).
-    other_tilts : summaries at the further tilts.
-    singular_values : :class:`mbs_jitter.linear.SingularValueResponse` of hub torque -> attitude
+    summary : ModelSummary
+        :class:`mbs_jitter.linear.ModelSummary` at the first tilt (or the scenario's).
+    other_tilts : tuple[ModelSummary, ...]
+        summaries at the further tilts.
+    singular_values : SingularValueResponse or None
+        :class:`mbs_jitter.linear.SingularValueResponse` of hub torque -> attitude
         [rad/(N m)] per tilt, or None (the plot data; not in :meth:`to_dict`).
-    plot : the PNG file written (``options.plot``), or None.
+    plot : str or None
+        the PNG file written (``options.plot``), or None.
     """
 
     summary: Any
@@ -80,7 +87,13 @@ class ModelReport(JobResult):
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON of ``mbs-jitter model --json``: the summary, ``other_tilts`` when more tilts were given,
-        ``plot`` when the figure was written."""
+        ``plot`` when the figure was written.
+
+        Returns
+        -------
+        dict
+            the mapping the summary line names.
+        """
         out = self.summary.to_dict()
         if self.other_tilts:
             out["other_tilts"] = [o.to_dict() for o in self.other_tilts]
@@ -94,13 +107,17 @@ def attitude_singular_values(scenario, tilts_deg: Sequence[float], omega_rad_s=N
 
     Parameters
     ----------
-    scenario : validated :class:`mbs_jitter.scenario.Scenario`.
-    tilts_deg : tilts [deg], one curve set each (labelled ``"tilt <t> deg"``).
-    omega_rad_s : frequencies [rad/s] (default: 600 points, 0.01 to 100 Hz).
+    scenario : Scenario
+        validated :class:`mbs_jitter.scenario.Scenario`.
+    tilts_deg : sequence of float
+        tilts [deg], one curve set each (labelled ``"tilt <t> deg"``).
+    omega_rad_s : array_like or None, optional
+        frequencies [rad/s] (default: 600 points, 0.01 to 100 Hz).
 
     Returns
     -------
-    mbs_jitter.linear.SingularValueResponse, units rad/(N m).
+    SingularValueResponse
+        :class:`mbs_jitter.linear.SingularValueResponse`, units rad/(N m).
     """
     import numpy as np
 
@@ -122,12 +139,15 @@ def model_spacecraft(scenario, tilt_deg=None):
 
     Parameters
     ----------
-    scenario : validated :class:`mbs_jitter.scenario.Scenario`.
-    tilt_deg : the drives' tilt, deg (a number, a mapping per joint, or None: the scenario's).
+    scenario : Scenario
+        validated :class:`mbs_jitter.scenario.Scenario`.
+    tilt_deg : float or Mapping[str, float] or None, optional
+        the drives' tilt, deg (a number, a mapping per joint, or None: the scenario's).
 
     Returns
     -------
-    mbs_jitter.spacecraft.Spacecraft
+    Spacecraft
+        the spacecraft at ``tilt_deg``.
     """
     from mbs_jitter.scenario import build_spacecraft
 
@@ -146,12 +166,15 @@ def run_model(scenario, options: ModelOptions = ModelOptions()) -> ModelReport:
 
     Parameters
     ----------
-    scenario : validated :class:`mbs_jitter.scenario.Scenario`.
-    options : :class:`ModelOptions`.
+    scenario : Scenario
+        validated :class:`mbs_jitter.scenario.Scenario`.
+    options : ModelOptions, optional
+        :class:`ModelOptions`.
 
     Returns
     -------
     ModelReport
+        the summaries and the singular values.
 
     Raises
     ------

@@ -23,18 +23,26 @@ class NastranOptions:
 
     Attributes
     ----------
-    deck : the run's bulk-data deck (bdf/dat), optional.
-    interface_grid : grid of the interface point P: build the hybrid model there (0: the basic
+    deck : Path or None
+        the run's bulk-data deck (bdf/dat), optional.
+    interface_grid : int or None
+        grid of the interface point P: build the hybrid model there (0: the basic
         origin, the MEFFMASS reference point of a run printed without its deck; the model at the
         clamped grid moved rigidly there).
-    units : the run's unit system (needed with ``interface_grid``; a run does not state it).
-    punch : punch file with a DMIG mass matrix (MAAX), optional.
-    n_modes : modes kept in the hybrid model (default: every MEFFMASS mode, else the leading
+    units : str or None
+        the run's unit system (needed with ``interface_grid``; a run does not state it).
+    punch : Path or None
+        punch file with a DMIG mass matrix (MAAX), optional.
+    n_modes : int or None
+        modes kept in the hybrid model (default: every MEFFMASS mode, else the leading
         modes with printed eigenvectors).
-    wtmass : PARAM WTMASS of the run, when neither the deck nor the f06 says it.
-    allow_unclamped_interface : build the hybrid model even when the run's constraints do not
+    wtmass : float or None
+        PARAM WTMASS of the run, when neither the deck nor the f06 says it.
+    allow_unclamped_interface : bool
+        build the hybrid model even when the run's constraints do not
         clamp the interface grid (a warning instead of the refusal).
-    interface_mass : (M, I11, I22, I33), deck units: mass and inertias about the interface grid
+    interface_mass : tuple[float, float, float, float] or None
+        (M, I11, I22, I33), deck units: mass and inertias about the interface grid
         (basic axes) added to D_P as a CONM2 on the clamped grid would be; for a run whose
         rigid-body mass lacks them (a planar CBAR model has no inertia about the beam axis).
     """
@@ -90,12 +98,17 @@ class NastranReport(JobResult):
 
     Attributes
     ----------
-    file : the f06 read.
-    summary : :meth:`nastran_io.F06Result.summary` (flavour, version, per subcase the eigenvalues
+    file : str
+        the f06 read.
+    summary : dict
+        :meth:`nastran_io.F06Result.summary` (flavour, version, per subcase the eigenvalues
         and the MEFFMASS tables or null, the weight checks per DOF set, blocks read and skipped).
-    deck : grids, elements, WTMASS and unsupported cards of the deck, or None.
-    hybrid : the hybrid model at the interface grid (SI units, stated), or None.
-    warnings : one line each: the blocks skipped, a file without END OF JOB, the hybrid
+    deck : dict or None
+        grids, elements, WTMASS and unsupported cards of the deck, or None.
+    hybrid : dict or None
+        the hybrid model at the interface grid (SI units, stated), or None.
+    warnings : tuple[str, ...]
+        one line each: the blocks skipped, a file without END OF JOB, the hybrid
         model's warnings (an interface the run does not clamp, ...).
     """
 
@@ -106,7 +119,13 @@ class NastranReport(JobResult):
     warnings: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
-        """The summary, with ``deck``, ``hybrid`` and ``warnings`` added, as plain JSON data."""
+        """The summary, with ``deck``, ``hybrid`` and ``warnings`` added, as plain JSON data.
+
+        Returns
+        -------
+        dict
+            the mapping the summary line names.
+        """
         out = dict(self.summary)
         if self.deck is not None:
             out["deck"] = self.deck
@@ -121,12 +140,15 @@ def run_nastran(path: str | Path, options: NastranOptions = NastranOptions()) ->
 
     Parameters
     ----------
-    path : the f06 file.
-    options : :class:`NastranOptions`.
+    path : str or Path
+        the f06 file.
+    options : NastranOptions, optional
+        :class:`NastranOptions`.
 
     Returns
     -------
     NastranReport
+        the f06 summary, the deck, the hybrid model and the warnings.
 
     Raises
     ------

@@ -30,14 +30,22 @@ class SadmOptions:
 
     Attributes
     ----------
-    mu : micro-steps per full step, 1 (full step) to 256.
-    n_red : gearbox reduction N_red, 1 to 1e5.
-    duration_s : simulated duration [s], in (0, 1e6].
-    fidelity : driver fidelity, ``"switched"``, ``"averaged"`` or ``"ideal"``.
-    n_wings : motors fed by the driver, 1 or 2.
-    skip_s : start-up time excluded from the analysis [s] (default: 20 % of the run).
-    figures : also compute the data of Fig. 8-10 (the micro-step sweep and two short runs).
-    plot_dir : folder of the PNG figures of Fig. 8-10 (``--plot``; implies ``figures``), or None.
+    mu : int or None
+        micro-steps per full step, 1 (full step) to 256.
+    n_red : float or None
+        gearbox reduction N_red, 1 to 1e5.
+    duration_s : float or None
+        simulated duration [s], in (0, 1e6].
+    fidelity : str or None
+        driver fidelity, ``"switched"``, ``"averaged"`` or ``"ideal"``.
+    n_wings : int or None
+        motors fed by the driver, 1 or 2.
+    skip_s : float or None
+        start-up time excluded from the analysis [s] (default: 20 % of the run).
+    figures : bool
+        also compute the data of Fig. 8-10 (the micro-step sweep and two short runs).
+    plot_dir : Path or None
+        folder of the PNG figures of Fig. 8-10 (``--plot``; implies ``figures``), or None.
     """
 
     mu: int | None = None
@@ -70,7 +78,13 @@ class SadmOptions:
             object.__setattr__(self, "figures", True)
 
     def overrides(self) -> dict[str, Any]:
-        """The ``[sadm]`` fields the options replace."""
+        """The ``[sadm]`` fields the options replace.
+
+        Returns
+        -------
+        dict
+            field name -> value, for the options not None.
+        """
         pairs = (("mu", self.mu), ("n_red", self.n_red), ("duration_s", self.duration_s),
                  ("fidelity", self.fidelity), ("n_wings", self.n_wings))
         return {k: (float(v) if k in ("n_red", "duration_s") else v) for k, v in pairs if v is not None}
@@ -82,10 +96,14 @@ class SadmFigureData:
 
     Attributes
     ----------
-    spectra : mu -> output torque amplitude spectrum [N m], one wing (Fig. 8).
-    drive_train_mode_hz : the drive-train mode marked on Fig. 8 [Hz].
-    runs : label -> short rigid-load run (full step and 1/64 micro-step, Fig. 9-10).
-    window_s : time window of Fig. 9-10 [s] (four full steps), or None.
+    spectra : Mapping[int, Spectrum]
+        mu -> output torque amplitude spectrum [N m], one wing (Fig. 8).
+    drive_train_mode_hz : float
+        the drive-train mode marked on Fig. 8 [Hz].
+    runs : Mapping[str, SadmRun]
+        label -> short rigid-load run (full step and 1/64 micro-step, Fig. 9-10).
+    window_s : tuple[float, float] or None
+        time window of Fig. 9-10 [s] (four full steps), or None.
     """
 
     spectra: Mapping[int, Any]
@@ -100,16 +118,26 @@ class SadmReport(JobResult):
 
     Attributes
     ----------
-    summary : :class:`mbs_jitter.sadm.study.RigidLoadSummary` (fundamental, speed, torque peaks, ...).
-    mu : micro-steps per full step.
-    n_red : gearbox reduction.
-    fidelity : driver fidelity.
-    duration_s : simulated duration asked for [s].
-    commanded_output_speed_deg_s : commanded array speed [deg/s].
-    interrupted_at_s : simulated time at which Ctrl-C stopped the run [s], or None (ran to the end).
-    tables_from_reference : ``["sadm"]`` when the scenario has no ``[sadm]`` table (the reference values).
-    figure_data : the data of Fig. 8-10 when asked for (not in :meth:`to_dict`).
-    figures : the PNG files written (``plot_dir``), in :meth:`to_dict` as ``figures``.
+    summary : RigidLoadSummary
+        :class:`mbs_jitter.sadm.study.RigidLoadSummary` (fundamental, speed, torque peaks, ...).
+    mu : int
+        micro-steps per full step.
+    n_red : float
+        gearbox reduction.
+    fidelity : str
+        driver fidelity.
+    duration_s : float
+        simulated duration asked for [s].
+    commanded_output_speed_deg_s : float
+        commanded array speed [deg/s].
+    interrupted_at_s : float or None
+        simulated time at which Ctrl-C stopped the run [s], or None (ran to the end).
+    tables_from_reference : tuple[str, ...]
+        ``["sadm"]`` when the scenario has no ``[sadm]`` table (the reference values).
+    figure_data : SadmFigureData or None
+        the data of Fig. 8-10 when asked for (not in :meth:`to_dict`).
+    figures : tuple[str, ...]
+        the PNG files written (``plot_dir``), in :meth:`to_dict` as ``figures``.
     """
 
     summary: Any
@@ -124,7 +152,13 @@ class SadmReport(JobResult):
     figures: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON of ``mbs-jitter sadm --json`` (``figures``: the files written, last)."""
+        """The JSON of ``mbs-jitter sadm --json`` (``figures``: the files written, last).
+
+        Returns
+        -------
+        dict
+            the mapping the summary line names.
+        """
         out = self.summary.to_dict()
         out.update(mu=self.mu, n_red=self.n_red, fidelity=self.fidelity, duration_s=self.duration_s,
                    commanded_output_speed_deg_s=self.commanded_output_speed_deg_s)
@@ -160,8 +194,10 @@ def shortest_duration_s(cfg, skip_s: float | None = None) -> float:
 
     Parameters
     ----------
-    cfg : :class:`mbs_jitter.config.sadm.SadmConfig` with a non-zero speed command.
-    skip_s : start-up time excluded [s], or None for 20 % of the run.
+    cfg : SadmConfig
+        :class:`mbs_jitter.config.sadm.SadmConfig` with a non-zero speed command.
+    skip_s : float or None, optional
+        start-up time excluded [s], or None for 20 % of the run.
 
     Returns
     -------
@@ -196,13 +232,17 @@ def run_sadm(scenario, options: SadmOptions = SadmOptions(), *,
 
     Parameters
     ----------
-    scenario : validated :class:`mbs_jitter.scenario.Scenario`.
-    options : :class:`SadmOptions`.
-    progress : optional callback receiving the simulated time [s] of the main run.
+    scenario : Scenario
+        validated :class:`mbs_jitter.scenario.Scenario`.
+    options : SadmOptions, optional
+        :class:`SadmOptions`.
+    progress : Callable[[float], None] or None, optional
+        optional callback receiving the simulated time [s] of the main run.
 
     Returns
     -------
     SadmReport
+        the run's figures of merit and the figures written.
 
     Raises
     ------

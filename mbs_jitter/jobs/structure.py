@@ -23,8 +23,10 @@ class StructureOptions:
 
     Attributes
     ----------
-    appendage : the appendage's name in the scenario (e.g. ``north_wing``, ``south_wing``, ``antenna``).
-    modes : keep exactly this many cantilever modes, 1 to 500 (None: the parameter set's choice).
+    appendage : str
+        the appendage's name in the scenario (e.g. ``north_wing``, ``south_wing``, ``antenna``).
+    modes : int or None
+        keep exactly this many cantilever modes, 1 to 500 (None: the parameter set's choice).
     """
 
     appendage: str
@@ -43,18 +45,30 @@ class StructureReport(JobResult):
 
     Attributes
     ----------
-    name : the appendage.
-    n_nodes, n_dof : finite-element nodes and physical DOFs (before rigid links and the clamp).
-    mass_kg : mass [kg].
-    com_m : centre of mass from P [m].
-    inertia_at_p_kg_m2 : (3, 3) inertia about P [kg m^2].
-    frequencies_hz : cantilever frequencies [Hz].
-    zeta : modal damping ratios [-].
-    effective_mass_fraction : (6,) fraction of the rigid mass the kept modes capture (x, y, z, rx, ry, rz).
-    mesh : the mesh and its elements, in words.
-    source : where the model comes from.
-    assumptions : what the model rests on.
-    warnings : effective-mass warnings of the reduction.
+    name : str
+        the appendage.
+    n_nodes, n_dof : int
+        finite-element nodes and physical DOFs (before rigid links and the clamp).
+    mass_kg : float
+        mass [kg].
+    com_m : tuple[float, ...]
+        centre of mass from P [m].
+    inertia_at_p_kg_m2 : tuple[tuple[float, ...], ...], shape (3, 3)
+        inertia about P [kg m^2].
+    frequencies_hz : tuple[float, ...]
+        cantilever frequencies [Hz].
+    zeta : tuple[float, ...]
+        modal damping ratios [-].
+    effective_mass_fraction : tuple[float, ...], shape (6,)
+        fraction of the rigid mass the kept modes capture (x, y, z, rx, ry, rz).
+    mesh : str
+        the mesh and its elements, in words.
+    source : str
+        where the model comes from.
+    assumptions : tuple[str, ...]
+        what the model rests on.
+    warnings : tuple[str, ...]
+        effective-mass warnings of the reduction.
     """
 
     name: str
@@ -95,12 +109,15 @@ def run_structure(scenario, options: StructureOptions) -> StructureReport:
 
     Parameters
     ----------
-    scenario : validated :class:`mbs_jitter.scenario.Scenario`.
-    options : :class:`StructureOptions` (the appendage and the number of modes).
+    scenario : Scenario
+        validated :class:`mbs_jitter.scenario.Scenario`.
+    options : StructureOptions
+        :class:`StructureOptions` (the appendage and the number of modes).
 
     Returns
     -------
     StructureReport
+        the appendage's model and its modes.
 
     Raises
     ------

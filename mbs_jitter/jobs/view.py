@@ -35,23 +35,38 @@ class ViewOptions:
 
     Attributes
     ----------
-    appendage : show this appendage alone (its cantilever modes).
-    mode : cantilever mode K (from 1) of ``appendage`` or of ``nastran``.
-    coupled : coupled mode K (from 1) of the spacecraft.
-    result : a saved result (netCDF/HDF5) to play back.
-    nastran, deck, interface_grid, units : one appendage's modes from a cantilever Nastran run
+    appendage : str or None
+        show this appendage alone (its cantilever modes).
+    mode : int or None
+        cantilever mode K (from 1) of ``appendage`` or of ``nastran``.
+    coupled : int or None
+        coupled mode K (from 1) of the spacecraft.
+    result : Path or None
+        a saved result (netCDF/HDF5) to play back.
+    nastran, deck, interface_grid, units : Path, Path, int, str or None
+        one appendage's modes from a cantilever Nastran run
         (f06, its bulk-data deck, the clamped grid and the run's unit system); without ``deck``
         the geometry is the f06's sorted bulk data echo.
-    tilt_deg : solar array tilt [deg] in [-360, 360] for every revolute joint (None: the scenario's).
-    fe : the finite-element reference appendages in place of typed-in modal data.
-    scale : largest displacement of a mode as a fraction of the scene's size, > 0.
-    joints : coupled modes with the drives ``"locked"`` or ``"free"``.
-    frames, drive_axes : draw the frames Rb and Ra, the drive axes.
-    time_scale : playback: display seconds per simulated second, > 0.
-    magnification : playback: factor on the deformations, > 0.
-    attitude_magnification : playback: factor on the hub attitude, > 0.
-    max_triangles : triangles per appendage (decimated above), >= 1.
-    html : the self-contained page to write (``--html``; checked when the options are made), or None:
+    tilt_deg : float or None
+        solar array tilt [deg] in [-360, 360] for every revolute joint (None: the scenario's).
+    fe : bool
+        the finite-element reference appendages in place of typed-in modal data.
+    scale : float
+        largest displacement of a mode as a fraction of the scene's size, > 0.
+    joints : str
+        coupled modes with the drives ``"locked"`` or ``"free"``.
+    frames, drive_axes : bool
+        draw the frames Rb and Ra, the drive axes.
+    time_scale : float
+        playback: display seconds per simulated second, > 0.
+    magnification : float
+        playback: factor on the deformations, > 0.
+    attitude_magnification : float
+        playback: factor on the hub attitude, > 0.
+    max_triangles : int
+        triangles per appendage (decimated above), >= 1.
+    html : Path or None
+        the self-contained page to write (``--html``; checked when the options are made), or None:
         the caller serves the scene.
     """
 
@@ -135,13 +150,20 @@ class ViewReport(JobResult):
 
     Attributes
     ----------
-    title : the scene's title.
-    modes : (label, frequency [Hz]) of each mode the scene lists.
-    shown_mode : the animated mode (from 1), or None.
-    notes : what was drawn and how (decimation, sticks for typed-in data, ...).
-    objects : the scene's object paths.
-    scene : the :class:`mbs_jitter.viewer.Scene` to write or serve (not in :meth:`to_dict`).
-    html : the page written (``options.html``), or None (not in :meth:`to_dict`).
+    title : str
+        the scene's title.
+    modes : tuple[tuple[str, float], ...]
+        (label, frequency [Hz]) of each mode the scene lists.
+    shown_mode : int or None
+        the animated mode (from 1), or None.
+    notes : tuple[str, ...]
+        what was drawn and how (decimation, sticks for typed-in data, ...).
+    objects : tuple[str, ...]
+        the scene's object paths.
+    scene : Scene
+        the :class:`mbs_jitter.viewer.Scene` to write or serve (not in :meth:`to_dict`).
+    html : str or None
+        the page written (``options.html``), or None (not in :meth:`to_dict`).
     """
 
     title: str
@@ -153,7 +175,13 @@ class ViewReport(JobResult):
     html: str | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON of ``mbs-jitter view --json``."""
+        """The JSON of ``mbs-jitter view --json``.
+
+        Returns
+        -------
+        dict
+            the mapping the summary line names.
+        """
         return {"title": self.title, "modes": [{"label": a, "frequency_hz": float(f)} for a, f in self.modes],
                 "shown_mode": self.shown_mode, "notes": list(self.notes), "objects": list(self.objects)}
 
@@ -217,12 +245,15 @@ def run_view(scenario, options: ViewOptions = ViewOptions()) -> ViewReport:
 
     Parameters
     ----------
-    scenario : validated :class:`mbs_jitter.scenario.Scenario`; None exactly with ``options.nastran``.
-    options : :class:`ViewOptions`.
+    scenario : Scenario or None
+        validated :class:`mbs_jitter.scenario.Scenario`; None exactly with ``options.nastran``.
+    options : ViewOptions, optional
+        :class:`ViewOptions`.
 
     Returns
     -------
     ViewReport
+        the scene, and the page written when ``options.html`` is given.
 
     Raises
     ------
