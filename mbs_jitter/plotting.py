@@ -17,7 +17,20 @@ __all__ = ["plot_singular_values", "new_figure", "write_singular_values"]
 
 
 def new_figure(figsize=(8.0, 5.0)):
-    """A new matplotlib Figure with one Axes, without pyplot."""
+    """A new matplotlib Figure with one Axes, without pyplot.
+
+    Parameters
+    ----------
+    figsize : tuple[float, float], optional
+        width and height, inches.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+        the figure.
+    ax : matplotlib.axes.Axes
+        its one Axes.
+    """
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=figsize, layout="constrained")
@@ -27,7 +40,17 @@ def new_figure(figsize=(8.0, 5.0)):
 def plot_singular_values(resp: SingularValueResponse, title: str | None = None):
     """Singular values (dB) of a channel over frequency, one colour per label (paper Fig. 4).
 
-    Returns the matplotlib Figure.
+    Parameters
+    ----------
+    resp : SingularValueResponse
+        the singular values per label.
+    title : str or None, optional
+        the title (default: inputs -> outputs).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        the figure.
     """
     fig, ax = new_figure()
     for k, (label, sv) in enumerate(resp.singular_values.items()):
@@ -47,9 +70,12 @@ def write_singular_values(resp: SingularValueResponse, path: str | Path, *, titl
 
     Parameters
     ----------
-    resp : the singular values over frequency (e.g. hub torque -> attitude per tilt, paper Fig. 4).
-    path : the PNG file (written atomically, :func:`mbs_io.save_figure`).
-    title : the figure's title (default: the channel).
+    resp : SingularValueResponse
+        the singular values over frequency (e.g. hub torque -> attitude per tilt, paper Fig. 4).
+    path : str or Path
+        the PNG file (written atomically, :func:`mbs_io.save_figure`).
+    title : str or None, optional
+        the figure's title (default: the channel).
 
     Returns
     -------

@@ -60,7 +60,6 @@ NOT_YET_CONVERTED = frozenset({
     "mbs_jitter.budget.sources.case", "mbs_jitter.budget.sources.frequency", "mbs_jitter.budget.sources.response",
     "mbs_jitter.budget.sources.sweep", "mbs_jitter.budget.sources.time_domain",
     "mbs_jitter.budget.study",
-    "mbs_jitter.cli.budget",
     "mbs_jitter.fsm.bench", "mbs_jitter.fsm.correction", "mbs_jitter.fsm.design",
     "mbs_jitter.fsm.ident", "mbs_jitter.fsm.loop", "mbs_jitter.fsm.model", "mbs_jitter.fsm.plots",
     "mbs_jitter.fsm.sampled",
@@ -68,7 +67,7 @@ NOT_YET_CONVERTED = frozenset({
     "mbs_jitter.campaign.nodes", "mbs_jitter.campaign.plan", "mbs_jitter.campaign.plots",
     "mbs_jitter.campaign.screen", "mbs_jitter.campaign.store", "mbs_jitter.campaign.study",
     "mbs_jitter.campaign.summary", "mbs_jitter.campaign.tables", "mbs_jitter.campaign.task",
-    "mbs_jitter.pointing", "mbs_jitter.plotting",
+    "mbs_jitter.pointing",
     "mbs_jitter.sadm.cosim", "mbs_jitter.sadm.simulate",
 })
 

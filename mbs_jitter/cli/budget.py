@@ -24,8 +24,22 @@ __all__ = ["command", "progress_bar", "table"]
 def progress_bar(label: str, unit: str, *, quiet: bool = False) -> Iterator:
     """A rich progress bar on stderr fed by a job's callback ``(item, n_done, n_total)``.
 
-    Yields the callback. The bar appears at the first call (the job's checks come before it, so an
-    input error prints its one line alone); ``quiet`` (e.g. with ``--json``) shows nothing.
+    The bar appears at the first call (the job's checks come before it, so an input error prints
+    its one line alone); ``quiet`` (e.g. with ``--json``) shows nothing.
+
+    Parameters
+    ----------
+    label : str
+        the bar's text.
+    unit : str
+        the word after the count ``n_done/n_total``.
+    quiet : bool, optional
+        show nothing.
+
+    Yields
+    ------
+    Callable[[CaseSummary or None, int, int], None]
+        the callback.
     """
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -50,7 +64,18 @@ def progress_bar(label: str, unit: str, *, quiet: bool = False) -> Iterator:
 
 
 def table(result) -> str:
-    """The plain-text report of a :class:`~mbs_jitter.jobs.budget.BudgetResult`."""
+    """The plain-text report of a :class:`~mbs_jitter.jobs.budget.BudgetResult`.
+
+    Parameters
+    ----------
+    result : BudgetResult
+        the budget.
+
+    Returns
+    -------
+    str
+        the report's lines, joined by newlines.
+    """
     r = result.requirements
     lines = [f"{result.scenario}: APE <= {r.ape_rad:.3g} rad, RPE <= {r.rpe_rad:.3g} rad over "
              f"{result.window_s:g} s; {result.duration_s:g} s per case, settling {result.settle_s:g} s; "
