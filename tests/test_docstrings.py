@@ -46,18 +46,10 @@ from api_docs import MAX_TYPE_WORDS, numpydoc_problems, public_modules
 
 PACKAGES = ("mbs_jitter", "structures", "nastran_io", "mbs_io")
 
-#: modules whose docstrings are not yet in the numpydoc form of the rule above
-NOT_YET_CONVERTED = frozenset({
-    # what is left: the jobs, the budget command and the plotting module, whose conversion is under way
-    # on another branch; each leaves the set when its conversion lands. The packages' __init__ keep the
-    # rule already and are checked (the compiled kernels, mbs_jitter._kernels, are private by the
-    # naming rule above)
-    "mbs_jitter.jobs.budget", "mbs_jitter.jobs.calibrate", "mbs_jitter.jobs.campaign",
-    "mbs_jitter.jobs.demo", "mbs_jitter.jobs.fsm", "mbs_jitter.jobs.hifi", "mbs_jitter.jobs.lft",
-    "mbs_jitter.jobs.model", "mbs_jitter.jobs.nastran", "mbs_jitter.jobs.sadm",
-    "mbs_jitter.jobs.structure", "mbs_jitter.jobs.view",
-    "mbs_jitter.cli.budget",
-    "mbs_jitter.plotting",
+#: modules whose docstrings are not yet in the numpydoc form of the rule above (skipped; the set only shrinks)
+NOT_YET_CONVERTED: frozenset[str] = frozenset({
+    # empty: every public module of the four packages keeps the rule (the packages' __init__
+    # included; the compiled kernels, mbs_jitter._kernels, are private by the naming rule above)
 })
 
 MODULES = public_modules(PACKAGES)
