@@ -6,14 +6,14 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 DEMO_OUT ?= demo-output
 
-.PHONY: demo test test-all bench install clean system-deps
+.PHONY: demo test test-all bench install clean system-deps docs docs-quick
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 
 $(STAMP): $(PY) pyproject.toml
-	$(PY) -m pip install --quiet -e ".[mu,test]"
+	$(PY) -m pip install --quiet -e ".[mu,test,docs]"
 	touch $(STAMP)
 
 install: $(STAMP)
@@ -34,6 +34,7 @@ demo: $(STAMP)
 test: $(STAMP) system-deps
 	$(VENV)/bin/lint-imports
 	$(VENV)/bin/mypy --no-error-summary
+	$(MAKE) docs-quick
 	$(PY) -m pytest -m "not slow" -q
 
 test-all: $(STAMP) system-deps
@@ -41,8 +42,17 @@ test-all: $(STAMP) system-deps
 	$(VENV)/bin/mypy --no-error-summary
 	$(PY) -m pytest -q
 
+# The documentation site, built offline and strictly (a broken link, a missing page, a page left out
+# of the navigation or a docstring warning fails it) into site/; the tutorials run in full.
+docs: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --quiet
+
+# The same build with the tutorials in their short form (run by `make test`).
+docs-quick: $(STAMP)
+	MBS_JITTER_DOCS_QUICK=1 NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --quiet
+
 bench: $(STAMP)
 	$(PY) benchmarks/run.py --out benchmarks/results.json
 
 clean:
-	rm -rf $(VENV) $(DEMO_OUT) .pytest_cache build *.egg-info
+	rm -rf $(VENV) $(DEMO_OUT) .pytest_cache build site *.egg-info
