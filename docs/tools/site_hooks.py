@@ -2,13 +2,14 @@
 
 The command line, scenario and API references are generated from the code; the tutorials of
 ``docs/tutorials/`` are executed and their pages, printed numbers and figures are this build's.
-Everything generated is written under ``build/docs-gen/`` (git-ignored) and added to the site.
+Everything generated is written to a temporary folder of this build, added to the site and
+removed when the build ends (two builds at once do not share it).
 """
 
 from __future__ import annotations
 
 import logging
-import shutil
+import tempfile
 import sys
 import time
 from pathlib import Path
@@ -18,7 +19,7 @@ import gen_site  # noqa: E402
 
 from mkdocs.structure.files import File  # noqa: E402
 
-GEN = gen_site.ROOT / "build" / "docs-gen"
+_GEN: list[tempfile.TemporaryDirectory] = []
 
 
 class NotYetConverted(logging.Filter):
@@ -51,9 +52,8 @@ def _add(files, config, uri: str, path: Path) -> None:
 
 
 def on_files(files, config):
-    if GEN.exists():
-        shutil.rmtree(GEN)
-    GEN.mkdir(parents=True)
+    _GEN.append(tempfile.TemporaryDirectory(prefix="mbs-jitter-docs-"))
+    GEN = Path(_GEN[-1].name)
     pages = {"reference/cli.md": gen_site.cli_page(), "reference/scenario.md": gen_site.scenario_page(),
              **gen_site.api_pages(frozenset(config.extra.get("not_yet_converted", ())))}
     for script in sorted(gen_site.TUTORIALS.glob("*.py")):
@@ -68,3 +68,12 @@ def on_files(files, config):
     for png in sorted((GEN / "tutorials").glob("*.png")):
         _add(files, config, f"tutorials/{png.name}", png)
     return files
+
+
+def on_post_build(config):
+    while _GEN:
+        _GEN.pop().cleanup()
+
+
+def on_build_error(error):
+    on_post_build(None)
