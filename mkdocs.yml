@@ -57,6 +57,9 @@ nav:
       - The jitter budget and micro-stepping (Fig. 13): tutorials/jitter_budget.md
       - Your own appendage from a Nastran run: tutorials/nastran_appendage.md
       - The fast steering mirror and the camera: tutorials/fast_steering_mirror.md
+      - Robustness with the LFT and mu: tutorials/robustness_lft.md
+      - High fidelity in Exudyn against the linear model: tutorials/high_fidelity_exudyn.md
+      - Wheels, cryocoolers and other sources: tutorials/wheels_and_sources.md
   - Theory:
       - Hybrid models and two-port chains: theory/hybrid-models.md
       - The LFT and tau = tan(theta/4): theory/lft.md
