@@ -36,12 +36,11 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
-from types import MappingProxyType
 
 import numpy as np
 from scipy.linalg import expm
 
-from mbs_io import read_only
+from mbs_io import freeze_fields
 from mbs_jitter.config.limits import CAMERA_MODELS, DEFAULT_CAMERA_MODEL, MAX_FSM_FRAME_RATE_HZ
 from mbs_jitter.fsm._kernel import fsm_loop_kernel, sampled_loop_kernel
 from mbs_jitter.fsm.model import FsmParameterError, FsmParameters, check_positive
@@ -145,7 +144,7 @@ class CcdParameters:
         """Nyquist frequency of the frame rate, Hz: no sampled loop crosses over above it."""
         return 0.5 * self.frame_rate_hz
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
         """The camera's values (JSON-ready)."""
         out = {"camera_model": self.model, "frame_rate_hz": self.frame_rate_hz, "ccd_delay_s": self.delay_s}
         if self.sampled:
@@ -206,8 +205,8 @@ class FsmLoop:
     def assumptions(self) -> dict:
         """The values the loop rests on (JSON-ready)."""
         return {
-            "mirror": self.mirror.as_dict(),
-            **self.ccd.as_dict(),
+            "mirror": self.mirror.to_dict(),
+            **self.ccd.to_dict(),
             "kp_V_per_rad": self.gains.kp_V_per_rad,
             "ki_V_per_rad_s": self.gains.ki_V_per_rad_s,
             "optical_gain": self.optical_gain,
@@ -353,11 +352,44 @@ class FsmLoopResult:
     measured_rad: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        for name in ("t_s", "los_open_rad", "los_rad", "mirror_angle_rad", "voltage_V"):
-            object.__setattr__(self, name, read_only(getattr(self, name)))
+        freeze_fields(self, ("t_s", "los_open_rad", "los_rad", "mirror_angle_rad", "voltage_V", "measured_rad"),
+                      mappings=("assumptions",))
+
+    def to_dataset(self):
+        """The loop's histories as an ``xarray.Dataset`` (dims ``time``, ``axis``), units in the attributes.
+
+        Variables ``los_open_rad``, ``los_rad``, ``mirror_angle_rad`` [rad], ``voltage_V`` [V] and, for
+        the sampled camera, ``measured_rad`` [rad] (NaN where no frame arrives); ``switch_on_s``,
+        ``loop_dt_s``, ``delay_steps`` and ``assumptions_json`` among the attributes.
+        """
+        import json
+
+        import xarray as xr
+
+        dims = ("time", "axis")
+        data = {
+            "los_open_rad": (dims, np.array(self.los_open_rad), {"units": "rad", "long_name": "line of sight without the mirror"}),
+            "los_rad": (dims, np.array(self.los_rad), {"units": "rad", "long_name": "line of sight with the mirror"}),
+            "mirror_angle_rad": (dims, np.array(self.mirror_angle_rad), {"units": "rad", "long_name": "mechanical mirror tilt"}),
+            "voltage_V": (dims, np.array(self.voltage_V), {"units": "V", "long_name": "mirror input voltage"}),
+        }
         if self.measured_rad is not None:
-            object.__setattr__(self, "measured_rad", read_only(self.measured_rad))
-        object.__setattr__(self, "assumptions", MappingProxyType(dict(self.assumptions)))
+            data["measured_rad"] = (dims, np.array(self.measured_rad),
+                                    {"units": "rad", "long_name": "camera frame value at the controller (NaN: none)"})
+        coords = {"time": ("time", np.array(self.t_s), {"units": "s"}), "axis": list(self.axes)}
+        attrs = {"title": "fast steering mirror loop", "switch_on_s": self.switch_on_s, "loop_dt_s": self.loop_dt_s,
+                 "delay_steps": self.delay_steps, "assumptions_json": json.dumps(dict(self.assumptions), default=str)}
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
+    def plot(self):
+        """Line of sight without and with the mirror, one panel per axis (a matplotlib Figure).
+
+        Delegates to :func:`mbs_jitter.fsm.plots.los_correction_figure`; nothing is shown or saved,
+        no backend is chosen.
+        """
+        from mbs_jitter.fsm.plots import los_correction_figure
+
+        return los_correction_figure(self)
 
 
 def _whole_steps(what: str, value_s: float, dt: float, hint: str) -> int:

@@ -14,7 +14,8 @@ from typing import cast
 import numpy as np
 
 from mbs_jitter._kernels.modal import modal_response as _modal_response
-from mbs_jitter.budget.closed_loop import BudgetInputError, PerAxis
+from mbs_jitter.budget.closed_loop import BudgetInputError
+from mbs_jitter.results import PerAxis
 from mbs_jitter.budget.sources.frequency import FrequencySourceBudget
 from mbs_jitter.budget.sources.response import AXES as _AXES
 from mbs_jitter.budget.sources.response import WrenchResponse

@@ -9,7 +9,6 @@ import pytest
 
 from mbs_jitter.budget.sources import (disturbance_responses, simulate_case_with_sources, with_wheel_momentum,
                                        wrench_response)
-from mbs_jitter.budget.study import case_dataset
 from mbs_jitter.config import BudgetConfig
 from mbs_jitter.scenario import build_spacecraft, load_scenario
 from mbs_jitter.sources import source_set
@@ -71,7 +70,7 @@ def test_sources_alone(scenario):
         s = sum(alone[n][a] ** 2 for n in ys)
         assert row["contributions_rpe_rms_sum_of_squares_ratio"][a] == pytest.approx(s / row["rpe_rms_rad"][a] ** 2,
                                                                                     rel=1e-9)
-    ds = case_dataset(case)
+    ds = case.to_dataset()
     assert "contributions" in ds.attrs["summary_json"]
 
 
