@@ -85,6 +85,7 @@ nav:
           - mbs_jitter.lft: reference/api/mbs_jitter.lft.md
           - mbs_jitter.sadm: reference/api/mbs_jitter.sadm.md
           - mbs_jitter.sources: reference/api/mbs_jitter.sources.md
+          - mbs_jitter.validation: reference/api/mbs_jitter.validation.md
           - mbs_jitter.viewer: reference/api/mbs_jitter.viewer.md
           - structures: reference/api/structures.md
           - nastran_io: reference/api/nastran_io.md

@@ -30,7 +30,7 @@ PACKAGES = ("mbs_jitter", "structures", "nastran_io", "mbs_io")
 
 #: sub-packages of ``mbs_jitter`` with a reference page of their own (the rest is on ``mbs_jitter``'s)
 MBS_JITTER_SUBPACKAGES = ("budget", "campaign", "cli", "config", "fsm", "hifi", "jobs", "lft", "sadm", "sources",
-                          "viewer")
+                          "validation", "viewer")
 
 QUICK_ENV = "MBS_JITTER_DOCS_QUICK"
 
