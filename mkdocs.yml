@@ -59,6 +59,7 @@ nav:
       - The fast steering mirror and the camera: tutorials/fast_steering_mirror.md
       - Robustness with the LFT and mu: tutorials/robustness_lft.md
       - High fidelity in Exudyn against the linear model: tutorials/high_fidelity_exudyn.md
+      - A campaign on a Dask cluster: tutorials/campaign_dask.md
       - Wheels, cryocoolers and other sources: tutorials/wheels_and_sources.md
   - Theory:
       - Hybrid models and two-port chains: theory/hybrid-models.md
