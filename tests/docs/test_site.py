@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import logging
 import shutil
-import subprocess
 import sys
 import tempfile
 import tomllib
@@ -127,15 +126,11 @@ CHROMIUM, CHROMEDRIVER = "chromium", "chromedriver"
 
 @pytest.fixture(scope="module")
 def built_site():
-    """The site as ``make docs-quick`` built it (``site/``), or built now into a temporary folder."""
+    """The site as ``make docs-quick`` (run by ``make test`` before the tests) or ``make docs`` built it."""
     site = ROOT / "site"
-    if (site / "tutorials" / "fast_steering_mirror.html").is_file():
-        return site
-    out = Path(tempfile.mkdtemp(prefix="mbs-site-"))
-    env = {**__import__("os").environ, "MBS_JITTER_DOCS_QUICK": "1", "NO_MKDOCS_2_WARNING": "1"}
-    subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--quiet", "-d", str(out)], cwd=ROOT,
-                   env=env, check=True)
-    return out
+    if not (site / "tutorials" / "fast_steering_mirror.html").is_file():
+        pytest.skip("the site is not built: run `make docs-quick` (make test does) or `make docs` first")
+    return site
 
 
 @pytest.mark.browser
