@@ -28,8 +28,11 @@ for row in out["comparison"]:
     print(f"{row['tilt_deg']:>10g} {row['freq_hz_exudyn'][0]:>18.6f} {row['freq_hz_lft'][0]:>18.6f} "
           f"{row['max_rel_freq_err']:>21.2e} {row['max_rel_frf_err']:>19.2e}")
 if out["ape_max_rad"] is not None:
-    print("nonlinear run: APE max per axis [rad]", out["ape_max_rad"])
-    print("               RPE max per axis [rad]", out["rpe_max_rad"])
+    # the largest over the axes, the nonlinear run against the linear budget's case
+    print(f"nonlinear run: APE max {out['ape_max_rad']:.4g} rad (budget {out['ape_max_rad_budget']:.4g} rad, "
+          f"relative difference {out['ape_rel_diff_budget']:.3g})")
+    print(f"               RPE max {out['rpe_max_rad']:.4g} rad (budget {out['rpe_max_rad_budget']:.4g} rad, "
+          f"relative difference {out['rpe_rel_diff_budget']:.3g})")
 
 # %% [markdown]
 # The flexible frequencies of both models at each tilt: the points lie on each other.
