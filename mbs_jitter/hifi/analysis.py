@@ -302,7 +302,7 @@ def replay_reference(sc: Spacecraft, dataset, pd: PDAttitudeControl, pd_every: i
     ndarray, shape (n, 2)
         the line of sight about x_b and y_b, rad, on the run's time grid.
     """
-    from mbs_jitter.hifi._kernel import replay_loop
+    from mbs_jitter._kernels.hifi import replay_loop
 
     A, B, C, axes_b = _linear_io(sc)
     t = np.asarray(dataset["time"].values, float)
