@@ -95,10 +95,9 @@ nav:
   - About this site: about.md
 extra:
   # Modules whose docstrings the strict build cannot yet check (not yet converted to the numpydoc
-  # `name : type` form, tests/test_docstrings.py): rendered with griffe's parameter warnings off and
-  # without their "Modules" section; every other module fails the build on a docstring warning.
+  # `name : type` form, tests/test_docstrings.py): their griffe warnings dropped (docs/tools/site_hooks.py) and
+  # rendered without their "Modules" section; every other module fails the build on a docstring warning.
   # mbs_jitter.fsm: its "Modules" section runs on into the closing paragraph (read as entries).
   not_yet_converted:
     - mbs_jitter.budget.study
     - mbs_jitter.fsm
-    - mbs_jitter.fsm.correction
