@@ -94,10 +94,7 @@ nav:
   - Architecture: architecture.md
   - About this site: about.md
 extra:
-  # Modules whose docstrings the strict build cannot yet check (not yet converted to the numpydoc
-  # `name : type` form, tests/test_docstrings.py): their griffe warnings dropped (docs/tools/site_hooks.py) and
-  # rendered without their "Modules" section; every other module fails the build on a docstring warning.
-  # mbs_jitter.fsm: its "Modules" section runs on into the closing paragraph (read as entries).
-  not_yet_converted:
-    - mbs_jitter.budget.study
-    - mbs_jitter.fsm
+  # Modules whose docstrings the strict build cannot yet check (not in the numpydoc `name : type`
+  # form of tests/test_docstrings.py): their griffe warnings dropped (docs/tools/site_hooks.py) and
+  # rendered without their "Modules" section. Empty: every module fails the build on a docstring warning.
+  not_yet_converted: []

@@ -1,5 +1,11 @@
 """The fast steering mirror: model, optical loop, identification and PI design.
 
+Stable entry points: :func:`correct_line_of_sight` (the one mirror-on-line-of-sight function,
+with ``frame_rate_hz``, ``camera_model`` and ``exposure_fraction``), :func:`synthesize_pi_per_delay`
+(same camera keywords), :func:`synthesize_pi`, :func:`loop_margins`, :func:`line_rejection`,
+:class:`CcdParameters`, :data:`CAMERA_MODELS`, :data:`DEFAULT_CAMERA_MODEL`,
+:data:`DEFAULT_FRAME_RATE_HZ`; :func:`mbs_jitter.fsm.plots.fig17_figure` for the paper's Fig. 17.
+
 Modules
 -------
 model
@@ -23,12 +29,6 @@ plots
     Bode and Nichols plots of a design, Fig. 17 (matplotlib, imported lazily).
 report
     The figure files of ``fsm --plot DIR`` (through :mod:`mbs_io`).
-
-Stable entry points: :func:`correct_line_of_sight` (the one mirror-on-line-of-sight function,
-with ``frame_rate_hz``, ``camera_model`` and ``exposure_fraction``), :func:`synthesize_pi_per_delay`
-(same camera keywords), :func:`synthesize_pi`, :func:`loop_margins`, :func:`line_rejection`,
-:class:`CcdParameters`, :data:`CAMERA_MODELS`, :data:`DEFAULT_CAMERA_MODEL`,
-:data:`DEFAULT_FRAME_RATE_HZ`; :func:`mbs_jitter.fsm.plots.fig17_figure` for the paper's Fig. 17.
 """
 
 from mbs_jitter.fsm.bench import CsvFormatError, IoData, read_io_csv, simulate_bench, write_io_csv
