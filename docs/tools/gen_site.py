@@ -365,3 +365,36 @@ def run_tutorial(script: Path, out_dir: Path) -> str:
     lines += ["---", "", f"*This page was produced by running `docs/tutorials/{script.name}` when the site was "
               f"built, in its {mode}.*", ""]
     return "\n".join(lines)
+
+
+# --- the validation report ---------------------------------------------------------------------
+
+#: the areas of ``mbs-jitter validate`` run by the short build (``make test``): those that take
+#: seconds; the full build (``make docs``) runs every area in its ``--quick`` form
+QUICK_VALIDATION_AREAS = ("paper", "beam", "plate", "nastran", "sadm", "wheels", "mirror")
+
+
+def validation_page(out_dir: Path) -> tuple[str, list[Path]]:
+    """The validation report as a page of the site: ``mbs-jitter validate --quick`` run when the
+    site is built (in the short build, only :data:`QUICK_VALIDATION_AREAS`), its ``report.md``
+    with a line saying which form it is, and the figures it wrote (in ``out_dir``).
+
+    A failing row fails the build: the site never shows a report whose verdict is a failure."""
+    from mbs_jitter.jobs.validate import ValidateOptions, run_validate
+
+    only = QUICK_VALIDATION_AREAS if quick() else ()
+    result = run_validate(ValidateOptions(out_dir=out_dir / "validation", quick=True, only=only))
+    failed = [r for r in result.rows if r.failed]
+    if failed:
+        raise RuntimeError(f"mbs-jitter validate: {len(failed)} row(s) fail: "
+                           + "; ".join(f"{r.area}: {r.compared}" for r in failed[:5]))
+    report = (out_dir / "validation" / "report.md").read_text()
+    form = (f"the areas {', '.join(only)} of `mbs-jitter validate --quick` (the short build of `make test`; "
+            "`make docs` runs every area)" if only else "`mbs-jitter validate --quick`, every area (`make docs`)")
+    head = (f"*This report was produced by running {form} when the site was built; `mbs-jitter validate` "
+            "without `--quick` runs the full cases.*\n\n")
+    pngs = sorted((out_dir / "validation").glob("*.png"))
+    title, sep, rest = report.partition("\n")
+    if title.startswith("# "):  # the line goes under the report's title
+        return f"{title}\n\n{head}{rest.lstrip()}", pngs
+    return head + report, pngs

@@ -67,6 +67,13 @@ def on_files(files, config):
         _add(files, config, uri, path)
     for png in sorted((GEN / "tutorials").glob("*.png")):
         _add(files, config, f"tutorials/{png.name}", png)
+    t0 = time.perf_counter()
+    text, pngs = gen_site.validation_page(GEN)
+    print(f"validation report: {time.perf_counter() - t0:.1f} s", file=sys.stderr)
+    (GEN / "validation.md").write_text(text)
+    _add(files, config, "validation.md", GEN / "validation.md")
+    for png in pngs:
+        _add(files, config, png.name, png)
     return files
 
 

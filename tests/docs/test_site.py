@@ -166,3 +166,39 @@ def test_tutorial_page_in_the_browser(built_site):
     finally:
         driver.quit()
         shutil.rmtree(profile, ignore_errors=True)
+
+
+def test_the_validation_page_is_the_report_of_a_run(tmp_path, monkeypatch):
+    # the site's validation page is what `mbs-jitter validate --quick` wrote in that build: its
+    # title, the form it was run in, and as many rows as the run's validation.json holds
+    import json
+
+    monkeypatch.setenv(gen_site.QUICK_ENV, "1")
+    text, pngs = gen_site.validation_page(tmp_path)
+    record = json.loads((tmp_path / "validation" / "validation.json").read_text())
+    assert text.startswith("# ") and "when the site was built" in text.split("\n", 3)[2]
+    assert [a["area"] for a in record["areas"]] and record["passed"] is True and "Verdict: PASS" in text
+    n_rows = sum(len(a["rows"]) for a in record["areas"])
+    assert f"{n_rows} rows" in text
+    assert all(p.is_file() and p.suffix == ".png" for p in pngs)
+
+
+def test_a_failing_validation_row_fails_the_build(tmp_path, monkeypatch):
+    # a report whose verdict is a failure never becomes a page: the build stops, naming the row
+    import mbs_jitter.jobs.validate as job
+    from mbs_jitter.validation.rows import Row
+
+    real = job.run_validate
+
+    def failing(options, **kw):
+        res = real(job.ValidateOptions(out_dir=options.out_dir, quick=True, only=("beam",)), **kw)
+        row = res.cases[0].rows[0]
+        bad = Row(**{**{f: getattr(row, f) for f in row.__dataclass_fields__}, "status": "fail"})
+        case = res.cases[0]
+        return type(res)(**{**{f: getattr(res, f) for f in res.__dataclass_fields__},
+                            "cases": (type(case)(**{**{f: getattr(case, f) for f in case.__dataclass_fields__},
+                                                    "rows": (bad, *case.rows[1:])}),)})
+
+    monkeypatch.setattr(job, "run_validate", failing)
+    with pytest.raises(RuntimeError, match=r"1 row\(s\) fail: "):
+        gen_site.validation_page(tmp_path)
