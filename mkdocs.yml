@@ -55,6 +55,7 @@ nav:
   - Tutorials:
       - The reference spacecraft and its linear model: tutorials/reference_spacecraft.md
       - The jitter budget and micro-stepping (Fig. 13): tutorials/jitter_budget.md
+      - What each window convention sees: tutorials/pointing_windows.md
       - Your own appendage from a Nastran run: tutorials/nastran_appendage.md
       - The fast steering mirror and the camera: tutorials/fast_steering_mirror.md
       - Robustness with the LFT and mu: tutorials/robustness_lft.md
