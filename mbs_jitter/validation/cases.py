@@ -431,10 +431,16 @@ def printed_eigenvalue_rows(path: Path) -> np.ndarray:
 
 
 def nastran_real_runs(quick: bool = True, runs_dir: Path = REAL_RUNS_DIR) -> Case:
-    """Each shipped real Nastran run: the reader's eigenvalue tables against the printed rows.
+    """Each shipped real Nastran run: the reader's tables against the values printed in the file.
 
     For every ``.f06``/``.out`` of ``tests/data/nastran/real_runs``: the number of eigenvalue rows
-    and the largest relative difference over the five printed columns (print precision: relative 1e-6).
+    and the largest relative difference over the five printed columns; and, for each run printing
+    them, the same largest difference over every printed value of its eigenvectors (EIGENVALUE,
+    CYCLES, T1 .. R3 of each grid, scalar points), of its weight outputs (GPWG / WEIGHT CHECK:
+    M O, S, I(S), I(Q), Q, the direction table's masses and centres of gravity, the percent change)
+    and of its MEFFMASS tables (participation factors, effective masses and weights, the fractions
+    and their sums, the totals and matrices). Print precision: relative 1e-6. The printed values
+    are read by :mod:`mbs_jitter.validation.printed_f06`, without the reader.
 
     Parameters
     ----------
@@ -459,20 +465,146 @@ def nastran_real_runs(quick: bool = True, runs_dir: Path = REAL_RUNS_DIR) -> Cas
     rows = []
     for p in files:
         printed = printed_eigenvalue_rows(p)
-        tables = read_f06(p).eigenvalues
+        result = read_f06(p)
+        tables = result.eigenvalues
         got = (np.vstack([np.column_stack([t.mode, t.extraction_order, t.eigenvalue, t.radians, t.cycles,
                                            t.generalized_mass, t.generalized_stiffness]) for t in tables])
                if tables else np.zeros((0, 7)))
         if got.shape != printed.shape:
             rows.append(Row(area, f"{p.name}: eigenvalue rows", float(got.shape[0]), float(printed.shape[0]), "rows",
                             "equal", "fail", (test,), "rows printed in the file"))
+            rows.extend(_printed_blocks_rows(area, p, result))
             continue
         same_ids = bool(np.array_equal(got[:, :2], printed[:, :2]))
         err = relative_difference(got[:, 2:], printed[:, 2:]) if same_ids else math.inf
         rows.append(Row(area, f"{p.name}: {printed.shape[0]} eigenvalue rows in {len(tables)} tables, "
                               "largest relative difference", err, 0.0, "-", "1e-6 (print precision)",
                         within(err, 1e-6), (test,), "the rows printed in the file (regular expression)"))
-    return Case(area, tuple(rows))
+        rows.extend(_printed_blocks_rows(area, p, result))
+    notes: tuple[str, ...] = ()
+    if not any("MEFFMASS" in r.compared for r in rows):
+        notes = ("no run here prints MEFFMASS (the GPL-3.0 misams runs that do are not shipped; "
+                 "tests/nastran_io/test_real_runs.py reads them where ../shared holds them); "
+                 "a runs folder holding them gets their rows",)
+    return Case(area, tuple(rows), notes=notes)
+
+
+_TOL_PRINT = "1e-6 (print precision)"
+_SRC_PRINT = "the values printed in the file (regular expression)"
+
+
+def _differences(pairs: list[tuple[Any, Any]]) -> tuple[float, int]:
+    """Largest relative difference over (reader, printed) pairs and the number of printed values.
+
+    A value printed N/A (NaN) must be NaN on the reader's side too (else the difference is
+    infinite); shapes that differ give an infinite difference.
+    """
+    worst, count = 0.0, 0
+    for have, want in pairs:
+        a, b = np.asarray(have, float), np.asarray(want, float)
+        if a.shape != b.shape:
+            return math.inf, count + b.size
+        nan_a, nan_b = np.isnan(a), np.isnan(b)
+        if not np.array_equal(nan_a, nan_b):
+            return math.inf, count + b.size
+        keep = ~nan_b
+        worst = max(worst, relative_difference(a[keep], b[keep]))
+        count += b.size
+    return worst, count
+
+
+def _printed_blocks_rows(area: str, path: Path, result: Any) -> list[Row]:
+    """The eigenvector, weight-output and MEFFMASS rows of one run (none for a family it does not print)."""
+    from mbs_jitter.validation import printed_f06 as pf
+
+    text = pf.read_lines(path)
+    rows: list[Row] = []
+
+    def add(family: str, test: str, what: str, n_printed: int, n_read: int, pairs: list) -> None:
+        if n_printed != n_read:
+            rows.append(Row(area, f"{path.name}: {family} outputs", float(n_read), float(n_printed), "outputs",
+                            "equal", "fail", (test,), _SRC_PRINT))
+            return
+        err, count = _differences(pairs)
+        rows.append(Row(area, f"{path.name}: {what}, largest relative difference over {count} printed values",
+                        err, 0.0, "-", _TOL_PRINT, within(err, 1e-6), (test,), _SRC_PRINT))
+
+    sets = pf.eigenvector_sets(text)
+    if sets:
+        pairs: list = []
+        got = result.eigenvectors
+        for s, v in zip(sets, got):
+            modes = list(s.modes)
+            if list(v.mode) != modes:
+                pairs.append((np.zeros(0), np.zeros(1)))  # other modes: a shape mismatch, infinite
+                continue
+            pairs.append((v.eigenvalue, [s.modes[m]["eigenvalue"] for m in modes]))
+            pairs.append((v.cycles, [s.modes[m]["cycles"] for m in modes]))
+            col = {int(g): i for i, g in enumerate(v.grid_ids)}
+            scol = {int(g): i for i, g in enumerate(v.scalar_ids)}
+            for i, m in enumerate(modes):
+                grids = s.modes[m]["grids"]
+                if not set(grids) <= set(col) or not set(s.modes[m]["scalars"]) <= set(scol):
+                    pairs.append((np.zeros(0), np.zeros(1)))
+                    continue
+                pairs.append((v.values[i, [col[g] for g in grids]], list(grids.values())))
+                scalars = s.modes[m]["scalars"]
+                if scalars:
+                    pairs.append((v.scalar_values[i, [scol[q] for q in scalars]], list(scalars.values())))
+        n_modes = sum(len(s.modes) for s in sets)
+        add("eigenvector", "tests/nastran_io/test_real_runs.py::test_eigenvectors",
+            f"{n_modes} eigenvectors in {len(sets)} sets", len(sets), len(got), pairs)
+
+    blocks = pf.weight_blocks(text)
+    if blocks:
+        got_w = result.weight_checks()
+        pairs = []
+        for w, g in zip(blocks, got_w):
+            for attr, want in w.arrays().items():
+                have = getattr(g, attr)
+                if want is None or have is None:
+                    if (want is None) != (have is None):
+                        pairs.append((np.zeros(0), np.zeros(1)))
+                    continue
+                pairs.append((have, want))
+        add("weight", "tests/nastran_io/test_real_runs.py::test_weight_checks",
+            f"{len(blocks)} weight outputs (GPWG / WEIGHT CHECK: mass, centre of gravity, inertia)",
+            len(blocks), len(got_w), pairs)
+
+    meff = pf.meff_blocks(text)
+    if meff:
+        got_m = result.meffmass
+        pairs = []
+        for b, g in zip(meff, got_m):
+            for key, attr in (("PF", "participation_factors"), ("EM", "effective_mass"),
+                              ("EW", "effective_weight")):
+                t, have = b.tables.get(key), getattr(g, attr)
+                if t is None or have is None:
+                    if (t is None) != (have is None):
+                        pairs.append((np.zeros(0), np.zeros(1)))
+                    continue
+                pairs += [(have.frequency_hz, t.freq), (have.values, t.values)]
+                if t.total is not None or have.total is not None:
+                    pairs.append((np.zeros(0), np.zeros(1)) if have.total is None or t.total is None
+                                 else (have.total, t.total))
+            ft, fr, frac = b.tables.get("FT"), b.tables.get("FR"), g.effective_mass_fraction
+            if ft is not None and fr is not None and frac is not None and frac.sums is not None:
+                v = np.hstack([np.array(ft.values), np.array(fr.values)])  # FRACTION, SUM pairs, T1 .. R3
+                pairs += [(frac.frequency_hz, ft.freq), (frac.values, v[:, 0::2]), (frac.sums, v[:, 1::2])]
+            elif (ft is None) != (frac is None):
+                pairs.append((np.zeros(0), np.zeros(1)))
+            for attr, printed in (("total_effective_mass_fraction", b.total_fraction),
+                               ("effective_mass_matrix", b.matrices.get("EFFECTIVE MASS MATRIX")),
+                               ("a_set_rigid_body_mass_matrix", b.matrices.get("A-SET RIGID BODY MASS MATRIX"))):
+                have = getattr(g, attr)
+                if printed is None or have is None:
+                    if (printed is None) != (have is None):
+                        pairs.append((np.zeros(0), np.zeros(1)))
+                    continue
+                pairs.append((have, printed))
+        add("MEFFMASS", "tests/nastran_io/test_real_runs.py::test_meffmass",
+            f"MEFFMASS of {len(meff)} subcases (modal effective masses and fractions)", len(meff), len(got_m), pairs)
+    return rows
 
 
 # ---------------------------------------------------------------------------------------------
