@@ -109,12 +109,126 @@ def test_wheel_and_nutation_rows_against_hand_formulas(quick_run):
 def test_nastran_rows_cover_every_shipped_run(quick_run):
     rows = _rows(quick_run[0], "Nastran reads against the printed values")
     runs = sorted(p.name for p in REAL_RUNS.glob("*") if p.suffix in (".f06", ".out"))
-    assert len(runs) == 7 and sorted(k.split(":")[0] for k in rows) == runs
+    eig = {k: r for k, r in rows.items() if "eigenvalue rows" in k}
+    assert len(runs) == 7 and sorted(k.split(":")[0] for k in eig) == runs
     # the runs' README: the CoFE beam prints 10 modes, fict_mass 35, the cla2020 run 57 + 9 + 66
     assert "cofe__svanberg_beam_modes.f06: 10 eigenvalue rows in 1 tables" in " ".join(rows)
     assert "pynastran__fict_mass.f06: 35 eigenvalue rows" in " ".join(rows)
     assert "pyyeti__cla2020_residual.out: 132 eigenvalue rows in 3 tables" in " ".join(rows)
     assert all(r["status"] == "pass" and r["tool"] <= 1e-6 for r in rows.values())
+
+
+_FLOAT = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+)(?:[EeDd][-+]?\d+)?")
+
+
+def _printed_vector_values(path: Path) -> int:
+    """The values an f06 prints in its eigenvectors, counted line by line: six per grid row, those
+    of each scalar-point row, and EIGENVALUE and CYCLES once per vector number."""
+    lines = path.read_bytes().decode("latin-1").split("\n")
+    grid = re.compile(r"^\s+\d+\s+G(\s+\S+){6}\s*$")
+    scalar = re.compile(r"^\s+\d+\s+S(\s+\S+){1,6}\s*$")
+    title = re.compile(r"R E A L   E I G E N V E C T O R   N O \.\s+(\d+)")
+    vectors = {m.group(1) for line in lines if (m := title.search(line))}
+    inside, count = False, 0
+    for line in lines:
+        line = line.rstrip("\r")
+        if title.search(line):
+            inside = True
+        elif inside and grid.match(line):
+            count += 6
+        elif inside and scalar.match(line):
+            count += len(line.split()) - 2
+        elif inside and line.strip() and not line.lstrip().startswith(("POINT ID.", "EIGENVALUE")) \
+                and not line.startswith(("1", "0")):
+            inside = line.lstrip().startswith(("SUBCASE", "SUPERELEMENT"))
+    return count + 2 * len(vectors)
+
+
+def _printed_weight_values(path: Path) -> int:
+    """The values of every weight output, counted line by line to the next page: each number of a
+    ``* ... *`` matrix row, one per percent-change row (a percentage or N/A), four per X/Y/Z
+    direction row."""
+    lines = path.read_bytes().decode("latin-1").split("\n")
+    count, inside = 0, False
+    for line in lines:
+        if "O U T P U T   F R O M" in line and "W E I G H T" in line:
+            inside = True
+            continue
+        if inside and line.startswith("1"):
+            inside = False
+        if not inside:
+            continue
+        s = line.strip()
+        if s.startswith("*") and s.endswith("*"):
+            count += 1 if ("N/A" in s or "%" in s) else len(_FLOAT.findall(s))
+        elif re.match(r"^[XYZ]\s", s):
+            count += len(_FLOAT.findall(s))
+    return count
+
+
+def test_nastran_eigenvector_and_weight_rows_against_the_printed_files(quick_run):
+    # the runs' README (tests/data/nastran/real_runs): eigenvectors in the CoFE beam, BAH_Plane,
+    # fict_mass, fmondsp and gloads_bah; GPWG or WEIGHT CHECK in the CoFE beam, fict_mass, fmondsp,
+    # gloads_bah and the cla2020 run; MEFFMASS in none of the shipped runs (the misams runs only)
+    rows = _rows(quick_run[0], "Nastran reads against the printed values")
+    vectors = {k.split(":")[0]: r for k, r in rows.items() if " eigenvectors in " in k}
+    weights = {k.split(":")[0]: r for k, r in rows.items() if " weight outputs " in k}
+    assert sorted(vectors) == ["cofe__svanberg_beam_modes.f06", "pynastran__BAH_Plane.f06",
+                               "pynastran__fict_mass.f06", "pynastran__fmondsp.f06", "pynastran__gloads_bah.f06"]
+    assert sorted(weights) == ["cofe__svanberg_beam_modes.f06", "pynastran__fict_mass.f06",
+                               "pynastran__fmondsp.f06", "pynastran__gloads_bah.f06",
+                               "pyyeti__cla2020_residual.out"]
+    assert not any("MEFFMASS" in k for k in rows)
+    # fict_mass: 35 vectors x 413 grids x 6 + 2 x 35 (the README's counts)
+    assert f"over {35 * 413 * 6 + 2 * 35} printed values" in next(k for k in rows if k.startswith(
+        "pynastran__fict_mass.f06: 35 eigenvectors"))
+    for name, row in vectors.items():
+        n = _printed_vector_values(REAL_RUNS / name)
+        assert f"over {n} printed values" in row["compared"], (name, n, row["compared"])
+        assert row["status"] == "pass" and row["tool"] <= 1e-6, row
+    for name, row in weights.items():
+        n = _printed_weight_values(REAL_RUNS / name)
+        assert f"over {n} printed values" in row["compared"], (name, n, row["compared"])
+        assert row["status"] == "pass" and row["tool"] <= 1e-6, row
+
+
+def test_nastran_rows_catch_a_changed_printed_value(monkeypatch):
+    # the printed side of every weight output with its M O [0, 0] scaled by 1.1: each weight row
+    # then differs by |m - 1.1 m| / (1.1 m) = 0.1 / 1.1 relative and fails; the other rows pass,
+    # gloads_bah's weight row among them: its M O [0, 0] is printed 0.0 (mass in Z only)
+    from mbs_jitter.validation import cases, printed_f06
+
+    original = printed_f06.weight_blocks
+
+    def scaled(f):
+        blocks = original(f)
+        for b in blocks:
+            b.parts["M0"][0][0] *= 1.1
+        return blocks
+
+    monkeypatch.setattr(printed_f06, "weight_blocks", scaled)
+    case = cases.nastran_real_runs(runs_dir=REAL_RUNS)
+    failed = [r for r in case.rows if r.status != "pass"]
+    assert [r.compared.split(":")[0] for r in failed] == [
+        "cofe__svanberg_beam_modes.f06", "pynastran__fict_mass.f06", "pynastran__fmondsp.f06",
+        "pyyeti__cla2020_residual.out"]
+    assert all(" weight outputs " in r.compared and r.status == "fail" for r in failed)
+    assert all(r.tool == pytest.approx(0.1 / 1.1, rel=1e-9) for r in failed)
+
+
+@pytest.mark.skipif(not (ROOT.parent / "shared" / "data" / "nastran" / "real_runs").is_dir(),
+                    reason="the GPL-3.0 misams runs (MEFFMASS) are read only from ../shared")
+def test_nastran_meffmass_rows_on_the_shared_runs():
+    # the shared collection's README: MEFFMASS in the six misams runs; SOL103_response prints 581
+    # modes, each PF / EM / EW row a frequency and six values, the fraction tables two per column
+    from mbs_jitter.validation.cases import nastran_real_runs
+
+    case = nastran_real_runs(runs_dir=ROOT.parent / "shared" / "data" / "nastran" / "real_runs")
+    meff = {r.compared.split(":")[0]: r for r in case.rows if "MEFFMASS" in r.compared}
+    assert sorted(meff) == ["misams__SOL103_SE.f06", "misams__SOL103_free_MSC.f06",
+                            "misams__SOL103_multiple_of_50.f06", "misams__SOL103_response.f06",
+                            "misams__SOL111_MSC.f06", "misams__SOL111_SE.f06"]
+    assert all(r.status == "pass" and r.tool <= 1e-6 for r in case.rows)
 
 
 def test_sadm_rows_against_the_closed_forms(quick_run):
