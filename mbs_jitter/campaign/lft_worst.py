@@ -134,7 +134,7 @@ class LftWorstCase(ResultPart):
 
 
 def verify_lft_worst_case(scenario, *, mu: int | None = None, n_red: float | None = None,
-                          duration_s: float = 130.0, settle_s: float = 100.0, seed: int = 0) -> LftWorstCase:
+                          duration_s: float = 130.0, settle_s: float = 100.0) -> LftWorstCase:
     """Time-domain APE/RPE maxima of the LFT's worst case and of the nominal spacecraft.
 
     Parameters
@@ -147,9 +147,6 @@ def verify_lft_worst_case(scenario, *, mu: int | None = None, n_red: float | Non
         the SADM case's gear ratio (default: the scenario's ``[sadm]``).
     duration_s, settle_s : float, optional
         the time-domain budget's duration and settling [s].
-    seed : int, optional
-        not used: the worst-case search (:func:`~mbs_jitter.lft.analysis.worst_pointing_case`, a
-        grid of tilts and the parameters' box) draws no random samples.
 
     Returns
     -------
