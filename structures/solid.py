@@ -15,6 +15,7 @@ Nothing outside this module imports netgen or NGSolve.
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -268,7 +269,11 @@ def cholesky_solver(A: sp.spmatrix):
     """Sparse Cholesky factorisation of a symmetric positive definite matrix by NGSolve.
 
     NGSolve's ``sparsecholesky`` (nested-dissection ordering) factorises the
-    stiffness-like matrices of these models several times faster than SuperLU.
+    stiffness-like matrices of these models several times faster than SuperLU. It runs on
+    one NGSolve thread: on its default threads the factor and the solutions change in their
+    last digits from one call to the next (the summation order varies), which ARPACK's
+    iterations carried into the reduced models (two builds differed by about 2e-8 in their
+    frequencies); on one thread they are the same bits in every call and process.
 
     Parameters
     ----------
@@ -285,16 +290,30 @@ def cholesky_solver(A: sp.spmatrix):
     C = sp.coo_matrix(A)
     n = C.shape[0]
     S = ngs.la.SparseMatrixd.CreateFromCOO(C.row, C.col, C.data, n, n)
-    inv = S.Inverse(inverse="sparsecholesky")
+    with _one_ngsolve_thread(ngs):
+        inv = S.Inverse(inverse="sparsecholesky")
     xv = S.CreateColVector()
     bv = S.CreateColVector()
 
     def solve(b: np.ndarray) -> np.ndarray:
         bv.FV().NumPy()[:] = np.asarray(b, float).reshape(-1)
-        xv.data = inv * bv
+        with _one_ngsolve_thread(ngs):
+            xv.data = inv * bv
         return xv.FV().NumPy().copy()
 
     return solve
+
+
+@contextlib.contextmanager
+def _one_ngsolve_thread(ngs):
+    """NGSolve on one thread inside the block (a reproducible summation order), its setting
+    restored after."""
+    before = int(ngs.ngsglobals.numthreads)
+    ngs.SetNumThreads(1)
+    try:
+        yield
+    finally:
+        ngs.SetNumThreads(before)
 
 
 def _plate_frame(facets: list[np.ndarray], who: str) -> tuple[np.ndarray, np.ndarray]:

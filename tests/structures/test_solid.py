@@ -110,3 +110,30 @@ def test_regions_and_bad_input():
         BoxRegion("c", (0, 0, 0), (0.1, -0.1, 0.1), ALU)
     with pytest.raises(SolidError, match="maxh_m"):
         mesh_boxes([BoxRegion("c", (0, 0, 0), (0.1, 0.1, 0.1), ALU)], 0.0)
+
+
+def test_the_sparse_cholesky_gives_the_same_bits_in_every_call():
+    # NGSolve's sparse Cholesky on its default threads changes the last digits of the solution
+    # from one factorisation to the next (seen on this 27 000-DOF 3D Laplacian and on a wing),
+    # which made two builds of the reduced models differ by about 2e-8 in their frequencies;
+    # on one thread (cholesky_solver) every call gives the same bits, and the solution solves
+    # the system (checked against SuperLU), and NGSolve's thread setting is left as it was
+    import hashlib
+
+    import ngsolve as ngs
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
+    from structures.solid import cholesky_solver
+
+    n1 = 30
+    eye = sp.identity(n1)
+    d = sp.diags([-1.0, 2.0001, -1.0], [-1, 0, 1], shape=(n1, n1))
+    a = (sp.kron(sp.kron(d, eye), eye) + sp.kron(sp.kron(eye, d), eye) + sp.kron(sp.kron(eye, eye), d)).tocsc()
+    b = np.random.default_rng(1).standard_normal(a.shape[0])
+    before = ngs.ngsglobals.numthreads
+    xs = [cholesky_solver(a)(b) for _ in range(3)]
+    assert len({hashlib.sha1(x.tobytes()).hexdigest() for x in xs}) == 1
+    assert ngs.ngsglobals.numthreads == before
+    ref = spla.splu(a).solve(b)
+    assert np.abs(xs[0] - ref).max() <= 1e-10 * np.abs(ref).max()
