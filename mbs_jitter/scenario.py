@@ -51,6 +51,7 @@ import numpy as np
 from pydantic import AfterValidator, ConfigDict, Field, ValidationError, model_validator
 
 from mbs_jitter.config import AocsConfig, BudgetConfig, CampaignConfig, SadmConfig, UncertaintyConfig
+from mbs_jitter.config.design import DesignConfig
 from mbs_jitter.config._table import NoBoolFields, validation_messages
 from mbs_jitter.config.limits import (MAX_ANGLE_DEG, MAX_MODE_FREQUENCY_HZ, MAX_MODES, MAX_SCENARIO_BYTES,
                                      MAX_TOML_DEPTH, NAME_CHARACTERS, NAME_PATTERN)
@@ -374,6 +375,8 @@ class Scenario(_Strict):
     aocs: AocsConfig | None = Field(default=None, description="attitude control (PD of Eq. 14)")
     budget: BudgetConfig | None = Field(default=None, description="requirements and sweep of the jitter budget")
     campaign: CampaignConfig | None = Field(default=None, description="uncertain parameters and plan of a campaign")
+    design: DesignConfig | None = Field(default=None, description="design variables and search of the drive's "
+                                        "co-design (mbs_jitter.config.design)")
     sources: SourcesConfig | None = Field(default=None, description="disturbance sources beside the SADM: wheels, "
                                           "harmonic and broadband sources (mbs_jitter.config.sources)")
     #: where the file was read from (set by :func:`load_scenario`)
