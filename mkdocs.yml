@@ -62,6 +62,7 @@ nav:
       - High fidelity in Exudyn against the linear model: tutorials/high_fidelity_exudyn.md
       - A campaign on a Dask cluster: tutorials/campaign_dask.md
       - Wheels, cryocoolers and other sources: tutorials/wheels_and_sources.md
+      - Co-design of the drive: tutorials/co_design.md
   - Theory:
       - Hybrid models and two-port chains: theory/hybrid-models.md
       - The LFT and tau = tan(theta/4): theory/lft.md
@@ -81,6 +82,7 @@ nav:
           - mbs_jitter.campaign: reference/api/mbs_jitter.campaign.md
           - mbs_jitter.cli: reference/api/mbs_jitter.cli.md
           - mbs_jitter.config: reference/api/mbs_jitter.config.md
+          - mbs_jitter.design: reference/api/mbs_jitter.design.md
           - mbs_jitter.fsm: reference/api/mbs_jitter.fsm.md
           - mbs_jitter.hifi: reference/api/mbs_jitter.hifi.md
           - mbs_jitter.jobs: reference/api/mbs_jitter.jobs.md

@@ -29,7 +29,7 @@ TUTORIALS = DOCS / "tutorials"
 PACKAGES = ("mbs_jitter", "structures", "nastran_io", "mbs_io")
 
 #: sub-packages of ``mbs_jitter`` with a reference page of their own (the rest is on ``mbs_jitter``'s)
-MBS_JITTER_SUBPACKAGES = ("budget", "campaign", "cli", "config", "fsm", "hifi", "jobs", "lft", "sadm", "sources",
+MBS_JITTER_SUBPACKAGES = ("budget", "campaign", "cli", "config", "design", "fsm", "hifi", "jobs", "lft", "sadm", "sources",
                           "validation", "viewer")
 
 QUICK_ENV = "MBS_JITTER_DOCS_QUICK"

@@ -21,8 +21,8 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 
-from mbs_jitter.cli import (budget, calibrate, campaign, demo, fsm, hifi, lft, model, nastran,  # noqa: E402
-                            sadm, sources, structure, validate, view)
+from mbs_jitter.cli import (budget, calibrate, campaign, demo, design, fsm, hifi, lft, model,  # noqa: E402
+                            nastran, sadm, sources, structure, validate, view)
 
 # in the order `mbs-jitter --help` lists them: the model, its parts, the drive, the budget and beyond
 app.command("model")(model.command)
@@ -36,6 +36,7 @@ app.command("fsm-identify")(fsm.identify_command)
 app.command("lft")(lft.command)
 app.command("hifi")(hifi.command)
 app.command("campaign")(campaign.command)
+app.command("design")(design.command)
 app.command("sources")(sources.command)
 app.command("wheels", help=sources.WHEELS_HELP)(sources.command)
 app.command("view")(view.command)
