@@ -7,8 +7,8 @@
    margin, ``log2(mu)``, mirror); without a feasible one, the best point and by how much it misses
    (the smallest largest constraint violation) -- a result, not an error;
 3. the candidates: the feasible evaluations in the order of the recommendation (no mirror first,
-   then the smallest micro-step ratio, then the least power, then the largest RPE margin), the
-   first ``verify`` distinct ones, each written as a scenario file (``OUT/candidates``) and
+   then the smallest micro-step ratio, then the least power, then the largest RPE margin), the best
+   of each micro-step ratio first (:func:`candidate_order`), the first ``verify`` distinct ones, each written as a scenario file (``OUT/candidates``) and
    verified in the time domain on it (:mod:`mbs_jitter.design.verify`, ``OUT/verify``);
 4. the recommendation: the first candidate in that order that the time domain passes. A design the
    screen passes and the time domain fails is never recommended; every candidate's screen and
@@ -34,6 +34,7 @@ from mbs_jitter.config.design import DesignConfig
 from mbs_jitter.design.verify import CandidateCheck
 
 __all__ = ["run_design", "DesignRun", "FrontPoint", "LadderStep", "Sensitivity", "pareto_front", "ranking_key",
+           "candidate_order",
            "LADDER_N_RED", "STORE_FOLDERS", "is_design_store_file"]
 
 #: the reduction of the micro-step ladder (the paper's N_red for its micro-step finding)
@@ -267,6 +268,39 @@ def ranking_key(p: FrontPoint) -> tuple:
     return (p.mirror, p.mu, round(p.power_W, 9), -p.rpe_margin, p.trial)
 
 
+def candidate_order(feasible: Sequence[FrontPoint]) -> list[FrontPoint]:
+    """The order the candidates are verified in: the best design (:func:`ranking_key`) of each (mirror,
+    micro-step ratio) first, in that order, then the others; each distinct design once.
+
+    One per micro-step ratio first, so that a ratio the time domain refuses does not take every
+    verification: the next ratio's best design is verified next.
+
+    Parameters
+    ----------
+    feasible : sequence of FrontPoint
+        the feasible evaluations.
+
+    Returns
+    -------
+    list of FrontPoint
+        the distinct designs in verification order.
+    """
+    distinct: list[FrontPoint] = []
+    seen: set[tuple] = set()
+    for p in sorted(feasible, key=ranking_key):
+        key = tuple(sorted(p.params.items()))
+        if key not in seen:
+            seen.add(key)
+            distinct.append(p)
+    heads: list[FrontPoint] = []
+    groups: set[tuple[int, int]] = set()
+    for p in distinct:
+        if (p.mirror, p.mu) not in groups:
+            groups.add((p.mirror, p.mu))
+            heads.append(p)
+    return heads + [p for p in distinct if p not in heads]
+
+
 def pareto_front(points: Sequence[FrontPoint]) -> tuple[FrontPoint, ...]:
     """The non-dominated points on (power, minus the RPE margin, ``log2(mu)``, mirror), by power.
 
@@ -437,14 +471,7 @@ def run_design(scenario, cfg: DesignConfig, text: str, out_dir: str | Path, *, w
         best_inf = None
         if not feasible and ok:
             best_inf = min(ok, key=lambda p: (max(p.violation.values()), p.trial))
-        order: list[FrontPoint] = []
-        seen: set[tuple] = set()
-        for p in sorted(feasible, key=ranking_key):
-            key = tuple(sorted(p.params.items()))
-            if key not in seen:
-                seen.add(key)
-                order.append(p)
-        chosen = order[:cfg.verify]
+        chosen = candidate_order(feasible)[:cfg.verify]
         recs = {int(r["index"]): r for r in sr.records}
         if not interrupted and chosen:
             stage("verify")
