@@ -90,7 +90,7 @@ def content_digest(scenario, cfg: CampaignConfig) -> str:
 
     from mbs_jitter.campaign.task import sample_convention
 
-    data = {"scenario": scenario.model_dump(mode="json", exclude={"campaign"}),
+    data = {"scenario": scenario.model_dump(mode="json", exclude={"campaign", "design"}),
             "campaign": cfg.model_dump(mode="json"), "convention": sample_convention(scenario)}
     return "sha256:" + hashlib.sha256(dumps(data).encode("utf-8")).hexdigest()
 
