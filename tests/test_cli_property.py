@@ -36,7 +36,7 @@ MISSING_INPUT = "/nonexistent/mbs-jitter/input.toml"
 
 #: options whose value is an output path, an input file, a free text, or a list of numbers
 OUTPUT_OPTIONS = {"--out", "--plot", "--html", "--mu-plot"}
-INPUT_OPTIONS = {"--campaign", "--deck", "--punch", "--result", "--nastran"}
+INPUT_OPTIONS = {"--campaign", "--deck", "--punch", "--result", "--nastran", "--space"}
 LIST_OPTIONS = {"--mu", "--n-red", "--delays-ms", "--compare-tilts", "--tilts"}
 #: options whose value names something of the scenario or a choice: an unknown name must be refused
 NAME_OPTIONS = {"--appendage", "--units", "--mirror", "--fidelity", "--plan", "--metric", "--solver", "--bodies",
