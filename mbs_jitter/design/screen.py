@@ -19,7 +19,11 @@ which is why the candidates are verified in the time domain (:mod:`mbs_jitter.de
 Robustness: the figure of a design is the worst, over the nominal case and the samples of the
 scenario's ``[uncertainty]`` box (the campaign's parameters, :func:`mbs_jitter.campaign.tables.uncertainty_parameters`,
 drawn by the campaign's Latin hypercube plan with the design's seed), of the worst axis. The
-spacecraft of each sample is built once per process (:func:`_spacecraft`).
+spacecraft of each sample is built once per process (:func:`_spacecraft`). An evaluation runs
+on one BLAS thread wherever it runs (``threadpoolctl``): a worker process's, a worker thread's or
+the command's own, so its figures do not depend on where it ran, and the small solves do not
+contend for the cores (on this loaded 2-core machine, 3 evaluations took 32 s on the default
+OpenBLAS threads and 1.2 s on one).
 """
 
 from __future__ import annotations
@@ -194,6 +198,13 @@ def evaluate_design(scenario, cfg: DesignConfig, samples, params: Mapping[str, f
     mbs_jitter.config.sadm.SadmConfigError
         A point the drive model refuses (the search records it as failed).
     """
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _evaluate(scenario, cfg, samples, params)
+
+
+def _evaluate(scenario, cfg: DesignConfig, samples, params: Mapping[str, float]) -> dict[str, Any]:
     from mbs_jitter.budget.screen import command_lines, drive_model, drive_response, rpe_all_weight
     from mbs_jitter.design.drive import drive_power_W, torque_margin
 

@@ -234,7 +234,10 @@ class NominalTask:
     settle_s: float
 
     def __call__(self, index: int) -> dict:
-        return nominal_run(self.scenarios[int(index)], self.settle_s, self.duration_s, self.mirrors[int(index)])
+        from threadpoolctl import threadpool_limits
+
+        with threadpool_limits(limits=1, user_api="blas"):   # as the campaign's worker processes run
+            return nominal_run(self.scenarios[int(index)], self.settle_s, self.duration_s, self.mirrors[int(index)])
 
 
 @dataclass(frozen=True)
