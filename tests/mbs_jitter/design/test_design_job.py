@@ -159,3 +159,19 @@ def test_the_command_prints_the_front_and_the_ladder(tmp_path):
     assert "design: 4 evaluations" in res.stdout
     assert "micro-step ladder at N_red = 180" in res.stdout and "smallest ratio meeting the RPE: robust 1/4" in res.stdout
     assert "no candidate verified (verify = 0)" in res.stdout
+
+
+@pytest.mark.slow
+def test_the_default_search_on_the_reference_case(tmp_path):
+    # what `mbs-jitter design` runs by default (about half an hour on the 2 shared cores): the paper's finding
+    # on the ladder (1/4 the smallest ratio meeting the RPE at N_red = 180) and a verified recommendation that
+    # `mbs-jitter budget` confirms on its written scenario
+    res = _cli("design", "--out", str(tmp_path / "des"), "--json", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    d = json.loads(res.stdout)
+    assert d["smallest_mu_met"] == 4 and d["smallest_mu_met_nominal"] == 4
+    assert d["recommended"] is not None and d["recommended"]["passed"]
+    b = _cli("budget", str(tmp_path / "des" / "recommended.toml"), "--json", cwd=tmp_path)
+    assert b.returncode == 0, b.stderr
+    case = json.loads(b.stdout)["cases"][0]
+    assert max(case["rpe_max_rad"][a] for a in "xyz") <= 25e-9
