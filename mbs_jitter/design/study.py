@@ -193,7 +193,7 @@ class DesignRun(ResultPart):
     n_evaluations, n_ok, n_failed, n_feasible : int
         evaluations of the search: stored, ok, failed, meeting every constraint.
     front : tuple of FrontPoint
-        the non-dominated feasible evaluations, by power.
+        the non-dominated feasible designs (each once), by power.
     best_infeasible : FrontPoint or None
         without a feasible evaluation: the one that misses least (its ``violation`` says by how much).
     candidates : tuple of CandidateCheck
@@ -266,6 +266,18 @@ def ranking_key(p: FrontPoint) -> tuple:
         the sort key.
     """
     return (p.mirror, p.mu, round(p.power_W, 9), -p.rpe_margin, p.trial)
+
+
+def _distinct(points: Sequence[FrontPoint]) -> list[FrontPoint]:
+    """Each design once (the search may ask the same point twice): its first trial."""
+    seen: set[tuple] = set()
+    out = []
+    for p in sorted(points, key=lambda q: q.trial):
+        key = tuple(sorted(p.params.items()))
+        if key not in seen:
+            seen.add(key)
+            out.append(p)
+    return out
 
 
 def candidate_order(feasible: Sequence[FrontPoint]) -> list[FrontPoint]:
@@ -467,7 +479,7 @@ def run_design(scenario, cfg: DesignConfig, text: str, out_dir: str | Path, *, w
         n_workers = sr.workers
         ok = [FrontPoint.of(r) for r in sr.records if r["status"] == "ok"]
         feasible = [p for p in ok if p.feasible]
-        front = pareto_front(feasible)
+        front = pareto_front(_distinct(feasible))
         best_inf = None
         if not feasible and ok:
             best_inf = min(ok, key=lambda p: (max(p.violation.values()), p.trial))
