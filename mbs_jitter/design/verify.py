@@ -258,6 +258,8 @@ class CandidateCheck(ResultPart):
         the time domain's worst over the nominal run and the campaign's samples (worst axis) [rad].
     nominal_time_rpe_rad : float or None
         the nominal run's RPE (worst axis) [rad].
+    campaign_rpe_rad : float or None
+        the campaign's worst sample RPE (worst axis; None without samples) [rad].
     screen_over_time_rpe : float or None
         the screen's robust RPE over the time domain's [-] (> 1: the screen was pessimistic).
     runs_ok, runs_failed : int
@@ -282,6 +284,7 @@ class CandidateCheck(ResultPart):
     time_rpe_rad: float | None
     time_ape_rad: float | None
     nominal_time_rpe_rad: float | None
+    campaign_rpe_rad: float | None
     screen_over_time_rpe: float | None
     runs_ok: int
     runs_failed: int
@@ -353,6 +356,7 @@ def check_candidate(trial: int, screen: Mapping[str, Any], scenario_file: str, n
     if not nom_ok:
         why.append("the nominal run is missing")
     ratio = None if rpe is None or rpe <= 0 else float(screen["rpe_rad"]) / rpe
+    camp = [_worst(r, "rpe_rad", mirror) for r in campaign_records if r.get("status", "ok") == "ok"]
     return CandidateCheck(int(trial), dict(screen["params"]), scenario_file, float(screen["rpe_rad"]),
-                          float(screen["ape_rad"]), rpe, ape, nom_rpe, ratio, len(ok), failed, lost, track, rpe_m,
-                          ape_m, bool(screen["feasible"]), not why, "; ".join(why))
+                          float(screen["ape_rad"]), rpe, ape, nom_rpe, max(camp) if camp else None, ratio, len(ok),
+                          failed, lost, track, rpe_m, ape_m, bool(screen["feasible"]), not why, "; ".join(why))

@@ -84,9 +84,8 @@ def test_the_written_scenario_holds_the_design_and_budget_and_campaign_accept_it
     assert c.returncode == 0, c.stderr
     summary = json.loads(c.stdout)
     assert summary["n_ok"] == 1 and summary["prob_rpe_ok"]["estimate"] == 1.0
-    k = Path(rec.scenario).stem    # candidate_<k>: its campaign's store is verify/candidate_<k>
-    stored = json.loads(next((out / "verify" / k / "samples").glob("sample_*.json")).read_text())
-    assert summary["metrics"]["rpe_rad"]["y"]["p100"] == pytest.approx(stored["rpe_rad"]["y"], rel=1e-3)
+    # its one sample is the verification's campaign sample (y the worst axis)
+    assert summary["metrics"]["rpe_rad"]["y"]["p100"] == pytest.approx(rec.campaign_rpe_rad, rel=1e-3)
 
 
 def test_an_interrupted_run_resumes_without_evaluating_again(scenario, tmp_path):
