@@ -55,8 +55,13 @@ def plot_histograms(records: Sequence[Mapping], requirements: Mapping[str, float
     return fig
 
 
-def plot_rpe_scatter(records: Sequence[Mapping], parameter: str, requirement_rad: float, *, axis: str = "y"):
+def plot_rpe_scatter(records: Sequence[Mapping], parameter: str, requirement_rad: float, *, axis: str = "y",
+                     switched=None):
     """RPE on ``axis`` (nrad) against one parameter, the requirement as a line.
+
+    With ``switched`` (the campaign's switched re-run), each re-run sample is drawn at its switched
+    figure (filled) and at its fast one (hollow), joined by a line; the records hold the switched
+    figures already (:func:`mbs_jitter.campaign.rerun.merge_records`).
 
     Parameters
     ----------
@@ -68,6 +73,8 @@ def plot_rpe_scatter(records: Sequence[Mapping], parameter: str, requirement_rad
         the RPE requirement [rad].
     axis : str, optional
         the hub axis (``x``, ``y`` or ``z``) of the RPE.
+    switched : SwitchedRerun or None, optional
+        the switched re-run (:class:`mbs_jitter.campaign.rerun.SwitchedRerun`), marked on the plot.
 
     Returns
     -------
@@ -81,7 +88,20 @@ def plot_rpe_scatter(records: Sequence[Mapping], parameter: str, requirement_rad
     y = np.array([r["rpe_rad"][axis] for r in ok], float) * 1e9
     fig = Figure(figsize=(6, 4.5), layout="constrained")
     ax = fig.subplots()
-    ax.scatter(x, y, s=12)
+    ax.scatter(x, y, s=12, label=None if switched is None else f"samples ({switched.fidelity} drive; re-run ones "
+                                                               f"at their {switched.reference} figure)")
+    at = {int(r["index"]): float(r["parameters"][parameter]) for r in ok}
+    shown = [] if switched is None else [w for w in switched.samples if w.index in at]
+    if shown:
+        px = np.array([at[w.index] for w in shown])
+        fy = np.array([w.fast_rpe_rad[axis] for w in shown]) * 1e9
+        sy = np.array([w.switched_rpe_rad[axis] for w in shown]) * 1e9
+        ax.vlines(px, np.minimum(fy, sy), np.maximum(fy, sy), color="k", lw=0.6)
+        ax.scatter(px, fy, s=28, facecolors="none", edgecolors="k", label=f"re-run: {switched.fidelity}")
+        ax.scatter(px, sy, s=28, color="tab:orange", edgecolors="k", label=f"re-run: {switched.reference}")
+        changed = np.array([w.verdict_changed for w in shown])
+        if changed.any():
+            ax.scatter(px[changed], sy[changed], s=90, facecolors="none", edgecolors="r", label="verdict changed")
     ax.axhline(requirement_rad * 1e9, color="r", ls="--", label="requirement")
     ax.set_xlabel(parameter)
     ax.set_ylabel(f"RPE {axis} [nrad]")
@@ -110,8 +130,13 @@ def scatter_parameter(statistics) -> str:
     return sorted(statistics.worst[0].parameters)[0] if statistics.worst else ""
 
 
-def write_figures(records: Sequence[Mapping], statistics, out_dir: str | Path, *, dpi: int = 110) -> tuple[str, ...]:
+def write_figures(records: Sequence[Mapping], statistics, out_dir: str | Path, *, dpi: int = 110,
+                  switched=None) -> tuple[str, ...]:
     """Write ``histograms.png`` and ``rpe_scatter.png`` into ``out_dir`` (:func:`mbs_io.save_figure`).
+
+    The records are those the statistics use (with the switched re-run's figures in place); the
+    scatter marks the re-run samples (:func:`plot_rpe_scatter`) and the histograms' title says how
+    many carry a switched figure.
 
     Nothing is written when no sample is ``ok``.
 
@@ -125,6 +150,8 @@ def write_figures(records: Sequence[Mapping], statistics, out_dir: str | Path, *
         the folder the figures are written into.
     dpi : int, optional
         resolution of the PNG files.
+    switched : SwitchedRerun or None, optional
+        the campaign's switched re-run.
 
     Returns
     -------
@@ -136,8 +163,13 @@ def write_figures(records: Sequence[Mapping], statistics, out_dir: str | Path, *
     if statistics.n_ok == 0:
         return ()
     req = statistics.requirements
-    figs = {"histograms.png": plot_histograms(records, {"ape_rad": req.ape_rad, "rpe_rad": req.rpe_rad}),
-            "rpe_scatter.png": plot_rpe_scatter(records, scatter_parameter(statistics), req.rpe_rad)}
+    hist = plot_histograms(records, {"ape_rad": req.ape_rad, "rpe_rad": req.rpe_rad})
+    if switched is not None:
+        hist.suptitle(f"Campaign: {statistics.n_ok} samples on the {switched.fidelity} drive, {switched.n_rerun} of "
+                      f"them at their {switched.reference} re-run's figures")
+    figs = {"histograms.png": hist,
+            "rpe_scatter.png": plot_rpe_scatter(records, scatter_parameter(statistics), req.rpe_rad,
+                                                switched=switched)}
     for name, fig in figs.items():
         save_figure(fig, Path(out_dir) / name, dpi=dpi)
     return tuple(sorted(figs))

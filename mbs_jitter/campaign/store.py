@@ -36,7 +36,7 @@ __all__ = ["CampaignStore", "StoreError", "content_hash", "plan_identity", "read
 
 #: the name of a sample file: ``sample_`` and the index on seven digits
 SAMPLE_NAME = re.compile(r"sample_(\d{7})\.json")
-_STORE_FILE = re.compile(r"(time_check/)?(campaign\.json|index\.json|samples/sample_\d{7}\.json)")
+_STORE_FILE = re.compile(r"(time_check/|switched/)?(campaign\.json|index\.json|samples/sample_\d{7}\.json)")
 
 
 class StoreError(InputError):
@@ -88,7 +88,7 @@ def plan_identity(definition: Mapping[str, Any]) -> str:
 
 def is_store_file(relative: str) -> bool:
     """A path inside a campaign folder (``/``-separated) that is one of the store's own files
-    (``campaign.json``, ``index.json``, ``samples/sample_NNNNNNN.json``, the same under ``time_check/``).
+    (``campaign.json``, ``index.json``, ``samples/sample_NNNNNNN.json``, the same under ``time_check/`` and ``switched/``).
 
     Parameters
     ----------

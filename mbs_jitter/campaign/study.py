@@ -1,5 +1,5 @@
 """A whole campaign: the table with its overrides, the store, the parallel engine, the statistics,
-the worst samples again in the time domain.
+the worst and borderline samples again on the switched drive, the worst samples again in the time domain.
 
 Every function takes the validated :class:`~mbs_jitter.scenario.Scenario` (never a path): it is
 bound into the sample task and pickled to the workers once.
@@ -14,15 +14,17 @@ from typing import Any, Callable, Mapping
 
 from mbs_jitter.campaign.engine import run_tasks
 from mbs_jitter.campaign.plan import parameter_names
+from mbs_jitter.campaign.rerun import (RERUN_FOLDER, SwitchedRerun, merge_records, rerun_choice, switched_config,
+                                       switched_rerun)
 from mbs_jitter.campaign.store import CampaignStore
 from mbs_jitter.campaign.screen import ScreenCheck, check_indices, screen_check
 from mbs_jitter.campaign.summary import CampaignStatistics, ResultPart, summarise
 from mbs_jitter.campaign.task import GAUSSIAN_FACTOR, SampleTask
-from mbs_jitter.config.campaign import CampaignConfig
+from mbs_jitter.config.campaign import RERUN_FIELDS, SWITCHED_FIDELITY, CampaignConfig
 from mbs_jitter.results import PerAxis, Requirements
 
 __all__ = ["with_overrides", "run_campaign", "definition", "content_digest", "verify_worst", "CampaignRun",
-           "WorstTimeDomain", "requirements_of", "CHECK_FOLDER"]
+           "WorstTimeDomain", "requirements_of", "CHECK_FOLDER", "RERUN_FOLDER", "campaign_records"]
 
 #: sub-folder of a fast campaign's store holding its time-domain check (a store of its own)
 CHECK_FOLDER = "time_check"
@@ -72,6 +74,12 @@ def content_digest(scenario, cfg: CampaignConfig) -> str:
     project's default). The files a scenario only names (Nastran inputs, the finite-element
     cache) enter by their names and parameters, not by their bytes.
 
+    The samples' drive ``fidelity`` is part of it (a store of switched samples is not resumed as
+    fast ones, nor the other way), except on the switched model, where it is left out so that the
+    digest is the one the table had before it had the key (such a store resumes). The keys that
+    choose the switched re-run only (:data:`~mbs_jitter.config.campaign.RERUN_FIELDS`) do not reach
+    the samples and are left out.
+
     Parameters
     ----------
     scenario : Scenario
@@ -90,8 +98,9 @@ def content_digest(scenario, cfg: CampaignConfig) -> str:
 
     from mbs_jitter.campaign.task import sample_convention
 
+    exclude = set(RERUN_FIELDS) | ({"fidelity"} if cfg.fidelity == SWITCHED_FIDELITY else set())
     data = {"scenario": scenario.model_dump(mode="json", exclude={"campaign"}),
-            "campaign": cfg.model_dump(mode="json"), "convention": sample_convention(scenario)}
+            "campaign": cfg.model_dump(mode="json", exclude=exclude), "convention": sample_convention(scenario)}
     return "sha256:" + hashlib.sha256(dumps(data).encode("utf-8")).hexdigest()
 
 
@@ -178,6 +187,11 @@ class CampaignRun(ResultPart):
     store_problems : tuple[str, ...]
         one line per store file not used (a sample that did not verify, of another plan,
         beyond the campaign's count, a copy of another: naming the file and why; its sample is run again).
+    switched_rerun : SwitchedRerun or None
+        the worst and borderline samples run again on the switched drive (stored in ``OUT/switched``),
+        each with its fast and switched figures and their difference; the statistics use the
+        switched figure of each (:class:`~mbs_jitter.campaign.rerun.SwitchedRerun`). None when the
+        samples run the switched drive, with the ``fast`` metric, or when the samples were interrupted.
     """
 
     statistics: CampaignStatistics
@@ -195,6 +209,7 @@ class CampaignRun(ResultPart):
     assumptions: Mapping[str, str]
     time_check: ScreenCheck | None = None
     store_problems: tuple[str, ...] = ()
+    switched_rerun: SwitchedRerun | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The statistics' keys and this run's (``computed_now``, ``interrupted``, ...), as JSON data.
@@ -221,7 +236,14 @@ def _assumptions(cfg: CampaignConfig, budget, duration_s: float, settle_s: float
         "sensitivity": "Spearman rank correlation with the worst-axis RPE",
     }
     if cfg.metric == "fast":
-        out["time_check"] = time_fom
+        out["time_check"] = time_fom + f", {SWITCHED_FIDELITY} drive"
+    out["drive_fidelity"] = f"the samples' SADM on the {cfg.fidelity} drive ([campaign] fidelity)"
+    if cfg.switched_rerun:
+        out["switched_rerun"] = (
+            f"the {cfg.switched_worst} worst samples and those whose worst-axis APE or RPE lies within "
+            f"{cfg.switched_band:g} (relative) of its requirement, at most {cfg.switched_max}, run again on the "
+            f"{SWITCHED_FIDELITY} drive; the statistics (distributions, probabilities, worst samples, "
+            f"sensitivity) use the {SWITCHED_FIDELITY} figure where one exists")
     from mbs_jitter.campaign.mirror import mirror_assumptions
 
     out.update(mirror_assumptions(cfg, budget))
@@ -236,13 +258,23 @@ def run_campaign(scenario, cfg: CampaignConfig, out_dir: str | Path, *, schedule
                  workers: int = 2, threads: bool = False, retries: int = 2,
                  on_sample: Callable[[int, dict], None] | None = None,
                  task: Callable[[int], dict] | None = None,
-                 check_task: Callable[[int], dict] | None = None, interval_width: float = 0.05) -> CampaignRun:
+                 check_task: Callable[[int], dict] | None = None, interval_width: float = 0.05,
+                 rerun_task: Callable[[int], dict] | None = None,
+                 on_rerun: Callable[[int, dict], None] | None = None) -> CampaignRun:
     """Run (or resume) the campaign into ``out_dir``; the statistics cover every stored sample.
 
     With the ``fast`` metric, the worst and borderline samples
     (:func:`~mbs_jitter.campaign.screen.check_indices`, ``cfg.check_samples`` of them) then run
     again in the time domain into ``OUT/time_check`` (resumable too), and the result states the
-    screen's measured error (``time_check``); the probabilities are withheld without it.
+    screen's measured error (``time_check``, on the switched drive); the probabilities are withheld
+    without it.
+
+    With the ``time`` or ``both`` metric on a drive other than the switched one, the worst and
+    borderline samples (:func:`~mbs_jitter.campaign.rerun.rerun_choice`: ``cfg.switched_worst``,
+    ``cfg.switched_band``, at most ``cfg.switched_max``) then run again on the switched drive into
+    ``OUT/switched`` (resumable: a stored re-run is not run again), the result lists per sample the
+    two drives' figures and the verdicts that change (``switched_rerun``), and the statistics use the
+    switched figure where one exists.
 
     Parameters
     ----------
@@ -269,6 +301,11 @@ def run_campaign(scenario, cfg: CampaignConfig, out_dir: str | Path, *, schedule
         replaces the time-domain task of the fast metric's check.
     interval_width : float, optional
         width of the probabilities' interval that ``samples_needed`` aims at.
+    rerun_task : Callable[[int], dict] or None, optional
+        replaces the switched re-run's task.
+    on_rerun : Callable[[int, dict], None] or None, optional
+        called in this process with (index, record) after each re-run is stored; it may raise
+        ``KeyboardInterrupt`` to stop.
 
     Returns
     -------
@@ -293,7 +330,7 @@ def run_campaign(scenario, cfg: CampaignConfig, out_dir: str | Path, *, schedule
     check = None
     n_workers = res.workers
     if cfg.metric == "fast" and not interrupted and stats.n_ok:
-        tcfg = cfg.with_updates(metric="time")
+        tcfg = cfg.with_updates(metric="time", fidelity=SWITCHED_FIDELITY)
         indices = check_indices(records, req, cfg.check_samples)
         cstore = CampaignStore(Path(out_dir) / CHECK_FOLDER, definition(scenario, tcfg), n_samples=cfg.samples)
         problems += cstore.problems
@@ -306,10 +343,60 @@ def run_campaign(scenario, cfg: CampaignConfig, out_dir: str | Path, *, schedule
                                  req, duration_s=duration_s, settle_s=settle_s)
     if cfg.metric == "fast" and (check is None or check.n_checked == 0):
         stats = replace(stats, prob_ape_ok=None, prob_rpe_ok=None)  # never from the screen alone
+    rerun = None
+    if cfg.switched_rerun and not interrupted and stats.n_ok:
+        choice = rerun_choice(records, req, worst=cfg.switched_worst, band=cfg.switched_band, cap=cfg.switched_max)
+        rstore = _rerun_store(scenario, cfg, out_dir)
+        problems += rstore.problems
+        rres = run_tasks(rerun_task or _task(scenario, switched_config(cfg)), cfg.samples, rstore,
+                         scheduler=scheduler, workers=workers, threads=threads, retries=retries,
+                         indices=choice.indices, on_done=on_rerun, preflight=preflight)
+        interrupted = rres.interrupted
+        n_workers = max(n_workers, rres.workers)
+        chosen = set(choice.indices)
+        switched = [r for r in rstore.records() if int(r["index"]) in chosen]
+        rerun = switched_rerun(cfg, records, switched, choice, req, duration_s=duration_s, settle_s=settle_s,
+                               complete=not interrupted)
+        stats = summarise(merge_records(records, switched), parameter_names(cfg), req, n_samples=cfg.samples,
+                          interval_width=interval_width)
     return CampaignRun(stats, cfg.plan, cfg.seed, cfg.metric, parameter_names(cfg), len(res.computed), res.skipped,
                        interrupted, n_workers, time.perf_counter() - t0, str(out_dir), scheduler or "local",
                        _assumptions(cfg, budget, duration_s, settle_s, sample_convention(scenario)), check,
-                       tuple(problems))
+                       tuple(problems), rerun)
+
+
+def _rerun_store(scenario, cfg: CampaignConfig, out_dir: str | Path) -> CampaignStore:
+    return CampaignStore(Path(out_dir) / RERUN_FOLDER, definition(scenario, switched_config(cfg)),
+                         n_samples=cfg.samples)
+
+
+def campaign_records(scenario, cfg: CampaignConfig, out_dir: str | Path,
+                     rerun: SwitchedRerun | None = None) -> list[dict]:
+    """The stored records of a campaign as its statistics use them: with ``rerun``, each re-run
+    sample's switched figures in place of its fast ones (:func:`~mbs_jitter.campaign.rerun.merge_records`).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        the validated scenario.
+    cfg : CampaignConfig
+        the campaign table.
+    out_dir : str or Path
+        the store's folder.
+    rerun : SwitchedRerun or None, optional
+        the campaign's switched re-run (:attr:`CampaignRun.switched_rerun`).
+
+    Returns
+    -------
+    list of dict
+        the records, by index.
+    """
+    records = CampaignStore(out_dir, definition(scenario, cfg), n_samples=cfg.samples).records()
+    if rerun is None:
+        return records
+    chosen = set(rerun.choice.indices)
+    switched = [r for r in _rerun_store(scenario, cfg, out_dir).records() if int(r["index"]) in chosen]
+    return merge_records(records, switched)
 
 
 @dataclass(frozen=True)
@@ -352,7 +439,7 @@ class WorstTimeDomain(ResultPart):
 
 def verify_worst(scenario, cfg: CampaignConfig, statistics: CampaignStatistics, *, n_worst: int = 1,
                  duration_s: float | None = None, settle_s: float | None = None) -> tuple[WorstTimeDomain, ...]:
-    """Time-domain budget of the campaign's ``n_worst`` worst samples (by worst-axis RPE).
+    """Time-domain budget of the campaign's ``n_worst`` worst samples (by worst-axis RPE), on the switched drive.
 
     ``duration_s`` / ``settle_s`` default to the table's ``time_duration_s`` / ``time_settle_s``
     (unset: the scenario's ``[budget]`` ones).
@@ -379,7 +466,8 @@ def verify_worst(scenario, cfg: CampaignConfig, statistics: CampaignStatistics, 
 
     _, _, budget = scenario.tables()
     d0, s0 = cfg.time_window(budget)
-    tcfg = cfg.with_updates(metric="time", time_duration_s=float(d0 if duration_s is None else duration_s),
+    tcfg = cfg.with_updates(metric="time", fidelity=SWITCHED_FIDELITY,
+                            time_duration_s=float(d0 if duration_s is None else duration_s),
                             time_settle_s=float(s0 if settle_s is None else settle_s))
     req = statistics.requirements.rpe_rad
     out = []

@@ -17,6 +17,11 @@ assumption; a screen whose error the campaign measures on its own worst and bord
 :mod:`mbs_jitter.campaign.screen`); ``both``: the time domain's, the fast one kept under ``fast``.
 With the mirror stage (:mod:`mbs_jitter.campaign.mirror`) the record also holds ``fsm``: the
 corrected line of sight's maxima with the sample's PI design.
+
+The drive of every sample runs the table's ``fidelity`` (:func:`sample_sadm`; by default
+:data:`mbs_jitter.config.campaign.DEFAULT_SAMPLE_FIDELITY`, the fast level), in the time-domain
+closed loop and in the fast metric's rigid-load run alike; the record says which (``fidelity``).
+The task carries the table, so the fidelity reaches every worker with it.
 """
 
 from __future__ import annotations
@@ -31,7 +36,7 @@ from mbs_jitter.campaign.plan import parameter_names, plan_values, sample_values
 from mbs_jitter.config.campaign import CampaignConfig, appendage_parameter, parameter_kind
 from mbs_jitter.errors import InputError, SimulationError
 
-__all__ = ["apply_parameters", "apply_structure", "evaluate_sample", "sample_convention", "SampleTask",
+__all__ = ["apply_parameters", "apply_structure", "evaluate_sample", "sample_convention", "sample_sadm", "SampleTask",
            "GAUSSIAN_FACTOR"]
 
 GAUSSIAN_FACTOR = 3.0  # RMS -> 99.73 % level of a Gaussian error (assumption of the frequency metric)
@@ -56,6 +61,24 @@ def sample_convention(scenario) -> str:
     if scenario.budget is not None and "convention" in scenario.budget.model_fields_set:
         return str(scenario.budget.convention)
     return str(DEFAULT_CONVENTION)
+
+
+def sample_sadm(sadm, cfg: CampaignConfig):
+    """The sample's ``[sadm]`` table on the campaign's drive fidelity (``cfg.fidelity``).
+
+    Parameters
+    ----------
+    sadm : SadmConfig
+        the sample's drive table (the scenario's, with the sample's parameters).
+    cfg : CampaignConfig
+        the campaign table.
+
+    Returns
+    -------
+    SadmConfig
+        ``sadm`` itself when it already has that fidelity, else a copy with it.
+    """
+    return sadm if sadm.fidelity == cfg.fidelity else sadm.with_updates(fidelity=cfg.fidelity)
 
 
 def apply_parameters(scenario, values: dict[str, float]):
@@ -226,8 +249,9 @@ def evaluate_sample(scenario, cfg: CampaignConfig, index: int, *, values: dict[s
     Returns
     -------
     dict
-        the sample's record: ``parameters``, ``metric``, ``ape_rad`` and ``rpe_rad`` per axis, the
-        ``fast`` and/or ``time`` details (and ``fsm`` with the mirror stage), ``wall_s``.
+        the sample's record: ``parameters``, ``metric``, ``fidelity`` (the drive's), ``ape_rad`` and
+        ``rpe_rad`` per axis, the ``fast`` and/or ``time`` details (and ``fsm`` with the mirror stage),
+        ``wall_s``.
 
     Raises
     ------
@@ -242,10 +266,11 @@ def evaluate_sample(scenario, cfg: CampaignConfig, index: int, *, values: dict[s
     t0 = time.perf_counter()
     values = sample_values(cfg, index) if values is None else values
     scen, sadm, aocs, budget, tilt = apply_parameters(scenario, values)
+    sadm = sample_sadm(sadm, cfg)
     sc = apply_structure(build_spacecraft(scen, tilt_deg=tilt), values)
     st = discretise_structure(with_gear_inertia(sc, sadm.j_gear_kg_m2), budget.structure_dt_s)
     kp, kv = PDAttitudeControl.from_config(aocs).gains(np.diag(sc.mass_properties().inertia_com_kg_m2))
-    out: dict[str, Any] = {"parameters": values, "metric": cfg.metric}
+    out: dict[str, Any] = {"parameters": values, "metric": cfg.metric, "fidelity": sadm.fidelity}
     convention = sample_convention(scenario)
     if cfg.metric in ("fast", "both"):
         f = _fast(sc, st, kp, kv, sadm, budget, cfg, convention)

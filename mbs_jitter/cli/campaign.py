@@ -8,7 +8,7 @@ from typing import Optional
 import typer
 
 from mbs_jitter.cli._common import fail, load_scenario_or_fail, print_json, run_job
-from mbs_jitter.config.limits import MAX_CHECK_SAMPLES, MAX_SAMPLES
+from mbs_jitter.config.limits import FIDELITIES, MAX_CHECK_SAMPLES, MAX_SAMPLES
 
 __all__ = ["command"]
 
@@ -31,6 +31,9 @@ def _table(d: dict, out: Path) -> str:
         lines.append(f"  fast / time-domain RPE on {c['n_checked']} worst and borderline samples: "
                      f"{r['min']:.2f} .. {r['max']:.2f} (median {r['median']:.2f}); verdicts agree on "
                      f"{c['verdicts_agree']}/{c['n_checked']}, fast optimistic on {len(c['fast_optimistic'])}")
+    sw = d.get("switched_rerun")
+    if sw:
+        lines += _switched_lines(sw, d)
     if p:
         lines.append(f"  samples for a {p['target_width']:g}-wide interval at this estimate: {p['samples_needed']}")
     m = d.get("mirror")
@@ -44,8 +47,10 @@ def _table(d: dict, out: Path) -> str:
         rho, ci = s["spearman_rho"], s.get("interval")
         band = f" [{ci[0]:+.2f}, {ci[1]:+.2f}]" if ci else ""
         lines.append(f"  sensitivity {s['parameter']}: rho = {'n/a' if rho is None else f'{rho:+.2f}'}{band}")
+    switched = {x["index"] for x in sw["samples"]} if sw else set()
     for w in d.get("worst", [])[:3]:
-        lines.append(f"  worst #{w['index']}: RPE y {w['rpe_rad']['y'] * 1e9:.3g} nrad at {w['parameters']} "
+        drive = f" ({sw['reference']} drive)" if w["index"] in switched else ""
+        lines.append(f"  worst #{w['index']}{drive}: RPE y {w['rpe_rad']['y'] * 1e9:.3g} nrad at {w['parameters']} "
                      f"(re-run: --rerun {w['index']})")
     for v in d.get("worst_time_domain", []):
         lines.append(f"  time domain #{v['index']} ({v['duration_s']:g} s): RPE y "
@@ -60,6 +65,30 @@ def _table(d: dict, out: Path) -> str:
     for f in d.get("failed", [])[:3]:
         lines.append(f"  failed #{f['index']}: {f['error']}")
     return "\n".join(lines)
+
+
+def _switched_lines(sw: dict, d: dict) -> list[str]:
+    ch = sw["choice"]
+    lines = [f"  drive: samples on the {sw['fidelity']} drive; {sw['n_rerun']} of {len(ch['indices'])} worst and "
+             f"borderline samples re-run on the {sw['reference']} drive ({len(ch['worst'])} worst, "
+             f"{len(ch['borderline'])} within {sw['band']:g} of a requirement"
+             + (f", {len(ch['borderline_not_rerun'])} of them beyond the cap of {sw['cap']}"
+                if ch["borderline_not_rerun"] else "")
+             + (f", {sw['n_failed']} failed" if sw["n_failed"] else "")
+             + ("" if sw["complete"] else ", interrupted") + "); the statistics use the "
+             + f"{sw['reference']} figure where one exists"]
+    r = sw.get("rpe_relative_difference")
+    if r:
+        lines.append(f"  {sw['reference']} / {sw['fidelity']} - 1 on the worst-axis RPE: {r['min']:+.2%} .. "
+                     f"{r['max']:+.2%} (median {r['median']:+.2%})")
+    for s in sw["samples"]:
+        if s["verdict_changed"]:
+            verdict = {True: "met", False: "not met"}
+            lines.append(f"  verdict changed #{s['index']}: RPE y {s['fast_rpe_rad']['y'] * 1e9:.4g} -> "
+                         f"{s['switched_rpe_rad']['y'] * 1e9:.4g} nrad, RPE {verdict[s['fast_rpe_ok']]} -> "
+                         f"{verdict[s['switched_rpe_ok']]}, APE {verdict[s['fast_ape_ok']]} -> "
+                         f"{verdict[s['switched_ape_ok']]}")
+    return lines
 
 
 def _rerun_table(d: dict) -> str:
@@ -91,6 +120,16 @@ def command(
                                "worst and borderline samples) or both."),
     check_samples: Optional[int] = typer.Option(
         None, "--check-samples", help=f"With --metric fast: samples run again in the time domain (1 .. {MAX_CHECK_SAMPLES})."),
+    fidelity: Optional[str] = typer.Option(
+        None, "--fidelity", help="Drive fidelity of the samples' SADM: " + ", ".join(FIDELITIES) + " (default: the "
+                                 "table's, the fast level; the worst and borderline samples are re-run switched)."),
+    switched_worst: Optional[int] = typer.Option(
+        None, "--switched-worst", help=f"Worst samples re-run on the switched drive (0 .. {MAX_CHECK_SAMPLES})."),
+    switched_band: Optional[float] = typer.Option(
+        None, "--switched-band", help="Borderline band, relative to the requirement: samples within it are re-run "
+                                      "on the switched drive (0 .. 0.999; default: the table's)."),
+    switched_max: Optional[int] = typer.Option(
+        None, "--switched-max", help=f"Most samples re-run on the switched drive (0 .. {MAX_CHECK_SAMPLES})."),
     out: Path = typer.Option(Path("campaign-output"), "--out",
                              help="Results folder (resumed if it holds this campaign)."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", "--address",
@@ -101,7 +140,8 @@ def command(
     plot: bool = typer.Option(True, "--plot/--no-plot", help="Write histograms.png and rpe_scatter.png in OUT."),
     verify_worst: int = typer.Option(
         0, "--verify-worst",
-        help="Simulate the K worst samples in the time domain (table's time_duration_s; 0 .. 100)."),
+        help="Simulate the K worst samples in the time domain on the switched drive (table's time_duration_s; "
+             "0 .. 100)."),
     verify_lft: bool = typer.Option(
         False, "--verify-lft", help="Simulate the LFT analysis' worst case (needs [uncertainty]) in the time domain."),
     interval_width: float = typer.Option(
@@ -121,7 +161,8 @@ def command(
     from mbs_jitter.parallel import ParallelError
 
     options = run_job(CampaignOptions, samples=samples, plan=plan, seed=seed, metric=metric,
-                      check_samples=check_samples, workers=workers,
+                      check_samples=check_samples, fidelity=fidelity, switched_worst=switched_worst,
+                      switched_band=switched_band, switched_max=switched_max, workers=workers,
                       scheduler=scheduler, threads=threads, out=out, verify_worst=verify_worst,
                       verify_lft=verify_lft, plot=plot, interval_width=interval_width, rerun=rerun,
                       overwrite=overwrite)

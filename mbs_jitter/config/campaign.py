@@ -41,6 +41,13 @@ low, high), ``discrete`` (values, equally likely). Parameters that give the same
 name take the same quantile of the plan (one column: fully rank-correlated, e.g. both wings'
 frequencies moving together, as the LFT's shared ``parameter`` names).
 
+The samples' drive (``fidelity``, :data:`DEFAULT_SAMPLE_FIDELITY` by default) is the campaign's,
+not the scenario's ``[sadm] fidelity`` (which stays the budget's, switched by default). When it is
+not the switched model, the worst samples (``switched_worst``) and the borderline ones (the worst-axis
+APE or RPE within ``switched_band`` of its requirement, relative) are run again with the switched model
+(:data:`SWITCHED_FIDELITY`), at most ``switched_max`` of them
+(:mod:`mbs_jitter.campaign.rerun`).
+
 The loader (:func:`mbs_jitter.scenario.load_scenario`) names the file, key and line of a bad
 value; appendage names are checked against the scenario before any sample
 (:func:`check_names`).
@@ -55,11 +62,43 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from mbs_jitter.config.limits import (MAX_CASE_DURATION_S, MAX_CHECK_SAMPLES, MAX_FSM_DELAY_MS, MAX_FSM_FRAME_RATE_HZ,
-                                      CameraModel, CampaignMetric, CampaignPlan)
+                                      CameraModel, CampaignMetric, CampaignPlan, Fidelity)
 from mbs_jitter.errors import InputError
 
 __all__ = ["ParameterSpec", "CampaignConfig", "parameter_kind", "appendage_parameter", "check_names",
-           "APPENDAGE_QUANTITIES", "ParameterNameError", "FSM_PARAMETERS"]
+           "APPENDAGE_QUANTITIES", "ParameterNameError", "FSM_PARAMETERS", "DEFAULT_SAMPLE_FIDELITY",
+           "SWITCHED_FIDELITY", "DEFAULT_SWITCHED_WORST", "DEFAULT_SWITCHED_BAND", "DEFAULT_SWITCHED_MAX",
+           "FAST_FIDELITY_ERROR", "SWITCHED_BAND_SAFETY", "RERUN_FIELDS"]
+
+#: the drive fidelity of a campaign's samples (``[campaign] fidelity``, ``--fidelity``): the one constant
+#: that sets it. ``"averaged"`` stands in for the fast drive level (a multi-rate averaged driver and
+#: motor, verified against the switched run); its name goes here once that level exists. The
+#: scenario's ``[sadm] fidelity`` stays the budget's (switched by default).
+DEFAULT_SAMPLE_FIDELITY: Fidelity = "averaged"
+#: the reference drive fidelity: the switched H-bridges at the fine step, what the worst and borderline
+#: samples are run again with
+SWITCHED_FIDELITY: Fidelity = "switched"
+#: the fast level's verified error on APE and RPE per axis against the switched run [-, relative]
+#: (its acceptance bound: 2 % on every case of the Fig. 13 sweep and at the calibration's range ends)
+FAST_FIDELITY_ERROR = 0.02
+#: the safety factor on that error which sets the default borderline band [-]: the verification covers
+#: the listed cases, a campaign's samples lie between and beyond them
+SWITCHED_BAND_SAFETY = 5.0
+#: default borderline band [-]: a sample whose worst-axis APE or RPE lies within this relative margin of
+#: its requirement (|figure / requirement - 1| <= band) is run again with the switched model, since the
+#: fast level's error could flip its verdict there: FAST_FIDELITY_ERROR x SWITCHED_BAND_SAFETY = 10 %
+DEFAULT_SWITCHED_BAND = FAST_FIDELITY_ERROR * SWITCHED_BAND_SAFETY
+#: default number of worst samples (largest worst-axis RPE) run again with the switched model [-]: the five
+#: the campaign's statistics list as ``worst``, so that each listed worst case is a switched figure
+DEFAULT_SWITCHED_WORST = 5
+#: default cap on the samples run again with the switched model [-]: each is a whole switched budget case
+#: (44 s of the reference case on this machine's two workers, against its fast sample's fraction of it),
+#: so the cap bounds the re-run's cost at 20 cases; borderline samples beyond it are listed, nearest the
+#: requirement first re-run
+DEFAULT_SWITCHED_MAX = 20
+#: the table's keys that choose the switched re-run only: they do not reach the samples, so they stay out
+#: of the samples' store key (:func:`mbs_jitter.campaign.study.content_digest`)
+RERUN_FIELDS = ("switched_worst", "switched_band", "switched_max")
 
 
 class CampaignWindowError(InputError):
@@ -290,6 +329,23 @@ class CampaignConfig(BaseModel):
         default=10, ge=1, le=MAX_CHECK_SAMPLES,
         description="fast metric: worst and borderline samples run again in the time domain to measure the "
                     "screen's error [-]")
+    fidelity: Fidelity = Field(
+        default=DEFAULT_SAMPLE_FIDELITY,
+        description="drive fidelity of the samples' SADM (time-domain closed loop, and the fast metric's rigid-load "
+                    "run); not the scenario's [sadm] fidelity, which stays the budget's")
+    switched_worst: int = Field(
+        default=DEFAULT_SWITCHED_WORST, ge=0, le=MAX_CHECK_SAMPLES,
+        description="worst samples (largest worst-axis RPE) run again with the switched drive when the samples' "
+                    "fidelity is another [-]")
+    switched_band: float = Field(
+        default=DEFAULT_SWITCHED_BAND, ge=0.0, lt=1.0,
+        description="borderline band: samples whose worst-axis APE or RPE lies within this relative margin of its "
+                    "requirement are run again with the switched drive [-] (default: the fast level's verified "
+                    "2 % times a safety factor 5)")
+    switched_max: int = Field(
+        default=DEFAULT_SWITCHED_MAX, ge=0, le=MAX_CHECK_SAMPLES,
+        description="most samples run again with the switched drive (the worst first, then the borderline "
+                    "ones nearest their requirement) [-]")
     mirror: bool | None = Field(
         default=None, description="apply the mirror loop to each time-domain sample's line of sight (None: when "
                                   "an fsm_* parameter is varied)")
@@ -314,7 +370,7 @@ class CampaignConfig(BaseModel):
     @classmethod
     def _floats(cls, data):
         if isinstance(data, dict):
-            return {k: float(v) if k.endswith(("_s", "_ms", "_hz")) and isinstance(v, int)
+            return {k: float(v) if (k.endswith(("_s", "_ms", "_hz")) or k == "switched_band") and isinstance(v, int)
                     and not isinstance(v, bool) else v for k, v in data.items()}
         return data
 
@@ -359,6 +415,13 @@ class CampaignConfig(BaseModel):
             raise ValueError("fsm_delay_ms, fsm_frame_rate_hz, fsm_camera, fsm_exposure_fraction and fsm_switch_on_s "
                              "apply to the mirror stage: set mirror = true (or vary an fsm_* parameter)")
         return self
+
+    @property
+    def switched_rerun(self) -> bool:
+        """The worst and borderline samples are run again with the switched drive: the samples run another
+        fidelity, and their metric is the time domain (``time`` or ``both``; a ``fast`` campaign's time-domain
+        check runs the switched drive itself)."""
+        return self.fidelity != SWITCHED_FIDELITY and self.metric in ("time", "both")
 
     @property
     def mirror_on(self) -> bool:

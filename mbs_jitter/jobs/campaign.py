@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
 
-from mbs_jitter.config.limits import CAMPAIGN_METRICS, CAMPAIGN_PLANS, MAX_CHECK_SAMPLES, MAX_SAMPLES
+from mbs_jitter.config.limits import CAMPAIGN_METRICS, CAMPAIGN_PLANS, FIDELITIES, MAX_CHECK_SAMPLES, MAX_SAMPLES
 from mbs_jitter.jobs._base import JobResult, OptionError, check_choice, check_number
 
 if TYPE_CHECKING:
@@ -47,6 +47,13 @@ class CampaignOptions:
         time domain on its worst and borderline samples) or ``both``.
     check_samples : int or None
         ``fast`` metric: samples run again in the time domain, 1 .. 1000 (None: the table's).
+    fidelity : str or None
+        the samples' drive fidelity (None: the table's, by default
+        :data:`mbs_jitter.config.campaign.DEFAULT_SAMPLE_FIDELITY`).
+    switched_worst, switched_max : int or None
+        worst samples run again on the switched drive, and the most re-runs in all, 0 .. 1000 (None: the table's).
+    switched_band : float or None
+        borderline band of the switched re-run, relative to the requirement, in [0, 1) (None: the table's).
     workers : int
         workers of the local cluster, 1 .. 64.
     scheduler : str or None
@@ -56,7 +63,7 @@ class CampaignOptions:
     out : Path
         the results folder (resumed when it holds this campaign).
     verify_worst : int
-        the K worst samples simulated again in the time domain, 0 .. 100.
+        the K worst samples simulated again in the time domain on the switched drive, 0 .. 100.
     verify_lft : bool
         the LFT analysis' worst case simulated in the time domain (needs ``[uncertainty]``).
     plot : bool
@@ -76,6 +83,10 @@ class CampaignOptions:
     seed: int | None = None
     metric: str | None = None
     check_samples: int | None = None
+    fidelity: str | None = None
+    switched_worst: int | None = None
+    switched_band: float | None = None
+    switched_max: int | None = None
     workers: int = 2
     scheduler: str | None = None
     threads: bool = False
@@ -100,6 +111,13 @@ class CampaignOptions:
             check_choice("--metric", self.metric, CAMPAIGN_METRICS)
         if self.check_samples is not None:
             check_number("--check-samples", self.check_samples, low=1, high=MAX_CHECK_SAMPLES, integer=True)
+        if self.fidelity is not None:
+            check_choice("--fidelity", self.fidelity, FIDELITIES)
+        for name, value in (("--switched-worst", self.switched_worst), ("--switched-max", self.switched_max)):
+            if value is not None:
+                check_number(name, value, low=0, high=MAX_CHECK_SAMPLES, integer=True)
+        if self.switched_band is not None:
+            check_number("--switched-band", self.switched_band, low=0.0, high=0.999)
         check_number("--workers", self.workers, low=1, high=MAX_WORKERS, integer=True)
         check_number("--verify-worst", self.verify_worst, low=0, high=MAX_VERIFY, integer=True)
         check_number("--interval-width", self.interval_width, low=1e-6, high=0.999)
@@ -109,6 +127,19 @@ class CampaignOptions:
             raise OptionError("--scheduler", self.scheduler, "a scheduler address with its port, such as "
                               "tcp://HOST:8786")
         object.__setattr__(self, "out", Path(self.out))
+
+    def table_overrides(self) -> dict[str, Any]:
+        """The ``[campaign]`` keys these options set (None: the table's).
+
+        Returns
+        -------
+        dict[str, Any]
+            key of the table -> the option's value.
+        """
+        return {"samples": self.samples, "plan": self.plan, "seed": self.seed, "metric": self.metric,
+                "check_samples": self.check_samples, "fidelity": self.fidelity,
+                "switched_worst": self.switched_worst, "switched_band": self.switched_band,
+                "switched_max": self.switched_max}
 
 
 @dataclass(frozen=True)
@@ -248,8 +279,7 @@ def run_campaign_job(scenario, campaign_table=None, options: CampaignOptions | N
     options = CampaignOptions() if options is None else options
     out = check_output(options.out, kind="dir", option="--out")
     table = select_table(scenario, campaign_table)
-    cfg = with_overrides(table.config, samples=options.samples, plan=options.plan, seed=options.seed,
-                         metric=options.metric, check_samples=options.check_samples)
+    cfg = with_overrides(table.config, **options.table_overrides())
     duration_s, settle_s = _check_table(scenario, table, cfg)
     if cfg.samples > MAX_SAMPLES:
         raise ScenarioError(f"{table.source}: campaign.samples = {cfg.samples}: at most {MAX_SAMPLES} ({_WHY_MAX})")
@@ -274,8 +304,7 @@ def run_campaign_job(scenario, campaign_table=None, options: CampaignOptions | N
 def _run_into(scenario, table, cfg, options, out, duration_s, settle_s, on_sample, on_start) -> CampaignSummary:
     """The campaign into its claimed folder: the samples, ``summary.json``, the extras asked for."""
     from mbs_io import write_json
-    from mbs_jitter.campaign.store import CampaignStore
-    from mbs_jitter.campaign.study import definition, run_campaign, verify_worst
+    from mbs_jitter.campaign.study import campaign_records, run_campaign, verify_worst
 
     if on_start is not None:
         on_start(cfg.samples)
@@ -295,8 +324,8 @@ def _run_into(scenario, table, cfg, options, out, duration_s, settle_s, on_sampl
     if options.plot:
         from mbs_jitter.campaign.plots import write_figures
 
-        store = CampaignStore(out, definition(scenario, cfg), n_samples=cfg.samples)
-        figures = write_figures(store.records(), run.statistics, out)
+        records = campaign_records(scenario, cfg, out, run.switched_rerun)
+        figures = write_figures(records, run.statistics, out, switched=run.switched_rerun)
     summary = CampaignSummary(run, table.source, worst, lft, figures)
     if worst is not None or lft is not None or figures is not None:
         write_json(summary, out / "summary.json")
@@ -381,8 +410,7 @@ def rerun_sample_job(scenario, campaign_table=None, options: CampaignOptions | N
     if options.rerun is None:
         raise OptionError("--rerun", None, "a sample index")
     table = select_table(scenario, campaign_table)
-    cfg = with_overrides(table.config, samples=options.samples, plan=options.plan, seed=options.seed,
-                         metric=options.metric, check_samples=options.check_samples)
+    cfg = with_overrides(table.config, **options.table_overrides())
     _check_table(scenario, table, cfg)
     if options.rerun >= cfg.samples:
         raise OptionError("--rerun", options.rerun, f"a sample of this campaign, 0 .. {cfg.samples - 1}")

@@ -4,7 +4,7 @@ import pytest
 from api_docs import undocumented
 
 MODULES = ["mbs_jitter.campaign." + m for m in ("engine", "lft_worst", "plan", "plots", "store", "study", "summary",
-                                                "tables", "task", "screen", "nodes", "mirror")] + ["mbs_jitter.parallel", "mbs_jitter.jobs.campaign"]
+                                                "tables", "task", "screen", "nodes", "mirror", "rerun")] + ["mbs_jitter.parallel", "mbs_jitter.jobs.campaign"]
 
 
 @pytest.mark.parametrize("mod", MODULES)
