@@ -1,18 +1,25 @@
 """Campaign speed: the time-domain sample against the SADM kernel, and a 200-sample time-domain campaign.
 
 1. One time-domain campaign sample of the reference case (mu = 4, the scenario's 1000 s after
-   100 s: :func:`mbs_jitter.campaign.task.evaluate_sample`) against the SADM kernel alone on the
-   same 1000 s (two wings, rigid load, :func:`mbs_jitter.sadm.simulate.simulate_rigid`), in this
-   process, after both are compiled; the sample split into the spacecraft's build, the structure's
-   discretisation, the closed loop and the rest (metrics, records). Goal of the issue: ratio <= 2.5.
+   100 s: :func:`mbs_jitter.campaign.task.evaluate_sample`) on the switched drive against the SADM
+   kernel alone on the same 1000 s (two wings, rigid load, :func:`mbs_jitter.sadm.simulate.simulate_rigid`),
+   in this process, after both are compiled; the sample split into the spacecraft's build, the
+   structure's discretisation, the closed loop and the rest (metrics, records). Goal of the issue:
+   ratio <= 2.5. Then the same sample on the campaign's default drive
+   (:data:`mbs_jitter.config.campaign.DEFAULT_SAMPLE_FIDELITY`), its wall time over the switched one's.
 2. The built-in campaign (``default_campaign.toml``: 200 LHS samples of tilt, gearbox stiffness and
    friction, hub inertia, mu) in the time domain on 2 local worker processes, each sample
-   the table's default, the scenario's 1000 s after 100 s, exactly what ``mbs-jitter campaign``
-   runs with default options (environment ``MBS_JITTER_BENCH_CAMPAIGN_S`` for a shorter duration;
+   the table's default, the scenario's 1000 s after 100 s, on the default drive with its switched
+   re-run of the worst and borderline samples, exactly what ``mbs-jitter campaign`` runs with
+   default options (environment ``MBS_JITTER_BENCH_CAMPAIGN_S`` for a shorter duration;
    ``MBS_JITTER_BENCH_CAMPAIGN_OUT`` keeps the results folder, which ``mbs-jitter campaign --out``
-   then resumes as done and plots).
+   then resumes as done and plots; ``MBS_JITTER_BENCH_CAMPAIGN_200=skip`` leaves this part out and
+   keeps the figures of its last run from ``benchmarks/results.json``, saying so).
 3. The parallel engine on 30 fast-metric samples: 1 and 2 worker processes, 2 threads, the
    cluster's start and stop, the overhead per sample.
+4. The switched re-run on a short campaign of the built-in table (20 samples of 60 s after 20 s, 2
+   worker processes): the samples' phase and the re-run's, the samples re-run, their difference
+   and the verdicts that change.
 
 The machine is shared: the load average is recorded with the figures.
 """
@@ -29,6 +36,9 @@ _DURATION = os.environ.get("MBS_JITTER_BENCH_CAMPAIGN_S")  # unset: the table's 
 CAMPAIGN_DURATION_S = None if _DURATION is None else float(_DURATION)
 CAMPAIGN_SETTLE_S = None if CAMPAIGN_DURATION_S is None else min(50.0, CAMPAIGN_DURATION_S / 2)
 CAMPAIGN_OUT = os.environ.get("MBS_JITTER_BENCH_CAMPAIGN_OUT")
+RUN_CAMPAIGN_200 = os.environ.get("MBS_JITTER_BENCH_CAMPAIGN_200", "run") != "skip"
+#: the short campaign of the re-run's figures (part 4): samples, duration and settling [s]
+RERUN_SAMPLES, RERUN_DURATION_S, RERUN_SETTLE_S = 20, 60.0, 20.0
 
 
 def _empty(i: int) -> dict:
@@ -41,13 +51,16 @@ def _case_against_kernel(scenario) -> dict:
     from mbs_jitter.aocs import PDAttitudeControl
     from mbs_jitter.budget.closed_loop import discretise_structure, simulate_case, with_gear_inertia
     from mbs_jitter.campaign.task import apply_parameters, apply_structure, evaluate_sample
-    from mbs_jitter.config.campaign import CampaignConfig
+    from mbs_jitter.config.campaign import DEFAULT_SAMPLE_FIDELITY, SWITCHED_FIDELITY, CampaignConfig
     from mbs_jitter.sadm.simulate import simulate_rigid
     from mbs_jitter.scenario import build_spacecraft
 
     sadm, _, budget = scenario.tables()
-    cfg = CampaignConfig.model_validate({"parameters": {"sadm.mu": {"values": [4]}}, "samples": 1})
-    evaluate_sample(scenario, cfg.with_updates(time_duration_s=2.0, time_settle_s=0.5), 0)  # compiled, cache warm
+    cfg = CampaignConfig.model_validate({"parameters": {"sadm.mu": {"values": [4]}}, "samples": 1,
+                                         "fidelity": SWITCHED_FIDELITY})
+    fast = cfg.with_updates(fidelity=DEFAULT_SAMPLE_FIDELITY)
+    for c in (cfg, fast):
+        evaluate_sample(scenario, c.with_updates(time_duration_s=2.0, time_settle_s=0.5), 0)  # compiled, cache warm
     simulate_rigid(sadm.with_updates(mu=4, duration_s=2.0, n_wings=2))
     t0 = time.perf_counter()
     simulate_rigid(sadm.with_updates(mu=4, duration_s=budget.duration_s, n_wings=2))
@@ -68,6 +81,10 @@ def _case_against_kernel(scenario) -> dict:
     t0 = time.perf_counter()
     case = simulate_case(sc, s, a, b, mu=s.mu, n_red=s.n_red, structure=st)
     t_case = time.perf_counter() - t0
+    load_fast = os.getloadavg()[0]
+    t0 = time.perf_counter()
+    rec_fast = evaluate_sample(scenario, fast, 0)
+    t_fast = time.perf_counter() - t0
     return {
         "sample_duration_s": budget.duration_s,
         "sample_time_domain_1000s_wall_s": t_sample,
@@ -79,6 +96,37 @@ def _case_against_kernel(scenario) -> dict:
         "split_closed_loop_s": case.wall_s,
         "split_metrics_and_records_s": t_case - case.wall_s,
         "sample_rpe_y_nrad": rec["rpe_rad"]["y"] * 1e9,
+        "sample_fidelity": rec["fidelity"],
+        "default_sample_fidelity": rec_fast["fidelity"],
+        "sample_default_fidelity_1000s_wall_s": t_fast,
+        "sample_default_fidelity_over_switched_wall": t_fast / t_sample,
+        "sample_default_fidelity_rpe_y_nrad": rec_fast["rpe_rad"]["y"] * 1e9,
+        "sample_default_fidelity_rpe_y_over_switched": rec_fast["rpe_rad"]["y"] / rec["rpe_rad"]["y"],
+        "load_average_1min_before_default_fidelity_sample": load_fast,
+    }
+
+
+def _rerun_figures(run, folder: Path) -> dict:
+    """The switched re-run's figures of a campaign run into ``folder``."""
+    import json
+
+    sw = run.switched_rerun
+    if sw is None:
+        return {"rerun": None}
+    own = sum(json.loads(p.read_text())["wall_s"] for p in (folder / "switched" / "samples").glob("sample_*.json")
+              if json.loads(p.read_text()).get("status") == "ok")
+    r = sw.rpe_relative_difference
+    return {
+        "fidelity": sw.fidelity,
+        "rerun_indices": list(sw.choice.indices),
+        "rerun_worst": list(sw.choice.worst),
+        "rerun_borderline": list(sw.choice.borderline),
+        "rerun_borderline_not_rerun": list(sw.choice.borderline_not_rerun),
+        "rerun_n_ok": sw.n_rerun,
+        "rerun_n_failed": sw.n_failed,
+        "rerun_samples_own_time_s": own,
+        "rerun_rpe_relative_difference_min_median_max": None if r is None else [r.min, r.median, r.max],
+        "rerun_verdict_changed": list(sw.verdict_changed),
     }
 
 
@@ -98,9 +146,11 @@ def _campaign_200(scenario, folder: Path) -> dict:
 
     inner = sum(json.loads(p.read_text())["wall_s"] for p in recs)
     rpe = st.metrics.rpe_rad.y
+    rerun = {f"campaign_{k}": v for k, v in _rerun_figures(run, folder).items()}
     return {
         "campaign_samples": cfg.samples,
         "campaign_metric": cfg.metric,
+        **rerun,
         "campaign_sample_duration_s": duration,
         "campaign_sample_settle_s": settle,
         "campaign_200_time_domain_2_processes_wall_s": run.wall_s,
@@ -120,6 +170,43 @@ def _campaign_200(scenario, folder: Path) -> dict:
     }
 
 
+def _kept_campaign_200() -> dict:
+    """The figures of part 2 from ``benchmarks/results.json`` (part 2 not run), said to be kept."""
+    import json
+
+    path = Path(__file__).parent / "results.json"
+    previous = json.loads(path.read_text(encoding="utf-8"))["benchmarks"].get("campaign", {}) if path.exists() else {}
+    kept = {k: v for k, v in previous.items() if (k.startswith("campaign_") or k == "load_average_1min_before_campaign")
+            and not k.startswith("campaign_rerun_short")}
+    kept["campaign_200_not_run_again"] = ("part 2 (the 200-sample campaign) left out of this run: its figures are "
+                                          "those of its last run, " + str(previous.get("campaign_200_run", "?")))
+    return kept
+
+
+def _rerun_short(scenario, folder: Path) -> dict:
+    from mbs_jitter.campaign.study import run_campaign
+    from mbs_jitter.campaign.tables import select_table
+
+    cfg = select_table(scenario).config.with_updates(samples=RERUN_SAMPLES, time_duration_s=RERUN_DURATION_S,
+                                                     time_settle_s=RERUN_SETTLE_S)
+    load = os.getloadavg()[0]
+    t0 = time.perf_counter()
+    run = run_campaign(scenario, cfg.with_updates(switched_max=0), folder)  # the samples alone (no re-run)
+    t_samples = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    run = run_campaign(scenario, cfg, folder)  # resumed: the samples stored, the re-run computed
+    t_rerun = time.perf_counter() - t0
+    out = {"campaign_rerun_short_samples": cfg.samples, "campaign_rerun_short_duration_s": RERUN_DURATION_S,
+           "campaign_rerun_short_settle_s": RERUN_SETTLE_S,
+           "campaign_rerun_short_samples_phase_wall_s": t_samples,
+           "campaign_rerun_short_rerun_phase_wall_s": t_rerun,
+           "campaign_rerun_short_rerun_over_samples_wall": t_rerun / t_samples,
+           "campaign_rerun_short_prob_rpe_ok": run.statistics.prob_rpe_ok.estimate,
+           "campaign_rerun_short_load_average_1min_before": load}
+    out.update({f"campaign_rerun_short_{k}": v for k, v in _rerun_figures(run, folder).items()})
+    return out
+
+
 def _engine(scenario, folder: Path) -> dict:
     from mbs_jitter.campaign.engine import run_tasks
     from mbs_jitter.campaign.store import CampaignStore
@@ -128,7 +215,8 @@ def _engine(scenario, folder: Path) -> dict:
 
     cfg = CampaignConfig.model_validate({
         "parameters": {"tilt_deg": {"low": 0.0, "high": 90.0}, "sadm.mu": {"values": [8, 16]}},
-        "samples": N_SAMPLES, "plan": "lhs", "seed": 2, "metric": "fast", "record_s": 60.0, "settle_s": 60.0})
+        "samples": N_SAMPLES, "plan": "lhs", "seed": 2, "metric": "fast", "record_s": 60.0, "settle_s": 60.0,
+        "fidelity": "switched"})  # the engine's figures on the drive they were measured on before
     evaluate_sample(scenario, cfg, 0)
     out: dict = {"engine_n_samples": N_SAMPLES}
     t0 = time.perf_counter()
@@ -158,8 +246,12 @@ def run() -> dict:
     out: dict = {"load_average_1min_start": os.getloadavg()[0], "cpus": os.cpu_count()}
     out.update(_case_against_kernel(scenario))
     with tempfile.TemporaryDirectory() as d:
-        out.update(_campaign_200(scenario, Path(CAMPAIGN_OUT) if CAMPAIGN_OUT else Path(d) / "campaign"))
+        if RUN_CAMPAIGN_200:
+            out.update(_campaign_200(scenario, Path(CAMPAIGN_OUT) if CAMPAIGN_OUT else Path(d) / "campaign"))
+        else:
+            out.update(_kept_campaign_200())
         out.update(_engine(scenario, Path(d)))
+        out.update(_rerun_short(scenario, Path(d) / "rerun_short"))
     out["load_average_1min_end"] = os.getloadavg()[0]
     return out
 
