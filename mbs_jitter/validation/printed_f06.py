@@ -89,6 +89,21 @@ class F06Lines:
         """
         return self.se[k], self.subcase[k]
 
+    def only_headers(self, start: int, stop: int) -> bool:
+        """Whether lines ``start:stop`` (0-based) are all page headers or blank.
+
+        Parameters
+        ----------
+        start, stop : int
+            the 0-based range of lines.
+
+        Returns
+        -------
+        bool
+            True when every line of the range is a page header or blank.
+        """
+        return all(self.header[k] or not self.lines[k].strip() for k in range(start, stop))
+
 
 def read_lines(path: Path) -> F06Lines:
     """The file's lines, every byte a character (latin-1), split on line feeds only.
@@ -130,11 +145,23 @@ class VectorSet:
         the page context.
     modes : dict
         mode -> ``{"eigenvalue", "cycles", "grids": {grid: [T1..R3]}, "scalars": {point: value}}``.
+    n_blocks : int
+        the vector blocks printed (a mode's vector may take several: grid groups, page breaks).
+    line : int
+        1-based line of the first vector title.
+    groups : int
+        passes over the modes (a pass restarts at a lower mode number).
+    last_mode : int
+        the mode of the last block read.
     """
 
     se: int | None
     subcase: int | None
     modes: dict = field(default_factory=dict)
+    n_blocks: int = 0
+    line: int = 0
+    groups: int = 0
+    last_mode: int = 0
 
 
 def eigenvector_sets(f: F06Lines) -> tuple[VectorSet, ...]:
@@ -166,7 +193,10 @@ def eigenvector_sets(f: F06Lines) -> tuple[VectorSet, ...]:
         _check(j < n and bool(_VEC_HEAD.match(lines[j])), f.path, j + 1, "eigenvector column header expected")
         j += 1
         key = f.ctx(k)
-        vs = sets.setdefault(key, VectorSet(*key))
+        vs = sets.setdefault(key, VectorSet(*key, line=k + 1))
+        vs.n_blocks += 1
+        vs.groups += mode < vs.last_mode or vs.groups == 0
+        vs.last_mode = mode
         vec = vs.modes.setdefault(mode, {"eigenvalue": _f(ev.group(1)), "cycles": cycles,
                                          "grids": {}, "scalars": {}})
         _check((vec["eigenvalue"], vec["cycles"]) == (_f(ev.group(1)), cycles), f.path, k + 1,
@@ -182,12 +212,18 @@ def eigenvector_sets(f: F06Lines) -> tuple[VectorSet, ...]:
             elif s:
                 first = int(s.group(1))
                 for i, v in enumerate(_floats(s.group(2))):  # the values of a line: consecutive ids
+                    _check(first + i not in vec["scalars"], f.path, j + 1, f"scalar {first + i} twice")
                     vec["scalars"][first + i] = v
             elif lines[j].strip():
                 break
             got += bool(g or s)
             j += 1
         _check(got > 0, f.path, k + 1, f"eigenvector {mode} block without rows")
+        # a block cut by a page break goes on under a repeated title: rows straight after the
+        # page header would be a continuation this extraction does not join
+        while j < n and (f.header[j] or not lines[j].strip()):
+            j += 1
+        _check(j == n or not _VEC_GRID.match(lines[j]), f.path, j + 1, "grid rows without a vector title")
     return tuple(sets.values())
 
 
@@ -196,6 +232,8 @@ def eigenvector_sets(f: F06Lines) -> tuple[VectorSet, ...]:
 # ---------------------------------------------------------------------------------------------
 _W_TITLE = re.compile(r"^\s*O U T P U T   F R O M   (G R I D   P O I N T   W E I G H T   G E N E R A T O R|"
                       r"W E I G H T   C H E C K)\s*$")
+_W_SET = re.compile(r"^0?\s*DEGREES OF FREEDOM SET\s*=\s*(\S+)\s*$")
+_W_REF = re.compile(r"^0?\s*REFERENCE POINT\s*=\s*(\d+)\s*$")
 _W_STAR = re.compile(r"^\s*\*(.*)\*\s*$")
 _W_DIR = re.compile(rf"^\s*([XYZ])\s+({_NUM})\s+({_NUM})\s+({_NUM})\s+({_NUM})\s*$")
 _W_SECTIONS = {"M O": "M0", "S": "S", "I(S)": "I_S", "I(Q)": "I_Q", "Q": "Q"}
@@ -209,6 +247,14 @@ class WeightBlock:
     ----------
     line : int
         1-based line of its title.
+    kind : str
+        ``"GRID POINT WEIGHT GENERATOR"`` or ``"WEIGHT CHECK"``.
+    se, subcase : int or None
+        the page context.
+    dof_set : str or None
+        the DEGREES OF FREEDOM SET printed (None: not printed).
+    reference_point : int or None
+        the REFERENCE POINT printed.
     parts : dict
         ``M0``, ``S``, ``I_S``, ``I_Q``, ``Q``: row lists; ``percent``: six values (N/A: NaN).
     direction : list
@@ -216,6 +262,11 @@ class WeightBlock:
     """
 
     line: int
+    kind: str = ""
+    se: int | None = None
+    subcase: int | None = None
+    dof_set: str | None = None
+    reference_point: int | None = None
     parts: dict = field(default_factory=dict)
     direction: list = field(default_factory=list)
 
@@ -253,16 +304,19 @@ def weight_blocks(f: F06Lines) -> tuple[WeightBlock, ...]:
     lines, n = f.lines, len(f.lines)
     out = []
     for k, text in enumerate(lines):
-        if not _W_TITLE.match(text):
+        title = _W_TITLE.match(text)
+        if not title:
             continue
-        w = WeightBlock(k + 1)
+        w = WeightBlock(k + 1, title.group(1).replace("   ", "_").replace(" ", "").replace("_", " "), *f.ctx(k))
         section = None
         j = k + 1
         while j < n and not f.header[j]:
             s = lines[j][1:].strip() if lines[j][:1] == "0" else lines[j].strip()  # carriage control "0"
             star = _W_STAR.match(lines[j])
-            if s.startswith(("DEGREES OF FREEDOM SET", "REFERENCE POINT")):
-                pass
+            if (ms := _W_SET.match(lines[j])):
+                w.dof_set = ms.group(1)
+            elif (mr := _W_REF.match(lines[j])):
+                w.reference_point = int(mr.group(1))
             elif s in _W_SECTIONS:
                 section = _W_SECTIONS[s]
                 w.parts[section] = []
@@ -283,12 +337,17 @@ def weight_blocks(f: F06Lines) -> tuple[WeightBlock, ...]:
             elif s:
                 break
             j += 1
+        _check(w.reference_point is not None, f.path, k + 1, "no REFERENCE POINT")
         _check("M0" in w.parts and np.array(w.parts["M0"]).shape == (6, 6), f.path, k + 1, "no 6 x 6 M O matrix")
         for part in ("S", "I_S", "Q"):
             _check(part not in w.parts or np.array(w.parts[part]).shape == (3, 3), f.path, k + 1,
                    f"{part} not 3 x 3")
+        _check("I_Q" not in w.parts or [len(r) for r in w.parts["I_Q"]] == [1, 1, 1], f.path, k + 1,
+               "I(Q) not a diagonal")
         _check(not w.direction or [d[0] for d in w.direction] == ["X", "Y", "Z"], f.path, k + 1,
                "direction rows not X, Y, Z")
+        _check("percent" not in w.parts or len(w.parts["percent"]) == 6, f.path, k + 1,
+               "percent change not 6 rows")
         out.append(w)
     return tuple(out)
 
@@ -312,23 +371,32 @@ class ModalRows:
 
     Attributes
     ----------
+    line : int
+        1-based line of the title.
     title : str
         the printed title.
     dofs : str
         ``"T1 T2 T3 R1 R2 R3"``, or ``"T1 T2 T3"`` / ``"R1 R2 R3"`` for a fraction table.
+    modes : list
+        the MODE column.
     freq : list
         the FREQUENCY column.
     values : list
         the (N, 6) values as printed (fractions: FRACTION, SUM pairs).
     total : list or None
         the TOTAL row, where printed.
+    pages : int
+        the pages the table takes (a continuation page prints the column header again).
     """
 
+    line: int
     title: str
     dofs: str
+    modes: list = field(default_factory=list)
     freq: list = field(default_factory=list)
     values: list = field(default_factory=list)
     total: list | None = None
+    pages: int = 1
 
 
 @dataclass
@@ -343,6 +411,8 @@ class MeffBlock:
         ``PF``, ``EM``, ``EW``, ``FT``, ``FR`` -> :class:`ModalRows`.
     total_fraction : list or None
         the TOTAL EFFECTIVE MASS FRACTION line.
+    reference : str or None
+        the reference-point line printed under TOTAL EFFECTIVE MASS FRACTION.
     matrices : dict
         ``"EFFECTIVE MASS MATRIX"``, ``"A-SET RIGID BODY MASS MATRIX"`` -> 6 x 6 rows.
     """
@@ -351,6 +421,7 @@ class MeffBlock:
     subcase: int | None
     tables: dict = field(default_factory=dict)
     total_fraction: list | None = None
+    reference: str | None = None
     matrices: dict = field(default_factory=dict)
 
 
@@ -367,8 +438,8 @@ def _modal_table(f: F06Lines, k: int, title: str) -> ModalRows:
             _check(not s or (s.startswith("(") and not heads), f.path, j + 1, f"{title} header {s!r}")
         j += 1
     dofs = " ".join(d for d in heads[0].split() if re.fullmatch(r"[TR][123]", d))
-    t = ModalRows(title, dofs)
-    modes = []
+    t = ModalRows(k + 1, title, dofs)
+    modes = t.modes
     while j < n:
         s = lines[j].strip()
         row = _MEFF_ROW.match(lines[j])
@@ -382,7 +453,7 @@ def _modal_table(f: F06Lines, k: int, title: str) -> ModalRows:
             _check(t.total is None, f.path, j + 1, "second TOTAL row")
             t.total = _floats(tot.group(1))
         elif s in heads:  # a continuation page prints the column header again, without title
-            pass
+            t.pages += heads.index(s) == 0
         elif s and not f.header[j]:
             break
         j += 1
@@ -431,7 +502,9 @@ def meff_blocks(f: F06Lines) -> tuple[MeffBlock, ...]:
             block.matrices[mm.group(1)] = rows
         else:
             j = k + 1
-            while j < min(k + 8, n) and not _MEFF_DOF_HEAD.match(lines[j]):
+            while j < min(k + 8, n) and not _MEFF_DOF_HEAD.match(lines[j]):  # the reference line, blanks
+                if "REFERENCE POINT" in lines[j]:
+                    block.reference = lines[j].strip()
                 j += 1
             _check(j + 1 < n and bool(_MEFF_DOF_HEAD.match(lines[j])), f.path, k + 1,
                    "TOTAL EFFECTIVE MASS FRACTION without T1 .. R3 header")

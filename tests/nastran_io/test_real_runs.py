@@ -5,9 +5,10 @@ the constructs they print): the BSD-3-Clause and MIT ones are copied byte for by
 ``tests/data/nastran/real_runs`` (README there); the six GPL-3.0 misams runs are not copied and
 are read from ``<repo>/../shared/data/nastran/real_runs`` when it is present (CI has it).
 
-Every expected value is read here from the same file, independently of the reader: the
-small extractors below find each table's title line and take the lines that follow it,
-matched by a row regex, until a line that is neither a row, a blank line nor a page header
+Every expected value is read from the same file, independently of the reader, by the
+extractors of :mod:`mbs_jitter.validation.printed_f06` (the validation report's reference
+side) and the eigenvalue one below: each finds a table's title line and takes the lines that
+follow it, matched by a row regex, until a line that is neither a row, a blank line nor a page header
 (``1 ... PAGE n`` and its two context lines, where ``SUPERELEMENT n`` and ``SUBCASE n`` are
 read). A table continued on the next page (title repeated, or only the column header again
 as MEFFMASS prints it) is joined. Every extractor checks what it found (row counts, mode
@@ -19,12 +20,13 @@ from __future__ import annotations
 
 import functools
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from mbs_jitter.validation import printed_f06 as pf
 from nastran_io import NastranDataError, NastranParseError, read_f06
 
 REPO = Path(__file__).resolve().parents[2]
@@ -94,60 +96,15 @@ def run_path(name: str) -> Path:
 # ---------------------------------------------------------------------------------------------
 # The file as lines, and the page-header context of every line
 # ---------------------------------------------------------------------------------------------
-_NUM = r"[-+]?(?:\d+\.\d*|\.\d+)(?:[EeDd][-+]?\d+)?"  # a printed real: always with its point
-_PAGE = re.compile(r"^1.*\bPAGE\s+\d+\s*$")
-_CTX_SE = re.compile(r"\bSUPERELEMENT\s+(\d+)\s*$")
-_CTX_SUBCASE = re.compile(r"\bSUBCASE\s+(\d+)\s*$")
-
-
-def _f(token: str) -> float:
-    return float(token.replace("D", "E").replace("d", "e"))
-
-
-def _floats(text: str) -> list[float]:
-    return [_f(t) for t in re.findall(_NUM, text)]
-
-
-@dataclass
-class F06Text:
-    """The lines of a file (1-based numbers: ``lines[k - 1]`` is line k) with, per line, the
-    superelement and subcase its page header prints (None where it prints none) and whether the
-    line belongs to a page header."""
-
-    lines: list[str]
-    se: list[int | None] = field(default_factory=list)
-    subcase: list[int | None] = field(default_factory=list)
-    header: list[bool] = field(default_factory=list)
-
-    def __post_init__(self) -> None:
-        n = len(self.lines)
-        self.se, self.subcase, self.header = [None] * n, [None] * n, [False] * n
-        se = sub = None
-        for k, text in enumerate(self.lines):
-            if _PAGE.match(text):  # a page line and its two context lines
-                context = self.lines[k + 1:k + 3]
-                se = next((int(m.group(1)) for c in context if (m := _CTX_SE.search(c))), None)
-                sub = next((int(m.group(1)) for c in context if (m := _CTX_SUBCASE.search(c))), None)
-                for i in range(k, min(k + 3, n)):
-                    self.header[i] = True
-            self.se[k], self.subcase[k] = se, sub
-
-    def ctx(self, k: int) -> tuple[int | None, int | None]:
-        """(superelement, subcase) printed on the page of 0-based line ``k``."""
-        return self.se[k], self.subcase[k]
-
-    def only_headers(self, start: int, stop: int) -> bool:
-        """True when 0-based lines ``start:stop`` are page headers or blank."""
-        return all(self.header[k] or not self.lines[k].strip() for k in range(start, stop))
+_NUM = pf._NUM
+_f = pf._f
+_floats = pf._floats
 
 
 @functools.cache
-def text_of(name: str) -> F06Text:
-    raw = run_path(name).read_bytes().decode("latin-1")  # every byte a character (cp1252 bullets in MSC runs)
-    lines = [line.rstrip("\r") for line in raw.split("\n")]  # not splitlines(): 0x85 is no line end here
-    if lines and lines[-1] == "":
-        lines.pop()
-    return F06Text(lines)
+def text_of(name: str) -> pf.F06Lines:
+    """The run's lines with their page contexts (every byte a character: cp1252 bullets in MSC runs)."""
+    return pf.read_lines(run_path(name))
 
 
 @functools.cache
@@ -249,266 +206,19 @@ def eigenvalue_tables(name: str) -> tuple[EigTable, ...]:
 # ---------------------------------------------------------------------------------------------
 # R E A L   E I G E N V E C T O R   N O .  k
 # ---------------------------------------------------------------------------------------------
-_VEC_TITLE = re.compile(rf"^\s*CYCLES\s*=\s*({_NUM})\s+R E A L   E I G E N V E C T O R   N O \.\s+(\d+)\s*$")
-_VEC_EIGVAL = re.compile(rf"^\s*EIGENVALUE\s*=\s*({_NUM})\s*$")
-_VEC_HEAD = re.compile(r"^\s*POINT ID\.\s+TYPE\s+T1\s+T2\s+T3\s+R1\s+R2\s+R3\s*$")
-_VEC_GRID = re.compile(rf"^\s+(\d+)\s+G\s+((?:{_NUM}\s+){{5}}{_NUM})\s*$")
-_VEC_SCALAR = re.compile(rf"^\s+(\d+)\s+[SE]\s+((?:{_NUM}\s+){{0,5}}{_NUM})\s*$")
-
-
-@dataclass
-class VecSet:
-    """The vectors of one page context, each mode's blocks joined (grid groups, page breaks)."""
-
-    se: int | None
-    subcase: int | None
-    modes: dict = field(default_factory=dict)   # mode -> dict(eigenvalue, cycles, grids, scalars)
-    n_blocks: int = 0
-    line: int = 0             # 1-based line of the first vector title
-    groups: int = 0           # passes over the modes (a pass restarts at a lower mode number)
-    last_mode: int = 0
+@functools.cache
+def eigenvector_sets(name: str) -> tuple[pf.VectorSet, ...]:
+    return pf.eigenvector_sets(text_of(name))
 
 
 @functools.cache
-def eigenvector_sets(name: str) -> tuple[VecSet, ...]:
-    f = text_of(name)
-    lines, n = f.lines, len(f.lines)
-    sets: dict[tuple, VecSet] = {}
-    for k, text in enumerate(lines):
-        m = _VEC_TITLE.match(text)
-        if not m:
-            continue
-        cycles, mode = _f(m.group(1)), int(m.group(2))
-        ev = _VEC_EIGVAL.match(lines[k - 1])
-        assert ev, f"{name}:{k}: no EIGENVALUE = line above the eigenvector title"
-        j = k + 1
-        while not lines[j].strip():
-            j += 1
-        assert _VEC_HEAD.match(lines[j]), f"{name}:{j + 1}: eigenvector column header {lines[j]!r}"
-        j += 1
-        key = f.ctx(k)
-        vs = sets.setdefault(key, VecSet(*key, line=k + 1))
-        vs.n_blocks += 1
-        vs.groups += mode < vs.last_mode or vs.groups == 0
-        vs.last_mode = mode
-        vec = vs.modes.setdefault(mode, {"eigenvalue": _f(ev.group(1)), "cycles": cycles,
-                                         "grids": {}, "scalars": {}})
-        assert (vec["eigenvalue"], vec["cycles"]) == (_f(ev.group(1)), cycles), \
-            f"{name}:{k + 1}: a block of vector {mode} with another EIGENVALUE / CYCLES"
-        got = 0
-        while j < n:
-            g = _VEC_GRID.match(lines[j])
-            s = _VEC_SCALAR.match(lines[j]) if not g else None
-            if g:
-                grid = int(g.group(1))
-                assert grid not in vec["grids"], f"{name}:{j + 1}: grid {grid} twice in vector {mode}"
-                vec["grids"][grid] = _floats(g.group(2))
-            elif s:
-                first = int(s.group(1))
-                for i, v in enumerate(_floats(s.group(2))):  # the values of a line: consecutive ids
-                    assert first + i not in vec["scalars"], f"{name}:{j + 1}: scalar {first + i} twice"
-                    vec["scalars"][first + i] = v
-            elif lines[j].strip():
-                break
-            got += bool(g or s)
-            j += 1
-        assert got, f"{name}:{k + 1}: eigenvector {mode} block without rows"
-        # a block cut by a page break goes on under a repeated title: rows straight after the
-        # page header would be a continuation this extraction does not join
-        while j < n and (f.header[j] or not lines[j].strip()):
-            j += 1
-        assert j == n or not _VEC_GRID.match(lines[j]), f"{name}:{j + 1}: grid rows without a vector title"
-    return tuple(sets.values())
-
-
-# ---------------------------------------------------------------------------------------------
-# O U T P U T   F R O M   G R I D   P O I N T   W E I G H T   G E N E R A T O R / W E I G H T   C H E C K
-# ---------------------------------------------------------------------------------------------
-_W_TITLE = re.compile(r"^\s*O U T P U T   F R O M   (G R I D   P O I N T   W E I G H T   G E N E R A T O R|"
-                      r"W E I G H T   C H E C K)\s*$")
-_W_SET = re.compile(r"^0?\s*DEGREES OF FREEDOM SET\s*=\s*(\S+)\s*$")
-_W_REF = re.compile(r"^0?\s*REFERENCE POINT\s*=\s*(\d+)\s*$")
-_W_STAR = re.compile(r"^\s*\*(.*)\*\s*$")
-_W_DIR = re.compile(rf"^\s*([XYZ])\s+({_NUM})\s+({_NUM})\s+({_NUM})\s+({_NUM})\s*$")
-_W_SECTIONS = {"M O": "M0", "S": "S", "I(S)": "I_S", "I(Q)": "I_Q", "Q": "Q"}
-
-
-@dataclass
-class Weight:
-    line: int
-    kind: str                  # "GRID POINT WEIGHT GENERATOR" or "WEIGHT CHECK"
-    se: int | None
-    subcase: int | None
-    dof_set: str | None = None
-    reference_point: int | None = None
-    parts: dict = field(default_factory=dict)   # M0, S, I_S, I_Q, Q: row lists; percent: (6,)
-    direction: list = field(default_factory=list)  # rows (axis, mass, x-cg, y-cg, z-cg)
+def weight_blocks(name: str) -> tuple[pf.WeightBlock, ...]:
+    return pf.weight_blocks(text_of(name))
 
 
 @functools.cache
-def weight_blocks(name: str) -> tuple[Weight, ...]:
-    f = text_of(name)
-    lines, n = f.lines, len(f.lines)
-    out = []
-    for k, text in enumerate(lines):
-        m = _W_TITLE.match(text)
-        if not m:
-            continue
-        w = Weight(k + 1, m.group(1).replace("   ", "_").replace(" ", "").replace("_", " "), *f.ctx(k))
-        section = None
-        j = k + 1
-        while j < n and not f.header[j]:
-            s = lines[j][1:].strip() if lines[j][:1] == "0" else lines[j].strip()  # carriage control "0"
-            star = _W_STAR.match(lines[j])
-            if (ms := _W_SET.match(lines[j])):
-                w.dof_set = ms.group(1)
-            elif (mr := _W_REF.match(lines[j])):
-                w.reference_point = int(mr.group(1))
-            elif s in _W_SECTIONS:
-                section = _W_SECTIONS[s]
-                w.parts[section] = []
-            elif s.startswith("CHANGE WITH RESPECT TO G-SET RIGID BODY MASS/WEIGHT"):
-                section = "percent"
-                w.parts[section] = []
-            elif s == "DIRECTION" or s.startswith("MASS AXIS SYSTEM (S)"):
-                section = "direction"
-            elif section == "direction" and (md := _W_DIR.match(lines[j])):
-                w.direction.append((md.group(1), *(_f(x) for x in md.groups()[1:])))
-            elif star and section == "percent":
-                cell = star.group(1)
-                mp = re.search(r"(-?\d+)\s*%", cell)
-                w.parts["percent"].append(float(mp.group(1)) if mp else
-                                          (np.nan if "N/A" in cell else None))
-                assert w.parts["percent"][-1] is not None, f"{name}:{j + 1}: percent row {cell!r}"
-            elif star and section in ("M0", "S", "I_S", "I_Q", "Q"):
-                w.parts[section].append(_floats(star.group(1)))
-            elif s:
-                break
-            j += 1
-        assert w.reference_point is not None, f"{name}:{k + 1}: no REFERENCE POINT"
-        shapes = {"M0": (6, 6), "S": (3, 3), "I_S": (3, 3), "Q": (3, 3)}
-        for part, shape in shapes.items():
-            if part in w.parts:
-                assert np.array(w.parts[part]).shape == shape, f"{name}:{k + 1}: {part} not {shape}"
-        assert "M0" in w.parts, f"{name}:{k + 1}: no M O matrix"
-        if "I_Q" in w.parts:
-            assert [len(r) for r in w.parts["I_Q"]] == [1, 1, 1], f"{name}:{k + 1}: I(Q) not a diagonal"
-        if w.direction:
-            assert [d[0] for d in w.direction] == ["X", "Y", "Z"], f"{name}:{k + 1}: direction rows"
-        if "percent" in w.parts:
-            assert len(w.parts["percent"]) == 6, f"{name}:{k + 1}: percent change not 6 rows"
-        out.append(w)
-    return tuple(out)
-
-
-# ---------------------------------------------------------------------------------------------
-# MEFFMASS
-# ---------------------------------------------------------------------------------------------
-_MEFF_MODAL = re.compile(r"^\s*(MODAL PARTICIPATION FACTORS|MODAL EFFECTIVE MASS|MODAL EFFECTIVE WEIGHT|"
-                         r"MODAL EFFECTIVE MASS FRACTION)\s*$")
-_MEFF_ROW = re.compile(rf"^\s+(\d+)\s+((?:{_NUM}\s+){{6}}{_NUM})\s*$")
-_MEFF_TOTAL = re.compile(rf"^\s*TOTAL\s+((?:{_NUM}\s+){{5}}{_NUM})\s*$")
-_MEFF_MATRIX = re.compile(r"^\s*(EFFECTIVE MASS MATRIX|A-SET RIGID BODY MASS MATRIX)\s*$")
-_MEFF_TOTAL_FRACTION = re.compile(r"^\s*TOTAL EFFECTIVE MASS FRACTION\s*$")
-_MEFF_DOF_HEAD = re.compile(r"^\s*T1\s+T2\s+T3\s+R1\s+R2\s+R3\s*$")
-_MEFF_BORDER = re.compile(r"^\s*\*\*\*\s+\*\*\*\s*$")
-
-
-@dataclass
-class ModalRows:
-    line: int
-    title: str
-    dofs: str                 # "T1 T2 T3 R1 R2 R3", or "T1 T2 T3" / "R1 R2 R3" for a fraction table
-    modes: list = field(default_factory=list)
-    freq: list = field(default_factory=list)
-    values: list = field(default_factory=list)  # (N, 6) as printed (fractions: FRACTION, SUM pairs)
-    total: list | None = None
-    pages: int = 1
-
-
-@dataclass
-class Meff:
-    se: int | None
-    subcase: int | None
-    tables: dict = field(default_factory=dict)   # key: PF, EM, EW, FT, FR -> ModalRows
-    total_fraction: list | None = None
-    reference: str | None = None                   # the reference-point line under TOTAL EFFECTIVE MASS FRACTION
-    matrices: dict = field(default_factory=dict)  # "EFFECTIVE MASS MATRIX", "A-SET ..." -> 6x6
-
-
-def _modal_table(name: str, f: F06Text, k: int, title: str) -> ModalRows:
-    lines, n = f.lines, len(f.lines)
-    j = k + 1
-    heads = []
-    while len(heads) < 2:  # the two column-header lines (blank lines and a "(FOR ...)" subtitle before)
-        s = lines[j].strip()
-        if s.startswith(("MODE", "NO.")):
-            heads.append(s)
-        else:
-            assert not s or (s.startswith("(") and not heads), f"{name}:{j + 1}: {title} header {s!r}"
-        j += 1
-    dofs = " ".join(d for d in heads[0].split() if re.fullmatch(r"[TR][123]", d))
-    t = ModalRows(k + 1, title, dofs)
-    while j < n:
-        s = lines[j].strip()
-        row = _MEFF_ROW.match(lines[j])
-        tot = _MEFF_TOTAL.match(lines[j])
-        if row:
-            vals = _floats(row.group(2))
-            t.modes.append(int(row.group(1)))
-            t.freq.append(vals[0])
-            t.values.append(vals[1:])
-        elif tot:
-            assert t.total is None, f"{name}:{j + 1}: second TOTAL row"
-            t.total = _floats(tot.group(1))
-        elif s in heads:  # a continuation page prints the column header again, without title
-            t.pages += heads.index(s) == 0
-        elif s and not f.header[j]:
-            break
-        j += 1
-    assert t.modes == list(range(1, len(t.modes) + 1)), f"{name}:{k + 1}: {title} modes not 1..N"
-    return t
-
-
-@functools.cache
-def meff_blocks(name: str) -> tuple[Meff, ...]:
-    f = text_of(name)
-    lines = f.lines
-    out: dict[tuple, Meff] = {}
-    for k, text in enumerate(lines):
-        m = _MEFF_MODAL.match(text)
-        mm = _MEFF_MATRIX.match(text)
-        if not (m or mm or _MEFF_TOTAL_FRACTION.match(text)):
-            continue
-        block = out.setdefault(f.ctx(k), Meff(*f.ctx(k)))
-        if m:
-            t = _modal_table(name, f, k, m.group(1))
-            key = {"MODAL PARTICIPATION FACTORS": "PF", "MODAL EFFECTIVE MASS": "EM",
-                   "MODAL EFFECTIVE WEIGHT": "EW"}.get(t.title)
-            if key is None:
-                key = {"T1 T2 T3": "FT", "R1 R2 R3": "FR"}[t.dofs]
-            else:
-                assert t.dofs == "T1 T2 T3 R1 R2 R3", f"{name}:{k + 1}: {t.title} columns {t.dofs}"
-            assert key not in block.tables, f"{name}:{k + 1}: {t.title} twice in one subcase"
-            block.tables[key] = t
-        elif mm:
-            j = k + 1
-            assert _MEFF_BORDER.match(lines[j]), f"{name}:{j + 1}: {mm.group(1)} border"
-            rows = [_floats(_W_STAR.match(lines[j + 1 + i]).group(1)) for i in range(6)]
-            assert _MEFF_BORDER.match(lines[j + 7]), f"{name}:{j + 8}: {mm.group(1)} not 6 rows"
-            assert np.array(rows).shape == (6, 6)
-            block.matrices[mm.group(1)] = rows
-        else:
-            j = k + 1
-            while not _MEFF_DOF_HEAD.match(lines[j]):  # the reference-point line and blanks before
-                assert j < k + 8, f"{name}:{k + 1}: TOTAL EFFECTIVE MASS FRACTION without T1 .. R3 header"
-                if "REFERENCE POINT" in lines[j]:
-                    block.reference = lines[j].strip()
-                j += 1
-            vals = _floats(lines[j + 1])
-            assert len(vals) == 6, f"{name}:{j + 2}: TOTAL EFFECTIVE MASS FRACTION line {lines[j + 1]!r}"
-            block.total_fraction = vals
-    return tuple(out.values())
+def meff_blocks(name: str) -> tuple[pf.MeffBlock, ...]:
+    return pf.meff_blocks(text_of(name))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -697,7 +407,7 @@ def test_eigenvectors(name):
                                        err_msg=f"{where}: scalar points")
 
 
-def _weight_expect(w: Weight) -> dict:
+def _weight_expect(w: pf.WeightBlock) -> dict:
     p = w.parts
     d = np.array([row[1:] for row in w.direction]) if w.direction else None
     return {
