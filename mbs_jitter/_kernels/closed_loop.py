@@ -8,7 +8,8 @@ the histories written.
 Per structure step k (one SADM macro step):
 
 1. the structure outputs at the start of the step, ``y = C x`` (attitude, rate, joint angle
-   and rate; no feedthrough on these rows);
+   and rate; no feedthrough on these rows), with the joint-acceleration rows ``C_dd x`` and
+   ``C_dd A_d x`` in the same pass over the state (the rows stacked and transposed, one lane each);
 2. every ``n_ctrl`` steps the PD updates the wheel torque from the sampled attitude and rate
    (``T = -K_v (K_p (att - ref) + rate)``, clipped per axis at ``+-T_max``), held in between;
 3. the SADM kernel advances one structure step with the ``local`` scheme: the joint starts
@@ -24,6 +25,15 @@ Per structure step k (one SADM macro step):
 
 Histories are written every ``n_store`` steps (point values of the states, means of the
 torques over the storage interval); the attitude is also written at every step for the metrics.
+
+Modal form. The state is in the real block-diagonal coordinates of the discretisation: when every
+block is 2 x 2 (each mode, and the rigid body's angle-rate pairs) step 4 is, per pair,
+``x_2p, x_2p+1 <- A_p [x_2p, x_2p+1]`` in place, then the input columns ``+ B_d u`` (larger blocks: block by
+block). The SADM kernel reads the joint inputs from, and writes its results to, the stepper's own
+``joint`` and ``res`` arrays (no copy). Every sum keeps the order of the dense rows' terms from +0.0
+(the state index, then the inputs); a term the layouts leave out or pad is an exact zero, whose product
+leaves such a sum unchanged (a sum that starts at +0.0 is never -0.0), so the histories are those of the
+dense matrices to the last bit; the sums are interleaved across rows (lanes), not reordered.
 """
 
 from __future__ import annotations
@@ -36,37 +46,107 @@ from numba import njit
 from mbs_jitter._kernels import sadm as K
 from mbs_jitter._kernels.sadm import CosimKernelArgs
 
-__all__ = ["StructureArrays", "ControlArrays", "OutputArrays", "run_closed_loop"]
+__all__ = ["StructureArrays", "ControlArrays", "OutputArrays", "structure_arrays", "run_closed_loop"]
 
 
 class StructureArrays(NamedTuple):
     """The discretised structure as the compiled loop reads it (n states, m = 3 + n_w inputs, n_w wings).
 
+    Built by :func:`structure_arrays` from the matrices; the layouts are those of the loop's products
+    (one row per lane, the state index outer), so that each product runs over independent sums.
+
     Attributes
     ----------
+    rows_t : (n, r) the rows that multiply the state at the start of a step, transposed and zero-padded
+        to ``r >= 6 + 4 n_w`` lanes: ``c_out`` (6 + 2 n_w outputs [att_x, att_y, att_z, rate_x, rate_y,
+        rate_z, theta_1, thetad_1, ...]), then ``c_dd`` (n_w joint-acceleration rows) and ``c_dd_ad``
+        (n_w, ``c_dd @ ad``: the same rows at the end of the step).
     starts, ad_blocks : (n_b + 1,) int64, (n_b, b, b) the block-diagonal ZOH state matrix (block k covers
-        the states ``starts[k]:starts[k+1]``).
-    bd : (n, m) ZOH input matrix, inputs [T_x, T_y, T_z, Cm_1..Cm_nw].
-    c_out : (6 + 2 n_w, n) outputs [att_x, att_y, att_z, rate_x, rate_y, rate_z, theta_1, thetad_1, ...].
-    c_dd, d_dd : (n_w, n), (n_w, m) joint-acceleration rows.
-    c_dd_ad, c_dd_bd : (n_w, n), (n_w, m) ``c_dd @ ad`` and ``c_dd @ bd``: the joint-acceleration rows
-        at the end of the step, for the predicted rest torque.
+        the states ``starts[k]:starts[k+1]``, zero-padded to the largest block size b).
+    pairs : (2, n) when every block is 2 x 2 (a mode, or the rigid body's angle and rate), else (2, 0):
+        row ``i`` of the state matrix on its block's two states, ``pairs[0, i] x[2p] + pairs[1, i] x[2p + 1]``
+        with ``p = i // 2`` (the modal form the loop steps without indexing).
+    bd_t : (m, n) ZOH input matrix transposed, inputs [T_x, T_y, T_z, Cm_1..Cm_nw].
+    c_dd_bd, d_dd : (n_w, m), (n_w, m) ``c_dd @ bd`` (the joint-acceleration rows at the end of the step
+        from the step's inputs) and the joint-acceleration feedthrough.
     jloc_kg_m2 : (n_w,) local joint inertia 1 / d_dd[i, 3 + i].
     sense : (n_w,) +1 / -1, sense of the SADM's positive rotation about the joint axis.
     axis_b : (n_w, 3) joint axes in the hub frame.
+    n_out : the number of outputs (rows of ``c_out``), 6 + 2 n_w.
     """
 
+    rows_t: np.ndarray
     starts: np.ndarray
     ad_blocks: np.ndarray
-    bd: np.ndarray
-    c_out: np.ndarray
-    c_dd: np.ndarray
-    d_dd: np.ndarray
-    c_dd_ad: np.ndarray
+    pairs: np.ndarray
+    bd_t: np.ndarray
     c_dd_bd: np.ndarray
+    d_dd: np.ndarray
     jloc_kg_m2: np.ndarray
     sense: np.ndarray
     axis_b: np.ndarray
+    n_out: int
+
+
+#: lanes of the stacked row products: a multiple of the widest vector of doubles (8)
+_LANES = 8
+
+
+def structure_arrays(starts: np.ndarray, ad_blocks: np.ndarray, bd: np.ndarray, c_out: np.ndarray, c_dd: np.ndarray,
+                     d_dd: np.ndarray, c_dd_ad: np.ndarray, c_dd_bd: np.ndarray, jloc_kg_m2: np.ndarray,
+                     sense: np.ndarray, axis_b: np.ndarray) -> StructureArrays:
+    """Pack the discretised structure's matrices into the loop's layouts (:class:`StructureArrays`).
+
+    Parameters
+    ----------
+    starts : (n_b + 1,) int
+        first state of each diagonal block of the ZOH state matrix (the last entry is n).
+    ad_blocks : (n_b, b, b)
+        the blocks (block k covers the states ``starts[k]:starts[k+1]``, zero-padded to b).
+    bd : (n, m)
+        ZOH input matrix.
+    c_out : (6 + 2 n_w, n)
+        the outputs' rows.
+    c_dd, d_dd, c_dd_ad, c_dd_bd : (n_w, n), (n_w, m), (n_w, n), (n_w, m)
+        the joint-acceleration rows, their feedthrough, and ``c_dd @ ad``, ``c_dd @ bd``.
+    jloc_kg_m2, sense : (n_w,)
+        local joint inertias [kg m^2] and senses (+1 / -1).
+    axis_b : (n_w, 3)
+        joint axes in the hub frame.
+
+    Returns
+    -------
+    StructureArrays
+        the arrays, contiguous, in the loop's layouts.
+
+    Notes
+    -----
+    Every sum the loop forms keeps the order of the matrix rows' terms (the state index, then the
+    inputs), starting from +0.0; a zero-padded term adds a zero product to a sum that is never -0.0,
+    which leaves it unchanged, so the padded layouts give the same numbers as the dense rows.
+    """
+    starts = np.asarray(starts, np.int64)
+    ad_blocks = np.asarray(ad_blocks, float)
+    c_out = np.asarray(c_out, float)
+    n = int(starts[-1])
+    nw = c_dd.shape[0]
+    ny = c_out.shape[0]
+    rows = np.concatenate([c_out, np.asarray(c_dd, float), np.asarray(c_dd_ad, float)], axis=0)
+    lanes = -(-rows.shape[0] // _LANES) * _LANES
+    rows_t = np.zeros((n, lanes))
+    rows_t[:, :rows.shape[0]] = rows.T
+    sizes = np.diff(starts)
+    if sizes.size and np.all(sizes == 2):
+        pairs = np.zeros((2, n))
+        pairs[0, 0::2], pairs[1, 0::2] = ad_blocks[:, 0, 0], ad_blocks[:, 0, 1]
+        pairs[0, 1::2], pairs[1, 1::2] = ad_blocks[:, 1, 0], ad_blocks[:, 1, 1]
+    else:
+        pairs = np.zeros((2, 0))
+    return StructureArrays(rows_t, starts, np.ascontiguousarray(ad_blocks), pairs,
+                           np.ascontiguousarray(np.asarray(bd, float).T),
+                           np.ascontiguousarray(c_dd_bd, dtype=float), np.ascontiguousarray(d_dd, dtype=float),
+                           np.ascontiguousarray(jloc_kg_m2, dtype=float), np.ascontiguousarray(sense, dtype=float),
+                           np.ascontiguousarray(axis_b, dtype=float), int(ny))
 
 
 class ControlArrays(NamedTuple):
@@ -106,6 +186,72 @@ class OutputArrays(NamedTuple):
 
 
 @njit(cache=True)
+def _rows(rows_t: np.ndarray, x: np.ndarray, y: np.ndarray) -> None:
+    """``y = rows_t.T @ x``, each lane's sum over the state index in order from +0.0 (eight states per pass:
+    the lanes' partial sums stay in registers between passes, the order of every sum unchanged)."""
+    n = x.shape[0]
+    lanes = rows_t.shape[1]
+    n8 = n - n % 8
+    for i in range(lanes):
+        y[i] = 0.0
+    for j in range(0, n8, 8):
+        x0 = x[j]
+        x1 = x[j + 1]
+        x2 = x[j + 2]
+        x3 = x[j + 3]
+        x4 = x[j + 4]
+        x5 = x[j + 5]
+        x6 = x[j + 6]
+        x7 = x[j + 7]
+        for i in range(lanes):
+            y[i] = (((((((y[i] + rows_t[j, i] * x0) + rows_t[j + 1, i] * x1) + rows_t[j + 2, i] * x2)
+                     + rows_t[j + 3, i] * x3) + rows_t[j + 4, i] * x4) + rows_t[j + 5, i] * x5)
+                    + rows_t[j + 6, i] * x6) + rows_t[j + 7, i] * x7
+    for j in range(n8, n):
+        xj = x[j]
+        for i in range(lanes):
+            y[i] += rows_t[j, i] * xj
+
+
+@njit(cache=True)
+def _advance(starts: np.ndarray, ad_blocks: np.ndarray, pairs: np.ndarray, bd_t: np.ndarray, u: np.ndarray,
+             x: np.ndarray, tmp: np.ndarray) -> None:
+    """``x <- A_d x + B_d u`` in place: each state's sum over its block's states in order from +0.0, then over
+    the inputs in order (the order of the dense rows, whose other terms are zero)."""
+    n = x.shape[0]
+    m = bd_t.shape[0]
+    if pairs.shape[1] == n:  # 2 x 2 blocks: the pair's old values held while both rows are written
+        for p in range(n // 2):
+            xa = x[2 * p]
+            xb = x[2 * p + 1]
+            x[2 * p] = (0.0 + pairs[0, 2 * p] * xa) + pairs[1, 2 * p] * xb
+            x[2 * p + 1] = (0.0 + pairs[0, 2 * p + 1] * xa) + pairs[1, 2 * p + 1] * xb
+    else:
+        for b in range(starts.shape[0] - 1):
+            i0 = starts[b]
+            sz = starts[b + 1] - i0
+            for j in range(sz):
+                tmp[j] = x[i0 + j]
+            for i in range(sz):
+                v = 0.0
+                for j in range(sz):
+                    v += ad_blocks[b, i, j] * tmp[j]
+                x[i0 + i] = v
+    m4 = m - m % 4
+    for j in range(0, m4, 4):
+        u0 = u[j]
+        u1 = u[j + 1]
+        u2 = u[j + 2]
+        u3 = u[j + 3]
+        for i in range(n):
+            x[i] = (((x[i] + bd_t[j, i] * u0) + bd_t[j + 1, i] * u1) + bd_t[j + 2, i] * u2) + bd_t[j + 3, i] * u3
+    for j in range(m4, m):
+        uj = u[j]
+        for i in range(n):
+            x[i] += bd_t[j, i] * uj
+
+
+@njit(cache=True)
 def run_closed_loop(
     structure: StructureArrays, control: ControlArrays, sadm: CosimKernelArgs, x: np.ndarray, carry: np.ndarray,
     step0: int, n_steps: int, n_store: int, out: OutputArrays,
@@ -127,33 +273,27 @@ def run_closed_loop(
     n_store : structure steps per stored sample.
     out : the histories written (:class:`OutputArrays`).
     """
-    starts, ad_blocks, bd, c_out, c_dd, d_dd, c_dd_ad, c_dd_bd, jloc, sgn, axis_b = structure
+    rows_t, starts, ad_blocks, pairs, bd_t, c_dd_bd, d_dd, jloc, sgn, axis_b, ny = structure
     kp, kv, t_max, att_ref, n_ctrl = control
     (fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy, nsub, _,
      out_mean, out_state, out_energy, out_nmicro, fail, joint, res) = sadm
     att_full, store_y, store_u, progress = out
     n = x.shape[0]
-    m = bd.shape[1]
+    m = bd_t.shape[0]
     nw = jloc.shape[0]
-    ny = c_out.shape[0]
-    y = np.zeros(ny)
+    lanes = rows_t.shape[1]
+    y = np.zeros(lanes)  # outputs, then c_dd x, then c_dd_ad x
     u = np.zeros(m)
     tw = carry[0:3]
     trot = carry[3:6]
     cm = carry[6:6 + nw]
     acc_u = np.zeros(6 + nw)
-    xn = np.zeros(n)
+    tmp = np.zeros(ad_blocks.shape[1])
     step = step0
     for k in range(n_steps):
-        # 1. outputs at the start of the step (the rates only when the PD or the storage reads them)
-        full = (k % n_ctrl == 0) or (k % n_store == 0)
-        for i in range(ny):
-            if (not full) and 3 <= i < 6:
-                continue
-            s = 0.0
-            for j in range(n):
-                s += c_out[i, j] * x[j]
-            y[i] = s
+        # 1. the rows on the state at the start of the step: outputs, joint accelerations now and predicted
+        #    (one sum per lane, over the state index in order: lanes independent)
+        _rows(rows_t, x, y)
         for i in range(3):
             att_full[k, i] = y[i]
         if k % n_store == 0:
@@ -176,11 +316,8 @@ def run_closed_loop(
             u[3 + w] = cm[w]
         for w in range(nw):
             # rest acceleration at the start and predicted at the end (inputs of the last step held)
-            a0 = 0.0
-            a1 = 0.0
-            for j in range(n):
-                a0 += c_dd[w, j] * x[j]
-                a1 += c_dd_ad[w, j] * x[j]
+            a0 = y[ny + w]
+            a1 = y[ny + nw + w]
             for j in range(m):
                 a1 += c_dd_bd[w, j] * u[j]
             rest = 0.0
@@ -207,23 +344,12 @@ def run_closed_loop(
             extra = sgn[w] * (res[w, K.C_HUB] + res[w, K.C_MEAN])
             for i in range(3):
                 trot[i] += extra * axis_b[w, i]
-        # 4. structure step with the step means
+        # 4. structure step with the step means: each state's sum over its block's columns, then the inputs
         for i in range(3):
             u[i] = tw[i] + trot[i]
         for w in range(nw):
             u[3 + w] = cm[w]
-        for b in range(starts.shape[0] - 1):
-            i0 = starts[b]
-            sz = starts[b + 1] - i0
-            for i in range(sz):
-                s = 0.0
-                for j in range(sz):
-                    s += ad_blocks[b, i, j] * x[i0 + j]
-                for j in range(m):
-                    s += bd[i0 + i, j] * u[j]
-                xn[i0 + i] = s
-        for i in range(n):
-            x[i] = xn[i]
+        _advance(starts, ad_blocks, pairs, bd_t, u, x, tmp)
         for i in range(3):
             acc_u[i] += tw[i]
             acc_u[3 + i] += trot[i]
@@ -236,11 +362,7 @@ def run_closed_loop(
                 acc_u[i] = 0.0
         progress[0] = k + 1
     # attitude and stored outputs at the end
-    for i in range(ny):
-        s = 0.0
-        for j in range(n):
-            s += c_out[i, j] * x[j]
-        y[i] = s
+    _rows(rows_t, x, y)
     for i in range(3):
         att_full[n_steps, i] = y[i]
     if n_steps % n_store == 0:

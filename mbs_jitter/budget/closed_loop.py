@@ -33,7 +33,8 @@ from mbs_jitter import signals as sg
 from mbs_jitter.aocs import PDAttitudeControl
 from mbs_jitter.config.budget import AocsConfig, BudgetConfig, control_every
 from mbs_jitter._kernels import sadm as K
-from mbs_jitter._kernels.closed_loop import ControlArrays, OutputArrays, StructureArrays, run_closed_loop
+from mbs_jitter._kernels.closed_loop import (ControlArrays, OutputArrays, StructureArrays, run_closed_loop,
+                                            structure_arrays)
 from mbs_jitter.errors import InputError
 from mbs_jitter.results import PerAxis
 from mbs_jitter.pointing import (CONVENTIONS, DEFAULT_CONVENTION, MetricHistories, MetricStatistics, PointingMetrics,
@@ -177,8 +178,8 @@ class DiscreteStructure:
         StructureArrays
             the blocks, input, output and joint-acceleration matrices, ``J_loc``, senses and axes.
         """
-        return StructureArrays(self.block_starts, self.ad_blocks, self.bd, self.c_out, self.c_dd, self.d_dd,
-                               self.c_dd_ad, self.c_dd_bd, self.jloc_kg_m2, self.sense, self.axis_b)
+        return structure_arrays(self.block_starts, self.ad_blocks, self.bd, self.c_out, self.c_dd, self.d_dd,
+                                self.c_dd_ad, self.c_dd_bd, self.jloc_kg_m2, self.sense, self.axis_b)
 
     @property
     def outputs(self) -> tuple[str, ...]:

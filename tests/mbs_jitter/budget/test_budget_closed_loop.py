@@ -157,7 +157,7 @@ def test_compiled_loop_advances_the_steppers_own_record():
     # SadmStepper.advance on a second stepper with the "local" scheme, J_loc = J and no rest torque (the
     # compiled loop's rest torque is zero here: no joint-acceleration row of the state, D_ii = 1 / J).
     from mbs_jitter._kernels import sadm as K
-    from mbs_jitter._kernels.closed_loop import ControlArrays, OutputArrays, StructureArrays, run_closed_loop
+    from mbs_jitter._kernels.closed_loop import ControlArrays, OutputArrays, run_closed_loop, structure_arrays
     from mbs_jitter.config.sadm import SadmConfig
     from mbs_jitter.sadm.cosim import SadmStepper
 
@@ -171,9 +171,9 @@ def test_compiled_loop_advances_the_steppers_own_record():
     c_out[6, 0] = c_out[7, 1] = 1.0
     d_dd = np.zeros((1, 4))
     d_dd[0, 3] = 1.0 / j
-    structure = StructureArrays(np.array([0, 2], np.int64), ad[None], bd, c_out, np.zeros((1, 2)), d_dd,
-                                np.zeros((1, 2)), np.zeros((1, 4)), np.array([j]), np.array([1.0]),
-                                np.array([[0.0, 0.0, 1.0]]))
+    structure = structure_arrays(np.array([0, 2], np.int64), ad[None], bd, c_out, np.zeros((1, 2)), d_dd,
+                                 np.zeros((1, 2)), np.zeros((1, 4)), np.array([j]), np.array([1.0]),
+                                 np.array([[0.0, 0.0, 1.0]]))
     control = ControlArrays(np.zeros(3), np.zeros(3), 1.0, np.zeros(3), 1)
     stepper = SadmStepper(cfg, h, "local", j)
     record = stepper.kernel_args()
