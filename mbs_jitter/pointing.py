@@ -111,6 +111,7 @@ __all__ = [
     "metric_histories",
     "pointing_metrics",
     "rpe_by_convention",
+    "record_metrics",
     "WindowStatistics",
     "window_statistics",
     "exact_weight",
@@ -670,6 +671,97 @@ def rpe_by_convention(
             rpe = e[idx] - mpe
         out[conv] = _statistics("RPE", names, rpe, ())
     return out
+
+
+#: below this maximum [rad] a running sum of squares could lose digits to underflow: the two-pass RMS is used
+_RUNNING_RMS_MIN_RAD = 1e-140
+
+
+def record_metrics(
+    t_s,
+    error_rad,
+    *,
+    window_s: float = DEFAULT_WINDOW_S,
+    settle_s: float = DEFAULT_SETTLE_S,
+    convention: Convention = DEFAULT_CONVENTION,
+    percentiles: Sequence[float] = DEFAULT_PERCENTILES,
+    conventions: Sequence[str] = CONVENTIONS,
+    axes: Sequence[str] | None = None,
+) -> tuple[PointingMetrics, dict[str, MetricStatistics]]:
+    """:func:`pointing_metrics` under ``convention`` and :func:`rpe_by_convention` under ``conventions``, in one
+    compiled pass per convention over the record (:func:`mbs_jitter.pointing_windows.convention_statistics`).
+
+    The metric histories are not formed as (n, k) arrays: per column, each instant's MPE and RPE are
+    computed with the arithmetic of the array functions into work arrays reused for every convention,
+    then enter the maxima, the sums of squares and (``convention``'s) percentiles. The maxima and
+    percentiles equal those of :func:`pointing_metrics` to the last bit. The RMS is ``sqrt(sum x^2 / n)``
+    from compensated running sums (Neumaier's), where :func:`pointing_metrics` scales by the maximum and
+    sums with ``numpy.einsum``: the one-pass RMS is the correctly rounded one (equal to ``math.fsum`` of
+    the squares on every metric and axis, conventions all and disjoint, of the reference case's records of
+    1e5 and 5e6 samples), the two-pass value carries its sum's rounding (up to 6e-13 relative on 1e5 samples and
+    1.6e-12 on 5e6). The tests hold 1e-12 against the two-pass value on 1e5 samples and 2.3e-16 against
+    the exact sum. Below a maximum of 1e-140 rad the two-pass RMS is used (a running square would
+    underflow).
+
+    Parameters
+    ----------
+    t_s, error_rad, window_s, settle_s, convention, percentiles, axes
+        as :func:`pointing_metrics`.
+    conventions : sequence of str, optional
+        the conventions of the RPE statistics returned (default all four of :data:`CONVENTIONS`).
+
+    Returns
+    -------
+    metrics : PointingMetrics
+        as ``pointing_metrics(t_s, error_rad, ..., convention=convention, percentiles=percentiles)``.
+    rpe : dict
+        convention -> :class:`MetricStatistics` of the RPE (no percentiles), as :func:`rpe_by_convention`;
+        ``rpe[convention]`` is ``metrics.rpe`` when ``convention`` is among ``conventions``.
+
+    Raises
+    ------
+    PointingInputError
+        As :func:`pointing_metrics` and :func:`rpe_by_convention`.
+    """
+    pct = tuple(float(p) for p in percentiles)
+    for p in pct:
+        if not (0.0 <= p <= 100.0):
+            raise PointingInputError(f"percentiles must lie in [0, 100], got {p!r}")
+    t, e, names, dt, window, settle = _check_inputs(t_s, error_rad, window_s, settle_s, axes)
+    conv = _check_convention(convention)
+    convs = tuple(_check_convention(c) for c in conventions)
+    every = (conv,) + tuple(c for c in convs if c != conv)
+    got = W.convention_statistics(e, dt, window, settle, every, keep=conv, percentiles=pct)
+    missing = [c for c in every if got[c] is None]
+    small = any(np.any((g.max_abs > 0.0) & (g.max_abs < _RUNNING_RMS_MIN_RAD)) for g in got.values() if g is not None)
+    if missing or small:  # the array path: its errors, or its two-pass RMS
+        metrics = pointing_metrics(t, e, window_s=window, settle_s=settle, convention=conv, percentiles=pct,
+                                   axes=names)
+        others = rpe_by_convention(t, e, window_s=window, settle_s=settle,
+                                   conventions=[c for c in convs if c != conv], axes=names)
+        return metrics, {c: metrics.rpe if c == conv else others[c] for c in convs}
+
+    def stats(g: W.ConventionPass, r: int, metric: str, with_pct: bool) -> MetricStatistics:
+        rms = np.sqrt(g.sum_sq[r] / g.n)
+        per_axis = tuple(
+            AxisStatistics(max_abs_rad=float(g.max_abs[r, j]), rms_rad=float(rms[j]),
+                           percentiles_rad=tuple((p, float(g.percentiles[r, i, j])) for i, p in enumerate(pct))
+                           if with_pct and g.percentiles is not None else ())
+            for j in range(e.shape[1]))
+        return MetricStatistics(metric=metric, axes=names, per_axis=per_axis)
+
+    g = got[conv]
+    assert g is not None
+    assumptions = MetricAssumptions(window_s=window, convention=conv, settle_s=settle, dt_s=dt,
+                                    t_start_s=float(t[g.first]), t_end_s=float(t[g.last]), n_samples=int(g.n))
+    metrics = PointingMetrics(ape=stats(g, 0, "APE", True), mpe=stats(g, 1, "MPE", True), rpe=stats(g, 2, "RPE", True),
+                              assumptions=assumptions)
+    rpe = {}
+    for c in convs:
+        gc = got[c]
+        assert gc is not None
+        rpe[c] = metrics.rpe if c == conv else stats(gc, 2, "RPE", False)
+    return metrics, rpe
 
 
 @dataclass(frozen=True)

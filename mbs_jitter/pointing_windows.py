@@ -10,16 +10,21 @@ per-sample Python loop.
 
 Each function returns the sample indices ``idx`` of the instants that enter the statistics and
 the MPE (and, for ``"all"``, the RPE) at those instants; ``i0`` is the first sample at or after
-the settling time.
+the settling time. :func:`convention_statistics` gives the statistics of every convention with the
+same arithmetic per instant in compiled passes, without the (n, k) histories.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from mbs_jitter._kernels.windows import sliding_extremes
+from mbs_jitter._kernels.windows import (cumulative_into, disjoint_statistics, every_window_statistics,
+                                        lagged_statistics, sliding_extremes)
 
-__all__ = ["cumulative", "cum_at", "cum_slice", "snap", "centred", "trailing", "disjoint", "every_window"]
+__all__ = ["cumulative", "cum_at", "cum_slice", "snap", "centred", "trailing", "disjoint", "every_window",
+           "ConventionPass", "convention_statistics"]
 
 
 def cumulative(e: np.ndarray, dt: float) -> np.ndarray:
@@ -285,3 +290,160 @@ def every_window(c: np.ndarray, e: np.ndarray, dt: float, window: float, i0: int
     for col in range(k):
         sliding_extremes(e_t[col], means[col], s_first, s_last, i0, span, out_mpe[col], out_rpe[col])
     return np.arange(i0, j_last + 1), out_mpe.T, out_rpe.T
+
+
+# ----------------------------------------------------------------------------- every convention, one pass each
+
+
+@dataclass(frozen=True)
+class ConventionPass:
+    """The statistics of one convention's metrics over a record, from :func:`convention_statistics`.
+
+    Attributes
+    ----------
+    first, last : int
+        the first and last sample index of the instants that enter the statistics.
+    max_abs : ndarray, shape (3, k)
+        max |APE|, |MPE|, |RPE| per column, rad.
+    sum_sq : ndarray, shape (3, k)
+        sums of APE^2, MPE^2, RPE^2 per column over the instants (compensated running sums), rad^2.
+    percentiles : ndarray, shape (3, p, k), or None
+        the percentiles of |APE|, |MPE|, |RPE| per column (those asked, ``numpy.percentile``), or None.
+    """
+
+    first: int
+    last: int
+    max_abs: np.ndarray
+    sum_sq: np.ndarray
+    percentiles: np.ndarray | None
+
+    @property
+    def n(self) -> int:
+        """The number of instants."""
+        return self.last - self.first + 1
+
+
+def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float, conventions: tuple[str, ...],
+                          keep: str | None = None, percentiles: tuple[float, ...] = ()
+                          ) -> dict[str, ConventionPass | None]:
+    """Maxima and sums of squares of APE, MPE and RPE under each convention, without their histories as arrays.
+
+    Per column one cumulative integral, then one compiled pass per convention over the instants
+    (:mod:`mbs_jitter._kernels.windows`): the window mean, MPE and RPE of every instant are formed with the
+    arithmetic of :func:`centred`, :func:`trailing`, :func:`disjoint` and :func:`every_window`, so the maxima
+    equal those of the histories to the last bit.
+
+    Parameters
+    ----------
+    e : ndarray, shape (n, k)
+        the sampled error, rad.
+    dt : float
+        the step, s.
+    window : float
+        the window Delta t, s.
+    settle : float
+        the settling time, s after t[0].
+    conventions : tuple of str
+        the conventions (of ``all``, ``centred``, ``trailing``, ``disjoint``).
+    keep : str or None, optional
+        the convention whose |APE|, |MPE|, |RPE| percentiles are computed (its instants' values held per
+        column only while their percentiles are taken).
+    percentiles : tuple of float, optional
+        the percentiles [0, 100] of ``keep``.
+
+    Returns
+    -------
+    dict
+        convention -> :class:`ConventionPass`, or None when no window fits (as the array functions).
+    """
+    n, k = e.shape
+    i0 = int(np.ceil(snap(settle / dt)))
+    plans: dict[str, tuple | None] = {}
+    for conv in conventions:
+        if conv == "centred":
+            h = snap(0.5 * window / dt)
+            lo_off, hi_off = int(np.ceil(h)), int(np.floor(h))
+            first = max(i0, lo_off)
+            last = n - 1 - hi_off - (1 if h != hi_off else 0)
+            plans[conv] = None if last < first else ("lagged", first, last, *_lag_plan(window / dt, first, h))
+        elif conv == "trailing":
+            first = max(i0, int(np.ceil(snap(window / dt))))
+            plans[conv] = None if n - 1 < first else ("lagged", first, n - 1, *_lag_plan(window / dt, first, 0.0))
+        elif conv == "disjoint":
+            duration = (n - 1) * dt
+            w_pos = window / dt
+            n_win = int(np.floor(snap((duration - settle) / window)))
+            if n_win < 1:
+                plans[conv] = None
+                continue
+            edges = settle / dt + w_pos * np.arange(n_win + 1)
+            edges[-1] = min(edges[-1], n - 1.0)
+            first = int(np.ceil(snap(settle / dt)))
+            last = int(np.ceil(snap(edges[-1]))) - 1
+            plans[conv] = ("disjoint", first, last, np.ascontiguousarray(edges), settle / dt, w_pos)
+        elif conv == "all":
+            w_pos = snap(window / dt)
+            s_last = int(np.floor(snap(n - 1 - w_pos)))
+            s_first = max(0, int(np.ceil(snap(i0 - w_pos))))
+            span = int(np.floor(w_pos))
+            j_last = min(n - 1, s_last + span)
+            if s_last < 0 or j_last < i0 or s_first > s_last:
+                plans[conv] = None
+            else:
+                plans[conv] = ("all", i0, j_last, s_first, s_last, span, w_pos - span)
+        else:
+            raise ValueError(f"unknown convention {conv!r}")
+    out: dict[str, ConventionPass | None] = {}
+    stats = {c: np.zeros((k, 9)) for c, p in plans.items() if p is not None}
+    kept = None
+    pct = None
+    if keep is not None and plans.get(keep) is not None and percentiles:
+        pk = plans[keep]
+        kept = np.zeros((3, pk[2] - pk[1] + 1))
+        pct = np.zeros((3, len(percentiles), k))
+    c = np.empty(n)
+    col = np.empty(n)
+    means = np.empty(n)
+    out_mpe = np.empty(n)
+    out_rpe = np.empty(n)
+    none = np.zeros((3, 0))
+    for j in range(k):
+        col[:] = e[:, j]
+        cumulative_into(col, 0.5 * dt, c)
+        for conv, plan in plans.items():
+            if plan is None:
+                continue
+            st = stats[conv][j]
+            kp = kept if (kept is not None and conv == keep) else none
+            if plan[0] == "lagged":
+                _, first, last, j_up, f_up, j_lo, f_lo = plan
+                lagged_statistics(c, col, dt, window, first, last - first + 1, j_up, f_up, j_lo, f_lo, out_mpe,
+                                  out_rpe, st, kp)
+            elif plan[0] == "disjoint":
+                _, first, last, edges, settle_pos, w_pos = plan
+                disjoint_statistics(c, col, dt, window, edges, settle_pos, w_pos, first, last, means, out_mpe,
+                                    out_rpe, st, kp)
+            else:
+                _, first, last, s_first, s_last, span, frac = plan
+                every_window_statistics(c, col, dt, window, s_first, s_last, first, last, span, frac, means,
+                                        out_mpe, out_rpe, st, kp)
+            if kp is kept and pct is not None:
+                for r in range(3):
+                    pct[r, :, j] = np.percentile(kept[r], percentiles, overwrite_input=True)
+    for conv, plan in plans.items():
+        if plan is None:
+            out[conv] = None
+            continue
+        st = stats[conv]
+        out[conv] = ConventionPass(first=plan[1], last=plan[2], max_abs=np.ascontiguousarray(st[:, :3].T),
+                                   sum_sq=np.ascontiguousarray((st[:, 3:6] + st[:, 6:9]).T),
+                                   percentiles=pct if conv == keep else None)
+    return out
+
+
+def _lag_plan(w_pos: float, first: int, lead: float) -> tuple[int, float, int, float]:
+    """The integral positions of :func:`_lagged_mean`'s window ends: ``j_up, f_up, j_lo, f_lo``."""
+    hi_off = int(np.floor(lead))
+    lo = snap(w_pos - lead)
+    lo_off = int(np.ceil(lo))
+    return first + hi_off, lead - hi_off, first - lo_off, lo_off - lo

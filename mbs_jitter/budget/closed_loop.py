@@ -38,7 +38,7 @@ from mbs_jitter._kernels.closed_loop import (ControlArrays, OutputArrays, Struct
 from mbs_jitter.errors import InputError
 from mbs_jitter.results import PerAxis
 from mbs_jitter.pointing import (CONVENTIONS, DEFAULT_CONVENTION, MetricHistories, MetricStatistics, PointingMetrics,
-                                 metric_histories, pointing_metrics, rpe_by_convention)
+                                 metric_histories, record_metrics)
 from mbs_jitter.sadm.cosim import SadmStepper
 from mbs_jitter.config.sadm import SadmConfig, SadmConfigError
 from mbs_jitter.sadm.simulate import raise_divergence
@@ -878,7 +878,5 @@ def case_metrics(t_s: np.ndarray, att_rad: np.ndarray, budget: BudgetConfig
     rpe_by_convention : dict[str, MetricStatistics]
         convention -> RPE statistics (max and RMS) [rad] for each of :data:`~mbs_jitter.pointing.CONVENTIONS`.
     """
-    kw = {"window_s": budget.window_s, "settle_s": settle_time(budget, float(t_s[-1]))}
-    metrics = pointing_metrics(t_s, att_rad, convention=budget.convention, **kw)
-    others = rpe_by_convention(t_s, att_rad, conventions=[c for c in CONVENTIONS if c != budget.convention], **kw)
-    return metrics, {c: metrics.rpe if c == budget.convention else others[c] for c in CONVENTIONS}
+    return record_metrics(t_s, att_rad, window_s=budget.window_s, settle_s=settle_time(budget, float(t_s[-1])),
+                          convention=budget.convention, conventions=CONVENTIONS)

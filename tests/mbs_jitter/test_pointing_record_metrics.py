@@ -1,0 +1,118 @@
+"""record_metrics: every convention's statistics in one compiled pass, against the metric histories.
+
+References: the array path (:func:`mbs_jitter.pointing.pointing_metrics` and :func:`rpe_by_convention`,
+which form the histories and take their statistics), and for the RMS the correctly rounded sum of the
+histories' squares (``math.fsum``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from mbs_jitter.pointing import (CONVENTIONS, PointingInputError, metric_histories, pointing_metrics,
+                                 record_metrics, rpe_by_convention)
+
+
+def _record(n: int, dt: float, seed: int = 3) -> tuple[np.ndarray, np.ndarray]:
+    """A pointing error with a drift, two lines and noise, three axes of different scales [rad]."""
+    rng = np.random.default_rng(seed)
+    t = dt * np.arange(n)
+    e = np.empty((n, 3))
+    e[:, 0] = 1e-6 + 2e-9 * t + 3e-8 * np.sin(2 * np.pi * 7.3 * t) + 1e-9 * rng.normal(size=n)
+    e[:, 1] = 4e-8 * np.sin(2 * np.pi * 31.0 * t + 0.4) + 5e-9 * rng.normal(size=n)
+    e[:, 2] = 1e-13 * np.cos(2 * np.pi * 0.7 * t) + 1e-14 * rng.normal(size=n)
+    return t, e
+
+
+CASES = [
+    (0.1, 5.0, "all"), (0.1, 5.0, "centred"), (0.1, 5.0, "trailing"), (0.1, 5.0, "disjoint"),
+    # window and settling time not whole multiples of the step (fractional window edges)
+    (0.0517, 3.33, "all"), (0.0517, 3.33, "centred"), (0.1003, 7.00007, "trailing"), (0.0517, 3.33, "disjoint"),
+]
+
+
+@pytest.fixture(scope="module")
+def record():
+    return _record(100_001, 2e-4)
+
+
+@pytest.mark.parametrize("window, settle, convention", CASES)
+def test_one_pass_equals_the_histories_statistics(record, window, settle, convention):
+    t, e = record
+    m, rpe = record_metrics(t, e, window_s=window, settle_s=settle, convention=convention)
+    ref = pointing_metrics(t, e, window_s=window, settle_s=settle, convention=convention)
+    others = rpe_by_convention(t, e, window_s=window, settle_s=settle,
+                               conventions=[c for c in CONVENTIONS if c != convention])
+    assert m.assumptions == ref.assumptions
+    for name in ("ape", "mpe", "rpe"):
+        got, exp = getattr(m, name), getattr(ref, name)
+        # the same arithmetic per instant: maxima and percentiles to the last bit
+        assert got.max_rad() == exp.max_rad()
+        for ax in "xyz":
+            assert got[ax].percentiles_rad == exp[ax].percentiles_rad
+            assert got[ax].rms_rad == pytest.approx(exp[ax].rms_rad, rel=1e-12, abs=0.0)
+    assert list(rpe) == list(CONVENTIONS)
+    assert rpe[convention] is m.rpe
+    for c in CONVENTIONS:
+        exp = ref.rpe if c == convention else others[c]
+        assert rpe[c].max_rad() == exp.max_rad()
+        for ax in "xyz":
+            assert rpe[c][ax].rms_rad == pytest.approx(exp[ax].rms_rad, rel=1e-12, abs=0.0)
+            if c != convention:
+                assert rpe[c][ax].percentiles_rad == ()
+
+
+@pytest.mark.parametrize("convention", ["all", "disjoint"])
+def test_one_pass_rms_is_the_correctly_rounded_one(record, convention):
+    # compensated running sums: the RMS of the exact sum of the squares, where the two-pass RMS (scaled,
+    # summed by numpy.einsum) carries the rounding of its sum (up to 1.6e-12 relative on 5e6 samples)
+    t, e = record
+    m, _ = record_metrics(t, e, window_s=0.0517, settle_s=3.33, convention=convention)
+    h = metric_histories(t, e, window_s=0.0517, settle_s=3.33, convention=convention)
+    for name in ("APE", "MPE", "RPE"):
+        x = h.history(name)
+        for j, ax in enumerate("xyz"):
+            exact = math.sqrt(math.fsum(v * v for v in x[:, j].tolist()) / x.shape[0])
+            assert m[name][ax].rms_rad == pytest.approx(exact, rel=2.3e-16, abs=0.0)
+
+
+def test_a_sinusoid_has_its_rms():
+    # e = A sin(w t) over whole periods: RMS(APE) = A / sqrt(2); the disjoint windows of one period each
+    # have zero mean, so MPE = 0 to rounding and RPE = APE
+    dt, f, a = 1e-3, 5.0, 2e-7
+    t = dt * np.arange(int(round(4.0 / dt)) + 1)
+    e = a * np.sin(2 * np.pi * f * t)
+    m, rpe = record_metrics(t, e, window_s=0.2, settle_s=1.0, convention="disjoint", axes=("y",))
+    assert m.ape["y"].rms_rad == pytest.approx(a / np.sqrt(2), rel=1e-3)
+    assert m.mpe["y"].max_abs_rad < 1e-12 * a
+    assert rpe["disjoint"]["y"].rms_rad == pytest.approx(a / np.sqrt(2), rel=1e-3)
+    assert m.ape["y"].max_abs_rad == pytest.approx(a, rel=1e-6)
+
+
+def test_bad_records_are_refused_as_by_the_array_path():
+    t, e = _record(1001, 1e-3)
+    with pytest.raises(PointingInputError, match="exceeds the record length"):
+        record_metrics(t, e, window_s=2.0, settle_s=0.0)
+    with pytest.raises(PointingInputError, match="disjoint window"):
+        record_metrics(t, e, window_s=0.1, settle_s=0.95, convention="disjoint")
+    with pytest.raises(PointingInputError, match="convention"):
+        record_metrics(t, e, window_s=0.1, settle_s=0.1, conventions=["every"])
+    with pytest.raises(PointingInputError, match="percentiles"):
+        record_metrics(t, e, window_s=0.1, settle_s=0.1, percentiles=(101.0,))
+    bad = e.copy()
+    bad[10, 1] = np.nan
+    with pytest.raises(PointingInputError, match="finite"):
+        record_metrics(t, bad, window_s=0.1, settle_s=0.1)
+
+
+def test_tiny_errors_take_the_two_pass_rms():
+    # squares below the double range would underflow in a running sum: the scaled two-pass RMS is used
+    t, e = _record(20_001, 1e-3)
+    e = e * 1e-160
+    m, rpe = record_metrics(t, e, window_s=0.1, settle_s=1.0)
+    ref = pointing_metrics(t, e, window_s=0.1, settle_s=1.0)
+    assert m.rpe.rms_rad() == ref.rpe.rms_rad() and m.ape.rms_rad() == ref.ape.rms_rad()
+    assert all(v > 0.0 for v in m.rpe.rms_rad().values())
