@@ -407,6 +407,7 @@ def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float
     out_mpe = np.empty(n)
     out_rpe = np.empty(n)
     none = np.zeros((3, 0))
+    work = np.empty((4, n)) if "all" in plans and plans["all"] is not None else np.empty((4, 0))
     for j in range(k):
         col[:] = e[:, j]
         cumulative_into(col, 0.5 * dt, c)
@@ -426,7 +427,7 @@ def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float
             else:
                 _, first, last, s_first, s_last, span, frac = plan
                 every_window_statistics(c, col, dt, window, s_first, s_last, first, last, span, frac, means,
-                                        out_mpe, out_rpe, st, kp)
+                                        out_mpe, out_rpe, work, st, kp)
             if kp is kept and pct is not None:
                 for r in range(3):
                     pct[r, :, j] = np.percentile(kept[r], percentiles, overwrite_input=True)

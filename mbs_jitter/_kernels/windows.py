@@ -11,7 +11,8 @@ import numpy as np
 from numba import njit
 
 __all__ = ["sliding_extremes", "cumulative_into", "lagged_statistics", "disjoint_statistics",
-           "every_window_statistics", "accumulate"]
+           "every_window_statistics", "accumulate",
+           "sliding_extremes_blocks"]
 
 
 @njit(cache=True)
@@ -197,16 +198,75 @@ def disjoint_statistics(c: np.ndarray, e: np.ndarray, dt: float, window: float, 
 
 
 @njit(cache=True)
+def sliding_extremes_blocks(e_j: np.ndarray, means: np.ndarray, s_first: int, s_last: int, i0: int, span: int,
+                            out_mpe: np.ndarray, out_rpe: np.ndarray, work: np.ndarray) -> None:
+    """As :func:`sliding_extremes`, the window extremes by van Herk and Gil-Werman's blocks instead of queues.
+
+    The windows containing instant ``j`` start at ``max(s_first, j - span) .. min(j, s_last)``: a run of at
+    most ``L = span + 1`` consecutive means. With the means cut into blocks of L, the maximum of a full run
+    ``[lo, lo + span]`` is ``max(suffix[lo], prefix[lo + span])`` (the block maxima from ``lo`` to its block's
+    end and from the next block's start to ``lo + span``); a run cut by the first mean lies in the first
+    block, one cut by the last mean in the last two. The extremes are the same values as the queues' (no
+    arithmetic), so the MPE and RPE are those of :func:`sliding_extremes` to the last bit. ``work``:
+    (4, len(means)) scratch."""
+    m = s_last - s_first + 1
+    big = span + 1
+    g_hi = work[0]
+    h_hi = work[1]
+    g_lo = work[2]
+    h_lo = work[3]
+    for q in range(m):  # maxima and minima from each block's start
+        v = means[q]
+        if q % big == 0:
+            g_hi[q] = v
+            g_lo[q] = v
+        else:
+            g_hi[q] = v if v > g_hi[q - 1] else g_hi[q - 1]
+            g_lo[q] = v if v < g_lo[q - 1] else g_lo[q - 1]
+    for q in range(m - 1, -1, -1):  # to each block's end (the last block may be short)
+        v = means[q]
+        if q == m - 1 or (q + 1) % big == 0:
+            h_hi[q] = v
+            h_lo[q] = v
+        else:
+            h_hi[q] = v if v > h_hi[q + 1] else h_hi[q + 1]
+            h_lo[q] = v if v < h_lo[q + 1] else h_lo[q + 1]
+    for r in range(e_j.shape[0]):
+        q_hi = i0 + r - s_first
+        q_lo = q_hi - span
+        if q_hi > m - 1:
+            q_hi = m - 1
+        if q_lo <= 0:  # the run [0, q_hi] lies in the first block
+            m_hi = g_hi[q_hi]
+            m_lo = g_lo[q_hi]
+        elif q_hi == m - 1 and q_hi - q_lo < span:
+            m_hi = h_hi[q_lo] if (m - 1) // big == q_lo // big else max(h_hi[q_lo], g_hi[q_hi])
+            m_lo = h_lo[q_lo] if (m - 1) // big == q_lo // big else min(h_lo[q_lo], g_lo[q_hi])
+        else:
+            a = h_hi[q_lo]
+            b = g_hi[q_hi]
+            m_hi = a if a >= b else b
+            a = h_lo[q_lo]
+            b = g_lo[q_hi]
+            m_lo = a if a <= b else b
+        up = e_j[r] - m_lo
+        down = m_hi - e_j[r]
+        out_rpe[r] = up if up >= down else -down
+        out_mpe[r] = m_hi if abs(m_hi) >= abs(m_lo) else m_lo
+
+
+@njit(cache=True)
 def every_window_statistics(c: np.ndarray, e: np.ndarray, dt: float, window: float, s_first: int, s_last: int,
                             i0: int, j_last: int, span: int, frac: float, means: np.ndarray, out_mpe: np.ndarray,
-                            out_rpe: np.ndarray, stats: np.ndarray, keep: np.ndarray) -> None:
+                            out_rpe: np.ndarray, work: np.ndarray, stats: np.ndarray, keep: np.ndarray) -> None:
     """Every window (:func:`mbs_jitter.pointing_windows.every_window`): the means of the windows starting at
-    ``s_first .. s_last``, their sliding extremes (:func:`sliding_extremes`), then the statistics of the
-    instants ``i0 .. j_last``."""
+    ``s_first .. s_last``, their sliding extremes (:func:`sliding_extremes_blocks`, ``work`` (4, >= the number
+    of windows)), then the statistics of the instants ``i0 .. j_last``."""
     m_starts = s_last - s_first + 1
     for s in range(m_starts):
         end = _at(c, e, dt, s_first + span + s, frac) if frac > 0.0 else c[s_first + span + s]
         means[s] = (end - c[s_first + s]) / window
     m = j_last - i0 + 1
-    sliding_extremes(e[i0: j_last + 1], means[:m_starts], s_first, s_last, i0, span, out_mpe[:m], out_rpe[:m])
+    sliding_extremes_blocks(e[i0: j_last + 1], means[:m_starts], s_first, s_last, i0, span, out_mpe[:m],
+                            out_rpe[:m], work)
     accumulate(e, i0, out_mpe[:m], out_rpe[:m], stats, keep)

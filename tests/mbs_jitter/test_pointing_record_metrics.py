@@ -116,3 +116,31 @@ def test_tiny_errors_take_the_two_pass_rms():
     ref = pointing_metrics(t, e, window_s=0.1, settle_s=1.0)
     assert m.rpe.rms_rad() == ref.rpe.rms_rad() and m.ape.rms_rad() == ref.ape.rms_rad()
     assert all(v > 0.0 for v in m.rpe.rms_rad().values())
+
+
+@pytest.mark.parametrize("span, n, i0", [(1, 50, 0), (4, 200, 17), (9, 1000, 3), (10, 1000, 40), (49, 997, 100)])
+def test_block_extremes_are_the_queues(span, n, i0):
+    # the van Herk / Gil-Werman blocks against the monotone queues of every_window, the extremes with ties
+    # (means rounded to few values) and runs cut at both ends of the record
+    from mbs_jitter._kernels.windows import sliding_extremes, sliding_extremes_blocks
+
+    rng = np.random.default_rng(span)
+    e = rng.normal(size=n)
+    means = np.round(rng.normal(size=n), 1)
+    s_first = max(0, i0 - span)
+    s_last = n - 1 - span
+    j_last = min(n - 1, s_last + span)
+    m = s_last - s_first + 1
+    e_j = e[i0:j_last + 1]
+    q_mpe, q_rpe = np.empty(e_j.size), np.empty(e_j.size)
+    b_mpe, b_rpe = np.empty(e_j.size), np.empty(e_j.size)
+    sliding_extremes(e_j, means[:m], s_first, s_last, i0, span, q_mpe, q_rpe)
+    sliding_extremes_blocks(e_j, means[:m], s_first, s_last, i0, span, b_mpe, b_rpe, np.empty((4, m)))
+    np.testing.assert_array_equal(b_mpe, q_mpe)
+    np.testing.assert_array_equal(b_rpe, q_rpe)
+    # and the definition: the extremes of the means of the windows that contain each instant
+    for r in range(0, e_j.size, 7):
+        j = i0 + r
+        run = means[max(s_first, j - span) - s_first: min(j, s_last) - s_first + 1]
+        up, down = e_j[r] - run.min(), run.max() - e_j[r]
+        assert b_rpe[r] == (up if up >= down else -down)
