@@ -45,7 +45,8 @@ samples (trapezoidal rule) and is evaluated exactly at fractional window edges,
 from one cumulative sum per axis: O(n) work, no per-sample Python loop
 (:mod:`mbs_jitter.pointing_windows`). Statistics (maximum of the absolute value,
 RMS, percentiles of the absolute value) are taken over the instants of the
-history (at or after ``t[0] + settle_s``).
+history (at or after ``t[0] + settle_s``). :func:`record_metrics` gives those of one convention
+and the RPE's under the others in compiled passes without the histories (the budget's cases).
 :func:`window_statistics` gives the handbook's windowed statistics on disjoint
 windows (per window max |e - mean| and standard deviation, then across windows).
 
