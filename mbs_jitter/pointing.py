@@ -706,10 +706,22 @@ def record_metrics(
 
     Parameters
     ----------
-    t_s, error_rad, window_s, settle_s, convention, percentiles, axes
-        as :func:`pointing_metrics`.
+    t_s : array_like, shape (n,)
+        uniformly increasing sample times, s.
+    error_rad : array_like, shape (n,) or (n, k)
+        pointing error per axis, rad.
+    window_s : float, optional
+        window length Delta t, s (default 0.1 s).
+    settle_s : float, optional
+        settling time counted from ``t_s[0]``, s (default 100 s).
+    convention : {"all", "centred", "trailing", "disjoint"}, optional
+        the convention of ``metrics`` (APE, MPE and RPE with percentiles).
+    percentiles : sequence of float, optional
+        values in [0, 100], default 50, 95, 99, 99.73.
     conventions : sequence of str, optional
         the conventions of the RPE statistics returned (default all four of :data:`CONVENTIONS`).
+    axes : sequence of str or None, optional
+        axis names (default ``x, y, z`` for up to three columns).
 
     Returns
     -------
