@@ -215,22 +215,24 @@ def sliding_extremes_blocks(e_j: np.ndarray, means: np.ndarray, s_first: int, s_
     h_hi = work[1]
     g_lo = work[2]
     h_lo = work[3]
-    for q in range(m):  # maxima and minima from each block's start
-        v = means[q]
-        if q % big == 0:
-            g_hi[q] = v
-            g_lo[q] = v
-        else:
-            g_hi[q] = v if v > g_hi[q - 1] else g_hi[q - 1]
-            g_lo[q] = v if v < g_lo[q - 1] else g_lo[q - 1]
-    for q in range(m - 1, -1, -1):  # to each block's end (the last block may be short)
-        v = means[q]
-        if q == m - 1 or (q + 1) % big == 0:
-            h_hi[q] = v
-            h_lo[q] = v
-        else:
-            h_hi[q] = v if v > h_hi[q + 1] else h_hi[q + 1]
-            h_lo[q] = v if v < h_lo[q + 1] else h_lo[q + 1]
+    for q0 in range(0, m, big):  # per block (the last may be short): extremes from its start, to its end
+        q1 = min(q0 + big, m)
+        hi = means[q0]
+        lo = hi
+        for q in range(q0, q1):
+            v = means[q]
+            hi = v if v > hi else hi
+            lo = v if v < lo else lo
+            g_hi[q] = hi
+            g_lo[q] = lo
+        hi = means[q1 - 1]
+        lo = hi
+        for q in range(q1 - 1, q0 - 1, -1):
+            v = means[q]
+            hi = v if v > hi else hi
+            lo = v if v < lo else lo
+            h_hi[q] = hi
+            h_lo[q] = lo
     for r in range(e_j.shape[0]):
         q_hi = i0 + r - s_first
         q_lo = q_hi - span
