@@ -4,7 +4,11 @@
    100 s: :func:`mbs_jitter.campaign.task.evaluate_sample`) against the SADM kernel alone on the
    same 1000 s (two wings, rigid load, :func:`mbs_jitter.sadm.simulate.simulate_rigid`), in this
    process, after both are compiled; the sample split into the spacecraft's build, the structure's
-   discretisation, the closed loop and the rest (metrics, records). Goal of the issue: ratio <= 2.5.
+   discretisation, the closed loop and the rest (metrics, records); then the metrics alone, by
+   ``case_metrics`` (compiled passes) and by the array path (``pointing_metrics`` and
+   ``rpe_by_convention``, the former ``case_metrics``) on the same record, and the case's netCDF written.
+   Goals: the sample at most 2.5 times the kernel; issue 29, the closed loop at most 1.25 times the
+   kernel and the metrics and records under 5 % of a case.
 2. The built-in campaign (``default_campaign.toml``: 200 LHS samples of tilt, gearbox stiffness and
    friction, hub inertia, mu) in the time domain on 2 local worker processes, each sample
    the table's default, the scenario's 1000 s after 100 s, exactly what ``mbs-jitter campaign``
@@ -13,6 +17,11 @@
    then resumes as done and plots).
 3. The parallel engine on 30 fast-metric samples: 1 and 2 worker processes, 2 threads, the
    cluster's start and stop, the overhead per sample.
+
+``MBS_JITTER_BENCH_CAMPAIGN_PARTS`` (comma-separated among ``case``, ``campaign``, ``engine``; default
+all three) runs some parts only: the figures of a part not run are carried over from
+``benchmarks/results.json`` (``carried_over`` names the parts and the date of their run), so that the
+case's figures can be measured again without the hour-long campaign.
 
 The machine is shared: the load average is recorded with the figures.
 """
@@ -29,6 +38,20 @@ _DURATION = os.environ.get("MBS_JITTER_BENCH_CAMPAIGN_S")  # unset: the table's 
 CAMPAIGN_DURATION_S = None if _DURATION is None else float(_DURATION)
 CAMPAIGN_SETTLE_S = None if CAMPAIGN_DURATION_S is None else min(50.0, CAMPAIGN_DURATION_S / 2)
 CAMPAIGN_OUT = os.environ.get("MBS_JITTER_BENCH_CAMPAIGN_OUT")
+PARTS = ("case", "campaign", "engine")
+_ASKED = tuple(p.strip() for p in os.environ.get("MBS_JITTER_BENCH_CAMPAIGN_PARTS", ",".join(PARTS)).split(",")
+               if p.strip())
+if set(_ASKED) - set(PARTS):
+    raise SystemExit(f"MBS_JITTER_BENCH_CAMPAIGN_PARTS = {os.environ['MBS_JITTER_BENCH_CAMPAIGN_PARTS']!r}: "
+                     f"the parts are among {PARTS}")
+RESULTS = Path(__file__).parent / "results.json"
+#: the figures of each part (a key of the previous results that starts with one of these belongs to the part)
+_PART_KEYS = {
+    "case": ("sample_", "sadm_kernel_alone", "time_domain_sample_over", "closed_loop_over", "split_",
+             "metrics_and_records_fraction", "case_"),
+    "campaign": ("campaign_",),
+    "engine": ("engine_", "cluster_start_stop", "fast_sample_mean", "task_overhead", "speedup_"),
+}
 
 
 def _empty(i: int) -> dict:
@@ -39,7 +62,10 @@ def _case_against_kernel(scenario) -> dict:
     import numpy as np
 
     from mbs_jitter.aocs import PDAttitudeControl
-    from mbs_jitter.budget.closed_loop import discretise_structure, simulate_case, with_gear_inertia
+    from mbs_io import write_netcdf
+    from mbs_jitter.budget.closed_loop import (case_metrics, discretise_structure, settle_time, simulate_case,
+                                               with_gear_inertia)
+    from mbs_jitter.pointing import CONVENTIONS, pointing_metrics, rpe_by_convention
     from mbs_jitter.campaign.task import apply_parameters, apply_structure, evaluate_sample
     from mbs_jitter.config.campaign import CampaignConfig
     from mbs_jitter.sadm.simulate import simulate_rigid
@@ -68,6 +94,20 @@ def _case_against_kernel(scenario) -> dict:
     t0 = time.perf_counter()
     case = simulate_case(sc, s, a, b, mu=s.mu, n_red=s.n_red, structure=st)
     t_case = time.perf_counter() - t0
+    # the metrics alone (every convention, on the case's full-rate record), and the case's record written
+    t0 = time.perf_counter()
+    case_metrics(case.t_s, case.att_rad, b)
+    t_metrics = time.perf_counter() - t0
+    # the same figures by the array path (the histories formed, then their statistics): the metrics' before
+    kw = {"window_s": b.window_s, "settle_s": settle_time(b, float(case.t_s[-1]))}
+    t0 = time.perf_counter()
+    pointing_metrics(case.t_s, case.att_rad, convention=b.convention, **kw)
+    rpe_by_convention(case.t_s, case.att_rad, conventions=[c for c in CONVENTIONS if c != b.convention], **kw)
+    t_metrics_arrays = time.perf_counter() - t0
+    with tempfile.TemporaryDirectory() as d:
+        t0 = time.perf_counter()
+        write_netcdf(case.to_dataset(), Path(d) / "case.nc")
+        t_record = time.perf_counter() - t0
     return {
         "sample_duration_s": budget.duration_s,
         "sample_time_domain_1000s_wall_s": t_sample,
@@ -78,7 +118,13 @@ def _case_against_kernel(scenario) -> dict:
         "split_discretisation_s": t_disc,
         "split_closed_loop_s": case.wall_s,
         "split_metrics_and_records_s": t_case - case.wall_s,
+        "metrics_and_records_fraction_of_case": (t_case - case.wall_s) / t_case,
+        "split_metrics_alone_s": t_metrics,
+        "split_metrics_by_the_array_path_s": t_metrics_arrays,
+        "metrics_one_pass_over_array_path": t_metrics / t_metrics_arrays,
+        "split_netcdf_record_written_s": t_record,
         "sample_rpe_y_nrad": rec["rpe_rad"]["y"] * 1e9,
+        "case_load_average_1min_end": os.getloadavg()[0],
     }
 
 
@@ -156,11 +202,28 @@ def run() -> dict:
 
     scenario = load_scenario()  # read once; the tasks carry it to the workers
     out: dict = {"load_average_1min_start": os.getloadavg()[0], "cpus": os.cpu_count()}
-    out.update(_case_against_kernel(scenario))
+    if "case" in _ASKED:
+        out.update(_case_against_kernel(scenario))
     with tempfile.TemporaryDirectory() as d:
-        out.update(_campaign_200(scenario, Path(CAMPAIGN_OUT) if CAMPAIGN_OUT else Path(d) / "campaign"))
-        out.update(_engine(scenario, Path(d)))
+        if "campaign" in _ASKED:
+            out.update(_campaign_200(scenario, Path(CAMPAIGN_OUT) if CAMPAIGN_OUT else Path(d) / "campaign"))
+        if "engine" in _ASKED:
+            out.update(_engine(scenario, Path(d)))
     out["load_average_1min_end"] = os.getloadavg()[0]
+    skipped = [p for p in PARTS if p not in _ASKED]
+    if skipped:
+        import json
+
+        results = json.loads(RESULTS.read_text(encoding="utf-8")) if RESULTS.exists() else {}
+        previous = results.get("benchmarks", {}).get("campaign", {})
+        carried = dict(previous.get("carried_over", {}))
+        when = results.get("dates", {}).get("campaign", results.get("date"))
+        for part in skipped:
+            keys = [k for k in previous if k.startswith(_PART_KEYS[part])]
+            out.update({k: previous[k] for k in keys})
+            if keys:
+                carried[part] = carried.get(part, when)
+        out["carried_over"] = carried
     return out
 
 
