@@ -2,24 +2,32 @@
 
 1. One time-domain campaign sample of the reference case (mu = 4, the scenario's 1000 s after
    100 s: :func:`mbs_jitter.campaign.task.evaluate_sample`) on the switched drive against the SADM
-   kernel alone on the same 1000 s (two wings, rigid load, :func:`mbs_jitter.sadm.simulate.simulate_rigid`),
-   in this process, after both are compiled; the sample split into the spacecraft's build, the
-   structure's discretisation, the closed loop and the rest (metrics, records). Goal of the issue:
-   ratio <= 2.5. Then the same sample on the campaign's default drive
-   (:data:`mbs_jitter.config.campaign.DEFAULT_SAMPLE_FIDELITY`), its wall time over the switched one's.
+   kernel alone on the same 1000 s (two wings, rigid load, :func:`mbs_jitter.sadm.simulate.simulate_rigid`), in this
+   process, after both are compiled; the sample split into the spacecraft's build, the structure's
+   discretisation, the closed loop and the rest (metrics, records); then the metrics alone, by
+   ``case_metrics`` (compiled passes) and by the array path (``pointing_metrics`` and
+   ``rpe_by_convention``, the former ``case_metrics``) on the same record, and the case's netCDF written.
+   Goals: the sample at most 2.5 times the kernel; issue 29, the closed loop at most 1.25 times the
+   kernel and the metrics and records under 5 % of a case. Then the same sample on the campaign's
+   default drive (:data:`mbs_jitter.config.campaign.DEFAULT_SAMPLE_FIDELITY`), its wall time over
+   the switched one's.
 2. The built-in campaign (``default_campaign.toml``: 200 LHS samples of tilt, gearbox stiffness and
    friction, hub inertia, mu) in the time domain on 2 local worker processes, each sample
    the table's default, the scenario's 1000 s after 100 s, on the default drive with its switched
    re-run of the worst and borderline samples, exactly what ``mbs-jitter campaign`` runs with
    default options (environment ``MBS_JITTER_BENCH_CAMPAIGN_S`` for a shorter duration;
    ``MBS_JITTER_BENCH_CAMPAIGN_OUT`` keeps the results folder, which ``mbs-jitter campaign --out``
-   then resumes as done and plots; ``MBS_JITTER_BENCH_CAMPAIGN_200=skip`` leaves this part out and
-   keeps the figures of its last run from ``benchmarks/results.json``, saying so).
+   then resumes as done and plots).
 3. The parallel engine on 30 fast-metric samples: 1 and 2 worker processes, 2 threads, the
    cluster's start and stop, the overhead per sample.
 4. The switched re-run on a short campaign of the built-in table (20 samples of 60 s after 20 s, 2
    worker processes): the samples' phase and the re-run's, the samples re-run, their difference
    and the verdicts that change.
+
+``MBS_JITTER_BENCH_CAMPAIGN_PARTS`` (comma-separated among ``case``, ``campaign``, ``engine``,
+``rerun``; default all four) runs some parts only: the figures of a part not run are carried over from
+``benchmarks/results.json`` (``carried_over`` names the parts and the date of their run), so that the
+case's figures can be measured again without the hour-long campaign.
 
 The machine is shared: the load average is recorded with the figures.
 """
@@ -36,7 +44,21 @@ _DURATION = os.environ.get("MBS_JITTER_BENCH_CAMPAIGN_S")  # unset: the table's 
 CAMPAIGN_DURATION_S = None if _DURATION is None else float(_DURATION)
 CAMPAIGN_SETTLE_S = None if CAMPAIGN_DURATION_S is None else min(50.0, CAMPAIGN_DURATION_S / 2)
 CAMPAIGN_OUT = os.environ.get("MBS_JITTER_BENCH_CAMPAIGN_OUT")
-RUN_CAMPAIGN_200 = os.environ.get("MBS_JITTER_BENCH_CAMPAIGN_200", "run") != "skip"
+PARTS = ("case", "campaign", "engine", "rerun")
+_ASKED = tuple(p.strip() for p in os.environ.get("MBS_JITTER_BENCH_CAMPAIGN_PARTS", ",".join(PARTS)).split(",")
+               if p.strip())
+if set(_ASKED) - set(PARTS):
+    raise SystemExit(f"MBS_JITTER_BENCH_CAMPAIGN_PARTS = {os.environ['MBS_JITTER_BENCH_CAMPAIGN_PARTS']!r}: "
+                     f"the parts are among {PARTS}")
+RESULTS = Path(__file__).parent / "results.json"
+#: the figures of each part (a key of the previous results that starts with one of these belongs to the part)
+_PART_KEYS = {
+    "case": ("sample_", "sadm_kernel_alone", "time_domain_sample_over", "closed_loop_over", "split_",
+             "metrics_and_records_fraction", "case_"),
+    "campaign": ("campaign_", "load_average_1min_before_campaign"),
+    "engine": ("engine_", "cluster_start_stop", "fast_sample_mean", "task_overhead", "speedup_"),
+    "rerun": ("campaign_rerun_short_",),
+}
 #: the short campaign of the re-run's figures (part 4): samples, duration and settling [s]
 RERUN_SAMPLES, RERUN_DURATION_S, RERUN_SETTLE_S = 20, 60.0, 20.0
 
@@ -49,7 +71,10 @@ def _case_against_kernel(scenario) -> dict:
     import numpy as np
 
     from mbs_jitter.aocs import PDAttitudeControl
-    from mbs_jitter.budget.closed_loop import discretise_structure, simulate_case, with_gear_inertia
+    from mbs_io import write_netcdf
+    from mbs_jitter.budget.closed_loop import (case_metrics, discretise_structure, settle_time, simulate_case,
+                                               with_gear_inertia)
+    from mbs_jitter.pointing import CONVENTIONS, pointing_metrics, rpe_by_convention
     from mbs_jitter.campaign.task import apply_parameters, apply_structure, evaluate_sample
     from mbs_jitter.config.campaign import DEFAULT_SAMPLE_FIDELITY, SWITCHED_FIDELITY, CampaignConfig
     from mbs_jitter.sadm.simulate import simulate_rigid
@@ -85,6 +110,20 @@ def _case_against_kernel(scenario) -> dict:
     t0 = time.perf_counter()
     rec_fast = evaluate_sample(scenario, fast, 0)
     t_fast = time.perf_counter() - t0
+    # the metrics alone (every convention, on the case's full-rate record), and the case's record written
+    t0 = time.perf_counter()
+    case_metrics(case.t_s, case.att_rad, b)
+    t_metrics = time.perf_counter() - t0
+    # the same figures by the array path (the histories formed, then their statistics): the metrics' before
+    kw = {"window_s": b.window_s, "settle_s": settle_time(b, float(case.t_s[-1]))}
+    t0 = time.perf_counter()
+    pointing_metrics(case.t_s, case.att_rad, convention=b.convention, **kw)
+    rpe_by_convention(case.t_s, case.att_rad, conventions=[c for c in CONVENTIONS if c != b.convention], **kw)
+    t_metrics_arrays = time.perf_counter() - t0
+    with tempfile.TemporaryDirectory() as d:
+        t0 = time.perf_counter()
+        write_netcdf(case.to_dataset(), Path(d) / "case.nc")
+        t_record = time.perf_counter() - t0
     return {
         "sample_duration_s": budget.duration_s,
         "sample_time_domain_1000s_wall_s": t_sample,
@@ -95,6 +134,11 @@ def _case_against_kernel(scenario) -> dict:
         "split_discretisation_s": t_disc,
         "split_closed_loop_s": case.wall_s,
         "split_metrics_and_records_s": t_case - case.wall_s,
+        "metrics_and_records_fraction_of_case": (t_case - case.wall_s) / t_case,
+        "split_metrics_alone_s": t_metrics,
+        "split_metrics_by_the_array_path_s": t_metrics_arrays,
+        "metrics_one_pass_over_array_path": t_metrics / t_metrics_arrays,
+        "split_netcdf_record_written_s": t_record,
         "sample_rpe_y_nrad": rec["rpe_rad"]["y"] * 1e9,
         "sample_fidelity": rec["fidelity"],
         "default_sample_fidelity": rec_fast["fidelity"],
@@ -102,7 +146,8 @@ def _case_against_kernel(scenario) -> dict:
         "sample_default_fidelity_over_switched_wall": t_fast / t_sample,
         "sample_default_fidelity_rpe_y_nrad": rec_fast["rpe_rad"]["y"] * 1e9,
         "sample_default_fidelity_rpe_y_over_switched": rec_fast["rpe_rad"]["y"] / rec["rpe_rad"]["y"],
-        "load_average_1min_before_default_fidelity_sample": load_fast,
+        "case_load_average_1min_before_default_fidelity_sample": load_fast,
+        "case_load_average_1min_end": os.getloadavg()[0],
     }
 
 
@@ -170,19 +215,6 @@ def _campaign_200(scenario, folder: Path) -> dict:
     }
 
 
-def _kept_campaign_200() -> dict:
-    """The figures of part 2 from ``benchmarks/results.json`` (part 2 not run), said to be kept."""
-    import json
-
-    path = Path(__file__).parent / "results.json"
-    previous = json.loads(path.read_text(encoding="utf-8"))["benchmarks"].get("campaign", {}) if path.exists() else {}
-    kept = {k: v for k, v in previous.items() if (k.startswith("campaign_") or k == "load_average_1min_before_campaign")
-            and not k.startswith("campaign_rerun_short")}
-    kept["campaign_200_not_run_again"] = ("part 2 (the 200-sample campaign) left out of this run: its figures are "
-                                          "those of its last run, " + str(previous.get("campaign_200_run", "?")))
-    return kept
-
-
 def _rerun_short(scenario, folder: Path) -> dict:
     from mbs_jitter.campaign.study import run_campaign
     from mbs_jitter.campaign.tables import select_table
@@ -244,15 +276,31 @@ def run() -> dict:
 
     scenario = load_scenario()  # read once; the tasks carry it to the workers
     out: dict = {"load_average_1min_start": os.getloadavg()[0], "cpus": os.cpu_count()}
-    out.update(_case_against_kernel(scenario))
+    if "case" in _ASKED:
+        out.update(_case_against_kernel(scenario))
     with tempfile.TemporaryDirectory() as d:
-        if RUN_CAMPAIGN_200:
+        if "campaign" in _ASKED:
             out.update(_campaign_200(scenario, Path(CAMPAIGN_OUT) if CAMPAIGN_OUT else Path(d) / "campaign"))
-        else:
-            out.update(_kept_campaign_200())
-        out.update(_engine(scenario, Path(d)))
-        out.update(_rerun_short(scenario, Path(d) / "rerun_short"))
+        if "engine" in _ASKED:
+            out.update(_engine(scenario, Path(d)))
+        if "rerun" in _ASKED:
+            out.update(_rerun_short(scenario, Path(d) / "rerun_short"))
     out["load_average_1min_end"] = os.getloadavg()[0]
+    skipped = [p for p in PARTS if p not in _ASKED]
+    if skipped:
+        import json
+
+        results = json.loads(RESULTS.read_text(encoding="utf-8")) if RESULTS.exists() else {}
+        previous = results.get("benchmarks", {}).get("campaign", {})
+        carried = dict(previous.get("carried_over", {}))
+        when = results.get("dates", {}).get("campaign", results.get("date"))
+        for part in skipped:
+            keys = [k for k in previous if k.startswith(_PART_KEYS[part])
+                    and not (part == "campaign" and k.startswith(_PART_KEYS["rerun"]))]
+            out.update({k: previous[k] for k in keys})
+            if keys:
+                carried[part] = carried.get(part, when)
+        out["carried_over"] = carried
     return out
 
 
