@@ -187,8 +187,10 @@ class DesignConfig(Table):
     verify_settle_s: float | None = _f(None, ASSUMPTION, "s", "settling of each time-domain run (None: the "
                                        "campaign's default, the scenario's [budget] settle_s)", ge=0.0,
                                        le=MAX_CASE_DURATION_S)
-    verify_fidelity: Fidelity | None = _f(None, ASSUMPTION, "-", "driver fidelity of the time-domain runs (None: "
-                                          "the scenario's [sadm] fidelity)")
+    verify_fidelity: Fidelity | None = _f(None, ASSUMPTION, "-", "driver fidelity of the time-domain runs, the "
+                                          "budget's [sadm] and the campaign's samples (None: the scenario's [sadm] "
+                                          "fidelity for the budget, the campaign's default for its samples, whose "
+                                          "worst and borderline ones it re-runs on the switched drive)")
 
     @model_validator(mode="before")
     @classmethod

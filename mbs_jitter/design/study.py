@@ -520,11 +520,11 @@ def run_design(scenario, cfg: DesignConfig, text: str, out_dir: str | Path, *, w
                     if run.interrupted:
                         interrupted = True
                         break
-                    from mbs_jitter.campaign.store import CampaignStore
-                    from mbs_jitter.campaign.study import definition
+                    from mbs_jitter.campaign.study import campaign_records
 
-                    camp_records[k] = CampaignStore(out / "verify" / f"candidate_{k}", definition(sc_k, table),
-                                                    n_samples=table.samples).records()
+                    # as the campaign's statistics read them: a re-run sample's switched figures in place
+                    camp_records[k] = campaign_records(sc_k, table, out / "verify" / f"candidate_{k}",
+                                                       run.switched_rerun)
             if not interrupted:
                 for k, p in enumerate(chosen):
                     nom = nominal.get(k)

@@ -14,7 +14,9 @@ mirror when the design has one), read back by :func:`mbs_jitter.scenario.load_sc
   steps); the drive is said to lose steps (or stall) when the departure's range exceeds one full
   step at the output, ``alpha_full / N_red``;
 - the robust campaign: :func:`mbs_jitter.campaign.study.run_campaign` of the candidate's
-  ``[campaign]`` table (time metric), each sample the time-domain budget, on the same cluster.
+  ``[campaign]`` table (time metric), each sample the time-domain budget on the campaign's drive
+  fidelity (its default, or ``verify_fidelity``; a campaign off the switched drive re-runs its worst
+  and borderline samples on it, and those figures are the ones used), on the same cluster.
 
 A candidate passes when every run is ok, no step is lost, and the worst APE and RPE of the nominal
 run and of the campaign's samples meet the requirements with the asked margins. The stores
@@ -62,7 +64,7 @@ def candidate_text(text: str, params: Mapping[str, float], scenario, cfg: Design
     """The scenario file of one design: ``text`` (the scenario's own file) with the design written in.
 
     Edited with tomlkit (comments and layout kept): ``[sadm]`` gets the design's values (and the
-    verification's fidelity when one is asked); ``[budget]`` its one case (``mu``, ``n_red``) and the
+    verification's fidelity when one is asked, as the ``[campaign]`` table's too); ``[budget]`` its one case (``mu``, ``n_red``) and the
     verification's ``duration_s`` and ``settle_s``; ``[campaign]`` is replaced by the robust campaign
     (``from_uncertainty``, ``verify_samples`` samples, Latin hypercube with the design's seed, time
     metric; the mirror's delay and frame rate when the design has one).
@@ -117,6 +119,8 @@ def candidate_text(text: str, params: Mapping[str, float], scenario, cfg: Design
     camp["plan"] = "lhs"
     camp["seed"] = int(cfg.seed)
     camp["metric"] = "time"
+    if cfg.verify_fidelity is not None:
+        camp["fidelity"] = cfg.verify_fidelity
     camp["time_duration_s"] = duration
     camp["time_settle_s"] = settle
     if mirror is not None:

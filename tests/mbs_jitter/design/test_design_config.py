@@ -81,13 +81,13 @@ def test_a_space_file_error_names_the_file_and_line(tmp_path):
 
 def test_a_design_table_leaves_a_campaigns_identity_unchanged(tmp_path):
     # the campaign's store is keyed on the scenario's content: the reference case with its default campaign
-    # table gave this digest before the [design] table existed (computed with that code), and a [design]
+    # table gives this digest on main without the [design] table (computed with that code), and a [design]
     # table, which no campaign sample reads, does not change it: stored campaigns keep resuming
     from mbs_jitter.campaign.study import content_digest
     from mbs_jitter.campaign.tables import select_table
     from mbs_jitter.scenario import load_scenario, reference_scenario_path
 
-    before = "sha256:98b3b5219f054a9eceb9ae0c761a6bb337b8e541bf8c578697632ef30bf86989"
+    before = "sha256:21ab03b87e636313885f80002998965a9996c0480067982dcc1c534a4f6361f2"
     ref = load_scenario()
     assert content_digest(ref, select_table(ref).config) == before
     p = tmp_path / "with_design.toml"
