@@ -42,6 +42,8 @@ voltage command u; then, per fidelity level:
 - ``FID_AVERAGED``: the bridge voltage is d V_bus = clip(u).
 - ``FID_IDEAL``: ideal current sources, i = i_ref (the loop is bypassed; the
   "electrical input" is then the power the source must deliver).
+- ``FID_MULTIRATE`` (``"averaged-multirate"``): the ``FID_AVERAGED`` model stepped in blocks of
+  up to M fine steps (below).
 
 Integration scheme (chosen for stability with switching and friction)
 -------------------------------------------------------------------
@@ -64,6 +66,58 @@ step by a rotation through ``p (theta1 - theta0)`` (Taylor series, exact to roun
 for increments below 1e-2 rad, else recomputed), and recomputed exactly at the start
 of every call and output interval, so no phase error accumulates.
 
+The multi-rate level (``FID_MULTIRATE``, :func:`advance_multirate`)
+----------------------------------------------------------------
+The averaged fine step of one phase with the PI unsaturated (``|u| < V_bus``: it integrates and
+is not clipped) is affine in its state ``x = (i, i_f, z)`` (current, filtered current, PI
+integrator) for a reference ``r`` and a back-EMF ``e``::
+
+    i_f' = a_f i + (1 - a_f) i_f,   u = kp (r - i_f') + z,   z' = z + ki h (r - i_f'),
+    i'   = a i + b (u + e),          a = exp(-h R / L),   b = (1 - a) / R
+
+with the fixed point ``x*(e) = (r, r, R r - e)``. With ``y = x - x*(e)`` it is ``y' = A y``, and with
+the EMF on a ramp ``e_k = e_0 + k s`` (k the fine step in the block) ``y_{k+1} = A y_k - d s``,
+``d = (0, 0, -1)``. So m fine steps are, exactly (to rounding)::
+
+    y_m = A^m y_0 - D_m s,   D_m = sum_{j<m} A^j d
+    sum_{k=1..m} i_k = m r + S_m y_0 - sum_{k=1..m} D_k[0] s          (S_m: current rows of A^1..A^m)
+    u_k = R r - e_k + c_u (A^k y_0 - D_k s),   c_u = (-kp a_f, -kp (1 - a_f), 1)
+
+tabulated once per block length (:func:`multirate_tables`, appended to ``fp``). A block is one
+such power when (1) it holds no micro-step transition and no change of the speed schedule's
+segment (the command is monotonic within a segment, so equal micro-step indices at its first
+and last fine step mean none in between); (2) the bound ``|R r - e_0| + (m - 1)|s| +
+sum_j G_j |y_0j| + G_d |s|`` on every ``|u_k|`` of the block (``G`` the largest ``|c_u A^k|``
+and ``|c_u D_k|`` over k < m) stays below ``V_bus``, so the PI neither clips nor stops
+integrating; (3) the rotor lies within its pull-out angle, ``cos(phi - p theta) > 0`` (no lost
+step under way). Else the block's fine steps are the ``FID_AVERAGED`` steps, exactly: the
+transition instants of the staircase, the saturated stretches after a large micro-step and the
+lost steps are taken at the fine step.
+
+In a block of ``H = m h`` the EMF ramp ``s`` is predicted: the block is first run with the EMF
+frozen at its start (``s = 0``), which gives the rotor's rate at the end and so the EMF there
+(electrical angle to first order over the block); the block is then run with that ramp. The
+mechanics are the fine step's with ``h -> H`` and the block's mean currents (the torques at the
+start positions, symplectic Euler), except that the friction of the rotor and of a moving joint
+is implicit (backward Euler, solved by a bracketed Newton iteration, :func:`implicit_friction_rate`):
+the linearly implicit step overshoots the regularisation zone by ``H B_st / J`` and chatters
+when ``H`` exceeds the friction's time constant ``J eps / B_st`` many times over (2.5e-7 s on
+the budget's local joint). The block length is the largest divisor of the output interval
+(of the co-simulation macro step) with ``omega_max M h <= MULTIRATE_OMEGA_H``, ``omega_max`` the
+fastest mechanical mode (the rotor on its magnetic, detent and gear stiffness; the joint on the
+gearbox stiffness); blocks of one length keep the mechanics on one step. Where the step changes
+(a block after fine steps, or the reverse), symplectic Euler's rates, which lag their positions
+by half a step, get ``(h_prev - H)/2`` times the last step's acceleration (its rate change over
+that step, friction included, so that a stuck body gets none), so
+the change of step costs no first-order error; a call starts as if after a block.
+
+Errors of the block against the fine-step averaged model: the EMF's deviation from its ramp
+(second order in ``H``, relative ``(omega H)^2`` of the EMF); the torques at the block's start
+angle and mean currents (the mechanics' step ``H`` instead of ``h``: frequency error of the rotor
+mode ``(omega H)^2 / 24``); the friction backward Euler instead of linearly implicit; energies and
+the tracking-error channel from the block means (first order). What it does not model is what
+the averaged model does not: the PWM ripple and the comparator's hysteresis.
+
 The positions of both bodies are read at the start of the step for the spring,
 so the action and reaction of the gearbox balance exactly (momentum of the pair
 is conserved by the spring). Outputs are means over each output interval
@@ -85,6 +139,7 @@ from numba import njit
 FID_SWITCHED = 0
 FID_AVERAGED = 1
 FID_IDEAL = 2
+FID_MULTIRATE = 3
 LOAD_RIGID = 0
 LOAD_PRESCRIBED = 1
 LOAD_LOCAL = 2
@@ -268,6 +323,9 @@ def advance(
         ``ST_OK``, or ``ST_CURRENT`` / ``ST_NONFINITE`` on divergence (the
         state is then the state at the failing step).
     """
+    if ip[Q_FID] == FID_MULTIRATE:
+        return advance_multirate(fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy, step0, n_steps,
+                                 out_mean, out_state, out_energy, out_nmicro, fail)
     h = fp[P_H]
     p = fp[P_P]
     kt = fp[P_KT]
@@ -578,6 +636,623 @@ def advance(
         state[w, S_WG] = wg
         bridge[w, B_A] = sa
         bridge[w, B_B] = sb
+        energy[w, E_IN] = e_in
+        energy[w, E_CU] = e_cu
+        energy[w, E_EM] = e_em
+        energy[w, E_FM] = e_fm
+        energy[w, E_FG] = e_fg
+        energy[w, E_OUT] = e_out
+        energy[w, E_DET] = e_det
+        if status != ST_OK:
+            return status
+    return ST_OK
+
+
+# --- the multi-rate averaged level (FID_MULTIRATE): per-block tables appended to ``fp``
+#: floats per block length m = 1..M in ``fp[N_P:]`` (see :func:`multirate_tables`)
+TAB_W = 24
+T_A = 0  # A^m, 9, row-major over (i, i_f, z)
+T_SI = 9  # sum over k = 1..m of the current row of A^k, 3
+T_SU = 12  # sum over k = 0..m-1 of the voltage row c_u A^k, 3
+T_G = 15  # max over k = 0..m-1 of |c_u A^k|, per component, 3
+T_D = 18  # D_m = sum over j < m of A^j d, 3 (d = (0, 0, -1): the fixed point's move per volt of EMF)
+T_SID = 21  # sum over k = 1..m of the current component of D_k
+T_SUD = 22  # sum over k = 0..m-1 of c_u D_k
+T_GD = 23  # max over k = 0..m-1 of |c_u D_k|
+#: largest omega H of the block's symplectic Euler on the fastest mechanical mode (see the docstring)
+MULTIRATE_OMEGA_H = 0.12
+
+
+def multirate_tables(fp: np.ndarray, m_max: int) -> np.ndarray:
+    """The block tables of the averaged current loop for block lengths 1..``m_max`` (``fp[N_P:]``).
+
+    One fine step of the averaged loop (``FID_AVERAGED``, PI unsaturated) on the state
+    ``x = (i, i_f, z)`` (phase current, filtered current, PI integrator) with the reference ``r``
+    and the back-EMF ``e`` is affine; about its fixed point ``x*(e) = (r, r, R r - e)`` it is
+    ``y' = A y - d s`` with ``y = x - x*(e)``, ``d = (0, 0, -1)`` and ``s`` the EMF's change per fine
+    step. The tables hold, per block length m, ``A^m``, ``D_m = sum_{j<m} A^j d`` and the sums
+    that give the block's current and voltage sums, with the bounds of the voltage over the block.
+
+    Parameters
+    ----------
+    fp : (N_P,) the float parameters (``P_H``, ``P_R``, ``P_L``, ``P_KP``, ``P_KI``, ``P_AAF`` read).
+    m_max : the longest block, fine steps (>= 1).
+
+    Returns
+    -------
+    numpy.ndarray, shape (TAB_W m_max,)
+        the tables, block length m at ``(m - 1) TAB_W`` (offsets ``T_*``).
+    """
+    h, res, ind, kp, ki, aaf = fp[P_H], fp[P_R], fp[P_L], fp[P_KP], fp[P_KI], fp[P_AAF]
+    a_el = math.exp(-h * res / ind)
+    b_el = (1.0 - a_el) / res
+    # about x*: f' = aaf i + (1 - aaf) f;  u = z - kp f';  z' = z - ki h f';  i' = a i + b u
+    cu = np.array([-kp * aaf, -kp * (1.0 - aaf), 1.0])
+    a = np.array([
+        [a_el + b_el * cu[0], b_el * cu[1], b_el],
+        [aaf, 1.0 - aaf, 0.0],
+        [-ki * h * aaf, -ki * h * (1.0 - aaf), 1.0],
+    ])
+    d = np.array([0.0, 0.0, -1.0])
+    tab = np.zeros(TAB_W * m_max)
+    ak = np.eye(3)
+    dk = np.zeros(3)
+    si = np.zeros(3)
+    su = np.zeros(3)
+    g = np.zeros(3)
+    sid = 0.0
+    sud = 0.0
+    gd = 0.0
+    for m in range(1, m_max + 1):
+        # fine step k = m - 1 of the block: its voltage from y_k = A^k y_0 - D_k s
+        urow = cu @ ak
+        su = su + urow
+        g = np.maximum(g, np.abs(urow))
+        ud = float(cu @ dk)
+        sud += ud
+        gd = max(gd, abs(ud))
+        dk = a @ dk + d
+        ak = a @ ak
+        si = si + ak[0]
+        sid += dk[0]
+        o = (m - 1) * TAB_W
+        tab[o + T_A:o + T_A + 9] = ak.ravel()
+        tab[o + T_SI:o + T_SI + 3] = si
+        tab[o + T_SU:o + T_SU + 3] = su
+        tab[o + T_G:o + T_G + 3] = g
+        tab[o + T_D:o + T_D + 3] = dk
+        tab[o + T_SID] = sid
+        tab[o + T_SUD] = sud
+        tab[o + T_GD] = gd
+    return tab
+
+
+@njit(cache=True)
+def implicit_friction_rate(w0: float, force: float, j: float, hb: float, bst: float, bdyn: float, eps: float) -> float:
+    """The rate ``w1`` of a body of inertia ``j`` after a step ``hb`` of backward Euler on its friction.
+
+    Solves ``j (w1 - w0) = hb (force - bst w1 / sqrt(w1^2 + eps^2) - bdyn w1)`` (``force`` the other
+    torques, held over the step): the left side minus the right is increasing in ``w1``, so the root
+    is unique and lies between ``w0`` and the explicit step; Newton's iterations kept inside that
+    bracket (bisection where a step leaves it), to a change below ``1e-6 eps``.
+    """
+    we = w0 + hb * (force - bst * w0 / math.sqrt(w0 * w0 + eps * eps) - bdyn * w0) / j
+    lo = w0 if w0 < we else we
+    hi = we if w0 < we else w0
+    eps2 = eps * eps
+    # start from the linearly implicit step (the fine step's own scheme)
+    r2 = w0 * w0 + eps2
+    rs = math.sqrt(r2)
+    dfr = -bst * eps2 / (r2 * rs) - bdyn
+    w = w0 + hb * (force - bst * w0 / rs - bdyn * w0) / (j - hb * dfr)
+    if not (lo <= w <= hi):
+        w = 0.5 * (lo + hi)
+    for _ in range(40):
+        r2 = w * w + eps2
+        rs = math.sqrt(r2)
+        g = j * (w - w0) - hb * (force - bst * w / rs - bdyn * w)
+        if g > 0.0:
+            hi = w
+        else:
+            lo = w
+        dg = j + hb * (bst * eps2 / (r2 * rs) + bdyn)
+        wn = w - g / dg
+        if not (lo < wn < hi):
+            wn = 0.5 * (lo + hi)
+        if abs(wn - w) <= 1e-6 * eps:
+            return wn
+        w = wn
+    return w
+
+
+@njit(cache=True)
+def advance_multirate(
+    fp: np.ndarray,
+    ip: np.ndarray,
+    sched_t: np.ndarray,
+    sched_w: np.ndarray,
+    sched_th: np.ndarray,
+    traj: np.ndarray,
+    state: np.ndarray,
+    bridge: np.ndarray,
+    energy: np.ndarray,
+    step0: int,
+    n_steps: int,
+    out_mean: np.ndarray,
+    out_state: np.ndarray,
+    out_energy: np.ndarray,
+    out_nmicro: np.ndarray,
+    fail: np.ndarray,
+) -> int:
+    """:func:`advance` for ``FID_MULTIRATE``: blocks of up to M fine steps (the tables in ``fp[N_P:]``).
+
+    Same arguments and result as :func:`advance`. A block is taken whole (the linear path of
+    the module docstring) when it holds no micro-step transition and no change of schedule
+    segment, the bound on the PI voltage stays below ``V_bus`` over it, the rotor's load angle
+    is below pi/2 and both speeds exceed ``MULTIRATE_STICK_FACTOR`` regularisation speeds;
+    else its fine steps are those of ``FID_AVERAGED``, exactly.
+    """
+    h = fp[P_H]
+    p = fp[P_P]
+    kt = fp[P_KT]
+    res = fp[P_R]
+    ind = fp[P_L]
+    jr = fp[P_J]
+    bst = fp[P_BST]
+    bdyn = fp[P_BDYN]
+    eps = fp[P_EPS]
+    kd = fp[P_KD]
+    ipk = fp[P_IPEAK]
+    vbus = fp[P_VBUS]
+    kp = fp[P_KP]
+    ki = fp[P_KI]
+    aaf = fp[P_AAF]
+    nred = fp[P_NRED]
+    kg = fp[P_KG]
+    jout = fp[P_JOUT]
+    bstg = fp[P_BSTG]
+    bdyng = fp[P_BDYNG]
+    epsg = fp[P_EPSG]
+    dth = fp[P_DTH]
+    ibound = fp[P_IBOUND]
+    wbound = fp[P_WBOUND]
+    load = ip[Q_LOAD]
+    mu = ip[Q_MU]
+    nper = ip[Q_NPER]
+    nw = state.shape[0]
+    mmax = (fp.shape[0] - N_P) // TAB_W
+    if mmax < 1:
+        mmax = 1
+    vlim = vbus * (1.0 - 1e-9)
+
+    a_el = math.exp(-h * res / ind)
+    b_el = (1.0 - a_el) / res
+    eps2 = eps * eps
+    epsg2 = epsg * epsg
+    dphi = 0.5 * math.pi / mu
+    inv_nper = 1.0 / nper
+    kg_n = kg / nred
+    nmicro0 = int(math.floor(command_angle(step0 * h, sched_t, sched_w, sched_th) / dth))
+
+    for w in range(nw):
+        ia = state[w, S_IA]
+        ib = state[w, S_IB]
+        ifa = state[w, S_IFA]
+        ifb = state[w, S_IFB]
+        za = state[w, S_ZA]
+        zb = state[w, S_ZB]
+        th = state[w, S_TH]
+        om = state[w, S_W]
+        thg = state[w, S_THG]
+        wg = state[w, S_WG]
+        e_in = energy[w, E_IN]
+        e_cu = energy[w, E_CU]
+        e_em = energy[w, E_EM]
+        e_fm = energy[w, E_FM]
+        e_fg = energy[w, E_FG]
+        e_out = energy[w, E_OUT]
+        e_det = energy[w, E_DET]
+        c0t = traj[w, 0]
+        c1 = traj[w, 1]
+        c2 = traj[w, 2]
+        c3 = traj[w, 3]
+        if load == LOAD_RIGID:
+            jl = jout
+            text = 0.0
+        else:
+            jl = c3
+            text = c2
+        sx = math.sin(p * th)
+        cx = math.cos(p * th)
+        nmicro = nmicro0
+        iaref = ipk * math.cos(nmicro * dphi)
+        ibref = ipk * math.sin(nmicro * dphi)
+        seg = 0
+        m_ia = 0.0
+        m_ib = 0.0
+        m_iaref = 0.0
+        m_ibref = 0.0
+        m_va = 0.0
+        m_vb = 0.0
+        m_tem = 0.0
+        m_tdet = 0.0
+        m_cm = 0.0
+        m_w = 0.0
+        m_wg = 0.0
+        m_ea2 = 0.0
+        m_eb2 = 0.0
+        iout = 0
+        status = ST_OK
+        # step-length changes: symplectic Euler's rates lag their positions by half a step, so a
+        # change of step from h_prev to H adds (h_prev - H)/2 times the last step's acceleration
+        # (friction included: a stuck body gets no kick) to each rate
+        hprev = mmax * h
+        acc_r = 0.0
+        acc_g = 0.0
+        k = 0
+        while k < n_steps:
+            o = N_P
+            ya0 = ya1 = ya2 = yb0 = yb1 = yb2 = 0.0
+            ua_s = ub_s = 0.0
+            wg0 = wg
+            # the block: up to mmax fine steps, not across an output boundary
+            m = mmax
+            left = nper - (k % nper)
+            if m > left:
+                m = left
+            gstep = step0 + k
+            t = gstep * h
+            while seg + 1 < sched_t.shape[0] and t >= sched_t[seg + 1]:
+                seg += 1
+            thc = sched_th[seg] + sched_w[seg] * (t - sched_t[seg])
+            nnew = int(math.floor(thc / dth))
+            whole = m > 1
+            if whole:
+                # no transition nor schedule change inside: the command is monotonic within a segment
+                t_last = (gstep + m - 1) * h
+                if seg + 1 < sched_t.shape[0] and t_last >= sched_t[seg + 1]:
+                    whole = False
+                else:
+                    thl = sched_th[seg] + sched_w[seg] * (t_last - sched_t[seg])
+                    if int(math.floor(thl / dth)) != nnew or nnew != nmicro:
+                        whole = False
+            if whole:
+                # the rotor inside its pull-out angle (no lost step under way)
+                if load == LOAD_PRESCRIBED:
+                    tau = k * h
+                    wg0 = c1 + tau * (2.0 * c2 + 3.0 * tau * c3)
+                else:
+                    wg0 = wg
+                if iaref * cx + ibref * sx <= 0.0:
+                    whole = False
+            if whole and m * h != hprev:
+                om += 0.5 * (hprev - m * h) * acc_r
+                if load != LOAD_PRESCRIBED:
+                    wg += 0.5 * (hprev - m * h) * acc_g
+                    wg0 = wg
+                hprev = m * h
+            if whole:
+                ea = kt * om * sx
+                eb = -kt * om * cx
+                ua_s = res * iaref - ea
+                ub_s = res * ibref - eb
+                ya0 = ia - iaref
+                ya1 = ifa - iaref
+                ya2 = za - ua_s
+                yb0 = ib - ibref
+                yb1 = ifb - ibref
+                yb2 = zb - ub_s
+                o = N_P + (m - 1) * TAB_W
+                hb = m * h
+                inv_m = 1.0 / m
+                # --- predictor: the block with the EMF frozen at its start
+                sia = fp[o + T_SI] * ya0 + fp[o + T_SI + 1] * ya1 + fp[o + T_SI + 2] * ya2
+                sib = fp[o + T_SI] * yb0 + fp[o + T_SI + 1] * yb1 + fp[o + T_SI + 2] * yb2
+                th0 = th
+                w0 = om
+                tdet = -kd * 4.0 * sx * cx * (cx * cx - sx * sx)
+                if load == LOAD_PRESCRIBED:
+                    tau = k * h
+                    thg0 = c0t + tau * (c1 + tau * (c2 + tau * c3))
+                else:
+                    thg0 = thg
+                delta = th0 / nred - thg0
+                r2 = w0 * w0 + eps2
+                rs = math.sqrt(r2)
+                fr = -bst * w0 / rs - bdyn * w0
+                dfr = -bst * eps2 / (r2 * rs) - bdyn
+                fmech = tdet - kg_n * delta + fr
+                gmech = hb / (jr - hb * dfr)
+                tem = kt * (-(iaref + inv_m * sia) * sx + (ibref + inv_m * sib) * cx)
+                om1 = w0 + gmech * (tem + fmech)
+                dx = p * hb * om1
+                # EMF at the predicted end, first order in the electrical angle's change; its ramp per fine step
+                sla = (kt * om1 * (sx + cx * dx) - ea) * inv_m
+                slb = (-kt * om1 * (cx - sx * dx) - eb) * inv_m
+                # --- PI unsaturated over the whole block (bound of |u_k| for k < m), else fine steps
+                g0 = fp[o + T_G]
+                g1 = fp[o + T_G + 1]
+                g2 = fp[o + T_G + 2]
+                gd = fp[o + T_GD]
+                ram = abs(sla) * (m - 1)
+                rbm = abs(slb) * (m - 1)
+                if (abs(ua_s) + ram + g0 * abs(ya0) + g1 * abs(ya1) + g2 * abs(ya2) + gd * abs(sla) >= vlim
+                        or abs(ub_s) + rbm + g0 * abs(yb0) + g1 * abs(yb1) + g2 * abs(yb2) + gd * abs(slb) >= vlim):
+                    whole = False
+            if whole:
+                ia0 = ia
+                ib0 = ib
+                # --- corrector, electrical: exact m-step power about the fixed point, the EMF on its ramp
+                fm = float(m)
+                ia = iaref + fp[o] * ya0 + fp[o + 1] * ya1 + fp[o + 2] * ya2 - fp[o + T_D] * sla
+                ifa = iaref + fp[o + 3] * ya0 + fp[o + 4] * ya1 + fp[o + 5] * ya2 - fp[o + T_D + 1] * sla
+                za = ua_s - fm * sla + fp[o + 6] * ya0 + fp[o + 7] * ya1 + fp[o + 8] * ya2 - fp[o + T_D + 2] * sla
+                ib = ibref + fp[o] * yb0 + fp[o + 1] * yb1 + fp[o + 2] * yb2 - fp[o + T_D] * slb
+                ifb = ibref + fp[o + 3] * yb0 + fp[o + 4] * yb1 + fp[o + 5] * yb2 - fp[o + T_D + 1] * slb
+                zb = ub_s - fm * slb + fp[o + 6] * yb0 + fp[o + 7] * yb1 + fp[o + 8] * yb2 - fp[o + T_D + 2] * slb
+                iam = iaref + inv_m * (sia - fp[o + T_SID] * sla)
+                ibm = ibref + inv_m * (sib - fp[o + T_SID] * slb)
+                ramp = 0.5 * (fm - 1.0)
+                vam = ua_s - ramp * sla + inv_m * (fp[o + T_SU] * ya0 + fp[o + T_SU + 1] * ya1 + fp[o + T_SU + 2] * ya2
+                                                   - fp[o + T_SUD] * sla)
+                vbm = ub_s - ramp * slb + inv_m * (fp[o + T_SU] * yb0 + fp[o + T_SU + 1] * yb1 + fp[o + T_SU + 2] * yb2
+                                                   - fp[o + T_SUD] * slb)
+                # --- corrector, mechanics: the fine step with h -> m h and the block's mean currents
+                tem = kt * (-iam * sx + ibm * cx)
+                om = implicit_friction_rate(w0, tem + tdet - kg_n * delta, jr, hb, bst, bdyn, eps)
+                acc_r = (om - w0) / hb
+                th = th0 + hb * om
+                wm = 0.5 * (w0 + om)
+                frl = jr * (om - w0) / hb - (tem + tdet - kg_n * delta)
+                r2g = wg0 * wg0 + epsg2
+                rsg = math.sqrt(r2g)
+                frg = -bstg * wg0 / rsg - bdyng * wg0
+                if load == LOAD_PRESCRIBED:
+                    tau1 = (k + m) * h
+                    thg = c0t + tau1 * (c1 + tau1 * (c2 + tau1 * c3))
+                    wg = c1 + tau1 * (2.0 * c2 + 3.0 * tau1 * c3)
+                    cm = kg * delta + frg
+                    wgm = 0.5 * (wg0 + wg)
+                    e_fg -= frg * hb * wgm
+                    e_out += kg * delta * hb * wgm
+                else:
+                    wg = implicit_friction_rate(wg0, kg * delta + text, jl, hb, bstg, bdyng, epsg)
+                    acc_g = (wg - wg0) / hb
+                    thg = thg0 + hb * wg
+                    frgl = jl * (wg - wg0) / hb - (kg * delta + text)
+                    cm = kg * delta + frgl
+                    wgm = 0.5 * (wg0 + wg)
+                    e_fg -= frgl * hb * wgm
+                    if load == LOAD_LOCAL:
+                        e_out += kg * delta * hb * wgm
+                if not (abs(om) <= wbound):
+                    status = ST_NONFINITE
+                elif not (abs(ia) <= ibound and abs(ib) <= ibound):
+                    status = ST_CURRENT
+                if status != ST_OK:
+                    fail[0] = gstep + m - 1
+                    fail[1] = w
+                    break
+                dx = p * (th - th0)
+                if abs(dx) < 1e-2:
+                    d2 = dx * dx
+                    sd = dx * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)))
+                    cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0))
+                    sxn = sx * cd + cx * sd
+                    cx = cx * cd - sx * sd
+                    sx = sxn
+                else:
+                    sx = math.sin(p * th)
+                    cx = math.cos(p * th)
+                # energies to first order in the block (block means of the voltage and current)
+                e_in += hb * (vam * 0.5 * (ia0 + ia) + vbm * 0.5 * (ib0 + ib))
+                e_cu += hb * res * (iam * iam + ibm * ibm)
+                e_em += tem * hb * wm
+                e_fm -= frl * hb * wm
+                e_det += tdet * hb * wm
+                m_ia += fm * iam
+                m_ib += fm * ibm
+                m_iaref += fm * iaref
+                m_ibref += fm * ibref
+                m_va += fm * vam
+                m_vb += fm * vbm
+                m_tem += fm * tem
+                m_tdet += fm * tdet
+                m_cm += fm * cm
+                m_w += fm * wm
+                m_wg += fm * wgm
+                m_ea2 += fm * (iam - iaref) * (iam - iaref)
+                m_eb2 += fm * (ibm - ibref) * (ibm - ibref)
+                k += m
+            else:
+                # --- fine steps of the block: the FID_AVERAGED step, exactly
+                if hprev != h:
+                    om += 0.5 * (hprev - h) * acc_r
+                    if load != LOAD_PRESCRIBED:
+                        wg += 0.5 * (hprev - h) * acc_g
+                    hprev = h
+                for kk in range(k, k + m):
+                    gstep = step0 + kk
+                    t = gstep * h
+                    while seg + 1 < sched_t.shape[0] and t >= sched_t[seg + 1]:
+                        seg += 1
+                    thc = sched_th[seg] + sched_w[seg] * (t - sched_t[seg])
+                    nnew = int(math.floor(thc / dth))
+                    if nnew != nmicro:
+                        nmicro = nnew
+                        iaref = ipk * math.cos(nmicro * dphi)
+                        ibref = ipk * math.sin(nmicro * dphi)
+                    ia0 = ia
+                    ib0 = ib
+                    th0 = th
+                    w0 = om
+                    ea = kt * w0 * sx
+                    eb = -kt * w0 * cx
+                    ifa += aaf * (ia0 - ifa)
+                    ifb += aaf * (ib0 - ifb)
+                    era = iaref - ifa
+                    erb = ibref - ifb
+                    ua = kp * era + za
+                    ub = kp * erb + zb
+                    if (ua < vbus and ua > -vbus) or ua * era < 0.0:
+                        za += ki * h * era
+                    if (ub < vbus and ub > -vbus) or ub * erb < 0.0:
+                        zb += ki * h * erb
+                    if ua > vbus:
+                        ua = vbus
+                    elif ua < -vbus:
+                        ua = -vbus
+                    if ub > vbus:
+                        ub = vbus
+                    elif ub < -vbus:
+                        ub = -vbus
+                    va = ua
+                    vb = ub
+                    ia = a_el * ia0 + b_el * (va + ea)
+                    ib = a_el * ib0 + b_el * (vb + eb)
+                    tem = kt * (-ia * sx + ib * cx)
+                    tdet = -kd * 4.0 * sx * cx * (cx * cx - sx * sx)
+                    if load == LOAD_PRESCRIBED:
+                        tau = kk * h
+                        thg0 = c0t + tau * (c1 + tau * (c2 + tau * c3))
+                        wg0 = c1 + tau * (2.0 * c2 + 3.0 * tau * c3)
+                    else:
+                        thg0 = thg
+                        wg0 = wg
+                    delta = th0 / nred - thg0
+                    r2 = w0 * w0 + eps2
+                    rs = math.sqrt(r2)
+                    fr = -bst * w0 / rs - bdyn * w0
+                    dfr = -bst * eps2 / (r2 * rs) - bdyn
+                    om = w0 + h * (tem + tdet - kg_n * delta + fr) / (jr - h * dfr)
+                    th = th0 + h * om
+                    acc_r = (om - w0) / h
+                    if not (abs(om) <= wbound):
+                        status = ST_NONFINITE
+                    elif not (abs(ia) <= ibound and abs(ib) <= ibound):
+                        status = ST_CURRENT
+                    if status != ST_OK:
+                        fail[0] = gstep
+                        fail[1] = w
+                        break
+                    dx = p * (th - th0)
+                    if abs(dx) < 1e-2:
+                        d2 = dx * dx
+                        sd = dx * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)))
+                        cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0))
+                        sxn = sx * cd + cx * sd
+                        cx = cx * cd - sx * sd
+                        sx = sxn
+                    else:
+                        sx = math.sin(p * th)
+                        cx = math.cos(p * th)
+                    wm = 0.5 * (w0 + om)
+                    frl = fr + dfr * (om - w0)
+                    r2g = wg0 * wg0 + epsg2
+                    rsg = math.sqrt(r2g)
+                    frg = -bstg * wg0 / rsg - bdyng * wg0
+                    if load == LOAD_PRESCRIBED:
+                        tau1 = kk * h + h
+                        thg = c0t + tau1 * (c1 + tau1 * (c2 + tau1 * c3))
+                        wg = c1 + tau1 * (2.0 * c2 + 3.0 * tau1 * c3)
+                        cm = kg * delta + frg
+                        wgm = 0.5 * (wg0 + wg)
+                        e_fg -= frg * h * wgm
+                        e_out += kg * delta * h * wgm
+                    else:
+                        dfrg = -bstg * epsg2 / (r2g * rsg) - bdyng
+                        wg = wg0 + h * (kg * delta + frg + text) / (jl - h * dfrg)
+                        thg = thg0 + h * wg
+                        acc_g = (wg - wg0) / h
+                        frgl = frg + dfrg * (wg - wg0)
+                        cm = kg * delta + frgl
+                        wgm = 0.5 * (wg0 + wg)
+                        e_fg -= frgl * h * wgm
+                        if load == LOAD_LOCAL:
+                            e_out += kg * delta * h * wgm
+                    e_in += h * (va * 0.5 * (ia0 + ia) + vb * 0.5 * (ib0 + ib))
+                    e_cu += h * res * (ia0 * ia0 + ia0 * ia + ia * ia + ib0 * ib0 + ib0 * ib + ib * ib) / 3.0
+                    e_em += tem * h * wm
+                    e_fm -= frl * h * wm
+                    e_det += tdet * h * wm
+                    m_ia += ia
+                    m_ib += ib
+                    m_iaref += iaref
+                    m_ibref += ibref
+                    m_va += va
+                    m_vb += vb
+                    m_tem += tem
+                    m_tdet += tdet
+                    m_cm += cm
+                    m_w += wm
+                    m_wg += wgm
+                    m_ea2 += (ia - iaref) * (ia - iaref)
+                    m_eb2 += (ib - ibref) * (ib - ibref)
+                if status != ST_OK:
+                    break
+                k += m
+            if k % nper == 0:
+                o2 = out_mean[iout, w]
+                o2[M_IA] = m_ia * inv_nper
+                o2[M_IB] = m_ib * inv_nper
+                o2[M_IAREF] = m_iaref * inv_nper
+                o2[M_IBREF] = m_ibref * inv_nper
+                o2[M_VA] = m_va * inv_nper
+                o2[M_VB] = m_vb * inv_nper
+                o2[M_TEM] = m_tem * inv_nper
+                o2[M_TDET] = m_tdet * inv_nper
+                o2[M_CM] = m_cm * inv_nper
+                o2[M_W] = m_w * inv_nper
+                o2[M_WG] = m_wg * inv_nper
+                o2[M_EA2] = m_ea2 * inv_nper
+                o2[M_EB2] = m_eb2 * inv_nper
+                m_ia = 0.0
+                m_ib = 0.0
+                m_iaref = 0.0
+                m_ibref = 0.0
+                m_va = 0.0
+                m_vb = 0.0
+                m_tem = 0.0
+                m_tdet = 0.0
+                m_cm = 0.0
+                m_w = 0.0
+                m_wg = 0.0
+                m_ea2 = 0.0
+                m_eb2 = 0.0
+                so = out_state[iout, w]
+                so[S_IA] = ia
+                so[S_IB] = ib
+                so[S_IFA] = ifa
+                so[S_IFB] = ifb
+                so[S_ZA] = za
+                so[S_ZB] = zb
+                so[S_TH] = th
+                so[S_W] = om
+                so[S_THG] = thg
+                so[S_WG] = wg
+                eo = out_energy[iout, w]
+                eo[E_IN] = e_in
+                eo[E_CU] = e_cu
+                eo[E_EM] = e_em
+                eo[E_FM] = e_fm
+                eo[E_FG] = e_fg
+                eo[E_OUT] = e_out
+                eo[E_DET] = e_det
+                if w == 0:
+                    out_nmicro[iout] = nmicro
+                iout += 1
+                sx = math.sin(p * th)
+                cx = math.cos(p * th)
+        state[w, S_IA] = ia
+        state[w, S_IB] = ib
+        state[w, S_IFA] = ifa
+        state[w, S_IFB] = ifb
+        state[w, S_ZA] = za
+        state[w, S_ZB] = zb
+        state[w, S_TH] = th
+        state[w, S_W] = om
+        state[w, S_THG] = thg
+        state[w, S_WG] = wg
         energy[w, E_IN] = e_in
         energy[w, E_CU] = e_cu
         energy[w, E_EM] = e_em

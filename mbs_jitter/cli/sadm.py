@@ -60,7 +60,7 @@ def command(
     mu: Optional[int] = typer.Option(None, "--mu", help=f"micro-steps per full step, {MIN_MU} (full step) to {MAX_MU}"),
     n_red: Optional[float] = typer.Option(None, "--n-red", help="gearbox reduction N_red"),
     duration_s: Optional[float] = typer.Option(None, "--duration-s", help="simulated duration [s]"),
-    fidelity: Optional[str] = typer.Option(None, "--fidelity", help="driver fidelity: switched, averaged or ideal"),
+    fidelity: Optional[str] = typer.Option(None, "--fidelity", help="driver fidelity: switched, averaged, ideal or averaged-multirate"),
     n_wings: Optional[int] = typer.Option(None, "--n-wings", help="motors fed by the driver (1 or 2)"),
     skip_s: Optional[float] = typer.Option(
         None, "--skip-s", help="start-up time excluded from the analysis [s] (default 20 % of the run)"),

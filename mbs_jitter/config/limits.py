@@ -21,7 +21,7 @@ from typing import Literal, get_args
 __all__ = [
     "Convention", "CONVENTIONS", "DEFAULT_CONVENTION",
     "CameraModel", "CAMERA_MODELS", "DEFAULT_CAMERA_MODEL",
-    "Fidelity", "FIDELITIES",
+    "Fidelity", "FIDELITIES", "MULTIRATE_FIDELITY", "MIN_CARRIER_OVER_LOOP",
     "CampaignPlan", "CAMPAIGN_PLANS", "CampaignMetric", "CAMPAIGN_METRICS",
     "MIN_MU", "MAX_MU", "MIN_N_RED", "MAX_N_RED", "MAX_N_WINGS", "MAX_SADM_DURATION_S",
     "MAX_CASE_DURATION_S", "MAX_FSM_DELAY_MS", "MAX_FSM_FRAME_RATE_HZ", "MAX_CHECK_SAMPLES",
@@ -51,10 +51,13 @@ CAMERA_MODELS: tuple[str, ...] = get_args(CameraModel)
 #: the camera that can be built (its loop cannot cross over above the frame rate's Nyquist frequency)
 DEFAULT_CAMERA_MODEL: CameraModel = "sampled"
 
-#: driver fidelity of the SADM simulation (mbs_jitter.sadm): switched H-bridges, their average, ideal currents
-Fidelity = Literal["switched", "averaged", "ideal"]
+#: driver fidelity of the SADM simulation (mbs_jitter.sadm): switched H-bridges, their average, ideal currents,
+#: and the averaged model stepped in exact multi-step blocks (the fast level, checked against the switched one)
+Fidelity = Literal["switched", "averaged", "ideal", "averaged-multirate"]
 #: the fidelities
 FIDELITIES: tuple[str, ...] = get_args(Fidelity)
+#: the fast fidelity: the averaged driver in exact blocks of fine steps, the mechanics at the block step
+MULTIRATE_FIDELITY: Fidelity = "averaged-multirate"
 
 #: sample plan of a campaign (mbs_jitter.campaign)
 CampaignPlan = Literal["random", "lhs", "grid"]
@@ -67,6 +70,9 @@ CAMPAIGN_METRICS: tuple[str, ...] = get_args(CampaignMetric)
 
 # ----------------------------------------------------------------------------- the drive mechanism
 
+#: least ratio of the PWM carrier frequency to the current loop's crossover kp / (2 pi L) [-] for the
+#: "averaged-multirate" fidelity: below it the averaged bridge does not stand for the switched one
+MIN_CARRIER_OVER_LOOP = 10.0
 #: fewest micro-steps per full step [-]: 1 is full stepping
 MIN_MU = 1
 #: most micro-steps per full step [-]: the finest stepper drivers offer (1/256), four times the paper's

@@ -25,7 +25,8 @@ from pydantic import ConfigDict, ValidationError, field_validator, model_validat
 from mbs_jitter.config._table import ASSUMPTION, DERIVED, PAPER, Table, validation_messages
 from mbs_jitter.config._table import field as _f
 from mbs_jitter.config.limits import (FIDELITIES, MAX_MU, MAX_N_RED, MAX_N_WINGS, MAX_SADM_DURATION_S,
-                                      MAX_SCHEDULE_ENTRIES, MIN_MU, MIN_N_RED, Fidelity)
+                                      MAX_SCHEDULE_ENTRIES, MIN_CARRIER_OVER_LOOP, MIN_MU, MIN_N_RED,
+                                      MULTIRATE_FIDELITY, Fidelity)
 from mbs_jitter.errors import InputError
 
 __all__ = ["SadmConfig", "SadmConfigError", "make_config", "FIDELITIES"]
@@ -143,6 +144,13 @@ class SadmConfig(Table):
             raise ValueError(
                 f"dt_s = {self.dt_s} too large for the stiffest mechanical mode {wmax:.4g} rad/s: need omega dt <= 0.5"
             )
+        f_loop = self.kp_V_per_A / (2.0 * math.pi * self.l_H)
+        if self.fidelity == MULTIRATE_FIDELITY and self.f_pwm_hz < MIN_CARRIER_OVER_LOOP * f_loop:
+            raise ValueError(
+                f"fidelity = {MULTIRATE_FIDELITY!r} needs f_pwm_hz >= {MIN_CARRIER_OVER_LOOP:g} kp_V_per_A / (2 pi l_H) = "
+                f"{MIN_CARRIER_OVER_LOOP * f_loop:.6g} Hz (a carrier fast against the current loop, so that the averaged "
+                f"bridge stands for the switched one); got f_pwm_hz = {self.f_pwm_hz}, kp_V_per_A = {self.kp_V_per_A}, "
+                f"l_H = {self.l_H}: use fidelity = 'switched'")
         last = 0.0
         for k, entry in enumerate(self.speed_schedule):
             if len(entry) != 2:

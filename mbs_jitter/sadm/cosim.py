@@ -186,8 +186,12 @@ class SadmStepper:
         self._cfg = cfg
         self._scheme = scheme
         self._nsub = int(round(ratio))
-        self._fp, self._ip = pack_parameters(cfg, K.LOAD_LOCAL if scheme == "local" else K.LOAD_PRESCRIBED)
-        self._ip[K.Q_NPER] = self._nsub
+        jmin = None
+        if scheme == "local":
+            jmin = float(np.min(np.asarray(joint_inertia_kg_m2, dtype=float)))
+        self._fp, self._ip = pack_parameters(cfg, K.LOAD_LOCAL if scheme == "local" else K.LOAD_PRESCRIBED,
+                                             steps_per_output=self._nsub,
+                                             joint_inertia_kg_m2=jmin if jmin is not None and jmin > 0.0 else None)
         self._sched = speed_schedule_arrays(cfg)
         nw = cfg.n_wings
         self._arrays = KernelArrays.initial(nw)

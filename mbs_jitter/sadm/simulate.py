@@ -21,7 +21,9 @@ import numpy as np
 from mbs_io import freeze_fields
 from mbs_jitter.errors import SimulationError
 from mbs_jitter._kernels import sadm as K
+from mbs_jitter.config.limits import MULTIRATE_FIDELITY
 from mbs_jitter.config.sadm import SadmConfig
+from mbs_jitter.sadm.multirate import block_steps
 
 __all__ = [
     "SadmDivergenceError",
@@ -36,7 +38,8 @@ __all__ = [
     "ENERGY_CHANNELS",
 ]
 
-FIDELITY_FLAGS = {"switched": K.FID_SWITCHED, "averaged": K.FID_AVERAGED, "ideal": K.FID_IDEAL}
+FIDELITY_FLAGS = {"switched": K.FID_SWITCHED, "averaged": K.FID_AVERAGED, "ideal": K.FID_IDEAL,
+                  MULTIRATE_FIDELITY: K.FID_MULTIRATE}
 
 #: name -> (index, unit) of the means over each output interval
 MEAN_CHANNELS = {
@@ -101,8 +104,13 @@ class SadmDivergenceError(SimulationError):
         self.state = state
 
 
-def pack_parameters(cfg: SadmConfig, load_mode: int) -> tuple[np.ndarray, np.ndarray]:
+def pack_parameters(cfg: SadmConfig, load_mode: int, *, steps_per_output: int | None = None,
+                    joint_inertia_kg_m2: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Kernel parameter vectors ``(fp (N_P,), ip (N_Q,))`` of a config, SI units.
+
+    With the ``"averaged-multirate"`` fidelity, ``fp`` also holds the block tables of the current
+    loop (:func:`mbs_jitter._kernels.sadm.multirate_tables`) after its ``N_P`` parameters, for the
+    block length :func:`mbs_jitter.sadm.multirate.block_steps` chooses.
 
     Parameters
     ----------
@@ -111,11 +119,16 @@ def pack_parameters(cfg: SadmConfig, load_mode: int) -> tuple[np.ndarray, np.nda
     load_mode : int
         the kernel's load model (``LOAD_RIGID``, ``LOAD_PRESCRIBED`` or ``LOAD_LOCAL`` of
         :mod:`mbs_jitter._kernels.sadm`).
+    steps_per_output : int, optional
+        fine steps per output interval (a co-simulation's macro step; default the config's).
+    joint_inertia_kg_m2 : float, optional
+        the smallest local joint inertia of a ``LOAD_LOCAL`` run [kg m^2] (bounds the block of the
+        multi-rate level by the joint's mode on the gearbox stiffness).
 
     Returns
     -------
-    fp : numpy.ndarray, shape (N_P,)
-        the float parameters, SI units.
+    fp : numpy.ndarray, shape (N_P,) or (N_P + TAB_W M,)
+        the float parameters, SI units (and the multi-rate block tables).
     ip : numpy.ndarray, shape (N_Q,)
         the integer parameters (int64: fidelity, load mode, micro-step ratio, carrier half steps,
         steps per output).
@@ -151,7 +164,10 @@ def pack_parameters(cfg: SadmConfig, load_mode: int) -> tuple[np.ndarray, np.nda
     ip[K.Q_LOAD] = load_mode
     ip[K.Q_MU] = cfg.mu
     ip[K.Q_HALF] = cfg.carrier_half_steps
-    ip[K.Q_NPER] = cfg.steps_per_output
+    ip[K.Q_NPER] = cfg.steps_per_output if steps_per_output is None else int(steps_per_output)
+    if cfg.fidelity == MULTIRATE_FIDELITY:
+        m = block_steps(cfg, load_mode, int(ip[K.Q_NPER]), joint_inertia_kg_m2)
+        fp = np.concatenate([fp, K.multirate_tables(fp, m)])
     return fp, ip
 
 

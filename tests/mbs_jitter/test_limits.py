@@ -43,7 +43,7 @@ PERTURBED = {
     "MAX_LIST_ENTRIES": 50, "MAX_HARMONICS": 150, "MAX_MODES": 1500, "MAX_TOML_DEPTH": 20, "MIN_WINDOW_STEPS": 3,
     "MAX_SCENARIO_BYTES": 32 * 1024 ** 2, "MAX_CSV_BYTES": 16 * 1024 ** 2,
     "MAX_PSD_POINTS": 5000, "MAX_SCHEDULE_ENTRIES": 500, "MAX_SAMPLES": 50_000, "MAX_RESULT_BYTES": 2 * 1024 ** 3,
-    "MIN_BENCH_STEP_S": 2.0e-6, "MAX_BENCH_VALUE": 1.0e90,
+    "MIN_BENCH_STEP_S": 2.0e-6, "MAX_BENCH_VALUE": 1.0e90, "MIN_CARRIER_OVER_LOOP": 12.0,
 }
 
 #: the probe: checks every user of a limit against the module's current values; prints the failures
@@ -60,7 +60,7 @@ if sys.argv[1] != "as-is":
     L.CONVENTIONS = get_args(L.Convention)
     L.CameraModel = Literal["sampled", "paper-lowpass", "probe"]
     L.CAMERA_MODELS = get_args(L.CameraModel)
-    L.Fidelity = Literal["switched", "averaged", "ideal", "probe"]
+    L.Fidelity = Literal["switched", "averaged", "ideal", "averaged-multirate", "probe"]
     L.FIDELITIES = get_args(L.Fidelity)
     L.CampaignPlan = Literal["random", "lhs", "grid", "probe"]
     L.CAMPAIGN_PLANS = get_args(L.CampaignPlan)
@@ -327,6 +327,11 @@ bounded("PSD table points", lambda n: S.BroadbandSourceConfig(
 bounded("[sadm] speed_schedule entries", lambda n: SadmConfig(speed_schedule=tuple((1.0 + i, 0.004) for i in range(n))),
         L.MAX_SCHEDULE_ENTRIES, L.MAX_SCHEDULE_ENTRIES + 1, f"at most {L.MAX_SCHEDULE_ENTRIES} item")
 bounded("--samples", lambda n: CampaignOptions(samples=n), L.MAX_SAMPLES, L.MAX_SAMPLES + 1, f"at most {L.MAX_SAMPLES}")
+# the fast fidelity's carrier bound f_pwm >= MIN_CARRIER_OVER_LOOP kp / (2 pi L), on kp at the reference
+# f_pwm = 10 kHz and L = 0.05 H: kp at most 2 pi 0.05 1e4 / MIN_CARRIER_OVER_LOOP
+_kp_max = 2.0 * math.pi * 0.05 * 1.0e4 / L.MIN_CARRIER_OVER_LOOP
+bounded("[sadm] averaged-multirate carrier", lambda kp: SadmConfig(fidelity="averaged-multirate", kp_V_per_A=kp),
+        0.999 * _kp_max, 1.001 * _kp_max, f"needs f_pwm_hz >= {L.MIN_CARRIER_OVER_LOOP:g} kp_V_per_A")
 
 with tempfile.TemporaryDirectory() as tmp:
     psd = Path(tmp) / "psd.csv"

@@ -58,7 +58,7 @@ def test_bad_input_exits_with_a_named_error(tmp_path):
     assert res.exit_code == 2 and res.stderr.strip() == "error: --mu = 0: must be a whole number in [1, 256]"
     res = runner.invoke(app, ["sadm", "--fidelity", "exact"])
     assert res.exit_code == 2
-    assert "--fidelity = 'exact': must be one of 'switched', 'averaged', 'ideal'" in res.stderr
+    assert "--fidelity = 'exact': must be one of 'switched', 'averaged', 'ideal', 'averaged-multirate'" in res.stderr
     sc = _scenario(tmp_path, "\nk_gear = 5.0\n", "bad.toml")
     line = 1 + REFERENCE_TEXT.split("\n[sadm]\n")[0].count("\n") + 3  # two lines below [sadm]
     res = runner.invoke(app, ["sadm", str(sc)])
