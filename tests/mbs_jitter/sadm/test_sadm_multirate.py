@@ -1,0 +1,235 @@
+"""Tests of the fast drive level "averaged-multirate" (mbs_jitter._kernels.sadm.advance_multirate).
+
+The block's algebra against the fine-step averaged model, the fall-back to that model where a
+block does not hold, the refusal outside the level's conditions, and the level against the
+switched model on short budget cases of the Fig. 13 sweep.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from mbs_jitter._kernels import sadm as K
+from mbs_jitter.config.limits import FIDELITIES, MULTIRATE_FIDELITY
+from mbs_jitter.config.sadm import SadmConfig, SadmConfigError, make_config
+from mbs_jitter.sadm.multirate import block_steps
+from mbs_jitter.sadm.simulate import KernelArrays, pack_parameters, simulate_rigid, speed_schedule_arrays
+
+
+def _fine_averaged_steps(fp, x, r, e0, s, m):
+    """m fine steps of the FID_AVERAGED current loop (the kernel's own update, PI unsaturated),
+    the EMF e0 + k s at step k: end state, sum of the currents after each step, sum of the voltages."""
+    h, res, ind, kp, ki, aaf = fp[K.P_H], fp[K.P_R], fp[K.P_L], fp[K.P_KP], fp[K.P_KI], fp[K.P_AAF]
+    a = math.exp(-h * res / ind)
+    b = (1.0 - a) / res
+    i, f, z = x
+    si = su = 0.0
+    for k in range(m):
+        f += aaf * (i - f)
+        er = r - f
+        u = kp * er + z
+        assert abs(u) < fp[K.P_VBUS]
+        z += ki * h * er
+        su += u
+        i = a * i + b * (u + e0 + k * s)
+        si += i
+    return np.array([i, f, z]), si, su
+
+
+def test_name_and_constant():
+    assert MULTIRATE_FIDELITY == "averaged-multirate" and MULTIRATE_FIDELITY in FIDELITIES
+
+
+def test_block_is_the_fine_step_averaged_loop_to_rounding():
+    # the tables give m fine steps of the averaged loop as one power about its fixed point
+    # x*(e) = (r, r, R r - e) (kernel docstring); checked against the fine steps themselves
+    cfg = SadmConfig(fidelity="averaged-multirate")
+    fp, _ = pack_parameters(cfg, K.LOAD_RIGID)
+    m_max = (fp.size - K.N_P) // K.TAB_W
+    assert m_max == 10  # omega_max M h <= 0.12 with omega_max = 1127 rad/s, h = 1e-5 s, a divisor of 100
+    rng = np.random.default_rng(7)
+    for m in range(1, m_max + 1):
+        r, e0, s = rng.uniform(-2.5, 2.5), rng.uniform(-5.0, 5.0), rng.uniform(-0.1, 0.1)
+        x = np.array([r + rng.uniform(-0.1, 0.1), r + rng.uniform(-0.1, 0.1), cfg.r_ohm * r - e0 + rng.uniform(-5, 5)])
+        xm, si, su = _fine_averaged_steps(fp, x, r, e0, s, m)
+        o = K.N_P + (m - 1) * K.TAB_W
+        y0 = x - np.array([r, r, cfg.r_ohm * r - e0])
+        ym = fp[o:o + 9].reshape(3, 3) @ y0 - fp[o + K.T_D:o + K.T_D + 3] * s
+        block = ym + np.array([r, r, cfg.r_ohm * r - (e0 + m * s)])
+        si_b = m * r + fp[o + K.T_SI:o + K.T_SI + 3] @ y0 - fp[o + K.T_SID] * s
+        su_b = m * (cfg.r_ohm * r - e0) - s * m * (m - 1) / 2 + fp[o + K.T_SU:o + K.T_SU + 3] @ y0 - fp[o + K.T_SUD] * s
+        np.testing.assert_allclose(block, xm, rtol=0, atol=1e-12)
+        assert abs(si_b - si) < 1e-12 and abs(su_b - su) < 1e-10
+
+
+def test_voltage_bound_covers_every_fine_step():
+    # the bound |R r - e0| + (m-1)|s| + G |y0| + G_d |s| of the kernel is >= every |u_k| of the block
+    cfg = SadmConfig(fidelity="averaged-multirate")
+    fp, _ = pack_parameters(cfg, K.LOAD_RIGID)
+    m = (fp.size - K.N_P) // K.TAB_W
+    o = K.N_P + (m - 1) * K.TAB_W
+    rng = np.random.default_rng(3)
+    kp, aaf, ki, h = cfg.kp_V_per_A, fp[K.P_AAF], cfg.ki_V_per_A_s, cfg.dt_s
+    a = math.exp(-h * cfg.r_ohm / cfg.l_H)
+    b = (1.0 - a) / cfg.r_ohm
+    for _ in range(200):
+        r, e0, s = rng.uniform(-2.5, 2.5), rng.uniform(-5.0, 5.0), rng.uniform(-0.5, 0.5)
+        y0 = rng.uniform(-0.05, 0.05, 3) * np.array([1.0, 1.0, 100.0])
+        i, f, z = y0 + np.array([r, r, cfg.r_ohm * r - e0])
+        umax = 0.0
+        for k in range(m):
+            f += aaf * (i - f)
+            u = kp * (r - f) + z
+            z += ki * h * (r - f)
+            i = a * i + b * (u + e0 + k * s)
+            umax = max(umax, abs(u))
+        bound = (abs(cfg.r_ohm * r - e0) + (m - 1) * abs(s) + fp[o + K.T_G:o + K.T_G + 3] @ np.abs(y0)
+                 + fp[o + K.T_GD] * abs(s))
+        assert umax <= bound * (1 + 1e-12)
+
+
+def test_implicit_friction_rate_solves_backward_euler():
+    # backward Euler j (w1 - w0) = hb (F - B w1 / sqrt(w1^2 + eps^2) - b w1); a stuck body (|F| < B)
+    # over a long step tends to the static balance F = B w / sqrt(w^2 + eps^2) (b = 0):
+    # w = eps (F/B) / sqrt(1 - (F/B)^2)
+    j, bst, eps = 0.05, 0.2, 1e-6
+    for w0, force, hb, bdyn in ((3e-5, 0.1, 1e-4, 2.0), (-4e-4, 0.35, 1e-4, 0.5), (0.0, -0.15, 1e-5, 0.0)):
+        w1 = K.implicit_friction_rate(w0, force, j, hb, bst, bdyn, eps)
+        res = j * (w1 - w0) - hb * (force - bst * w1 / math.sqrt(w1 * w1 + eps * eps) - bdyn * w1)
+        assert abs(res) < 1e-9 * j * max(abs(w0), eps)
+    q = 0.1 / bst
+    w1 = K.implicit_friction_rate(1e-5, 0.1, j, 1e3, bst, 0.0, eps)
+    assert w1 == pytest.approx(eps * q / math.sqrt(1 - q * q), rel=1e-6)
+
+
+def _run(fid, **fields):
+    return simulate_rigid(SadmConfig(**{"n_wings": 1, "fidelity": fid, **fields}))
+
+
+def test_without_blocks_the_level_is_the_averaged_model_bit_for_bit():
+    # a rotor mode too fast for a block of two steps (omega h > 0.06) leaves M = 1: every step is the
+    # FID_AVERAGED fine step, the histories identical to that level's
+    fields = dict(j_rotor_kg_m2=1.5e-6, mu=4, omega_sa_deg_s=0.05, duration_s=0.3, output_rate_hz=1e4)
+    cfg = SadmConfig(fidelity="averaged-multirate", **fields)
+    assert cfg.stiffest_mode_rad_s * cfg.dt_s > K.MULTIRATE_OMEGA_H / 2
+    assert block_steps(cfg, K.LOAD_RIGID, cfg.steps_per_output) == 1
+    a, b = _run("averaged", **fields), _run("averaged-multirate", **fields)
+    np.testing.assert_array_equal(a.means, b.means)
+    np.testing.assert_array_equal(a.states, b.states)
+
+
+def test_saturated_start_runs_at_the_fine_step_then_blocks_take_over():
+    # the start-up saturates the PI (Kp Ipeak > V_bus): those steps are the averaged fine steps,
+    # bit for bit, until the PI leaves saturation; the run then goes on in blocks (not identical)
+    fields = dict(mu=4, duration_s=0.05, output_rate_hz=1e4)
+    a, b = _run("averaged", **fields), _run("averaged-multirate", **fields)
+    np.testing.assert_array_equal(a.means[:5], b.means[:5])
+    assert not np.array_equal(a.means, b.means)
+    # and the block run stays close to the fine one: rotor angle within 1e-3 of its range
+    th_a, th_b = a.signal("rotor_angle_rad"), b.signal("rotor_angle_rad")
+    assert np.max(np.abs(th_a - th_b)) < 1e-3 * np.ptp(th_a) + 1e-9
+
+
+def _one_output(fid, th0):
+    # one output interval (10 fine steps, one block) from a rotor at angle th0, currents at the reference
+    cfg = SadmConfig(fidelity=fid, n_wings=1, output_rate_hz=1e4, duration_s=1e-3)
+    fp, ip = pack_parameters(cfg, K.LOAD_RIGID)
+    st, sw, sth = speed_schedule_arrays(cfg)
+    arr = KernelArrays.initial(1)
+    arr.state[0, K.S_IA] = arr.state[0, K.S_IFA] = cfg.i_peak_A
+    arr.state[0, K.S_ZA] = cfg.r_ohm * cfg.i_peak_A
+    arr.state[0, K.S_TH] = th0
+    arr.state[0, K.S_THG] = th0 / cfg.n_red
+    outs = (np.zeros((1, 1, K.N_M)), np.zeros((1, 1, K.N_S)), np.zeros((1, 1, K.N_E)), np.zeros(1, dtype=np.int64))
+    status = K.advance(fp, ip, st, sw, sth, np.zeros((1, 4)), arr.state, arr.bridge, arr.energy, 0, 10, *outs,
+                       np.zeros(2, dtype=np.int64))
+    assert status == K.ST_OK
+    return arr.state.copy()
+
+
+def test_a_rotor_beyond_its_pull_out_angle_runs_at_the_fine_step():
+    # reference phi = 0: at p theta = 0.6 pi the load angle exceeds pi/2 (a lost step under way):
+    # the block is refused and the steps are the averaged ones exactly; at p theta = 0.1 the block is taken
+    p = SadmConfig().pole_pairs
+    np.testing.assert_array_equal(_one_output("averaged", 0.6 * math.pi / p), _one_output(MULTIRATE_FIDELITY, 0.6 * math.pi / p))
+    assert not np.array_equal(_one_output("averaged", 0.1 / p), _one_output(MULTIRATE_FIDELITY, 0.1 / p))
+
+
+def test_a_carrier_slow_against_the_current_loop_is_refused():
+    # kp / (2 pi L) = 157 / (2 pi 0.05) = 499.7 Hz: a 4 kHz carrier is below 10 times it
+    with pytest.raises(SadmConfigError) as err:
+        make_config({"fidelity": "averaged-multirate", "f_pwm_hz": 4000.0, "dt_s": 1.25e-5, "f_aa_hz": 4000.0})
+    msg = str(err.value)
+    for word in ("f_pwm_hz", "kp_V_per_A", "l_H", "4997", "switched"):
+        assert word in msg
+    # the same carrier is fine for the switched level, and 5 kHz passes the bound
+    make_config({"fidelity": "switched", "f_pwm_hz": 4000.0, "dt_s": 1.25e-5, "f_aa_hz": 4000.0})
+    make_config({"fidelity": "averaged-multirate", "f_pwm_hz": 5000.0})
+
+
+# --- the fast level against the switched one (the reference) on the Fig. 13 sweep
+
+FIG13 = [(1, 180.0), (2, 180.0), (4, 180.0), (8, 180.0), (16, 180.0), (32, 180.0), (64, 180.0), (64, 160.0)]
+#: cases whose torque lines the averaged bridge itself misses by more than 1 % (the PWM ripple and the
+#: comparator's hysteresis against micro-step currents of a few ripples; benchmarks/bench_drive.py):
+#: there the fast level is held to the fine-step averaged model it reproduces
+AVERAGING_MISSES_LINES = {(16, 180.0), (64, 180.0), (64, 160.0)}
+
+
+def _rigid_lines(fid, mu, n_red):
+    from mbs_jitter.sadm.study import harmonic_table, summarize
+
+    r = simulate_rigid(SadmConfig(mu=mu, n_red=n_red, fidelity=fid, duration_s=40.0, n_wings=1))
+    return harmonic_table(r, 6, 8.0), summarize(r, 8.0).torque_peaks[0]
+
+
+@pytest.mark.parametrize("mu, n_red", FIG13)
+def test_torque_lines_of_the_fast_level(mu, n_red):
+    # output torque on the rigid load, 40 s, the first 8 s skipped: the amplitudes at the first six
+    # harmonics of the micro-step frequency (exact DFT on whole periods); the largest within 1 % of the
+    # switched run's (of the averaged run's where the averaging misses), the largest peak at the same frequency
+    sw, pk_sw = _rigid_lines("switched", mu, n_red)
+    fast, pk_fast = _rigid_lines(MULTIRATE_FIDELITY, mu, n_red)
+    ref = _rigid_lines("averaged", mu, n_red)[0] if (mu, n_red) in AVERAGING_MISSES_LINES else sw
+    main = int(np.argmax(sw))
+    assert fast[main] == pytest.approx(ref[main], rel=0.01)
+    assert pk_fast.f_hz == pytest.approx(pk_sw.f_hz, rel=0.01)
+
+
+@pytest.fixture(scope="module")
+def budget_setup():
+    from mbs_jitter.scenario import build_spacecraft, load_scenario
+
+    scen = load_scenario(None)
+    sadm, aocs, budget = scen.tables()
+    return build_spacecraft(scen), sadm, aocs, budget.with_updates(settle_s=10.0 / 3.0)
+
+
+@pytest.mark.parametrize("mu, n_red", FIG13)
+def test_fast_level_budget_within_2_percent_of_the_switched_one(budget_setup, mu, n_red):
+    # 10 s cases of the time-domain budget (the last two thirds in the statistics): APE and RPE
+    # maxima about the line-of-sight axes x and y within 2 % of the switched 100 kHz run
+    from mbs_jitter.budget.closed_loop import simulate_case
+
+    sc, sadm, aocs, budget = budget_setup
+    runs = {f: simulate_case(sc, sadm.with_updates(fidelity=f), aocs, budget, mu=mu, n_red=n_red, duration_s=10.0)
+            for f in ("switched", MULTIRATE_FIDELITY)}
+    s, f = runs["switched"], runs[MULTIRATE_FIDELITY]
+    assert f.assumptions["sadm_fidelity"] == MULTIRATE_FIDELITY
+    for axis in ("x", "y"):
+        assert f.ape_max_rad[axis] == pytest.approx(s.ape_max_rad[axis], rel=0.02)
+        assert f.rpe_max_rad[axis] == pytest.approx(s.rpe_max_rad[axis], rel=0.02)
+
+
+def test_sadm_command_takes_the_fast_level():
+    import json
+
+    from typer.testing import CliRunner
+
+    from mbs_jitter.cli import app
+
+    res = CliRunner().invoke(app, ["sadm", "--mu", "4", "--duration-s", "8", "--fidelity", MULTIRATE_FIDELITY, "--json"])
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout)
+    assert out["fidelity"] == MULTIRATE_FIDELITY
