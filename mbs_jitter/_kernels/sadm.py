@@ -116,7 +116,9 @@ Errors of the block against the fine-step averaged model: the EMF's deviation fr
 angle and mean currents (the mechanics' step ``H`` instead of ``h``: frequency error of the rotor
 mode ``(omega H)^2 / 24``); the friction backward Euler instead of linearly implicit; energies and
 the tracking-error channel from the block means (first order). What it does not model is what
-the averaged model does not: the PWM ripple and the comparator's hysteresis.
+the averaged model does not: the PWM ripple and the comparator's hysteresis. The user tier
+(:mod:`mbs_jitter.sadm.multirate`) refuses a local joint whose friction sticks and slips at the
+fine step, and the ``[sadm]`` table a carrier slow against the current loop.
 
 The positions of both bodies are read at the start of the step for the spring,
 so the action and reaction of the gearbox balance exactly (momentum of the pair

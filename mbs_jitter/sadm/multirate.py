@@ -5,7 +5,8 @@ The kernel is :func:`mbs_jitter._kernels.sadm.advance_multirate` (its docstring 
 fastest mechanical mode. The condition under which the averaged driver stands for the switched
 one (a carrier fast against the current loop, ``MIN_CARRIER_OVER_LOOP``) is checked by the
 ``[sadm]`` table itself (:class:`mbs_jitter.config.sadm.SadmConfig`), so a scenario outside it is
-refused when read, naming the fields.
+refused when read, naming the fields; a local joint (the budget's co-simulation) whose friction
+sticks and slips at the fine step is refused when the stepper is made.
 """
 
 from __future__ import annotations
@@ -13,9 +14,15 @@ from __future__ import annotations
 import math
 
 from mbs_jitter._kernels import sadm as K
-from mbs_jitter.config.sadm import SadmConfig
+from mbs_jitter.config.sadm import SadmConfig, SadmConfigError
 
-__all__ = ["block_steps", "fastest_mode_rad_s"]
+__all__ = ["block_steps", "fastest_mode_rad_s", "MAX_JOINT_FRICTION_STEP_OVER_SPEED"]
+
+#: largest ratio of the fine step's friction impulse on a local joint, ``dt_s B_stG / J_loc`` [rad/s], to the
+#: slowest commanded output speed [-]: beyond it the switched reference's joint chatters through zero speed
+#: at the fine step (stick-slip), which the block's backward-Euler friction does not reproduce (measured:
+#: within 2 % at 0.5 and 1.3, the reference J_Gear and B_stG = 0.5 N m; 5 % off on the RPE at 2.6, J_Gear = 0.01 kg m^2)
+MAX_JOINT_FRICTION_STEP_OVER_SPEED = 2.0
 
 
 def fastest_mode_rad_s(cfg: SadmConfig, load_mode: int, joint_inertia_kg_m2: float | None = None) -> float:
@@ -69,8 +76,26 @@ def block_steps(cfg: SadmConfig, load_mode: int, steps_per_output: int, joint_in
     -------
     int
         M >= 1.
+
+    Raises
+    ------
+    SadmConfigError
+        A local joint whose friction sticks and slips at the fine step (``LOAD_LOCAL``): the fine
+        step's friction impulse ``dt_s B_stG / J_loc`` above ``MAX_JOINT_FRICTION_STEP_OVER_SPEED``
+        times the slowest commanded output speed (a zero speed included).
     """
     w = fastest_mode_rad_s(cfg, load_mode, joint_inertia_kg_m2)
+    if load_mode == K.LOAD_LOCAL and joint_inertia_kg_m2 is not None and cfg.b_st_gear_N_m > 0.0:
+        speeds = [cfg.omega_sa_deg_s] + [w for _, w in cfg.speed_schedule]
+        w_min = math.radians(min(abs(w) for w in speeds))
+        kick = cfg.dt_s * cfg.b_st_gear_N_m / joint_inertia_kg_m2
+        if kick > MAX_JOINT_FRICTION_STEP_OVER_SPEED * w_min:
+            raise SadmConfigError(
+                f"[sadm] fidelity = 'averaged-multirate' needs dt_s b_st_gear_N_m / J_loc <= "
+                f"{MAX_JOINT_FRICTION_STEP_OVER_SPEED:g} x the slowest commanded output speed ({w_min:.6g} rad/s): got "
+                f"dt_s = {cfg.dt_s}, b_st_gear_N_m = {cfg.b_st_gear_N_m}, J_loc = {joint_inertia_kg_m2:.6g} kg m^2 "
+                f"(j_gear_kg_m2 = {cfg.j_gear_kg_m2} plus the structure's), {kick:.6g} rad/s: the joint sticks and slips "
+                "at the fine step, which the level does not reproduce; use fidelity = 'switched'")
     n = int(steps_per_output)
     m = max(1, min(int(math.floor(K.MULTIRATE_OMEGA_H / (w * cfg.dt_s) + 1e-9)), n))
     while n % m:

@@ -233,3 +233,21 @@ def test_sadm_command_takes_the_fast_level():
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
     assert out["fidelity"] == MULTIRATE_FIDELITY
+
+
+def test_a_joint_sticking_at_the_fine_step_is_refused():
+    # the fine step's friction impulse dt B_stG / J_loc against the commanded output speed 0.0042 deg/s
+    # (7.33e-5 rad/s): 1e-5 0.2 / 0.0106 = 1.9e-4 rad/s is 2.6 times it (refused; measured 5 % off on the
+    # RPE by the benchmark), 1e-5 0.2 / 0.051 = 0.53 times it at the reference J_Gear (accepted)
+    from mbs_jitter.sadm.cosim import SadmStepper
+
+    cfg = SadmConfig(fidelity=MULTIRATE_FIDELITY)
+    with pytest.raises(SadmConfigError) as err:
+        SadmStepper(cfg, 2e-4, "local", 0.0106)
+    for word in ("b_st_gear_N_m", "j_gear_kg_m2", "dt_s", "switched"):
+        assert word in str(err.value)
+    SadmStepper(cfg, 2e-4, "local", 0.051)
+    SadmStepper(cfg.with_updates(fidelity="switched"), 2e-4, "local", 0.0106)
+    # a zero commanded speed sticks whatever the inertia
+    with pytest.raises(SadmConfigError):
+        SadmStepper(cfg.with_updates(omega_sa_deg_s=0.0), 2e-4, "local", 10.0)
