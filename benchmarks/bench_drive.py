@@ -1,0 +1,133 @@
+"""The fast drive fidelity against the switched one: accuracy and wall time of full budget cases.
+
+Goal (issue 29): a 1000 s case of the time-domain budget with ``[sadm] fidelity =
+"averaged-multirate"`` within 2 % of the switched 100 kHz run in APE and RPE per axis, its torque
+lines within 1 % in frequency and amplitude, on every case of the Fig. 13 sweep (N_red 180 with
+mu 1 to 64, N_red 160 with mu 64) and at the range ends of the calibration's SADM parameters;
+the case at most a fifth of the switched one's wall time.
+
+Per case, in one process, one after the other (ratios on the same machine state): the switched
+and the fast case (``budget.closed_loop.simulate_case``, the reference spacecraft, histories
+stored every 1 ms for the lines; the metrics use every structure step either way), the APE and
+RPE maxima per axis and their relative differences, the torque lines of the first wing's joint
+torque ``Cm`` (amplitudes at the first four harmonics of the micro-step frequency on a whole
+number of its periods after the settling time, and the three largest spectral peaks, frequency
+and amplitude), the wall times and their ratio. The kernel-level ratio is the SADM kernel alone
+on its rigid load (two wings, the budget's 2e-4 s macro step as output interval, so the same
+block length). The calibration's range ends run at mu = 4, N_red = 180 on ``CAL_DURATION_S``.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+import numpy as np
+
+FIG13 = [(1, 180.0), (2, 180.0), (4, 180.0), (8, 180.0), (16, 180.0), (32, 180.0), (64, 180.0), (64, 160.0)]
+DURATION_S = 1000.0
+CAL_DURATION_S = 200.0
+CAL_PARAMETERS = ("sadm.k_gear_N_m_per_rad", "sadm.b_dyn_gear_N_m_s_per_rad", "sadm.j_gear_kg_m2",
+                  "sadm.b_st_gear_N_m", "sadm.k_detent_N_m")
+
+
+def _lines(r, cfg, mu: int, n_red: float, settle_s: float) -> dict:
+    from mbs_jitter.sadm.spectra import amplitude_spectrum, find_peaks, harmonic_amplitudes, periodic_window
+
+    cm = np.asarray(r.input_means[:, 6])
+    fs = 1.0 / (r.t_store_s[1] - r.t_store_s[0])
+    f0 = mu * abs(cfg.omega_sa_deg_s) * n_red / cfg.alpha_full_deg
+    sl = periodic_window(cm.size, fs, f0, settle_s)
+    harm = harmonic_amplitudes(cm[sl], fs, f0, 4)
+    spec = amplitude_spectrum(cm[int(settle_s * fs):], fs, f_max_hz=0.45 * fs)
+    peaks = find_peaks(spec, n=3, f_min_hz=0.05)
+    return {"f0_hz": f0, "harmonics_N_m": [float(a) for a in harm],
+            "peaks_hz_N_m": [(float(p.f_hz), float(p.amp)) for p in peaks]}
+
+
+def _case(sc, sadm, aocs, budget, mu: int, n_red: float, duration_s: float) -> dict:
+    from mbs_jitter.budget.closed_loop import simulate_case
+
+    out: dict = {}
+    for fid in ("switched", "averaged-multirate"):
+        cfg = sadm.with_updates(fidelity=fid)
+        t0 = time.perf_counter()
+        r = simulate_case(sc, cfg, aocs, budget, mu=mu, n_red=n_red, duration_s=duration_s)
+        wall = time.perf_counter() - t0
+        out[fid] = {"wall_s": round(wall, 2), "kernel_loop_wall_s": round(r.wall_s, 2),
+                    "ape_rad": {k: float(v) for k, v in r.ape_max_rad.items()},
+                    "rpe_rad": {k: float(v) for k, v in r.rpe_max_rad.items()},
+                    "lines": _lines(r, cfg, mu, n_red, budget.settle_s)}
+    s, f = out["switched"], out["averaged-multirate"]
+    rel = {m: {k: round(f[m][k] / s[m][k] - 1.0, 5) for k in s[m]} for m in ("ape_rad", "rpe_rad")}
+    harm_rel = [round(a / b - 1.0, 5) for a, b in zip(f["lines"]["harmonics_N_m"], s["lines"]["harmonics_N_m"])]
+    peak_rel = [(round(pf[0] / ps[0] - 1.0, 5), round(pf[1] / ps[1] - 1.0, 5))
+                for pf, ps in zip(f["lines"]["peaks_hz_N_m"], s["lines"]["peaks_hz_N_m"])]
+    worst_metric = max(abs(v) for m in rel.values() for v in m.values())
+    worst_metric_y = max(abs(rel[m][k]) for m in rel for k in ("x", "y"))
+    return {"mu": mu, "n_red": n_red, "duration_s": duration_s, "switched": s, "fast": f,
+            "relative_difference": rel, "harmonics_relative_difference": harm_rel,
+            "peaks_relative_difference_f_amp": peak_rel,
+            "largest_metric_difference_any_axis": worst_metric,
+            "largest_metric_difference_los_axes": worst_metric_y,
+            "largest_line_difference": max([abs(v) for v in harm_rel] + [abs(v) for p in peak_rel for v in p]),
+            "wall_ratio_switched_over_fast": round(s["wall_s"] / f["wall_s"], 3),
+            "load_average_1min": round(os.getloadavg()[0], 2)}
+
+
+def _kernel_ratio() -> dict:
+    from mbs_jitter.config.sadm import SadmConfig
+    from mbs_jitter.sadm.simulate import simulate_rigid
+
+    walls = {}
+    for fid in ("switched", "averaged", "averaged-multirate"):
+        cfg = SadmConfig(mu=4, fidelity=fid, n_wings=2, duration_s=100.0, output_rate_hz=5e3)
+        walls[fid] = min(simulate_rigid(cfg, chunk_steps=10_000_000).wall_s for _ in range(2))
+    return {"kernel_100s_two_wings_wall_s": {k: round(v, 3) for k, v in walls.items()},
+            "kernel_ratio_switched_over_fast": round(walls["switched"] / walls["averaged-multirate"], 3),
+            "kernel_ratio_averaged_over_fast": round(walls["averaged"] / walls["averaged-multirate"], 3)}
+
+
+def run() -> dict:
+    from mbs_jitter.budget.calibrate.parameters import apply_values, parameter
+    from mbs_jitter.scenario import build_spacecraft, load_scenario
+    from mbs_jitter.sadm.simulate import warm_up
+
+    warm_up()
+    figures: dict = {"load_average_1min_start": round(os.getloadavg()[0], 2)}
+    figures.update(_kernel_ratio())
+    scen = load_scenario(None)
+    sadm, aocs, budget = scen.tables()
+    budget = budget.model_copy(update={"store_dt_s": 1e-3})
+    sc = build_spacecraft(scen)
+    cases = []
+    for mu, n_red in FIG13:
+        cases.append(_case(sc, sadm, aocs, budget, mu, n_red, DURATION_S))
+        print(f"  case mu {mu} N_red {n_red}: {cases[-1]['relative_difference']}, lines "
+              f"{cases[-1]['harmonics_relative_difference']}, ratio {cases[-1]['wall_ratio_switched_over_fast']}",
+              flush=True)
+    figures["fig13_cases_1000s"] = cases
+    cal = []
+    for name in CAL_PARAMETERS:
+        p = parameter(name)
+        for end in (p.low, p.high):
+            s2 = apply_values(scen, {name: end})
+            sadm2, aocs2, budget2 = s2.tables()
+            budget2 = budget2.model_copy(update={"store_dt_s": 1e-3})
+            c = _case(build_spacecraft(s2), sadm2, aocs2, budget2, 4, 180.0, CAL_DURATION_S)
+            c["parameter"] = {name: end}
+            cal.append(c)
+            print(f"  {name} = {end}: {c['relative_difference']}, lines {c['harmonics_relative_difference']}", flush=True)
+    figures["calibration_range_ends_mu4_200s"] = cal
+    allc = cases + cal
+    figures["largest_metric_difference_los_axes"] = max(c["largest_metric_difference_los_axes"] for c in allc)
+    figures["largest_metric_difference_any_axis"] = max(c["largest_metric_difference_any_axis"] for c in allc)
+    figures["largest_harmonic_difference"] = max(max(abs(v) for v in c["harmonics_relative_difference"]) for c in allc)
+    figures["case_wall_ratio_switched_over_fast_fig13"] = [c["wall_ratio_switched_over_fast"] for c in cases]
+    figures["load_average_1min_end"] = round(os.getloadavg()[0], 2)
+    return figures
+
+
+if __name__ == "__main__":
+    for key, value in run().items():
+        print(f"{key}: {value}")
