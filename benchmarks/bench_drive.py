@@ -90,6 +90,7 @@ def _kernel_ratio() -> dict:
 
 def run() -> dict:
     from mbs_jitter.budget.calibrate.parameters import apply_values, parameter
+    from mbs_jitter.budget.closed_loop import BudgetInputError
     from mbs_jitter.scenario import build_spacecraft, load_scenario
     from mbs_jitter.sadm.simulate import warm_up
 
@@ -114,12 +115,17 @@ def run() -> dict:
             s2 = apply_values(scen, {name: end})
             sadm2, aocs2, budget2 = s2.tables()
             budget2 = budget2.model_copy(update={"store_dt_s": 1e-3})
-            c = _case(build_spacecraft(s2), sadm2, aocs2, budget2, 4, 180.0, CAL_DURATION_S)
+            try:
+                c = _case(build_spacecraft(s2), sadm2, aocs2, budget2, 4, 180.0, CAL_DURATION_S)
+            except BudgetInputError as exc:  # the fast level refuses a joint that sticks at the fine step
+                cal.append({"parameter": {name: end}, "refused": str(exc)})
+                print(f"  {name} = {end}: refused: {exc}", flush=True)
+                continue
             c["parameter"] = {name: end}
             cal.append(c)
             print(f"  {name} = {end}: {c['relative_difference']}, lines {c['harmonics_relative_difference']}", flush=True)
     figures["calibration_range_ends_mu4_200s"] = cal
-    allc = cases + cal
+    allc = cases + [c for c in cal if "refused" not in c]
     figures["largest_metric_difference_los_axes"] = max(c["largest_metric_difference_los_axes"] for c in allc)
     figures["largest_metric_difference_any_axis"] = max(c["largest_metric_difference_any_axis"] for c in allc)
     figures["largest_harmonic_difference"] = max(max(abs(v) for v in c["harmonics_relative_difference"]) for c in allc)
