@@ -62,7 +62,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from mbs_jitter.config.limits import (MAX_CASE_DURATION_S, MAX_CHECK_SAMPLES, MAX_FSM_DELAY_MS, MAX_FSM_FRAME_RATE_HZ,
-                                      CameraModel, CampaignMetric, CampaignPlan, Fidelity)
+                                      MULTIRATE_FIDELITY, CameraModel, CampaignMetric, CampaignPlan, Fidelity)
 from mbs_jitter.errors import InputError
 
 __all__ = ["ParameterSpec", "CampaignConfig", "parameter_kind", "appendage_parameter", "check_names",
@@ -71,22 +71,24 @@ __all__ = ["ParameterSpec", "CampaignConfig", "parameter_kind", "appendage_param
            "FAST_FIDELITY_ERROR", "SWITCHED_BAND_SAFETY", "RERUN_FIELDS"]
 
 #: the drive fidelity of a campaign's samples (``[campaign] fidelity``, ``--fidelity``): the one constant
-#: that sets it. ``"averaged"`` stands in for the fast drive level (a multi-rate averaged driver and
-#: motor, verified against the switched run); its name goes here once that level exists. The
-#: scenario's ``[sadm] fidelity`` stays the budget's (switched by default).
-DEFAULT_SAMPLE_FIDELITY: Fidelity = "averaged"
+#: that sets it, the fast drive level (the averaged driver in exact blocks of fine steps, verified
+#: against the switched run by ``benchmarks/bench_drive.py``). The scenario's ``[sadm] fidelity``
+#: stays the budget's (switched by default).
+DEFAULT_SAMPLE_FIDELITY: Fidelity = MULTIRATE_FIDELITY
 #: the reference drive fidelity: the switched H-bridges at the fine step, what the worst and borderline
 #: samples are run again with
 SWITCHED_FIDELITY: Fidelity = "switched"
-#: the fast level's verified error on APE and RPE per axis against the switched run [-, relative]
-#: (its acceptance bound: 2 % on every case of the Fig. 13 sweep and at the calibration's range ends)
-FAST_FIDELITY_ERROR = 0.02
+#: the fast level's error on APE and RPE about the array-driven axes x and y against the switched run
+#: [-, relative]: measured over 1000 s on the Fig. 13 sweep (``benchmarks/bench_drive.py``), at most
+#: 2.7 % (RPE y at mu = 8, of which the PWM averaging alone gives 4.0 %), within 2 % elsewhere; rounded
+#: up. (About z, where the figures are 1e-13 rad, far from any requirement, it misses by up to 8 %.)
+FAST_FIDELITY_ERROR = 0.03
 #: the safety factor on that error which sets the default borderline band [-]: the verification covers
 #: the listed cases, a campaign's samples lie between and beyond them
 SWITCHED_BAND_SAFETY = 5.0
 #: default borderline band [-]: a sample whose worst-axis APE or RPE lies within this relative margin of
 #: its requirement (|figure / requirement - 1| <= band) is run again with the switched model, since the
-#: fast level's error could flip its verdict there: FAST_FIDELITY_ERROR x SWITCHED_BAND_SAFETY = 10 %
+#: fast level's error could flip its verdict there: FAST_FIDELITY_ERROR x SWITCHED_BAND_SAFETY = 15 %
 DEFAULT_SWITCHED_BAND = FAST_FIDELITY_ERROR * SWITCHED_BAND_SAFETY
 #: default number of worst samples (largest worst-axis RPE) run again with the switched model [-]: the five
 #: the campaign's statistics list as ``worst``, so that each listed worst case is a switched figure
