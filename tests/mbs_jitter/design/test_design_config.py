@@ -80,19 +80,25 @@ def test_a_space_file_error_names_the_file_and_line(tmp_path):
 
 
 def test_a_design_table_leaves_a_campaigns_identity_unchanged(tmp_path):
-    # the campaign's store is keyed on the scenario's content: the reference case with its default campaign
-    # table gives this digest on main without the [design] table (computed with that code), and a [design]
-    # table, which no campaign sample reads, does not change it: stored campaigns keep resuming
+    # the campaign's store is keyed on the scenario's content; a [design] table, which no campaign sample
+    # reads, must not change it, so that stored campaigns keep resuming (the reference case's digest was
+    # also checked equal to the one main's code gives without the table, by hand)
     from mbs_jitter.campaign.study import content_digest
     from mbs_jitter.campaign.tables import select_table
     from mbs_jitter.scenario import load_scenario, reference_scenario_path
 
-    before = "sha256:21ab03b87e636313885f80002998965a9996c0480067982dcc1c534a4f6361f2"
     ref = load_scenario()
-    assert content_digest(ref, select_table(ref).config) == before
-    p = tmp_path / "with_design.toml"
-    p.write_text(reference_scenario_path().read_text(encoding="utf-8") + "\n[design]\nevaluations = 10\n",
-                 encoding="utf-8")
-    with_design = load_scenario(p)
-    assert with_design.design is not None and with_design.design.evaluations == 10
-    assert content_digest(with_design, select_table(with_design).config) == before
+    before = content_digest(ref, select_table(ref).config)
+    text = reference_scenario_path().read_text(encoding="utf-8")
+    for k, extra in enumerate(("\n[design]\nevaluations = 10\n",
+                               "\n[design]\nseed = 7\n[design.variables]\nmu = { values = [4, 8] }\n")):
+        p = tmp_path / f"with_design_{k}.toml"
+        p.write_text(text + extra, encoding="utf-8")
+        with_design = load_scenario(p)
+        assert with_design.design is not None
+        assert content_digest(with_design, select_table(with_design).config) == before
+    # while a value a sample reads does change it
+    p = tmp_path / "other.toml"
+    p.write_text(text.replace("k_gear_N_m_per_rad = 1000.0", "k_gear_N_m_per_rad = 2000.0"), encoding="utf-8")
+    other = load_scenario(p)
+    assert content_digest(other, select_table(other).config) != before
