@@ -99,7 +99,7 @@ def content_digest(scenario, cfg: CampaignConfig) -> str:
     from mbs_jitter.campaign.task import sample_convention
 
     exclude = set(RERUN_FIELDS) | ({"fidelity"} if cfg.fidelity == SWITCHED_FIDELITY else set())
-    data = {"scenario": scenario.model_dump(mode="json", exclude={"campaign"}),
+    data = {"scenario": scenario.model_dump(mode="json", exclude={"campaign", "design"}),
             "campaign": cfg.model_dump(mode="json", exclude=exclude), "convention": sample_convention(scenario)}
     return "sha256:" + hashlib.sha256(dumps(data).encode("utf-8")).hexdigest()
 
