@@ -574,9 +574,12 @@ def mu_sweep(sys: UncertainSystem, omega_rad_s, *, extra_omega_rad_s=(), target:
         res = mu_bnb.bnb_chains([mats[w] for w in todo], labels, goal, workers=bnb_workers, max_boxes=bnb_max_boxes,
                                 time_limit_s=bnb_time_s, full_range=tuple(full)) if todo else []
         n_proven, n_boxes, n_open, n_reused, per = 0, 0, 0, 0, []
+        more = dict.fromkeys(("merged", "inherited", "repaired", "descents"), 0)
         for w, r in zip(todo, res):
             n_boxes += r.boxes
             n_reused += r.reused
+            for key in more:
+                more[key] += getattr(r, key)
             per.append(r.seconds)
             ub, lo, method = pts[w]
             if r.proven:
@@ -591,6 +594,8 @@ def mu_sweep(sys: UncertainSystem, omega_rad_s, *, extra_omega_rad_s=(), target:
         bnb_stats = {"target": float(goal) if goal is not None else float("nan"), "points_tried": float(len(todo)),
                      "points_proven": float(n_proven), "points_not_proven": float(n_open), "boxes": float(n_boxes),
                      "max_boxes_per_point": float(bnb_max_boxes), "boxes_reused": float(n_reused),
+                     "boxes_merged": float(more["merged"]), "boxes_inherited": float(more["inherited"]),
+                     "boxes_repaired": float(more["repaired"]), "descents": float(more["descents"]),
                      "mean_s_per_point": float(np.mean(per)) if per else 0.0,
                      "max_s_per_point": float(np.max(per)) if per else 0.0, "workers": float(bnb_workers),
                      "tilts_kept_in_unit_range": float(len(full))}

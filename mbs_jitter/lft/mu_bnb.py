@@ -33,8 +33,31 @@ which parameters have this property (:func:`mbs_jitter.lft.analysis.mu_sweep` ch
 conditions on the system before it does).
 
 **Partitions carried over** (``start``): the sub-boxes proven at one frequency, with their
-scalings, are tried first at the next one: a sub-box whose stored scalings still prove it costs
-one eigenvalue problem instead of a descent; the others are bounded and split as usual.
+scalings, are tried first at the next one, in three steps that each cost one Cholesky
+factorisation instead of a descent:
+
+1. *coarsening*: two carried sub-boxes that are the halves of one box of the dyadic grid are tried
+   as that box, with the scalings of either (a partition refined near a resonance is merged back
+   once the frequency has moved on; repeated while merges succeed);
+2. *reuse*: each remaining carried sub-box is tried with its own scalings;
+3. *inheritance*: the two halves of a sub-box that fails and is split are tried with the scalings
+   of the parent's descent before descending themselves.
+
+A sub-box whose candidate fails is first *repaired*: a few steps of the ``G`` descent from the
+candidate, its ``D`` kept (:data:`REPAIR_ITERS`, a few eigenvalue problems: a carried scaling
+mostly fails by a little as the frequency moves). Only what the repair does not prove is bounded
+by the full descent (warm-started from the repaired scalings) and split.
+
+**Why the bound stays a proof.** A carried, merged or inherited scaling is only a candidate: the
+sub-box it is tried on is certified at the matrix of its own frequency, by its own ``M_c`` and
+``R``, with the LMI of the D-G bound at ``beta = 1`` (:func:`certifies`):
+``P - N^H P N - j (Q N - N^H Q) > 0`` for ``N = M_c R``, ``P = D^H D``, ``Q = D^H G D``, checked by a
+Cholesky factorisation with a margin for its rounding. Any ``P > 0`` and Hermitian ``Q`` of the
+block structure that pass give ``mu(N) < 1`` on that sub-box, whatever frequency, box or descent
+produced them; a candidate that does not pass proves nothing and the sub-box is bounded afresh.
+The set of sub-boxes proven at one frequency must tile the box to prove it: ``start`` is ignored
+unless its leaves tile the box, the merged boxes are unions of two leaves, the halves of a split
+are the box.
 
 The result is a proof at one frequency (the matrix ``M``); the sweep applies it at its grid
 points (:func:`mbs_jitter.lft.analysis.mu_sweep`).
@@ -44,15 +67,20 @@ from __future__ import annotations
 
 import heapq
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Sequence
 
 import numpy as np
+import scipy.linalg.lapack as lapack
 
 from mbs_jitter.lft import mu_power
 from mbs_jitter.lft import robustness as rb
 
-__all__ = ["BnBResult", "Leaf", "bnb_chain", "bnb_chains", "mu_bnb", "root_half_widths"]
+__all__ = ["BnBResult", "Leaf", "bnb_chain", "bnb_chains", "certifies", "lmi_scalings", "mu_bnb", "root_half_widths"]
+
+_EPS = float(np.finfo(float).eps)
+#: G steps of the repair of a candidate that fails (no D steps) before the full descent
+REPAIR_ITERS = 10
 
 
 @dataclass(frozen=True)
@@ -71,12 +99,17 @@ class Leaf:
         the ``D`` blocks that proved it.
     G : ndarray
         the ``G`` scaling that proved it.
+    P, Q : ndarray or None
+        the same scalings as the LMI's ``(D^H D, D^H G D)`` (:func:`lmi_scalings`; filled by
+        :func:`mu_bnb` when None).
     """
 
     c: np.ndarray
     r: np.ndarray
     D: tuple
     G: np.ndarray
+    P: np.ndarray | None = field(default=None, repr=False, compare=False)
+    Q: np.ndarray | None = field(default=None, repr=False, compare=False)
 
 
 @dataclass(frozen=True)
@@ -95,7 +128,7 @@ class BnBResult:
     lower_deltas : dict[str, float] or None
         that point, normalised parameters (None when ``lower`` is 0).
     boxes : int
-        sub-boxes examined (bounds computed).
+        sub-boxes examined (bounds computed; a union of carried sub-boxes counts when it is proven).
     open_boxes : int
         sub-boxes left undecided when the budget ran out.
     smallest_half_width : float
@@ -103,11 +136,27 @@ class BnBResult:
     seconds : float
         wall time.
     reused : int
-        sub-boxes proven by scalings carried over from ``start`` (one eigenvalue problem each).
+        sub-boxes proven by scalings carried over from ``start`` (one Cholesky factorisation each),
+        the merged ones included.
     leaves : tuple
         the proven sub-boxes with their scalings (``keep_leaves``; a start for another matrix).
     root : tuple
         the half-widths of the box proven (``1 / beta``, or 1 for a ``full_range`` parameter).
+    merged : int
+        of ``reused``, the boxes proven as the union of two carried sub-boxes (coarsening).
+    inherited : int
+        halves of a split sub-box proven by the scalings of their parent's descent.
+    descents : int
+        sub-boxes bounded by the full D-G descent.
+    rejected : int
+        candidate scalings (carried, merged or inherited) tried and found not to prove their box.
+    repairs : int
+        sub-boxes whose candidate failed, bounded by G steps from it (:data:`REPAIR_ITERS`).
+    repaired : int
+        of those, the sub-boxes the repair proved (no full descent).
+    merge_tries : int
+        unions of two carried sub-boxes tried (one solve and up to two Cholesky factorisations each; the
+        ones that succeed are counted in ``boxes`` and ``merged``).
     """
 
     beta: float
@@ -121,6 +170,13 @@ class BnBResult:
     reused: int = 0
     leaves: tuple = ()
     root: tuple = ()
+    merged: int = 0
+    inherited: int = 0
+    descents: int = 0
+    rejected: int = 0
+    repairs: int = 0
+    repaired: int = 0
+    merge_tries: int = 0
 
 
 def _vertices(k: int) -> np.ndarray:
@@ -146,6 +202,73 @@ def root_half_widths(names: Sequence[str], beta: float, full_range: Sequence[str
         one half-width per parameter.
     """
     return np.array([min(1.0 / beta, 1.0) if nm in full_range else 1.0 / beta for nm in names])
+
+
+def lmi_scalings(blocks: Sequence[np.ndarray], Ds: Sequence[np.ndarray], G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The LMI's scalings ``P = D^H D`` and ``Q = D^H G D`` of the descent's ``D`` blocks and ``G``
+    (:func:`mbs_jitter.lft.robustness.mu_upper_dg`, ``G`` of ``D M D^-1``'s coordinates), ``Q`` made
+    exactly Hermitian (any Hermitian ``Q`` of the block structure is a valid scaling).
+
+    Parameters
+    ----------
+    blocks : sequence[ndarray]
+        channel indices of each repeated scalar.
+    Ds : sequence[ndarray]
+        the ``D`` block of each.
+    G : ndarray, shape (n, n)
+        the ``G`` scaling.
+
+    Returns
+    -------
+    tuple[ndarray, ndarray]
+        ``(P, Q)``, each ``(n, n)``, block diagonal.
+    """
+    n = G.shape[0]
+    D = np.zeros((n, n), dtype=complex)
+    for ii, Dk in zip(blocks, Ds):
+        D[np.ix_(ii, ii)] = Dk
+    Dh = D.conj().T
+    Q = Dh @ G @ D
+    return Dh @ D, 0.5 * (Q + Q.conj().T)
+
+
+def certifies(N: np.ndarray, P: np.ndarray, Q: np.ndarray) -> bool:
+    """Whether the D-G scalings ``(P, Q)`` prove ``mu(N) < 1``: the LMI of the D-G bound at ``beta = 1``
+    (Fan, Tits and Doyle, IEEE TAC 36, 1991), ``X = P - N^H P N - j (Q N - N^H Q)`` positive definite,
+    checked by a Cholesky factorisation of ``X - m I``.
+
+    ``m`` covers the rounding: forming ``X`` errs by at most about ``n eps (||P|| (1 + ||N||^2) + 2 ||Q|| ||N||)``
+    and the factorisation's backward error is about ``(n + 1) eps`` times ``n ||X||`` (Higham, "Accuracy and
+    Stability of Numerical Algorithms", 2nd ed., Thm. 10.3); ``m`` is ``4 n (n + 1) eps`` times the first
+    bound's norms (Frobenius), so a factorisation of ``X - m I`` that completes leaves ``X`` positive definite. Where it fails (or ``P``
+    is not positive definite, which makes ``X`` fail with it unless ``N`` is tiny) the answer is False:
+    no proof. Equivalent to :func:`mbs_jitter.lft.mu_lmi.dg_certificate` below 1, at a fraction of
+    an eigenvalue problem's cost.
+
+    Parameters
+    ----------
+    N : ndarray, shape (n, n)
+        the complex matrix seen by the unit box of repeated real scalars.
+    P : ndarray, shape (n, n)
+        Hermitian positive definite, block diagonal.
+    Q : ndarray, shape (n, n)
+        Hermitian, block diagonal.
+
+    Returns
+    -------
+    bool
+        True: ``mu(N) < 1`` is proven by these scalings.
+    """
+    n = N.shape[0]
+    QN = Q @ N
+    X = P - N.conj().T @ (P @ N) - 1j * (QN - QN.conj().T)
+    nn = float(np.linalg.norm(N))
+    m = 4.0 * (n + 1) * n * _EPS * (float(np.linalg.norm(P)) * (1.0 + nn * nn) + 2.0 * float(np.linalg.norm(Q)) * nn)
+    if not np.isfinite(m):
+        return False
+    X[np.diag_indices(n)] -= m
+    _, info = lapack.zpotrf(X, lower=1, clean=0, overwrite_a=1)
+    return int(info) == 0
 
 
 def _covers(leaves: Sequence[Leaf], root: np.ndarray) -> bool:
@@ -224,13 +347,8 @@ def mu_bnb(M: np.ndarray, labels: Sequence[str], beta: float, *, max_boxes: int 
     cols = [np.flatnonzero(e == j) for j in range(k)]  # each parameter's channels
     eye = np.eye(n)
     verts = _vertices(k) if k <= 6 else np.zeros((0, k))
-    # heap of (-largest half-width, counter, centre, half-widths, scalings to start from, stored leaf?)
-    if start is not None and _covers(start, root):
-        heap = [(-float(np.max(lf.r)), i, lf.c, lf.r, (lf.D, lf.G), True) for i, lf in enumerate(start)]
-        heapq.heapify(heap)
-    else:
-        heap = [(-float(np.max(root)), 0, np.zeros(k), root.copy(), None, False)]
-    count, boxes, reused = len(heap), 0, 0
+    count, boxes, reused, merged, inherited, descents, rejected, repairs, repaired = 0, 0, 0, 0, 0, 0, 0, 0, 0
+    merge_tries = 0
     smallest = float(np.max(root))
     lower, lower_d = 0.0, None
     leaves: list[Leaf] = []
@@ -241,39 +359,122 @@ def mu_bnb(M: np.ndarray, labels: Sequence[str], beta: float, *, max_boxes: int 
         if s > 0 and 1.0 / s > lower:
             lower, lower_d = 1.0 / s, {nm: float(d[i]) for i, nm in enumerate(names)}
 
+    def box_matrix(c: np.ndarray, r: np.ndarray) -> np.ndarray | None:
+        """``N = M_c R`` of the sub-box, None where ``I - M Delta_c`` is singular."""
+        try:
+            Mc = np.linalg.solve(eye - M * c[e][None, :], M)
+        except np.linalg.LinAlgError:
+            return None
+        # (a merely ill-conditioned centre is not a singular point: a large M_c fails the bound and splits)
+        return Mc * r[e][None, :] if np.all(np.isfinite(Mc)) else None
+
+    def scalings(Dt: tuple, G: np.ndarray) -> tuple:
+        return (Dt, G) + lmi_scalings(cols, Dt, G)
+
+    # heap of (-largest half-width, counter, centre, half-widths, candidate scalings (D, G, P, Q), their origin)
+    heap: list = []
+    if start is not None and _covers(start, root):
+        # 1. coarsening: halves of one box of the dyadic grid tried as that box with either's scalings
+        cells: dict = {}
+        for lf in start:
+            sc = (lf.D, lf.G, lf.P, lf.Q) if lf.P is not None and lf.Q is not None else scalings(lf.D, lf.G)
+            lev = np.rint(np.log2(root / lf.r)).astype(int)
+            idx = np.rint((lf.c + root - lf.r) / (2 * lf.r)).astype(int)
+            on_grid = np.allclose(lf.r, root * 2.0 ** -lev, rtol=1e-9, atol=0) and np.allclose(
+                lf.c, -root + (2 * idx + 1) * lf.r, rtol=0, atol=1e-9 * float(np.min(lf.r)))
+            key = (tuple(lev.tolist()), tuple(idx.tolist())) if on_grid else ("off", len(cells))
+            cells[key] = [lf.c, lf.r, sc, False]
+        tried: set = set()
+        changed = True
+        changed = True
+        while changed:
+            changed = False
+            for key in list(cells):
+                if key not in cells or key[0] == "off":
+                    continue
+                lev, idx = key
+                for j in range(k):
+                    if lev[j] == 0:
+                        continue
+                    sib = (lev, idx[:j] + (idx[j] ^ 1,) + idx[j + 1:])
+                    up = (lev[:j] + (lev[j] - 1,) + lev[j + 1:], idx[:j] + (idx[j] >> 1,) + idx[j + 1:])
+                    if sib not in cells or up in tried:
+                        continue
+                    tried.add(up)
+                    r_up = root * 2.0 ** -np.array(up[0], dtype=float)
+                    c_up = -root + (2 * np.array(up[1], dtype=float) + 1) * r_up
+                    merge_tries += 1
+                    N = box_matrix(c_up, r_up)
+                    if N is None:
+                        continue  # its halves are examined as they are
+                    for cand in (cells[key][2], cells[sib][2]):
+                        if certifies(N, cand[2], cand[3]):
+                            del cells[key], cells[sib]
+                            cells[up] = [c_up, r_up, cand, True]
+                            merged += 1
+                            changed = True
+                            break
+                        rejected += 1
+                    if up in cells:
+                        break
+        for c, r, sc, proven_here in cells.values():
+            if proven_here:
+                reused += 1
+                boxes += 1
+                smallest = min(smallest, float(np.min(r)))
+                if keep_leaves:
+                    leaves.append(Leaf(c, r, sc[0], sc[1], sc[2], sc[3]))
+            else:
+                heap.append((-float(np.max(r)), count, c, r, sc, "carried"))
+                count += 1
+        heapq.heapify(heap)
+    else:
+        heap = [(-float(np.max(root)), 0, np.zeros(k), root.copy(), None, "")]
+        count = 1
+
     while heap:
         if boxes >= max_boxes or (time_limit_s is not None and time.perf_counter() - t0 > time_limit_s):
             break
-        _, _, c, r, sc, stored = heapq.heappop(heap)
+        _, _, c, r, sc, origin = heapq.heappop(heap)
         boxes += 1
         smallest = min(smallest, float(np.min(r)))
-        A = eye - M * c[e][None, :]
-        try:
-            Mc = np.linalg.solve(A, M)
-        except np.linalg.LinAlgError:
-            Mc = None
-        if Mc is None or not np.all(np.isfinite(Mc)):
+        N = box_matrix(c, r)
+        if N is None:
             found(c)  # the centre itself makes I - M Delta exactly singular
             break
-        # (a merely ill-conditioned centre is not a singular point: a large M_c fails the bound and splits)
-        N = Mc * r[e][None, :]
-        if stored and bound == "dg" and rb.dg_bound_with(N, cols, sc[0], sc[1]) < 1.0:
-            reused += 1
-            if keep_leaves:
-                leaves.append(Leaf(c, r, sc[0], sc[1]))
-            continue  # proven by the scalings carried over
+        if sc is not None and bound == "dg":
+            # 2. reuse, 3. inheritance: the candidate is certified on this sub-box at this matrix, or rejected
+            if certifies(N, sc[2], sc[3]):
+                if origin == "carried":
+                    reused += 1
+                else:
+                    inherited += 1
+                if keep_leaves:
+                    leaves.append(Leaf(c, r, sc[0], sc[1], sc[2], sc[3]))
+                continue
+            rejected += 1
         D0 = {nm: sc[0][i] for i, nm in enumerate(names)} if sc is not None else None
-        if bound == "dg":
-            # warm-started from the parent's scalings, a few D steps suffice; the root gets the full descent
+        ub = np.inf
+        if bound == "dg" and sc is not None:
+            # the repair: G steps alone from the candidate (its D kept), a few eigenvalue problems; most
+            # candidates that fail do so by a little as the frequency moves
+            repairs += 1
+            ub, D, G = rb.mu_upper_dg(N, labels, D0=D0, iters=REPAIR_ITERS, d_iters=0, G0=sc[1], return_g=True)
+        if ub < 1.0:
+            repaired += 1
+        elif bound == "dg":
+            # warm-started from the candidate's scalings, a few D steps suffice; the root gets the full descent
+            descents += 1
             ub, D, G = rb.mu_upper_dg(N, labels, D0=D0, iters=descent_iters,
                                       d_iters=descent_iters if sc is None else max(2, descent_iters // 5),
-                                      G0=sc[1] if sc is not None else None, return_g=True)
+                                      G0=G if sc is not None else None, return_g=True)
         else:
+            descents += 1
             (ub, D), G = rb.mu_upper_dscaling(N, labels, D0=D0, iters=descent_iters), np.zeros((n, n), complex)
-        Dt = tuple(D[nm] for nm in names)
+        nsc = scalings(tuple(D[nm] for nm in names), G)
         if ub < 1.0:
             if keep_leaves:
-                leaves.append(Leaf(c, r, Dt, G))
+                leaves.append(Leaf(c, r, nsc[0], nsc[1], nsc[2], nsc[3]))
             continue  # proven: no singular point in this sub-box
         if lower_search:
             # a real eigenvalue lambda >= 1 of N Delta_u puts a singular point at c + r delta_u / lambda
@@ -295,11 +496,12 @@ def mu_bnb(M: np.ndarray, labels: Sequence[str], beta: float, *, max_boxes: int 
             c2, r2 = c.copy(), r.copy()
             r2[j] *= 0.5
             c2[j] += sgn * r2[j]
-            heapq.heappush(heap, (-float(np.max(r2)), count, c2, r2, (Dt, G), False))
+            heapq.heappush(heap, (-float(np.max(r2)), count, c2, r2, nsc, "inherited"))
             count += 1
     proven = not heap and lower_d is None
     return BnBResult(float(beta), bool(proven), float(lower), lower_d, boxes, len(heap), smallest,
-                     time.perf_counter() - t0, reused, tuple(leaves) if proven else (), tuple(root))
+                     time.perf_counter() - t0, reused, tuple(leaves) if proven else (), tuple(root),
+                     merged, inherited, descents, rejected, repairs, repaired, merge_tries)
 
 
 def bnb_chain(mats: Sequence[np.ndarray], labels: Sequence[str], beta: float, *, max_boxes: int,

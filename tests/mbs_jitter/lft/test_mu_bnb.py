@@ -174,3 +174,124 @@ def test_the_sweep_proves_a_ratio_of_1_2_on_the_reference_loop():
     assert lower == pytest.approx(0.2, rel=1e-6)
     assert mu.peak_upper / lower <= 1.2
     assert set(mu.methods) <= {"bnb", "descent"} and mu.peak_upper <= 1.19 / d.scale * (1 + 1e-12)
+
+
+def _blocks(labels):
+    names = list(dict.fromkeys(labels))
+    return names, [np.flatnonzero(np.array(labels) == nm) for nm in names]
+
+
+def test_the_cholesky_certificate_agrees_with_the_generalized_eigenvalue_and_refuses_a_singular_box():
+    """``certifies`` against the certificate by the pencil's largest generalized eigenvalue
+    (``mu_lmi.dg_certificate``, an independent computation): on random matrices and random block scalings
+    they agree wherever the eigenvalue is not within 1e-6 of 1. On ``N = diag(1.1, 0.5)`` (two scalars; real mu
+    1.1: ``delta_1 = 1 / 1.1`` makes ``I - N Delta`` singular) no scaling can prove ``mu < 1``:
+    ``e_1^H X e_1 = -0.21 P_11 < 0`` for every ``P`` and ``Q``, so none is accepted."""
+    from mbs_jitter.lft import mu_lmi
+    from mbs_jitter.lft.mu_bnb import certifies, lmi_scalings
+
+    rng = np.random.default_rng(7)
+    labels = ["a"] * 3 + ["b"] * 2
+    _, blocks = _blocks(labels)
+    agree = {True: 0, False: 0}
+    for _ in range(200):
+        N = (rng.normal(size=(5, 5)) + 1j * rng.normal(size=(5, 5))) * rng.uniform(0.05, 0.4)
+        Ds = [np.eye(b.size) + 0.3 * (rng.normal(size=(b.size, b.size)) + 1j * rng.normal(size=(b.size, b.size)))
+              for b in blocks]
+        G = np.zeros((5, 5), complex)
+        for b in blocks:
+            W = rng.normal(size=(b.size, b.size)) + 1j * rng.normal(size=(b.size, b.size))
+            G[np.ix_(b, b)] = 0.3 * (W + W.conj().T)
+        P, Q = lmi_scalings(blocks, Ds, G)
+        ref = mu_lmi.dg_certificate(N, mu_lmi.DGScalings(P, Q))
+        if abs(ref - 1.0) > 1e-6:
+            assert certifies(N, P, Q) == (ref < 1.0), ref
+            agree[ref < 1.0] += 1
+    assert agree[True] > 20 and agree[False] > 20  # both verdicts exercised
+    N = np.diag([1.1, 0.5]).astype(complex)
+    for _ in range(200):
+        p = rng.uniform(0.01, 10.0, size=2)
+        q = rng.normal(size=2) * 10.0
+        assert not certifies(N, np.diag(p).astype(complex), np.diag(q).astype(complex))
+
+
+def test_a_carried_scaling_that_does_not_certify_its_box_is_rejected(loop_at_crossing):
+    """A start whose one leaf is the whole box with ``D = I`` and ``G = 0`` (the bound ``sigma_max``): at
+    the crossing ``sigma_max(M) / beta`` is above 1 (SVD), so that scaling proves nothing there. It is tried,
+    rejected, and the box is proven by its own bounds, as from the root; the proof is not the candidate's."""
+    from mbs_jitter.lft.mu_bnb import Leaf, root_half_widths
+
+    M, labels, exact, h, d = loop_at_crossing
+    beta = 1.15 / (exact - h)
+    names, blocks = _blocks(labels)
+    root = root_half_widths(names, beta)
+    assert np.linalg.norm(M, 2) / beta > 1.0  # the identity scalings cannot prove the box
+    bad = Leaf(np.zeros(len(names)), root, tuple(np.eye(b.size, dtype=complex) for b in blocks),
+               np.zeros((len(labels), len(labels)), complex))
+    cold = mu_bnb(M, labels, beta, max_boxes=4000)
+    warm = mu_bnb(M, labels, beta, max_boxes=4000, start=[bad], keep_leaves=True)
+    assert cold.proven and warm.proven
+    assert warm.reused == 0 and warm.rejected >= 1
+    def is_bad(lf):
+        return all(np.array_equal(Dk, np.eye(b.size)) for Dk, b in zip(lf.D, blocks)) and not np.any(lf.G)
+
+    assert not any(is_bad(lf) for lf in warm.leaves)  # every leaf proven by scalings of its own
+
+
+def test_an_over_refined_partition_is_merged_back(loop_at_crossing):
+    """The box split into 4 x 4 equal sub-boxes, each carrying the scalings that proved the whole box at
+    3 x the brute-force mu (one descent there): the carried partition is coarsened, each merge one box fewer,
+    the leaves still tiling the box and each proven by its certificate (``mu_lmi.dg_certificate`` below 1,
+    recomputed independently)."""
+    from mbs_jitter.lft import mu_lmi
+    from mbs_jitter.lft.mu_bnb import Leaf
+
+    M, labels, exact, h, d = loop_at_crossing
+    beta = 3.0 / (exact - h)
+    names, blocks = _blocks(labels)
+    e = np.array([names.index(x) for x in labels])
+    whole = mu_bnb(M, labels, beta, max_boxes=100, keep_leaves=True)
+    assert whole.proven and whole.boxes == 1
+    top = whole.leaves[0]
+    R = np.array(whole.root)
+    fine = [Leaf(np.array([-R[0] + (2 * i + 1) * R[0] / 4, -R[1] + (2 * j + 1) * R[1] / 4]), R / 4, top.D, top.G)
+            for i in range(4) for j in range(4)]
+    r = mu_bnb(M, labels, beta, max_boxes=100, start=fine, keep_leaves=True)
+    assert r.proven and r.merged >= 1 and len(r.leaves) == 16 - r.merged
+    assert sum(np.prod(2 * lf.r) for lf in r.leaves) == pytest.approx(np.prod(2 * R), rel=1e-12)
+    for lf in r.leaves:
+        N = np.linalg.solve(np.eye(len(labels)) - M * lf.c[e][None, :], M) * lf.r[e][None, :]
+        assert mu_lmi.dg_certificate(N, mu_lmi.DGScalings(lf.P, lf.Q)) < 1.0
+
+
+def test_the_warm_started_chain_proves_what_the_cold_one_proves_with_fewer_boxes(reference_loop_1_mode):
+    """Five frequencies across 0.45 .. 0.53 Hz of the reference loop (1 mode, near the array mode), mu <= 0.24
+    (1.2 x the brute-force sup mu 0.2 of the LFT README): each point proven cold (from the root) and warm (the
+    chain, started from the previous point's partition), so the per-point bound (0.24) and the proven peak are
+    the same; the warm chain examines fewer sub-boxes and runs fewer descents, most of its boxes proven by
+    carried scalings; the last point's leaves tile the box and each is proven by its certificate recomputed
+    by the generalized eigenvalue (``mu_lmi.dg_certificate``)."""
+    from mbs_jitter.lft import mu_lmi
+
+    CL = reference_loop_1_mode
+    nd, labels = CL.S.order, list(CL.S.labels)
+    names = list(dict.fromkeys(labels))
+    e = np.array([names.index(x) for x in labels])
+    mats = [CL.delta_channel_response(2 * np.pi * f)[:nd, :nd] for f in (0.45, 0.47, 0.49, 0.51, 0.53)]
+    beta = 0.24
+    cold = [mu_bnb(M, labels, beta, max_boxes=4000, full_range=("tau",)) for M in mats]
+    warm = bnb_chains(mats, labels, beta, max_boxes=4000, full_range=("tau",))
+    assert all(r.proven for r in cold) and all(r.proven for r in warm)
+    assert [r.beta for r in warm] == [r.beta for r in cold] == [beta] * 5
+    assert sum(r.boxes for r in warm) < sum(r.boxes for r in cold)
+    assert sum(r.descents for r in warm) < sum(r.descents for r in cold)
+    assert sum(r.reused + r.inherited + r.repaired for r in warm[1:]) > 0.5 * sum(r.boxes for r in warm[1:])
+    last = mu_bnb(mats[-1], labels, beta, max_boxes=4000, full_range=("tau",),
+                  start=mu_bnb(mats[-2], labels, beta, max_boxes=4000, full_range=("tau",), keep_leaves=True).leaves,
+                  keep_leaves=True)
+    assert last.proven
+    assert sum(np.prod(2 * lf.r) for lf in last.leaves) == pytest.approx(np.prod(2 * np.array(last.root)), rel=1e-9)
+    for lf in last.leaves:
+        N = np.linalg.solve(np.eye(nd) - CL.delta_channel_response(2 * np.pi * 0.53)[:nd, :nd] * lf.c[e][None, :],
+                            CL.delta_channel_response(2 * np.pi * 0.53)[:nd, :nd]) * lf.r[e][None, :]
+        assert mu_lmi.dg_certificate(N, mu_lmi.DGScalings(lf.P, lf.Q)) < 1.0
