@@ -9,12 +9,14 @@ sweep's time per stage (frequency responses, upper bound, lower bound by the pow
 the lower bound's perturbation checked on the system (real part of its pole on the axis), the
 bounds' ratio; and, on the 4-mode loop, the sweep as ``lft --json`` runs it: the branch and bound
 over the parameter box (:mod:`mbs_jitter.lft.mu_bnb`) at every point above 1.19 x the lower bound,
-in frequency order with the partitions carried over, on ``BNB_WORKERS`` processes: points proven,
-sub-boxes, seconds, the bounds' ratio.
+in frequency order with the partitions carried over (merged, reused, inherited, repaired before a
+descent), on ``BNB_WORKERS`` processes: points proven, sub-boxes, descents, seconds, the bounds'
+ratio, the load average beside them and the figures before the warm start (:data:`BNB_BEFORE`).
 """
 
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -24,6 +26,11 @@ import numpy as np
 BNB_TIME_S = 300.0
 #: processes of the branch and bound
 BNB_WORKERS = 2
+#: the same sweep before the warm start checked each carried scaling by an eigenvalue problem and descended
+#: every other sub-box (results.json of 2026-12-18, machine otherwise idle, load about 1): not re-run here,
+#: it took 6.6 min
+BNB_BEFORE = {"s": 398.5, "bnb_s": 370.8, "upper_s": 16.24, "boxes": 252282, "boxes_reused": 226704,
+              "grid_points": 254}
 
 
 def run() -> dict:
@@ -62,6 +69,7 @@ def run() -> dict:
         out[f"mu_peak_lower_{modes}_modes"] = max(mu.peak_lower, 1.0 / d.scale if d else 0.0)
         out[f"mu_peak_ratio_{modes}_modes"] = mu.peak_upper / out[f"mu_peak_lower_{modes}_modes"]
         if modes == 4 and d is not None:  # the sweep of lft --json: the branch and bound where still above 1.19 x
+            out["load_average_1min_before_bnb"] = os.getloadavg()[0]
             t = time.perf_counter()
             mb = an.mu_sweep(CL, w, extra_omega_rad_s=[2 * np.pi * d.frequency_hz], target=1.19 / d.scale,
                              bnb_max_boxes=20000, bnb_time_s=BNB_TIME_S, bnb_workers=BNB_WORKERS)
@@ -69,6 +77,14 @@ def run() -> dict:
             out["mu_sweep_bnb_4_modes"] = {**mb.bnb, "grid_points": int(mb.omega_rad_s.size),
                                            "peak_upper": mb.peak_upper, "peak_method": mb.peak_method,
                                            "ratio": mb.peak_upper / (1.0 / d.scale), **mb.timing}
+            out["load_average_1min_after_bnb"] = os.getloadavg()[0]
+            for key, before in BNB_BEFORE.items():  # against the cold-check figures, same sweep and target
+                out[f"mu_sweep_bnb_4_modes_{key}_before"] = before
+            out["mu_sweep_bnb_4_modes_bnb_s_ratio_to_before"] = mb.timing["bnb_s"] / BNB_BEFORE["bnb_s"]
+            # the load-independent figure: the branch and bound against the sweep's descent stage (code unchanged)
+            # of the same run; before, 370.8 / 16.24 = 22.8
+            out["mu_sweep_bnb_4_modes_bnb_over_upper"] = mb.timing["bnb_s"] / mb.timing["upper_s"]
+            out["mu_sweep_bnb_4_modes_bnb_over_upper_before"] = BNB_BEFORE["bnb_s"] / BNB_BEFORE["upper_s"]
     rng = np.random.default_rng(0)
     M = rng.normal(size=(12, 12)) + 1j * rng.normal(size=(12, 12))
     labels = ["a"] * 4 + ["b"] * 4 + ["c"] * 4
