@@ -35,7 +35,7 @@ test: $(STAMP) system-deps
 	$(VENV)/bin/lint-imports
 	$(VENV)/bin/mypy --no-error-summary
 	$(MAKE) docs-quick
-	$(PY) -m pytest -m "not slow" -q
+	$(PY) -m pytest -m "not slow" -q --durations=25
 
 test-all: $(STAMP) system-deps
 	$(VENV)/bin/lint-imports
