@@ -279,6 +279,57 @@ def pwm_phase(d: float, s: int, c0: float, rising: bool, hyst: float, cslope: fl
 
 
 @njit(cache=True)
+def write_state(row: np.ndarray, ia: float, ib: float, ifa: float, ifb: float, za: float, zb: float, th: float,
+                om: float, thg: float, wg: float) -> None:
+    """Write one wing's state (the ``S_*`` layout) into ``row``: currents, filtered currents, PI
+    integrators, rotor angle and rate, joint angle and rate."""
+    row[S_IA] = ia
+    row[S_IB] = ib
+    row[S_IFA] = ifa
+    row[S_IFB] = ifb
+    row[S_ZA] = za
+    row[S_ZB] = zb
+    row[S_TH] = th
+    row[S_W] = om
+    row[S_THG] = thg
+    row[S_WG] = wg
+
+
+@njit(cache=True)
+def write_energy(row: np.ndarray, e_in: float, e_cu: float, e_em: float, e_fm: float, e_fg: float, e_out: float,
+                 e_det: float) -> None:
+    """Write one wing's energy integrals (the ``E_*`` layout) into ``row``."""
+    row[E_IN] = e_in
+    row[E_CU] = e_cu
+    row[E_EM] = e_em
+    row[E_FM] = e_fm
+    row[E_FG] = e_fg
+    row[E_OUT] = e_out
+    row[E_DET] = e_det
+
+
+@njit(cache=True)
+def write_means(row: np.ndarray, inv_n: float, m_ia: float, m_ib: float, m_iaref: float, m_ibref: float, m_va: float,
+                m_vb: float, m_tem: float, m_tdet: float, m_cm: float, m_w: float, m_wg: float, m_ea2: float,
+                m_eb2: float) -> None:
+    """Write one wing's output-interval means (the ``M_*`` layout): each sum times ``inv_n``, one over
+    the fine steps of the interval."""
+    row[M_IA] = m_ia * inv_n
+    row[M_IB] = m_ib * inv_n
+    row[M_IAREF] = m_iaref * inv_n
+    row[M_IBREF] = m_ibref * inv_n
+    row[M_VA] = m_va * inv_n
+    row[M_VB] = m_vb * inv_n
+    row[M_TEM] = m_tem * inv_n
+    row[M_TDET] = m_tdet * inv_n
+    row[M_CM] = m_cm * inv_n
+    row[M_W] = m_w * inv_n
+    row[M_WG] = m_wg * inv_n
+    row[M_EA2] = m_ea2 * inv_n
+    row[M_EB2] = m_eb2 * inv_n
+
+
+@njit(cache=True)
 def advance(
     fp: np.ndarray,
     ip: np.ndarray,
@@ -575,20 +626,8 @@ def advance(
             m_ea2 += (ia - iaref) * (ia - iaref)
             m_eb2 += (ib - ibref) * (ib - ibref)
             if (k + 1) % nper == 0:
-                o = out_mean[iout, w]
-                o[M_IA] = m_ia * inv_nper
-                o[M_IB] = m_ib * inv_nper
-                o[M_IAREF] = m_iaref * inv_nper
-                o[M_IBREF] = m_ibref * inv_nper
-                o[M_VA] = m_va * inv_nper
-                o[M_VB] = m_vb * inv_nper
-                o[M_TEM] = m_tem * inv_nper
-                o[M_TDET] = m_tdet * inv_nper
-                o[M_CM] = m_cm * inv_nper
-                o[M_W] = m_w * inv_nper
-                o[M_WG] = m_wg * inv_nper
-                o[M_EA2] = m_ea2 * inv_nper
-                o[M_EB2] = m_eb2 * inv_nper
+                write_means(out_mean[iout, w], inv_nper, m_ia, m_ib, m_iaref, m_ibref, m_va, m_vb, m_tem, m_tdet, m_cm, m_w,
+                            m_wg, m_ea2, m_eb2)
                 m_ia = 0.0
                 m_ib = 0.0
                 m_iaref = 0.0
@@ -602,49 +641,17 @@ def advance(
                 m_wg = 0.0
                 m_ea2 = 0.0
                 m_eb2 = 0.0
-                so = out_state[iout, w]
-                so[S_IA] = ia
-                so[S_IB] = ib
-                so[S_IFA] = ifa
-                so[S_IFB] = ifb
-                so[S_ZA] = za
-                so[S_ZB] = zb
-                so[S_TH] = th
-                so[S_W] = om
-                so[S_THG] = thg
-                so[S_WG] = wg
-                eo = out_energy[iout, w]
-                eo[E_IN] = e_in
-                eo[E_CU] = e_cu
-                eo[E_EM] = e_em
-                eo[E_FM] = e_fm
-                eo[E_FG] = e_fg
-                eo[E_OUT] = e_out
-                eo[E_DET] = e_det
+                write_state(out_state[iout, w], ia, ib, ifa, ifb, za, zb, th, om, thg, wg)
+                write_energy(out_energy[iout, w], e_in, e_cu, e_em, e_fm, e_fg, e_out, e_det)
                 if w == 0:
                     out_nmicro[iout] = nmicro
                 iout += 1
                 sx = math.sin(p * th)
                 cx = math.cos(p * th)
-        state[w, S_IA] = ia
-        state[w, S_IB] = ib
-        state[w, S_IFA] = ifa
-        state[w, S_IFB] = ifb
-        state[w, S_ZA] = za
-        state[w, S_ZB] = zb
-        state[w, S_TH] = th
-        state[w, S_W] = om
-        state[w, S_THG] = thg
-        state[w, S_WG] = wg
+        write_state(state[w], ia, ib, ifa, ifb, za, zb, th, om, thg, wg)
         bridge[w, B_A] = sa
         bridge[w, B_B] = sb
-        energy[w, E_IN] = e_in
-        energy[w, E_CU] = e_cu
-        energy[w, E_EM] = e_em
-        energy[w, E_FM] = e_fm
-        energy[w, E_FG] = e_fg
-        energy[w, E_OUT] = e_out
-        energy[w, E_DET] = e_det
+        write_energy(energy[w], e_in, e_cu, e_em, e_fm, e_fg, e_out, e_det)
         if status != ST_OK:
             return status
     return ST_OK
@@ -1194,20 +1201,8 @@ def advance_multirate(
                     break
                 k += m
             if k % nper == 0:
-                o2 = out_mean[iout, w]
-                o2[M_IA] = m_ia * inv_nper
-                o2[M_IB] = m_ib * inv_nper
-                o2[M_IAREF] = m_iaref * inv_nper
-                o2[M_IBREF] = m_ibref * inv_nper
-                o2[M_VA] = m_va * inv_nper
-                o2[M_VB] = m_vb * inv_nper
-                o2[M_TEM] = m_tem * inv_nper
-                o2[M_TDET] = m_tdet * inv_nper
-                o2[M_CM] = m_cm * inv_nper
-                o2[M_W] = m_w * inv_nper
-                o2[M_WG] = m_wg * inv_nper
-                o2[M_EA2] = m_ea2 * inv_nper
-                o2[M_EB2] = m_eb2 * inv_nper
+                write_means(out_mean[iout, w], inv_nper, m_ia, m_ib, m_iaref, m_ibref, m_va, m_vb, m_tem, m_tdet, m_cm, m_w,
+                            m_wg, m_ea2, m_eb2)
                 m_ia = 0.0
                 m_ib = 0.0
                 m_iaref = 0.0
@@ -1221,47 +1216,15 @@ def advance_multirate(
                 m_wg = 0.0
                 m_ea2 = 0.0
                 m_eb2 = 0.0
-                so = out_state[iout, w]
-                so[S_IA] = ia
-                so[S_IB] = ib
-                so[S_IFA] = ifa
-                so[S_IFB] = ifb
-                so[S_ZA] = za
-                so[S_ZB] = zb
-                so[S_TH] = th
-                so[S_W] = om
-                so[S_THG] = thg
-                so[S_WG] = wg
-                eo = out_energy[iout, w]
-                eo[E_IN] = e_in
-                eo[E_CU] = e_cu
-                eo[E_EM] = e_em
-                eo[E_FM] = e_fm
-                eo[E_FG] = e_fg
-                eo[E_OUT] = e_out
-                eo[E_DET] = e_det
+                write_state(out_state[iout, w], ia, ib, ifa, ifb, za, zb, th, om, thg, wg)
+                write_energy(out_energy[iout, w], e_in, e_cu, e_em, e_fm, e_fg, e_out, e_det)
                 if w == 0:
                     out_nmicro[iout] = nmicro
                 iout += 1
                 sx = math.sin(p * th)
                 cx = math.cos(p * th)
-        state[w, S_IA] = ia
-        state[w, S_IB] = ib
-        state[w, S_IFA] = ifa
-        state[w, S_IFB] = ifb
-        state[w, S_ZA] = za
-        state[w, S_ZB] = zb
-        state[w, S_TH] = th
-        state[w, S_W] = om
-        state[w, S_THG] = thg
-        state[w, S_WG] = wg
-        energy[w, E_IN] = e_in
-        energy[w, E_CU] = e_cu
-        energy[w, E_EM] = e_em
-        energy[w, E_FM] = e_fm
-        energy[w, E_FG] = e_fg
-        energy[w, E_OUT] = e_out
-        energy[w, E_DET] = e_det
+        write_state(state[w], ia, ib, ifa, ifb, za, zb, th, om, thg, wg)
+        write_energy(energy[w], e_in, e_cu, e_em, e_fm, e_fg, e_out, e_det)
         if status != ST_OK:
             return status
     return ST_OK
