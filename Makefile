@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 DEMO_OUT ?= demo-output
 
-.PHONY: demo test test-all bench install clean system-deps docs docs-quick
+.PHONY: demo test test-all bench install clean clean-kernels system-deps docs docs-quick
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -54,5 +54,10 @@ docs-quick: $(STAMP)
 bench: $(STAMP)
 	$(PY) benchmarks/run.py --out benchmarks/results.json
 
-clean:
+clean: clean-kernels
 	rm -rf $(VENV) $(DEMO_OUT) .pytest_cache build site *.egg-info
+
+# numba's cache keys a compiled kernel on its own source file only: a kernel that calls or inlines one
+# of another file (the budget's loop and the SADM step) keeps its cached code when only that file changes
+clean-kernels:
+	find mbs_jitter structures nastran_io mbs_io \( -name '*.nbi' -o -name '*.nbc' \) -delete

@@ -646,8 +646,9 @@ def advance(
                 if w == 0:
                     out_nmicro[iout] = nmicro
                 iout += 1
-                sx = math.sin(p * th)
-                cx = math.cos(p * th)
+                if k + 1 < n_steps:  # the next interval's start (a call's start recomputes them itself)
+                    sx = math.sin(p * th)
+                    cx = math.cos(p * th)
         write_state(state[w], ia, ib, ifa, ifb, za, zb, th, om, thg, wg)
         bridge[w, B_A] = sa
         bridge[w, B_B] = sb
@@ -1221,8 +1222,9 @@ def advance_multirate(
                 if w == 0:
                     out_nmicro[iout] = nmicro
                 iout += 1
-                sx = math.sin(p * th)
-                cx = math.cos(p * th)
+                if k < n_steps:  # the next interval's start (a call's start recomputes them itself)
+                    sx = math.sin(p * th)
+                    cx = math.cos(p * th)
         write_state(state[w], ia, ib, ifa, ifb, za, zb, th, om, thg, wg)
         write_energy(energy[w], e_in, e_cu, e_em, e_fm, e_fg, e_out, e_det)
         if status != ST_OK:
@@ -1243,7 +1245,7 @@ N_C = 8
 ST_BADINPUT = 3
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def cosim_macro(
     fp: np.ndarray,
     ip: np.ndarray,
@@ -1276,6 +1278,11 @@ def cosim_macro(
     ``ip[Q_NPER]`` must equal ``nsub`` (the outputs are then the means over the step).
     Results go to ``res`` (n_wings, N_C), columns ``C_*``. Returns a status ``ST_*``
     (``ST_BADINPUT`` for a non-finite joint value).
+
+    Inlined into its compiled callers (numba ``inline="always"``), and calling the level's stepper
+    (:func:`advance_multirate` or :func:`advance`) directly: a compiled call that passes this many
+    arrays costs about 0.4 us (measured in a compiled loop of such calls), of the order of the multi-rate
+    level's whole step of one wing, and the budget's loop calls this once per structure step.
     """
     nw = state.shape[0]
     hmac = nsub * fp[P_H]
@@ -1306,9 +1313,12 @@ def cosim_macro(
             traj[w, 2] = 0.0
             traj[w, 3] = 0.0
         res[w, C_W] = state[w, S_W]  # rotor rate at the start, for the hub reaction
-    status = advance(
-        fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy, step0, nsub, out_mean, out_state, out_energy, out_nmicro, fail
-    )
+    if ip[Q_FID] == FID_MULTIRATE:
+        status = advance_multirate(fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy, step0, nsub, out_mean,
+                                   out_state, out_energy, out_nmicro, fail)
+    else:
+        status = advance(fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy, step0, nsub, out_mean,
+                         out_state, out_energy, out_nmicro, fail)
     if status != ST_OK:
         return status
     kg = fp[P_KG]
