@@ -744,9 +744,10 @@ def record_metrics(
     conv = _check_convention(convention)
     convs = tuple(_check_convention(c) for c in conventions)
     every = (conv,) + tuple(c for c in convs if c != conv)
-    got = W.convention_statistics(e, dt, window, settle, every, keep=conv, percentiles=pct)
+    got = W.convention_statistics(e, dt, window, settle, every, keep=conv, percentiles=pct, rpe_only=every[1:])
     missing = [c for c in every if got[c] is None]
     small = any(np.any((g.max_abs > 0.0) & (g.max_abs < _RUNNING_RMS_MIN_RAD)) for g in got.values() if g is not None)
+    # (the APE and MPE maxima of the other conventions are NaN, not formed: only their RPE is returned)
     if missing or small:  # the array path: its errors, or its two-pass RMS
         metrics = pointing_metrics(t, e, window_s=window, settle_s=settle, convention=conv, percentiles=pct,
                                    axes=names)

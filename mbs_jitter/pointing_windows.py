@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mbs_jitter._kernels.windows import (cumulative_into, disjoint_statistics, every_window_statistics,
+from mbs_jitter._kernels.windows import (column_cumulative, disjoint_statistics, every_window_statistics,
                                         lagged_statistics, sliding_extremes)
 
 __all__ = ["cumulative", "cum_at", "cum_slice", "snap", "centred", "trailing", "disjoint", "every_window",
@@ -304,9 +304,10 @@ class ConventionPass:
     first, last : int
         the first and last sample index of the instants that enter the statistics.
     max_abs : ndarray, shape (3, k)
-        max |APE|, |MPE|, |RPE| per column, rad.
+        max |APE|, |MPE|, |RPE| per column, rad (the APE and MPE rows NaN when only the RPE was asked).
     sum_sq : ndarray, shape (3, k)
-        sums of APE^2, MPE^2, RPE^2 per column over the instants (compensated running sums), rad^2.
+        sums of APE^2, MPE^2, RPE^2 per column over the instants (compensated running sums), rad^2 (the
+        APE and MPE rows NaN when only the RPE was asked).
     percentiles : ndarray, shape (3, p, k), or None
         the percentiles of |APE|, |MPE|, |RPE| per column (those asked, ``numpy.percentile``), or None.
     """
@@ -323,15 +324,20 @@ class ConventionPass:
         return self.last - self.first + 1
 
 
+#: instants per block of the compiled passes of :func:`convention_statistics` (their work arrays stay in cache)
+_BLOCK = 4096
+
+
 def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float, conventions: tuple[str, ...],
-                          keep: str | None = None, percentiles: tuple[float, ...] = ()
-                          ) -> dict[str, ConventionPass | None]:
+                          keep: str | None = None, percentiles: tuple[float, ...] = (),
+                          rpe_only: tuple[str, ...] = ()) -> dict[str, ConventionPass | None]:
     """Maxima and sums of squares of APE, MPE and RPE under each convention, without their histories as arrays.
 
-    Per column one cumulative integral, then one compiled pass per convention over the instants
-    (:mod:`mbs_jitter._kernels.windows`): the window mean, MPE and RPE of every instant are formed with the
+    Per column one cumulative integral (with the column's copy, one pass), then one compiled pass per
+    convention over the instants (:mod:`mbs_jitter._kernels.windows`), in blocks of ``_BLOCK`` instants
+    whose work arrays stay in cache: the window mean, MPE and RPE of every instant are formed with the
     arithmetic of :func:`centred`, :func:`trailing`, :func:`disjoint` and :func:`every_window`, so the maxima
-    equal those of the histories to the last bit.
+    equal those of the histories to the last bit, and they enter the sums in the instants' order.
 
     Parameters
     ----------
@@ -350,6 +356,9 @@ def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float
         column only while their percentiles are taken).
     percentiles : tuple of float, optional
         the percentiles [0, 100] of ``keep``.
+    rpe_only : tuple of str, optional
+        conventions (not ``keep``) of which only the RPE's statistics are formed: their APE and MPE rows
+        of ``max_abs`` and ``sum_sq`` are NaN.
 
     Returns
     -------
@@ -357,6 +366,8 @@ def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float
         convention -> :class:`ConventionPass`, or None when no window fits (as the array functions).
     """
     n, k = e.shape
+    if keep is not None and keep in rpe_only:
+        raise ValueError(f"the convention {keep!r} of the percentiles needs its APE and MPE statistics")
     i0 = int(np.ceil(snap(settle / dt)))
     plans: dict[str, tuple | None] = {}
     for conv in conventions:
@@ -403,31 +414,37 @@ def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float
         pct = np.zeros((3, len(percentiles), k))
     c = np.empty(n)
     col = np.empty(n)
-    means = np.empty(n)
-    out_mpe = np.empty(n)
-    out_rpe = np.empty(n)
+    # work arrays of one block of instants (in cache), not of the record: the passes run in blocks
+    plan_all = plans.get("all")
+    big = plan_all[5] + 1 if plan_all is not None else 1
+    size = max(_BLOCK, (max(1, _BLOCK // big) + 1) * big)
+    out_mpe = np.empty(size)
+    out_rpe = np.empty(size)
+    means = np.empty(size)
+    plan_dis = plans.get("disjoint")
+    win_means = np.empty(plan_dis[3].shape[0] - 1 if plan_dis is not None else 0)
     none = np.zeros((3, 0))
-    work = np.empty((4, n)) if "all" in plans and plans["all"] is not None else np.empty((4, 0))
+    work = np.empty((4, size)) if plan_all is not None else np.empty((4, 0))
     for j in range(k):
-        col[:] = e[:, j]
-        cumulative_into(col, 0.5 * dt, c)
+        column_cumulative(e, j, 0.5 * dt, col, c)
         for conv, plan in plans.items():
             if plan is None:
                 continue
             st = stats[conv][j]
             kp = kept if (kept is not None and conv == keep) else none
+            full = conv not in rpe_only
             if plan[0] == "lagged":
                 _, first, last, j_up, f_up, j_lo, f_lo = plan
-                lagged_statistics(c, col, dt, window, first, last - first + 1, j_up, f_up, j_lo, f_lo, out_mpe,
-                                  out_rpe, st, kp)
+                lagged_statistics(c, col, dt, window, first, last - first + 1, j_up, f_up, j_lo, f_lo,
+                                  out_mpe[:_BLOCK], out_rpe[:_BLOCK], st, kp, full)
             elif plan[0] == "disjoint":
                 _, first, last, edges, settle_pos, w_pos = plan
-                disjoint_statistics(c, col, dt, window, edges, settle_pos, w_pos, first, last, means, out_mpe,
-                                    out_rpe, st, kp)
+                disjoint_statistics(c, col, dt, window, edges, settle_pos, w_pos, first, last, win_means,
+                                    out_mpe[:_BLOCK], out_rpe[:_BLOCK], st, kp, full)
             else:
                 _, first, last, s_first, s_last, span, frac = plan
                 every_window_statistics(c, col, dt, window, s_first, s_last, first, last, span, frac, means,
-                                        out_mpe, out_rpe, work, st, kp)
+                                        out_mpe, out_rpe, work, st, kp, full)
             if kp is kept and pct is not None:
                 for r in range(3):
                     pct[r, :, j] = np.percentile(kept[r], percentiles, overwrite_input=True)
@@ -436,6 +453,8 @@ def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float
             out[conv] = None
             continue
         st = stats[conv]
+        if conv in rpe_only:
+            st[:, [0, 1, 3, 4]] = np.nan
         out[conv] = ConventionPass(first=plan[1], last=plan[2], max_abs=np.ascontiguousarray(st[:, :3].T),
                                    sum_sq=np.ascontiguousarray((st[:, 3:6] + st[:, 6:9]).T),
                                    percentiles=pct if conv == keep else None)

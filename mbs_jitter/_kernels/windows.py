@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["sliding_extremes", "cumulative_into", "lagged_statistics", "disjoint_statistics",
-           "every_window_statistics", "accumulate",
+__all__ = ["sliding_extremes", "column_cumulative", "lagged_statistics", "disjoint_statistics",
+           "every_window_statistics", "accumulate", "accumulate_rpe",
            "sliding_extremes_blocks"]
 
 
@@ -57,9 +57,9 @@ def sliding_extremes(e_j: np.ndarray, means: np.ndarray, s_first: int, s_last: i
 # ----------------------------------------------------------------------------- statistics in one pass per convention
 #
 # The kernels below give the maxima and sums of squares of a convention's metrics over one column of the
-# record, the MPE and RPE of its instants held in work arrays reused for every convention and column (no
-# history of the record's length per metric and axis): each instant's window mean, MPE and RPE are computed
-# with the same
+# record, the MPE and RPE of its instants formed in blocks in work arrays of a few thousand values reused
+# for every block, convention and column (no history of the record's length per metric and axis; the
+# block stays in cache): each instant's window mean, MPE and RPE are computed with the same
 # floating-point operations, in the same order, as the array functions of mbs_jitter.pointing_windows
 # (cumulative, cum_slice, cum_at, the "all" window means and sliding_extremes), so the maxima are those
 # of the arrays to the last bit. The sums of squares are compensated running sums (see
@@ -67,18 +67,33 @@ def sliding_extremes(e_j: np.ndarray, means: np.ndarray, s_first: int, s_last: i
 # max |MPE|, max |RPE|, sum APE^2, sum MPE^2, sum RPE^2, and the three sums' compensations]; ``keep``
 # (3, m) receives |APE|, |MPE|, |RPE| at the m instants when its second dimension is m (for the
 # percentiles of the convention that decides), else nothing is written.
+# ``full`` False: the RPE's rows of ``stats`` only (accumulate_rpe), for a convention whose APE and MPE
+# statistics are not asked.
 
 
 @njit(cache=True)
-def cumulative_into(e: np.ndarray, half_dt: float, c: np.ndarray) -> None:
-    """``c`` = the trapezoidal cumulative integral of ``e``, as :func:`mbs_jitter.pointing_windows.cumulative`
-    (``half_dt = 0.5 * dt``; a sequential sum from ``c[1]``)."""
+def column_cumulative(e: np.ndarray, j: int, half_dt: float, col: np.ndarray, c: np.ndarray) -> None:
+    """``col`` = column ``j`` of ``e`` (n, k) and ``c`` its trapezoidal cumulative integral, in one pass, as
+    :func:`mbs_jitter.pointing_windows.cumulative` (``half_dt = 0.5 * dt``; a sequential sum from ``c[1]``)."""
     n = e.shape[0]
     c[0] = 0.0
-    if n > 1:
-        c[1] = half_dt * (e[1] + e[0])
+    if n == 0:
+        return
+    prev = e[0, j]
+    col[0] = prev
+    if n < 2:
+        return
+    cur = e[1, j]
+    col[1] = cur
+    acc = half_dt * (cur + prev)
+    c[1] = acc
+    prev = cur
     for k in range(2, n):
-        c[k] = c[k - 1] + half_dt * (e[k] + e[k - 1])
+        cur = e[k, j]
+        col[k] = cur
+        acc = acc + half_dt * (cur + prev)
+        c[k] = acc
+        prev = cur
 
 
 @njit(cache=True)
@@ -95,7 +110,8 @@ def accumulate(e: np.ndarray, first: int, mpe: np.ndarray, rpe: np.ndarray, stat
     """Add the instants ``first .. first + m - 1`` (APE ``e[first + r]``, ``mpe[r]``, ``rpe[r]``, m = len(mpe))
     to ``stats`` and write their absolute values to ``keep`` when it has m columns. The sums of squares are
     Neumaier's compensated sums (the rounding error of each addition carried beside the sum), held in
-    registers over the pass."""
+    registers over the pass (the sum and the square are >= 0: the test of Neumaier's larger term is
+    ``s >= v``)."""
     m = mpe.shape[0]
     mx_a = stats[0]
     mx_m = stats[1]
@@ -120,15 +136,15 @@ def accumulate(e: np.ndarray, first: int, mpe: np.ndarray, rpe: np.ndarray, stat
             mx_r = d
         v = ape * ape
         t = s_a + v
-        c_a += ((s_a - t) + v) if abs(s_a) >= abs(v) else ((v - t) + s_a)
+        c_a += ((s_a - t) + v) if s_a >= v else ((v - t) + s_a)
         s_a = t
         v = mpe[r] * mpe[r]
         t = s_m + v
-        c_m += ((s_m - t) + v) if abs(s_m) >= abs(v) else ((v - t) + s_m)
+        c_m += ((s_m - t) + v) if s_m >= v else ((v - t) + s_m)
         s_m = t
         v = rpe[r] * rpe[r]
         t = s_r + v
-        c_r += ((s_r - t) + v) if abs(s_r) >= abs(v) else ((v - t) + s_r)
+        c_r += ((s_r - t) + v) if s_r >= v else ((v - t) + s_r)
         s_r = t
         if store:
             keep[0, r] = a
@@ -146,30 +162,86 @@ def accumulate(e: np.ndarray, first: int, mpe: np.ndarray, rpe: np.ndarray, stat
 
 
 @njit(cache=True)
+def accumulate_rpe(rpe: np.ndarray, stats: np.ndarray) -> None:
+    """The RPE's rows of ``stats`` only (max |RPE|, sum RPE^2 and its compensation: rows 2, 5, 8), as
+    :func:`accumulate` forms them (a convention whose APE and MPE statistics are not asked)."""
+    mx = stats[2]
+    s = stats[5]
+    cm = stats[8]
+    for r in range(rpe.shape[0]):
+        x = rpe[r]
+        d = abs(x)
+        if d > mx:
+            mx = d
+        v = x * x
+        t = s + v
+        cm += ((s - t) + v) if s >= v else ((v - t) + s)
+        s = t
+    stats[2] = mx
+    stats[5] = s
+    stats[8] = cm
+
+
+@njit(cache=True)
+def _add(e: np.ndarray, first: int, mpe: np.ndarray, rpe: np.ndarray, stats: np.ndarray, keep: np.ndarray,
+         full: bool) -> None:
+    """:func:`accumulate` when ``full``, else :func:`accumulate_rpe`."""
+    if full:
+        accumulate(e, first, mpe, rpe, stats, keep)
+    else:
+        accumulate_rpe(rpe, stats)
+
+
+@njit(cache=True)
 def lagged_statistics(c: np.ndarray, e: np.ndarray, dt: float, window: float, first: int, m: int, j_up: int,
                       f_up: float, j_lo: int, f_lo: float, mpe: np.ndarray, rpe: np.ndarray, stats: np.ndarray,
-                      keep: np.ndarray) -> None:
+                      keep: np.ndarray, full: bool) -> None:
     """Centred or trailing windows (:func:`mbs_jitter.pointing_windows._lagged_mean`): at instant
-    ``first + i`` the mean ``(I(j_up + i + f_up) - I(j_lo + i + f_lo)) / window``, the RPE ``e - mean``
-    (``mpe``, ``rpe``: work arrays of at least m values)."""
-    if f_up == 0.0 and f_lo == 0.0:
-        for i in range(m):
-            mpe[i] = (c[j_up + i] - c[j_lo + i]) / window
-    else:
-        for i in range(m):
-            mpe[i] = (_at(c, e, dt, j_up + i, f_up) - _at(c, e, dt, j_lo + i, f_lo)) / window
-    for i in range(m):
-        rpe[i] = e[first + i] - mpe[i]
-    accumulate(e, first, mpe[:m], rpe[:m], stats, keep)
+    ``first + i`` the mean ``(I(j_up + i + f_up) - I(j_lo + i + f_lo)) / window``, the RPE ``e - mean``.
+
+    The instants in blocks of ``len(mpe)`` (``mpe``, ``rpe``: work arrays of one block, reused: the block
+    stays in cache), each block's MPE and RPE formed then added to ``stats`` in the instants' order (the
+    same values and sums as in one block of m)."""
+    store = keep.shape[1] == m
+    b = mpe.shape[0]
+    whole = f_up == 0.0 and f_lo == 0.0
+    for o in range(0, m, b):
+        mb = min(b, m - o)
+        if whole:
+            for i in range(mb):
+                mpe[i] = (c[j_up + o + i] - c[j_lo + o + i]) / window
+        else:
+            for i in range(mb):
+                mpe[i] = (_at(c, e, dt, j_up + o + i, f_up) - _at(c, e, dt, j_lo + o + i, f_lo)) / window
+        for i in range(mb):
+            rpe[i] = e[first + o + i] - mpe[i]
+        _add(e, first + o, mpe[:mb], rpe[:mb], stats, keep[:, o:o + mb] if store else keep[:, 0:0], full)
+
+
+@njit(cache=True)
+def _window_of(i: int, settle_pos: float, w_pos: float, n_win: int) -> int:
+    """The disjoint window of instant ``i`` (clipped to the windows), as :func:`mbs_jitter.pointing_windows.disjoint`."""
+    w = int(np.floor((i - settle_pos) / w_pos + 1e-9))
+    if w < 0:
+        return 0
+    if w > n_win - 1:
+        return n_win - 1
+    return w
 
 
 @njit(cache=True)
 def disjoint_statistics(c: np.ndarray, e: np.ndarray, dt: float, window: float, edges: np.ndarray,
                         settle_pos: float, w_pos: float, first: int, last: int, means: np.ndarray,
-                        mpe: np.ndarray, rpe: np.ndarray, stats: np.ndarray, keep: np.ndarray) -> None:
+                        mpe: np.ndarray, rpe: np.ndarray, stats: np.ndarray, keep: np.ndarray, full: bool) -> None:
     """Disjoint windows (:func:`mbs_jitter.pointing_windows.disjoint`): the window means from the integral at
     the ``edges`` (as ``cum_at``), each instant ``first .. last`` in its window ``floor((i - settle_pos) / w_pos
-    + 1e-9)`` (clipped to the windows)."""
+    + 1e-9)`` (clipped to the windows).
+
+    That window index does not decrease with ``i`` (each operation is monotone), so the instants fall in
+    runs of one window: each run's end is found by evaluating the same expression about its predicted
+    position, and the run's MPE and RPE are formed without a division per instant. The instants are
+    added to ``stats`` in blocks of ``len(mpe)`` in their order (``means``: at least the number of
+    windows)."""
     n = e.shape[0]
     n_win = edges.shape[0] - 1
     prev = 0.0
@@ -186,15 +258,39 @@ def disjoint_statistics(c: np.ndarray, e: np.ndarray, dt: float, window: float, 
         if k > 0:
             means[k - 1] = (v - prev) / window
         prev = v
-    for i in range(first, last + 1):
-        w = int(np.floor((i - settle_pos) / w_pos + 1e-9))
-        if w < 0:
-            w = 0
-        elif w > n_win - 1:
-            w = n_win - 1
-        mpe[i - first] = means[w]
-        rpe[i - first] = e[i] - means[w]
-    accumulate(e, first, mpe[:last - first + 1], rpe[:last - first + 1], stats, keep)
+    m = last - first + 1
+    store = keep.shape[1] == m
+    b = mpe.shape[0]
+    fill = 0  # instants held in the block
+    done = first  # first instant of the block
+    i = first
+    while i <= last:
+        w = _window_of(i, settle_pos, w_pos, n_win)
+        if w == n_win - 1:
+            p = last + 1
+        else:  # p: the first instant of a later window
+            p = int(np.ceil(settle_pos + (w + 1) * w_pos))
+            if p < i + 1:
+                p = i + 1
+            elif p > last + 1:
+                p = last + 1
+            while p > i + 1 and _window_of(p - 1, settle_pos, w_pos, n_win) > w:
+                p -= 1
+            while p <= last and _window_of(p, settle_pos, w_pos, n_win) <= w:
+                p += 1
+        mean = means[w]
+        while i < p:  # the run i .. p - 1, in blocks
+            q = min(p, i + b - fill)
+            for r in range(i, q):
+                mpe[fill + r - i] = mean
+                rpe[fill + r - i] = e[r] - mean
+            fill += q - i
+            i = q
+            if fill == b or i > last:
+                o = done - first
+                _add(e, done, mpe[:fill], rpe[:fill], stats, keep[:, o:o + fill] if store else keep[:, 0:0], full)
+                done += fill
+                fill = 0
 
 
 @njit(cache=True)
@@ -260,15 +356,81 @@ def sliding_extremes_blocks(e_j: np.ndarray, means: np.ndarray, s_first: int, s_
 @njit(cache=True)
 def every_window_statistics(c: np.ndarray, e: np.ndarray, dt: float, window: float, s_first: int, s_last: int,
                             i0: int, j_last: int, span: int, frac: float, means: np.ndarray, out_mpe: np.ndarray,
-                            out_rpe: np.ndarray, work: np.ndarray, stats: np.ndarray, keep: np.ndarray) -> None:
+                            out_rpe: np.ndarray, work: np.ndarray, stats: np.ndarray, keep: np.ndarray,
+                            full: bool) -> None:
     """Every window (:func:`mbs_jitter.pointing_windows.every_window`): the means of the windows starting at
-    ``s_first .. s_last``, their sliding extremes (:func:`sliding_extremes_blocks`, ``work`` (4, >= the number
-    of windows)), then the statistics of the instants ``i0 .. j_last``."""
-    m_starts = s_last - s_first + 1
-    for s in range(m_starts):
-        end = _at(c, e, dt, s_first + span + s, frac) if frac > 0.0 else c[s_first + span + s]
-        means[s] = (end - c[s_first + s]) / window
-    m = j_last - i0 + 1
-    sliding_extremes_blocks(e[i0: j_last + 1], means[:m_starts], s_first, s_last, i0, span, out_mpe[:m],
-                            out_rpe[:m], work)
-    accumulate(e, i0, out_mpe[:m], out_rpe[:m], stats, keep)
+    ``s_first .. s_last``, their sliding extremes (van Herk and Gil-Werman's blocks of ``L = span + 1``
+    means, as :func:`sliding_extremes_blocks`), then the statistics of the instants ``i0 .. j_last``.
+
+    In chunks of ``B = len(means) // L - 1`` blocks: the means, block prefix and suffix extremes of blocks
+    ``b0 .. b0 + B`` (one block ahead, recomputed by the next chunk with the same operations), then the
+    instants whose first window lies in blocks ``b0 .. b0 + B - 1``; every instant's extremes are those of
+    :func:`sliding_extremes_blocks` on the whole record, to the last bit, and the instants enter ``stats``
+    in their order. ``means``, ``out_mpe``, ``out_rpe`` and the rows of ``work`` (4, .): at least ``2 L``
+    values, the same length."""
+    m = s_last - s_first + 1
+    big = span + 1
+    n_blocks = (m + big - 1) // big
+    cap = means.shape[0] // big - 1
+    n_inst = j_last - i0 + 1
+    store = keep.shape[1] == n_inst
+    g_hi = work[0]
+    h_hi = work[1]
+    g_lo = work[2]
+    h_lo = work[3]
+    off = i0 - s_first - span  # the first window of instant i0 + r: r + off
+    r0 = 0
+    b0 = 0
+    while r0 < n_inst:
+        b1 = min(b0 + cap, n_blocks)
+        base = b0 * big
+        top = min((b1 + 1) * big, m)  # the means held: base .. top - 1
+        for q in range(base, top):
+            end = _at(c, e, dt, s_first + span + q, frac) if frac > 0.0 else c[s_first + span + q]
+            means[q - base] = (end - c[s_first + q]) / window
+        for q0 in range(base, top, big):
+            q1 = min(q0 + big, m)
+            hi = means[q0 - base]
+            lo = hi
+            for q in range(q0 - base, q1 - base):
+                v = means[q]
+                hi = v if v > hi else hi
+                lo = v if v < lo else lo
+                g_hi[q] = hi
+                g_lo[q] = lo
+            hi = means[q1 - 1 - base]
+            lo = hi
+            for q in range(q1 - 1 - base, q0 - 1 - base, -1):
+                v = means[q]
+                hi = v if v > hi else hi
+                lo = v if v < lo else lo
+                h_hi[q] = hi
+                h_lo[q] = lo
+        r1 = n_inst if b1 == n_blocks else min(n_inst, b1 * big - off)
+        for r in range(r0, r1):
+            q_hi = i0 + r - s_first
+            q_lo = q_hi - span
+            if q_hi > m - 1:
+                q_hi = m - 1
+            if q_lo <= 0:  # the run [0, q_hi] lies in the first block
+                m_hi = g_hi[q_hi - base]
+                m_lo = g_lo[q_hi - base]
+            elif q_hi == m - 1 and q_hi - q_lo < span:
+                m_hi = h_hi[q_lo - base] if (m - 1) // big == q_lo // big else max(h_hi[q_lo - base], g_hi[q_hi - base])
+                m_lo = h_lo[q_lo - base] if (m - 1) // big == q_lo // big else min(h_lo[q_lo - base], g_lo[q_hi - base])
+            else:
+                a = h_hi[q_lo - base]
+                b = g_hi[q_hi - base]
+                m_hi = a if a >= b else b
+                a = h_lo[q_lo - base]
+                b = g_lo[q_hi - base]
+                m_lo = a if a <= b else b
+            x = e[i0 + r]
+            up = x - m_lo
+            down = m_hi - x
+            out_rpe[r - r0] = up if up >= down else -down
+            out_mpe[r - r0] = m_hi if abs(m_hi) >= abs(m_lo) else m_lo
+        cnt = r1 - r0
+        _add(e, i0 + r0, out_mpe[:cnt], out_rpe[:cnt], stats, keep[:, r0:r1] if store else keep[:, 0:0], full)
+        r0 = r1
+        b0 = b1

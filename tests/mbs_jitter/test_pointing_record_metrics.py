@@ -144,3 +144,34 @@ def test_block_extremes_are_the_queues(span, n, i0):
         run = means[max(s_first, j - span) - s_first: min(j, s_last) - s_first + 1]
         up, down = e_j[r] - run.min(), run.max() - e_j[r]
         assert b_rpe[r] == (up if up >= down else -down)
+
+
+@pytest.mark.parametrize("n, dt, window, settle", [
+    (30_001, 1e-3, 0.001, 0.5),     # span 1: blocks of two means, thousands of chunks
+    (30_001, 1e-3, 0.0093, 2.217),  # span 9, fractional window and settling edges
+    (20_000, 1e-3, 0.2501, 1.0),    # span 250, a fractional edge, a record of even length
+    (9_000, 1e-3, 4.4, 0.3),        # one window spans more than a block of instants
+])
+def test_blocked_passes_give_every_instant_as_the_histories(n, dt, window, settle):
+    # the passes run in blocks of instants and chunks of window means (pointing_windows._BLOCK): every
+    # instant's MPE and RPE must be the histories' (maxima to the last bit, and the sums of squares the
+    # correctly rounded sums of the histories' squares, so no instant is lost or counted twice), and an
+    # RPE-only pass the RPE of the full pass to the last bit
+    from mbs_jitter import pointing_windows as W
+
+    t, e = _record(n, dt, seed=n)
+    got = W.convention_statistics(e, dt, window, settle, CONVENTIONS)
+    rpe_only = W.convention_statistics(e, dt, window, settle, CONVENTIONS, rpe_only=CONVENTIONS)
+    for conv in CONVENTIONS:
+        h = metric_histories(t, e, window_s=window, settle_s=settle, convention=conv)
+        g = got[conv]
+        assert (g.first, g.last, g.n) == (int(np.argmax(t >= h.t_s[0])), int(np.argmax(t >= h.t_s[-1])), h.t_s.size)
+        for r, name in enumerate(("APE", "MPE", "RPE")):
+            x = h.history(name)
+            np.testing.assert_array_equal(g.max_abs[r], np.abs(x).max(axis=0))
+            for j in range(3):
+                exact = math.fsum(v * v for v in x[:, j].tolist())
+                assert g.sum_sq[r, j] == pytest.approx(exact, rel=4.5e-16, abs=0.0)
+        np.testing.assert_array_equal(rpe_only[conv].max_abs[2], g.max_abs[2])
+        np.testing.assert_array_equal(rpe_only[conv].sum_sq[2], g.sum_sq[2])
+        assert np.isnan(rpe_only[conv].max_abs[:2]).all() and np.isnan(rpe_only[conv].sum_sq[:2]).all()
