@@ -21,10 +21,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from mbs_jitter._kernels.windows import (column_cumulative, disjoint_statistics, every_window_statistics,
-                                        lagged_statistics, sliding_extremes)
+                                        lagged_from_means, lagged_statistics, sliding_extremes, window_means)
 
 __all__ = ["cumulative", "cum_at", "cum_slice", "snap", "centred", "trailing", "disjoint", "every_window",
-           "ConventionPass", "convention_statistics"]
+           "ConventionPass", "convention_statistics", "percentiles_of"]
 
 
 def cumulative(e: np.ndarray, dt: float) -> np.ndarray:
@@ -309,7 +309,8 @@ class ConventionPass:
         sums of APE^2, MPE^2, RPE^2 per column over the instants (compensated running sums), rad^2 (the
         APE and MPE rows NaN when only the RPE was asked).
     percentiles : ndarray, shape (3, p, k), or None
-        the percentiles of |APE|, |MPE|, |RPE| per column (those asked, ``numpy.percentile``), or None.
+        the percentiles of |APE|, |MPE|, |RPE| per column (those asked, ``numpy.percentile``'s values by
+        :func:`percentiles_of`), or None.
     """
 
     first: int
@@ -425,15 +426,29 @@ def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float
     win_means = np.empty(plan_dis[3].shape[0] - 1 if plan_dis is not None else 0)
     none = np.zeros((3, 0))
     work = np.empty((4, size)) if plan_all is not None else np.empty((4, 0))
+    # a window of whole steps with whole ends: the centred, trailing and every-window means are the same
+    # numbers (c[s + span] - c[s]) / window, formed once per column (window_means) and read by each pass
+    span_w = int(round(window / dt))
+    whole = {conv: abs(window / dt - span_w) < 1e-9 * max(1.0, span_w) and 0 < span_w < n and
+             (plan[0] == "lagged" and plan[4] == 0.0 and plan[6] == 0.0 and plan[3] - plan[5] == span_w
+              or plan[0] == "all" and plan[6] == 0.0 and plan[5] == span_w)
+             for conv, plan in plans.items() if plan is not None and plan[0] != "disjoint"}
+    shared = np.empty(n - span_w) if any(whole.values()) else np.empty(0)
     for j in range(k):
         column_cumulative(e, j, 0.5 * dt, col, c)
+        if shared.shape[0]:
+            window_means(c, span_w, window, shared)
         for conv, plan in plans.items():
             if plan is None:
                 continue
             st = stats[conv][j]
             kp = kept if (kept is not None and conv == keep) else none
             full = conv not in rpe_only
-            if plan[0] == "lagged":
+            if plan[0] == "lagged" and whole[conv]:
+                _, first, last, j_up, f_up, j_lo, f_lo = plan
+                lagged_from_means(shared, col, first, last - first + 1, j_lo, out_mpe[:_BLOCK], out_rpe[:_BLOCK],
+                                  st, kp, full)
+            elif plan[0] == "lagged":
                 _, first, last, j_up, f_up, j_lo, f_lo = plan
                 lagged_statistics(c, col, dt, window, first, last - first + 1, j_up, f_up, j_lo, f_lo,
                                   out_mpe[:_BLOCK], out_rpe[:_BLOCK], st, kp, full)
@@ -444,10 +459,10 @@ def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float
             else:
                 _, first, last, s_first, s_last, span, frac = plan
                 every_window_statistics(c, col, dt, window, s_first, s_last, first, last, span, frac, means,
-                                        out_mpe, out_rpe, work, st, kp, full)
+                                        out_mpe, out_rpe, work, st, kp, full, shared if whole[conv] else none[0])
             if kp is kept and pct is not None:
                 for r in range(3):
-                    pct[r, :, j] = np.percentile(kept[r], percentiles, overwrite_input=True)
+                    pct[r, :, j] = percentiles_of(kept[r], percentiles, float(st[r]))
     for conv, plan in plans.items():
         if plan is None:
             out[conv] = None
@@ -458,6 +473,50 @@ def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float
         out[conv] = ConventionPass(first=plan[1], last=plan[2], max_abs=np.ascontiguousarray(st[:, :3].T),
                                    sum_sq=np.ascontiguousarray((st[:, 3:6] + st[:, 6:9]).T),
                                    percentiles=pct if conv == keep else None)
+    return out
+
+
+def percentiles_of(x: np.ndarray, percentiles: tuple[float, ...], largest: float) -> np.ndarray:
+    """``numpy.percentile(x, percentiles)`` (its default "linear" method, to the last bit) of finite values
+    ``x`` whose largest is ``largest``; ``x`` (1-D) is reordered in place.
+
+    The same order statistics (``numpy.partition`` at the ranks either side of each virtual index
+    ``(n - 1) q``, without numpy's extra ranks 0 and n - 1, which serve its NaN test: ``x`` is finite and
+    its largest value known) and numpy's interpolation (``a + (b - a) g``, or ``b - (b - a)(1 - g)`` for
+    ``g >= 0.5``).
+
+    Parameters
+    ----------
+    x : ndarray, shape (n,)
+        finite values (reordered).
+    percentiles : tuple of float
+        in [0, 100].
+    largest : float
+        ``x.max()``.
+
+    Returns
+    -------
+    ndarray, shape (len(percentiles),)
+        the percentiles.
+    """
+    n = x.shape[0]
+    virtual = (n - 1) * (np.asarray(percentiles, dtype=float) / 100)
+    prev = np.floor(virtual)
+    nxt = prev + 1
+    top = virtual >= n - 1  # numpy takes the largest value (index -1) on both sides
+    prev[top] = -1
+    nxt[top] = -1
+    prev_i = prev.astype(np.intp)
+    nxt_i = nxt.astype(np.intp)
+    inside = np.unique(np.concatenate((prev_i[~top], nxt_i[~top])))
+    if inside.size:
+        x.partition(inside)
+    a = np.where(top, largest, x[np.where(top, 0, prev_i)])
+    b = np.where(top, largest, x[np.where(top, 0, nxt_i)])
+    gamma = virtual - prev_i
+    diff = b - a
+    out = a + diff * gamma
+    np.subtract(b, diff * (1 - gamma), out=out, where=gamma >= 0.5)
     return out
 
 

@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit
 
 __all__ = ["sliding_extremes", "column_cumulative", "lagged_statistics", "disjoint_statistics",
-           "every_window_statistics", "accumulate", "accumulate_rpe",
+           "every_window_statistics", "accumulate", "accumulate_rpe", "window_means", "lagged_from_means",
            "sliding_extremes_blocks"]
 
 
@@ -193,6 +193,48 @@ def _add(e: np.ndarray, first: int, mpe: np.ndarray, rpe: np.ndarray, stats: np.
 
 
 @njit(cache=True)
+def window_means(c: np.ndarray, span: int, window: float, out: np.ndarray) -> None:
+    """``out[s] = (c[s + span] - c[s]) / window`` for s = 0 .. len(out) - 1: the mean of the window of
+    ``span`` steps starting at each sample (``window = span * dt``), the operation by which the centred,
+    trailing and every-window means of a window of whole steps are formed (shared by the three)."""
+    for s in range(out.shape[0]):
+        out[s] = (c[s + span] - c[s]) / window
+
+
+@njit(cache=True)
+def lagged_from_means(means: np.ndarray, e: np.ndarray, first: int, m: int, j_lo: int, mpe: np.ndarray,
+                      rpe: np.ndarray, stats: np.ndarray, keep: np.ndarray, full: bool) -> None:
+    """:func:`lagged_statistics` for a window of whole steps with whole ends: the mean at instant
+    ``first + i`` is ``means[j_lo + i]`` (:func:`window_means`, the same value); the RPE-only sums
+    without work arrays."""
+    if not full:
+        mx = stats[2]
+        s = stats[5]
+        cm = stats[8]
+        for i in range(m):
+            x = e[first + i] - means[j_lo + i]
+            d = abs(x)
+            if d > mx:
+                mx = d
+            v = x * x
+            t = s + v
+            cm += ((s - t) + v) if s >= v else ((v - t) + s)
+            s = t
+        stats[2] = mx
+        stats[5] = s
+        stats[8] = cm
+        return
+    store = keep.shape[1] == m
+    b = mpe.shape[0]
+    for o in range(0, m, b):
+        mb = min(b, m - o)
+        for i in range(mb):
+            mpe[i] = means[j_lo + o + i]
+            rpe[i] = e[first + o + i] - mpe[i]
+        accumulate(e, first + o, mpe[:mb], rpe[:mb], stats, keep[:, o:o + mb] if store else keep[:, 0:0])
+
+
+@njit(cache=True)
 def lagged_statistics(c: np.ndarray, e: np.ndarray, dt: float, window: float, first: int, m: int, j_up: int,
                       f_up: float, j_lo: int, f_lo: float, mpe: np.ndarray, rpe: np.ndarray, stats: np.ndarray,
                       keep: np.ndarray, full: bool) -> None:
@@ -354,10 +396,37 @@ def sliding_extremes_blocks(e_j: np.ndarray, means: np.ndarray, s_first: int, s_
 
 
 @njit(cache=True)
+def _extremes_at(x: float, m_hi: float, m_lo: float, out_mpe: np.ndarray, out_rpe: np.ndarray, r: int) -> None:
+    """The signed RPE and MPE of an instant of value ``x`` from the largest and smallest window means."""
+    up = x - m_lo
+    down = m_hi - x
+    out_rpe[r] = up if up >= down else -down
+    out_mpe[r] = m_hi if abs(m_hi) >= abs(m_lo) else m_lo
+
+
+@njit(cache=True)
+def _whole_runs(x: np.ndarray, h_hi: np.ndarray, g_hi: np.ndarray, h_lo: np.ndarray, g_lo: np.ndarray,
+                out_mpe: np.ndarray, out_rpe: np.ndarray) -> None:
+    """Instants whose windows are a whole run: the extremes ``max(h_hi[k], g_hi[k])``, ``min(h_lo[k], g_lo[k])``
+    (suffix of a block, prefix of the next, aligned by the caller), then the signed RPE and MPE."""
+    for k in range(x.shape[0]):
+        a = h_hi[k]
+        b = g_hi[k]
+        m_hi = a if a >= b else b
+        a = h_lo[k]
+        b = g_lo[k]
+        m_lo = a if a <= b else b
+        up = x[k] - m_lo
+        down = m_hi - x[k]
+        out_rpe[k] = up if up >= down else -down
+        out_mpe[k] = m_hi if abs(m_hi) >= abs(m_lo) else m_lo
+
+
+@njit(cache=True)
 def every_window_statistics(c: np.ndarray, e: np.ndarray, dt: float, window: float, s_first: int, s_last: int,
                             i0: int, j_last: int, span: int, frac: float, means: np.ndarray, out_mpe: np.ndarray,
                             out_rpe: np.ndarray, work: np.ndarray, stats: np.ndarray, keep: np.ndarray,
-                            full: bool) -> None:
+                            full: bool, pre: np.ndarray) -> None:
     """Every window (:func:`mbs_jitter.pointing_windows.every_window`): the means of the windows starting at
     ``s_first .. s_last``, their sliding extremes (van Herk and Gil-Werman's blocks of ``L = span + 1``
     means, as :func:`sliding_extremes_blocks`), then the statistics of the instants ``i0 .. j_last``.
@@ -367,7 +436,8 @@ def every_window_statistics(c: np.ndarray, e: np.ndarray, dt: float, window: flo
     instants whose first window lies in blocks ``b0 .. b0 + B - 1``; every instant's extremes are those of
     :func:`sliding_extremes_blocks` on the whole record, to the last bit, and the instants enter ``stats``
     in their order. ``means``, ``out_mpe``, ``out_rpe`` and the rows of ``work`` (4, .): at least ``2 L``
-    values, the same length."""
+    values, the same length. ``pre``: the means of :func:`window_means` when ``frac`` is 0 (read, not
+    formed again), else empty."""
     m = s_last - s_first + 1
     big = span + 1
     n_blocks = (m + big - 1) // big
@@ -385,9 +455,13 @@ def every_window_statistics(c: np.ndarray, e: np.ndarray, dt: float, window: flo
         b1 = min(b0 + cap, n_blocks)
         base = b0 * big
         top = min((b1 + 1) * big, m)  # the means held: base .. top - 1
-        for q in range(base, top):
-            end = _at(c, e, dt, s_first + span + q, frac) if frac > 0.0 else c[s_first + span + q]
-            means[q - base] = (end - c[s_first + q]) / window
+        if pre.shape[0] > 0:
+            for q in range(base, top):
+                means[q - base] = pre[s_first + q]
+        else:
+            for q in range(base, top):
+                end = _at(c, e, dt, s_first + span + q, frac) if frac > 0.0 else c[s_first + span + q]
+                means[q - base] = (end - c[s_first + q]) / window
         for q0 in range(base, top, big):
             q1 = min(q0 + big, m)
             hi = means[q0 - base]
@@ -407,29 +481,25 @@ def every_window_statistics(c: np.ndarray, e: np.ndarray, dt: float, window: flo
                 h_hi[q] = hi
                 h_lo[q] = lo
         r1 = n_inst if b1 == n_blocks else min(n_inst, b1 * big - off)
-        for r in range(r0, r1):
+        # the instants of the chunk in three runs: the first window in the first block (q_lo <= 0), a
+        # whole run of windows (block suffix and next block prefix), the runs cut by the last window
+        ra = min(r1, max(r0, 1 - off))
+        rb = min(r1, max(ra, m - span - off))
+        for r in range(r0, ra):
+            q_hi = min(i0 + r - s_first, m - 1)
+            _extremes_at(e[i0 + r], g_hi[q_hi - base], g_lo[q_hi - base], out_mpe, out_rpe, r - r0)
+        if rb > ra:  # contiguous views: the loop index alone, no wrap-around of negative indices
+            k0 = ra + off - base
+            _whole_runs(e[i0 + ra: i0 + rb], h_hi[k0:], g_hi[k0 + span:], h_lo[k0:], g_lo[k0 + span:],
+                        out_mpe[ra - r0: rb - r0], out_rpe[ra - r0: rb - r0])
+        for r in range(rb, r1):
             q_hi = i0 + r - s_first
             q_lo = q_hi - span
             if q_hi > m - 1:
                 q_hi = m - 1
-            if q_lo <= 0:  # the run [0, q_hi] lies in the first block
-                m_hi = g_hi[q_hi - base]
-                m_lo = g_lo[q_hi - base]
-            elif q_hi == m - 1 and q_hi - q_lo < span:
-                m_hi = h_hi[q_lo - base] if (m - 1) // big == q_lo // big else max(h_hi[q_lo - base], g_hi[q_hi - base])
-                m_lo = h_lo[q_lo - base] if (m - 1) // big == q_lo // big else min(h_lo[q_lo - base], g_lo[q_hi - base])
-            else:
-                a = h_hi[q_lo - base]
-                b = g_hi[q_hi - base]
-                m_hi = a if a >= b else b
-                a = h_lo[q_lo - base]
-                b = g_lo[q_hi - base]
-                m_lo = a if a <= b else b
-            x = e[i0 + r]
-            up = x - m_lo
-            down = m_hi - x
-            out_rpe[r - r0] = up if up >= down else -down
-            out_mpe[r - r0] = m_hi if abs(m_hi) >= abs(m_lo) else m_lo
+            m_hi = h_hi[q_lo - base] if (m - 1) // big == q_lo // big else max(h_hi[q_lo - base], g_hi[q_hi - base])
+            m_lo = h_lo[q_lo - base] if (m - 1) // big == q_lo // big else min(h_lo[q_lo - base], g_lo[q_hi - base])
+            _extremes_at(e[i0 + r], m_hi, m_lo, out_mpe, out_rpe, r - r0)
         cnt = r1 - r0
         _add(e, i0 + r0, out_mpe[:cnt], out_rpe[:cnt], stats, keep[:, r0:r1] if store else keep[:, 0:0], full)
         r0 = r1

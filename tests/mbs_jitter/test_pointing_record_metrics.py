@@ -175,3 +175,18 @@ def test_blocked_passes_give_every_instant_as_the_histories(n, dt, window, settl
         np.testing.assert_array_equal(rpe_only[conv].max_abs[2], g.max_abs[2])
         np.testing.assert_array_equal(rpe_only[conv].sum_sq[2], g.sum_sq[2])
         assert np.isnan(rpe_only[conv].max_abs[:2]).all() and np.isnan(rpe_only[conv].sum_sq[:2]).all()
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 10, 1001, 100_000])
+def test_percentiles_are_numpys_to_the_last_bit(n):
+    # percentiles_of: the order statistics by numpy.partition and numpy.percentile's "linear" interpolation,
+    # on values with ties, zeros and a wide range, at percentiles on and between the ranks
+    from mbs_jitter.pointing_windows import percentiles_of
+
+    rng = np.random.default_rng(n)
+    pct = (0.0, 1e-3, 12.5, 33.3, 50.0, 95.0, 99.0, 99.73, 99.9999, 100.0)
+    for x in (np.abs(rng.normal(size=n)) * 10.0 ** rng.integers(-9, 3, size=n), np.round(rng.random(n), 1),
+              np.zeros(n)):
+        exp = np.percentile(x, pct)
+        got = percentiles_of(x.copy(), pct, float(x.max()))
+        np.testing.assert_array_equal(got, exp)
