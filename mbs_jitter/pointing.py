@@ -91,6 +91,7 @@ import numpy as np
 
 from mbs_io import read_only
 from mbs_jitter import pointing_windows as W
+from mbs_jitter._kernels.windows import record_checks
 from mbs_jitter.config.limits import CONVENTIONS, DEFAULT_CONVENTION, Convention
 from mbs_jitter.errors import InputError
 
@@ -178,11 +179,12 @@ def _check_history(t_s, error_rad, axes: Sequence[str] | None) -> tuple[np.ndarr
         )
     if t.shape[0] < 3:
         raise PointingInputError(f"need at least 3 samples, got {t.shape[0]}")
-    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(e))):
-        raise PointingInputError("t_s and error_rad must be finite (NaN or inf found)")
     steps = np.diff(t)
     dt = float(steps.mean())
-    if dt <= 0.0 or np.max(np.abs(steps - dt)) > _DT_RTOL * dt:
+    finite, spread = record_checks(t, e, dt)  # one compiled pass: no temporary of the record's size
+    if not finite:
+        raise PointingInputError("t_s and error_rad must be finite (NaN or inf found)")
+    if dt <= 0.0 or spread > _DT_RTOL * dt:
         raise PointingInputError(
             f"t_s must be uniformly increasing (step spread {np.ptp(steps):.3g} s around mean {dt:.6g} s, "
             f"allowed {_DT_RTOL:g} relative)"

@@ -21,7 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from mbs_jitter._kernels.windows import (column_cumulative, disjoint_statistics, every_window_statistics,
-                                        lagged_from_means, lagged_statistics, sliding_extremes, window_means)
+                                        disjoint_means, lagged_from_means, lagged_statistics, sliding_extremes,
+                                        window_means)
 
 __all__ = ["cumulative", "cum_at", "cum_slice", "snap", "centred", "trailing", "disjoint", "every_window",
            "ConventionPass", "convention_statistics", "percentiles_of"]
@@ -433,11 +434,18 @@ def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float
              (plan[0] == "lagged" and plan[4] == 0.0 and plan[6] == 0.0 and plan[3] - plan[5] == span_w
               or plan[0] == "all" and plan[6] == 0.0 and plan[5] == span_w)
              for conv, plan in plans.items() if plan is not None and plan[0] != "disjoint"}
-    shared = np.empty(n - span_w) if any(whole.values()) else np.empty(0)
+    # (in place: c then holds the means, the disjoint windows' means taken from it before)
+    in_place = any(whole.values()) and all(whole.values())
+    shared = c if in_place else np.empty(n) if any(whole.values()) else np.empty(0)
+    empty = np.empty(0)
     for j in range(k):
         column_cumulative(e, j, 0.5 * dt, col, c)
+        if plan_dis is not None:
+            disjoint_means(c, col, dt, window, plan_dis[3], win_means)
         if shared.shape[0]:
-            window_means(c, span_w, window, shared)
+            if shared is not c:
+                shared[:] = c
+            window_means(shared, span_w, window)
         for conv, plan in plans.items():
             if plan is None:
                 continue
@@ -454,7 +462,7 @@ def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float
                                   out_mpe[:_BLOCK], out_rpe[:_BLOCK], st, kp, full)
             elif plan[0] == "disjoint":
                 _, first, last, edges, settle_pos, w_pos = plan
-                disjoint_statistics(c, col, dt, window, edges, settle_pos, w_pos, first, last, win_means,
+                disjoint_statistics(empty, col, dt, window, edges, settle_pos, w_pos, first, last, win_means,
                                     out_mpe[:_BLOCK], out_rpe[:_BLOCK], st, kp, full)
             else:
                 _, first, last, s_first, s_last, span, frac = plan

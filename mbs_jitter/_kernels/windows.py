@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit
 
 __all__ = ["sliding_extremes", "column_cumulative", "lagged_statistics", "disjoint_statistics",
-           "every_window_statistics", "accumulate", "accumulate_rpe", "window_means", "lagged_from_means",
+           "every_window_statistics", "accumulate", "accumulate_rpe", "window_means", "lagged_from_means", "disjoint_means", "record_checks",
            "sliding_extremes_blocks"]
 
 
@@ -193,12 +193,32 @@ def _add(e: np.ndarray, first: int, mpe: np.ndarray, rpe: np.ndarray, stats: np.
 
 
 @njit(cache=True)
-def window_means(c: np.ndarray, span: int, window: float, out: np.ndarray) -> None:
-    """``out[s] = (c[s + span] - c[s]) / window`` for s = 0 .. len(out) - 1: the mean of the window of
-    ``span`` steps starting at each sample (``window = span * dt``), the operation by which the centred,
-    trailing and every-window means of a window of whole steps are formed (shared by the three)."""
-    for s in range(out.shape[0]):
-        out[s] = (c[s + span] - c[s]) / window
+def window_means(c: np.ndarray, span: int, window: float) -> None:
+    """``c[s] = (c[s + span] - c[s]) / window`` for s = 0 .. len(c) - 1 - span, in place (``c[s + span]`` is
+    read before it is overwritten): the mean of the window of ``span`` steps starting at each sample
+    (``window = span * dt``), the operation by which the centred, trailing and every-window means of a
+    window of whole steps are formed (shared by the three); the last ``span`` values are left as they were."""
+    for s in range(c.shape[0] - span):
+        c[s] = (c[s + span] - c[s]) / window
+
+
+@njit(cache=True)
+def record_checks(t: np.ndarray, e: np.ndarray, dt: float) -> tuple[bool, float]:
+    """Whether every value of ``t`` (n,) and ``e`` (n, k) is finite, and the largest ``|t[i + 1] - t[i] - dt|``
+    (one pass, no temporary arrays)."""
+    finite = True
+    dev = 0.0
+    for i in range(t.shape[0]):
+        if not np.isfinite(t[i]):
+            finite = False
+        for j in range(e.shape[1]):
+            if not np.isfinite(e[i, j]):
+                finite = False
+    for i in range(t.shape[0] - 1):
+        d = abs((t[i + 1] - t[i]) - dt)
+        if d > dev:
+            dev = d
+    return finite, dev
 
 
 @njit(cache=True)
@@ -272,18 +292,10 @@ def _window_of(i: int, settle_pos: float, w_pos: float, n_win: int) -> int:
 
 
 @njit(cache=True)
-def disjoint_statistics(c: np.ndarray, e: np.ndarray, dt: float, window: float, edges: np.ndarray,
-                        settle_pos: float, w_pos: float, first: int, last: int, means: np.ndarray,
-                        mpe: np.ndarray, rpe: np.ndarray, stats: np.ndarray, keep: np.ndarray, full: bool) -> None:
-    """Disjoint windows (:func:`mbs_jitter.pointing_windows.disjoint`): the window means from the integral at
-    the ``edges`` (as ``cum_at``), each instant ``first .. last`` in its window ``floor((i - settle_pos) / w_pos
-    + 1e-9)`` (clipped to the windows).
-
-    That window index does not decrease with ``i`` (each operation is monotone), so the instants fall in
-    runs of one window: each run's end is found by evaluating the same expression about its predicted
-    position, and the run's MPE and RPE are formed without a division per instant. The instants are
-    added to ``stats`` in blocks of ``len(mpe)`` in their order (``means``: at least the number of
-    windows)."""
+def disjoint_means(c: np.ndarray, e: np.ndarray, dt: float, window: float, edges: np.ndarray,
+                   means: np.ndarray) -> None:
+    """The disjoint windows' means from the integral at the ``edges`` (as ``cum_at``) into ``means``
+    (the number of windows)."""
     n = e.shape[0]
     n_win = edges.shape[0] - 1
     prev = 0.0
@@ -300,6 +312,24 @@ def disjoint_statistics(c: np.ndarray, e: np.ndarray, dt: float, window: float, 
         if k > 0:
             means[k - 1] = (v - prev) / window
         prev = v
+
+
+@njit(cache=True)
+def disjoint_statistics(c: np.ndarray, e: np.ndarray, dt: float, window: float, edges: np.ndarray,
+                        settle_pos: float, w_pos: float, first: int, last: int, means: np.ndarray,
+                        mpe: np.ndarray, rpe: np.ndarray, stats: np.ndarray, keep: np.ndarray, full: bool) -> None:
+    """Disjoint windows (:func:`mbs_jitter.pointing_windows.disjoint`): the window means from the integral at
+    the ``edges`` (as ``cum_at``), each instant ``first .. last`` in its window ``floor((i - settle_pos) / w_pos
+    + 1e-9)`` (clipped to the windows).
+
+    That window index does not decrease with ``i`` (each operation is monotone), so the instants fall in
+    runs of one window: each run's end is found by evaluating the same expression about its predicted
+    position, and the run's MPE and RPE are formed without a division per instant. The instants are
+    added to ``stats`` in blocks of ``len(mpe)`` in their order (``means``: at least the number of
+    windows), formed by :func:`disjoint_means` unless ``c`` is empty (then ``means`` holds them)."""
+    n_win = edges.shape[0] - 1
+    if c.shape[0] > 0:
+        disjoint_means(c, e, dt, window, edges, means)
     m = last - first + 1
     store = keep.shape[1] == m
     b = mpe.shape[0]

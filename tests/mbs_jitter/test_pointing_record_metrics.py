@@ -190,3 +190,25 @@ def test_percentiles_are_numpys_to_the_last_bit(n):
         exp = np.percentile(x, pct)
         got = percentiles_of(x.copy(), pct, float(x.max()))
         np.testing.assert_array_equal(got, exp)
+
+
+def test_record_checks_in_one_pass_refuse_as_before():
+    # the finiteness and step-spread checks (one compiled pass): a step off by 2e-6 of dt is refused, one
+    # off by 5e-7 accepted (pointing._DT_RTOL = 1e-6); an inf in t or in a column is refused
+    t, e = _record(5001, 1e-3)
+    for bump, ok in ((2e-6, False), (5e-7, True)):
+        tb = t.copy()
+        tb[2000:] += bump * 1e-3
+        if ok:
+            record_metrics(tb, e, window_s=0.1, settle_s=1.0)
+        else:
+            with pytest.raises(PointingInputError, match="uniformly"):
+                record_metrics(tb, e, window_s=0.1, settle_s=1.0)
+    tb = t.copy()
+    tb[-1] = np.inf
+    with pytest.raises(PointingInputError, match="finite"):
+        record_metrics(tb, e, window_s=0.1, settle_s=1.0)
+    eb = e.copy()
+    eb[-1, 2] = -np.inf
+    with pytest.raises(PointingInputError, match="finite"):
+        record_metrics(t, eb, window_s=0.1, settle_s=1.0)
