@@ -800,7 +800,8 @@ def simulate_case(
             break
     wall = time.perf_counter() - t0
     att = att[: done + 1]
-    t = step_s * np.arange(done + 1)
+    t = np.arange(done + 1, dtype=float)  # the instants k step_s (k exact in a double: the same values as
+    t *= step_s                           # step_s * arange, one array of the record's length)
     ns = done // n_store
     metrics, rpe_by_convention = case_metrics(t, att, budget)
     assumptions = {
