@@ -354,8 +354,8 @@ def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float
     conventions : tuple of str
         the conventions (of ``all``, ``centred``, ``trailing``, ``disjoint``).
     keep : str or None, optional
-        the convention whose |APE|, |MPE|, |RPE| percentiles are computed (its instants' values held per
-        column only while their percentiles are taken).
+        the convention whose |APE|, |MPE|, |RPE| percentiles are computed (its instants' |MPE| and |RPE|
+        held per column only while their percentiles are taken, |APE| from the column).
     percentiles : tuple of float, optional
         the percentiles [0, 100] of ``keep``.
     rpe_only : tuple of str, optional
@@ -412,7 +412,7 @@ def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float
     pct = None
     if keep is not None and plans.get(keep) is not None and percentiles:
         pk = plans[keep]
-        kept = np.zeros((3, pk[2] - pk[1] + 1))
+        kept = np.zeros((2, pk[2] - pk[1] + 1))  # |MPE|, |RPE|; |APE| from the column, in c once it is free
         pct = np.zeros((3, len(percentiles), k))
     c = np.empty(n)
     col = np.empty(n)
@@ -469,8 +469,13 @@ def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float
                 every_window_statistics(c, col, dt, window, s_first, s_last, first, last, span, frac, means,
                                         out_mpe, out_rpe, work, st, kp, full, shared if whole[conv] else none[0])
             if kp is kept and pct is not None:
-                for r in range(3):
-                    pct[r, :, j] = percentiles_of(kept[r], percentiles, float(st[r]))
+                for r in (1, 2):
+                    pct[r, :, j] = percentiles_of(kept[r - 1], percentiles, float(st[r]))
+        if pct is not None:  # the passes of the column done: c is free for |APE| at the kept instants
+            pk = plans[keep]
+            ape = c[: pk[2] - pk[1] + 1]
+            np.abs(col[pk[1]: pk[2] + 1], out=ape)
+            pct[0, :, j] = percentiles_of(ape, percentiles, float(stats[keep][j][0]))
     for conv, plan in plans.items():
         if plan is None:
             out[conv] = None

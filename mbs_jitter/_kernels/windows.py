@@ -65,8 +65,9 @@ def sliding_extremes(e_j: np.ndarray, means: np.ndarray, s_first: int, s_last: i
 # of the arrays to the last bit. The sums of squares are compensated running sums (see
 # mbs_jitter.pointing.record_metrics for their difference from the two-pass RMS). ``stats`` rows: [max |APE|,
 # max |MPE|, max |RPE|, sum APE^2, sum MPE^2, sum RPE^2, and the three sums' compensations]; ``keep``
-# (3, m) receives |APE|, |MPE|, |RPE| at the m instants when its second dimension is m (for the
-# percentiles of the convention that decides), else nothing is written.
+# (2, m) receives |MPE|, |RPE| at the m instants when its second dimension is m (for the
+# percentiles of the convention that decides; those of |APE| are taken from the record), else nothing is
+# written.
 # ``full`` False: the RPE's rows of ``stats`` only (accumulate_rpe), for a convention whose APE and MPE
 # statistics are not asked.
 
@@ -108,7 +109,7 @@ def _at(c: np.ndarray, e: np.ndarray, dt: float, j: int, f: float) -> float:
 def accumulate(e: np.ndarray, first: int, mpe: np.ndarray, rpe: np.ndarray, stats: np.ndarray,
                keep: np.ndarray) -> None:
     """Add the instants ``first .. first + m - 1`` (APE ``e[first + r]``, ``mpe[r]``, ``rpe[r]``, m = len(mpe))
-    to ``stats`` and write their absolute values to ``keep`` when it has m columns. The sums of squares are
+    to ``stats`` and write |MPE|, |RPE| to ``keep`` (2, .) when it has m columns. The sums of squares are
     Neumaier's compensated sums (the rounding error of each addition carried beside the sum), held in
     registers over the pass (the sum and the square are >= 0: the test of Neumaier's larger term is
     ``s >= v``)."""
@@ -147,9 +148,8 @@ def accumulate(e: np.ndarray, first: int, mpe: np.ndarray, rpe: np.ndarray, stat
         c_r += ((s_r - t) + v) if s_r >= v else ((v - t) + s_r)
         s_r = t
         if store:
-            keep[0, r] = a
-            keep[1, r] = b
-            keep[2, r] = d
+            keep[0, r] = b
+            keep[1, r] = d
     stats[0] = mx_a
     stats[1] = mx_m
     stats[2] = mx_r
