@@ -179,12 +179,12 @@ def _check_history(t_s, error_rad, axes: Sequence[str] | None) -> tuple[np.ndarr
         )
     if t.shape[0] < 3:
         raise PointingInputError(f"need at least 3 samples, got {t.shape[0]}")
-    steps = np.diff(t)
-    dt = float(steps.mean())
-    finite, spread = record_checks(t, e, dt)  # one compiled pass: no temporary of the record's size
+    # compiled passes, no temporary of the record's size: dt is numpy.diff(t).mean() to the last bit
+    finite, dt, spread = record_checks(t, e)
     if not finite:
         raise PointingInputError("t_s and error_rad must be finite (NaN or inf found)")
     if dt <= 0.0 or spread > _DT_RTOL * dt:
+        steps = np.diff(t)
         raise PointingInputError(
             f"t_s must be uniformly increasing (step spread {np.ptp(steps):.3g} s around mean {dt:.6g} s, "
             f"allowed {_DT_RTOL:g} relative)"

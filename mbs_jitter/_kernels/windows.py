@@ -203,22 +203,107 @@ def window_means(c: np.ndarray, span: int, window: float) -> None:
 
 
 @njit(cache=True)
-def record_checks(t: np.ndarray, e: np.ndarray, dt: float) -> tuple[bool, float]:
-    """Whether every value of ``t`` (n,) and ``e`` (n, k) is finite, and the largest ``|t[i + 1] - t[i] - dt|``
-    (one pass, no temporary arrays)."""
+def _step_leaf(t: np.ndarray, s: int, n: int) -> float:
+    """The sum of the steps ``t[i + 1] - t[i]``, i = s .. s + n - 1 (n <= 128), as numpy's pairwise
+    summation sums a block: below 8 terms in sequence, else 8 interleaved sums then the rest in sequence."""
+    if n < 8:
+        res = 0.0
+        for i in range(s, s + n):
+            res += t[i + 1] - t[i]
+        return res
+    r0 = t[s + 1] - t[s]
+    r1 = t[s + 2] - t[s + 1]
+    r2 = t[s + 3] - t[s + 2]
+    r3 = t[s + 4] - t[s + 3]
+    r4 = t[s + 5] - t[s + 4]
+    r5 = t[s + 6] - t[s + 5]
+    r6 = t[s + 7] - t[s + 6]
+    r7 = t[s + 8] - t[s + 7]
+    i = 8
+    while i < n - n % 8:
+        k = s + i
+        r0 += t[k + 1] - t[k]
+        r1 += t[k + 2] - t[k + 1]
+        r2 += t[k + 3] - t[k + 2]
+        r3 += t[k + 4] - t[k + 3]
+        r4 += t[k + 5] - t[k + 4]
+        r5 += t[k + 6] - t[k + 5]
+        r6 += t[k + 7] - t[k + 6]
+        r7 += t[k + 8] - t[k + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += t[s + i + 1] - t[s + i]
+        i += 1
+    return res
+
+
+@njit(cache=True)
+def _step_sum(t: np.ndarray, n: int) -> float:
+    """The sum of the n steps ``t[i + 1] - t[i]`` by numpy's pairwise summation (that of ``numpy.add.reduce``
+    on a contiguous double array): a block of at most 128 terms by :func:`_step_leaf`, a longer run as the
+    sum of its two halves, the first a multiple of 8. The tree walked with an explicit stack (a cached
+    compiled function must not call itself), each node's sum formed as the halves' in the same order."""
+    st_s = np.empty(128, np.int64)
+    st_n = np.empty(128, np.int64)
+    st_p = np.empty(128, np.int64)
+    vals = np.empty(128)
+    sp = 0
+    vp = 0
+    st_s[0] = 0
+    st_n[0] = n
+    st_p[0] = 0
+    sp = 1
+    while sp > 0:
+        s = st_s[sp - 1]
+        m = st_n[sp - 1]
+        if m <= 128:
+            sp -= 1
+            vals[vp] = _step_leaf(t, s, m)
+            vp += 1
+            continue
+        half = m // 2
+        half -= half % 8
+        ph = st_p[sp - 1]
+        if ph == 0:  # the first half
+            st_p[sp - 1] = 1
+            st_s[sp] = s
+            st_n[sp] = half
+            st_p[sp] = 0
+            sp += 1
+        elif ph == 1:  # the second half
+            st_p[sp - 1] = 2
+            st_s[sp] = s + half
+            st_n[sp] = m - half
+            st_p[sp] = 0
+            sp += 1
+        else:  # both done: their sum
+            sp -= 1
+            vals[vp - 2] = vals[vp - 2] + vals[vp - 1]
+            vp -= 1
+    return vals[0]
+
+
+@njit(cache=True)
+def record_checks(t: np.ndarray, e: np.ndarray) -> tuple[bool, float, float]:
+    """Whether every value of ``t`` (n,) and ``e`` (n, k) is finite, the mean step ``dt`` (the value of
+    ``numpy.diff(t).mean()`` to the last bit, without the array of steps: :func:`_step_sum`) and the largest
+    ``|t[i + 1] - t[i] - dt|``; no temporary arrays."""
     finite = True
-    dev = 0.0
     for i in range(t.shape[0]):
         if not np.isfinite(t[i]):
             finite = False
         for j in range(e.shape[1]):
             if not np.isfinite(e[i, j]):
                 finite = False
-    for i in range(t.shape[0] - 1):
+    n = t.shape[0] - 1
+    dt = _step_sum(t, n) / n
+    dev = 0.0
+    for i in range(n):
         d = abs((t[i + 1] - t[i]) - dt)
         if d > dev:
             dev = d
-    return finite, dev
+    return finite, dt, dev
 
 
 @njit(cache=True)

@@ -212,3 +212,16 @@ def test_record_checks_in_one_pass_refuse_as_before():
     eb[-1, 2] = -np.inf
     with pytest.raises(PointingInputError, match="finite"):
         record_metrics(t, eb, window_s=0.1, settle_s=1.0)
+
+
+@pytest.mark.parametrize("n", [3, 8, 9, 16, 127, 128, 129, 130, 257, 1000, 8193, 100_001, 5_000_001])
+def test_mean_step_is_numpys_to_the_last_bit(n):
+    # record_checks: the mean step by numpy's pairwise summation of the steps, without the array of steps,
+    # equal to numpy.diff(t).mean() (the dt every window position and integral is formed with)
+    from mbs_jitter._kernels.windows import record_checks
+
+    rng = np.random.default_rng(n)
+    for t in (2e-4 * np.arange(n), 1e3 + np.cumsum(rng.random(n)), (0.37 * np.arange(2 * n))[::2]):
+        finite, dt, spread = record_checks(t, np.zeros((t.size, 1)))
+        steps = np.diff(t)
+        assert finite and dt == steps.mean() and spread == np.max(np.abs(steps - steps.mean()))
