@@ -16,6 +16,7 @@ same arithmetic per instant in compiled passes, without the (n, k) histories.
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -326,6 +327,28 @@ class ConventionPass:
         return self.last - self.first + 1
 
 
+_WORK = threading.local()
+
+
+def _work(name: str, shape: tuple[int, ...]) -> np.ndarray:
+    """A float64 work array of ``shape`` (contents undefined) from the thread's arrays of the previous calls.
+
+    The arrays of the record's length (the integral, the column, the kept |MPE| and |RPE|) are kept per
+    thread between calls of :func:`convention_statistics`, each grown to the longest record seen, so that
+    case after case (a campaign's worker, a budget's sweep) reuses memory already mapped: a fresh array is
+    mapped and zeroed by the system at its first touch (on the 5e6-sample budget record, 150 MB, up to
+    0.5 s). They are held until the thread ends: about 32 bytes per sample of the longest record.
+    """
+    arrays = getattr(_WORK, "arrays", None)
+    if arrays is None:
+        arrays = _WORK.arrays = {}
+    size = int(np.prod(shape))
+    a = arrays.get(name)
+    if a is None or a.size < size:
+        arrays[name] = a = np.empty(size)
+    return a[:size].reshape(shape)
+
+
 #: instants per block of the compiled passes of :func:`convention_statistics` (their work arrays stay in cache)
 _BLOCK = 4096
 
@@ -412,10 +435,11 @@ def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float
     pct = None
     if keep is not None and plans.get(keep) is not None and percentiles:
         pk = plans[keep]
-        kept = np.zeros((2, pk[2] - pk[1] + 1))  # |MPE|, |RPE|; |APE| from the column, in c once it is free
+        kept = _work("kept", (2, pk[2] - pk[1] + 1))  # |MPE|, |RPE| (every value written by the pass); |APE|
+        # from the column, in c once it is free
         pct = np.zeros((3, len(percentiles), k))
-    c = np.empty(n)
-    col = np.empty(n)
+    c = _work("c", (n,))
+    col = _work("col", (n,))
     # work arrays of one block of instants (in cache), not of the record: the passes run in blocks
     plan_all = plans.get("all")
     big = plan_all[5] + 1 if plan_all is not None else 1
