@@ -91,6 +91,7 @@ import numpy as np
 
 from mbs_io import read_only
 from mbs_jitter import pointing_windows as W
+from mbs_jitter._kernels.windows import record_checks
 from mbs_jitter.config.limits import CONVENTIONS, DEFAULT_CONVENTION, Convention
 from mbs_jitter.errors import InputError
 
@@ -178,11 +179,12 @@ def _check_history(t_s, error_rad, axes: Sequence[str] | None) -> tuple[np.ndarr
         )
     if t.shape[0] < 3:
         raise PointingInputError(f"need at least 3 samples, got {t.shape[0]}")
-    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(e))):
+    # compiled passes, no temporary of the record's size: dt is numpy.diff(t).mean() to the last bit
+    finite, dt, spread = record_checks(t, e)
+    if not finite:
         raise PointingInputError("t_s and error_rad must be finite (NaN or inf found)")
-    steps = np.diff(t)
-    dt = float(steps.mean())
-    if dt <= 0.0 or np.max(np.abs(steps - dt)) > _DT_RTOL * dt:
+    if dt <= 0.0 or spread > _DT_RTOL * dt:
+        steps = np.diff(t)
         raise PointingInputError(
             f"t_s must be uniformly increasing (step spread {np.ptp(steps):.3g} s around mean {dt:.6g} s, "
             f"allowed {_DT_RTOL:g} relative)"
@@ -744,9 +746,10 @@ def record_metrics(
     conv = _check_convention(convention)
     convs = tuple(_check_convention(c) for c in conventions)
     every = (conv,) + tuple(c for c in convs if c != conv)
-    got = W.convention_statistics(e, dt, window, settle, every, keep=conv, percentiles=pct)
+    got = W.convention_statistics(e, dt, window, settle, every, keep=conv, percentiles=pct, rpe_only=every[1:])
     missing = [c for c in every if got[c] is None]
     small = any(np.any((g.max_abs > 0.0) & (g.max_abs < _RUNNING_RMS_MIN_RAD)) for g in got.values() if g is not None)
+    # (the APE and MPE maxima of the other conventions are NaN, not formed: only their RPE is returned)
     if missing or small:  # the array path: its errors, or its two-pass RMS
         metrics = pointing_metrics(t, e, window_s=window, settle_s=settle, convention=conv, percentiles=pct,
                                    axes=names)

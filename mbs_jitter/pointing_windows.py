@@ -16,15 +16,17 @@ same arithmetic per instant in compiled passes, without the (n, k) histories.
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import numpy as np
 
-from mbs_jitter._kernels.windows import (cumulative_into, disjoint_statistics, every_window_statistics,
-                                        lagged_statistics, sliding_extremes)
+from mbs_jitter._kernels.windows import (column_cumulative, disjoint_statistics, every_window_statistics,
+                                        disjoint_means, lagged_from_means, lagged_statistics, sliding_extremes,
+                                        window_means)
 
 __all__ = ["cumulative", "cum_at", "cum_slice", "snap", "centred", "trailing", "disjoint", "every_window",
-           "ConventionPass", "convention_statistics"]
+           "ConventionPass", "convention_statistics", "percentiles_of"]
 
 
 def cumulative(e: np.ndarray, dt: float) -> np.ndarray:
@@ -304,11 +306,13 @@ class ConventionPass:
     first, last : int
         the first and last sample index of the instants that enter the statistics.
     max_abs : ndarray, shape (3, k)
-        max |APE|, |MPE|, |RPE| per column, rad.
+        max |APE|, |MPE|, |RPE| per column, rad (the APE and MPE rows NaN when only the RPE was asked).
     sum_sq : ndarray, shape (3, k)
-        sums of APE^2, MPE^2, RPE^2 per column over the instants (compensated running sums), rad^2.
+        sums of APE^2, MPE^2, RPE^2 per column over the instants (compensated running sums), rad^2 (the
+        APE and MPE rows NaN when only the RPE was asked).
     percentiles : ndarray, shape (3, p, k), or None
-        the percentiles of |APE|, |MPE|, |RPE| per column (those asked, ``numpy.percentile``), or None.
+        the percentiles of |APE|, |MPE|, |RPE| per column (those asked, ``numpy.percentile``'s values by
+        :func:`percentiles_of`), or None.
     """
 
     first: int
@@ -323,15 +327,42 @@ class ConventionPass:
         return self.last - self.first + 1
 
 
+_WORK = threading.local()
+
+
+def _work(name: str, shape: tuple[int, ...]) -> np.ndarray:
+    """A float64 work array of ``shape`` (contents undefined) from the thread's arrays of the previous calls.
+
+    The arrays of the record's length (the integral, the column, the kept |MPE| and |RPE|) are kept per
+    thread between calls of :func:`convention_statistics`, each grown to the longest record seen, so that
+    case after case (a campaign's worker, a budget's sweep) reuses memory already mapped: a fresh array is
+    mapped and zeroed by the system at its first touch (on the 5e6-sample budget record, 150 MB, up to
+    0.5 s). They are held until the thread ends: about 32 bytes per sample of the longest record.
+    """
+    arrays = getattr(_WORK, "arrays", None)
+    if arrays is None:
+        arrays = _WORK.arrays = {}
+    size = int(np.prod(shape))
+    a = arrays.get(name)
+    if a is None or a.size < size:
+        arrays[name] = a = np.empty(size)
+    return a[:size].reshape(shape)
+
+
+#: instants per block of the compiled passes of :func:`convention_statistics` (their work arrays stay in cache)
+_BLOCK = 4096
+
+
 def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float, conventions: tuple[str, ...],
-                          keep: str | None = None, percentiles: tuple[float, ...] = ()
-                          ) -> dict[str, ConventionPass | None]:
+                          keep: str | None = None, percentiles: tuple[float, ...] = (),
+                          rpe_only: tuple[str, ...] = ()) -> dict[str, ConventionPass | None]:
     """Maxima and sums of squares of APE, MPE and RPE under each convention, without their histories as arrays.
 
-    Per column one cumulative integral, then one compiled pass per convention over the instants
-    (:mod:`mbs_jitter._kernels.windows`): the window mean, MPE and RPE of every instant are formed with the
+    Per column one cumulative integral (with the column's copy, one pass), then one compiled pass per
+    convention over the instants (:mod:`mbs_jitter._kernels.windows`), in blocks of ``_BLOCK`` instants
+    whose work arrays stay in cache: the window mean, MPE and RPE of every instant are formed with the
     arithmetic of :func:`centred`, :func:`trailing`, :func:`disjoint` and :func:`every_window`, so the maxima
-    equal those of the histories to the last bit.
+    equal those of the histories to the last bit, and they enter the sums in the instants' order.
 
     Parameters
     ----------
@@ -346,10 +377,13 @@ def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float
     conventions : tuple of str
         the conventions (of ``all``, ``centred``, ``trailing``, ``disjoint``).
     keep : str or None, optional
-        the convention whose |APE|, |MPE|, |RPE| percentiles are computed (its instants' values held per
-        column only while their percentiles are taken).
+        the convention whose |APE|, |MPE|, |RPE| percentiles are computed (its instants' |MPE| and |RPE|
+        held per column only while their percentiles are taken, |APE| from the column).
     percentiles : tuple of float, optional
         the percentiles [0, 100] of ``keep``.
+    rpe_only : tuple of str, optional
+        conventions (not ``keep``) of which only the RPE's statistics are formed: their APE and MPE rows
+        of ``max_abs`` and ``sum_sq`` are NaN.
 
     Returns
     -------
@@ -357,6 +391,8 @@ def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float
         convention -> :class:`ConventionPass`, or None when no window fits (as the array functions).
     """
     n, k = e.shape
+    if keep is not None and keep in rpe_only:
+        raise ValueError(f"the convention {keep!r} of the percentiles needs its APE and MPE statistics")
     i0 = int(np.ceil(snap(settle / dt)))
     plans: dict[str, tuple | None] = {}
     for conv in conventions:
@@ -399,46 +435,125 @@ def convention_statistics(e: np.ndarray, dt: float, window: float, settle: float
     pct = None
     if keep is not None and plans.get(keep) is not None and percentiles:
         pk = plans[keep]
-        kept = np.zeros((3, pk[2] - pk[1] + 1))
+        kept = _work("kept", (2, pk[2] - pk[1] + 1))  # |MPE|, |RPE| (every value written by the pass); |APE|
+        # from the column, in c once it is free
         pct = np.zeros((3, len(percentiles), k))
-    c = np.empty(n)
-    col = np.empty(n)
-    means = np.empty(n)
-    out_mpe = np.empty(n)
-    out_rpe = np.empty(n)
+    c = _work("c", (n,))
+    col = _work("col", (n,))
+    # work arrays of one block of instants (in cache), not of the record: the passes run in blocks
+    plan_all = plans.get("all")
+    big = plan_all[5] + 1 if plan_all is not None else 1
+    size = max(_BLOCK, (max(1, _BLOCK // big) + 1) * big)
+    out_mpe = np.empty(size)
+    out_rpe = np.empty(size)
+    means = np.empty(size)
+    plan_dis = plans.get("disjoint")
+    win_means = np.empty(plan_dis[3].shape[0] - 1 if plan_dis is not None else 0)
     none = np.zeros((3, 0))
-    work = np.empty((4, n)) if "all" in plans and plans["all"] is not None else np.empty((4, 0))
+    work = np.empty((4, size)) if plan_all is not None else np.empty((4, 0))
+    # a window of whole steps with whole ends: the centred, trailing and every-window means are the same
+    # numbers (c[s + span] - c[s]) / window, formed once per column (window_means) and read by each pass
+    span_w = int(round(window / dt))
+    whole = {conv: abs(window / dt - span_w) < 1e-9 * max(1.0, span_w) and 0 < span_w < n and
+             (plan[0] == "lagged" and plan[4] == 0.0 and plan[6] == 0.0 and plan[3] - plan[5] == span_w
+              or plan[0] == "all" and plan[6] == 0.0 and plan[5] == span_w)
+             for conv, plan in plans.items() if plan is not None and plan[0] != "disjoint"}
+    # (in place: c then holds the means, the disjoint windows' means taken from it before)
+    in_place = any(whole.values()) and all(whole.values())
+    shared = c if in_place else np.empty(n) if any(whole.values()) else np.empty(0)
+    empty = np.empty(0)
     for j in range(k):
-        col[:] = e[:, j]
-        cumulative_into(col, 0.5 * dt, c)
+        column_cumulative(e, j, 0.5 * dt, col, c)
+        if plan_dis is not None:
+            disjoint_means(c, col, dt, window, plan_dis[3], win_means)
+        if shared.shape[0]:
+            if shared is not c:
+                shared[:] = c
+            window_means(shared, span_w, window)
         for conv, plan in plans.items():
             if plan is None:
                 continue
             st = stats[conv][j]
             kp = kept if (kept is not None and conv == keep) else none
-            if plan[0] == "lagged":
+            full = conv not in rpe_only
+            if plan[0] == "lagged" and whole[conv]:
                 _, first, last, j_up, f_up, j_lo, f_lo = plan
-                lagged_statistics(c, col, dt, window, first, last - first + 1, j_up, f_up, j_lo, f_lo, out_mpe,
-                                  out_rpe, st, kp)
+                lagged_from_means(shared, col, first, last - first + 1, j_lo, out_mpe[:_BLOCK], out_rpe[:_BLOCK],
+                                  st, kp, full)
+            elif plan[0] == "lagged":
+                _, first, last, j_up, f_up, j_lo, f_lo = plan
+                lagged_statistics(c, col, dt, window, first, last - first + 1, j_up, f_up, j_lo, f_lo,
+                                  out_mpe[:_BLOCK], out_rpe[:_BLOCK], st, kp, full)
             elif plan[0] == "disjoint":
                 _, first, last, edges, settle_pos, w_pos = plan
-                disjoint_statistics(c, col, dt, window, edges, settle_pos, w_pos, first, last, means, out_mpe,
-                                    out_rpe, st, kp)
+                disjoint_statistics(empty, col, dt, window, edges, settle_pos, w_pos, first, last, win_means,
+                                    out_mpe[:_BLOCK], out_rpe[:_BLOCK], st, kp, full)
             else:
                 _, first, last, s_first, s_last, span, frac = plan
                 every_window_statistics(c, col, dt, window, s_first, s_last, first, last, span, frac, means,
-                                        out_mpe, out_rpe, work, st, kp)
+                                        out_mpe, out_rpe, work, st, kp, full, shared if whole[conv] else none[0])
             if kp is kept and pct is not None:
-                for r in range(3):
-                    pct[r, :, j] = np.percentile(kept[r], percentiles, overwrite_input=True)
+                for r in (1, 2):
+                    pct[r, :, j] = percentiles_of(kept[r - 1], percentiles, float(st[r]))
+        if pct is not None:  # the passes of the column done: c is free for |APE| at the kept instants
+            pk = plans[keep]
+            ape = c[: pk[2] - pk[1] + 1]
+            np.abs(col[pk[1]: pk[2] + 1], out=ape)
+            pct[0, :, j] = percentiles_of(ape, percentiles, float(stats[keep][j][0]))
     for conv, plan in plans.items():
         if plan is None:
             out[conv] = None
             continue
         st = stats[conv]
+        if conv in rpe_only:
+            st[:, [0, 1, 3, 4]] = np.nan
         out[conv] = ConventionPass(first=plan[1], last=plan[2], max_abs=np.ascontiguousarray(st[:, :3].T),
                                    sum_sq=np.ascontiguousarray((st[:, 3:6] + st[:, 6:9]).T),
                                    percentiles=pct if conv == keep else None)
+    return out
+
+
+def percentiles_of(x: np.ndarray, percentiles: tuple[float, ...], largest: float) -> np.ndarray:
+    """``numpy.percentile(x, percentiles)`` (its default "linear" method, to the last bit) of finite values
+    ``x`` whose largest is ``largest``; ``x`` (1-D) is reordered in place.
+
+    The same order statistics (``numpy.partition`` at the ranks either side of each virtual index
+    ``(n - 1) q``, without numpy's extra ranks 0 and n - 1, which serve its NaN test: ``x`` is finite and
+    its largest value known) and numpy's interpolation (``a + (b - a) g``, or ``b - (b - a)(1 - g)`` for
+    ``g >= 0.5``).
+
+    Parameters
+    ----------
+    x : ndarray, shape (n,)
+        finite values (reordered).
+    percentiles : tuple of float
+        in [0, 100].
+    largest : float
+        ``x.max()``.
+
+    Returns
+    -------
+    ndarray, shape (len(percentiles),)
+        the percentiles.
+    """
+    n = x.shape[0]
+    virtual = (n - 1) * (np.asarray(percentiles, dtype=float) / 100)
+    prev = np.floor(virtual)
+    nxt = prev + 1
+    top = virtual >= n - 1  # numpy takes the largest value (index -1) on both sides
+    prev[top] = -1
+    nxt[top] = -1
+    prev_i = prev.astype(np.intp)
+    nxt_i = nxt.astype(np.intp)
+    inside = np.unique(np.concatenate((prev_i[~top], nxt_i[~top])))
+    if inside.size:
+        x.partition(inside)
+    a = np.where(top, largest, x[np.where(top, 0, prev_i)])
+    b = np.where(top, largest, x[np.where(top, 0, nxt_i)])
+    gamma = virtual - prev_i
+    diff = b - a
+    out = a + diff * gamma
+    np.subtract(b, diff * (1 - gamma), out=out, where=gamma >= 0.5)
     return out
 
 

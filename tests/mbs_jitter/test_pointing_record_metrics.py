@@ -144,3 +144,84 @@ def test_block_extremes_are_the_queues(span, n, i0):
         run = means[max(s_first, j - span) - s_first: min(j, s_last) - s_first + 1]
         up, down = e_j[r] - run.min(), run.max() - e_j[r]
         assert b_rpe[r] == (up if up >= down else -down)
+
+
+@pytest.mark.parametrize("n, dt, window, settle", [
+    (30_001, 1e-3, 0.001, 0.5),     # span 1: blocks of two means, thousands of chunks
+    (30_001, 1e-3, 0.0093, 2.217),  # span 9, fractional window and settling edges
+    (20_000, 1e-3, 0.2501, 1.0),    # span 250, a fractional edge, a record of even length
+    (9_000, 1e-3, 4.4, 0.3),        # one window spans more than a block of instants
+])
+def test_blocked_passes_give_every_instant_as_the_histories(n, dt, window, settle):
+    # the passes run in blocks of instants and chunks of window means (pointing_windows._BLOCK): every
+    # instant's MPE and RPE must be the histories' (maxima to the last bit, and the sums of squares the
+    # correctly rounded sums of the histories' squares, so no instant is lost or counted twice), and an
+    # RPE-only pass the RPE of the full pass to the last bit
+    from mbs_jitter import pointing_windows as W
+
+    t, e = _record(n, dt, seed=n)
+    got = W.convention_statistics(e, dt, window, settle, CONVENTIONS)
+    rpe_only = W.convention_statistics(e, dt, window, settle, CONVENTIONS, rpe_only=CONVENTIONS)
+    for conv in CONVENTIONS:
+        h = metric_histories(t, e, window_s=window, settle_s=settle, convention=conv)
+        g = got[conv]
+        assert (g.first, g.last, g.n) == (int(np.argmax(t >= h.t_s[0])), int(np.argmax(t >= h.t_s[-1])), h.t_s.size)
+        for r, name in enumerate(("APE", "MPE", "RPE")):
+            x = h.history(name)
+            np.testing.assert_array_equal(g.max_abs[r], np.abs(x).max(axis=0))
+            for j in range(3):
+                exact = math.fsum(v * v for v in x[:, j].tolist())
+                assert g.sum_sq[r, j] == pytest.approx(exact, rel=4.5e-16, abs=0.0)
+        np.testing.assert_array_equal(rpe_only[conv].max_abs[2], g.max_abs[2])
+        np.testing.assert_array_equal(rpe_only[conv].sum_sq[2], g.sum_sq[2])
+        assert np.isnan(rpe_only[conv].max_abs[:2]).all() and np.isnan(rpe_only[conv].sum_sq[:2]).all()
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 10, 1001, 100_000])
+def test_percentiles_are_numpys_to_the_last_bit(n):
+    # percentiles_of: the order statistics by numpy.partition and numpy.percentile's "linear" interpolation,
+    # on values with ties, zeros and a wide range, at percentiles on and between the ranks
+    from mbs_jitter.pointing_windows import percentiles_of
+
+    rng = np.random.default_rng(n)
+    pct = (0.0, 1e-3, 12.5, 33.3, 50.0, 95.0, 99.0, 99.73, 99.9999, 100.0)
+    for x in (np.abs(rng.normal(size=n)) * 10.0 ** rng.integers(-9, 3, size=n), np.round(rng.random(n), 1),
+              np.zeros(n)):
+        exp = np.percentile(x, pct)
+        got = percentiles_of(x.copy(), pct, float(x.max()))
+        np.testing.assert_array_equal(got, exp)
+
+
+def test_record_checks_in_one_pass_refuse_as_before():
+    # the finiteness and step-spread checks (one compiled pass): a step off by 2e-6 of dt is refused, one
+    # off by 5e-7 accepted (pointing._DT_RTOL = 1e-6); an inf in t or in a column is refused
+    t, e = _record(5001, 1e-3)
+    for bump, ok in ((2e-6, False), (5e-7, True)):
+        tb = t.copy()
+        tb[2000:] += bump * 1e-3
+        if ok:
+            record_metrics(tb, e, window_s=0.1, settle_s=1.0)
+        else:
+            with pytest.raises(PointingInputError, match="uniformly"):
+                record_metrics(tb, e, window_s=0.1, settle_s=1.0)
+    tb = t.copy()
+    tb[-1] = np.inf
+    with pytest.raises(PointingInputError, match="finite"):
+        record_metrics(tb, e, window_s=0.1, settle_s=1.0)
+    eb = e.copy()
+    eb[-1, 2] = -np.inf
+    with pytest.raises(PointingInputError, match="finite"):
+        record_metrics(t, eb, window_s=0.1, settle_s=1.0)
+
+
+@pytest.mark.parametrize("n", [3, 8, 9, 16, 127, 128, 129, 130, 257, 1000, 8193, 100_001, 5_000_001])
+def test_mean_step_is_numpys_to_the_last_bit(n):
+    # record_checks: the mean step by numpy's pairwise summation of the steps, without the array of steps,
+    # equal to numpy.diff(t).mean() (the dt every window position and integral is formed with)
+    from mbs_jitter._kernels.windows import record_checks
+
+    rng = np.random.default_rng(n)
+    for t in (2e-4 * np.arange(n), 1e3 + np.cumsum(rng.random(n)), (0.37 * np.arange(2 * n))[::2]):
+        finite, dt, spread = record_checks(t, np.zeros((t.size, 1)))
+        steps = np.diff(t)
+        assert finite and dt == steps.mean() and spread == np.max(np.abs(steps - steps.mean()))
