@@ -26,11 +26,14 @@ from typing import Mapping, Sequence
 
 import numpy as np
 import scipy.linalg
+import scipy.linalg.lapack as _lapack
 from scipy.optimize import minimize
 
 from mbs_jitter.lft import mu_lmi
 from mbs_jitter.lft.lfr import LFRError
 from mbs_jitter.lft.uss import UncertainSystem
+
+_zheevr = _lapack.zheevr
 
 __all__ = [
     "MuResult",
@@ -78,8 +81,9 @@ def mu_upper_ab13md(M: np.ndarray) -> float:
     return float(bound)
 
 
-def _herm_exp(G: np.ndarray, t: float) -> np.ndarray:
-    w, V = np.linalg.eigh(G)
+def _herm_exp(G: np.ndarray, t: float, eig: tuple | None = None) -> np.ndarray:
+    """``exp(t G)`` of Hermitian ``G`` by its eigendecomposition (``eig``: ``np.linalg.eigh(G)`` if known)."""
+    w, V = np.linalg.eigh(G) if eig is None else eig
     return (V * np.exp(t * w)[None, :]) @ V.conj().T
 
 
@@ -115,11 +119,12 @@ def mu_upper_dscaling(M: np.ndarray, labels: Sequence[str], *, D0: dict | None =
     labels = np.asarray(list(labels))
     names = list(dict.fromkeys(labels.tolist()))
     idx = {nm: np.flatnonzero(labels == nm) for nm in names}
+    ix = {nm: np.ix_(idx[nm], idx[nm]) for nm in names}
     D = np.eye(n, dtype=complex)
     if D0:
         for nm in names:
             if nm in D0 and D0[nm].shape == (idx[nm].size, idx[nm].size):
-                D[np.ix_(idx[nm], idx[nm])] = D0[nm]
+                D[ix[nm]] = D0[nm]
     Dinv = np.linalg.inv(D)
     Mc = D @ M @ Dinv
     sig = np.linalg.norm(Mc, 2)
@@ -130,15 +135,15 @@ def mu_upper_dscaling(M: np.ndarray, labels: Sequence[str], *, D0: dict | None =
         W = np.outer(u, u.conj()) - np.outer(v, v.conj())
         G = np.zeros((n, n), dtype=complex)
         for nm in names:
-            ii = idx[nm]
-            G[np.ix_(ii, ii)] = 0.5 * (W[np.ix_(ii, ii)] + W[np.ix_(ii, ii)].conj().T)
+            G[ix[nm]] = 0.5 * (W[ix[nm]] + W[ix[nm]].conj().T)
         gn = np.linalg.norm(G)
         if gn < 1e-12:
             break
         improved = False
+        eig_m, eig_p = np.linalg.eigh(-G / gn), np.linalg.eigh(G / gn)  # the same at every step tried
         while step > 1e-6:
-            E = _herm_exp(-G / gn, step)
-            Ei = _herm_exp(G / gn, step)
+            E = _herm_exp(-G / gn, step, eig_m)
+            Ei = _herm_exp(G / gn, step, eig_p)
             Mt = E @ Mc @ Ei
             st = np.linalg.norm(Mt, 2)
             if st < sig * (1 - 1e-9):
@@ -149,19 +154,41 @@ def mu_upper_dscaling(M: np.ndarray, labels: Sequence[str], *, D0: dict | None =
             step *= 0.5
         if not improved:
             break
-    return float(sig), {nm: D[np.ix_(idx[nm], idx[nm])] for nm in names}
+    return float(sig), {nm: D[ix[nm]] for nm in names}
 
 
-def _block_project(W: np.ndarray, idx: dict) -> np.ndarray:
+def _block_project(W: np.ndarray, ix) -> np.ndarray:
+    """The Hermitian part of ``W``'s diagonal blocks (``ix``: their ``np.ix_`` index pairs)."""
     G = np.zeros_like(W)
-    for ii in idx.values():
-        blk = W[np.ix_(ii, ii)]
-        G[np.ix_(ii, ii)] = 0.5 * (blk + blk.conj().T)
+    for ij in ix:
+        blk = W[ij]
+        G[ij] = 0.5 * (blk + blk.conj().T)
     return G
 
 
+def _top_eig(H: np.ndarray, lw: tuple) -> tuple[float, np.ndarray]:
+    """The largest eigenvalue of Hermitian ``H`` (lower triangle read, ``H`` overwritten) and its
+    eigenvector: LAPACK's ``zheevr`` called as ``scipy.linalg.eigh(H, subset_by_index=[n - 1, n - 1],
+    driver="evr")`` calls it (same arguments and workspace sizes ``lw``, so the same result), without
+    its checks."""
+    n = H.shape[0]
+    w, z, m, _, info = _zheevr(H, compute_v=1, range="I", lower=1, il=n, iu=n, lwork=lw[0], lrwork=lw[1],
+                               liwork=lw[2], overwrite_a=1)
+    if info != 0 or m != 1:
+        raise np.linalg.LinAlgError(f"zheevr failed (info {info})")
+    return float(w[0]), z[:, 0]
+
+
+def _zheevr_lwork(n: int) -> tuple:
+    lw = _lapack.zheevr_lwork(n, lower=1)
+    if int(lw[-1]) != 0:
+        raise np.linalg.LinAlgError(f"zheevr_lwork failed (info {lw[-1]})")
+    return int(lw[0].real), int(lw[1]), int(lw[2])
+
+
 def mu_upper_dg(M: np.ndarray, labels: Sequence[str], *, D0: dict | None = None, iters: int = 25,
-                d_iters: int = 20, G0: np.ndarray | None = None, return_g: bool = False):
+                d_iters: int = 20, G0: np.ndarray | None = None, return_g: bool = False,
+                stop_below: float = 0.0):
     """Mixed (D, G) upper bound of mu for repeated REAL scalars (Fan, Tits and Doyle, IEEE TAC 36, 1991).
 
     With ``Mt = D M D^-1`` (D from :func:`mu_upper_dscaling`) and any Hermitian G commuting with
@@ -189,6 +216,9 @@ def mu_upper_dg(M: np.ndarray, labels: Sequence[str], *, D0: dict | None = None,
         G to start the descent from.
     return_g : bool, optional
         return the G found too.
+    stop_below : float, optional
+        stop the G descent as soon as the bound is below this (0: never; a caller that only needs
+        the bound below a threshold saves the remaining iterations).
 
     Returns
     -------
@@ -199,20 +229,32 @@ def mu_upper_dg(M: np.ndarray, labels: Sequence[str], *, D0: dict | None = None,
     n = M.shape[0]
     if n == 0:
         return (0.0, {}, np.zeros((0, 0), complex)) if return_g else (0.0, {})
-    ub_d, Ds = mu_upper_dscaling(M, labels, D0=D0, iters=d_iters)
     lab = np.asarray(list(labels))
     names = list(dict.fromkeys(lab.tolist()))
     idx = {nm: np.flatnonzero(lab == nm) for nm in names}
-    D = np.zeros((n, n), dtype=complex)
-    for nm in names:
-        D[np.ix_(idx[nm], idx[nm])] = Ds[nm]
+    ix = [np.ix_(idx[nm], idx[nm]) for nm in names]
+    if d_iters > 0:
+        ub_d, Ds = mu_upper_dscaling(M, labels, D0=D0, iters=d_iters)
+    else:  # D0 kept (as mu_upper_dscaling with no iteration gives it, without its matrices formed twice)
+        Ds = {nm: D0[nm] if D0 and nm in D0 and D0[nm].shape == (idx[nm].size, idx[nm].size)
+              else np.eye(idx[nm].size, dtype=complex) for nm in names}
+        Ds = {nm: np.asarray(Dk, dtype=complex) for nm, Dk in Ds.items()}
+    D = np.zeros((n, n), dtype=complex) if d_iters > 0 else np.eye(n, dtype=complex)
+    for nm, ij in zip(names, ix):
+        D[ij] = Ds[nm]
     Mt = D @ M @ np.linalg.inv(D)
-    H0 = Mt.conj().T @ Mt
+    if d_iters <= 0:
+        ub_d = float(np.linalg.norm(Mt, 2))
+        Ds = {nm: D[ij] for nm, ij in zip(names, ix)}
+    MtH = Mt.conj().T
+    H0 = MtH @ Mt
+    lw = _zheevr_lwork(n)
 
     def top(G):
-        H = H0 + 1j * (G @ Mt - Mt.conj().T @ G)
-        w, V = scipy.linalg.eigh(H, subset_by_index=[n - 1, n - 1], driver="evr")
-        return w[-1], V[:, -1]
+        H = H0 + 1j * (G @ Mt - MtH @ G)
+        if not np.all(np.isfinite(H)):
+            raise ValueError("array must not contain infs or NaNs")  # as scipy.linalg.eigh's check
+        return _top_eig(H, lw)
 
     G = np.zeros((n, n), dtype=complex)
     lam, x = top(G)
@@ -221,10 +263,13 @@ def mu_upper_dg(M: np.ndarray, labels: Sequence[str], *, D0: dict | None = None,
         if l0 < lam:
             G, lam, x = G0, l0, x0
     best = lam
-    step = 1.0 / max(np.linalg.norm(Mt, 2), 1e-300)
+    stop2 = stop_below * stop_below
+    if stop_below > 0 and best < stop2:
+        iters = 0
+    step = 1.0 / max(ub_d if d_iters <= 0 else np.linalg.norm(Mt, 2), 1e-300) if iters > 0 else 0.0
     for _ in range(iters):
-        W = 1j * (np.outer(Mt @ x, x.conj()) - np.outer(x, x.conj() @ Mt.conj().T))
-        grad = _block_project(W, idx)
+        W = 1j * (np.outer(Mt @ x, x.conj()) - np.outer(x, x.conj() @ MtH))
+        grad = _block_project(W, ix)
         gn = np.linalg.norm(grad)
         if gn < 1e-14 * max(abs(lam), 1e-300):
             break
@@ -239,7 +284,7 @@ def mu_upper_dg(M: np.ndarray, labels: Sequence[str], *, D0: dict | None = None,
                 break
             step *= 0.5
         best = min(best, lam)
-        if not improved or best <= 0:
+        if not improved or best <= 0 or best < stop2:
             break
     ub = float(min(ub_d, np.sqrt(max(best, 0.0))))
     return (ub, Ds, G) if return_g else (ub, Ds)
