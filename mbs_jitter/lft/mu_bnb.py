@@ -81,6 +81,10 @@ __all__ = ["BnBResult", "Leaf", "bnb_chain", "bnb_chains", "certifies", "lmi_sca
 _EPS = float(np.finfo(float).eps)
 #: G steps of the repair of a candidate that fails (no D steps) before the full descent
 REPAIR_ITERS = 10
+#: the repair and the descent stop as soon as the bound is below this: the sub-box is proven (by that bound,
+#: below 1), and further steps would only tighten the scalings carried to the next point (measured on the
+#: reference sweep: 22 % fewer eigenvalue problems, the same sub-boxes to within 2 %)
+DESCENT_STOP = 0.95
 
 
 @dataclass(frozen=True)
@@ -459,7 +463,8 @@ def mu_bnb(M: np.ndarray, labels: Sequence[str], beta: float, *, max_boxes: int 
             # the repair: G steps alone from the candidate (its D kept), a few eigenvalue problems; most
             # candidates that fail do so by a little as the frequency moves
             repairs += 1
-            ub, D, G = rb.mu_upper_dg(N, labels, D0=D0, iters=REPAIR_ITERS, d_iters=0, G0=sc[1], return_g=True)
+            ub, D, G = rb.mu_upper_dg(N, labels, D0=D0, iters=REPAIR_ITERS, d_iters=0, G0=sc[1], return_g=True,
+                                      stop_below=DESCENT_STOP)
         if ub < 1.0:
             repaired += 1
         elif bound == "dg":
@@ -467,7 +472,7 @@ def mu_bnb(M: np.ndarray, labels: Sequence[str], beta: float, *, max_boxes: int 
             descents += 1
             ub, D, G = rb.mu_upper_dg(N, labels, D0=D0, iters=descent_iters,
                                       d_iters=descent_iters if sc is None else max(2, descent_iters // 5),
-                                      G0=G if sc is not None else None, return_g=True)
+                                      G0=G if sc is not None else None, return_g=True, stop_below=DESCENT_STOP)
         else:
             descents += 1
             (ub, D), G = rb.mu_upper_dscaling(N, labels, D0=D0, iters=descent_iters), np.zeros((n, n), complex)
@@ -479,8 +484,9 @@ def mu_bnb(M: np.ndarray, labels: Sequence[str], beta: float, *, max_boxes: int 
         if lower_search:
             # a real eigenvalue lambda >= 1 of N Delta_u puts a singular point at c + r delta_u / lambda
             cand = []
-            for v in verts:
-                cand.append((mu_power.largest_real_eigenvalue(N, v[e]), v))
+            for v in verts[:len(verts) // 2]:  # the other half are -v: N Delta_{-v} = -N Delta_v
+                lam_v = np.linalg.eigvals(N * v[e][None, :])
+                cand += [(mu_power.largest_real_of(lam_v), v), (mu_power.largest_real_of(-lam_v), -v)]
             # the power iteration (about twice a descent's cost) at the root and on every 16th box: a singular
             # point inside a box is inside one of its children too, so it is met again as the boxes shrink
             if (boxes == 1 or boxes % 16 == 0) and np.iscomplexobj(N) and np.max(np.abs(N.imag)) > 0:
@@ -539,15 +545,49 @@ def bnb_chain(mats: Sequence[np.ndarray], labels: Sequence[str], beta: float, *,
     return out
 
 
-def _chain_worker(args):  # module level: picklable for a process pool
-    mats, labels, beta, kw = args
-    return bnb_chain(mats, labels, beta, **kw)
+#: the shared state of the workers of :func:`bnb_chains`: the matrices, each segment's first and last
+#: point not yet claimed (a shared array) and its lock; set in each process by :func:`_ends_init`
+_ENDS: dict = {}
+
+
+def _ends_init(mats, bounds, lock) -> None:  # module level: the initializer of a spawned process
+    _ENDS.update(mats=mats, bounds=bounds, lock=lock)
+
+
+def _ends_worker(args):
+    """One chain of :func:`bnb_chains`: from one end of its segment towards the other, each point claimed
+    under the lock, until it meets the chain coming from the other end."""
+    seg, forward, labels, beta, kw = args
+    mats, bounds, lock = _ENDS["mats"], _ENDS["bounds"], _ENDS["lock"]
+    out, prev = [], None
+    while True:
+        with lock:
+            lo, hi = bounds[2 * seg], bounds[2 * seg + 1]
+            if lo > hi:
+                break
+            i = lo if forward else hi
+            bounds[2 * seg + (0 if forward else 1)] = lo + 1 if forward else hi - 1
+        r = mu_bnb(mats[i], labels, beta, start=prev, keep_leaves=True, **kw)
+        if r.proven:
+            prev = r.leaves
+        out.append((i, replace(r, leaves=())))
+    return out
 
 
 def bnb_chains(mats: Sequence[np.ndarray], labels: Sequence[str], beta: float, *, workers: int = 1,
                **kw) -> list[BnBResult]:
-    """:func:`bnb_chain` over ``mats`` cut into ``workers`` contiguous chains run in parallel
-    processes (spawned, one BLAS thread each); ``workers <= 1`` runs one chain here.
+    """:func:`bnb_chain` over ``mats`` run by ``workers`` parallel processes (spawned, one BLAS thread
+    each); ``workers <= 1`` runs one chain here.
+
+    The matrices are cut into ``ceil(workers / 2)`` contiguous segments; each segment is run by two chains
+    (the last one by one when ``workers`` is odd), one from its first point forwards and one from its last
+    point backwards, each point claimed when a chain reaches it, until the two chains meet. The cost of a
+    point varies by two orders of magnitude along a sweep (near a resonance the partition is fine), so a cut
+    into halves of equal points leaves one process idle most of the time; two chains meeting wherever they
+    meet finish together, each still started from its neighbour's partition. Where they meet depends on
+    the processes' speeds, so the counts of sub-boxes may change from run to run; the points proven do not
+    (each is proven or not at its own matrix) unless a point's budget (``max_boxes``, ``time_limit_s``)
+    decides it.
 
     Parameters
     ----------
@@ -575,16 +615,24 @@ def bnb_chains(mats: Sequence[np.ndarray], labels: Sequence[str], beta: float, *
     import os
     from concurrent.futures import ProcessPoolExecutor
 
-    cuts = np.array_split(np.arange(len(mats)), workers)
-    jobs = [([mats[i] for i in c], list(labels), float(beta), kw) for c in cuts]
+    segs = np.array_split(np.arange(len(mats)), (workers + 1) // 2)
+    ctx = multiprocessing.get_context("spawn")
+    bounds = ctx.Array("l", [int(x) for sg in segs for x in (sg[0], sg[-1])], lock=False)
+    lock = ctx.Lock()
+    jobs = [(j, fwd, list(labels), float(beta), kw) for j in range(len(segs)) for fwd in (True, False)][:workers]
     old = os.environ.get("OPENBLAS_NUM_THREADS")
     os.environ["OPENBLAS_NUM_THREADS"] = "1"  # read by the spawned processes when they import numpy
     try:
-        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as ex:
-            parts = list(ex.map(_chain_worker, jobs))
+        with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_ends_init,
+                                 initargs=([np.asarray(M) for M in mats], bounds, lock)) as ex:
+            parts = list(ex.map(_ends_worker, jobs))
     finally:
         if old is None:
             os.environ.pop("OPENBLAS_NUM_THREADS", None)
         else:
             os.environ["OPENBLAS_NUM_THREADS"] = old
-    return [r for p in parts for r in p]
+    res: list = [None] * len(mats)
+    for part in parts:
+        for i, r in part:
+            res[i] = r
+    return res

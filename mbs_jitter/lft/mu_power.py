@@ -78,7 +78,26 @@ def largest_real_eigenvalue(M: np.ndarray, dvec: np.ndarray, tol: float = 1e-8) 
     float
         the eigenvalue, 0 when none.
     """
-    lam = np.linalg.eigvals(np.asarray(M) * np.asarray(dvec)[None, :])
+    return largest_real_of(np.linalg.eigvals(np.asarray(M) * np.asarray(dvec)[None, :]), tol)
+
+
+def largest_real_of(lam: np.ndarray, tol: float = 1e-8) -> float:
+    """The largest positive real value among the eigenvalues ``lam`` (0 if none); ``tol``: |Im| <= tol |lambda|
+    (:func:`largest_real_eigenvalue` of the matrix whose eigenvalues they are).
+
+    Parameters
+    ----------
+    lam : ndarray
+        eigenvalues.
+    tol : float, optional
+        an eigenvalue is real when ``|Im| <= tol |lambda|``.
+
+    Returns
+    -------
+    float
+        the largest positive real one, 0 when none.
+    """
+    lam = np.asarray(lam)
     real = lam[np.abs(lam.imag) <= tol * np.maximum(np.abs(lam), 1e-300)]
     real = real.real[real.real > 0]
     return float(real.max()) if real.size else 0.0
