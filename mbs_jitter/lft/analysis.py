@@ -432,7 +432,7 @@ def mu_sweep(sys: UncertainSystem, omega_rad_s, *, extra_omega_rad_s=(), target:
         The points are taken in frequency order, each started from the sub-boxes proven at the
         previous one (their scalings tried first).
     bnb_workers : int, optional
-        processes for the branch and bound (the points cut into contiguous chains).
+        processes for the branch and bound (two chains per segment of the points, from both ends).
     bnb_full_range : bool, optional
         keep the tilts in [-1, 1] in the branch and bound where :func:`full_range_tilts`
         shows it is allowed.

@@ -46,7 +46,9 @@ factorisation instead of a descent:
 A sub-box whose candidate fails is first *repaired*: a few steps of the ``G`` descent from the
 candidate, its ``D`` kept (:data:`REPAIR_ITERS`, a few eigenvalue problems: a carried scaling
 mostly fails by a little as the frequency moves). Only what the repair does not prove is bounded
-by the full descent (warm-started from the repaired scalings) and split.
+by the full descent (warm-started from the repaired scalings) and split. The repair and the descent stop
+as soon as their bound is below :data:`DESCENT_STOP` (0.95): the sub-box is proven by that bound, and
+more steps would only tighten the scalings carried on.
 
 **Why the bound stays a proof.** A carried, merged or inherited scaling is only a candidate: the
 sub-box it is tried on is certified at the matrix of its own frequency, by its own ``M_c`` and
@@ -82,8 +84,9 @@ _EPS = float(np.finfo(float).eps)
 #: G steps of the repair of a candidate that fails (no D steps) before the full descent
 REPAIR_ITERS = 10
 #: the repair and the descent stop as soon as the bound is below this: the sub-box is proven (by that bound,
-#: below 1), and further steps would only tighten the scalings carried to the next point (measured on the
-#: reference sweep: 22 % fewer eigenvalue problems, the same sub-boxes to within 2 %)
+#: below 1), and further steps would only tighten the scalings carried to the next point (measured on 5 of
+#: the costliest points of the reference sweep, its 29th to 33rd of 110: 22 % fewer eigenvalue problems,
+#: 1.6 % more sub-boxes)
 DESCENT_STOP = 0.95
 
 

@@ -155,7 +155,7 @@ def test_the_sweep_proves_a_ratio_of_1_2_on_the_reference_loop():
     """The sweep of ``lft --json`` on the reference PD loop (4 modes per appendage, 48 channels, the
     default grid of 60 points, the poles' frequencies and the refinement): with the branch and bound at
     every point above 1.19 x the lower bound, every grid point is proven, so mu_peak_upper / mu_peak_lower
-    <= 1.2 against the brute-force sup mu of 0.2 (LFT README). About 6 min on 2 processes."""
+    <= 1.2 against the brute-force sup mu of 0.2 (LFT README). About 1.6 min on 2 processes (96 s, load about 2)."""
     from mbs_jitter.aocs import REFERENCE_PD
     from mbs_jitter.lft.spacecraft_lft import spacecraft_lft
     from mbs_jitter.lft.study import closed_loop, truncated
@@ -295,3 +295,19 @@ def test_the_warm_started_chain_proves_what_the_cold_one_proves_with_fewer_boxes
         N = np.linalg.solve(np.eye(nd) - CL.delta_channel_response(2 * np.pi * 0.53)[:nd, :nd] * lf.c[e][None, :],
                             CL.delta_channel_response(2 * np.pi * 0.53)[:nd, :nd]) * lf.r[e][None, :]
         assert mu_lmi.dg_certificate(N, mu_lmi.DGScalings(lf.P, lf.Q)) < 1.0
+
+
+def test_chains_from_both_ends_prove_every_point_and_return_them_in_order(reference_loop_1_mode):
+    """``bnb_chains`` on 2 and 3 processes (chains from both ends of each segment, meeting where they meet; the
+    third process runs the second segment alone) proves the same points as one chain, each result at its own
+    place: the bound, the box and the proof of each point do not depend on which chain reached it."""
+    CL = reference_loop_1_mode
+    nd, labels = CL.S.order, list(CL.S.labels)
+    mats = [CL.delta_channel_response(2 * np.pi * f)[:nd, :nd] for f in (0.45, 0.47, 0.49, 0.51, 0.53)]
+    beta = 0.24
+    one = bnb_chains(mats, labels, beta, max_boxes=4000, full_range=("tau",))
+    for workers in (2, 3):
+        par = bnb_chains(mats, labels, beta, workers=workers, max_boxes=4000, full_range=("tau",))
+        assert len(par) == len(mats) and all(r.proven for r in par) and all(r.proven for r in one)
+        assert [r.root for r in par] == [r.root for r in one] and [r.beta for r in par] == [beta] * 5
+        assert all(r.boxes > 0 and not r.leaves for r in par)

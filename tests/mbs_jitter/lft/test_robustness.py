@@ -83,3 +83,23 @@ def test_worst_case_gain_of_a_first_order_system():
     assert wc.gain == pytest.approx(1.0 / 1.0, rel=1e-6)
     assert wc.values["a"] == pytest.approx(1.0, rel=1e-6)
     assert wc.nominal_gain == pytest.approx(0.5, rel=1e-9)
+
+
+def test_the_dg_descent_stopped_below_a_threshold_stays_a_bound_below_it():
+    """``mu_upper_dg(stop_below=s)`` stops once its bound is below ``s``: the bound it returns is below ``s``
+    whenever the full descent's is, never below the full descent's by more than rounding (the full descent
+    goes further down the same path), and the default (``stop_below=0``) is the full descent itself."""
+    rng = np.random.default_rng(3)
+    labels = ["a"] * 3 + ["b"] * 2
+    stopped = 0
+    for _ in range(20):
+        M = (rng.normal(size=(5, 5)) + 1j * rng.normal(size=(5, 5))) * 0.25
+        full, _ = rb.mu_upper_dg(M, labels, iters=25, d_iters=0)
+        same, _ = rb.mu_upper_dg(M, labels, iters=25, d_iters=0, stop_below=0.0)
+        early, _ = rb.mu_upper_dg(M, labels, iters=25, d_iters=0, stop_below=0.95)
+        assert same == full
+        assert early >= full * (1 - 1e-12)
+        if full < 0.95:
+            assert early < 0.95
+            stopped += early > full
+    assert stopped > 0  # some descents did stop before the end
