@@ -11,7 +11,8 @@ bounds' ratio; and, on the 4-mode loop, the sweep as ``lft --json`` runs it: the
 over the parameter box (:mod:`mbs_jitter.lft.mu_bnb`) at every point above 1.19 x the lower bound,
 in frequency order with the partitions carried over (merged, reused, inherited, repaired before a
 descent), on ``BNB_WORKERS`` processes: points proven, sub-boxes, descents, seconds, the bounds'
-ratio, the load average beside them and the figures before the warm start (:data:`BNB_BEFORE`).
+ratio, the load average beside them, the figures before the warm start (:data:`BNB_BEFORE`) and before the
+two chains met from both ends of the grid with descents stopped below 0.95 (:data:`BNB_BEFORE_MEET`).
 """
 
 from __future__ import annotations
@@ -31,6 +32,12 @@ BNB_WORKERS = 2
 #: it took 6.6 min
 BNB_BEFORE = {"s": 398.5, "bnb_s": 370.8, "upper_s": 16.24, "boxes": 252282, "boxes_reused": 226704,
               "grid_points": 254}
+#: the same branch and bound, warm-started, before its two chains met from both ends of the grid (the grid cut into
+#: halves of equal points) and before its descents stopped below 0.95, in ``lft --json`` on the idle machine
+#: (2026-12-25 00:13 UTC, load 0.3 to 1.1; 110 points): 198 s of 228 s, the sweep's descent 10 s. After
+#: (02:15 UTC, load 1.1 to 1.7): 63 s of 85 s, the descent 4.9 s, 28 201 sub-boxes, 4 993 descents
+BNB_BEFORE_MEET = {"lft_json_s": 228.0, "bnb_s": 198.0, "upper_s": 10.0, "boxes": 30413, "descents": 5296,
+                   "grid_points": 110}
 
 
 def run() -> dict:
@@ -81,6 +88,9 @@ def run() -> dict:
             for key, before in BNB_BEFORE.items():  # against the cold-check figures, same sweep and target
                 out[f"mu_sweep_bnb_4_modes_{key}_before"] = before
             out["mu_sweep_bnb_4_modes_bnb_s_ratio_to_before"] = mb.timing["bnb_s"] / BNB_BEFORE["bnb_s"]
+            for key, before in BNB_BEFORE_MEET.items():  # against the warm start with the grid cut into halves
+                out[f"lft_json_bnb_{key}_before_meet"] = before
+            out["lft_json_bnb_bnb_over_upper_before_meet"] = BNB_BEFORE_MEET["bnb_s"] / BNB_BEFORE_MEET["upper_s"]
             # the load-independent figure: the branch and bound against the sweep's descent stage (code unchanged)
             # of the same run; before, 370.8 / 16.24 = 22.8
             out["mu_sweep_bnb_4_modes_bnb_over_upper"] = mb.timing["bnb_s"] / mb.timing["upper_s"]
