@@ -35,7 +35,8 @@ BNB_BEFORE = {"s": 398.5, "bnb_s": 370.8, "upper_s": 16.24, "boxes": 252282, "bo
 #: the same branch and bound, warm-started, before its two chains met from both ends of the grid (the grid cut into
 #: halves of equal points) and before its descents stopped below 0.95, in ``lft --json`` on the idle machine
 #: (2026-12-25 00:13 UTC, load 0.3 to 1.1; 110 points): 198 s of 228 s, the sweep's descent 10 s. After
-#: (02:15 UTC, load 1.1 to 1.7): 63 s of 85 s, the descent 4.9 s, 28 201 sub-boxes, 4 993 descents
+#: (02:15 to 02:27 UTC, load 0.8 to 1.8, three runs): 63 to 80 s of 85 to 107 s, the descent 4.9 to 6.3 s,
+#: 28 201 to 28 302 sub-boxes, 4 993 to 5 105 descents
 BNB_BEFORE_MEET = {"lft_json_s": 228.0, "bnb_s": 198.0, "upper_s": 10.0, "boxes": 30413, "descents": 5296,
                    "grid_points": 110}
 
