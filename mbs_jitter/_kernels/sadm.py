@@ -102,7 +102,9 @@ start positions, symplectic Euler), except that the friction of the rotor and of
 is implicit (backward Euler, solved by a bracketed Newton iteration, :func:`implicit_friction_rate`):
 the linearly implicit step overshoots the regularisation zone by ``H B_st / J`` and chatters
 when ``H`` exceeds the friction's time constant ``J eps / B_st`` many times over (2.5e-7 s on
-the budget's local joint). The block length is the largest divisor of the output interval
+the budget's local joint). Away from that zone the linearly implicit step is kept where a bound on
+its distance to the backward-Euler root proves it within 1e-2 ``eps``, which spares the iteration
+in 92 to 96 % of the rotor's blocks and 93 to 99.6 % of the joint's (rigid load, mu = 1 to 64). The block length is the largest divisor of the output interval
 (of the co-simulation macro step) with ``omega_max M h <= MULTIRATE_OMEGA_H``, ``omega_max`` the
 fastest mechanical mode (the rotor on its magnetic, detent and gear stiffness; the joint on the
 gearbox stiffness); blocks of one length keep the mechanics on one step. Where the step changes
@@ -737,27 +739,61 @@ def multirate_tables(fp: np.ndarray, m_max: int) -> np.ndarray:
     return tab
 
 
+#: the linearly implicit rate is taken for the backward-Euler one when it is provably within this many
+#: regularisation speeds of it (:func:`implicit_friction_rate`)
+IMPLICIT_RATE_TOL_EPS = 1e-2
+
+
 @njit(cache=True)
 def implicit_friction_rate(w0: float, force: float, j: float, hb: float, bst: float, bdyn: float, eps: float) -> float:
     """The rate ``w1`` of a body of inertia ``j`` after a step ``hb`` of backward Euler on its friction.
 
     Solves ``j (w1 - w0) = hb (force - bst w1 / sqrt(w1^2 + eps^2) - bdyn w1)`` (``force`` the other
-    torques, held over the step): the left side minus the right is increasing in ``w1``, so the root
-    is unique and lies between ``w0`` and the explicit step; Newton's iterations kept inside that
-    bracket (bisection where a step leaves it), to a change below ``1e-6 eps``.
+    torques, held over the step): the left side minus the right, ``g(w1)``, is increasing in ``w1``
+    with slope at least ``j``, so the root is unique and lies between ``w0`` and the explicit step.
+
+    The start is the linearly implicit step ``w_L`` (the friction linearised at ``w0``, the fine
+    step's own scheme). Its residual is the friction's Taylor remainder,
+    ``|g(w_L)| <= hb max|f''| (w_L - w0)^2 / 2`` with ``f(w) = -bst w / sqrt(w^2 + eps^2)``, and
+    ``|f''(w)| = 3 bst eps^2 |w| / (w^2 + eps^2)^(5/2) <= 3 bst eps^2 / w^4``, decreasing in ``|w|``.
+    So where ``w0`` and ``w_L`` have one sign (the step does not cross zero speed), with ``w_m`` the
+    smaller of ``|w0|``, ``|w_L|``, the root is within ``1.5 hb bst eps^2 (w_L - w0)^2 / (j w_m^4)``
+    of ``w_L``; when that bound is at most ``IMPLICIT_RATE_TOL_EPS eps`` (the step away from the
+    friction's regularisation zone), ``w_L`` is returned. Else Newton's iterations from ``w_L``, kept
+    inside the bracket, to a change below ``1e-6 eps``; a step that leaves the bracket or does not
+    halve the last one is a bisection instead (near zero speed Newton can cycle between two points
+    inside the bracket: before this safeguard the rotor of the reference drive ended such a cycle
+    at the iteration cap in up to 1.2e-4 of its blocks, rigid load, mu = 1 to 64, with a residual
+    of the order of its friction torque times the step).
+
+    The tolerance, 1e-2 ``eps`` (1e-6 rad/s on the reference motor, 1e-8 rad/s on its gearbox), is
+    far below the block's own error (the friction's time constant ``j eps / bst`` is 2.5e-6 s on the
+    reference rotor against blocks of 1e-4 s, and the mechanics' step error ``(omega H)^2 / 24`` is
+    up to 6e-4 of the motion): measured on the Fig. 13 sweep over 1000 s (eight closed-loop cases),
+    this and the bisection safeguard moved the APE and RPE about x and y by at most 1.2e-4 of their
+    values (4.1e-4 about z, where they are about 1e-13 rad), and the cases ran about 17 % faster.
     """
-    we = w0 + hb * (force - bst * w0 / math.sqrt(w0 * w0 + eps * eps) - bdyn * w0) / j
-    lo = w0 if w0 < we else we
-    hi = we if w0 < we else w0
     eps2 = eps * eps
     # start from the linearly implicit step (the fine step's own scheme)
     r2 = w0 * w0 + eps2
     rs = math.sqrt(r2)
     dfr = -bst * eps2 / (r2 * rs) - bdyn
     w = w0 + hb * (force - bst * w0 / rs - bdyn * w0) / (j - hb * dfr)
+    if w0 * w > 0.0:
+        dlt = w - w0
+        a0 = abs(w0)
+        a1 = abs(w)
+        wm = a0 if a0 < a1 else a1
+        wm2 = wm * wm
+        if 1.5 * hb * bst * eps2 * dlt * dlt <= IMPLICIT_RATE_TOL_EPS * eps * j * wm2 * wm2:
+            return w
+    we = w0 + hb * (force - bst * w0 / math.sqrt(w0 * w0 + eps * eps) - bdyn * w0) / j
+    lo = w0 if w0 < we else we
+    hi = we if w0 < we else w0
     if not (lo <= w <= hi):
         w = 0.5 * (lo + hi)
-    for _ in range(40):
+    step = math.inf
+    for _ in range(80):
         r2 = w * w + eps2
         rs = math.sqrt(r2)
         g = j * (w - w0) - hb * (force - bst * w / rs - bdyn * w)
@@ -767,9 +803,12 @@ def implicit_friction_rate(w0: float, force: float, j: float, hb: float, bst: fl
             lo = w
         dg = j + hb * (bst * eps2 / (r2 * rs) + bdyn)
         wn = w - g / dg
-        if not (lo < wn < hi):
+        # bisection where Newton leaves the bracket or does not halve its last step (Newton on
+        # the regularised friction's inflection can cycle between two points inside the bracket)
+        if not (lo < wn < hi) or abs(wn - w) > 0.5 * step:
             wn = 0.5 * (lo + hi)
-        if abs(wn - w) <= 1e-6 * eps:
+        step = abs(wn - w)
+        if step <= 1e-6 * eps:
             return wn
         w = wn
     return w

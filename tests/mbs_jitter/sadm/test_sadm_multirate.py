@@ -103,6 +103,73 @@ def test_implicit_friction_rate_solves_backward_euler():
     assert w1 == pytest.approx(eps * q / math.sqrt(1 - q * q), rel=1e-6)
 
 
+def _backward_euler_root(w0, force, j, hb, bst, bdyn, eps):
+    """The root of the backward-Euler equation by bisection on its bracket (w0, explicit step), in
+    exact rational steps of the float grid: 200 halvings, far past the double's resolution."""
+    def g(w):
+        return j * (w - w0) - hb * (force - bst * w / math.sqrt(w * w + eps * eps) - bdyn * w)
+    we = w0 + hb * (force - bst * w0 / math.sqrt(w0 * w0 + eps * eps) - bdyn * w0) / j
+    lo, hi = min(w0, we), max(w0, we)
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if g(mid) > 0.0:
+            hi = mid
+        else:
+            lo = mid
+    return 0.5 * (lo + hi)
+
+
+def test_implicit_friction_rate_is_within_its_tolerance_of_the_root_on_both_paths():
+    # the linearly implicit step w_L is returned when 1.5 hb bst eps^2 (w_L - w0)^2 / (j w_m^4) <=
+    # IMPLICIT_RATE_TOL_EPS eps (a bound of its distance to the root: the Taylor remainder of the
+    # regularised Coulomb friction, |f''| <= 3 bst eps^2 / w^4, over a slope of g at least j); else
+    # Newton to 1e-6 eps. Over random steps of the reference drive's scales, away from zero speed
+    # and through it, the result is within the tolerance of the root found by bisection
+    rng = np.random.default_rng(7)
+    tol = K.IMPLICIT_RATE_TOL_EPS
+    taken = iterated = 0
+    for _ in range(4000):
+        eps = 10.0 ** rng.uniform(-7, -3)
+        bst = 10.0 ** rng.uniform(-4, 0)
+        j = 10.0 ** rng.uniform(-6, 1)
+        hb = 10.0 ** rng.uniform(-6, -3)
+        bdyn = rng.choice([0.0, 10.0 ** rng.uniform(-5, 1)])
+        w0 = rng.choice([-1.0, 1.0]) * eps * 10.0 ** rng.uniform(-1, 4)
+        force = rng.choice([-1.0, 1.0]) * bst * 10.0 ** rng.uniform(-2, 1)
+        w1 = K.implicit_friction_rate(w0, force, j, hb, bst, bdyn, eps)
+        root = _backward_euler_root(w0, force, j, hb, bst, bdyn, eps)
+        r2 = w0 * w0 + eps * eps
+        rs = math.sqrt(r2)
+        dfr = -bst * eps * eps / (r2 * rs) - bdyn
+        w_lin = w0 + hb * (force - bst * w0 / rs - bdyn * w0) / (j - hb * dfr)
+        if w1 == w_lin and w0 * w_lin > 0.0:
+            taken += 1
+            assert abs(w1 - root) <= tol * eps * (1 + 1e-9) + 4e-16 * abs(root), (w0, force, j, hb, bst, bdyn, eps)
+        else:
+            iterated += 1
+            assert abs(w1 - root) <= 1e-6 * eps + 4e-16 * abs(root) + 1e-12 * abs(w1 - w0), (w0, force, j, hb, bst, bdyn, eps)
+    assert taken > 400 and iterated > 400  # both paths exercised
+
+
+def test_implicit_friction_rate_keeps_the_linear_step_only_where_its_bound_holds():
+    # the reference rotor (J 5e-5 kg m^2, B_st 2e-3 N m, eps 1e-4 rad/s) on a block of 1e-4 s at its
+    # nominal speed (about 0.19 rad/s): the linearly implicit rate itself; the same step started
+    # at 2 eps, where the bound exceeds the tolerance, is iterated to the root
+    j, bst, eps, hb, bdyn = 5e-5, 2e-3, 1e-4, 1e-4, 1e-4
+    for w0, force, kept in ((0.19, 1e-3, True), (2e-4, 2.5e-3, False)):
+        w1 = K.implicit_friction_rate(w0, force, j, hb, bst, bdyn, eps)
+        r2 = w0 * w0 + eps * eps
+        rs = math.sqrt(r2)
+        dfr = -bst * eps * eps / (r2 * rs) - bdyn
+        w_lin = w0 + hb * (force - bst * w0 / rs - bdyn * w0) / (j - hb * dfr)
+        dlt = w_lin - w0
+        wm = min(abs(w0), abs(w_lin))
+        bound = 1.5 * hb * bst * eps * eps * dlt * dlt / (j * wm ** 4)
+        assert (bound <= K.IMPLICIT_RATE_TOL_EPS * eps) == kept
+        assert (w1 == w_lin) == kept
+        assert abs(w1 - _backward_euler_root(w0, force, j, hb, bst, bdyn, eps)) <= (bound if kept else 1e-6 * eps)
+
+
 def _run(fid, **fields):
     return simulate_rigid(SadmConfig(**{"n_wings": 1, "fidelity": fid, **fields}))
 
@@ -251,3 +318,16 @@ def test_a_joint_sticking_at_the_fine_step_is_refused():
     # a zero commanded speed sticks whatever the inertia
     with pytest.raises(SadmConfigError):
         SadmStepper(cfg.with_updates(omega_sa_deg_s=0.0), 2e-4, "local", 10.0)
+
+
+def test_implicit_friction_rate_does_not_end_a_newton_cycle_at_its_cap():
+    # a step near zero speed where Newton's iterates alternate between about -1.8e-4 and 5.8e-4 rad/s
+    # inside the shrinking bracket (found by the random test above): the bisection safeguard ends at
+    # the root, the residual of the backward-Euler equation at rounding level
+    args = (6.342697684913357e-4, -4.747556610659784e-4, 6.71246022715403e-4, 3.13730787244317e-5,
+            1.8034335561874813e-2, 0.0, 1.0540227895143658e-4)
+    w0, force, j, hb, bst, bdyn, eps = args
+    w1 = K.implicit_friction_rate(*args)
+    res = j * (w1 - w0) - hb * (force - bst * w1 / math.sqrt(w1 * w1 + eps * eps) - bdyn * w1)
+    assert abs(res) < 1e-9 * j * eps
+    assert w1 == pytest.approx(_backward_euler_root(*args), abs=1e-6 * eps)
