@@ -292,7 +292,8 @@ def run() -> dict:
 
         results = json.loads(RESULTS.read_text(encoding="utf-8")) if RESULTS.exists() else {}
         previous = results.get("benchmarks", {}).get("campaign", {})
-        carried = dict(previous.get("carried_over", {}))
+        # the parts run now are no longer carried over, whatever the previous results said
+        carried = {k: v for k, v in previous.get("carried_over", {}).items() if k not in _ASKED}
         when = results.get("dates", {}).get("campaign", results.get("date"))
         for part in skipped:
             keys = [k for k in previous if k.startswith(_PART_KEYS[part])
