@@ -104,8 +104,9 @@ def test_implicit_friction_rate_solves_backward_euler():
 
 
 def _backward_euler_root(w0, force, j, hb, bst, bdyn, eps):
-    """The root of the backward-Euler equation by bisection on its bracket (w0, explicit step), in
-    exact rational steps of the float grid: 200 halvings, far past the double's resolution."""
+    """The root of the backward-Euler equation by bisection on its bracket (w0, explicit step):
+    200 halvings, past the resolution of a double (the bracket holds the root: g(w0) and g(we)
+    have opposite signs since the friction decreases with the rate)."""
     def g(w):
         return j * (w - w0) - hb * (force - bst * w / math.sqrt(w * w + eps * eps) - bdyn * w)
     we = w0 + hb * (force - bst * w0 / math.sqrt(w0 * w0 + eps * eps) - bdyn * w0) / j
@@ -117,6 +118,14 @@ def _backward_euler_root(w0, force, j, hb, bst, bdyn, eps):
         else:
             lo = mid
     return 0.5 * (lo + hi)
+
+
+def _linear_step(w0, force, j, hb, bst, bdyn, eps):
+    """The linearly implicit step (the friction linearised at w0), written out from its formula."""
+    r2 = w0 * w0 + eps * eps
+    rs = math.sqrt(r2)
+    dfr = -bst * eps * eps / (r2 * rs) - bdyn
+    return w0 + hb * (force - bst * w0 / rs - bdyn * w0) / (j - hb * dfr)
 
 
 def test_implicit_friction_rate_is_within_its_tolerance_of_the_root_on_both_paths():
@@ -138,10 +147,7 @@ def test_implicit_friction_rate_is_within_its_tolerance_of_the_root_on_both_path
         force = rng.choice([-1.0, 1.0]) * bst * 10.0 ** rng.uniform(-2, 1)
         w1 = K.implicit_friction_rate(w0, force, j, hb, bst, bdyn, eps)
         root = _backward_euler_root(w0, force, j, hb, bst, bdyn, eps)
-        r2 = w0 * w0 + eps * eps
-        rs = math.sqrt(r2)
-        dfr = -bst * eps * eps / (r2 * rs) - bdyn
-        w_lin = w0 + hb * (force - bst * w0 / rs - bdyn * w0) / (j - hb * dfr)
+        w_lin = _linear_step(w0, force, j, hb, bst, bdyn, eps)
         if w1 == w_lin and w0 * w_lin > 0.0:
             taken += 1
             assert abs(w1 - root) <= tol * eps * (1 + 1e-9) + 4e-16 * abs(root), (w0, force, j, hb, bst, bdyn, eps)
@@ -158,10 +164,7 @@ def test_implicit_friction_rate_keeps_the_linear_step_only_where_its_bound_holds
     j, bst, eps, hb, bdyn = 5e-5, 2e-3, 1e-4, 1e-4, 1e-4
     for w0, force, kept in ((0.19, 1e-3, True), (2e-4, 2.5e-3, False)):
         w1 = K.implicit_friction_rate(w0, force, j, hb, bst, bdyn, eps)
-        r2 = w0 * w0 + eps * eps
-        rs = math.sqrt(r2)
-        dfr = -bst * eps * eps / (r2 * rs) - bdyn
-        w_lin = w0 + hb * (force - bst * w0 / rs - bdyn * w0) / (j - hb * dfr)
+        w_lin = _linear_step(w0, force, j, hb, bst, bdyn, eps)
         dlt = w_lin - w0
         wm = min(abs(w0), abs(w_lin))
         bound = 1.5 * hb * bst * eps * eps * dlt * dlt / (j * wm ** 4)
