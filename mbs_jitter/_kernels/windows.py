@@ -105,6 +105,20 @@ def _at(c: np.ndarray, e: np.ndarray, dt: float, j: int, f: float) -> float:
     return c[j] + dt * (f * e[j] + 0.5 * f * f * (e[j + 1] - e[j]))
 
 
+@njit(cache=True, inline="always")
+def _stat_add(x: float, mx: float, s: float, c: float) -> tuple[float, float, float]:
+    """One value into a statistic's running maximum of ``|x|`` and Neumaier's compensated sum of
+    ``x^2`` (sum ``s``, carried rounding error ``c``; both terms >= 0, so the larger is ``s`` when
+    ``s >= x^2``): the new ``(mx, s, c)``."""
+    d = abs(x)
+    if d > mx:
+        mx = d
+    v = x * x
+    t = s + v
+    c += ((s - t) + v) if s >= v else ((v - t) + s)
+    return mx, t, c
+
+
 @njit(cache=True)
 def accumulate(e: np.ndarray, first: int, mpe: np.ndarray, rpe: np.ndarray, stats: np.ndarray,
                keep: np.ndarray) -> None:
@@ -125,31 +139,12 @@ def accumulate(e: np.ndarray, first: int, mpe: np.ndarray, rpe: np.ndarray, stat
     c_r = stats[8]
     store = keep.shape[1] == m
     for r in range(m):
-        ape = e[first + r]
-        a = abs(ape)
-        b = abs(mpe[r])
-        d = abs(rpe[r])
-        if a > mx_a:
-            mx_a = a
-        if b > mx_m:
-            mx_m = b
-        if d > mx_r:
-            mx_r = d
-        v = ape * ape
-        t = s_a + v
-        c_a += ((s_a - t) + v) if s_a >= v else ((v - t) + s_a)
-        s_a = t
-        v = mpe[r] * mpe[r]
-        t = s_m + v
-        c_m += ((s_m - t) + v) if s_m >= v else ((v - t) + s_m)
-        s_m = t
-        v = rpe[r] * rpe[r]
-        t = s_r + v
-        c_r += ((s_r - t) + v) if s_r >= v else ((v - t) + s_r)
-        s_r = t
+        mx_a, s_a, c_a = _stat_add(e[first + r], mx_a, s_a, c_a)
+        mx_m, s_m, c_m = _stat_add(mpe[r], mx_m, s_m, c_m)
+        mx_r, s_r, c_r = _stat_add(rpe[r], mx_r, s_r, c_r)
         if store:
-            keep[0, r] = b
-            keep[1, r] = d
+            keep[0, r] = abs(mpe[r])
+            keep[1, r] = abs(rpe[r])
     stats[0] = mx_a
     stats[1] = mx_m
     stats[2] = mx_r
@@ -169,14 +164,7 @@ def accumulate_rpe(rpe: np.ndarray, stats: np.ndarray) -> None:
     s = stats[5]
     cm = stats[8]
     for r in range(rpe.shape[0]):
-        x = rpe[r]
-        d = abs(x)
-        if d > mx:
-            mx = d
-        v = x * x
-        t = s + v
-        cm += ((s - t) + v) if s >= v else ((v - t) + s)
-        s = t
+        mx, s, cm = _stat_add(rpe[r], mx, s, cm)
     stats[2] = mx
     stats[5] = s
     stats[8] = cm
@@ -317,14 +305,7 @@ def lagged_from_means(means: np.ndarray, e: np.ndarray, first: int, m: int, j_lo
         s = stats[5]
         cm = stats[8]
         for i in range(m):
-            x = e[first + i] - means[j_lo + i]
-            d = abs(x)
-            if d > mx:
-                mx = d
-            v = x * x
-            t = s + v
-            cm += ((s - t) + v) if s >= v else ((v - t) + s)
-            s = t
+            mx, s, cm = _stat_add(e[first + i] - means[j_lo + i], mx, s, cm)
         stats[2] = mx
         stats[5] = s
         stats[8] = cm
