@@ -787,7 +787,7 @@ def implicit_friction_rate(w0: float, force: float, j: float, hb: float, bst: fl
         wm2 = wm * wm
         if 1.5 * hb * bst * eps2 * dlt * dlt <= IMPLICIT_RATE_TOL_EPS * eps * j * wm2 * wm2:
             return w
-    we = w0 + hb * (force - bst * w0 / math.sqrt(w0 * w0 + eps * eps) - bdyn * w0) / j
+    we = w0 + hb * (force - bst * w0 / rs - bdyn * w0) / j  # the explicit step (rs: sqrt(w0^2 + eps^2) above)
     lo = w0 if w0 < we else we
     hi = we if w0 < we else w0
     if not (lo <= w <= hi):
