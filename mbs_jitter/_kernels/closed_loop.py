@@ -34,6 +34,17 @@ block). The SADM kernel reads the joint inputs from, and writes its results to, 
 (the state index, then the inputs); a term the layouts leave out or pad is an exact zero, whose product
 leaves such a sum unchanged (a sum that starts at +0.0 is never -0.0), so the histories are those of the
 dense matrices to the last bit; the sums are interleaved across rows (lanes), not reordered.
+
+Reassociated form (the ``averaged-multirate`` drive only). With the fast drive level, whose histories are
+not those of the switched drive in any case, the structure is stepped by the same matrices with the
+sums reassociated and fused (``_fast_advance``, ``_fast_rows``: numba ``fastmath`` with reassociation,
+contraction and signed zeros only, so NaN and infinities still propagate): the pair coordinates are held
+split (``x_2p`` in one array, ``x_2p+1`` in another, padded with exact zeros to a multiple of 4 pairs) so that
+both the 2 x 2 step and the rows are vector sums. The rows are those of the state at the end of each step;
+every step forms only the attitude, the joints' angles and rates and ``c_dd A_d x`` (3 + 3 n_w rows), the
+rates at the control and storage instants only, and the joint accelerations at the start of the next step
+from the recursion ``c_dd x_{k+1} = (c_dd A_d) x_k + (c_dd B_d) u_k`` (the same quantity, not a prediction).
+Its histories differ from the exact order's by rounding only (about 1e-15 of the values per step).
 """
 
 from __future__ import annotations
@@ -73,6 +84,14 @@ class StructureArrays(NamedTuple):
     sense : (n_w,) +1 / -1, sense of the SADM's positive rotation about the joint axis.
     axis_b : (n_w, 3) joint axes in the hub frame.
     n_out : the number of outputs (rows of ``c_out``), 6 + 2 n_w.
+    fast_pairs : (4, P) the 2 x 2 blocks' entries ``a00, a01, a10, a11`` per pair, zero-padded to P pairs (a
+        multiple of 4), for the reassociated form of the module docstring; (4, 0) when a block is not 2 x 2.
+    fast_ba, fast_bb : (m, P) the input matrix's rows of the pairs' first and second states.
+    fast_ra, fast_rb : (L, P) rows on the pairs' first and second states, in three segments of whole groups
+        of 3: the rows formed at every step (attitude, joint angles and rates, ``c_dd_ad``), the rates, and
+        ``c_dd`` (zero rows pad a segment to whole groups).
+    fast_dest : (L,) int64 the lane of ``y`` each row writes (a padding row: the last lane, never read).
+    fast_seg : (4,) int64 the segments' bounds in ``fast_ra`` rows.
     """
 
     rows_t: np.ndarray
@@ -86,6 +105,13 @@ class StructureArrays(NamedTuple):
     sense: np.ndarray
     axis_b: np.ndarray
     n_out: int
+    fast_pairs: np.ndarray
+    fast_ba: np.ndarray
+    fast_bb: np.ndarray
+    fast_ra: np.ndarray
+    fast_rb: np.ndarray
+    fast_dest: np.ndarray
+    fast_seg: np.ndarray
 
 
 #: lanes of the stacked row products: a multiple of the widest vector of doubles (8)
@@ -142,11 +168,50 @@ def structure_arrays(starts: np.ndarray, ad_blocks: np.ndarray, bd: np.ndarray, 
         pairs[0, 1::2], pairs[1, 1::2] = ad_blocks[:, 1, 0], ad_blocks[:, 1, 1]
     else:
         pairs = np.zeros((2, 0))
-    return StructureArrays(rows_t, starts, np.ascontiguousarray(ad_blocks), pairs,
-                           np.ascontiguousarray(np.asarray(bd, float).T),
+    bd_t = np.ascontiguousarray(np.asarray(bd, float).T)
+    fast = _fast_layouts(pairs, bd_t, rows, ny, nw, lanes)
+    return StructureArrays(rows_t, starts, np.ascontiguousarray(ad_blocks), pairs, bd_t,
                            np.ascontiguousarray(c_dd_bd, dtype=float), np.ascontiguousarray(d_dd, dtype=float),
                            np.ascontiguousarray(jloc_kg_m2, dtype=float), np.ascontiguousarray(sense, dtype=float),
-                           np.ascontiguousarray(axis_b, dtype=float), int(ny))
+                           np.ascontiguousarray(axis_b, dtype=float), int(ny), *fast)
+
+
+#: rows per group of the reassociated rows (each group's sums share the loads of the state)
+_GROUP = 3
+#: pairs per vector pass of the reassociated form (the pair arrays are padded to a multiple)
+_PAIR_PAD = 4
+
+
+def _fast_layouts(pairs: np.ndarray, bd_t: np.ndarray, rows: np.ndarray, ny: int, nw: int, lanes: int) -> tuple:
+    """The arrays of the reassociated form (``StructureArrays.fast_*``), or empty ones without the pair form."""
+    m, n = bd_t.shape
+    if pairs.shape[1] != n:
+        e = np.zeros((0, 0))
+        return (np.zeros((4, 0)), e, e, e, e, np.zeros(0, np.int64), np.zeros(4, np.int64))
+    assert ny + 2 * nw < lanes  # the last lane is free: the padding rows' destination
+    npr = n // 2
+    pp = -(-npr // _PAIR_PAD) * _PAIR_PAD
+    fp = np.zeros((4, pp))
+    fp[0, :npr], fp[1, :npr] = pairs[0, 0::2], pairs[1, 0::2]
+    fp[2, :npr], fp[3, :npr] = pairs[0, 1::2], pairs[1, 1::2]
+    ba = np.zeros((m, pp))
+    bb = np.zeros((m, pp))
+    ba[:, :npr], bb[:, :npr] = bd_t[:, 0::2], bd_t[:, 1::2]
+    # the segments: every step (attitude, joints, c_dd_ad), the rates, c_dd; each padded to whole groups
+    every = [0, 1, 2] + list(range(6, ny)) + list(range(ny + nw, ny + 2 * nw))
+    segments = [every, [3, 4, 5], list(range(ny, ny + nw))]
+    dest, seg = [], [0]
+    for rows_of in segments:
+        dest += rows_of + [lanes - 1] * (-len(rows_of) % _GROUP)
+        seg.append(len(dest))
+    src = np.zeros((len(dest), n))
+    for i, d in enumerate(dest):
+        if d != lanes - 1:
+            src[i] = rows[d]
+    ra = np.zeros((len(dest), pp))
+    rb = np.zeros((len(dest), pp))
+    ra[:, :npr], rb[:, :npr] = src[:, 0::2], src[:, 1::2]
+    return fp, ba, bb, ra, rb, np.asarray(dest, np.int64), np.asarray(seg, np.int64)
 
 
 class ControlArrays(NamedTuple):
@@ -251,6 +316,54 @@ def _advance(starts: np.ndarray, ad_blocks: np.ndarray, pairs: np.ndarray, bd_t:
             x[i] += bd_t[j, i] * uj
 
 
+#: numba fastmath flags of the reassociated form: reassociation, contraction (fused multiply-add) and
+#: signed zeros; not "nnan" nor "ninf" (a diverging state still gives NaN or infinities, which the SADM's
+#: checks of its joint inputs report)
+_REASSOC = {"reassoc", "contract", "nsz"}
+
+
+@njit(cache=True, fastmath=_REASSOC)
+def _fast_advance(fp: np.ndarray, ba: np.ndarray, bb: np.ndarray, u: np.ndarray, xa: np.ndarray,
+                  xb: np.ndarray) -> None:
+    """``x <- A_d x + B_d u`` on the split pair coordinates (reassociated: vector sums over the pairs)."""
+    pp = xa.shape[0]
+    m = u.shape[0]
+    u0 = u[0]
+    u1 = u[1]
+    u2 = u[2]
+    for p in range(pp):
+        a = xa[p]
+        b = xb[p]
+        xa[p] = fp[0, p] * a + fp[1, p] * b + ba[0, p] * u0 + ba[1, p] * u1 + ba[2, p] * u2
+        xb[p] = fp[2, p] * a + fp[3, p] * b + bb[0, p] * u0 + bb[1, p] * u1 + bb[2, p] * u2
+    for j in range(3, m):
+        uj = u[j]
+        for p in range(pp):
+            xa[p] += ba[j, p] * uj
+            xb[p] += bb[j, p] * uj
+
+
+@njit(cache=True, fastmath=_REASSOC)
+def _fast_rows(ra: np.ndarray, rb: np.ndarray, dest: np.ndarray, l0: int, l1: int, xa: np.ndarray,
+               xb: np.ndarray, y: np.ndarray) -> None:
+    """``y[dest[l]] = ra[l] . xa + rb[l] . xb`` for the rows ``l0:l1`` (whole groups of three: each group's
+    three sums share the loads of the state; reassociated: vector sums over the pairs)."""
+    pp = xa.shape[0]
+    for l in range(l0, l1, 3):
+        s0 = 0.0
+        s1 = 0.0
+        s2 = 0.0
+        for p in range(pp):
+            a = xa[p]
+            b = xb[p]
+            s0 += ra[l, p] * a + rb[l, p] * b
+            s1 += ra[l + 1, p] * a + rb[l + 1, p] * b
+            s2 += ra[l + 2, p] * a + rb[l + 2, p] * b
+        y[dest[l]] = s0
+        y[dest[l + 1]] = s1
+        y[dest[l + 2]] = s2
+
+
 @njit(cache=True)
 def run_closed_loop(
     structure: StructureArrays, control: ControlArrays, sadm: CosimKernelArgs, x: np.ndarray, carry: np.ndarray,
@@ -273,7 +386,8 @@ def run_closed_loop(
     n_store : structure steps per stored sample.
     out : the histories written (:class:`OutputArrays`).
     """
-    rows_t, starts, ad_blocks, pairs, bd_t, c_dd_bd, d_dd, jloc, sgn, axis_b, ny = structure
+    (rows_t, starts, ad_blocks, pairs, bd_t, c_dd_bd, d_dd, jloc, sgn, axis_b, ny,
+     fpairs, fba, fbb, fra, frb, fdest, fseg) = structure
     kp, kv, t_max, att_ref, n_ctrl = control
     (fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy, nsub, _,
      out_mean, out_state, out_energy, out_nmicro, fail, joint, res) = sadm
@@ -289,11 +403,23 @@ def run_closed_loop(
     cm = carry[6:6 + nw]
     acc_u = np.zeros(6 + nw)
     tmp = np.zeros(ad_blocks.shape[1])
+    # the reassociated form (module docstring) with the multi-rate drive, when every block is 2 x 2
+    fast = fpairs.shape[1] > 0 and ip[K.Q_FID] == K.FID_MULTIRATE
+    npr = n // 2
+    xa = np.zeros(fpairs.shape[1])
+    xb = np.zeros(fpairs.shape[1])
+    if fast:
+        for p in range(npr):
+            xa[p] = x[2 * p]
+            xb[p] = x[2 * p + 1]
+        _fast_rows(fra, frb, fdest, fseg[0], fseg[3], xa, xb, y)  # every row on the start state
     step = step0
     for k in range(n_steps):
         # 1. the rows on the state at the start of the step: outputs, joint accelerations now and predicted
-        #    (one sum per lane, over the state index in order: lanes independent)
-        _rows(rows_t, x, y)
+        #    (one sum per lane, over the state index in order: lanes independent); the reassociated form
+        #    formed them at the end of the last step
+        if not fast:
+            _rows(rows_t, x, y)
         for i in range(3):
             att_full[k, i] = y[i]
         if k % n_store == 0:
@@ -335,6 +461,10 @@ def run_closed_loop(
                                out_mean, out_state, out_energy, out_nmicro, fail, joint, False, res)
         if status != K.ST_OK:
             progress[0] = k
+            if fast:
+                for p in range(npr):
+                    x[2 * p] = xa[p]
+                    x[2 * p + 1] = xb[p]
             return status
         step += nsub
         for i in range(3):
@@ -349,7 +479,19 @@ def run_closed_loop(
             u[i] = tw[i] + trot[i]
         for w in range(nw):
             u[3 + w] = cm[w]
-        _advance(starts, ad_blocks, pairs, bd_t, u, x, tmp)
+        if fast:
+            # the joint accelerations at the next step's start: c_dd x_{k+1} = c_dd_ad x_k + c_dd_bd u_k
+            for w in range(nw):
+                v = y[ny + nw + w]
+                for j in range(m):
+                    v += c_dd_bd[w, j] * u[j]
+                y[ny + w] = v
+            _fast_advance(fpairs, fba, fbb, u, xa, xb)
+            _fast_rows(fra, frb, fdest, fseg[0], fseg[1], xa, xb, y)
+            if (k + 1) % n_ctrl == 0 or (k + 1) % n_store == 0 or k + 1 == n_steps:
+                _fast_rows(fra, frb, fdest, fseg[1], fseg[2], xa, xb, y)  # the rates
+        else:
+            _advance(starts, ad_blocks, pairs, bd_t, u, x, tmp)
         for i in range(3):
             acc_u[i] += tw[i]
             acc_u[3 + i] += trot[i]
@@ -361,8 +503,13 @@ def run_closed_loop(
                 store_u[r, i] = acc_u[i] / n_store
                 acc_u[i] = 0.0
         progress[0] = k + 1
-    # attitude and stored outputs at the end
-    _rows(rows_t, x, y)
+    # attitude and stored outputs at the end (the reassociated form: its rows are those of the end state)
+    if fast:
+        for p in range(npr):
+            x[2 * p] = xa[p]
+            x[2 * p + 1] = xb[p]
+    else:
+        _rows(rows_t, x, y)
     for i in range(3):
         att_full[n_steps, i] = y[i]
     if n_steps % n_store == 0:

@@ -112,3 +112,108 @@ def test_the_general_block_path_gives_the_same_bits(every_step):
     x2 = xr.copy()
     _advance(k2.starts, k2.ad_blocks, k2.pairs, k2.bd_t, u, x2, np.zeros(2))
     np.testing.assert_array_equal(x2, _dense_in_order(np.hstack([st.ad, st.bd]), np.concatenate([xr, u])))
+
+
+# --- the reassociated form (the averaged-multirate drive): the same matrices, sums reassociated
+
+def test_reassociated_layouts_hold_the_same_matrices(every_step):
+    st, _ = every_step
+    k = st.kernel_arrays()
+    n, nw, ny = st.ad.shape[0], len(st.joints), st.c_out.shape[0]
+    npr = n // 2
+    pp = k.fast_pairs.shape[1]
+    assert pp % 4 == 0 and npr <= pp < npr + 4
+    np.testing.assert_array_equal(k.fast_pairs[:2, :npr], k.pairs[:, 0::2])
+    np.testing.assert_array_equal(k.fast_pairs[2:, :npr], k.pairs[:, 1::2])
+    np.testing.assert_array_equal(k.fast_ba[:, :npr], st.bd[0::2].T)
+    np.testing.assert_array_equal(k.fast_bb[:, :npr], st.bd[1::2].T)
+    for a in (k.fast_pairs, k.fast_ba, k.fast_bb, k.fast_ra, k.fast_rb):
+        assert not np.any(a[:, npr:])  # the padding pairs are exact zeros
+    rows = np.concatenate([st.c_out, st.c_dd, st.c_dd_ad])
+    free = k.rows_t.shape[1] - 1
+    assert free >= rows.shape[0]  # the padding rows' lane is read by no one
+    for r, d in enumerate(k.fast_dest):
+        if d == free:
+            assert not np.any(k.fast_ra[r]) and not np.any(k.fast_rb[r])
+        else:
+            np.testing.assert_array_equal(k.fast_ra[r, :npr], rows[d, 0::2])
+            np.testing.assert_array_equal(k.fast_rb[r, :npr], rows[d, 1::2])
+    seg = k.fast_seg
+    every = [0, 1, 2] + list(range(6, ny)) + list(range(ny + nw, ny + 2 * nw))
+    assert list(k.fast_dest[seg[0]:seg[1]]) == every  # 3 + 3 n_w rows: whole groups of 3
+    assert list(k.fast_dest[seg[1]:seg[2]]) == [3, 4, 5]
+    assert sorted(set(k.fast_dest[seg[2]:seg[3]]) - {free}) == list(range(ny, ny + nw))
+    assert all((b - a) % 3 == 0 for a, b in zip(seg[:-1], seg[1:]))
+
+
+@pytest.fixture(scope="module")
+def multirate_pair(reference):
+    """A 0.3 s run stored at every step on the averaged-multirate drive at mu = 64 (a micro-step every 37 ms,
+    where at mu = 4 the first comes at 0.6 s and the averaged drive is still at rest), by the reassociated
+    form and by the exact order (the same kernel arrays without the reassociated ones)."""
+    import mbs_jitter.budget.closed_loop as cl
+
+    _, sc, sadm, aocs, budget = reference
+    h = budget.structure_dt_s
+    b = budget.with_updates(settle_s=0.05, store_dt_s=h)
+    s = sadm.with_updates(fidelity="averaged-multirate")
+    st = discretise_structure(with_gear_inertia(sc, s.j_gear_kg_m2), h)
+    fast = simulate_case(sc, s, aocs, b, mu=64, n_red=180.0, duration_s=0.3, structure=st)
+    exact_arrays = st.kernel_arrays()._replace(fast_pairs=np.zeros((4, 0)))
+    original = cl.DiscreteStructure.kernel_arrays
+    cl.DiscreteStructure.kernel_arrays = lambda self: exact_arrays
+    try:
+        exact = simulate_case(sc, s, aocs, b, mu=64, n_red=180.0, duration_s=0.3, structure=st)
+    finally:
+        cl.DiscreteStructure.kernel_arrays = original
+    return st, fast, exact
+
+
+def test_reassociated_loop_is_the_exact_order_to_rounding(multirate_pair):
+    # The same recursion, only the order of the sums changed: the histories agree to rounding (a few
+    # units of 1e-16 per step, over 1500 steps, on outputs that start from zero), and they are not the
+    # same bits, so the reassociated form did run.
+    st, fast, exact = multirate_pair
+    assert fast.outputs.shape == exact.outputs.shape == (1501, st.c_out.shape[0])
+    scale = np.max(np.abs(exact.outputs), axis=0)
+    assert np.all(scale > 0)
+    rel = np.max(np.abs(fast.outputs - exact.outputs) / scale)
+    assert 0 < rel < 1e-11
+    su = np.max(np.abs(exact.input_means), axis=0)
+    assert np.all(fast.input_means[:, su == 0] == 0)  # the rotor reaction about z_b (joint axes along y_b)
+    assert np.max(np.abs(fast.input_means - exact.input_means)[:, su > 0] / su[su > 0]) < 1e-11
+    np.testing.assert_array_equal(fast.att_rad, fast.outputs[:, :3])
+
+
+def test_reassociated_loop_is_the_dense_recursion(multirate_pair):
+    # Reference: the dense ZOH recursion (numpy's products) on the run's own stored step inputs; the joint
+    # accelerations it uses come from the recursion c_dd x_{k+1} = c_dd_ad x_k + c_dd_bd u_k, which this
+    # checks through the outputs it drives.
+    st, fast, _ = multirate_pair
+    x = np.zeros(st.ad.shape[0])
+    y = np.zeros_like(fast.outputs)
+    for k in range(fast.input_means.shape[0]):
+        y[k] = st.c_out @ x
+        u = fast.input_means[k]
+        x = st.ad @ x + st.bd @ np.concatenate([u[:3] + u[3:6], u[6:]])
+    y[-1] = st.c_out @ x
+    scale = np.max(np.abs(y), axis=0)
+    assert np.max(np.abs(fast.outputs - y) / scale) < 1e-10
+
+
+def test_reassociated_sums_carry_nan(every_step):
+    # fastmath without "nnan" / "ninf": a non-finite input still reaches the state and the rows (which the
+    # SADM's check of its joint inputs then reports as a divergence)
+    from mbs_jitter._kernels.closed_loop import _fast_advance, _fast_rows
+
+    st, _ = every_step
+    k = st.kernel_arrays()
+    pp = k.fast_pairs.shape[1]
+    xa, xb = np.ones(pp), np.ones(pp)
+    u = np.zeros(k.fast_ba.shape[0])
+    u[3] = np.nan
+    _fast_advance(k.fast_pairs, k.fast_ba, k.fast_bb, u, xa, xb)
+    assert np.isnan(xa[:st.ad.shape[0] // 2]).any()
+    y = np.zeros(k.rows_t.shape[1])
+    _fast_rows(k.fast_ra, k.fast_rb, k.fast_dest, 0, k.fast_seg[1], xa, xb, y)
+    assert np.isnan(y[[6, 7]]).all()
