@@ -422,9 +422,13 @@ def advance(
     inv_nper = 1.0 / nper
     kg_n = kg / nred
     nmicro0 = int(math.floor(command_angle(step0 * h, sched_t, sched_w, sched_th) / dth))
+    # the references at the call's start, the same for every wing (one driver)
+    iaref0 = ipk * math.cos(nmicro0 * dphi)
+    ibref0 = ipk * math.sin(nmicro0 * dphi)
 
     # wings are independent but for the shared references: each wing runs the whole call
-    # on local scalars (kept in registers), the references recomputed identically per wing
+    # on local scalars (kept in registers), the references of the call's start taken from above
+    # and those of its transitions recomputed identically per wing
     for w in range(nw):
         ia = state[w, S_IA]
         ib = state[w, S_IB]
@@ -460,8 +464,8 @@ def advance(
         sx = math.sin(p * th)
         cx = math.cos(p * th)
         nmicro = nmicro0
-        iaref = ipk * math.cos(nmicro * dphi)
-        ibref = ipk * math.sin(nmicro * dphi)
+        iaref = iaref0
+        ibref = ibref0
         seg = 0
         m_ia = 0.0
         m_ib = 0.0
@@ -882,6 +886,9 @@ def advance_multirate(
     inv_nper = 1.0 / nper
     kg_n = kg / nred
     nmicro0 = int(math.floor(command_angle(step0 * h, sched_t, sched_w, sched_th) / dth))
+    # the references at the call's start, the same for every wing (one driver)
+    iaref0 = ipk * math.cos(nmicro0 * dphi)
+    ibref0 = ipk * math.sin(nmicro0 * dphi)
 
     for w in range(nw):
         ia = state[w, S_IA]
@@ -914,8 +921,8 @@ def advance_multirate(
         sx = math.sin(p * th)
         cx = math.cos(p * th)
         nmicro = nmicro0
-        iaref = ipk * math.cos(nmicro * dphi)
-        ibref = ipk * math.sin(nmicro * dphi)
+        iaref = iaref0
+        ibref = ibref0
         seg = 0
         m_ia = 0.0
         m_ib = 0.0
