@@ -334,3 +334,22 @@ def test_implicit_friction_rate_does_not_end_a_newton_cycle_at_its_cap():
     res = j * (w1 - w0) - hb * (force - bst * w1 / math.sqrt(w1 * w1 + eps * eps) - bdyn * w1)
     assert abs(res) < 1e-9 * j * eps
     assert w1 == pytest.approx(_backward_euler_root(*args), abs=1e-6 * eps)
+
+
+def test_the_callers_the_multirate_stepper_is_inlined_into_exist_and_step_the_drive():
+    # numba's cost model inlines advance_multirate by the caller's (module, name): a renamed or moved
+    # caller would silently lose the inlining, and another caller (the Exudyn co-simulation's exchange, which
+    # also inlines cosim_macro) must keep the normal call
+    import importlib
+    import inspect
+    from types import SimpleNamespace
+
+    assert K.INLINE_MULTIRATE_INTO
+    for module, name in K.INLINE_MULTIRATE_INTO:
+        fn = getattr(importlib.import_module(module), name)
+        assert "cosim_macro(" in inspect.getsource(fn.py_func)
+        caller = SimpleNamespace(func_id=SimpleNamespace(modname=module, func_qualname=name))
+        assert K._inline_multirate(None, caller, None)
+    other = SimpleNamespace(func_id=SimpleNamespace(modname="mbs_jitter._kernels.exchange", func_qualname="exchange"))
+    assert not K._inline_multirate(None, other, None)
+    assert K.advance_multirate.targetoptions["inline"] is K._inline_multirate
