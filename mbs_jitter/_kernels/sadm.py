@@ -381,6 +381,48 @@ def advance(
     if ip[Q_FID] == FID_MULTIRATE:
         return advance_multirate(fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy, step0, n_steps,
                                  out_mean, out_state, out_energy, out_nmicro, fail)
+    return advance_fine(fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy, step0, n_steps,
+                        out_mean, out_state, out_energy, out_nmicro, fail)
+
+
+def _inline_into_loop(expr, caller_ir, callee_ir) -> bool:
+    """numba's inlining cost model of the level steppers (:func:`advance_fine`, :func:`advance_multirate`):
+    their IR is inlined into the callers of ``INLINE_STEPPERS_INTO`` only (where it reaches the caller through
+    :func:`cosim_macro`'s), a normal call elsewhere: it adds about 10 to 20 s to a caller's first compile."""
+    fid = caller_ir.func_id
+    return (fid.modname, fid.func_qualname) in INLINE_STEPPERS_INTO
+
+
+#: the compiled callers into which the level steppers are inlined, as (module, function): the budget's closed
+#: loop, which calls one once per structure step, where the call itself (its arguments, the per-call set-up
+#: not hoisted out of the loop) costs about a tenth of a case
+INLINE_STEPPERS_INTO = frozenset({("mbs_jitter._kernels.closed_loop", "run_closed_loop")})
+
+
+@njit(cache=True, inline=_inline_into_loop)
+def advance_fine(
+    fp: np.ndarray,
+    ip: np.ndarray,
+    sched_t: np.ndarray,
+    sched_w: np.ndarray,
+    sched_th: np.ndarray,
+    traj: np.ndarray,
+    state: np.ndarray,
+    bridge: np.ndarray,
+    energy: np.ndarray,
+    step0: int,
+    n_steps: int,
+    out_mean: np.ndarray,
+    out_state: np.ndarray,
+    out_energy: np.ndarray,
+    out_nmicro: np.ndarray,
+    fail: np.ndarray,
+) -> int:
+    """:func:`advance` for the levels stepped at every fine step (``FID_SWITCHED``, ``FID_AVERAGED``).
+
+    Same arguments and result as :func:`advance`, which dispatches here; :func:`cosim_macro` calls it
+    directly.
+    """
     h = fp[P_H]
     p = fp[P_P]
     kt = fp[P_KT]
@@ -818,21 +860,7 @@ def implicit_friction_rate(w0: float, force: float, j: float, hb: float, bst: fl
     return w
 
 
-#: the compiled callers into which :func:`advance_multirate` is inlined, as (module, function): the budget's
-#: closed loop, which calls it once per structure step (2 blocks of each wing), where the call itself costs
-#: about a tenth of the fast case (the call's arguments, the per-call set-up not hoisted out of the loop)
-INLINE_MULTIRATE_INTO = frozenset({("mbs_jitter._kernels.closed_loop", "run_closed_loop")})
-
-
-def _inline_multirate(expr, caller_ir, callee_ir) -> bool:
-    """numba's inlining cost model for :func:`advance_multirate`: inline it into the callers of
-    ``INLINE_MULTIRATE_INTO`` only (where its IR, through :func:`cosim_macro`'s, ends up in the caller's),
-    a normal call elsewhere: inlining its IR adds about 20 s to a caller's first compile."""
-    fid = caller_ir.func_id
-    return (fid.modname, fid.func_qualname) in INLINE_MULTIRATE_INTO
-
-
-@njit(cache=True, inline=_inline_multirate)
+@njit(cache=True, inline=_inline_into_loop)
 def advance_multirate(
     fp: np.ndarray,
     ip: np.ndarray,
@@ -1340,11 +1368,11 @@ def cosim_macro(
     (``ST_BADINPUT`` for a non-finite joint value).
 
     Inlined into its compiled callers (numba ``inline="always"``), and calling the level's stepper
-    (:func:`advance_multirate` or :func:`advance`) directly: a compiled call that passes this many
+    (:func:`advance_multirate` or :func:`advance_fine`) directly: a compiled call that passes this many
     arrays costs about 0.4 us (measured in a compiled loop of such calls), of the order of the multi-rate
     level's whole step of one wing, and the budget's loop calls this once per structure step. There the
-    multi-rate stepper is inlined as well (``INLINE_MULTIRATE_INTO``): measured on the reference case's
-    1000 s on that drive, 10 to 20 % off the case's wall time, for about 9 s more on the loop's first
+    steppers are inlined as well (``INLINE_STEPPERS_INTO``): measured on the reference case's 1000 s, the
+    multi-rate one takes 10 to 20 % off the case's wall time, for about 9 s more on the loop's first
     compile (17 s against 8.6 s); a normal call everywhere else.
     """
     nw = state.shape[0]
@@ -1380,8 +1408,8 @@ def cosim_macro(
         status = advance_multirate(fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy, step0, nsub, out_mean,
                                    out_state, out_energy, out_nmicro, fail)
     else:
-        status = advance(fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy, step0, nsub, out_mean,
-                         out_state, out_energy, out_nmicro, fail)
+        status = advance_fine(fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy, step0, nsub, out_mean,
+                              out_state, out_energy, out_nmicro, fail)
     if status != ST_OK:
         return status
     kg = fp[P_KG]

@@ -336,20 +336,23 @@ def test_implicit_friction_rate_does_not_end_a_newton_cycle_at_its_cap():
     assert w1 == pytest.approx(_backward_euler_root(*args), abs=1e-6 * eps)
 
 
-def test_the_callers_the_multirate_stepper_is_inlined_into_exist_and_step_the_drive():
-    # numba's cost model inlines advance_multirate by the caller's (module, name): a renamed or moved
-    # caller would silently lose the inlining, and another caller (the Exudyn co-simulation's exchange, which
-    # also inlines cosim_macro) must keep the normal call
+def test_the_callers_the_level_steppers_are_inlined_into_exist_and_step_the_drive():
+    # numba's cost model inlines advance_fine and advance_multirate by the caller's (module, name): a renamed
+    # or moved caller would silently lose the inlining, and another caller (the Exudyn co-simulation's
+    # exchange, which also inlines cosim_macro; advance, which dispatches to them) must keep the normal call
     import importlib
     import inspect
     from types import SimpleNamespace
 
-    assert K.INLINE_MULTIRATE_INTO
-    for module, name in K.INLINE_MULTIRATE_INTO:
+    def caller(module, name):
+        return SimpleNamespace(func_id=SimpleNamespace(modname=module, func_qualname=name))
+
+    assert K.INLINE_STEPPERS_INTO
+    for module, name in K.INLINE_STEPPERS_INTO:
         fn = getattr(importlib.import_module(module), name)
         assert "cosim_macro(" in inspect.getsource(fn.py_func)
-        caller = SimpleNamespace(func_id=SimpleNamespace(modname=module, func_qualname=name))
-        assert K._inline_multirate(None, caller, None)
-    other = SimpleNamespace(func_id=SimpleNamespace(modname="mbs_jitter._kernels.exchange", func_qualname="exchange"))
-    assert not K._inline_multirate(None, other, None)
-    assert K.advance_multirate.targetoptions["inline"] is K._inline_multirate
+        assert K._inline_into_loop(None, caller(module, name), None)
+    assert not K._inline_into_loop(None, caller("mbs_jitter._kernels.exchange", "exchange"), None)
+    assert not K._inline_into_loop(None, caller("mbs_jitter._kernels.sadm", "advance"), None)
+    for stepper in (K.advance_fine, K.advance_multirate):
+        assert stepper.targetoptions["inline"] is K._inline_into_loop
