@@ -5,9 +5,10 @@ Goals of the issue: one 1000 s case in under 30 s; the whole 7-case micro-step s
 project's parallel engine (mbs_jitter.parallel, Dask; the cluster's start and stop included). Also measured
 in the same run: the SADM kernel alone on the same 1000 s (two wings, rigid load) and the
 structure loop's share (the difference), and the load average (the machine is shared). Then the
-structure's step alone in its two forms (issue 29): the exact order the switched drive's histories keep to
-the bit, and the reassociated form of the averaged-multirate drive's loop, each a compiled loop of the
-closed loop's own functions over 5e6 steps of the reference structure, alternated three times in one run.
+structure's step in its two forms (issue 29) inside the fast drive's 1000 s case: the exact order the
+switched drive's histories keep to the bit against the reassociated form that drive's loop takes,
+alternated three times in one run (a compiled loop of the step's functions alone measured 0.5 to 1.1 of
+the exact order's time from run to run, too noisy here to be the figure).
 """
 
 from __future__ import annotations
@@ -49,61 +50,47 @@ def run() -> dict:
         "load_average_1min_before_sweep": load_before,
         "load_average_1min_after": os.getloadavg()[0],
         "cpus": os.cpu_count(),
-        **structure_step_forms(st),
+        **structure_step_forms(sc, sadm, aocs, budget, st),
     }
 
 
-def structure_step_forms(st, n_steps: int = 5_000_000, repeats: int = 3) -> dict:
-    """The structure's step alone [us a step]: exact order against the reassociated form, alternated in one run.
+def structure_step_forms(sc, sadm, aocs, budget, st, repeats: int = 3) -> dict:
+    """The fast drive's 1000 s case with the structure stepped in its two forms, alternated in one run [s].
 
-    Each form is the closed loop's own functions (:mod:`mbs_jitter._kernels.closed_loop`) in a compiled loop
-    over ``n_steps`` steps of the discretised structure ``st``, an input fed back from the first output (so
-    that no step can be skipped), the rates formed every 50 steps in the reassociated form (the reference
-    case's control period). Returns the medians, their ratio and every run's figure.
+    The reference case at mu = 4 on the ``averaged-multirate`` drive, its closed loop's wall time with the
+    reassociated structure step (the loop's choice on that drive) and with the exact order (the same kernel
+    arrays without the reassociated ones, as the switched drive steps it), ``repeats`` times each in
+    turn. Returns the medians, their ratio and every run's figure.
     """
     import numpy as np
-    from numba import njit
 
-    from mbs_jitter._kernels.closed_loop import _advance, _fast_advance, _fast_rows, _rows
+    from mbs_jitter.budget.closed_loop import simulate_case
 
-    @njit
-    def exact(k, n, x, u):
-        y = np.zeros(k.rows_t.shape[1])
-        tmp = np.zeros(k.ad_blocks.shape[1])
-        acc = 0.0
-        for _ in range(n):
-            _rows(k.rows_t, x, y)
-            u[0] = 1e-3 * y[0]
-            _advance(k.starts, k.ad_blocks, k.pairs, k.bd_t, u, x, tmp)
-            acc += y[0]
-        return acc
+    fast = sadm.with_updates(fidelity="averaged-multirate")
+    reassociated = st.kernel_arrays()
+    exact = reassociated._replace(fast_pairs=np.zeros((4, 0)))
 
-    @njit
-    def reassociated(k, n, xa, xb, u):
-        y = np.zeros(k.rows_t.shape[1])
-        acc = 0.0
-        for i in range(n):
-            u[0] = 1e-3 * y[0]
-            _fast_advance(k.fast_pairs, k.fast_ba, k.fast_bb, u, xa, xb)
-            _fast_rows(k.fast_ra, k.fast_rb, k.fast_dest, k.fast_seg[0], k.fast_seg[1], xa, xb, y)
-            if (i + 1) % 50 == 0:
-                _fast_rows(k.fast_ra, k.fast_rb, k.fast_dest, k.fast_seg[1], k.fast_seg[2], xa, xb, y)
-            acc += y[0]
-        return acc
+    class _With:  # the discretised structure, its kernel arrays replaced
+        def __init__(self, arrays):
+            self._arrays = arrays
 
-    k = st.kernel_arrays()
-    n, m, pp = k.bd_t.shape[1], k.bd_t.shape[0], k.fast_pairs.shape[1]
-    exact(k, 10, np.zeros(n), np.full(m, 1e-3))
-    reassociated(k, 10, np.zeros(pp), np.zeros(pp), np.full(m, 1e-3))
+        def __getattr__(self, name):
+            return getattr(st, name)
+
+        def kernel_arrays(self):
+            return self._arrays
+
+    def wall(arrays, duration_s):
+        return simulate_case(sc, fast, aocs, budget, mu=4, n_red=180.0, structure=_With(arrays),
+                             duration_s=duration_s).wall_s
+
+    short = budget.settle_s + budget.window_s + 1.0
+    wall(exact, short), wall(reassociated, short)  # compiled, or loaded from the cache
     runs_e, runs_r = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        exact(k, n_steps, np.zeros(n), np.full(m, 1e-3))
-        runs_e.append((time.perf_counter() - t0) / n_steps * 1e6)
-        t0 = time.perf_counter()
-        reassociated(k, n_steps, np.zeros(pp), np.zeros(pp), np.full(m, 1e-3))
-        runs_r.append((time.perf_counter() - t0) / n_steps * 1e6)
+        runs_e.append(wall(exact, budget.duration_s))
+        runs_r.append(wall(reassociated, budget.duration_s))
     e, r = float(np.median(runs_e)), float(np.median(runs_r))
-    return {"structure_step_exact_order_us": e, "structure_step_reassociated_us": r,
-            "structure_step_reassociated_over_exact": r / e,
-            "structure_step_runs_us": {"exact_order": runs_e, "reassociated": runs_r}}
+    return {"fast_case_loop_exact_structure_s": e, "fast_case_loop_reassociated_structure_s": r,
+            "fast_case_reassociated_over_exact_structure": r / e,
+            "fast_case_structure_forms_runs_s": {"exact_order": runs_e, "reassociated": runs_r}}
