@@ -400,24 +400,8 @@ INLINE_STEPPERS_INTO = frozenset({("mbs_jitter._kernels.closed_loop", "run_close
 
 
 @njit(cache=True, inline=_inline_into_loop)
-def advance_fine(
-    fp: np.ndarray,
-    ip: np.ndarray,
-    sched_t: np.ndarray,
-    sched_w: np.ndarray,
-    sched_th: np.ndarray,
-    traj: np.ndarray,
-    state: np.ndarray,
-    bridge: np.ndarray,
-    energy: np.ndarray,
-    step0: int,
-    n_steps: int,
-    out_mean: np.ndarray,
-    out_state: np.ndarray,
-    out_energy: np.ndarray,
-    out_nmicro: np.ndarray,
-    fail: np.ndarray,
-) -> int:
+def advance_fine(fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy, step0, n_steps, out_mean,
+                 out_state, out_energy, out_nmicro, fail) -> int:
     """:func:`advance` for the levels stepped at every fine step (``FID_SWITCHED``, ``FID_AVERAGED``).
 
     Same arguments and result as :func:`advance`, which dispatches here; :func:`cosim_macro` calls it
