@@ -346,8 +346,9 @@ def _fast_advance(fp: np.ndarray, ba: np.ndarray, bb: np.ndarray, u: np.ndarray,
 @njit(cache=True, fastmath=_REASSOC)
 def _fast_rows(ra: np.ndarray, rb: np.ndarray, dest: np.ndarray, l0: int, l1: int, xa: np.ndarray,
                xb: np.ndarray, y: np.ndarray) -> None:
-    """``y[dest[l]] = ra[l] . xa + rb[l] . xb`` for the rows ``l0:l1`` (whole groups of three: each group's
-    three sums share the loads of the state; reassociated: vector sums over the pairs)."""
+    """``y[dest[l]] = ra[l] . xa + rb[l] . xb`` for the rows ``l0:l1`` (whole groups of three, ``_GROUP``, as
+    :func:`_fast_layouts` pads them: each group's three sums share the loads of the state; reassociated:
+    vector sums over the pairs)."""
     pp = xa.shape[0]
     for l in range(l0, l1, 3):
         s0 = 0.0
@@ -362,6 +363,14 @@ def _fast_rows(ra: np.ndarray, rb: np.ndarray, dest: np.ndarray, l0: int, l1: in
         y[dest[l]] = s0
         y[dest[l + 1]] = s1
         y[dest[l + 2]] = s2
+
+
+@njit(cache=True)
+def _join_pairs(xa: np.ndarray, xb: np.ndarray, x: np.ndarray) -> None:
+    """The split pair coordinates of the reassociated form back into the state ``x`` (in place)."""
+    for p in range(x.shape[0] // 2):
+        x[2 * p] = xa[p]
+        x[2 * p + 1] = xb[p]
 
 
 @njit(cache=True)
@@ -405,11 +414,10 @@ def run_closed_loop(
     tmp = np.zeros(ad_blocks.shape[1])
     # the reassociated form (module docstring) with the multi-rate drive, when every block is 2 x 2
     fast = fpairs.shape[1] > 0 and ip[K.Q_FID] == K.FID_MULTIRATE
-    npr = n // 2
     xa = np.zeros(fpairs.shape[1])
     xb = np.zeros(fpairs.shape[1])
     if fast:
-        for p in range(npr):
+        for p in range(n // 2):
             xa[p] = x[2 * p]
             xb[p] = x[2 * p + 1]
         _fast_rows(fra, frb, fdest, fseg[0], fseg[3], xa, xb, y)  # every row on the start state
@@ -462,9 +470,7 @@ def run_closed_loop(
         if status != K.ST_OK:
             progress[0] = k
             if fast:
-                for p in range(npr):
-                    x[2 * p] = xa[p]
-                    x[2 * p + 1] = xb[p]
+                _join_pairs(xa, xb, x)
             return status
         step += nsub
         for i in range(3):
@@ -505,9 +511,7 @@ def run_closed_loop(
         progress[0] = k + 1
     # attitude and stored outputs at the end (the reassociated form: its rows are those of the end state)
     if fast:
-        for p in range(npr):
-            x[2 * p] = xa[p]
-            x[2 * p + 1] = xb[p]
+        _join_pairs(xa, xb, x)
     else:
         _rows(rows_t, x, y)
     for i in range(3):

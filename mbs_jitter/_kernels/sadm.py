@@ -388,7 +388,8 @@ def advance(
 def _inline_into_loop(expr, caller_ir, callee_ir) -> bool:
     """numba's inlining cost model of the level steppers (:func:`advance_fine`, :func:`advance_multirate`):
     their IR is inlined into the callers of ``INLINE_STEPPERS_INTO`` only (where it reaches the caller through
-    :func:`cosim_macro`'s), a normal call elsewhere: it adds about 10 to 20 s to a caller's first compile."""
+    :func:`cosim_macro`'s), a normal call elsewhere: both add about 16 s to a caller's first compile (the loop's
+    24.5 s against 8.6 s, numba's compile timers)."""
     fid = caller_ir.func_id
     return (fid.modname, fid.func_qualname) in INLINE_STEPPERS_INTO
 
@@ -1355,9 +1356,9 @@ def cosim_macro(
     (:func:`advance_multirate` or :func:`advance_fine`) directly: a compiled call that passes this many
     arrays costs about 0.4 us (measured in a compiled loop of such calls), of the order of the multi-rate
     level's whole step of one wing, and the budget's loop calls this once per structure step. There the
-    steppers are inlined as well (``INLINE_STEPPERS_INTO``): measured on the reference case's 1000 s, the
-    multi-rate one takes 10 to 20 % off the case's wall time, for about 9 s more on the loop's first
-    compile (17 s against 8.6 s); a normal call everywhere else.
+    steppers are inlined as well (``INLINE_STEPPERS_INTO``): measured on the reference case's 1000 s, that
+    takes 10 to 20 % off the case's wall time on the multi-rate level and 4 to 5 % on the switched one, for a
+    first compile of the loop of 24.5 s against 8.6 s; a normal call everywhere else.
     """
     nw = state.shape[0]
     hmac = nsub * fp[P_H]
