@@ -90,21 +90,33 @@ and last fine step mean none in between); (2) the bound ``|R r - e_0| + (m - 1)|
 sum_j G_j |y_0j| + G_d |s|`` on every ``|u_k|`` of the block (``G`` the largest ``|c_u A^k|``
 and ``|c_u D_k|`` over k < m) stays below ``V_bus``, so the PI neither clips nor stops
 integrating; (3) the rotor lies within its pull-out angle, ``cos(phi - p theta) > 0`` (no lost
-step under way). Else the block's fine steps are the ``FID_AVERAGED`` steps, exactly: the
-transition instants of the staircase, the saturated stretches after a large micro-step and the
-lost steps are taken at the fine step.
+step under way). Else the block's fine steps are the ``FID_AVERAGED`` steps, exactly but for the
+rotor's friction (below): the transition instants of the staircase, the saturated stretches after
+a large micro-step and the lost steps are taken at the fine step.
 
 In a block of ``H = m h`` the EMF ramp ``s`` is predicted: the block is first run with the EMF
 frozen at its start (``s = 0``), which gives the rotor's rate at the end and so the EMF there
 (electrical angle to first order over the block); the block is then run with that ramp. The
 mechanics are the fine step's with ``h -> H`` and the block's mean currents (the torques at the
-start positions, symplectic Euler), except that the friction of the rotor and of a moving joint
-is implicit (backward Euler, solved by a bracketed Newton iteration, :func:`implicit_friction_rate`):
-the linearly implicit step overshoots the regularisation zone by ``H B_st / J`` and chatters
-when ``H`` exceeds the friction's time constant ``J eps / B_st`` many times over (2.5e-7 s on
-the budget's local joint). Away from that zone the linearly implicit step is kept where a bound on
-its distance to the backward-Euler root proves it within 1e-2 ``eps``, which spares the iteration
-in 92 to 96 % of the rotor's blocks and 93 to 99.6 % of the joint's (rigid load, mu = 1 to 64). The block length is the largest divisor of the output interval
+start positions, symplectic Euler), except that the friction of a moving joint is implicit
+(backward Euler, solved by a bracketed Newton iteration, :func:`implicit_friction_rate`): the
+linearly implicit step overshoots the regularisation zone by ``H B_st / J`` and chatters when
+``H`` exceeds the friction's time constant ``J eps / B_st`` many times over (2.5e-7 s on the
+budget's local joint). Away from that zone the linearly implicit step is kept where a bound on its
+distance to the backward-Euler root proves it within 1e-2 ``eps``, which spares the iteration in
+93 to 99.6 % of the joint's blocks (rigid load, mu = 1 to 64).
+
+The rotor's friction is the one the switched bridges leave on the average (the PWM ripple's
+dither, :func:`dither_friction`): the rotor speed ripples at the carrier by up to ``aw (1 - d^2)
+/ 16``, ``aw = k_t V_bus T^2 / (J L)`` (7e-3 rad/s on the reference drive, 70 regularisation
+speeds), and the rotor rests near zero speed between micro-steps, where the period mean of the
+friction is a damping rather than a stick. Without it the averaged models' first four micro-step
+torque lines are up to 2 % off the switched model's at mu 8 and 16 and 4 to 6.5 % below them at
+mu 64 (rigid load, 60 s), and within 0.4 % of them once the motor's Coulomb friction is removed
+from both; with it, within 1.3 % at mu 64 (the third and fourth harmonics) and 0.2 % at mu 1 to 16. The fine steps of the level use it linearly
+implicit, the block the exponentially fitted implicit step of :func:`implicit_dither_rate` (the
+dithered friction is a damping of time constant about three blocks). The block length is the
+largest divisor of the output interval
 (of the co-simulation macro step) with ``omega_max M h <= MULTIRATE_OMEGA_H``, ``omega_max`` the
 fastest mechanical mode (the rotor on its magnetic, detent and gear stiffness; the joint on the
 gearbox stiffness); blocks of one length keep the mechanics on one step. Where the step changes
@@ -116,9 +128,11 @@ the change of step costs no first-order error; a call starts as if after a block
 Errors of the block against the fine-step averaged model: the EMF's deviation from its ramp
 (second order in ``H``, relative ``(omega H)^2`` of the EMF); the torques at the block's start
 angle and mean currents (the mechanics' step ``H`` instead of ``h``: frequency error of the rotor
-mode ``(omega H)^2 / 24``); the friction backward Euler instead of linearly implicit; energies and
-the tracking-error channel from the block means (first order). What it does not model is what
-the averaged model does not: the PWM ripple and the comparator's hysteresis. The user tier
+mode ``(omega H)^2 / 24``); the friction backward Euler (the joint) or exponentially fitted (the
+rotor) instead of linearly implicit; energies and the tracking-error channel from the block means
+(first order). Of the PWM ripple it models the rotor's dithered friction; not the ripple's other
+effects (on the PI through the anti-aliasing filter, the copper losses), nor the comparator's
+hysteresis, which delays both edges of a pulse alike. The user tier
 (:mod:`mbs_jitter.sadm.multirate`) refuses a local joint whose friction sticks and slips at the
 fine step, and the ``[sadm]`` table a carrier slow against the current loop.
 
@@ -834,12 +848,249 @@ def implicit_friction_rate(w0: float, force: float, j: float, hb: float, bst: fl
             lo = w
         dg = j + hb * (bst * eps2 / (r2 * rs) + bdyn)
         wn = w - g / dg
+        if abs(wn - w) <= 1e-6 * eps and lo <= wn <= hi:  # converged (also to rounding, at a bracket end)
+            return wn
         # bisection where Newton leaves the bracket or does not halve its last step (Newton on
         # the regularised friction's inflection can cycle between two points inside the bracket)
         if not (lo < wn < hi) or abs(wn - w) > 0.5 * step:
             wn = 0.5 * (lo + hi)
         step = abs(wn - w)
         if step <= 1e-6 * eps:
+            return wn
+        w = wn
+    return w
+
+
+
+#: the ripple-averaged friction is the plain one where the speed stays this many regularisation speeds
+#: beyond the reach of its PWM ripple (:func:`dither_friction`)
+DITHER_REACH_EPS = 100.0
+
+
+@njit(cache=True)
+def _ripple_mean(d: float) -> float:
+    """The mean over a period of the unshifted integral of ``g`` (:func:`ripple_shape`)."""
+    q = 0.25 * (1.0 + d)
+    el = 0.25 * (1.0 - d)  # 1/2 - q
+    return 2.0 * ((1.0 - d) * q * q * q * (1.0 / 6.0) + 0.5 * (1.0 - d) * q * q * el
+                  + (1.0 + d) * el * el * el * (1.0 / 3.0))
+
+
+@njit(cache=True, inline="always")
+def _g0(s: float, d: float) -> float:
+    """The integral of ``g`` (:func:`ripple_shape`) from 0 to ``s`` in [0, 1/2], before its mean is taken off."""
+    q = 0.25 * (1.0 + d)
+    if s <= q:
+        return 0.5 * (1.0 - d) * s * s
+    u = s - q
+    return 0.5 * (1.0 - d) * q * q + 0.5 * (1.0 + d) * u * (0.5 * (1.0 - d) - u)
+
+
+@njit(cache=True)
+def ripple_shape(s: float, d: float) -> float:
+    """The rotor-speed ripple of one phase over a carrier period, per ``k_t V_bus T^2 / (J L)``.
+
+    The bipolar bridge at duty ``d`` (in [-1, 1]) on the triangular carrier of period ``T`` is at
+    ``+V_bus`` for ``|s| < q = (1 + d)/4`` (``s = t/T`` from the carrier's minimum, in [-1/2, 1/2])
+    and at ``-V_bus`` elsewhere (the comparator's hysteresis delays both edges alike, which moves
+    the ripple in time but not its shape). With the phase's resistance and back-EMF held over the
+    period (``R T / L`` = 0.04 on the reference motor), its current ripple about the mean is
+    ``(V_bus T / L) g(s)``, ``g`` odd: ``g = (1 - d) s`` for ``|s| <= q`` and ``(1 + d)(1/2 - s)``
+    on ``[q, 1/2]``. Its torque ``k_t`` times that ripple, integrated over the rotor inertia ``J``,
+    gives the speed ripple ``(k_t V_bus T^2 / (J L)) G(s)`` with ``G`` the zero-mean integral of
+    ``g``, even in ``s``; this returns ``G(s)``. Its range is ``(1 - d^2)/16``.
+    """
+    return _g0(abs(s), d) - _ripple_mean(d)
+
+
+@njit(cache=True)
+def ripple_nodes(aw: float, sx: float, cx: float, da: float, db: float) -> tuple[float, float, float, float, float]:
+    """The rotor-speed ripple ``dw(s_j)`` at the nodes ``s_j = j / 8``, j = 0..4, of the half period.
+
+    ``dw(s) = aw (-sin(p theta) G(s; d_a) + cos(p theta) G(s; d_b))`` (:func:`ripple_shape`,
+    :func:`dither_friction`).
+    """
+    ca = -aw * sx
+    cb = aw * cx
+    o = -ca * _ripple_mean(da) - cb * _ripple_mean(db)
+    return (o,
+            o + ca * _g0(0.125, da) + cb * _g0(0.125, db),
+            o + ca * _g0(0.25, da) + cb * _g0(0.25, db),
+            o + ca * _g0(0.375, da) + cb * _g0(0.375, db),
+            o + ca * _g0(0.5, da) + cb * _g0(0.5, db))
+
+
+@njit(cache=True)
+def dither_mean(w: float, nd: tuple, bst: float, eps: float) -> tuple[float, float]:
+    """The ripple-averaged Coulomb friction at the period-mean speed ``w`` on the nodes ``nd`` (:func:`ripple_nodes`).
+
+    The mean of ``-B_st f(w + dw(s))``, ``f(x) = x / sqrt(x^2 + eps^2)``, over the period with ``dw``
+    linear between the nodes, exactly: on a segment from ``x0`` to ``x1`` the mean of ``f`` is
+    ``(r1 - r0)/(x1 - x0) = (x0 + x1)/(r0 + r1)``, ``r = sqrt(x^2 + eps^2)`` (no cancellation when the
+    ends are close), and its slope in a shift of both ends is ``(2 - m (f(x0) + f(x1)))/(r0 + r1)``.
+    Returns the mean and its slope in ``w``. Where every node is beyond ``DITHER_REACH_EPS eps`` on
+    one side of ``-w``, the plain friction ``-B_st f(w)``: the mean differs from it by at most
+    ``1.5 B_st (reach / eps)^2 / DITHER_REACH_EPS^4`` (the friction's second derivative there times
+    the ripple's variance), 3e-4 ``B_st`` on the reference drive.
+    """
+    e2 = eps * eps
+    lo = nd[0]
+    hi = nd[0]
+    for v in nd:
+        if v < lo:
+            lo = v
+        if v > hi:
+            hi = v
+    far = DITHER_REACH_EPS * eps
+    if w + lo > far or w + hi < -far:
+        r2 = w * w + e2
+        rs = math.sqrt(r2)
+        return -bst * w / rs, -bst * e2 / (r2 * rs)
+    f = 0.0
+    df = 0.0
+    x0 = w + nd[0]
+    r0 = math.sqrt(x0 * x0 + e2)
+    f0 = x0 / r0
+    for j in range(1, len(nd)):
+        x1 = w + nd[j]
+        r1 = math.sqrt(x1 * x1 + e2)
+        f1 = x1 / r1
+        inv = 1.0 / (r0 + r1)
+        m = (x0 + x1) * inv
+        f += m
+        df += (2.0 - m * (f0 + f1)) * inv
+        x0 = x1
+        r0 = r1
+        f0 = f1
+    return -bst * f / (len(nd) - 1), -bst * df / (len(nd) - 1)
+
+
+@njit(cache=True)
+def dither_friction(w: float, bst: float, eps: float, aw: float, sx: float, cx: float, da: float,
+                    db: float) -> tuple[float, float]:
+    """The rotor's Coulomb friction averaged over the PWM's speed ripple, and its slope in ``w``.
+
+    The switched bridges make the rotor speed ripple about its carrier-period mean ``w`` by
+    ``dw(s) = aw (-sin(p theta) G(s; d_a) + cos(p theta) G(s; d_b))`` (one carrier for both phases,
+    ``aw = k_t V_bus T^2 / (J L)``, ``G`` of :func:`ripple_shape`; on the reference drive ``T =
+    1e-4`` s and ``aw = 0.1`` rad/s, a ripple of up to 7e-3 rad/s against a regularisation speed of
+    1e-4 rad/s). The averaged models see only ``w``. Where ``w`` is near zero, which on the
+    reference drive is most of the time (the rotor rests between micro-steps: its speed is below
+    the ripple's reach 54 to 78 % of the time, mu 1 to 64), the ripple dithers the friction: its
+    period mean ``-B_st E_s[f(w + dw(s))]``, ``f(x) = x / sqrt(x^2 + eps^2)``, is a smoother,
+    weaker function of ``w`` than ``-B_st f(w)``. The mean is taken with ``dw`` linear between 5
+    nodes over the half period (``dw`` is even in ``s``; :func:`dither_mean`): against the exact
+    mean (a 1e5-point rule), within 2.4 % of ``B_st`` on average over the ripple's reach and 12 %
+    at worst, near the ripple's extremes (its density is singular there); 8 and 16 segments, 0.6
+    and 0.15 % on average, change the drive's torque lines by at most 0.3 % (mu 8 to 64, rigid
+    load). Returns ``(F, dF/dw)`` of the Coulomb part (the viscous part is linear and not changed by
+    a zero-mean ripple).
+    """
+    return dither_mean(w, ripple_nodes(aw, sx, cx, da, db), bst, eps)
+
+
+@njit(cache=True)
+def implicit_dither_rate(w0: float, force: float, j: float, hb: float, bst: float, bdyn: float, eps: float,
+                         aw: float, sx: float, cx: float, da: float, db: float) -> float:
+    """The rotor's rate after a block ``hb`` under its ripple-averaged friction (:func:`dither_friction`).
+
+    Solves ``j (w1 - w0) = hb (force + (1 - th) F(w0) + th F(w1))``, ``F`` the friction (the
+    ripple-averaged Coulomb part and the viscous one) and ``th = 1 + 1/(exp(z) - 1) - 1/z`` the
+    exponentially fitted weight of ``z = -hb F'(w0) / j``: exact for a linear friction, the
+    trapezoidal rule (``th = 1/2``) where the friction is slow against the block and backward
+    Euler (``th -> 1``) where it is stiff. Under the ripple, the friction near zero speed is a
+    damping of time constant ``j / |F'|`` of about three blocks on the reference drive, which
+    backward Euler would over-damp by about 15 %.
+
+    Where the speed stays beyond the ripple's reach (at the start and after the explicit step, on
+    one side of zero) the friction is the plain one and this is :func:`implicit_friction_rate`.
+    Else: ``F`` is decreasing in ``w1`` (a mean of decreasing functions), so the left side minus
+    the right, ``g(w1)``, is increasing with slope at least ``j``, and its root is unique and lies
+    between ``w0`` and the explicit step. The linearly implicit step ``w_L`` (Newton's first) is
+    kept where ``th hb |F''| (w_L - w0)^2 / (2 j)``, with ``|F''|`` bounded on the nodes, is within
+    the tolerance ``IMPLICIT_RATE_TOL_EPS eps`` (the same as :func:`implicit_friction_rate`'s);
+    else Newton's iterations, kept inside the bracket, to a step below it; where a step leaves the
+    bracket or does not halve the last one, false position between the bracket's ends (Illinois),
+    else bisection.
+    """
+    # away from the ripple's reach (at the start and after the explicit step, one side of zero) the
+    # friction is the plain one: the backward-Euler step of implicit_friction_rate, with its fast path
+    reach = aw * (abs(sx) * (1.0 - da * da) + abs(cx) * (1.0 - db * db)) * (1.0 / 16.0) + DITHER_REACH_EPS * eps
+    if abs(w0) > reach:
+        r2 = w0 * w0 + eps * eps
+        we = w0 + hb * (force - bst * w0 / math.sqrt(r2) - bdyn * w0) / j
+        if abs(we) > reach and we * w0 > 0.0:
+            return implicit_friction_rate(w0, force, j, hb, bst, bdyn, eps)
+    nd = ripple_nodes(aw, sx, cx, da, db)
+    f0, df0 = dither_mean(w0, nd, bst, eps)
+    f0 -= bdyn * w0
+    df0 -= bdyn
+    z = -hb * df0 / j
+    if z < 2.0:  # the series of 1 + 1/(exp(z) - 1) - 1/z, its next term below 1e-5 here
+        z2 = z * z
+        th = 0.5 + z * (1.0 / 12.0 - z2 * (1.0 / 720.0 - z2 * (1.0 / 30240.0 - z2 * (1.0 / 1209600.0))))
+    elif z > 40.0:
+        th = 1.0 - 1.0 / z
+    else:
+        th = 1.0 + 1.0 / math.expm1(z) - 1.0 / z
+    w = w0 + hb * (force + f0) / (j - th * hb * df0)
+    we = w0 + hb * (force + f0) / j
+    # the bracket and g at its ends where known: g(w0) = -hb (force + f0), g(we) unknown
+    if w0 < we:
+        lo, hi, glo, ghi = w0, we, -hb * (force + f0), math.nan
+    else:
+        lo, hi, glo, ghi = we, w0, math.nan, -hb * (force + f0)
+    if not (lo <= w <= hi):
+        w = 0.5 * (lo + hi)
+    tol = IMPLICIT_RATE_TOL_EPS * eps
+    # the linearly implicit step is within tol of the root where th hb |F''| (w - w0)^2 / (2 j) is:
+    # per segment |d^2 m / dw^2| = |f'(x1) - f'(x0)| / |x1 - x0| <= min(1 / (eps |x1 - x0|), 0.86 / eps^2)
+    # (f' = eps^2 / r^3 in (0, 1/eps], |f''| <= 0.86 / eps^2), so |F''| <= B_st times their mean
+    dw = w - w0
+    cmax = 0.86 / (eps * eps)
+    curv = 0.0
+    for k in range(1, len(nd)):
+        dx = abs(nd[k] - nd[k - 1])
+        c = 1.0 / (eps * dx) if dx * cmax * eps > 1.0 else cmax
+        curv += c
+    curv *= bst / (len(nd) - 1)
+    if 0.5 * th * hb * curv * dw * dw <= tol * j:
+        return w
+    step = math.inf
+    side = 0  # the end the last fallback step moved: -1 lo, +1 hi (Illinois)
+    for _ in range(80):
+        f, df = dither_mean(w, nd, bst, eps)
+        g = j * (w - w0) - hb * (force + (1.0 - th) * f0 + th * (f - bdyn * w))
+        if g > 0.0:
+            hi = w
+            ghi = g
+        else:
+            lo = w
+            glo = g
+        dg = j - th * hb * (df - bdyn)
+        wn = w - g / dg
+        if abs(wn - w) <= tol and lo <= wn <= hi:  # converged (also to rounding, at a bracket end)
+            return wn
+        if not (lo < wn < hi) or abs(wn - w) > 0.5 * step:
+            # Newton leaves the bracket or does not converge (a kink of F under it): false position
+            # between the bracket's ends, Illinois' halving of the end kept twice, else bisection
+            if glo == glo and ghi == ghi and ghi > glo:
+                moved = 1 if g > 0.0 else -1
+                if moved == side:
+                    if moved > 0:
+                        glo *= 0.5
+                    else:
+                        ghi *= 0.5
+                side = moved
+                wn = lo - glo * (hi - lo) / (ghi - glo)
+                if not (lo < wn < hi):
+                    wn = 0.5 * (lo + hi)
+            else:
+                wn = 0.5 * (lo + hi)
+        else:
+            side = 0
+        step = abs(wn - w)
+        if step <= tol or hi - lo <= tol:
             return wn
         w = wn
     return w
@@ -868,9 +1119,9 @@ def advance_multirate(
 
     Same arguments and result as :func:`advance`. A block is taken whole (the linear path of
     the module docstring) when it holds no micro-step transition and no change of schedule
-    segment, the bound on the PI voltage stays below ``V_bus`` over it, the rotor's load angle
-    is below pi/2 and both speeds exceed ``MULTIRATE_STICK_FACTOR`` regularisation speeds;
-    else its fine steps are those of ``FID_AVERAGED``, exactly.
+    segment, the bound on the PI voltage stays below ``V_bus`` over it and the rotor's load angle
+    is below pi/2; else its fine steps are those of ``FID_AVERAGED``, exactly but for the rotor's
+    friction, which the level takes averaged over the PWM ripple (:func:`dither_friction`).
     """
     h = fp[P_H]
     p = fp[P_P]
@@ -904,6 +1155,10 @@ def advance_multirate(
     if mmax < 1:
         mmax = 1
     vlim = vbus * (1.0 - 1e-9)
+    # the rotor-speed ripple's scale under the switched bridges (dither_friction)
+    tpwm = 2.0 * ip[Q_HALF] * h
+    aw = kt * vbus * tpwm * tpwm / (jr * ind)
+    inv_vbus = 1.0 / vbus
 
     a_el = math.exp(-h * res / ind)
     b_el = (1.0 - a_el) / res
@@ -1082,7 +1337,9 @@ def advance_multirate(
                                                    - fp[o + T_SUD] * slb)
                 # --- corrector, mechanics: the fine step with h -> m h and the block's mean currents
                 tem = kt * (-iam * sx + ibm * cx)
-                om = implicit_friction_rate(w0, tem + tdet - kg_n * delta, jr, hb, bst, bdyn, eps)
+                # the block's duties are below 1 in magnitude (the PI unsaturated over it)
+                om = implicit_dither_rate(w0, tem + tdet - kg_n * delta, jr, hb, bst, bdyn, eps, aw, sx, cx,
+                                          vam * inv_vbus, vbm * inv_vbus)
                 acc_r = (om - w0) / hb
                 th = th0 + hb * om
                 wm = 0.5 * (w0 + om)
@@ -1203,10 +1460,9 @@ def advance_multirate(
                         thg0 = thg
                         wg0 = wg
                     delta = th0 / nred - thg0
-                    r2 = w0 * w0 + eps2
-                    rs = math.sqrt(r2)
-                    fr = -bst * w0 / rs - bdyn * w0
-                    dfr = -bst * eps2 / (r2 * rs) - bdyn
+                    fr, dfr = dither_friction(w0, bst, eps, aw, sx, cx, va * inv_vbus, vb * inv_vbus)
+                    fr -= bdyn * w0
+                    dfr -= bdyn
                     om = w0 + h * (tem + tdet - kg_n * delta + fr) / (jr - h * dfr)
                     th = th0 + h * om
                     acc_r = (om - w0) / h

@@ -179,20 +179,25 @@ def _run(fid, **fields):
 
 def test_without_blocks_the_level_is_the_averaged_model_bit_for_bit():
     # a rotor mode too fast for a block of two steps (omega h > 0.06) leaves M = 1: every step is the
-    # FID_AVERAGED fine step, the histories identical to that level's
+    # FID_AVERAGED fine step but for the rotor's friction, which is the PWM ripple's mean (none
+    # without Coulomb friction): without it, the histories identical to the averaged level's
     fields = dict(j_rotor_kg_m2=1.5e-6, mu=4, omega_sa_deg_s=0.05, duration_s=0.3, output_rate_hz=1e4)
     cfg = SadmConfig(fidelity="averaged-multirate", **fields)
     assert cfg.stiffest_mode_rad_s * cfg.dt_s > K.MULTIRATE_OMEGA_H / 2
     assert block_steps(cfg, K.LOAD_RIGID, cfg.steps_per_output) == 1
-    a, b = _run("averaged", **fields), _run("averaged-multirate", **fields)
+    a, b = _run("averaged", b_st_N_m=0.0, **fields), _run("averaged-multirate", b_st_N_m=0.0, **fields)
     np.testing.assert_array_equal(a.means, b.means)
     np.testing.assert_array_equal(a.states, b.states)
+    # with it, the ripple-averaged friction makes the difference
+    a, b = _run("averaged", **fields), _run("averaged-multirate", **fields)
+    assert not np.array_equal(a.states, b.states)
 
 
 def test_saturated_start_runs_at_the_fine_step_then_blocks_take_over():
     # the start-up saturates the PI (Kp Ipeak > V_bus): those steps are the averaged fine steps,
-    # bit for bit, until the PI leaves saturation; the run then goes on in blocks (not identical)
-    fields = dict(mu=4, duration_s=0.05, output_rate_hz=1e4)
+    # bit for bit (without the motor's Coulomb friction, which the level takes ripple-averaged),
+    # until the PI leaves saturation; the run then goes on in blocks (not identical)
+    fields = dict(mu=4, duration_s=0.05, output_rate_hz=1e4, b_st_N_m=0.0)
     a, b = _run("averaged", **fields), _run("averaged-multirate", **fields)
     np.testing.assert_array_equal(a.means[:5], b.means[:5])
     assert not np.array_equal(a.means, b.means)
@@ -202,8 +207,9 @@ def test_saturated_start_runs_at_the_fine_step_then_blocks_take_over():
 
 
 def _one_output(fid, th0):
-    # one output interval (10 fine steps, one block) from a rotor at angle th0, currents at the reference
-    cfg = SadmConfig(fidelity=fid, n_wings=1, output_rate_hz=1e4, duration_s=1e-3)
+    # one output interval (10 fine steps, one block) from a rotor at angle th0, currents at the
+    # reference; no motor Coulomb friction (the fast level's fine steps take it ripple-averaged)
+    cfg = SadmConfig(fidelity=fid, n_wings=1, output_rate_hz=1e4, duration_s=1e-3, b_st_N_m=0.0)
     fp, ip = pack_parameters(cfg, K.LOAD_RIGID)
     st, sw, sth = speed_schedule_arrays(cfg)
     arr = KernelArrays.initial(1)
@@ -241,9 +247,8 @@ def test_a_carrier_slow_against_the_current_loop_is_refused():
 # --- the fast level against the switched one (the reference) on the Fig. 13 sweep
 
 FIG13 = [(1, 180.0), (2, 180.0), (4, 180.0), (8, 180.0), (16, 180.0), (32, 180.0), (64, 180.0), (64, 160.0)]
-#: cases whose torque lines the averaged bridge itself misses by more than 1 % (the PWM ripple and the
-#: comparator's hysteresis against micro-step currents of a few ripples; benchmarks/bench_drive.py):
-#: there the fast level is held to the fine-step averaged model it reproduces
+#: cases whose largest torque line the averaged bridge alone misses by more than 1 % (the PWM
+#: ripple's dither of the rotor friction, which the fast level models: _kernels.sadm.dither_friction)
 AVERAGING_MISSES_LINES = {(16, 180.0), (64, 180.0), (64, 160.0)}
 
 
@@ -258,13 +263,15 @@ def _rigid_lines(fid, mu, n_red):
 def test_torque_lines_of_the_fast_level(mu, n_red):
     # output torque on the rigid load, 40 s, the first 8 s skipped: the amplitudes at the first six
     # harmonics of the micro-step frequency (exact DFT on whole periods); the largest within 1 % of the
-    # switched run's (of the averaged run's where the averaging misses), the largest peak at the same frequency
+    # switched run's, the largest peak at the same frequency; where the averaged bridge alone misses
+    # that line by more than 1 %, the fast level does not, through its ripple-averaged friction
     sw, pk_sw = _rigid_lines("switched", mu, n_red)
     fast, pk_fast = _rigid_lines(MULTIRATE_FIDELITY, mu, n_red)
-    ref = _rigid_lines("averaged", mu, n_red)[0] if (mu, n_red) in AVERAGING_MISSES_LINES else sw
     main = int(np.argmax(sw))
-    assert fast[main] == pytest.approx(ref[main], rel=0.01)
+    assert fast[main] == pytest.approx(sw[main], rel=0.01)
     assert pk_fast.f_hz == pytest.approx(pk_sw.f_hz, rel=0.01)
+    if (mu, n_red) in AVERAGING_MISSES_LINES:
+        assert _rigid_lines("averaged", mu, n_red)[0][main] != pytest.approx(sw[main], rel=0.01)
 
 
 @pytest.fixture(scope="module")
