@@ -15,6 +15,11 @@ number of its periods after the settling time, and the three largest spectral pe
 and amplitude), the wall times and their ratio. The kernel-level ratio is the SADM kernel alone
 on its rigid load (two wings, the budget's 2e-4 s macro step as output interval, so the same
 block length). The calibration's range ends run at mu = 4, N_red = 180 on ``CAL_DURATION_S``.
+
+The reference's own discretisation: every case also runs the switched level at ``REFINED_DT_S``
+(500 kHz, the carrier's half period 25 fine steps instead of 5). Its difference from the 100 kHz run
+is the 100 kHz reference's own step error on each figure, and the fast level is reported against
+both (``relative_difference`` against 100 kHz, ``relative_difference_refined`` against 500 kHz).
 """
 
 from __future__ import annotations
@@ -27,6 +32,8 @@ import numpy as np
 FIG13 = [(1, 180.0), (2, 180.0), (4, 180.0), (8, 180.0), (16, 180.0), (32, 180.0), (64, 180.0), (64, 160.0)]
 DURATION_S = 1000.0
 CAL_DURATION_S = 200.0
+#: the switched level's refined step, the check of its 100 kHz run's own discretisation
+REFINED_DT_S = 2e-6
 CAL_PARAMETERS = ("sadm.k_gear_N_m_per_rad", "sadm.b_dyn_gear_N_m_s_per_rad", "sadm.j_gear_kg_m2",
                   "sadm.b_st_gear_N_m", "sadm.k_detent_N_m")
 
@@ -49,8 +56,9 @@ def _case(sc, sadm, aocs, budget, mu: int, n_red: float, duration_s: float) -> d
     from mbs_jitter.budget.closed_loop import simulate_case
 
     out: dict = {}
-    for fid in ("switched", "averaged-multirate"):
-        cfg = sadm.with_updates(fidelity=fid)
+    for fid in ("switched", "averaged-multirate", "switched-refined"):
+        cfg = (sadm.with_updates(fidelity="switched", dt_s=REFINED_DT_S) if fid == "switched-refined"
+               else sadm.with_updates(fidelity=fid))
         t0 = time.perf_counter()
         r = simulate_case(sc, cfg, aocs, budget, mu=mu, n_red=n_red, duration_s=duration_s)
         wall = time.perf_counter() - t0
@@ -58,15 +66,29 @@ def _case(sc, sadm, aocs, budget, mu: int, n_red: float, duration_s: float) -> d
                     "ape_rad": {k: float(v) for k, v in r.ape_max_rad.items()},
                     "rpe_rad": {k: float(v) for k, v in r.rpe_max_rad.items()},
                     "lines": _lines(r, cfg, mu, n_red, budget.settle_s)}
-    s, f = out["switched"], out["averaged-multirate"]
-    rel = {m: {k: round(f[m][k] / s[m][k] - 1.0, 5) for k in s[m]} for m in ("ape_rad", "rpe_rad")}
-    harm_rel = [round(a / b - 1.0, 5) for a, b in zip(f["lines"]["harmonics_N_m"], s["lines"]["harmonics_N_m"])]
+    s, f, sr = out["switched"], out["averaged-multirate"], out["switched-refined"]
+
+    def _rel(a: dict, b: dict) -> dict:
+        return {m: {k: round(a[m][k] / b[m][k] - 1.0, 5) for k in b[m]} for m in ("ape_rad", "rpe_rad")}
+
+    def _harm(a: dict, b: dict) -> list:
+        return [round(x / y - 1.0, 5) for x, y in zip(a["lines"]["harmonics_N_m"], b["lines"]["harmonics_N_m"])]
+
+    rel = _rel(f, s)
+    rel_ref = _rel(f, sr)
+    rel_own = _rel(sr, s)
+    harm_rel = _harm(f, s)
     peak_rel = [(round(pf[0] / ps[0] - 1.0, 5), round(pf[1] / ps[1] - 1.0, 5))
                 for pf, ps in zip(f["lines"]["peaks_hz_N_m"], s["lines"]["peaks_hz_N_m"])]
     worst_metric = max(abs(v) for m in rel.values() for v in m.values())
     worst_metric_y = max(abs(rel[m][k]) for m in rel for k in ("x", "y"))
-    return {"mu": mu, "n_red": n_red, "duration_s": duration_s, "switched": s, "fast": f,
+    los = ("x", "y")
+    return {"mu": mu, "n_red": n_red, "duration_s": duration_s, "switched": s, "fast": f, "switched_refined": sr,
             "relative_difference": rel, "harmonics_relative_difference": harm_rel,
+            "relative_difference_refined": rel_ref, "harmonics_relative_difference_refined": _harm(f, sr),
+            "switched_refined_over_switched": rel_own, "harmonics_switched_refined_over_switched": _harm(sr, s),
+            "largest_metric_difference_los_axes_refined": max(abs(rel_ref[m][k]) for m in rel_ref for k in los),
+            "largest_switched_step_effect_los_axes": max(abs(rel_own[m][k]) for m in rel_own for k in los),
             "peaks_relative_difference_f_amp": peak_rel,
             "largest_metric_difference_any_axis": worst_metric,
             "largest_metric_difference_los_axes": worst_metric_y,
@@ -101,12 +123,15 @@ def run() -> dict:
     sadm, aocs, budget = scen.tables()
     budget = budget.model_copy(update={"store_dt_s": 1e-3})
     sc = build_spacecraft(scen)
+    # compiles the closed loop of each level (not timed)
+    _case(sc, sadm, aocs, budget.model_copy(update={"settle_s": 0.5}), 4, 180.0, 1.0)
     cases = []
     for mu, n_red in FIG13:
         cases.append(_case(sc, sadm, aocs, budget, mu, n_red, DURATION_S))
         print(f"  case mu {mu} N_red {n_red}: {cases[-1]['relative_difference']}, lines "
-              f"{cases[-1]['harmonics_relative_difference']}, ratio {cases[-1]['wall_ratio_switched_over_fast']}",
-              flush=True)
+              f"{cases[-1]['harmonics_relative_difference']}, ratio {cases[-1]['wall_ratio_switched_over_fast']}; "
+              f"against 500 kHz {cases[-1]['relative_difference_refined']}, lines "
+              f"{cases[-1]['harmonics_relative_difference_refined']}", flush=True)
     figures["fig13_cases_1000s"] = cases
     cal = []
     for name in CAL_PARAMETERS:
@@ -129,6 +154,11 @@ def run() -> dict:
     figures["largest_metric_difference_los_axes"] = max(c["largest_metric_difference_los_axes"] for c in allc)
     figures["largest_metric_difference_any_axis"] = max(c["largest_metric_difference_any_axis"] for c in allc)
     figures["largest_harmonic_difference"] = max(max(abs(v) for v in c["harmonics_relative_difference"]) for c in allc)
+    figures["largest_metric_difference_los_axes_refined"] = max(c["largest_metric_difference_los_axes_refined"]
+                                                                for c in allc)
+    figures["largest_harmonic_difference_refined"] = max(
+        max(abs(v) for v in c["harmonics_relative_difference_refined"]) for c in allc)
+    figures["largest_switched_step_effect_los_axes"] = max(c["largest_switched_step_effect_los_axes"] for c in allc)
     figures["case_wall_ratio_switched_over_fast_fig13"] = [c["wall_ratio_switched_over_fast"] for c in cases]
     figures["load_average_1min_end"] = round(os.getloadavg()[0], 2)
     return figures

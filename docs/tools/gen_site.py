@@ -371,7 +371,7 @@ def run_tutorial(script: Path, out_dir: Path) -> str:
 
 #: the areas of ``mbs-jitter validate`` run by the short build (``make test``): those that take
 #: seconds; the full build (``make docs``) runs every area in its ``--quick`` form
-QUICK_VALIDATION_AREAS = ("paper", "beam", "plate", "nastran", "sadm", "wheels", "mirror")
+QUICK_VALIDATION_AREAS = ("paper", "beam", "plate", "nastran", "sadm", "drive", "wheels", "mirror")
 
 
 def validation_page(out_dir: Path) -> tuple[str, list[Path]]:

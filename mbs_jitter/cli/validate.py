@@ -39,7 +39,7 @@ def command(
     quick: bool = typer.Option(False, "--quick", help="every area, the expensive ones shortened (a few minutes)"),
     only: Optional[str] = typer.Option(
         None, "--only", help="comma-separated areas to run: paper, beam, plate, assembly, lft, mu, nastran, "
-                             "exudyn, sadm, wheels, mirror (default: all)"),
+                             "exudyn, sadm, drive, wheels, mirror (default: all)"),
     overwrite: bool = typer.Option(False, "--overwrite", help="take an OUT folder holding another command's report "
                                    "(an earlier validation report is replaced without it)"),
     as_json: bool = typer.Option(False, "--json", help="print validation.json's object"),

@@ -22,7 +22,7 @@ __all__ = ["ValidateOptions", "ValidateResult", "run_validate", "AREA_NAMES"]
 
 #: the areas' short names, in the report's order (``--only``; the names of
 #: :data:`mbs_jitter.validation.cases.AREAS`, kept here so the command's help loads no case)
-AREA_NAMES = ("paper", "beam", "plate", "assembly", "lft", "mu", "nastran", "exudyn", "sadm", "wheels", "mirror")
+AREA_NAMES = ("paper", "beam", "plate", "assembly", "lft", "mu", "nastran", "exudyn", "sadm", "drive", "wheels", "mirror")
 
 
 @dataclass(frozen=True)

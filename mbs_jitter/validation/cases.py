@@ -27,7 +27,7 @@ from mbs_jitter.validation.rows import Row, relative_difference, within
 
 __all__ = ["Case", "AREAS", "REAL_RUNS_DIR", "beam_blevins", "plate_leissa", "assembly_agreement",
            "lft_against_direct", "mu_against_brute_force", "nastran_real_runs", "exudyn_mesh_path", "sadm_lines",
-           "wheel_lines_and_nutation", "mirror_margins", "paper_findings"]
+           "fast_drive_lines", "wheel_lines_and_nutation", "mirror_margins", "paper_findings"]
 
 #: the real Nastran runs the project ships (their README gives their sources and licences)
 REAL_RUNS_DIR = Path(__file__).resolve().parents[2] / "tests" / "data" / "nastran" / "real_runs"
@@ -699,6 +699,47 @@ def sadm_lines(quick: bool = True) -> Case:
     return Case(area, tuple(rows))
 
 
+def fast_drive_lines(quick: bool = True) -> Case:
+    """The fast drive level (``averaged-multirate``) against the switched 100 kHz drive on the rigid load.
+
+    At mu = 4, 16 and 64 (40 s, the first 8 s skipped): the largest of the output torque's first six
+    micro-step harmonics (exact DFT on whole periods) on the fast level against the switched run's,
+    within 1 %; the notes give the averaged bridge's own figure, which the fast level's
+    ripple-averaged rotor friction (``_kernels.sadm.dither_friction``) corrects.
+
+    Parameters
+    ----------
+    quick : bool
+        unused (nine runs of under a second).
+
+    Returns
+    -------
+    Case
+        the area's rows and notes.
+    """
+    from mbs_jitter.config.limits import MULTIRATE_FIDELITY
+    from mbs_jitter.config.sadm import SadmConfig
+    from mbs_jitter.sadm.simulate import simulate_rigid
+    from mbs_jitter.sadm.study import harmonic_table
+
+    area = "Fast drive level against the switched drive"
+    rows = []
+    notes = []
+    for mu in (4, 16, 64):
+        lines = {fid: harmonic_table(simulate_rigid(SadmConfig(n_wings=1, mu=mu, duration_s=40.0, fidelity=fid)), 6, 8.0)
+                 for fid in ("switched", MULTIRATE_FIDELITY, "averaged")}
+        main = int(np.argmax(lines["switched"]))
+        rows.append(_row(area, f"mu = {mu}: largest micro-step torque line (harmonic {main + 1}), N m",
+                         lines[MULTIRATE_FIDELITY][main], lines["switched"][main], "N m", rtol=0.01,
+                         held_by=("tests/mbs_jitter/sadm/test_sadm_multirate.py::test_torque_lines_of_the_fast_level",),
+                         source="the switched 100 kHz drive (PWM carrier and comparator at the fine step)"))
+        notes.append(f"mu = {mu}: the averaged bridge alone (no ripple-averaged friction) gives that line "
+                     f"{relative_difference(lines['averaged'][main], lines['switched'][main]):+.2%} off the switched one.")
+    notes.append("The closed-loop figures (APE, RPE per axis over 1000 s on the Fig. 13 sweep, and the switched "
+                 "drive at 500 kHz as the check of its own step) are benchmarks/bench_drive.py's.")
+    return Case(area, tuple(rows), notes=tuple(notes))
+
+
 def wheel_lines_and_nutation(quick: bool = True) -> Case:
     """A wheel's lines against C_i Omega^2 at h_i Omega, and the nutation of a rigid spacecraft.
 
@@ -878,6 +919,7 @@ AREAS: tuple[tuple[str, Callable[[bool], Case]], ...] = (
     ("nastran", nastran_real_runs),
     ("exudyn", exudyn_mesh_path),
     ("sadm", sadm_lines),
+    ("drive", fast_drive_lines),
     ("wheels", wheel_lines_and_nutation),
     ("mirror", mirror_margins),
 )

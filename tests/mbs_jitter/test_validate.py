@@ -1,6 +1,6 @@
 """``mbs-jitter validate``: the rows' figures against their references, the exit rule, the tests they name.
 
-The quick areas (the paper's findings, beam, plate, Nastran, SADM, wheels, mirror: about
+The quick areas (the paper's findings, beam, plate, Nastran, SADM, fast drive, wheels, mirror: about
 twenty seconds) run once through the command; each asserted reference is computed here again from its
 source (Blevins' and Leissa's tables, Masterson's Eq. 1, the rigid-body nutation, the printed
 f06 files, the calibration record), the tool's figures against it with the row's tolerance. The
@@ -15,6 +15,7 @@ import math
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -25,7 +26,7 @@ CASES = ROOT / "mbs_jitter" / "validation" / "cases.py"
 RECORD = ROOT / "mbs_jitter" / "data" / "calibration" / "paper.json"
 REAL_RUNS = ROOT / "tests" / "data" / "nastran" / "real_runs"
 HELD = re.compile(r'"(tests/[^"]+?\.py::\w+)"')
-QUICK_AREAS = "paper,beam,plate,nastran,sadm,wheels,mirror"
+QUICK_AREAS = "paper,beam,plate,nastran,sadm,drive,wheels,mirror"
 
 
 def _named_tests() -> set[str]:
@@ -243,6 +244,21 @@ def test_sadm_rows_against_the_closed_forms(quick_run):
         assert speed["reference"] == 0.0042 and speed["tool"] == pytest.approx(0.0042, rel=1e-3)
 
 
+def test_drive_rows_against_the_switched_drive(quick_run):
+    from mbs_jitter.config.sadm import SadmConfig
+    from mbs_jitter.sadm.simulate import simulate_rigid
+    from mbs_jitter.sadm.study import harmonic_table
+
+    rows = _rows(quick_run[0], "Fast drive level against the switched drive")
+    assert len(rows) == 3 and all(r["status"] == "pass" for r in rows.values())
+    # the reference is the switched drive's line, run again here (the simulation is deterministic)
+    sw = harmonic_table(simulate_rigid(SadmConfig(n_wings=1, mu=64, duration_s=40.0, fidelity="switched")), 6, 8.0)
+    main = int(np.argmax(sw))
+    row = rows[f"mu = 64: largest micro-step torque line (harmonic {main + 1}), N m"]
+    assert row["reference"] == sw[main]
+    assert abs(row["tool"] / row["reference"] - 1.0) <= 0.01
+
+
 def test_mirror_rows_against_the_quoted_designs(quick_run):
     rows = _rows(quick_run[0], "mirror margins against their definitions")
     assert len(rows) == 12
@@ -320,7 +336,7 @@ def test_bad_input_is_one_line_before_any_work(tmp_path):
     r = CliRunner().invoke(app, ["validate", "--only", "beam,plates", "--out", str(tmp_path / "r")])
     assert r.exit_code == 2
     assert r.output.strip() == ("error: --only = 'plates': must be one of paper, beam, plate, assembly, lft, mu, "
-                                "nastran, exudyn, sadm, wheels, mirror")
+                                "nastran, exudyn, sadm, drive, wheels, mirror")
     assert not (tmp_path / "r").exists()
 
 
