@@ -113,10 +113,10 @@ speeds), and the rotor rests near zero speed between micro-steps, where the peri
 friction is a damping rather than a stick. Without it the averaged models' first four micro-step
 torque lines are up to 2 % off the switched model's at mu 8 and 16 and 4 to 6.5 % below them at
 mu 64 (rigid load, 60 s), and within 0.4 % of them once the motor's Coulomb friction is removed
-from both; with it, within 1.3 % at mu 64 (the third and fourth harmonics) and 0.2 % at mu 1 to 16. The fine steps of the level use it linearly
-implicit, the block the exponentially fitted implicit step of :func:`implicit_dither_rate` (the
-dithered friction is a damping of time constant about three blocks). The block length is the
-largest divisor of the output interval
+from both; with it, within 1.3 % at mu 64 (the third and fourth harmonics) and 0.2 % at mu 1 to
+16. The fine steps of the level use it linearly implicit, the block the exponentially fitted
+implicit step of :func:`implicit_dither_rate` (the dithered friction is a damping of time constant
+about three blocks). The block length is the largest divisor of the output interval
 (of the co-simulation macro step) with ``omega_max M h <= MULTIRATE_OMEGA_H``, ``omega_max`` the
 fastest mechanical mode (the rotor on its magnetic, detent and gear stiffness; the joint on the
 gearbox stiffness); blocks of one length keep the mechanics on one step. Where the step changes
@@ -859,7 +859,6 @@ def implicit_friction_rate(w0: float, force: float, j: float, hb: float, bst: fl
             return wn
         w = wn
     return w
-
 
 
 #: the ripple-averaged friction is the plain one where the speed stays this many regularisation speeds
