@@ -10,6 +10,7 @@ Per structure step k (one SADM macro step):
 1. the structure outputs at the start of the step, ``y = C x`` (attitude, rate, joint angle
    and rate; no feedthrough on these rows), with the joint-acceleration rows ``C_dd x`` and
    ``C_dd A_d x`` in the same pass over the state (the rows stacked and transposed, one lane each);
+   the rates' rows only at the control and storage instants, the only steps that read them;
 2. every ``n_ctrl`` steps the PD updates the wheel torque from the sampled attitude and rate
    (``T = -K_v (K_p (att - ref) + rate)``, clipped per axis at ``+-T_max``), held in between;
 3. the SADM kernel advances one structure step with the ``local`` scheme: the joint starts
@@ -68,10 +69,13 @@ class StructureArrays(NamedTuple):
 
     Attributes
     ----------
-    rows_t : (n, r) the rows that multiply the state at the start of a step, transposed and zero-padded
-        to ``r >= 6 + 4 n_w`` lanes: ``c_out`` (6 + 2 n_w outputs [att_x, att_y, att_z, rate_x, rate_y,
-        rate_z, theta_1, thetad_1, ...]), then ``c_dd`` (n_w joint-acceleration rows) and ``c_dd_ad``
-        (n_w, ``c_dd @ ad``: the same rows at the end of the step).
+    rows_t, rows_dest : (n, r), (r,) int64 the rows every step forms on the state at its start, transposed
+        and zero-padded to whole vectors of lanes, and the lane of ``y`` each writes. ``y`` holds ``c_out``
+        (6 + 2 n_w outputs [att_x, att_y, att_z, rate_x, rate_y, rate_z, theta_1, thetad_1, ...]), then
+        ``c_dd`` (n_w joint-acceleration rows) and ``c_dd_ad`` (n_w, ``c_dd @ ad``: the same rows at the end
+        of the step), and a last, padding lane; these rows are all but the rates.
+    rate_rows_t, rate_dest : (n, 4), (4,) int64 the rates' rows (``y`` lanes 3 to 5), formed only at the
+        control and storage instants, which alone read them.
     starts, ad_blocks : (n_b + 1,) int64, (n_b, b, b) the block-diagonal ZOH state matrix (block k covers
         the states ``starts[k]:starts[k+1]``, zero-padded to the largest block size b).
     pairs : (2, n) when every block is 2 x 2 (a mode, or the rigid body's angle and rate), else (2, 0):
@@ -95,6 +99,9 @@ class StructureArrays(NamedTuple):
     """
 
     rows_t: np.ndarray
+    rows_dest: np.ndarray
+    rate_rows_t: np.ndarray
+    rate_dest: np.ndarray
     starts: np.ndarray
     ad_blocks: np.ndarray
     pairs: np.ndarray
@@ -112,10 +119,6 @@ class StructureArrays(NamedTuple):
     fast_rb: np.ndarray
     fast_dest: np.ndarray
     fast_seg: np.ndarray
-
-
-#: lanes of the stacked row products: a multiple of the widest vector of doubles (8)
-_LANES = 8
 
 
 def structure_arrays(starts: np.ndarray, ad_blocks: np.ndarray, bd: np.ndarray, c_out: np.ndarray, c_dd: np.ndarray,
@@ -158,9 +161,10 @@ def structure_arrays(starts: np.ndarray, ad_blocks: np.ndarray, bd: np.ndarray, 
     nw = c_dd.shape[0]
     ny = c_out.shape[0]
     rows = np.concatenate([c_out, np.asarray(c_dd, float), np.asarray(c_dd_ad, float)], axis=0)
-    lanes = -(-rows.shape[0] // _LANES) * _LANES
-    rows_t = np.zeros((n, lanes))
-    rows_t[:, :rows.shape[0]] = rows.T
+    pad = rows.shape[0]  # the lane of y after the rows: padding rows write there, and nothing reads it
+    # the rows every step needs (attitude, joints, c_dd, c_dd_ad), and the rates (control and storage instants)
+    rows_t, rows_dest = _lane_rows(rows, _every_step_rows(ny, nw), pad)
+    rate_rows_t, rate_dest = _lane_rows(rows, [3, 4, 5], pad)
     sizes = np.diff(starts)
     if sizes.size and np.all(sizes == 2):
         pairs = np.zeros((2, n))
@@ -169,11 +173,34 @@ def structure_arrays(starts: np.ndarray, ad_blocks: np.ndarray, bd: np.ndarray, 
     else:
         pairs = np.zeros((2, 0))
     bd_t = np.ascontiguousarray(np.asarray(bd, float).T)
-    fast = _fast_layouts(pairs, bd_t, rows, ny, nw, lanes)
-    return StructureArrays(rows_t, starts, np.ascontiguousarray(ad_blocks), pairs, bd_t,
-                           np.ascontiguousarray(c_dd_bd, dtype=float), np.ascontiguousarray(d_dd, dtype=float),
-                           np.ascontiguousarray(jloc_kg_m2, dtype=float), np.ascontiguousarray(sense, dtype=float),
-                           np.ascontiguousarray(axis_b, dtype=float), int(ny), *fast)
+    fast = _fast_layouts(pairs, bd_t, rows, ny, nw, pad)
+    return StructureArrays(rows_t, rows_dest, rate_rows_t, rate_dest, starts, np.ascontiguousarray(ad_blocks),
+                           pairs, bd_t, np.ascontiguousarray(c_dd_bd, dtype=float),
+                           np.ascontiguousarray(d_dd, dtype=float), np.ascontiguousarray(jloc_kg_m2, dtype=float),
+                           np.ascontiguousarray(sense, dtype=float), np.ascontiguousarray(axis_b, dtype=float),
+                           int(ny), *fast)
+
+
+#: lanes per vector of doubles (AVX2): each set of rows of the exact order is padded to whole vectors
+_VEC = 4
+
+
+def _every_step_rows(ny: int, nw: int) -> list[int]:
+    """The rows (their lanes of ``y``) formed at every step: attitude, joint angles and rates, ``c_dd``,
+    ``c_dd_ad``; the rates (3, 4, 5) only where the PD or the storage reads them."""
+    return [0, 1, 2] + list(range(6, ny)) + list(range(ny, ny + 2 * nw))
+
+
+def _lane_rows(rows: np.ndarray, which: list[int], pad: int) -> tuple[np.ndarray, np.ndarray]:
+    """Rows ``which`` of ``rows`` transposed, (n, L) zero-padded to whole vectors, with the lane of ``y`` each
+    writes (a padding lane: ``pad``, the last lane of ``y``, never read)."""
+    n = rows.shape[1]
+    width = -(-len(which) // _VEC) * _VEC
+    t = np.zeros((n, width))
+    t[:, :len(which)] = rows[which].T
+    dest = np.full(width, pad, dtype=np.int64)
+    dest[:len(which)] = which
+    return t, dest
 
 
 #: rows per group of the reassociated rows (each group's sums share the loads of the state)
@@ -182,13 +209,13 @@ _GROUP = 3
 _PAIR_PAD = 4
 
 
-def _fast_layouts(pairs: np.ndarray, bd_t: np.ndarray, rows: np.ndarray, ny: int, nw: int, lanes: int) -> tuple:
+def _fast_layouts(pairs: np.ndarray, bd_t: np.ndarray, rows: np.ndarray, ny: int, nw: int, pad: int) -> tuple:
     """The arrays of the reassociated form (``StructureArrays.fast_*``), or empty ones without the pair form."""
     m, n = bd_t.shape
     if pairs.shape[1] != n:
         e = np.zeros((0, 0))
         return (np.zeros((4, 0)), e, e, e, e, np.zeros(0, np.int64), np.zeros(4, np.int64))
-    assert ny + 2 * nw < lanes  # the last lane is free: the padding rows' destination
+    assert pad == ny + 2 * nw  # the lane after the rows: the padding rows' destination
     npr = n // 2
     pp = -(-npr // _PAIR_PAD) * _PAIR_PAD
     fp = np.zeros((4, pp))
@@ -202,11 +229,11 @@ def _fast_layouts(pairs: np.ndarray, bd_t: np.ndarray, rows: np.ndarray, ny: int
     segments = [every, [3, 4, 5], list(range(ny, ny + nw))]
     dest, seg = [], [0]
     for rows_of in segments:
-        dest += rows_of + [lanes - 1] * (-len(rows_of) % _GROUP)
+        dest += rows_of + [pad] * (-len(rows_of) % _GROUP)
         seg.append(len(dest))
     src = np.zeros((len(dest), n))
     for i, d in enumerate(dest):
-        if d != lanes - 1:
+        if d != pad:
             src[i] = rows[d]
     ra = np.zeros((len(dest), pp))
     rb = np.zeros((len(dest), pp))
@@ -251,14 +278,15 @@ class OutputArrays(NamedTuple):
 
 
 @njit(cache=True)
-def _rows(rows_t: np.ndarray, x: np.ndarray, y: np.ndarray) -> None:
-    """``y = rows_t.T @ x``, each lane's sum over the state index in order from +0.0 (eight states per pass:
-    the lanes' partial sums stay in registers between passes, the order of every sum unchanged)."""
+def _rows(rows_t: np.ndarray, dest: np.ndarray, x: np.ndarray, yl: np.ndarray, y: np.ndarray) -> None:
+    """``y[dest] = rows_t.T @ x``, each lane's sum over the state index in order from +0.0 (eight states per
+    pass: the lanes' partial sums stay in registers between passes, the order of every sum unchanged), formed
+    in ``yl`` (at least as many lanes as ``rows_t``) and then written to its lanes of ``y``."""
     n = x.shape[0]
     lanes = rows_t.shape[1]
     n8 = n - n % 8
     for i in range(lanes):
-        y[i] = 0.0
+        yl[i] = 0.0
     for j in range(0, n8, 8):
         x0 = x[j]
         x1 = x[j + 1]
@@ -269,13 +297,15 @@ def _rows(rows_t: np.ndarray, x: np.ndarray, y: np.ndarray) -> None:
         x6 = x[j + 6]
         x7 = x[j + 7]
         for i in range(lanes):
-            y[i] = (((((((y[i] + rows_t[j, i] * x0) + rows_t[j + 1, i] * x1) + rows_t[j + 2, i] * x2)
-                     + rows_t[j + 3, i] * x3) + rows_t[j + 4, i] * x4) + rows_t[j + 5, i] * x5)
-                    + rows_t[j + 6, i] * x6) + rows_t[j + 7, i] * x7
+            yl[i] = (((((((yl[i] + rows_t[j, i] * x0) + rows_t[j + 1, i] * x1) + rows_t[j + 2, i] * x2)
+                      + rows_t[j + 3, i] * x3) + rows_t[j + 4, i] * x4) + rows_t[j + 5, i] * x5)
+                     + rows_t[j + 6, i] * x6) + rows_t[j + 7, i] * x7
     for j in range(n8, n):
         xj = x[j]
         for i in range(lanes):
-            y[i] += rows_t[j, i] * xj
+            yl[i] += rows_t[j, i] * xj
+    for i in range(lanes):
+        y[dest[i]] = yl[i]
 
 
 @njit(cache=True)
@@ -395,8 +425,8 @@ def run_closed_loop(
     n_store : structure steps per stored sample.
     out : the histories written (:class:`OutputArrays`).
     """
-    (rows_t, starts, ad_blocks, pairs, bd_t, c_dd_bd, d_dd, jloc, sgn, axis_b, ny,
-     fpairs, fba, fbb, fra, frb, fdest, fseg) = structure
+    (rows_t, rows_dest, rate_rows_t, rate_dest, starts, ad_blocks, pairs, bd_t, c_dd_bd, d_dd, jloc, sgn, axis_b,
+     ny, fpairs, fba, fbb, fra, frb, fdest, fseg) = structure
     kp, kv, t_max, att_ref, n_ctrl = control
     (fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy, nsub, _,
      out_mean, out_state, out_energy, out_nmicro, fail, joint, res) = sadm
@@ -404,8 +434,8 @@ def run_closed_loop(
     n = x.shape[0]
     m = bd_t.shape[0]
     nw = jloc.shape[0]
-    lanes = rows_t.shape[1]
-    y = np.zeros(lanes)  # outputs, then c_dd x, then c_dd_ad x
+    y = np.zeros(ny + 2 * nw + 1)  # outputs, then c_dd x, then c_dd_ad x, then a padding lane
+    yl = np.zeros(max(rows_t.shape[1], rate_rows_t.shape[1]))
     u = np.zeros(m)
     tw = carry[0:3]
     trot = carry[3:6]
@@ -427,7 +457,9 @@ def run_closed_loop(
         #    (one sum per lane, over the state index in order: lanes independent); the reassociated form
         #    formed them at the end of the last step
         if not fast:
-            _rows(rows_t, x, y)
+            _rows(rows_t, rows_dest, x, yl, y)
+            if k % n_ctrl == 0 or k % n_store == 0:
+                _rows(rate_rows_t, rate_dest, x, yl, y)
         for i in range(3):
             att_full[k, i] = y[i]
         if k % n_store == 0:
@@ -513,7 +545,8 @@ def run_closed_loop(
     if fast:
         _join_pairs(xa, xb, x)
     else:
-        _rows(rows_t, x, y)
+        _rows(rows_t, rows_dest, x, yl, y)
+        _rows(rate_rows_t, rate_dest, x, yl, y)
     for i in range(3):
         att_full[n_steps, i] = y[i]
     if n_steps % n_store == 0:

@@ -1159,8 +1159,9 @@ def advance_multirate(
     aw = kt * vbus * tpwm * tpwm / (jr * ind)
     inv_vbus = 1.0 / vbus
 
-    a_el = math.exp(-h * res / ind)
-    b_el = (1.0 - a_el) / res
+    # the fine step's R-L factors, formed at the call's first fine-step block (most calls have none)
+    a_el = -1.0
+    b_el = 0.0
     eps2 = eps * eps
     epsg2 = epsg * epsg
     dphi = 0.5 * math.pi / mu
@@ -1410,6 +1411,9 @@ def advance_multirate(
                     if load != LOAD_PRESCRIBED:
                         wg += 0.5 * (hprev - h) * acc_g
                     hprev = h
+                if a_el < 0.0:
+                    a_el = math.exp(-h * res / ind)
+                    b_el = (1.0 - a_el) / res
                 for kk in range(k, k + m):
                     gstep = step0 + kk
                     t = gstep * h

@@ -44,10 +44,22 @@ def test_modal_layouts_hold_the_dense_matrices(every_step):
                                                    [k.pairs[0, 2 * p + 1], k.pairs[1, 2 * p + 1]]]
     np.testing.assert_array_equal(dense, st.ad)
     np.testing.assert_array_equal(k.bd_t.T, st.bd)
-    np.testing.assert_array_equal(k.rows_t[:, :ny].T, st.c_out)
-    np.testing.assert_array_equal(k.rows_t[:, ny:ny + nw].T, st.c_dd)
-    np.testing.assert_array_equal(k.rows_t[:, ny + nw:ny + 2 * nw].T, st.c_dd_ad)
-    assert not np.any(k.rows_t[:, ny + 2 * nw:])  # padding lanes
+    # the two row sets (every step; the rates at the control and storage instants) hold every row once, each
+    # written to its lane of y (the outputs, then c_dd, then c_dd_ad), their padding lanes zero and sent to
+    # the lane after them
+    rows = np.vstack([st.c_out, st.c_dd, st.c_dd_ad])
+    pad = rows.shape[0]
+    seen = []
+    for t, dest in ((k.rows_t, k.rows_dest), (k.rate_rows_t, k.rate_dest)):
+        assert t.shape == (n, dest.shape[0]) and t.shape[1] % 4 == 0
+        for lane, d in enumerate(dest):
+            if d == pad:
+                assert not np.any(t[:, lane])
+            else:
+                np.testing.assert_array_equal(t[:, lane], rows[d])
+                seen.append(int(d))
+    assert sorted(seen) == list(range(pad))
+    assert sorted(k.rate_dest[k.rate_dest != pad]) == [3, 4, 5]  # the rates alone wait for the PD and storage
 
 
 def test_histories_are_the_dense_recursion_to_the_last_bit(every_step):
@@ -130,8 +142,7 @@ def test_reassociated_layouts_hold_the_same_matrices(every_step):
     for a in (k.fast_pairs, k.fast_ba, k.fast_bb, k.fast_ra, k.fast_rb):
         assert not np.any(a[:, npr:])  # the padding pairs are exact zeros
     rows = np.concatenate([st.c_out, st.c_dd, st.c_dd_ad])
-    free = k.rows_t.shape[1] - 1
-    assert free >= rows.shape[0]  # the padding rows' lane is read by no one
+    free = rows.shape[0]  # the padding rows' lane, after the rows: read by no one
     for r, d in enumerate(k.fast_dest):
         if d == free:
             assert not np.any(k.fast_ra[r]) and not np.any(k.fast_rb[r])
@@ -214,6 +225,6 @@ def test_reassociated_sums_carry_nan(every_step):
     u[3] = np.nan
     _fast_advance(k.fast_pairs, k.fast_ba, k.fast_bb, u, xa, xb)
     assert np.isnan(xa[:st.ad.shape[0] // 2]).any()
-    y = np.zeros(k.rows_t.shape[1])
+    y = np.zeros(k.n_out + 2 * len(st.joints) + 1)  # the loop's y: outputs, c_dd, c_dd_ad, the padding lane
     _fast_rows(k.fast_ra, k.fast_rb, k.fast_dest, 0, k.fast_seg[1], xa, xb, y)
     assert np.isnan(y[[6, 7]]).all()
