@@ -10,7 +10,8 @@
    Goals: the sample at most 2.5 times the kernel; issue 29, the closed loop at most 1.25 times the
    kernel and the metrics and records under 5 % of a case. Then the same sample on the campaign's
    default drive (:data:`mbs_jitter.config.campaign.DEFAULT_SAMPLE_FIDELITY`), its wall time over
-   the switched one's.
+   the switched one's. Last, the closed loops (switched and default drive) and the kernel alone in
+   alternated rounds of 200 s, each ratio of the fastest runs (:func:`_alternated`).
 2. The built-in campaign (``default_campaign.toml``: 200 LHS samples of tilt, gearbox stiffness and
    friction, hub inertia, mu) in the time domain on 2 local worker processes, each sample
    the table's default, the scenario's 1000 s after 100 s, on the default drive with its switched
@@ -124,6 +125,7 @@ def _case_against_kernel(scenario) -> dict:
         t0 = time.perf_counter()
         write_netcdf(case.to_dataset(), Path(d) / "case.nc")
         t_record = time.perf_counter() - t0
+    alternated = _alternated(sc, s, a, b, st)
     return {
         "sample_duration_s": budget.duration_s,
         "sample_time_domain_1000s_wall_s": t_sample,
@@ -148,6 +150,39 @@ def _case_against_kernel(scenario) -> dict:
         "sample_default_fidelity_rpe_y_over_switched": rec_fast["rpe_rad"]["y"] / rec["rpe_rad"]["y"],
         "case_load_average_1min_before_default_fidelity_sample": load_fast,
         "case_load_average_1min_end": os.getloadavg()[0],
+        **alternated,
+    }
+
+
+#: the alternated ratios: rounds of (kernel alone, switched closed loop, fast closed loop), each ALTERNATED_S long
+ALTERNATED_ROUNDS, ALTERNATED_S = 5, 200.0
+
+
+def _alternated(sc, sadm, aocs, budget, structure) -> dict:
+    """The closed loops over the kernel alone from alternated runs, the fastest of each kind.
+
+    One 1000 s run of each, minutes apart, moves by 10 to 30 % on this shared machine (the kernel alone
+    took 14.4 s at 06:50 and 16.8 s at 09:05 UTC on 2026-12-25): here every round runs the three in turn
+    over ``ALTERNATED_S`` (the same mu = 4 case and 2 wings), and each ratio is of the fastest run of each
+    kind over ``ALTERNATED_ROUNDS`` rounds (the run least disturbed by the machine's other work).
+    """
+    from mbs_jitter.budget.closed_loop import simulate_case
+    from mbs_jitter.config.campaign import DEFAULT_SAMPLE_FIDELITY
+    from mbs_jitter.sadm.simulate import simulate_rigid
+
+    runs: dict[str, list[float]] = {"kernel": [], "switched_loop": [], "fast_loop": []}
+    for _ in range(ALTERNATED_ROUNDS):
+        runs["kernel"].append(simulate_rigid(sadm.with_updates(mu=4, duration_s=ALTERNATED_S, n_wings=2)).wall_s)
+        for key, fid in (("switched_loop", "switched"), ("fast_loop", DEFAULT_SAMPLE_FIDELITY)):
+            case = simulate_case(sc, sadm.with_updates(fidelity=fid), aocs, budget, mu=4, n_red=sadm.n_red,
+                                 structure=structure, duration_s=ALTERNATED_S)
+            runs[key].append(case.wall_s)
+    best = {k: min(v) for k, v in runs.items()}
+    return {
+        "case_alternated_duration_s": ALTERNATED_S,
+        "case_alternated_runs_wall_s": {k: [round(x, 3) for x in v] for k, v in runs.items()},
+        "closed_loop_over_sadm_kernel_alternated": best["switched_loop"] / best["kernel"],
+        "case_alternated_fast_loop_over_switched_loop": best["fast_loop"] / best["switched_loop"],
     }
 
 
