@@ -32,6 +32,7 @@ from mbs_jitter import linear
 from mbs_jitter import signals as sg
 from mbs_jitter.aocs import PDAttitudeControl
 from mbs_jitter.config.budget import AocsConfig, BudgetConfig, control_every
+from mbs_jitter.config.limits import MULTIRATE_FIDELITY
 from mbs_jitter._kernels import sadm as K
 from mbs_jitter._kernels.closed_loop import (ControlArrays, OutputArrays, StructureArrays, run_closed_loop,
                                             structure_arrays)
@@ -40,6 +41,7 @@ from mbs_jitter.results import PerAxis
 from mbs_jitter.pointing import (CONVENTIONS, DEFAULT_CONVENTION, MetricHistories, MetricStatistics, PointingMetrics,
                                  metric_histories, record_metrics)
 from mbs_jitter.sadm.cosim import SadmStepper
+from mbs_jitter.sadm.multirate import MEASURED_AGREEMENT
 from mbs_jitter.config.sadm import SadmConfig, SadmConfigError
 from mbs_jitter.sadm.simulate import raise_divergence
 from mbs_jitter.spacecraft import Spacecraft
@@ -814,6 +816,7 @@ def simulate_case(
                          "rest torque held over the structure step at the mean of its start value and "
                          "its predicted end value",
         "sadm_fidelity": cfg.fidelity,
+        **({"sadm_fidelity_agreement": MEASURED_AGREEMENT} if cfg.fidelity == MULTIRATE_FIDELITY else {}),
         "drive_sense": "one driver; all wings turn the same way about the hub axis of the first wing",
         "control": f"PD of Eq. (14) on the total static inertia, w_des = {aocs.w_des_rad_s} rad/s, "
                    f"zeta = {aocs.zeta}, saturation {aocs.torque_limit_N_m} N m, sampled at "

@@ -16,7 +16,16 @@ import math
 from mbs_jitter._kernels import sadm as K
 from mbs_jitter.config.sadm import SadmConfig, SadmConfigError
 
-__all__ = ["block_steps", "fastest_mode_rad_s", "MAX_JOINT_FRICTION_STEP_OVER_SPEED"]
+__all__ = ["block_steps", "fastest_mode_rad_s", "MAX_JOINT_FRICTION_STEP_OVER_SPEED", "MEASURED_AGREEMENT"]
+
+#: how far the level has been measured from the switched drive (``docs/theory/sadm.md``, "Where it is off,
+#: measured"), carried into the assumptions of every budget case run on it
+MEASURED_AGREEMENT = (
+    "APE and RPE about x and y against the switched drive: on the paper's Fig. 13 sweep (1000 s) within 2 % "
+    "of it at 500 kHz and 3.1 % of it at 100 kHz; at the calibration's range ends within 1.7 % of the 100 kHz "
+    "run but APE x at K_Gear = 5e4 N m/rad (+3.0 %); inside the range, within 1.6 % for K_Gear = 1e3 to 1e4 "
+    "N m/rad and up to 5 to 6 % off for 2e4 to 5e4 (+4.6 % APE x, +6.7 % RPE y at 3e4; 200 s at mu = 4; "
+    "measured 2026-12-25, docs/theory/sadm.md)")
 
 #: largest ratio of the fine step's friction impulse on a local joint, ``dt_s B_stG / J_loc`` [rad/s], to the
 #: slowest commanded output speed [-]: beyond it the switched reference's joint chatters through zero speed

@@ -294,6 +294,9 @@ def test_fast_level_budget_within_2_percent_of_the_switched_one(budget_setup, mu
             for f in ("switched", MULTIRATE_FIDELITY)}
     s, f = runs["switched"], runs[MULTIRATE_FIDELITY]
     assert f.assumptions["sadm_fidelity"] == MULTIRATE_FIDELITY
+    # the fast level's case says how far it has been measured from the switched drive; the switched one has no such line
+    assert "up to 5 to 6 % off" in f.assumptions["sadm_fidelity_agreement"]
+    assert "sadm_fidelity_agreement" not in s.assumptions
     for axis in ("x", "y"):
         assert f.ape_max_rad[axis] == pytest.approx(s.ape_max_rad[axis], rel=0.02)
         assert f.rpe_max_rad[axis] == pytest.approx(s.rpe_max_rad[axis], rel=0.02)
