@@ -366,3 +366,30 @@ def test_the_callers_the_level_steppers_are_inlined_into_exist_and_step_the_driv
     assert not K._inline_into_loop(None, caller("mbs_jitter._kernels.sadm", "advance"), None)
     for stepper in (K.advance_fine, K.advance_multirate):
         assert stepper.targetoptions["inline"] is K._inline_into_loop
+
+
+@pytest.mark.slow
+def test_fast_level_is_off_on_the_stiff_half_of_the_gearbox_range_as_its_cases_say():
+    # MEASURED_AGREEMENT (carried into every fast case's assumptions) says the level is up to 5 to 6 % off
+    # the switched 100 kHz drive for K_Gear = 2e4 to 5e4 N m/rad: at 3e4 (mu = 4, 200 s after the budget's
+    # 100 s settling) measured +4.6 % on APE x and +6.7 % on RPE y, and within 1.6 % at 1e3. This holds
+    # that statement: a change of the level that removes the miss fails here, and the statement must follow.
+    from mbs_jitter.budget.calibrate.parameters import apply_values
+    from mbs_jitter.budget.closed_loop import simulate_case
+    from mbs_jitter.sadm.multirate import MEASURED_AGREEMENT
+    from mbs_jitter.scenario import build_spacecraft, load_scenario
+
+    assert "up to 5 to 6 % off for 2e4 to 5e4" in MEASURED_AGREEMENT
+    scen = load_scenario(None)
+    worst = {}
+    for k_gear in (1e3, 3e4):
+        s2 = apply_values(scen, {"sadm.k_gear_N_m_per_rad": k_gear})
+        sadm, aocs, budget = s2.tables()
+        sc = build_spacecraft(s2)
+        runs = {f: simulate_case(sc, sadm.with_updates(fidelity=f), aocs, budget, mu=4, n_red=180.0, duration_s=200.0)
+                for f in ("switched", MULTIRATE_FIDELITY)}
+        s, f = runs["switched"], runs[MULTIRATE_FIDELITY]
+        worst[k_gear] = max(abs(getattr(f, m)[a] / getattr(s, m)[a] - 1.0)
+                            for m in ("ape_max_rad", "rpe_max_rad") for a in ("x", "y"))
+    assert worst[1e3] < 0.02
+    assert 0.04 < worst[3e4] < 0.08
