@@ -164,7 +164,7 @@ def structure_arrays(starts: np.ndarray, ad_blocks: np.ndarray, bd: np.ndarray, 
     pad = rows.shape[0]  # the lane of y after the rows: padding rows write there, and nothing reads it
     # the rows every step needs (attitude, joints, c_dd, c_dd_ad), and the rates (control and storage instants)
     rows_t, rows_dest = _lane_rows(rows, _every_step_rows(ny, nw), pad)
-    rate_rows_t, rate_dest = _lane_rows(rows, [3, 4, 5], pad)
+    rate_rows_t, rate_dest = _lane_rows(rows, _RATE_ROWS, pad)
     sizes = np.diff(starts)
     if sizes.size and np.all(sizes == 2):
         pairs = np.zeros((2, n))
@@ -185,10 +185,14 @@ def structure_arrays(starts: np.ndarray, ad_blocks: np.ndarray, bd: np.ndarray, 
 _VEC = 4
 
 
-def _every_step_rows(ny: int, nw: int) -> list[int]:
-    """The rows (their lanes of ``y``) formed at every step: attitude, joint angles and rates, ``c_dd``,
-    ``c_dd_ad``; the rates (3, 4, 5) only where the PD or the storage reads them."""
-    return [0, 1, 2] + list(range(6, ny)) + list(range(ny, ny + 2 * nw))
+#: the rates' lanes of ``y``: formed only where the PD or the storage reads them
+_RATE_ROWS = [3, 4, 5]
+
+
+def _every_step_rows(ny: int, nw: int, c_dd: bool = True) -> list[int]:
+    """The rows (their lanes of ``y``) formed at every step: attitude, joint angles and rates, ``c_dd``
+    (unless ``c_dd`` is False: the reassociated form has it by recursion) and ``c_dd_ad``."""
+    return [0, 1, 2] + list(range(6, ny)) + list(range(ny if c_dd else ny + nw, ny + 2 * nw))
 
 
 def _lane_rows(rows: np.ndarray, which: list[int], pad: int) -> tuple[np.ndarray, np.ndarray]:
@@ -225,8 +229,7 @@ def _fast_layouts(pairs: np.ndarray, bd_t: np.ndarray, rows: np.ndarray, ny: int
     bb = np.zeros((m, pp))
     ba[:, :npr], bb[:, :npr] = bd_t[:, 0::2], bd_t[:, 1::2]
     # the segments: every step (attitude, joints, c_dd_ad), the rates, c_dd; each padded to whole groups
-    every = [0, 1, 2] + list(range(6, ny)) + list(range(ny + nw, ny + 2 * nw))
-    segments = [every, [3, 4, 5], list(range(ny, ny + nw))]
+    segments = [_every_step_rows(ny, nw, c_dd=False), _RATE_ROWS, list(range(ny, ny + nw))]
     dest, seg = [], [0]
     for rows_of in segments:
         dest += rows_of + [pad] * (-len(rows_of) % _GROUP)
