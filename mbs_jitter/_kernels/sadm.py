@@ -104,7 +104,16 @@ linearly implicit step overshoots the regularisation zone by ``H B_st / J`` and 
 ``H`` exceeds the friction's time constant ``J eps / B_st`` many times over (2.5e-7 s on the
 budget's local joint). Away from that zone the linearly implicit step is kept where a bound on its
 distance to the backward-Euler root proves it within 1e-2 ``eps``, which spares the iteration in
-93 to 99.6 % of the joint's blocks (rigid load, mu = 1 to 64).
+93 to 99.6 % of the joint's blocks (rigid load, mu = 1 to 64). A local joint that the micro-steps'
+swing makes slip both ways (``ip[Q_JSUB]`` > 1, :func:`mbs_jitter.sadm.multirate.joint_substeps`:
+the gear torque ``K_Gear alpha_full / (mu N_red)`` above twice its Coulomb friction) is stepped
+instead in ``ip[Q_JSUB]`` sub-steps of the block with the fine step's scheme (linearly implicit
+friction, symplectic Euler), the rotor's angle on its block path ``theta_0 + t omega_1``, the mean
+torque on it ``J_loc (omega_1 - omega_0) / H - T_rest``: its friction impulse per step must stay
+within twice the commanded speed, as at the fine step, and the block's is not (5.5 times it on the
+budget's joint, which put the APE and RPE 5 to 6 % off the switched drive at K_Gear = 3e4 N m/rad).
+Where the joint is stuck at the block's start (``|omega_0| <= 2 eps_G``) and a bound on its torque
+over the block stays inside its friction, the block's step keeps it stuck and is taken.
 
 The rotor's friction is the one the switched bridges leave on the average (the PWM ripple's
 dither, :func:`dither_friction`): the rotor speed ripples at the carrier by up to ``aw (1 - d^2)
@@ -132,7 +141,10 @@ mode ``(omega H)^2 / 24``); the friction backward Euler (the joint) or exponenti
 rotor) instead of linearly implicit; energies and the tracking-error channel from the block means
 (first order). Of the PWM ripple it models the rotor's dithered friction; not the ripple's other
 effects (on the PI through the anti-aliasing filter, the copper losses), nor the comparator's
-hysteresis, which delays both edges of a pulse alike. The user tier
+hysteresis, which delays both edges of a pulse alike: at K_Gear = 1e4 N m/rad and mu >= 8 the
+fine-step averaged level is up to 5 % off the switched drive at 500 kHz on the APE and RPE (figures
+of 1e-12 to 1e-11 rad about x, 4 to 8 nrad RPE y), and within 3 % of it with a 50 kHz carrier
+(``docs/theory/sadm.md``). The user tier
 (:mod:`mbs_jitter.sadm.multirate`) refuses a local joint whose friction sticks and slips at the
 fine step, and the ``[sadm]`` table a carrier slow against the current loop.
 
@@ -196,7 +208,8 @@ Q_LOAD = 1  # load mode flag
 Q_MU = 2  # micro-steps per full step
 Q_HALF = 3  # carrier half period in fine steps
 Q_NPER = 4  # fine steps per output interval
-N_Q = 5
+Q_JSUB = 5  # the multi-rate level's joint sub-steps per block (1: none; mbs_jitter.sadm.multirate.joint_substeps)
+N_Q = 6
 
 # --- per-wing state layout (float)
 S_IA = 0
@@ -1149,6 +1162,7 @@ def advance_multirate(
     load = ip[Q_LOAD]
     mu = ip[Q_MU]
     nper = ip[Q_NPER]
+    jsub = ip[Q_JSUB] if load == LOAD_LOCAL else 1
     nw = state.shape[0]
     mmax = (fp.shape[0] - N_P) // TAB_W
     if mmax < 1:
@@ -1225,6 +1239,7 @@ def advance_multirate(
         # change of step from h_prev to H adds (h_prev - H)/2 times the last step's acceleration
         # (friction included: a stuck body gets no kick) to each rate
         hprev = mmax * h
+        hgprev = hprev  # the joint's (its block's sub-step where it has them)
         acc_r = 0.0
         acc_g = 0.0
         k = 0
@@ -1265,9 +1280,6 @@ def advance_multirate(
                     whole = False
             if whole and m * h != hprev:
                 om += 0.5 * (hprev - m * h) * acc_r
-                if load != LOAD_PRESCRIBED:
-                    wg += 0.5 * (hprev - m * h) * acc_g
-                    wg0 = wg
                 hprev = m * h
             if whole:
                 ea = kt * om * sx
@@ -1356,15 +1368,50 @@ def advance_multirate(
                     e_fg -= frg * hb * wgm
                     e_out += kg * delta * hb * wgm
                 else:
-                    wg = implicit_friction_rate(wg0, kg * delta + text, jl, hb, bstg, bdyng, epsg)
-                    acc_g = (wg - wg0) / hb
-                    thg = thg0 + hb * wg
-                    frgl = jl * (wg - wg0) / hb - (kg * delta + text)
-                    cm = kg * delta + frgl
-                    wgm = 0.5 * (wg0 + wg)
-                    e_fg -= frgl * hb * wgm
-                    if load == LOAD_LOCAL:
-                        e_out += kg * delta * hb * wgm
+                    fj = kg * delta + text
+                    # the joint's step: the block, or jsub fine sub-steps on the rotor's block path where
+                    # the micro-steps' swing makes it slip both ways (joint_substeps), but where it is
+                    # stuck at the start and its torque stays inside the friction over the block (bound)
+                    hg = hb
+                    if jsub > 1 and not (abs(wg0) <= 2.0 * epsg and abs(fj) + kg * hb * (
+                            abs(om) / nred + 2.0 * epsg + hb * (abs(fj) + bstg) / jl) < bstg):
+                        hg = hb / jsub
+                    if hg != hgprev:
+                        wg0 += 0.5 * (hgprev - hg) * acc_g
+                        hgprev = hg
+                    if hg == hb:
+                        wg = implicit_friction_rate(wg0, fj, jl, hb, bstg, bdyng, epsg)
+                        acc_g = (wg - wg0) / hb
+                        thg = thg0 + hb * wg
+                        frgl = jl * (wg - wg0) / hb - fj
+                        cm = kg * delta + frgl
+                        wgm = 0.5 * (wg0 + wg)
+                        e_fg -= frgl * hb * wgm
+                        if load == LOAD_LOCAL:
+                            e_out += kg * delta * hb * wgm
+                    else:
+                        # the fine step's scheme (linearly implicit friction, symplectic Euler) at hg,
+                        # the rotor's angle on its block path th0 + t om
+                        thj = thg0
+                        wj = wg0
+                        swm = 0.0
+                        for q in range(jsub):
+                            dq = (th0 + (q * hg) * om) / nred - thj
+                            uq = 1.0 / math.sqrt(wj * wj + epsg2)
+                            frq = -bstg * wj * uq - bdyng * wj
+                            dfq = -bstg * epsg2 * (uq * uq * uq) - bdyng
+                            wn = wj + hg * (kg * dq + frq + text) / (jl - hg * dfq)
+                            wq = 0.5 * (wj + wn)
+                            e_fg -= (frq + dfq * (wn - wj)) * hg * wq
+                            e_out += kg * dq * hg * wq
+                            swm += wq
+                            acc_g = (wn - wj) / hg
+                            wj = wn
+                            thj += hg * wj
+                        wg = wj
+                        thg = thj
+                        cm = jl * (wg - wg0) / hb - text
+                        wgm = swm / jsub
                 if not (abs(om) <= wbound):
                     status = ST_NONFINITE
                 elif not (abs(ia) <= ibound and abs(ib) <= ibound):
@@ -1408,9 +1455,11 @@ def advance_multirate(
                 # --- fine steps of the block: the FID_AVERAGED step, exactly
                 if hprev != h:
                     om += 0.5 * (hprev - h) * acc_r
-                    if load != LOAD_PRESCRIBED:
-                        wg += 0.5 * (hprev - h) * acc_g
                     hprev = h
+                if hgprev != h:
+                    if load != LOAD_PRESCRIBED:
+                        wg += 0.5 * (hgprev - h) * acc_g
+                    hgprev = h
                 if a_el < 0.0:
                     a_el = math.exp(-h * res / ind)
                     b_el = (1.0 - a_el) / res

@@ -23,7 +23,7 @@ from mbs_jitter.errors import SimulationError
 from mbs_jitter._kernels import sadm as K
 from mbs_jitter.config.limits import MULTIRATE_FIDELITY
 from mbs_jitter.config.sadm import SadmConfig
-from mbs_jitter.sadm.multirate import block_steps
+from mbs_jitter.sadm.multirate import block_steps, joint_substeps
 
 __all__ = [
     "SadmDivergenceError",
@@ -131,7 +131,7 @@ def pack_parameters(cfg: SadmConfig, load_mode: int, *, steps_per_output: int | 
         the float parameters, SI units (and the multi-rate block tables).
     ip : numpy.ndarray, shape (N_Q,)
         the integer parameters (int64: fidelity, load mode, micro-step ratio, carrier half steps,
-        steps per output).
+        steps per output, the multi-rate level's joint sub-steps per block).
     """
     fp = np.zeros(K.N_P)
     fp[K.P_H] = cfg.dt_s
@@ -165,9 +165,11 @@ def pack_parameters(cfg: SadmConfig, load_mode: int, *, steps_per_output: int | 
     ip[K.Q_MU] = cfg.mu
     ip[K.Q_HALF] = cfg.carrier_half_steps
     ip[K.Q_NPER] = cfg.steps_per_output if steps_per_output is None else int(steps_per_output)
+    ip[K.Q_JSUB] = 1
     if cfg.fidelity == MULTIRATE_FIDELITY:
         m = block_steps(cfg, load_mode, int(ip[K.Q_NPER]), joint_inertia_kg_m2)
         fp = np.concatenate([fp, K.multirate_tables(fp, m)])
+        ip[K.Q_JSUB] = joint_substeps(cfg, load_mode, m, joint_inertia_kg_m2)
     return fp, ip
 
 

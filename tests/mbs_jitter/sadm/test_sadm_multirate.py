@@ -13,7 +13,8 @@ import pytest
 from mbs_jitter._kernels import sadm as K
 from mbs_jitter.config.limits import FIDELITIES, MULTIRATE_FIDELITY
 from mbs_jitter.config.sadm import SadmConfig, SadmConfigError, make_config
-from mbs_jitter.sadm.multirate import block_steps
+from mbs_jitter.sadm.multirate import (JOINT_SWING_OVER_FRICTION, MAX_JOINT_FRICTION_STEP_OVER_SPEED, block_steps,
+                                       joint_substeps)
 from mbs_jitter.sadm.simulate import KernelArrays, pack_parameters, simulate_rigid, speed_schedule_arrays
 
 
@@ -295,7 +296,7 @@ def test_fast_level_budget_within_2_percent_of_the_switched_one(budget_setup, mu
     s, f = runs["switched"], runs[MULTIRATE_FIDELITY]
     assert f.assumptions["sadm_fidelity"] == MULTIRATE_FIDELITY
     # the fast level's case says how far it has been measured from the switched drive; the switched one has no such line
-    assert "up to 5 to 6 % off" in f.assumptions["sadm_fidelity_agreement"]
+    assert "up to 4.8 % off" in f.assumptions["sadm_fidelity_agreement"]
     assert "sadm_fidelity_agreement" not in s.assumptions
     for axis in ("x", "y"):
         assert f.ape_max_rad[axis] == pytest.approx(s.ape_max_rad[axis], rel=0.02)
@@ -331,6 +332,71 @@ def test_a_joint_sticking_at_the_fine_step_is_refused():
     # a zero commanded speed sticks whatever the inertia
     with pytest.raises(SadmConfigError):
         SadmStepper(cfg.with_updates(omega_sa_deg_s=0.0), 2e-4, "local", 10.0)
+
+
+def test_the_local_joint_gets_sub_steps_where_the_micro_steps_swing_makes_it_slip_both_ways():
+    # the swing K_Gear (alpha_full / mu) / N_red against 2 B_stG = 0.4 N m (reference B_stG = 0.2 N m, alpha_full =
+    # 1 deg, N_red = 180): 1e3 N m/rad at mu = 4 gives 0.024 N m (none), 3e4 gives 0.727 N m; the sub-step is then the
+    # longest divisor of the 10-step block whose friction impulse h_j B_stG / J_loc is within 2 x the commanded
+    # output speed (2 x 7.33e-5 = 1.47e-4 rad/s) on the reference J_loc = 0.051 kg m^2: 2e-5 s gives 7.8e-5 rad/s,
+    # 5e-5 s 1.96e-4 rad/s (too long)
+    jl = 0.051
+    base = SadmConfig(fidelity=MULTIRATE_FIDELITY, mu=4)
+    w_min = math.radians(base.omega_sa_deg_s)
+    assert joint_substeps(base.with_updates(k_gear_N_m_per_rad=1e3), K.LOAD_LOCAL, 10, jl) == 1
+    stiff = base.with_updates(k_gear_N_m_per_rad=3e4)
+    n = joint_substeps(stiff, K.LOAD_LOCAL, 10, jl)
+    assert n == 5
+    kick = lambda n: (10 * stiff.dt_s / n) * stiff.b_st_gear_N_m / jl
+    assert kick(n) <= MAX_JOINT_FRICTION_STEP_OVER_SPEED * w_min < kick(2)
+    # no sub-steps on the rigid load, the prescribed joint, without the joint's friction or a block
+    assert joint_substeps(stiff, K.LOAD_RIGID, 10, None) == 1
+    assert joint_substeps(stiff, K.LOAD_PRESCRIBED, 10, None) == 1
+    assert joint_substeps(stiff.with_updates(b_st_gear_N_m=0.0), K.LOAD_LOCAL, 10, jl) == 1
+    assert joint_substeps(stiff, K.LOAD_LOCAL, 1, jl) == 1
+    # the threshold is the swing itself: just below and just above 2 B_stG
+    k_edge = JOINT_SWING_OVER_FRICTION * base.b_st_gear_N_m * base.mu * base.n_red / base.alpha_full_rad
+    assert joint_substeps(base.with_updates(k_gear_N_m_per_rad=0.999 * k_edge), K.LOAD_LOCAL, 10, jl) == 1
+    assert joint_substeps(base.with_updates(k_gear_N_m_per_rad=1.001 * k_edge), K.LOAD_LOCAL, 10, jl) == 5
+    # the stepper carries the count to the kernel
+    from mbs_jitter.sadm.cosim import SadmStepper
+
+    assert SadmStepper(stiff, 2e-4, "local", jl)._ip[K.Q_JSUB] == 5
+    assert SadmStepper(base, 2e-4, "local", jl)._ip[K.Q_JSUB] == 1
+
+
+def test_local_joint_sub_steps_are_the_fine_step_joint_on_the_rotors_block_path():
+    # one macro step of one 10-step block (K_Gear = 3e4 N m/rad, so 5 sub-steps of 2e-5 s) with the joint slipping at
+    # 1e-2 rad/s under a rest torque of 0.05 N m: its end angle, rate and the mean torque on it are the fine step's
+    # joint scheme (linearly implicit friction, symplectic Euler) at 2e-5 s with the rotor's angle on its block path
+    # theta_0 + t omega_1 (kernel docstring), reproduced here in plain Python
+    from mbs_jitter.sadm.cosim import SadmStepper
+
+    jl = 0.051
+    cfg = SadmConfig(fidelity=MULTIRATE_FIDELITY, mu=4, k_gear_N_m_per_rad=3e4, n_wings=1)
+    st = SadmStepper(cfg, 1e-4, "local", jl)
+    assert (st._fp.size - K.N_P) // K.TAB_W == 10 and st._ip[K.Q_JSUB] == 5
+    thj, wj = 0.0, 0.0
+    for _ in range(2000):  # 0.2 s: past the start-up, before the first micro-step transition at 1/3 s
+        out = st.advance(thj, wj)
+        thj, wj = out.joint_angle_end_rad[0], out.joint_rate_end_rad_s[0]
+    th0 = st._arrays.state[0, K.S_TH]
+    thj0, wj0, text = thj, 1e-2, 0.05
+    out = st.advance(thj0, wj0, rest_torque_N_m=text)
+    om = out.rotor_rate_rad_s[0]
+    assert out.rotor_angle_rad[0] == pytest.approx(th0 + 1e-4 * om, rel=0, abs=1e-15)  # one whole block
+    kg, nred, b, bd, e = cfg.k_gear_N_m_per_rad, cfg.n_red, cfg.b_st_gear_N_m, cfg.b_dyn_gear_N_m_s_per_rad, cfg.gear_friction_eps_rad_s
+    hs = 1e-4 / 5
+    t, w = thj0, wj0
+    for q in range(5):
+        dq = (th0 + (q * hs) * om) / nred - t
+        r2 = w * w + e * e
+        rs = math.sqrt(r2)
+        w = w + hs * (kg * dq - b * w / rs - bd * w + text) / (jl - hs * (-b * e * e / (r2 * rs) - bd))
+        t += hs * w
+    assert out.joint_angle_end_rad[0] == pytest.approx(t, rel=1e-13)
+    assert out.joint_rate_end_rad_s[0] == pytest.approx(w, rel=1e-12)
+    assert out.torque_mean_N_m[0] == pytest.approx(jl * (w - wj0) / 1e-4 - text, rel=1e-10)
 
 
 def test_implicit_friction_rate_does_not_end_a_newton_cycle_at_its_cap():
@@ -369,27 +435,23 @@ def test_the_callers_the_level_steppers_are_inlined_into_exist_and_step_the_driv
 
 
 @pytest.mark.slow
-def test_fast_level_is_off_on_the_stiff_half_of_the_gearbox_range_as_its_cases_say():
-    # MEASURED_AGREEMENT (carried into every fast case's assumptions) says the level is up to 5 to 6 % off
-    # the switched 100 kHz drive for K_Gear = 2e4 to 5e4 N m/rad: at 3e4 (mu = 4, 200 s after the budget's
-    # 100 s settling) measured +4.6 % on APE x and +6.7 % on RPE y, and within 1.6 % at 1e3. This holds
-    # that statement: a change of the level that removes the miss fails here, and the statement must follow.
+def test_fast_level_holds_on_the_stiff_half_of_the_gearbox_range_against_the_converged_switched_drive():
+    # K_Gear = 3e4 N m/rad, mu = 4, 200 s after the budget's 100 s settling: without the joint's sub-steps the level
+    # was +5.1 % (APE x) and +5.6 % (RPE y) off the switched drive at 500 kHz, whose own step moves these figures by
+    # at most 0.2 % against 1 MHz (docs/theory/sadm.md, "Where it is off, measured"); with them within 2 %, as
+    # MEASURED_AGREEMENT (carried into every fast case's assumptions) states
     from mbs_jitter.budget.calibrate.parameters import apply_values
     from mbs_jitter.budget.closed_loop import simulate_case
     from mbs_jitter.sadm.multirate import MEASURED_AGREEMENT
     from mbs_jitter.scenario import build_spacecraft, load_scenario
 
-    assert "up to 5 to 6 % off for 2e4 to 5e4" in MEASURED_AGREEMENT
-    scen = load_scenario(None)
-    worst = {}
-    for k_gear in (1e3, 3e4):
-        s2 = apply_values(scen, {"sadm.k_gear_N_m_per_rad": k_gear})
-        sadm, aocs, budget = s2.tables()
-        sc = build_spacecraft(s2)
-        runs = {f: simulate_case(sc, sadm.with_updates(fidelity=f), aocs, budget, mu=4, n_red=180.0, duration_s=200.0)
-                for f in ("switched", MULTIRATE_FIDELITY)}
-        s, f = runs["switched"], runs[MULTIRATE_FIDELITY]
-        worst[k_gear] = max(abs(getattr(f, m)[a] / getattr(s, m)[a] - 1.0)
-                            for m in ("ape_max_rad", "rpe_max_rad") for a in ("x", "y"))
-    assert worst[1e3] < 0.02
-    assert 0.04 < worst[3e4] < 0.08
+    assert "sub-steps" in MEASURED_AGREEMENT
+    s2 = apply_values(load_scenario(None), {"sadm.k_gear_N_m_per_rad": 3e4})
+    sadm, aocs, budget = s2.tables()
+    sc = build_spacecraft(s2)
+    ref = simulate_case(sc, sadm.with_updates(fidelity="switched", dt_s=2e-6), aocs, budget, mu=4, n_red=180.0,
+                        duration_s=200.0)
+    f = simulate_case(sc, sadm.with_updates(fidelity=MULTIRATE_FIDELITY), aocs, budget, mu=4, n_red=180.0, duration_s=200.0)
+    for m in ("ape_max_rad", "rpe_max_rad"):
+        for a in ("x", "y"):
+            assert getattr(f, m)[a] == pytest.approx(getattr(ref, m)[a], rel=0.02), (m, a)
