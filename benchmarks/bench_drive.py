@@ -20,12 +20,24 @@ The reference's own discretisation: every case also runs the switched level at `
 (500 kHz, the carrier's half period 25 fine steps instead of 5). Its difference from the 100 kHz run
 is the 100 kHz reference's own step error on each figure, and the fast level is reported against
 both (``relative_difference`` against 100 kHz, ``relative_difference_refined`` against 500 kHz).
+
+The gearbox's range (``gear_range_200s``): the same three runs over 200 s at mu = 4 for K_Gear =
+1e3 to 5e4 N m/rad (``GEAR_RANGE``; the stiff half is where the local joint gets its sub-steps,
+``mbs_jitter.sadm.multirate.joint_substeps``), and at the calibration's prior K_Gear = 1e4 N m/rad for
+mu = 8 to 64 (``PRIOR_SWEEP``), where the averaging itself is off the switched drive.
+
+``MBS_JITTER_BENCH_DRIVE_PARTS`` (comma-separated among ``kernel``, ``fig13``, ``calibration``,
+``gear_range``; default all) runs some parts only: the figures of a part not run are carried over from
+``benchmarks/results.json`` (``carried_over`` names the parts and the date of their run), and the
+largest differences are taken over every case present.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -36,6 +48,21 @@ CAL_DURATION_S = 200.0
 REFINED_DT_S = 2e-6
 CAL_PARAMETERS = ("sadm.k_gear_N_m_per_rad", "sadm.b_dyn_gear_N_m_s_per_rad", "sadm.j_gear_kg_m2",
                   "sadm.b_st_gear_N_m", "sadm.k_detent_N_m")
+#: K_Gear [N m/rad] of the gearbox-range part (mu = 4, N_red = 180)
+GEAR_RANGE = (1e3, 5e3, 1e4, 2e4, 3e4, 3.5e4, 4e4, 4.5e4, 5e4)
+#: (mu, N_red) at the calibration's prior K_Gear = 1e4 N m/rad
+PRIOR_SWEEP = ((8, 180.0), (16, 180.0), (32, 180.0), (64, 180.0), (64, 160.0))
+PRIOR_K_GEAR = 1e4
+PARTS = ("kernel", "fig13", "calibration", "gear_range")
+_ASKED = tuple(p.strip() for p in os.environ.get("MBS_JITTER_BENCH_DRIVE_PARTS", ",".join(PARTS)).split(",")
+               if p.strip())
+if set(_ASKED) - set(PARTS):
+    raise SystemExit(f"MBS_JITTER_BENCH_DRIVE_PARTS = {os.environ['MBS_JITTER_BENCH_DRIVE_PARTS']!r}: "
+                     f"the parts are among {PARTS}")
+RESULTS = Path(__file__).parent / "results.json"
+#: the keys of each part's figures
+_PART_KEYS = {"kernel": ("kernel_",), "fig13": ("fig13_cases_1000s", "case_wall_ratio_switched_over_fast_fig13"),
+              "calibration": ("calibration_range_ends_mu4_200s",), "gear_range": ("gear_range_200s",)}
 
 
 def _lines(r, cfg, mu: int, n_red: float, settle_s: float) -> dict:
@@ -110,6 +137,24 @@ def _kernel_ratio() -> dict:
             "kernel_ratio_averaged_over_fast": round(walls["averaged"] / walls["averaged-multirate"], 3)}
 
 
+def _gear_range(scen, budget) -> list:
+    from mbs_jitter.budget.calibrate.parameters import apply_values
+    from mbs_jitter.scenario import build_spacecraft
+
+    cases = []
+    sweep = [(k, 4, 180.0) for k in GEAR_RANGE] + [(PRIOR_K_GEAR, mu, nr) for mu, nr in PRIOR_SWEEP]
+    for k_gear, mu, n_red in sweep:
+        s2 = apply_values(scen, {"sadm.k_gear_N_m_per_rad": k_gear})
+        sadm2, aocs2, budget2 = s2.tables()
+        budget2 = budget2.model_copy(update={"store_dt_s": budget.store_dt_s})
+        c = _case(build_spacecraft(s2), sadm2, aocs2, budget2, mu, n_red, CAL_DURATION_S)
+        c["parameter"] = {"sadm.k_gear_N_m_per_rad": k_gear}
+        cases.append(c)
+        print(f"  K_Gear {k_gear:g} mu {mu} N_red {n_red}: against 500 kHz {c['relative_difference_refined']}; "
+              f"500 kHz against 100 kHz {c['switched_refined_over_switched']}", flush=True)
+    return cases
+
+
 def run() -> dict:
     from mbs_jitter.budget.calibrate.parameters import apply_values, parameter
     from mbs_jitter.budget.closed_loop import BudgetInputError
@@ -118,48 +163,78 @@ def run() -> dict:
 
     warm_up()
     figures: dict = {"load_average_1min_start": round(os.getloadavg()[0], 2)}
-    figures.update(_kernel_ratio())
+    if "kernel" in _ASKED:
+        figures.update(_kernel_ratio())
     scen = load_scenario(None)
     sadm, aocs, budget = scen.tables()
     budget = budget.model_copy(update={"store_dt_s": 1e-3})
     sc = build_spacecraft(scen)
     # compiles the closed loop of each level (not timed)
     _case(sc, sadm, aocs, budget.model_copy(update={"settle_s": 0.5}), 4, 180.0, 1.0)
-    cases = []
-    for mu, n_red in FIG13:
-        cases.append(_case(sc, sadm, aocs, budget, mu, n_red, DURATION_S))
-        print(f"  case mu {mu} N_red {n_red}: {cases[-1]['relative_difference']}, lines "
-              f"{cases[-1]['harmonics_relative_difference']}, ratio {cases[-1]['wall_ratio_switched_over_fast']}; "
-              f"against 500 kHz {cases[-1]['relative_difference_refined']}, lines "
-              f"{cases[-1]['harmonics_relative_difference_refined']}", flush=True)
-    figures["fig13_cases_1000s"] = cases
-    cal = []
-    for name in CAL_PARAMETERS:
-        p = parameter(name)
-        for end in (p.low, p.high):
-            s2 = apply_values(scen, {name: end})
-            sadm2, aocs2, budget2 = s2.tables()
-            budget2 = budget2.model_copy(update={"store_dt_s": 1e-3})
-            try:
-                c = _case(build_spacecraft(s2), sadm2, aocs2, budget2, 4, 180.0, CAL_DURATION_S)
-            except BudgetInputError as exc:  # the fast level refuses a joint that sticks at the fine step
-                cal.append({"parameter": {name: end}, "refused": str(exc)})
-                print(f"  {name} = {end}: refused: {exc}", flush=True)
-                continue
-            c["parameter"] = {name: end}
-            cal.append(c)
-            print(f"  {name} = {end}: {c['relative_difference']}, lines {c['harmonics_relative_difference']}", flush=True)
-    figures["calibration_range_ends_mu4_200s"] = cal
-    allc = cases + [c for c in cal if "refused" not in c]
-    figures["largest_metric_difference_los_axes"] = max(c["largest_metric_difference_los_axes"] for c in allc)
-    figures["largest_metric_difference_any_axis"] = max(c["largest_metric_difference_any_axis"] for c in allc)
-    figures["largest_harmonic_difference"] = max(max(abs(v) for v in c["harmonics_relative_difference"]) for c in allc)
-    figures["largest_metric_difference_los_axes_refined"] = max(c["largest_metric_difference_los_axes_refined"]
-                                                                for c in allc)
-    figures["largest_harmonic_difference_refined"] = max(
-        max(abs(v) for v in c["harmonics_relative_difference_refined"]) for c in allc)
-    figures["largest_switched_step_effect_los_axes"] = max(c["largest_switched_step_effect_los_axes"] for c in allc)
-    figures["case_wall_ratio_switched_over_fast_fig13"] = [c["wall_ratio_switched_over_fast"] for c in cases]
+    if "fig13" in _ASKED:
+        cases = []
+        for mu, n_red in FIG13:
+            cases.append(_case(sc, sadm, aocs, budget, mu, n_red, DURATION_S))
+            print(f"  case mu {mu} N_red {n_red}: {cases[-1]['relative_difference']}, lines "
+                  f"{cases[-1]['harmonics_relative_difference']}, ratio {cases[-1]['wall_ratio_switched_over_fast']}; "
+                  f"against 500 kHz {cases[-1]['relative_difference_refined']}, lines "
+                  f"{cases[-1]['harmonics_relative_difference_refined']}", flush=True)
+        figures["fig13_cases_1000s"] = cases
+        figures["case_wall_ratio_switched_over_fast_fig13"] = [c["wall_ratio_switched_over_fast"] for c in cases]
+    if "calibration" in _ASKED:
+        cal = []
+        for name in CAL_PARAMETERS:
+            p = parameter(name)
+            for end in (p.low, p.high):
+                s2 = apply_values(scen, {name: end})
+                sadm2, aocs2, budget2 = s2.tables()
+                budget2 = budget2.model_copy(update={"store_dt_s": 1e-3})
+                try:
+                    c = _case(build_spacecraft(s2), sadm2, aocs2, budget2, 4, 180.0, CAL_DURATION_S)
+                except BudgetInputError as exc:  # the fast level refuses a joint that sticks at the fine step
+                    cal.append({"parameter": {name: end}, "refused": str(exc)})
+                    print(f"  {name} = {end}: refused: {exc}", flush=True)
+                    continue
+                c["parameter"] = {name: end}
+                cal.append(c)
+                print(f"  {name} = {end}: {c['relative_difference']}, lines {c['harmonics_relative_difference']}",
+                      flush=True)
+        figures["calibration_range_ends_mu4_200s"] = cal
+    if "gear_range" in _ASKED:
+        figures["gear_range_200s"] = _gear_range(scen, budget)
+    skipped = [p for p in PARTS if p not in _ASKED]
+    if skipped:
+        results = json.loads(RESULTS.read_text(encoding="utf-8")) if RESULTS.exists() else {}
+        previous = results.get("benchmarks", {}).get("drive", {})
+        carried = {k: v for k, v in previous.get("carried_over", {}).items() if k not in _ASKED}
+        when = results.get("dates", {}).get("drive", results.get("date"))
+        for part in skipped:
+            keys = [k for k in previous if k.startswith(_PART_KEYS[part])]
+            figures.update({k: previous[k] for k in keys})
+            if keys:
+                carried[part] = carried.get(part, when)
+        figures["carried_over"] = carried
+    allc = [c for key in ("fig13_cases_1000s", "calibration_range_ends_mu4_200s", "gear_range_200s")
+            for c in figures.get(key, []) if "refused" not in c]
+    if allc:
+        figures["largest_metric_difference_los_axes"] = max(c["largest_metric_difference_los_axes"] for c in allc)
+        figures["largest_metric_difference_any_axis"] = max(c["largest_metric_difference_any_axis"] for c in allc)
+        figures["largest_harmonic_difference"] = max(max(abs(v) for v in c["harmonics_relative_difference"])
+                                                     for c in allc)
+        figures["largest_metric_difference_los_axes_refined"] = max(c["largest_metric_difference_los_axes_refined"]
+                                                                    for c in allc)
+        figures["largest_harmonic_difference_refined"] = max(
+            max(abs(v) for v in c["harmonics_relative_difference_refined"]) for c in allc)
+        figures["largest_switched_step_effect_los_axes"] = max(c["largest_switched_step_effect_los_axes"]
+                                                               for c in allc)
+    gear = figures.get("gear_range_200s", [])
+    if gear:
+        figures["gear_range_largest_difference_los_axes_refined_mu4"] = max(
+            c["largest_metric_difference_los_axes_refined"] for c in gear if c["mu"] == 4)
+        figures["prior_k_gear_largest_difference_los_axes_refined_mu8_to_64"] = max(
+            c["largest_metric_difference_los_axes_refined"] for c in gear if c["mu"] >= 8)
+        figures["prior_k_gear_largest_switched_step_effect_los_axes"] = max(
+            c["largest_switched_step_effect_los_axes"] for c in gear if c["mu"] >= 8)
     figures["load_average_1min_end"] = round(os.getloadavg()[0], 2)
     return figures
 
