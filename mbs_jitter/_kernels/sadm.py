@@ -142,7 +142,7 @@ rotor) instead of linearly implicit; energies and the tracking-error channel fro
 (first order). Of the PWM ripple it models the rotor's dithered friction; not the ripple's other
 effects (on the PI through the anti-aliasing filter, the copper losses), nor the comparator's
 hysteresis, which delays both edges of a pulse alike: at K_Gear = 1e4 N m/rad and mu >= 8 the
-fine-step averaged level is up to 5 % off the switched drive at 500 kHz on the APE and RPE (figures
+fine-step averaged level is up to 5.1 % off the switched drive at 1 MHz on the APE and RPE (figures
 of 1e-12 to 1e-11 rad about x, 4 to 8 nrad RPE y), and within 3 % of it with a 50 kHz carrier
 (``docs/theory/sadm.md``). The user tier
 (:mod:`mbs_jitter.sadm.multirate`) refuses a local joint whose friction sticks and slips at the

@@ -23,12 +23,13 @@ __all__ = ["block_steps", "fastest_mode_rad_s", "joint_substeps", "MAX_JOINT_FRI
 #: measured"), carried into the assumptions of every budget case run on it
 MEASURED_AGREEMENT = (
     "APE and RPE about x and y against the switched drive at 500 kHz (its own step within 0.9 % of 1 MHz), 200 s "
-    "after 100 s: on the paper's Fig. 13 sweep at the reference K_Gear = 1e3 N m/rad within 2.03 %; at mu = 4 for "
-    "K_Gear = 1e3 to 5e4 N m/rad within 1.8 % but APE x at 5e4 (+2.4 %), the stiff half with the local joint's "
-    "sub-steps (5 to 6 % off without them); at K_Gear = 1e4 within 0.8 % for mu = 1 to 4 but up to 4.8 % off for "
-    "mu = 8 to 64 (RPE y -4.8 % at mu = 64 with N_red = 160, APE x -4.4 % at mu = 8), which the fine-step "
-    "averaged level shares: the PWM ripple's effects the averaged bridge does not model, where the switched "
-    "100 kHz run is itself up to 9.1 % off its 500 kHz run (measured 2026-12-25, docs/theory/sadm.md)")
+    "after 100 s (the paper's Fig. 13 sweep over 1000 s): on that sweep at the reference K_Gear = 1e3 N m/rad within "
+    "2 %; at mu = 4 for K_Gear = 1e3 to 5e4 N m/rad within 1.5 % but APE x at 2e4 and 5e4 (+2.3 and +2.2 %), the "
+    "stiff half with the local joint's sub-steps (5 to 6 % off without them); at K_Gear = 1e4 within 0.8 % at mu = 4 "
+    "but up to 4.5 % off for mu = 8 to 64 (RPE x and y -4.5 % at mu = 64 with N_red = 160, APE x -4.2 % at mu = 8), "
+    "which the fine-step averaged level shares: the PWM ripple's effects the averaged bridge does not model, where "
+    "the switched 100 kHz run is itself up to 8.2 % off its 500 kHz run (measured 2026-12-25, benchmarks/bench_drive.py, "
+    "docs/theory/sadm.md)")
 
 #: largest ratio of the fine step's friction impulse on a local joint, ``dt_s B_stG / J_loc`` [rad/s], to the
 #: slowest commanded output speed [-]: beyond it the switched reference's joint chatters through zero speed

@@ -296,7 +296,7 @@ def test_fast_level_budget_within_2_percent_of_the_switched_one(budget_setup, mu
     s, f = runs["switched"], runs[MULTIRATE_FIDELITY]
     assert f.assumptions["sadm_fidelity"] == MULTIRATE_FIDELITY
     # the fast level's case says how far it has been measured from the switched drive; the switched one has no such line
-    assert "up to 4.8 % off" in f.assumptions["sadm_fidelity_agreement"]
+    assert "up to 4.5 % off" in f.assumptions["sadm_fidelity_agreement"]
     assert "sadm_fidelity_agreement" not in s.assumptions
     for axis in ("x", "y"):
         assert f.ape_max_rad[axis] == pytest.approx(s.ape_max_rad[axis], rel=0.02)
@@ -380,6 +380,11 @@ def test_local_joint_sub_steps_are_the_fine_step_joint_on_the_rotors_block_path(
     for _ in range(2000):  # 0.2 s: past the start-up, before the first micro-step transition at 1/3 s
         out = st.advance(thj, wj)
         thj, wj = out.joint_angle_end_rad[0], out.joint_rate_end_rad_s[0]
+    # the sub-steps' energies: the spring's work on the joint less its friction's is its kinetic energy
+    # (the joint carried from step to step, no rest torque), to 1e-3 of the friction's work
+    e = st.energies_J()
+    assert e["gear_friction_J"][0] > 0.0
+    assert abs(e["output_work_J"][0] - e["gear_friction_J"][0] - 0.5 * jl * wj**2) < 1e-3 * e["gear_friction_J"][0]
     th0 = st._arrays.state[0, K.S_TH]
     thj0, wj0, text = thj, 1e-2, 0.05
     out = st.advance(thj0, wj0, rest_torque_N_m=text)
