@@ -105,9 +105,9 @@ def joint_substeps(cfg: SadmConfig, load_mode: int, m: int, joint_inertia_kg_m2:
     Returns
     -------
     int
-        the smallest divisor n of M with ``(M dt_s / n) B_stG / J_loc <= MAX_JOINT_FRICTION_STEP_OVER_SPEED
-        w_min``, ``w_min`` the slowest commanded output speed; 1 below the swing or without a local joint's
-        friction.
+        the smallest divisor n of M (1 included) with ``(M dt_s / n) B_stG / J_loc <=
+        MAX_JOINT_FRICTION_STEP_OVER_SPEED w_min``, ``w_min`` the slowest commanded output speed; 1 below
+        the swing or without a local joint's friction.
     """
     if load_mode != K.LOAD_LOCAL or joint_inertia_kg_m2 is None or cfg.b_st_gear_N_m <= 0.0 or m <= 1:
         return 1
@@ -116,7 +116,7 @@ def joint_substeps(cfg: SadmConfig, load_mode: int, m: int, joint_inertia_kg_m2:
         return 1
     speeds = [cfg.omega_sa_deg_s] + [w for _, w in cfg.speed_schedule]
     w_min = math.radians(min(abs(w) for w in speeds))
-    for n in range(2, m + 1):
+    for n in range(1, m + 1):
         if m % n == 0 and (m * cfg.dt_s / n) * cfg.b_st_gear_N_m / joint_inertia_kg_m2 <= MAX_JOINT_FRICTION_STEP_OVER_SPEED * w_min:
             return n
     return m

@@ -354,6 +354,9 @@ def test_the_local_joint_gets_sub_steps_where_the_micro_steps_swing_makes_it_sli
     assert joint_substeps(stiff, K.LOAD_PRESCRIBED, 10, None) == 1
     assert joint_substeps(stiff.with_updates(b_st_gear_N_m=0.0), K.LOAD_LOCAL, 10, jl) == 1
     assert joint_substeps(stiff, K.LOAD_LOCAL, 1, jl) == 1
+    # a heavy local joint (the rigid array's 13.55 kg m^2) whose block already meets the bound: none
+    assert (10 * stiff.dt_s) * stiff.b_st_gear_N_m / stiff.j_load_kg_m2 <= MAX_JOINT_FRICTION_STEP_OVER_SPEED * w_min
+    assert joint_substeps(stiff, K.LOAD_LOCAL, 10, stiff.j_load_kg_m2) == 1
     # the threshold is the swing itself: just below and just above 2 B_stG
     k_edge = JOINT_SWING_OVER_FRICTION * base.b_st_gear_N_m * base.mu * base.n_red / base.alpha_full_rad
     assert joint_substeps(base.with_updates(k_gear_N_m_per_rad=0.999 * k_edge), K.LOAD_LOCAL, 10, jl) == 1
