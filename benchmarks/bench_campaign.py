@@ -40,19 +40,16 @@ import tempfile
 import time
 from pathlib import Path
 
+from _parts import asked_parts, carry_over
+
 N_SAMPLES = 30  # engine figures: enough samples that the workers' one-off start-up does not dominate
 _DURATION = os.environ.get("MBS_JITTER_BENCH_CAMPAIGN_S")  # unset: the table's default (the scenario's)
 CAMPAIGN_DURATION_S = None if _DURATION is None else float(_DURATION)
 CAMPAIGN_SETTLE_S = None if CAMPAIGN_DURATION_S is None else min(50.0, CAMPAIGN_DURATION_S / 2)
 CAMPAIGN_OUT = os.environ.get("MBS_JITTER_BENCH_CAMPAIGN_OUT")
 PARTS = ("case", "campaign", "engine", "rerun")
-_ASKED = tuple(p.strip() for p in os.environ.get("MBS_JITTER_BENCH_CAMPAIGN_PARTS", ",".join(PARTS)).split(",")
-               if p.strip())
-if set(_ASKED) - set(PARTS):
-    raise SystemExit(f"MBS_JITTER_BENCH_CAMPAIGN_PARTS = {os.environ['MBS_JITTER_BENCH_CAMPAIGN_PARTS']!r}: "
-                     f"the parts are among {PARTS}")
-RESULTS = Path(__file__).parent / "results.json"
-#: the figures of each part (a key of the previous results that starts with one of these belongs to the part)
+_ASKED = asked_parts("MBS_JITTER_BENCH_CAMPAIGN_PARTS", PARTS)
+#: the figures of each part (a key of the previous results belongs to the part of its longest prefix here)
 _PART_KEYS = {
     "case": ("sample_", "sadm_kernel_alone", "time_domain_sample_over", "closed_loop_over", "split_",
              "metrics_and_records_fraction", "case_"),
@@ -321,22 +318,7 @@ def run() -> dict:
         if "rerun" in _ASKED:
             out.update(_rerun_short(scenario, Path(d) / "rerun_short"))
     out["load_average_1min_end"] = os.getloadavg()[0]
-    skipped = [p for p in PARTS if p not in _ASKED]
-    if skipped:
-        import json
-
-        results = json.loads(RESULTS.read_text(encoding="utf-8")) if RESULTS.exists() else {}
-        previous = results.get("benchmarks", {}).get("campaign", {})
-        # the parts run now are no longer carried over, whatever the previous results said
-        carried = {k: v for k, v in previous.get("carried_over", {}).items() if k not in _ASKED}
-        when = results.get("dates", {}).get("campaign", results.get("date"))
-        for part in skipped:
-            keys = [k for k in previous if k.startswith(_PART_KEYS[part])
-                    and not (part == "campaign" and k.startswith(_PART_KEYS["rerun"]))]
-            out.update({k: previous[k] for k in keys})
-            if keys:
-                carried[part] = carried.get(part, when)
-        out["carried_over"] = carried
+    carry_over(out, "campaign", PARTS, _ASKED, _PART_KEYS)
     return out
 
 

@@ -34,12 +34,11 @@ largest differences are taken over every case present.
 
 from __future__ import annotations
 
-import json
 import os
 import time
-from pathlib import Path
 
 import numpy as np
+from _parts import asked_parts, carry_over
 
 FIG13 = [(1, 180.0), (2, 180.0), (4, 180.0), (8, 180.0), (16, 180.0), (32, 180.0), (64, 180.0), (64, 160.0)]
 DURATION_S = 1000.0
@@ -54,13 +53,8 @@ GEAR_RANGE = (1e3, 5e3, 1e4, 2e4, 3e4, 3.5e4, 4e4, 4.5e4, 5e4)
 PRIOR_SWEEP = ((8, 180.0), (16, 180.0), (32, 180.0), (64, 180.0), (64, 160.0))
 PRIOR_K_GEAR = 1e4
 PARTS = ("kernel", "fig13", "calibration", "gear_range")
-_ASKED = tuple(p.strip() for p in os.environ.get("MBS_JITTER_BENCH_DRIVE_PARTS", ",".join(PARTS)).split(",")
-               if p.strip())
-if set(_ASKED) - set(PARTS):
-    raise SystemExit(f"MBS_JITTER_BENCH_DRIVE_PARTS = {os.environ['MBS_JITTER_BENCH_DRIVE_PARTS']!r}: "
-                     f"the parts are among {PARTS}")
-RESULTS = Path(__file__).parent / "results.json"
-#: the keys of each part's figures
+_ASKED = asked_parts("MBS_JITTER_BENCH_DRIVE_PARTS", PARTS)
+#: the key prefixes of each part's figures
 _PART_KEYS = {"kernel": ("kernel_",), "fig13": ("fig13_cases_1000s", "case_wall_ratio_switched_over_fast_fig13"),
               "calibration": ("calibration_range_ends_mu4_200s",), "gear_range": ("gear_range_200s",)}
 
@@ -202,18 +196,7 @@ def run() -> dict:
         figures["calibration_range_ends_mu4_200s"] = cal
     if "gear_range" in _ASKED:
         figures["gear_range_200s"] = _gear_range(scen, budget)
-    skipped = [p for p in PARTS if p not in _ASKED]
-    if skipped:
-        results = json.loads(RESULTS.read_text(encoding="utf-8")) if RESULTS.exists() else {}
-        previous = results.get("benchmarks", {}).get("drive", {})
-        carried = {k: v for k, v in previous.get("carried_over", {}).items() if k not in _ASKED}
-        when = results.get("dates", {}).get("drive", results.get("date"))
-        for part in skipped:
-            keys = [k for k in previous if k.startswith(_PART_KEYS[part])]
-            figures.update({k: previous[k] for k in keys})
-            if keys:
-                carried[part] = carried.get(part, when)
-        figures["carried_over"] = carried
+    carry_over(figures, "drive", PARTS, _ASKED, _PART_KEYS)
     allc = [c for key in ("fig13_cases_1000s", "calibration_range_ends_mu4_200s", "gear_range_200s")
             for c in figures.get(key, []) if "refused" not in c]
     if allc:
