@@ -72,6 +72,11 @@ def fastest_mode_rad_s(cfg: SadmConfig, load_mode: int, joint_inertia_kg_m2: flo
     return w
 
 
+def _slowest_output_speed_rad_s(cfg: SadmConfig) -> float:
+    """The slowest commanded output speed [rad/s] (the nominal one and the schedule's, a zero included)."""
+    return math.radians(min(abs(w) for w in [cfg.omega_sa_deg_s] + [w for _, w in cfg.speed_schedule]))
+
+
 def joint_substeps(cfg: SadmConfig, load_mode: int, m: int, joint_inertia_kg_m2: float | None = None) -> int:
     """Fine sub-steps of the local joint inside a block of M fine steps (1: the block's own step).
 
@@ -114,8 +119,7 @@ def joint_substeps(cfg: SadmConfig, load_mode: int, m: int, joint_inertia_kg_m2:
     swing = cfg.k_gear_N_m_per_rad * cfg.alpha_full_rad / (cfg.mu * cfg.n_red)
     if swing <= JOINT_SWING_OVER_FRICTION * cfg.b_st_gear_N_m:
         return 1
-    speeds = [cfg.omega_sa_deg_s] + [w for _, w in cfg.speed_schedule]
-    w_min = math.radians(min(abs(w) for w in speeds))
+    w_min = _slowest_output_speed_rad_s(cfg)
     for n in range(1, m + 1):
         if m % n == 0 and (m * cfg.dt_s / n) * cfg.b_st_gear_N_m / joint_inertia_kg_m2 <= MAX_JOINT_FRICTION_STEP_OVER_SPEED * w_min:
             return n
@@ -154,8 +158,7 @@ def block_steps(cfg: SadmConfig, load_mode: int, steps_per_output: int, joint_in
     """
     w = fastest_mode_rad_s(cfg, load_mode, joint_inertia_kg_m2)
     if load_mode == K.LOAD_LOCAL and joint_inertia_kg_m2 is not None and cfg.b_st_gear_N_m > 0.0:
-        speeds = [cfg.omega_sa_deg_s] + [w for _, w in cfg.speed_schedule]
-        w_min = math.radians(min(abs(w) for w in speeds))
+        w_min = _slowest_output_speed_rad_s(cfg)
         kick = cfg.dt_s * cfg.b_st_gear_N_m / joint_inertia_kg_m2
         if kick > MAX_JOINT_FRICTION_STEP_OVER_SPEED * w_min:
             raise SadmConfigError(
