@@ -78,14 +78,19 @@ DEFAULT_SAMPLE_FIDELITY: Fidelity = MULTIRATE_FIDELITY
 #: the reference drive fidelity: the switched H-bridges at the fine step, what the worst and borderline
 #: samples are run again with
 SWITCHED_FIDELITY: Fidelity = "switched"
-#: the fast level's error on APE and RPE about the array-driven axes x and y against the switched run
-#: [-, relative]: measured over 1000 s on the Fig. 13 sweep (``benchmarks/bench_drive.py``), at most
-#: 2.7 % (RPE y at mu = 8, of which the PWM averaging alone gives 4.0 %), within 2 % elsewhere; rounded
-#: up. (About z, where the figures are 1e-13 rad, far from any requirement, it misses by up to 8 %.)
-FAST_FIDELITY_ERROR = 0.03
-#: the safety factor on that error which sets the default borderline band [-]: the verification covers
-#: the listed cases, a campaign's samples lie between and beyond them
-SWITCHED_BAND_SAFETY = 5.0
+#: the fast level's error on APE and RPE about the array-driven axes x and y against the switched drive
+#: [-, relative]: measured against the switched drive at 500 kHz (its own step within 0.9 % of 1 MHz;
+#: ``benchmarks/bench_drive.py``, ``largest_metric_difference_los_axes_refined``) at most 4.5 % (RPE x and
+#: y at K_Gear = 1e4 N m/rad, mu = 64, N_red = 160; APE x -4.2 % at mu = 8, the PWM averaging's share),
+#: within 2 % on the Fig. 13 sweep at the reference K_Gear and within 2.3 % over K_Gear = 1e3 to 5e4 at
+#: mu = 4; rounded up. The campaign's own switched re-runs (random samples between those cases) differ
+#: by -2.6 to +2.6 %. (About z, where the figures are 1e-13 rad, far from any requirement, it misses by
+#: more.) ``tests/mbs_jitter/campaign/test_campaign_switched.py`` holds it above the recorded figure.
+FAST_FIDELITY_ERROR = 0.05
+#: the safety factor on that error which sets the default borderline band [-]: the verification spans the
+#: default campaign's ranges (K_Gear over the calibration's range at mu = 4, mu = 8 to 64 at its prior
+#: K_Gear, the Fig. 13 sweep, the range ends) and a campaign's samples lie between and beyond its cases
+SWITCHED_BAND_SAFETY = 3.0
 #: default borderline band [-]: a sample whose worst-axis APE or RPE lies within this relative margin of
 #: its requirement (|figure / requirement - 1| <= band) is run again with the switched model, since the
 #: fast level's error could flip its verdict there: FAST_FIDELITY_ERROR x SWITCHED_BAND_SAFETY = 15 %
@@ -343,7 +348,7 @@ class CampaignConfig(BaseModel):
         default=DEFAULT_SWITCHED_BAND, ge=0.0, lt=1.0,
         description="borderline band: samples whose worst-axis APE or RPE lies within this relative margin of its "
                     "requirement are run again with the switched drive [-] (default: the fast level's verified "
-                    "2 % times a safety factor 5)")
+                    f"bound {FAST_FIDELITY_ERROR * 100:g} % times a safety factor {SWITCHED_BAND_SAFETY:g})")
     switched_max: int = Field(
         default=DEFAULT_SWITCHED_MAX, ge=0, le=MAX_CHECK_SAMPLES,
         description="most samples run again with the switched drive (the worst first, then the borderline "

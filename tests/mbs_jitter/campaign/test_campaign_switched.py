@@ -77,6 +77,25 @@ def test_the_scenario_requirements_are_the_ones_designed_against(scenario):
     assert requirements_of(scenario) == REQ
 
 
+def test_the_fast_level_error_bound_covers_every_recorded_miss():
+    """``FAST_FIDELITY_ERROR`` against the figures ``benchmarks/bench_drive.py`` and
+    ``benchmarks/bench_campaign.py`` last recorded (``benchmarks/results.json``): the largest APE or RPE
+    miss about x and y against the switched drive at 500 kHz over every verified case, and the
+    campaign's own switched re-runs. A benchmark that measures a larger miss makes this fail until the
+    bound, and with it the default borderline band, follows."""
+    from pathlib import Path
+
+    from mbs_jitter.config.campaign import DEFAULT_SWITCHED_BAND, FAST_FIDELITY_ERROR, SWITCHED_BAND_SAFETY
+
+    recorded = json.loads((Path(__file__).parents[3] / "benchmarks" / "results.json").read_text())["benchmarks"]
+    drive_miss = recorded["drive"]["largest_metric_difference_los_axes_refined"]
+    rerun_miss = max(abs(v) for v in recorded["campaign"]["campaign_rerun_rpe_relative_difference_min_median_max"])
+    assert 0.0 < drive_miss <= FAST_FIDELITY_ERROR
+    assert 0.0 < rerun_miss <= FAST_FIDELITY_ERROR
+    assert DEFAULT_SWITCHED_BAND == pytest.approx(FAST_FIDELITY_ERROR * SWITCHED_BAND_SAFETY)
+    assert DEFAULT_SWITCHED_BAND >= 3.0 * drive_miss  # a verdict flips only beyond three times the worst miss
+
+
 def test_rerun_choice_is_the_worst_and_the_band():
     recs = _records()
     c = rerun_choice(recs, REQ, worst=2, band=0.1, cap=20)
