@@ -148,6 +148,7 @@ def test_a_mirror_campaign_end_to_end(tmp_path):
     200 frames/s camera, the [budget] table's camera model."""
     from mbs_jitter.budget.closed_loop import simulate_case
     from mbs_jitter.cli import app
+    from mbs_jitter.config.campaign import DEFAULT_SAMPLE_FIDELITY
     from mbs_jitter.fsm.correction import correct_line_of_sight
     from mbs_jitter.fsm.design import synthesize_pi
     from mbs_jitter.fsm.loop import CcdParameters
@@ -178,7 +179,9 @@ def test_a_mirror_campaign_end_to_end(tmp_path):
     scenario = load_scenario(scen)
     sadm, aocs, budget = scenario.tables()
     b = budget.with_updates(duration_s=10.6, settle_s=0.4)
-    case = simulate_case(build_spacecraft(scenario), sadm, aocs, b, mu=sadm.mu, n_red=sadm.n_red)
+    # on the samples' drive, the campaign's default fidelity (not the scenario's [sadm] one, the budget's)
+    case = simulate_case(build_spacecraft(scenario), sadm.with_updates(fidelity=DEFAULT_SAMPLE_FIDELITY), aocs, b,
+                         mu=sadm.mu, n_red=sadm.n_red)
     design = synthesize_pi(identified_parameters(), CcdParameters(1e-3, 200.0, btab.fsm_camera,
                                                                   btab.fsm_exposure_fraction))
     c = correct_line_of_sight(case.t_s, case.att_rad, designs=[design], ape_requirement_rad=b.ape_requirement_rad,
