@@ -729,7 +729,9 @@ T_D = 18  # D_m = sum over j < m of A^j d, 3 (d = (0, 0, -1): the fixed point's 
 T_SID = 21  # sum over k = 1..m of the current component of D_k
 T_SUD = 22  # sum over k = 0..m-1 of c_u D_k
 T_GD = 23  # max over k = 0..m-1 of |c_u D_k|
-#: largest omega H of the block's symplectic Euler on the fastest mechanical mode (see the docstring)
+#: largest omega H of the block's symplectic Euler on the fastest mechanical mode (see the docstring): 10 fine
+#: steps on the reference drive; 0.21 (20 steps, one block per structure step) put the APE and RPE about x and y
+#: up to 6.3 % off the switched drive at 500 kHz where 0.12 stays within 4.8 % (docs/theory/sadm.md)
 MULTIRATE_OMEGA_H = 0.12
 
 
