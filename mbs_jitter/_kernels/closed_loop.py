@@ -50,10 +50,12 @@ Its histories differ from the exact order's by rounding only (about 1e-15 of the
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Callable, NamedTuple, cast
 
 import numpy as np
 from numba import njit
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from mbs_jitter._kernels import sadm as K
 from mbs_jitter._kernels.sadm import CosimKernelArgs
@@ -406,6 +408,37 @@ def _join_pairs(xa: np.ndarray, xb: np.ndarray, x: np.ndarray) -> None:
         x[2 * p + 1] = xb[p]
 
 
+@intrinsic
+def _borrowed_view(typingctx, arr):
+    """A view of the array ``arr`` that holds no reference: its meminfo and parent are NULL.
+
+    numba counts the references of every array it passes, and the drive's stepper, inlined into the loop
+    (``INLINE_STEPPERS_INTO``), takes its 16 arrays at every structure step: each an atomic increment
+    and a decrement (a call), which also keep the compiler from holding the parameters in registers
+    across them. On a view without a meminfo both are a null test. Measured on the reference case
+    (200 s, the fastest of five alternated runs): 7 % off the closed loop on the multi-rate drive level
+    (1.38 s to 1.28 s) and 4.5 % on the switched one (3.49 s to 3.33 s), with the same histories to the
+    bit. Only for arrays that outlive the view, such as the arguments of the function that makes it
+    (the caller holds them for the call): the view neither keeps its array alive nor frees it.
+    """
+    sig = arr(arr)
+
+    def codegen(context, builder, signature, args):
+        src = context.make_array(signature.args[0])(context, builder, value=args[0])
+        dst = context.make_array(signature.return_type)(context, builder)
+        for name in ("nitems", "itemsize", "data", "shape", "strides"):
+            setattr(dst, name, getattr(src, name))
+        dst.meminfo = cgutils.get_null_value(dst.meminfo.type)
+        dst.parent = cgutils.get_null_value(dst.parent.type)
+        return dst._getvalue()
+
+    return sig, codegen
+
+
+#: :func:`_borrowed_view` as the compiled code calls it (numba passes the typing context itself)
+_borrowed = cast(Callable[[np.ndarray], np.ndarray], _borrowed_view)
+
+
 @njit(cache=True)
 def run_closed_loop(
     structure: StructureArrays, control: ControlArrays, sadm: CosimKernelArgs, x: np.ndarray, carry: np.ndarray,
@@ -433,6 +466,14 @@ def run_closed_loop(
     kp, kv, t_max, att_ref, n_ctrl = control
     (fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy, nsub, _,
      out_mean, out_state, out_energy, out_nmicro, fail, joint, res) = sadm
+    # the stepper's arrays as views without references (the caller holds them): the inlined stepper's
+    # reference counting of its 16 arrays at every step, atomic operations, becomes null tests
+    fp, ip, sched_t, sched_w, sched_th = _borrowed(fp), _borrowed(ip), _borrowed(sched_t), _borrowed(sched_w), \
+        _borrowed(sched_th)
+    traj, state, bridge, energy = _borrowed(traj), _borrowed(state), _borrowed(bridge), _borrowed(energy)
+    out_mean, out_state, out_energy, out_nmicro = _borrowed(out_mean), _borrowed(out_state), _borrowed(out_energy), \
+        _borrowed(out_nmicro)
+    fail, joint, res = _borrowed(fail), _borrowed(joint), _borrowed(res)
     att_full, store_y, store_u, progress = out
     n = x.shape[0]
     m = bd_t.shape[0]

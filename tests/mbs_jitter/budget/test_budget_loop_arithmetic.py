@@ -228,3 +228,25 @@ def test_reassociated_sums_carry_nan(every_step):
     y = np.zeros(k.n_out + 2 * len(st.joints) + 1)  # the loop's y: outputs, c_dd, c_dd_ad, the padding lane
     _fast_rows(k.fast_ra, k.fast_rb, k.fast_dest, 0, k.fast_seg[1], xa, xb, y)
     assert np.isnan(y[[6, 7]]).all()
+
+
+def test_a_borrowed_view_is_the_array_itself():
+    """The closed loop passes the drive's arrays to its inlined stepper as views without references
+    (``_borrowed``): the same memory, shape and strides, written through, on 1-, 2- and 3-D arrays."""
+    from numba import njit
+
+    from mbs_jitter._kernels.closed_loop import _borrowed
+
+    @njit
+    def through(a, b, c):
+        va, vb, vc = _borrowed(a), _borrowed(b), _borrowed(c)
+        va[1] = 7.0
+        vb[1, 2] = 8.0
+        vc[0, 1, 1] = 9
+        return va.shape[0], vb.shape, vc.strides, va.sum() + vb.sum() + vc.sum()
+
+    a, b, c = np.arange(3.0), np.zeros((2, 3)), np.zeros((1, 2, 2), dtype=np.int64)
+    n, shape, strides, total = through(a, b, c)
+    assert (a[1], b[1, 2], c[0, 1, 1]) == (7.0, 8.0, 9)
+    assert (n, shape, strides) == (3, (2, 3), c.strides)
+    assert total == a.sum() + b.sum() + c.sum() == 26.0
