@@ -1668,7 +1668,9 @@ def cosim_macro(
     level's whole step of one wing, and the budget's loop calls this once per structure step. There the
     steppers are inlined as well (``INLINE_STEPPERS_INTO``): measured on the reference case's 1000 s, that
     takes 10 to 20 % off the case's wall time on the multi-rate level and 4 to 5 % on the switched one, for a
-    first compile of the loop of 24.5 s against 8.6 s; a normal call everywhere else.
+    first compile of the loop of 24.5 s against 8.6 s; a normal call everywhere else. Inlined, the call
+    still counted the references of its 16 arrays (atomic operations) at every step; the loop passes them as
+    views without references (``mbs_jitter._kernels.closed_loop._borrowed``), another 4.5 to 7 % off.
     """
     nw = state.shape[0]
     hmac = nsub * fp[P_H]
