@@ -416,9 +416,9 @@ def _borrowed_view(typingctx, arr):
     (``INLINE_STEPPERS_INTO``), takes its 16 arrays at every structure step: each an atomic increment
     and a decrement (a call), which also keep the compiler from holding the parameters in registers
     across them. On a view without a meminfo both are a null test. Measured on the reference case
-    (200 s, the fastest of five alternated runs): 7 % off the closed loop on the multi-rate drive level
-    (1.38 s to 1.28 s) and 4.5 % on the switched one (3.49 s to 3.33 s), with the same histories to the
-    bit. Only for arrays that outlive the view, such as the arguments of the function that makes it
+    (200 s, the fastest of four alternated runs of each version): the closed loop 7 % faster on the
+    multi-rate drive level (1.35 s to 1.26 s) and on the switched one (3.57 s to 3.32 s), with the same
+    histories to the bit. Only for arrays that outlive the view, such as the arguments of the function that makes it
     (the caller holds them for the call): the view neither keeps its array alive nor frees it.
     """
     sig = arr(arr)
