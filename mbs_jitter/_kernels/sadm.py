@@ -1670,7 +1670,7 @@ def cosim_macro(
     takes 10 to 20 % off the case's wall time on the multi-rate level and 4 to 5 % on the switched one, for a
     first compile of the loop of 24.5 s against 8.6 s; a normal call everywhere else. Inlined, the call
     still counted the references of its 16 arrays (atomic operations) at every step; the loop passes them as
-    views without references (``mbs_jitter._kernels.closed_loop._borrowed``), another 4.5 to 7 % off.
+    views without references (``mbs_jitter._kernels.closed_loop._borrowed``), about 7 % off both levels.
     """
     nw = state.shape[0]
     hmac = nsub * fp[P_H]
