@@ -542,7 +542,7 @@ def run_closed_loop(
             joint[w, 2] = sgn[w] * jloc[w] * acc
             joint[w, 3] = jloc[w]
         status = K.cosim_macro(fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy, step, nsub,
-                               out_mean, out_state, out_energy, out_nmicro, fail, joint, False, res)
+                               out_mean, out_state, out_energy, out_nmicro, fail, joint, False, res, False)
         if status != K.ST_OK:
             progress[0] = k
             if fast:

@@ -200,7 +200,9 @@ P_EPSG = 21  # gearbox friction regularisation speed [rad/s]
 P_DTH = 22  # micro-step angle of the motor, alpha_full / mu [rad]
 P_IBOUND = 23  # divergence bound on the phase currents [A]
 P_WBOUND = 24  # divergence bound on the rotor speed [rad/s]
-N_P = 25
+P_AEL = 25  # the fine step's R-L factor exp(-h R / L) [-] (rl_step_factors)
+P_BEL = 26  # its input factor (1 - exp(-h R / L)) / R [A / V]
+N_P = 27
 
 # --- int parameter vector layout
 Q_FID = 0  # fidelity flag
@@ -258,6 +260,15 @@ N_E = 7
 ST_OK = 0
 ST_CURRENT = 1
 ST_NONFINITE = 2
+
+
+@njit(cache=True)
+def rl_step_factors(h: float, res: float, ind: float) -> tuple[float, float]:
+    """The exact step of a phase's R-L circuit under a constant voltage over ``h``:
+    ``i1 = a i0 + b (v + e)``, ``a = exp(-h R / L)``, ``b = (1 - a) / R``. Formed once per
+    parameter set (``fp[P_AEL]``, ``fp[P_BEL]``), compiled as the steppers once formed it at every call."""
+    a = math.exp(-h * res / ind)
+    return a, (1.0 - a) / res
 
 
 @njit(cache=True)
@@ -467,8 +478,8 @@ def advance_fine(fp, ip, sched_t, sched_w, sched_th, traj, state, bridge, energy
     nper = ip[Q_NPER]
     nw = state.shape[0]
 
-    a_el = math.exp(-h * res / ind)
-    b_el = (1.0 - a_el) / res
+    a_el = fp[P_AEL]
+    b_el = fp[P_BEL]
     eps2 = eps * eps
     epsg2 = epsg * epsg
     dphi = 0.5 * math.pi / mu
@@ -1175,9 +1186,9 @@ def advance_multirate(
     aw = kt * vbus * tpwm * tpwm / (jr * ind)
     inv_vbus = 1.0 / vbus
 
-    # the fine step's R-L factors, formed at the call's first fine-step block (most calls have none)
-    a_el = -1.0
-    b_el = 0.0
+    # the fine step's R-L factors (rl_step_factors), for the fine-step blocks
+    a_el = fp[P_AEL]
+    b_el = fp[P_BEL]
     eps2 = eps * eps
     epsg2 = epsg * epsg
     dphi = 0.5 * math.pi / mu
@@ -1462,9 +1473,6 @@ def advance_multirate(
                     if load != LOAD_PRESCRIBED:
                         wg += 0.5 * (hgprev - h) * acc_g
                     hgprev = h
-                if a_el < 0.0:
-                    a_el = math.exp(-h * res / ind)
-                    b_el = (1.0 - a_el) / res
                 for kk in range(k, k + m):
                     gstep = step0 + kk
                     t = gstep * h
@@ -1649,6 +1657,7 @@ def cosim_macro(
     joint: np.ndarray,
     has_end: bool,
     res: np.ndarray,
+    ends: bool = True,
 ) -> int:
     """One co-simulation macro step of ``nsub`` fine steps against a prescribed joint motion.
 
@@ -1659,7 +1668,9 @@ def cosim_macro(
     the local inertia ``joint[w, 3]`` [kg m^2] under the SADM torque plus the constant
     torque ``joint[w, 2]`` [N m] of the rest of the structure.
     ``ip[Q_NPER]`` must equal ``nsub`` (the outputs are then the means over the step).
-    Results go to ``res`` (n_wings, N_C), columns ``C_*``. Returns a status ``ST_*``
+    Results go to ``res`` (n_wings, N_C), columns ``C_*``; without ``ends`` (a caller that reads only
+    the means and the rotor's state) the end torque and its slope, ``C_END`` and ``C_DCDW``, are not
+    formed (a square root and two divisions a wing). Returns a status ``ST_*``
     (``ST_BADINPUT`` for a non-finite joint value).
 
     Inlined into its compiled callers (numba ``inline="always"``), and calling the level's stepper
@@ -1714,12 +1725,13 @@ def cosim_macro(
     bdyng = fp[P_BDYNG]
     epsg2 = fp[P_EPSG] * fp[P_EPSG]
     for w in range(nw):
-        wj = state[w, S_WG]
-        r2 = wj * wj + epsg2
-        rs = math.sqrt(r2)
         res[w, C_MEAN] = out_mean[0, w, M_CM]
-        res[w, C_END] = kg * (state[w, S_TH] / fp[P_NRED] - state[w, S_THG]) - bstg * wj / rs - bdyng * wj
-        res[w, C_DCDW] = -bstg * epsg2 / (r2 * rs) - bdyng
+        if ends:
+            wj = state[w, S_WG]
+            r2 = wj * wj + epsg2
+            rs = math.sqrt(r2)
+            res[w, C_END] = kg * (state[w, S_TH] / fp[P_NRED] - state[w, S_THG]) - bstg * wj / rs - bdyng * wj
+            res[w, C_DCDW] = -bstg * epsg2 / (r2 * rs) - bdyng
         res[w, C_HUB] = -out_mean[0, w, M_CM] - fp[P_J] * (state[w, S_W] - res[w, C_W]) / hmac
         res[w, C_TH] = state[w, S_TH]
         res[w, C_W] = state[w, S_W]

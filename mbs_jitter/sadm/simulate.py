@@ -159,6 +159,7 @@ def pack_parameters(cfg: SadmConfig, load_mode: int, *, steps_per_output: int | 
     fp[K.P_DTH] = cfg.alpha_full_rad / cfg.mu
     fp[K.P_IBOUND] = cfg.current_bound_A
     fp[K.P_WBOUND] = cfg.speed_bound_rad_s
+    fp[K.P_AEL], fp[K.P_BEL] = K.rl_step_factors(cfg.dt_s, cfg.r_ohm, cfg.l_H)
     ip = np.zeros(K.N_Q, dtype=np.int64)
     ip[K.Q_FID] = FIDELITY_FLAGS[cfg.fidelity]
     ip[K.Q_LOAD] = load_mode
