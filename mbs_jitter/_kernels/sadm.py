@@ -766,9 +766,8 @@ def multirate_tables(fp: np.ndarray, m_max: int) -> np.ndarray:
     numpy.ndarray, shape (TAB_W m_max,)
         the tables, block length m at ``(m - 1) TAB_W`` (offsets ``T_*``).
     """
-    h, res, ind, kp, ki, aaf = fp[P_H], fp[P_R], fp[P_L], fp[P_KP], fp[P_KI], fp[P_AAF]
-    a_el = math.exp(-h * res / ind)
-    b_el = (1.0 - a_el) / res
+    h, kp, ki, aaf = fp[P_H], fp[P_KP], fp[P_KI], fp[P_AAF]
+    a_el, b_el = fp[P_AEL], fp[P_BEL]  # the fine step's R-L factors (rl_step_factors)
     # about x*: f' = aaf i + (1 - aaf) f;  u = z - kp f';  z' = z - ki h f';  i' = a i + b u
     cu = np.array([-kp * aaf, -kp * (1.0 - aaf), 1.0])
     a = np.array([
